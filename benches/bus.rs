@@ -93,11 +93,12 @@ fn main() {
         }
         let rate = f64::from(cycles) / t0.elapsed().as_secs_f64();
         // Where a cycle's time goes: the Sync Write returns as soon as it is
-        // written; the Sync Read waits for the wire and the replies.
-        // And how long after the simulator wrote the last reply the client
-        // had it, against how late the simulator's writes were.
+        // written; the Sync Read waits for the wire and the replies. How long
+        // after the Sync Write began the simulator read the host's packets
+        // (its wire clock starts then), and how long after the simulator
+        // began writing the last reply the client had it.
         let before = server.timing();
-        let (mut write_s, mut read_s, mut wake_s) = (0.0, 0.0, 0.0);
+        let (mut write_s, mut read_s, mut to_sim_s, mut to_host_s) = (0.0, 0.0, 0.0, 0.0);
         for _ in 0..1000 {
             let a = Instant::now();
             let _ = arm.command(&home);
@@ -106,16 +107,21 @@ fn main() {
             let done = Instant::now();
             write_s += (b - a).as_secs_f64();
             read_s += (done - b).as_secs_f64();
-            if let Some(last) = server.timing().last_reply {
-                wake_s += done.saturating_duration_since(last).as_secs_f64();
+            let t = server.timing();
+            if let (Some(read), Some(reply)) = (t.last_read, t.last_reply) {
+                to_sim_s += read.saturating_duration_since(a).as_secs_f64();
+                to_host_s += done.saturating_duration_since(reply).as_secs_f64();
             }
         }
         let after = server.timing();
         let replies = (after.replies - before.replies).max(1);
         let late_us = (after.total_late - before.total_late).as_secs_f64() * 1e6 / replies as f64;
+        let reads = (after.reads - before.reads) as f64 / 1000.0;
         println!(
-            "<!-- {baud}: the client had the last reply {:.1} µs after it was written; the simulator's replies left {late_us:.2} µs after their wire time on average -->",
-            wake_s * 1e3
+            "<!-- {baud}: the simulator read the host's packets {:.1} µs after the Sync Write began ({reads:.2} reads a cycle); \
+             the client had the last reply {:.1} µs after its writing began; the simulator's replies left {late_us:.2} µs after their wire time on average -->",
+            to_sim_s * 1e3,
+            to_host_s * 1e3
         );
         println!(
             "<!-- {baud}: command {:.1} µs, read_pose {:.1} µs per cycle; wire time {:.1} µs -->",

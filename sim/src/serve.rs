@@ -65,8 +65,14 @@ fn wait_until(deadline: Instant) {
 struct Timing {
     replies: AtomicU64,
     late_ns: AtomicU64,
-    /// When the last reply was written, ns after the server started.
+    /// When the writing of the last reply began, ns after the server
+    /// started. Stored before the write, so a client woken by the reply
+    /// never sees the one before.
     last_ns: AtomicU64,
+    /// Reads that brought bytes.
+    reads: AtomicU64,
+    /// When the last of them returned, ns after the server started.
+    last_read_ns: AtomicU64,
 }
 
 /// How punctually the served chain's replies left.
@@ -76,8 +82,17 @@ pub struct TimingStats {
     pub replies: u64,
     /// Lateness of all replies against their wire times, summed.
     pub total_late: Duration,
-    /// When the last reply was written.
+    /// When the writing of the last reply began.
     pub last_reply: Option<Instant>,
+    /// Reads of the port that brought bytes from the host.
+    pub reads: u64,
+    /// When the last of them returned.
+    pub last_read: Option<Instant>,
+}
+
+/// `at` in ns after `started`.
+fn since(started: Instant, at: Instant) -> u64 {
+    at.saturating_duration_since(started).as_nanos() as u64
 }
 
 fn run(
@@ -132,6 +147,10 @@ fn run(
         // were handled.
         let received_at = Instant::now();
         last_traffic = Some(received_at);
+        timing
+            .last_read_ns
+            .store(since(started, received_at), Ordering::Relaxed);
+        timing.reads.fetch_add(1, Ordering::Relaxed);
         let baud = port
             .get_configuration()
             .and_then(|c| c.get_baud_rate())
@@ -150,16 +169,16 @@ fn run(
         for (after, bytes) in replies {
             let due = received_at + after;
             wait_until(due);
-            let late = Instant::now().saturating_duration_since(due);
-            port.write_all(&bytes)?;
+            let writing = Instant::now();
+            let late = writing.saturating_duration_since(due);
+            timing
+                .last_ns
+                .store(since(started, writing), Ordering::Relaxed);
             timing.replies.fetch_add(1, Ordering::Relaxed);
             timing
                 .late_ns
                 .fetch_add(late.as_nanos() as u64, Ordering::Relaxed);
-            timing.last_ns.store(
-                Instant::now().saturating_duration_since(started).as_nanos() as u64,
-                Ordering::Relaxed,
-            );
+            port.write_all(&bytes)?;
             std::thread::yield_now();
         }
     }
@@ -253,10 +272,14 @@ impl Server {
         let replies = self.timing.replies.load(Ordering::Relaxed);
         let late = self.timing.late_ns.load(Ordering::Relaxed);
         let last = self.timing.last_ns.load(Ordering::Relaxed);
+        let reads = self.timing.reads.load(Ordering::Relaxed);
+        let last_read = self.timing.last_read_ns.load(Ordering::Relaxed);
         TimingStats {
             replies,
             total_late: Duration::from_nanos(late),
             last_reply: (replies > 0).then(|| self.started + Duration::from_nanos(last)),
+            reads,
+            last_read: (reads > 0).then(|| self.started + Duration::from_nanos(last_read)),
         }
     }
 

@@ -554,5 +554,11 @@ fn wire_timing_adds_transfer_and_return_delay() {
     // The server counts what it wrote, and when.
     let timing = server.timing();
     assert_eq!(timing.replies, 20);
-    assert!(timing.last_reply.is_some());
+    // Each ping waits for its reply, so each is at least one read, and the
+    // last read came before the last reply.
+    assert!(timing.reads >= 20, "{timing:?}");
+    match (timing.last_read, timing.last_reply) {
+        (Some(read), Some(reply)) => assert!(read <= reply, "{timing:?}"),
+        _ => panic!("{timing:?}"),
+    }
 }
