@@ -5,7 +5,9 @@
 //! Write, 14 + 7 of Sync Read request, 7 replies of 15.
 
 use armctl::config::ArmConfig;
+use armctl::servo::cpu_latency::CpuLatencyRequest;
 use armctl::servo::{Arm, Dynamixel2Bus};
+use armctl::skeleton::Pose;
 use armctl_sim::protocol::Instruction;
 use armctl_sim::serve::{Clock, Server};
 use armctl_sim::table::addr;
@@ -66,6 +68,70 @@ fn wire_bytes(server: &Server) -> usize {
         .sum()
 }
 
+/// Runs the control loop at `baud` and prints its table row and, as HTML
+/// comments, where a cycle's time goes.
+fn measure(config: &ArmConfig, home: &Pose, baud: u32, cpus: &str) {
+    let (mut arm, server) = connect(config, baud);
+    let ceiling = f64::from(baud) / f64::from(10 * CYCLE_BYTES);
+    for _ in 0..200 {
+        let _ = arm.command(home);
+        let _ = arm.read_pose(home);
+    }
+    let cycles = 3000;
+    let t0 = Instant::now();
+    for _ in 0..cycles {
+        let _ = arm.command(home);
+        let _ = arm.read_pose(home);
+    }
+    let rate = f64::from(cycles) / t0.elapsed().as_secs_f64();
+    // Where a cycle's time goes: the Sync Write returns as soon as it is
+    // written; the Sync Read waits for the wire and the replies. How long
+    // after the Sync Write began the simulator read the host's packets (its
+    // wire clock starts then), and how long after the simulator began
+    // writing the last reply the client had it.
+    let before = server.timing();
+    let (mut write_s, mut read_s, mut to_sim_s, mut to_host_s) = (0.0, 0.0, 0.0, 0.0);
+    let mut cycle_us = Vec::with_capacity(1000);
+    for _ in 0..1000 {
+        let a = Instant::now();
+        let _ = arm.command(home);
+        let b = Instant::now();
+        let _ = arm.read_pose(home);
+        let done = Instant::now();
+        write_s += (b - a).as_secs_f64();
+        read_s += (done - b).as_secs_f64();
+        cycle_us.push((done - a).as_secs_f64() * 1e6);
+        let t = server.timing();
+        if let (Some(read), Some(reply)) = (t.last_read, t.last_reply) {
+            to_sim_s += read.saturating_duration_since(a).as_secs_f64();
+            to_host_s += done.saturating_duration_since(reply).as_secs_f64();
+        }
+    }
+    let after = server.timing();
+    let replies = (after.replies - before.replies).max(1);
+    let late_us = (after.total_late - before.total_late).as_secs_f64() * 1e6 / replies as f64;
+    let reads = (after.reads - before.reads) as f64 / 1000.0;
+    cycle_us.sort_by(f64::total_cmp);
+    println!(
+        "<!-- {baud}, CPUs {cpus}: the simulator read the host's packets {:.1} µs after the Sync Write began ({reads:.2} reads a cycle); \
+         the client had the last reply {:.1} µs after its writing began; the simulator's replies left {late_us:.2} µs after their wire time on average -->",
+        to_sim_s * 1e3,
+        to_host_s * 1e3
+    );
+    println!(
+        "<!-- {baud}, CPUs {cpus}: command {:.1} µs, read_pose {:.1} µs per cycle; wire time {:.1} µs -->",
+        write_s * 1e3,
+        read_s * 1e3,
+        1e6 / ceiling
+    );
+    println!(
+        "| {baud} | {cpus} | {ceiling:.0} | {rate:.0} | {:.1} % | {:.1} | {:.1} |",
+        100.0 * rate / ceiling,
+        cycle_us[cycle_us.len() / 2],
+        cycle_us[cycle_us.len() * 9 / 10]
+    );
+}
+
 fn main() {
     let config = match ArmConfig::load(Path::new(concat!(
         env!("CARGO_MANIFEST_DIR"),
@@ -76,63 +142,20 @@ fn main() {
     };
     let home = config.skeleton.home_pose();
 
-    println!("| baud | wire ceiling cycles/s | measured cycles/s | of ceiling |");
-    println!("|---|---|---|---|");
+    // Each baud twice: as the host is, then holding CPUs awake through
+    // PM QoS as `--low-latency` does (when this process may).
+    println!("| baud | CPUs | wire ceiling cycles/s | measured cycles/s | of ceiling | median cycle µs | p90 µs |");
+    println!("|---|---|---|---|---|---|---|");
+    let mut modes = vec![("as they are", false)];
+    match CpuLatencyRequest::hold(0) {
+        Ok(_) => modes.push(("held awake", true)),
+        Err(e) => println!("<!-- no --low-latency figures: {e} -->"),
+    }
     for baud in [1_000_000u32, 4_000_000] {
-        let (mut arm, server) = connect(&config, baud);
-        let ceiling = f64::from(baud) / f64::from(10 * CYCLE_BYTES);
-        for _ in 0..200 {
-            let _ = arm.command(&home);
-            let _ = arm.read_pose(&home);
+        for &(name, awake) in &modes {
+            let _request = awake.then(|| CpuLatencyRequest::hold(0));
+            measure(&config, &home, baud, name);
         }
-        let cycles = 3000;
-        let t0 = Instant::now();
-        for _ in 0..cycles {
-            let _ = arm.command(&home);
-            let _ = arm.read_pose(&home);
-        }
-        let rate = f64::from(cycles) / t0.elapsed().as_secs_f64();
-        // Where a cycle's time goes: the Sync Write returns as soon as it is
-        // written; the Sync Read waits for the wire and the replies. How long
-        // after the Sync Write began the simulator read the host's packets
-        // (its wire clock starts then), and how long after the simulator
-        // began writing the last reply the client had it.
-        let before = server.timing();
-        let (mut write_s, mut read_s, mut to_sim_s, mut to_host_s) = (0.0, 0.0, 0.0, 0.0);
-        for _ in 0..1000 {
-            let a = Instant::now();
-            let _ = arm.command(&home);
-            let b = Instant::now();
-            let _ = arm.read_pose(&home);
-            let done = Instant::now();
-            write_s += (b - a).as_secs_f64();
-            read_s += (done - b).as_secs_f64();
-            let t = server.timing();
-            if let (Some(read), Some(reply)) = (t.last_read, t.last_reply) {
-                to_sim_s += read.saturating_duration_since(a).as_secs_f64();
-                to_host_s += done.saturating_duration_since(reply).as_secs_f64();
-            }
-        }
-        let after = server.timing();
-        let replies = (after.replies - before.replies).max(1);
-        let late_us = (after.total_late - before.total_late).as_secs_f64() * 1e6 / replies as f64;
-        let reads = (after.reads - before.reads) as f64 / 1000.0;
-        println!(
-            "<!-- {baud}: the simulator read the host's packets {:.1} µs after the Sync Write began ({reads:.2} reads a cycle); \
-             the client had the last reply {:.1} µs after its writing began; the simulator's replies left {late_us:.2} µs after their wire time on average -->",
-            to_sim_s * 1e3,
-            to_host_s * 1e3
-        );
-        println!(
-            "<!-- {baud}: command {:.1} µs, read_pose {:.1} µs per cycle; wire time {:.1} µs -->",
-            write_s * 1e3,
-            read_s * 1e3,
-            1e6 / ceiling
-        );
-        println!(
-            "| {baud} | {ceiling:.0} | {rate:.0} | {:.1} % |",
-            100.0 * rate / ceiling
-        );
     }
     println!();
 
@@ -158,13 +181,20 @@ fn main() {
 
     let mut c = Criterion::default().configure_from_args();
     for baud in [1_000_000u32, 4_000_000] {
-        let (mut arm, _server) = connect(&config, baud);
-        c.bench_function(&format!("control_cycle_7_servos/{}_bps", baud), |b| {
-            b.iter(|| {
-                let _ = arm.command(&home);
-                arm.read_pose(&home).is_ok()
-            })
-        });
+        for &(name, awake) in &modes {
+            let _request = awake.then(|| CpuLatencyRequest::hold(0));
+            let (mut arm, _server) = connect(&config, baud);
+            let id = format!(
+                "control_cycle_7_servos/{baud}_bps/cpus_{}",
+                name.replace(' ', "_")
+            );
+            c.bench_function(&id, |b| {
+                b.iter(|| {
+                    let _ = arm.command(&home);
+                    arm.read_pose(&home).is_ok()
+                })
+            });
+        }
     }
     c.final_summary();
 }

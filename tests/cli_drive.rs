@@ -249,3 +249,42 @@ fn every_command_works_through_armctl_sims_pty() {
         stderr(&out)
     );
 }
+
+#[test]
+fn low_latency_holds_the_cpus_awake_or_says_why_not() {
+    let out = armctl(
+        &[
+            "--dry-run",
+            "--low-latency",
+            "-v",
+            "reach",
+            "0.25",
+            "0.1",
+            "0.2",
+        ],
+        None,
+    );
+    let err = stderr(&out);
+    // Whether this machine lets the test hold the request decides which
+    // answer is right.
+    let permitted = std::fs::OpenOptions::new()
+        .read(true)
+        .write(true)
+        .open("/dev/cpu_dma_latency")
+        .is_ok();
+    if permitted {
+        assert_eq!(code(&out), 0, "{err}");
+        assert!(
+            err.contains("holding CPU wake-up latency at 0 µs through /dev/cpu_dma_latency"),
+            "{err}"
+        );
+    } else {
+        assert_eq!(code(&out), 9, "{err}");
+        assert!(err.contains("/dev/cpu_dma_latency"), "{err}");
+        assert!(err.contains("hint:"), "{err}");
+    }
+    // Without the flag nothing is asked of the host.
+    let out = armctl(&["--dry-run", "-v", "reach", "0.25", "0.1", "0.2"], None);
+    assert_eq!(code(&out), 0);
+    assert!(!stderr(&out).contains("cpu_dma_latency"));
+}

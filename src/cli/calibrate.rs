@@ -92,11 +92,11 @@ fn save(cal: &Calibration, out: &mut dyn Write) -> anyhow::Result<()> {
 fn probe(
     config: &ArmConfig,
     target: &Target,
-) -> anyhow::Result<(Arm<Dynamixel2Bus>, Option<armctl_sim::serve::Server>)> {
+) -> anyhow::Result<(Arm<Dynamixel2Bus>, connect::Held)> {
     let link = connect::open(config, target)?;
     Ok((
         Arm::probe(link.bus, config, config.arm_options())?,
-        link.sim,
+        link.held,
     ))
 }
 

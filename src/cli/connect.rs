@@ -2,6 +2,7 @@
 //! chain (`--dry-run`, or a config whose port is `sim`), or a serial device.
 
 use armctl::config::{ArmConfig, Port};
+use armctl::servo::cpu_latency::{CpuLatencyError, CpuLatencyRequest};
 use armctl::servo::simulated::simulated_chain;
 use armctl::servo::{Arm, ArmError, Dynamixel2Bus, ServoBus};
 use armctl_sim::serve::{Clock, Server};
@@ -14,6 +15,8 @@ pub(crate) struct Target {
     pub(crate) baud: Option<u32>,
     pub(crate) dry_run: bool,
     pub(crate) verbose: bool,
+    /// Hold CPUs awake (PM QoS bound of 0 µs) while the bus is open.
+    pub(crate) low_latency: bool,
 }
 
 /// A port that could not be opened, with what to do about it.
@@ -49,11 +52,36 @@ fn port_error(path: &Path, e: &std::io::Error) -> PortError {
     }
 }
 
-/// The bus and, for the simulated chain, the server that must outlive it.
+/// What must stay alive as long as the bus is used (only held: dropping it
+/// stops the simulated chain and withdraws the latency request).
+pub(crate) struct Held {
+    /// The simulated chain's server, for the simulated bus.
+    _sim: Option<Server>,
+    /// The CPU wake-up latency request, for `--low-latency`.
+    _cpu: Option<CpuLatencyRequest>,
+}
+
+/// The bus and what must outlive it.
 pub(crate) struct Link {
     pub(crate) bus: Dynamixel2Bus,
-    /// Kept alive as long as the bus is used.
-    pub(crate) sim: Option<Server>,
+    pub(crate) held: Held,
+}
+
+/// With `--low-latency`: asks that CPUs wake at once (0 µs) while the
+/// command runs, or says why it cannot.
+fn hold_cpus_awake(target: &Target) -> Result<Option<CpuLatencyRequest>, CpuLatencyError> {
+    if !target.low_latency {
+        return Ok(None);
+    }
+    let request = CpuLatencyRequest::hold(0)?;
+    if target.verbose {
+        eprintln!(
+            "armctl: holding CPU wake-up latency at {} µs through {}",
+            request.max_us(),
+            request.path().display()
+        );
+    }
+    Ok(Some(request))
 }
 
 /// Opens the bus.
@@ -65,6 +93,7 @@ pub(crate) fn open(config: &ArmConfig, target: &Target) -> anyhow::Result<Link> 
         (None, Port::Device(p)) => Some(PathBuf::from(p)),
         (None, Port::Simulated) => None,
     };
+    let cpu = hold_cpus_awake(target)?;
     match device {
         None => {
             // Wire timing on: a dry run takes the time a real bus would.
@@ -76,7 +105,10 @@ pub(crate) fn open(config: &ArmConfig, target: &Target) -> anyhow::Result<Link> 
             }
             Ok(Link {
                 bus: Dynamixel2Bus::from_port(port, baud)?,
-                sim: Some(server),
+                held: Held {
+                    _sim: Some(server),
+                    _cpu: cpu,
+                },
             })
         }
         Some(path) => {
@@ -84,7 +116,13 @@ pub(crate) fn open(config: &ArmConfig, target: &Target) -> anyhow::Result<Link> 
             if target.verbose {
                 eprintln!("armctl: opened {} at {baud} baud", path.display());
             }
-            Ok(Link { bus, sim: None })
+            Ok(Link {
+                bus,
+                held: Held {
+                    _sim: None,
+                    _cpu: cpu,
+                },
+            })
         }
     }
 }
@@ -93,7 +131,7 @@ pub(crate) fn open(config: &ArmConfig, target: &Target) -> anyhow::Result<Link> 
 pub(crate) fn arm(
     config: &ArmConfig,
     target: &Target,
-) -> anyhow::Result<(Arm<Dynamixel2Bus>, Option<Server>)> {
+) -> anyhow::Result<(Arm<Dynamixel2Bus>, Held)> {
     let link = open(config, target)?;
     let arm = Arm::connect(link.bus, config, config.arm_options())?;
     if target.verbose {
@@ -102,13 +140,16 @@ pub(crate) fn arm(
             arm.servos().len()
         );
     }
-    Ok((arm, link.sim))
+    Ok((arm, link.held))
 }
 
 /// The exit code for an error: servo faults, port problems, or a plain failure.
 pub(crate) fn exit_code(err: &anyhow::Error) -> u8 {
     if err.downcast_ref::<PortError>().is_some() {
         return super::exit::PORT;
+    }
+    if err.downcast_ref::<CpuLatencyError>().is_some() {
+        return super::exit::HOST;
     }
     match err.downcast_ref::<ArmError>() {
         Some(

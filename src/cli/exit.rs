@@ -25,6 +25,9 @@ pub(crate) const INTERRUPTED: u8 = 6;
 pub(crate) const SERVO: u8 = 7;
 /// The serial port could not be opened (missing, busy, not permitted).
 pub(crate) const PORT: u8 = 8;
+/// `--low-latency` could not hold the CPUs awake (no permission on
+/// `/dev/cpu_dma_latency`, or no such device).
+pub(crate) const HOST: u8 = 9;
 
 /// The text for `--help`.
 pub(crate) const HELP: &str = "\
@@ -39,7 +42,8 @@ Exit codes:
   6  interrupted by Ctrl-C during a move (the arm was stopped where it was)
   7  servo fault: a configured servo missing, a model mismatch, a hardware
      error (run `armctl reboot`), or limits not writable with torque on
-  8  the serial port could not be opened (see `armctl ports`)";
+  8  the serial port could not be opened (see `armctl ports`)
+  9  --low-latency: /dev/cpu_dma_latency could not be held (permission?)";
 
 /// Combines the outcome of many items: bad input outranks not reached.
 #[derive(Debug, Clone, Copy, Default)]

@@ -66,6 +66,13 @@ pub(crate) struct Cli {
     #[arg(long, global = true)]
     trace: bool,
 
+    /// Keep the CPUs quick to wake while the bus is open, for the fastest
+    /// control cycles: holds a 0 µs wake-up latency request on
+    /// /dev/cpu_dma_latency, as real-time controllers do (costs power;
+    /// needs write access to that device).
+    #[arg(long, global = true)]
+    low_latency: bool,
+
     #[command(subcommand)]
     command: Command,
 }
@@ -259,6 +266,7 @@ pub(crate) fn run() -> ExitCode {
         baud,
         dry_run: cli.dry_run,
         verbose: cli.verbose,
+        low_latency: cli.low_latency,
     };
     let mut out = std::io::stdout().lock();
     let result = match &cli.command {

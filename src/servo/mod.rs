@@ -5,6 +5,7 @@
 
 mod arm;
 mod bus;
+pub mod cpu_latency;
 mod dxl;
 mod fake;
 pub mod limits;
