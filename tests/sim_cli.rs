@@ -120,3 +120,40 @@ fn ctrl_c_stops_serving_and_removes_the_link() {
         "the symlink was left behind"
     );
 }
+
+/// The bound in force for the whole system, µs, read from the PM QoS device.
+fn cpu_latency_in_force() -> Option<i32> {
+    use std::io::Read;
+    let mut bytes = [0u8; 4];
+    std::fs::File::open("/dev/cpu_dma_latency")
+        .and_then(|mut f| f.read_exact(&mut bytes))
+        .ok()?;
+    Some(i32::from_ne_bytes(bytes))
+}
+
+#[test]
+fn low_latency_holds_the_cpus_awake_while_it_serves() {
+    let permitted = std::fs::OpenOptions::new()
+        .write(true)
+        .open("/dev/cpu_dma_latency")
+        .is_ok();
+    if !permitted {
+        let out = Command::new(env!("CARGO_BIN_EXE_armctl"))
+            .args(["sim", "--low-latency"])
+            .current_dir(env!("CARGO_MANIFEST_DIR"))
+            .stdin(std::process::Stdio::null())
+            .output()
+            .unwrap_or_else(|e| panic!("{e}"));
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(9), "{err}");
+        assert!(err.contains("/dev/cpu_dma_latency"), "{err}");
+        return;
+    }
+    let sim = SimProcess::start_with(&["--low-latency"]);
+    assert!(sim.device.starts_with("/dev/pts/"), "{}", sim.device);
+    assert_eq!(cpu_latency_in_force(), Some(0));
+    let status = sim.finish();
+    assert!(status.success(), "{status}");
+    // Its exit withdrew the request (nothing else here holds one).
+    assert_ne!(cpu_latency_in_force(), Some(0));
+}

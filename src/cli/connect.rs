@@ -69,7 +69,9 @@ pub(crate) struct Link {
 
 /// With `--low-latency`: asks that CPUs wake at once (0 µs) while the
 /// command runs, or says why it cannot.
-fn hold_cpus_awake(target: &Target) -> Result<Option<CpuLatencyRequest>, CpuLatencyError> {
+pub(crate) fn hold_cpus_awake(
+    target: &Target,
+) -> Result<Option<CpuLatencyRequest>, CpuLatencyError> {
     if !target.low_latency {
         return Ok(None);
     }

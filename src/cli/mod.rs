@@ -66,8 +66,8 @@ pub(crate) struct Cli {
     #[arg(long, global = true)]
     trace: bool,
 
-    /// Keep the CPUs quick to wake while the bus is open, for the fastest
-    /// control cycles: holds a 0 µs wake-up latency request on
+    /// Keep the CPUs quick to wake while the bus is open (or `sim` serves),
+    /// for the fastest control cycles: holds a 0 µs wake-up latency request on
     /// /dev/cpu_dma_latency, as real-time controllers do (costs power;
     /// needs write access to that device).
     #[arg(long, global = true)]
@@ -273,7 +273,7 @@ pub(crate) fn run() -> ExitCode {
         Command::Check => check::run(&config, cli.json, &mut out),
         Command::Fk(args) => fk::run(&config, args, cli.json, &mut out),
         Command::Solve(args) => solve::run(&config, args, cli.json, &mut out),
-        Command::Sim(args) => sim::run(&config, args, &mut out),
+        Command::Sim(args) => sim::run(&config, args, &target, &mut out),
         Command::Reach(args) => drive::run_reach(&config, &target, args, false, cli.json, &mut out),
         Command::Point(args) => drive::run_reach(&config, &target, args, true, cli.json, &mut out),
         Command::Pose(args) => drive::run_pose(&config, &target, args, cli.json, &mut out),

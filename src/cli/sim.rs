@@ -50,8 +50,11 @@ fn make_link(link: &Path, device: &Path) -> anyhow::Result<()> {
 pub(crate) fn run(
     config: &ArmConfig,
     args: &SimArgs,
+    target: &super::connect::Target,
     out: &mut dyn Write,
 ) -> anyhow::Result<ExitCode> {
+    // The simulator's replies are as punctual as its thread's wake-ups.
+    let _cpu = super::connect::hold_cpus_awake(target)?;
     // Ctrl-C is caught before the path is printed: whoever reads the path
     // may press it at once.
     let stop = Arc::new(AtomicBool::new(false));
