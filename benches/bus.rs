@@ -159,6 +159,25 @@ fn main() {
     }
     println!();
 
+    // The controller's own work in a cycle, without the wait for replies:
+    // clamping and encoding 7 goals and writing one Sync Write.
+    {
+        let (mut arm, _server) = connect(&config, 4_000_000);
+        let mut us: Vec<f64> = (0..5000)
+            .map(|_| {
+                let a = Instant::now();
+                let _ = arm.command(&home);
+                a.elapsed().as_secs_f64() * 1e6
+            })
+            .collect();
+        us.sort_by(f64::total_cmp);
+        println!(
+            "Arm::command (clamp, encode, one Sync Write of 7 goals), 5000 back to back: median {:.1} µs, p90 {:.1} µs",
+            us[us.len() / 2],
+            us[us.len() * 9 / 10]
+        );
+    }
+
     // Bytes on the wire for a `reach` after connecting: read the present
     // pose, torque on, one goal Sync Write.
     let (mut arm, server) = connect(&config, 1_000_000);
