@@ -503,6 +503,12 @@ fn the_bus_is_checked() {
         "must be one of",
     );
     refused(
+        &with("baud = 1000000", "baud = 1000000\nlow_latency = \"yes\""),
+        "bus.low_latency",
+        "low_latency = \"yes\"",
+        "expected a boolean",
+    );
+    refused(
         &with("port = \"sim\"", "port = \"\""),
         "bus.port",
         "port = \"\"",

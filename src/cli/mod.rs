@@ -69,7 +69,8 @@ pub(crate) struct Cli {
     /// Keep the CPUs quick to wake while the bus is open (or `sim` serves),
     /// for the fastest control cycles: holds a 0 µs wake-up latency request on
     /// /dev/cpu_dma_latency, as real-time controllers do (costs power;
-    /// needs write access to that device).
+    /// needs write access to that device). `[bus] low_latency = true` in
+    /// the config does the same.
     #[arg(long, global = true)]
     low_latency: bool,
 
@@ -266,7 +267,7 @@ pub(crate) fn run() -> ExitCode {
         baud,
         dry_run: cli.dry_run,
         verbose: cli.verbose,
-        low_latency: cli.low_latency,
+        low_latency: cli.low_latency || config.bus.low_latency,
     };
     let mut out = std::io::stdout().lock();
     let result = match &cli.command {

@@ -270,6 +270,7 @@ fn bus(raw: &RawBus) -> Result<BusConfig, Broken> {
         baud,
         retries,
         return_delay_us,
+        low_latency: raw.low_latency.unwrap_or(false),
     })
 }
 

@@ -84,6 +84,8 @@ pub struct BusConfig {
     pub retries: u32,
     /// The Return Delay Time `armctl setup` gives servos with none of their own, µs.
     pub return_delay_us: u16,
+    /// Hold CPUs awake while the bus is open, as `--low-latency` does.
+    pub low_latency: bool,
 }
 
 /// `[motion]`: how fast the servos may move, for smooth moves.

@@ -29,6 +29,7 @@ pub(crate) struct RawBus {
     pub(crate) baud: Option<i64>,
     pub(crate) retries: Option<i64>,
     pub(crate) return_delay_us: Option<i64>,
+    pub(crate) low_latency: Option<bool>,
 }
 
 /// `[calibration]`.
