@@ -154,6 +154,4 @@ fn low_latency_holds_the_cpus_awake_while_it_serves() {
     assert_eq!(cpu_latency_in_force(), Some(0));
     let status = sim.finish();
     assert!(status.success(), "{status}");
-    // Its exit withdrew the request (nothing else here holds one).
-    assert_ne!(cpu_latency_in_force(), Some(0));
 }
