@@ -268,7 +268,6 @@ fn low_latency_holds_the_cpus_awake_or_says_why_not() {
     // Whether this machine lets the test hold the request decides which
     // answer is right.
     let permitted = std::fs::OpenOptions::new()
-        .read(true)
         .write(true)
         .open("/dev/cpu_dma_latency")
         .is_ok();

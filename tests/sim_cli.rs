@@ -3,6 +3,7 @@
 
 mod common;
 
+use armctl::servo::cpu_latency::{in_force_us, CPU_DMA_LATENCY};
 use common::SimProcess;
 use dynamixel2::Bus;
 use std::process::Command;
@@ -121,16 +122,6 @@ fn ctrl_c_stops_serving_and_removes_the_link() {
     );
 }
 
-/// The bound in force for the whole system, µs, read from the PM QoS device.
-fn cpu_latency_in_force() -> Option<i32> {
-    use std::io::Read;
-    let mut bytes = [0u8; 4];
-    std::fs::File::open("/dev/cpu_dma_latency")
-        .and_then(|mut f| f.read_exact(&mut bytes))
-        .ok()?;
-    Some(i32::from_ne_bytes(bytes))
-}
-
 #[test]
 fn low_latency_holds_the_cpus_awake_while_it_serves() {
     let permitted = std::fs::OpenOptions::new()
@@ -151,7 +142,7 @@ fn low_latency_holds_the_cpus_awake_while_it_serves() {
     }
     let sim = SimProcess::start_with(&["--low-latency"]);
     assert!(sim.device.starts_with("/dev/pts/"), "{}", sim.device);
-    assert_eq!(cpu_latency_in_force(), Some(0));
+    assert_eq!(in_force_us(std::path::Path::new(CPU_DMA_LATENCY)), Some(0));
     let status = sim.finish();
     assert!(status.success(), "{status}");
 }

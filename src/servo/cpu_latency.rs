@@ -22,7 +22,7 @@ pub const CPU_DMA_LATENCY: &str = "/dev/cpu_dma_latency";
 #[derive(Debug)]
 pub struct CpuLatencyRequest {
     /// Kept open: closing the file withdraws the request.
-    file: File,
+    _file: File,
     path: PathBuf,
     max_us: u32,
 }
@@ -75,14 +75,11 @@ impl CpuLatencyRequest {
         };
         // The device takes a native-endian i32; larger bounds mean "no bound".
         let value = i32::try_from(max_us).unwrap_or(i32::MAX);
-        let mut file = OpenOptions::new()
-            .read(true)
-            .write(true)
-            .open(path)
-            .map_err(fail)?;
+        // Write access is all a request needs (a udev rule may grant no more).
+        let mut file = OpenOptions::new().write(true).open(path).map_err(fail)?;
         file.write_all(&value.to_ne_bytes()).map_err(fail)?;
         Ok(CpuLatencyRequest {
-            file,
+            _file: file,
             path: path.to_path_buf(),
             max_us,
         })
@@ -98,13 +95,20 @@ impl CpuLatencyRequest {
         &self.path
     }
 
-    /// The bound in force for the whole system, µs, as the device reports it
-    /// (the smallest of all requests held), if it can be read.
-    pub fn in_force_us(&mut self) -> Option<i32> {
-        let mut bytes = [0u8; 4];
-        self.file.read_exact(&mut bytes).ok()?;
-        Some(i32::from_ne_bytes(bytes))
+    /// The bound in force for the whole system, µs (see [`in_force_us`]).
+    pub fn in_force_us(&self) -> Option<i32> {
+        in_force_us(&self.path)
     }
+}
+
+/// The bound in force for the whole system, µs, as the PM QoS device at
+/// `path` reports it (the smallest of all requests held), if it may be read.
+pub fn in_force_us(path: &Path) -> Option<i32> {
+    let mut bytes = [0u8; 4];
+    File::open(path)
+        .and_then(|mut f| f.read_exact(&mut bytes))
+        .ok()?;
+    Some(i32::from_ne_bytes(bytes))
 }
 
 #[cfg(test)]
@@ -162,7 +166,7 @@ mod tests {
     /// force while held (the kernel reports the smallest bound held).
     #[test]
     fn the_real_device_reports_the_bound_while_it_is_held() {
-        let mut req = match CpuLatencyRequest::hold(0) {
+        let req = match CpuLatencyRequest::hold(0) {
             Ok(r) => r,
             // Not permitted or not there: the error paths are tested above.
             Err(e) => {
