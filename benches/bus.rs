@@ -3,6 +3,9 @@
 //! 1 Mbps and 4 Mbps, Return Delay Time 0. The wire allows
 //! baud / (10 bits × 175 bytes) cycles per second: 14 + 5·7 bytes of Sync
 //! Write, 14 + 7 of Sync Read request, 7 replies of 15.
+//!
+//! Each baud runs with the CPUs as they are and, when this process may hold
+//! `/dev/cpu_dma_latency`, held awake as `--low-latency` holds them.
 
 use armctl::config::ArmConfig;
 use armctl::servo::cpu_latency::CpuLatencyRequest;
