@@ -337,7 +337,7 @@ fn help_documents_exit_codes_and_examples() {
     assert_eq!(code(&out), 0);
     let text = stdout(&out);
     assert!(
-        text.contains("Exit codes:") && text.contains("4  solve: a target was not reached"),
+        text.contains("Exit codes:") && text.contains("4  a target was not reached"),
         "{text}"
     );
     for sub in [

@@ -123,7 +123,7 @@ fn status_scan_torque_reboot_on_the_dry_run_bus() {
         0
     );
     let out = armctl(&["--dry-run", "torque", "on", "knee"], None);
-    assert_eq!(code(&out), 1);
+    assert_eq!(code(&out), 5, "an unknown DOF is bad input");
     assert!(stderr(&out).contains("no servo drives a DOF named `knee`"));
     assert_eq!(code(&armctl(&["--dry-run", "reboot"], None)), 0);
 }
@@ -191,7 +191,7 @@ fn ctrl_c_during_a_wait_stops_the_arm_and_exits_6() {
     let _ = std::io::Read::read_to_string(&mut err, &mut rest);
     assert_eq!(status.code(), Some(6), "{seen}{rest}");
     assert!(
-        rest.contains("interrupted; the arm was stopped where it was"),
+        rest.contains("interrupted by SIGINT (Ctrl-C); the arm was stopped where it was"),
         "{rest}"
     );
 }

@@ -223,25 +223,25 @@ fn lengths_must_be_finite_and_positive() {
         &with("length_m = 0.15", "length_m = 0"),
         "joint[1].bone.length_m",
         "length_m = 0 ",
-        "finite and > 0",
+        "must be a length from 0.0001 to 100 m",
     );
     refused(
         &with("length_m = 0.15", "length_m = -0.1"),
         "joint[1].bone.length_m",
         "length_m = -0.1",
-        "finite and > 0",
+        "must be a length from 0.0001 to 100 m",
     );
     refused(
         &with("length_m = 0.15", "length_m = nan"),
         "joint[1].bone.length_m",
         "length_m = nan",
-        "finite and > 0",
+        "must be a length from 0.0001 to 100 m",
     );
     refused(
         &with("length_m = 0.15", "length_m = inf"),
         "joint[1].bone.length_m",
         "length_m = inf",
-        "finite and > 0",
+        "must be a length from 0.0001 to 100 m",
     );
 }
 
@@ -272,7 +272,7 @@ fn every_number_must_be_finite() {
         ),
         "joint[1].offset_m",
         "offset_m",
-        "finite",
+        "distance within ±100 m",
     );
     refused(
         &with("orientation = [-1, 0, 0]", "orientation = [-inf, 0, 0]"),
@@ -287,8 +287,69 @@ fn every_number_must_be_finite() {
         ),
         "ik.tolerance_mm",
         "tolerance_mm",
-        "finite",
+        "above 0 and at most 100 mm",
     );
+}
+
+#[test]
+fn finite_but_absurd_numbers_are_refused_by_the_right_key() {
+    for (line, rule) in [
+        ("length_m = 1e308", "must be a length from"),
+        ("length_m = 5e-324", "must be a length from"),
+        ("length_m = 100.5", "must be a length from"),
+    ] {
+        refused(
+            &with("length_m = 0.15", line),
+            "joint[1].bone.length_m",
+            line,
+            rule,
+        );
+    }
+    refused(
+        &with(
+            "kind = \"hinge\"",
+            "kind = \"hinge\"\noffset_m = [1e308, 0, 0]",
+        ),
+        "joint[1].offset_m",
+        "offset_m",
+        "distance within ±100 m",
+    );
+    refused(
+        &with(
+            "movable = \"servo-driven\"",
+            "movable = \"servo-driven\"\ntolerance_mm = 1e308",
+        ),
+        "ik.tolerance_mm",
+        "tolerance_mm",
+        "at most 100 mm",
+    );
+    refused(
+        &with(
+            "movable = \"servo-driven\"",
+            "movable = \"servo-driven\"\npointer = [0, 0, 0]",
+        ),
+        "ik.pointer",
+        "pointer",
+        "not all zero",
+    );
+}
+
+#[test]
+fn huge_direction_vectors_are_directions() {
+    // Only the direction of these matters: 1e308 along x is +x, not an
+    // overflow to infinity (or to "the zero vector").
+    let cfg = load(&with(
+        "movable = \"servo-driven\"",
+        "movable = \"servo-driven\"\npointer = [1e308, 0, 0]",
+    ))
+    .unwrap_or_else(|e| panic!("{e}"));
+    assert!((cfg.ik.pointer_local - glam::DVec3::X).length() < 1e-12);
+    let cfg = load(&with("direction = [0, 0, 1]", "direction = [0, 0, 1e308]"))
+        .unwrap_or_else(|e| panic!("{e}"));
+    let plain = load(BASE).unwrap_or_else(|e| panic!("{e}"));
+    let (a, b) = (cfg.skeleton.home_pose(), plain.skeleton.home_pose());
+    let tip = |c: &armctl::config::ArmConfig, p| c.skeleton.forward(p).tip(c.ik.effector);
+    assert!((tip(&cfg, &a) - tip(&plain, &b)).length() < 1e-12);
 }
 
 #[test]

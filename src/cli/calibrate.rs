@@ -332,7 +332,11 @@ fn check(config: &ArmConfig, target: &Target, out: &mut dyn Write) -> anyhow::Re
         arm.command(&start)?;
         arm.wait(Duration::from_secs(3), &never)?;
         let answer = match lines.recv() {
-            Ok(Some(a)) => a.trim().to_lowercase(),
+            Ok(Some(a)) => a
+                .text
+                .unwrap_or_else(|e| format!("({e})"))
+                .trim()
+                .to_lowercase(),
             _ => return Ok(interrupted("calibrate check")),
         };
         match answer.as_str() {

@@ -4,7 +4,7 @@
 use armctl::config::{ArmConfig, Port};
 use armctl::servo::cpu_latency::{CpuLatencyError, CpuLatencyRequest};
 use armctl::servo::simulated::simulated_chain;
-use armctl::servo::{Arm, ArmError, Dynamixel2Bus, ServoBus};
+use armctl::servo::{Arm, Dynamixel2Bus, ServoBus};
 use armctl_sim::serve::{Clock, Server};
 use std::path::{Path, PathBuf};
 
@@ -145,25 +145,6 @@ pub(crate) fn arm(
     Ok((arm, link.held))
 }
 
-/// The exit code for an error: servo faults, port problems, or a plain failure.
-pub(crate) fn exit_code(err: &anyhow::Error) -> u8 {
-    if err.downcast_ref::<PortError>().is_some() {
-        return super::exit::PORT;
-    }
-    if err.downcast_ref::<CpuLatencyError>().is_some() {
-        return super::exit::HOST;
-    }
-    match err.downcast_ref::<ArmError>() {
-        Some(
-            ArmError::Missing { .. }
-            | ArmError::ModelMismatch { .. }
-            | ArmError::Hardware(_)
-            | ArmError::LimitsNeedTorqueOff { .. },
-        ) => super::exit::SERVO,
-        _ => super::exit::FAILURE,
-    }
-}
-
 /// Ids of the servos driving these DOFs (all if the list is empty).
 pub(crate) fn ids_of<B: ServoBus>(
     arm: &Arm<B>,
@@ -180,10 +161,11 @@ pub(crate) fn ids_of<B: ServoBus>(
             .find(|s| &s.dof_name == name)
             .ok_or_else(|| {
                 let names: Vec<&str> = arm.servos().iter().map(|s| s.dof_name.as_str()).collect();
-                anyhow::anyhow!(
-                    "no servo drives a DOF named `{name}` (servo DOFs: {})",
+                super::exit::BadInput(format!(
+                    "no servo drives a DOF named `{}` (servo DOFs: {}); nothing was sent",
+                    super::text::quoted(name),
                     names.join(", ")
-                )
+                ))
             })?;
         ids.push(s.spec.id);
     }

@@ -2,20 +2,20 @@
 //! follow the motion to the end.
 
 use super::connect::{self, Target};
-use super::exit::{self, Outcome};
-use super::parse;
+use super::exit::{self, BadInput, Outcome};
 use super::table::{Align, Table};
+use super::{input, parse, signals};
 use armctl::config::ArmConfig;
 use armctl::ik::{Goal, Options, Solution, SolverKind};
-use armctl::servo::{Arm, CommandReport, Dynamixel2Bus, WaitOutcome};
+use armctl::servo::{Arm, CommandReport, Dynamixel2Bus, WaitOutcome, HEALTH_CHECK_PERIOD};
 use armctl::skeleton::Pose;
 use armctl::units::{m_to_mm, rad_to_deg};
 use glam::DVec3;
 use serde_json::{json, Map, Value};
-use std::io::{BufRead, Write};
+use std::io::Write;
 use std::process::ExitCode;
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::Arc;
+use std::sync::atomic::AtomicBool;
+use std::sync::mpsc;
 use std::time::{Duration, Instant};
 
 #[derive(Debug, clap::Args)]
@@ -66,12 +66,44 @@ pub(crate) struct PoseArgs {
     svg: Option<std::path::PathBuf>,
 }
 
-/// A Ctrl-C flag, set up once.
-fn interrupt_flag() -> anyhow::Result<Arc<AtomicBool>> {
-    let flag = Arc::new(AtomicBool::new(false));
-    let f = flag.clone();
-    ctrlc::set_handler(move || f.store(true, Ordering::Relaxed))?;
-    Ok(flag)
+/// The longest `--timeout` taken: a day. Longer is a typo, not a wait.
+const MAX_TIMEOUT_S: f64 = 86_400.0;
+
+/// How often a stream looks at the signal flag while it waits for a line.
+const SIGNAL_POLL: Duration = Duration::from_millis(20);
+
+/// `--timeout`, checked before anything is sent.
+fn timeout_of(seconds: f64) -> Result<Duration, BadInput> {
+    if seconds.is_finite() && seconds > 0.0 && seconds <= MAX_TIMEOUT_S {
+        Ok(Duration::from_secs_f64(seconds))
+    } else {
+        Err(BadInput(format!(
+            "--timeout must be a number of seconds above 0 and at most {MAX_TIMEOUT_S} (a day), got {seconds}; nothing was sent"
+        )))
+    }
+}
+
+/// `--svg FILE`, checked before anything is sent.
+fn check_svg_path(path: Option<&std::path::Path>) -> Result<(), BadInput> {
+    match path {
+        Some(p) => armctl::export::check_writable(p).map_err(|e| {
+            BadInput(format!(
+                "--svg {}: cannot write there: {e}; nothing was sent",
+                p.display()
+            ))
+        }),
+        None => Ok(()),
+    }
+}
+
+/// After a signal: the arm stopped where it is, exit 6.
+fn interrupted<B: armctl::servo::ServoBus>(arm: &mut Arm<B>) -> anyhow::Result<ExitCode> {
+    arm.stop()?;
+    eprintln!(
+        "error: interrupted by {}; the arm was stopped where it was",
+        signals::name()
+    );
+    Ok(ExitCode::from(exit::INTERRUPTED))
 }
 
 fn goals_json(config: &ArmConfig, report: &CommandReport) -> Value {
@@ -159,16 +191,26 @@ struct Measured {
     outcome: WaitOutcome,
     effector: DVec3,
     error_m: f64,
+    /// What whole ticks alone can account for, see [`resolution_m`].
+    resolution_m: f64,
+}
+
+impl Measured {
+    /// Whether the servos arrived with the effector within the tolerance,
+    /// give or take what whole ticks account for.
+    fn reached(&self, tolerance_m: f64) -> bool {
+        self.outcome == WaitOutcome::Arrived && self.error_m <= tolerance_m + self.resolution_m
+    }
 }
 
 fn follow(
     arm: &mut Arm<Dynamixel2Bus>,
     config: &ArmConfig,
     goal: &Goal,
-    timeout: f64,
+    timeout: Duration,
     stop: &AtomicBool,
 ) -> anyhow::Result<Measured> {
-    let outcome = arm.wait(Duration::from_secs_f64(timeout.max(0.0)), stop)?;
+    let outcome = arm.wait(timeout, stop)?;
     let pose = arm.read_pose(&config.skeleton.home_pose())?;
     let effector = config.skeleton.forward(&pose).tip(config.ik.effector);
     let d = goal.target();
@@ -185,14 +227,39 @@ fn follow(
         outcome,
         effector,
         error_m,
+        resolution_m: resolution_m(config, &pose, effector),
     })
+}
+
+/// How far the effector can be from where the solver put it only because
+/// every servo sits on a whole tick: half a tick on each servo-driven DOF,
+/// times that DOF's joint's distance to the effector, summed (a bound).
+fn resolution_m(config: &ArmConfig, pose: &Pose, effector: DVec3) -> f64 {
+    let frames = config.skeleton.forward(pose);
+    let half_tick_rad = std::f64::consts::PI / armctl::servo::TICKS_PER_TURN;
+    config
+        .skeleton
+        .dofs()
+        .iter()
+        .filter(|d| d.servo.is_some())
+        .map(|d| half_tick_rad * (effector - frames.joint(d.joint).position_m).length())
+        .sum()
+}
+
+fn outcome_name(outcome: WaitOutcome) -> &'static str {
+    match outcome {
+        WaitOutcome::Arrived => "arrived",
+        WaitOutcome::TimedOut => "timed out",
+        WaitOutcome::Interrupted => "interrupted",
+    }
 }
 
 fn wait_json(m: &Measured) -> Value {
     json!({
-        "outcome": match m.outcome { WaitOutcome::Arrived => "arrived", WaitOutcome::TimedOut => "timed out", WaitOutcome::Interrupted => "interrupted" },
+        "outcome": outcome_name(m.outcome),
         "measured_effector": m.effector.to_array(),
         "measured_error_mm": m_to_mm(m.error_m),
+        "resolution_mm": m_to_mm(m.resolution_m),
     })
 }
 
@@ -205,27 +272,36 @@ pub(crate) fn run_reach(
     json_out: bool,
     out: &mut dyn Write,
 ) -> anyhow::Result<ExitCode> {
+    // Every argument is checked before the bus is opened.
     let tolerance_m = match args.tolerance_mm {
         None => config.ik.tolerance_m,
-        Some(t) if t.is_finite() && t > 0.0 => armctl::units::mm_to_m(t),
+        Some(t) if t.is_finite() && t > 0.0 && t <= armctl::config::MAX_TOLERANCE_MM => {
+            armctl::units::mm_to_m(t)
+        }
         Some(t) => {
-            eprintln!("error: --tolerance-mm must be finite and > 0, got {t}");
-            return Ok(ExitCode::from(exit::BAD_INPUT));
+            return Err(BadInput(format!(
+                "--tolerance-mm must be above 0 and at most {} mm, got {t}; nothing was sent",
+                armctl::config::MAX_TOLERANCE_MM
+            ))
+            .into())
         }
     };
     let stream = args.target.len() == 1 && args.target[0] == "-";
+    if stream && (args.wait || args.svg.is_some()) {
+        return Err(BadInput(
+            "--wait and --svg are for one target; a stream (`-`) sends each target as its line comes and watches the servos between lines; nothing was sent"
+                .into(),
+        )
+        .into());
+    }
     let single = if stream {
         None
     } else {
-        match parse::target(&args.target.join(" ")) {
-            Ok(t) => Some(t),
-            Err(e) => {
-                eprintln!("error: {e}");
-                return Ok(ExitCode::from(exit::BAD_INPUT));
-            }
-        }
+        Some(parse::target(&args.target.join(" ")).map_err(BadInput)?)
     };
-    let stop = interrupt_flag()?;
+    let timeout = timeout_of(args.timeout)?;
+    check_svg_path(args.svg.as_deref())?;
+    let stop = signals::catch()?;
     let (mut arm, _sim) = connect::arm(config, target)?;
     let chain = config.chain()?;
     let options = Options {
@@ -233,54 +309,99 @@ pub(crate) fn run_reach(
         max_passes: config.ik.max_passes,
         extensions: true,
     };
-    let mut solver = SolverKind::Improved.build();
-    let mut current = arm.read_pose(&config.skeleton.home_pose())?;
+    let mut reacher = Reacher {
+        config,
+        chain: &chain,
+        options,
+        solver: SolverKind::Improved.build(),
+        aim,
+        json_out,
+        current: arm.read_pose(&config.skeleton.home_pose())?,
+        outcome: Outcome::default(),
+    };
     arm.set_torque(true, None)?;
-    let mut outcome = Outcome::default();
+    match single {
+        Some(t) => reacher.one(&mut arm, t, args, timeout, stop, out),
+        None => reacher.stream(&mut arm, out),
+    }
+}
 
-    let mut handle = |t: DVec3,
-                      n: Option<usize>,
-                      current: &mut Pose,
-                      out: &mut dyn Write,
-                      outcome: &mut Outcome|
-     -> anyhow::Result<bool> {
-        let goal = if aim { Goal::Aim(t) } else { Goal::Reach(t) };
-        let t0 = Instant::now();
-        let sol = solver.solve(&chain, goal, current, &options)?;
-        let micros = t0.elapsed().as_secs_f64() * 1e6;
-        let report = arm.command(&sol.pose)?;
-        outcome.not_reached |= !sol.reached;
-        if let (Some(path), false) = (&args.svg, stream) {
-            let title = format!(
-                "{}: {} ({:.3}, {:.3}, {:.3}) m, from the present pose",
-                config.name,
-                if aim { "point at" } else { "reach" },
-                t.x,
-                t.y,
-                t.z
-            );
-            super::render::write_svg(config, path, Some(current), &sol.pose, Some(t), title)?;
-        }
-        let measured = if args.wait && !stream {
-            Some(follow(&mut arm, config, &goal, args.timeout, &stop)?)
+/// What `reach`/`point` keep from one target to the next.
+struct Reacher<'a> {
+    config: &'a ArmConfig,
+    chain: &'a armctl::ik::Chain,
+    options: Options,
+    solver: Box<dyn armctl::ik::Solver>,
+    aim: bool,
+    json_out: bool,
+    /// Where the arm was sent last: the next solve starts here.
+    current: Pose,
+    outcome: Outcome,
+}
+
+/// One target solved and sent.
+struct Sent {
+    goal: Goal,
+    solution: Solution,
+    micros: f64,
+    report: CommandReport,
+}
+
+impl Reacher<'_> {
+    /// Solves for `t` from the present goal and sends the answer in one Sync
+    /// Write; a refusal (a servo's recorded fault) stops the arm.
+    fn send(&mut self, arm: &mut Arm<Dynamixel2Bus>, t: DVec3) -> anyhow::Result<Sent> {
+        let goal = if self.aim {
+            Goal::Aim(t)
         } else {
-            None
+            Goal::Reach(t)
         };
-        if json_out {
-            let mut o = solution_json(config, t, aim, &sol, micros);
-            if let Some(n) = n {
+        let t0 = Instant::now();
+        let solution = self
+            .solver
+            .solve(self.chain, goal, &self.current, &self.options)?;
+        let micros = t0.elapsed().as_secs_f64() * 1e6;
+        let report = match arm.command(&solution.pose) {
+            Ok(r) => r,
+            Err(e) => return Err(arm.halt_for(e).into()),
+        };
+        self.outcome.not_reached |= !solution.reached;
+        Ok(Sent {
+            goal,
+            solution,
+            micros,
+            report,
+        })
+    }
+
+    /// The result line of one target.
+    fn print(
+        &self,
+        sent: &Sent,
+        line: Option<usize>,
+        measured: Option<&Measured>,
+        out: &mut dyn Write,
+    ) -> anyhow::Result<()> {
+        let (config, sol, t) = (self.config, &sent.solution, sent.goal.target());
+        if self.json_out {
+            let mut o = solution_json(config, t, self.aim, sol, sent.micros);
+            if let Some(n) = line {
                 o.insert("line".into(), json!(n));
             }
-            o.insert("servos".into(), goals_json(config, &report));
-            if let Some(m) = &measured {
+            o.insert("servos".into(), goals_json(config, &sent.report));
+            if let Some(m) = measured {
+                o.insert(
+                    "reached".into(),
+                    json!(sol.reached && m.reached(self.options.tolerance_m)),
+                );
                 o.insert("wait".into(), wait_json(m));
             }
             writeln!(out, "{}", Value::Object(o))?;
         } else {
-            let line = n.map_or_else(String::new, |n| format!("line {n}: "));
+            let prefix = line.map_or_else(String::new, |n| format!("line {n}: "));
             writeln!(
                 out,
-                "{line}target {:.4} {:.4} {:.4} m: {} (solved to {:.4} mm, JTmpRoot {}), sent in one sync write",
+                "{prefix}target {:.4} {:.4} {:.4} m: {} (solved to {:.4} mm, JTmpRoot {}), sent in one sync write",
                 t.x,
                 t.y,
                 t.z,
@@ -288,55 +409,137 @@ pub(crate) fn run_reach(
                 m_to_mm(sol.error_m),
                 config.skeleton.joint(sol.tmp_root).name
             )?;
-            if !stream {
-                print_goals(out, config, &report)?;
+            if line.is_none() {
+                print_goals(out, config, &sent.report)?;
             }
-            if let Some(m) = &measured {
+            if let Some(m) = measured {
                 writeln!(
                     out,
-                    "after the move ({:?}): measured error {:.3} mm",
-                    m.outcome,
-                    m_to_mm(m.error_m)
+                    "after the move ({}): measured error {:.3} mm{}",
+                    outcome_name(m.outcome),
+                    m_to_mm(m.error_m),
+                    if m.outcome == WaitOutcome::TimedOut {
+                        "; the arm was stopped where it was"
+                    } else {
+                        ""
+                    }
                 )?;
             }
         }
         out.flush()?;
-        *current = sol.pose;
-        Ok(measured.is_some_and(|m| m.outcome == WaitOutcome::Interrupted))
-    };
-
-    if let Some(t) = single {
-        if handle(t, None, &mut current, out, &mut outcome)? {
-            eprintln!("error: interrupted; the arm was stopped where it was");
-            return Ok(ExitCode::from(exit::INTERRUPTED));
-        }
-        return Ok(outcome.code());
+        Ok(())
     }
-    for (i, line) in std::io::stdin().lock().lines().enumerate() {
-        if stop.load(Ordering::Relaxed) {
-            arm.stop()?;
-            eprintln!("error: interrupted; the arm was stopped where it was");
-            return Ok(ExitCode::from(exit::INTERRUPTED));
+
+    /// One target from the command line, followed with `--wait`.
+    fn one(
+        &mut self,
+        arm: &mut Arm<Dynamixel2Bus>,
+        t: DVec3,
+        args: &ReachArgs,
+        timeout: Duration,
+        stop: &AtomicBool,
+        out: &mut dyn Write,
+    ) -> anyhow::Result<ExitCode> {
+        let start = self.current.clone();
+        let sent = self.send(arm, t)?;
+        if let Some(path) = &args.svg {
+            let title = format!(
+                "{}: {} ({:.3}, {:.3}, {:.3}) m, from the present pose",
+                self.config.name,
+                if self.aim { "point at" } else { "reach" },
+                t.x,
+                t.y,
+                t.z
+            );
+            super::render::write_svg(
+                self.config,
+                path,
+                Some(&start),
+                &sent.solution.pose,
+                Some(t),
+                title,
+            )?;
         }
-        let n = i + 1;
-        let line = line?;
-        if line.trim().is_empty() || line.trim_start().starts_with('#') {
-            continue;
-        }
-        match parse::target(&line) {
-            Ok(t) => {
-                handle(t, Some(n), &mut current, out, &mut outcome)?;
+        let measured = if args.wait {
+            Some(follow(arm, self.config, &sent.goal, timeout, stop)?)
+        } else {
+            None
+        };
+        self.print(&sent, None, measured.as_ref(), out)?;
+        match measured.map(|m| m.outcome) {
+            Some(WaitOutcome::Interrupted) => {
+                eprintln!(
+                    "error: interrupted by {}; the arm was stopped where it was",
+                    signals::name()
+                );
+                Ok(ExitCode::from(exit::INTERRUPTED))
             }
-            Err(e) => {
-                outcome.bad_input = true;
-                eprintln!("error: line {n}: {e}; nothing sent");
-                if json_out {
-                    writeln!(out, "{}", json!({"line": n, "error": e}))?;
+            Some(WaitOutcome::TimedOut) => {
+                eprintln!(
+                    "error: the servos had not arrived after {} s; the arm was stopped where it was",
+                    timeout.as_secs_f64()
+                );
+                self.outcome.timed_out = true;
+                Ok(self.outcome.code())
+            }
+            // A signal that came after the goal was sent still stops the arm.
+            _ if signals::raised() => interrupted(arm),
+            _ => Ok(self.outcome.code()),
+        }
+    }
+
+    /// Targets from stdin, one Sync Write each; the servos' health is read
+    /// every [`HEALTH_CHECK_PERIOD`] whether lines come or not, and a signal
+    /// is acted on within [`SIGNAL_POLL`], even while no line comes.
+    fn stream(
+        &mut self,
+        arm: &mut Arm<Dynamixel2Bus>,
+        out: &mut dyn Write,
+    ) -> anyhow::Result<ExitCode> {
+        let lines = input::stdin_lines();
+        let mut checked = Instant::now();
+        loop {
+            if signals::raised() {
+                return interrupted(arm);
+            }
+            if checked.elapsed() >= HEALTH_CHECK_PERIOD {
+                checked = Instant::now();
+                if let Err(e) = arm.check_health() {
+                    return Err(arm.halt_for(e).into());
+                }
+            }
+            let until_check = HEALTH_CHECK_PERIOD.saturating_sub(checked.elapsed());
+            let line = match lines.recv_timeout(until_check.min(SIGNAL_POLL)) {
+                Ok(Some(line)) => line,
+                Ok(None) | Err(mpsc::RecvTimeoutError::Disconnected) => break,
+                Err(mpsc::RecvTimeoutError::Timeout) => continue,
+            };
+            if line.is_blank_or_comment() {
+                continue;
+            }
+            let n = line.number;
+            match line.text.and_then(|text| parse::target(&text)) {
+                Ok(t) => {
+                    let sent = self.send(arm, t)?;
+                    self.print(&sent, Some(n), None, out)?;
+                    self.current = sent.solution.pose;
+                }
+                Err(e) => {
+                    self.outcome.bad_input = true;
+                    eprintln!("error: line {n}: {e}; nothing sent");
+                    if self.json_out {
+                        writeln!(out, "{}", json!({"line": n, "error": e}))?;
+                    }
                 }
             }
         }
+        // The last goals are where the stream left the arm: make sure it got
+        // there healthy before saying so.
+        if let Err(e) = arm.check_health() {
+            return Err(arm.halt_for(e).into());
+        }
+        Ok(self.outcome.code())
     }
-    Ok(outcome.code())
 }
 
 /// `pose`.
@@ -348,10 +551,18 @@ pub(crate) fn run_pose(
     out: &mut dyn Write,
 ) -> anyhow::Result<ExitCode> {
     if !args.home && args.angles.is_empty() {
-        eprintln!("error: name DOFs to move (NAME=DEG ...) or give --home");
-        return Ok(ExitCode::from(exit::BAD_INPUT));
+        return Err(BadInput("name DOFs to move (NAME=DEG ...) or give --home".into()).into());
     }
-    let stop = interrupt_flag()?;
+    let timeout = timeout_of(args.timeout)?;
+    check_svg_path(args.svg.as_deref())?;
+    // The angles are checked against the names and limits before the bus
+    // is opened.
+    let mut named = config.skeleton.home_pose();
+    for a in &args.angles {
+        parse::assignment(&config.skeleton, &mut named, a)
+            .map_err(|e| BadInput(format!("{e}; nothing sent")))?;
+    }
+    let stop = signals::catch()?;
     let (mut arm, _sim) = connect::arm(config, target)?;
     let mut pose = if args.home {
         config.skeleton.home_pose()
@@ -359,14 +570,15 @@ pub(crate) fn run_pose(
         arm.read_pose(&config.skeleton.home_pose())?
     };
     for a in &args.angles {
-        if let Err(e) = parse::assignment(&config.skeleton, &mut pose, a) {
-            eprintln!("error: {e}; nothing sent");
-            return Ok(ExitCode::from(exit::BAD_INPUT));
-        }
+        parse::assignment(&config.skeleton, &mut pose, a)
+            .map_err(|e| BadInput(format!("{e}; nothing sent")))?;
     }
     let present = arm.read_pose(&config.skeleton.home_pose())?;
     arm.set_torque(true, None)?;
-    let report = arm.command(&pose)?;
+    let report = match arm.command(&pose) {
+        Ok(r) => r,
+        Err(e) => return Err(arm.halt_for(e).into()),
+    };
     if let Some(path) = &args.svg {
         super::render::write_svg(
             config,
@@ -378,8 +590,7 @@ pub(crate) fn run_pose(
         )?;
     }
     let measured = if args.wait {
-        let outcome = arm.wait(Duration::from_secs_f64(args.timeout.max(0.0)), &stop)?;
-        Some(outcome)
+        Some(arm.wait(timeout, stop)?)
     } else {
         None
     };
@@ -396,9 +607,22 @@ pub(crate) fn run_pose(
             writeln!(out, "after the move: {m:?}")?;
         }
     }
-    if measured == Some(WaitOutcome::Interrupted) {
-        eprintln!("error: interrupted; the arm was stopped where it was");
-        return Ok(ExitCode::from(exit::INTERRUPTED));
+    match measured {
+        Some(WaitOutcome::Interrupted) => {
+            eprintln!(
+                "error: interrupted by {}; the arm was stopped where it was",
+                signals::name()
+            );
+            Ok(ExitCode::from(exit::INTERRUPTED))
+        }
+        Some(WaitOutcome::TimedOut) => {
+            eprintln!(
+                "error: the servos had not arrived after {} s; the arm was stopped where it was",
+                timeout.as_secs_f64()
+            );
+            Ok(ExitCode::from(exit::TIMED_OUT))
+        }
+        _ if signals::raised() => interrupted(&mut arm),
+        _ => Ok(ExitCode::SUCCESS),
     }
-    Ok(ExitCode::SUCCESS)
 }

@@ -1,54 +1,136 @@
-//! Exit codes, documented in `armctl --help`.
+//! Exit codes: one table, one meaning each, printed by `armctl --help` and
+//! copied into the README (a test keeps the two the same), and the one place
+//! that turns an error into its code.
 
+use super::connect::PortError;
+use armctl::config::ConfigError;
+use armctl::servo::cpu_latency::CpuLatencyError;
+use armctl::servo::ArmError;
 use std::process::ExitCode;
 
-/// Everything worked (for `solve`: every target was reached).
+/// Everything worked.
 pub(crate) const OK: u8 = 0;
-/// A failure at run time: reading input or writing output failed.
+/// A failure at run time that no one servo is to blame for.
 pub(crate) const FAILURE: u8 = 1;
 /// The command line was not understood (clap's own code).
 #[allow(dead_code)]
 pub(crate) const USAGE: u8 = 2;
-/// The config file is invalid or unreadable.
+/// The config or calibration file is invalid or unreadable.
 pub(crate) const CONFIG: u8 = 3;
-/// `solve`: a target was not reached within the tolerance (the pose that
-/// leans toward it is still printed).
+/// A target was not reached within the tolerance.
 pub(crate) const NOT_REACHED: u8 = 4;
-/// Bad input: a value on the command line or a line on stdin was rejected
-/// (a stream goes on with the next line).
+/// Bad input: an argument value or a line on stdin was rejected.
 pub(crate) const BAD_INPUT: u8 = 5;
-
-/// Ctrl-C during a move: the motion was stopped where it was.
+/// A signal (or end of input before a step completed) stopped the command.
 pub(crate) const INTERRUPTED: u8 = 6;
-/// A servo fault: a configured servo missing, the wrong model, a hardware
-/// error, or limits that cannot be written with torque on.
+/// A servo fault.
 pub(crate) const SERVO: u8 = 7;
-/// The serial port could not be opened (missing, busy, not permitted).
+/// The serial port could not be opened.
 pub(crate) const PORT: u8 = 8;
-/// `--low-latency` could not hold the CPUs awake (no permission on
-/// `/dev/cpu_dma_latency`, or no such device).
+/// `--low-latency` could not hold the CPUs awake.
 pub(crate) const HOST: u8 = 9;
+/// `--wait` ran out of time before the servos arrived.
+pub(crate) const TIMED_OUT: u8 = 10;
 
-/// The text for `--help`.
-pub(crate) const HELP: &str = "\
-Exit codes:
-  0  success (solve: every target reached)
-  1  run-time failure (reading input or writing output)
-  2  the command line was not understood
-  3  the config file is invalid or unreadable
-  4  solve: a target was not reached within the tolerance
-  5  bad input: an argument value or a line on stdin was rejected
-     (streams go on with the next line)
-  6  interrupted by Ctrl-C during a move (the arm was stopped where it was)
-  7  servo fault: a configured servo missing, a model mismatch, a hardware
-     error (run `armctl reboot`), or limits not writable with torque on
-  8  the serial port could not be opened (see `armctl ports`)
-  9  --low-latency: /dev/cpu_dma_latency could not be held (permission?)";
+/// Every code with its meaning, as `--help` and the README give them.
+pub(crate) const TABLE: [(u8, &str); 11] = [
+    (OK, "success"),
+    (
+        FAILURE,
+        "run-time failure no one servo is to blame for: the port failed while in use, \
+         reading input or writing output failed",
+    ),
+    (USAGE, "the command line was not understood"),
+    (
+        CONFIG,
+        "the config or the calibration file is invalid or unreadable",
+    ),
+    (
+        NOT_REACHED,
+        "a target was not reached within the tolerance (the leaning pose is still sent or printed)",
+    ),
+    (
+        BAD_INPUT,
+        "bad input: an argument value or a line on stdin was rejected and nothing was sent \
+         for it (a stream goes on with the next line)",
+    ),
+    (
+        INTERRUPTED,
+        "interrupted: SIGINT (Ctrl-C), SIGTERM, SIGHUP or SIGQUIT stopped the arm where it \
+         was, or input ended before a calibration or set-up step completed",
+    ),
+    (
+        SERVO,
+        "servo fault: a servo missing, silent or garbled after the retries, the wrong model, \
+         a hardware error (`armctl reboot`), torque off or refused, or limits not writable \
+         with torque on; every servo still answering was stopped where it was",
+    ),
+    (
+        PORT,
+        "the serial port could not be opened: missing, busy (held by another program), \
+         not permitted",
+    ),
+    (
+        HOST,
+        "--low-latency could not hold /dev/cpu_dma_latency (not permitted, or no such device)",
+    ),
+    (
+        TIMED_OUT,
+        "--wait timed out before the servos arrived; the arm was stopped where it was",
+    ),
+];
 
-/// Combines the outcome of many items: bad input outranks not reached.
+/// The text for `--help`: the table, each meaning wrapped under its code.
+pub(crate) fn help() -> String {
+    let mut s = String::from("Exit codes:");
+    for (code, meaning) in TABLE {
+        let mut line = format!("\n  {code:>2}  ");
+        let mut width = line.len() - 1;
+        for word in meaning.split(' ') {
+            if width + word.len() > 78 && width > 6 {
+                line.push_str("\n      ");
+                width = 6;
+            }
+            line.push_str(word);
+            line.push(' ');
+            width += word.len() + 1;
+        }
+        s.push_str(line.trim_end());
+    }
+    s
+}
+
+/// A rejected argument or input value: exit 5, nothing was sent.
+#[derive(Debug, thiserror::Error)]
+#[error("{0}")]
+pub(crate) struct BadInput(pub(crate) String);
+
+/// The exit code for an error.
+pub(crate) fn code_for(err: &anyhow::Error) -> u8 {
+    if err.downcast_ref::<PortError>().is_some() {
+        return PORT;
+    }
+    if err.downcast_ref::<CpuLatencyError>().is_some() {
+        return HOST;
+    }
+    if err.downcast_ref::<BadInput>().is_some() {
+        return BAD_INPUT;
+    }
+    if err.downcast_ref::<ConfigError>().is_some() {
+        return CONFIG;
+    }
+    match err.downcast_ref::<ArmError>() {
+        Some(e) if e.is_servo_fault() => SERVO,
+        _ => FAILURE,
+    }
+}
+
+/// Combines the outcome of many items: bad input outranks a timeout, which
+/// outranks not reached.
 #[derive(Debug, Clone, Copy, Default)]
 pub(crate) struct Outcome {
     pub(crate) bad_input: bool,
+    pub(crate) timed_out: bool,
     pub(crate) not_reached: bool,
 }
 
@@ -56,10 +138,27 @@ impl Outcome {
     pub(crate) fn code(self) -> ExitCode {
         ExitCode::from(if self.bad_input {
             BAD_INPUT
+        } else if self.timed_out {
+            TIMED_OUT
         } else if self.not_reached {
             NOT_REACHED
         } else {
             OK
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_code_once_in_order_and_help_fits_a_terminal() {
+        for (i, (code, _)) in TABLE.iter().enumerate() {
+            assert_eq!(usize::from(*code), i);
+        }
+        let text = help();
+        assert!(text.lines().all(|l| l.chars().count() <= 80), "{text}");
+        assert!(text.contains("\n  10  --wait timed out"));
     }
 }

@@ -2,11 +2,12 @@
 
 use super::exit::Outcome;
 use super::parse::{self, fixed};
+use super::text::quoted;
 use armctl::config::ArmConfig;
 use armctl::skeleton::Pose;
 use armctl::units::rad_to_deg;
 use serde_json::{json, Map, Value};
-use std::io::{BufRead, Write};
+use std::io::Write;
 use std::process::ExitCode;
 
 #[derive(Debug, clap::Args)]
@@ -59,16 +60,55 @@ fn print_human(
     )
 }
 
+/// A JSON object's members in order, duplicates kept (serde_json's map
+/// would silently keep only the last of two equal keys).
+struct Members(Vec<(String, Value)>);
+
+impl<'de> serde::Deserialize<'de> for Members {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Members, D::Error> {
+        struct Visit;
+        impl<'de> serde::de::Visitor<'de> for Visit {
+            type Value = Members;
+            fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                f.write_str("a JSON object of DOF names to degrees, e.g. {\"elbow_flex\": 45}")
+            }
+            fn visit_map<A: serde::de::MapAccess<'de>>(
+                self,
+                mut map: A,
+            ) -> Result<Members, A::Error> {
+                let mut members = Vec::new();
+                while let Some(entry) = map.next_entry::<String, Value>()? {
+                    members.push(entry);
+                }
+                Ok(Members(members))
+            }
+        }
+        d.deserialize_map(Visit)
+    }
+}
+
 fn pose_from_json(config: &ArmConfig, text: &str) -> Result<Pose, String> {
-    let value: Value = serde_json::from_str(text).map_err(|e| format!("not JSON: {e}"))?;
-    let obj = value
-        .as_object()
-        .ok_or("expected a JSON object of DOF names to degrees, e.g. {\"elbow_flex\": 45}")?;
+    let Members(members) = serde_json::from_str(text).map_err(|e| {
+        if e.is_syntax() || e.is_eof() {
+            format!("not JSON: {e}")
+        } else {
+            e.to_string()
+        }
+    })?;
     let mut pose = config.skeleton.home_pose();
-    for (name, v) in obj {
-        let deg = v
-            .as_f64()
-            .ok_or_else(|| format!("{name}: `{v}` is not a number of degrees"))?;
+    let mut seen: Vec<&str> = Vec::with_capacity(members.len());
+    for (name, v) in &members {
+        if seen.contains(&name.as_str()) {
+            return Err(format!("`{}` is given twice", quoted(name)));
+        }
+        seen.push(name);
+        let deg = v.as_f64().ok_or_else(|| {
+            format!(
+                "{}: `{}` is not a number of degrees",
+                quoted(name),
+                quoted(&v.to_string())
+            )
+        })?;
         parse::set_angle(&config.skeleton, &mut pose, name, deg)?;
     }
     Ok(pose)
@@ -82,14 +122,13 @@ pub(crate) fn run(
 ) -> anyhow::Result<ExitCode> {
     if args.angles.len() == 1 && args.angles[0] == "-" {
         let mut outcome = Outcome::default();
-        let stdin = std::io::stdin();
-        for (i, line) in stdin.lock().lines().enumerate() {
-            let n = i + 1;
-            let line = line?;
-            if line.trim().is_empty() {
+        let lines = super::input::stdin_lines();
+        while let Ok(Some(line)) = lines.recv() {
+            let n = line.number;
+            if line.is_blank_or_comment() {
                 continue;
             }
-            match pose_from_json(config, &line) {
+            match line.text.and_then(|text| pose_from_json(config, &text)) {
                 Ok(pose) if json_out => writeln!(out, "{}", result_json(config, &pose, Some(n)))?,
                 Ok(pose) => print_human(config, &pose, Some(n), out)?,
                 Err(e) => {
@@ -111,6 +150,7 @@ pub(crate) fn run(
             return Ok(Outcome {
                 bad_input: true,
                 not_reached: false,
+                ..Outcome::default()
             }
             .code());
         }

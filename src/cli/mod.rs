@@ -16,9 +16,11 @@ mod render;
 mod scan;
 mod servos;
 mod setup;
+mod signals;
 mod sim;
 mod solve;
 mod table;
+mod text;
 mod trace;
 
 use armctl::config::{ArmConfig, DEFAULT_CONFIG};
@@ -34,7 +36,7 @@ use std::process::ExitCode;
 /// kinematics with their improved CCD. Targets are metres in the arm's base
 /// frame (x forward, y left, z up).
 #[derive(Debug, Parser)]
-#[command(name = "armctl", version, after_help = exit::HELP)]
+#[command(name = "armctl", version, after_help = exit::help())]
 pub(crate) struct Cli {
     /// The arm's config file.
     #[arg(short, long, global = true, value_name = "PATH", default_value = DEFAULT_CONFIG)]
@@ -333,7 +335,7 @@ fn finish(result: anyhow::Result<ExitCode>) -> ExitCode {
         Err(e) if is_broken_pipe(&e) => ExitCode::SUCCESS,
         Err(e) => {
             report(&e);
-            ExitCode::from(connect::exit_code(&e))
+            ExitCode::from(exit::code_for(&e))
         }
     }
 }

@@ -1,5 +1,6 @@
 //! Parsing of user-supplied values: `NAME=DEG` assignments and `x y z` lines.
 
+use super::text::quoted;
 use armctl::skeleton::{Pose, Skeleton};
 use armctl::units::deg_to_rad;
 use glam::DVec3;
@@ -20,9 +21,9 @@ pub(crate) fn target(text: &str) -> Result<DVec3, String> {
     for (slot, part) in xyz.iter_mut().zip(&parts) {
         let v: f64 = part
             .parse()
-            .map_err(|_| format!("`{part}` is not a number"))?;
+            .map_err(|_| format!("`{}` is not a number", quoted(part)))?;
         if !v.is_finite() {
-            return Err(format!("`{part}` is not a finite number"));
+            return Err(format!("`{}` is not a finite number", quoted(part)));
         }
         *slot = v;
     }
@@ -39,7 +40,11 @@ pub(crate) fn set_angle(
 ) -> Result<(), String> {
     let id = skeleton.find_dof(name).ok_or_else(|| {
         let names: Vec<&str> = skeleton.dofs().iter().map(|d| d.name.as_str()).collect();
-        format!("no DOF is named `{name}` (DOFs: {})", names.join(", "))
+        format!(
+            "no DOF is named `{}` (DOFs: {})",
+            quoted(name),
+            names.join(", ")
+        )
     })?;
     if !angle_deg.is_finite() {
         return Err(format!("{name}: `{angle_deg}` is not a finite angle"));
@@ -61,11 +66,14 @@ pub(crate) fn set_angle(
 pub(crate) fn assignment(skeleton: &Skeleton, pose: &mut Pose, text: &str) -> Result<(), String> {
     let (name, value) = text
         .split_once('=')
-        .ok_or_else(|| format!("`{text}` is not NAME=DEG"))?;
-    let deg: f64 = value
-        .trim()
-        .parse()
-        .map_err(|_| format!("`{text}`: `{value}` is not a number of degrees"))?;
+        .ok_or_else(|| format!("`{}` is not NAME=DEG", quoted(text)))?;
+    let deg: f64 = value.trim().parse().map_err(|_| {
+        format!(
+            "`{}`: `{}` is not a number of degrees",
+            quoted(name),
+            quoted(value)
+        )
+    })?;
     set_angle(skeleton, pose, name.trim(), deg)
 }
 

@@ -8,8 +8,8 @@ use armctl_sim::{Chain, Servo};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::{mpsc, Arc};
+use std::sync::atomic::Ordering;
+use std::sync::mpsc;
 use std::time::Duration;
 
 #[derive(Debug, clap::Args)]
@@ -57,11 +57,7 @@ pub(crate) fn run(
     let _cpu = super::connect::hold_cpus_awake(target)?;
     // Ctrl-C is caught before the path is printed: whoever reads the path
     // may press it at once.
-    let stop = Arc::new(AtomicBool::new(false));
-    {
-        let stop = stop.clone();
-        ctrlc::set_handler(move || stop.store(true, Ordering::Relaxed))?;
-    }
+    let stop = super::signals::catch()?;
     let servos = simulated_servos(config);
     let baud = config.bus.baud;
     let mut chain = if args.factory {
@@ -113,7 +109,14 @@ pub(crate) fn run(
             break Err(anyhow::anyhow!("the pty stopped working"));
         }
         let line = match lines.recv_timeout(Duration::from_millis(50)) {
-            Ok(Some(l)) => l,
+            Ok(Some(l)) => match l.text {
+                Ok(text) => text,
+                Err(e) => {
+                    writeln!(out, "error: line {}: {e}", l.number)?;
+                    out.flush()?;
+                    continue;
+                }
+            },
             Ok(None) => break Ok(()),
             Err(mpsc::RecvTimeoutError::Timeout) => continue,
             Err(mpsc::RecvTimeoutError::Disconnected) => break Ok(()),

@@ -10,7 +10,7 @@ use armctl::units::{m_to_mm, mm_to_m, rad_to_deg};
 use clap::ValueEnum;
 use glam::DVec3;
 use serde_json::{json, Map, Value};
-use std::io::{BufRead, Write};
+use std::io::Write;
 use std::process::ExitCode;
 use std::time::Instant;
 
@@ -250,7 +250,7 @@ pub(crate) fn run(
         eprintln!("error: {msg}");
         Ok(Outcome {
             bad_input: true,
-            not_reached: false,
+            ..Outcome::default()
         }
         .code())
     };
@@ -314,6 +314,7 @@ pub(crate) fn run(
         return Ok(Outcome {
             bad_input: false,
             not_reached: !solved.solution.reached,
+            ..Outcome::default()
         }
         .code());
     }
@@ -325,13 +326,13 @@ pub(crate) fn run(
     if !json_out {
         writeln!(out, "{}", table.header_with(&widths))?;
     }
-    for (i, line) in std::io::stdin().lock().lines().enumerate() {
-        let n = i + 1;
-        let line = line?;
-        if line.trim().is_empty() || line.trim_start().starts_with('#') {
+    let lines = super::input::stdin_lines();
+    while let Ok(Some(line)) = lines.recv() {
+        let n = line.number;
+        if line.is_blank_or_comment() {
             continue;
         }
-        match parse::target(&line) {
+        match line.text.and_then(|text| parse::target(&text)) {
             Err(e) => {
                 outcome.bad_input = true;
                 eprintln!("error: line {n}: {e}");

@@ -2,7 +2,10 @@
 
 use super::raw::{RawBus, RawConfig, RawDof, RawIk, RawJoint, RawMotion};
 use super::span::KeyPath;
-use super::{ArmConfig, BusConfig, IkSettings, MotionConfig, MovableRule, Port, SUPPORTED_BAUDS};
+use super::{
+    ArmConfig, BusConfig, IkSettings, MotionConfig, MovableRule, Port, MAX_TOLERANCE_MM,
+    SUPPORTED_BAUDS,
+};
 use crate::calibration::{Calibration, CalibrationError};
 use crate::ik::Chain;
 use crate::servo::{Direction, ServoModel, ServoSpec, MAX_SERVO_ID};
@@ -188,18 +191,23 @@ fn ik_settings(
         )
     })?;
     let pointer = raw.pointer.unwrap_or([0.0, 1.0, 0.0]);
-    let pointer_local = DVec3::from_array(pointer);
-    if !pointer_local.is_finite() || pointer_local.length_squared() == 0.0 {
-        return Err(at(
-            ik().key("pointer"),
-            format!("must be three finite numbers, not all zero, got {pointer:?}"),
-        ));
-    }
+    let pointer_raw = DVec3::from_array(pointer);
+    // Scaled first, so huge (finite) numbers still make a direction.
+    let pointer_local = pointer_raw
+        .is_finite()
+        .then(|| (pointer_raw / pointer_raw.abs().max_element()).try_normalize())
+        .flatten()
+        .ok_or_else(|| {
+            at(
+                ik().key("pointer"),
+                format!("must be three finite numbers, not all zero, got {pointer:?}"),
+            )
+        })?;
     let tolerance_mm = raw.tolerance_mm.unwrap_or(0.1);
-    if !(tolerance_mm.is_finite() && tolerance_mm > 0.0) {
+    if !(tolerance_mm.is_finite() && tolerance_mm > 0.0 && tolerance_mm <= MAX_TOLERANCE_MM) {
         return Err(at(
             ik().key("tolerance_mm"),
-            format!("must be finite and > 0, got {tolerance_mm}"),
+            format!("must be above 0 and at most {MAX_TOLERANCE_MM} mm, got {tolerance_mm}"),
         ));
     }
     let passes = raw
@@ -216,7 +224,7 @@ fn ik_settings(
         })?;
     let settings = IkSettings {
         effector,
-        pointer_local: pointer_local.normalize(),
+        pointer_local,
         tolerance_m: mm_to_m(tolerance_mm),
         max_passes,
         movable,

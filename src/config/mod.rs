@@ -25,6 +25,10 @@ use std::path::{Path, PathBuf};
 /// The config file used when none is named.
 pub const DEFAULT_CONFIG: &str = "config/arm.toml";
 
+/// The largest tolerance a config or `--tolerance-mm` may ask for,
+/// millimetres: past a few centimetres "reached" stops meaning anything.
+pub const MAX_TOLERANCE_MM: f64 = 100.0;
+
 /// Baud rates the X series supports.
 pub const SUPPORTED_BAUDS: [u32; 8] = [
     9_600, 57_600, 115_200, 1_000_000, 2_000_000, 3_000_000, 4_000_000, 4_500_000,

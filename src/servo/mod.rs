@@ -16,8 +16,8 @@ pub mod simulated;
 mod ticks;
 
 pub use arm::{
-    Arm, ArmError, ArmOptions, ArmServo, CommandReport, HardwareFault, ServoStatus, WaitOutcome,
-    WrittenLimits,
+    Arm, ArmError, ArmOptions, ArmServo, CommandReport, Halt, HardwareFault, ServoStatus,
+    WaitOutcome, WrittenLimits, HEALTH_CHECK_PERIOD,
 };
 pub use bus::{motor_error_name, BusError, ErrorKind, PingInfo, ServoBus, Status};
 pub use dxl::{DxlError, Dynamixel2Bus};

@@ -135,6 +135,14 @@ pub const STATUS_BLOCK: (u16, u16) = (
     PRESENT_TEMPERATURE.address + 1 - MOVING.address,
 );
 
+/// The health block read while the arm moves: Torque Enable (64) through
+/// Hardware Error Status (70) in one read, so one Sync Read tells, for every
+/// servo, whether it still answers, still holds torque and has no fault.
+pub const HEALTH_BLOCK: (u16, u16) = (
+    TORQUE_ENABLE.address,
+    HARDWARE_ERROR_STATUS.address + 1 - TORQUE_ENABLE.address,
+);
+
 /// Baud Rate index → bits per second.
 pub fn baud_from_index(index: u8) -> Option<u32> {
     [

@@ -24,7 +24,7 @@ pub use bone::Bone;
 pub use fk::{Frame, Frames};
 pub use joint::{Dof, DofId, Joint, JointId, JointKind, Limits};
 pub use pose::{Pose, PoseError};
-pub use spec::{DofSpec, JointSpec, SpecError, SpecLocation};
+pub use spec::{DofSpec, JointSpec, SpecError, SpecLocation, MAX_LENGTH_M, MIN_BONE_LENGTH_M};
 
 /// A checked skeleton: joints stored parents first, DOFs grouped by joint.
 #[derive(Debug, Clone, PartialEq)]

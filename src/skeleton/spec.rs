@@ -90,6 +90,14 @@ fn err(joint: usize, dof: Option<usize>, field: &'static str, rule: String) -> S
     }
 }
 
+/// The longest bone and the farthest offset a skeleton may have, metres: far
+/// beyond any arm or body, and small enough that every sum of them stays an
+/// ordinary number (a 1e308 m bone would make the reach infinite).
+pub const MAX_LENGTH_M: f64 = 100.0;
+/// The shortest bone, metres (0.1 mm): a shorter one is a typo, and would
+/// make the solvers divide by next to nothing.
+pub const MIN_BONE_LENGTH_M: f64 = 1e-4;
+
 /// Cosine above which two directions count as parallel.
 const PARALLEL_COS: f64 = 0.999;
 /// Cosine below which two directions count as perpendicular.
@@ -110,7 +118,10 @@ fn unit_vec(v: [f64; 3], j: usize, field: &'static str) -> Result<DVec3, SpecErr
             format!("every number must be finite, got {v:?}"),
         )
     })?;
-    d.try_normalize().ok_or_else(|| {
+    // Scaled first, so a vector of huge (finite) numbers is still a
+    // direction rather than an overflow.
+    let largest = d.abs().max_element();
+    (d / largest).try_normalize().ok_or_else(|| {
         err(
             j,
             None,
@@ -358,12 +369,15 @@ impl Skeleton {
         let mut dofs = Vec::new();
         for (new, &j) in order.iter().enumerate() {
             let s = &specs[j];
-            if !(s.bone_length_m.is_finite() && s.bone_length_m > 0.0) {
+            if !(MIN_BONE_LENGTH_M..=MAX_LENGTH_M).contains(&s.bone_length_m) {
                 return Err(err(
                     j,
                     None,
                     "bone.length_m",
-                    format!("must be finite and > 0, got {}", s.bone_length_m),
+                    format!(
+                        "must be a length from {MIN_BONE_LENGTH_M} to {MAX_LENGTH_M} m, got {}",
+                        s.bone_length_m
+                    ),
                 ));
             }
             let rest = rest_rotation(s, j)?;
@@ -391,14 +405,18 @@ impl Skeleton {
             }
             let parent = parent_of[j].map(|p| JointId(new_index[&p]));
             let offset_m = match s.offset_m {
-                Some(o) => finite_vec(o).ok_or_else(|| {
-                    err(
-                        j,
-                        None,
-                        "offset_m",
-                        format!("every number must be finite, got {o:?}"),
-                    )
-                })?,
+                Some(o) => finite_vec(o)
+                    .filter(|v| v.abs().max_element() <= MAX_LENGTH_M)
+                    .ok_or_else(|| {
+                        err(
+                            j,
+                            None,
+                            "offset_m",
+                            format!(
+                                "every number must be a distance within ±{MAX_LENGTH_M} m, got {o:?}"
+                            ),
+                        )
+                    })?,
                 None => match parent_of[j] {
                     Some(p) => DVec3::Y * specs[p].bone_length_m,
                     None => DVec3::ZERO,

@@ -8,8 +8,11 @@ use super::registers::{self as reg, hardware_error_names};
 use super::{ticks_to_angle, ServoSpec};
 use crate::config::ArmConfig;
 use crate::skeleton::{DofId, Limits, Pose};
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::time::{Duration, Instant};
+use std::time::Duration;
+
+mod watch;
+
+pub use watch::{Halt, HEALTH_CHECK_PERIOD};
 
 /// One servo of the arm, with what the controller needs of its DOF.
 #[derive(Debug, Clone, PartialEq)]
@@ -132,6 +135,29 @@ pub enum ArmError {
         /// The angle.
         angle_rad: f64,
     },
+    /// A servo's torque is off though armctl switched it on: it refused
+    /// (Torque Enable reads 0 right after the write) or it went off since
+    /// (another program, a power dip that restarted its firmware).
+    #[error("servo {id} ({dof}): torque is off, though it was switched on{}", if *.refused { " (it refused)" } else { "" })]
+    TorqueOff {
+        /// Its id.
+        id: u8,
+        /// Its DOF.
+        dof: String,
+        /// Whether it refused the write (rather than going off later).
+        refused: bool,
+    },
+    /// A fault stopped the arm: every servo that still answered was given
+    /// its present position as its goal.
+    #[error("{cause}; {}", stopped_text(.held, .not_held))]
+    Halted {
+        /// What went wrong.
+        cause: Box<ArmError>,
+        /// The servos held where they were.
+        held: Vec<u8>,
+        /// The servos that could not be read, so not stopped.
+        not_held: Vec<u8>,
+    },
     /// A reply of the wrong size.
     #[error("servo {id}: {what}: expected {expected} bytes, got {got}")]
     ShortReply {
@@ -146,13 +172,63 @@ pub enum ArmError {
     },
 }
 
+fn ids_text(ids: &[u8]) -> String {
+    ids.iter().map(u8::to_string).collect::<Vec<_>>().join(", ")
+}
+
+fn stopped_text(held: &[u8], not_held: &[u8]) -> String {
+    let mut s = if held.is_empty() {
+        "no servo could be stopped".to_string()
+    } else {
+        format!(
+            "the arm was stopped where it was (servo{} {} held)",
+            if held.len() == 1 { "" } else { "s" },
+            ids_text(held)
+        )
+    };
+    if !not_held.is_empty() {
+        s.push_str(&format!(
+            "; servo{} {} could not be read and keep{} their last goal",
+            if not_held.len() == 1 { "" } else { "s" },
+            ids_text(not_held),
+            if not_held.len() == 1 { "s" } else { "" }
+        ));
+    }
+    s
+}
+
 impl ArmError {
     /// The bus error kind behind this error, if one.
     pub fn kind(&self) -> Option<ErrorKind> {
         match self {
             ArmError::Bus { kind, .. } => Some(*kind),
             ArmError::Missing { .. } => Some(ErrorKind::Timeout),
+            ArmError::Halted { cause, .. } => cause.kind(),
             _ => None,
+        }
+    }
+
+    /// The error that started it all (for [`ArmError::Halted`], its cause).
+    pub fn root(&self) -> &ArmError {
+        match self {
+            ArmError::Halted { cause, .. } => cause.root(),
+            other => other,
+        }
+    }
+
+    /// Whether a servo is to blame: one missing, silent or garbled after
+    /// the retries, the wrong model, a hardware error, torque off, limits
+    /// not writable. The rest (a port that failed, a bad goal) is not.
+    pub fn is_servo_fault(&self) -> bool {
+        match self.root() {
+            ArmError::Missing { .. }
+            | ArmError::ModelMismatch { .. }
+            | ArmError::Hardware(_)
+            | ArmError::LimitsNeedTorqueOff { .. }
+            | ArmError::TorqueOff { .. }
+            | ArmError::ShortReply { .. } => true,
+            ArmError::Bus { id, kind, .. } => id.is_some() && *kind != ErrorKind::Io,
+            ArmError::BadGoal { .. } | ArmError::Halted { .. } => false,
         }
     }
 }
@@ -197,9 +273,9 @@ pub type WrittenLimits = (ArmServo, (i64, i64));
 pub enum WaitOutcome {
     /// Every servo stopped moving.
     Arrived,
-    /// The timeout passed first.
+    /// The timeout passed first; the arm was stopped where it was.
     TimedOut,
-    /// The stop flag was raised (Ctrl-C); the arm was stopped where it was.
+    /// The stop flag was raised (a signal); the arm was stopped where it was.
     Interrupted,
 }
 
@@ -219,6 +295,9 @@ pub struct Arm<B: ServoBus> {
     servos: Vec<ArmServo>,
     options: ArmOptions,
     faults: Vec<HardwareFault>,
+    /// Per servo: whether armctl switched its torque on (and so expects it
+    /// on at every health check).
+    holding: Vec<bool>,
 }
 
 impl<B: ServoBus> Arm<B> {
@@ -244,9 +323,11 @@ impl<B: ServoBus> Arm<B> {
     /// A bus with the configured servos, not yet checked (for `scan`-like
     /// uses that must not touch the servos).
     pub fn unchecked(bus: B, config: &ArmConfig, options: ArmOptions) -> Arm<B> {
+        let servos = Self::servos_of(config);
         Arm {
             bus,
-            servos: Self::servos_of(config),
+            holding: vec![false; servos.len()],
+            servos,
             options,
             faults: Vec::new(),
         }
@@ -517,19 +598,29 @@ impl<B: ServoBus> Arm<B> {
     }
 
     /// Turns torque on or off on the servos with these ids (all if `None`).
+    /// Switching on is checked: a servo whose Torque Enable still reads 0
+    /// afterwards (a hardware error's shutdown refuses it) is reported,
+    /// never taken as holding.
     pub fn set_torque(&mut self, on: bool, ids: Option<&[u8]>) -> Result<(), ArmError> {
         let chosen: Vec<u8> = self
             .ids()
             .into_iter()
             .filter(|id| ids.is_none_or(|w| w.contains(id)))
             .collect();
-        let writes: Vec<(u8, Vec<u8>)> = chosen
-            .into_iter()
-            .map(|id| (id, vec![u8::from(on)]))
-            .collect();
+        let writes: Vec<(u8, Vec<u8>)> =
+            chosen.iter().map(|&id| (id, vec![u8::from(on)])).collect();
         self.retry("sync write of Torque Enable", None, |b| {
             b.sync_write(reg::TORQUE_ENABLE.address, 1, &writes)
-        })
+        })?;
+        for (s, holding) in self.servos.iter().zip(&mut self.holding) {
+            if chosen.contains(&s.spec.id) {
+                *holding = on;
+            }
+        }
+        if on {
+            self.verify_torque_on(&chosen)?;
+        }
+        Ok(())
     }
 
     /// Clamps every goal of `pose`, encodes it, and sends all in one Sync
@@ -558,60 +649,6 @@ impl<B: ServoBus> Arm<B> {
             b.sync_write(reg::GOAL_POSITION.address, 4, &writes)
         })?;
         Ok(CommandReport { goals })
-    }
-
-    /// Stops every servo where it is: goal := present position, clamped to
-    /// the servo's limits like every other goal (a joint pushed past a limit
-    /// by hand is held at the limit, never sent a goal outside it).
-    pub fn stop(&mut self) -> Result<(), ArmError> {
-        let present = self.present_ticks()?;
-        let writes: Vec<(u8, Vec<u8>)> = self
-            .servos
-            .iter()
-            .zip(present)
-            .map(|(s, ticks)| {
-                let (lo, hi) = s.limits_ticks;
-                (
-                    s.spec.id,
-                    (ticks.clamp(lo, hi) as u32).to_le_bytes().to_vec(),
-                )
-            })
-            .collect();
-        self.retry("sync write of Goal Position", None, |b| {
-            b.sync_write(reg::GOAL_POSITION.address, 4, &writes)
-        })
-    }
-
-    /// Follows the motion until every servo stops moving, the timeout passes,
-    /// or `stop` is raised (then the arm is stopped where it is).
-    pub fn wait(&mut self, timeout: Duration, stop: &AtomicBool) -> Result<WaitOutcome, ArmError> {
-        let ids = self.ids();
-        let start = Instant::now();
-        loop {
-            if stop.load(Ordering::Relaxed) {
-                self.stop()?;
-                return Ok(WaitOutcome::Interrupted);
-            }
-            let replies = self.retry("sync read of Moving", None, |b| {
-                b.sync_read(&ids, reg::MOVING.address, 1)
-            })?;
-            if replies.iter().any(|r| r.alert) {
-                self.refresh_faults()?;
-                if !self.faults.is_empty() {
-                    return Err(ArmError::Hardware(self.faults.clone()));
-                }
-            }
-            if replies
-                .iter()
-                .all(|r| r.data.first().copied().unwrap_or(1) == 0)
-            {
-                return Ok(WaitOutcome::Arrived);
-            }
-            if start.elapsed() > timeout {
-                return Ok(WaitOutcome::TimedOut);
-            }
-            std::thread::sleep(Duration::from_millis(10));
-        }
     }
 
     /// Reboots the servos with these ids (all if `None`) and clears the

@@ -1,0 +1,263 @@
+//! Watching the arm while it moves: the health check (one Sync Read that
+//! tells, for every servo, that it answers, holds torque and has no
+//! hardware error), stopping the arm when anything is wrong, and following a
+//! move to its end.
+//!
+//! The rule these keep: a fault anywhere stops motion everywhere. A servo
+//! that goes silent or faulty mid-move must not leave the others finishing
+//! their moves around it, so every path that finds a fault first gives every
+//! servo that still answers its present position as its goal.
+
+use super::{Arm, ArmError, HardwareFault, WaitOutcome};
+use crate::servo::bus::{ErrorKind, ServoBus};
+use crate::servo::registers as reg;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
+
+/// How often [`Arm::wait`] runs the full health check while it follows a
+/// move (it reads Moving, and the Alert bit with it, every 10 ms).
+pub const HEALTH_CHECK_PERIOD: Duration = Duration::from_millis(50);
+
+/// How often [`Arm::wait`] reads Moving.
+const MOVING_POLL: Duration = Duration::from_millis(10);
+
+/// What stopping the arm did.
+#[derive(Debug, Clone, PartialEq, Eq, Default)]
+pub struct Halt {
+    /// The servos given their present position as goal.
+    pub held: Vec<u8>,
+    /// The servos that could not be read (silent, or garbled after the
+    /// retries), so not stopped: they keep their last goal.
+    pub not_held: Vec<u8>,
+}
+
+/// One servo's health: its index in the arm, Torque Enable, Hardware Error
+/// Status.
+struct Health {
+    index: usize,
+    torque_on: bool,
+    hardware_error: u8,
+}
+
+impl<B: ServoBus> Arm<B> {
+    /// A timeout naming a configured servo is that servo missing.
+    pub(super) fn as_missing(&self, e: ArmError) -> ArmError {
+        if let ArmError::Bus {
+            kind: ErrorKind::Timeout,
+            id: Some(id),
+            detail,
+            ..
+        } = &e
+        {
+            if let Some(s) = self.servos.iter().find(|s| s.spec.id == *id) {
+                return ArmError::Missing {
+                    id: *id,
+                    dof: s.dof_name.clone(),
+                    joint: s.joint.clone(),
+                    detail: detail.clone(),
+                };
+            }
+        }
+        e
+    }
+
+    /// One Sync Read of the health block of the servos `ids`.
+    fn health_of(&mut self, ids: &[u8]) -> Result<Vec<Health>, ArmError> {
+        let (address, length) = reg::HEALTH_BLOCK;
+        let replies = self
+            .retry(
+                "sync read of Torque Enable and Hardware Error Status",
+                None,
+                |b| b.sync_read(ids, address, length),
+            )
+            .map_err(|e| self.as_missing(e))?;
+        let last = usize::from(length) - 1;
+        replies
+            .iter()
+            .map(|r| {
+                let index = self.servos.iter().position(|s| s.spec.id == r.id).ok_or(
+                    ArmError::ShortReply {
+                        id: r.id,
+                        what: "health block (a servo that was not asked)",
+                        expected: usize::from(length),
+                        got: r.data.len(),
+                    },
+                )?;
+                if r.data.len() != usize::from(length) {
+                    return Err(ArmError::ShortReply {
+                        id: r.id,
+                        what: "health block",
+                        expected: usize::from(length),
+                        got: r.data.len(),
+                    });
+                }
+                Ok(Health {
+                    index,
+                    torque_on: r.data[0] != 0,
+                    hardware_error: r.data[last],
+                })
+            })
+            .collect()
+    }
+
+    /// Hardware faults among `health`, recorded so [`Arm::command`] refuses
+    /// until a reboot; then torque that is off where it should be on.
+    fn judge(&mut self, health: &[Health], refused: bool) -> Result<(), ArmError> {
+        let faults: Vec<HardwareFault> = health
+            .iter()
+            .filter(|h| h.hardware_error != 0)
+            .map(|h| HardwareFault {
+                id: self.servos[h.index].spec.id,
+                dof: self.servos[h.index].dof_name.clone(),
+                flags: h.hardware_error,
+            })
+            .collect();
+        if !faults.is_empty() {
+            self.faults.clone_from(&faults);
+            return Err(ArmError::Hardware(faults));
+        }
+        match health
+            .iter()
+            .find(|h| !h.torque_on && self.holding[h.index])
+        {
+            Some(h) => {
+                let s = &self.servos[h.index];
+                Err(ArmError::TorqueOff {
+                    id: s.spec.id,
+                    dof: s.dof_name.clone(),
+                    refused,
+                })
+            }
+            None => Ok(()),
+        }
+    }
+
+    /// After switching torque on: every one of `ids` must read it back on.
+    pub(super) fn verify_torque_on(&mut self, ids: &[u8]) -> Result<(), ArmError> {
+        if ids.is_empty() {
+            return Ok(());
+        }
+        let health = self.health_of(ids)?;
+        self.judge(&health, true)
+    }
+
+    /// The health check: one Sync Read of Torque Enable through Hardware
+    /// Error Status (64..=70) of every servo. An error names the servo that
+    /// is silent (missing), faulty (hardware error) or limp though armctl
+    /// switched its torque on. It does not stop the arm: see
+    /// [`Arm::halt_for`].
+    pub fn check_health(&mut self) -> Result<(), ArmError> {
+        let ids = self.ids();
+        let health = self.health_of(&ids)?;
+        self.judge(&health, false)
+    }
+
+    /// Stops every servo where it is: goal := present position, clamped to
+    /// the servo's limits like every other goal (a joint pushed past a limit
+    /// by hand is held at the limit, never sent a goal outside it). Servos
+    /// that cannot be read are left out (and listed), so one dead servo does
+    /// not keep the others moving. Fails only if the goals cannot be sent.
+    pub fn stop(&mut self) -> Result<Halt, ArmError> {
+        let mut readable = self.ids();
+        let mut not_held = Vec::new();
+        let present = loop {
+            if readable.is_empty() {
+                break Vec::new();
+            }
+            let attempt = self.retry("sync read of Present Position", None, |b| {
+                b.sync_read(&readable, reg::PRESENT_POSITION.address, 4)
+            });
+            match attempt {
+                Ok(replies) => break replies,
+                // That one cannot be read: stop the others without it.
+                Err(ArmError::Bus {
+                    id: Some(id), kind, ..
+                }) if kind != ErrorKind::Io && readable.contains(&id) => {
+                    readable.retain(|&r| r != id);
+                    not_held.push(id);
+                }
+                Err(e) => return Err(e),
+            }
+        };
+        let mut held = Vec::with_capacity(present.len());
+        let mut writes = Vec::with_capacity(present.len());
+        for r in &present {
+            let Some(s) = self.servos.iter().find(|s| s.spec.id == r.id) else {
+                continue;
+            };
+            if r.data.len() != 4 {
+                not_held.push(r.id);
+                continue;
+            }
+            let ticks = i64::from(i32::from_le_bytes([
+                r.data[0], r.data[1], r.data[2], r.data[3],
+            ]));
+            let (lo, hi) = s.limits_ticks;
+            writes.push((r.id, (ticks.clamp(lo, hi) as u32).to_le_bytes().to_vec()));
+            held.push(r.id);
+        }
+        if !writes.is_empty() {
+            self.retry("sync write of Goal Position", None, |b| {
+                b.sync_write(reg::GOAL_POSITION.address, 4, &writes)
+            })?;
+        }
+        Ok(Halt { held, not_held })
+    }
+
+    /// Stops the arm because of `cause` (see [`Arm::stop`]) and returns the
+    /// error to report: the cause, with which servos were held.
+    pub fn halt_for(&mut self, cause: ArmError) -> ArmError {
+        let (held, not_held) = match self.stop() {
+            Ok(h) => (h.held, h.not_held),
+            Err(_) => (Vec::new(), self.ids()),
+        };
+        ArmError::Halted {
+            cause: Box::new(cause),
+            held,
+            not_held,
+        }
+    }
+
+    /// Follows the motion until every servo stops moving, the timeout passes
+    /// or `stop` is raised. Reads Moving every 10 ms and the health block
+    /// every [`HEALTH_CHECK_PERIOD`] (and at once when a reply carries the
+    /// Alert bit). A timeout or `stop` stops the arm where it is; a servo
+    /// that goes silent, faulty or limp stops it too, and is the error.
+    pub fn wait(&mut self, timeout: Duration, stop: &AtomicBool) -> Result<WaitOutcome, ArmError> {
+        let ids = self.ids();
+        let start = Instant::now();
+        let mut checked = start;
+        loop {
+            if stop.load(Ordering::Relaxed) {
+                self.stop()?;
+                return Ok(WaitOutcome::Interrupted);
+            }
+            let replies = match self.retry("sync read of Moving", None, |b| {
+                b.sync_read(&ids, reg::MOVING.address, 1)
+            }) {
+                Ok(r) => r,
+                Err(e) => {
+                    let e = self.as_missing(e);
+                    return Err(self.halt_for(e));
+                }
+            };
+            if replies.iter().any(|r| r.alert) || checked.elapsed() >= HEALTH_CHECK_PERIOD {
+                checked = Instant::now();
+                if let Err(e) = self.check_health() {
+                    return Err(self.halt_for(e));
+                }
+            }
+            if replies
+                .iter()
+                .all(|r| r.data.first().copied().unwrap_or(1) == 0)
+            {
+                return Ok(WaitOutcome::Arrived);
+            }
+            if start.elapsed() > timeout {
+                self.stop()?;
+                return Ok(WaitOutcome::TimedOut);
+            }
+            std::thread::sleep(MOVING_POLL);
+        }
+    }
+}
