@@ -3,6 +3,7 @@
 
 use armctl::config::{ArmConfig, Port};
 use armctl::servo::cpu_latency::{CpuLatencyError, CpuLatencyRequest};
+use armctl::servo::port_lock::PortBusy;
 use armctl::servo::simulated::simulated_chain;
 use armctl::servo::{Arm, Dynamixel2Bus, ServoBus};
 use armctl_sim::serve::{Clock, Server};
@@ -39,9 +40,17 @@ fn port_error(path: &Path, e: &std::io::Error) -> PortError {
             "permission denied".to_string(),
             "add yourself to the dialout group (`sudo usermod -aG dialout $USER`, then log in again)".to_string(),
         ),
-        _ if e.raw_os_error() == Some(16) => (
-            "the port is busy".to_string(),
-            "another program has it open (a terminal, Dynamixel Wizard, `armctl sim`?); close it".to_string(),
+        std::io::ErrorKind::ResourceBusy => (
+            e.get_ref()
+                .and_then(|inner| inner.downcast_ref::<PortBusy>())
+                .cloned()
+                // A port another program locked with TIOCEXCL alone: the
+                // kernel refused the open; /proc/locks may still say who.
+                .unwrap_or(PortBusy {
+                    holder_pid: armctl::servo::port_lock::holder_of(path),
+                })
+                .to_string(),
+            "another program is using it (another armctl, a terminal, Dynamixel Wizard?); stop that one first".to_string(),
         ),
         _ => (e.to_string(), "`armctl ports` lists the ports there are".to_string()),
     };

@@ -33,7 +33,62 @@ pub(crate) struct SimArgs {
     trace: bool,
 }
 
-fn make_link(link: &Path, device: &Path) -> anyhow::Result<()> {
+/// `--link PATH` while this simulator serves: the symlink, and a lock file
+/// beside it (`PATH.lock`, holding our pid) whose `flock` says that a live
+/// simulator serves the link. The kernel drops the lock when the process
+/// dies, however it dies, so a stale link is taken over, a live one never.
+struct LinkClaim {
+    link: PathBuf,
+    lock_path: PathBuf,
+    /// Held open: the lock lasts as long as the file is open.
+    _lock: std::fs::File,
+}
+
+fn lock_path_of(link: &Path) -> PathBuf {
+    let mut name = link.as_os_str().to_owned();
+    name.push(".lock");
+    PathBuf::from(name)
+}
+
+fn claim_link(link: &Path, device: &Path) -> anyhow::Result<LinkClaim> {
+    use std::io::{Read, Seek};
+    use std::os::unix::io::AsRawFd;
+    let lock_path = lock_path_of(link);
+    let mut lock = std::fs::OpenOptions::new()
+        .read(true)
+        .write(true)
+        .create(true)
+        .truncate(false)
+        .open(&lock_path)
+        .map_err(|e| {
+            anyhow::anyhow!(
+                "--link {}: cannot create {}: {e}",
+                link.display(),
+                lock_path.display()
+            )
+        })?;
+    // SAFETY: flock on a descriptor this function owns.
+    if unsafe { libc::flock(lock.as_raw_fd(), libc::LOCK_EX | libc::LOCK_NB) } != 0 {
+        let mut pid = String::new();
+        let _ = lock.read_to_string(&mut pid);
+        let pid = pid.trim();
+        return Err(super::connect::PortError {
+            path: link.display().to_string(),
+            reason: format!(
+                "a live simulator already serves it{}",
+                if pid.is_empty() {
+                    String::new()
+                } else {
+                    format!(" (pid {pid})")
+                }
+            ),
+            hint: "stop that simulator, or give this one another --link".to_string(),
+        }
+        .into());
+    }
+    lock.set_len(0)?;
+    lock.rewind()?;
+    writeln!(lock, "{}", std::process::id())?;
     if let Ok(meta) = std::fs::symlink_metadata(link) {
         if !meta.file_type().is_symlink() {
             anyhow::bail!(
@@ -41,10 +96,24 @@ fn make_link(link: &Path, device: &Path) -> anyhow::Result<()> {
                 link.display()
             );
         }
+        // A link left by a simulator that is gone.
         std::fs::remove_file(link)?;
     }
-    std::os::unix::fs::symlink(device, link)
-        .map_err(|e| anyhow::anyhow!("--link {}: cannot create the symlink: {e}", link.display()))
+    std::os::unix::fs::symlink(device, link).map_err(|e| {
+        anyhow::anyhow!("--link {}: cannot create the symlink: {e}", link.display())
+    })?;
+    Ok(LinkClaim {
+        link: link.to_path_buf(),
+        lock_path,
+        _lock: lock,
+    })
+}
+
+impl Drop for LinkClaim {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_file(&self.link);
+        let _ = std::fs::remove_file(&self.lock_path);
+    }
 }
 
 pub(crate) fn run(
@@ -71,9 +140,11 @@ pub(crate) fn run(
         .device()
         .cloned()
         .ok_or_else(|| anyhow::anyhow!("the pty has no device path"))?;
-    if let Some(link) = &args.link {
-        make_link(link, &device)?;
-    }
+    let _claim = args
+        .link
+        .as_deref()
+        .map(|link| claim_link(link, &device))
+        .transpose()?;
     writeln!(out, "{}", device.display())?;
     out.flush()?;
     if args.factory {
@@ -162,9 +233,6 @@ pub(crate) fn run(
         }
         out.flush()?;
     };
-    if let Some(link) = &args.link {
-        let _ = std::fs::remove_file(link);
-    }
     server.stop()?;
     result.map(|()| ExitCode::SUCCESS)
 }

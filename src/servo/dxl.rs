@@ -106,6 +106,16 @@ type SyncReply = Result<Status<Vec<u8>>, (ErrorKind, String)>;
 /// A dynamixel2 bus.
 pub struct Dynamixel2Bus {
     bus: dynamixel2::Bus<Vec<u8>, Vec<u8>>,
+    /// The descriptor of a port opened (and locked) by [`Dynamixel2Bus::open`].
+    locked_fd: Option<std::os::unix::io::RawFd>,
+}
+
+impl Drop for Dynamixel2Bus {
+    fn drop(&mut self) {
+        if let Some(fd) = self.locked_fd {
+            super::port_lock::release(fd);
+        }
+    }
 }
 
 impl fmt::Debug for Dynamixel2Bus {
@@ -120,10 +130,18 @@ impl fmt::Debug for Dynamixel2Bus {
 const BUFFER_BYTES: usize = 1024;
 
 impl Dynamixel2Bus {
-    /// Opens a serial device at `baud`.
+    /// Opens a serial device at `baud`, for this program alone: a port
+    /// another program has open through armctl (or any tool that locks) is
+    /// an error of kind `ResourceBusy` carrying
+    /// [`PortBusy`](super::port_lock::PortBusy), which names the holder.
     pub fn open(path: &Path, baud: u32) -> std::io::Result<Dynamixel2Bus> {
+        use std::os::unix::io::AsRawFd;
         let port = SerialPort::open(path, baud)?;
-        Dynamixel2Bus::from_port(port, baud)
+        let fd = port.as_raw_fd();
+        super::port_lock::lock(fd, path)?;
+        let mut bus = Dynamixel2Bus::from_port(port, baud)?;
+        bus.locked_fd = Some(fd);
+        Ok(bus)
     }
 
     /// Wraps an open port (e.g. one end of `SerialPort::pair()`), setting its baud.
@@ -132,7 +150,10 @@ impl Dynamixel2Bus {
             dynamixel2::Bus::with_buffers(port, vec![0; BUFFER_BYTES], vec![0; BUFFER_BYTES])
                 .map_err(|e| std::io::Error::other(e.to_string()))?;
         bus.set_baud_rate(baud)?;
-        Ok(Dynamixel2Bus { bus })
+        Ok(Dynamixel2Bus {
+            bus,
+            locked_fd: None,
+        })
     }
 }
 

@@ -10,6 +10,7 @@ mod dxl;
 mod fake;
 pub mod limits;
 mod model;
+pub mod port_lock;
 pub mod registers;
 pub mod setup;
 pub mod simulated;

@@ -119,6 +119,44 @@ pub fn one_json(out: &std::process::Output) -> serde_json::Value {
     lines.remove(0)
 }
 
+/// One servo as the simulator's `list` shows it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ListedServo {
+    /// Its id.
+    pub id: u8,
+    /// Torque Enable.
+    pub torque_on: bool,
+    /// Present Position.
+    pub present_ticks: i64,
+    /// Goal Position.
+    pub goal_ticks: i64,
+    /// Hardware Error Status.
+    pub hardware_error: u8,
+}
+
+/// A copy of `config/arm.toml` in `dir` whose moves are slow (3°/s), so a
+/// test has seconds to act while the arm is moving.
+pub fn slow_arm(dir: &Path) -> PathBuf {
+    let slow = dir.join("slow.toml");
+    let text = std::fs::read_to_string(repo_path("config/arm.toml")).unwrap_or_default();
+    std::fs::write(
+        &slow,
+        text.replace("max_velocity_dps = 90", "max_velocity_dps = 3"),
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    slow
+}
+
+/// Sends `signal` (e.g. `-TERM`) to a process.
+pub fn kill(signal: &str, pid: u32) {
+    let sent = std::process::Command::new("kill")
+        .args([signal, &pid.to_string()])
+        .status()
+        .map(|s| s.success())
+        .unwrap_or(false);
+    assert!(sent, "kill {signal} {pid}");
+}
+
 /// `armctl sim` in another process.
 pub struct SimProcess {
     /// The process.
@@ -127,6 +165,9 @@ pub struct SimProcess {
     stdout: std::io::BufReader<std::process::ChildStdout>,
     /// The pty path it printed.
     pub device: String,
+    /// Set by a test that unplugged a servo (`detach`), so `list` shows one
+    /// fewer.
+    pub unplugged: bool,
 }
 
 impl SimProcess {
@@ -167,6 +208,7 @@ impl SimProcess {
             stdin,
             stdout,
             device: device.trim().to_string(),
+            unplugged: false,
         }
     }
 
@@ -183,6 +225,49 @@ impl SimProcess {
             .read_line(&mut reply)
             .unwrap_or_else(|e| panic!("{e}"));
         reply
+    }
+
+    /// Sends a console command and returns the `n` lines it prints.
+    pub fn say_lines(&mut self, line: &str, n: usize) -> Vec<String> {
+        use std::io::BufRead;
+        let mut lines = vec![self.say(line)];
+        for _ in 1..n {
+            let mut more = String::new();
+            self.stdout
+                .read_line(&mut more)
+                .unwrap_or_else(|e| panic!("{e}"));
+            lines.push(more);
+        }
+        lines
+    }
+
+    /// The console's `list` of a chain of `servos` servos: per servo, its
+    /// id, whether its torque is on, its present and goal positions (ticks)
+    /// and its Hardware Error Status.
+    pub fn list(&mut self, servos: usize) -> Vec<ListedServo> {
+        self.say_lines("list", servos + 1)
+            .iter()
+            .skip(1)
+            .map(|l| {
+                let w: Vec<&str> = l.split_whitespace().collect();
+                let num = |i: usize| -> i64 {
+                    w.get(i)
+                        .and_then(|v| v.parse().ok())
+                        .unwrap_or_else(|| panic!("column {i} of `{l}`"))
+                };
+                ListedServo {
+                    id: num(0) as u8,
+                    torque_on: w.get(3) == Some(&"on"),
+                    present_ticks: num(4),
+                    goal_ticks: num(5),
+                    hardware_error: u8::from_str_radix(
+                        w.get(6).map_or("", |h| h.trim_start_matches("0x")),
+                        16,
+                    )
+                    .unwrap_or_else(|_| panic!("hw error of `{l}`")),
+                }
+            })
+            .collect()
     }
 
     /// Closes its input and waits (5 s at most) for it to stop.

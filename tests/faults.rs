@@ -1,0 +1,373 @@
+//! Faults while the arm moves, through `armctl sim`'s pty: a servo that
+//! fails, goes silent or leaves the bus mid-stream or mid-wait stops every
+//! servo; signals stop the arm; a second program cannot take the port.
+
+mod common;
+
+use common::{armctl, code, kill, slow_arm, stderr, SimProcess};
+use std::io::{BufRead, BufReader, Read, Write};
+use std::process::{Child, ChildStdin, Command, Stdio};
+use std::time::{Duration, Instant};
+
+/// A running `armctl` with stdin to feed and stderr to read.
+struct Driver {
+    child: Child,
+    stdin: Option<ChildStdin>,
+}
+
+impl Driver {
+    fn start(args: &[&str]) -> Driver {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_armctl"))
+            .args(args)
+            .current_dir(env!("CARGO_MANIFEST_DIR"))
+            .stdin(Stdio::piped())
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap_or_else(|e| panic!("cannot run armctl: {e}"));
+        let stdin = child.stdin.take();
+        Driver { child, stdin }
+    }
+
+    fn send(&mut self, line: &str) {
+        let stdin = self
+            .stdin
+            .as_mut()
+            .unwrap_or_else(|| panic!("stdin closed"));
+        writeln!(stdin, "{line}").unwrap_or_else(|e| panic!("{e}"));
+        stdin.flush().unwrap_or_else(|e| panic!("{e}"));
+    }
+
+    /// Reads stdout until a line contains `what` (the process is then past
+    /// that point).
+    fn stdout_until(&mut self, what: &str) -> String {
+        let out = self
+            .child
+            .stdout
+            .as_mut()
+            .unwrap_or_else(|| panic!("stdout"));
+        let mut reader = BufReader::new(out);
+        let mut seen = String::new();
+        while !seen.contains(what) {
+            let mut line = String::new();
+            if reader.read_line(&mut line).unwrap_or(0) == 0 {
+                break;
+            }
+            seen.push_str(&line);
+        }
+        seen
+    }
+
+    /// Waits (at most `limit`) for it to exit: its code, its stderr, and how
+    /// long it took from the call.
+    fn exit_within(mut self, limit: Duration) -> (Option<i32>, String, Duration) {
+        let began = Instant::now();
+        loop {
+            if let Ok(Some(status)) = self.child.try_wait() {
+                let mut err = String::new();
+                if let Some(mut e) = self.child.stderr.take() {
+                    let _ = e.read_to_string(&mut err);
+                }
+                return (status.code(), err, began.elapsed());
+            }
+            if began.elapsed() > limit {
+                let _ = self.child.kill();
+                let _ = self.child.wait();
+                let mut err = String::new();
+                if let Some(mut e) = self.child.stderr.take() {
+                    let _ = e.read_to_string(&mut err);
+                }
+                panic!("armctl still running after {limit:?}; stderr: {err}");
+            }
+            std::thread::sleep(Duration::from_millis(5));
+        }
+    }
+}
+
+/// Nothing moves: two looks at the chain 300 ms apart find every servo
+/// where it was, and every servo that answers holds its goal.
+fn assert_still(sim: &mut SimProcess, skip: &[u8]) {
+    std::thread::sleep(Duration::from_millis(200));
+    // An unplugged servo is not listed.
+    let servos = 7 - usize::from(sim.unplugged);
+    let before = sim.list(servos);
+    std::thread::sleep(Duration::from_millis(300));
+    let after = sim.list(servos);
+    for (b, a) in before.iter().zip(&after) {
+        if skip.contains(&b.id) {
+            continue;
+        }
+        assert_eq!(
+            b.present_ticks, a.present_ticks,
+            "servo {} still moves: {before:?} then {after:?}",
+            b.id
+        );
+        assert!(
+            (a.goal_ticks - a.present_ticks).abs() <= 2,
+            "servo {} is heading elsewhere: {a:?}",
+            a.id
+        );
+    }
+}
+
+/// A far target from home: at 3°/s the move takes many seconds.
+const FAR: &str = "0.25 0.1 0.2";
+
+fn slow_sim() -> (tempfile::TempDir, String, SimProcess) {
+    let dir = tempfile::tempdir().unwrap_or_else(|e| panic!("{e}"));
+    let config = slow_arm(dir.path()).display().to_string();
+    let sim = SimProcess::spawn(&["-c", &config, "--no-wire-timing"]);
+    (dir, config, sim)
+}
+
+/// Injects `fault` while a `reach -` stream is idle, waiting for its next
+/// line: the stream notices within a bounded time, stops every servo, names
+/// the servo and exits 7.
+fn stream_notices(fault: &str, id: u8, says: &str) {
+    let (_dir, config, mut sim) = slow_sim();
+    let mut drive = Driver::start(&["-c", &config, "--port", &sim.device, "reach", "-"]);
+    drive.send(FAR);
+    drive.stdout_until("sent in one sync write");
+    std::thread::sleep(Duration::from_millis(300));
+    assert!(!sim.say(fault).starts_with("error"), "{fault}");
+    sim.unplugged = fault.starts_with("detach");
+    let (code, err, took) = drive.exit_within(Duration::from_secs(5));
+    assert_eq!(code, Some(7), "{err}");
+    assert!(
+        err.contains(&format!("servo {id} (")) && err.contains(says),
+        "{err}"
+    );
+    assert!(err.contains("stopped where it was"), "{err}");
+    // Noticed within a bounded time: the check period (50 ms) plus, for a
+    // silent servo, the retries' timeouts.
+    assert!(took < Duration::from_millis(1500), "took {took:?}: {err}");
+    assert_still(&mut sim, &[id]);
+}
+
+#[test]
+fn a_stream_stops_the_arm_on_a_hardware_error() {
+    stream_notices("fault 3 overload", 3, "overload");
+}
+
+#[test]
+fn a_stream_stops_the_arm_when_a_servo_is_unplugged() {
+    stream_notices("detach 1", 1, "does not answer");
+}
+
+#[test]
+fn a_stream_stops_the_arm_when_a_servo_goes_silent() {
+    stream_notices("absent 4", 4, "does not answer");
+}
+
+#[test]
+fn a_stream_that_gets_lines_fast_still_checks() {
+    let (_dir, config, mut sim) = slow_sim();
+    let mut drive = Driver::start(&["-c", &config, "--port", &sim.device, "reach", "-"]);
+    drive.send(FAR);
+    drive.stdout_until("sent in one sync write");
+    sim.say("fault 6 overheating");
+    // Lines keep coming; the fault still ends the stream.
+    for _ in 0..100 {
+        if drive.child.try_wait().ok().flatten().is_some() {
+            break;
+        }
+        let stdin = drive.stdin.as_mut().unwrap_or_else(|| panic!("stdin"));
+        if writeln!(stdin, "0.25 0.1 0.2").is_err() {
+            break;
+        }
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    let (code, err, _) = drive.exit_within(Duration::from_secs(5));
+    assert_eq!(code, Some(7), "{err}");
+    assert!(
+        err.contains("servo 6 (") && err.contains("overheating"),
+        "{err}"
+    );
+    assert_still(&mut sim, &[6]);
+}
+
+#[test]
+fn a_fault_during_wait_stops_every_servo() {
+    let (_dir, config, mut sim) = slow_sim();
+    let drive = Driver::start(&[
+        "-c",
+        &config,
+        "--port",
+        &sim.device,
+        "-v",
+        "reach",
+        "0.25",
+        "0.1",
+        "0.2",
+        "--wait",
+    ]);
+    std::thread::sleep(Duration::from_millis(700));
+    sim.say("fault 3 overload");
+    let (code, err, _) = drive.exit_within(Duration::from_secs(5));
+    assert_eq!(code, Some(7), "{err}");
+    assert!(
+        err.contains("servo 3 (") && err.contains("overload"),
+        "{err}"
+    );
+    assert!(err.contains("stopped where it was"), "{err}");
+    assert_still(&mut sim, &[3]);
+}
+
+#[test]
+fn a_servo_gone_during_wait_stops_the_others_and_exits_7() {
+    let (_dir, config, mut sim) = slow_sim();
+    let drive = Driver::start(&[
+        "-c",
+        &config,
+        "--port",
+        &sim.device,
+        "reach",
+        "0.25",
+        "0.1",
+        "0.2",
+        "--wait",
+    ]);
+    std::thread::sleep(Duration::from_millis(700));
+    sim.say("absent 2");
+    let (code, err, _) = drive.exit_within(Duration::from_secs(5));
+    assert_eq!(code, Some(7), "{err}");
+    assert!(
+        err.contains("servo 2 (") && err.contains("does not answer"),
+        "{err}"
+    );
+    assert!(err.contains("servo 2 could not be read"), "{err}");
+    assert_still(&mut sim, &[2]);
+}
+
+#[test]
+fn sigterm_sighup_and_sigquit_stop_a_move_like_ctrl_c() {
+    for (signal, name) in [
+        ("-TERM", "SIGTERM"),
+        ("-HUP", "SIGHUP"),
+        ("-QUIT", "SIGQUIT"),
+    ] {
+        let (_dir, config, mut sim) = slow_sim();
+        let drive = Driver::start(&[
+            "-c",
+            &config,
+            "--port",
+            &sim.device,
+            "reach",
+            "0.25",
+            "0.1",
+            "0.2",
+            "--wait",
+        ]);
+        std::thread::sleep(Duration::from_millis(700));
+        kill(signal, drive.child.id());
+        let (code, err, _) = drive.exit_within(Duration::from_secs(5));
+        assert_eq!(code, Some(6), "{signal}: {err}");
+        assert!(
+            err.contains(&format!(
+                "interrupted by {name}; the arm was stopped where it was"
+            )),
+            "{err}"
+        );
+        assert_still(&mut sim, &[]);
+    }
+}
+
+#[test]
+fn ctrl_c_while_a_stream_waits_for_a_line_acts_at_once() {
+    let (_dir, config, mut sim) = slow_sim();
+    let mut drive = Driver::start(&["-c", &config, "--port", &sim.device, "reach", "-"]);
+    drive.send(FAR);
+    drive.stdout_until("sent in one sync write");
+    std::thread::sleep(Duration::from_millis(300));
+    kill("-INT", drive.child.id());
+    let (code, err, took) = drive.exit_within(Duration::from_secs(5));
+    assert_eq!(code, Some(6), "{err}");
+    assert!(took < Duration::from_millis(500), "took {took:?}");
+    assert!(err.contains("interrupted by SIGINT (Ctrl-C)"), "{err}");
+    assert_still(&mut sim, &[]);
+}
+
+#[test]
+fn torque_on_a_servo_in_a_hardware_error_is_refused_naming_it() {
+    let mut sim = SimProcess::start();
+    let port = sim.device.clone();
+    assert_eq!(code(&armctl(&["--port", &port, "torque", "off"], None)), 0);
+    sim.say("fault 5 overload");
+    let out = armctl(&["--port", &port, "torque", "on"], None);
+    assert_eq!(code(&out), 7, "{}", stderr(&out));
+    assert!(
+        stderr(&out).contains("servo 5 (forearm_twist): overload"),
+        "{}",
+        stderr(&out)
+    );
+    let listed = sim.list(7);
+    assert!(!listed[4].torque_on, "{listed:?}");
+}
+
+#[test]
+fn a_second_armctl_on_the_port_is_told_who_holds_it() {
+    let mut sim = SimProcess::start();
+    let mut first = Driver::start(&["--port", &sim.device, "reach", "-"]);
+    first.send("0.3 0 0.2");
+    first.stdout_until("sent in one sync write");
+    let out = armctl(&["--port", &sim.device, "status"], None);
+    assert_eq!(code(&out), 8, "{}", stderr(&out));
+    assert!(
+        stderr(&out).contains(&format!("port busy: held by pid {}", first.child.id())),
+        "{}",
+        stderr(&out)
+    );
+    drop(first.stdin.take());
+    let (code_first, err, _) = first.exit_within(Duration::from_secs(5));
+    assert_eq!(code_first, Some(0), "{err}");
+    // Free again once the holder is done.
+    let out = armctl(&["--port", &sim.device, "status"], None);
+    assert_eq!(code(&out), 0, "{}", stderr(&out));
+    drop(sim.say("list"));
+}
+
+#[test]
+fn a_link_a_live_simulator_serves_is_refused() {
+    let dir = tempfile::tempdir().unwrap_or_else(|e| panic!("{e}"));
+    let link = dir.path().join("arm-port").display().to_string();
+    let first = SimProcess::spawn(&["--link", &link, "--no-wire-timing"]);
+    let out = Command::new(env!("CARGO_BIN_EXE_armctl"))
+        .args(["sim", "--link", &link])
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .stdin(Stdio::null())
+        .output()
+        .unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(code(&out), 8, "{}", stderr(&out));
+    assert!(
+        stderr(&out).contains(&format!(
+            "a live simulator already serves it (pid {})",
+            first.child.id()
+        )),
+        "{}",
+        stderr(&out)
+    );
+    // The first one's link is untouched.
+    assert_eq!(
+        std::fs::read_link(&link)
+            .ok()
+            .map(|p| p.display().to_string()),
+        Some(first.device.clone())
+    );
+    // A link left by a simulator killed with -9 is taken over.
+    let mut first = first;
+    let _ = first.child.kill();
+    let _ = first.child.wait();
+    let second = SimProcess::spawn(&["--link", &link, "--no-wire-timing"]);
+    assert_eq!(
+        std::fs::read_link(&link)
+            .ok()
+            .map(|p| p.display().to_string()),
+        Some(second.device.clone())
+    );
+    let status = second.finish();
+    assert!(status.success());
+    assert!(
+        std::fs::symlink_metadata(&link).is_err(),
+        "link removed at exit"
+    );
+}
