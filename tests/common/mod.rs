@@ -89,6 +89,24 @@ pub fn armctl(args: &[&str], stdin: Option<&str>) -> std::process::Output {
     child.wait_with_output().unwrap_or_else(|e| panic!("{e}"))
 }
 
+/// Runs the `armctl` binary with `args`, feeding raw bytes on stdin.
+pub fn armctl_bytes(args: &[&str], stdin: &[u8]) -> std::process::Output {
+    use std::io::Write;
+    use std::process::{Command, Stdio};
+    let mut child = Command::new(env!("CARGO_BIN_EXE_armctl"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap_or_else(|e| panic!("cannot run armctl: {e}"));
+    if let Some(mut input) = child.stdin.take() {
+        input.write_all(stdin).unwrap_or_else(|e| panic!("{e}"));
+    }
+    child.wait_with_output().unwrap_or_else(|e| panic!("{e}"))
+}
+
 /// The exit code (-1 for a signal).
 pub fn code(out: &std::process::Output) -> i32 {
     out.status.code().unwrap_or(-1)
