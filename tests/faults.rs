@@ -371,3 +371,61 @@ fn a_link_a_live_simulator_serves_is_refused() {
         "link removed at exit"
     );
 }
+
+/// The ids `scan --json` lists, in order, and what it could not read.
+fn scanned(out: &std::process::Output) -> (Vec<u64>, usize) {
+    let v = common::one_json(out);
+    let ids = v["servos"]
+        .as_array()
+        .map(|a| a.iter().filter_map(|s| s["id"].as_u64()).collect())
+        .unwrap_or_default();
+    let bad = v["unreadable"].as_array().map_or(99, Vec::len);
+    (ids, bad)
+}
+
+#[test]
+fn scan_tries_a_garbled_reply_again_and_lists_each_servo_once() {
+    let mut sim = SimProcess::start();
+    let port = sim.device.clone();
+    // Broadcast: one garbled reply cuts the first pass short.
+    sim.say("corrupt 3 1");
+    let out = armctl(&["--port", &port, "scan", "--json"], None);
+    assert_eq!(code(&out), 0, "{}", stderr(&out));
+    assert_eq!(scanned(&out), (vec![1, 2, 3, 4, 5, 6, 7], 0));
+    // Every baud after a cut-short pass: no late reply passes for another
+    // baud's servo.
+    sim.say("corrupt 2 1");
+    let out = armctl(&["--port", &port, "scan", "--baud", "all", "--json"], None);
+    assert_eq!(code(&out), 0, "{}", stderr(&out));
+    assert_eq!(scanned(&out), (vec![1, 2, 3, 4, 5, 6, 7], 0));
+    // By id, a garbled reply and a dropped one are tried again.
+    sim.say("corrupt 5 1");
+    sim.say("drop 6 1");
+    let out = armctl(&["--port", &port, "scan", "--ids", "1-7", "--json"], None);
+    assert_eq!(code(&out), 0, "{}", stderr(&out));
+    assert_eq!(scanned(&out), (vec![1, 2, 3, 4, 5, 6, 7], 0));
+}
+
+#[test]
+fn scan_reports_what_stayed_unreadable_and_exits_7() {
+    let mut sim = SimProcess::start();
+    let port = sim.device.clone();
+    sim.say("corrupt 4 100");
+    let out = armctl(&["--port", &port, "scan", "--ids", "1-7", "--json"], None);
+    assert_eq!(code(&out), 7, "{}", stderr(&out));
+    assert_eq!(scanned(&out), (vec![1, 2, 3, 5, 6, 7], 1));
+    let v = common::one_json(&out);
+    assert_eq!(v["unreadable"][0]["id"], 4);
+    assert!(
+        stderr(&out).contains("servo 4 could not be read after 3 attempt(s)"),
+        "{}",
+        stderr(&out)
+    );
+    let out = armctl(&["--port", &port, "scan", "--json"], None);
+    assert_eq!(code(&out), 7, "{}", stderr(&out));
+    let (ids, bad) = scanned(&out);
+    assert_eq!(bad, 1);
+    let mut unique = ids.clone();
+    unique.dedup();
+    assert_eq!(unique, ids, "an id listed twice");
+}

@@ -136,7 +136,7 @@ fn sync_read_and_sync_write_as_the_e_manual_spells_them() {
     )
     .unwrap_or_else(|e| panic!("{e}"));
     let pings = bus.broadcast_ping().unwrap_or_else(|e| panic!("{e}"));
-    assert_eq!(pings.len(), 2);
+    assert_eq!(pings.replies.len(), 2);
     check(rx, &[sync_read, sync_write, broadcast_ping]);
 }
 

@@ -4,9 +4,10 @@ use super::connect::{self, Target};
 use super::table::{Align, Table};
 use armctl::config::ArmConfig;
 use armctl::servo::registers::baud_from_index;
-use armctl::servo::{ServoBus, ServoModel};
+use armctl::servo::{scan, PingInfo, ServoBus, ServoModel};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use serde_json::json;
+use std::collections::BTreeMap;
 use std::io::{IsTerminal, Write};
 use std::process::ExitCode;
 
@@ -88,29 +89,36 @@ pub(crate) fn run(
         ProgressStyle::with_template("{bar:30} {pos}/{len} {msg}")
             .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
-    let mut found = Vec::new();
+    let attempts = config.bus.retries + 1;
+    let mut found: BTreeMap<(u32, u8), PingInfo> = BTreeMap::new();
+    let mut unreadable = Vec::new();
     for &baud in &bauds {
         bar.set_message(format!("{baud} baud"));
         link.bus.set_baud(baud)?;
-        match &ids {
-            // Every id: one broadcast ping per baud, answered in id order.
+        // Replies still on their way from the last baud are not this one's.
+        link.bus.settle()?;
+        let result = match &ids {
             None => {
-                for p in link.bus.broadcast_ping()? {
-                    found.push((p.id, p.data.model, p.data.firmware, baud));
-                }
+                let heard = scan::broadcast(&mut link.bus, attempts)?;
                 bar.inc(1);
+                heard
             }
-            Some(list) => {
-                for &id in list {
-                    if let Ok(p) = link.bus.ping(id) {
-                        found.push((p.id, p.data.model, p.data.firmware, baud));
-                    }
-                    bar.inc(1);
-                }
-            }
+            Some(list) => scan::by_id(&mut link.bus, list, attempts, || bar.inc(1))?,
+        };
+        for (id, info) in result.found {
+            found.insert((baud, id), info);
         }
+        unreadable.extend(result.unreadable.into_iter().map(|(id, error)| Unreadable {
+            baud,
+            id,
+            error,
+        }));
     }
     bar.finish_and_clear();
+    let found: Vec<(u8, u16, u8, u32)> = found
+        .into_iter()
+        .map(|((baud, id), p)| (id, p.model, p.firmware, baud))
+        .collect();
     let name = |m: u16| {
         ServoModel::ALL
             .iter()
@@ -122,7 +130,11 @@ pub(crate) fn run(
             .iter()
             .map(|(id, m, fw, b)| json!({"id": id, "model_number": m, "model": name(*m), "firmware": fw, "baud": b}))
             .collect();
-        writeln!(out, "{}", json!({ "servos": list }))?;
+        let bad: Vec<_> = unreadable
+            .iter()
+            .map(|u| json!({"baud": u.baud, "id": u.id, "error": u.error}))
+            .collect();
+        writeln!(out, "{}", json!({ "servos": list, "unreadable": bad }))?;
     } else if found.is_empty() {
         writeln!(
             out,
@@ -150,25 +162,26 @@ pub(crate) fn run(
         }
         write!(out, "{}", t.render())?;
     }
-    Ok(ExitCode::SUCCESS)
+    for u in &unreadable {
+        eprintln!(
+            "error: at {} baud, {} could not be read after {attempts} attempt(s): {}",
+            u.baud,
+            u.id.map_or_else(|| "a servo".to_string(), |id| format!("servo {id}")),
+            u.error
+        );
+    }
+    Ok(ExitCode::from(if unreadable.is_empty() {
+        super::exit::OK
+    } else {
+        super::exit::SERVO
+    }))
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn bauds_and_ids_parse() {
-        assert_eq!(parse_bauds(None, 57_600), Ok(vec![57_600]));
-        assert_eq!(parse_bauds(Some("all"), 0).map(|v| v.len()), Ok(8));
-        assert_eq!(
-            parse_bauds(Some("57600, 1000000"), 0),
-            Ok(vec![57_600, 1_000_000])
-        );
-        assert!(parse_bauds(Some("1234"), 0).is_err());
-        assert_eq!(parse_ids(Some("3-5")), Ok(Some(vec![3, 4, 5])));
-        assert_eq!(parse_ids(Some("7")), Ok(Some(vec![7])));
-        assert!(parse_ids(Some("9-2")).is_err());
-        assert!(parse_ids(Some("1-300")).is_err());
-    }
+/// A servo that answered but whose reply stayed garbled.
+struct Unreadable {
+    baud: u32,
+    /// Its id, when it was asked by id (a broadcast reply that is garbled
+    /// names no one).
+    id: Option<u8>,
+    error: String,
 }

@@ -89,6 +89,16 @@ pub struct PingInfo {
     pub firmware: u8,
 }
 
+/// What a broadcast ping heard.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Broadcast<E> {
+    /// The replies read, in the order they came (id order).
+    pub replies: Vec<Status<PingInfo>>,
+    /// A reply that was garbled and cut the listening short: the replies
+    /// after it were not read (they may still arrive: settle the line).
+    pub cut_short: Option<E>,
+}
+
 /// The operations the controller performs on a bus.
 pub trait ServoBus {
     /// The backend's error.
@@ -97,8 +107,10 @@ pub trait ServoBus {
     /// Pings one servo.
     fn ping(&mut self, id: u8) -> Result<Status<PingInfo>, Self::Error>;
 
-    /// Pings every servo at once (broadcast); replies come in id order.
-    fn broadcast_ping(&mut self) -> Result<Vec<Status<PingInfo>>, Self::Error>;
+    /// Pings every servo at once (broadcast); replies come in id order. An
+    /// error is a failure to send; a garbled reply ends the listening and
+    /// is in [`Broadcast::cut_short`].
+    fn broadcast_ping(&mut self) -> Result<Broadcast<Self::Error>, Self::Error>;
 
     /// Reads `length` bytes at `address` of one servo.
     fn read(&mut self, id: u8, address: u16, length: u16) -> Result<Status<Vec<u8>>, Self::Error>;

@@ -8,7 +8,7 @@
 //! the baud the port reports (38,400 on a fresh pty), so the baud is set
 //! explicitly to make timeouts match the configured bus.
 
-use super::bus::{BusError, ErrorKind, PingInfo, ServoBus, Status};
+use super::bus::{Broadcast, BusError, ErrorKind, PingInfo, ServoBus, Status};
 use dynamixel2::{ReadError, TransferError, WriteError};
 use serial2::SerialPort;
 use std::fmt;
@@ -175,23 +175,30 @@ impl ServoBus for Dynamixel2Bus {
         })
     }
 
-    fn broadcast_ping(&mut self) -> Result<Vec<Status<PingInfo>>, DxlError> {
+    fn broadcast_ping(&mut self) -> Result<Broadcast<DxlError>, DxlError> {
         let replies = self
             .bus
             .scan()
             .map_err(|e| err("broadcast ping", None, write_kind(&e), e))?;
-        Ok(replies
-            .into_iter()
-            .filter_map(Result::ok)
-            .map(|r| Status {
-                id: r.motor_id,
-                alert: r.alert,
-                data: PingInfo {
-                    model: r.data.model,
-                    firmware: r.data.firmware,
-                },
-            })
-            .collect())
+        let mut out = Broadcast {
+            replies: Vec::with_capacity(replies.len()),
+            cut_short: None,
+        };
+        for r in replies {
+            match r {
+                Ok(r) => out.replies.push(Status {
+                    id: r.motor_id,
+                    alert: r.alert,
+                    data: PingInfo {
+                        model: r.data.model,
+                        firmware: r.data.firmware,
+                    },
+                }),
+                // dynamixel2 stops listening at the first bad reply.
+                Err(e) => out.cut_short = Some(err("broadcast ping", None, read_kind(&e), e)),
+            }
+        }
+        Ok(out)
     }
 
     fn read(&mut self, id: u8, address: u16, length: u16) -> Result<Status<Vec<u8>>, DxlError> {

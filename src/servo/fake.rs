@@ -2,7 +2,7 @@
 //! checked against the next expectation, answered as scripted (errors
 //! included), and [`FakeBus::done`] says whether every expectation was met.
 
-use super::bus::{BusError, ErrorKind, PingInfo, ServoBus, Status};
+use super::bus::{Broadcast, BusError, ErrorKind, PingInfo, ServoBus, Status};
 use std::collections::VecDeque;
 use std::fmt;
 
@@ -197,12 +197,15 @@ impl ServoBus for FakeBus {
         }
     }
 
-    fn broadcast_ping(&mut self) -> Result<Vec<Status<PingInfo>>, FakeError> {
+    fn broadcast_ping(&mut self) -> Result<Broadcast<FakeError>, FakeError> {
         match self.next(Call::BroadcastPing)? {
-            (Answer::Pings(p), alert) => Ok(p
-                .into_iter()
-                .map(|(id, data)| Status { id, alert, data })
-                .collect()),
+            (Answer::Pings(p), alert) => Ok(Broadcast {
+                replies: p
+                    .into_iter()
+                    .map(|(id, data)| Status { id, alert, data })
+                    .collect(),
+                cut_short: None,
+            }),
             _ => Err(FakeBus::mismatch(Call::BroadcastPing)),
         }
     }

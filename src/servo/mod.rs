@@ -12,6 +12,7 @@ pub mod limits;
 mod model;
 pub mod port_lock;
 pub mod registers;
+pub mod scan;
 pub mod setup;
 pub mod simulated;
 mod ticks;
@@ -20,7 +21,7 @@ pub use arm::{
     Arm, ArmError, ArmOptions, ArmServo, CommandReport, Halt, HardwareFault, ServoStatus,
     WaitOutcome, WrittenLimits, HEALTH_CHECK_PERIOD,
 };
-pub use bus::{motor_error_name, BusError, ErrorKind, PingInfo, ServoBus, Status};
+pub use bus::{motor_error_name, Broadcast, BusError, ErrorKind, PingInfo, ServoBus, Status};
 pub use dxl::{DxlError, Dynamixel2Bus};
 pub use fake::{Answer, Call, Expect, FakeBus, FakeError};
 pub use model::ServoModel;

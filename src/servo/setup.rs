@@ -139,16 +139,21 @@ pub fn all_bauds() -> Vec<u32> {
     (0..8).filter_map(baud_from_index).collect()
 }
 
+/// Broadcast pings per baud when replies come garbled.
+const SCAN_ATTEMPTS: u32 = 3;
+
 /// Every servo on the line at these baud rates (one broadcast ping each).
 pub fn scan_all<B: ServoBus>(bus: &mut B, bauds: &[u32]) -> Result<Vec<Found>, B::Error> {
     let mut found = Vec::new();
     for &baud in bauds {
         bus.set_baud(baud)?;
-        for p in bus.broadcast_ping()? {
+        bus.settle()?;
+        // A garbled reply is tried again, so a new servo is not missed.
+        for (id, p) in super::scan::broadcast(bus, SCAN_ATTEMPTS)?.found {
             found.push(Found {
-                id: p.id,
+                id,
                 baud,
-                model: p.data.model,
+                model: p.model,
             });
         }
     }

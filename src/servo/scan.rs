@@ -1,0 +1,76 @@
+//! Finding servos: broadcast pings that survive a garbled reply, and pings
+//! by id that try again. A garbled reply ends a broadcast's listening (the
+//! replies after it would be read out of place), and its late companions
+//! would pass for the next operation's replies; both are handled here once,
+//! for `scan` and for first set-up.
+
+use super::bus::{BusError, ErrorKind, PingInfo, ServoBus};
+use std::collections::BTreeMap;
+
+/// What a scan at one baud found.
+#[derive(Debug, Clone, PartialEq, Eq, Default)]
+pub struct Heard {
+    /// Each id that answered, once, with what it said.
+    pub found: BTreeMap<u8, PingInfo>,
+    /// Replies that stayed garbled after every attempt: the id, when it was
+    /// asked by id (a garbled broadcast reply names no one), and why.
+    pub unreadable: Vec<(Option<u8>, String)>,
+}
+
+/// Broadcast pings until one pass ends cleanly or `attempts` are made; the
+/// line is let go quiet after a pass that was cut short, and every pass's
+/// answers are kept (each id once).
+pub fn broadcast<B: ServoBus>(bus: &mut B, attempts: u32) -> Result<Heard, B::Error> {
+    let mut out = Heard::default();
+    let mut last_error = None;
+    for _ in 0..attempts.max(1) {
+        let pass = bus.broadcast_ping()?;
+        for p in pass.replies {
+            out.found.insert(p.id, p.data);
+        }
+        match pass.cut_short {
+            None => return Ok(out),
+            Some(e) => {
+                last_error = Some(e.to_string());
+                bus.settle()?;
+            }
+        }
+    }
+    out.unreadable.extend(last_error.map(|e| (None, e)));
+    Ok(out)
+}
+
+/// Pings each of `ids`, trying a timeout or a garbled reply again up to
+/// `attempts` times in all; `each` is called after every id (progress).
+pub fn by_id<B: ServoBus>(
+    bus: &mut B,
+    ids: &[u8],
+    attempts: u32,
+    mut each: impl FnMut(),
+) -> Result<Heard, B::Error> {
+    let mut out = Heard::default();
+    for &id in ids {
+        let mut garbled = None;
+        for _ in 0..attempts.max(1) {
+            match bus.ping(id) {
+                Ok(p) => {
+                    out.found.insert(p.id, p.data);
+                    garbled = None;
+                    break;
+                }
+                Err(e) => {
+                    match e.kind() {
+                        // Silence: no servo there, or a reply lost.
+                        ErrorKind::Timeout => {}
+                        ErrorKind::Io => return Err(e),
+                        _ => garbled = Some(e.to_string()),
+                    }
+                    bus.settle()?;
+                }
+            }
+        }
+        out.unreadable.extend(garbled.map(|e| (Some(id), e)));
+        each();
+    }
+    Ok(out)
+}
