@@ -429,3 +429,71 @@ fn scan_reports_what_stayed_unreadable_and_exits_7() {
     unique.dedup();
     assert_eq!(unique, ids, "an id listed twice");
 }
+
+/// Resident memory of a process, kB.
+fn rss_kb(pid: u32) -> u64 {
+    std::fs::read_to_string(format!("/proc/{pid}/status"))
+        .ok()
+        .and_then(|s| {
+            s.lines()
+                .find(|l| l.starts_with("VmRSS:"))
+                .and_then(|l| l.split_whitespace().nth(1)?.parse().ok())
+        })
+        .unwrap_or(0)
+}
+
+#[test]
+fn a_long_dry_run_stream_runs_in_flat_memory() {
+    // 4 Mbps keeps the simulated wire time per target small.
+    let dir = tempfile::tempdir().unwrap_or_else(|e| panic!("{e}"));
+    let fast = dir.path().join("fast.toml");
+    let text = std::fs::read_to_string(common::repo_path("config/arm.toml")).unwrap_or_default();
+    std::fs::write(&fast, text.replace("baud = 1000000", "baud = 4000000"))
+        .unwrap_or_else(|e| panic!("{e}"));
+    let config = fast.display().to_string();
+    let mut drive = Driver::start(&["-c", &config, "--dry-run", "reach", "-"]);
+    let mut stdin = drive.stdin.take().unwrap_or_else(|| panic!("stdin"));
+    const LINES: usize = 40_000;
+    let feeder = std::thread::spawn(move || {
+        for i in 0..LINES {
+            let t = i as f64 * 0.01;
+            if writeln!(
+                stdin,
+                "0.3 {:.4} {:.4}",
+                0.05 * t.sin(),
+                0.2 + 0.03 * t.cos()
+            )
+            .is_err()
+            {
+                return;
+            }
+        }
+    });
+    let pid = drive.child.id();
+    let out = drive
+        .child
+        .stdout
+        .take()
+        .unwrap_or_else(|| panic!("stdout"));
+    let mut early = 0;
+    let mut late = 0;
+    for (n, line) in BufReader::new(out).lines().enumerate() {
+        let Ok(line) = line else { break };
+        assert!(line.contains("reached"), "{line}");
+        if n + 1 == 5_000 {
+            early = rss_kb(pid);
+        }
+        if n + 1 == LINES {
+            late = rss_kb(pid);
+        }
+    }
+    let _ = feeder.join();
+    let (code, err, _) = drive.exit_within(Duration::from_secs(10));
+    assert_eq!(code, Some(0), "{err}");
+    assert!(early > 0 && late > 0, "RSS not read: {early} {late}");
+    // Before the log was bounded, 35,000 more targets took ~21 MB more.
+    assert!(
+        late < early + 4_096,
+        "RSS grew from {early} kB to {late} kB over 35,000 targets"
+    );
+}

@@ -69,13 +69,19 @@ impl fmt::Display for LogEntry {
     }
 }
 
+/// How many log entries a chain keeps by default (see [`Chain::set_log_limit`]).
+pub const DEFAULT_LOG_LIMIT: usize = 65_536;
+
 /// A bus with servos on it.
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone)]
 pub struct Chain {
     servos: Vec<Servo>,
     decoder: Decoder,
     now: Duration,
     log: Vec<LogEntry>,
+    /// The log keeps at least this many of the newest entries, and never
+    /// more than twice as many: a chain served for days stays small.
+    log_limit: usize,
     wire_timing: bool,
     /// With wire timing: when the half-duplex line is next free (the end of
     /// the last packet on it, ours or the host's).
@@ -89,10 +95,44 @@ struct Pending {
     params: Vec<u8>,
 }
 
+impl Default for Chain {
+    fn default() -> Chain {
+        Chain {
+            servos: Vec::new(),
+            decoder: Decoder::default(),
+            now: Duration::ZERO,
+            log: Vec::new(),
+            log_limit: DEFAULT_LOG_LIMIT,
+            wire_timing: false,
+            wire_free_at: Duration::ZERO,
+        }
+    }
+}
+
 impl Chain {
     /// An empty bus.
     pub fn new() -> Chain {
         Chain::default()
+    }
+
+    /// Bounds the log: it keeps at least the newest `entries` (at least
+    /// one), dropping the oldest half once it holds twice as many, so memory
+    /// stays flat however long the chain is served and nobody drains it.
+    pub fn set_log_limit(&mut self, entries: usize) {
+        self.log_limit = entries.max(1);
+        self.trim_log();
+    }
+
+    fn trim_log(&mut self) {
+        if self.log.len() >= 2 * self.log_limit {
+            let drop = self.log.len() - self.log_limit;
+            self.log.drain(..drop);
+        }
+    }
+
+    fn record(&mut self, entry: LogEntry) {
+        self.log.push(entry);
+        self.trim_log();
     }
 
     /// Adds a servo to the bus (attaching it at run time works the same).
@@ -157,7 +197,9 @@ impl Chain {
         }
     }
 
-    /// Everything received so far.
+    /// What was received, oldest first: everything since the last
+    /// [`Chain::take_log`], or the newest entries when that is more than the
+    /// log limit.
     pub fn log(&self) -> &[LogEntry] {
         &self.log
     }
@@ -183,12 +225,12 @@ impl Chain {
         let mut replies = Vec::new();
         for event in self.decoder.feed(bytes) {
             match event {
-                Event::Discarded(d) => self.log.push(LogEntry {
+                Event::Discarded(d) => self.record(LogEntry {
                     at: self.now,
                     what: Logged::Discarded(d),
                 }),
                 Event::Packet(p) => {
-                    self.log.push(LogEntry {
+                    self.record(LogEntry {
                         at: self.now,
                         what: Logged::Packet(p.clone()),
                     });
@@ -450,5 +492,24 @@ mod tests {
         let r = c.receive(&encode(2, 0x06, &[0x02]), 1_000_000);
         assert_eq!(r.len(), 1, "{:?}", c.log());
         assert_eq!(c.servo(2).map(|s| s.baud()), Some(1_000_000));
+    }
+
+    #[test]
+    fn the_log_stays_bounded_over_a_million_packets() {
+        let mut c = Chain::new();
+        c.attach(Servo::new(XM430_W350, 1, 1_000_000, 2048));
+        c.set_log_limit(1000);
+        // Sync Write of Goal Position (116, 4 bytes) to servo 1.
+        let mut params = vec![116, 0, 4, 0];
+        params.extend_from_slice(&[1, 0, 8, 0, 0]);
+        let packet = encode(BROADCAST_ID, 0x83, &params);
+        let mut most = 0;
+        for _ in 0..1_000_000 {
+            c.receive(&packet, 1_000_000);
+            most = most.max(c.log().len());
+        }
+        assert!(most <= 2000, "the log grew to {most}");
+        assert!(c.log().len() >= 1000, "the newest entries are kept");
+        assert_eq!(c.servo(1).map(|s| s.goal_position()), Some(2048));
     }
 }

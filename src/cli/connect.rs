@@ -95,6 +95,9 @@ pub(crate) fn hold_cpus_awake(
     Ok(Some(request))
 }
 
+/// Log entries the in-process simulated chain keeps.
+const DRY_RUN_LOG_ENTRIES: usize = 64;
+
 /// Opens the bus.
 pub(crate) fn open(config: &ArmConfig, target: &Target) -> anyhow::Result<Link> {
     let baud = target.baud.unwrap_or(config.bus.baud);
@@ -110,6 +113,9 @@ pub(crate) fn open(config: &ArmConfig, target: &Target) -> anyhow::Result<Link> 
             // Wire timing on: a dry run takes the time a real bus would.
             let mut chain = simulated_chain(config, baud);
             chain.set_wire_timing(true);
+            // Nobody reads this chain's log: keep next to nothing of it, so
+            // a stream of millions of targets runs in flat memory.
+            chain.set_log_limit(DRY_RUN_LOG_ENTRIES);
             let (port, server) = Server::pair(chain, Clock::RealTime)?;
             if target.verbose {
                 eprintln!("armctl: using the simulated bus at {baud} baud");
