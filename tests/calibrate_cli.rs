@@ -229,7 +229,7 @@ fn check_reverses_the_directions_the_user_says_are_wrong() {
     );
     // A wrong answer writes nothing.
     let bad = run(&cfg, &sim.device, &["calibrate", "check"], "maybe\n");
-    assert_eq!(code(&bad), 1);
+    assert_eq!(code(&bad), 5, "a wrong answer is bad input");
 }
 
 #[test]
@@ -249,4 +249,39 @@ fn a_calibration_for_other_servos_is_refused_at_load() {
             && err.contains("made for another set of servos"),
         "{err}"
     );
+}
+
+#[test]
+fn a_bad_calibration_file_is_no_dead_end() {
+    let dir = tempfile::tempdir().unwrap_or_else(|e| panic!("{e}"));
+    let cfg = config_copy(dir.path());
+    let file = dir.path().join("arm.calibration.toml");
+    let broken = "[[servo]\ndof = \"elbow_flex\"\n";
+    std::fs::write(&file, broken).unwrap_or_else(|e| panic!("{e}"));
+    let config = cfg.display().to_string();
+    // Any other command is refused, and says how to get out.
+    let out = common::armctl(&["-c", &config, "check"], None);
+    assert_eq!(code(&out), 3);
+    assert!(
+        stderr(&out).contains("`armctl calibrate zero` (or `range`, `check`) starts over"),
+        "{}",
+        stderr(&out)
+    );
+    // `show` shows what is there.
+    let out = common::armctl(&["-c", &config, "calibrate", "show"], None);
+    assert_eq!(code(&out), 3);
+    assert!(stdout(&out).contains("[[servo]"), "{}", stdout(&out));
+    // `zero` starts over, keeping the bad file as .bad.
+    let sim = SimProcess::start();
+    let out = run(&cfg, &sim.device, &["calibrate", "zero"], "\n");
+    assert_eq!(code(&out), 0, "{}", stderr(&out));
+    assert!(
+        stderr(&out).contains("kept as") && stderr(&out).contains("calibration starts over"),
+        "{}",
+        stderr(&out)
+    );
+    let kept = dir.path().join("arm.calibration.toml.bad");
+    assert_eq!(std::fs::read_to_string(&kept).unwrap_or_default(), broken);
+    assert!(calibration(dir.path()).entry("elbow_flex").is_some());
+    assert_eq!(code(&common::armctl(&["-c", &config, "check"], None)), 0);
 }

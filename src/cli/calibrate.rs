@@ -35,6 +35,21 @@ pub(crate) enum Step {
     Show,
 }
 
+impl Step {
+    /// Whether the step measures the servos afresh, so it can start over
+    /// from no calibration at all (and a bad file can be set aside).
+    pub(crate) fn measures_afresh(&self) -> bool {
+        matches!(self, Step::Zero | Step::Range | Step::Check)
+    }
+}
+
+/// Where a calibration file that cannot be used is kept: `<file>.bad`.
+pub(crate) fn bad_path(path: &std::path::Path) -> std::path::PathBuf {
+    let mut name = path.as_os_str().to_owned();
+    name.push(".bad");
+    std::path::PathBuf::from(name)
+}
+
 fn interrupted(what: &str) -> ExitCode {
     eprintln!(
         "error: {what} interrupted before it was complete; the calibration file was not touched"
@@ -356,10 +371,14 @@ fn check(config: &ArmConfig, target: &Target, out: &mut dyn Write) -> anyhow::Re
                 fixed.push(s.dof_name.clone());
                 cal.set(e);
             }
-            other => anyhow::bail!(
-                "{}: answer `y` or `n`, got `{other}`; nothing was written",
-                s.dof_name
-            ),
+            other => {
+                return Err(super::exit::BadInput(format!(
+                    "{}: answer `y` or `n`, got `{}`; nothing was written",
+                    s.dof_name,
+                    super::text::quoted(other)
+                ))
+                .into())
+            }
         }
     }
     if fixed.is_empty() {

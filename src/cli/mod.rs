@@ -246,12 +246,9 @@ pub(crate) fn run() -> ExitCode {
                 .and_then(|c| out.flush().map(|()| c).map_err(Into::into)),
         );
     }
-    let config = match ArmConfig::load(&cli.config) {
+    let config = match load_config(&cli) {
         Ok(c) => c,
-        Err(e) => {
-            eprintln!("error: {e}");
-            return ExitCode::from(exit::CONFIG);
-        }
+        Err(code) => return code,
     };
     let scanning = matches!(cli.command, Command::Scan(_) | Command::Setup(_));
     let baud = match (&cli.baud, scanning) {
@@ -318,6 +315,59 @@ fn export_urdf(
         None => out.write_all(text.as_bytes())?,
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// Loads the config. A bad calibration file is no dead end: a calibration
+/// step that measures afresh (`zero`, `range`, `check`) keeps it as `.bad`
+/// and starts over; `calibrate show` shows it; every other command says how
+/// to get out.
+fn load_config(cli: &Cli) -> Result<ArmConfig, ExitCode> {
+    let err = match ArmConfig::load(&cli.config) {
+        Ok(c) => return Ok(c),
+        Err(e) => e,
+    };
+    let (armctl::config::ConfigError::Calibration(bad), Command::Calibrate(step)) =
+        (&err, &cli.command)
+    else {
+        eprintln!("error: {err}");
+        if let armctl::config::ConfigError::Calibration(bad) = &err {
+            eprintln!(
+                "  hint: `armctl calibrate zero` (or `range`, `check`) starts over, keeping {} as {}",
+                bad.file.display(),
+                calibrate::bad_path(&bad.file).display()
+            );
+        }
+        return Err(ExitCode::from(exit::CONFIG));
+    };
+    if !step.measures_afresh() {
+        eprintln!("error: {err}");
+        if matches!(step, calibrate::Step::Show) {
+            let text = std::fs::read_to_string(&bad.file).unwrap_or_default();
+            println!("{}: (not usable)\n{text}", bad.file.display());
+        }
+        eprintln!(
+            "  hint: `armctl calibrate zero` (or `range`, `check`) starts over, keeping {} as {}",
+            bad.file.display(),
+            calibrate::bad_path(&bad.file).display()
+        );
+        return Err(ExitCode::from(exit::CONFIG));
+    }
+    let kept = calibrate::bad_path(&bad.file);
+    if let Err(e) = std::fs::rename(&bad.file, &kept) {
+        eprintln!(
+            "error: {err}\n  and it cannot be moved aside to {}: {e}",
+            kept.display()
+        );
+        return Err(ExitCode::from(exit::CONFIG));
+    }
+    eprintln!(
+        "warning: {err}\n  the calibration file was kept as {} and calibration starts over",
+        kept.display()
+    );
+    ArmConfig::load(&cli.config).map_err(|e| {
+        eprintln!("error: {e}");
+        ExitCode::from(exit::CONFIG)
+    })
 }
 
 /// `ports`, `completions` and `man` need no config and are handled first.

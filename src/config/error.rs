@@ -20,6 +20,10 @@ pub enum ConfigError {
     /// wrong type, or breaks a rule.
     #[error("{0}")]
     Invalid(Box<Invalid>),
+    /// The config is fine, but its calibration file is not valid TOML,
+    /// breaks a rule, or was made for other servos.
+    #[error("{0}")]
+    Calibration(Box<Invalid>),
 }
 
 /// Where and how a config breaks a rule.
@@ -55,7 +59,7 @@ impl ConfigError {
     /// The details of an [`ConfigError::Invalid`] error.
     pub fn invalid(&self) -> Option<&Invalid> {
         match self {
-            ConfigError::Invalid(i) => Some(i),
+            ConfigError::Invalid(i) | ConfigError::Calibration(i) => Some(i),
             ConfigError::Read { .. } => None,
         }
     }

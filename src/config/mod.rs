@@ -221,7 +221,7 @@ fn calibration_invalid(e: crate::calibration::CalibrationError) -> ConfigError {
         }
     }
     let (line, column) = line_column(&text, offset_of(&text, &key));
-    ConfigError::Invalid(Box::new(Invalid {
+    ConfigError::Calibration(Box::new(Invalid {
         file: e.path,
         line,
         column,
