@@ -109,18 +109,49 @@ fn run(
     // away: poll without sleeping for a while, so that the thread's wake-up
     // latency does not pass for time on the wire. Idle, block for 20 ms.
     const BUSY_FOR: Duration = Duration::from_millis(5);
+    const IDLE_WAIT: Duration = Duration::from_millis(20);
+    // A reply due this soon is waited for here (sleep, then yield) rather
+    // than after another read, so it leaves within microseconds of its time.
+    const WRITE_AHEAD: Duration = Duration::from_micros(300);
     let mut last_traffic: Option<Instant> = None;
-    let mut busy = true;
-    port.set_read_timeout(Duration::ZERO)?;
+    let mut read_timeout = Duration::ZERO;
+    port.set_read_timeout(read_timeout)?;
+    // Replies not yet written, by when they are due: each servo's own delay
+    // (a `delay` fault) holds back its reply only, as on a real bus, where
+    // the other servos go on answering.
+    let mut pending: Vec<(Instant, Vec<u8>)> = Vec::new();
     while !stop.load(Ordering::Relaxed) {
-        let want_busy = last_traffic.is_some_and(|t| t.elapsed() < BUSY_FOR);
-        if want_busy != busy {
-            port.set_read_timeout(if want_busy {
-                Duration::ZERO
-            } else {
-                Duration::from_millis(20)
-            })?;
-            busy = want_busy;
+        while pending
+            .first()
+            .is_some_and(|(due, _)| *due <= Instant::now() + WRITE_AHEAD)
+        {
+            let (due, bytes) = pending.remove(0);
+            wait_until(due);
+            let writing = Instant::now();
+            let late = writing.saturating_duration_since(due);
+            timing
+                .last_ns
+                .store(since(started, writing), Ordering::Relaxed);
+            timing.replies.fetch_add(1, Ordering::Relaxed);
+            timing
+                .late_ns
+                .fetch_add(late.as_nanos() as u64, Ordering::Relaxed);
+            port.write_all(&bytes)?;
+            std::thread::yield_now();
+        }
+        let busy = last_traffic.is_some_and(|t| t.elapsed() < BUSY_FOR);
+        let wanted = if busy {
+            Duration::ZERO
+        } else {
+            // Idle, but wake in time for the next reply due.
+            pending.first().map_or(IDLE_WAIT, |(due, _)| {
+                due.saturating_duration_since(Instant::now() + WRITE_AHEAD)
+                    .min(IDLE_WAIT)
+            })
+        };
+        if wanted != read_timeout {
+            port.set_read_timeout(wanted)?;
+            read_timeout = wanted;
         }
         let n = match port.read(&mut buf) {
             Ok(n) => n,
@@ -155,31 +186,16 @@ fn run(
             .get_configuration()
             .and_then(|c| c.get_baud_rate())
             .unwrap_or(57_600);
-        let replies = {
-            let mut c = lock(&chain);
-            if clock == Clock::RealTime {
-                c.advance_to(received_at - started);
-            }
-            let now = c.now();
-            c.receive(&buf[..n], baud)
-                .into_iter()
-                .map(move |r| (r.at.saturating_sub(now), r.bytes))
-                .collect::<Vec<_>>()
-        };
-        for (after, bytes) in replies {
-            let due = received_at + after;
-            wait_until(due);
-            let writing = Instant::now();
-            let late = writing.saturating_duration_since(due);
-            timing
-                .last_ns
-                .store(since(started, writing), Ordering::Relaxed);
-            timing.replies.fetch_add(1, Ordering::Relaxed);
-            timing
-                .late_ns
-                .fetch_add(late.as_nanos() as u64, Ordering::Relaxed);
-            port.write_all(&bytes)?;
-            std::thread::yield_now();
+        let mut c = lock(&chain);
+        if clock == Clock::RealTime {
+            c.advance_to(received_at - started);
+        }
+        let now = c.now();
+        for r in c.receive(&buf[..n], baud) {
+            let due = received_at + r.at.saturating_sub(now);
+            // Stable: replies due at the same time keep the chain's order.
+            let at = pending.partition_point(|(d, _)| *d <= due);
+            pending.insert(at, (due, r.bytes));
         }
     }
     Ok(())

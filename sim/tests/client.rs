@@ -562,3 +562,25 @@ fn wire_timing_adds_transfer_and_return_delay() {
         _ => panic!("{timing:?}"),
     }
 }
+
+#[test]
+fn a_delayed_reply_holds_back_that_servo_only() {
+    let (mut bus, server) = connect(three(), Clock::RealTime);
+    with_servo(&server, 3, |s| {
+        s.reply_faults.delay = (1, Duration::from_millis(400))
+    });
+    // Servo 3's reply is late past the client's timeout ...
+    assert!(bus.ping(3).is_err());
+    // ... and servo 1 answers meanwhile, at once, as on a real bus.
+    let asked = Instant::now();
+    assert_eq!(bus.ping(1).map(|r| r.motor_id).ok(), Some(1));
+    assert!(
+        asked.elapsed() < Duration::from_millis(100),
+        "servo 1 waited {:?} behind servo 3's delay",
+        asked.elapsed()
+    );
+    // The late reply still comes, when it is due.
+    assert_eq!(server.timing().replies, 1, "only servo 1's so far");
+    std::thread::sleep(Duration::from_millis(450));
+    assert_eq!(server.timing().replies, 2);
+}

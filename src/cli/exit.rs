@@ -84,18 +84,18 @@ pub(crate) const TABLE: [(u8, &str); 11] = [
 pub(crate) fn help() -> String {
     let mut s = String::from("Exit codes:");
     for (code, meaning) in TABLE {
-        let mut line = format!("\n  {code:>2}  ");
-        let mut width = line.len() - 1;
+        let mut line = format!("  {code:>2} ");
         for word in meaning.split(' ') {
-            if width + word.len() > 78 && width > 6 {
-                line.push_str("\n      ");
-                width = 6;
+            if line.chars().count() + 1 + word.chars().count() > 78 {
+                s.push('\n');
+                s.push_str(&line);
+                line = "     ".to_string();
             }
-            line.push_str(word);
             line.push(' ');
-            width += word.len() + 1;
+            line.push_str(word);
         }
-        s.push_str(line.trim_end());
+        s.push('\n');
+        s.push_str(&line);
     }
     s
 }
@@ -159,6 +159,7 @@ mod tests {
         }
         let text = help();
         assert!(text.lines().all(|l| l.chars().count() <= 80), "{text}");
+        assert!(text.lines().all(|l| !l.ends_with(' ')), "{text}");
         assert!(text.contains("\n  10  --wait timed out"));
     }
 }
