@@ -90,7 +90,7 @@ pub(crate) fn run(
             .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
     let attempts = config.bus.retries + 1;
-    let mut found: BTreeMap<(u32, u8), PingInfo> = BTreeMap::new();
+    let mut found: BTreeMap<(u32, u8), Vec<PingInfo>> = BTreeMap::new();
     let mut unreadable = Vec::new();
     for &baud in &bauds {
         bar.set_message(format!("{baud} baud"));
@@ -115,9 +115,21 @@ pub(crate) fn run(
         }));
     }
     bar.finish_and_clear();
+    for ((baud, id), servos) in &found {
+        if servos.len() > 1 {
+            eprintln!(
+                "warning: {} servos answer as id {id} at {baud} baud; give them ids of their own (`armctl setup`)",
+                servos.len()
+            );
+        }
+    }
     let found: Vec<(u8, u16, u8, u32)> = found
         .into_iter()
-        .map(|((baud, id), p)| (id, p.model, p.firmware, baud))
+        .flat_map(|((baud, id), servos)| {
+            servos
+                .into_iter()
+                .map(move |p| (id, p.model, p.firmware, baud))
+        })
         .collect();
     let name = |m: u16| {
         ServoModel::ALL

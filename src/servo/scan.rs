@@ -10,8 +10,9 @@ use std::collections::BTreeMap;
 /// What a scan at one baud found.
 #[derive(Debug, Clone, PartialEq, Eq, Default)]
 pub struct Heard {
-    /// Each id that answered, once, with what it said.
-    pub found: BTreeMap<u8, PingInfo>,
+    /// Each id that answered, with what it said: one entry per servo, so an
+    /// id two servos share (heard twice in one pass) is there twice.
+    pub found: BTreeMap<u8, Vec<PingInfo>>,
     /// Replies that stayed garbled after every attempt: the id, when it was
     /// asked by id (a garbled broadcast reply names no one), and why.
     pub unreadable: Vec<(Option<u8>, String)>,
@@ -19,14 +20,22 @@ pub struct Heard {
 
 /// Broadcast pings until one pass ends cleanly or `attempts` are made; the
 /// line is let go quiet after a pass that was cut short, and every pass's
-/// answers are kept (each id once).
+/// answers are kept. A servo heard in two passes is one servo; an id heard
+/// twice in one pass is two servos sharing it.
 pub fn broadcast<B: ServoBus>(bus: &mut B, attempts: u32) -> Result<Heard, B::Error> {
     let mut out = Heard::default();
     let mut last_error = None;
     for _ in 0..attempts.max(1) {
         let pass = bus.broadcast_ping()?;
+        let mut heard: BTreeMap<u8, Vec<PingInfo>> = BTreeMap::new();
         for p in pass.replies {
-            out.found.insert(p.id, p.data);
+            heard.entry(p.id).or_default().push(p.data);
+        }
+        for (id, servos) in heard {
+            let known = out.found.entry(id).or_default();
+            if servos.len() > known.len() {
+                *known = servos;
+            }
         }
         match pass.cut_short {
             None => return Ok(out),
@@ -54,7 +63,7 @@ pub fn by_id<B: ServoBus>(
         for _ in 0..attempts.max(1) {
             match bus.ping(id) {
                 Ok(p) => {
-                    out.found.insert(p.id, p.data);
+                    out.found.insert(p.id, vec![p.data]);
                     garbled = None;
                     break;
                 }

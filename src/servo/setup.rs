@@ -149,12 +149,14 @@ pub fn scan_all<B: ServoBus>(bus: &mut B, bauds: &[u32]) -> Result<Vec<Found>, B
         bus.set_baud(baud)?;
         bus.settle()?;
         // A garbled reply is tried again, so a new servo is not missed.
-        for (id, p) in super::scan::broadcast(bus, SCAN_ATTEMPTS)?.found {
-            found.push(Found {
-                id,
-                baud,
-                model: p.model,
-            });
+        for (id, servos) in super::scan::broadcast(bus, SCAN_ATTEMPTS)?.found {
+            for p in servos {
+                found.push(Found {
+                    id,
+                    baud,
+                    model: p.model,
+                });
+            }
         }
     }
     Ok(found)
