@@ -181,8 +181,47 @@ fn main() {
         );
     }
 
+    // The safety check a stream or a wait makes every 50 ms: one Sync Read
+    // of Torque Enable..Hardware Error Status (7 bytes) from 7 servos,
+    // against one control cycle (7 goals written, 7 positions read).
+    println!("| baud | health check median µs | p90 µs | control cycle median µs | check / cycle | bus time at one check per 50 ms |");
+    println!("|---|---|---|---|---|---|");
+    for baud in [1_000_000u32, 4_000_000] {
+        let (mut arm, _server) = connect(&config, baud);
+        let _ = arm.set_torque(true, None);
+        let median_p90 = |mut us: Vec<f64>| {
+            us.sort_by(f64::total_cmp);
+            (us[us.len() / 2], us[us.len() * 9 / 10])
+        };
+        let time = |f: &mut dyn FnMut()| {
+            let a = Instant::now();
+            f();
+            a.elapsed().as_secs_f64() * 1e6
+        };
+        let check: Vec<f64> = (0..2000)
+            .map(|_| time(&mut || assert!(arm.check_health().is_ok())))
+            .collect();
+        let cycle: Vec<f64> = (0..2000)
+            .map(|_| {
+                time(&mut || {
+                    let _ = arm.command(&home);
+                    let _ = arm.read_pose(&home);
+                })
+            })
+            .collect();
+        let ((check_med, check_p90), (cycle_med, _)) = (median_p90(check), median_p90(cycle));
+        let period_us = armctl::servo::HEALTH_CHECK_PERIOD.as_secs_f64() * 1e6;
+        println!(
+            "| {} Mbps | {check_med:.0} | {check_p90:.0} | {cycle_med:.0} | {:.0} % | {:.2} % |",
+            baud / 1_000_000,
+            100.0 * check_med / cycle_med,
+            100.0 * check_med / period_us
+        );
+    }
+    println!();
+
     // Bytes on the wire for a `reach` after connecting: read the present
-    // pose, torque on, one goal Sync Write.
+    // pose, torque on (and read back), one goal Sync Write.
     let (mut arm, server) = connect(&config, 1_000_000);
     // A round trip first, so the connect's last (unanswered) Sync Write is logged.
     let _ = arm.read_pose(&home);
@@ -196,8 +235,9 @@ fn main() {
     let minimum = (14 + 7 + 7 * 15) + (14 + 5 * 7);
     println!(
         "bytes on the wire: connect {connect_bytes}; reach {reach_bytes} (minimum {minimum}: one Sync Read of 7 positions + one Sync Write of 7 goals; \
-         the rest is the Torque Enable Sync Write, {} bytes)",
-        14 + 2 * 7
+         the rest is the Torque Enable Sync Write, {} bytes, and its read-back, {} bytes)",
+        14 + 2 * 7,
+        14 + 7 + 7 * 18
     );
     println!();
 
