@@ -466,26 +466,14 @@ impl Reacher<'_> {
             None
         };
         self.print(&sent, None, measured.as_ref(), out)?;
-        match measured.map(|m| m.outcome) {
-            Some(WaitOutcome::Interrupted) => {
-                eprintln!(
-                    "error: interrupted by {}; the arm was stopped where it was",
-                    signals::name()
-                );
-                Ok(ExitCode::from(exit::INTERRUPTED))
-            }
-            Some(WaitOutcome::TimedOut) => {
-                eprintln!(
-                    "error: the servos had not arrived after {} s; the arm was stopped where it was",
-                    timeout.as_secs_f64()
-                );
-                self.outcome.timed_out = true;
-                Ok(self.outcome.code())
-            }
-            // A signal that came after the goal was sent still stops the arm.
-            _ if signals::raised() => interrupted(arm),
-            _ => Ok(self.outcome.code()),
-        }
+        self.outcome.timed_out =
+            measured.as_ref().map(|m| m.outcome) == Some(WaitOutcome::TimedOut);
+        finish_move(
+            arm,
+            measured.map(|m| m.outcome),
+            timeout,
+            self.outcome.code(),
+        )
     }
 
     /// Targets from stdin, one Sync Write each; the servos' health is read
@@ -607,7 +595,24 @@ pub(crate) fn run_pose(
             writeln!(out, "after the move: {m:?}")?;
         }
     }
-    match measured {
+    let code = if measured == Some(WaitOutcome::TimedOut) {
+        ExitCode::from(exit::TIMED_OUT)
+    } else {
+        ExitCode::SUCCESS
+    };
+    finish_move(&mut arm, measured, timeout, code)
+}
+
+/// The end of a single move: says how a wait ended, and stops the arm for
+/// a signal that came after the goal was sent. `code` is the exit code
+/// when neither a signal nor the wait says otherwise.
+fn finish_move<B: armctl::servo::ServoBus>(
+    arm: &mut Arm<B>,
+    waited: Option<WaitOutcome>,
+    timeout: Duration,
+    code: ExitCode,
+) -> anyhow::Result<ExitCode> {
+    match waited {
         Some(WaitOutcome::Interrupted) => {
             eprintln!(
                 "error: interrupted by {}; the arm was stopped where it was",
@@ -620,9 +625,9 @@ pub(crate) fn run_pose(
                 "error: the servos had not arrived after {} s; the arm was stopped where it was",
                 timeout.as_secs_f64()
             );
-            Ok(ExitCode::from(exit::TIMED_OUT))
+            Ok(code)
         }
-        _ if signals::raised() => interrupted(&mut arm),
-        _ => Ok(ExitCode::SUCCESS),
+        _ if signals::raised() => interrupted(arm),
+        _ => Ok(code),
     }
 }
