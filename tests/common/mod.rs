@@ -69,24 +69,7 @@ pub fn two_servos() -> ArmConfig {
 
 /// Runs the `armctl` binary in the repository with `args`, feeding `stdin`.
 pub fn armctl(args: &[&str], stdin: Option<&str>) -> std::process::Output {
-    use std::io::Write;
-    use std::process::{Command, Stdio};
-    let mut child = Command::new(env!("CARGO_BIN_EXE_armctl"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap_or_else(|e| panic!("cannot run armctl: {e}"));
-    if let Some(mut input) = child.stdin.take() {
-        if let Some(text) = stdin {
-            input
-                .write_all(text.as_bytes())
-                .unwrap_or_else(|e| panic!("{e}"));
-        }
-    }
-    child.wait_with_output().unwrap_or_else(|e| panic!("{e}"))
+    armctl_bytes(args, stdin.unwrap_or("").as_bytes())
 }
 
 /// Runs the `armctl` binary with `args`, feeding raw bytes on stdin.
