@@ -144,14 +144,7 @@ fn a_missing_port_says_what_to_do() {
 #[test]
 fn ctrl_c_during_a_wait_stops_the_arm_and_exits_6() {
     let dir = tempfile::tempdir().unwrap_or_else(|e| panic!("{e}"));
-    let slow = dir.path().join("slow.toml");
-    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/config/arm.toml"))
-        .unwrap_or_default();
-    std::fs::write(
-        &slow,
-        text.replace("max_velocity_dps = 90", "max_velocity_dps = 3"),
-    )
-    .unwrap_or_else(|e| panic!("{e}"));
+    let slow = common::slow_arm(dir.path());
     let config = slow.display().to_string();
     let mut child = Command::new(env!("CARGO_BIN_EXE_armctl"))
         .args([

@@ -186,15 +186,16 @@ fn a_stream_that_gets_lines_fast_still_checks() {
     assert_still(&mut sim, &[6]);
 }
 
-#[test]
-fn a_fault_during_wait_stops_every_servo() {
+/// Starts a slow `reach … --wait`, gives the console `fault` mid-move, and
+/// returns armctl's exit code and stderr once every servo but `id` is
+/// checked to be still.
+fn during_wait(fault: &str, id: u8) -> (Option<i32>, String) {
     let (_dir, config, mut sim) = slow_sim();
     let drive = Driver::start(&[
         "-c",
         &config,
         "--port",
         &sim.device,
-        "-v",
         "reach",
         "0.25",
         "0.1",
@@ -202,41 +203,32 @@ fn a_fault_during_wait_stops_every_servo() {
         "--wait",
     ]);
     std::thread::sleep(Duration::from_millis(700));
-    sim.say("fault 3 overload");
+    sim.say(fault);
     let (code, err, _) = drive.exit_within(Duration::from_secs(5));
+    assert_still(&mut sim, &[id]);
+    (code, err)
+}
+
+#[test]
+fn a_fault_during_wait_stops_every_servo() {
+    let (code, err) = during_wait("fault 3 overload", 3);
     assert_eq!(code, Some(7), "{err}");
     assert!(
         err.contains("servo 3 (") && err.contains("overload"),
         "{err}"
     );
     assert!(err.contains("stopped where it was"), "{err}");
-    assert_still(&mut sim, &[3]);
 }
 
 #[test]
 fn a_servo_gone_during_wait_stops_the_others_and_exits_7() {
-    let (_dir, config, mut sim) = slow_sim();
-    let drive = Driver::start(&[
-        "-c",
-        &config,
-        "--port",
-        &sim.device,
-        "reach",
-        "0.25",
-        "0.1",
-        "0.2",
-        "--wait",
-    ]);
-    std::thread::sleep(Duration::from_millis(700));
-    sim.say("absent 2");
-    let (code, err, _) = drive.exit_within(Duration::from_secs(5));
+    let (code, err) = during_wait("absent 2", 2);
     assert_eq!(code, Some(7), "{err}");
     assert!(
         err.contains("servo 2 (") && err.contains("does not answer"),
         "{err}"
     );
     assert!(err.contains("servo 2 could not be read"), "{err}");
-    assert_still(&mut sim, &[2]);
 }
 
 #[test]
