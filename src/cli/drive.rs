@@ -521,8 +521,7 @@ impl Reacher<'_> {
                 }
             }
         }
-        // The last goals are where the stream left the arm: make sure it got
-        // there healthy before saying so.
+        // One last look at the servos before the stream says all went well.
         if let Err(e) = arm.check_health() {
             return Err(arm.halt_for(e).into());
         }

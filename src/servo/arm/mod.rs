@@ -187,12 +187,17 @@ fn stopped_text(held: &[u8], not_held: &[u8]) -> String {
         )
     };
     if !not_held.is_empty() {
-        s.push_str(&format!(
-            "; servo{} {} could not be read and keep{} their last goal",
-            if not_held.len() == 1 { "" } else { "s" },
-            ids_text(not_held),
-            if not_held.len() == 1 { "s" } else { "" }
-        ));
+        s.push_str(&if not_held.len() == 1 {
+            format!(
+                "; servo {} could not be read and keeps its last goal",
+                ids_text(not_held)
+            )
+        } else {
+            format!(
+                "; servos {} could not be read and keep their last goals",
+                ids_text(not_held)
+            )
+        });
     }
     s
 }
