@@ -99,11 +99,16 @@ fn check_svg_path(path: Option<&std::path::Path>) -> Result<(), BadInput> {
 /// After a signal: the arm stopped where it is, exit 6.
 fn interrupted<B: armctl::servo::ServoBus>(arm: &mut Arm<B>) -> anyhow::Result<ExitCode> {
     arm.stop()?;
+    Ok(stopped_by_signal())
+}
+
+/// Says that a signal stopped the arm (already stopped); exit 6.
+fn stopped_by_signal() -> ExitCode {
     eprintln!(
         "error: interrupted by {}; the arm was stopped where it was",
         signals::name()
     );
-    Ok(ExitCode::from(exit::INTERRUPTED))
+    ExitCode::from(exit::INTERRUPTED)
 }
 
 fn goals_json(config: &ArmConfig, report: &CommandReport) -> Value {
@@ -612,13 +617,7 @@ fn finish_move<B: armctl::servo::ServoBus>(
     code: ExitCode,
 ) -> anyhow::Result<ExitCode> {
     match waited {
-        Some(WaitOutcome::Interrupted) => {
-            eprintln!(
-                "error: interrupted by {}; the arm was stopped where it was",
-                signals::name()
-            );
-            Ok(ExitCode::from(exit::INTERRUPTED))
-        }
+        Some(WaitOutcome::Interrupted) => Ok(stopped_by_signal()),
         Some(WaitOutcome::TimedOut) => {
             eprintln!(
                 "error: the servos had not arrived after {} s; the arm was stopped where it was",
