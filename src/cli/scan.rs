@@ -197,3 +197,23 @@ struct Unreadable {
     id: Option<u8>,
     error: String,
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn bauds_and_ids_parse() {
+        assert_eq!(parse_bauds(None, 57_600), Ok(vec![57_600]));
+        assert_eq!(parse_bauds(Some("all"), 0).map(|v| v.len()), Ok(8));
+        assert_eq!(
+            parse_bauds(Some("57600, 1000000"), 0),
+            Ok(vec![57_600, 1_000_000])
+        );
+        assert!(parse_bauds(Some("1234"), 0).is_err());
+        assert_eq!(parse_ids(Some("3-5")), Ok(Some(vec![3, 4, 5])));
+        assert_eq!(parse_ids(Some("7")), Ok(Some(vec![7])));
+        assert!(parse_ids(Some("9-2")).is_err());
+        assert!(parse_ids(Some("1-300")).is_err());
+    }
+}
