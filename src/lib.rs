@@ -11,6 +11,11 @@
 //! - [`servo`]: what the kinematics needs to know of the servos that drive
 //!   each DOF (ids, models, tick conversion).
 //!
+//! The feature `sim` (on by default) adds [`servo::simulated`], the
+//! configured servos as a chain of `armctl-sim`; without it the library
+//! needs no simulator. The `armctl` command line is a package of its own
+//! (`armctl-cli`), so a program built on this library compiles none of it.
+//!
 //! Angles are radians and lengths metres inside the library; degrees appear
 //! only at the edges (config files, command line), converted by [`units`].
 #![warn(missing_docs)]

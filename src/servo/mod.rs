@@ -14,6 +14,7 @@ pub mod port_lock;
 pub mod registers;
 pub mod scan;
 pub mod setup;
+#[cfg(feature = "sim")]
 pub mod simulated;
 mod ticks;
 

@@ -13,8 +13,11 @@ use std::time::Duration;
 /// A copy of the default arm's config in a temp folder, so the calibration
 /// file lands there.
 fn config_copy(dir: &Path) -> PathBuf {
-    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/config/arm.toml"))
-        .unwrap_or_default();
+    let text = std::fs::read_to_string(concat!(
+        concat!(env!("CARGO_MANIFEST_DIR"), "/.."),
+        "/config/arm.toml"
+    ))
+    .unwrap_or_default();
     let path = dir.join("arm.toml");
     std::fs::write(&path, text).unwrap_or_else(|e| panic!("{e}"));
     path

@@ -131,7 +131,7 @@ fn low_latency_holds_the_cpus_awake_while_it_serves() {
     if !permitted {
         let out = Command::new(env!("CARGO_BIN_EXE_armctl"))
             .args(["sim", "--low-latency"])
-            .current_dir(env!("CARGO_MANIFEST_DIR"))
+            .current_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/.."))
             .stdin(std::process::Stdio::null())
             .output()
             .unwrap_or_else(|e| panic!("{e}"));

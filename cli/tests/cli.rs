@@ -293,8 +293,11 @@ fn usage_errors_exit_2_and_bad_values_exit_5() {
 fn a_bad_config_exits_3_naming_file_line_and_key() {
     let dir = tempfile::tempdir().unwrap_or_else(|e| panic!("{e}"));
     let path = dir.path().join("arm.toml");
-    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/config/arm.toml"))
-        .unwrap_or_default();
+    let text = std::fs::read_to_string(concat!(
+        concat!(env!("CARGO_MANIFEST_DIR"), "/.."),
+        "/config/arm.toml"
+    ))
+    .unwrap_or_default();
     std::fs::write(&path, text.replacen("min_deg = -45", "min_deg = 145", 1))
         .unwrap_or_else(|e| panic!("{e}"));
     let p = path.display().to_string();
@@ -373,7 +376,7 @@ fn help_documents_exit_codes_and_examples() {
 fn output_into_a_closed_pipe_is_not_a_crash() {
     let mut child = Command::new(env!("CARGO_BIN_EXE_armctl"))
         .args(["solve", "-"])
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .current_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/.."))
         .stdin(Stdio::piped())
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())

@@ -18,7 +18,7 @@ impl Setup {
         let mut child = Command::new(env!("CARGO_BIN_EXE_armctl"))
             .args(["--port", port, "--baud", "57600,1000000", "setup"])
             .args(extra)
-            .current_dir(env!("CARGO_MANIFEST_DIR"))
+            .current_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/.."))
             .stdin(Stdio::piped())
             .stdout(Stdio::piped())
             .stderr(Stdio::piped())

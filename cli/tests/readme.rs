@@ -7,8 +7,11 @@ use std::path::Path;
 use std::process::{Command, Stdio};
 
 fn readme_commands() -> Vec<String> {
-    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md"))
-        .unwrap_or_default();
+    let text = std::fs::read_to_string(concat!(
+        concat!(env!("CARGO_MANIFEST_DIR"), "/.."),
+        "/README.md"
+    ))
+    .unwrap_or_default();
     let mut out = Vec::new();
     let mut in_sh = false;
     for line in text.lines() {
@@ -35,7 +38,9 @@ fn every_readme_command_runs() {
     std::fs::create_dir_all(dir.path().join("config")).unwrap_or_else(|e| panic!("{e}"));
     for f in ["arm.toml", "humanoid.toml"] {
         std::fs::copy(
-            Path::new(env!("CARGO_MANIFEST_DIR")).join("config").join(f),
+            Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/.."))
+                .join("config")
+                .join(f),
             dir.path().join("config").join(f),
         )
         .unwrap_or_else(|e| panic!("{e}"));

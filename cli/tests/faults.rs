@@ -19,7 +19,7 @@ impl Driver {
     fn start(args: &[&str]) -> Driver {
         let mut child = Command::new(env!("CARGO_BIN_EXE_armctl"))
             .args(args)
-            .current_dir(env!("CARGO_MANIFEST_DIR"))
+            .current_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/.."))
             .stdin(Stdio::piped())
             .stdout(Stdio::piped())
             .stderr(Stdio::piped())
@@ -325,7 +325,7 @@ fn a_link_a_live_simulator_serves_is_refused() {
     let first = SimProcess::spawn(&["--link", &link, "--no-wire-timing"]);
     let out = Command::new(env!("CARGO_BIN_EXE_armctl"))
         .args(["sim", "--link", &link])
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .current_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/.."))
         .stdin(Stdio::null())
         .output()
         .unwrap_or_else(|e| panic!("{e}"));

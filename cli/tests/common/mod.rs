@@ -1,0 +1,313 @@
+//! Helpers shared by the integration tests.
+#![allow(dead_code)]
+
+use armctl::config::ArmConfig;
+use std::path::{Path, PathBuf};
+
+/// A file of the repository.
+pub fn repo_path(relative: &str) -> PathBuf {
+    Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/..")).join(relative)
+}
+
+/// Loads a config of the repository, failing the test with its message.
+pub fn load(relative: &str) -> ArmConfig {
+    ArmConfig::load(&repo_path(relative)).unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// The default arm.
+pub fn arm() -> ArmConfig {
+    load("config/arm.toml")
+}
+
+/// The paper's whole body.
+pub fn humanoid() -> ArmConfig {
+    load("config/humanoid.toml")
+}
+
+/// A two-servo arm (ids 1 and 2, XM430-W350) whose limits, ±170°, take in
+/// the ticks of the e-Manual's examples.
+pub const TWO_SERVOS: &str = r#"
+name = "two"
+[bus]
+port = "sim"
+baud = 1000000
+retries = 2
+[motion]
+max_velocity_dps = 90
+max_acceleration_dps2 = 360
+[ik]
+effector = "elbow"
+movable = "servo-driven"
+[[joint]]
+name = "shoulder"
+kind = "hinge"
+direction = [0, 0, 1]
+bone = { name = "upper", length_m = 0.2 }
+[[joint.dof]]
+name = "a"
+axis = "swing_z"
+min_deg = -170
+max_deg = 170
+servo = { id = 1, model = "XM430-W350" }
+[[joint]]
+name = "elbow"
+parent = "upper"
+kind = "hinge"
+bone = { name = "lower", length_m = 0.2 }
+[[joint.dof]]
+name = "b"
+axis = "swing_z"
+min_deg = -170
+max_deg = 170
+servo = { id = 2, model = "XM430-W350" }
+"#;
+
+/// [`TWO_SERVOS`] loaded.
+pub fn two_servos() -> ArmConfig {
+    ArmConfig::from_toml(TWO_SERVOS, Path::new("two.toml")).unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// Runs the `armctl` binary in the repository with `args`, feeding `stdin`.
+pub fn armctl(args: &[&str], stdin: Option<&str>) -> std::process::Output {
+    armctl_bytes(args, stdin.unwrap_or("").as_bytes())
+}
+
+/// Runs the `armctl` binary with `args`, feeding raw bytes on stdin.
+pub fn armctl_bytes(args: &[&str], stdin: &[u8]) -> std::process::Output {
+    use std::io::Write;
+    use std::process::{Command, Stdio};
+    let mut child = Command::new(env!("CARGO_BIN_EXE_armctl"))
+        .args(args)
+        .current_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/.."))
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap_or_else(|e| panic!("cannot run armctl: {e}"));
+    if let Some(mut input) = child.stdin.take() {
+        input.write_all(stdin).unwrap_or_else(|e| panic!("{e}"));
+    }
+    child.wait_with_output().unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// The exit code (-1 for a signal).
+pub fn code(out: &std::process::Output) -> i32 {
+    out.status.code().unwrap_or(-1)
+}
+
+/// Standard output as text.
+pub fn stdout(out: &std::process::Output) -> String {
+    String::from_utf8_lossy(&out.stdout).into_owned()
+}
+
+/// Standard error as text.
+pub fn stderr(out: &std::process::Output) -> String {
+    String::from_utf8_lossy(&out.stderr).into_owned()
+}
+
+/// Every stdout line parsed as JSON (fails if any line is not JSON).
+pub fn json_lines(out: &std::process::Output) -> Vec<serde_json::Value> {
+    stdout(out)
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap_or_else(|e| panic!("not JSON ({e}): {l}")))
+        .collect()
+}
+
+/// The one JSON object on stdout.
+pub fn one_json(out: &std::process::Output) -> serde_json::Value {
+    let mut lines = json_lines(out);
+    assert_eq!(lines.len(), 1, "expected one JSON line: {}", stdout(out));
+    lines.remove(0)
+}
+
+/// One servo as the simulator's `list` shows it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ListedServo {
+    /// Its id.
+    pub id: u8,
+    /// Torque Enable.
+    pub torque_on: bool,
+    /// Present Position.
+    pub present_ticks: i64,
+    /// Goal Position.
+    pub goal_ticks: i64,
+    /// Hardware Error Status.
+    pub hardware_error: u8,
+}
+
+/// A copy of `config/arm.toml` in `dir` whose moves are slow (3°/s), so a
+/// test has seconds to act while the arm is moving.
+pub fn slow_arm(dir: &Path) -> PathBuf {
+    let slow = dir.join("slow.toml");
+    let text = std::fs::read_to_string(repo_path("config/arm.toml")).unwrap_or_default();
+    std::fs::write(
+        &slow,
+        text.replace("max_velocity_dps = 90", "max_velocity_dps = 3"),
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    slow
+}
+
+/// Sends `signal` (e.g. `-TERM`) to a process.
+pub fn kill(signal: &str, pid: u32) {
+    let sent = std::process::Command::new("kill")
+        .args([signal, &pid.to_string()])
+        .status()
+        .map(|s| s.success())
+        .unwrap_or(false);
+    assert!(sent, "kill {signal} {pid}");
+}
+
+/// `armctl sim` in another process.
+pub struct SimProcess {
+    /// The process.
+    pub child: std::process::Child,
+    stdin: Option<std::process::ChildStdin>,
+    stdout: std::io::BufReader<std::process::ChildStdout>,
+    /// The pty path it printed.
+    pub device: String,
+    /// Set by a test that unplugged a servo (`detach`), so `list` shows one
+    /// fewer.
+    pub unplugged: bool,
+}
+
+impl SimProcess {
+    /// Starts `armctl sim` with the default config, no wire timing.
+    pub fn start() -> SimProcess {
+        SimProcess::start_with(&[])
+    }
+
+    /// Starts `armctl sim --no-wire-timing` with more options.
+    pub fn start_with(extra: &[&str]) -> SimProcess {
+        let mut args = vec!["--no-wire-timing"];
+        args.extend_from_slice(extra);
+        SimProcess::spawn(&args)
+    }
+
+    /// Starts `armctl sim` with exactly these options.
+    pub fn spawn(args: &[&str]) -> SimProcess {
+        use std::io::BufRead;
+        use std::process::{Command, Stdio};
+        let mut child = Command::new(env!("CARGO_BIN_EXE_armctl"))
+            .arg("sim")
+            .args(args)
+            .current_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/.."))
+            .stdin(Stdio::piped())
+            .stdout(Stdio::piped())
+            .stderr(Stdio::null())
+            .spawn()
+            .unwrap_or_else(|e| panic!("cannot start armctl sim: {e}"));
+        let stdin = child.stdin.take();
+        let mut stdout =
+            std::io::BufReader::new(child.stdout.take().unwrap_or_else(|| panic!("stdout")));
+        let mut device = String::new();
+        stdout
+            .read_line(&mut device)
+            .unwrap_or_else(|e| panic!("{e}"));
+        SimProcess {
+            child,
+            stdin,
+            stdout,
+            device: device.trim().to_string(),
+            unplugged: false,
+        }
+    }
+
+    /// Sends a console command; returns the first line it prints.
+    pub fn say(&mut self, line: &str) -> String {
+        use std::io::{BufRead, Write};
+        let stdin = self
+            .stdin
+            .as_mut()
+            .unwrap_or_else(|| panic!("stdin closed"));
+        writeln!(stdin, "{line}").unwrap_or_else(|e| panic!("{e}"));
+        let mut reply = String::new();
+        self.stdout
+            .read_line(&mut reply)
+            .unwrap_or_else(|e| panic!("{e}"));
+        reply
+    }
+
+    /// Sends a console command and returns the `n` lines it prints.
+    pub fn say_lines(&mut self, line: &str, n: usize) -> Vec<String> {
+        use std::io::BufRead;
+        let mut lines = vec![self.say(line)];
+        for _ in 1..n {
+            let mut more = String::new();
+            self.stdout
+                .read_line(&mut more)
+                .unwrap_or_else(|e| panic!("{e}"));
+            lines.push(more);
+        }
+        lines
+    }
+
+    /// The console's `list` of a chain of `servos` servos: per servo, its
+    /// id, whether its torque is on, its present and goal positions (ticks)
+    /// and its Hardware Error Status.
+    pub fn list(&mut self, servos: usize) -> Vec<ListedServo> {
+        self.say_lines("list", servos + 1)
+            .iter()
+            .skip(1)
+            .map(|l| {
+                let w: Vec<&str> = l.split_whitespace().collect();
+                let num = |i: usize| -> i64 {
+                    w.get(i)
+                        .and_then(|v| v.parse().ok())
+                        .unwrap_or_else(|| panic!("column {i} of `{l}`"))
+                };
+                ListedServo {
+                    id: num(0) as u8,
+                    torque_on: w.get(3) == Some(&"on"),
+                    present_ticks: num(4),
+                    goal_ticks: num(5),
+                    hardware_error: u8::from_str_radix(
+                        w.get(6).map_or("", |h| h.trim_start_matches("0x")),
+                        16,
+                    )
+                    .unwrap_or_else(|_| panic!("hw error of `{l}`")),
+                }
+            })
+            .collect()
+    }
+
+    /// Closes its input and waits (5 s at most) for it to stop.
+    pub fn finish(mut self) -> std::process::ExitStatus {
+        drop(self.stdin.take());
+        self.wait_for_exit(std::time::Duration::from_secs(5))
+            .unwrap_or_else(|| panic!("armctl sim did not stop at the end of its input"))
+    }
+
+    /// Its exit status once it stops, or `None` if it is still running after
+    /// `timeout`.
+    pub fn wait_for_exit(
+        &mut self,
+        timeout: std::time::Duration,
+    ) -> Option<std::process::ExitStatus> {
+        let deadline = std::time::Instant::now() + timeout;
+        loop {
+            if let Ok(Some(status)) = self.child.try_wait() {
+                return Some(status);
+            }
+            if std::time::Instant::now() > deadline {
+                return None;
+            }
+            std::thread::sleep(std::time::Duration::from_millis(20));
+        }
+    }
+}
+
+impl Drop for SimProcess {
+    fn drop(&mut self) {
+        use std::io::Write;
+        if let Some(stdin) = self.stdin.as_mut() {
+            let _ = writeln!(stdin, "quit");
+        }
+        if self
+            .wait_for_exit(std::time::Duration::from_secs(3))
+            .is_none()
+        {
+            let _ = self.child.kill();
+        }
+    }
+}
