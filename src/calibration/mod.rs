@@ -6,8 +6,10 @@
 //! user's comments in it survive. A calibration made for another set of
 //! servos (ids, models) is refused at load.
 
+mod offsets;
 mod range;
 
+pub use offsets::{reversed, zero_offset_for};
 pub use range::RangeTracker;
 
 use crate::servo::Direction;

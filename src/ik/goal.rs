@@ -44,8 +44,10 @@ impl Goal {
     }
 
     /// The residual, metres: |E − D| for a reach; for an aim, the distance
-    /// from D to the pointing ray (|E − D| when D lies behind E).
-    pub(crate) fn error_m(&self, effector: DVec3, pointer: DVec3) -> f64 {
+    /// from D to the pointing ray (|E − D| when D lies behind E). `effector`
+    /// is E and `pointer` the unit pointing axis, both in the base frame —
+    /// from FK of a solved pose or of positions read back from the servos.
+    pub fn error_m(&self, effector: DVec3, pointer: DVec3) -> f64 {
         match *self {
             Goal::Reach(d) => (d - effector).length(),
             Goal::Aim(d) => {

@@ -10,10 +10,12 @@ use super::exit;
 use super::input::stdin_lines;
 use super::parse::fmt_deg;
 use super::table::{Align, Table};
-use armctl::calibration::{backup_path, Calibration, Entry, RangeTracker};
+use armctl::calibration::{
+    backup_path, reversed, zero_offset_for, Calibration, Entry, RangeTracker,
+};
 use armctl::config::ArmConfig;
 use armctl::servo::limits::servo_limits;
-use armctl::servo::{ticks_to_angle, Arm, ArmServo, Direction, Dynamixel2Bus};
+use armctl::servo::{ticks_to_angle, Arm, ArmServo, Dynamixel2Bus};
 use armctl::units::rad_to_deg;
 use clap::Subcommand;
 use std::io::{IsTerminal, Write};
@@ -115,11 +117,6 @@ fn probe(
     ))
 }
 
-/// The exact tick value of an angle with this servo's current mapping.
-fn angle_ticks(angle_rad: f64, direction: Direction) -> i64 {
-    (direction.sign() * angle_rad / std::f64::consts::TAU * 4096.0).round() as i64
-}
-
 fn zero(config: &ArmConfig, target: &Target, out: &mut dyn Write) -> anyhow::Result<ExitCode> {
     let lines = stdin_lines();
     let (mut arm, _sim) = probe(config, target)?;
@@ -156,8 +153,7 @@ fn zero(config: &ArmConfig, target: &Target, out: &mut dyn Write) -> anyhow::Res
     for (s, &now) in arm.servos().to_vec().iter().zip(&ticks) {
         let mut e = entry_for(&cal, s);
         let home = config.skeleton.dof(s.dof).home_rad;
-        let zero = now - 2048 - angle_ticks(home, e.direction);
-        e.zero_offset_ticks = i32::try_from(zero).unwrap_or(0).clamp(-4095, 4095);
+        e.zero_offset_ticks = zero_offset_for(now, home, e.direction);
         t.row(vec![
             s.dof_name.clone(),
             s.spec.id.to_string(),
@@ -357,17 +353,8 @@ fn check(config: &ArmConfig, target: &Target, out: &mut dyn Write) -> anyhow::Re
         match answer.as_str() {
             "y" | "yes" => {}
             "n" | "no" => {
-                // Same ticks at the reference pose, the other way round:
-                // zero' = zero + 2·dir·θref.
-                let mut e = entry_for(&cal, &s);
                 let home_rad = config.skeleton.dof(s.dof).home_rad;
-                e.zero_offset_ticks = (i64::from(e.zero_offset_ticks)
-                    + 2 * angle_ticks(home_rad, e.direction))
-                .clamp(-4095, 4095) as i32;
-                e.direction = match e.direction {
-                    Direction::Normal => Direction::Reversed,
-                    Direction::Reversed => Direction::Normal,
-                };
+                let e = reversed(&entry_for(&cal, &s), home_rad);
                 fixed.push(s.dof_name.clone());
                 cal.set(e);
             }

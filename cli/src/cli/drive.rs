@@ -217,17 +217,10 @@ fn follow(
 ) -> anyhow::Result<Measured> {
     let outcome = arm.wait(timeout, stop)?;
     let pose = arm.read_pose(&config.skeleton.home_pose())?;
-    let effector = config.skeleton.forward(&pose).tip(config.ik.effector);
-    let d = goal.target();
-    let error_m = match goal {
-        Goal::Reach(_) => (d - effector).length(),
-        Goal::Aim(_) => {
-            let frames = config.skeleton.forward(&pose);
-            let dir = frames.joint(config.ik.effector).rotation * config.ik.pointer_local;
-            let w = d - effector;
-            (w - dir * dir.dot(w)).length()
-        }
-    };
+    let frames = config.skeleton.forward(&pose);
+    let effector = frames.tip(config.ik.effector);
+    let pointer = frames.joint(config.ik.effector).rotation * config.ik.pointer_local;
+    let error_m = goal.error_m(effector, pointer);
     Ok(Measured {
         outcome,
         effector,

@@ -1,0 +1,77 @@
+//! The arithmetic of calibration: the zero offset that makes a servo read
+//! its DOF's reference angle where it stands, and the same mapping turned
+//! the other way round.
+
+use super::Entry;
+use crate::servo::{Direction, TICKS_CENTRE, TICKS_MAX, TICKS_PER_TURN};
+
+/// Ticks a DOF angle spans with this direction, exactly (no offset).
+fn span_ticks(angle_rad: f64, direction: Direction) -> i64 {
+    (direction.sign() * angle_rad / std::f64::consts::TAU * TICKS_PER_TURN).round() as i64
+}
+
+/// The zero offset under which a servo at `present_ticks` reads
+/// `reference_rad` (its DOF's home angle, where the arm was put by hand),
+/// bounded to a turn either way.
+pub fn zero_offset_for(present_ticks: i64, reference_rad: f64, direction: Direction) -> i32 {
+    let zero = present_ticks - TICKS_CENTRE - span_ticks(reference_rad, direction);
+    zero.clamp(-TICKS_MAX, TICKS_MAX) as i32
+}
+
+/// `entry` with its direction reversed, keeping the ticks at the reference
+/// angle the same: zero' = zero + 2·dir·θref (for `calibrate check`, when a
+/// DOF turned the wrong way).
+pub fn reversed(entry: &Entry, reference_rad: f64) -> Entry {
+    let zero = i64::from(entry.zero_offset_ticks) + 2 * span_ticks(reference_rad, entry.direction);
+    Entry {
+        zero_offset_ticks: zero.clamp(-TICKS_MAX, TICKS_MAX) as i32,
+        direction: match entry.direction {
+            Direction::Normal => Direction::Reversed,
+            Direction::Reversed => Direction::Normal,
+        },
+        ..entry.clone()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::servo::{angle_to_ticks, ticks_to_angle};
+
+    fn entry(zero: i32, direction: Direction) -> Entry {
+        Entry {
+            dof: "elbow_flex".into(),
+            id: 4,
+            model: "XM430-W350".into(),
+            zero_offset_ticks: zero,
+            direction,
+            range_ticks: None,
+        }
+    }
+
+    #[test]
+    fn the_zero_offset_makes_the_present_ticks_read_the_reference() {
+        for direction in [Direction::Normal, Direction::Reversed] {
+            for (ticks, reference_deg) in [(3100, 90.0), (2048, 0.0), (1000, -45.0)] {
+                let r = f64::to_radians(reference_deg);
+                let zero = zero_offset_for(ticks, r, direction);
+                let read = ticks_to_angle(ticks, direction, zero);
+                let tick_rad = std::f64::consts::TAU / TICKS_PER_TURN;
+                assert!((read - r).abs() <= tick_rad / 2.0, "{direction:?} {ticks}");
+            }
+        }
+    }
+
+    #[test]
+    fn reversing_keeps_the_ticks_at_the_reference() {
+        let r = f64::to_radians(90.0);
+        let before = entry(28, Direction::Reversed);
+        let after = reversed(&before, r);
+        assert_eq!(after.direction, Direction::Normal);
+        assert_eq!(
+            angle_to_ticks(r, before.direction, before.zero_offset_ticks),
+            angle_to_ticks(r, after.direction, after.zero_offset_ticks)
+        );
+        assert_eq!(reversed(&after, r), before, "twice is the identity");
+    }
+}
