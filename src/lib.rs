@@ -9,7 +9,9 @@
 //! - [`ik`]: the solvers, behind one [`ik::Solver`] interface;
 //! - [`config`]: loading and validating an arm (or a whole body) from TOML;
 //! - [`servo`]: what the kinematics needs to know of the servos that drive
-//!   each DOF (ids, models, tick conversion).
+//!   each DOF (ids, models, tick conversion), and [`servo::Arm`], which
+//!   drives them;
+//! - [`link`]: opening the bus a config names, real or simulated.
 //!
 //! The feature `sim` (on by default) adds [`servo::simulated`], the
 //! configured servos as a chain of `armctl-sim`; without it the library
@@ -25,6 +27,7 @@ pub mod calibration;
 pub mod config;
 pub mod export;
 pub mod ik;
+pub mod link;
 pub mod render;
 pub mod servo;
 pub mod skeleton;

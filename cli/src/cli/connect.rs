@@ -1,12 +1,12 @@
 //! Opening the bus the command line asks for: the in-process simulated
 //! chain (`--dry-run`, or a config whose port is `sim`), or a serial device.
 
-use armctl::config::{ArmConfig, Port};
+use armctl::config::ArmConfig;
+use armctl::link::{OpenError, Where};
 use armctl::servo::cpu_latency::{CpuLatencyError, CpuLatencyRequest};
 use armctl::servo::port_lock::PortBusy;
-use armctl::servo::simulated::simulated_chain;
 use armctl::servo::{Arm, Dynamixel2Bus, ServoBus};
-use armctl_sim::serve::{Clock, Server};
+use armctl_sim::serve::Server;
 use std::path::{Path, PathBuf};
 
 /// Where to connect, from the global options.
@@ -95,53 +95,31 @@ pub(crate) fn hold_cpus_awake(
     Ok(Some(request))
 }
 
-/// Log entries the in-process simulated chain keeps.
-const DRY_RUN_LOG_ENTRIES: usize = 64;
-
 /// Opens the bus.
 pub(crate) fn open(config: &ArmConfig, target: &Target) -> anyhow::Result<Link> {
-    let baud = target.baud.unwrap_or(config.bus.baud);
-    let device = match (&target.port, &config.bus.port) {
-        _ if target.dry_run => None,
-        (Some(p), _) => Some(p.clone()),
-        (None, Port::Device(p)) => Some(PathBuf::from(p)),
-        (None, Port::Simulated) => None,
+    let at = match &target.port {
+        _ if target.dry_run => Where::Simulated,
+        Some(p) => Where::Device(p.clone()),
+        None => Where::Config,
     };
     let cpu = hold_cpus_awake(target)?;
-    match device {
-        None => {
-            // Wire timing on: a dry run takes the time a real bus would.
-            let mut chain = simulated_chain(config, baud);
-            chain.set_wire_timing(true);
-            // Nobody reads this chain's log: keep next to nothing of it, so
-            // a stream of millions of targets runs in flat memory.
-            chain.set_log_limit(DRY_RUN_LOG_ENTRIES);
-            let (port, server) = Server::pair(chain, Clock::RealTime)?;
-            if target.verbose {
-                eprintln!("armctl: using the simulated bus at {baud} baud");
-            }
-            Ok(Link {
-                bus: Dynamixel2Bus::from_port(port, baud)?,
-                held: Held {
-                    _sim: Some(server),
-                    _cpu: cpu,
-                },
-            })
-        }
-        Some(path) => {
-            let bus = Dynamixel2Bus::open(&path, baud).map_err(|e| port_error(&path, &e))?;
-            if target.verbose {
-                eprintln!("armctl: opened {} at {baud} baud", path.display());
-            }
-            Ok(Link {
-                bus,
-                held: Held {
-                    _sim: None,
-                    _cpu: cpu,
-                },
-            })
+    let link = armctl::link::open(config, &at, target.baud).map_err(|e| match e {
+        OpenError::Port { path, source } => anyhow::Error::new(port_error(&path, &source)),
+        other => other.into(),
+    })?;
+    if target.verbose {
+        match &link.device {
+            Some(path) => eprintln!("armctl: opened {} at {} baud", path.display(), link.baud),
+            None => eprintln!("armctl: using the simulated bus at {} baud", link.baud),
         }
     }
+    Ok(Link {
+        bus: link.bus,
+        held: Held {
+            _sim: link.simulator,
+            _cpu: cpu,
+        },
+    })
 }
 
 /// Opens the bus and connects the arm (ping, models, limits, profiles).
