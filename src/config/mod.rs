@@ -139,7 +139,23 @@ pub struct ArmConfig {
 }
 
 impl ArmConfig {
-    /// Reads and checks a config file.
+    /// Reads and checks a config file (and the calibration file beside it,
+    /// if there is one).
+    ///
+    /// ```
+    /// let config = armctl::config::ArmConfig::load("config/arm.toml".as_ref())?;
+    /// assert_eq!(config.skeleton.dofs().len(), 7);
+    /// // A broken rule names the file, line, column and key.
+    /// let text = std::fs::read_to_string("config/arm.toml").unwrap_or_default();
+    /// let bad = armctl::config::ArmConfig::from_toml(
+    ///     &text.replacen("length_m = ", "length_m = -", 1),
+    ///     "bad.toml".as_ref(),
+    /// );
+    /// let message = bad.err().map(|e| e.to_string()).unwrap_or_default();
+    /// assert!(message.starts_with("bad.toml:"), "{message}");
+    /// assert!(message.contains("bone.length_m`: must be a length"), "{message}");
+    /// # Ok::<(), armctl::config::ConfigError>(())
+    /// ```
     pub fn load(path: &Path) -> Result<ArmConfig, ConfigError> {
         let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Read {
             file: path.to_path_buf(),

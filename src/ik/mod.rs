@@ -115,6 +115,23 @@ pub trait Solver {
     /// Solves `goal` for `chain`, starting from `start` (home, or the current
     /// pose for a warm start). Start angles outside their limits are clamped
     /// first; every angle returned lies within its limits.
+    ///
+    /// ```
+    /// use armctl::ik::{Goal, Options, SolverKind};
+    /// use glam::DVec3;
+    ///
+    /// let config = armctl::config::ArmConfig::load("config/arm.toml".as_ref())?;
+    /// let chain = config.chain()?;
+    /// let mut solver = SolverKind::Improved.build();
+    /// let target = DVec3::new(0.25, 0.1, 0.2);
+    /// let home = config.skeleton.home_pose();
+    /// let found = solver.solve(&chain, Goal::Reach(target), &home, &Options::default())?;
+    /// assert!(found.reached && found.error_m <= 1e-4);
+    /// // Forward kinematics of the answer puts the hand on the target.
+    /// let hand = config.skeleton.forward(&found.pose).tip(config.ik.effector);
+    /// assert!((hand - target).length() <= 1e-4);
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     fn solve(
         &mut self,
         chain: &Chain,

@@ -51,6 +51,18 @@ impl Skeleton {
     /// World frames of every joint for `pose` (angles are used as given; see
     /// [`Pose::check`] for limits).
     ///
+    /// ```
+    /// let config = armctl::config::ArmConfig::load("config/arm.toml".as_ref())?;
+    /// let sk = &config.skeleton;
+    /// let mut pose = sk.home_pose();
+    /// let elbow = sk.find_dof("elbow_flex").ok_or("no elbow")?;
+    /// pose.set(elbow, 30f64.to_radians());
+    /// let frames = sk.forward(&pose);
+    /// let hand = frames.tip(config.ik.effector);
+    /// assert!(hand.is_finite());
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    ///
     /// # Panics
     ///
     /// If `pose` has fewer angles than the skeleton has DOFs (a pose of

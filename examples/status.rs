@@ -1,0 +1,45 @@
+//! Reads every servo's state, as `armctl status` prints it: position (ticks
+//! and the DOF's angle), temperature, voltage, load, torque and hardware
+//! errors.
+//!
+//! Runs on the simulated bus; give a serial device to read a real arm:
+//! `cargo run --example status -- /dev/ttyUSB0`.
+
+use armctl::config::ArmConfig;
+use armctl::link::{open, Where};
+use armctl::servo::registers::hardware_error_names;
+use armctl::servo::Arm;
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let config = ArmConfig::load("config/arm.toml".as_ref())?;
+    let at = match std::env::args().nth(1) {
+        Some(device) => Where::Device(device.into()),
+        None => Where::Simulated,
+    };
+    let link = open(&config, &at, None)?;
+    // `probe` checks every servo answers and is the configured model, and
+    // writes nothing: reading must not change the arm.
+    let mut arm = Arm::probe(link.bus, &config, config.arm_options())?;
+    println!("id  DOF               ticks   angle°  temp°C  volts  load  torque  errors");
+    for s in arm.status()? {
+        let errors = hardware_error_names(s.hardware_error);
+        println!(
+            "{:>2}  {:<16} {:>6} {:>8.2} {:>7} {:>6.1} {:>5}  {:<6}  {}",
+            s.servo.spec.id,
+            s.servo.dof_name,
+            s.position_ticks,
+            // + 0.0 turns -0 into 0.
+            s.position_rad.to_degrees() + 0.0,
+            s.temperature_c,
+            s.voltage_v,
+            s.load,
+            if s.torque_on { "on" } else { "off" },
+            if errors.is_empty() {
+                "—".to_string()
+            } else {
+                errors.join(", ")
+            }
+        );
+    }
+    Ok(())
+}
