@@ -29,10 +29,8 @@ pub const DEFAULT_CONFIG: &str = "config/arm.toml";
 /// millimetres: past a few centimetres "reached" stops meaning anything.
 pub const MAX_TOLERANCE_MM: f64 = 100.0;
 
-/// Baud rates the X series supports.
-pub const SUPPORTED_BAUDS: [u32; 8] = [
-    9_600, 57_600, 115_200, 1_000_000, 2_000_000, 3_000_000, 4_000_000, 4_500_000,
-];
+/// Baud rates the X series supports (the servo layer's list).
+pub const SUPPORTED_BAUDS: [u32; 8] = crate::servo::registers::BAUDS;
 
 /// Which DOFs the IK may move.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -5,8 +5,10 @@
 use std::fmt;
 
 /// What kind of failure an error is, so callers can tell a timeout from a
-/// motor fault without knowing the backend.
+/// motor fault without knowing the backend. More kinds may come (a match
+/// outside this crate needs a `_` arm).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[non_exhaustive]
 pub enum ErrorKind {
     /// No (complete) reply in time: a servo missing, unpowered, or at another baud.
     Timeout,

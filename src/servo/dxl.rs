@@ -9,7 +9,7 @@
 //! explicitly to make timeouts match the configured bus.
 
 use super::bus::{Broadcast, BusError, ErrorKind, PingInfo, ServoBus, Status};
-use dynamixel2::{ReadError, TransferError, WriteError};
+use dynamixel2::{InvalidMessage, ReadError, TransferError, WriteError};
 use serial2::SerialPort;
 use std::fmt;
 use std::path::Path;
@@ -100,8 +100,16 @@ const SETTLE_QUIET: Duration = Duration::from_millis(20);
 /// The longest [`ServoBus::settle`] waits on a line that keeps talking.
 const SETTLE_MAX: Duration = Duration::from_millis(100);
 
+/// Why one servo's Sync Read reply was not taken.
+struct SyncFailure {
+    kind: ErrorKind,
+    /// Another servo's reply came in its place: this one never answered.
+    wrong_id: bool,
+    detail: String,
+}
+
 /// One servo's answer to a Sync Read, as collected from the callback.
-type SyncReply = Result<Status<Vec<u8>>, (ErrorKind, String)>;
+type SyncReply = Result<Status<Vec<u8>>, SyncFailure>;
 
 /// A dynamixel2 bus.
 pub struct Dynamixel2Bus {
@@ -258,7 +266,14 @@ impl ServoBus for Dynamixel2Bus {
                         alert: r.alert,
                         data: r.data.to_vec(),
                     })
-                    .map_err(|e| (read_kind(&e), e.to_string())),
+                    .map_err(|e| SyncFailure {
+                        kind: read_kind(&e),
+                        wrong_id: matches!(
+                            e,
+                            ReadError::InvalidMessage(InvalidMessage::InvalidPacketId(_))
+                        ),
+                        detail: e.to_string(),
+                    }),
                 )
             })
             .map_err(|e| err("sync read", None, write_kind(&e), e))?;
@@ -278,15 +293,15 @@ impl ServoBus for Dynamixel2Bus {
                 }
                 // Another servo's reply where this one's belonged: this one
                 // never answered.
-                Some(Err((_, detail))) if detail.contains("invalid packet ID") => {
+                Some(Err(f)) if f.wrong_id => {
                     return Err(err(
                         "sync read",
                         Some(id),
                         ErrorKind::Timeout,
-                        format!("no reply ({detail})"),
+                        format!("no reply ({})", f.detail),
                     ))
                 }
-                Some(Err((kind, detail))) => return Err(err("sync read", Some(id), *kind, detail)),
+                Some(Err(f)) => return Err(err("sync read", Some(id), f.kind, &f.detail)),
                 None => return Err(err("sync read", Some(id), ErrorKind::Timeout, "no reply")),
             }
         }

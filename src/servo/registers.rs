@@ -143,18 +143,19 @@ pub const HEALTH_BLOCK: (u16, u16) = (
     HARDWARE_ERROR_STATUS.address + 1 - TORQUE_ENABLE.address,
 );
 
+/// The baud rates of the X series, by Baud Rate index: the one list of them.
+pub const BAUDS: [u32; 8] = [
+    9_600, 57_600, 115_200, 1_000_000, 2_000_000, 3_000_000, 4_000_000, 4_500_000,
+];
+
 /// Baud Rate index → bits per second.
 pub fn baud_from_index(index: u8) -> Option<u32> {
-    [
-        9_600, 57_600, 115_200, 1_000_000, 2_000_000, 3_000_000, 4_000_000, 4_500_000,
-    ]
-    .get(usize::from(index))
-    .copied()
+    BAUDS.get(usize::from(index)).copied()
 }
 
 /// Bits per second → Baud Rate index.
 pub fn baud_index(baud: u32) -> Option<u8> {
-    (0u8..8).find(|&i| baud_from_index(i) == Some(baud))
+    BAUDS.iter().position(|&b| b == baud).map(|i| i as u8)
 }
 
 /// Hardware Error Status bits and their names.

@@ -6,7 +6,7 @@
 //! before, and needs exactly one other servo to answer.
 
 use super::bus::{BusError, ServoBus};
-use super::registers::{self as reg, baud_from_index, baud_index};
+use super::registers::{self as reg, baud_index};
 use super::ServoModel;
 use std::fmt;
 
@@ -136,7 +136,7 @@ fn bus_err<E: BusError>(dof: &str, op: &str) -> impl FnOnce(E) -> SetupError {
 
 /// Every X-series baud rate.
 pub fn all_bauds() -> Vec<u32> {
-    (0..8).filter_map(baud_from_index).collect()
+    reg::BAUDS.to_vec()
 }
 
 /// Broadcast pings per baud when replies come garbled.

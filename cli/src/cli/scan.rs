@@ -3,7 +3,6 @@
 use super::connect::{self, Target};
 use super::table::{Align, Table};
 use armctl::config::ArmConfig;
-use armctl::servo::registers::baud_from_index;
 use armctl::servo::{scan, PingInfo, ServoBus, ServoModel};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use serde_json::json;
@@ -21,7 +20,7 @@ pub(crate) struct ScanArgs {
 fn parse_bauds(text: Option<&str>, default: u32) -> Result<Vec<u32>, String> {
     match text {
         None => Ok(vec![default]),
-        Some("all") => Ok((0..8).filter_map(baud_from_index).collect()),
+        Some("all") => Ok(armctl::servo::registers::BAUDS.to_vec()),
         Some(list) => list
             .split(',')
             .map(|b| {
