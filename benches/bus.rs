@@ -24,7 +24,7 @@ const CYCLE_BYTES: u32 = (14 + 5 * 7) + (14 + 7) + 7 * 15;
 
 /// The configured chain with wire timing on and Return Delay Time 0.
 fn chain(config: &ArmConfig, baud: u32) -> Chain {
-    let mut chain = armctl::servo::simulated::simulated_chain(config, baud);
+    let mut chain = armctl::link::simulated::simulated_chain(config, baud);
     chain.set_wire_timing(true);
     for s in chain.servos_mut() {
         s.poke(addr::RETURN_DELAY_TIME, 0);
@@ -41,7 +41,7 @@ fn connect(config: &ArmConfig, baud: u32) -> (Arm<Dynamixel2Bus>, Server) {
         Ok(b) => b,
         Err(e) => panic!("{e}"),
     };
-    match Arm::connect(bus, config, config.arm_options()) {
+    match Arm::connect(bus, config.arm_servos(), config.arm_options()) {
         Ok(a) => (a, server),
         Err(e) => panic!("{e}"),
     }

@@ -19,7 +19,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let link = open(&config, &at, None)?;
     // `probe` checks every servo answers and is the configured model, and
     // writes nothing: reading must not change the arm.
-    let mut arm = Arm::probe(link.bus, &config, config.arm_options())?;
+    let mut arm = Arm::probe(link.bus, config.arm_servos(), config.arm_options())?;
     println!("id  DOF               ticks   angle°  temp°C  volts  load  torque  errors");
     for s in arm.status()? {
         let errors = hardware_error_names(s.hardware_error);

@@ -29,7 +29,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         None => Where::Simulated,
     };
     let link = open(&config, &at, None)?;
-    let mut arm = Arm::connect(link.bus, &config, config.arm_options())?;
+    let mut arm = Arm::connect(link.bus, config.arm_servos(), config.arm_options())?;
     let chain = config.chain()?;
     let mut solver = SolverKind::Improved.build();
     let options = Options::default();

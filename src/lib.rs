@@ -13,7 +13,7 @@
 //!   drives them;
 //! - [`link`]: opening the bus a config names, real or simulated.
 //!
-//! The feature `sim` (on by default) adds [`servo::simulated`], the
+//! The feature `sim` (on by default) adds [`link::simulated`], the
 //! configured servos as a chain of `armctl-sim`; without it the library
 //! needs no simulator. The `armctl` command line is a package of its own
 //! (`armctl-cli`), so a program built on this library compiles none of it.
@@ -23,9 +23,11 @@
 #![warn(missing_docs)]
 #![warn(unreachable_pub)]
 
+pub mod actuators;
 pub mod calibration;
 pub mod config;
 pub mod export;
+pub mod files;
 pub mod ik;
 pub mod link;
 pub mod render;

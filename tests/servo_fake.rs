@@ -52,8 +52,12 @@ fn connect_script_with_errors(bus: FakeBus, errors: [u8; 2]) -> FakeBus {
 #[test]
 fn connect_pings_checks_faults_limits_and_sets_the_profile() {
     let cfg = common::two_servos();
-    let arm = Arm::connect(connect_script(FakeBus::new(1_000_000)), &cfg, options())
-        .unwrap_or_else(|e| panic!("{e}"));
+    let arm = Arm::connect(
+        connect_script(FakeBus::new(1_000_000)),
+        cfg.arm_servos(),
+        options(),
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(arm.bus().done(), Ok(()));
     assert_eq!(arm.servos()[0].limits_ticks, (114, 3982));
 }
@@ -76,7 +80,7 @@ fn limits_are_written_when_they_differ_and_torque_is_off() {
         .expect(Call::Write(1, 48, limits_bytes()), Answer::Done)
         .expect(Call::Read(2, 48, 8), Answer::Data(wrong))
         .expect(Call::Read(2, 64, 1), Answer::Data(vec![1]));
-    let err = Arm::connect(bus, &cfg, options()).err();
+    let err = Arm::connect(bus, cfg.arm_servos(), options()).err();
     match err {
         Some(ArmError::LimitsNeedTorqueOff {
             id: 2,
@@ -96,7 +100,7 @@ fn a_missing_servo_is_named_with_its_joint_after_the_retries() {
         .expect(Call::Ping(2), Answer::Fail(ErrorKind::Timeout))
         .expect(Call::Ping(2), Answer::Fail(ErrorKind::Timeout))
         .expect(Call::Ping(2), Answer::Fail(ErrorKind::Timeout));
-    let err = Arm::connect(bus, &cfg, options())
+    let err = Arm::connect(bus, cfg.arm_servos(), options())
         .err()
         .map(|e| e.to_string())
         .unwrap_or_default();
@@ -134,7 +138,7 @@ fn a_transient_failure_is_retried_and_then_succeeds() {
             ),
             Answer::Done,
         );
-    let arm = Arm::connect(bus, &cfg, options()).unwrap_or_else(|e| panic!("{e}"));
+    let arm = Arm::connect(bus, cfg.arm_servos(), options()).unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(arm.bus().done(), Ok(()));
     // Each retry first lets late replies to the failed attempt drain.
     assert_eq!(arm.bus().settles(), 2);
@@ -144,7 +148,7 @@ fn a_transient_failure_is_retried_and_then_succeeds() {
 fn a_motor_error_is_not_retried() {
     let cfg = common::two_servos();
     let bus = FakeBus::new(1_000_000).expect(Call::Ping(1), Answer::Fail(ErrorKind::Motor(7)));
-    let err = Arm::connect(bus, &cfg, options()).err();
+    let err = Arm::connect(bus, cfg.arm_servos(), options()).err();
     assert!(
         matches!(
             err,
@@ -168,7 +172,7 @@ fn a_model_mismatch_stops_the_connect() {
             firmware: 46,
         }),
     );
-    let err = Arm::connect(bus, &cfg, options())
+    let err = Arm::connect(bus, cfg.arm_servos(), options())
         .err()
         .map(|e| e.to_string())
         .unwrap_or_default();
@@ -182,7 +186,7 @@ fn a_model_mismatch_stops_the_connect() {
 fn a_command_is_one_sync_write_of_clamped_goals() {
     let cfg = common::two_servos();
     let bus = connect_script(FakeBus::new(1_000_000));
-    let mut arm = Arm::connect(bus, &cfg, options()).unwrap_or_else(|e| panic!("{e}"));
+    let mut arm = Arm::connect(bus, cfg.arm_servos(), options()).unwrap_or_else(|e| panic!("{e}"));
     let mut pose = Pose::from_angles(vec![0.0, 0.0]);
     pose.set(DofId(0), 3.0); // beyond +170°: clamped to 3982
     pose.set(DofId(1), -0.5);
@@ -214,8 +218,12 @@ fn a_command_is_one_sync_write_of_clamped_goals() {
 #[test]
 fn a_nan_goal_is_never_sent() {
     let cfg = common::two_servos();
-    let mut arm = Arm::connect(connect_script(FakeBus::new(1_000_000)), &cfg, options())
-        .unwrap_or_else(|e| panic!("{e}"));
+    let mut arm = Arm::connect(
+        connect_script(FakeBus::new(1_000_000)),
+        cfg.arm_servos(),
+        options(),
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
     let err = arm.command(&Pose::from_angles(vec![f64::NAN, 0.0])).err();
     assert!(matches!(err, Some(ArmError::BadGoal { .. })), "{err:?}");
     assert!(!arm
@@ -229,7 +237,7 @@ fn a_nan_goal_is_never_sent() {
 fn hardware_errors_refuse_motion_until_a_reboot() {
     let cfg = common::two_servos();
     let bus = connect_script_with_errors(FakeBus::new(1_000_000), [0, 0x20]);
-    let mut arm = Arm::connect(bus, &cfg, options()).unwrap_or_else(|e| panic!("{e}"));
+    let mut arm = Arm::connect(bus, cfg.arm_servos(), options()).unwrap_or_else(|e| panic!("{e}"));
     let err = arm
         .command(&Pose::from_angles(vec![0.0, 0.0]))
         .err()

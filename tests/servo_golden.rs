@@ -152,7 +152,7 @@ fn the_arm_commands_goals_in_the_e_manual_sync_write() {
         profile_velocity: 1,
         profile_acceleration: 1,
     };
-    let mut arm = Arm::unchecked(bus, &cfg, options);
+    let mut arm = Arm::unchecked(bus, cfg.arm_servos(), options);
     let angle = |t: f64| (t - 2048.0) / 4096.0 * std::f64::consts::TAU;
     let mut pose = Pose::from_angles(vec![0.0, 0.0]);
     pose.set(DofId(0), angle(150.0));

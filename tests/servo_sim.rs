@@ -18,7 +18,7 @@ const BAUD: u32 = 1_000_000;
 
 /// The configured chain at home; fast profiles keep the tests short.
 fn chain_for(cfg: &ArmConfig) -> Chain {
-    armctl::servo::simulated::simulated_chain(cfg, BAUD)
+    armctl::link::simulated::simulated_chain(cfg, BAUD)
 }
 
 fn fast() -> ArmOptions {
@@ -37,7 +37,7 @@ fn connect_with(
 ) -> (Result<Arm<Dynamixel2Bus>, ArmError>, Server) {
     let (port, server) = Server::pair(chain, clock).unwrap_or_else(|e| panic!("{e}"));
     let bus = Dynamixel2Bus::from_port(port, BAUD).unwrap_or_else(|e| panic!("{e}"));
-    (Arm::connect(bus, cfg, options), server)
+    (Arm::connect(bus, cfg.arm_servos(), options), server)
 }
 
 fn connect(

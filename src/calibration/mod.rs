@@ -290,9 +290,9 @@ impl Calibration {
             }
         }
         if let Some(previous) = &old {
-            crate::export::write_atomically(&backup_path(&self.path), previous.as_bytes())?;
+            crate::files::write_atomically(&backup_path(&self.path), previous.as_bytes())?;
         }
-        crate::export::write_atomically(&self.path, doc.to_string().as_bytes())
+        crate::files::write_atomically(&self.path, doc.to_string().as_bytes())
     }
 }
 

@@ -6,12 +6,14 @@ use super::{
     ArmConfig, BusConfig, IkSettings, MotionConfig, MovableRule, Port, MAX_TOLERANCE_MM,
     SUPPORTED_BAUDS,
 };
+use crate::actuators::{Actuator, Actuators};
 use crate::calibration::{Calibration, CalibrationError};
 use crate::ik::Chain;
-use crate::servo::{Direction, ServoModel, ServoSpec, MAX_SERVO_ID};
+use crate::servo::{Direction, ServoModel, ServoSpec, MAX_SERVO_ID, TICKS_MAX};
 use crate::skeleton::{Axis, DofSpec, JointKind, JointSpec, Skeleton, SpecError};
 use crate::units::mm_to_m;
 use glam::DVec3;
+use std::collections::HashMap;
 
 /// A broken rule before line numbers are attached: the key and the rule.
 pub(crate) type Broken = (KeyPath, String);
@@ -90,11 +92,21 @@ fn servo(
     }))
 }
 
+/// A servo as the config places it: joint and DOF index in the file, the
+/// DOF's name, and the servo.
+struct PlacedServo {
+    j: usize,
+    d: usize,
+    dof: String,
+    spec: ServoSpec,
+}
+
 fn joint_spec(
     raw: &RawJoint,
     j: usize,
     rule: MovableRule,
     default_delay_us: u16,
+    servos: &mut Vec<PlacedServo>,
 ) -> Result<JointSpec, Broken> {
     let kind = JointKind::from_name(&raw.kind).ok_or_else(|| {
         let names: Vec<&str> = JointKind::ALL.iter().map(|k| k.name()).collect();
@@ -123,13 +135,20 @@ fn joint_spec(
             MovableRule::All => true,
             MovableRule::ServoDriven => servo.is_some(),
         };
+        if let Some(spec) = servo {
+            servos.push(PlacedServo {
+                j,
+                d,
+                dof: rd.name.clone(),
+                spec,
+            });
+        }
         dofs.push(DofSpec {
             name: rd.name.clone(),
             axis,
             min_deg: rd.min_deg,
             max_deg: rd.max_deg,
             home_deg: rd.home_deg.unwrap_or(0.0),
-            servo,
             movable,
         });
     }
@@ -307,36 +326,69 @@ fn motion(raw: &RawMotion) -> Result<MotionConfig, Broken> {
     })
 }
 
-/// Applies a calibration to the joint specs: each calibrated servo's zero
-/// offset and direction, and its measured range intersected with the joint
-/// limits (the home angle is brought inside the narrowed range).
-fn apply_calibration(specs: &mut [JointSpec], cal: &Calibration) -> Result<(), CalibrationError> {
-    let servos: Vec<(String, u8, String)> = specs
+/// The DOF spec a placed servo drives.
+fn dof_of<'a>(specs: &'a mut [JointSpec], p: &PlacedServo) -> Option<&'a mut DofSpec> {
+    specs.get_mut(p.j).and_then(|j| j.dofs.get_mut(p.d))
+}
+
+/// Applies a calibration: each calibrated servo's zero offset and
+/// direction, and its measured range intersected with its DOF's limits (the
+/// home angle is brought inside the narrowed range).
+fn apply_calibration(
+    specs: &mut [JointSpec],
+    servos: &mut [PlacedServo],
+    cal: &Calibration,
+) -> Result<(), CalibrationError> {
+    let listed: Vec<(String, u8, String)> = servos
         .iter()
-        .flat_map(|j| j.dofs.iter())
-        .filter_map(|d| {
-            d.servo
-                .as_ref()
-                .map(|s| (d.name.clone(), s.id, s.model.name().to_string()))
-        })
+        .map(|p| (p.dof.clone(), p.spec.id, p.spec.model.name().to_string()))
         .collect();
-    cal.check_servos(&servos)?;
-    for dof in specs.iter_mut().flat_map(|j| j.dofs.iter_mut()) {
-        let (Some(servo), Some(e)) = (dof.servo.as_mut(), cal.entry(&dof.name)) else {
+    cal.check_servos(&listed)?;
+    for p in servos.iter_mut() {
+        let Some(e) = cal.entry(&p.dof) else { continue };
+        p.spec.zero_offset_ticks = e.zero_offset_ticks;
+        p.spec.direction = e.direction;
+        let (direction, zero) = (p.spec.direction, p.spec.zero_offset_ticks);
+        let (Some((lo, hi)), Some(dof)) = (e.range_ticks, dof_of(specs, p)) else {
             continue;
         };
-        servo.zero_offset_ticks = e.zero_offset_ticks;
-        servo.direction = e.direction;
-        if let Some((lo, hi)) = e.range_ticks {
-            let a = crate::servo::ticks_to_angle(lo, servo.direction, servo.zero_offset_ticks)
-                .to_degrees();
-            let b = crate::servo::ticks_to_angle(hi, servo.direction, servo.zero_offset_ticks)
-                .to_degrees();
-            let (a, b) = if a <= b { (a, b) } else { (b, a) };
-            dof.min_deg = dof.min_deg.max(a);
-            dof.max_deg = dof.max_deg.min(b);
-            if dof.min_deg <= dof.max_deg {
-                dof.home_deg = dof.home_deg.clamp(dof.min_deg, dof.max_deg);
+        let a = crate::servo::ticks_to_angle(lo, direction, zero).to_degrees();
+        let b = crate::servo::ticks_to_angle(hi, direction, zero).to_degrees();
+        let (a, b) = if a <= b { (a, b) } else { (b, a) };
+        dof.min_deg = dof.min_deg.max(a);
+        dof.max_deg = dof.max_deg.min(b);
+        if dof.min_deg <= dof.max_deg {
+            dof.home_deg = dof.home_deg.clamp(dof.min_deg, dof.max_deg);
+        }
+    }
+    Ok(())
+}
+
+/// The servo rules, once calibration is applied: each id once, and every
+/// limit of a DOF within the servo's position range.
+fn check_servos(specs: &[JointSpec], servos: &[PlacedServo]) -> Result<(), Broken> {
+    let mut ids: HashMap<u8, &str> = HashMap::new();
+    for p in servos {
+        if let Some(other) = ids.insert(p.spec.id, p.dof.as_str()) {
+            return Err(at(
+                dof_path(p.j, p.d).key("servo").key("id"),
+                format!("servo id {} is already used by DOF `{other}`", p.spec.id),
+            ));
+        }
+        let Some(dof) = specs.get(p.j).and_then(|j| j.dofs.get(p.d)) else {
+            continue;
+        };
+        for (end, deg) in [("min_deg", dof.min_deg), ("max_deg", dof.max_deg)] {
+            let t = p.spec.ticks_for(deg.to_radians());
+            if !(0..=TICKS_MAX).contains(&t) {
+                return Err(at(
+                    dof_path(p.j, p.d).key(end),
+                    format!(
+                        "maps to {t} ticks on servo {}, outside the position range 0..={TICKS_MAX} \
+                         (check the limit, the servo's direction and zero_offset_ticks)",
+                        p.spec.id
+                    ),
+                ));
             }
         }
     }
@@ -367,25 +419,38 @@ impl From<Broken> for BuildError {
 pub(crate) fn build(raw: RawConfig, path: std::path::PathBuf) -> Result<ArmConfig, BuildError> {
     let movable = movable_rule(&raw.ik)?;
     let bus = bus(&raw.bus)?;
+    let mut servos = Vec::new();
     let mut specs = raw
         .joint
         .iter()
         .enumerate()
-        .map(|(j, rj)| joint_spec(rj, j, movable, bus.return_delay_us))
+        .map(|(j, rj)| joint_spec(rj, j, movable, bus.return_delay_us, &mut servos))
         .collect::<Result<Vec<_>, _>>()?;
     let calibration_path = calibration_path(&raw, &path);
     let calibration = Calibration::load(&calibration_path).map_err(BuildError::Calibration)?;
     if let Some(cal) = &calibration {
-        apply_calibration(&mut specs, cal).map_err(BuildError::Calibration)?;
+        apply_calibration(&mut specs, &mut servos, cal).map_err(BuildError::Calibration)?;
     }
     let skeleton = Skeleton::from_specs(&specs)
         .map_err(|e| BuildError::Config((spec_error_path(&e), e.rule)))?;
+    check_servos(&specs, &servos)?;
+    let actuators = Actuators::new(
+        servos
+            .into_iter()
+            .filter_map(|p| {
+                skeleton
+                    .find_dof(&p.dof)
+                    .map(|dof| Actuator { dof, servo: p.spec })
+            })
+            .collect(),
+    );
     let ik = ik_settings(&raw.ik, &skeleton, movable)?;
     let motion = motion(&raw.motion)?;
     Ok(ArmConfig {
         name: raw.name.unwrap_or_else(|| "arm".to_string()),
         path,
         skeleton,
+        actuators,
         ik,
         bus,
         motion,

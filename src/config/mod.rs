@@ -124,6 +124,8 @@ pub struct ArmConfig {
     pub path: PathBuf,
     /// The skeleton.
     pub skeleton: Skeleton,
+    /// Which servo drives which DOF (calibration applied).
+    pub actuators: crate::actuators::Actuators,
     /// IK defaults.
     pub ik: IkSettings,
     /// The bus.
@@ -202,6 +204,27 @@ impl ArmConfig {
     /// The chain from the configured effector to the root.
     pub fn chain(&self) -> Result<Chain, ChainError> {
         Chain::new(&self.skeleton, self.ik.effector, self.ik.pointer_local)
+    }
+
+    /// The arm's servos as the servo layer drives them: each with its DOF,
+    /// the DOF's limits and the Min/Max Position Limit they make, in DOF
+    /// order.
+    pub fn arm_servos(&self) -> Vec<crate::servo::ArmServo> {
+        let sk = &self.skeleton;
+        self.actuators
+            .iter()
+            .map(|a| {
+                let d = sk.dof(a.dof);
+                crate::servo::ArmServo {
+                    dof: a.dof,
+                    dof_name: d.name.clone(),
+                    joint: sk.joint(d.joint).name.clone(),
+                    spec: a.servo.clone(),
+                    joint_limits: d.limits,
+                    limits_ticks: crate::servo::limits::servo_limits(&a.servo, d.limits),
+                }
+            })
+            .collect()
     }
 
     /// How the servo layer drives this arm.

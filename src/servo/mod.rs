@@ -14,8 +14,6 @@ pub mod port_lock;
 pub mod registers;
 pub mod scan;
 pub mod setup;
-#[cfg(feature = "sim")]
-pub mod simulated;
 mod ticks;
 
 pub use arm::{

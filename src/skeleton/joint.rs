@@ -1,7 +1,6 @@
 //! Joints and their rotational degrees of freedom.
 
 use super::axis::Axis;
-use crate::servo::ServoSpec;
 use glam::{DQuat, DVec3};
 use std::ops::Range;
 
@@ -122,8 +121,6 @@ pub struct Dof {
     pub limits: Limits,
     /// The home angle, radians, within `limits`.
     pub home_rad: f64,
-    /// The servo that drives it, on a physical arm.
-    pub servo: Option<ServoSpec>,
     /// Whether the IK may move it.
     pub movable: bool,
 }

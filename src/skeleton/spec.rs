@@ -2,7 +2,7 @@
 //!
 //! The config loader turns TOML into these specs; the builder is the single
 //! place where the skeleton's rules are checked, so that code after it never
-//! re-checks a limit's order or a servo id's range. Each error says where in
+//! re-checks a limit's order or a home angle's place. Each error says where in
 //! the specs it is (joint, DOF, field) so the loader can point at the file's
 //! line.
 
@@ -10,7 +10,6 @@ use super::axis::Axis;
 use super::bone::Bone;
 use super::joint::{Dof, Joint, JointId, JointKind, Limits};
 use super::Skeleton;
-use crate::servo::{ServoSpec, MAX_SERVO_ID, TICKS_MAX};
 use crate::units::deg_to_rad;
 use glam::{DMat3, DQuat, DVec3};
 use std::collections::{HashMap, HashSet, VecDeque};
@@ -28,8 +27,6 @@ pub struct DofSpec {
     pub max_deg: f64,
     /// Home angle, degrees.
     pub home_deg: f64,
-    /// The servo that drives it, if any.
-    pub servo: Option<ServoSpec>,
     /// Whether the IK may move it.
     pub movable: bool,
 }
@@ -198,31 +195,6 @@ fn check_dof(spec: &DofSpec, j: usize, d: usize) -> Result<Limits, SpecError> {
         min_rad: deg_to_rad(spec.min_deg),
         max_rad: deg_to_rad(spec.max_deg),
     };
-    if let Some(servo) = &spec.servo {
-        if servo.id > MAX_SERVO_ID {
-            return Err(err(
-                j,
-                Some(d),
-                "servo.id",
-                format!("servo id must be in 0..={MAX_SERVO_ID}, got {}", servo.id),
-            ));
-        }
-        for (end, angle) in [("min_deg", limits.min_rad), ("max_deg", limits.max_rad)] {
-            let t = servo.ticks_for(angle);
-            if !(0..=TICKS_MAX).contains(&t) {
-                return Err(err(
-                    j,
-                    Some(d),
-                    end,
-                    format!(
-                        "maps to {t} ticks on servo {}, outside the position range 0..={TICKS_MAX} \
-                         (check the limit, the servo's direction and zero_offset_ticks)",
-                        servo.id
-                    ),
-                ));
-            }
-        }
-    }
     Ok(limits)
 }
 
@@ -238,11 +210,10 @@ impl Skeleton {
                 "the skeleton needs at least one joint".into(),
             ));
         }
-        // Unique names: joints, bones, DOFs, servo ids.
+        // Unique names: joints, bones, DOFs.
         let mut joint_names = HashMap::new();
         let mut bone_names = HashMap::new();
         let mut dof_names = HashMap::new();
-        let mut servo_ids = HashMap::new();
         for (j, s) in specs.iter().enumerate() {
             if let Some(prev) = joint_names.insert(s.name.as_str(), j) {
                 return Err(err(
@@ -274,16 +245,6 @@ impl Skeleton {
                             dof.name
                         ),
                     ));
-                }
-                if let Some(servo) = &dof.servo {
-                    if let Some(other) = servo_ids.insert(servo.id, dof.name.as_str()) {
-                        return Err(err(
-                            j,
-                            Some(d),
-                            "servo.id",
-                            format!("servo id {} is already used by DOF `{other}`", servo.id),
-                        ));
-                    }
                 }
             }
         }
@@ -431,7 +392,6 @@ impl Skeleton {
                     axis: ds.axis,
                     limits,
                     home_rad: deg_to_rad(ds.home_deg),
-                    servo: ds.servo.clone(),
                     movable: ds.movable,
                 });
             }

@@ -112,7 +112,7 @@ fn probe(
 ) -> anyhow::Result<(Arm<Dynamixel2Bus>, connect::Held)> {
     let link = connect::open(config, target)?;
     Ok((
-        Arm::probe(link.bus, config, config.arm_options())?,
+        Arm::probe(link.bus, config.arm_servos(), config.arm_options())?,
         link.held,
     ))
 }

@@ -3,6 +3,7 @@
 use super::parse::fmt_deg;
 use super::table::{Align, Table};
 use armctl::config::{ArmConfig, Port};
+use armctl::skeleton::DofId;
 use armctl::units::rad_to_deg;
 use serde_json::{json, Value};
 use std::io::Write;
@@ -44,7 +45,8 @@ pub(crate) fn run(
         let dofs: Vec<Value> = sk
             .dofs()
             .iter()
-            .map(|d| {
+            .enumerate()
+            .map(|(i, d)| {
                 json!({
                     "name": d.name,
                     "joint": sk.joint(d.joint).name,
@@ -53,7 +55,7 @@ pub(crate) fn run(
                     "max_deg": rad_to_deg(d.limits.max_rad),
                     "home_deg": rad_to_deg(d.home_rad),
                     "movable": d.movable,
-                    "servo": d.servo.as_ref().map(|s| json!({
+                    "servo": config.actuators.servo_of(DofId(i)).map(|s| json!({
                         "id": s.id,
                         "model": s.model.name(),
                         "direction": s.direction.name(),
@@ -115,7 +117,7 @@ pub(crate) fn run(
         ("servo", Align::Left),
         ("IK", Align::Left),
     ]);
-    for d in sk.dofs() {
+    for (i, d) in sk.dofs().iter().enumerate() {
         dofs.row(vec![
             d.name.clone(),
             sk.joint(d.joint).name.clone(),
@@ -123,7 +125,7 @@ pub(crate) fn run(
             fmt_deg(rad_to_deg(d.limits.min_rad)),
             fmt_deg(rad_to_deg(d.limits.max_rad)),
             fmt_deg(rad_to_deg(d.home_rad)),
-            d.servo.as_ref().map_or_else(
+            config.actuators.servo_of(DofId(i)).map_or_else(
                 || "—".to_string(),
                 |s| format!("id {} {} {}", s.id, s.model, s.direction.name()),
             ),

@@ -128,7 +128,7 @@ pub(crate) fn arm(
     target: &Target,
 ) -> anyhow::Result<(Arm<Dynamixel2Bus>, Held)> {
     let link = open(config, target)?;
-    let arm = Arm::connect(link.bus, config, config.arm_options())?;
+    let arm = Arm::connect(link.bus, config.arm_servos(), config.arm_options())?;
     if target.verbose {
         eprintln!(
             "armctl: {} servos answered; position limits and motion profile set",

@@ -86,7 +86,7 @@ fn timeout_of(seconds: f64) -> Result<Duration, BadInput> {
 /// `--svg FILE`, checked before anything is sent.
 fn check_svg_path(path: Option<&std::path::Path>) -> Result<(), BadInput> {
     match path {
-        Some(p) => armctl::export::check_writable(p).map_err(|e| {
+        Some(p) => armctl::files::check_writable(p).map_err(|e| {
             BadInput(format!(
                 "--svg {}: cannot write there: {e}; nothing was sent",
                 p.display()
@@ -236,11 +236,12 @@ fn resolution_m(config: &ArmConfig, pose: &Pose, effector: DVec3) -> f64 {
     let frames = config.skeleton.forward(pose);
     let half_tick_rad = std::f64::consts::PI / armctl::servo::TICKS_PER_TURN;
     config
-        .skeleton
-        .dofs()
+        .actuators
         .iter()
-        .filter(|d| d.servo.is_some())
-        .map(|d| half_tick_rad * (effector - frames.joint(d.joint).position_m).length())
+        .map(|a| {
+            let joint = config.skeleton.dof(a.dof).joint;
+            half_tick_rad * (effector - frames.joint(joint).position_m).length()
+        })
         .sum()
 }
 

@@ -308,7 +308,7 @@ fn export_urdf(
     let text = armctl::export::urdf(config);
     match output {
         Some(path) => {
-            armctl::export::write_atomically(path, text.as_bytes())
+            armctl::files::write_atomically(path, text.as_bytes())
                 .map_err(|e| anyhow::anyhow!("{}: cannot write: {e}", path.display()))?;
             eprintln!("armctl: wrote {}", path.display());
         }

@@ -43,7 +43,7 @@ pub(crate) fn write_svg(
         target,
         title,
     });
-    armctl::export::write_atomically(path, svg.as_bytes())
+    armctl::files::write_atomically(path, svg.as_bytes())
         .map_err(|e| anyhow::anyhow!("{}: cannot write the SVG: {e}", path.display()))
 }
 

@@ -130,7 +130,8 @@ pub(crate) fn reboot(
     let link = connect::open(config, target)?;
     // Rebooting must work while servos report hardware errors, so the arm
     // is not connected (which would refuse nothing, but checks limits).
-    let mut arm = armctl::servo::Arm::unchecked(link.bus, config, config.arm_options());
+    let mut arm =
+        armctl::servo::Arm::unchecked(link.bus, config.arm_servos(), config.arm_options());
     let ids = connect::ids_of(&arm, &args.dofs)?;
     arm.reboot(ids.as_deref())?;
     let left = arm.faults().to_vec();

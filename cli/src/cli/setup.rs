@@ -21,17 +21,14 @@ pub(crate) struct SetupArgs {
 
 fn targets(config: &ArmConfig) -> Vec<SetupTarget> {
     config
-        .skeleton
-        .dofs()
+        .actuators
         .iter()
-        .filter_map(|d| {
-            d.servo.as_ref().map(|s| SetupTarget {
-                dof: d.name.clone(),
-                id: s.id,
-                model: s.model,
-                baud: config.bus.baud,
-                return_delay_us: s.return_delay_us,
-            })
+        .map(|a| SetupTarget {
+            dof: config.skeleton.dof(a.dof).name.clone(),
+            id: a.servo.id,
+            model: a.servo.model,
+            baud: config.bus.baud,
+            return_delay_us: a.servo.return_delay_us,
         })
         .collect()
 }

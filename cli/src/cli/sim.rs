@@ -1,7 +1,7 @@
 //! `armctl sim`: serve the configured chain on a pseudo-terminal.
 
 use armctl::config::ArmConfig;
-use armctl::servo::simulated::{simulated_chain, simulated_servos};
+use armctl::link::simulated::{simulated_chain, simulated_servos};
 use armctl_sim::console::{self, Command};
 use armctl_sim::serve::{Clock, Server};
 use armctl_sim::{Chain, Servo};

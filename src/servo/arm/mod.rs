@@ -3,10 +3,9 @@
 //! Sync Read, and watch for faults.
 
 use super::bus::{BusError, ErrorKind, ServoBus};
-use super::limits::{clamp_goal, servo_limits, ClampedGoal};
+use super::limits::{clamp_goal, ClampedGoal};
 use super::registers::{self as reg, hardware_error_names};
 use super::{ticks_to_angle, ServoSpec};
-use crate::config::ArmConfig;
 use crate::skeleton::{DofId, Limits, Pose};
 use std::time::Duration;
 
@@ -306,29 +305,9 @@ pub struct Arm<B: ServoBus> {
 }
 
 impl<B: ServoBus> Arm<B> {
-    /// The servos the config describes, in DOF order.
-    pub fn servos_of(config: &ArmConfig) -> Vec<ArmServo> {
-        let sk = &config.skeleton;
-        sk.dofs()
-            .iter()
-            .enumerate()
-            .filter_map(|(i, d)| {
-                d.servo.as_ref().map(|spec| ArmServo {
-                    dof: DofId(i),
-                    dof_name: d.name.clone(),
-                    joint: sk.joint(d.joint).name.clone(),
-                    spec: spec.clone(),
-                    joint_limits: d.limits,
-                    limits_ticks: servo_limits(spec, d.limits),
-                })
-            })
-            .collect()
-    }
-
-    /// A bus with the configured servos, not yet checked (for `scan`-like
-    /// uses that must not touch the servos).
-    pub fn unchecked(bus: B, config: &ArmConfig, options: ArmOptions) -> Arm<B> {
-        let servos = Self::servos_of(config);
+    /// A bus with these servos (`ArmConfig::arm_servos`), not yet checked
+    /// (for uses that must not touch the servos first, such as a reboot).
+    pub fn unchecked(bus: B, servos: Vec<ArmServo>, options: ArmOptions) -> Arm<B> {
         Arm {
             bus,
             holding: vec![false; servos.len()],
@@ -341,8 +320,8 @@ impl<B: ServoBus> Arm<B> {
     /// Checks every configured servo answers and is the configured model,
     /// and reads hardware errors — writing nothing (for calibration, which
     /// must see the servos as they are).
-    pub fn probe(bus: B, config: &ArmConfig, options: ArmOptions) -> Result<Arm<B>, ArmError> {
-        let mut arm = Arm::unchecked(bus, config, options);
+    pub fn probe(bus: B, servos: Vec<ArmServo>, options: ArmOptions) -> Result<Arm<B>, ArmError> {
+        let mut arm = Arm::unchecked(bus, servos, options);
         arm.check_presence()?;
         arm.refresh_faults()?;
         Ok(arm)
@@ -449,8 +428,8 @@ impl<B: ServoBus> Arm<B> {
     /// hardware errors, writes Min/Max Position Limit from the joint limits
     /// (EEPROM: only while torque is off; already-right limits are left
     /// alone) and sets Profile Velocity/Acceleration so moves are smooth.
-    pub fn connect(bus: B, config: &ArmConfig, options: ArmOptions) -> Result<Arm<B>, ArmError> {
-        let mut arm = Arm::unchecked(bus, config, options);
+    pub fn connect(bus: B, servos: Vec<ArmServo>, options: ArmOptions) -> Result<Arm<B>, ArmError> {
+        let mut arm = Arm::unchecked(bus, servos, options);
         arm.check_presence()?;
         arm.refresh_faults()?;
         arm.write_limits()?;

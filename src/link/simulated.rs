@@ -1,8 +1,8 @@
 //! The configured servos as the simulated chain models them: the one place
 //! that maps an arm config onto `armctl-sim`.
 
-use super::ServoModel;
 use crate::config::ArmConfig;
+use crate::servo::ServoModel;
 use armctl_sim::table::{XC330_M288, XL430_W250, XM430_W350};
 use armctl_sim::{Chain, Model, Servo};
 
@@ -31,16 +31,16 @@ pub fn simulated_model(model: ServoModel) -> Model {
 /// Every configured servo, in DOF order.
 pub fn simulated_servos(config: &ArmConfig) -> Vec<SimulatedServo> {
     config
-        .skeleton
-        .dofs()
+        .actuators
         .iter()
-        .filter_map(|dof| {
-            dof.servo.as_ref().map(|spec| SimulatedServo {
+        .map(|a| {
+            let dof = config.skeleton.dof(a.dof);
+            SimulatedServo {
                 dof: dof.name.clone(),
-                model: simulated_model(spec.model),
-                id: spec.id,
-                home_ticks: spec.ticks_for(dof.home_rad),
-            })
+                model: simulated_model(a.servo.model),
+                id: a.servo.id,
+                home_ticks: a.servo.ticks_for(dof.home_rad),
+            }
         })
         .collect()
 }

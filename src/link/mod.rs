@@ -11,13 +11,16 @@
 //! let config = ArmConfig::load("config/arm.toml".as_ref())?;
 //! // The simulated chain, as `armctl --dry-run` uses it.
 //! let link = open(&config, &Where::Simulated, None)?;
-//! let mut arm = Arm::connect(link.bus, &config, config.arm_options())?;
+//! let mut arm = Arm::connect(link.bus, config.arm_servos(), config.arm_options())?;
 //! let pose = arm.read_pose(&config.skeleton.home_pose())?;
 //! arm.set_torque(true, None)?;
 //! let sent = arm.command(&pose)?;
 //! assert_eq!(sent.goals.len(), 7);
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
+
+#[cfg(feature = "sim")]
+pub mod simulated;
 
 use crate::config::{ArmConfig, Port};
 use crate::servo::Dynamixel2Bus;
@@ -106,7 +109,7 @@ fn open_device(path: &Path, baud: u32) -> Result<Link, OpenError> {
 #[cfg(feature = "sim")]
 fn open_simulated(config: &ArmConfig, baud: u32) -> Result<Link, OpenError> {
     use armctl_sim::serve::{Clock, Server};
-    let mut chain = crate::servo::simulated::simulated_chain(config, baud);
+    let mut chain = simulated::simulated_chain(config, baud);
     // Wire timing on: a dry run takes the time a real bus would.
     chain.set_wire_timing(true);
     chain.set_log_limit(SIMULATED_LOG_ENTRIES);
