@@ -14,6 +14,7 @@ pub mod port_lock;
 pub mod registers;
 pub mod scan;
 pub mod setup;
+pub mod table;
 mod ticks;
 
 pub use arm::{
@@ -24,6 +25,7 @@ pub use bus::{motor_error_name, Broadcast, BusError, ErrorKind, PingInfo, ServoB
 pub use dxl::{DxlError, Dynamixel2Bus};
 pub use fake::{Answer, Call, Expect, FakeBus, FakeError};
 pub use model::ServoModel;
+pub use table::{ControlTable, X_SERIES};
 pub use ticks::{angle_to_ticks, ticks_to_angle, TICKS_CENTRE, TICKS_MAX, TICKS_PER_TURN};
 
 /// The highest id a servo can take (253 is reserved, 254 is broadcast).

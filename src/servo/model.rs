@@ -31,6 +31,12 @@ impl ServoModel {
         }
     }
 
+    /// The control table of the model's family.
+    pub fn table(self) -> &'static super::ControlTable {
+        // Every model known so far is of the X series.
+        &super::X_SERIES
+    }
+
     /// The number the servo reports at control-table address 0.
     pub fn model_number(self) -> u16 {
         match self {

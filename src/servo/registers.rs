@@ -33,6 +33,9 @@ pub struct Register {
     pub area: Area,
     /// Read-only or read-write.
     pub access: Access,
+    /// Whether the value is two's complement (Present Position goes
+    /// negative in extended position mode).
+    pub signed: bool,
 }
 
 const fn reg(name: &'static str, address: u16, size: u16, area: Area, access: Access) -> Register {
@@ -42,6 +45,37 @@ const fn reg(name: &'static str, address: u16, size: u16, area: Area, access: Ac
         size,
         area,
         access,
+        signed: false,
+    }
+}
+
+const fn signed(mut r: Register) -> Register {
+    r.signed = true;
+    r
+}
+
+impl Register {
+    /// The value in `bytes` (little-endian, exactly `size` long), sign
+    /// extended for a signed item; `None` for bytes of another length.
+    pub fn decode(&self, bytes: &[u8]) -> Option<i64> {
+        if bytes.len() != usize::from(self.size) || bytes.len() > 4 {
+            return None;
+        }
+        let mut raw = [0u8; 4];
+        raw[..bytes.len()].copy_from_slice(bytes);
+        let u = u32::from_le_bytes(raw);
+        Some(match (self.signed, self.size) {
+            (false, _) => i64::from(u),
+            (true, 1) => i64::from(u as u8 as i8),
+            (true, 2) => i64::from(u as u16 as i16),
+            (true, _) => i64::from(u as i32),
+        })
+    }
+
+    /// `value` as the item's bytes, little-endian, `size` long (the low
+    /// bytes of its two's complement: callers clamp to the item's range).
+    pub fn encode(&self, value: i64) -> Vec<u8> {
+        value.to_le_bytes()[..usize::from(self.size)].to_vec()
     }
 }
 
@@ -85,16 +119,16 @@ pub const PROFILE_ACCELERATION: Register = reg("Profile Acceleration", 108, 4, M
 /// Profile Velocity, 0.229 rev/min units.
 pub const PROFILE_VELOCITY: Register = reg("Profile Velocity", 112, 4, M, RW);
 /// Goal Position, ticks.
-pub const GOAL_POSITION: Register = reg("Goal Position", 116, 4, M, RW);
+pub const GOAL_POSITION: Register = signed(reg("Goal Position", 116, 4, M, RW));
 /// Moving.
 pub const MOVING: Register = reg("Moving", 122, 1, M, R);
 /// Present Current (XM430: 2.69 mA units; XC330: 1 mA) or Present Load
 /// (XL430: 0.1 %).
-pub const PRESENT_LOAD: Register = reg("Present Current/Load", 126, 2, M, R);
+pub const PRESENT_LOAD: Register = signed(reg("Present Current/Load", 126, 2, M, R));
 /// Present Velocity, 0.229 rev/min units.
-pub const PRESENT_VELOCITY: Register = reg("Present Velocity", 128, 4, M, R);
+pub const PRESENT_VELOCITY: Register = signed(reg("Present Velocity", 128, 4, M, R));
 /// Present Position, ticks.
-pub const PRESENT_POSITION: Register = reg("Present Position", 132, 4, M, R);
+pub const PRESENT_POSITION: Register = signed(reg("Present Position", 132, 4, M, R));
 /// Present Input Voltage, 0.1 V.
 pub const PRESENT_INPUT_VOLTAGE: Register = reg("Present Input Voltage", 144, 2, M, R);
 /// Present Temperature, °C.
@@ -128,20 +162,6 @@ pub const ALL: [Register; 25] = [
     PRESENT_INPUT_VOLTAGE,
     PRESENT_TEMPERATURE,
 ];
-
-/// The status block read by `status`: addresses 122..=146 in one read.
-pub const STATUS_BLOCK: (u16, u16) = (
-    MOVING.address,
-    PRESENT_TEMPERATURE.address + 1 - MOVING.address,
-);
-
-/// The health block read while the arm moves: Torque Enable (64) through
-/// Hardware Error Status (70) in one read, so one Sync Read tells, for every
-/// servo, whether it still answers, still holds torque and has no fault.
-pub const HEALTH_BLOCK: (u16, u16) = (
-    TORQUE_ENABLE.address,
-    HARDWARE_ERROR_STATUS.address + 1 - TORQUE_ENABLE.address,
-);
 
 /// The baud rates of the X series, by Baud Rate index: the one list of them.
 pub const BAUDS: [u32; 8] = [
@@ -198,6 +218,18 @@ mod tests {
             assert_eq!(baud_from_index(i).and_then(baud_index), Some(i));
         }
         assert_eq!(baud_index(1234), None);
+    }
+
+    #[test]
+    fn values_round_trip_with_their_sign() {
+        for v in [-1_048_575i64, -1, 0, 2048, 1_048_575] {
+            let bytes = PRESENT_POSITION.encode(v);
+            assert_eq!(bytes.len(), 4);
+            assert_eq!(PRESENT_POSITION.decode(&bytes), Some(v));
+        }
+        assert_eq!(PRESENT_LOAD.decode(&[0xFF, 0xFF]), Some(-1));
+        assert_eq!(PRESENT_INPUT_VOLTAGE.decode(&[0xFF, 0xFF]), Some(65_535));
+        assert_eq!(PRESENT_POSITION.decode(&[1, 2]), None, "a short reply");
     }
 
     #[test]

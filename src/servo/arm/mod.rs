@@ -4,7 +4,8 @@
 
 use super::bus::{BusError, ErrorKind, ServoBus};
 use super::limits::{clamp_goal, ClampedGoal};
-use super::registers::{self as reg, hardware_error_names};
+use super::registers::{hardware_error_names, Register};
+use super::table::{ControlTable, X_SERIES};
 use super::{ticks_to_angle, ServoSpec};
 use crate::skeleton::{DofId, Limits, Pose};
 use std::time::Duration;
@@ -283,13 +284,24 @@ pub enum WaitOutcome {
     Interrupted,
 }
 
-fn le_i64(bytes: &[u8]) -> i64 {
-    match bytes.len() {
-        1 => i64::from(bytes[0]),
-        2 => i64::from(i16::from_le_bytes([bytes[0], bytes[1]])),
-        4 => i64::from(i32::from_le_bytes([bytes[0], bytes[1], bytes[2], bytes[3]])),
-        _ => 0,
-    }
+/// The value of `item` in one reply, or the reply's wrong size as an error.
+fn decoded(item: Register, id: u8, data: &[u8]) -> Result<i64, ArmError> {
+    item.decode(data).ok_or(ArmError::ShortReply {
+        id,
+        what: item.name,
+        expected: usize::from(item.size),
+        got: data.len(),
+    })
+}
+
+/// The value of `item` inside a block read from `start`.
+fn decoded_in(item: Register, id: u8, start: u16, block: &[u8]) -> Result<i64, ArmError> {
+    ControlTable::value_in(item, start, block).ok_or(ArmError::ShortReply {
+        id,
+        what: item.name,
+        expected: usize::from(item.address + item.size - start),
+        got: block.len(),
+    })
 }
 
 /// The configured arm on a bus.
@@ -298,6 +310,8 @@ pub struct Arm<B: ServoBus> {
     bus: B,
     servos: Vec<ArmServo>,
     options: ArmOptions,
+    /// The servos' control table (their family's).
+    table: &'static ControlTable,
     faults: Vec<HardwareFault>,
     /// Per servo: whether armctl switched its torque on (and so expects it
     /// on at every health check).
@@ -308,8 +322,12 @@ impl<B: ServoBus> Arm<B> {
     /// A bus with these servos (`ArmConfig::arm_servos`), not yet checked
     /// (for uses that must not touch the servos first, such as a reboot).
     pub fn unchecked(bus: B, servos: Vec<ArmServo>, options: ArmOptions) -> Arm<B> {
+        // Every model known is of the X series; a family of its own would
+        // bring its table.
+        let table = servos.first().map_or(&X_SERIES, |s| s.spec.model.table());
         Arm {
             bus,
+            table,
             holding: vec![false; servos.len()],
             servos,
             options,
@@ -358,57 +376,47 @@ impl<B: ServoBus> Arm<B> {
         Ok(())
     }
 
-    /// Writes one servo's Min/Max Position Limit (48 and 52, adjacent: one
-    /// write) from its joint limits.
+    /// Writes one servo's Max and Min Position Limit (adjacent: one write)
+    /// from its joint limits.
     fn write_limits_of(&mut self, s: &ArmServo) -> Result<(), ArmError> {
-        let mut data = (s.limits_ticks.1 as u32).to_le_bytes().to_vec();
-        data.extend_from_slice(&(s.limits_ticks.0 as u32).to_le_bytes());
+        let t = self.table;
+        let mut data = t.max_position_limit.encode(s.limits_ticks.1);
+        data.extend(t.min_position_limit.encode(s.limits_ticks.0));
+        let (address, _) = t.limits_block();
         let id = s.spec.id;
         self.retry("write of the position limits", Some(s), |b| {
-            b.write(id, reg::MAX_POSITION_LIMIT.address, &data)
+            b.write(id, address, &data)
         })?;
         Ok(())
     }
 
-    /// One servo's (Min, Max) Position Limit, ticks: 48 and 52 are adjacent,
-    /// so one read.
+    /// One servo's (Min, Max) Position Limit, ticks, in one read.
     fn read_limits_of(&mut self, s: &ArmServo) -> Result<(i64, i64), ArmError> {
+        let t = self.table;
+        let (address, length) = t.limits_block();
         let id = s.spec.id;
         let r = self.retry("read of the position limits", Some(s), |b| {
-            b.read(id, reg::MAX_POSITION_LIMIT.address, 8)
+            b.read(id, address, length)
         })?;
-        if r.data.len() != 8 {
-            return Err(ArmError::ShortReply {
-                id,
-                what: "position limits",
-                expected: 8,
-                got: r.data.len(),
-            });
-        }
-        Ok((le_i64(&r.data[4..8]), le_i64(&r.data[0..4])))
+        Ok((
+            decoded_in(t.min_position_limit, id, address, &r.data)?,
+            decoded_in(t.max_position_limit, id, address, &r.data)?,
+        ))
+    }
+
+    /// One Sync Read of `item` from every servo, decoded, in arm order.
+    fn sync_read_item(&mut self, op: &str, item: Register) -> Result<Vec<i64>, ArmError> {
+        let ids = self.ids();
+        let replies = self.retry(op, None, |b| b.sync_read(&ids, item.address, item.size))?;
+        replies
+            .iter()
+            .map(|r| decoded(item, r.id, &r.data))
+            .collect()
     }
 
     /// Present Position of every servo, raw ticks (one Sync Read).
     pub fn present_ticks(&mut self) -> Result<Vec<i64>, ArmError> {
-        let ids = self.ids();
-        let replies = self.retry("sync read of Present Position", None, |b| {
-            b.sync_read(&ids, reg::PRESENT_POSITION.address, 4)
-        })?;
-        replies
-            .iter()
-            .map(|r| {
-                if r.data.len() == 4 {
-                    Ok(le_i64(&r.data))
-                } else {
-                    Err(ArmError::ShortReply {
-                        id: r.id,
-                        what: "Present Position",
-                        expected: 4,
-                        got: r.data.len(),
-                    })
-                }
-            })
-            .collect()
+        self.sync_read_item("sync read of Present Position", self.table.present_position)
     }
 
     /// Writes Min/Max Position Limit of every servo from the (calibrated)
@@ -499,19 +507,19 @@ impl<B: ServoBus> Arm<B> {
 
     /// Reads Hardware Error Status of every servo (one Sync Read).
     pub fn refresh_faults(&mut self) -> Result<&[HardwareFault], ArmError> {
-        let ids = self.ids();
-        let replies = self.retry("sync read of Hardware Error Status", None, |b| {
-            b.sync_read(&ids, reg::HARDWARE_ERROR_STATUS.address, 1)
-        })?;
+        let flags = self.sync_read_item(
+            "sync read of Hardware Error Status",
+            self.table.hardware_error_status,
+        )?;
         self.faults = self
             .servos
             .iter()
-            .zip(&replies)
-            .filter(|(_, r)| r.data.first().copied().unwrap_or(0) != 0)
-            .map(|(s, r)| HardwareFault {
+            .zip(flags)
+            .filter(|(_, f)| *f != 0)
+            .map(|(s, f)| HardwareFault {
                 id: s.spec.id,
                 dof: s.dof_name.clone(),
-                flags: r.data[0],
+                flags: f as u8,
             })
             .collect();
         Ok(&self.faults)
@@ -525,10 +533,11 @@ impl<B: ServoBus> Arm<B> {
             if found == s.limits_ticks {
                 continue;
             }
+            let item = self.table.torque_enable;
             let torque = self.retry("read of Torque Enable", Some(&s), |b| {
-                b.read(id, reg::TORQUE_ENABLE.address, 1)
+                b.read(id, item.address, item.size)
             })?;
-            if torque.data.first().copied().unwrap_or(0) != 0 {
+            if decoded(item, id, &torque.data)? != 0 {
                 return Err(ArmError::LimitsNeedTorqueOff {
                     id,
                     dof: s.dof_name.clone(),
@@ -542,37 +551,32 @@ impl<B: ServoBus> Arm<B> {
     }
 
     fn write_profiles(&mut self) -> Result<(), ArmError> {
-        // Profile Acceleration (108) then Profile Velocity (112): one Sync Write.
-        let mut data = self.options.profile_acceleration.to_le_bytes().to_vec();
-        data.extend_from_slice(&self.options.profile_velocity.to_le_bytes());
+        // Profile Acceleration then Profile Velocity: one Sync Write.
+        let t = self.table;
+        let mut data = t
+            .profile_acceleration
+            .encode(i64::from(self.options.profile_acceleration));
+        data.extend(
+            t.profile_velocity
+                .encode(i64::from(self.options.profile_velocity)),
+        );
+        let (address, length) = t.profile_block();
         let writes: Vec<(u8, Vec<u8>)> = self
             .ids()
             .into_iter()
             .map(|id| (id, data.clone()))
             .collect();
         self.retry("sync write of the motion profile", None, |b| {
-            b.sync_write(reg::PROFILE_ACCELERATION.address, 8, &writes)
+            b.sync_write(address, length, &writes)
         })
     }
 
     /// Present positions as a pose (one Sync Read); DOFs without a servo
     /// keep their value in `base`.
     pub fn read_pose(&mut self, base: &Pose) -> Result<Pose, ArmError> {
-        let ids = self.ids();
-        let replies = self.retry("sync read of Present Position", None, |b| {
-            b.sync_read(&ids, reg::PRESENT_POSITION.address, 4)
-        })?;
+        let present = self.present_ticks()?;
         let mut pose = base.clone();
-        for (s, r) in self.servos.iter().zip(&replies) {
-            if r.data.len() != 4 {
-                return Err(ArmError::ShortReply {
-                    id: s.spec.id,
-                    what: "Present Position",
-                    expected: 4,
-                    got: r.data.len(),
-                });
-            }
-            let ticks = le_i64(&r.data);
+        for (s, ticks) in self.servos.iter().zip(present) {
             pose.set(
                 s.dof,
                 ticks_to_angle(ticks, s.spec.direction, s.spec.zero_offset_ticks),
@@ -591,10 +595,13 @@ impl<B: ServoBus> Arm<B> {
             .into_iter()
             .filter(|id| ids.is_none_or(|w| w.contains(id)))
             .collect();
-        let writes: Vec<(u8, Vec<u8>)> =
-            chosen.iter().map(|&id| (id, vec![u8::from(on)])).collect();
+        let item = self.table.torque_enable;
+        let writes: Vec<(u8, Vec<u8>)> = chosen
+            .iter()
+            .map(|&id| (id, item.encode(i64::from(on))))
+            .collect();
         self.retry("sync write of Torque Enable", None, |b| {
-            b.sync_write(reg::TORQUE_ENABLE.address, 1, &writes)
+            b.sync_write(item.address, item.size, &writes)
         })?;
         for (s, holding) in self.servos.iter().zip(&mut self.holding) {
             if chosen.contains(&s.spec.id) {
@@ -625,12 +632,13 @@ impl<B: ServoBus> Arm<B> {
                 })?;
             goals.push((s.clone(), g));
         }
+        let item = self.table.goal_position;
         let writes: Vec<(u8, Vec<u8>)> = goals
             .iter()
-            .map(|(s, g)| (s.spec.id, (g.ticks as u32).to_le_bytes().to_vec()))
+            .map(|(s, g)| (s.spec.id, item.encode(g.ticks)))
             .collect();
         self.retry("sync write of Goal Position", None, |b| {
-            b.sync_write(reg::GOAL_POSITION.address, 4, &writes)
+            b.sync_write(item.address, item.size, &writes)
         })?;
         Ok(CommandReport { goals })
     }
@@ -649,45 +657,36 @@ impl<B: ServoBus> Arm<B> {
         Ok(())
     }
 
-    /// Every servo's state (one read of the status block per servo).
+    /// Every servo's state: per servo, one read of the status block and
+    /// one of the health block (torque, hardware error).
     pub fn status(&mut self) -> Result<Vec<ServoStatus>, ArmError> {
-        let (addr, len) = reg::STATUS_BLOCK;
+        let t = self.table;
+        let (addr, len) = t.status_block();
+        let (health_addr, health_len) = t.health_block();
         let mut out = Vec::with_capacity(self.servos.len());
         for s in self.servos.clone() {
             let id = s.spec.id;
             let block = self.retry("read of the status block", Some(&s), |b| {
                 b.read(id, addr, len)
             })?;
-            let torque = self.retry("read of Torque Enable", Some(&s), |b| {
-                b.read(id, reg::TORQUE_ENABLE.address, 1)
-            })?;
-            let hw = self.retry("read of Hardware Error Status", Some(&s), |b| {
-                b.read(id, reg::HARDWARE_ERROR_STATUS.address, 1)
-            })?;
-            let d = &block.data;
-            if d.len() != usize::from(len) {
-                return Err(ArmError::ShortReply {
-                    id,
-                    what: "status block",
-                    expected: usize::from(len),
-                    got: d.len(),
-                });
-            }
-            let at = |r: reg::Register| {
-                let o = usize::from(r.address - addr);
-                le_i64(&d[o..o + usize::from(r.size)])
-            };
-            let ticks = at(reg::PRESENT_POSITION);
+            let health = self.retry(
+                "read of Torque Enable and Hardware Error Status",
+                Some(&s),
+                |b| b.read(id, health_addr, health_len),
+            )?;
+            let at = |item: Register| decoded_in(item, id, addr, &block.data);
+            let ticks = at(t.present_position)?;
             out.push(ServoStatus {
                 position_rad: ticks_to_angle(ticks, s.spec.direction, s.spec.zero_offset_ticks),
                 position_ticks: ticks,
-                velocity: at(reg::PRESENT_VELOCITY),
-                load: at(reg::PRESENT_LOAD),
-                voltage_v: at(reg::PRESENT_INPUT_VOLTAGE) as f64 / 10.0,
-                temperature_c: at(reg::PRESENT_TEMPERATURE),
-                hardware_error: hw.data.first().copied().unwrap_or(0),
-                torque_on: torque.data.first().copied().unwrap_or(0) == 1,
-                moving: at(reg::MOVING) != 0,
+                velocity: at(t.present_velocity)?,
+                load: at(t.present_load)?,
+                voltage_v: at(t.present_input_voltage)? as f64 * t.voltage_v_per_unit,
+                temperature_c: at(t.present_temperature)?,
+                hardware_error: decoded_in(t.hardware_error_status, id, health_addr, &health.data)?
+                    as u8,
+                torque_on: decoded_in(t.torque_enable, id, health_addr, &health.data)? == 1,
+                moving: at(t.moving)? != 0,
                 servo: s,
             });
         }

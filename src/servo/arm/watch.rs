@@ -10,7 +10,6 @@
 
 use super::{Arm, ArmError, HardwareFault, WaitOutcome};
 use crate::servo::bus::{ErrorKind, ServoBus};
-use crate::servo::registers as reg;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
@@ -63,7 +62,8 @@ impl<B: ServoBus> Arm<B> {
 
     /// One Sync Read of the health block of the servos `ids`.
     fn health_of(&mut self, ids: &[u8]) -> Result<Vec<Health>, ArmError> {
-        let (address, length) = reg::HEALTH_BLOCK;
+        let t = self.table;
+        let (address, length) = t.health_block();
         let replies = self
             .retry(
                 "sync read of Torque Enable and Hardware Error Status",
@@ -71,7 +71,6 @@ impl<B: ServoBus> Arm<B> {
                 |b| b.sync_read(ids, address, length),
             )
             .map_err(|e| self.as_missing(e))?;
-        let last = usize::from(length) - 1;
         replies
             .iter()
             .map(|r| {
@@ -83,18 +82,15 @@ impl<B: ServoBus> Arm<B> {
                         got: r.data.len(),
                     },
                 )?;
-                if r.data.len() != usize::from(length) {
-                    return Err(ArmError::ShortReply {
-                        id: r.id,
-                        what: "health block",
-                        expected: usize::from(length),
-                        got: r.data.len(),
-                    });
-                }
                 Ok(Health {
                     index,
-                    torque_on: r.data[0] != 0,
-                    hardware_error: r.data[last],
+                    torque_on: super::decoded_in(t.torque_enable, r.id, address, &r.data)? != 0,
+                    hardware_error: super::decoded_in(
+                        t.hardware_error_status,
+                        r.id,
+                        address,
+                        &r.data,
+                    )? as u8,
                 })
             })
             .collect()
@@ -164,8 +160,9 @@ impl<B: ServoBus> Arm<B> {
             if readable.is_empty() {
                 break Vec::new();
             }
+            let present = self.table.present_position;
             let attempt = self.retry("sync read of Present Position", None, |b| {
-                b.sync_read(&readable, reg::PRESENT_POSITION.address, 4)
+                b.sync_read(&readable, present.address, present.size)
             });
             match attempt {
                 Ok(replies) => break replies,
@@ -185,20 +182,18 @@ impl<B: ServoBus> Arm<B> {
             let Some(s) = self.servos.iter().find(|s| s.spec.id == r.id) else {
                 continue;
             };
-            if r.data.len() != 4 {
+            let Some(ticks) = self.table.present_position.decode(&r.data) else {
                 not_held.push(r.id);
                 continue;
-            }
-            let ticks = i64::from(i32::from_le_bytes([
-                r.data[0], r.data[1], r.data[2], r.data[3],
-            ]));
+            };
             let (lo, hi) = s.limits_ticks;
-            writes.push((r.id, (ticks.clamp(lo, hi) as u32).to_le_bytes().to_vec()));
+            writes.push((r.id, self.table.goal_position.encode(ticks.clamp(lo, hi))));
             held.push(r.id);
         }
         if !writes.is_empty() {
+            let goal = self.table.goal_position;
             self.retry("sync write of Goal Position", None, |b| {
-                b.sync_write(reg::GOAL_POSITION.address, 4, &writes)
+                b.sync_write(goal.address, goal.size, &writes)
             })?;
         }
         Ok(Halt { held, not_held })
@@ -225,6 +220,7 @@ impl<B: ServoBus> Arm<B> {
     /// that goes silent, faulty or limp stops it too, and is the error.
     pub fn wait(&mut self, timeout: Duration, stop: &AtomicBool) -> Result<WaitOutcome, ArmError> {
         let ids = self.ids();
+        let moving = self.table.moving;
         let start = Instant::now();
         let mut checked = start;
         loop {
@@ -233,7 +229,7 @@ impl<B: ServoBus> Arm<B> {
                 return Ok(WaitOutcome::Interrupted);
             }
             let replies = match self.retry("sync read of Moving", None, |b| {
-                b.sync_read(&ids, reg::MOVING.address, 1)
+                b.sync_read(&ids, moving.address, moving.size)
             }) {
                 Ok(r) => r,
                 Err(e) => {
@@ -249,7 +245,7 @@ impl<B: ServoBus> Arm<B> {
             }
             if replies
                 .iter()
-                .all(|r| r.data.first().copied().unwrap_or(1) == 0)
+                .all(|r| moving.decode(&r.data).unwrap_or(1) == 0)
             {
                 return Ok(WaitOutcome::Arrived);
             }

@@ -1,0 +1,134 @@
+//! A servo family's control table as the controller uses it: which item
+//! holds what, how wide and signed each is, and the units of its values.
+//! [`crate::servo::Arm`] reads and writes only through this, so another
+//! family is a new table, not new code.
+
+use super::registers::{self as reg, Register};
+
+/// The items and units the controller needs of a family.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ControlTable {
+    /// The family's name, e.g. `X series`.
+    pub family: &'static str,
+    /// Torque Enable (0 limp, 1 holding).
+    pub torque_enable: Register,
+    /// Hardware Error Status (bits: [`ControlTable::hardware_errors`]).
+    pub hardware_error_status: Register,
+    /// Max Position Limit, ticks.
+    pub max_position_limit: Register,
+    /// Min Position Limit, ticks.
+    pub min_position_limit: Register,
+    /// Profile Acceleration.
+    pub profile_acceleration: Register,
+    /// Profile Velocity.
+    pub profile_velocity: Register,
+    /// Goal Position, ticks.
+    pub goal_position: Register,
+    /// Moving (1 while a profile runs).
+    pub moving: Register,
+    /// Present Current or Load.
+    pub present_load: Register,
+    /// Present Velocity.
+    pub present_velocity: Register,
+    /// Present Position, ticks.
+    pub present_position: Register,
+    /// Present Input Voltage.
+    pub present_input_voltage: Register,
+    /// Present Temperature, °C.
+    pub present_temperature: Register,
+    /// Volts per unit of Present Input Voltage.
+    pub voltage_v_per_unit: f64,
+    /// Position ticks per turn of the shaft.
+    pub ticks_per_turn: f64,
+    /// Hardware Error Status bits and their names.
+    pub hardware_errors: &'static [(u8, &'static str)],
+}
+
+/// The Dynamixel X series (Protocol 2.0): XL430, XM430, XC330 and the rest
+/// share these addresses (ROBOTIS e-Manual).
+pub const X_SERIES: ControlTable = ControlTable {
+    family: "X series",
+    torque_enable: reg::TORQUE_ENABLE,
+    hardware_error_status: reg::HARDWARE_ERROR_STATUS,
+    max_position_limit: reg::MAX_POSITION_LIMIT,
+    min_position_limit: reg::MIN_POSITION_LIMIT,
+    profile_acceleration: reg::PROFILE_ACCELERATION,
+    profile_velocity: reg::PROFILE_VELOCITY,
+    goal_position: reg::GOAL_POSITION,
+    moving: reg::MOVING,
+    present_load: reg::PRESENT_LOAD,
+    present_velocity: reg::PRESENT_VELOCITY,
+    present_position: reg::PRESENT_POSITION,
+    present_input_voltage: reg::PRESENT_INPUT_VOLTAGE,
+    present_temperature: reg::PRESENT_TEMPERATURE,
+    voltage_v_per_unit: 0.1,
+    ticks_per_turn: 4096.0,
+    hardware_errors: &reg::HARDWARE_ERROR_BITS,
+};
+
+impl ControlTable {
+    /// Two items read in one transfer: the address of the first and the
+    /// length that covers both (they must be in order).
+    pub fn span(first: Register, last: Register) -> (u16, u16) {
+        (first.address, last.address + last.size - first.address)
+    }
+
+    /// The value of `item` inside a block read from `start`, if the block
+    /// covers it.
+    pub fn value_in(item: Register, start: u16, block: &[u8]) -> Option<i64> {
+        let from = usize::from(item.address.checked_sub(start)?);
+        item.decode(block.get(from..from + usize::from(item.size))?)
+    }
+
+    /// The health block: Torque Enable through Hardware Error Status.
+    pub fn health_block(&self) -> (u16, u16) {
+        ControlTable::span(self.torque_enable, self.hardware_error_status)
+    }
+
+    /// The status block `status` reads: Moving through Present Temperature.
+    pub fn status_block(&self) -> (u16, u16) {
+        ControlTable::span(self.moving, self.present_temperature)
+    }
+
+    /// The position limits in one transfer: Max then Min Position Limit.
+    pub fn limits_block(&self) -> (u16, u16) {
+        ControlTable::span(self.max_position_limit, self.min_position_limit)
+    }
+
+    /// The motion profile in one transfer: Profile Acceleration then Velocity.
+    pub fn profile_block(&self) -> (u16, u16) {
+        ControlTable::span(self.profile_acceleration, self.profile_velocity)
+    }
+
+    /// The names of the bits set in a Hardware Error Status value.
+    pub fn hardware_error_names(&self, flags: u8) -> Vec<&'static str> {
+        self.hardware_errors
+            .iter()
+            .filter(|(b, _)| flags & b != 0)
+            .map(|(_, n)| *n)
+            .collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_x_series_blocks_are_the_e_manuals() {
+        assert_eq!(X_SERIES.health_block(), (64, 7));
+        assert_eq!(X_SERIES.status_block(), (122, 25));
+        assert_eq!(X_SERIES.limits_block(), (48, 8));
+        assert_eq!(X_SERIES.profile_block(), (108, 8));
+        let mut block = vec![0u8; 25];
+        block[132 - 122..136 - 122].copy_from_slice(&(-5i32).to_le_bytes());
+        assert_eq!(
+            ControlTable::value_in(X_SERIES.present_position, 122, &block),
+            Some(-5)
+        );
+        assert_eq!(
+            ControlTable::value_in(X_SERIES.present_position, 130, &block[..4]),
+            None
+        );
+    }
+}

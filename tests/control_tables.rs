@@ -1,0 +1,44 @@
+//! armctl's control table and the simulator's are separate models of the
+//! same e-Manual pages; this ties them item by item, so neither can drift
+//! from the other unnoticed.
+
+use armctl::servo::registers::{self, Access, Area};
+use armctl_sim::table::{self as sim, Model, XC330_M288, XL430_W250, XM430_W350};
+
+const MODELS: [Model; 3] = [XL430_W250, XM430_W350, XC330_M288];
+
+#[test]
+fn every_item_armctl_uses_is_the_simulators_item() {
+    for model in MODELS {
+        for ours in registers::ALL {
+            let theirs = model.item_at(ours.address).unwrap_or_else(|| {
+                panic!(
+                    "{}: no item at {} ({})",
+                    model.name, ours.address, ours.name
+                )
+            });
+            let what = format!("{} {} at {}", model.name, ours.name, ours.address);
+            assert_eq!(ours.size, theirs.size, "{what}: size");
+            assert_eq!(ours.signed, theirs.signed, "{what}: signedness");
+            assert_eq!(
+                ours.area == Area::Eeprom,
+                theirs.area == sim::Area::Eeprom,
+                "{what}: area"
+            );
+            assert_eq!(
+                ours.access == Access::ReadWrite,
+                theirs.access == sim::Access::Rw,
+                "{what}: access"
+            );
+        }
+    }
+}
+
+#[test]
+fn the_models_armctl_knows_are_the_simulators() {
+    for model in armctl::servo::ServoModel::ALL {
+        let theirs = armctl::link::simulated::simulated_model(model);
+        assert_eq!(model.model_number(), theirs.number, "{}", model.name());
+        assert_eq!(model.name(), theirs.name);
+    }
+}
