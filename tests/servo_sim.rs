@@ -340,3 +340,25 @@ proptest! {
         }
     }
 }
+
+#[test]
+fn a_negative_present_position_reads_as_negative() {
+    // Extended position mode turns past 0: Present Position is a signed
+    // 32-bit value.
+    let cfg = common::arm();
+    let mut chain = chain_for(&cfg);
+    if let Some(s) = chain.servo_mut(1) {
+        *s = Servo::new(armctl_sim::table::XM430_W350, 1, BAUD, -300);
+    }
+    let (arm, _server) = connect(&cfg, chain, Clock::Manual);
+    let mut arm = arm.unwrap_or_else(|e| panic!("{e}"));
+    let ticks = arm.present_ticks().unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(ticks[0], -300);
+    let status = arm.status().unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(status[0].position_ticks, -300);
+    let pose = arm
+        .read_pose(&cfg.skeleton.home_pose())
+        .unwrap_or_else(|e| panic!("{e}"));
+    let expected = armctl::servo::ticks_to_angle(-300, armctl::servo::Direction::Normal, 0);
+    assert!((pose.get(arm.servos()[0].dof) - expected).abs() < 1e-12);
+}
