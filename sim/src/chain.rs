@@ -2,8 +2,8 @@
 //! and returns the replies, each with the time it is complete on the wire.
 
 use crate::protocol::{
-    encode_status, errors, Decoder, Discarded, Event, Instruction, Received, ResetKind,
-    BROADCAST_ID,
+    encode_fast_status, encode_status, errors, Decoder, Discarded, Event, Instruction, Received,
+    ResetKind, BROADCAST_ID,
 };
 use crate::servo::{Servo, WriteEffects};
 use crate::wire::transfer_time;
@@ -88,12 +88,21 @@ pub struct Chain {
     wire_free_at: Duration,
 }
 
-/// A reply being assembled for one servo.
-struct Pending {
-    slot: usize,
-    error: u8,
-    params: Vec<u8>,
+/// A reply being assembled.
+enum Pending {
+    /// One servo's status packet.
+    Status {
+        slot: usize,
+        error: u8,
+        params: Vec<u8>,
+    },
+    /// A Fast Sync Read's one packet for several servos, encoded already;
+    /// `slot` is the first servo, whose Return Delay Time it waits.
+    Fast { slot: usize, bytes: Vec<u8> },
 }
+
+/// The first X-series firmware that answers Fast Sync Read (ROBOTIS: v45).
+pub const FAST_SYNC_READ_FIRMWARE: u8 = 45;
 
 impl Default for Chain {
     fn default() -> Chain {
@@ -284,11 +293,60 @@ impl Chain {
     }
 
     fn status(&self, slot: usize, error: u8, params: Vec<u8>) -> Pending {
-        Pending {
+        Pending::Status {
             slot,
             error: error | self.servos[slot].alert(),
             params,
         }
+    }
+
+    /// A Fast Sync Read's reply: the servos asked answer in order, each
+    /// appending its part, until one is missing, deaf to the instruction (a
+    /// firmware before v45) or drops its reply — the packet ends there,
+    /// truncated, as on a real bus.
+    fn fast_sync_read(
+        &mut self,
+        line_baud: u32,
+        address: u16,
+        length: u16,
+        ids: &[u8],
+    ) -> Option<Pending> {
+        let listening = self.listening(line_baud);
+        let mut answered = Vec::with_capacity(ids.len());
+        let mut corrupt_at = None;
+        let mut first = None;
+        for &id in ids {
+            let Some(&slot) = self.with_id(&listening, id).first() else {
+                break;
+            };
+            let servo = &mut self.servos[slot];
+            if servo.firmware() < FAST_SYNC_READ_FIRMWARE || servo.status_return_level() < 1 {
+                break;
+            }
+            let faults = &mut servo.reply_faults;
+            if faults.drop > 0 {
+                faults.drop -= 1;
+                break;
+            }
+            if faults.corrupt > 0 {
+                faults.corrupt -= 1;
+                corrupt_at.get_or_insert(answered.len());
+            }
+            let (error, data) = match servo.read(address, length) {
+                Ok(data) => (0, data),
+                Err(e) => (e, vec![0; usize::from(length)]),
+            };
+            first.get_or_insert(slot);
+            answered.push((id, error | servo.alert(), data));
+        }
+        let slot = first?;
+        let mut bytes = encode_fast_status(&answered, ids.len(), length);
+        if let Some(k) = corrupt_at {
+            // That servo's CRC: 8 header bytes, then k+1 blocks.
+            let end = 8 + (k + 1) * (usize::from(length) + 4);
+            bytes[end - 1] ^= 0xA5;
+        }
+        Some(Pending::Fast { slot, bytes })
     }
 
     /// Carries out a packet; returns the replies due, in bus order.
@@ -300,7 +358,7 @@ impl Chain {
                 for slot in self.addressed(p.id, line_baud) {
                     let s = &self.servos[slot];
                     let mut params = s.model().number.to_le_bytes().to_vec();
-                    params.push(s.model().firmware);
+                    params.push(s.firmware());
                     out.push(self.status(slot, 0, params));
                 }
             }
@@ -372,6 +430,13 @@ impl Chain {
                     }
                 }
             }
+            Instruction::FastSyncRead {
+                address,
+                length,
+                ids,
+            } if !unicast => {
+                out.extend(self.fast_sync_read(line_baud, *address, *length, ids));
+            }
             Instruction::SyncWrite {
                 address, writes, ..
             } if !unicast => {
@@ -402,6 +467,7 @@ impl Chain {
             // to one servo: real servos stay silent.
             Instruction::Read { .. }
             | Instruction::SyncRead { .. }
+            | Instruction::FastSyncRead { .. }
             | Instruction::SyncWrite { .. }
             | Instruction::BulkRead { .. }
             | Instruction::BulkWrite { .. } => {}
@@ -441,25 +507,31 @@ impl Chain {
         replies: &mut Vec<Reply>,
     ) -> Duration {
         let mut free = arrived;
-        for Pending {
-            slot,
-            error,
-            params,
-        } in pending
-        {
+        for p in pending {
+            let (slot, bytes) = match p {
+                Pending::Status {
+                    slot,
+                    error,
+                    params,
+                } => {
+                    let servo = &mut self.servos[slot];
+                    let mut bytes = encode_status(servo.id(), error, &params);
+                    let faults = &mut servo.reply_faults;
+                    if faults.drop > 0 {
+                        faults.drop -= 1;
+                        continue;
+                    }
+                    if faults.corrupt > 0 {
+                        faults.corrupt -= 1;
+                        let n = bytes.len();
+                        bytes[n - 1] ^= 0xA5;
+                    }
+                    (slot, bytes)
+                }
+                // Its servos' drops and corruptions are in it already.
+                Pending::Fast { slot, bytes } => (slot, bytes),
+            };
             let servo = &mut self.servos[slot];
-            let id = servo.id();
-            let mut bytes = encode_status(id, error, &params);
-            let faults = &mut servo.reply_faults;
-            if faults.drop > 0 {
-                faults.drop -= 1;
-                continue;
-            }
-            if faults.corrupt > 0 {
-                faults.corrupt -= 1;
-                let n = bytes.len();
-                bytes[n - 1] ^= 0xA5;
-            }
             let mut at = if self.wire_timing {
                 free + servo.return_delay() + transfer_time(bytes.len(), line_baud)
             } else {

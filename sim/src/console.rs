@@ -20,6 +20,8 @@ Commands (one per line):
   delay ID MS [N]              send its next N replies MS milliseconds late
   absent ID                    take the servo off the bus (it hears and answers nothing)
   present ID                   put it back
+  firmware ID VERSION          give the servo another Firmware Version (below 45: no
+                               Fast Sync Read)
   detach ID                    unplug the servo
   attach MODEL ID BAUD [TICKS] plug in a configured servo
   factory MODEL [TICKS]        plug in a factory-new servo (id 1, 57600 baud)
@@ -75,6 +77,13 @@ pub enum Command {
         id: u8,
         /// Off (true) or back (false).
         absent: bool,
+    },
+    /// Set a servo's Firmware Version.
+    Firmware {
+        /// Which servo.
+        id: u8,
+        /// The version.
+        version: u8,
     },
     /// Unplug a servo.
     Detach {
@@ -168,6 +177,10 @@ pub fn parse(line: &str) -> Result<Option<Command>, String> {
         "present" => Command::Absent {
             id: number(words.next(), "id")?,
             absent: false,
+        },
+        "firmware" => Command::Firmware {
+            id: number(words.next(), "id")?,
+            version: number(words.next(), "firmware version")?,
         },
         "detach" => Command::Detach {
             id: number(words.next(), "id")?,
@@ -279,6 +292,17 @@ pub fn apply(chain: &mut Chain, cmd: &Command) -> Result<String, String> {
                     "off the bus"
                 } else {
                     "back on the bus"
+                }
+            ))
+        }
+        Command::Firmware { id, version } => {
+            servo(chain, *id)?.set_firmware(*version);
+            Ok(format!(
+                "servo {id} reports firmware {version}{}",
+                if *version < crate::chain::FAST_SYNC_READ_FIRMWARE {
+                    " (no Fast Sync Read)"
+                } else {
+                    ""
                 }
             ))
         }

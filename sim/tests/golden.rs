@@ -253,3 +253,100 @@ fn our_crc_matches_dynamixel2s_on_many_inputs() {
         );
     }
 }
+
+mod fast_sync_read {
+    use armctl_sim::protocol::{crc::crc16, encode};
+    use armctl_sim::table::XM430_W350;
+    use armctl_sim::{Chain, Servo};
+
+    const BAUD: u32 = 1_000_000;
+
+    /// Servos 1–3 at 100, 2048, 4000 ticks.
+    fn chain() -> Chain {
+        let mut c = Chain::new();
+        for (id, ticks) in [(1, 100), (2, 2048), (3, 4000)] {
+            c.attach(Servo::new(XM430_W350, id, BAUD, ticks));
+        }
+        c
+    }
+
+    /// Fast Sync Read of Present Position (132, 4 bytes) from `ids`.
+    fn ask(c: &mut Chain, ids: &[u8]) -> Vec<Vec<u8>> {
+        let mut params = vec![132, 0, 4, 0];
+        params.extend_from_slice(ids);
+        c.receive(&encode(0xFE, 0x8A, &params), BAUD)
+            .into_iter()
+            .map(|r| r.bytes)
+            .collect()
+    }
+
+    /// Checks the packet's frame and every cumulative CRC; returns its
+    /// blocks as (error, id, data).
+    fn blocks(bytes: &[u8], asked: usize) -> Vec<(u8, u8, Vec<u8>)> {
+        assert_eq!(&bytes[..5], &[0xFF, 0xFF, 0xFD, 0x00, 0xFE]);
+        let len = usize::from(u16::from_le_bytes([bytes[5], bytes[6]]));
+        assert_eq!(
+            len,
+            1 + asked * (4 + 4),
+            "the length counts every servo asked"
+        );
+        assert_eq!(bytes[7], 0x55);
+        let mut out = Vec::new();
+        let mut at = 8;
+        while at < bytes.len() {
+            let end = at + 2 + 4;
+            let crc = u16::from_le_bytes([bytes[end], bytes[end + 1]]);
+            assert_eq!(crc, crc16(&bytes[..end]), "block {} CRC", out.len());
+            out.push((bytes[at], bytes[at + 1], bytes[at + 2..end].to_vec()));
+            at = end + 2;
+        }
+        out
+    }
+
+    #[test]
+    fn one_packet_answers_every_servo_in_order() {
+        let mut c = chain();
+        let replies = ask(&mut c, &[3, 1, 2]);
+        assert_eq!(replies.len(), 1, "one status packet for all");
+        let b = blocks(&replies[0], 3);
+        let ticks = |d: &[u8]| i32::from_le_bytes([d[0], d[1], d[2], d[3]]);
+        assert_eq!(
+            b.iter()
+                .map(|(e, id, d)| (*e, *id, ticks(d)))
+                .collect::<Vec<_>>(),
+            vec![(0, 3, 4000), (0, 1, 100), (0, 2, 2048)]
+        );
+        // 8 header bytes and 3 blocks of error, id, 4 data bytes, CRC.
+        assert_eq!(replies[0].len(), 8 + 3 * 8);
+    }
+
+    #[test]
+    fn a_missing_or_old_servo_truncates_the_packet() {
+        let mut c = chain();
+        if let Some(s) = c.servo_mut(2) {
+            s.reply_faults.absent = true;
+        }
+        let replies = ask(&mut c, &[1, 2, 3]);
+        assert_eq!(blocks(&replies[0], 3).len(), 1, "only servo 1 answered");
+        let mut c = chain();
+        if let Some(s) = c.servo_mut(3) {
+            s.set_firmware(44);
+        }
+        let replies = ask(&mut c, &[1, 2, 3]);
+        assert_eq!(blocks(&replies[0], 3).len(), 2, "firmware 44 stays silent");
+        // Nobody answers: no packet at all.
+        let replies = ask(&mut c, &[3, 1]);
+        assert!(replies.is_empty(), "{replies:?}");
+    }
+
+    #[test]
+    fn a_hardware_error_sets_that_servos_alert_bit() {
+        let mut c = chain();
+        if let Some(s) = c.servo_mut(2) {
+            s.inject(armctl_sim::Fault::Overload);
+        }
+        let replies = ask(&mut c, &[1, 2, 3]);
+        let errors: Vec<u8> = blocks(&replies[0], 3).iter().map(|b| b.0).collect();
+        assert_eq!(errors, vec![0, 0x80, 0]);
+    }
+}

@@ -30,6 +30,8 @@ pub mod code {
     pub const SYNC_READ: u8 = 0x82;
     /// Sync Write.
     pub const SYNC_WRITE: u8 = 0x83;
+    /// Fast Sync Read: one status packet for every servo asked.
+    pub const FAST_SYNC_READ: u8 = 0x8A;
     /// Bulk Read.
     pub const BULK_READ: u8 = 0x92;
     /// Bulk Write.
@@ -83,6 +85,16 @@ pub enum Instruction {
     Clear(Vec<u8>),
     /// The same read from several servos, replying in the order listed.
     SyncRead {
+        /// Start address.
+        address: u16,
+        /// Byte count.
+        length: u16,
+        /// Who replies, in order.
+        ids: Vec<u8>,
+    },
+    /// The same read from several servos, answered in one status packet
+    /// (X-series firmware 45 and later).
+    FastSyncRead {
         /// Start address.
         address: u16,
         /// Byte count.
@@ -158,6 +170,11 @@ impl Instruction {
                 length: u16_at(params, 2),
                 ids: params[4..].to_vec(),
             },
+            code::FAST_SYNC_READ if params.len() >= 5 => Instruction::FastSyncRead {
+                address: u16_at(params, 0),
+                length: u16_at(params, 2),
+                ids: params[4..].to_vec(),
+            },
             code::SYNC_WRITE if params.len() >= 4 => {
                 let address = u16_at(params, 0);
                 let length = u16_at(params, 2);
@@ -219,6 +236,7 @@ impl Instruction {
             Instruction::Reboot => "Reboot",
             Instruction::Clear(_) => "Clear",
             Instruction::SyncRead { .. } => "Sync Read",
+            Instruction::FastSyncRead { .. } => "Fast Sync Read",
             Instruction::SyncWrite { .. } => "Sync Write",
             Instruction::BulkRead { .. } => "Bulk Read",
             Instruction::BulkWrite { .. } => "Bulk Write",
@@ -251,8 +269,13 @@ impl fmt::Display for Instruction {
                 address,
                 length,
                 ids,
+            }
+            | Instruction::FastSyncRead {
+                address,
+                length,
+                ids,
             } => {
-                write!(f, "Sync Read @{address} ×{length} ids {ids:?}")
+                write!(f, "{} @{address} ×{length} ids {ids:?}", self.name())
             }
             Instruction::SyncWrite {
                 address,

@@ -7,4 +7,7 @@ mod packet;
 pub mod stuffing;
 
 pub use instruction::{code, Instruction, ResetKind, BROADCAST_ID};
-pub use packet::{encode, encode_status, Decoder, Discarded, Event, Received, HEADER, MAX_LENGTH};
+pub use packet::{
+    encode, encode_fast_status, encode_status, Decoder, Discarded, Event, Received, HEADER,
+    MAX_LENGTH,
+};

@@ -38,6 +38,30 @@ pub fn encode_status(id: u8, error: u8, params: &[u8]) -> Vec<u8> {
     encode(id, code::STATUS, &p)
 }
 
+/// The one status packet of a Fast Sync Read: its length field counts all
+/// `servos` asked (each `length` bytes of data), then per servo that
+/// answered, in order: error, id, data, and a CRC of every byte so far; the
+/// last servo's CRC is the packet's. It is not byte-stuffed (ROBOTIS's SDK
+/// reads it unstuffed). `answered` shorter than `servos` is a truncated
+/// packet: a servo that did not answer stops the chain there.
+pub fn encode_fast_status(answered: &[(u8, u8, Vec<u8>)], servos: usize, length: u16) -> Vec<u8> {
+    let block = usize::from(length) + 4;
+    let len_field = (1 + servos * block) as u16;
+    let mut out = Vec::with_capacity(8 + answered.len() * block);
+    out.extend_from_slice(&HEADER);
+    out.push(crate::protocol::BROADCAST_ID);
+    out.extend_from_slice(&len_field.to_le_bytes());
+    out.push(code::STATUS);
+    for (id, error, data) in answered {
+        out.push(*error);
+        out.push(*id);
+        out.extend_from_slice(data);
+        let crc = crc16(&out);
+        out.extend_from_slice(&crc.to_le_bytes());
+    }
+    out
+}
+
 /// An instruction packet found in the stream.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Received {

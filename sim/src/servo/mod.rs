@@ -101,6 +101,17 @@ impl Servo {
         s
     }
 
+    /// Firmware Version (6): the model's by default; an older one can be
+    /// set to rehearse a servo without Fast Sync Read.
+    pub fn firmware(&self) -> u8 {
+        self.peek(addr::FIRMWARE_VERSION) as u8
+    }
+
+    /// Sets Firmware Version (6), as a servo flashed with another firmware.
+    pub fn set_firmware(&mut self, version: u8) {
+        self.poke(addr::FIRMWARE_VERSION, i64::from(version));
+    }
+
     /// The model.
     pub fn model(&self) -> Model {
         self.model
