@@ -1,8 +1,10 @@
 //! The control loop against the simulated chain with wire timing on: one
-//! Sync Write of 7 goals and one Sync Read of 7 positions per cycle, at
-//! 1 Mbps and 4 Mbps, Return Delay Time 0. The wire allows
-//! baud / (10 bits × 175 bytes) cycles per second: 14 + 5·7 bytes of Sync
-//! Write, 14 + 7 of Sync Read request, 7 replies of 15.
+//! Sync Write of 7 goals and one read of 7 positions per cycle, at 1 Mbps
+//! and 4 Mbps, Return Delay Time 0, the read a plain Sync Read and a Fast
+//! Sync Read side by side. The wire allows baud / (10 bits × bytes)
+//! cycles per second: 14 + 5·7 bytes of Sync Write, 14 + 7 of read
+//! request, then 7 replies of 15 (Sync Read, 175 bytes a cycle) or one
+//! packet of 8 + 7·8 (Fast Sync Read, 134 bytes a cycle).
 //!
 //! Each baud runs with the CPUs as they are and, when this process may hold
 //! `/dev/cpu_dma_latency`, held awake as `--low-latency` holds them.
@@ -19,8 +21,21 @@ use criterion::Criterion;
 use std::path::Path;
 use std::time::Instant;
 
-/// Bytes of one cycle on the wire for 7 servos.
-const CYCLE_BYTES: u32 = (14 + 5 * 7) + (14 + 7) + 7 * 15;
+/// Bytes of one cycle on the wire for 7 servos, with a plain or a Fast Sync
+/// Read.
+fn cycle_bytes(fast: bool) -> u32 {
+    let read_replies = if fast { 8 + 7 * (4 + 4) } else { 7 * 15 };
+    (14 + 5 * 7) + (14 + 7) + read_replies
+}
+
+/// The read's name in the tables.
+fn read_name(fast: bool) -> &'static str {
+    if fast {
+        "Fast Sync Read"
+    } else {
+        "Sync Read"
+    }
+}
 
 /// The configured chain with wire timing on and Return Delay Time 0.
 fn chain(config: &ArmConfig, baud: u32) -> Chain {
@@ -61,6 +76,9 @@ fn wire_bytes(server: &Server) -> usize {
                 Instruction::SyncRead { ids, length, .. } => {
                     ids.len() * (11 + usize::from(*length))
                 }
+                Instruction::FastSyncRead { ids, length, .. } => {
+                    8 + ids.len() * (4 + usize::from(*length))
+                }
                 Instruction::Write { .. } | Instruction::Reboot | Instruction::RegWrite { .. } => {
                     11
                 }
@@ -73,9 +91,15 @@ fn wire_bytes(server: &Server) -> usize {
 
 /// Runs the control loop at `baud` and prints its table row and, as HTML
 /// comments, where a cycle's time goes.
-fn measure(config: &ArmConfig, home: &Pose, baud: u32, cpus: &str) {
+fn measure(config: &ArmConfig, home: &Pose, baud: u32, cpus: &str, fast: bool) {
     let (mut arm, server) = connect(config, baud);
-    let ceiling = f64::from(baud) / f64::from(10 * CYCLE_BYTES);
+    assert_eq!(
+        arm.use_fast_sync_read(fast),
+        fast,
+        "the chain's firmware answers 0x8A"
+    );
+    let ceiling = f64::from(baud) / f64::from(10 * cycle_bytes(fast));
+    let read = read_name(fast);
     for _ in 0..200 {
         let _ = arm.command(home);
         let _ = arm.read_pose(home);
@@ -116,19 +140,19 @@ fn measure(config: &ArmConfig, home: &Pose, baud: u32, cpus: &str) {
     let reads = (after.reads - before.reads) as f64 / 1000.0;
     cycle_us.sort_by(f64::total_cmp);
     println!(
-        "<!-- {baud}, CPUs {cpus}: the simulator read the host's packets {:.1} µs after the Sync Write began ({reads:.2} reads a cycle); \
+        "<!-- {baud}, {read}, CPUs {cpus}: the simulator read the host's packets {:.1} µs after the Sync Write began ({reads:.2} reads a cycle); \
          the client had the last reply {:.1} µs after its writing began; the simulator's replies left {late_us:.2} µs after their wire time on average -->",
         to_sim_s * 1e3,
         to_host_s * 1e3
     );
     println!(
-        "<!-- {baud}, CPUs {cpus}: command {:.1} µs, read_pose {:.1} µs per cycle; wire time {:.1} µs -->",
+        "<!-- {baud}, {read}, CPUs {cpus}: command {:.1} µs, read_pose {:.1} µs per cycle; wire time {:.1} µs -->",
         write_s * 1e3,
         read_s * 1e3,
         1e6 / ceiling
     );
     println!(
-        "| {baud} | {cpus} | {ceiling:.0} | {rate:.0} | {:.1} % | {:.1} | {:.1} |",
+        "| {baud} | {read} | {cpus} | {ceiling:.0} | {rate:.0} | {:.1} % | {:.1} | {:.1} |",
         100.0 * rate / ceiling,
         cycle_us[cycle_us.len() / 2],
         cycle_us[cycle_us.len() * 9 / 10]
@@ -147,8 +171,8 @@ fn main() {
 
     // Each baud twice: as the host is, then holding CPUs awake through
     // PM QoS as `--low-latency` does (when this process may).
-    println!("| baud | CPUs | wire ceiling cycles/s | measured cycles/s | of ceiling | median cycle µs | p90 µs |");
-    println!("|---|---|---|---|---|---|---|");
+    println!("| baud | read | CPUs | wire ceiling cycles/s | measured cycles/s | of ceiling | median cycle µs | p90 µs |");
+    println!("|---|---|---|---|---|---|---|---|");
     let mut modes = vec![("as they are", false)];
     match CpuLatencyRequest::hold(0) {
         Ok(_) => modes.push(("held awake", true)),
@@ -157,7 +181,9 @@ fn main() {
     for baud in [1_000_000u32, 4_000_000] {
         for &(name, awake) in &modes {
             let _request = awake.then(|| CpuLatencyRequest::hold(0));
-            measure(&config, &home, baud, name);
+            for fast in [false, true] {
+                measure(&config, &home, baud, name, fast);
+            }
         }
     }
     println!();
@@ -184,6 +210,7 @@ fn main() {
     // The safety check a stream or a wait makes every 50 ms: one Sync Read
     // of Torque Enable..Hardware Error Status (7 bytes) from 7 servos,
     // against one control cycle (7 goals written, 7 positions read).
+    println!("Health check (Fast Sync Read of 7 × 7 bytes):");
     println!("| baud | health check median µs | p90 µs | control cycle median µs | check / cycle | bus time at one check per 50 ms |");
     println!("|---|---|---|---|---|---|");
     for baud in [1_000_000u32, 4_000_000] {
@@ -225,19 +252,19 @@ fn main() {
     let (mut arm, server) = connect(&config, 1_000_000);
     // A round trip first, so the connect's last (unanswered) Sync Write is logged.
     let _ = arm.read_pose(&home);
-    let connect_bytes = wire_bytes(&server) - (14 + 7 + 7 * 15);
+    let connect_bytes = wire_bytes(&server) - (14 + 7 + 8 + 7 * 8);
     let _ = server.chain().take_log();
     let pose = arm.read_pose(&home).unwrap_or_else(|e| panic!("{e}"));
     let _ = arm.set_torque(true, None);
     let _ = arm.command(&pose);
     let _ = arm.read_pose(&home); // a round trip so the last write is logged
-    let reach_bytes = wire_bytes(&server) - (14 + 7 + 7 * 15);
-    let minimum = (14 + 7 + 7 * 15) + (14 + 5 * 7);
+    let reach_bytes = wire_bytes(&server) - (14 + 7 + 8 + 7 * 8);
+    let minimum = (14 + 7 + 8 + 7 * 8) + (14 + 5 * 7);
     println!(
-        "bytes on the wire: connect {connect_bytes}; reach {reach_bytes} (minimum {minimum}: one Sync Read of 7 positions + one Sync Write of 7 goals; \
+        "bytes on the wire (Fast Sync Read): connect {connect_bytes}; reach {reach_bytes} (minimum {minimum}: one Fast Sync Read of 7 positions + one Sync Write of 7 goals; \
          the rest is the Torque Enable Sync Write, {} bytes, and its read-back, {} bytes)",
         14 + 2 * 7,
-        14 + 7 + 7 * 18
+        14 + 7 + 8 + 7 * 11
     );
     println!();
 

@@ -38,7 +38,7 @@ fn connect_script_with_errors(bus: FakeBus, errors: [u8; 2]) -> FakeBus {
     bus.expect(Call::Ping(1), Answer::Ping(XM430))
         .expect(Call::Ping(2), Answer::Ping(XM430))
         .expect(
-            Call::SyncRead(vec![1, 2], 70, 1),
+            Call::FastSyncRead(vec![1, 2], 70, 1),
             Answer::SyncData(vec![vec![errors[0]], vec![errors[1]]]),
         )
         .expect(Call::Read(1, 48, 8), Answer::Data(limits_bytes()))
@@ -72,7 +72,7 @@ fn limits_are_written_when_they_differ_and_torque_is_off() {
         .expect(Call::Ping(1), Answer::Ping(XM430))
         .expect(Call::Ping(2), Answer::Ping(XM430))
         .expect(
-            Call::SyncRead(vec![1, 2], 70, 1),
+            Call::FastSyncRead(vec![1, 2], 70, 1),
             Answer::SyncData(vec![vec![0], vec![0]]),
         )
         .expect(Call::Read(1, 48, 8), Answer::Data(wrong.clone()))
@@ -118,11 +118,11 @@ fn a_transient_failure_is_retried_and_then_succeeds() {
         .expect(Call::Ping(1), Answer::Ping(XM430))
         .expect(Call::Ping(2), Answer::Ping(XM430))
         .expect(
-            Call::SyncRead(vec![1, 2], 70, 1),
+            Call::FastSyncRead(vec![1, 2], 70, 1),
             Answer::Fail(ErrorKind::Timeout),
         )
         .expect(
-            Call::SyncRead(vec![1, 2], 70, 1),
+            Call::FastSyncRead(vec![1, 2], 70, 1),
             Answer::SyncData(vec![vec![0], vec![0]]),
         )
         .expect(Call::Read(1, 48, 8), Answer::Data(limits_bytes()))
@@ -249,7 +249,7 @@ fn hardware_errors_refuse_motion_until_a_reboot() {
         .clone()
         .expect(Call::Reboot(2), Answer::Done)
         .expect(
-            Call::SyncRead(vec![1, 2], 70, 1),
+            Call::FastSyncRead(vec![1, 2], 70, 1),
             Answer::SyncData(vec![vec![0], vec![0]]),
         )
         .expect(
@@ -266,5 +266,35 @@ fn hardware_errors_refuse_motion_until_a_reboot() {
     arm.reboot(Some(&[2])).unwrap_or_else(|e| panic!("{e}"));
     arm.command(&Pose::from_angles(vec![0.0, 0.0]))
         .unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(arm.bus().done(), Ok(()));
+}
+
+#[test]
+fn servos_on_firmware_before_45_are_read_with_plain_sync_read() {
+    // Fast Sync Read came with X-series firmware 45: one older servo on the
+    // line and every multi-servo read is a Sync Read.
+    let old = PingInfo {
+        model: 1020,
+        firmware: 44,
+    };
+    let mut profile = 17u32.to_le_bytes().to_vec();
+    profile.extend(66u32.to_le_bytes());
+    let bus = FakeBus::new(1_000_000)
+        .expect(Call::Ping(1), Answer::Ping(XM430))
+        .expect(Call::Ping(2), Answer::Ping(old))
+        .expect(
+            Call::SyncRead(vec![1, 2], 70, 1),
+            Answer::SyncData(vec![vec![0], vec![0]]),
+        )
+        .expect(Call::Read(1, 48, 8), Answer::Data(limits_bytes()))
+        .expect(Call::Read(2, 48, 8), Answer::Data(limits_bytes()))
+        .expect(
+            Call::SyncWrite(108, 8, vec![(1, profile.clone()), (2, profile)]),
+            Answer::Done,
+        );
+    let cfg = common::two_servos();
+    let arm = Arm::connect(bus, cfg.arm_servos(), options()).unwrap_or_else(|e| panic!("{e}"));
+    assert!(!arm.uses_fast_sync_read());
+    assert!(!arm.supports_fast_sync_read());
     assert_eq!(arm.bus().done(), Ok(()));
 }

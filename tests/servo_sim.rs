@@ -163,6 +163,8 @@ fn dropped_and_corrupted_replies_are_retried() {
     let cfg = common::arm();
     let (arm, server) = connect(&cfg, chain_for(&cfg), Clock::Manual);
     let mut arm = arm.unwrap_or_else(|e| panic!("{e}"));
+    // Plain Sync Read: every servo answers each attempt on its own.
+    assert!(!arm.use_fast_sync_read(false));
     server
         .chain()
         .servo_mut(3)
@@ -361,4 +363,51 @@ fn a_negative_present_position_reads_as_negative() {
         .unwrap_or_else(|e| panic!("{e}"));
     let expected = armctl::servo::ticks_to_angle(-300, armctl::servo::Direction::Normal, 0);
     assert!((pose.get(arm.servos()[0].dof) - expected).abs() < 1e-12);
+}
+
+#[test]
+fn fast_sync_read_is_used_and_retried_like_sync_read() {
+    let cfg = common::arm();
+    let (arm, server) = connect(&cfg, chain_for(&cfg), Clock::Manual);
+    let mut arm = arm.unwrap_or_else(|e| panic!("{e}"));
+    assert!(arm.uses_fast_sync_read(), "firmware 46..49 answers 0x8A");
+    let home = cfg.skeleton.home_pose();
+    arm.read_pose(&home).unwrap_or_else(|e| panic!("{e}"));
+    let fast_reads = || {
+        server
+            .chain()
+            .packets()
+            .iter()
+            .filter(|p| matches!(p.instruction, Instruction::FastSyncRead { .. }))
+            .count()
+    };
+    let before = fast_reads();
+    // In one packet a dropped reply cuts the rest off: servo 4's garbled
+    // reply comes only on the next attempt.
+    server
+        .chain()
+        .servo_mut(3)
+        .map(|s| s.reply_faults.drop = 1)
+        .unwrap_or_default();
+    server
+        .chain()
+        .servo_mut(4)
+        .map(|s| s.reply_faults.corrupt = 1)
+        .unwrap_or_default();
+    assert_eq!(arm.read_pose(&home).ok(), Some(home.clone()));
+    assert_eq!(fast_reads() - before, 3, "two retries");
+    // A servo that stays silent is named, as with Sync Read.
+    server
+        .chain()
+        .servo_mut(6)
+        .map(|s| s.reply_faults.absent = true)
+        .unwrap_or_default();
+    match arm.read_pose(&home).err() {
+        Some(ArmError::Bus {
+            id: Some(6),
+            kind: ErrorKind::Timeout,
+            ..
+        }) => {}
+        other => panic!("{other:?}"),
+    }
 }

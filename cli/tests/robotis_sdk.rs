@@ -59,5 +59,8 @@ fn a_servo_with_old_firmware_truncates_what_the_sdk_reads() {
     let mut sim = SimProcess::start();
     assert!(sim.say("firmware 5 44").contains("no Fast Sync Read"));
     let out = python(FAST_SYNC_READ, &sim.device);
-    assert!(out.starts_with("False"), "the SDK must not accept a cut packet: {out}");
+    assert!(
+        out.starts_with("False"),
+        "the SDK must not accept a cut packet: {out}"
+    );
 }

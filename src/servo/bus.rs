@@ -137,6 +137,16 @@ pub trait ServoBus {
         length: u16,
     ) -> Result<Vec<Status<Vec<u8>>>, Self::Error>;
 
+    /// One Fast Sync Read (0x8A): the same item from several servos in one
+    /// status packet; X-series firmware 45 and later. Every id must answer,
+    /// as for [`ServoBus::sync_read`].
+    fn fast_sync_read(
+        &mut self,
+        ids: &[u8],
+        address: u16,
+        length: u16,
+    ) -> Result<Vec<Status<Vec<u8>>>, Self::Error>;
+
     /// Reboots one servo (clears hardware errors).
     fn reboot(&mut self, id: u8) -> Result<Status<()>, Self::Error>;
 

@@ -134,6 +134,19 @@ impl fmt::Debug for Dynamixel2Bus {
     }
 }
 
+/// Whether `port` has bytes to read within `wait` (rounded up to a ms).
+fn readable_within(port: &SerialPort, wait: Duration) -> bool {
+    use std::os::unix::io::AsRawFd;
+    let mut fds = libc::pollfd {
+        fd: port.as_raw_fd(),
+        events: libc::POLLIN,
+        revents: 0,
+    };
+    let ms = i32::try_from(wait.as_micros().div_ceil(1000)).unwrap_or(i32::MAX);
+    // SAFETY: one pollfd, valid for the call.
+    unsafe { libc::poll(&mut fds, 1, ms) > 0 }
+}
+
 /// Buffer size: room for a status block read and long sync writes.
 const BUFFER_BYTES: usize = 1024;
 
@@ -306,6 +319,61 @@ impl ServoBus for Dynamixel2Bus {
             }
         }
         Ok(out)
+    }
+
+    fn fast_sync_read(
+        &mut self,
+        ids: &[u8],
+        address: u16,
+        length: u16,
+    ) -> Result<Vec<Status<Vec<u8>>>, DxlError> {
+        use super::fast_sync;
+        let params = fast_sync::request_params(address, length, ids);
+        self.bus
+            .write_instruction(0xFE, fast_sync::INSTRUCTION, params.len(), |buf| {
+                buf.copy_from_slice(&params)
+            })
+            .map_err(|e| err("fast sync read", None, write_kind(&e), e))?;
+        // As long as the whole reply takes on the wire, plus the 34 ms
+        // ROBOTIS's SDK allows every reply.
+        let (_, expected) = fast_sync::wire_bytes(ids.len(), length);
+        let wire =
+            Duration::from_secs_f64(expected as f64 * 10.0 / f64::from(self.bus.baud_rate()));
+        let deadline = Instant::now() + wire + Duration::from_millis(34);
+        let mut got = Vec::with_capacity(expected);
+        let mut chunk = [0u8; 256];
+        let port = self.bus.serial_port();
+        loop {
+            // Complete once the header and every block are in.
+            let parsed = fast_sync::parse(&got, ids, length);
+            if parsed.stopped.is_none() {
+                return Ok(parsed.replies);
+            }
+            let now = Instant::now();
+            let late = now >= deadline;
+            let damaged = parsed
+                .stopped
+                .as_ref()
+                .is_some_and(|s| s.kind != ErrorKind::Timeout);
+            if late || damaged {
+                return Err(match parsed.stopped {
+                    Some(s) => err("fast sync read", Some(s.id), s.kind, s.detail),
+                    None => err("fast sync read", None, ErrorKind::Timeout, "no reply"),
+                });
+            }
+            // dynamixel2 owns the port's timeout setting: wait here instead.
+            if !readable_within(port, deadline - now) {
+                continue;
+            }
+            match std::io::Read::read(&mut &*port, &mut chunk) {
+                Ok(n) => got.extend_from_slice(&chunk[..n]),
+                Err(e) if e.kind() == std::io::ErrorKind::TimedOut => {}
+                Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {
+                    return Err(err("fast sync read", None, ErrorKind::Interrupted, e))
+                }
+                Err(e) => return Err(err("fast sync read", None, ErrorKind::Io, e)),
+            }
+        }
     }
 
     fn reboot(&mut self, id: u8) -> Result<Status<()>, DxlError> {

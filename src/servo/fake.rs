@@ -21,6 +21,8 @@ pub enum Call {
     SyncWrite(u16, u16, Vec<(u8, Vec<u8>)>),
     /// `sync_read(ids, address, length)`.
     SyncRead(Vec<u8>, u16, u16),
+    /// `fast_sync_read(ids, address, length)`.
+    FastSyncRead(Vec<u8>, u16, u16),
     /// `reboot(id)`.
     Reboot(u8),
     /// `set_baud(baud)`.
@@ -253,6 +255,23 @@ impl ServoBus for FakeBus {
                 address,
                 length,
             ))),
+        }
+    }
+
+    fn fast_sync_read(
+        &mut self,
+        ids: &[u8],
+        address: u16,
+        length: u16,
+    ) -> Result<Vec<Status<Vec<u8>>>, FakeError> {
+        let call = || Call::FastSyncRead(ids.to_vec(), address, length);
+        match self.next(call())? {
+            (Answer::SyncData(d), alert) if d.len() == ids.len() => Ok(ids
+                .iter()
+                .zip(d)
+                .map(|(&id, data)| Status { id, alert, data })
+                .collect()),
+            _ => Err(FakeBus::mismatch(call())),
         }
     }
 

@@ -8,6 +8,7 @@ mod bus;
 pub mod cpu_latency;
 mod dxl;
 mod fake;
+pub mod fast_sync;
 pub mod limits;
 mod model;
 pub mod port_lock;

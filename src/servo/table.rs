@@ -42,6 +42,9 @@ pub struct ControlTable {
     pub ticks_per_turn: f64,
     /// Hardware Error Status bits and their names.
     pub hardware_errors: &'static [(u8, &'static str)],
+    /// The first firmware version that answers Fast Sync Read (0x8A), if
+    /// the family has it.
+    pub fast_sync_read_firmware: Option<u8>,
 }
 
 /// The Dynamixel X series (Protocol 2.0): XL430, XM430, XC330 and the rest
@@ -64,6 +67,7 @@ pub const X_SERIES: ControlTable = ControlTable {
     voltage_v_per_unit: 0.1,
     ticks_per_turn: 4096.0,
     hardware_errors: &reg::HARDWARE_ERROR_BITS,
+    fast_sync_read_firmware: Some(45),
 };
 
 impl ControlTable {

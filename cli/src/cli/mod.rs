@@ -119,6 +119,7 @@ enum Command {
         "Commands on stdin:\n",
         "  list | move ID TICKS | fault ID overload|overheating|voltage | drop ID [N]\n",
         "  corrupt ID [N] | delay ID MS [N] | absent ID | present ID | detach ID\n",
+        "  firmware ID VERSION (below 45: no Fast Sync Read)\n",
         "  attach MODEL ID BAUD [TICKS] | factory MODEL [TICKS] | next | trace on|off | help | quit"
     ))]
     Sim(sim::SimArgs),

@@ -88,6 +88,7 @@ impl Servo {
         for item in model.items {
             s.set_item(item, item.default);
         }
+        s.poke(addr::FIRMWARE_VERSION, i64::from(model.firmware));
         s
     }
 
@@ -421,9 +422,12 @@ impl Servo {
     /// Restores factory settings (keeping the id, or id and baud, if asked).
     pub fn factory_reset(&mut self, kind: ResetKind) {
         let (id, baud) = (self.peek(addr::ID), self.peek(addr::BAUD_RATE));
+        // A reset restores the control table, not the firmware.
+        let firmware = self.peek(addr::FIRMWARE_VERSION);
         for item in self.model.items {
             self.set_item(item, item.default);
         }
+        self.poke(addr::FIRMWARE_VERSION, firmware);
         match kind {
             ResetKind::All => {}
             ResetKind::KeepId => self.poke(addr::ID, id),

@@ -316,6 +316,10 @@ pub struct Arm<B: ServoBus> {
     /// Per servo: whether armctl switched its torque on (and so expects it
     /// on at every health check).
     holding: Vec<bool>,
+    /// Firmware Version per servo, from the pings at connect (0: not known).
+    firmware: Vec<u8>,
+    /// Whether multi-servo reads go as one Fast Sync Read.
+    fast: bool,
 }
 
 impl<B: ServoBus> Arm<B> {
@@ -329,6 +333,8 @@ impl<B: ServoBus> Arm<B> {
             bus,
             table,
             holding: vec![false; servos.len()],
+            firmware: vec![0; servos.len()],
+            fast: false,
             servos,
             options,
             faults: Vec::new(),
@@ -363,6 +369,7 @@ impl<B: ServoBus> Arm<B> {
                     },
                     other => other,
                 })?;
+            self.firmware[i] = ping.data.firmware;
             if ping.data.model != s.spec.model.model_number() {
                 return Err(ArmError::ModelMismatch {
                     id: s.spec.id,
@@ -407,7 +414,7 @@ impl<B: ServoBus> Arm<B> {
     /// One Sync Read of `item` from every servo, decoded, in arm order.
     fn sync_read_item(&mut self, op: &str, item: Register) -> Result<Vec<i64>, ArmError> {
         let ids = self.ids();
-        let replies = self.retry(op, None, |b| b.sync_read(&ids, item.address, item.size))?;
+        let replies = self.sync_read_of(op, &ids, item.address, item.size)?;
         replies
             .iter()
             .map(|r| decoded(item, r.id, &r.data))
@@ -439,6 +446,7 @@ impl<B: ServoBus> Arm<B> {
     pub fn connect(bus: B, servos: Vec<ArmServo>, options: ArmOptions) -> Result<Arm<B>, ArmError> {
         let mut arm = Arm::unchecked(bus, servos, options);
         arm.check_presence()?;
+        arm.use_fast_sync_read(true);
         arm.refresh_faults()?;
         arm.write_limits()?;
         arm.write_profiles()?;
@@ -503,6 +511,44 @@ impl<B: ServoBus> Arm<B> {
             attempts,
             detail: e.to_string(),
         })
+    }
+
+    /// Whether every servo answers Fast Sync Read: its family has it and
+    /// each pinged servo's firmware is new enough.
+    pub fn supports_fast_sync_read(&self) -> bool {
+        match self.table.fast_sync_read_firmware {
+            Some(first) => !self.firmware.is_empty() && self.firmware.iter().all(|&f| f >= first),
+            None => false,
+        }
+    }
+
+    /// Reads go as one Fast Sync Read when `on` and every servo supports
+    /// it ([`Arm::connect`] turns it on where they do); returns whether
+    /// they now do.
+    pub fn use_fast_sync_read(&mut self, on: bool) -> bool {
+        self.fast = on && self.supports_fast_sync_read();
+        self.fast
+    }
+
+    /// Whether reads go as one Fast Sync Read.
+    pub fn uses_fast_sync_read(&self) -> bool {
+        self.fast
+    }
+
+    /// One multi-servo read of `length` bytes at `address`: a Fast Sync
+    /// Read where every servo supports it, a Sync Read otherwise.
+    pub(super) fn sync_read_of(
+        &mut self,
+        op: &str,
+        ids: &[u8],
+        address: u16,
+        length: u16,
+    ) -> Result<Vec<super::Status<Vec<u8>>>, ArmError> {
+        if self.fast {
+            self.retry(op, None, |b| b.fast_sync_read(ids, address, length))
+        } else {
+            self.retry(op, None, |b| b.sync_read(ids, address, length))
+        }
     }
 
     /// Reads Hardware Error Status of every servo (one Sync Read).

@@ -65,10 +65,11 @@ impl<B: ServoBus> Arm<B> {
         let t = self.table;
         let (address, length) = t.health_block();
         let replies = self
-            .retry(
+            .sync_read_of(
                 "sync read of Torque Enable and Hardware Error Status",
-                None,
-                |b| b.sync_read(ids, address, length),
+                ids,
+                address,
+                length,
             )
             .map_err(|e| self.as_missing(e))?;
         replies
@@ -161,9 +162,12 @@ impl<B: ServoBus> Arm<B> {
                 break Vec::new();
             }
             let present = self.table.present_position;
-            let attempt = self.retry("sync read of Present Position", None, |b| {
-                b.sync_read(&readable, present.address, present.size)
-            });
+            let attempt = self.sync_read_of(
+                "sync read of Present Position",
+                &readable,
+                present.address,
+                present.size,
+            );
             match attempt {
                 Ok(replies) => break replies,
                 // That one cannot be read: stop the others without it.
@@ -228,15 +232,14 @@ impl<B: ServoBus> Arm<B> {
                 self.stop()?;
                 return Ok(WaitOutcome::Interrupted);
             }
-            let replies = match self.retry("sync read of Moving", None, |b| {
-                b.sync_read(&ids, moving.address, moving.size)
-            }) {
-                Ok(r) => r,
-                Err(e) => {
-                    let e = self.as_missing(e);
-                    return Err(self.halt_for(e));
-                }
-            };
+            let replies =
+                match self.sync_read_of("sync read of Moving", &ids, moving.address, moving.size) {
+                    Ok(r) => r,
+                    Err(e) => {
+                        let e = self.as_missing(e);
+                        return Err(self.halt_for(e));
+                    }
+                };
             if replies.iter().any(|r| r.alert) || checked.elapsed() >= HEALTH_CHECK_PERIOD {
                 checked = Instant::now();
                 if let Err(e) = self.check_health() {

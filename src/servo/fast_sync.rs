@@ -1,0 +1,226 @@
+//! Fast Sync Read (instruction 0x8A) on the host's side: the request, and
+//! the one status packet every servo asked answers into. dynamixel2 0.9.1
+//! has no such instruction, so it is built beside it: the request goes out
+//! through dynamixel2's raw instruction writer, and the reply is parsed
+//! here.
+//!
+//! The reply, as ROBOTIS's SDK reads it: `FF FF FD 00 FE LEN_L LEN_H 55`,
+//! then per servo in the order asked: error, id, the data, and a CRC of
+//! every byte so far (the last of them is the packet's CRC). The length
+//! field counts every servo asked. A servo that does not answer ends the
+//! packet there; the blocks before it still carry valid CRCs, so what came
+//! is kept and the silent servo named.
+
+use super::bus::{ErrorKind, Status};
+
+/// The instruction code.
+pub const INSTRUCTION: u8 = 0x8A;
+
+/// Header bytes before the first servo's block.
+const HEADER_BYTES: usize = 8;
+
+/// Bytes a Fast Sync Read of `length` bytes from `servos` servos takes on
+/// the wire: the request, and the reply.
+pub fn wire_bytes(servos: usize, length: u16) -> (usize, usize) {
+    (14 + servos, HEADER_BYTES + servos * block_bytes(length))
+}
+
+fn block_bytes(length: u16) -> usize {
+    usize::from(length) + 4
+}
+
+/// The request's parameters: address, length, the ids.
+pub fn request_params(address: u16, length: u16, ids: &[u8]) -> Vec<u8> {
+    let mut p = Vec::with_capacity(4 + ids.len());
+    p.extend_from_slice(&address.to_le_bytes());
+    p.extend_from_slice(&length.to_le_bytes());
+    p.extend_from_slice(ids);
+    p
+}
+
+/// Why a reply stopped being read.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Stopped {
+    /// The first servo not read.
+    pub id: u8,
+    /// Timeout (its block never came) or Corrupted (it came damaged).
+    pub kind: ErrorKind,
+    /// What was wrong.
+    pub detail: String,
+}
+
+/// What a reply held: the servos read (in order), and why the rest were
+/// not, if any were not.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Parsed {
+    /// One status per servo read, error bits in `alert`.
+    pub replies: Vec<Status<Vec<u8>>>,
+    /// `None` when every servo asked was read.
+    pub stopped: Option<Stopped>,
+}
+
+/// The CRC-16 of Protocol 2.0 (polynomial 0x8005, as the e-Manual gives).
+fn crc16(bytes: &[u8]) -> u16 {
+    bytes.iter().fold(0u16, |mut crc, &b| {
+        crc ^= u16::from(b) << 8;
+        for _ in 0..8 {
+            crc = if crc & 0x8000 != 0 {
+                (crc << 1) ^ 0x8005
+            } else {
+                crc << 1
+            };
+        }
+        crc
+    })
+}
+
+/// Parses what arrived for a Fast Sync Read of `length` bytes from `ids`
+/// (anything before the header is skipped).
+pub fn parse(bytes: &[u8], ids: &[u8], length: u16) -> Parsed {
+    let stop = |i: usize, kind, detail: &str| Parsed {
+        replies: Vec::new(),
+        stopped: ids.get(i).map(|&id| Stopped {
+            id,
+            kind,
+            detail: detail.to_string(),
+        }),
+    };
+    let Some(start) = bytes
+        .windows(5)
+        .position(|w| w == [0xFF, 0xFF, 0xFD, 0x00, 0xFE])
+    else {
+        return stop(0, ErrorKind::Timeout, "no reply");
+    };
+    let packet = &bytes[start..];
+    if packet.len() < HEADER_BYTES {
+        return stop(
+            0,
+            ErrorKind::Timeout,
+            "the reply was cut short in its header",
+        );
+    }
+    let len_field = usize::from(u16::from_le_bytes([packet[5], packet[6]]));
+    if packet[7] != 0x55 || len_field != 1 + ids.len() * block_bytes(length) {
+        return stop(
+            0,
+            ErrorKind::Corrupted,
+            "not the status packet of this Fast Sync Read",
+        );
+    }
+    let mut out = Parsed {
+        replies: Vec::with_capacity(ids.len()),
+        stopped: None,
+    };
+    for (i, &id) in ids.iter().enumerate() {
+        let at = HEADER_BYTES + i * block_bytes(length);
+        let end = at + block_bytes(length);
+        let Some(block) = packet.get(at..end) else {
+            out.stopped = Some(Stopped {
+                id,
+                kind: ErrorKind::Timeout,
+                detail: "no reply (the packet ended before its part)".into(),
+            });
+            return out;
+        };
+        let crc = u16::from_le_bytes([block[block.len() - 2], block[block.len() - 1]]);
+        if crc != crc16(&packet[..end - 2]) || block[1] != id {
+            out.stopped = Some(Stopped {
+                id,
+                kind: ErrorKind::Corrupted,
+                detail: if block[1] != id {
+                    format!("servo {} answered in its place", block[1])
+                } else {
+                    "a wrong CRC".into()
+                },
+            });
+            return out;
+        }
+        let error = block[0];
+        if error & 0x7F != 0 {
+            out.stopped = Some(Stopped {
+                id,
+                kind: ErrorKind::Motor(error & 0x7F),
+                detail: format!("the servo reported error 0x{:02X}", error & 0x7F),
+            });
+            return out;
+        }
+        out.replies.push(Status {
+            id,
+            alert: error & 0x80 != 0,
+            data: block[2..2 + usize::from(length)].to_vec(),
+        });
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A reply as the chain builds it, from (id, error, data) blocks.
+    fn reply(blocks: &[(u8, u8, [u8; 4])], asked: usize) -> Vec<u8> {
+        let mut out = vec![0xFF, 0xFF, 0xFD, 0x00, 0xFE];
+        out.extend_from_slice(&((1 + asked * 8) as u16).to_le_bytes());
+        out.push(0x55);
+        for (id, error, data) in blocks {
+            out.push(*error);
+            out.push(*id);
+            out.extend_from_slice(data);
+            let crc = crc16(&out);
+            out.extend_from_slice(&crc.to_le_bytes());
+        }
+        out
+    }
+
+    #[test]
+    fn the_crc_is_the_e_manuals() {
+        // The e-Manual's Sync Read example: ID 1's status packet ends 8C C0.
+        let packet = [
+            0xFF, 0xFF, 0xFD, 0x00, 0x01, 0x08, 0x00, 0x55, 0x00, 0xA6, 0x00, 0x00, 0x00,
+        ];
+        assert_eq!(crc16(&packet).to_le_bytes(), [0x8C, 0xC0]);
+    }
+
+    #[test]
+    fn a_whole_reply_gives_every_servo_in_order() {
+        let bytes = reply(&[(3, 0, [1, 0, 0, 0]), (1, 0x80, [2, 0, 0, 0])], 2);
+        let p = parse(&bytes, &[3, 1], 4);
+        assert_eq!(p.stopped, None);
+        assert_eq!(p.replies.len(), 2);
+        assert_eq!((p.replies[1].id, p.replies[1].alert), (1, true));
+        assert_eq!(p.replies[1].data, vec![2, 0, 0, 0]);
+        assert_eq!(wire_bytes(2, 4), (16, bytes.len()));
+    }
+
+    #[test]
+    fn a_cut_reply_keeps_what_came_and_names_the_first_missing() {
+        let bytes = reply(&[(1, 0, [9, 0, 0, 0])], 3);
+        let p = parse(&bytes, &[1, 2, 3], 4);
+        assert_eq!(p.replies.len(), 1);
+        let stopped = p.stopped.unwrap_or_else(|| panic!("not stopped"));
+        assert_eq!((stopped.id, stopped.kind), (2, ErrorKind::Timeout));
+        // Half a block: the same.
+        let p = parse(&bytes[..bytes.len() - 3], &[1, 2, 3], 4);
+        assert_eq!(p.stopped.map(|s| s.id), Some(1));
+        assert_eq!(
+            parse(&[], &[1], 4).stopped.map(|s| s.kind),
+            Some(ErrorKind::Timeout)
+        );
+    }
+
+    #[test]
+    fn a_damaged_block_is_corrupted_and_later_ones_are_not_trusted() {
+        let mut bytes = reply(&[(1, 0, [9, 0, 0, 0]), (2, 0, [8, 0, 0, 0])], 2);
+        bytes[8 + 8 + 3] ^= 0xFF;
+        let p = parse(&bytes, &[1, 2], 4);
+        assert_eq!(p.replies.len(), 1);
+        assert_eq!(
+            p.stopped.map(|s| (s.id, s.kind)),
+            Some((2, ErrorKind::Corrupted))
+        );
+        // Garbage before the header is skipped.
+        let mut noisy = vec![0x00, 0x13];
+        noisy.extend(reply(&[(1, 0, [9, 0, 0, 0])], 1));
+        assert_eq!(parse(&noisy, &[1], 4).replies.len(), 1);
+    }
+}
