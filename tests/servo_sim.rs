@@ -124,10 +124,56 @@ fn reach_arrives_at_the_goal_ticks_within_tolerance() {
     let e = cfg.skeleton.forward(&measured).tip(cfg.ik.effector);
     let err_mm = (e - target).length() * 1e3;
     assert!(err_mm < 1.5, "measured error {err_mm} mm");
+    // Two goal Sync Writes: the safe start (every goal := where the servo
+    // stands, before torque goes on) and the reach itself.
+    let writes = goal_writes(&server);
+    assert_eq!(writes.len(), 2, "safe start, then one Sync Write per reach");
+    let at_start: Vec<(u8, u32)> = arm
+        .servos()
+        .iter()
+        .map(|s| (s.spec.id, s.spec.ticks_for(start.get(s.dof)) as u32))
+        .collect();
     assert_eq!(
-        goal_writes(&server).len(),
-        1,
-        "one Sync Write of goals per reach"
+        writes[0], at_start,
+        "the safe start holds each servo where it was"
+    );
+}
+
+#[test]
+fn a_servo_turned_by_hand_while_limp_does_not_snap_back_at_torque_on() {
+    let cfg = common::arm();
+    let (arm, server) = connect(&cfg, chain_for(&cfg), Clock::Manual);
+    let mut arm = arm.unwrap_or_else(|e| panic!("{e}"));
+    // Its goal is 2048 (home); by hand it is turned to 2300.
+    let turned = server.chain().servo_mut(1).map(|s| {
+        s.poke(116, 2048);
+        s.turn_by_hand(2300)
+    });
+    assert_eq!(turned, Some(true));
+    arm.set_torque(true, None).unwrap_or_else(|e| panic!("{e}"));
+    let writes = goal_writes(&server);
+    let first = writes.first().cloned().unwrap_or_default();
+    assert!(
+        first.contains(&(1, 2300)),
+        "goal := present before torque on: {first:?}"
+    );
+    // The goal write came before the torque write.
+    let order: Vec<u16> = server
+        .chain()
+        .packets()
+        .iter()
+        .filter_map(|p| match &p.instruction {
+            Instruction::SyncWrite { address, .. } => Some(*address),
+            _ => None,
+        })
+        .collect();
+    let goal_at = order.iter().rposition(|&a| a == 116);
+    let torque_at = order.iter().rposition(|&a| a == 64);
+    assert!(goal_at < torque_at, "{order:?}");
+    server.advance(Duration::from_millis(500));
+    assert_eq!(
+        server.chain().servo(1).map(|s| s.present_position()),
+        Some(2300)
     );
 }
 

@@ -38,7 +38,7 @@ fn reach_on_the_dry_run_bus_arrives_and_measures_its_error() {
 }
 
 #[test]
-fn one_sync_write_of_goals_per_reach_seen_with_trace() {
+fn one_sync_write_of_goals_per_reach_after_the_safe_start_seen_with_trace() {
     let out = armctl(&["--dry-run", "--trace", "reach", "0.3", "0", "0.2"], None);
     assert_eq!(code(&out), 0, "{}", stderr(&out));
     let trace = stderr(&out);
@@ -47,7 +47,9 @@ fn one_sync_write_of_goals_per_reach_seen_with_trace() {
         .lines()
         .filter(|l| l.contains("sending") && l.contains("FE, ") && l.contains("83, 74, 00, 04, 00"))
         .count();
-    assert_eq!(goal_writes, 1, "{trace}");
+    // The safe start (goals := where the servos stand, before torque on),
+    // then the reach's one Sync Write.
+    assert_eq!(goal_writes, 2, "{trace}");
     assert!(
         trace.lines().any(|l| l.starts_with("trace ←")),
         "replies are traced too"

@@ -473,6 +473,14 @@ impl<B: ServoBus> Arm<B> {
         &self.faults
     }
 
+    /// The DOF name of servo `id`.
+    fn dof_of(&self, id: u8) -> Option<String> {
+        self.servos
+            .iter()
+            .find(|s| s.spec.id == id)
+            .map(|s| s.dof_name.clone())
+    }
+
     fn ids(&self) -> Vec<u8> {
         self.servos.iter().map(|s| s.spec.id).collect()
     }
@@ -632,15 +640,32 @@ impl<B: ServoBus> Arm<B> {
     }
 
     /// Turns torque on or off on the servos with these ids (all if `None`).
-    /// Switching on is checked: a servo whose Torque Enable still reads 0
-    /// afterwards (a hardware error's shutdown refuses it) is reported,
-    /// never taken as holding.
+    /// Switching on starts safe: each servo's Goal Position is first set to
+    /// where it stands (within its limits), so a servo turned by hand while
+    /// limp holds there instead of snapping back to an old goal. It is
+    /// checked too: a servo whose Torque Enable still reads 0 afterwards (a
+    /// hardware error's shutdown refuses it) is reported, never taken as
+    /// holding.
     pub fn set_torque(&mut self, on: bool, ids: Option<&[u8]>) -> Result<(), ArmError> {
         let chosen: Vec<u8> = self
             .ids()
             .into_iter()
             .filter(|id| ids.is_none_or(|w| w.contains(id)))
             .collect();
+        if on && !chosen.is_empty() {
+            let missed = self.hold(&chosen)?;
+            if let Some(&id) = missed.not_held.first() {
+                // It cannot be read: torque on could move it anywhere.
+                return Err(self.as_missing(ArmError::Bus {
+                    op: "sync read of Present Position before torque on".into(),
+                    id: Some(id),
+                    dof: self.dof_of(id),
+                    kind: ErrorKind::Timeout,
+                    attempts: self.options.retries + 1,
+                    detail: "no reply".into(),
+                }));
+            }
+        }
         let item = self.table.torque_enable;
         let writes: Vec<(u8, Vec<u8>)> = chosen
             .iter()

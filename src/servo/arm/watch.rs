@@ -155,7 +155,13 @@ impl<B: ServoBus> Arm<B> {
     /// that cannot be read are left out (and listed), so one dead servo does
     /// not keep the others moving. Fails only if the goals cannot be sent.
     pub fn stop(&mut self) -> Result<Halt, ArmError> {
-        let mut readable = self.ids();
+        let all = self.ids();
+        self.hold(&all)
+    }
+
+    /// [`Arm::stop`] for the servos `ids` only.
+    pub(super) fn hold(&mut self, ids: &[u8]) -> Result<Halt, ArmError> {
+        let mut readable = ids.to_vec();
         let mut not_held = Vec::new();
         let present = loop {
             if readable.is_empty() {
