@@ -489,3 +489,34 @@ fn a_long_dry_run_stream_runs_in_flat_memory() {
         "RSS grew from {early} kB to {late} kB over 35,000 targets"
     );
 }
+
+#[test]
+fn reboot_says_which_servo_and_bit_and_leaves_torque_off_unless_asked() {
+    let mut sim = SimProcess::start();
+    let port = sim.device.clone();
+    assert_eq!(code(&armctl(&["--port", &port, "torque", "on"], None)), 0);
+    sim.say("fault 4 overload");
+    let out = armctl(&["--port", &port, "reboot", "elbow_flex"], None);
+    assert_eq!(code(&out), 0, "{}", stderr(&out));
+    let text = common::stdout(&out);
+    assert!(
+        text.contains("before the reboot: servo 4 (elbow_flex): overload (0x20)"),
+        "{text}"
+    );
+    assert!(text.contains("torque is off"), "{text}");
+    let listed = sim.list(7);
+    assert!(
+        !listed[3].torque_on && listed[3].hardware_error == 0,
+        "{listed:?}"
+    );
+    // Asked to, it switches torque back on, holding where it stands.
+    let out = armctl(&["--port", &port, "reboot", "--torque-on"], None);
+    assert_eq!(code(&out), 0, "{}", stderr(&out));
+    assert!(common::stdout(&out).contains("no hardware error before the reboot"));
+    let listed = sim.list(7);
+    assert!(listed.iter().all(|s| s.torque_on), "{listed:?}");
+    assert!(
+        listed.iter().all(|s| s.goal_ticks == s.present_ticks),
+        "{listed:?}"
+    );
+}

@@ -29,6 +29,11 @@ pub(crate) struct TorqueArgs {
 pub(crate) struct RebootArgs {
     /// DOFs (all if none named).
     dofs: Vec<String>,
+
+    /// Switch torque back on afterwards (safe start: each servo holds where
+    /// it stands). Without it the servos stay limp, as a reboot leaves them.
+    #[arg(long)]
+    torque_on: bool,
 }
 
 pub(crate) fn status(
@@ -133,6 +138,20 @@ pub(crate) fn reboot(
     let mut arm =
         armctl::servo::Arm::unchecked(link.bus, config.arm_servos(), config.arm_options());
     let ids = connect::ids_of(&arm, &args.dofs)?;
+    let chosen = |id: u8| ids.as_ref().is_none_or(|w| w.contains(&id));
+    // What each servo reported before: the reason for the reboot.
+    match arm.refresh_faults() {
+        Ok(faults) => {
+            let faults: Vec<_> = faults.iter().filter(|f| chosen(f.id)).cloned().collect();
+            if faults.is_empty() {
+                writeln!(out, "no hardware error before the reboot")?;
+            }
+            for f in faults {
+                writeln!(out, "before the reboot: {f}")?;
+            }
+        }
+        Err(e) => writeln!(out, "before the reboot, the errors could not be read: {e}")?,
+    }
     arm.reboot(ids.as_deref())?;
     let left = arm.faults().to_vec();
     writeln!(
@@ -146,6 +165,18 @@ pub(crate) fn reboot(
     )?;
     for f in &left {
         writeln!(out, "still faulty after reboot: {f}")?;
+    }
+    if !left.is_empty() {
+        return Err(armctl::servo::ArmError::Hardware(left).into());
+    }
+    if args.torque_on {
+        arm.set_torque(true, ids.as_deref())?;
+        writeln!(out, "torque on; each servo holds where it stands")?;
+    } else {
+        writeln!(
+            out,
+            "torque is off (`armctl torque on`, or `reboot --torque-on`)"
+        )?;
     }
     Ok(ExitCode::SUCCESS)
 }
