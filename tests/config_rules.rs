@@ -454,6 +454,12 @@ fn unknown_names_in_values_are_rejected() {
         "unknown servo model",
     );
     refused(
+        &with("model = \"XC330-M288\"", "model = \"XC330-M288\", mode = \"velocity\""),
+        "joint[1].dof[0].servo.mode",
+        "velocity",
+        "unknown operating mode \"velocity\" (known: position, extended-position, current-position)",
+    );
+    refused(
         &with("direction = \"reversed\"", "direction = \"backwards\""),
         "joint[0].dof[2].servo.direction",
         "backwards",

@@ -41,6 +41,8 @@ fn connect_script_with_errors(bus: FakeBus, errors: [u8; 2]) -> FakeBus {
             Call::FastSyncRead(vec![1, 2], 70, 1),
             Answer::SyncData(vec![vec![errors[0]], vec![errors[1]]]),
         )
+        .expect(Call::Read(1, 11, 1), Answer::Data(vec![3]))
+        .expect(Call::Read(2, 11, 1), Answer::Data(vec![3]))
         .expect(Call::Read(1, 48, 8), Answer::Data(limits_bytes()))
         .expect(Call::Read(2, 48, 8), Answer::Data(limits_bytes()))
         .expect(
@@ -75,6 +77,8 @@ fn limits_are_written_when_they_differ_and_torque_is_off() {
             Call::FastSyncRead(vec![1, 2], 70, 1),
             Answer::SyncData(vec![vec![0], vec![0]]),
         )
+        .expect(Call::Read(1, 11, 1), Answer::Data(vec![3]))
+        .expect(Call::Read(2, 11, 1), Answer::Data(vec![3]))
         .expect(Call::Read(1, 48, 8), Answer::Data(wrong.clone()))
         .expect(Call::Read(1, 64, 1), Answer::Data(vec![0]))
         .expect(Call::Write(1, 48, limits_bytes()), Answer::Done)
@@ -125,6 +129,8 @@ fn a_transient_failure_is_retried_and_then_succeeds() {
             Call::FastSyncRead(vec![1, 2], 70, 1),
             Answer::SyncData(vec![vec![0], vec![0]]),
         )
+        .expect(Call::Read(1, 11, 1), Answer::Data(vec![3]))
+        .expect(Call::Read(2, 11, 1), Answer::Data(vec![3]))
         .expect(Call::Read(1, 48, 8), Answer::Data(limits_bytes()))
         .expect(Call::Read(2, 48, 8), Answer::Data(limits_bytes()))
         .expect(
@@ -286,6 +292,8 @@ fn servos_on_firmware_before_45_are_read_with_plain_sync_read() {
             Call::SyncRead(vec![1, 2], 70, 1),
             Answer::SyncData(vec![vec![0], vec![0]]),
         )
+        .expect(Call::Read(1, 11, 1), Answer::Data(vec![3]))
+        .expect(Call::Read(2, 11, 1), Answer::Data(vec![3]))
         .expect(Call::Read(1, 48, 8), Answer::Data(limits_bytes()))
         .expect(Call::Read(2, 48, 8), Answer::Data(limits_bytes()))
         .expect(
@@ -297,4 +305,48 @@ fn servos_on_firmware_before_45_are_read_with_plain_sync_read() {
     assert!(!arm.uses_fast_sync_read());
     assert!(!arm.supports_fast_sync_read());
     assert_eq!(arm.bus().done(), Ok(()));
+}
+
+#[test]
+fn an_operating_mode_that_differs_is_written_with_torque_off_and_checked() {
+    let text = common::TWO_SERVOS.replace(
+        "servo = { id = 2, model = \"XM430-W350\" }",
+        "servo = { id = 2, model = \"XM430-W350\", mode = \"current-position\" }",
+    );
+    let cfg = armctl::config::ArmConfig::from_toml(&text, std::path::Path::new("two.toml"))
+        .unwrap_or_else(|e| panic!("{e}"));
+    let start = || {
+        FakeBus::new(1_000_000)
+            .expect(Call::Ping(1), Answer::Ping(XM430))
+            .expect(Call::Ping(2), Answer::Ping(XM430))
+            .expect(
+                Call::FastSyncRead(vec![1, 2], 70, 1),
+                Answer::SyncData(vec![vec![0], vec![0]]),
+            )
+            .expect(Call::Read(1, 11, 1), Answer::Data(vec![3]))
+            .expect(Call::Read(2, 11, 1), Answer::Data(vec![3]))
+    };
+    // Torque on: refused with the fix, nothing written.
+    let bus = start().expect(Call::Read(2, 64, 1), Answer::Data(vec![1]));
+    match Arm::connect(bus, cfg.arm_servos(), options()).err() {
+        Some(
+            e @ ArmError::ModeNeedsTorqueOff {
+                id: 2, found: 3, ..
+            },
+        ) => {
+            assert!(e.to_string().contains("`armctl torque off`"), "{e}");
+        }
+        other => panic!("{other:?}"),
+    }
+    // Torque off: written (5), read back.
+    let bus = start()
+        .expect(Call::Read(2, 64, 1), Answer::Data(vec![0]))
+        .expect(Call::Write(2, 11, vec![5]), Answer::Done)
+        .expect(Call::Read(2, 11, 1), Answer::Data(vec![3]));
+    match Arm::connect(bus, cfg.arm_servos(), options()).err() {
+        Some(ArmError::ModeNotTaken {
+            id: 2, found: 3, ..
+        }) => {}
+        other => panic!("a mode that did not take: {other:?}"),
+    }
 }

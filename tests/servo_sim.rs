@@ -457,3 +457,33 @@ fn fast_sync_read_is_used_and_retried_like_sync_read() {
         other => panic!("{other:?}"),
     }
 }
+
+#[test]
+fn operating_modes_are_written_at_connect_and_extended_mode_keeps_no_limits() {
+    let text = std::fs::read_to_string(common::repo_path("config/arm.toml")).unwrap_or_default();
+    let text = text.replacen(
+        "servo = { id = 1, model = \"XM430-W350\", direction = \"normal\", zero_offset_ticks = 0 }",
+        "servo = { id = 1, model = \"XM430-W350\", direction = \"normal\", zero_offset_ticks = 0, mode = \"extended-position\" }",
+        1,
+    ).replacen(
+        "servo = { id = 4, model = \"XM430-W350\", direction = \"normal\", zero_offset_ticks = 0 }",
+        "servo = { id = 4, model = \"XM430-W350\", direction = \"normal\", zero_offset_ticks = 0, mode = \"current-position\" }",
+        1,
+    );
+    let cfg = ArmConfig::from_toml(&text, &common::repo_path("config/arm.toml"))
+        .unwrap_or_else(|e| panic!("{e}"));
+    let (arm, server) = connect(&cfg, chain_for(&cfg), Clock::Manual);
+    let arm = arm.unwrap_or_else(|e| panic!("{e}"));
+    let c = server.chain();
+    let mode = |id: u8| c.servo(id).map(|s| s.peek(11));
+    assert_eq!((mode(1), mode(2), mode(4)), (Some(4), Some(3), Some(5)));
+    // Extended position mode ignores Min/Max Position Limit: left as they were.
+    assert_eq!(
+        c.servo(1).map(|s| (s.peek(52), s.peek(48))),
+        Some((0, 4095))
+    );
+    assert_eq!(
+        c.servo(4).map(|s| (s.peek(52), s.peek(48))),
+        Some(arm.servos()[3].limits_ticks)
+    );
+}

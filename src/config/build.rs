@@ -9,7 +9,7 @@ use super::{
 use crate::actuators::{Actuator, Actuators};
 use crate::calibration::{Calibration, CalibrationError};
 use crate::ik::Chain;
-use crate::servo::{Direction, ServoModel, ServoSpec, MAX_SERVO_ID, TICKS_MAX};
+use crate::servo::{Direction, OperatingMode, ServoModel, ServoSpec, MAX_SERVO_ID};
 use crate::skeleton::{Axis, DofSpec, JointKind, JointSpec, Skeleton, SpecError};
 use crate::units::mm_to_m;
 use glam::DVec3;
@@ -83,12 +83,26 @@ fn servo(
         Some(us) => return_delay(us, p().key("return_delay_us"))?,
         None => default_delay_us,
     };
+    let mode = match s.mode.as_deref() {
+        None => OperatingMode::default(),
+        Some(name) => OperatingMode::from_name(name).ok_or_else(|| {
+            let names: Vec<&str> = OperatingMode::ALL.iter().map(|m| m.name()).collect();
+            at(
+                p().key("mode"),
+                format!(
+                    "unknown operating mode \"{name}\" (known: {})",
+                    names.join(", ")
+                ),
+            )
+        })?,
+    };
     Ok(Some(ServoSpec {
         id,
         model,
         direction,
         zero_offset_ticks,
         return_delay_us,
+        mode,
     }))
 }
 
@@ -378,15 +392,17 @@ fn check_servos(specs: &[JointSpec], servos: &[PlacedServo]) -> Result<(), Broke
         let Some(dof) = specs.get(p.j).and_then(|j| j.dofs.get(p.d)) else {
             continue;
         };
+        let (min, max) = p.spec.position_range_ticks();
         for (end, deg) in [("min_deg", dof.min_deg), ("max_deg", dof.max_deg)] {
             let t = p.spec.ticks_for(deg.to_radians());
-            if !(0..=TICKS_MAX).contains(&t) {
+            if !(min..=max).contains(&t) {
                 return Err(at(
                     dof_path(p.j, p.d).key(end),
                     format!(
-                        "maps to {t} ticks on servo {}, outside the position range 0..={TICKS_MAX} \
-                         (check the limit, the servo's direction and zero_offset_ticks)",
-                        p.spec.id
+                        "maps to {t} ticks on servo {}, outside the position range {min}..={max} \
+                         of mode {} (check the limit, the servo's direction and zero_offset_ticks)",
+                        p.spec.id,
+                        p.spec.mode.name()
                     ),
                 ));
             }

@@ -103,4 +103,5 @@ pub(crate) struct RawServo {
     pub(crate) direction: Option<String>,
     pub(crate) zero_offset_ticks: Option<i64>,
     pub(crate) return_delay_us: Option<i64>,
+    pub(crate) mode: Option<String>,
 }

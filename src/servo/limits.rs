@@ -1,7 +1,7 @@
 //! Goal clamping: every goal is clamped to the intersection of its joint's
 //! limits and its servo's position limits before it is encoded.
 
-use super::ticks::{TICKS_CENTRE, TICKS_MAX, TICKS_PER_TURN};
+use super::ticks::{TICKS_CENTRE, TICKS_PER_TURN};
 use super::{Direction, ServoSpec};
 use crate::skeleton::Limits;
 use std::f64::consts::TAU;
@@ -22,8 +22,9 @@ pub fn servo_limits(spec: &ServoSpec, joint: Limits) -> (i64, i64) {
     let b = exact_ticks(joint.max_rad, spec);
     let (lo, hi) = if a <= b { (a, b) } else { (b, a) };
     // A hair of tolerance so that a limit that is a whole tick stays one.
-    let lo = ((lo - 1e-9).ceil() as i64).clamp(0, TICKS_MAX);
-    let hi = ((hi + 1e-9).floor() as i64).clamp(0, TICKS_MAX);
+    let (min, max) = spec.position_range_ticks();
+    let lo = ((lo - 1e-9).ceil() as i64).clamp(min, max);
+    let hi = ((hi + 1e-9).floor() as i64).clamp(min, max);
     (lo, hi.max(lo))
 }
 
@@ -81,6 +82,7 @@ mod tests {
             direction,
             zero_offset_ticks: zero,
             return_delay_us: 0,
+            mode: crate::servo::OperatingMode::Position,
         }
     }
 

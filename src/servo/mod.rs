@@ -10,6 +10,7 @@ mod dxl;
 mod fake;
 pub mod fast_sync;
 pub mod limits;
+mod mode;
 mod model;
 pub mod port_lock;
 pub mod registers;
@@ -25,6 +26,7 @@ pub use arm::{
 pub use bus::{motor_error_name, Broadcast, BusError, ErrorKind, PingInfo, ServoBus, Status};
 pub use dxl::{DxlError, Dynamixel2Bus};
 pub use fake::{Answer, Call, Expect, FakeBus, FakeError};
+pub use mode::OperatingMode;
 pub use model::ServoModel;
 pub use table::{ControlTable, X_SERIES};
 pub use ticks::{angle_to_ticks, ticks_to_angle, TICKS_CENTRE, TICKS_MAX, TICKS_PER_TURN};
@@ -72,6 +74,8 @@ pub struct ServoSpec {
     pub zero_offset_ticks: i32,
     /// Return Delay Time given by `armctl setup`, microseconds (even, ≤ 508).
     pub return_delay_us: u16,
+    /// How it follows its goal; written (torque off) and checked at connect.
+    pub mode: OperatingMode,
 }
 
 impl ServoSpec {
@@ -79,5 +83,10 @@ impl ServoSpec {
     /// angle to the DOF's limits first).
     pub fn ticks_for(&self, angle_rad: f64) -> i64 {
         angle_to_ticks(angle_rad, self.direction, self.zero_offset_ticks)
+    }
+
+    /// The Goal Position range the servo takes in its mode, ticks.
+    pub fn position_range_ticks(&self) -> (i64, i64) {
+        self.mode.position_range_ticks()
     }
 }

@@ -10,6 +10,8 @@ use super::registers::{self as reg, Register};
 pub struct ControlTable {
     /// The family's name, e.g. `X series`.
     pub family: &'static str,
+    /// Operating Mode (EEPROM).
+    pub operating_mode: Register,
     /// Torque Enable (0 limp, 1 holding).
     pub torque_enable: Register,
     /// Hardware Error Status (bits: [`ControlTable::hardware_errors`]).
@@ -51,6 +53,7 @@ pub struct ControlTable {
 /// share these addresses (ROBOTIS e-Manual).
 pub const X_SERIES: ControlTable = ControlTable {
     family: "X series",
+    operating_mode: reg::OPERATING_MODE,
     torque_enable: reg::TORQUE_ENABLE,
     hardware_error_status: reg::HARDWARE_ERROR_STATUS,
     max_position_limit: reg::MAX_POSITION_LIMIT,

@@ -6,7 +6,7 @@ use super::bus::{BusError, ErrorKind, ServoBus};
 use super::limits::{clamp_goal, ClampedGoal};
 use super::registers::{hardware_error_names, Register};
 use super::table::{ControlTable, X_SERIES};
-use super::{ticks_to_angle, ServoSpec};
+use super::{ticks_to_angle, OperatingMode, ServoSpec};
 use crate::skeleton::{DofId, Limits, Pose};
 use std::time::Duration;
 
@@ -127,6 +127,31 @@ pub enum ArmError {
         /// Limits the config asks for.
         wanted: (i64, i64),
     },
+    /// A servo runs another operating mode than the config's and torque is
+    /// on, so it cannot be changed (EEPROM).
+    #[error("servo {id} ({dof}) runs operating mode {found}, the config says {wanted}, and torque is on; run `armctl torque off` so it can be written")]
+    ModeNeedsTorqueOff {
+        /// Its id.
+        id: u8,
+        /// Its DOF.
+        dof: String,
+        /// The Operating Mode value in the servo.
+        found: i64,
+        /// The mode the config asks for.
+        wanted: OperatingMode,
+    },
+    /// A servo did not take the operating mode written to it.
+    #[error("servo {id} ({dof}) reads operating mode {found} after {wanted} was written")]
+    ModeNotTaken {
+        /// Its id.
+        id: u8,
+        /// Its DOF.
+        dof: String,
+        /// What it reads.
+        found: i64,
+        /// What was written.
+        wanted: OperatingMode,
+    },
     /// A goal that is not a finite angle; never sent.
     #[error("DOF {dof}: goal {angle_rad} rad is not a finite angle; nothing was sent")]
     BadGoal {
@@ -230,6 +255,8 @@ impl ArmError {
             | ArmError::ModelMismatch { .. }
             | ArmError::Hardware(_)
             | ArmError::LimitsNeedTorqueOff { .. }
+            | ArmError::ModeNeedsTorqueOff { .. }
+            | ArmError::ModeNotTaken { .. }
             | ArmError::TorqueOff { .. }
             | ArmError::ShortReply { .. } => true,
             ArmError::Bus { id, kind, .. } => id.is_some() && *kind != ErrorKind::Io,
@@ -432,6 +459,9 @@ impl<B: ServoBus> Arm<B> {
         self.set_torque(false, None)?;
         let mut out = Vec::new();
         for s in self.servos.clone() {
+            if !s.spec.mode.honours_position_limits() {
+                continue;
+            }
             self.write_limits_of(&s)?;
             let read_back = self.read_limits_of(&s)?;
             out.push((s, read_back));
@@ -448,6 +478,7 @@ impl<B: ServoBus> Arm<B> {
         arm.check_presence()?;
         arm.use_fast_sync_read(true);
         arm.refresh_faults()?;
+        arm.write_modes()?;
         arm.write_limits()?;
         arm.write_profiles()?;
         Ok(arm)
@@ -579,9 +610,58 @@ impl<B: ServoBus> Arm<B> {
         Ok(&self.faults)
     }
 
+    /// One servo's single-item read, decoded.
+    fn read_item(&mut self, s: &ArmServo, op: &str, item: Register) -> Result<i64, ArmError> {
+        let id = s.spec.id;
+        let r = self.retry(op, Some(s), |b| b.read(id, item.address, item.size))?;
+        decoded(item, id, &r.data)
+    }
+
+    /// Sets each servo's Operating Mode to its configured one where it
+    /// differs (EEPROM: only with torque off), and checks it took.
+    fn write_modes(&mut self) -> Result<(), ArmError> {
+        let t = self.table;
+        for i in 0..self.servos.len() {
+            let s = self.servos[i].clone();
+            let wanted = s.spec.mode;
+            let found = self.read_item(&s, "read of Operating Mode", t.operating_mode)?;
+            if found == i64::from(wanted.register_value()) {
+                continue;
+            }
+            if self.read_item(&s, "read of Torque Enable", t.torque_enable)? != 0 {
+                return Err(ArmError::ModeNeedsTorqueOff {
+                    id: s.spec.id,
+                    dof: s.dof_name.clone(),
+                    found,
+                    wanted,
+                });
+            }
+            let data = t.operating_mode.encode(i64::from(wanted.register_value()));
+            let id = s.spec.id;
+            self.retry("write of Operating Mode", Some(&s), |b| {
+                b.write(id, t.operating_mode.address, &data)
+            })?;
+            let now = self.read_item(&s, "read of Operating Mode", t.operating_mode)?;
+            if now != i64::from(wanted.register_value()) {
+                return Err(ArmError::ModeNotTaken {
+                    id,
+                    dof: s.dof_name.clone(),
+                    found: now,
+                    wanted,
+                });
+            }
+        }
+        Ok(())
+    }
+
     fn write_limits(&mut self) -> Result<(), ArmError> {
         for i in 0..self.servos.len() {
             let s = self.servos[i].clone();
+            // Extended position mode ignores the limits (and they could not
+            // hold its range): armctl's clamps are all there is.
+            if !s.spec.mode.honours_position_limits() {
+                continue;
+            }
             let id = s.spec.id;
             let found = self.read_limits_of(&s)?;
             if found == s.limits_ticks {

@@ -1,0 +1,99 @@
+//! Operating modes (Operating Mode, address 11): how a servo follows its
+//! Goal Position. Written only with torque off (EEPROM) and verified at
+//! connect.
+
+use std::fmt;
+
+/// The position-following modes a DOF's servo may run in.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum OperatingMode {
+    /// Position control (3): one turn, 0..=4095 ticks, within Min/Max
+    /// Position Limit. The default.
+    #[default]
+    Position,
+    /// Extended position control (4): ±256 turns; the servo ignores its
+    /// position limits, so armctl's clamps are the only ones.
+    ExtendedPosition,
+    /// Current-based position control (5): position control whose torque is
+    /// bounded by Goal Current (a gripper, a compliant joint).
+    CurrentPosition,
+}
+
+impl OperatingMode {
+    /// Every mode, in the order they are listed to users.
+    pub const ALL: [OperatingMode; 3] = [
+        OperatingMode::Position,
+        OperatingMode::ExtendedPosition,
+        OperatingMode::CurrentPosition,
+    ];
+
+    /// The value of Operating Mode (11).
+    pub fn register_value(self) -> u8 {
+        match self {
+            OperatingMode::Position => 3,
+            OperatingMode::ExtendedPosition => 4,
+            OperatingMode::CurrentPosition => 5,
+        }
+    }
+
+    /// The mode of a register value, if it is one of these.
+    pub fn from_register(value: i64) -> Option<OperatingMode> {
+        OperatingMode::ALL
+            .into_iter()
+            .find(|m| i64::from(m.register_value()) == value)
+    }
+
+    /// The name used in config files.
+    pub fn name(self) -> &'static str {
+        match self {
+            OperatingMode::Position => "position",
+            OperatingMode::ExtendedPosition => "extended-position",
+            OperatingMode::CurrentPosition => "current-position",
+        }
+    }
+
+    /// The mode of a config name.
+    pub fn from_name(name: &str) -> Option<OperatingMode> {
+        OperatingMode::ALL.into_iter().find(|m| m.name() == name)
+    }
+
+    /// The Goal Position range the servo takes in this mode, ticks.
+    pub fn position_range_ticks(self) -> (i64, i64) {
+        match self {
+            OperatingMode::Position | OperatingMode::CurrentPosition => (0, 4095),
+            OperatingMode::ExtendedPosition => (-1_048_575, 1_048_575),
+        }
+    }
+
+    /// Whether the servo itself honours Min/Max Position Limit in this mode.
+    pub fn honours_position_limits(self) -> bool {
+        self != OperatingMode::ExtendedPosition
+    }
+}
+
+impl fmt::Display for OperatingMode {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{} ({})", self.name(), self.register_value())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn names_and_register_values_round_trip() {
+        for m in OperatingMode::ALL {
+            assert_eq!(OperatingMode::from_name(m.name()), Some(m));
+            assert_eq!(
+                OperatingMode::from_register(i64::from(m.register_value())),
+                Some(m)
+            );
+        }
+        assert_eq!(
+            OperatingMode::from_register(1),
+            None,
+            "velocity control is not ours"
+        );
+    }
+}
