@@ -108,6 +108,10 @@ struct SyncFailure {
     detail: String,
 }
 
+/// The most unanswered bytes' wire time [`ServoBus::sync_write`] lets queue
+/// up before it waits for the wire.
+const MAX_WIRE_BACKLOG: Duration = Duration::from_millis(10);
+
 /// One servo's answer to a Sync Read, as collected from the callback.
 type SyncReply = Result<Status<Vec<u8>>, SyncFailure>;
 
@@ -116,6 +120,9 @@ pub struct Dynamixel2Bus {
     bus: dynamixel2::Bus<Vec<u8>, Vec<u8>>,
     /// The descriptor of a port opened (and locked) by [`Dynamixel2Bus::open`].
     locked_fd: Option<std::os::unix::io::RawFd>,
+    /// When the bytes written without a reply (Sync Writes) have left on
+    /// the wire, as far as the baud rate tells.
+    wire_free_at: Instant,
 }
 
 impl Drop for Dynamixel2Bus {
@@ -174,7 +181,15 @@ impl Dynamixel2Bus {
         Ok(Dynamixel2Bus {
             bus,
             locked_fd: None,
+            wire_free_at: Instant::now(),
         })
+    }
+}
+
+impl Dynamixel2Bus {
+    /// How long `bytes` take on the wire (10 bits a byte).
+    fn wire_time(&self, bytes: usize) -> Duration {
+        Duration::from_secs_f64(bytes as f64 * 10.0 / f64::from(self.bus.baud_rate().max(1)))
     }
 }
 
@@ -259,9 +274,22 @@ impl ServoBus for Dynamixel2Bus {
                 data: d.as_slice(),
             })
             .collect();
+        // Writing faster than the wire carries would queue goals ever later
+        // behind each other: wait, as a full UART buffer would block, until
+        // the backlog is short.
+        if let Some(wait) = self
+            .wire_free_at
+            .checked_duration_since(Instant::now() + MAX_WIRE_BACKLOG)
+        {
+            std::thread::sleep(wait);
+        }
         self.bus
             .sync_write(address, length, &data)
-            .map_err(|e| err("sync write", None, write_kind(&e), e))
+            .map_err(|e| err("sync write", None, write_kind(&e), e))?;
+        // No reply to wait for: the packet is still going out.
+        let bytes = 14 + writes.len() * (1 + usize::from(length));
+        self.wire_free_at = self.wire_free_at.max(Instant::now()) + self.wire_time(bytes);
+        Ok(())
     }
 
     fn sync_read(
@@ -334,12 +362,12 @@ impl ServoBus for Dynamixel2Bus {
                 buf.copy_from_slice(&params)
             })
             .map_err(|e| err("fast sync read", None, write_kind(&e), e))?;
-        // As long as the whole reply takes on the wire, plus the 34 ms
-        // ROBOTIS's SDK allows every reply.
-        let (_, expected) = fast_sync::wire_bytes(ids.len(), length);
-        let wire =
-            Duration::from_secs_f64(expected as f64 * 10.0 / f64::from(self.bus.baud_rate()));
-        let deadline = Instant::now() + wire + Duration::from_millis(34);
+        // The request leaves once the goals written before it have (a
+        // stream writes faster than the wire carries); then the reply takes
+        // its wire time, plus the 34 ms ROBOTIS's SDK allows a reply.
+        let (request, expected) = fast_sync::wire_bytes(ids.len(), length);
+        let leaves = self.wire_free_at.max(Instant::now());
+        let deadline = leaves + self.wire_time(request + expected) + Duration::from_millis(34);
         let mut got = Vec::with_capacity(expected);
         let mut chunk = [0u8; 256];
         let port = self.bus.serial_port();
@@ -347,6 +375,7 @@ impl ServoBus for Dynamixel2Bus {
             // Complete once the header and every block are in.
             let parsed = fast_sync::parse(&got, ids, length);
             if parsed.stopped.is_none() {
+                self.wire_free_at = Instant::now();
                 return Ok(parsed.replies);
             }
             let now = Instant::now();
