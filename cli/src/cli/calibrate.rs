@@ -56,7 +56,7 @@ fn interrupted(what: &str) -> ExitCode {
     eprintln!(
         "error: {what} interrupted before it was complete; the calibration file was not touched"
     );
-    ExitCode::from(exit::INTERRUPTED)
+    exit::Exit::Interrupted.into()
 }
 
 /// The calibration to edit: the one loaded with the config, or a new one.

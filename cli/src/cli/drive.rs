@@ -108,7 +108,7 @@ fn stopped_by_signal() -> ExitCode {
         "error: interrupted by {}; the arm was stopped where it was",
         signals::name()
     );
-    ExitCode::from(exit::INTERRUPTED)
+    exit::Exit::Interrupted.into()
 }
 
 fn goals_json(config: &ArmConfig, report: &CommandReport) -> Value {
@@ -594,7 +594,7 @@ pub(crate) fn run_pose(
         }
     }
     let code = if measured == Some(WaitOutcome::TimedOut) {
-        ExitCode::from(exit::TIMED_OUT)
+        exit::Exit::TimedOut.into()
     } else {
         ExitCode::SUCCESS
     };

@@ -8,74 +8,85 @@ use armctl::servo::cpu_latency::CpuLatencyError;
 use armctl::servo::ArmError;
 use std::process::ExitCode;
 
-/// Everything worked.
-pub(crate) const OK: u8 = 0;
-/// A failure at run time that no one servo is to blame for.
-pub(crate) const FAILURE: u8 = 1;
-/// The command line was not understood (clap's own code).
-#[allow(dead_code)]
-pub(crate) const USAGE: u8 = 2;
-/// The config or calibration file is invalid or unreadable.
-pub(crate) const CONFIG: u8 = 3;
-/// A target was not reached within the tolerance.
-pub(crate) const NOT_REACHED: u8 = 4;
-/// Bad input: an argument value or a line on stdin was rejected.
-pub(crate) const BAD_INPUT: u8 = 5;
-/// A signal (or end of input before a step completed) stopped the command.
-pub(crate) const INTERRUPTED: u8 = 6;
-/// A servo fault.
-pub(crate) const SERVO: u8 = 7;
-/// The serial port could not be opened.
-pub(crate) const PORT: u8 = 8;
-/// `--low-latency` could not hold the CPUs awake.
-pub(crate) const HOST: u8 = 9;
-/// `--wait` ran out of time before the servos arrived.
-pub(crate) const TIMED_OUT: u8 = 10;
+/// Every way a command ends, with its exit code.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[repr(u8)]
+pub(crate) enum Exit {
+    /// Everything worked.
+    Ok = 0,
+    /// A failure at run time that no one servo is to blame for.
+    Failure = 1,
+    /// The command line was not understood (clap's own code).
+    #[allow(dead_code)]
+    Usage = 2,
+    /// The config or calibration file is invalid or unreadable.
+    Config = 3,
+    /// A target was not reached within the tolerance.
+    NotReached = 4,
+    /// Bad input: an argument value or a line on stdin was rejected.
+    BadInput = 5,
+    /// A signal (or end of input before a step completed) stopped the command.
+    Interrupted = 6,
+    /// A servo fault.
+    Servo = 7,
+    /// The serial port could not be opened.
+    Port = 8,
+    /// `--low-latency` could not hold the CPUs awake.
+    Host = 9,
+    /// `--wait` ran out of time before the servos arrived.
+    TimedOut = 10,
+}
+
+impl From<Exit> for ExitCode {
+    fn from(e: Exit) -> ExitCode {
+        ExitCode::from(e as u8)
+    }
+}
 
 /// Every code with its meaning, as `--help` and the README give them.
-pub(crate) const TABLE: [(u8, &str); 11] = [
-    (OK, "success"),
+pub(crate) const TABLE: [(Exit, &str); 11] = [
+    (Exit::Ok, "success"),
     (
-        FAILURE,
+        Exit::Failure,
         "run-time failure no one servo is to blame for: the port failed while in use, \
          reading input or writing output failed",
     ),
-    (USAGE, "the command line was not understood"),
+    (Exit::Usage, "the command line was not understood"),
     (
-        CONFIG,
+        Exit::Config,
         "the config or the calibration file is invalid or unreadable",
     ),
     (
-        NOT_REACHED,
+        Exit::NotReached,
         "a target was not reached within the tolerance (the leaning pose is still sent or printed)",
     ),
     (
-        BAD_INPUT,
+        Exit::BadInput,
         "bad input: an argument value or a line on stdin was rejected and nothing was sent \
          for it (a stream goes on with the next line)",
     ),
     (
-        INTERRUPTED,
+        Exit::Interrupted,
         "interrupted: SIGINT (Ctrl-C), SIGTERM, SIGHUP or SIGQUIT stopped the arm where it \
          was, or input ended before a calibration or set-up step completed",
     ),
     (
-        SERVO,
+        Exit::Servo,
         "servo fault: a servo missing, silent or garbled after the retries, the wrong model, \
          a hardware error (`armctl reboot`), torque off or refused, or limits not writable \
          with torque on; every servo still answering was stopped where it was",
     ),
     (
-        PORT,
+        Exit::Port,
         "the serial port could not be opened: missing, busy (held by another program), \
          not permitted",
     ),
     (
-        HOST,
+        Exit::Host,
         "--low-latency could not hold /dev/cpu_dma_latency (not permitted, or no such device)",
     ),
     (
-        TIMED_OUT,
+        Exit::TimedOut,
         "--wait timed out before the servos arrived; the arm was stopped where it was",
     ),
 ];
@@ -84,7 +95,7 @@ pub(crate) const TABLE: [(u8, &str); 11] = [
 pub(crate) fn help() -> String {
     let mut s = String::from("Exit codes:");
     for (code, meaning) in TABLE {
-        let mut line = format!("  {code:>2} ");
+        let mut line = format!("  {:>2} ", code as u8);
         for word in meaning.split(' ') {
             if line.chars().count() + 1 + word.chars().count() > 78 {
                 s.push('\n');
@@ -105,23 +116,23 @@ pub(crate) fn help() -> String {
 #[error("{0}")]
 pub(crate) struct BadInput(pub(crate) String);
 
-/// The exit code for an error.
-pub(crate) fn code_for(err: &anyhow::Error) -> u8 {
+/// How a command that failed with `err` ends.
+pub(crate) fn code_for(err: &anyhow::Error) -> Exit {
     if err.downcast_ref::<PortError>().is_some() {
-        return PORT;
+        return Exit::Port;
     }
     if err.downcast_ref::<CpuLatencyError>().is_some() {
-        return HOST;
+        return Exit::Host;
     }
     if err.downcast_ref::<BadInput>().is_some() {
-        return BAD_INPUT;
+        return Exit::BadInput;
     }
     if err.downcast_ref::<ConfigError>().is_some() {
-        return CONFIG;
+        return Exit::Config;
     }
     match err.downcast_ref::<ArmError>() {
-        Some(e) if e.is_servo_fault() => SERVO,
-        _ => FAILURE,
+        Some(e) if e.is_servo_fault() => Exit::Servo,
+        _ => Exit::Failure,
     }
 }
 
@@ -137,13 +148,13 @@ pub(crate) struct Outcome {
 impl Outcome {
     pub(crate) fn code(self) -> ExitCode {
         ExitCode::from(if self.bad_input {
-            BAD_INPUT
+            Exit::BadInput
         } else if self.timed_out {
-            TIMED_OUT
+            Exit::TimedOut
         } else if self.not_reached {
-            NOT_REACHED
+            Exit::NotReached
         } else {
-            OK
+            Exit::Ok
         })
     }
 }
@@ -155,7 +166,7 @@ mod tests {
     #[test]
     fn every_code_once_in_order_and_help_fits_a_terminal() {
         for (i, (code, _)) in TABLE.iter().enumerate() {
-            assert_eq!(usize::from(*code), i);
+            assert_eq!(usize::from(*code as u8), i);
         }
         let text = help();
         assert!(text.lines().all(|l| l.chars().count() <= 80), "{text}");

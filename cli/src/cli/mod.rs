@@ -257,7 +257,7 @@ pub(crate) fn run() -> ExitCode {
             Ok(v) if armctl::config::SUPPORTED_BAUDS.contains(&v) => Some(v),
             _ => {
                 eprintln!("error: --baud: `{b}` is not an X-series baud rate (9600, 57600, 115200, 1000000, 2000000, 3000000, 4000000, 4500000)");
-                return ExitCode::from(exit::BAD_INPUT);
+                return exit::Exit::BadInput.into();
             }
         },
         _ => None,
@@ -338,7 +338,7 @@ fn load_config(cli: &Cli) -> Result<ArmConfig, ExitCode> {
                 calibrate::bad_path(&bad.file).display()
             );
         }
-        return Err(ExitCode::from(exit::CONFIG));
+        return Err(exit::Exit::Config.into());
     };
     if !step.measures_afresh() {
         eprintln!("error: {err}");
@@ -351,7 +351,7 @@ fn load_config(cli: &Cli) -> Result<ArmConfig, ExitCode> {
             bad.file.display(),
             calibrate::bad_path(&bad.file).display()
         );
-        return Err(ExitCode::from(exit::CONFIG));
+        return Err(exit::Exit::Config.into());
     }
     let kept = calibrate::bad_path(&bad.file);
     if let Err(e) = std::fs::rename(&bad.file, &kept) {
@@ -359,7 +359,7 @@ fn load_config(cli: &Cli) -> Result<ArmConfig, ExitCode> {
             "error: {err}\n  and it cannot be moved aside to {}: {e}",
             kept.display()
         );
-        return Err(ExitCode::from(exit::CONFIG));
+        return Err(exit::Exit::Config.into());
     }
     eprintln!(
         "warning: {err}\n  the calibration file was kept as {} and calibration starts over",
@@ -367,7 +367,7 @@ fn load_config(cli: &Cli) -> Result<ArmConfig, ExitCode> {
     );
     ArmConfig::load(&cli.config).map_err(|e| {
         eprintln!("error: {e}");
-        ExitCode::from(exit::CONFIG)
+        exit::Exit::Config.into()
     })
 }
 
@@ -386,7 +386,7 @@ fn finish(result: anyhow::Result<ExitCode>) -> ExitCode {
         Err(e) if is_broken_pipe(&e) => ExitCode::SUCCESS,
         Err(e) => {
             report(&e);
-            ExitCode::from(exit::code_for(&e))
+            exit::code_for(&e).into()
         }
     }
 }

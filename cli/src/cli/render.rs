@@ -57,7 +57,7 @@ pub(crate) fn run(
         Some(t) if t.iter().all(|v| v.is_finite()) => Some(DVec3::new(t[0], t[1], t[2])),
         Some(t) => {
             eprintln!("error: --target: {t:?} is not three finite numbers");
-            return Ok(ExitCode::from(super::exit::BAD_INPUT));
+            return Ok(super::exit::Exit::BadInput.into());
         }
         None => None,
     };
@@ -65,7 +65,7 @@ pub(crate) fn run(
     for a in &args.angles {
         if let Err(e) = parse::assignment(&config.skeleton, &mut pose, a) {
             eprintln!("error: {e}");
-            return Ok(ExitCode::from(super::exit::BAD_INPUT));
+            return Ok(super::exit::Exit::BadInput.into());
         }
     }
     let mut title = format!("{}: home (grey) and pose (black)", config.name);

@@ -68,14 +68,14 @@ pub(crate) fn run(
         Ok(b) => b,
         Err(e) => {
             eprintln!("error: {e}");
-            return Ok(ExitCode::from(super::exit::BAD_INPUT));
+            return Ok(super::exit::Exit::BadInput.into());
         }
     };
     let ids = match parse_ids(args.ids.as_deref()) {
         Ok(i) => i,
         Err(e) => {
             eprintln!("error: {e}");
-            return Ok(ExitCode::from(super::exit::BAD_INPUT));
+            return Ok(super::exit::Exit::BadInput.into());
         }
     };
     let mut link = connect::open(config, target)?;
@@ -182,9 +182,9 @@ pub(crate) fn run(
         );
     }
     Ok(ExitCode::from(if unreadable.is_empty() {
-        super::exit::OK
+        super::exit::Exit::Ok
     } else {
-        super::exit::SERVO
+        super::exit::Exit::Servo
     }))
 }
 

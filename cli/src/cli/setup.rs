@@ -50,7 +50,7 @@ pub(crate) fn run(
                     Ok(x) if armctl::servo::registers::baud_index(x).is_some() => v.push(x),
                     _ => {
                         eprintln!("error: --baud: `{b}` is not an X-series baud rate");
-                        return Ok(ExitCode::from(exit::BAD_INPUT));
+                        return Ok(exit::Exit::BadInput.into());
                     }
                 }
             }
@@ -61,7 +61,7 @@ pub(crate) fn run(
     for name in args.dofs.iter().chain(&args.done) {
         if !all.iter().any(|t| &t.dof == name) {
             eprintln!("error: no servo drives a DOF named `{name}`");
-            return Ok(ExitCode::from(exit::BAD_INPUT));
+            return Ok(exit::Exit::BadInput.into());
         }
     }
     let todo: Vec<SetupTarget> = if args.dofs.is_empty() {
@@ -100,7 +100,7 @@ pub(crate) fn run(
                     names.join(", ")
                 }
             );
-            return Ok(ExitCode::from(exit::INTERRUPTED));
+            return Ok(exit::Exit::Interrupted.into());
         }
         match setup_one(&mut link.bus, t, &done, &bauds) {
             Ok(r) => {
@@ -113,7 +113,7 @@ pub(crate) fn run(
             }
             Err(e) => {
                 eprintln!("error: {e}");
-                return Ok(ExitCode::from(exit::SERVO));
+                return Ok(exit::Exit::Servo.into());
             }
         }
     }
