@@ -198,6 +198,233 @@ fn check_dof(spec: &DofSpec, j: usize, d: usize) -> Result<Limits, SpecError> {
     Ok(limits)
 }
 
+/// Joint, bone and DOF names are each used once; returns the bones by name.
+fn unique_names(specs: &[JointSpec]) -> Result<HashMap<&str, usize>, SpecError> {
+    let mut joint_names = HashMap::new();
+    let mut bone_names = HashMap::new();
+    let mut dof_names = HashMap::new();
+    for (j, s) in specs.iter().enumerate() {
+        if let Some(prev) = joint_names.insert(s.name.as_str(), j) {
+            return Err(err(
+                j,
+                None,
+                "name",
+                format!("joint name `{}` is already used by joint[{prev}]", s.name),
+            ));
+        }
+        if let Some(prev) = bone_names.insert(s.bone_name.as_str(), j) {
+            return Err(err(
+                j,
+                None,
+                "bone.name",
+                format!(
+                    "bone name `{}` is already used by joint[{prev}]'s bone",
+                    s.bone_name
+                ),
+            ));
+        }
+        for (d, dof) in s.dofs.iter().enumerate() {
+            if let Some((pj, pd)) = dof_names.insert(dof.name.as_str(), (j, d)) {
+                return Err(err(
+                    j,
+                    Some(d),
+                    "name",
+                    format!(
+                        "DOF name `{}` is already used by joint[{pj}].dof[{pd}]",
+                        dof.name
+                    ),
+                ));
+            }
+        }
+    }
+    Ok(bone_names)
+}
+
+/// The tree: exactly one root, and each other joint's parent (the joint
+/// whose bone it hangs from), which must exist and not be itself.
+fn tree(
+    specs: &[JointSpec],
+    bone_names: &HashMap<&str, usize>,
+) -> Result<(usize, Vec<Option<usize>>), SpecError> {
+    let mut root: Option<usize> = None;
+    let mut parent_of = vec![None; specs.len()];
+    for (j, s) in specs.iter().enumerate() {
+        match &s.parent_bone {
+            None => {
+                if let Some(r) = root {
+                    return Err(err(j, None, "parent", format!(
+                        "only the root joint may have no parent, and joint[{r}] `{}` is already the root",
+                        specs[r].name
+                    )));
+                }
+                root = Some(j);
+            }
+            Some(b) => match bone_names.get(b.as_str()) {
+                Some(&p) if p == j => {
+                    return Err(err(
+                        j,
+                        None,
+                        "parent",
+                        format!("joint `{}` cannot hang from its own bone", s.name),
+                    ))
+                }
+                Some(&p) => parent_of[j] = Some(p),
+                None => {
+                    let mut known: Vec<&str> = bone_names.keys().copied().collect();
+                    known.sort_unstable();
+                    return Err(err(
+                        j,
+                        None,
+                        "parent",
+                        format!("no bone is named `{b}` (bones: {})", known.join(", ")),
+                    ));
+                }
+            },
+        }
+    }
+    let root = root.ok_or_else(|| {
+        err(
+            0,
+            None,
+            "parent",
+            "no root joint: exactly one joint must have no parent".into(),
+        )
+    })?;
+    Ok((root, parent_of))
+}
+
+/// Breadth-first from the root: the joints parents first, and each joint's
+/// children. A joint not reached sits on a cycle of parents.
+fn parents_first(
+    specs: &[JointSpec],
+    root: usize,
+    parent_of: &[Option<usize>],
+) -> Result<(Vec<usize>, Vec<Vec<usize>>), SpecError> {
+    let mut children = vec![Vec::new(); specs.len()];
+    for (j, p) in parent_of.iter().enumerate() {
+        if let Some(p) = p {
+            children[*p].push(j);
+        }
+    }
+    let mut order = Vec::with_capacity(specs.len());
+    let mut queue = VecDeque::from([root]);
+    while let Some(j) = queue.pop_front() {
+        order.push(j);
+        queue.extend(children[j].iter().copied());
+    }
+    if order.len() != specs.len() {
+        let reached: HashSet<usize> = order.iter().copied().collect();
+        let j = (0..specs.len()).find(|j| !reached.contains(j)).unwrap_or(0);
+        return Err(err(
+            j,
+            None,
+            "parent",
+            format!(
+                "joint `{}` is not connected to the root: its parents form a cycle",
+                specs[j].name
+            ),
+        ));
+    }
+    Ok((order, children))
+}
+
+/// Where a joint goes: its index in the specs, its id in the skeleton, and
+/// its parent's (spec index, id).
+struct Place {
+    j: usize,
+    new: JointId,
+    parent: Option<(usize, JointId)>,
+}
+
+/// One joint, checked, with its DOFs appended to `dofs`, and its bone
+/// (children still to fill in).
+fn joint_and_bone(
+    specs: &[JointSpec],
+    place: &Place,
+    dofs: &mut Vec<Dof>,
+) -> Result<(Joint, Bone), SpecError> {
+    let j = place.j;
+    let s = &specs[j];
+    if !(MIN_BONE_LENGTH_M..=MAX_LENGTH_M).contains(&s.bone_length_m) {
+        return Err(err(
+            j,
+            None,
+            "bone.length_m",
+            format!(
+                "must be a length from {MIN_BONE_LENGTH_M} to {MAX_LENGTH_M} m, got {}",
+                s.bone_length_m
+            ),
+        ));
+    }
+    let rest = rest_rotation(s, j)?;
+    let orientation = unit_vec(s.orientation, j, "orientation")?;
+    let axes: Vec<Axis> = s.dofs.iter().map(|d| d.axis).collect();
+    if !s.kind.accepts(&axes) {
+        let got: Vec<&str> = axes.iter().map(|a| a.name()).collect();
+        return Err(err(
+            j,
+            None,
+            "kind",
+            format!(
+                "a `{}` joint has {}; got [{}]",
+                s.kind.name(),
+                s.kind.expected_axes(),
+                got.join(", ")
+            ),
+        ));
+    }
+    if axes.contains(&Axis::Twist) && orientation.dot(DVec3::Y).abs() > PARALLEL_COS {
+        return Err(err(j, None, "orientation", format!(
+            "must not lie along the bone (local +Y) on a joint that twists: twisting could not turn it, got {:?}",
+            s.orientation
+        )));
+    }
+    let offset_m = match s.offset_m {
+        Some(o) => finite_vec(o)
+            .filter(|v| v.abs().max_element() <= MAX_LENGTH_M)
+            .ok_or_else(|| {
+                err(
+                    j,
+                    None,
+                    "offset_m",
+                    format!("every number must be a distance within ±{MAX_LENGTH_M} m, got {o:?}"),
+                )
+            })?,
+        // The tip of the parent's bone.
+        None => place
+            .parent
+            .map_or(DVec3::ZERO, |(p, _)| DVec3::Y * specs[p].bone_length_m),
+    };
+    let first = dofs.len();
+    for (d, ds) in s.dofs.iter().enumerate() {
+        let limits = check_dof(ds, j, d)?;
+        dofs.push(Dof {
+            name: ds.name.clone(),
+            joint: place.new,
+            axis: ds.axis,
+            limits,
+            home_rad: deg_to_rad(ds.home_deg),
+            movable: ds.movable,
+        });
+    }
+    let joint = Joint {
+        name: s.name.clone(),
+        parent: place.parent.map(|(_, id)| id),
+        offset_m,
+        rest,
+        kind: s.kind,
+        dofs: first..dofs.len(),
+        orientation,
+    };
+    let bone = Bone {
+        name: s.bone_name.clone(),
+        length_m: s.bone_length_m,
+        joint: place.new,
+        children: Vec::new(),
+    };
+    Ok((joint, bone))
+}
+
 impl Skeleton {
     /// Builds and checks a skeleton. Joints may be listed in any order; the
     /// skeleton stores them parents first.
@@ -210,205 +437,28 @@ impl Skeleton {
                 "the skeleton needs at least one joint".into(),
             ));
         }
-        // Unique names: joints, bones, DOFs.
-        let mut joint_names = HashMap::new();
-        let mut bone_names = HashMap::new();
-        let mut dof_names = HashMap::new();
-        for (j, s) in specs.iter().enumerate() {
-            if let Some(prev) = joint_names.insert(s.name.as_str(), j) {
-                return Err(err(
-                    j,
-                    None,
-                    "name",
-                    format!("joint name `{}` is already used by joint[{prev}]", s.name),
-                ));
-            }
-            if let Some(prev) = bone_names.insert(s.bone_name.as_str(), j) {
-                return Err(err(
-                    j,
-                    None,
-                    "bone.name",
-                    format!(
-                        "bone name `{}` is already used by joint[{prev}]'s bone",
-                        s.bone_name
-                    ),
-                ));
-            }
-            for (d, dof) in s.dofs.iter().enumerate() {
-                if let Some((pj, pd)) = dof_names.insert(dof.name.as_str(), (j, d)) {
-                    return Err(err(
-                        j,
-                        Some(d),
-                        "name",
-                        format!(
-                            "DOF name `{}` is already used by joint[{pj}].dof[{pd}]",
-                            dof.name
-                        ),
-                    ));
-                }
-            }
-        }
-        // Tree structure: one root, parents that exist, no cycles.
-        let mut root: Option<usize> = None;
-        let mut parent_of = vec![None; specs.len()];
-        for (j, s) in specs.iter().enumerate() {
-            match &s.parent_bone {
-                None => {
-                    if let Some(r) = root {
-                        return Err(err(j, None, "parent", format!(
-                            "only the root joint may have no parent, and joint[{r}] `{}` is already the root",
-                            specs[r].name
-                        )));
-                    }
-                    root = Some(j);
-                }
-                Some(b) => match bone_names.get(b.as_str()) {
-                    Some(&p) if p == j => {
-                        return Err(err(
-                            j,
-                            None,
-                            "parent",
-                            format!("joint `{}` cannot hang from its own bone", s.name),
-                        ))
-                    }
-                    Some(&p) => parent_of[j] = Some(p),
-                    None => {
-                        let mut known: Vec<&str> = bone_names.keys().copied().collect();
-                        known.sort_unstable();
-                        return Err(err(
-                            j,
-                            None,
-                            "parent",
-                            format!("no bone is named `{b}` (bones: {})", known.join(", ")),
-                        ));
-                    }
-                },
-            }
-        }
-        let root = root.ok_or_else(|| {
-            err(
-                0,
-                None,
-                "parent",
-                "no root joint: exactly one joint must have no parent".into(),
-            )
-        })?;
-        // Breadth-first from the root gives parents-first order.
-        let mut children = vec![Vec::new(); specs.len()];
-        for (j, p) in parent_of.iter().enumerate() {
-            if let Some(p) = p {
-                children[*p].push(j);
-            }
-        }
-        let mut order = Vec::with_capacity(specs.len());
-        let mut queue = VecDeque::from([root]);
-        while let Some(j) = queue.pop_front() {
-            order.push(j);
-            queue.extend(children[j].iter().copied());
-        }
-        if order.len() != specs.len() {
-            let reached: HashSet<usize> = order.iter().copied().collect();
-            let j = (0..specs.len()).find(|j| !reached.contains(j)).unwrap_or(0);
-            return Err(err(
-                j,
-                None,
-                "parent",
-                format!(
-                    "joint `{}` is not connected to the root: its parents form a cycle",
-                    specs[j].name
-                ),
-            ));
-        }
+        let bone_names = unique_names(specs)?;
+        let (root, parent_of) = tree(specs, &bone_names)?;
+        let (order, children) = parents_first(specs, root, &parent_of)?;
         let new_index: HashMap<usize, usize> = order
             .iter()
             .enumerate()
             .map(|(new, &old)| (old, new))
             .collect();
-
         let mut joints = Vec::with_capacity(specs.len());
         let mut bones = Vec::with_capacity(specs.len());
         let mut dofs = Vec::new();
         for (new, &j) in order.iter().enumerate() {
-            let s = &specs[j];
-            if !(MIN_BONE_LENGTH_M..=MAX_LENGTH_M).contains(&s.bone_length_m) {
-                return Err(err(
-                    j,
-                    None,
-                    "bone.length_m",
-                    format!(
-                        "must be a length from {MIN_BONE_LENGTH_M} to {MAX_LENGTH_M} m, got {}",
-                        s.bone_length_m
-                    ),
-                ));
-            }
-            let rest = rest_rotation(s, j)?;
-            let orientation = unit_vec(s.orientation, j, "orientation")?;
-            let axes: Vec<Axis> = s.dofs.iter().map(|d| d.axis).collect();
-            if !s.kind.accepts(&axes) {
-                let got: Vec<&str> = axes.iter().map(|a| a.name()).collect();
-                return Err(err(
-                    j,
-                    None,
-                    "kind",
-                    format!(
-                        "a `{}` joint has {}; got [{}]",
-                        s.kind.name(),
-                        s.kind.expected_axes(),
-                        got.join(", ")
-                    ),
-                ));
-            }
-            if axes.contains(&Axis::Twist) && orientation.dot(DVec3::Y).abs() > PARALLEL_COS {
-                return Err(err(j, None, "orientation", format!(
-                    "must not lie along the bone (local +Y) on a joint that twists: twisting could not turn it, got {:?}",
-                    s.orientation
-                )));
-            }
-            let parent = parent_of[j].map(|p| JointId(new_index[&p]));
-            let offset_m = match s.offset_m {
-                Some(o) => finite_vec(o)
-                    .filter(|v| v.abs().max_element() <= MAX_LENGTH_M)
-                    .ok_or_else(|| {
-                        err(
-                            j,
-                            None,
-                            "offset_m",
-                            format!(
-                                "every number must be a distance within ±{MAX_LENGTH_M} m, got {o:?}"
-                            ),
-                        )
-                    })?,
-                None => match parent_of[j] {
-                    Some(p) => DVec3::Y * specs[p].bone_length_m,
-                    None => DVec3::ZERO,
-                },
+            let place = Place {
+                j,
+                new: JointId(new),
+                parent: parent_of[j].map(|p| (p, JointId(new_index[&p]))),
             };
-            let first = dofs.len();
-            for (d, ds) in s.dofs.iter().enumerate() {
-                let limits = check_dof(ds, j, d)?;
-                dofs.push(Dof {
-                    name: ds.name.clone(),
-                    joint: JointId(new),
-                    axis: ds.axis,
-                    limits,
-                    home_rad: deg_to_rad(ds.home_deg),
-                    movable: ds.movable,
-                });
-            }
-            joints.push(Joint {
-                name: s.name.clone(),
-                parent,
-                offset_m,
-                rest,
-                kind: s.kind,
-                dofs: first..dofs.len(),
-                orientation,
-            });
+            let (joint, bone) = joint_and_bone(specs, &place, &mut dofs)?;
+            joints.push(joint);
             bones.push(Bone {
-                name: s.bone_name.clone(),
-                length_m: s.bone_length_m,
-                joint: JointId(new),
                 children: children[j].iter().map(|c| JointId(new_index[c])).collect(),
+                ..bone
             });
         }
         Ok(Skeleton::new_unchecked(joints, bones, dofs, order))
