@@ -90,30 +90,9 @@ pub fn render_svg(scene: &Scene<'_>) -> String {
     let sk = scene.skeleton;
     let end = sk.forward(scene.end);
     let start = scene.start.map(|p| sk.forward(p));
-    let centre = end.joint(scene.chain.top_joint()).position_m;
-    let reach = scene.chain.reach_m();
-    // The extent to fit: the sphere, the poses, the target.
-    let mut points: Vec<DVec3> = Vec::new();
-    for f in std::iter::once(&end).chain(start.as_ref()) {
-        for (_, a, b) in segments(sk, f) {
-            points.push(a);
-            points.push(b);
-        }
-    }
-    points.extend(scene.target);
-    // One scale for every view, fitted to what moves (both poses and the
-    // target); the sphere is clipped to the panels.
-    let centroid = points.iter().copied().sum::<DVec3>() / points.len().max(1) as f64;
-    let mut half = 0.05f64;
-    for p in &points {
-        half = half.max((*p - centroid).abs().max_element());
-    }
-    let half = half * 1.15;
-    let scale = (PANEL_PX / 2.0 - 10.0) / half;
-    let mid = centroid;
+    let (mid, scale) = fit(scene, &end, start.as_ref());
     let width = MARGIN_PX + 3.0 * (PANEL_PX + MARGIN_PX);
     let height = TITLE_PX + PANEL_PX + 2.0 * MARGIN_PX + 20.0;
-
     let mut out = String::new();
     let _ = writeln!(
         out,
@@ -130,54 +109,131 @@ pub fn render_svg(scene: &Scene<'_>) -> String {
         escape(&scene.title)
     );
     for (n, view) in VIEWS.iter().enumerate() {
-        let ox = MARGIN_PX + n as f64 * (PANEL_PX + MARGIN_PX) + PANEL_PX / 2.0;
-        let oy = TITLE_PX + MARGIN_PX + PANEL_PX / 2.0;
-        let project = |p: DVec3| -> DVec2 {
-            let d = p - mid;
-            DVec2::new(ox + d.dot(view.right) * scale, oy - d.dot(view.up) * scale)
+        let panel = Panel {
+            view,
+            centre_px: DVec2::new(
+                MARGIN_PX + n as f64 * (PANEL_PX + MARGIN_PX) + PANEL_PX / 2.0,
+                TITLE_PX + MARGIN_PX + PANEL_PX / 2.0,
+            ),
+            mid,
+            scale,
         };
         let _ = writeln!(out, "  <g class=\"view\" id=\"{}\">", view.id);
-        let (x0, y0) = (ox - PANEL_PX / 2.0, oy - PANEL_PX / 2.0);
-        let _ = writeln!(out, "    <clipPath id=\"clip-{}\"><rect x=\"{x0}\" y=\"{y0}\" width=\"{PANEL_PX}\" height=\"{PANEL_PX}\"/></clipPath>", view.id);
+        panel.frame(&mut out, scene, &end);
+        if let Some(s) = &start {
+            panel.bones(&mut out, sk, s, "start", "#c8c8c8", 4.0);
+        }
+        panel.bones(&mut out, sk, &end, "end", "#333", 5.0);
+        panel.joints_and_axes(&mut out, scene, &end);
+        panel.effector_and_target(&mut out, scene, &end);
+        let _ = writeln!(out, "  </g>");
+    }
+    let ly = height - 10.0;
+    let _ = writeln!(
+        out,
+        "  <text x=\"{MARGIN_PX}\" y=\"{ly}\" fill=\"#555\">grey: start pose · black: end pose · dashed: reachable sphere · red ×: target · axes: <tspan fill=\"#2a9d8f\">twist</tspan> <tspan fill=\"#e63946\">swing_x</tspan> <tspan fill=\"#457b9d\">swing_z</tspan></text>"
+    );
+    let _ = writeln!(out, "</svg>");
+    out
+}
+
+/// One scale for every view, fitted to what moves (both poses and the
+/// target); the reachable sphere is clipped to the panels. Returns the
+/// point at the panels' centres and the scale, pixels per metre.
+fn fit(scene: &Scene<'_>, end: &Frames, start: Option<&Frames>) -> (DVec3, f64) {
+    let mut points: Vec<DVec3> = Vec::new();
+    for f in std::iter::once(end).chain(start) {
+        for (_, a, b) in segments(scene.skeleton, f) {
+            points.push(a);
+            points.push(b);
+        }
+    }
+    points.extend(scene.target);
+    let centroid = points.iter().copied().sum::<DVec3>() / points.len().max(1) as f64;
+    let mut half = 0.05f64;
+    for p in &points {
+        half = half.max((*p - centroid).abs().max_element());
+    }
+    let half = half * 1.15;
+    (centroid, (PANEL_PX / 2.0 - 10.0) / half)
+}
+
+/// One of the three views: where its panel is and how it projects.
+struct Panel<'v> {
+    view: &'v View,
+    /// The panel's centre, pixels.
+    centre_px: DVec2,
+    /// The world point drawn at the centre.
+    mid: DVec3,
+    /// Pixels per metre.
+    scale: f64,
+}
+
+impl Panel<'_> {
+    fn project(&self, p: DVec3) -> DVec2 {
+        let d = p - self.mid;
+        DVec2::new(
+            self.centre_px.x + d.dot(self.view.right) * self.scale,
+            self.centre_px.y - d.dot(self.view.up) * self.scale,
+        )
+    }
+
+    /// The panel, its label and the reachable sphere.
+    fn frame(&self, out: &mut String, scene: &Scene<'_>, end: &Frames) {
+        let id = self.view.id;
+        let (x0, y0) = (
+            self.centre_px.x - PANEL_PX / 2.0,
+            self.centre_px.y - PANEL_PX / 2.0,
+        );
+        let _ = writeln!(out, "    <clipPath id=\"clip-{id}\"><rect x=\"{x0}\" y=\"{y0}\" width=\"{PANEL_PX}\" height=\"{PANEL_PX}\"/></clipPath>");
         let _ = writeln!(out, "    <rect class=\"panel\" x=\"{x0}\" y=\"{y0}\" width=\"{PANEL_PX}\" height=\"{PANEL_PX}\" fill=\"#fafafa\" stroke=\"#ccc\"/>");
         let _ = writeln!(
             out,
             "    <text x=\"{x0}\" y=\"{}\">{}</text>",
             y0 + PANEL_PX + 16.0,
-            escape(view.label)
+            escape(self.view.label)
         );
-        let c = project(centre);
+        let c = self.project(end.joint(scene.chain.top_joint()).position_m);
         let _ = writeln!(
             out,
-            "    <circle class=\"reach\" clip-path=\"url(#clip-{})\" cx=\"{}\" cy=\"{}\" r=\"{}\" fill=\"none\" stroke=\"#bbb\" stroke-dasharray=\"4 3\"/>",
-            view.id,
+            "    <circle class=\"reach\" clip-path=\"url(#clip-{id})\" cx=\"{}\" cy=\"{}\" r=\"{}\" fill=\"none\" stroke=\"#bbb\" stroke-dasharray=\"4 3\"/>",
             c.x,
             c.y,
-            reach * scale
+            scene.chain.reach_m() * self.scale
         );
-        let draw = |out: &mut String, frames: &Frames, class: &str, stroke: &str, width: f64| {
-            for (j, a, b) in segments(sk, frames) {
-                let (pa, pb) = (project(a), project(b));
-                let _ = writeln!(
-                    out,
-                    "    <line class=\"bone {class}\" data-joint=\"{}\" x1=\"{}\" y1=\"{}\" x2=\"{}\" y2=\"{}\" stroke=\"{stroke}\" stroke-width=\"{width}\" stroke-linecap=\"round\"/>",
-                    escape(&sk.joint(j).name),
-                    pa.x,
-                    pa.y,
-                    pb.x,
-                    pb.y
-                );
-            }
-        };
-        if let Some(s) = &start {
-            draw(&mut out, s, "start", "#c8c8c8", 4.0);
+    }
+
+    /// Every bone of a pose.
+    fn bones(
+        &self,
+        out: &mut String,
+        sk: &Skeleton,
+        frames: &Frames,
+        class: &str,
+        stroke: &str,
+        width: f64,
+    ) {
+        for (j, a, b) in segments(sk, frames) {
+            let (pa, pb) = (self.project(a), self.project(b));
+            let _ = writeln!(
+                out,
+                "    <line class=\"bone {class}\" data-joint=\"{}\" x1=\"{}\" y1=\"{}\" x2=\"{}\" y2=\"{}\" stroke=\"{stroke}\" stroke-width=\"{width}\" stroke-linecap=\"round\"/>",
+                escape(&sk.joint(j).name),
+                pa.x,
+                pa.y,
+                pb.x,
+                pb.y
+            );
         }
-        draw(&mut out, &end, "end", "#333", 5.0);
-        for (j, a, _) in segments(sk, &end) {
-            let p = project(a);
+    }
+
+    /// The end pose's joints, and each DOF's axis: a short segment through
+    /// the joint, in the axis's world direction where its rotation applies.
+    fn joints_and_axes(&self, out: &mut String, scene: &Scene<'_>, end: &Frames) {
+        let sk = scene.skeleton;
+        for (j, a, _) in segments(sk, end) {
+            let p = self.project(a);
             let _ = writeln!(out, "    <circle class=\"joint\" data-joint=\"{}\" cx=\"{}\" cy=\"{}\" r=\"3.5\" fill=\"#f4a261\" stroke=\"#333\"/>", escape(&sk.joint(j).name), p.x, p.y);
-            // Each DOF's axis: a short segment through the joint, in the
-            // axis's world direction where its rotation applies.
             let frame = end.joint(j);
             let joint = sk.joint(j);
             let parent_rot = joint
@@ -186,7 +242,7 @@ pub fn render_svg(scene: &Scene<'_>) -> String {
             let mut rot = parent_rot * joint.rest;
             for (k, dof) in sk.dofs_of(j).iter().enumerate() {
                 let axis = rot * dof.axis.unit();
-                let tip = project(frame.position_m + axis * 0.04);
+                let tip = self.project(frame.position_m + axis * 0.04);
                 let _ = writeln!(
                     out,
                     "    <line class=\"axis {}\" data-dof=\"{}\" x1=\"{}\" y1=\"{}\" x2=\"{}\" y2=\"{}\" stroke=\"{}\" stroke-width=\"2\"/>",
@@ -203,27 +259,23 @@ pub fn render_svg(scene: &Scene<'_>) -> String {
                     .rotation(scene.end.get(crate::skeleton::DofId(joint.dofs.start + k)));
             }
         }
-        let e = project(end.tip(scene.chain.effector()));
+    }
+
+    /// The end effector, and the target as a red ×.
+    fn effector_and_target(&self, out: &mut String, scene: &Scene<'_>, end: &Frames) {
+        let e = self.project(end.tip(scene.chain.effector()));
         let _ = writeln!(
             out,
             "    <circle class=\"effector\" cx=\"{}\" cy=\"{}\" r=\"4\" fill=\"#333\"/>",
             e.x, e.y
         );
         if let Some(t) = scene.target {
-            let p = project(t);
+            let p = self.project(t);
             let _ = writeln!(
                 out,
                 "    <g class=\"target\" data-x=\"{}\" data-y=\"{}\"><line x1=\"{}\" y1=\"{}\" x2=\"{}\" y2=\"{}\" stroke=\"#d62828\" stroke-width=\"2\"/><line x1=\"{}\" y1=\"{}\" x2=\"{}\" y2=\"{}\" stroke=\"#d62828\" stroke-width=\"2\"/></g>",
                 p.x, p.y, p.x - 7.0, p.y - 7.0, p.x + 7.0, p.y + 7.0, p.x - 7.0, p.y + 7.0, p.x + 7.0, p.y - 7.0
             );
         }
-        let _ = writeln!(out, "  </g>");
     }
-    let ly = height - 10.0;
-    let _ = writeln!(
-        out,
-        "  <text x=\"{MARGIN_PX}\" y=\"{ly}\" fill=\"#555\">grey: start pose · black: end pose · dashed: reachable sphere · red ×: target · axes: <tspan fill=\"#2a9d8f\">twist</tspan> <tspan fill=\"#e63946\">swing_x</tspan> <tspan fill=\"#457b9d\">swing_z</tspan></text>"
-    );
-    let _ = writeln!(out, "</svg>");
-    out
 }
