@@ -3,7 +3,8 @@
 use super::parse::fmt_deg;
 use super::table::{Align, Table};
 use armctl::config::{ArmConfig, Port};
-use armctl::skeleton::DofId;
+use armctl::ik::Chain;
+use armctl::skeleton::{DofId, JointId, Skeleton};
 use armctl::units::rad_to_deg;
 use serde_json::{json, Value};
 use std::io::Write;
@@ -21,73 +22,78 @@ pub(crate) fn run(
     json_out: bool,
     out: &mut dyn Write,
 ) -> anyhow::Result<ExitCode> {
-    let sk = &config.skeleton;
     let chain = config.chain()?;
-    let effector = &sk.joint(config.ik.effector).name;
-    let top = &sk.joint(chain.top_joint()).name;
     if json_out {
-        let joints: Vec<Value> = sk
-            .joints()
-            .iter()
-            .enumerate()
-            .map(|(i, j)| {
-                let bone = &sk.bones()[i];
-                json!({
-                    "name": j.name,
-                    "kind": j.kind.name(),
-                    "parent": j.parent.map(|p| sk.bone(p).name.clone()),
-                    "bone": bone.name,
-                    "length_m": bone.length_m,
-                    "dofs": sk.dofs_of(armctl::skeleton::JointId(i)).iter().map(|d| d.name.clone()).collect::<Vec<_>>(),
-                })
-            })
-            .collect();
-        let dofs: Vec<Value> = sk
-            .dofs()
-            .iter()
-            .enumerate()
-            .map(|(i, d)| {
-                json!({
-                    "name": d.name,
-                    "joint": sk.joint(d.joint).name,
-                    "axis": d.axis.name(),
-                    "min_deg": rad_to_deg(d.limits.min_rad),
-                    "max_deg": rad_to_deg(d.limits.max_rad),
-                    "home_deg": rad_to_deg(d.home_rad),
-                    "movable": d.movable,
-                    "servo": config.actuators.servo_of(DofId(i)).map(|s| json!({
-                        "id": s.id,
-                        "model": s.model.name(),
-                        "direction": s.direction.name(),
-                        "zero_offset_ticks": s.zero_offset_ticks,
-                    })),
-                })
-            })
-            .collect();
-        let report = json!({
-            "name": config.name,
-            "config": config.path.display().to_string(),
-            "joints": joints,
-            "dofs": dofs,
-            "effector": effector,
-            "chain_root": top,
-            "reach_m": chain.reach_m(),
-            "bus": { "port": port_name(&config.bus.port), "baud": config.bus.baud },
-        });
-        writeln!(out, "{report}")?;
-        return Ok(ExitCode::SUCCESS);
+        writeln!(out, "{}", report_json(config, &chain))?;
+    } else {
+        print_report(config, &chain, out)?;
     }
-    let movable = sk.dofs().iter().filter(|d| d.movable).count();
-    writeln!(
-        out,
-        "{}: \"{}\" is valid — {} joints, {} DOFs ({} movable by the IK)",
-        config.path.display(),
-        config.name,
-        sk.joints().len(),
-        sk.dofs().len(),
-        movable
-    )?;
-    writeln!(out)?;
+    Ok(ExitCode::SUCCESS)
+}
+
+/// The joints for `--json`.
+fn joints_json(sk: &Skeleton) -> Vec<Value> {
+    sk.joints()
+        .iter()
+        .enumerate()
+        .map(|(i, j)| {
+            let bone = &sk.bones()[i];
+            json!({
+                "name": j.name,
+                "kind": j.kind.name(),
+                "parent": j.parent.map(|p| sk.bone(p).name.clone()),
+                "bone": bone.name,
+                "length_m": bone.length_m,
+                "dofs": sk.dofs_of(JointId(i)).iter().map(|d| d.name.clone()).collect::<Vec<_>>(),
+            })
+        })
+        .collect()
+}
+
+/// The DOFs, with their servos, for `--json`.
+fn dofs_json(config: &ArmConfig) -> Vec<Value> {
+    let sk = &config.skeleton;
+    sk.dofs()
+        .iter()
+        .enumerate()
+        .map(|(i, d)| {
+            json!({
+                "name": d.name,
+                "joint": sk.joint(d.joint).name,
+                "axis": d.axis.name(),
+                "min_deg": rad_to_deg(d.limits.min_rad),
+                "max_deg": rad_to_deg(d.limits.max_rad),
+                "home_deg": rad_to_deg(d.home_rad),
+                "movable": d.movable,
+                "servo": config.actuators.servo_of(DofId(i)).map(|s| json!({
+                    "id": s.id,
+                    "model": s.model.name(),
+                    "direction": s.direction.name(),
+                    "zero_offset_ticks": s.zero_offset_ticks,
+                    "mode": s.mode.name(),
+                })),
+            })
+        })
+        .collect()
+}
+
+/// The whole report for `--json`.
+fn report_json(config: &ArmConfig, chain: &Chain) -> Value {
+    let sk = &config.skeleton;
+    json!({
+        "name": config.name,
+        "config": config.path.display().to_string(),
+        "joints": joints_json(sk),
+        "dofs": dofs_json(config),
+        "effector": sk.joint(config.ik.effector).name,
+        "chain_root": sk.joint(chain.top_joint()).name,
+        "reach_m": chain.reach_m(),
+        "bus": { "port": port_name(&config.bus.port), "baud": config.bus.baud },
+    })
+}
+
+/// The joints as a table.
+fn joints_table(sk: &Skeleton) -> Table {
     let mut joints = Table::new(&[
         ("joint", Align::Left),
         ("kind", Align::Left),
@@ -105,8 +111,12 @@ pub(crate) fn run(
             format!("{:.4}", sk.bones()[i].length_m),
         ]);
     }
-    write!(out, "{}", joints.render())?;
-    writeln!(out)?;
+    joints
+}
+
+/// The DOFs and their servos as a table.
+fn dofs_table(config: &ArmConfig) -> Table {
+    let sk = &config.skeleton;
     let mut dofs = Table::new(&[
         ("DOF", Align::Left),
         ("joint", Align::Left),
@@ -132,7 +142,28 @@ pub(crate) fn run(
             if d.movable { "moves" } else { "fixed" }.to_string(),
         ]);
     }
-    write!(out, "{}", dofs.render())?;
+    dofs
+}
+
+/// The report as people read it.
+fn print_report(config: &ArmConfig, chain: &Chain, out: &mut dyn Write) -> std::io::Result<()> {
+    let sk = &config.skeleton;
+    let effector = &sk.joint(config.ik.effector).name;
+    let top = &sk.joint(chain.top_joint()).name;
+    let movable = sk.dofs().iter().filter(|d| d.movable).count();
+    writeln!(
+        out,
+        "{}: \"{}\" is valid — {} joints, {} DOFs ({} movable by the IK)",
+        config.path.display(),
+        config.name,
+        sk.joints().len(),
+        sk.dofs().len(),
+        movable
+    )?;
+    writeln!(out)?;
+    write!(out, "{}", joints_table(sk).render())?;
+    writeln!(out)?;
+    write!(out, "{}", dofs_table(config).render())?;
     writeln!(out)?;
     writeln!(
         out,
@@ -145,6 +176,5 @@ pub(crate) fn run(
         "bus: {} at {} baud",
         port_name(&config.bus.port),
         config.bus.baud
-    )?;
-    Ok(ExitCode::SUCCESS)
+    )
 }
