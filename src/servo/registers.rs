@@ -187,13 +187,17 @@ pub const HARDWARE_ERROR_BITS: [(u8, &str); 5] = [
     (1 << 5, "overload"),
 ];
 
-/// The names of the bits set in a Hardware Error Status value.
-pub fn hardware_error_names(flags: u8) -> Vec<&'static str> {
-    HARDWARE_ERROR_BITS
-        .iter()
+/// The names of the bits of `bits` set in `flags`.
+pub fn names_of(bits: &[(u8, &'static str)], flags: u8) -> Vec<&'static str> {
+    bits.iter()
         .filter(|(b, _)| flags & b != 0)
         .map(|(_, n)| *n)
         .collect()
+}
+
+/// The names of the bits set in an X-series Hardware Error Status value.
+pub fn hardware_error_names(flags: u8) -> Vec<&'static str> {
+    names_of(&HARDWARE_ERROR_BITS, flags)
 }
 
 #[cfg(test)]

@@ -109,11 +109,7 @@ impl ControlTable {
 
     /// The names of the bits set in a Hardware Error Status value.
     pub fn hardware_error_names(&self, flags: u8) -> Vec<&'static str> {
-        self.hardware_errors
-            .iter()
-            .filter(|(b, _)| flags & b != 0)
-            .map(|(_, n)| *n)
-            .collect()
+        reg::names_of(self.hardware_errors, flags)
     }
 }
 

@@ -1,12 +1,23 @@
-//! Helpers shared by the integration tests.
+//! Helpers shared by the integration tests (the command line's tests use
+//! them too, from `cli/tests/common`).
 #![allow(dead_code)]
 
 use armctl::config::ArmConfig;
 use std::path::{Path, PathBuf};
 
+/// The repository's top: the package's folder, or the one above it for
+/// the command line's package (`cli/`).
+pub fn repo() -> PathBuf {
+    let here = Path::new(env!("CARGO_MANIFEST_DIR"));
+    here.ancestors()
+        .find(|p| p.join("config/arm.toml").exists())
+        .unwrap_or(here)
+        .to_path_buf()
+}
+
 /// A file of the repository.
 pub fn repo_path(relative: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join(relative)
+    repo().join(relative)
 }
 
 /// Loads a config of the repository, failing the test with its message.

@@ -1,71 +1,12 @@
 //! Helpers shared by the integration tests.
 #![allow(dead_code)]
 
-use armctl::config::ArmConfig;
 use std::path::{Path, PathBuf};
 
-/// A file of the repository.
-pub fn repo_path(relative: &str) -> PathBuf {
-    Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/..")).join(relative)
-}
+#[path = "../../../tests/common/mod.rs"]
+mod library;
 
-/// Loads a config of the repository, failing the test with its message.
-pub fn load(relative: &str) -> ArmConfig {
-    ArmConfig::load(&repo_path(relative)).unwrap_or_else(|e| panic!("{e}"))
-}
-
-/// The default arm.
-pub fn arm() -> ArmConfig {
-    load("config/arm.toml")
-}
-
-/// The paper's whole body.
-pub fn humanoid() -> ArmConfig {
-    load("config/humanoid.toml")
-}
-
-/// A two-servo arm (ids 1 and 2, XM430-W350) whose limits, ±170°, take in
-/// the ticks of the e-Manual's examples.
-pub const TWO_SERVOS: &str = r#"
-name = "two"
-[bus]
-port = "sim"
-baud = 1000000
-retries = 2
-[motion]
-max_velocity_dps = 90
-max_acceleration_dps2 = 360
-[ik]
-effector = "elbow"
-movable = "servo-driven"
-[[joint]]
-name = "shoulder"
-kind = "hinge"
-direction = [0, 0, 1]
-bone = { name = "upper", length_m = 0.2 }
-[[joint.dof]]
-name = "a"
-axis = "swing_z"
-min_deg = -170
-max_deg = 170
-servo = { id = 1, model = "XM430-W350" }
-[[joint]]
-name = "elbow"
-parent = "upper"
-kind = "hinge"
-bone = { name = "lower", length_m = 0.2 }
-[[joint.dof]]
-name = "b"
-axis = "swing_z"
-min_deg = -170
-max_deg = 170
-servo = { id = 2, model = "XM430-W350" }
-"#;
-
-/// [`TWO_SERVOS`] loaded.
-pub fn two_servos() -> ArmConfig {
-    ArmConfig::from_toml(TWO_SERVOS, Path::new("two.toml")).unwrap_or_else(|e| panic!("{e}"))
-}
+pub use library::*;
 
 /// Runs the `armctl` binary in the repository with `args`, feeding `stdin`.
 pub fn armctl(args: &[&str], stdin: Option<&str>) -> std::process::Output {
@@ -78,7 +19,7 @@ pub fn armctl_bytes(args: &[&str], stdin: &[u8]) -> std::process::Output {
     use std::process::{Command, Stdio};
     let mut child = Command::new(env!("CARGO_BIN_EXE_armctl"))
         .args(args)
-        .current_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/.."))
+        .current_dir(repo())
         .stdin(Stdio::piped())
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
@@ -191,7 +132,7 @@ impl SimProcess {
         let mut child = Command::new(env!("CARGO_BIN_EXE_armctl"))
             .arg("sim")
             .args(args)
-            .current_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/.."))
+            .current_dir(repo())
             .stdin(Stdio::piped())
             .stdout(Stdio::piped())
             .stderr(Stdio::null())
