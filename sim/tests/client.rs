@@ -584,3 +584,46 @@ fn a_delayed_reply_holds_back_that_servo_only() {
     std::thread::sleep(Duration::from_millis(450));
     assert_eq!(server.timing().replies, 2);
 }
+
+#[test]
+fn homing_offset_and_drive_mode_change_present_position_as_the_e_manual_says() {
+    let (mut bus, server) = connect(three(), Clock::Manual);
+    // Servo 1's shaft at 100: Present Position = actual + Homing Offset.
+    server
+        .chain()
+        .servo_mut(1)
+        .map(|s| s.turn_by_hand(100))
+        .unwrap_or_default();
+    let present = |bus: &mut Client| bus.read_u32(1, 132).map(|r| r.data as i32).ok();
+    assert_eq!(present(&mut bus), Some(100));
+    assert!(bus.write_u32(1, addr::HOMING_OFFSET, 1000).is_ok());
+    assert_eq!(present(&mut bus), Some(1100));
+    // In position control one turn wraps: the 0/4095 seam moves with it.
+    assert!(bus
+        .write_u32(1, addr::HOMING_OFFSET, -200i32 as u32)
+        .is_ok());
+    assert_eq!(present(&mut bus), Some(3996));
+    // Past ±1024 the offset is ignored in position control.
+    assert!(bus.write_u32(1, addr::HOMING_OFFSET, 2000).is_ok());
+    assert_eq!(present(&mut bus), Some(100));
+    // Extended position control counts turns instead of wrapping.
+    assert!(bus.write_u8(1, addr::OPERATING_MODE, 4).is_ok());
+    assert!(bus
+        .write_u32(1, addr::HOMING_OFFSET, -200i32 as u32)
+        .is_ok());
+    assert_eq!(present(&mut bus), Some(-100));
+    // Drive Mode's reverse bit: the other way round.
+    assert!(bus.write_u32(1, addr::HOMING_OFFSET, 0).is_ok());
+    assert!(bus.write_u8(1, addr::DRIVE_MODE, 1).is_ok());
+    assert_eq!(present(&mut bus), Some(-100));
+    // A goal is in Present Position's terms: torque on, goal 300, and the
+    // shaft turns to actual -300.
+    assert!(bus.write_u8(1, addr::TORQUE_ENABLE, 1).is_ok());
+    assert!(bus.write_u32(1, addr::GOAL_POSITION, 300).is_ok());
+    server.advance(Duration::from_secs(5));
+    assert_eq!(present(&mut bus), Some(300));
+    assert_eq!(
+        server.chain().servo(1).map(|s| s.actual_position()),
+        Some(-300)
+    );
+}

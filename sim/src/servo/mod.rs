@@ -184,7 +184,52 @@ impl Servo {
 
     /// Present position, ticks (rounded).
     pub fn present_position(&self) -> i64 {
+        self.reported(self.motion.position_ticks).round() as i64
+    }
+
+    /// The shaft's actual position, ticks: what Present Position reads
+    /// before Drive Mode's direction and the Homing Offset.
+    pub fn actual_position(&self) -> i64 {
         self.motion.position_ticks.round() as i64
+    }
+
+    /// Whether the position wraps within one turn (position control and
+    /// current-based position control) rather than counting turns.
+    fn one_turn(&self) -> bool {
+        matches!(self.peek(addr::OPERATING_MODE), 3 | 5)
+    }
+
+    /// +1, or −1 when Drive Mode's reverse bit is set.
+    fn sign(&self) -> f64 {
+        if self.peek(addr::DRIVE_MODE) & 1 != 0 {
+            -1.0
+        } else {
+            1.0
+        }
+    }
+
+    /// The Homing Offset in force: in one-turn modes only −1024..=1024
+    /// counts (the e-Manual: an invalid value is ignored).
+    fn homing_offset(&self) -> f64 {
+        let h = self.peek(addr::HOMING_OFFSET);
+        if self.one_turn() && h.abs() > 1024 {
+            0.0
+        } else {
+            h as f64
+        }
+    }
+
+    /// Present Position for an actual position: Present Position = Actual
+    /// Position + Homing Offset (e-Manual), the direction reversed by Drive
+    /// Mode's bit 0; one turn wraps into 0..4096 in position modes, which is
+    /// how a Homing Offset moves the 0/4095 seam.
+    fn reported(&self, actual: f64) -> f64 {
+        let v = self.sign() * actual + self.homing_offset();
+        if self.one_turn() {
+            v.rem_euclid(4096.0)
+        } else {
+            v
+        }
     }
 
     /// The goal position last accepted, ticks.
@@ -207,7 +252,9 @@ impl Servo {
         }
     }
 
-    /// Moves the shaft by hand, as a person turns a limp servo. Refused
+    /// Moves the shaft by hand to the actual position `position_ticks` (what
+    /// Present Position reads with no Homing Offset and Drive Mode 0), as a
+    /// person turns a limp servo. Refused
     /// (returns false) while torque is on: the servo holds its position.
     pub fn turn_by_hand(&mut self, position_ticks: i64) -> bool {
         if self.torque_on() {
@@ -241,8 +288,9 @@ impl Servo {
     /// Writes the derived, read-only items from the servo's state.
     fn refresh(&mut self) {
         let m = &self.motion;
-        let vel_units = (m.velocity_ticks_s / TICKS_PER_S_PER_VELOCITY_UNIT).round() as i64;
-        let position = m.position_ticks.round() as i64;
+        let vel_units =
+            (self.sign() * m.velocity_ticks_s / TICKS_PER_S_PER_VELOCITY_UNIT).round() as i64;
+        let position = self.reported(m.position_ticks).round() as i64;
         let in_position = (m.target_ticks() - m.position_ticks).abs() < 1.0 && !m.in_profile();
         let moving = self.moving();
         let status =
@@ -250,7 +298,7 @@ impl Servo {
         let trajectory = if m.in_profile() {
             position
         } else {
-            m.target_ticks().round() as i64
+            self.reported(m.target_ticks()).round() as i64
         };
         self.poke(addr::PRESENT_POSITION, position);
         self.poke(addr::PRESENT_VELOCITY, vel_units);
@@ -384,11 +432,12 @@ impl Servo {
         } else {
             pa as f64 * TICKS_PER_S2_PER_ACCELERATION_UNIT
         };
-        self.motion.start(
-            goal as f64,
-            v_units as f64 * TICKS_PER_S_PER_VELOCITY_UNIT,
-            a,
-        );
+        // The goal is in Present Position's terms: the shaft goes as far as
+        // the goal is from where Present Position stands.
+        let from = self.reported(self.motion.position_ticks);
+        let target = self.motion.position_ticks + self.sign() * (goal as f64 - from);
+        self.motion
+            .start(target, v_units as f64 * TICKS_PER_S_PER_VELOCITY_UNIT, a);
     }
 
     /// Registers a write for a later Action (checked now).

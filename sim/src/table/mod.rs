@@ -100,6 +100,12 @@ pub mod addr {
     pub const RETURN_DELAY_TIME: u16 = 9;
     /// Operating Mode.
     pub const OPERATING_MODE: u16 = 11;
+    /// Drive Mode: bit 0 reverses the direction of rotation, bit 2 makes
+    /// the profile time-based.
+    pub const DRIVE_MODE: u16 = 10;
+    /// Homing Offset, ticks: added to the actual position to give Present
+    /// Position.
+    pub const HOMING_OFFSET: u16 = 20;
     /// Moving Threshold, 0.229 rpm units.
     pub const MOVING_THRESHOLD: u16 = 24;
     /// Temperature Limit, °C.
