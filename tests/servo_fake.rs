@@ -26,6 +26,15 @@ fn limits_bytes() -> Vec<u8> {
     v
 }
 
+/// Drive Mode (10) through Homing Offset (20..=23) of a servo in `mode`,
+/// as connect reads them: Drive Mode 0, no Homing Offset.
+fn settings(mode: u8) -> Vec<u8> {
+    let mut b = vec![0, mode, 255, 2];
+    b.extend([0; 6]);
+    b.extend(0i32.to_le_bytes());
+    b
+}
+
 /// The calls of a clean connect whose servos already hold the right limits.
 fn connect_script(bus: FakeBus) -> FakeBus {
     connect_script_with_errors(bus, [0, 0])
@@ -41,8 +50,8 @@ fn connect_script_with_errors(bus: FakeBus, errors: [u8; 2]) -> FakeBus {
             Call::FastSyncRead(vec![1, 2], 70, 1),
             Answer::SyncData(vec![vec![errors[0]], vec![errors[1]]]),
         )
-        .expect(Call::Read(1, 11, 1), Answer::Data(vec![3]))
-        .expect(Call::Read(2, 11, 1), Answer::Data(vec![3]))
+        .expect(Call::Read(1, 10, 14), Answer::Data(settings(3)))
+        .expect(Call::Read(2, 10, 14), Answer::Data(settings(3)))
         .expect(Call::Read(1, 48, 8), Answer::Data(limits_bytes()))
         .expect(Call::Read(2, 48, 8), Answer::Data(limits_bytes()))
         .expect(
@@ -77,8 +86,8 @@ fn limits_are_written_when_they_differ_and_torque_is_off() {
             Call::FastSyncRead(vec![1, 2], 70, 1),
             Answer::SyncData(vec![vec![0], vec![0]]),
         )
-        .expect(Call::Read(1, 11, 1), Answer::Data(vec![3]))
-        .expect(Call::Read(2, 11, 1), Answer::Data(vec![3]))
+        .expect(Call::Read(1, 10, 14), Answer::Data(settings(3)))
+        .expect(Call::Read(2, 10, 14), Answer::Data(settings(3)))
         .expect(Call::Read(1, 48, 8), Answer::Data(wrong.clone()))
         .expect(Call::Read(1, 64, 1), Answer::Data(vec![0]))
         .expect(Call::Write(1, 48, limits_bytes()), Answer::Done)
@@ -129,8 +138,8 @@ fn a_transient_failure_is_retried_and_then_succeeds() {
             Call::FastSyncRead(vec![1, 2], 70, 1),
             Answer::SyncData(vec![vec![0], vec![0]]),
         )
-        .expect(Call::Read(1, 11, 1), Answer::Data(vec![3]))
-        .expect(Call::Read(2, 11, 1), Answer::Data(vec![3]))
+        .expect(Call::Read(1, 10, 14), Answer::Data(settings(3)))
+        .expect(Call::Read(2, 10, 14), Answer::Data(settings(3)))
         .expect(Call::Read(1, 48, 8), Answer::Data(limits_bytes()))
         .expect(Call::Read(2, 48, 8), Answer::Data(limits_bytes()))
         .expect(
@@ -292,8 +301,8 @@ fn servos_on_firmware_before_45_are_read_with_plain_sync_read() {
             Call::SyncRead(vec![1, 2], 70, 1),
             Answer::SyncData(vec![vec![0], vec![0]]),
         )
-        .expect(Call::Read(1, 11, 1), Answer::Data(vec![3]))
-        .expect(Call::Read(2, 11, 1), Answer::Data(vec![3]))
+        .expect(Call::Read(1, 10, 14), Answer::Data(settings(3)))
+        .expect(Call::Read(2, 10, 14), Answer::Data(settings(3)))
         .expect(Call::Read(1, 48, 8), Answer::Data(limits_bytes()))
         .expect(Call::Read(2, 48, 8), Answer::Data(limits_bytes()))
         .expect(
@@ -323,15 +332,19 @@ fn an_operating_mode_that_differs_is_written_with_torque_off_and_checked() {
                 Call::FastSyncRead(vec![1, 2], 70, 1),
                 Answer::SyncData(vec![vec![0], vec![0]]),
             )
-            .expect(Call::Read(1, 11, 1), Answer::Data(vec![3]))
-            .expect(Call::Read(2, 11, 1), Answer::Data(vec![3]))
+            .expect(Call::Read(1, 10, 14), Answer::Data(settings(3)))
+            .expect(Call::Read(2, 10, 14), Answer::Data(settings(3)))
     };
     // Torque on: refused with the fix, nothing written.
     let bus = start().expect(Call::Read(2, 64, 1), Answer::Data(vec![1]));
     match Arm::connect(bus, cfg.arm_servos(), options()).err() {
         Some(
-            e @ ArmError::ModeNeedsTorqueOff {
-                id: 2, found: 3, ..
+            e @ ArmError::SettingNeedsTorqueOff {
+                id: 2,
+                setting: "Operating Mode",
+                found: 3,
+                wanted: 5,
+                ..
             },
         ) => {
             assert!(e.to_string().contains("`armctl torque off`"), "{e}");
@@ -344,7 +357,7 @@ fn an_operating_mode_that_differs_is_written_with_torque_off_and_checked() {
         .expect(Call::Write(2, 11, vec![5]), Answer::Done)
         .expect(Call::Read(2, 11, 1), Answer::Data(vec![3]));
     match Arm::connect(bus, cfg.arm_servos(), options()).err() {
-        Some(ArmError::ModeNotTaken {
+        Some(ArmError::SettingNotTaken {
             id: 2, found: 3, ..
         }) => {}
         other => panic!("a mode that did not take: {other:?}"),

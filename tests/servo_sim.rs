@@ -393,10 +393,18 @@ proptest! {
 fn a_negative_present_position_reads_as_negative() {
     // Extended position mode turns past 0: Present Position is a signed
     // 32-bit value.
-    let cfg = common::arm();
+    let text = std::fs::read_to_string(common::repo_path("config/arm.toml")).unwrap_or_default();
+    let text = text.replacen(
+        "servo = { id = 1, model = \"XM430-W350\", direction = \"normal\", zero_offset_ticks = 0 }",
+        "servo = { id = 1, model = \"XM430-W350\", direction = \"normal\", zero_offset_ticks = 0, mode = \"extended-position\" }",
+        1,
+    );
+    let cfg = ArmConfig::from_toml(&text, &common::repo_path("config/arm.toml"))
+        .unwrap_or_else(|e| panic!("{e}"));
     let mut chain = chain_for(&cfg);
     if let Some(s) = chain.servo_mut(1) {
         *s = Servo::new(armctl_sim::table::XM430_W350, 1, BAUD, -300);
+        s.poke(11, 4);
     }
     let (arm, _server) = connect(&cfg, chain, Clock::Manual);
     let mut arm = arm.unwrap_or_else(|e| panic!("{e}"));

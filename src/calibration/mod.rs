@@ -27,6 +27,10 @@ pub struct Entry {
     pub model: String,
     /// Ticks added to the centre (2048) for DOF angle 0.
     pub zero_offset_ticks: i32,
+    /// The Homing Offset the servo runs with, ticks (0 unless `calibrate
+    /// range` moved the 0/4095 seam out of the joint's travel). Every tick
+    /// value here counts it.
+    pub homing_offset_ticks: i32,
     /// Its direction.
     pub direction: Direction,
     /// The range measured by `calibrate range`, ticks (low, high), if any.
@@ -118,6 +122,7 @@ impl Calibration {
                         "id",
                         "model",
                         "zero_offset_ticks",
+                        "homing_offset_ticks",
                         "direction",
                         "min_ticks",
                         "max_ticks",
@@ -157,6 +162,17 @@ impl Calibration {
                             format!("must be in -4095..=4095, got {zero}"),
                         )
                     })?;
+                let homing = int(t, "homing_offset_ticks", path, &at)?.unwrap_or(0);
+                let homing_offset_ticks = i32::try_from(homing)
+                    .ok()
+                    .filter(|h| (-1024..=1024).contains(h))
+                    .ok_or_else(|| {
+                        fail(
+                            path,
+                            format!("{at}.homing_offset_ticks"),
+                            format!("must be in -1024..=1024, got {homing}"),
+                        )
+                    })?;
                 let direction = match t.get("direction").and_then(|v| v.as_str()) {
                     None | Some("normal") => Direction::Normal,
                     Some("reversed") => Direction::Reversed,
@@ -179,6 +195,7 @@ impl Calibration {
                     id,
                     model,
                     zero_offset_ticks,
+                    homing_offset_ticks,
                     direction,
                     range_ticks,
                 });
@@ -277,6 +294,15 @@ impl Calibration {
                 "zero_offset_ticks",
                 i64::from(e.zero_offset_ticks).into(),
             );
+            if e.homing_offset_ticks == 0 {
+                t.remove("homing_offset_ticks");
+            } else {
+                set_keeping_comments(
+                    t,
+                    "homing_offset_ticks",
+                    i64::from(e.homing_offset_ticks).into(),
+                );
+            }
             set_keeping_comments(t, "direction", e.direction.name().into());
             match e.range_ticks {
                 Some((lo, hi)) => {

@@ -44,6 +44,7 @@ mod tests {
             id: 4,
             model: "XM430-W350".into(),
             zero_offset_ticks: zero,
+            homing_offset_ticks: 0,
             direction,
             range_ticks: None,
         }

@@ -103,6 +103,7 @@ fn servo(
         zero_offset_ticks,
         return_delay_us,
         mode,
+        homing_offset_ticks: 0,
     }))
 }
 
@@ -362,6 +363,7 @@ fn apply_calibration(
         let Some(e) = cal.entry(&p.dof) else { continue };
         p.spec.zero_offset_ticks = e.zero_offset_ticks;
         p.spec.direction = e.direction;
+        p.spec.homing_offset_ticks = e.homing_offset_ticks;
         let (direction, zero) = (p.spec.direction, p.spec.zero_offset_ticks);
         let (Some((lo, hi)), Some(dof)) = (e.range_ticks, dof_of(specs, p)) else {
             continue;

@@ -83,6 +83,7 @@ mod tests {
             zero_offset_ticks: zero,
             return_delay_us: 0,
             mode: crate::servo::OperatingMode::Position,
+            homing_offset_ticks: 0,
         }
     }
 

@@ -76,6 +76,10 @@ pub struct ServoSpec {
     pub return_delay_us: u16,
     /// How it follows its goal; written (torque off) and checked at connect.
     pub mode: OperatingMode,
+    /// Homing Offset, ticks (from calibration: it moves the 0/4095 seam out
+    /// of a joint's travel); written (torque off) and checked at connect.
+    /// Ticks here and everywhere are Present Position's, offset included.
+    pub homing_offset_ticks: i32,
 }
 
 impl ServoSpec {

@@ -92,8 +92,15 @@ pub const ID: Register = reg("ID", 7, 1, E, RW);
 pub const BAUD_RATE: Register = reg("Baud Rate", 8, 1, E, RW);
 /// Return Delay Time, 2 µs units.
 pub const RETURN_DELAY_TIME: Register = reg("Return Delay Time", 9, 1, E, RW);
+/// Drive Mode: bit 0 reverses the direction, bit 2 makes profiles
+/// time-based. armctl reverses in software and uses velocity-based
+/// profiles, so it keeps this 0.
+pub const DRIVE_MODE: Register = reg("Drive Mode", 10, 1, E, RW);
 /// Operating Mode (3 = position control).
 pub const OPERATING_MODE: Register = reg("Operating Mode", 11, 1, E, RW);
+/// Homing Offset, ticks: Present Position = actual position + this
+/// (±1,024 in position control, where it moves the 0/4095 seam).
+pub const HOMING_OFFSET: Register = signed(reg("Homing Offset", 20, 4, E, RW));
 /// Temperature Limit, °C.
 pub const TEMPERATURE_LIMIT: Register = reg("Temperature Limit", 31, 1, E, RW);
 /// Max Voltage Limit, 0.1 V.
@@ -135,13 +142,15 @@ pub const PRESENT_INPUT_VOLTAGE: Register = reg("Present Input Voltage", 144, 2,
 pub const PRESENT_TEMPERATURE: Register = reg("Present Temperature", 146, 1, M, R);
 
 /// Every item above, by address.
-pub const ALL: [Register; 25] = [
+pub const ALL: [Register; 27] = [
     MODEL_NUMBER,
     FIRMWARE_VERSION,
     ID,
     BAUD_RATE,
     RETURN_DELAY_TIME,
+    DRIVE_MODE,
     OPERATING_MODE,
+    HOMING_OFFSET,
     TEMPERATURE_LIMIT,
     MAX_VOLTAGE_LIMIT,
     MIN_VOLTAGE_LIMIT,

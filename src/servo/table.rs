@@ -10,8 +10,14 @@ use super::registers::{self as reg, Register};
 pub struct ControlTable {
     /// The family's name, e.g. `X series`.
     pub family: &'static str,
+    /// Drive Mode (EEPROM).
+    pub drive_mode: Register,
     /// Operating Mode (EEPROM).
     pub operating_mode: Register,
+    /// Homing Offset (EEPROM), ticks.
+    pub homing_offset: Register,
+    /// The Homing Offset range position control honours, ticks.
+    pub homing_offset_max_ticks: i64,
     /// Torque Enable (0 limp, 1 holding).
     pub torque_enable: Register,
     /// Hardware Error Status (bits: [`ControlTable::hardware_errors`]).
@@ -53,7 +59,10 @@ pub struct ControlTable {
 /// share these addresses (ROBOTIS e-Manual).
 pub const X_SERIES: ControlTable = ControlTable {
     family: "X series",
+    drive_mode: reg::DRIVE_MODE,
     operating_mode: reg::OPERATING_MODE,
+    homing_offset: reg::HOMING_OFFSET,
+    homing_offset_max_ticks: 1024,
     torque_enable: reg::TORQUE_ENABLE,
     hardware_error_status: reg::HARDWARE_ERROR_STATUS,
     max_position_limit: reg::MAX_POSITION_LIMIT,
@@ -85,6 +94,11 @@ impl ControlTable {
     pub fn value_in(item: Register, start: u16, block: &[u8]) -> Option<i64> {
         let from = usize::from(item.address.checked_sub(start)?);
         item.decode(block.get(from..from + usize::from(item.size))?)
+    }
+
+    /// The settings block: Drive Mode through Homing Offset, read in one.
+    pub fn settings_block(&self) -> (u16, u16) {
+        ControlTable::span(self.drive_mode, self.homing_offset)
     }
 
     /// The health block: Torque Enable through Hardware Error Status.

@@ -73,6 +73,7 @@ fn entry_for(cal: &Calibration, s: &ArmServo) -> Entry {
         id: s.spec.id,
         model: s.spec.model.name().to_string(),
         zero_offset_ticks: s.spec.zero_offset_ticks,
+        homing_offset_ticks: s.spec.homing_offset_ticks,
         direction: s.spec.direction,
         range_ticks: None,
     })

@@ -6,7 +6,7 @@ use super::bus::{BusError, ErrorKind, ServoBus};
 use super::limits::{clamp_goal, ClampedGoal};
 use super::registers::{hardware_error_names, Register};
 use super::table::{ControlTable, X_SERIES};
-use super::{ticks_to_angle, OperatingMode, ServoSpec};
+use super::{ticks_to_angle, ServoSpec};
 use crate::skeleton::{DofId, Limits, Pose};
 use std::time::Duration;
 
@@ -127,30 +127,34 @@ pub enum ArmError {
         /// Limits the config asks for.
         wanted: (i64, i64),
     },
-    /// A servo runs another operating mode than the config's and torque is
-    /// on, so it cannot be changed (EEPROM).
-    #[error("servo {id} ({dof}) runs operating mode {found}, the config says {wanted}, and torque is on; run `armctl torque off` so it can be written")]
-    ModeNeedsTorqueOff {
+    /// An EEPROM setting (Drive Mode, Operating Mode, Homing Offset)
+    /// differs from the config's and torque is on, so it cannot be written.
+    #[error("servo {id} ({dof}): its {setting} is {found}, the config wants {wanted}, and torque is on; run `armctl torque off` so it can be written")]
+    SettingNeedsTorqueOff {
         /// Its id.
         id: u8,
         /// Its DOF.
         dof: String,
-        /// The Operating Mode value in the servo.
+        /// The control-table item.
+        setting: &'static str,
+        /// The value in the servo.
         found: i64,
-        /// The mode the config asks for.
-        wanted: OperatingMode,
+        /// The value the config (or calibration) asks for.
+        wanted: i64,
     },
-    /// A servo did not take the operating mode written to it.
-    #[error("servo {id} ({dof}) reads operating mode {found} after {wanted} was written")]
-    ModeNotTaken {
+    /// A servo did not take a setting written to it.
+    #[error("servo {id} ({dof}): its {setting} reads {found} after {wanted} was written")]
+    SettingNotTaken {
         /// Its id.
         id: u8,
         /// Its DOF.
         dof: String,
+        /// The control-table item.
+        setting: &'static str,
         /// What it reads.
         found: i64,
         /// What was written.
-        wanted: OperatingMode,
+        wanted: i64,
     },
     /// A goal that is not a finite angle; never sent.
     #[error("DOF {dof}: goal {angle_rad} rad is not a finite angle; nothing was sent")]
@@ -255,8 +259,8 @@ impl ArmError {
             | ArmError::ModelMismatch { .. }
             | ArmError::Hardware(_)
             | ArmError::LimitsNeedTorqueOff { .. }
-            | ArmError::ModeNeedsTorqueOff { .. }
-            | ArmError::ModeNotTaken { .. }
+            | ArmError::SettingNeedsTorqueOff { .. }
+            | ArmError::SettingNotTaken { .. }
             | ArmError::TorqueOff { .. }
             | ArmError::ShortReply { .. } => true,
             ArmError::Bus { id, kind, .. } => id.is_some() && *kind != ErrorKind::Io,
@@ -478,7 +482,7 @@ impl<B: ServoBus> Arm<B> {
         arm.check_presence()?;
         arm.use_fast_sync_read(true);
         arm.refresh_faults()?;
-        arm.write_modes()?;
+        arm.ensure_settings()?;
         arm.write_limits()?;
         arm.write_profiles()?;
         Ok(arm)
@@ -617,39 +621,69 @@ impl<B: ServoBus> Arm<B> {
         decoded(item, id, &r.data)
     }
 
-    /// Sets each servo's Operating Mode to its configured one where it
-    /// differs (EEPROM: only with torque off), and checks it took.
-    fn write_modes(&mut self) -> Result<(), ArmError> {
+    /// The EEPROM settings armctl keeps on each servo: Drive Mode 0 (armctl
+    /// reverses in software, profiles velocity-based), the configured
+    /// Operating Mode and the calibrated Homing Offset. Read in one block
+    /// per servo; where one differs it is written with torque off (refused,
+    /// with the fix, while torque is on) and read back.
+    fn ensure_settings(&mut self) -> Result<(), ArmError> {
         let t = self.table;
+        let (address, length) = t.settings_block();
         for i in 0..self.servos.len() {
             let s = self.servos[i].clone();
-            let wanted = s.spec.mode;
-            let found = self.read_item(&s, "read of Operating Mode", t.operating_mode)?;
-            if found == i64::from(wanted.register_value()) {
-                continue;
-            }
-            if self.read_item(&s, "read of Torque Enable", t.torque_enable)? != 0 {
-                return Err(ArmError::ModeNeedsTorqueOff {
-                    id: s.spec.id,
-                    dof: s.dof_name.clone(),
-                    found,
-                    wanted,
-                });
-            }
-            let data = t.operating_mode.encode(i64::from(wanted.register_value()));
             let id = s.spec.id;
-            self.retry("write of Operating Mode", Some(&s), |b| {
-                b.write(id, t.operating_mode.address, &data)
+            let block = self.retry("read of Drive Mode … Homing Offset", Some(&s), |b| {
+                b.read(id, address, length)
             })?;
-            let now = self.read_item(&s, "read of Operating Mode", t.operating_mode)?;
-            if now != i64::from(wanted.register_value()) {
-                return Err(ArmError::ModeNotTaken {
-                    id,
-                    dof: s.dof_name.clone(),
-                    found: now,
-                    wanted,
-                });
+            let wanted = [
+                (t.drive_mode, 0),
+                (t.operating_mode, i64::from(s.spec.mode.register_value())),
+                (t.homing_offset, i64::from(s.spec.homing_offset_ticks)),
+            ];
+            for (item, value) in wanted {
+                let found = decoded_in(item, id, address, &block.data)?;
+                if found != value {
+                    self.write_setting(&s, item, found, value)?;
+                }
             }
+        }
+        Ok(())
+    }
+
+    /// Writes one EEPROM setting (torque must be off) and checks it took.
+    fn write_setting(
+        &mut self,
+        s: &ArmServo,
+        item: Register,
+        found: i64,
+        wanted: i64,
+    ) -> Result<(), ArmError> {
+        let id = s.spec.id;
+        let setting = |found| (id, s.dof_name.clone(), item.name, found, wanted);
+        if self.read_item(s, "read of Torque Enable", self.table.torque_enable)? != 0 {
+            let (id, dof, setting, found, wanted) = setting(found);
+            return Err(ArmError::SettingNeedsTorqueOff {
+                id,
+                dof,
+                setting,
+                found,
+                wanted,
+            });
+        }
+        let data = item.encode(wanted);
+        self.retry("write of a setting", Some(s), |b| {
+            b.write(id, item.address, &data)
+        })?;
+        let now = self.read_item(s, "read of a setting", item)?;
+        if now != wanted {
+            let (id, dof, setting, found, wanted) = setting(now);
+            return Err(ArmError::SettingNotTaken {
+                id,
+                dof,
+                setting,
+                found,
+                wanted,
+            });
         }
         Ok(())
     }
