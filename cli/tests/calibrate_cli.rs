@@ -184,19 +184,75 @@ fn range_stores_what_each_joint_moved_through_within_its_limits() {
 }
 
 #[test]
-fn range_refuses_a_joint_moved_across_the_tick_boundary() {
+fn a_range_across_the_seam_calibrates_with_a_homing_offset_and_drives_within_limits() {
     let dir = tempfile::tempdir().unwrap_or_else(|e| panic!("{e}"));
     let cfg = config_copy(dir.path());
     let mut sim = SimProcess::start();
-    // The yaw servo turned down past 0 to 4000: the same spot as -96.
+    // The yaw servo, from its home at 2048, turned down past 0 to 4000: the
+    // same spot as -96. Its travel -96..2048 crosses the seam, which
+    // position control cannot follow.
     let out = range_with_moves(
         &cfg,
         &mut sim,
         &["move 1 1000", "move 1 100", "move 1 4000"],
     );
+    assert_eq!(code(&out), 0, "{}", stderr(&out));
+    assert!(
+        stdout(&out)
+            .contains("shoulder_yaw: Homing Offset 1024 moves the 0/4095 seam out of its travel"),
+        "{}",
+        stdout(&out)
+    );
+    let cal = calibration(dir.path());
+    let yaw = cal
+        .entry("shoulder_yaw")
+        .unwrap_or_else(|| panic!("no entry"));
+    assert_eq!(yaw.homing_offset_ticks, 1024);
+    assert_eq!(yaw.zero_offset_ticks, 1024, "the zero moved with the seam");
+    // Centring -96..2048 would take 1072; ±1024 is the most, so the travel
+    // reads 928..3072, cut to the joint's -150° (1366 with the new zero).
+    assert_eq!(yaw.range_ticks, Some((1366, 3072)));
+    // The next connect writes the offset (torque is off): the shaft at
+    // 4000 now reads 4000 + 1024 - 4096 = 928, inside one turn.
+    let port = sim.device.clone();
+    let out = run(&cfg, &port, &["status", "--json"], "");
+    assert_eq!(code(&out), 0, "{}", stderr(&out));
+    let v = common::one_json(&out);
+    assert_eq!(v["servos"][0]["position_ticks"], 928);
+    // And it drives within its limits, on the wire: a pose at each end of
+    // the calibrated range (-150°..0°).
+    for (angle, want) in [("shoulder_yaw=-149.9", 1366), ("shoulder_yaw=0", 3072)] {
+        let out = run(&cfg, &port, &["pose", angle, "--wait", "--json"], "");
+        assert_eq!(code(&out), 0, "{angle}: {}", stderr(&out));
+        let sent = common::one_json(&out)["servos"]["shoulder_yaw"]["goal_ticks"].as_i64();
+        assert_eq!(sent, Some(want), "{angle}");
+    }
+    assert_eq!(code(&run(&cfg, &port, &["torque", "off"], "")), 0);
+}
+
+#[test]
+fn a_range_no_homing_offset_can_bring_inside_one_turn_is_refused() {
+    let dir = tempfile::tempdir().unwrap_or_else(|e| panic!("{e}"));
+    let cfg = config_copy(dir.path());
+    let mut sim = SimProcess::start();
+    // Down past 0 to 2096 (-2000), back up to 1500: -2000..1500 would need
+    // an offset of 2298, past the ±1024 position control honours.
+    let out = range_with_moves(
+        &cfg,
+        &mut sim,
+        &[
+            "move 1 1000",
+            "move 1 100",
+            "move 1 3000",
+            "move 1 2096",
+            "move 1 3000",
+            "move 1 100",
+            "move 1 1500",
+        ],
+    );
     assert_eq!(code(&out), 1, "{}", stderr(&out));
     assert!(
-        stderr(&out).contains("crosses the 0/4095 tick boundary"),
+        stderr(&out).contains("no Homing Offset within ±1024 moves it inside one turn"),
         "{}",
         stderr(&out)
     );

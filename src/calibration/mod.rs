@@ -9,7 +9,7 @@
 mod offsets;
 mod range;
 
-pub use offsets::{reversed, zero_offset_for};
+pub use offsets::{reversed, seam_shift, zero_offset_for};
 pub use range::RangeTracker;
 
 use crate::servo::Direction;

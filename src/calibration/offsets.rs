@@ -33,6 +33,18 @@ pub fn reversed(entry: &Entry, reference_rad: f64) -> Entry {
     }
 }
 
+/// The change of Homing Offset that moves a joint's travel `lo..=hi`
+/// (ticks under the servo's present offset `homing`, followed across the
+/// 0/4095 seam, so `lo` may be negative or `hi` past 4095) inside one turn:
+/// centred where the offset allows, the new offset within `±max`. `None`
+/// when no such offset exists (the travel is too long, or too far round).
+pub fn seam_shift(lo: i64, hi: i64, homing: i32, max: i64) -> Option<i64> {
+    let homing = i64::from(homing);
+    let ideal = TICKS_CENTRE - (lo + hi).div_euclid(2);
+    let shift = ideal.clamp(-max - homing, max - homing);
+    (lo + shift >= 0 && hi + shift <= TICKS_MAX).then_some(shift)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -61,6 +73,19 @@ mod tests {
                 assert!((read - r).abs() <= tick_rad / 2.0, "{direction:?} {ticks}");
             }
         }
+    }
+
+    #[test]
+    fn a_travel_across_the_seam_is_moved_inside_one_turn() {
+        // Followed from 1000 down past 0 to 4000 (-96): centred as far as
+        // ±1024 allows.
+        assert_eq!(seam_shift(-96, 1000, 0, 1024), Some(1024));
+        assert_eq!(seam_shift(3900, 4300, 0, 1024), Some(-1024));
+        // Already an offset of 500: only 524 more is allowed.
+        assert_eq!(seam_shift(-96, 300, 500, 1024), Some(524));
+        // Too far round for ±1024, or longer than a turn: no offset helps.
+        assert_eq!(seam_shift(-2000, 1500, 0, 1024), None);
+        assert_eq!(seam_shift(-100, 4100, 0, 1024), None);
     }
 
     #[test]

@@ -11,7 +11,7 @@ use super::input::stdin_lines;
 use super::parse::fmt_deg;
 use super::table::{Align, Table};
 use armctl::calibration::{
-    backup_path, reversed, zero_offset_for, Calibration, Entry, RangeTracker,
+    backup_path, reversed, seam_shift, zero_offset_for, Calibration, Entry, RangeTracker,
 };
 use armctl::config::ArmConfig;
 use armctl::servo::limits::servo_limits;
@@ -144,6 +144,9 @@ fn zero(config: &ArmConfig, target: &Target, out: &mut dyn Write) -> anyhow::Res
         return Ok(interrupted("calibrate zero"));
     }
     let ticks = arm.present_ticks()?;
+    // The zero is in Present Position's ticks, which count the Homing
+    // Offset the servo runs with: recorded with it.
+    let homing = arm.homing_offsets()?;
     let mut cal = current(config);
     let mut t = Table::new(&[
         ("DOF", Align::Left),
@@ -151,8 +154,9 @@ fn zero(config: &ArmConfig, target: &Target, out: &mut dyn Write) -> anyhow::Res
         ("ticks", Align::Right),
         ("zero offset", Align::Right),
     ]);
-    for (s, &now) in arm.servos().to_vec().iter().zip(&ticks) {
+    for ((s, &now), &h) in arm.servos().to_vec().iter().zip(&ticks).zip(&homing) {
         let mut e = entry_for(&cal, s);
+        e.homing_offset_ticks = i32::try_from(h).unwrap_or(0);
         let home = config.skeleton.dof(s.dof).home_rad;
         e.zero_offset_ticks = zero_offset_for(now, home, e.direction);
         t.row(vec![
@@ -232,17 +236,34 @@ fn range(config: &ArmConfig, target: &Target, out: &mut dyn Write) -> anyhow::Re
         ("stored (ticks)", Align::Right),
         ("stored°", Align::Right),
     ]);
-    for (s, t) in servos.iter().zip(&trackers) {
-        let (lo, hi) = t.range();
-        if t.crosses_boundary() {
-            anyhow::bail!(
-                "{} (servo {}): its range {lo}..{hi} crosses the 0/4095 tick boundary, which position mode cannot follow; \
-                 turn the horn so the joint's range lies inside one turn (or set the servo's Homing Offset), run `armctl calibrate zero` again, then this",
-                s.dof_name,
-                s.spec.id
-            );
-        }
+    let homing = arm.homing_offsets()?;
+    let homing_max = arm.homing_offset_max_ticks();
+    let mut moved_seam = Vec::new();
+    for ((s, t), &h) in servos.iter().zip(&trackers).zip(&homing) {
+        let (mut lo, mut hi) = t.range();
         let mut e = entry_for(&cal, s);
+        e.homing_offset_ticks = i32::try_from(h).unwrap_or(0);
+        if t.crosses_boundary() {
+            // Position control cannot cross the seam: move the seam instead,
+            // with the Homing Offset, and every tick value with it.
+            let Some(shift) = seam_shift(lo, hi, e.homing_offset_ticks, homing_max) else {
+                anyhow::bail!(
+                    "{} (servo {}): its range {lo}..{hi} crosses the 0/4095 tick boundary, and no Homing Offset within ±{homing_max} moves it inside one turn; \
+                     turn the horn so the joint's range lies nearer the middle of the turn, run `armctl calibrate zero` again, then this",
+                    s.dof_name,
+                    s.spec.id
+                );
+            };
+            let shifted = |v: i64| i32::try_from(v + shift).unwrap_or(0);
+            e.homing_offset_ticks = shifted(i64::from(e.homing_offset_ticks));
+            e.zero_offset_ticks = shifted(i64::from(e.zero_offset_ticks)).clamp(-4095, 4095);
+            lo += shift;
+            hi += shift;
+            moved_seam.push(format!(
+                "{}: Homing Offset {} moves the 0/4095 seam out of its travel (written at the next connect)",
+                s.dof_name, e.homing_offset_ticks
+            ));
+        }
         if hi - lo < 10 {
             table.row(vec![
                 s.dof_name.clone(),
@@ -277,6 +298,9 @@ fn range(config: &ArmConfig, target: &Target, out: &mut dyn Write) -> anyhow::Re
         cal.set(e);
     }
     write!(out, "{}", table.render())?;
+    for line in &moved_seam {
+        writeln!(out, "{line}")?;
+    }
     save(&cal, out)?;
     Ok(ExitCode::SUCCESS)
 }

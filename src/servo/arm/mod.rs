@@ -452,6 +452,21 @@ impl<B: ServoBus> Arm<B> {
             .collect()
     }
 
+    /// Each servo's Homing Offset, ticks (one read per servo).
+    pub fn homing_offsets(&mut self) -> Result<Vec<i64>, ArmError> {
+        let item = self.table.homing_offset;
+        self.servos
+            .clone()
+            .iter()
+            .map(|s| self.read_item(s, "read of Homing Offset", item))
+            .collect()
+    }
+
+    /// The Homing Offset range position control honours, ticks.
+    pub fn homing_offset_max_ticks(&self) -> i64 {
+        self.table.homing_offset_max_ticks
+    }
+
     /// Present Position of every servo, raw ticks (one Sync Read).
     pub fn present_ticks(&mut self) -> Result<Vec<i64>, ArmError> {
         self.sync_read_item("sync read of Present Position", self.table.present_position)
