@@ -75,14 +75,95 @@ pub fn default_path(config: &Path) -> PathBuf {
     config.with_file_name(format!("{stem}.calibration.toml"))
 }
 
-fn int(t: &Table, key: &str, path: &Path, at: &str) -> Result<Option<i64>, CalibrationError> {
-    match t.get(key) {
-        None => Ok(None),
-        Some(item) => item
-            .as_integer()
-            .map(Some)
-            .ok_or_else(|| fail(path, format!("{at}.{key}"), "must be an integer")),
-    }
+/// The file as it is written: serde reads it (rejecting unknown keys and
+/// wrong types, naming the key); the rules are checked after.
+#[derive(Debug, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawFile {
+    #[serde(default)]
+    servo: Vec<RawEntry>,
+}
+
+/// One `[[servo]]` table as written.
+#[derive(Debug, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawEntry {
+    dof: String,
+    id: i64,
+    model: String,
+    #[serde(default)]
+    zero_offset_ticks: i64,
+    #[serde(default)]
+    homing_offset_ticks: i64,
+    #[serde(default)]
+    direction: Option<Direction>,
+    min_ticks: Option<i64>,
+    max_ticks: Option<i64>,
+}
+
+/// A value within `range`, or the error naming `servo[i].key`.
+fn within<T: TryFrom<i64>>(
+    path: &Path,
+    at: &str,
+    key: &str,
+    v: i64,
+    range: std::ops::RangeInclusive<i64>,
+) -> Result<T, CalibrationError> {
+    range
+        .contains(&v)
+        .then(|| T::try_from(v).ok())
+        .flatten()
+        .ok_or_else(|| {
+            fail(
+                path,
+                format!("{at}.{key}"),
+                format!("must be in {}..={}, got {v}", range.start(), range.end()),
+            )
+        })
+}
+
+/// A checked entry.
+fn entry(raw: RawEntry, path: &Path, at: &str) -> Result<Entry, CalibrationError> {
+    let range_ticks =
+        match (raw.min_ticks, raw.max_ticks) {
+            (None, None) => None,
+            (Some(lo), Some(hi)) if 0 <= lo && lo <= hi && hi <= 4095 => Some((lo, hi)),
+            (Some(lo), Some(hi)) => return Err(fail(
+                path,
+                format!("{at}.min_ticks"),
+                format!(
+                    "the range must satisfy 0 <= min_ticks <= max_ticks <= 4095, got {lo}..{hi}"
+                ),
+            )),
+            _ => {
+                return Err(fail(
+                    path,
+                    format!("{at}.min_ticks"),
+                    "min_ticks and max_ticks go together",
+                ))
+            }
+        };
+    Ok(Entry {
+        id: within(path, at, "id", raw.id, 0..=252)?,
+        zero_offset_ticks: within(
+            path,
+            at,
+            "zero_offset_ticks",
+            raw.zero_offset_ticks,
+            -4095..=4095,
+        )?,
+        homing_offset_ticks: within(
+            path,
+            at,
+            "homing_offset_ticks",
+            raw.homing_offset_ticks,
+            -1024..=1024,
+        )?,
+        direction: raw.direction.unwrap_or(Direction::Normal),
+        dof: raw.dof,
+        model: raw.model,
+        range_ticks,
+    })
 }
 
 impl Calibration {
@@ -106,101 +187,23 @@ impl Calibration {
 
     /// Parses calibration text; `path` is for messages.
     pub fn parse(text: &str, path: &Path) -> Result<Calibration, CalibrationError> {
-        let doc: DocumentMut = text.parse().map_err(|e: toml_edit::TomlError| {
-            fail(path, "(syntax)".into(), e.message().to_string())
+        let de = toml::de::Deserializer::parse(text)
+            .map_err(|e| fail(path, "(syntax)".into(), e.message().trim().to_string()))?;
+        let raw: RawFile = serde_path_to_error::deserialize(de).map_err(|e| {
+            let key = e.path().to_string();
+            let key = if key == "." {
+                "(top level)".to_string()
+            } else {
+                key
+            };
+            fail(path, key, e.into_inner().message().trim().to_string())
         })?;
-        let mut entries = Vec::new();
-        if let Some(item) = doc.get("servo") {
-            let servos = item.as_array_of_tables().ok_or_else(|| {
-                fail(path, "servo".into(), "must be an array of [[servo]] tables")
-            })?;
-            for (i, t) in servos.iter().enumerate() {
-                let at = format!("servo[{i}]");
-                for key in t.iter().map(|(k, _)| k.to_string()) {
-                    if ![
-                        "dof",
-                        "id",
-                        "model",
-                        "zero_offset_ticks",
-                        "homing_offset_ticks",
-                        "direction",
-                        "min_ticks",
-                        "max_ticks",
-                    ]
-                    .contains(&key.as_str())
-                    {
-                        return Err(fail(path, format!("{at}.{key}"), "unknown key"));
-                    }
-                }
-                let text_key = |key: &str| -> Result<String, CalibrationError> {
-                    t.get(key)
-                        .and_then(|v| v.as_str())
-                        .map(str::to_string)
-                        .ok_or_else(|| {
-                            fail(path, format!("{at}.{key}"), "missing, or not a string")
-                        })
-                };
-                let dof = text_key("dof")?;
-                let model = text_key("model")?;
-                let id = int(t, "id", path, &at)?
-                    .ok_or_else(|| fail(path, format!("{at}.id"), "missing"))?;
-                let id = u8::try_from(id).ok().filter(|i| *i <= 252).ok_or_else(|| {
-                    fail(
-                        path,
-                        format!("{at}.id"),
-                        format!("must be in 0..=252, got {id}"),
-                    )
-                })?;
-                let zero = int(t, "zero_offset_ticks", path, &at)?.unwrap_or(0);
-                let zero_offset_ticks = i32::try_from(zero)
-                    .ok()
-                    .filter(|z| (-4095..=4095).contains(z))
-                    .ok_or_else(|| {
-                        fail(
-                            path,
-                            format!("{at}.zero_offset_ticks"),
-                            format!("must be in -4095..=4095, got {zero}"),
-                        )
-                    })?;
-                let homing = int(t, "homing_offset_ticks", path, &at)?.unwrap_or(0);
-                let homing_offset_ticks = i32::try_from(homing)
-                    .ok()
-                    .filter(|h| (-1024..=1024).contains(h))
-                    .ok_or_else(|| {
-                        fail(
-                            path,
-                            format!("{at}.homing_offset_ticks"),
-                            format!("must be in -1024..=1024, got {homing}"),
-                        )
-                    })?;
-                let direction = match t.get("direction").and_then(|v| v.as_str()) {
-                    None | Some("normal") => Direction::Normal,
-                    Some("reversed") => Direction::Reversed,
-                    Some(other) => {
-                        return Err(fail(
-                            path,
-                            format!("{at}.direction"),
-                            format!("must be \"normal\" or \"reversed\", got \"{other}\""),
-                        ))
-                    }
-                };
-                let range_ticks = match (int(t, "min_ticks", path, &at)?, int(t, "max_ticks", path, &at)?) {
-                    (None, None) => None,
-                    (Some(lo), Some(hi)) if 0 <= lo && lo <= hi && hi <= 4095 => Some((lo, hi)),
-                    (Some(lo), Some(hi)) => return Err(fail(path, format!("{at}.min_ticks"), format!("the range must satisfy 0 <= min_ticks <= max_ticks <= 4095, got {lo}..{hi}"))),
-                    _ => return Err(fail(path, format!("{at}.min_ticks"), "min_ticks and max_ticks go together")),
-                };
-                entries.push(Entry {
-                    dof,
-                    id,
-                    model,
-                    zero_offset_ticks,
-                    homing_offset_ticks,
-                    direction,
-                    range_ticks,
-                });
-            }
-        }
+        let entries = raw
+            .servo
+            .into_iter()
+            .enumerate()
+            .map(|(i, r)| entry(r, path, &format!("servo[{i}]")))
+            .collect::<Result<Vec<_>, _>>()?;
         Ok(Calibration {
             path: path.to_path_buf(),
             entries,
@@ -379,6 +382,38 @@ mod tests {
             .unwrap_or_default()
             .contains("zero_offset_ticks = 3"));
         let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn broken_files_name_the_key_and_the_rule() {
+        let p = Path::new("c.toml");
+        let base = "[[servo]]\ndof = \"a\"\nid = 1\nmodel = \"XM430-W350\"\n";
+        for (extra, key, rule) in [
+            (
+                "zero_offset_ticks = \"three\"",
+                "servo[0].zero_offset_ticks",
+                "invalid type",
+            ),
+            ("colour = 1", "servo[0].colour", "unknown field `colour`"),
+            (
+                "direction = \"sideways\"",
+                "servo[0].direction",
+                "unknown variant `sideways`",
+            ),
+            (
+                "homing_offset_ticks = 2000",
+                "servo[0].homing_offset_ticks",
+                "must be in -1024..=1024",
+            ),
+            ("min_ticks = 10", "servo[0].min_ticks", "go together"),
+        ] {
+            let e = Calibration::parse(&format!("{base}{extra}\n"), p).err();
+            let e = e.unwrap_or_else(|| panic!("accepted {extra}"));
+            assert_eq!(e.key, key, "{extra}");
+            assert!(e.rule.contains(rule), "{extra}: {}", e.rule);
+        }
+        let e = Calibration::parse("[[servo]]\nid = 1\nmodel = \"x\"\n", p).err();
+        assert!(e.is_some_and(|e| e.rule.contains("missing field `dof`")));
     }
 
     #[test]

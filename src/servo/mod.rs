@@ -35,7 +35,8 @@ pub use ticks::{angle_to_ticks, ticks_to_angle, TICKS_CENTRE, TICKS_MAX, TICKS_P
 pub const MAX_SERVO_ID: u8 = 252;
 
 /// Which way the servo turns for a positive DOF angle.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
 pub enum Direction {
     /// Positive DOF angle = increasing ticks.
     Normal,
