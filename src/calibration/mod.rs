@@ -124,25 +124,26 @@ fn within<T: TryFrom<i64>>(
 
 /// A checked entry.
 fn entry(raw: RawEntry, path: &Path, at: &str) -> Result<Entry, CalibrationError> {
-    let range_ticks =
-        match (raw.min_ticks, raw.max_ticks) {
-            (None, None) => None,
-            (Some(lo), Some(hi)) if 0 <= lo && lo <= hi && hi <= 4095 => Some((lo, hi)),
-            (Some(lo), Some(hi)) => return Err(fail(
+    let range_ticks = match (raw.min_ticks, raw.max_ticks) {
+        (None, None) => None,
+        (Some(lo), Some(hi)) if 0 <= lo && lo <= hi && hi <= 4095 => Some((lo, hi)),
+        (Some(lo), Some(hi)) => {
+            return Err(fail(
                 path,
                 format!("{at}.min_ticks"),
                 format!(
                     "the range must satisfy 0 <= min_ticks <= max_ticks <= 4095, got {lo}..{hi}"
                 ),
-            )),
-            _ => {
-                return Err(fail(
-                    path,
-                    format!("{at}.min_ticks"),
-                    "min_ticks and max_ticks go together",
-                ))
-            }
-        };
+            ))
+        }
+        _ => {
+            return Err(fail(
+                path,
+                format!("{at}.min_ticks"),
+                "min_ticks and max_ticks go together",
+            ))
+        }
+    };
     Ok(Entry {
         id: within(path, at, "id", raw.id, 0..=252)?,
         zero_offset_ticks: within(
@@ -398,7 +399,7 @@ mod tests {
             (
                 "direction = \"sideways\"",
                 "servo[0].direction",
-                "unknown variant `sideways`",
+                "must be \"normal\" or \"reversed\", got \"sideways\"",
             ),
             (
                 "homing_offset_ticks = 2000",

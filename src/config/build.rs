@@ -9,8 +9,8 @@ use super::{
 use crate::actuators::{Actuator, Actuators};
 use crate::calibration::{Calibration, CalibrationError};
 use crate::ik::Chain;
-use crate::servo::{Direction, OperatingMode, ServoModel, ServoSpec, MAX_SERVO_ID};
-use crate::skeleton::{Axis, DofSpec, JointKind, JointSpec, Skeleton, SpecError};
+use crate::servo::{Direction, ServoSpec, MAX_SERVO_ID};
+use crate::skeleton::{DofSpec, JointSpec, Skeleton, SpecError};
 use crate::units::mm_to_m;
 use glam::DVec3;
 use std::collections::HashMap;
@@ -55,20 +55,8 @@ fn servo(
                 format!("servo id must be in 0..={MAX_SERVO_ID}, got {}", s.id),
             )
         })?;
-    let model: ServoModel = s
-        .model
-        .parse()
-        .map_err(|e: String| at(p().key("model"), e))?;
-    let direction = match s.direction.as_deref() {
-        None | Some("normal") => Direction::Normal,
-        Some("reversed") => Direction::Reversed,
-        Some(other) => {
-            return Err(at(
-                p().key("direction"),
-                format!("must be \"normal\" or \"reversed\", got \"{other}\""),
-            ))
-        }
-    };
+    let model = s.model;
+    let direction = s.direction.unwrap_or(Direction::Normal);
     let zero = s.zero_offset_ticks.unwrap_or(0);
     let zero_offset_ticks = i32::try_from(zero)
         .ok()
@@ -83,19 +71,7 @@ fn servo(
         Some(us) => return_delay(us, p().key("return_delay_us"))?,
         None => default_delay_us,
     };
-    let mode = match s.mode.as_deref() {
-        None => OperatingMode::default(),
-        Some(name) => OperatingMode::from_name(name).ok_or_else(|| {
-            let names: Vec<&str> = OperatingMode::ALL.iter().map(|m| m.name()).collect();
-            at(
-                p().key("mode"),
-                format!(
-                    "unknown operating mode \"{name}\" (known: {})",
-                    names.join(", ")
-                ),
-            )
-        })?,
-    };
+    let mode = s.mode.unwrap_or_default();
     Ok(Some(ServoSpec {
         id,
         model,
@@ -123,28 +99,10 @@ fn joint_spec(
     default_delay_us: u16,
     servos: &mut Vec<PlacedServo>,
 ) -> Result<JointSpec, Broken> {
-    let kind = JointKind::from_name(&raw.kind).ok_or_else(|| {
-        let names: Vec<&str> = JointKind::ALL.iter().map(|k| k.name()).collect();
-        at(
-            joint_path(j).key("kind"),
-            format!(
-                "unknown joint kind \"{}\" (known: {})",
-                raw.kind,
-                names.join(", ")
-            ),
-        )
-    })?;
+    let kind = raw.kind;
     let mut dofs = Vec::with_capacity(raw.dof.len());
     for (d, rd) in raw.dof.iter().enumerate() {
-        let axis = Axis::from_name(&rd.axis).ok_or_else(|| {
-            at(
-                dof_path(j, d).key("axis"),
-                format!(
-                    "unknown axis \"{}\" (known: twist, swing_x, swing_z)",
-                    rd.axis
-                ),
-            )
-        })?;
+        let axis = rd.axis;
         let servo = servo(rd, j, d, default_delay_us)?;
         let movable = match rule {
             MovableRule::All => true,
@@ -193,14 +151,7 @@ fn spec_error_path(e: &SpecError) -> KeyPath {
 }
 
 fn movable_rule(raw: &RawIk) -> Result<MovableRule, Broken> {
-    match raw.movable.as_deref() {
-        None | Some("all") => Ok(MovableRule::All),
-        Some("servo-driven") => Ok(MovableRule::ServoDriven),
-        Some(other) => Err(at(
-            KeyPath::default().key("ik").key("movable"),
-            format!("must be \"all\" or \"servo-driven\", got \"{other}\""),
-        )),
-    }
+    Ok(raw.movable.unwrap_or(MovableRule::All))
 }
 
 fn ik_settings(

@@ -33,12 +33,24 @@ pub const MAX_TOLERANCE_MM: f64 = 100.0;
 pub const SUPPORTED_BAUDS: [u32; 8] = crate::servo::registers::BAUDS;
 
 /// Which DOFs the IK may move.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Deserialize)]
+#[serde(try_from = "String")]
 pub enum MovableRule {
     /// Every DOF (a simulated body: the whole body may join a far reach).
     All,
     /// Only DOFs with a servo (a physical arm).
     ServoDriven,
+}
+
+impl TryFrom<String> for MovableRule {
+    type Error = String;
+
+    fn try_from(name: String) -> Result<MovableRule, String> {
+        [MovableRule::All, MovableRule::ServoDriven]
+            .into_iter()
+            .find(|m| m.name() == name)
+            .ok_or_else(|| format!("must be \"all\" or \"servo-driven\", got \"{name}\""))
+    }
 }
 
 impl MovableRule {

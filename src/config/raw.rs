@@ -54,7 +54,7 @@ pub(crate) struct RawMotion {
 pub(crate) struct RawIk {
     pub(crate) effector: String,
     pub(crate) pointer: Option<[f64; 3]>,
-    pub(crate) movable: Option<String>,
+    pub(crate) movable: Option<crate::config::MovableRule>,
     pub(crate) tolerance_mm: Option<f64>,
     pub(crate) max_passes: Option<i64>,
 }
@@ -65,7 +65,7 @@ pub(crate) struct RawIk {
 pub(crate) struct RawJoint {
     pub(crate) name: String,
     pub(crate) parent: Option<String>,
-    pub(crate) kind: String,
+    pub(crate) kind: crate::skeleton::JointKind,
     pub(crate) offset_m: Option<[f64; 3]>,
     pub(crate) direction: Option<[f64; 3]>,
     pub(crate) z_axis: Option<[f64; 3]>,
@@ -87,7 +87,7 @@ pub(crate) struct RawBone {
 #[serde(deny_unknown_fields)]
 pub(crate) struct RawDof {
     pub(crate) name: String,
-    pub(crate) axis: String,
+    pub(crate) axis: crate::skeleton::Axis,
     pub(crate) min_deg: f64,
     pub(crate) max_deg: f64,
     pub(crate) home_deg: Option<f64>,
@@ -99,9 +99,9 @@ pub(crate) struct RawDof {
 #[serde(deny_unknown_fields)]
 pub(crate) struct RawServo {
     pub(crate) id: i64,
-    pub(crate) model: String,
-    pub(crate) direction: Option<String>,
+    pub(crate) model: crate::servo::ServoModel,
+    pub(crate) direction: Option<crate::servo::Direction>,
     pub(crate) zero_offset_ticks: Option<i64>,
     pub(crate) return_delay_us: Option<i64>,
-    pub(crate) mode: Option<String>,
+    pub(crate) mode: Option<crate::servo::OperatingMode>,
 }

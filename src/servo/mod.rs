@@ -36,12 +36,23 @@ pub const MAX_SERVO_ID: u8 = 252;
 
 /// Which way the servo turns for a positive DOF angle.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Deserialize)]
-#[serde(rename_all = "lowercase")]
+#[serde(try_from = "String")]
 pub enum Direction {
     /// Positive DOF angle = increasing ticks.
     Normal,
     /// Positive DOF angle = decreasing ticks (servo mounted the other way round).
     Reversed,
+}
+
+impl TryFrom<String> for Direction {
+    type Error = String;
+
+    fn try_from(name: String) -> Result<Direction, String> {
+        [Direction::Normal, Direction::Reversed]
+            .into_iter()
+            .find(|d| d.name() == name)
+            .ok_or_else(|| format!("must be \"normal\" or \"reversed\", got \"{name}\""))
+    }
 }
 
 impl Direction {

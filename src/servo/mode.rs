@@ -5,7 +5,8 @@
 use std::fmt;
 
 /// The position-following modes a DOF's servo may run in.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Deserialize)]
+#[serde(try_from = "String")]
 pub enum OperatingMode {
     /// Position control (3): one turn, 0..=4095 ticks, within Min/Max
     /// Position Limit. The default.
@@ -68,6 +69,20 @@ impl OperatingMode {
     /// Whether the servo itself honours Min/Max Position Limit in this mode.
     pub fn honours_position_limits(self) -> bool {
         self != OperatingMode::ExtendedPosition
+    }
+}
+
+impl TryFrom<String> for OperatingMode {
+    type Error = String;
+
+    fn try_from(name: String) -> Result<OperatingMode, String> {
+        OperatingMode::from_name(&name).ok_or_else(|| {
+            let names: Vec<&str> = OperatingMode::ALL.iter().map(|m| m.name()).collect();
+            format!(
+                "unknown operating mode \"{name}\" (known: {})",
+                names.join(", ")
+            )
+        })
     }
 }
 

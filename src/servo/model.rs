@@ -3,8 +3,10 @@
 use std::fmt;
 use std::str::FromStr;
 
-/// A Dynamixel X-series model (Protocol 2.0).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+/// A Dynamixel X-series model (Protocol 2.0). Read from a config by its
+/// ROBOTIS name, in any case.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Deserialize)]
+#[serde(try_from = "String")]
 pub enum ServoModel {
     /// XL430-W250, model number 1060.
     Xl430W250,
@@ -50,6 +52,14 @@ impl ServoModel {
 impl fmt::Display for ServoModel {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         f.write_str(self.name())
+    }
+}
+
+impl TryFrom<String> for ServoModel {
+    type Error = String;
+
+    fn try_from(name: String) -> Result<ServoModel, String> {
+        name.parse()
     }
 }
 

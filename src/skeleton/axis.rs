@@ -6,7 +6,8 @@ use glam::{DQuat, DVec3};
 ///
 /// The child bone grows along local +Y, so a rotation about Y turns the bone
 /// about itself (twist); rotations about X and Z swing it.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Deserialize)]
+#[serde(try_from = "String")]
 pub enum Axis {
     /// Rotation about the bone's own axis (local Y).
     Twist,
@@ -14,6 +15,15 @@ pub enum Axis {
     SwingX,
     /// Swing about local Z.
     SwingZ,
+}
+
+impl TryFrom<String> for Axis {
+    type Error = String;
+
+    fn try_from(name: String) -> Result<Axis, String> {
+        Axis::from_name(&name)
+            .ok_or_else(|| format!("unknown axis \"{name}\" (known: twist, swing_x, swing_z)"))
+    }
 }
 
 impl Axis {

@@ -13,8 +13,10 @@ pub struct JointId(pub usize);
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct DofId(pub usize);
 
-/// The paper's joint forms, by the DOFs they carry.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+/// The paper's joint forms, by the DOFs they carry. Read from a config by
+/// its [`JointKind::name`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Deserialize)]
+#[serde(try_from = "String")]
 pub enum JointKind {
     /// One swing, no twist (a finger, a knee).
     Hinge,
@@ -24,6 +26,20 @@ pub enum JointKind {
     SwingTwist,
     /// Twist plus two swings (the shoulder).
     Ball,
+}
+
+impl TryFrom<String> for JointKind {
+    type Error = String;
+
+    fn try_from(name: String) -> Result<JointKind, String> {
+        JointKind::from_name(&name).ok_or_else(|| {
+            let names: Vec<&str> = JointKind::ALL.iter().map(|k| k.name()).collect();
+            format!(
+                "unknown joint kind \"{name}\" (known: {})",
+                names.join(", ")
+            )
+        })
+    }
 }
 
 impl JointKind {
