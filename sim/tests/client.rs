@@ -627,3 +627,23 @@ fn homing_offset_and_drive_mode_change_present_position_as_the_e_manual_says() {
         Some(-300)
     );
 }
+
+#[test]
+fn a_time_based_profile_takes_the_time_profile_velocity_gives() {
+    let (mut bus, server) = connect(three(), Clock::Manual);
+    // Drive Mode bit 2: Profile Velocity 1000 = the move takes 1 s, 200 ms
+    // of it accelerating.
+    assert!(bus.write_u8(1, addr::DRIVE_MODE, 0b100).is_ok());
+    assert!(bus.write_u32(1, addr::PROFILE_VELOCITY, 1000).is_ok());
+    assert!(bus.write_u32(1, addr::PROFILE_ACCELERATION, 200).is_ok());
+    assert!(bus.write_u8(1, addr::TORQUE_ENABLE, 1).is_ok());
+    assert!(bus.write_u32(1, addr::GOAL_POSITION, 3048).is_ok());
+    let at = |bus: &mut Client| bus.read_u32(1, 132).map(|r| r.data as i64).unwrap_or(-1);
+    server.advance(Duration::from_millis(500));
+    // Halfway in time is halfway in distance (a symmetric trapezoid).
+    assert!((at(&mut bus) - 2548).abs() <= 2, "{}", at(&mut bus));
+    server.advance(Duration::from_millis(480));
+    assert!(at(&mut bus) < 3048, "not yet there at 0.98 s");
+    server.advance(Duration::from_millis(40));
+    assert_eq!(at(&mut bus), 3048);
+}

@@ -421,6 +421,26 @@ impl Servo {
     fn start_move(&mut self, goal: i64) {
         let pv = self.peek(addr::PROFILE_VELOCITY);
         let pa = self.peek(addr::PROFILE_ACCELERATION);
+        // The goal is in Present Position's terms: the shaft goes as far as
+        // the goal is from where Present Position stands.
+        let from = self.reported(self.motion.position_ticks);
+        let target = self.motion.position_ticks + self.sign() * (goal as f64 - from);
+        if self.peek(addr::DRIVE_MODE) & 0b100 != 0 && pv > 0 {
+            // Time-based profile (Drive Mode bit 2): Profile Velocity is the
+            // move's whole time and Profile Acceleration its accelerating
+            // time, ms (at most half of it).
+            let total_s = pv as f64 / 1000.0;
+            let ramp_s = (pa as f64 / 1000.0).min(total_s / 2.0);
+            let distance = (target - self.motion.position_ticks).abs();
+            let v = distance / (total_s - ramp_s).max(1e-9);
+            let a = if ramp_s > 0.0 {
+                v / ramp_s
+            } else {
+                f64::INFINITY
+            };
+            self.motion.start(target, v.max(1e-9), a);
+            return;
+        }
         // Profile Velocity 0 means no limit: the servo's Velocity Limit.
         let v_units = if pv == 0 {
             self.peek(addr::VELOCITY_LIMIT).max(1)
