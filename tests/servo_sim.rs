@@ -48,6 +48,23 @@ fn connect(
     connect_with(cfg, chain, clock, fast())
 }
 
+/// The default arm with these servos (ids 1–4, XM430-W350) in these
+/// operating modes.
+fn arm_with_modes(modes: &[(u8, &str)]) -> ArmConfig {
+    let mut text =
+        std::fs::read_to_string(common::repo_path("config/arm.toml")).unwrap_or_default();
+    for (id, mode) in modes {
+        let plain = format!("servo = {{ id = {id}, model = \"XM430-W350\", direction = ");
+        let at = text
+            .find(&plain)
+            .unwrap_or_else(|| panic!("no XM430-W350 servo {id}"));
+        let end = at + text[at..].find('}').unwrap_or(0);
+        text.insert_str(end, &format!(", mode = \"{mode}\" "));
+    }
+    ArmConfig::from_toml(&text, &common::repo_path("config/arm.toml"))
+        .unwrap_or_else(|e| panic!("{e}"))
+}
+
 /// The goal ticks of every Sync Write to Goal Position the chain received.
 fn goal_writes(server: &Server) -> Vec<Vec<(u8, u32)>> {
     server
@@ -393,14 +410,7 @@ proptest! {
 fn a_negative_present_position_reads_as_negative() {
     // Extended position mode turns past 0: Present Position is a signed
     // 32-bit value.
-    let text = std::fs::read_to_string(common::repo_path("config/arm.toml")).unwrap_or_default();
-    let text = text.replacen(
-        "servo = { id = 1, model = \"XM430-W350\", direction = \"normal\", zero_offset_ticks = 0 }",
-        "servo = { id = 1, model = \"XM430-W350\", direction = \"normal\", zero_offset_ticks = 0, mode = \"extended-position\" }",
-        1,
-    );
-    let cfg = ArmConfig::from_toml(&text, &common::repo_path("config/arm.toml"))
-        .unwrap_or_else(|e| panic!("{e}"));
+    let cfg = arm_with_modes(&[(1, "extended-position")]);
     let mut chain = chain_for(&cfg);
     if let Some(s) = chain.servo_mut(1) {
         *s = Servo::new(armctl_sim::table::XM430_W350, 1, BAUD, -300);
@@ -468,18 +478,7 @@ fn fast_sync_read_is_used_and_retried_like_sync_read() {
 
 #[test]
 fn operating_modes_are_written_at_connect_and_extended_mode_keeps_no_limits() {
-    let text = std::fs::read_to_string(common::repo_path("config/arm.toml")).unwrap_or_default();
-    let text = text.replacen(
-        "servo = { id = 1, model = \"XM430-W350\", direction = \"normal\", zero_offset_ticks = 0 }",
-        "servo = { id = 1, model = \"XM430-W350\", direction = \"normal\", zero_offset_ticks = 0, mode = \"extended-position\" }",
-        1,
-    ).replacen(
-        "servo = { id = 4, model = \"XM430-W350\", direction = \"normal\", zero_offset_ticks = 0 }",
-        "servo = { id = 4, model = \"XM430-W350\", direction = \"normal\", zero_offset_ticks = 0, mode = \"current-position\" }",
-        1,
-    );
-    let cfg = ArmConfig::from_toml(&text, &common::repo_path("config/arm.toml"))
-        .unwrap_or_else(|e| panic!("{e}"));
+    let cfg = arm_with_modes(&[(1, "extended-position"), (4, "current-position")]);
     let (arm, server) = connect(&cfg, chain_for(&cfg), Clock::Manual);
     let arm = arm.unwrap_or_else(|e| panic!("{e}"));
     let c = server.chain();
