@@ -49,8 +49,8 @@ fn settle_drops_replies_that_come_late() {
 
     let _ = settling.send(());
     bus.settle().unwrap_or_else(|e| panic!("{e}"));
-    let retry = bus
-        .sync_read(&ids, 132, 4)
+    let mut retry = armctl::servo::SyncReplies::new();
+    bus.sync_read(&ids, 132, 4, &mut retry)
         .unwrap_or_else(|e| panic!("{e}"));
     let ticks: Vec<u32> = retry
         .iter()

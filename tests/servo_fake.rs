@@ -218,8 +218,8 @@ fn a_command_is_one_sync_write_of_clamped_goals() {
         Answer::Done,
     );
     let report = arm.command(&pose).unwrap_or_else(|e| panic!("{e}"));
-    assert!(report.goals[0].1.clamped);
-    assert!(!report.goals[1].1.clamped);
+    assert!(report.goals()[0].clamped);
+    assert!(!report.goals()[1].clamped);
     assert_eq!(arm.bus().done(), Ok(()));
     let goal_writes = arm
         .bus()

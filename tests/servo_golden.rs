@@ -122,19 +122,14 @@ fn sync_read_and_sync_write_as_the_e_manual_spells_them() {
             ],
         ),
     ]);
-    let r = bus
-        .sync_read(&[1, 2], 132, 4)
+    let mut r = armctl::servo::SyncReplies::new();
+    bus.sync_read(&[1, 2], 132, 4, &mut r)
         .unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(r.iter().map(|s| s.id).collect::<Vec<_>>(), vec![1, 2]);
-    bus.sync_write(
-        116,
-        4,
-        &[
-            (1, 150u32.to_le_bytes().to_vec()),
-            (2, 170u32.to_le_bytes().to_vec()),
-        ],
-    )
-    .unwrap_or_else(|e| panic!("{e}"));
+    // The e-Manual's Sync Write example: 150 to servo 1, 170 to servo 2.
+    let data: Vec<u8> = [150u32.to_le_bytes(), 170u32.to_le_bytes()].concat();
+    bus.sync_write(116, 4, &[1, 2], &data)
+        .unwrap_or_else(|e| panic!("{e}"));
     let pings = bus.broadcast_ping().unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(pings.replies.len(), 2);
     check(rx, &[sync_read, sync_write, broadcast_ping]);
@@ -159,11 +154,7 @@ fn the_arm_commands_goals_in_the_e_manual_sync_write() {
     pose.set(DofId(1), angle(170.0));
     let report = arm.command(&pose).unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(
-        report
-            .goals
-            .iter()
-            .map(|(_, g)| g.ticks)
-            .collect::<Vec<_>>(),
+        report.goals().iter().map(|g| g.ticks).collect::<Vec<_>>(),
         vec![150, 170]
     );
     check(rx, &[sync_write]);

@@ -116,13 +116,13 @@ fn reach_arrives_at_the_goal_ticks_within_tolerance() {
         .unwrap_or_else(|e| panic!("{e}"));
     assert!(sol.reached);
     arm.set_torque(true, None).unwrap_or_else(|e| panic!("{e}"));
-    let report = arm.command(&sol.pose).unwrap_or_else(|e| panic!("{e}"));
+    arm.command(&sol.pose).unwrap_or_else(|e| panic!("{e}"));
     let outcome = arm
         .wait(Duration::from_secs(5), &AtomicBool::new(false))
         .unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(outcome, WaitOutcome::Arrived);
     // Every servo stands at its goal tick.
-    for (s, g) in &report.goals {
+    for (s, g) in arm.last_command().iter() {
         assert_eq!(
             server
                 .chain()

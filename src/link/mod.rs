@@ -15,7 +15,7 @@
 //! let pose = arm.read_pose(&config.skeleton.home_pose())?;
 //! arm.set_torque(true, None)?;
 //! let sent = arm.command(&pose)?;
-//! assert_eq!(sent.goals.len(), 7);
+//! assert_eq!(sent.goals().len(), 7);
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 

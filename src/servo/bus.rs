@@ -18,6 +18,9 @@ pub enum ErrorKind {
     Motor(u8),
     /// The port itself failed (unplugged, permission).
     Io,
+    /// The call itself was inconsistent (data that does not fit the ids
+    /// and length given); nothing was sent.
+    Request,
     /// A system call was interrupted by a signal (Ctrl-C): worth repeating,
     /// after the caller has looked at why.
     Interrupted,
@@ -40,6 +43,7 @@ impl fmt::Display for ErrorKind {
             ErrorKind::Corrupted => f.write_str("corrupted reply"),
             ErrorKind::Motor(code) => write!(f, "the servo reported {}", motor_error_name(*code)),
             ErrorKind::Io => f.write_str("port failure"),
+            ErrorKind::Request => f.write_str("inconsistent request (nothing sent)"),
             ErrorKind::Interrupted => f.write_str("interrupted by a signal"),
         }
     }
@@ -101,6 +105,80 @@ pub struct Broadcast<E> {
     pub cut_short: Option<E>,
 }
 
+/// The replies of one Sync Read (or Fast Sync Read), kept in buffers that
+/// are cleared and refilled by every read: once they have grown to the
+/// arm's size, reading allocates nothing.
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct SyncReplies {
+    /// Per reply: id, Alert bit, and where its data lies in `data`.
+    entries: Vec<(u8, bool, std::ops::Range<usize>)>,
+    /// Every reply's data, back to back.
+    data: Vec<u8>,
+}
+
+impl SyncReplies {
+    /// No replies, no buffers yet.
+    pub fn new() -> SyncReplies {
+        SyncReplies::default()
+    }
+
+    /// No replies, with room for `servos` replies of `length` bytes.
+    pub fn with_capacity(servos: usize, length: u16) -> SyncReplies {
+        SyncReplies {
+            entries: Vec::with_capacity(servos),
+            data: Vec::with_capacity(servos * usize::from(length)),
+        }
+    }
+
+    /// Forgets every reply, keeping the buffers.
+    pub fn clear(&mut self) {
+        self.entries.clear();
+        self.data.clear();
+    }
+
+    /// Adds one servo's reply.
+    pub fn push(&mut self, id: u8, alert: bool, data: &[u8]) {
+        let start = self.data.len();
+        self.data.extend_from_slice(data);
+        self.entries.push((id, alert, start..self.data.len()));
+    }
+
+    /// How many replies there are.
+    pub fn len(&self) -> usize {
+        self.entries.len()
+    }
+
+    /// Whether there are none.
+    pub fn is_empty(&self) -> bool {
+        self.entries.is_empty()
+    }
+
+    /// The `i`-th reply, in the order the ids were asked.
+    pub fn get(&self, i: usize) -> Option<Status<&[u8]>> {
+        let (id, alert, range) = self.entries.get(i)?;
+        Some(Status {
+            id: *id,
+            alert: *alert,
+            data: self.data.get(range.clone())?,
+        })
+    }
+
+    /// Every reply, in the order the ids were asked.
+    pub fn iter(&self) -> impl ExactSizeIterator<Item = Status<&[u8]>> + '_ {
+        self.entries.iter().map(|(id, alert, range)| Status {
+            id: *id,
+            alert: *alert,
+            data: &self.data[range.clone()],
+        })
+    }
+}
+
+/// Whether `data` holds `length` bytes for each of `ids`, as a Sync Write
+/// needs.
+pub fn sync_write_fits(ids: &[u8], length: u16, data: &[u8]) -> bool {
+    data.len() == ids.len() * usize::from(length)
+}
+
 /// The operations the controller performs on a bus.
 pub trait ServoBus {
     /// The backend's error.
@@ -120,32 +198,39 @@ pub trait ServoBus {
     /// Writes `data` at `address` of one servo.
     fn write(&mut self, id: u8, address: u16, data: &[u8]) -> Result<Status<()>, Self::Error>;
 
-    /// One Sync Write: the same item, `length` bytes, for several servos.
+    /// One Sync Write: the same item, `length` bytes, for several servos:
+    /// `data` holds each id's bytes in turn (`ids.len() * length` bytes;
+    /// anything else is an error of kind [`ErrorKind::Request`], nothing
+    /// sent). Borrowed, so a control cycle need not allocate.
     fn sync_write(
         &mut self,
         address: u16,
         length: u16,
-        writes: &[(u8, Vec<u8>)],
+        ids: &[u8],
+        data: &[u8],
     ) -> Result<(), Self::Error>;
 
-    /// One Sync Read: the same item from several servos. Every id must
-    /// answer: a missing reply is an error naming it.
+    /// One Sync Read: the same item from several servos, into `out`
+    /// (cleared first). Every id must answer: a missing reply is an error
+    /// naming it.
     fn sync_read(
         &mut self,
         ids: &[u8],
         address: u16,
         length: u16,
-    ) -> Result<Vec<Status<Vec<u8>>>, Self::Error>;
+        out: &mut SyncReplies,
+    ) -> Result<(), Self::Error>;
 
     /// One Fast Sync Read (0x8A): the same item from several servos in one
-    /// status packet; X-series firmware 45 and later. Every id must answer,
-    /// as for [`ServoBus::sync_read`].
+    /// status packet, into `out`; X-series firmware 45 and later. Every id
+    /// must answer, as for [`ServoBus::sync_read`].
     fn fast_sync_read(
         &mut self,
         ids: &[u8],
         address: u16,
         length: u16,
-    ) -> Result<Vec<Status<Vec<u8>>>, Self::Error>;
+        out: &mut SyncReplies,
+    ) -> Result<(), Self::Error>;
 
     /// Reboots one servo (clears hardware errors).
     fn reboot(&mut self, id: u8) -> Result<Status<()>, Self::Error>;

@@ -8,16 +8,21 @@
 //! the baud the port reports (38,400 on a fresh pty), so the baud is set
 //! explicitly to make timeouts match the configured bus.
 
-use super::bus::{Broadcast, BusError, ErrorKind, PingInfo, ServoBus, Status};
+use super::bus::{
+    sync_write_fits, Broadcast, BusError, ErrorKind, PingInfo, ServoBus, Status, SyncReplies,
+};
+use super::fast_sync::{self, StopReason};
 use dynamixel2::{InvalidMessage, ReadError, TransferError, WriteError};
 use serial2::SerialPort;
 use std::fmt;
 use std::path::Path;
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 /// An error of the dynamixel2 backend: the operation, the servo, the kind,
-/// and what dynamixel2 said.
-#[derive(Debug, Clone, PartialEq, Eq)]
+/// what armctl saw beyond the kind, and dynamixel2's own error as the
+/// [`source`](std::error::Error::source).
+#[derive(Debug, Clone)]
 pub struct DxlError {
     /// The operation, e.g. `read`.
     pub op: &'static str,
@@ -25,24 +30,72 @@ pub struct DxlError {
     pub id: Option<u8>,
     /// The kind of failure.
     pub kind: ErrorKind,
-    /// dynamixel2's own message.
-    pub detail: String,
+    /// What armctl saw, when there is more to say than the kind.
+    pub what: Option<What>,
+    /// dynamixel2's (or the port's) error, when one caused it.
+    source: Option<Arc<dyn std::error::Error + Send + Sync>>,
 }
 
-impl fmt::Display for DxlError {
+/// What the backend saw, beyond an error's kind.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum What {
+    /// Another servo's reply came in this one's place.
+    ReplyFrom(u8),
+    /// Fewer replies came than servos were asked.
+    NoReply,
+    /// A Fast Sync Read's status packet stopped being read here.
+    FastSync(StopReason),
+    /// A Sync Write's data did not fit its ids and length.
+    DataSize {
+        /// Bytes given.
+        bytes: usize,
+        /// Servos given.
+        servos: usize,
+        /// Bytes per servo.
+        length: u16,
+    },
+}
+
+impl fmt::Display for What {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self.id {
-            Some(id) => write!(
+        match self {
+            What::ReplyFrom(other) => write!(f, "reply from servo {other} in its place"),
+            What::NoReply => f.write_str("no reply"),
+            What::FastSync(reason) => reason.fmt(f),
+            What::DataSize {
+                bytes,
+                servos,
+                length,
+            } => write!(
                 f,
-                "{} of servo {id}: {} ({})",
-                self.op, self.kind, self.detail
+                "{bytes} bytes of data for {servos} servo(s) of {length} bytes each"
             ),
-            None => write!(f, "{}: {} ({})", self.op, self.kind, self.detail),
         }
     }
 }
 
-impl std::error::Error for DxlError {}
+impl fmt::Display for DxlError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.op)?;
+        if let Some(id) = self.id {
+            write!(f, " of servo {id}")?;
+        }
+        write!(f, ": {}", self.kind)?;
+        if let Some(what) = self.what {
+            write!(f, " ({what})")?;
+        }
+        Ok(())
+    }
+}
+
+impl std::error::Error for DxlError {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        self.source
+            .as_deref()
+            .map(|e| e as &(dyn std::error::Error + 'static))
+    }
+}
 
 impl BusError for DxlError {
     fn kind(&self) -> ErrorKind {
@@ -82,12 +135,30 @@ fn transfer_kind(e: &TransferError) -> ErrorKind {
     }
 }
 
-fn err(op: &'static str, id: Option<u8>, kind: ErrorKind, detail: impl fmt::Display) -> DxlError {
+/// An error caused by dynamixel2's (or the port's) error `cause`.
+fn err(
+    op: &'static str,
+    id: Option<u8>,
+    kind: ErrorKind,
+    cause: impl std::error::Error + Send + Sync + 'static,
+) -> DxlError {
     DxlError {
         op,
         id,
         kind,
-        detail: detail.to_string(),
+        what: None,
+        source: Some(Arc::new(cause)),
+    }
+}
+
+/// An error armctl found itself: `what` says what.
+fn saw(op: &'static str, id: Option<u8>, kind: ErrorKind, what: What) -> DxlError {
+    DxlError {
+        op,
+        id,
+        kind,
+        what: Some(what),
+        source: None,
     }
 }
 
@@ -100,20 +171,9 @@ const SETTLE_QUIET: Duration = Duration::from_millis(20);
 /// The longest [`ServoBus::settle`] waits on a line that keeps talking.
 const SETTLE_MAX: Duration = Duration::from_millis(100);
 
-/// Why one servo's Sync Read reply was not taken.
-struct SyncFailure {
-    kind: ErrorKind,
-    /// Another servo's reply came in its place: this one never answered.
-    wrong_id: bool,
-    detail: String,
-}
-
 /// The most unanswered bytes' wire time [`ServoBus::sync_write`] lets queue
 /// up before it waits for the wire.
 const MAX_WIRE_BACKLOG: Duration = Duration::from_millis(10);
-
-/// One servo's answer to a Sync Read, as collected from the callback.
-type SyncReply = Result<Status<Vec<u8>>, SyncFailure>;
 
 /// A dynamixel2 bus.
 pub struct Dynamixel2Bus {
@@ -123,6 +183,9 @@ pub struct Dynamixel2Bus {
     /// When the bytes written without a reply (Sync Writes) have left on
     /// the wire, as far as the baud rate tells.
     wire_free_at: Instant,
+    /// The bytes of a Fast Sync Read's reply as they arrive, kept between
+    /// reads so reading allocates nothing.
+    fast_reply: Vec<u8>,
 }
 
 impl Drop for Dynamixel2Bus {
@@ -182,6 +245,7 @@ impl Dynamixel2Bus {
             bus,
             locked_fd: None,
             wire_free_at: Instant::now(),
+            fast_reply: Vec::with_capacity(BUFFER_BYTES),
         })
     }
 }
@@ -265,15 +329,21 @@ impl ServoBus for Dynamixel2Bus {
         &mut self,
         address: u16,
         length: u16,
-        writes: &[(u8, Vec<u8>)],
+        ids: &[u8],
+        data: &[u8],
     ) -> Result<(), DxlError> {
-        let data: Vec<dynamixel2::instructions::SyncWriteData<&[u8]>> = writes
-            .iter()
-            .map(|(id, d)| dynamixel2::instructions::SyncWriteData {
-                motor_id: *id,
-                data: d.as_slice(),
-            })
-            .collect();
+        if !sync_write_fits(ids, length, data) || length == 0 {
+            return Err(saw(
+                "sync write",
+                None,
+                ErrorKind::Request,
+                What::DataSize {
+                    bytes: data.len(),
+                    servos: ids.len(),
+                    length,
+                },
+            ));
+        }
         // Writing faster than the wire carries would queue goals ever later
         // behind each other: wait, as a full UART buffer would block, until
         // the backlog is short.
@@ -283,11 +353,15 @@ impl ServoBus for Dynamixel2Bus {
         {
             std::thread::sleep(wait);
         }
+        let writes = ids
+            .iter()
+            .zip(data.chunks_exact(usize::from(length)))
+            .map(|(&motor_id, data)| dynamixel2::instructions::SyncWriteData { motor_id, data });
         self.bus
-            .sync_write(address, length, &data)
+            .sync_write(address, length, writes)
             .map_err(|e| err("sync write", None, write_kind(&e), e))?;
         // No reply to wait for: the packet is still going out.
-        let bytes = 14 + writes.len() * (1 + usize::from(length));
+        let bytes = 14 + ids.len() * (1 + usize::from(length));
         self.wire_free_at = self.wire_free_at.max(Instant::now()) + self.wire_time(bytes);
         Ok(())
     }
@@ -297,56 +371,52 @@ impl ServoBus for Dynamixel2Bus {
         ids: &[u8],
         address: u16,
         length: u16,
-    ) -> Result<Vec<Status<Vec<u8>>>, DxlError> {
-        let mut got: Vec<SyncReply> = Vec::with_capacity(ids.len());
+        out: &mut SyncReplies,
+    ) -> Result<(), DxlError> {
+        out.clear();
+        // Replies come in the order asked; the first failure stops the rest
+        // (they would arrive at the wrong time), so it names the first id
+        // missing.
+        let mut failed: Option<DxlError> = None;
         self.bus
             .sync_read_cb(ids, address, length, |r| {
-                got.push(
-                    r.map(|r| Status {
-                        id: r.motor_id,
-                        alert: r.alert,
-                        data: r.data.to_vec(),
-                    })
-                    .map_err(|e| SyncFailure {
-                        kind: read_kind(&e),
-                        wrong_id: matches!(
-                            e,
-                            ReadError::InvalidMessage(InvalidMessage::InvalidPacketId(_))
-                        ),
-                        detail: e.to_string(),
-                    }),
-                )
+                if failed.is_some() {
+                    return;
+                }
+                let Some(&asked) = ids.get(out.len()) else {
+                    return;
+                };
+                match r {
+                    Ok(r) if r.motor_id == asked => out.push(asked, r.alert, r.data),
+                    Ok(r) => {
+                        failed = Some(saw(
+                            "sync read",
+                            Some(asked),
+                            ErrorKind::Corrupted,
+                            What::ReplyFrom(r.motor_id),
+                        ))
+                    }
+                    // Another servo's reply where this one's belonged: this
+                    // one never answered.
+                    Err(e @ ReadError::InvalidMessage(InvalidMessage::InvalidPacketId(_))) => {
+                        failed = Some(err("sync read", Some(asked), ErrorKind::Timeout, e))
+                    }
+                    Err(e) => failed = Some(err("sync read", Some(asked), read_kind(&e), e)),
+                }
             })
             .map_err(|e| err("sync read", None, write_kind(&e), e))?;
-        // Replies come in the order asked; the first failure stops the rest
-        // (they would arrive at the wrong time), so name the first id missing.
-        let mut out = Vec::with_capacity(ids.len());
-        for (i, &id) in ids.iter().enumerate() {
-            match got.get(i) {
-                Some(Ok(s)) if s.id == id => out.push(s.clone()),
-                Some(Ok(s)) => {
-                    return Err(err(
-                        "sync read",
-                        Some(id),
-                        ErrorKind::Corrupted,
-                        format!("reply from servo {} in its place", s.id),
-                    ))
-                }
-                // Another servo's reply where this one's belonged: this one
-                // never answered.
-                Some(Err(f)) if f.wrong_id => {
-                    return Err(err(
-                        "sync read",
-                        Some(id),
-                        ErrorKind::Timeout,
-                        format!("no reply ({})", f.detail),
-                    ))
-                }
-                Some(Err(f)) => return Err(err("sync read", Some(id), f.kind, &f.detail)),
-                None => return Err(err("sync read", Some(id), ErrorKind::Timeout, "no reply")),
-            }
+        if let Some(e) = failed {
+            return Err(e);
         }
-        Ok(out)
+        match ids.get(out.len()) {
+            Some(&missing) => Err(saw(
+                "sync read",
+                Some(missing),
+                ErrorKind::Timeout,
+                What::NoReply,
+            )),
+            None => Ok(()),
+        }
     }
 
     fn fast_sync_read(
@@ -354,13 +424,16 @@ impl ServoBus for Dynamixel2Bus {
         ids: &[u8],
         address: u16,
         length: u16,
-    ) -> Result<Vec<Status<Vec<u8>>>, DxlError> {
-        use super::fast_sync;
-        let params = fast_sync::request_params(address, length, ids);
+        out: &mut SyncReplies,
+    ) -> Result<(), DxlError> {
+        out.clear();
         self.bus
-            .write_instruction(0xFE, fast_sync::INSTRUCTION, params.len(), |buf| {
-                buf.copy_from_slice(&params)
-            })
+            .write_instruction(
+                0xFE,
+                fast_sync::INSTRUCTION,
+                fast_sync::request_len(ids),
+                |buf| fast_sync::encode_request(address, length, ids, buf),
+            )
             .map_err(|e| err("fast sync read", None, write_kind(&e), e))?;
         // The request leaves once the goals written before it have (a
         // stream writes faster than the wire carries); then the reply takes
@@ -368,27 +441,24 @@ impl ServoBus for Dynamixel2Bus {
         let (request, expected) = fast_sync::wire_bytes(ids.len(), length);
         let leaves = self.wire_free_at.max(Instant::now());
         let deadline = leaves + self.wire_time(request + expected) + Duration::from_millis(34);
-        let mut got = Vec::with_capacity(expected);
+        let got = &mut self.fast_reply;
+        got.clear();
         let mut chunk = [0u8; 256];
         let port = self.bus.serial_port();
         loop {
             // Complete once the header and every block are in.
-            let parsed = fast_sync::parse(&got, ids, length);
-            if parsed.stopped.is_none() {
+            let Some(stopped) = fast_sync::parse(got, ids, length, out) else {
                 self.wire_free_at = Instant::now();
-                return Ok(parsed.replies);
-            }
+                return Ok(());
+            };
             let now = Instant::now();
-            let late = now >= deadline;
-            let damaged = parsed
-                .stopped
-                .as_ref()
-                .is_some_and(|s| s.kind != ErrorKind::Timeout);
-            if late || damaged {
-                return Err(match parsed.stopped {
-                    Some(s) => err("fast sync read", Some(s.id), s.kind, s.detail),
-                    None => err("fast sync read", None, ErrorKind::Timeout, "no reply"),
-                });
+            if now >= deadline || stopped.kind != ErrorKind::Timeout {
+                return Err(saw(
+                    "fast sync read",
+                    Some(stopped.id),
+                    stopped.kind,
+                    What::FastSync(stopped.reason),
+                ));
             }
             // dynamixel2 owns the port's timeout setting: wait here instead.
             if !readable_within(port, deadline - now) {

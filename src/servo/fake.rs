@@ -2,7 +2,9 @@
 //! checked against the next expectation, answered as scripted (errors
 //! included), and [`FakeBus::done`] says whether every expectation was met.
 
-use super::bus::{Broadcast, BusError, ErrorKind, PingInfo, ServoBus, Status};
+use super::bus::{
+    sync_write_fits, Broadcast, BusError, ErrorKind, PingInfo, ServoBus, Status, SyncReplies,
+};
 use std::collections::VecDeque;
 use std::fmt;
 
@@ -181,6 +183,20 @@ impl FakeBus {
         }
     }
 
+    /// Puts a scripted sync read's data into `out`, one entry per id.
+    fn fill((answer, alert): (Answer, bool), ids: &[u8], out: &mut SyncReplies) -> Option<()> {
+        out.clear();
+        match answer {
+            Answer::SyncData(d) if d.len() == ids.len() => {
+                for (&id, data) in ids.iter().zip(&d) {
+                    out.push(id, alert, data);
+                }
+                Some(())
+            }
+            _ => None,
+        }
+    }
+
     fn mismatch(call: Call) -> FakeError {
         FakeError::Unexpected {
             got: call,
@@ -232,9 +248,18 @@ impl ServoBus for FakeBus {
         &mut self,
         address: u16,
         length: u16,
-        writes: &[(u8, Vec<u8>)],
+        ids: &[u8],
+        data: &[u8],
     ) -> Result<(), FakeError> {
-        self.next(Call::SyncWrite(address, length, writes.to_vec()))
+        if !sync_write_fits(ids, length, data) || length == 0 {
+            return Err(FakeError::Scripted(ErrorKind::Request));
+        }
+        let writes = ids
+            .iter()
+            .zip(data.chunks_exact(usize::from(length)))
+            .map(|(&id, d)| (id, d.to_vec()))
+            .collect();
+        self.next(Call::SyncWrite(address, length, writes))
             .map(|_| ())
     }
 
@@ -243,19 +268,11 @@ impl ServoBus for FakeBus {
         ids: &[u8],
         address: u16,
         length: u16,
-    ) -> Result<Vec<Status<Vec<u8>>>, FakeError> {
-        match self.next(Call::SyncRead(ids.to_vec(), address, length))? {
-            (Answer::SyncData(d), alert) if d.len() == ids.len() => Ok(ids
-                .iter()
-                .zip(d)
-                .map(|(&id, data)| Status { id, alert, data })
-                .collect()),
-            _ => Err(FakeBus::mismatch(Call::SyncRead(
-                ids.to_vec(),
-                address,
-                length,
-            ))),
-        }
+        out: &mut SyncReplies,
+    ) -> Result<(), FakeError> {
+        let call = Call::SyncRead(ids.to_vec(), address, length);
+        let answer = self.next(call.clone())?;
+        FakeBus::fill(answer, ids, out).ok_or(FakeBus::mismatch(call))
     }
 
     fn fast_sync_read(
@@ -263,16 +280,11 @@ impl ServoBus for FakeBus {
         ids: &[u8],
         address: u16,
         length: u16,
-    ) -> Result<Vec<Status<Vec<u8>>>, FakeError> {
-        let call = || Call::FastSyncRead(ids.to_vec(), address, length);
-        match self.next(call())? {
-            (Answer::SyncData(d), alert) if d.len() == ids.len() => Ok(ids
-                .iter()
-                .zip(d)
-                .map(|(&id, data)| Status { id, alert, data })
-                .collect()),
-            _ => Err(FakeBus::mismatch(call())),
-        }
+        out: &mut SyncReplies,
+    ) -> Result<(), FakeError> {
+        let call = Call::FastSyncRead(ids.to_vec(), address, length);
+        let answer = self.next(call.clone())?;
+        FakeBus::fill(answer, ids, out).ok_or(FakeBus::mismatch(call))
     }
 
     fn reboot(&mut self, id: u8) -> Result<Status<()>, FakeError> {

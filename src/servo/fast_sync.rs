@@ -11,7 +11,7 @@
 //! packet there; the blocks before it still carry valid CRCs, so what came
 //! is kept and the silent servo named.
 
-use super::bus::{ErrorKind, Status};
+use super::bus::{ErrorKind, SyncReplies};
 
 /// The instruction code.
 pub const INSTRUCTION: u8 = 0x8A;
@@ -29,34 +29,64 @@ fn block_bytes(length: u16) -> usize {
     usize::from(length) + 4
 }
 
-/// The request's parameters: address, length, the ids.
-pub fn request_params(address: u16, length: u16, ids: &[u8]) -> Vec<u8> {
-    let mut p = Vec::with_capacity(4 + ids.len());
-    p.extend_from_slice(&address.to_le_bytes());
-    p.extend_from_slice(&length.to_le_bytes());
-    p.extend_from_slice(ids);
-    p
+/// The request's parameter count.
+pub fn request_len(ids: &[u8]) -> usize {
+    4 + ids.len()
+}
+
+/// Writes the request's parameters (address, length, the ids) into `buf`,
+/// which is [`request_len`] bytes.
+pub fn encode_request(address: u16, length: u16, ids: &[u8], buf: &mut [u8]) {
+    buf[0..2].copy_from_slice(&address.to_le_bytes());
+    buf[2..4].copy_from_slice(&length.to_le_bytes());
+    buf[4..].copy_from_slice(ids);
+}
+
+/// What was wrong with a reply, where it stopped being read.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum StopReason {
+    /// No status packet (yet).
+    NoReply,
+    /// The packet ended inside its header.
+    CutInHeader,
+    /// A packet, but not the status packet of this Fast Sync Read.
+    NotThisPacket,
+    /// The packet ended before this servo's block.
+    PacketEnded,
+    /// This servo's block has a wrong CRC.
+    WrongCrc,
+    /// Another servo's block stood in this one's place.
+    WrongId(u8),
+    /// The servo's block carries an error number.
+    Motor(u8),
+}
+
+impl std::fmt::Display for StopReason {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            StopReason::NoReply => f.write_str("no reply"),
+            StopReason::CutInHeader => f.write_str("the reply was cut short in its header"),
+            StopReason::NotThisPacket => {
+                f.write_str("not the status packet of this Fast Sync Read")
+            }
+            StopReason::PacketEnded => f.write_str("no reply (the packet ended before its part)"),
+            StopReason::WrongCrc => f.write_str("a wrong CRC"),
+            StopReason::WrongId(other) => write!(f, "servo {other} answered in its place"),
+            StopReason::Motor(code) => write!(f, "the servo reported error 0x{code:02X}"),
+        }
+    }
 }
 
 /// Why a reply stopped being read.
-#[derive(Debug, Clone, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Stopped {
     /// The first servo not read.
     pub id: u8,
-    /// Timeout (its block never came) or Corrupted (it came damaged).
+    /// Timeout (its block never came), Corrupted (it came damaged) or the
+    /// servo's error number.
     pub kind: ErrorKind,
     /// What was wrong.
-    pub detail: String,
-}
-
-/// What a reply held: the servos read (in order), and why the rest were
-/// not, if any were not.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct Parsed {
-    /// One status per servo read, error bits in `alert`.
-    pub replies: Vec<Status<Vec<u8>>>,
-    /// `None` when every servo asked was read.
-    pub stopped: Option<Stopped>,
+    pub reason: StopReason,
 }
 
 /// The CRC-16 of Protocol 2.0 (polynomial 0x8005, as the e-Manual gives).
@@ -75,82 +105,50 @@ fn crc16(bytes: &[u8]) -> u16 {
 }
 
 /// Parses what arrived for a Fast Sync Read of `length` bytes from `ids`
-/// (anything before the header is skipped).
-pub fn parse(bytes: &[u8], ids: &[u8], length: u16) -> Parsed {
-    let stop = |i: usize, kind, detail: &str| Parsed {
-        replies: Vec::new(),
-        stopped: ids.get(i).map(|&id| Stopped {
-            id,
-            kind,
-            detail: detail.to_string(),
-        }),
-    };
+/// (anything before the header is skipped) into `out` (cleared first): the
+/// servos read, in order. Returns why the rest were not read, `None` when
+/// every servo asked was.
+pub fn parse(bytes: &[u8], ids: &[u8], length: u16, out: &mut SyncReplies) -> Option<Stopped> {
+    out.clear();
+    let stop = |i: usize, kind, reason| ids.get(i).map(|&id| Stopped { id, kind, reason });
     let Some(start) = bytes
         .windows(5)
         .position(|w| w == [0xFF, 0xFF, 0xFD, 0x00, 0xFE])
     else {
-        return stop(0, ErrorKind::Timeout, "no reply");
+        return stop(0, ErrorKind::Timeout, StopReason::NoReply);
     };
     let packet = &bytes[start..];
     if packet.len() < HEADER_BYTES {
-        return stop(
-            0,
-            ErrorKind::Timeout,
-            "the reply was cut short in its header",
-        );
+        return stop(0, ErrorKind::Timeout, StopReason::CutInHeader);
     }
     let len_field = usize::from(u16::from_le_bytes([packet[5], packet[6]]));
     if packet[7] != 0x55 || len_field != 1 + ids.len() * block_bytes(length) {
-        return stop(
-            0,
-            ErrorKind::Corrupted,
-            "not the status packet of this Fast Sync Read",
-        );
+        return stop(0, ErrorKind::Corrupted, StopReason::NotThisPacket);
     }
-    let mut out = Parsed {
-        replies: Vec::with_capacity(ids.len()),
-        stopped: None,
-    };
     for (i, &id) in ids.iter().enumerate() {
         let at = HEADER_BYTES + i * block_bytes(length);
         let end = at + block_bytes(length);
         let Some(block) = packet.get(at..end) else {
-            out.stopped = Some(Stopped {
-                id,
-                kind: ErrorKind::Timeout,
-                detail: "no reply (the packet ended before its part)".into(),
-            });
-            return out;
+            return stop(i, ErrorKind::Timeout, StopReason::PacketEnded);
         };
         let crc = u16::from_le_bytes([block[block.len() - 2], block[block.len() - 1]]);
-        if crc != crc16(&packet[..end - 2]) || block[1] != id {
-            out.stopped = Some(Stopped {
-                id,
-                kind: ErrorKind::Corrupted,
-                detail: if block[1] != id {
-                    format!("servo {} answered in its place", block[1])
-                } else {
-                    "a wrong CRC".into()
-                },
-            });
-            return out;
+        if block[1] != id {
+            return stop(i, ErrorKind::Corrupted, StopReason::WrongId(block[1]));
+        }
+        if crc != crc16(&packet[..end - 2]) {
+            return stop(i, ErrorKind::Corrupted, StopReason::WrongCrc);
         }
         let error = block[0];
         if error & 0x7F != 0 {
-            out.stopped = Some(Stopped {
-                id,
-                kind: ErrorKind::Motor(error & 0x7F),
-                detail: format!("the servo reported error 0x{:02X}", error & 0x7F),
-            });
-            return out;
+            return stop(
+                i,
+                ErrorKind::Motor(error & 0x7F),
+                StopReason::Motor(error & 0x7F),
+            );
         }
-        out.replies.push(Status {
-            id,
-            alert: error & 0x80 != 0,
-            data: block[2..2 + usize::from(length)].to_vec(),
-        });
+        out.push(id, error & 0x80 != 0, &block[2..2 + usize::from(length)]);
     }
-    out
+    None
 }
 
 #[cfg(test)]
@@ -184,27 +182,30 @@ mod tests {
     #[test]
     fn a_whole_reply_gives_every_servo_in_order() {
         let bytes = reply(&[(3, 0, [1, 0, 0, 0]), (1, 0x80, [2, 0, 0, 0])], 2);
-        let p = parse(&bytes, &[3, 1], 4);
-        assert_eq!(p.stopped, None);
-        assert_eq!(p.replies.len(), 2);
-        assert_eq!((p.replies[1].id, p.replies[1].alert), (1, true));
-        assert_eq!(p.replies[1].data, vec![2, 0, 0, 0]);
+        let mut out = SyncReplies::new();
+        assert_eq!(parse(&bytes, &[3, 1], 4, &mut out), None);
+        assert_eq!(out.len(), 2);
+        let second = out.get(1).unwrap_or_else(|| panic!("no second reply"));
+        assert_eq!((second.id, second.alert), (1, true));
+        assert_eq!(second.data, [2, 0, 0, 0]);
         assert_eq!(wire_bytes(2, 4), (16, bytes.len()));
     }
 
     #[test]
     fn a_cut_reply_keeps_what_came_and_names_the_first_missing() {
         let bytes = reply(&[(1, 0, [9, 0, 0, 0])], 3);
-        let p = parse(&bytes, &[1, 2, 3], 4);
-        assert_eq!(p.replies.len(), 1);
-        let stopped = p.stopped.unwrap_or_else(|| panic!("not stopped"));
+        let mut out = SyncReplies::new();
+        let stopped = parse(&bytes, &[1, 2, 3], 4, &mut out);
+        assert_eq!(out.len(), 1);
+        let stopped = stopped.unwrap_or_else(|| panic!("not stopped"));
         assert_eq!((stopped.id, stopped.kind), (2, ErrorKind::Timeout));
+        assert_eq!(stopped.reason, StopReason::PacketEnded);
         // Half a block: the same.
-        let p = parse(&bytes[..bytes.len() - 3], &[1, 2, 3], 4);
-        assert_eq!(p.stopped.map(|s| s.id), Some(1));
+        let stopped = parse(&bytes[..bytes.len() - 3], &[1, 2, 3], 4, &mut out);
+        assert_eq!(stopped.map(|s| s.id), Some(1));
         assert_eq!(
-            parse(&[], &[1], 4).stopped.map(|s| s.kind),
-            Some(ErrorKind::Timeout)
+            parse(&[], &[1], 4, &mut out).map(|s| (s.kind, s.reason)),
+            Some((ErrorKind::Timeout, StopReason::NoReply))
         );
     }
 
@@ -212,15 +213,17 @@ mod tests {
     fn a_damaged_block_is_corrupted_and_later_ones_are_not_trusted() {
         let mut bytes = reply(&[(1, 0, [9, 0, 0, 0]), (2, 0, [8, 0, 0, 0])], 2);
         bytes[8 + 8 + 3] ^= 0xFF;
-        let p = parse(&bytes, &[1, 2], 4);
-        assert_eq!(p.replies.len(), 1);
+        let mut out = SyncReplies::new();
+        let stopped = parse(&bytes, &[1, 2], 4, &mut out);
+        assert_eq!(out.len(), 1);
         assert_eq!(
-            p.stopped.map(|s| (s.id, s.kind)),
-            Some((2, ErrorKind::Corrupted))
+            stopped.map(|s| (s.id, s.kind, s.reason)),
+            Some((2, ErrorKind::Corrupted, StopReason::WrongCrc))
         );
         // Garbage before the header is skipped.
         let mut noisy = vec![0x00, 0x13];
         noisy.extend(reply(&[(1, 0, [9, 0, 0, 0])], 1));
-        assert_eq!(parse(&noisy, &[1], 4).replies.len(), 1);
+        assert_eq!(parse(&noisy, &[1], 4, &mut out), None);
+        assert_eq!(out.len(), 1);
     }
 }

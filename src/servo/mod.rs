@@ -23,8 +23,11 @@ pub use arm::{
     Arm, ArmError, ArmOptions, ArmServo, CommandReport, Halt, HardwareFault, ServoStatus,
     WaitOutcome, WrittenLimits, HEALTH_CHECK_PERIOD,
 };
-pub use bus::{motor_error_name, Broadcast, BusError, ErrorKind, PingInfo, ServoBus, Status};
-pub use dxl::{DxlError, Dynamixel2Bus};
+pub use bus::{
+    motor_error_name, sync_write_fits, Broadcast, BusError, ErrorKind, PingInfo, ServoBus, Status,
+    SyncReplies,
+};
+pub use dxl::{DxlError, Dynamixel2Bus, What};
 pub use fake::{Answer, Call, Expect, FakeBus, FakeError};
 pub use mode::OperatingMode;
 pub use model::ServoModel;

@@ -75,7 +75,15 @@ impl Register {
     /// `value` as the item's bytes, little-endian, `size` long (the low
     /// bytes of its two's complement: callers clamp to the item's range).
     pub fn encode(&self, value: i64) -> Vec<u8> {
-        value.to_le_bytes()[..usize::from(self.size)].to_vec()
+        let mut out = Vec::with_capacity(usize::from(self.size));
+        self.encode_into(value, &mut out);
+        out
+    }
+
+    /// [`Register::encode`], appended to `out` (no allocation once `out`
+    /// has room).
+    pub fn encode_into(&self, value: i64, out: &mut Vec<u8>) {
+        out.extend_from_slice(&value.to_le_bytes()[..usize::from(self.size).min(8)]);
     }
 }
 

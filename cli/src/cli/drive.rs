@@ -3,15 +3,15 @@
 
 use super::connect::{self, Target};
 use super::exit::{self, BadInput, Outcome};
+use super::report::{self, ByName, GoalOut, LineError, PoseOut, ReachOut, WaitOut};
 use super::table::{Align, Table};
 use super::{input, parse, signals};
 use armctl::config::ArmConfig;
 use armctl::ik::{Goal, Options, Solution, SolverKind};
-use armctl::servo::{Arm, CommandReport, Dynamixel2Bus, WaitOutcome, HEALTH_CHECK_PERIOD};
+use armctl::servo::{Arm, Dynamixel2Bus, WaitOutcome, HEALTH_CHECK_PERIOD};
 use armctl::skeleton::Pose;
 use armctl::units::{m_to_mm, rad_to_deg};
 use glam::DVec3;
-use serde_json::{json, Map, Value};
 use std::io::Write;
 use std::process::ExitCode;
 use std::sync::atomic::AtomicBool;
@@ -111,63 +111,7 @@ fn stopped_by_signal() -> ExitCode {
     exit::Exit::Interrupted.into()
 }
 
-fn goals_json(config: &ArmConfig, report: &CommandReport) -> Value {
-    let sk = &config.skeleton;
-    let mut per_dof = Map::new();
-    for (s, g) in &report.goals {
-        per_dof.insert(
-            sk.dof(s.dof).name.clone(),
-            json!({
-                "servo": s.spec.id,
-                "goal_ticks": g.ticks,
-                "goal_deg": rad_to_deg(g.sent_rad),
-                "clamped": g.clamped,
-            }),
-        );
-    }
-    Value::Object(per_dof)
-}
-
-fn solution_json(
-    config: &ArmConfig,
-    target: DVec3,
-    aim: bool,
-    sol: &Solution,
-    micros: f64,
-) -> Map<String, Value> {
-    let sk = &config.skeleton;
-    let mut angles = Map::new();
-    for (d, &a) in sk.dofs().iter().zip(sol.pose.angles_rad()) {
-        angles.insert(d.name.clone(), json!(rad_to_deg(a)));
-    }
-    let mut o = Map::new();
-    o.insert("target".into(), json!(target.to_array()));
-    o.insert("goal".into(), json!(if aim { "aim" } else { "reach" }));
-    o.insert("reached".into(), json!(sol.reached));
-    o.insert("error_mm".into(), json!(m_to_mm(sol.error_m)));
-    if let Some(a) = sol.aim_error_rad {
-        o.insert("aim_error_deg".into(), json!(rad_to_deg(a)));
-    }
-    o.insert("passes".into(), json!(sol.passes));
-    o.insert("tmp_root".into(), json!(sk.joint(sol.tmp_root).name));
-    o.insert("angles_deg".into(), Value::Object(angles));
-    o.insert(
-        "at_limit".into(),
-        json!(sol
-            .at_limit
-            .iter()
-            .map(|&d| sk.dof(d).name.clone())
-            .collect::<Vec<_>>()),
-    );
-    o.insert("micros".into(), json!(micros));
-    o
-}
-
-fn print_goals(
-    out: &mut dyn Write,
-    config: &ArmConfig,
-    report: &CommandReport,
-) -> std::io::Result<()> {
+fn print_goals(out: &mut dyn Write, goals: &ByName<GoalOut>) -> std::io::Result<()> {
     let mut t = Table::new(&[
         ("DOF", Align::Left),
         ("goal°", Align::Right),
@@ -175,12 +119,12 @@ fn print_goals(
         ("ticks", Align::Right),
         ("", Align::Left),
     ]);
-    for (s, g) in &report.goals {
+    for (dof, g) in &goals.0 {
         t.row(vec![
-            config.skeleton.dof(s.dof).name.clone(),
-            format!("{:.3}", rad_to_deg(g.sent_rad)),
-            s.spec.id.to_string(),
-            g.ticks.to_string(),
+            dof.clone(),
+            format!("{:.3}", g.goal_deg),
+            g.servo.to_string(),
+            g.goal_ticks.to_string(),
             if g.clamped {
                 "clamped".to_string()
             } else {
@@ -253,13 +197,13 @@ fn outcome_name(outcome: WaitOutcome) -> &'static str {
     }
 }
 
-fn wait_json(m: &Measured) -> Value {
-    json!({
-        "outcome": outcome_name(m.outcome),
-        "measured_effector": m.effector.to_array(),
-        "measured_error_mm": m_to_mm(m.error_m),
-        "resolution_mm": m_to_mm(m.resolution_m),
-    })
+fn wait_out(m: &Measured) -> WaitOut {
+    WaitOut {
+        outcome: outcome_name(m.outcome),
+        measured_effector: m.effector.to_array(),
+        measured_error_mm: m_to_mm(m.error_m),
+        resolution_mm: m_to_mm(m.resolution_m),
+    }
 }
 
 /// `reach` (or `point` when `aim`).
@@ -343,7 +287,8 @@ struct Sent {
     goal: Goal,
     solution: Solution,
     micros: f64,
-    report: CommandReport,
+    /// The goals sent, by DOF.
+    servos: ByName<GoalOut>,
 }
 
 impl Reacher<'_> {
@@ -360,8 +305,8 @@ impl Reacher<'_> {
             .solver
             .solve(self.chain, goal, &self.current, &self.options)?;
         let micros = t0.elapsed().as_secs_f64() * 1e6;
-        let report = match arm.command(&solution.pose) {
-            Ok(r) => r,
+        let servos = match arm.command(&solution.pose) {
+            Ok(r) => report::goals(self.config, &r),
             Err(e) => return Err(arm.halt_for(e).into()),
         };
         self.outcome.not_reached |= !solution.reached;
@@ -369,7 +314,7 @@ impl Reacher<'_> {
             goal,
             solution,
             micros,
-            report,
+            servos,
         })
     }
 
@@ -383,19 +328,23 @@ impl Reacher<'_> {
     ) -> anyhow::Result<()> {
         let (config, sol, t) = (self.config, &sent.solution, sent.goal.target());
         if self.json_out {
-            let mut o = solution_json(config, t, self.aim, sol, sent.micros);
-            if let Some(n) = line {
-                o.insert("line".into(), json!(n));
-            }
-            o.insert("servos".into(), goals_json(config, &sent.report));
-            if let Some(m) = measured {
-                o.insert(
-                    "reached".into(),
-                    json!(sol.reached && m.reached(self.options.tolerance_m)),
-                );
-                o.insert("wait".into(), wait_json(m));
-            }
-            writeln!(out, "{}", Value::Object(o))?;
+            let line_out = ReachOut {
+                target: t.to_array(),
+                goal: report::goal_name(self.aim),
+                reached: sol.reached
+                    && measured.is_none_or(|m| m.reached(self.options.tolerance_m)),
+                error_mm: m_to_mm(sol.error_m),
+                aim_error_deg: sol.aim_error_rad.map(rad_to_deg),
+                passes: sol.passes,
+                tmp_root: config.skeleton.joint(sol.tmp_root).name.clone(),
+                angles_deg: report::angles_deg(config, sol),
+                at_limit: report::at_limit(config, sol),
+                micros: sent.micros,
+                line,
+                servos: sent.servos.clone(),
+                wait: measured.map(wait_out),
+            };
+            report::json_line(out, &line_out)?;
         } else {
             let prefix = line.map_or_else(String::new, |n| format!("line {n}: "));
             writeln!(
@@ -409,7 +358,7 @@ impl Reacher<'_> {
                 config.skeleton.joint(sol.tmp_root).name
             )?;
             if line.is_none() {
-                print_goals(out, config, &sent.report)?;
+                print_goals(out, &sent.servos)?;
             }
             if let Some(m) = measured {
                 writeln!(
@@ -515,7 +464,7 @@ impl Reacher<'_> {
                     self.outcome.bad_input = true;
                     eprintln!("error: line {n}: {e}; nothing sent");
                     if self.json_out {
-                        writeln!(out, "{}", json!({"line": n, "error": e}))?;
+                        report::json_line(out, &LineError { line: n, error: &e })?;
                     }
                 }
             }
@@ -561,8 +510,8 @@ pub(crate) fn run_pose(
     }
     let present = arm.read_pose(&config.skeleton.home_pose())?;
     arm.set_torque(true, None)?;
-    let report = match arm.command(&pose) {
-        Ok(r) => r,
+    let servos = match arm.command(&pose) {
+        Ok(r) => report::goals(config, &r),
         Err(e) => return Err(arm.halt_for(e).into()),
     };
     if let Some(path) = &args.svg {
@@ -581,14 +530,13 @@ pub(crate) fn run_pose(
         None
     };
     if json_out {
-        let mut o = Map::new();
-        o.insert("servos".into(), goals_json(config, &report));
-        if let Some(m) = measured {
-            o.insert("outcome".into(), json!(format!("{m:?}").to_lowercase()));
-        }
-        writeln!(out, "{}", Value::Object(o))?;
+        let pose_out = PoseOut {
+            outcome: measured.map(|m| format!("{m:?}").to_lowercase()),
+            servos,
+        };
+        report::json_line(out, &pose_out)?;
     } else {
-        print_goals(out, config, &report)?;
+        print_goals(out, &servos)?;
         if let Some(m) = measured {
             writeln!(out, "after the move: {m:?}")?;
         }

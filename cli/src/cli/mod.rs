@@ -13,6 +13,7 @@ mod input;
 mod parse;
 mod ports;
 mod render;
+mod report;
 mod scan;
 mod servos;
 mod setup;

@@ -7,7 +7,6 @@ use armctl::config::ArmConfig;
 use armctl::servo::registers::hardware_error_names;
 use armctl::units::rad_to_deg;
 use clap::ValueEnum;
-use serde_json::json;
 use std::io::Write;
 use std::process::ExitCode;
 
@@ -45,27 +44,10 @@ pub(crate) fn status(
     let (mut arm, _sim) = connect::arm(config, target)?;
     let rows = arm.status()?;
     if json_out {
-        let servos: Vec<_> = rows
-            .iter()
-            .map(|r| {
-                json!({
-                    "id": r.servo.spec.id,
-                    "dof": r.servo.dof_name,
-                    "model": r.servo.spec.model.name(),
-                    "position_deg": rad_to_deg(r.position_rad),
-                    "position_ticks": r.position_ticks,
-                    "velocity": r.velocity,
-                    "load": r.load,
-                    "voltage_v": r.voltage_v,
-                    "temperature_c": r.temperature_c,
-                    "hardware_error": r.hardware_error,
-                    "hardware_error_names": hardware_error_names(r.hardware_error),
-                    "torque": r.torque_on,
-                    "moving": r.moving,
-                })
-            })
-            .collect();
-        writeln!(out, "{}", json!({ "servos": servos }))?;
+        let report = super::report::StatusReport {
+            servos: rows.iter().map(super::report::StatusOut::of).collect(),
+        };
+        super::report::json_line(out, &report)?;
         return Ok(ExitCode::SUCCESS);
     }
     let mut t = Table::new(&[

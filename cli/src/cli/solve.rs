@@ -2,6 +2,7 @@
 
 use super::exit::Outcome;
 use super::parse::{self, fmt_deg};
+use super::report::{self, LineError, SolveOut};
 use super::table::{Align, Table};
 use armctl::config::ArmConfig;
 use armctl::ik::{Chain, Goal, Options, Solution, SolverKind};
@@ -9,7 +10,6 @@ use armctl::skeleton::Pose;
 use armctl::units::{m_to_mm, mm_to_m, rad_to_deg};
 use clap::ValueEnum;
 use glam::DVec3;
-use serde_json::{json, Map, Value};
 use std::io::Write;
 use std::process::ExitCode;
 use std::time::Instant;
@@ -101,45 +101,16 @@ impl Context<'_> {
         })
     }
 
-    fn json(&self, s: &Solved, line: Option<usize>) -> Value {
-        let sk = &self.config.skeleton;
-        let mut angles = Map::new();
-        for (d, &a) in sk.dofs().iter().zip(s.solution.pose.angles_rad()) {
-            angles.insert(d.name.clone(), json!(rad_to_deg(a)));
-        }
-        let at_limit: Vec<&str> = s
-            .solution
-            .at_limit
-            .iter()
-            .map(|&d| sk.dof(d).name.as_str())
-            .collect();
-        let mut o = Map::new();
-        if let Some(n) = line {
-            o.insert("line".into(), json!(n));
-        }
-        o.insert("target".into(), json!(s.target.to_array()));
-        o.insert(
-            "goal".into(),
-            json!(if self.goal_aim { "aim" } else { "reach" }),
-        );
-        o.insert("solver".into(), json!(self.solver_name));
-        o.insert("reached".into(), json!(s.solution.reached));
-        o.insert("error_mm".into(), json!(m_to_mm(s.solution.error_m)));
-        if let Some(a) = s.solution.aim_error_rad {
-            o.insert("aim_error_deg".into(), json!(rad_to_deg(a)));
-        }
-        o.insert("passes".into(), json!(s.solution.passes));
-        o.insert(
-            "polish_iterations".into(),
-            json!(s.solution.polish_iterations),
-        );
-        o.insert("restarts".into(), json!(s.solution.restarts));
-        o.insert("tmp_root".into(), json!(sk.joint(s.solution.tmp_root).name));
-        o.insert("angles_deg".into(), Value::Object(angles));
-        o.insert("at_limit".into(), json!(at_limit));
-        o.insert("effector".into(), json!(s.solution.effector_m.to_array()));
-        o.insert("micros".into(), json!(s.micros));
-        Value::Object(o)
+    fn json(&self, s: &Solved, line: Option<usize>) -> SolveOut {
+        SolveOut::new(
+            self.config,
+            s.target,
+            self.goal_aim,
+            self.solver_name,
+            &s.solution,
+            s.micros,
+            line,
+        )
     }
 
     fn print_one(&self, s: &Solved, out: &mut dyn Write) -> std::io::Result<()> {
@@ -307,7 +278,7 @@ pub(crate) fn run(
             )?;
         }
         if json_out {
-            writeln!(out, "{}", ctx.json(&solved, None))?;
+            report::json_line(out, &ctx.json(&solved, None))?;
         } else {
             ctx.print_one(&solved, out)?;
         }
@@ -337,14 +308,14 @@ pub(crate) fn run(
                 outcome.bad_input = true;
                 eprintln!("error: line {n}: {e}");
                 if json_out {
-                    writeln!(out, "{}", json!({"line": n, "error": e}))?;
+                    report::json_line(out, &LineError { line: n, error: &e })?;
                 }
             }
             Ok(target) => {
                 let solved = ctx.solve(target, &start)?;
                 outcome.not_reached |= !solved.solution.reached;
                 if json_out {
-                    writeln!(out, "{}", ctx.json(&solved, Some(n)))?;
+                    report::json_line(out, &ctx.json(&solved, Some(n)))?;
                 } else {
                     writeln!(
                         out,

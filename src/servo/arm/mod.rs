@@ -2,7 +2,7 @@
 //! motion profiles), command goals in one Sync Write, read positions in one
 //! Sync Read, and watch for faults.
 
-use super::bus::{BusError, ErrorKind, ServoBus};
+use super::bus::{BusError, ErrorKind, ServoBus, SyncReplies};
 use super::limits::{clamp_goal, ClampedGoal};
 use super::registers::{hardware_error_names, Register};
 use super::table::{ControlTable, X_SERIES};
@@ -40,6 +40,18 @@ pub struct ArmOptions {
     pub profile_velocity: u32,
     /// Profile Acceleration written to every servo, 214.577 rev/min² units.
     pub profile_acceleration: u32,
+}
+
+impl Default for ArmOptions {
+    /// What a config that says nothing gets: 2 retries, Profile Velocity
+    /// 66 (≈ 90 °/s) and Profile Acceleration 17 (≈ 360 °/s²).
+    fn default() -> ArmOptions {
+        ArmOptions {
+            retries: 2,
+            profile_velocity: 66,
+            profile_acceleration: 17,
+        }
+    }
 }
 
 /// A servo with a hardware error.
@@ -269,11 +281,29 @@ impl ArmError {
     }
 }
 
-/// What one command sent.
-#[derive(Debug, Clone, PartialEq)]
-pub struct CommandReport {
-    /// Per servo, in arm order: the servo and its goal.
-    pub goals: Vec<(ArmServo, ClampedGoal)>,
+/// What one command sent: per servo, in arm order, the servo and its goal.
+/// Borrowed from the arm, so commanding allocates nothing.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CommandReport<'a> {
+    servos: &'a [ArmServo],
+    goals: &'a [ClampedGoal],
+}
+
+impl<'a> CommandReport<'a> {
+    /// The goals, in arm order.
+    pub fn goals(&self) -> &'a [ClampedGoal] {
+        self.goals
+    }
+
+    /// Each servo with its goal, in arm order.
+    pub fn iter(&self) -> impl ExactSizeIterator<Item = (&'a ArmServo, &'a ClampedGoal)> + 'a {
+        self.servos.iter().zip(self.goals)
+    }
+
+    /// Whether any goal was changed by a limit.
+    pub fn any_clamped(&self) -> bool {
+        self.goals.iter().any(|g| g.clamped)
+    }
 }
 
 /// A servo's state, as `status` shows it.
@@ -351,6 +381,16 @@ pub struct Arm<B: ServoBus> {
     firmware: Vec<u8>,
     /// Whether multi-servo reads go as one Fast Sync Read.
     fast: bool,
+    /// The servos' ids, in arm order.
+    ids: Vec<u8>,
+    /// Scratch kept between calls so a control cycle allocates nothing:
+    /// the last goals sent, the bytes of a Sync Write, the replies of a
+    /// Sync Read.
+    goals: Vec<ClampedGoal>,
+    wire: Vec<u8>,
+    replies: SyncReplies,
+    /// The last health check's findings, per servo read.
+    health: Vec<watch::Health>,
 }
 
 impl<B: ServoBus> Arm<B> {
@@ -360,16 +400,41 @@ impl<B: ServoBus> Arm<B> {
         // Every model known is of the X series; a family of its own would
         // bring its table.
         let table = servos.first().map_or(&X_SERIES, |s| s.spec.model.table());
+        Arm::new(bus, servos, table).with_options(options)
+    }
+
+    /// The arm of these servos (`ArmConfig::arm_servos`) on a bus, speaking
+    /// their family's control table, with [`ArmOptions::default`]; nothing
+    /// is sent. [`Arm::connect`] does this and then checks and sets up the
+    /// servos.
+    pub fn new(bus: B, servos: Vec<ArmServo>, table: &'static ControlTable) -> Arm<B> {
+        let n = servos.len();
         Arm {
             bus,
             table,
-            holding: vec![false; servos.len()],
-            firmware: vec![0; servos.len()],
+            holding: vec![false; n],
+            firmware: vec![0; n],
             fast: false,
+            ids: servos.iter().map(|s| s.spec.id).collect(),
+            goals: Vec::with_capacity(n),
+            wire: Vec::with_capacity(n * 8),
+            replies: SyncReplies::with_capacity(n, 8),
+            health: Vec::with_capacity(n),
             servos,
-            options,
+            options: ArmOptions::default(),
             faults: Vec::new(),
         }
+    }
+
+    /// The same arm, driven with `options`.
+    pub fn with_options(mut self, options: ArmOptions) -> Arm<B> {
+        self.options = options;
+        self
+    }
+
+    /// The servos' control table.
+    pub fn table(&self) -> &'static ControlTable {
+        self.table
     }
 
     /// Checks every configured servo answers and is the configured model,
@@ -444,12 +509,19 @@ impl<B: ServoBus> Arm<B> {
 
     /// One Sync Read of `item` from every servo, decoded, in arm order.
     fn sync_read_item(&mut self, op: &str, item: Register) -> Result<Vec<i64>, ArmError> {
-        let ids = self.ids();
-        let replies = self.sync_read_of(op, &ids, item.address, item.size)?;
-        replies
+        self.read_all(op, item.address, item.size)?;
+        self.replies
             .iter()
-            .map(|r| decoded(item, r.id, &r.data))
+            .map(|r| decoded(item, r.id, r.data))
             .collect()
+    }
+
+    /// One multi-servo read of every servo (see [`Arm::sync_read_of`]).
+    fn read_all(&mut self, op: &str, address: u16, length: u16) -> Result<(), ArmError> {
+        let ids = std::mem::take(&mut self.ids);
+        let read = self.sync_read_of(op, &ids, address, length);
+        self.ids = ids;
+        read
     }
 
     /// Each servo's Homing Offset, ticks (one read per servo).
@@ -532,7 +604,7 @@ impl<B: ServoBus> Arm<B> {
     }
 
     fn ids(&self) -> Vec<u8> {
-        self.servos.iter().map(|s| s.spec.id).collect()
+        self.ids.clone()
     }
 
     /// Runs `op`, trying again on timeouts and corrupted replies.
@@ -595,18 +667,40 @@ impl<B: ServoBus> Arm<B> {
 
     /// One multi-servo read of `length` bytes at `address`: a Fast Sync
     /// Read where every servo supports it, a Sync Read otherwise.
+    /// The replies go to the arm's buffer (`self.replies`), so this
+    /// allocates nothing once the buffer has grown.
     pub(super) fn sync_read_of(
         &mut self,
         op: &str,
         ids: &[u8],
         address: u16,
         length: u16,
-    ) -> Result<Vec<super::Status<Vec<u8>>>, ArmError> {
-        if self.fast {
-            self.retry(op, None, |b| b.fast_sync_read(ids, address, length))
+    ) -> Result<(), ArmError> {
+        let mut out = std::mem::take(&mut self.replies);
+        let read = if self.fast {
+            self.retry(op, None, |b| {
+                b.fast_sync_read(ids, address, length, &mut out)
+            })
         } else {
-            self.retry(op, None, |b| b.sync_read(ids, address, length))
-        }
+            self.retry(op, None, |b| b.sync_read(ids, address, length, &mut out))
+        };
+        self.replies = out;
+        read
+    }
+
+    /// One Sync Write of `item` to every servo, the value of each from
+    /// `value(servo index)`, encoded in the arm's buffer.
+    fn sync_write_all(
+        &mut self,
+        op: &str,
+        address: u16,
+        length: u16,
+        ids: &[u8],
+    ) -> Result<(), ArmError> {
+        let wire = std::mem::take(&mut self.wire);
+        let sent = self.retry(op, None, |b| b.sync_write(address, length, ids, &wire));
+        self.wire = wire;
+        sent
     }
 
     /// Reads Hardware Error Status of every servo (one Sync Read).
@@ -744,28 +838,35 @@ impl<B: ServoBus> Arm<B> {
                 .encode(i64::from(self.options.profile_velocity)),
         );
         let (address, length) = t.profile_block();
-        let writes: Vec<(u8, Vec<u8>)> = self
-            .ids()
-            .into_iter()
-            .map(|id| (id, data.clone()))
-            .collect();
-        self.retry("sync write of the motion profile", None, |b| {
-            b.sync_write(address, length, &writes)
-        })
+        self.wire.clear();
+        for _ in 0..self.servos.len() {
+            self.wire.extend_from_slice(&data);
+        }
+        let ids = self.ids();
+        self.sync_write_all("sync write of the motion profile", address, length, &ids)
     }
 
     /// Present positions as a pose (one Sync Read); DOFs without a servo
     /// keep their value in `base`.
     pub fn read_pose(&mut self, base: &Pose) -> Result<Pose, ArmError> {
-        let present = self.present_ticks()?;
         let mut pose = base.clone();
-        for (s, ticks) in self.servos.iter().zip(present) {
+        self.read_pose_into(&mut pose)?;
+        Ok(pose)
+    }
+
+    /// [`Arm::read_pose`] into `pose`: the servos' DOFs are overwritten,
+    /// the others kept. Allocates nothing (a control cycle's read).
+    pub fn read_pose_into(&mut self, pose: &mut Pose) -> Result<(), ArmError> {
+        let item = self.table.present_position;
+        self.read_all("sync read of Present Position", item.address, item.size)?;
+        for (s, r) in self.servos.iter().zip(self.replies.iter()) {
+            let ticks = decoded(item, r.id, r.data)?;
             pose.set(
                 s.dof,
                 ticks_to_angle(ticks, s.spec.direction, s.spec.zero_offset_ticks),
             );
         }
-        Ok(pose)
+        Ok(())
     }
 
     /// Turns torque on or off on the servos with these ids (all if `None`).
@@ -796,13 +897,16 @@ impl<B: ServoBus> Arm<B> {
             }
         }
         let item = self.table.torque_enable;
-        let writes: Vec<(u8, Vec<u8>)> = chosen
-            .iter()
-            .map(|&id| (id, item.encode(i64::from(on))))
-            .collect();
-        self.retry("sync write of Torque Enable", None, |b| {
-            b.sync_write(item.address, item.size, &writes)
-        })?;
+        self.wire.clear();
+        for _ in &chosen {
+            item.encode_into(i64::from(on), &mut self.wire);
+        }
+        self.sync_write_all(
+            "sync write of Torque Enable",
+            item.address,
+            item.size,
+            &chosen,
+        )?;
         for (s, holding) in self.servos.iter().zip(&mut self.holding) {
             if chosen.contains(&s.spec.id) {
                 *holding = on;
@@ -816,31 +920,41 @@ impl<B: ServoBus> Arm<B> {
 
     /// Clamps every goal of `pose`, encodes it, and sends all in one Sync
     /// Write. Refuses while a servo reports a hardware error.
-    pub fn command(&mut self, pose: &Pose) -> Result<CommandReport, ArmError> {
+    /// Allocates nothing: the report borrows the arm's buffers.
+    pub fn command(&mut self, pose: &Pose) -> Result<CommandReport<'_>, ArmError> {
         if !self.faults.is_empty() {
             return Err(ArmError::Hardware(self.faults.clone()));
         }
-        let mut goals = Vec::with_capacity(self.servos.len());
+        let item = self.table.goal_position;
+        self.goals.clear();
+        self.wire.clear();
         for s in &self.servos {
             let angle = pose.get(s.dof);
-            let g =
-                clamp_goal(angle, s.joint_limits, &s.spec, s.limits_ticks).ok_or_else(|| {
-                    ArmError::BadGoal {
-                        dof: s.dof_name.clone(),
-                        angle_rad: angle,
-                    }
-                })?;
-            goals.push((s.clone(), g));
+            let Some(g) = clamp_goal(angle, s.joint_limits, &s.spec, s.limits_ticks) else {
+                self.goals.clear();
+                return Err(ArmError::BadGoal {
+                    dof: s.dof_name.clone(),
+                    angle_rad: angle,
+                });
+            };
+            item.encode_into(g.ticks, &mut self.wire);
+            self.goals.push(g);
         }
-        let item = self.table.goal_position;
-        let writes: Vec<(u8, Vec<u8>)> = goals
-            .iter()
-            .map(|(s, g)| (s.spec.id, item.encode(g.ticks)))
-            .collect();
-        self.retry("sync write of Goal Position", None, |b| {
-            b.sync_write(item.address, item.size, &writes)
-        })?;
-        Ok(CommandReport { goals })
+        let ids = std::mem::take(&mut self.ids);
+        let sent =
+            self.sync_write_all("sync write of Goal Position", item.address, item.size, &ids);
+        self.ids = ids;
+        sent?;
+        Ok(self.last_command())
+    }
+
+    /// The goals of the last [`Arm::command`] that was sent (empty before
+    /// the first).
+    pub fn last_command(&self) -> CommandReport<'_> {
+        CommandReport {
+            servos: &self.servos,
+            goals: &self.goals,
+        }
     }
 
     /// Reboots the servos with these ids (all if `None`) and clears the

@@ -32,7 +32,8 @@ pub struct Halt {
 
 /// One servo's health: its index in the arm, Torque Enable, Hardware Error
 /// Status.
-struct Health {
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Health {
     index: usize,
     torque_on: bool,
     hardware_error: u8,
@@ -60,56 +61,55 @@ impl<B: ServoBus> Arm<B> {
         e
     }
 
-    /// One Sync Read of the health block of the servos `ids`.
-    fn health_of(&mut self, ids: &[u8]) -> Result<Vec<Health>, ArmError> {
+    /// One Sync Read of the health block of the servos `ids`, into
+    /// `self.health`.
+    fn health_of(&mut self, ids: &[u8]) -> Result<(), ArmError> {
         let t = self.table;
         let (address, length) = t.health_block();
-        let replies = self
-            .sync_read_of(
-                "sync read of Torque Enable and Hardware Error Status",
-                ids,
-                address,
-                length,
-            )
-            .map_err(|e| self.as_missing(e))?;
-        replies
-            .iter()
-            .map(|r| {
-                let index = self.servos.iter().position(|s| s.spec.id == r.id).ok_or(
-                    ArmError::ShortReply {
+        if let Err(e) = self.sync_read_of(
+            "sync read of Torque Enable and Hardware Error Status",
+            ids,
+            address,
+            length,
+        ) {
+            return Err(self.as_missing(e));
+        }
+        self.health.clear();
+        for r in self.replies.iter() {
+            let index =
+                self.servos
+                    .iter()
+                    .position(|s| s.spec.id == r.id)
+                    .ok_or(ArmError::ShortReply {
                         id: r.id,
                         what: "health block (a servo that was not asked)",
                         expected: usize::from(length),
                         got: r.data.len(),
-                    },
-                )?;
-                Ok(Health {
-                    index,
-                    torque_on: super::decoded_in(t.torque_enable, r.id, address, &r.data)? != 0,
-                    hardware_error: super::decoded_in(
-                        t.hardware_error_status,
-                        r.id,
-                        address,
-                        &r.data,
-                    )? as u8,
-                })
-            })
-            .collect()
+                    })?;
+            self.health.push(Health {
+                index,
+                torque_on: super::decoded_in(t.torque_enable, r.id, address, r.data)? != 0,
+                hardware_error: super::decoded_in(t.hardware_error_status, r.id, address, r.data)?
+                    as u8,
+            });
+        }
+        Ok(())
     }
 
     /// Hardware faults among `health`, recorded so [`Arm::command`] refuses
     /// until a reboot; then torque that is off where it should be on.
-    fn judge(&mut self, health: &[Health], refused: bool) -> Result<(), ArmError> {
-        let faults: Vec<HardwareFault> = health
-            .iter()
-            .filter(|h| h.hardware_error != 0)
-            .map(|h| HardwareFault {
-                id: self.servos[h.index].spec.id,
-                dof: self.servos[h.index].dof_name.clone(),
-                flags: h.hardware_error,
-            })
-            .collect();
-        if !faults.is_empty() {
+    fn judge(&mut self, refused: bool) -> Result<(), ArmError> {
+        let health = &self.health;
+        if health.iter().any(|h| h.hardware_error != 0) {
+            let faults: Vec<HardwareFault> = health
+                .iter()
+                .filter(|h| h.hardware_error != 0)
+                .map(|h| HardwareFault {
+                    id: self.servos[h.index].spec.id,
+                    dof: self.servos[h.index].dof_name.clone(),
+                    flags: h.hardware_error,
+                })
+                .collect();
             self.faults.clone_from(&faults);
             return Err(ArmError::Hardware(faults));
         }
@@ -134,8 +134,8 @@ impl<B: ServoBus> Arm<B> {
         if ids.is_empty() {
             return Ok(());
         }
-        let health = self.health_of(ids)?;
-        self.judge(&health, true)
+        self.health_of(ids)?;
+        self.judge(true)
     }
 
     /// The health check: one Sync Read of Torque Enable through Hardware
@@ -143,10 +143,13 @@ impl<B: ServoBus> Arm<B> {
     /// is silent (missing), faulty (hardware error) or limp though armctl
     /// switched its torque on. It does not stop the arm: see
     /// [`Arm::halt_for`].
+    /// Allocates nothing when all is well.
     pub fn check_health(&mut self) -> Result<(), ArmError> {
-        let ids = self.ids();
-        let health = self.health_of(&ids)?;
-        self.judge(&health, false)
+        let ids = std::mem::take(&mut self.ids);
+        let health = self.health_of(&ids);
+        self.ids = ids;
+        health?;
+        self.judge(false)
     }
 
     /// Stops every servo where it is: goal := present position, clamped to
@@ -165,7 +168,7 @@ impl<B: ServoBus> Arm<B> {
         let mut not_held = Vec::new();
         let present = loop {
             if readable.is_empty() {
-                break Vec::new();
+                break crate::servo::bus::SyncReplies::new();
             }
             let present = self.table.present_position;
             let attempt = self.sync_read_of(
@@ -175,7 +178,7 @@ impl<B: ServoBus> Arm<B> {
                 present.size,
             );
             match attempt {
-                Ok(replies) => break replies,
+                Ok(()) => break self.replies.clone(),
                 // That one cannot be read: stop the others without it.
                 Err(ArmError::Bus {
                     id: Some(id), kind, ..
@@ -187,23 +190,25 @@ impl<B: ServoBus> Arm<B> {
             }
         };
         let mut held = Vec::with_capacity(present.len());
-        let mut writes = Vec::with_capacity(present.len());
-        for r in &present {
+        let mut wire = Vec::with_capacity(present.len() * 4);
+        for r in present.iter() {
             let Some(s) = self.servos.iter().find(|s| s.spec.id == r.id) else {
                 continue;
             };
-            let Some(ticks) = self.table.present_position.decode(&r.data) else {
+            let Some(ticks) = self.table.present_position.decode(r.data) else {
                 not_held.push(r.id);
                 continue;
             };
             let (lo, hi) = s.limits_ticks;
-            writes.push((r.id, self.table.goal_position.encode(ticks.clamp(lo, hi))));
+            self.table
+                .goal_position
+                .encode_into(ticks.clamp(lo, hi), &mut wire);
             held.push(r.id);
         }
-        if !writes.is_empty() {
+        if !held.is_empty() {
             let goal = self.table.goal_position;
             self.retry("sync write of Goal Position", None, |b| {
-                b.sync_write(goal.address, goal.size, &writes)
+                b.sync_write(goal.address, goal.size, &held, &wire)
             })?;
         }
         Ok(Halt { held, not_held })
@@ -229,7 +234,7 @@ impl<B: ServoBus> Arm<B> {
     /// Alert bit). A timeout or `stop` stops the arm where it is; a servo
     /// that goes silent, faulty or limp stops it too, and is the error.
     pub fn wait(&mut self, timeout: Duration, stop: &AtomicBool) -> Result<WaitOutcome, ArmError> {
-        let ids = self.ids();
+        let ids = self.ids.clone();
         let moving = self.table.moving;
         let start = Instant::now();
         let mut checked = start;
@@ -238,24 +243,23 @@ impl<B: ServoBus> Arm<B> {
                 self.stop()?;
                 return Ok(WaitOutcome::Interrupted);
             }
-            let replies =
-                match self.sync_read_of("sync read of Moving", &ids, moving.address, moving.size) {
-                    Ok(r) => r,
-                    Err(e) => {
-                        let e = self.as_missing(e);
-                        return Err(self.halt_for(e));
-                    }
-                };
-            if replies.iter().any(|r| r.alert) || checked.elapsed() >= HEALTH_CHECK_PERIOD {
+            if let Err(e) =
+                self.sync_read_of("sync read of Moving", &ids, moving.address, moving.size)
+            {
+                let e = self.as_missing(e);
+                return Err(self.halt_for(e));
+            }
+            let all_still = self
+                .replies
+                .iter()
+                .all(|r| moving.decode(r.data).unwrap_or(1) == 0);
+            if self.replies.iter().any(|r| r.alert) || checked.elapsed() >= HEALTH_CHECK_PERIOD {
                 checked = Instant::now();
                 if let Err(e) = self.check_health() {
                     return Err(self.halt_for(e));
                 }
             }
-            if replies
-                .iter()
-                .all(|r| moving.decode(&r.data).unwrap_or(1) == 0)
-            {
+            if all_still {
                 return Ok(WaitOutcome::Arrived);
             }
             if start.elapsed() > timeout {

@@ -1,0 +1,247 @@
+//! What the commands print with `--json`, as types: each result line is one
+//! of these, serialized. The keys and their order are the CLI's contract
+//! (README, "JSON output"); the tests that pin them parse these lines.
+
+use armctl::config::ArmConfig;
+use armctl::ik::Solution;
+use armctl::servo::limits::ClampedGoal;
+use armctl::servo::{CommandReport, ServoStatus};
+use armctl::units::{m_to_mm, rad_to_deg};
+use glam::DVec3;
+use serde::ser::{Serialize, Serializer};
+
+/// Values by name, in a given order, serialized as one JSON object (DOF
+/// names are the keys users look things up by; the order is the arm's).
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct ByName<T>(pub Vec<(String, T)>);
+
+impl<T: Serialize> Serialize for ByName<T> {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.collect_map(self.0.iter().map(|(k, v)| (k, v)))
+    }
+}
+
+/// Every DOF's angle, degrees, by name.
+pub(crate) fn angles_deg(config: &ArmConfig, sol: &Solution) -> ByName<f64> {
+    ByName(
+        config
+            .skeleton
+            .dofs()
+            .iter()
+            .zip(sol.pose.angles_rad())
+            .map(|(d, &a)| (d.name.clone(), rad_to_deg(a)))
+            .collect(),
+    )
+}
+
+/// The names of the DOFs on a limit.
+pub(crate) fn at_limit(config: &ArmConfig, sol: &Solution) -> Vec<String> {
+    sol.at_limit
+        .iter()
+        .map(|&d| config.skeleton.dof(d).name.clone())
+        .collect()
+}
+
+/// One servo's goal, as sent.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub(crate) struct GoalOut {
+    /// Its id.
+    pub servo: u8,
+    /// The ticks sent.
+    pub goal_ticks: i64,
+    /// The angle those ticks mean.
+    pub goal_deg: f64,
+    /// Whether a limit changed it.
+    pub clamped: bool,
+}
+
+impl GoalOut {
+    fn of(id: u8, g: &ClampedGoal) -> GoalOut {
+        GoalOut {
+            servo: id,
+            goal_ticks: g.ticks,
+            goal_deg: rad_to_deg(g.sent_rad),
+            clamped: g.clamped,
+        }
+    }
+}
+
+/// The goals of one command, by DOF name (`"servos"` of reach and pose).
+pub(crate) fn goals(config: &ArmConfig, report: &CommandReport<'_>) -> ByName<GoalOut> {
+    ByName(
+        report
+            .iter()
+            .map(|(s, g)| {
+                (
+                    config.skeleton.dof(s.dof).name.clone(),
+                    GoalOut::of(s.spec.id, g),
+                )
+            })
+            .collect(),
+    )
+}
+
+/// The kind of goal, as the JSON names it.
+pub(crate) fn goal_name(aim: bool) -> &'static str {
+    if aim {
+        "aim"
+    } else {
+        "reach"
+    }
+}
+
+/// One line of `solve --json`.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub(crate) struct SolveOut {
+    /// The stdin line, for a stream.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub line: Option<usize>,
+    pub target: [f64; 3],
+    pub goal: &'static str,
+    pub solver: &'static str,
+    pub reached: bool,
+    pub error_mm: f64,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub aim_error_deg: Option<f64>,
+    pub passes: u32,
+    pub polish_iterations: u32,
+    pub restarts: u32,
+    pub tmp_root: String,
+    pub angles_deg: ByName<f64>,
+    pub at_limit: Vec<String>,
+    pub effector: [f64; 3],
+    pub micros: f64,
+}
+
+impl SolveOut {
+    /// The line for `sol`, solved for `target` in `micros`.
+    pub(crate) fn new(
+        config: &ArmConfig,
+        target: DVec3,
+        aim: bool,
+        solver: &'static str,
+        sol: &Solution,
+        micros: f64,
+        line: Option<usize>,
+    ) -> SolveOut {
+        SolveOut {
+            line,
+            target: target.to_array(),
+            goal: goal_name(aim),
+            solver,
+            reached: sol.reached,
+            error_mm: m_to_mm(sol.error_m),
+            aim_error_deg: sol.aim_error_rad.map(rad_to_deg),
+            passes: sol.passes,
+            polish_iterations: sol.polish_iterations,
+            restarts: sol.restarts,
+            tmp_root: config.skeleton.joint(sol.tmp_root).name.clone(),
+            angles_deg: angles_deg(config, sol),
+            at_limit: at_limit(config, sol),
+            effector: sol.effector_m.to_array(),
+            micros,
+        }
+    }
+}
+
+/// After `--wait`: how the move ended and where the effector is.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub(crate) struct WaitOut {
+    pub outcome: &'static str,
+    pub measured_effector: [f64; 3],
+    pub measured_error_mm: f64,
+    pub resolution_mm: f64,
+}
+
+/// One line of `reach --json` / `point --json`.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub(crate) struct ReachOut {
+    pub target: [f64; 3],
+    pub goal: &'static str,
+    /// Solved within the tolerance; with `--wait`, also arrived there.
+    pub reached: bool,
+    pub error_mm: f64,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub aim_error_deg: Option<f64>,
+    pub passes: u32,
+    pub tmp_root: String,
+    pub angles_deg: ByName<f64>,
+    pub at_limit: Vec<String>,
+    pub micros: f64,
+    /// The stdin line, for a stream.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub line: Option<usize>,
+    pub servos: ByName<GoalOut>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub wait: Option<WaitOut>,
+}
+
+/// The line of `pose --json`.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub(crate) struct PoseOut {
+    pub servos: ByName<GoalOut>,
+    /// With `--wait`: `arrived`, `timedout` or `interrupted`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub outcome: Option<String>,
+}
+
+/// A stdin line that was refused.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub(crate) struct LineError<'a> {
+    pub line: usize,
+    pub error: &'a str,
+}
+
+/// One servo of `status --json`.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub(crate) struct StatusOut {
+    pub id: u8,
+    pub dof: String,
+    pub model: &'static str,
+    pub position_deg: f64,
+    pub position_ticks: i64,
+    pub velocity: i64,
+    pub load: i64,
+    pub voltage_v: f64,
+    pub temperature_c: i64,
+    pub hardware_error: u8,
+    pub hardware_error_names: Vec<&'static str>,
+    pub torque: bool,
+    pub moving: bool,
+}
+
+impl StatusOut {
+    pub(crate) fn of(r: &ServoStatus) -> StatusOut {
+        StatusOut {
+            id: r.servo.spec.id,
+            dof: r.servo.dof_name.clone(),
+            model: r.servo.spec.model.name(),
+            position_deg: rad_to_deg(r.position_rad),
+            position_ticks: r.position_ticks,
+            velocity: r.velocity,
+            load: r.load,
+            voltage_v: r.voltage_v,
+            temperature_c: r.temperature_c,
+            hardware_error: r.hardware_error,
+            hardware_error_names: armctl::servo::registers::hardware_error_names(r.hardware_error),
+            torque: r.torque_on,
+            moving: r.moving,
+        }
+    }
+}
+
+/// The line of `status --json`.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub(crate) struct StatusReport {
+    pub servos: Vec<StatusOut>,
+}
+
+/// Prints one JSON line.
+pub(crate) fn json_line(
+    out: &mut dyn std::io::Write,
+    value: &impl Serialize,
+) -> anyhow::Result<()> {
+    serde_json::to_writer(&mut *out, value)?;
+    writeln!(out)?;
+    Ok(())
+}
