@@ -75,6 +75,69 @@ pub trait BusError: std::error::Error + Send + Sync + 'static {
     }
 }
 
+/// A bus backend's error, kept whole (its own text and `source()` chain
+/// down to the port's error) with its kind and servo, and cheap to clone,
+/// so the errors of [`super::Arm`] can carry it as their source whatever
+/// the backend.
+#[derive(Clone)]
+pub struct BusFailure {
+    kind: ErrorKind,
+    servo: Option<u8>,
+    error: std::sync::Arc<dyn std::error::Error + Send + Sync>,
+}
+
+impl BusFailure {
+    /// Keeps `error`.
+    pub fn new(error: impl BusError) -> BusFailure {
+        BusFailure {
+            kind: error.kind(),
+            servo: error.servo(),
+            error: std::sync::Arc::new(error),
+        }
+    }
+
+    /// Its kind.
+    pub fn kind(&self) -> ErrorKind {
+        self.kind
+    }
+
+    /// The servo it concerns, when the backend knew.
+    pub fn servo(&self) -> Option<u8> {
+        self.servo
+    }
+
+    /// The backend's error, as its own type (e.g. [`super::DxlError`]).
+    pub fn downcast_ref<E: std::error::Error + 'static>(&self) -> Option<&E> {
+        let error: &(dyn std::error::Error + 'static) = &*self.error;
+        error.downcast_ref()
+    }
+}
+
+impl fmt::Debug for BusFailure {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        fmt::Debug::fmt(&*self.error, f)
+    }
+}
+
+impl fmt::Display for BusFailure {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        fmt::Display::fmt(&*self.error, f)
+    }
+}
+
+impl std::error::Error for BusFailure {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        self.error.source()
+    }
+}
+
+impl PartialEq for BusFailure {
+    /// The same failure: one error, however many times it was cloned.
+    fn eq(&self, other: &BusFailure) -> bool {
+        std::sync::Arc::ptr_eq(&self.error, &other.error)
+    }
+}
+
 /// A reply: who sent it, whether its Alert bit was set, and its data.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Status<T> {

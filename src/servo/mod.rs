@@ -24,8 +24,8 @@ pub use arm::{
     WaitOutcome, WrittenLimits, HEALTH_CHECK_PERIOD,
 };
 pub use bus::{
-    motor_error_name, sync_write_fits, Broadcast, BusError, ErrorKind, PingInfo, ServoBus, Status,
-    SyncReplies,
+    motor_error_name, sync_write_fits, Broadcast, BusError, BusFailure, ErrorKind, PingInfo,
+    ServoBus, Status, SyncReplies,
 };
 pub use dxl::{DxlError, Dynamixel2Bus, What};
 pub use fake::{Answer, Call, Expect, FakeBus, FakeError};

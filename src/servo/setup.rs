@@ -5,7 +5,7 @@
 //! the line: every step scans every baud rate, sets aside the servos set up
 //! before, and needs exactly one other servo to answer.
 
-use super::bus::{BusError, ServoBus};
+use super::bus::{BusError, BusFailure, ServoBus};
 use super::registers::{self as reg, baud_index};
 use super::ServoModel;
 use std::fmt;
@@ -47,7 +47,7 @@ impl fmt::Display for Found {
 }
 
 /// Why a step stopped.
-#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum SetupError {
     /// No new servo answers.
     #[error("{dof}: no new servo answers at any baud; connect the servo for {dof} (and power it)")]
@@ -96,14 +96,15 @@ pub enum SetupError {
         id: u8,
     },
     /// A bus operation failed.
-    #[error("{dof}: {op}: {detail}")]
+    #[error("{dof}: {op} failed")]
     Bus {
         /// The DOF.
         dof: String,
         /// The operation.
         op: String,
-        /// What the bus said.
-        detail: String,
+        /// The bus's error.
+        #[source]
+        source: BusFailure,
     },
     /// The servo did not take the settings.
     #[error("{dof}: verification failed: {detail}")]
@@ -130,7 +131,7 @@ fn bus_err<E: BusError>(dof: &str, op: &str) -> impl FnOnce(E) -> SetupError {
     move |e| SetupError::Bus {
         dof,
         op,
-        detail: e.to_string(),
+        source: BusFailure::new(e),
     }
 }
 

@@ -132,7 +132,11 @@ pub(crate) fn reboot(
                 writeln!(out, "before the reboot: {f}")?;
             }
         }
-        Err(e) => writeln!(out, "before the reboot, the errors could not be read: {e}")?,
+        Err(e) => writeln!(
+            out,
+            "before the reboot, the errors could not be read: {:#}",
+            anyhow::Error::from(e)
+        )?,
     }
     arm.reboot(ids.as_deref())?;
     let left = arm.faults().to_vec();

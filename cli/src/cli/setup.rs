@@ -112,7 +112,7 @@ pub(crate) fn run(
                 done.push(t.clone());
             }
             Err(e) => {
-                eprintln!("error: {e}");
+                super::report(&e.into());
                 return Ok(exit::Exit::Servo.into());
             }
         }

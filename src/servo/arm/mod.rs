@@ -2,7 +2,7 @@
 //! motion profiles), command goals in one Sync Write, read positions in one
 //! Sync Read, and watch for faults.
 
-use super::bus::{BusError, ErrorKind, ServoBus, SyncReplies};
+use super::bus::{BusError, BusFailure, ErrorKind, ServoBus, SyncReplies};
 use super::limits::{clamp_goal, ClampedGoal};
 use super::registers::{hardware_error_names, Register};
 use super::table::{ControlTable, X_SERIES};
@@ -82,7 +82,7 @@ impl std::fmt::Display for HardwareFault {
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ArmError {
     /// A configured servo does not answer.
-    #[error("servo {id} ({dof}, joint {joint}) does not answer: {detail}")]
+    #[error("servo {id} ({dof}, joint {joint}) does not answer")]
     Missing {
         /// Its id.
         id: u8,
@@ -90,8 +90,9 @@ pub enum ArmError {
         dof: String,
         /// Its joint.
         joint: String,
-        /// What the bus said.
-        detail: String,
+        /// The bus's error, when one said so.
+        #[source]
+        source: Option<BusFailure>,
     },
     /// A servo is not the model the config says.
     #[error("servo {id} ({dof}) reports model {found}, but the config says {expected} ({expected_number})")]
@@ -108,7 +109,7 @@ pub enum ArmError {
         found: u16,
     },
     /// An operation failed for good (after the retries).
-    #[error("{op} {}failed after {attempts} attempt(s): {detail}", .id.map(|i| format!("of servo {i} {}", .dof.as_deref().map(|d| format!("({d}) ")).unwrap_or_default())).unwrap_or_default())]
+    #[error("{op} {}failed after {attempts} attempt(s): {kind}", .id.map(|i| format!("of servo {i} {}", .dof.as_deref().map(|d| format!("({d}) ")).unwrap_or_default())).unwrap_or_default())]
     Bus {
         /// The operation.
         op: String,
@@ -120,8 +121,10 @@ pub enum ArmError {
         kind: ErrorKind,
         /// Attempts made.
         attempts: u32,
-        /// What the bus said.
-        detail: String,
+        /// The bus's error of the last attempt (`None` when armctl found
+        /// the failure itself).
+        #[source]
+        source: Option<BusFailure>,
     },
     /// Servos report hardware errors; nothing moves until they are rebooted.
     #[error("hardware error on {}; nothing moves until `armctl reboot` clears it", .0.iter().map(|f| f.to_string()).collect::<Vec<_>>().join("; "))]
@@ -190,7 +193,7 @@ pub enum ArmError {
     },
     /// A fault stopped the arm: every servo that still answered was given
     /// its present position as its goal.
-    #[error("{cause}; {}", stopped_text(.held, .not_held))]
+    #[error("{}; {}", chain_text(.cause), stopped_text(.held, .not_held))]
     Halted {
         /// What went wrong.
         cause: Box<ArmError>,
@@ -211,6 +214,19 @@ pub enum ArmError {
         /// Bytes received.
         got: usize,
     },
+}
+
+/// An error and its sources, joined as `anyhow` prints them (`{:#}`): the
+/// cause of a halt is told whole in its one message.
+fn chain_text(e: &dyn std::error::Error) -> String {
+    let mut text = e.to_string();
+    let mut source = e.source();
+    while let Some(s) = source {
+        text.push_str(": ");
+        text.push_str(&s.to_string());
+        source = s.source();
+    }
+    text
 }
 
 fn ids_text(ids: &[u8]) -> String {
@@ -455,13 +471,13 @@ impl<B: ServoBus> Arm<B> {
                 .map_err(|e| match e {
                     ArmError::Bus {
                         kind: ErrorKind::Timeout,
-                        detail,
+                        source,
                         ..
                     } => ArmError::Missing {
                         id: s.spec.id,
                         dof: s.dof_name.clone(),
                         joint: s.joint.clone(),
-                        detail,
+                        source,
                     },
                     other => other,
                 })?;
@@ -639,7 +655,7 @@ impl<B: ServoBus> Arm<B> {
             dof,
             kind: e.kind(),
             attempts,
-            detail: e.to_string(),
+            source: Some(BusFailure::new(e)),
         })
     }
 
@@ -892,7 +908,7 @@ impl<B: ServoBus> Arm<B> {
                     dof: self.dof_of(id),
                     kind: ErrorKind::Timeout,
                     attempts: self.options.retries + 1,
-                    detail: "no reply".into(),
+                    source: None,
                 }));
             }
         }

@@ -45,7 +45,7 @@ impl<B: ServoBus> Arm<B> {
         if let ArmError::Bus {
             kind: ErrorKind::Timeout,
             id: Some(id),
-            detail,
+            source,
             ..
         } = &e
         {
@@ -54,7 +54,7 @@ impl<B: ServoBus> Arm<B> {
                     id: *id,
                     dof: s.dof_name.clone(),
                     joint: s.joint.clone(),
-                    detail: detail.clone(),
+                    source: source.clone(),
                 };
             }
         }
