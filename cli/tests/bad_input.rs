@@ -190,3 +190,21 @@ fn huge_and_unprintable_values_are_cut_and_escaped_in_messages() {
     assert_eq!(code(&out), 5);
     assert!(!stderr(&out).contains('\u{1b}'), "{}", stderr(&out));
 }
+
+#[test]
+fn a_baud_is_read_once_and_given_to_each_command_as_it_takes_it() {
+    // A rate that is not an X-series one: exit 5, before the bus opens.
+    let out = armctl(&["--dry-run", "--baud", "12345", "status"], None);
+    assert_eq!(code(&out), 5, "{}", stderr(&out));
+    assert!(stderr(&out).contains("`12345` is not an X-series baud rate (9600, 57600"));
+    // A list is for scan and setup; status takes one.
+    let out = armctl(&["--dry-run", "--baud", "57600,1000000", "status"], None);
+    assert_eq!(code(&out), 5);
+    assert!(stderr(&out).contains("`status` takes one baud rate"));
+    // Scan takes the list (the dry-run chain answers at the config's baud).
+    let out = armctl(
+        &["--dry-run", "--baud", "57600,1000000", "scan", "--json"],
+        None,
+    );
+    assert_eq!(code(&out), 0, "{}", stderr(&out));
+}

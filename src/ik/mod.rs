@@ -67,6 +67,7 @@ impl Default for Options {
 }
 
 /// What a solver returns: the pose it found, met or not, and how it got there.
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 #[derive(Debug, Clone, PartialEq)]
 pub struct Solution {
     /// Every DOF's angle, radians, each within its limits.

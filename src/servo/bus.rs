@@ -139,6 +139,7 @@ impl PartialEq for BusFailure {
 }
 
 /// A reply: who sent it, whether its Alert bit was set, and its data.
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Status<T> {
     /// The servo's id.
@@ -150,6 +151,7 @@ pub struct Status<T> {
 }
 
 /// What a ping returns.
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct PingInfo {
     /// Model number.

@@ -29,6 +29,7 @@ pub fn servo_limits(spec: &ServoSpec, joint: Limits) -> (i64, i64) {
 }
 
 /// A goal as encoded for one servo.
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ClampedGoal {
     /// The angle asked for, radians.

@@ -77,6 +77,7 @@ impl Direction {
 }
 
 /// The servo that drives one DOF.
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 #[derive(Debug, Clone, PartialEq)]
 pub struct ServoSpec {
     /// Bus id, 0..=252.
@@ -107,5 +108,13 @@ impl ServoSpec {
     /// The Goal Position range the servo takes in its mode, ticks.
     pub fn position_range_ticks(&self) -> (i64, i64) {
         self.mode.position_range_ticks()
+    }
+}
+
+/// Serialized by its config name, as the config spells it.
+#[cfg(feature = "serde")]
+impl serde::Serialize for Direction {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_str(self.name())
     }
 }

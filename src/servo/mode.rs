@@ -92,6 +92,14 @@ impl fmt::Display for OperatingMode {
     }
 }
 
+/// Serialized by its config name, as the config spells it.
+#[cfg(feature = "serde")]
+impl serde::Serialize for OperatingMode {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_str(self.name())
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -78,6 +78,14 @@ impl FromStr for ServoModel {
     }
 }
 
+/// Serialized by its config name, as the config spells it.
+#[cfg(feature = "serde")]
+impl serde::Serialize for ServoModel {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_str(self.name())
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

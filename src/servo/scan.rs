@@ -8,6 +8,7 @@ use super::bus::{BusError, ErrorKind, PingInfo, ServoBus};
 use std::collections::BTreeMap;
 
 /// What a scan at one baud found.
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 #[derive(Debug, Clone, PartialEq, Eq, Default)]
 pub struct Heard {
     /// Each id that answered, with what it said: one entry per servo, so an

@@ -5,11 +5,13 @@ use glam::{DQuat, DVec3};
 use std::ops::Range;
 
 /// Index of a joint in its [`Skeleton`](super::Skeleton).
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct JointId(pub usize);
 
 /// Index of a DOF in its [`Skeleton`](super::Skeleton); also the index of its
 /// angle in a [`Pose`](super::Pose).
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct DofId(pub usize);
 
@@ -94,6 +96,7 @@ impl JointKind {
 }
 
 /// A closed angle range, radians, `min_rad <= max_rad`.
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Limits {
     /// Lowest allowed angle, radians.

@@ -4,6 +4,7 @@ use super::joint::DofId;
 use super::Skeleton;
 
 /// One angle per DOF of a skeleton, radians, indexed by [`DofId`].
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 #[derive(Debug, Clone, PartialEq)]
 pub struct Pose {
     angles_rad: Vec<f64>,

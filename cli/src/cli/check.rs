@@ -6,7 +6,6 @@ use armctl::config::{ArmConfig, Port};
 use armctl::ik::Chain;
 use armctl::skeleton::{DofId, JointId, Skeleton};
 use armctl::units::rad_to_deg;
-use serde_json::{json, Value};
 use std::io::Write;
 use std::process::ExitCode;
 
@@ -24,72 +23,128 @@ pub(crate) fn run(
 ) -> anyhow::Result<ExitCode> {
     let chain = config.chain()?;
     if json_out {
-        writeln!(out, "{}", report_json(config, &chain))?;
+        super::report::json_line(out, &report_out(config, &chain))?;
     } else {
         print_report(config, &chain, out)?;
     }
     Ok(ExitCode::SUCCESS)
 }
 
-/// The joints for `--json`.
-fn joints_json(sk: &Skeleton) -> Vec<Value> {
+/// One joint of `check --json`.
+#[derive(serde::Serialize)]
+struct JointOut {
+    name: String,
+    kind: &'static str,
+    parent: Option<String>,
+    bone: String,
+    length_m: f64,
+    dofs: Vec<String>,
+}
+
+/// A DOF's servo in `check --json`.
+#[derive(serde::Serialize)]
+struct ServoOut {
+    id: u8,
+    model: &'static str,
+    direction: &'static str,
+    zero_offset_ticks: i32,
+    mode: &'static str,
+}
+
+/// One DOF of `check --json`.
+#[derive(serde::Serialize)]
+struct DofOut {
+    name: String,
+    joint: String,
+    axis: &'static str,
+    min_deg: f64,
+    max_deg: f64,
+    home_deg: f64,
+    movable: bool,
+    servo: Option<ServoOut>,
+}
+
+/// The bus of `check --json`.
+#[derive(serde::Serialize)]
+struct BusOut {
+    port: String,
+    baud: u32,
+}
+
+/// The line of `check --json`.
+#[derive(serde::Serialize)]
+struct CheckOut {
+    name: String,
+    config: String,
+    joints: Vec<JointOut>,
+    dofs: Vec<DofOut>,
+    effector: String,
+    chain_root: String,
+    reach_m: f64,
+    bus: BusOut,
+}
+
+fn joints_out(sk: &Skeleton) -> Vec<JointOut> {
     sk.joints()
         .iter()
         .enumerate()
         .map(|(i, j)| {
             let bone = &sk.bones()[i];
-            json!({
-                "name": j.name,
-                "kind": j.kind.name(),
-                "parent": j.parent.map(|p| sk.bone(p).name.clone()),
-                "bone": bone.name,
-                "length_m": bone.length_m,
-                "dofs": sk.dofs_of(JointId(i)).iter().map(|d| d.name.clone()).collect::<Vec<_>>(),
-            })
+            JointOut {
+                name: j.name.clone(),
+                kind: j.kind.name(),
+                parent: j.parent.map(|p| sk.bone(p).name.clone()),
+                bone: bone.name.clone(),
+                length_m: bone.length_m,
+                dofs: sk
+                    .dofs_of(JointId(i))
+                    .iter()
+                    .map(|d| d.name.clone())
+                    .collect(),
+            }
         })
         .collect()
 }
 
-/// The DOFs, with their servos, for `--json`.
-fn dofs_json(config: &ArmConfig) -> Vec<Value> {
+fn dofs_out(config: &ArmConfig) -> Vec<DofOut> {
     let sk = &config.skeleton;
     sk.dofs()
         .iter()
         .enumerate()
-        .map(|(i, d)| {
-            json!({
-                "name": d.name,
-                "joint": sk.joint(d.joint).name,
-                "axis": d.axis.name(),
-                "min_deg": rad_to_deg(d.limits.min_rad),
-                "max_deg": rad_to_deg(d.limits.max_rad),
-                "home_deg": rad_to_deg(d.home_rad),
-                "movable": d.movable,
-                "servo": config.actuators.servo_of(DofId(i)).map(|s| json!({
-                    "id": s.id,
-                    "model": s.model.name(),
-                    "direction": s.direction.name(),
-                    "zero_offset_ticks": s.zero_offset_ticks,
-                    "mode": s.mode.name(),
-                })),
-            })
+        .map(|(i, d)| DofOut {
+            name: d.name.clone(),
+            joint: sk.joint(d.joint).name.clone(),
+            axis: d.axis.name(),
+            min_deg: rad_to_deg(d.limits.min_rad),
+            max_deg: rad_to_deg(d.limits.max_rad),
+            home_deg: rad_to_deg(d.home_rad),
+            movable: d.movable,
+            servo: config.actuators.servo_of(DofId(i)).map(|s| ServoOut {
+                id: s.id,
+                model: s.model.name(),
+                direction: s.direction.name(),
+                zero_offset_ticks: s.zero_offset_ticks,
+                mode: s.mode.name(),
+            }),
         })
         .collect()
 }
 
-/// The whole report for `--json`.
-fn report_json(config: &ArmConfig, chain: &Chain) -> Value {
+fn report_out(config: &ArmConfig, chain: &Chain) -> CheckOut {
     let sk = &config.skeleton;
-    json!({
-        "name": config.name,
-        "config": config.path.display().to_string(),
-        "joints": joints_json(sk),
-        "dofs": dofs_json(config),
-        "effector": sk.joint(config.ik.effector).name,
-        "chain_root": sk.joint(chain.top_joint()).name,
-        "reach_m": chain.reach_m(),
-        "bus": { "port": port_name(&config.bus.port), "baud": config.bus.baud },
-    })
+    CheckOut {
+        name: config.name.clone(),
+        config: config.path.display().to_string(),
+        joints: joints_out(sk),
+        dofs: dofs_out(config),
+        effector: sk.joint(config.ik.effector).name.clone(),
+        chain_root: sk.joint(chain.top_joint()).name.clone(),
+        reach_m: chain.reach_m(),
+        bus: BusOut {
+            port: port_name(&config.bus.port),
+            baud: config.bus.baud,
+        },
+    }
 }
 
 /// The joints as a table.

@@ -3,6 +3,7 @@
 //! `main → run() → ExitCode`: clap's options become checked values before
 //! any work; errors are printed once, here, as `error: …`.
 
+mod baud;
 mod calibrate;
 mod check;
 mod connect;
@@ -204,6 +205,30 @@ enum Command {
     Man,
 }
 
+/// The subcommand's name, as typed.
+fn command_name(command: &Command) -> &'static str {
+    match command {
+        Command::Check => "check",
+        Command::Fk(_) => "fk",
+        Command::Solve(_) => "solve",
+        Command::Sim(_) => "sim",
+        Command::Reach(_) => "reach",
+        Command::Point(_) => "point",
+        Command::Pose(_) => "pose",
+        Command::Status => "status",
+        Command::Scan(_) => "scan",
+        Command::Ports => "ports",
+        Command::Torque(_) => "torque",
+        Command::Reboot(_) => "reboot",
+        Command::Setup(_) => "setup",
+        Command::Calibrate(_) => "calibrate",
+        Command::Render(_) => "render",
+        Command::Export { .. } => "export",
+        Command::Completions { .. } => "completions",
+        Command::Man => "man",
+    }
+}
+
 /// Prints an error the one way every command does.
 pub(crate) fn report(err: &anyhow::Error) {
     eprintln!("error: {err:#}");
@@ -252,12 +277,25 @@ pub(crate) fn run() -> ExitCode {
         Ok(c) => c,
         Err(code) => return code,
     };
+    // `--baud` is read once, then given to each command as the type it takes.
+    let bauds = match cli
+        .baud
+        .as_deref()
+        .map(str::parse::<baud::Bauds>)
+        .transpose()
+    {
+        Ok(b) => b,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return exit::Exit::BadInput.into();
+        }
+    };
     let scanning = matches!(cli.command, Command::Scan(_) | Command::Setup(_));
-    let baud = match (&cli.baud, scanning) {
-        (Some(b), false) => match b.parse::<u32>() {
-            Ok(v) if armctl::config::SUPPORTED_BAUDS.contains(&v) => Some(v),
-            _ => {
-                eprintln!("error: --baud: `{b}` is not an X-series baud rate (9600, 57600, 115200, 1000000, 2000000, 3000000, 4000000, 4500000)");
+    let baud = match (&bauds, scanning) {
+        (Some(b), false) => match b.one(command_name(&cli.command)) {
+            Ok(v) => Some(v),
+            Err(e) => {
+                eprintln!("error: {e}");
                 return exit::Exit::BadInput.into();
             }
         },
@@ -280,19 +318,14 @@ pub(crate) fn run() -> ExitCode {
         Command::Point(args) => drive::run_reach(&config, &target, args, true, cli.json, &mut out),
         Command::Pose(args) => drive::run_pose(&config, &target, args, cli.json, &mut out),
         Command::Status => servos::status(&config, &target, cli.json, &mut out),
-        Command::Scan(args) => scan::run(
-            &config,
-            &target,
-            cli.baud.as_deref(),
-            args,
-            cli.json,
-            &mut out,
-        ),
+        Command::Scan(args) => {
+            scan::run(&config, &target, bauds.as_ref(), args, cli.json, &mut out)
+        }
         Command::Torque(args) => servos::torque(&config, &target, args, &mut out),
         Command::Reboot(args) => servos::reboot(&config, &target, args, &mut out),
         Command::Render(args) => render::run(&config, args, &mut out),
         Command::Calibrate(step) => calibrate::run(&config, &target, step, &mut out),
-        Command::Setup(args) => setup::run(&config, &target, cli.baud.as_deref(), args, &mut out),
+        Command::Setup(args) => setup::run(&config, &target, bauds.as_ref(), args, &mut out),
         Command::Export {
             format: ExportFormat::Urdf,
             output,

@@ -17,26 +17,6 @@ pub(crate) struct ScanArgs {
     ids: Option<String>,
 }
 
-fn parse_bauds(text: Option<&str>, default: u32) -> Result<Vec<u32>, String> {
-    match text {
-        None => Ok(vec![default]),
-        Some("all") => Ok(armctl::servo::registers::BAUDS.to_vec()),
-        Some(list) => list
-            .split(',')
-            .map(|b| {
-                let v: u32 = b
-                    .trim()
-                    .parse()
-                    .map_err(|_| format!("--baud: `{b}` is not a number"))?;
-                if armctl::servo::registers::baud_index(v).is_none() {
-                    return Err(format!("--baud: {v} is not an X-series baud rate"));
-                }
-                Ok(v)
-            })
-            .collect(),
-    }
-}
-
 fn parse_ids(text: Option<&str>) -> Result<Option<Vec<u8>>, String> {
     let Some(t) = text else { return Ok(None) };
     let (a, b) = t.split_once('-').unwrap_or((t, t));
@@ -59,18 +39,12 @@ fn parse_ids(text: Option<&str>) -> Result<Option<Vec<u8>>, String> {
 pub(crate) fn run(
     config: &ArmConfig,
     target: &Target,
-    bauds: Option<&str>,
+    bauds: Option<&super::baud::Bauds>,
     args: &ScanArgs,
     json_out: bool,
     out: &mut dyn Write,
 ) -> anyhow::Result<ExitCode> {
-    let bauds = match parse_bauds(bauds, config.bus.baud) {
-        Ok(b) => b,
-        Err(e) => {
-            eprintln!("error: {e}");
-            return Ok(super::exit::Exit::BadInput.into());
-        }
-    };
+    let bauds = bauds.map_or_else(|| vec![config.bus.baud], super::baud::Bauds::rates);
     let ids = match parse_ids(args.ids.as_deref()) {
         Ok(i) => i,
         Err(e) => {
@@ -202,14 +176,7 @@ mod tests {
     use super::*;
 
     #[test]
-    fn bauds_and_ids_parse() {
-        assert_eq!(parse_bauds(None, 57_600), Ok(vec![57_600]));
-        assert_eq!(parse_bauds(Some("all"), 0).map(|v| v.len()), Ok(8));
-        assert_eq!(
-            parse_bauds(Some("57600, 1000000"), 0),
-            Ok(vec![57_600, 1_000_000])
-        );
-        assert!(parse_bauds(Some("1234"), 0).is_err());
+    fn ids_parse() {
         assert_eq!(parse_ids(Some("3-5")), Ok(Some(vec![3, 4, 5])));
         assert_eq!(parse_ids(Some("7")), Ok(Some(vec![7])));
         assert!(parse_ids(Some("9-2")).is_err());

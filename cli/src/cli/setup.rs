@@ -37,26 +37,11 @@ fn targets(config: &ArmConfig) -> Vec<SetupTarget> {
 pub(crate) fn run(
     config: &ArmConfig,
     target: &Target,
-    bauds: Option<&str>,
+    bauds: Option<&super::baud::Bauds>,
     args: &SetupArgs,
     out: &mut dyn Write,
 ) -> anyhow::Result<ExitCode> {
-    let bauds = match bauds {
-        None | Some("all") => all_bauds(),
-        Some(list) => {
-            let mut v = Vec::new();
-            for b in list.split(',') {
-                match b.trim().parse::<u32>() {
-                    Ok(x) if armctl::servo::registers::baud_index(x).is_some() => v.push(x),
-                    _ => {
-                        eprintln!("error: --baud: `{b}` is not an X-series baud rate");
-                        return Ok(exit::Exit::BadInput.into());
-                    }
-                }
-            }
-            v
-        }
-    };
+    let bauds = bauds.map_or_else(all_bauds, super::baud::Bauds::rates);
     let all = targets(config);
     for name in args.dofs.iter().chain(&args.done) {
         if !all.iter().any(|t| &t.dof == name) {

@@ -15,6 +15,7 @@ mod watch;
 pub use watch::{Halt, HEALTH_CHECK_PERIOD};
 
 /// One servo of the arm, with what the controller needs of its DOF.
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 #[derive(Debug, Clone, PartialEq)]
 pub struct ArmServo {
     /// The DOF it drives.
@@ -55,6 +56,7 @@ impl Default for ArmOptions {
 }
 
 /// A servo with a hardware error.
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct HardwareFault {
     /// Its id.
@@ -323,6 +325,7 @@ impl<'a> CommandReport<'a> {
 }
 
 /// A servo's state, as `status` shows it.
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 #[derive(Debug, Clone, PartialEq)]
 pub struct ServoStatus {
     /// The servo.
@@ -351,6 +354,7 @@ pub struct ServoStatus {
 pub type WrittenLimits = (ArmServo, (i64, i64));
 
 /// How a wait for arrival ended.
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum WaitOutcome {
     /// Every servo stopped moving.

@@ -21,6 +21,7 @@ pub const HEALTH_CHECK_PERIOD: Duration = Duration::from_millis(50);
 const MOVING_POLL: Duration = Duration::from_millis(10);
 
 /// What stopping the arm did.
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 #[derive(Debug, Clone, PartialEq, Eq, Default)]
 pub struct Halt {
     /// The servos given their present position as goal.
