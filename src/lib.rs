@@ -29,6 +29,8 @@ pub mod config;
 pub mod export;
 pub mod files;
 pub mod ik;
+#[cfg(feature = "urdf")]
+pub mod import;
 pub mod link;
 pub mod render;
 pub mod servo;

@@ -8,7 +8,7 @@ use std::collections::BTreeMap;
 use std::path::Path;
 
 /// Each top-level module and its layer (lower numbers are lower layers).
-const LAYERS: [(&str, u8); 11] = [
+const LAYERS: [(&str, u8); 12] = [
     ("units", 0),
     ("files", 0),
     ("skeleton", 1),
@@ -19,6 +19,7 @@ const LAYERS: [(&str, u8); 11] = [
     ("config", 4),
     ("link", 5),
     ("export", 5),
+    ("import", 5),
     ("render", 5),
 ];
 

@@ -65,8 +65,25 @@ fn fk_puts_the_effector_where_the_geometry_says() {
     let human = armctl(&["fk"], None);
     assert_eq!(
         stdout(&human),
-        "effector  x 0.2900  y 0.0000  z 0.3200  m\n"
+        "effector  x 0.2900  y 0.0000  z 0.3200  m  roll 0.00  pitch -90.00  yaw -90.00  deg\n"
     );
+}
+
+#[test]
+fn fk_reports_the_effector_orientation_as_a_unit_quaternion_in_the_base_frame() {
+    let out = armctl(&["fk", "--json"], None);
+    assert_eq!(code(&out), 0, "{}", stderr(&out));
+    let q: Vec<f64> = json(&out)["effector_quat"]
+        .as_array()
+        .map(|a| a.iter().filter_map(serde_json::Value::as_f64).collect())
+        .unwrap_or_default();
+    assert_eq!(q.len(), 4, "[x, y, z, w]");
+    let q = glam::DQuat::from_xyzw(q[0], q[1], q[2], q[3]);
+    assert!((q.length() - 1.0).abs() < 1e-12 && q.w >= 0.0);
+    // At home the hand points forward: the tool's +Y (its bone) is +x, and
+    // its +Z (the swing axis, pointing left) is +y.
+    assert!((q * glam::DVec3::Y - glam::DVec3::X).length() < 1e-9, "{q}");
+    assert!((q * glam::DVec3::Z - glam::DVec3::Y).length() < 1e-9, "{q}");
 }
 
 #[test]

@@ -10,7 +10,7 @@ use crate::actuators::{Actuator, Actuators};
 use crate::calibration::{Calibration, CalibrationError};
 use crate::ik::Chain;
 use crate::servo::{Direction, ServoSpec, MAX_SERVO_ID};
-use crate::skeleton::{DofSpec, JointSpec, Skeleton, SpecError};
+use crate::skeleton::{DofSpec, JointId, JointSpec, Skeleton, SpecError, Tool};
 use crate::units::mm_to_m;
 use glam::DVec3;
 use std::collections::HashMap;
@@ -175,6 +175,7 @@ fn ik_settings(
             ),
         )
     })?;
+    let tool = tool(raw, skeleton, effector)?;
     let pointer = raw.pointer.unwrap_or([0.0, 1.0, 0.0]);
     let pointer_raw = DVec3::from_array(pointer);
     // Scaled first, so huge (finite) numbers still make a direction.
@@ -209,14 +210,46 @@ fn ik_settings(
         })?;
     let settings = IkSettings {
         effector,
+        tool,
         pointer_local,
         tolerance_m: mm_to_m(tolerance_mm),
         max_passes,
         movable,
     };
-    Chain::new(skeleton, effector, settings.pointer_local)
+    Chain::new(skeleton, effector, &settings.tool, settings.pointer_local)
         .map_err(|e| at(ik().key("movable"), e.to_string()))?;
     Ok(settings)
+}
+
+/// `tool_m` and `tool_rpy_deg`: the effector frame in the effector joint's
+/// frame; by default the tip of its bone, turned as the joint.
+fn tool(raw: &RawIk, skeleton: &Skeleton, effector: JointId) -> Result<Tool, Broken> {
+    let ik = || KeyPath::default().key("ik");
+    let mut tool = Tool::tip_of(skeleton, effector);
+    if let Some(p) = raw.tool_m {
+        tool.point_m = Some(DVec3::from_array(p))
+            .filter(|v| v.is_finite() && v.abs().max_element() <= crate::skeleton::MAX_LENGTH_M)
+            .ok_or_else(|| {
+                at(
+                    ik().key("tool_m"),
+                    format!(
+                        "must be three distances within ±{} m, got {p:?}",
+                        crate::skeleton::MAX_LENGTH_M
+                    ),
+                )
+            })?;
+    }
+    if let Some(rpy) = raw.tool_rpy_deg {
+        if !rpy.iter().all(|a| a.is_finite()) {
+            return Err(at(
+                ik().key("tool_rpy_deg"),
+                format!("must be three finite angles (roll, pitch, yaw, degrees), got {rpy:?}"),
+            ));
+        }
+        let [roll, pitch, yaw] = rpy.map(crate::units::deg_to_rad);
+        tool.rotation = crate::units::rpy_rotation(roll, pitch, yaw);
+    }
+    Ok(tool)
 }
 
 fn bus(raw: &RawBus) -> Result<BusConfig, Broken> {

@@ -17,7 +17,7 @@ mod span;
 pub use error::{ConfigError, Invalid};
 
 use crate::ik::{Chain, ChainError};
-use crate::skeleton::{JointId, Skeleton};
+use crate::skeleton::{Frame, Frames, JointId, Skeleton, Tool};
 use glam::DVec3;
 use span::{line_column, offset_of, KeyPath, Seg};
 use std::path::{Path, PathBuf};
@@ -66,8 +66,11 @@ impl MovableRule {
 /// `[ik]`: what the solvers work on by default.
 #[derive(Debug, Clone, PartialEq)]
 pub struct IkSettings {
-    /// The joint whose child bone's tip is the end effector E.
+    /// The joint that carries the end effector E.
     pub effector: JointId,
+    /// The effector frame in that joint's frame (`tool_m`, `tool_rpy_deg`):
+    /// its origin is E; by default the tip of the joint's bone.
+    pub tool: Tool,
     /// The aim goal's pointing axis in the effector joint's frame (unit).
     pub pointer_local: DVec3,
     /// Default tolerance, metres.
@@ -76,6 +79,19 @@ pub struct IkSettings {
     pub max_passes: u32,
     /// Which DOFs may move.
     pub movable: MovableRule,
+}
+
+impl IkSettings {
+    /// The effector frame among `frames` (of a pose of the config's
+    /// skeleton): E and the tool's orientation, world coordinates.
+    pub fn effector_frame(&self, frames: &Frames) -> Frame {
+        self.tool.frame_in(frames, self.effector)
+    }
+
+    /// The end effector E among `frames`.
+    pub fn effector_m(&self, frames: &Frames) -> DVec3 {
+        self.effector_frame(frames).position_m
+    }
 }
 
 /// Where the servos are.
@@ -215,7 +231,12 @@ impl ArmConfig {
 
     /// The chain from the configured effector to the root.
     pub fn chain(&self) -> Result<Chain, ChainError> {
-        Chain::new(&self.skeleton, self.ik.effector, self.ik.pointer_local)
+        Chain::new(
+            &self.skeleton,
+            self.ik.effector,
+            &self.ik.tool,
+            self.ik.pointer_local,
+        )
     }
 
     /// The arm's servos as the servo layer drives them: each with its DOF,
@@ -250,7 +271,12 @@ impl ArmConfig {
 
     /// The chain from another effector joint to the root.
     pub fn chain_to(&self, effector: JointId) -> Result<Chain, ChainError> {
-        Chain::new(&self.skeleton, effector, self.ik.pointer_local)
+        let tool = if effector == self.ik.effector {
+            self.ik.tool
+        } else {
+            Tool::tip_of(&self.skeleton, effector)
+        };
+        Chain::new(&self.skeleton, effector, &tool, self.ik.pointer_local)
     }
 }
 

@@ -53,6 +53,8 @@ pub(crate) struct RawMotion {
 #[serde(deny_unknown_fields)]
 pub(crate) struct RawIk {
     pub(crate) effector: String,
+    pub(crate) tool_m: Option<[f64; 3]>,
+    pub(crate) tool_rpy_deg: Option<[f64; 3]>,
     pub(crate) pointer: Option<[f64; 3]>,
     pub(crate) movable: Option<crate::config::MovableRule>,
     pub(crate) tolerance_mm: Option<f64>,

@@ -1,10 +1,11 @@
 //! URDF: links, one revolute joint per DOF with its axis and limits in
-//! radians, and a fixed tip link at the end effector.
+//! radians, and a fixed tip link at the tool frame (its origin E).
 //!
 //! A joint with several DOFs becomes a chain of revolute joints at the same
 //! point: the first carries the joint's offset and rest rotation, the others
-//! sit at identity, exactly the ordered product the skeleton uses. Bones are
-//! drawn as cylinders along each joint's +Y.
+//! sit at identity, exactly the ordered product the skeleton uses. The link
+//! after a joint's last DOF is its bone, by name; bones are drawn as
+//! cylinders along each joint's +Y.
 
 use crate::config::ArmConfig;
 use crate::skeleton::{JointId, Skeleton};
@@ -38,11 +39,20 @@ fn rpy(q: DQuat) -> String {
     format!("{} {} {}", num(roll), num(pitch), num(yaw))
 }
 
-/// The link that carries joint `j`'s frame (after all its DOFs).
+/// The link that carries joint `j`'s frame (after all its DOFs): its bone.
 fn frame_link(sk: &Skeleton, j: JointId) -> String {
+    sk.bone(j).name.clone()
+}
+
+/// The link after DOF `k` of joint `j`: the bone after the last DOF, a
+/// link of its own between two DOFs of one joint.
+fn dof_link(sk: &Skeleton, j: JointId, k: usize) -> String {
     let joint = sk.joint(j);
-    let last = joint.dofs.end.saturating_sub(1);
-    format!("{}__{}", joint.name, sk.dofs()[last].name)
+    if k + 1 == joint.dofs.len() {
+        frame_link(sk, j)
+    } else {
+        format!("{}__{}", joint.name, sk.dofs_of(j)[k].name)
+    }
 }
 
 /// The configured arm as a URDF document (REP 103 base frame, metres,
@@ -61,7 +71,7 @@ pub fn urdf(config: &ArmConfig) -> String {
             .map_or_else(|| "base_link".to_string(), |p| frame_link(sk, p));
         let mut parent = parent_link;
         for (k, dof) in sk.dofs_of(id).iter().enumerate() {
-            let link = format!("{}__{}", joint.name, dof.name);
+            let link = dof_link(sk, id, k);
             let (origin_xyz, origin_rpy) = if k == 0 {
                 (joint.offset_m, joint.rest)
             } else {
@@ -117,10 +127,13 @@ pub fn urdf(config: &ArmConfig) -> String {
         escape(&frame_link(sk, effector))
     );
     let _ = writeln!(out, "    <child link=\"tip\"/>");
+    // The tool frame: E and the tool's rotation in the effector's frame.
+    let tool = config.ik.tool;
     let _ = writeln!(
         out,
-        "    <origin xyz=\"0 {} 0\" rpy=\"0 0 0\"/>",
-        sk.bone(effector).length_m
+        "    <origin xyz=\"{}\" rpy=\"{}\"/>",
+        xyz(tool.point_m),
+        rpy(tool.rotation)
     );
     let _ = writeln!(out, "  </joint>");
     let _ = writeln!(out, "</robot>");

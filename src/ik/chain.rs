@@ -2,7 +2,7 @@
 //! up to the skeleton's root, with what the solvers need of each joint copied
 //! out of the skeleton so that the hot loop touches only this.
 
-use crate::skeleton::{Axis, DofId, JointId, Limits, Skeleton};
+use crate::skeleton::{Axis, DofId, Frames, JointId, Limits, Skeleton, Tool};
 use glam::{DQuat, DVec3};
 use std::ops::Range;
 
@@ -45,6 +45,9 @@ pub enum ChainError {
     /// The pointing axis is not a usable direction.
     #[error("the pointing axis {0:?} must be finite and non-zero")]
     BadPointer([f64; 3]),
+    /// The tool point is not a finite point.
+    #[error("the tool point {0:?} must be finite")]
+    BadTool([f64; 3]),
 }
 
 /// The chain from an effector joint to the root, ready for the solvers.
@@ -58,6 +61,8 @@ pub struct Chain {
     pub(crate) dofs: Vec<ChainDof>,
     /// The aim goal's pointing axis in J0's frame (unit).
     pub(crate) pointer_local: DVec3,
+    /// The tool point E in J0's frame.
+    pub(crate) tool_local: DVec3,
     /// For each chain joint J, the paper's Len: the summed lengths from J to E.
     pub(crate) len_to_effector_m: Vec<f64>,
     /// For each chain joint, how many movable DOFs lie in joints 0..=it.
@@ -71,15 +76,20 @@ pub struct Chain {
 }
 
 impl Chain {
-    /// The chain from `effector` (whose child bone's tip is E) to the root.
+    /// The chain from `effector`, whose `tool` point is E, to the root.
     /// Which DOFs move is each DOF's `movable` flag; `pointer_local` is the
     /// aim goal's pointing axis in the effector joint's frame (+Y, the last
     /// bone, is the usual choice).
     pub fn new(
         skeleton: &Skeleton,
         effector: JointId,
+        tool: &Tool,
         pointer_local: DVec3,
     ) -> Result<Chain, ChainError> {
+        let tool_local = tool.point_m;
+        if !tool_local.is_finite() {
+            return Err(ChainError::BadTool(tool_local.to_array()));
+        }
         let pointer_local = pointer_local
             .try_normalize()
             .filter(|p| p.is_finite())
@@ -117,10 +127,12 @@ impl Chain {
                 .ok_or_else(|| ChainError::NothingToMove {
                     effector: skeleton.joint(effector).name.clone(),
                 })?;
-        // Len(J0) is J0's bone; each step up adds the rigid distance from the
-        // parent joint to the child joint (the child's offset).
+        // Len(J0) is the distance from J0 to the tool point (its bone, for
+        // the paper's effector); each step up adds the rigid distance from
+        // the parent joint to the child joint (the child's offset): the true
+        // distances along the chain, however the joints are placed.
         let mut len = Vec::with_capacity(joints.len());
-        let mut acc = joints[0].bone_length_m;
+        let mut acc = tool_local.length();
         len.push(acc);
         for i in 1..joints.len() {
             acc += joints[i - 1].offset_m.length();
@@ -137,6 +149,7 @@ impl Chain {
             joints,
             dofs,
             pointer_local,
+            tool_local,
             len_to_effector_m: len,
             movable_upto,
             top,
@@ -149,6 +162,11 @@ impl Chain {
     /// The effector joint (J0).
     pub fn effector(&self) -> JointId {
         self.effector
+    }
+
+    /// The tool point E among `frames` (of a pose of the chain's skeleton).
+    pub fn effector_m(&self, frames: &Frames) -> DVec3 {
+        frames.joint(self.effector).point(self.tool_local)
     }
 
     /// The chain's joints from J0 up to the root.

@@ -54,8 +54,7 @@ impl ChainState {
             parent_pos = pos;
             parent_rot = rot;
         }
-        let j0 = &chain.joints[0];
-        self.effector = self.pos[0] + self.rot[0] * (DVec3::Y * j0.bone_length_m);
+        self.effector = self.pos[0] + self.rot[0] * chain.tool_local;
         self.pointer = self.rot[0] * chain.pointer_local;
     }
 
@@ -92,7 +91,7 @@ mod tests {
             let pose = sampler.pose(&cfg.skeleton, &chain);
             st.load(&chain, pose.angles_rad());
             let frames = cfg.skeleton.forward(&pose);
-            let e = frames.tip(chain.effector());
+            let e = chain.effector_m(&frames);
             assert!(
                 (st.effector - e).length() < 1e-12,
                 "{} vs {}",

@@ -48,7 +48,7 @@ impl PoseSampler {
         (0..count)
             .map(|_| {
                 let pose = self.pose(skeleton, chain);
-                let target = skeleton.forward(&pose).tip(chain.effector());
+                let target = chain.effector_m(&skeleton.forward(&pose));
                 (pose, target)
             })
             .collect()

@@ -263,7 +263,7 @@ impl Panel<'_> {
 
     /// The end effector, and the target as a red ×.
     fn effector_and_target(&self, out: &mut String, scene: &Scene<'_>, end: &Frames) {
-        let e = self.project(end.tip(scene.chain.effector()));
+        let e = self.project(scene.chain.effector_m(end));
         let _ = writeln!(
             out,
             "    <circle class=\"effector\" cx=\"{}\" cy=\"{}\" r=\"4\" fill=\"#333\"/>",

@@ -22,6 +22,9 @@ pub struct DofId(pub usize);
 pub enum JointKind {
     /// One swing, no twist (a finger, a knee).
     Hinge,
+    /// The twist alone: a roll about the bone (a forearm or wrist roll, a
+    /// waist whose axis runs up the post to the shoulder).
+    Twist,
     /// Two swings, no twist (the wrist).
     Swing2,
     /// One swing plus the twist (the elbow with the forearm's twist).
@@ -46,8 +49,9 @@ impl TryFrom<String> for JointKind {
 
 impl JointKind {
     /// Every kind, for listing in messages.
-    pub const ALL: [JointKind; 4] = [
+    pub const ALL: [JointKind; 5] = [
         JointKind::Hinge,
+        JointKind::Twist,
         JointKind::Swing2,
         JointKind::SwingTwist,
         JointKind::Ball,
@@ -57,6 +61,7 @@ impl JointKind {
     pub fn name(self) -> &'static str {
         match self {
             JointKind::Hinge => "hinge",
+            JointKind::Twist => "twist",
             JointKind::Swing2 => "swing2",
             JointKind::SwingTwist => "swing_twist",
             JointKind::Ball => "ball",
@@ -72,6 +77,7 @@ impl JointKind {
     pub fn expected_axes(self) -> &'static str {
         match self {
             JointKind::Hinge => "exactly one DOF, about swing_x or swing_z",
+            JointKind::Twist => "exactly one DOF, about twist",
             JointKind::Swing2 => "two DOFs, one about swing_x and one about swing_z",
             JointKind::SwingTwist => "two DOFs, one twist and one swing (swing_x or swing_z)",
             JointKind::Ball => "three DOFs: twist, swing_x and swing_z, once each",
@@ -88,6 +94,7 @@ impl JointKind {
         }
         match self {
             JointKind::Hinge => axes.len() == 1 && t == 0,
+            JointKind::Twist => axes.len() == 1 && t == 1,
             JointKind::Swing2 => axes.len() == 2 && x == 1 && z == 1,
             JointKind::SwingTwist => axes.len() == 2 && t == 1,
             JointKind::Ball => axes.len() == 3,

@@ -18,6 +18,7 @@ mod fk;
 mod joint;
 mod pose;
 mod spec;
+mod tool;
 
 pub use axis::Axis;
 pub use bone::Bone;
@@ -25,6 +26,7 @@ pub use fk::{Frame, Frames};
 pub use joint::{Dof, DofId, Joint, JointId, JointKind, Limits};
 pub use pose::{Pose, PoseError};
 pub use spec::{DofSpec, JointSpec, SpecError, SpecLocation, MAX_LENGTH_M, MIN_BONE_LENGTH_M};
+pub use tool::Tool;
 
 /// A checked skeleton: joints stored parents first, DOFs grouped by joint.
 #[derive(Debug, Clone, PartialEq)]

@@ -315,7 +315,8 @@ fn describe(
     let sk = &config.skeleton;
     let mut moved = pose.clone();
     moved.set(s.dof, pose.get(s.dof) + step_rad);
-    let d = sk.forward(&moved).tip(config.ik.effector) - sk.forward(pose).tip(config.ik.effector);
+    let e = |p: &armctl::skeleton::Pose| config.ik.effector_m(&sk.forward(p));
+    let d = e(&moved) - e(pose);
     let len = d.length().max(1e-12);
     let mut words = Vec::new();
     for (v, pos, neg) in [

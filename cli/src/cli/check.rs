@@ -220,9 +220,19 @@ fn print_report(config: &ArmConfig, chain: &Chain, out: &mut dyn Write) -> std::
     writeln!(out)?;
     write!(out, "{}", dofs_table(config).render())?;
     writeln!(out)?;
+    let tool = config.ik.tool;
+    let at = if tool == armctl::skeleton::Tool::tip_of(sk, config.ik.effector) {
+        format!("tip of `{effector}`'s bone")
+    } else {
+        let p = tool.point_m;
+        format!(
+            "the tool of `{effector}`, at ({:.4}, {:.4}, {:.4}) m in its frame",
+            p.x, p.y, p.z
+        )
+    };
     writeln!(
         out,
-        "effector: tip of `{effector}`'s bone; chain {} → {top}; reach {:.4} m from {top}",
+        "effector: {at}; chain {} → {top}; reach {:.4} m from {top}",
         effector,
         chain.reach_m()
     )?;

@@ -162,7 +162,7 @@ fn follow(
     let outcome = arm.wait(timeout, stop)?;
     let pose = arm.read_pose(&config.skeleton.home_pose())?;
     let frames = config.skeleton.forward(&pose);
-    let effector = frames.tip(config.ik.effector);
+    let effector = config.ik.effector_m(&frames);
     let pointer = frames.joint(config.ik.effector).rotation * config.ik.pointer_local;
     let error_m = goal.error_m(effector, pointer);
     Ok(Measured {

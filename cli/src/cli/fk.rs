@@ -2,11 +2,12 @@
 
 use super::exit::Outcome;
 use super::parse::{self, fixed};
+use super::report::ByName;
 use super::text::quoted;
 use armctl::config::ArmConfig;
 use armctl::skeleton::Pose;
 use armctl::units::rad_to_deg;
-use serde_json::{json, Map, Value};
+use serde_json::Value;
 use std::io::Write;
 use std::process::ExitCode;
 
@@ -18,29 +19,55 @@ pub(crate) struct FkArgs {
     angles: Vec<String>,
 }
 
-fn result_json(config: &ArmConfig, pose: &Pose, line: Option<usize>) -> Value {
+/// A joint's position in `fk --json`.
+#[derive(serde::Serialize)]
+struct JointAt {
+    name: String,
+    position_m: [f64; 3],
+}
+
+/// One line of `fk --json`.
+#[derive(serde::Serialize)]
+struct FkOut {
+    effector: [f64; 3],
+    /// The effector frame's orientation in the base frame, `[x, y, z, w]`.
+    effector_quat: [f64; 4],
+    angles_deg: ByName<f64>,
+    joints: Vec<JointAt>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    line: Option<usize>,
+}
+
+fn result_out(config: &ArmConfig, pose: &Pose, line: Option<usize>) -> FkOut {
     let sk = &config.skeleton;
     let frames = sk.forward(pose);
-    let e = frames.tip(config.ik.effector);
-    let mut angles = Map::new();
-    for (d, &a) in sk.dofs().iter().zip(pose.angles_rad()) {
-        angles.insert(d.name.clone(), json!(rad_to_deg(a)));
+    let e = config.ik.effector_frame(&frames);
+    FkOut {
+        effector: e.position_m.to_array(),
+        // q and −q are one rotation: the one with w ≥ 0, as most tools print it.
+        effector_quat: if e.rotation.w < 0.0 {
+            (-e.rotation).to_array()
+        } else {
+            e.rotation.to_array()
+        },
+        angles_deg: ByName(
+            sk.dofs()
+                .iter()
+                .zip(pose.angles_rad())
+                .map(|(d, &a)| (d.name.clone(), rad_to_deg(a)))
+                .collect(),
+        ),
+        joints: sk
+            .joints()
+            .iter()
+            .zip(frames.all())
+            .map(|(j, f)| JointAt {
+                name: j.name.clone(),
+                position_m: f.position_m.to_array(),
+            })
+            .collect(),
+        line,
     }
-    let joints: Vec<Value> = sk
-        .joints()
-        .iter()
-        .zip(frames.all())
-        .map(|(j, f)| json!({"name": j.name, "position_m": f.position_m.to_array()}))
-        .collect();
-    let mut result = json!({
-        "effector": e.to_array(),
-        "angles_deg": angles,
-        "joints": joints,
-    });
-    if let (Some(n), Some(obj)) = (line, result.as_object_mut()) {
-        obj.insert("line".into(), json!(n));
-    }
-    result
 }
 
 fn print_human(
@@ -49,14 +76,18 @@ fn print_human(
     line: Option<usize>,
     out: &mut dyn Write,
 ) -> std::io::Result<()> {
-    let e = config.skeleton.forward(pose).tip(config.ik.effector);
+    let e = config.ik.effector_frame(&config.skeleton.forward(pose));
+    let [roll, pitch, yaw] = armctl::units::rotation_rpy(e.rotation).map(rad_to_deg);
     let prefix = line.map_or_else(String::new, |n| format!("line {n}: "));
     writeln!(
         out,
-        "{prefix}effector  x {}  y {}  z {}  m",
-        fixed(e.x, 4),
-        fixed(e.y, 4),
-        fixed(e.z, 4)
+        "{prefix}effector  x {}  y {}  z {}  m  roll {}  pitch {}  yaw {}  deg",
+        fixed(e.position_m.x, 4),
+        fixed(e.position_m.y, 4),
+        fixed(e.position_m.z, 4),
+        fixed(roll, 2),
+        fixed(pitch, 2),
+        fixed(yaw, 2)
     )
 }
 
@@ -129,13 +160,18 @@ pub(crate) fn run(
                 continue;
             }
             match line.text.and_then(|text| pose_from_json(config, &text)) {
-                Ok(pose) if json_out => writeln!(out, "{}", result_json(config, &pose, Some(n)))?,
+                Ok(pose) if json_out => {
+                    super::report::json_line(out, &result_out(config, &pose, Some(n)))?
+                }
                 Ok(pose) => print_human(config, &pose, Some(n), out)?,
                 Err(e) => {
                     outcome.bad_input = true;
                     eprintln!("error: line {n}: {e}");
                     if json_out {
-                        writeln!(out, "{}", json!({"line": n, "error": e}))?;
+                        super::report::json_line(
+                            out,
+                            &super::report::LineError { line: n, error: &e },
+                        )?;
                     }
                 }
             }
@@ -156,7 +192,7 @@ pub(crate) fn run(
         }
     }
     if json_out {
-        writeln!(out, "{}", result_json(config, &pose, None))?;
+        super::report::json_line(out, &result_out(config, &pose, None))?;
     } else {
         print_human(config, &pose, None, out)?;
     }

@@ -10,6 +10,7 @@ mod connect;
 mod drive;
 mod exit;
 mod fk;
+mod import;
 mod input;
 mod parse;
 mod ports;
@@ -192,6 +193,15 @@ enum Command {
         #[arg(short, long, value_name = "FILE")]
         output: Option<PathBuf>,
     },
+    /// Make a config from another description of the arm (a URDF's chain).
+    #[command(
+        after_help = "Examples:\n  armctl import urdf robot.urdf --tip ee_gripper_link -o config/my_arm.toml\n  \
+                            armctl import urdf open_manipulator_x.urdf --tip end_effector_link > omx.toml\n\n\
+                            One DOF per revolute or continuous joint from --base to --tip, named as the URDF joint; fixed joints \
+                            become offsets; the tip link's frame is the tool. A prismatic or mimic joint on the chain, a missing link, \
+                            a loop or bad XML is refused (exit 5) and nothing is written."
+    )]
+    Import(import::ImportArgs),
     /// Print a shell completion script (bash, zsh, fish, elvish, powershell).
     #[command(
         after_help = "Examples:\n  armctl completions bash > ~/.local/share/bash-completion/completions/armctl\n  armctl completions zsh > ~/.zfunc/_armctl"
@@ -226,6 +236,7 @@ fn command_name(command: &Command) -> &'static str {
         Command::Export { .. } => "export",
         Command::Completions { .. } => "completions",
         Command::Man => "man",
+        Command::Import(_) => "import",
     }
 }
 
@@ -265,6 +276,12 @@ pub(crate) fn run() -> ExitCode {
             );
         }
         _ => {}
+    }
+    if let Command::Import(args) = &cli.command {
+        let mut out = std::io::stdout().lock();
+        return finish(
+            import::run(args, &mut out).and_then(|c| out.flush().map(|()| c).map_err(Into::into)),
+        );
     }
     if matches!(cli.command, Command::Ports) {
         let mut out = std::io::stdout().lock();
@@ -330,7 +347,9 @@ pub(crate) fn run() -> ExitCode {
             format: ExportFormat::Urdf,
             output,
         } => export_urdf(&config, output.as_deref(), &mut out),
-        Command::Ports | Command::Completions { .. } | Command::Man => handled_before_the_config(),
+        Command::Ports | Command::Completions { .. } | Command::Man | Command::Import(_) => {
+            handled_before_the_config()
+        }
     };
     finish(result.and_then(|code| out.flush().map(|()| code).map_err(Into::into)))
 }
