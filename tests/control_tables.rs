@@ -3,9 +3,9 @@
 //! from the other unnoticed.
 
 use armctl::servo::registers::{self, Access, Area};
-use armctl_sim::table::{self as sim, Model, XC330_M288, XL430_W250, XM430_W350};
+use armctl_sim::table::{self as sim, Model};
 
-const MODELS: [Model; 3] = [XL430_W250, XM430_W350, XC330_M288];
+const MODELS: [Model; 10] = Model::ALL;
 
 #[test]
 fn every_item_armctl_uses_is_the_simulators_item() {

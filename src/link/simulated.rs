@@ -3,7 +3,10 @@
 
 use crate::config::ArmConfig;
 use crate::servo::ServoModel;
-use armctl_sim::table::{XC330_M288, XL430_W250, XM430_W350};
+use armctl_sim::table::{
+    XC330_M288, XC430_W150, XC430_W240, XH430_W350, XL330_M077, XL330_M288, XL430_W250, XM430_W210,
+    XM430_W350, XM540_W270,
+};
 use armctl_sim::{Chain, Model, Servo};
 
 /// One configured servo, as the simulator would model it.
@@ -25,6 +28,13 @@ pub fn simulated_model(model: ServoModel) -> Model {
         ServoModel::Xl430W250 => XL430_W250,
         ServoModel::Xm430W350 => XM430_W350,
         ServoModel::Xc330M288 => XC330_M288,
+        ServoModel::Xm540W270 => XM540_W270,
+        ServoModel::Xm430W210 => XM430_W210,
+        ServoModel::Xh430W350 => XH430_W350,
+        ServoModel::Xc430W150 => XC430_W150,
+        ServoModel::Xc430W240 => XC430_W240,
+        ServoModel::Xl330M288 => XL330_M288,
+        ServoModel::Xl330M077 => XL330_M077,
     }
 }
 

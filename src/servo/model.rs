@@ -14,23 +14,40 @@ pub enum ServoModel {
     Xm430W350,
     /// XC330-M288, model number 1240.
     Xc330M288,
+    /// XM540-W270, model number 1120 (the ViperX 300's arm servos).
+    Xm540W270,
+    /// XM430-W210, model number 1030.
+    Xm430W210,
+    /// XH430-W350, model number 1000.
+    Xh430W350,
+    /// XC430-W150, model number 1070.
+    Xc430W150,
+    /// XC430-W240, model number 1080.
+    Xc430W240,
+    /// XL330-M288, model number 1200.
+    Xl330M288,
+    /// XL330-M077, model number 1190 (the Koch arm's).
+    Xl330M077,
 }
 
 impl ServoModel {
     /// Every known model, in the order they are listed to users.
-    pub const ALL: [ServoModel; 3] = [
+    pub const ALL: [ServoModel; 10] = [
         ServoModel::Xl430W250,
         ServoModel::Xm430W350,
         ServoModel::Xc330M288,
+        ServoModel::Xm540W270,
+        ServoModel::Xm430W210,
+        ServoModel::Xh430W350,
+        ServoModel::Xc430W150,
+        ServoModel::Xc430W240,
+        ServoModel::Xl330M288,
+        ServoModel::Xl330M077,
     ];
 
     /// The name as ROBOTIS writes it, e.g. `XM430-W350`.
     pub fn name(self) -> &'static str {
-        match self {
-            ServoModel::Xl430W250 => "XL430-W250",
-            ServoModel::Xm430W350 => "XM430-W350",
-            ServoModel::Xc330M288 => "XC330-M288",
-        }
+        self.facts().0
     }
 
     /// The control table of the model's family.
@@ -41,10 +58,29 @@ impl ServoModel {
 
     /// The number the servo reports at control-table address 0.
     pub fn model_number(self) -> u16 {
+        self.facts().1
+    }
+
+    /// What one unit of Present Current / Goal Current / Current Limit is,
+    /// mA; `None` for the models that sense no current (they report
+    /// Present Load, 0.1 % units, at the same address).
+    pub fn current_ma_per_unit(self) -> Option<f64> {
+        self.facts().2
+    }
+
+    /// Name, model number and current unit, from the e-Manual's pages.
+    fn facts(self) -> (&'static str, u16, Option<f64>) {
         match self {
-            ServoModel::Xl430W250 => 1060,
-            ServoModel::Xm430W350 => 1020,
-            ServoModel::Xc330M288 => 1240,
+            ServoModel::Xl430W250 => ("XL430-W250", 1060, None),
+            ServoModel::Xm430W350 => ("XM430-W350", 1020, Some(2.69)),
+            ServoModel::Xc330M288 => ("XC330-M288", 1240, Some(1.0)),
+            ServoModel::Xm540W270 => ("XM540-W270", 1120, Some(2.69)),
+            ServoModel::Xm430W210 => ("XM430-W210", 1030, Some(2.69)),
+            ServoModel::Xh430W350 => ("XH430-W350", 1000, Some(2.69)),
+            ServoModel::Xc430W150 => ("XC430-W150", 1070, None),
+            ServoModel::Xc430W240 => ("XC430-W240", 1080, None),
+            ServoModel::Xl330M288 => ("XL330-M288", 1200, Some(1.0)),
+            ServoModel::Xl330M077 => ("XL330-M077", 1190, Some(1.0)),
         }
     }
 }

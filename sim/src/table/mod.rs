@@ -3,7 +3,10 @@
 
 mod models;
 
-pub use models::{Model, XC330_M288, XL430_W250, XM430_W350};
+pub use models::{
+    Model, XC330_M288, XC430_W150, XC430_W240, XH430_W350, XL330_M077, XL330_M288, XL430_W250,
+    XM430_W210, XM430_W350, XM540_W270,
+};
 
 /// Where an item lives.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
