@@ -135,7 +135,14 @@ fn fk_matches(file: &str, tip: &str, samples: usize) {
     let (status, err, config, _dir) = import(&path, &["--tip", tip]);
     assert_eq!(status, 0, "{err}");
     let config = config.unwrap_or_else(|| panic!("nothing written"));
-    let joints = read_joints(&path);
+    same_fk(&config, &path, tip, samples);
+}
+
+/// The config's tool frame equals the URDF's `tip` link frame at random
+/// joint values (and, every tenth pose, beyond the limits).
+fn same_fk(config: &ArmConfig, path: &Path, tip: &str, samples: usize) {
+    let file = path.display();
+    let joints = read_joints(path);
     let sk = &config.skeleton;
     let mut rng = Lcg(7);
     let mut worst = (0.0f64, 0.0f64);
@@ -171,6 +178,29 @@ fn fk_matches(file: &str, tip: &str, samples: usize) {
         "{file}: worst {:.2e} m, {:.2e}° over {samples} poses",
         worst.0, worst.1
     );
+}
+
+#[test]
+fn the_shipped_arms_have_their_makers_kinematics() {
+    for (config, file, tip) in [
+        (
+            "config/wx250s.toml",
+            "wx250s.urdf",
+            "wx250s/ee_gripper_link",
+        ),
+        (
+            "config/vx300s.toml",
+            "vx300s.urdf",
+            "vx300s/ee_gripper_link",
+        ),
+        (
+            "config/open_manipulator_x.toml",
+            "open_manipulator_x.urdf",
+            "end_effector_link",
+        ),
+    ] {
+        same_fk(&common::load(config), &robots().join(file), tip, 300);
+    }
 }
 
 #[test]

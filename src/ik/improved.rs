@@ -20,8 +20,13 @@ const POLISH_START_FRACTION: f64 = 0.05;
 const SMOOTH_FACTOR: f64 = 2.0;
 /// Iterations of one polish.
 const POLISH_ITERATIONS: u32 = 30;
-/// Restarts after a failed attempt on a target within reach.
-const MAX_RESTARTS: u32 = 6;
+/// Restarts after a failed attempt on a target within reach. The shipped
+/// arms' hardest targets (folded near their base, or reached only facing
+/// away) need up to about thirty; a target most arms reach first time costs
+/// nothing more.
+const MAX_RESTARTS: u32 = 40;
+/// From this restart on, seeds are uniformly random in-limit poses.
+const FULLY_RANDOM_FROM: f64 = 6.0;
 /// Seed of the restart generator.
 const RESTART_SEED: u64 = 0x1A2B_3C4D_2003_0627;
 
@@ -49,9 +54,12 @@ const RESTART_SEED: u64 = 0x1A2B_3C4D_2003_0627;
 /// same sub-chain's DOFs finishes the last millimetres (a warm start that is
 /// already close goes to the polish first, so tracking moves the joints
 /// least); and if the whole
-/// chain still fails on a target within its reach, up to six restarts from
-/// seeds perturbed toward random in-limit poses (a fixed-seed generator, so
-/// results stay deterministic). The best attempt is returned.
+/// chain still fails on a target within its reach, up to forty restarts
+/// from seeds perturbed toward random in-limit poses (fully random from the
+/// sixth on; a fixed-seed generator, so results stay deterministic). Every
+/// other restart turns the twists toward −O: an arm on a yawing base can
+/// reach some targets only facing away, leaning back over itself, which
+/// the twist toward O never tries. The best attempt is returned.
 ///
 #[derive(Debug, Clone, Default)]
 pub struct ImprovedCcd {
@@ -237,7 +245,8 @@ impl Solver for ImprovedCcd {
                 let mut rng = SplitMix64::new(RESTART_SEED);
                 while restarts < MAX_RESTARTS {
                     restarts += 1;
-                    let mix = f64::from(restarts) / f64::from(MAX_RESTARTS);
+                    // Near the failed pose first, fully random from the sixth on.
+                    let mix = (f64::from(restarts) / FULLY_RANDOM_FROM).min(1.0);
                     for (k, dof) in chain.dofs.iter().enumerate() {
                         let u = rng.next_f64();
                         if dof.movable && k < chain.joints[chain.top].dofs.end {
@@ -247,6 +256,9 @@ impl Solver for ImprovedCcd {
                             st.angles[k] = failed[k];
                         }
                     }
+                    // Every other restart turns the twists the other way
+                    // round: the arm facing away, reaching back over itself.
+                    st.facing = if restarts % 2 == 0 { -1.0 } else { 1.0 };
                     st.forward(chain);
                     let (ok, t) =
                         attempt(chain, st, &inner, options, &mut self.scratch, &mut tally);
@@ -261,6 +273,7 @@ impl Solver for ImprovedCcd {
                     }
                 }
                 st.angles.clone_from(&self.best);
+                st.facing = 1.0;
                 st.forward(chain);
                 tmp = best_tmp;
             }

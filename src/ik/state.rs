@@ -20,6 +20,11 @@ pub(crate) struct ChainState {
     pub(crate) effector: DVec3,
     /// The pointing axis, world.
     pub(crate) pointer: DVec3,
+    /// Which way the twist steps turn the orientation vectors: +1 turns O
+    /// toward the target (the paper), −1 turns −O toward it, so the arm
+    /// faces away and reaches back over itself (a restart tries it: some
+    /// targets are reachable only that way).
+    pub(crate) facing: f64,
 }
 
 impl ChainState {
@@ -32,6 +37,7 @@ impl ChainState {
         self.pos.resize(chain.joints.len(), DVec3::ZERO);
         self.rot.resize(chain.joints.len(), DQuat::IDENTITY);
         self.axis.resize(chain.dofs.len(), DVec3::ZERO);
+        self.facing = 1.0;
         self.forward(chain);
     }
 

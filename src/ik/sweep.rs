@@ -144,7 +144,7 @@ pub(crate) fn sweep_joint(
     let joint = &chain.joints[i];
     let d = goal.target();
     let p = st.pos[i];
-    let mut o = st.rot[i] * joint.orientation;
+    let mut o = st.rot[i] * joint.orientation * st.facing;
     let mut step = JointStep::default();
     if twist != Twist::Off {
         for k in joint.dofs.clone() {

@@ -1,0 +1,175 @@
+//! The shipped arms (`config/wx250s.toml`, `config/vx300s.toml`,
+//! `config/open_manipulator_x.toml`) through every command, on the
+//! simulated bus: what a user who owns one types first.
+
+mod common;
+
+use common::{armctl, code, json_lines, one_json, stderr, stdout, SimProcess};
+
+const ARMS: [&str; 3] = [
+    "config/wx250s.toml",
+    "config/vx300s.toml",
+    "config/open_manipulator_x.toml",
+];
+
+/// A target each arm reaches, in front of it and to the left.
+fn target(config: &str) -> [&'static str; 3] {
+    if config.contains("open_manipulator") {
+        ["0.2", "0.05", "0.15"]
+    } else {
+        ["0.3", "0.1", "0.2"]
+    }
+}
+
+#[test]
+fn check_fk_solve_render_and_export_work_without_a_bus() {
+    for c in ARMS {
+        let out = armctl(&["-c", c, "check", "--json"], None);
+        assert_eq!(code(&out), 0, "{c}: {}", stderr(&out));
+        let v = one_json(&out);
+        assert!(
+            v["dofs"]
+                .as_array()
+                .is_some_and(|d| d.iter().all(|d| d["servo"].is_object())),
+            "{c}: every DOF has its servo"
+        );
+        let out = armctl(&["-c", c, "fk", "--json"], None);
+        assert_eq!(code(&out), 0, "{c}: {}", stderr(&out));
+        assert!(one_json(&out)["effector_quat"].is_array());
+        let t = target(c);
+        let out = armctl(&["-c", c, "solve", t[0], t[1], t[2], "--json"], None);
+        assert_eq!(code(&out), 0, "{c}: {}", stderr(&out));
+        assert_eq!(one_json(&out)["reached"], true, "{c}");
+        let dir = tempfile::tempdir().unwrap_or_else(|e| panic!("{e}"));
+        let svg = dir.path().join("arm.svg").display().to_string();
+        let out = armctl(
+            &["-c", c, "render", "--target", t[0], t[1], t[2], "-o", &svg],
+            None,
+        );
+        assert_eq!(code(&out), 0, "{c}: {}", stderr(&out));
+        assert!(std::fs::read_to_string(&svg)
+            .unwrap_or_default()
+            .starts_with("<svg"));
+        let out = armctl(&["-c", c, "export", "urdf"], None);
+        assert_eq!(code(&out), 0, "{c}: {}", stderr(&out));
+        assert!(stdout(&out).contains("<robot"));
+    }
+}
+
+#[test]
+fn a_dry_run_reach_lands_within_servo_resolution() {
+    for c in ARMS {
+        let t = target(c);
+        let out = armctl(
+            &[
+                "-c",
+                c,
+                "--dry-run",
+                "reach",
+                t[0],
+                t[1],
+                t[2],
+                "--wait",
+                "--json",
+            ],
+            None,
+        );
+        assert_eq!(code(&out), 0, "{c}: {}", stderr(&out));
+        let v = one_json(&out);
+        assert_eq!(v["reached"], true, "{c}: {v}");
+        let measured = v["wait"]["measured_error_mm"].as_f64().unwrap_or(f64::MAX);
+        let resolution = v["wait"]["resolution_mm"].as_f64().unwrap_or(0.0);
+        assert!(measured <= 0.1 + resolution, "{c}: {measured} mm");
+        // Every goal within the servo's limits (the clamping is the same
+        // for any arm): the ticks sent are whole and in range.
+        for (dof, g) in v["servos"].as_object().into_iter().flatten() {
+            let ticks = g["goal_ticks"].as_i64().unwrap_or(-1);
+            assert!((0..=4095).contains(&ticks), "{c} {dof}: {ticks}");
+        }
+    }
+}
+
+#[test]
+fn point_pose_status_scan_torque_and_reboot_on_the_simulated_bus() {
+    for c in ARMS {
+        let t = target(c);
+        let run = |args: &[&str]| {
+            let mut all = vec!["-c", c, "--dry-run"];
+            all.extend_from_slice(args);
+            armctl(&all, None)
+        };
+        let out = run(&["point", t[0], t[1], t[2], "--json"]);
+        assert_eq!(code(&out), 0, "{c}: {}", stderr(&out));
+        let out = run(&["pose", "--home", "--wait", "--json"]);
+        assert_eq!(code(&out), 0, "{c}: {}", stderr(&out));
+        assert_eq!(one_json(&out)["outcome"], "arrived");
+        let out = run(&["status", "--json"]);
+        assert_eq!(code(&out), 0, "{c}: {}", stderr(&out));
+        let servos = one_json(&out)["servos"].as_array().map_or(0, Vec::len);
+        let out = run(&["scan", "--json"]);
+        assert_eq!(code(&out), 0, "{c}: {}", stderr(&out));
+        assert_eq!(
+            one_json(&out)["servos"].as_array().map_or(0, Vec::len),
+            servos,
+            "{c}: scan finds every configured servo"
+        );
+        for args in [&["torque", "on"][..], &["torque", "off"], &["reboot"]] {
+            let out = run(args);
+            assert_eq!(code(&out), 0, "{c} {args:?}: {}", stderr(&out));
+        }
+        // A stream of targets, one Sync Write each.
+        let all = ["-c", c, "--dry-run", "reach", "-", "--json"];
+        let line = format!("{} {} {}\n", t[0], t[1], t[2]);
+        let out = armctl(&all, Some(&line));
+        assert_eq!(code(&out), 0, "{c}: {}", stderr(&out));
+        assert_eq!(json_lines(&out).len(), 1);
+    }
+}
+
+#[test]
+fn sim_serves_a_shipped_arm_to_the_commands() {
+    let dir = tempfile::tempdir().unwrap_or_else(|e| panic!("{e}"));
+    let link = dir.path().join("wx250s-port").display().to_string();
+    let sim = SimProcess::spawn(&[
+        "-c",
+        "config/wx250s.toml",
+        "--no-wire-timing",
+        "--link",
+        &link,
+    ]);
+    let out = armctl(
+        &[
+            "-c",
+            "config/wx250s.toml",
+            "--port",
+            &link,
+            "status",
+            "--json",
+        ],
+        None,
+    );
+    assert_eq!(code(&out), 0, "{}", stderr(&out));
+    let ids: Vec<i64> = one_json(&out)["servos"]
+        .as_array()
+        .map(|s| s.iter().filter_map(|s| s["id"].as_i64()).collect())
+        .unwrap_or_default();
+    assert_eq!(ids, [1, 2, 4, 6, 7, 8], "the maker's ids");
+    let out = armctl(
+        &[
+            "-c",
+            "config/wx250s.toml",
+            "--port",
+            &link,
+            "reach",
+            "0.3",
+            "0.1",
+            "0.2",
+            "--wait",
+            "--json",
+        ],
+        None,
+    );
+    assert_eq!(code(&out), 0, "{}", stderr(&out));
+    assert_eq!(one_json(&out)["reached"], true);
+    assert!(sim.finish().success());
+}
