@@ -149,7 +149,61 @@ fn survey(cfg: &ArmConfig, chain: &Chain, targets: &[(Pose, DVec3)]) {
     println!();
 }
 
+/// The arms `armctl` ships, each surveyed with the improved solver.
+const ARMS: [&str; 4] = [
+    "config/arm.toml",
+    "config/wx250s.toml",
+    "config/vx300s.toml",
+    "config/open_manipulator_x.toml",
+];
+
+/// Per shipped arm: 10,000 seeded random reachable targets solved from home
+/// at 0.1 mm by the improved solver (extended), each timed on its own (the
+/// fastest of three runs).
+fn arms_survey() {
+    println!("| arm | DOFs | solved | median µs | p99 µs | slowest µs | limit violations |");
+    println!("|---|---|---|---|---|---|---|");
+    for relative in ARMS {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(relative);
+        let cfg = ArmConfig::load(&path).unwrap_or_else(|e| panic!("{e}"));
+        let chain = cfg.chain().unwrap_or_else(|e| panic!("{e}"));
+        let targets = PoseSampler::new(SEED).reachable(&cfg.skeleton, &chain, TARGETS);
+        let home = cfg.skeleton.home_pose();
+        let options = Options::default();
+        let mut solver = SolverKind::Improved.build();
+        let mut micros = Vec::with_capacity(targets.len());
+        let (mut solved, mut violations) = (0usize, 0usize);
+        for (_, t) in &targets {
+            let mut fastest = f64::INFINITY;
+            let mut sol = None;
+            for _ in 0..REPEATS {
+                let t0 = Instant::now();
+                let s = solver.solve(&chain, Goal::Reach(*t), &home, &options);
+                fastest = fastest.min(t0.elapsed().as_secs_f64() * 1e6);
+                sol = Some(s);
+            }
+            micros.push(fastest);
+            let Some(Ok(sol)) = sol else { continue };
+            solved += usize::from(sol.reached);
+            violations += usize::from(sol.pose.check(&cfg.skeleton).is_err());
+        }
+        micros.sort_by(f64::total_cmp);
+        println!(
+            "| {} | {} | {:.2} % | {:.1} | {:.1} | {:.0} | {} |",
+            relative,
+            chain.movable_dofs().len(),
+            100.0 * solved as f64 / targets.len() as f64,
+            percentile(&micros, 0.5),
+            percentile(&micros, 0.99),
+            micros.last().copied().unwrap_or(0.0),
+            violations
+        );
+    }
+    println!();
+}
+
 fn main() {
+    arms_survey();
     let cfg = match ArmConfig::load(Path::new(concat!(
         env!("CARGO_MANIFEST_DIR"),
         "/config/arm.toml"
