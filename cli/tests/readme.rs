@@ -1,6 +1,7 @@
 //! Every `armctl` command in README.md runs, in a scratch copy of the
 //! repository's configs. Commands shown with `--port /dev/ttyUSB0` run on
-//! the simulated bus (`--dry-run`) instead. The `cargo` commands are run by
+//! the simulated bus (`--dry-run`) instead (and `--port /dev/ttyDXL`, the
+//! Interbotix arms' port). The `cargo` commands are run by
 //! `.ci/run`.
 
 use std::path::Path;
@@ -35,15 +36,18 @@ fn every_readme_command_runs() {
         commands.len()
     );
     let dir = tempfile::tempdir().unwrap_or_else(|e| panic!("{e}"));
-    std::fs::create_dir_all(dir.path().join("config")).unwrap_or_else(|e| panic!("{e}"));
-    for f in ["arm.toml", "humanoid.toml"] {
-        std::fs::copy(
-            Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/.."))
-                .join("config")
-                .join(f),
-            dir.path().join("config").join(f),
-        )
-        .unwrap_or_else(|e| panic!("{e}"));
+    let repo = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/.."));
+    // The configs and the makers' URDFs, as the README's commands name them.
+    for folder in ["config", "tests/robots"] {
+        std::fs::create_dir_all(dir.path().join(folder)).unwrap_or_else(|e| panic!("{e}"));
+        for entry in std::fs::read_dir(repo.join(folder)).unwrap_or_else(|e| panic!("{e}")) {
+            let path = entry.unwrap_or_else(|e| panic!("{e}")).path();
+            if path.extension().is_some_and(|e| e == "toml" || e == "urdf") {
+                let name = path.file_name().unwrap_or_default();
+                std::fs::copy(&path, dir.path().join(folder).join(name))
+                    .unwrap_or_else(|e| panic!("{e}"));
+            }
+        }
     }
     let bin_dir = Path::new(env!("CARGO_BIN_EXE_armctl"))
         .parent()
@@ -54,7 +58,9 @@ fn every_readme_command_runs() {
         std::env::var("PATH").unwrap_or_default()
     );
     for cmd in commands {
-        let line = cmd.replace("--port /dev/ttyUSB0", "--dry-run");
+        let line = cmd
+            .replace("--port /dev/ttyUSB0", "--dry-run")
+            .replace("--port /dev/ttyDXL", "--dry-run");
         let out = Command::new("sh")
             .args(["-c", &line])
             .env("PATH", &path)
