@@ -273,6 +273,29 @@ impl Chain {
             .collect()
     }
 
+    /// The servos that follow packets to `id` through their Secondary ID
+    /// (and are not `id` themselves: ID comes first, the e-Manual says).
+    /// They carry such a packet out but never answer it.
+    fn shadows_of(&self, id: u8, line_baud: u32) -> Vec<usize> {
+        if id == BROADCAST_ID {
+            return Vec::new();
+        }
+        self.listening(line_baud)
+            .into_iter()
+            .filter(|&i| self.servos[i].id() != id && self.servos[i].secondary_id() == Some(id))
+            .collect()
+    }
+
+    /// A write to `id` carried out by its shadows: the RAM area only (the
+    /// EEPROM cannot be changed through a Secondary ID).
+    fn shadow_write(&mut self, id: u8, line_baud: u32, address: u16, data: &[u8]) {
+        for slot in self.shadows_of(id, line_baud) {
+            if self.servos[slot].in_ram(address, data.len()) {
+                let _ = self.servos[slot].write(address, data);
+            }
+        }
+    }
+
     /// Reads for a Read, Sync Read or Bulk Read; the reply, if Status Return
     /// Level allows one (1 or 2: reads are answered).
     fn read_reply(&mut self, slot: usize, address: u16, length: u16) -> Option<Pending> {
@@ -368,6 +391,7 @@ impl Chain {
                 }
             }
             Instruction::Write { address, data } => {
+                self.shadow_write(p.id, line_baud, *address, data);
                 for slot in self.addressed(p.id, line_baud) {
                     let level = self.servos[slot].status_return_level();
                     let r = self.servos[slot].write(*address, data);
@@ -381,6 +405,11 @@ impl Chain {
                 }
             }
             Instruction::RegWrite { address, data } => {
+                for slot in self.shadows_of(p.id, line_baud) {
+                    if self.servos[slot].in_ram(*address, data.len()) {
+                        let _ = self.servos[slot].reg_write(*address, data);
+                    }
+                }
                 for slot in self.addressed(p.id, line_baud) {
                     let level = self.servos[slot].status_return_level();
                     let r = self.servos[slot].reg_write(*address, data);
@@ -388,6 +417,9 @@ impl Chain {
                 }
             }
             Instruction::Action => {
+                for slot in self.shadows_of(p.id, line_baud) {
+                    let _ = self.servos[slot].action();
+                }
                 for slot in self.addressed(p.id, line_baud) {
                     let level = self.servos[slot].status_return_level();
                     let r = self.servos[slot].action();
@@ -395,6 +427,9 @@ impl Chain {
                 }
             }
             Instruction::Reboot => {
+                for slot in self.shadows_of(p.id, line_baud) {
+                    self.servos[slot].reboot();
+                }
                 for slot in self.addressed(p.id, line_baud) {
                     let level = self.servos[slot].status_return_level();
                     self.reply_to_write(&mut out, slot, unicast, level, Ok(()));
@@ -445,6 +480,7 @@ impl Chain {
                     for slot in self.with_id(&listening, *id) {
                         let _ = self.servos[slot].write(*address, data);
                     }
+                    self.shadow_write(*id, line_baud, *address, data);
                 }
             }
             Instruction::BulkRead { reads } if !unicast => {
@@ -461,6 +497,7 @@ impl Chain {
                     for slot in self.with_id(&listening, *id) {
                         let _ = self.servos[slot].write(*address, data);
                     }
+                    self.shadow_write(*id, line_baud, *address, data);
                 }
             }
             // A read addressed to everyone, or a sync/bulk packet addressed

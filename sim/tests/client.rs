@@ -647,3 +647,102 @@ fn a_time_based_profile_takes_the_time_profile_velocity_gives() {
     server.advance(Duration::from_millis(40));
     assert_eq!(at(&mut bus), 3048);
 }
+
+/// A doubled joint as Interbotix builds one: servo 2, and servo 3 mounted
+/// mirrored (Drive Mode reverse bit), its Secondary ID 2.
+fn doubled() -> Chain {
+    let mut c = Chain::new();
+    c.attach(Servo::new(XM430_W350, 2, BAUD, 2048));
+    let mut shadow = Servo::new(XM430_W350, 3, BAUD, 2048);
+    shadow.poke(addr::DRIVE_MODE, 1);
+    shadow.poke(addr::SECONDARY_ID, 2);
+    c.attach(shadow);
+    c
+}
+
+#[test]
+fn a_shadow_obeys_its_primary_without_answering_and_turns_the_other_way() {
+    let (mut bus, server) = connect(doubled(), Clock::Manual);
+    // One reply to the primary's id: the shadow never answers it.
+    assert_eq!(bus.ping(2).map(|r| r.motor_id).ok(), Some(2));
+    let found: Vec<u8> = bus
+        .scan()
+        .unwrap_or_else(|e| panic!("{e}"))
+        .into_iter()
+        .filter_map(Result::ok)
+        .map(|r| r.motor_id)
+        .collect();
+    assert_eq!(found, [2, 3], "a broadcast ping hears each by its own id");
+    // RAM writes to id 2 reach both: torque, profile, goal.
+    bus.write_u8(2, addr::TORQUE_ENABLE, 1)
+        .unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(
+        bus.read_u8(3, addr::TORQUE_ENABLE).map(|r| r.data).ok(),
+        Some(1)
+    );
+    bus.write_u32(2, addr::GOAL_POSITION, 2548)
+        .unwrap_or_else(|e| panic!("{e}"));
+    server.advance(Duration::from_secs(3));
+    let present = |bus: &mut Client, id| {
+        bus.read_u32(id, addr::PRESENT_POSITION)
+            .map(|r| r.data)
+            .ok()
+    };
+    assert_eq!(present(&mut bus, 2), Some(2548));
+    // The shadow reads the same value, but its shaft turned the other way.
+    assert_eq!(present(&mut bus, 3), Some(2548));
+    {
+        let chain = server.chain();
+        let actual = |id| chain.servo(id).map(|s| s.actual_position());
+        assert_eq!(actual(2), Some(2548));
+        assert_eq!(actual(3), Some(4096 - 2548), "mirrored");
+    }
+    // A Sync Write block for id 2 moves both too.
+    bus.sync_write_u32(
+        addr::GOAL_POSITION,
+        [dynamixel2::instructions::SyncWriteData {
+            motor_id: 2,
+            data: 1800u32,
+        }],
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    // A round trip, so the Sync Write (no reply) has arrived before time passes.
+    assert_eq!(present(&mut bus, 2), Some(2548));
+    server.advance(Duration::from_secs(3));
+    assert_eq!(present(&mut bus, 2), Some(1800));
+    assert_eq!(present(&mut bus, 3), Some(1800));
+    // The EEPROM cannot be changed through a Secondary ID.
+    bus.write_u8(2, addr::TORQUE_ENABLE, 0)
+        .unwrap_or_else(|e| panic!("{e}"));
+    bus.write_u32(2, addr::MAX_POSITION_LIMIT, 3000)
+        .unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(
+        bus.read_u32(2, addr::MAX_POSITION_LIMIT)
+            .map(|r| r.data)
+            .ok(),
+        Some(3000)
+    );
+    assert_eq!(
+        bus.read_u32(3, addr::MAX_POSITION_LIMIT)
+            .map(|r| r.data)
+            .ok(),
+        Some(4095)
+    );
+    // A Sync Read of both gets two replies, each by its own id.
+    let ids: Vec<u8> = bus
+        .sync_read_u32(&[2, 3], addr::PRESENT_POSITION)
+        .unwrap_or_else(|e| panic!("{e}"))
+        .into_iter()
+        .map(|r| r.motor_id)
+        .collect();
+    assert_eq!(ids, [2, 3]);
+    // Secondary ID 253 and above switches the feature off.
+    bus.write_u8(3, addr::SECONDARY_ID, 253)
+        .unwrap_or_else(|e| panic!("{e}"));
+    bus.write_u8(2, addr::TORQUE_ENABLE, 1)
+        .unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(
+        bus.read_u8(3, addr::TORQUE_ENABLE).map(|r| r.data).ok(),
+        Some(0)
+    );
+}

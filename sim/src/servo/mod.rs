@@ -113,6 +113,22 @@ impl Servo {
         self.poke(addr::FIRMWARE_VERSION, i64::from(version));
     }
 
+    /// Secondary (Shadow) ID (12), when it is in use (0..=252).
+    pub fn secondary_id(&self) -> Option<u8> {
+        u8::try_from(self.peek(addr::SECONDARY_ID))
+            .ok()
+            .filter(|&id| id <= 252)
+    }
+
+    /// Whether a write of `len` bytes at `address` touches only RAM: all a
+    /// packet to the Secondary ID may change (the e-Manual).
+    pub fn in_ram(&self, address: u16, len: usize) -> bool {
+        let span = usize::from(address)..usize::from(address) + len;
+        self.model()
+            .items_in(span)
+            .all(|i| i.area == crate::table::Area::Ram)
+    }
+
     /// The model.
     pub fn model(&self) -> Model {
         self.model

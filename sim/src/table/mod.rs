@@ -106,6 +106,9 @@ pub mod addr {
     /// Drive Mode: bit 0 reverses the direction of rotation, bit 2 makes
     /// the profile time-based.
     pub const DRIVE_MODE: u16 = 10;
+    /// Secondary (Shadow) ID: 0..=252 makes the servo obey packets to that
+    /// id as well, without answering them; 253 and above switch it off.
+    pub const SECONDARY_ID: u16 = 12;
     /// Homing Offset, ticks: added to the actual position to give Present
     /// Position.
     pub const HOMING_OFFSET: u16 = 20;
