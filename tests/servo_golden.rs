@@ -159,3 +159,31 @@ fn the_arm_commands_goals_in_the_e_manual_sync_write() {
     );
     check(rx, &[sync_write]);
 }
+
+#[test]
+fn a_doubled_joint_s_goals_go_to_the_primary_alone() {
+    // Servo 2 has a shadow (id 3): the Goal Position packet is still the
+    // e-Manual's Sync Write for ids 1 and 2, byte for byte; the shadow takes
+    // its goal from the primary's block through its Secondary ID.
+    let text = common::TWO_SERVOS.replace(
+        "servo = { id = 2, model = \"XM430-W350\" }",
+        "servo = { id = 2, model = \"XM430-W350\" }\nshadow = { id = 3, model = \"XM430-W350\", direction = \"reversed\" }",
+    );
+    let cfg = armctl::config::ArmConfig::from_toml(&text, std::path::Path::new("two.toml"))
+        .unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(cfg.arm_servos()[1].spec.shadow.map(|s| s.id), Some(3));
+    let sync_write = "FF FF FD 00 FE 11 00 83 74 00 04 00 01 96 00 00 00 02 AA 00 00 00 82 87";
+    let (bus, rx) = bus_with_peer(vec![(hex(sync_write), vec![])]);
+    let options = ArmOptions {
+        retries: 0,
+        profile_velocity: 1,
+        profile_acceleration: 1,
+    };
+    let mut arm = Arm::unchecked(bus, cfg.arm_servos(), options);
+    let angle = |t: f64| (t - 2048.0) / 4096.0 * std::f64::consts::TAU;
+    let mut pose = Pose::from_angles(vec![0.0, 0.0]);
+    pose.set(DofId(0), angle(150.0));
+    pose.set(DofId(1), angle(170.0));
+    arm.command(&pose).unwrap_or_else(|e| panic!("{e}"));
+    check(rx, &[sync_write]);
+}

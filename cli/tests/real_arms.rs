@@ -127,49 +127,85 @@ fn point_pose_status_scan_torque_and_reboot_on_the_simulated_bus() {
 }
 
 #[test]
-fn sim_serves_a_shipped_arm_to_the_commands() {
+fn sim_serves_a_shipped_arm_to_the_commands_shadows_and_all() {
     let dir = tempfile::tempdir().unwrap_or_else(|e| panic!("{e}"));
     let link = dir.path().join("wx250s-port").display().to_string();
-    let sim = SimProcess::spawn(&[
-        "-c",
-        "config/wx250s.toml",
-        "--no-wire-timing",
-        "--link",
-        &link,
-    ]);
+    let wx = "config/wx250s.toml";
+    let sim = SimProcess::spawn(&["-c", wx, "--no-wire-timing", "--link", &link]);
+    let status = || {
+        let out = armctl(&["-c", wx, "--port", &link, "status", "--json"], None);
+        assert_eq!(code(&out), 0, "{}", stderr(&out));
+        one_json(&out)["servos"]
+            .as_array()
+            .cloned()
+            .unwrap_or_default()
+    };
+    let servos = status();
+    let ids: Vec<i64> = servos.iter().filter_map(|s| s["id"].as_i64()).collect();
+    assert_eq!(
+        ids,
+        [1, 2, 3, 4, 5, 6, 7, 8],
+        "the maker's ids, each shadow after its primary"
+    );
+    let shadows: Vec<(i64, i64)> = servos
+        .iter()
+        .filter_map(|s| Some((s["id"].as_i64()?, s["shadow_of"].as_i64()?)))
+        .collect();
+    assert_eq!(shadows, [(3, 2), (5, 4)]);
     let out = armctl(
         &[
-            "-c",
-            "config/wx250s.toml",
-            "--port",
-            &link,
-            "status",
-            "--json",
+            "-c", wx, "--port", &link, "reach", "0.3", "0.1", "0.2", "--wait", "--json",
         ],
         None,
     );
     assert_eq!(code(&out), 0, "{}", stderr(&out));
-    let ids: Vec<i64> = one_json(&out)["servos"]
-        .as_array()
-        .map(|s| s.iter().filter_map(|s| s["id"].as_i64()).collect())
+    let v = one_json(&out);
+    assert_eq!(v["reached"], true);
+    // Goals went to the primaries alone; the shadows followed them there.
+    let servos_sent: Vec<i64> = v["servos"]
+        .as_object()
+        .map(|m| m.values().filter_map(|g| g["servo"].as_i64()).collect())
         .unwrap_or_default();
-    assert_eq!(ids, [1, 2, 4, 6, 7, 8], "the maker's ids");
+    assert_eq!(servos_sent, [1, 2, 4, 6, 7, 8]);
+    let after = status();
+    let ticks = |id: i64| {
+        after
+            .iter()
+            .find(|s| s["id"] == id)
+            .and_then(|s| s["position_ticks"].as_i64())
+    };
+    let goal = |dof: &str| v["servos"][dof]["goal_ticks"].as_i64();
+    assert_eq!(ticks(2), goal("shoulder"));
+    assert_eq!(ticks(3), goal("shoulder"), "the shoulder's shadow followed");
+    assert_eq!(ticks(4), goal("elbow"));
+    assert_eq!(ticks(5), goal("elbow"), "the elbow's shadow followed");
+    assert_ne!(goal("elbow"), Some(2048), "the elbow moved");
+    assert!(
+        after
+            .iter()
+            .filter(|s| s["shadow_of"].is_i64())
+            .all(|s| s["torque"] == true),
+        "torque on reached the shadows through their primaries"
+    );
+    assert!(sim.finish().success());
+}
+
+#[test]
+fn a_fault_on_a_shadow_stops_the_arm_and_names_it() {
+    let dir = tempfile::tempdir().unwrap_or_else(|e| panic!("{e}"));
+    let link = dir.path().join("wx250s-port").display().to_string();
+    let wx = "config/wx250s.toml";
+    let mut sim = SimProcess::spawn(&["-c", wx, "--no-wire-timing", "--link", &link]);
+    assert!(sim.say("fault 5 overload").contains("0x20"));
     let out = armctl(
-        &[
-            "-c",
-            "config/wx250s.toml",
-            "--port",
-            &link,
-            "reach",
-            "0.3",
-            "0.1",
-            "0.2",
-            "--wait",
-            "--json",
-        ],
+        &["-c", wx, "--port", &link, "reach", "0.3", "0.1", "0.2"],
         None,
     );
-    assert_eq!(code(&out), 0, "{}", stderr(&out));
-    assert_eq!(one_json(&out)["reached"], true);
+    assert_eq!(code(&out), 7, "{}", stderr(&out));
+    assert!(
+        stderr(&out).contains("servo 5 (elbow's shadow)") && stderr(&out).contains("overload"),
+        "{}",
+        stderr(&out)
+    );
     assert!(sim.finish().success());
 }

@@ -166,3 +166,55 @@ fn end_of_input_stops_cleanly() {
         "{err}"
     );
 }
+
+#[test]
+fn a_doubled_joint_s_shadow_is_set_up_to_follow_and_the_arm_connects() {
+    let wx = ["-c", "config/wx250s.toml"];
+    let mut sim = SimProcess::start_with(&["--factory", wx[0], wx[1]]);
+    let port = sim.device.clone();
+    let mut setup = Setup::start(&port, &wx);
+    let steps = [
+        ("waist", 1),
+        ("shoulder", 2),
+        ("shoulder's shadow", 3),
+        ("elbow", 4),
+        ("elbow's shadow", 5),
+        ("forearm_roll", 6),
+        ("wrist_angle", 7),
+        ("wrist_rotate", 8),
+    ];
+    for (dof, id) in steps {
+        let prompt = setup.line();
+        assert!(
+            prompt.starts_with(&format!("Connect the servo for {dof} ")),
+            "{prompt}"
+        );
+        assert!(sim.say("next").contains("plugged in a factory-new"));
+        setup.enter();
+        let done = setup.line();
+        assert!(
+            done.starts_with(&format!("{dof}: found id 1 at 57600 baud"))
+                && done.contains(&format!("now id {id} at 1000000 baud")),
+            "{done}"
+        );
+    }
+    assert_eq!(setup.line().trim(), "8 servos set up");
+    let (code, err) = setup.finish();
+    assert_eq!(code, 0, "{err}");
+    // The shadows follow their primaries: Drive Mode (reversed), Operating
+    // Mode, Secondary ID.
+    let mut bus = dynamixel2::Bus::open(&port, 1_000_000).unwrap_or_else(|e| panic!("{e}"));
+    for (shadow, primary) in [(3u8, 2u8), (5, 4)] {
+        let got = bus.read(shadow, 10, 3).map(|r| r.data).ok();
+        assert_eq!(got, Some(vec![1, 3, primary]), "servo {shadow}");
+    }
+    drop(bus);
+    // The arm connects (connect checks the shadows) and drives.
+    let out = common::armctl(
+        &[
+            wx[0], wx[1], "--port", &port, "reach", "0.3", "0.1", "0.2", "--wait",
+        ],
+        None,
+    );
+    assert_eq!(common::code(&out), 0, "{}", common::stderr(&out));
+}

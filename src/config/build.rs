@@ -9,7 +9,7 @@ use super::{
 use crate::actuators::{Actuator, Actuators};
 use crate::calibration::{Calibration, CalibrationError};
 use crate::ik::Chain;
-use crate::servo::{Direction, ServoSpec, MAX_SERVO_ID};
+use crate::servo::{Direction, ServoSpec, Shadow, MAX_SERVO_ID};
 use crate::skeleton::{DofSpec, JointId, JointSpec, Skeleton, SpecError, Tool};
 use crate::units::mm_to_m;
 use glam::DVec3;
@@ -44,7 +44,15 @@ fn servo(
     d: usize,
     default_delay_us: u16,
 ) -> Result<Option<ServoSpec>, Broken> {
-    let Some(s) = &raw.servo else { return Ok(None) };
+    let Some(s) = &raw.servo else {
+        if raw.shadow.is_some() {
+            return Err(at(
+                dof_path(j, d).key("shadow"),
+                "a shadow follows a servo: give the DOF its `servo` first".to_string(),
+            ));
+        }
+        return Ok(None);
+    };
     let p = || dof_path(j, d).key("servo");
     let id = u8::try_from(s.id)
         .ok()
@@ -72,6 +80,29 @@ fn servo(
         None => default_delay_us,
     };
     let mode = s.mode.unwrap_or_default();
+    let shadow = match &raw.shadow {
+        None => None,
+        Some(sh) => {
+            let p = || dof_path(j, d).key("shadow");
+            let shadow_id = u8::try_from(sh.id)
+                .ok()
+                .filter(|&i| i <= MAX_SERVO_ID && i != id)
+                .ok_or_else(|| {
+                    at(
+                        p().key("id"),
+                        format!(
+                            "a shadow's id must be in 0..={MAX_SERVO_ID} and not its primary's ({id}), got {}",
+                            sh.id
+                        ),
+                    )
+                })?;
+            Some(Shadow {
+                id: shadow_id,
+                model: sh.model,
+                reversed: sh.direction == Some(Direction::Reversed),
+            })
+        }
+    };
     Ok(Some(ServoSpec {
         id,
         model,
@@ -80,6 +111,7 @@ fn servo(
         return_delay_us,
         mode,
         homing_offset_ticks: 0,
+        shadow,
     }))
 }
 
@@ -367,13 +399,22 @@ fn apply_calibration(
 /// The servo rules, once calibration is applied: each id once, and every
 /// limit of a DOF within the servo's position range.
 fn check_servos(specs: &[JointSpec], servos: &[PlacedServo]) -> Result<(), Broken> {
-    let mut ids: HashMap<u8, &str> = HashMap::new();
+    let mut ids: HashMap<u8, String> = HashMap::new();
     for p in servos {
-        if let Some(other) = ids.insert(p.spec.id, p.dof.as_str()) {
+        if let Some(other) = ids.insert(p.spec.id, p.dof.clone()) {
             return Err(at(
                 dof_path(p.j, p.d).key("servo").key("id"),
                 format!("servo id {} is already used by DOF `{other}`", p.spec.id),
             ));
+        }
+        if let Some(sh) = p.spec.shadow {
+            let owner = format!("{}'s shadow", p.dof);
+            if let Some(other) = ids.insert(sh.id, owner) {
+                return Err(at(
+                    dof_path(p.j, p.d).key("shadow").key("id"),
+                    format!("servo id {} is already used by `{other}`", sh.id),
+                ));
+            }
         }
         let Some(dof) = specs.get(p.j).and_then(|j| j.dofs.get(p.d)) else {
             continue;

@@ -94,6 +94,16 @@ pub(crate) struct RawDof {
     pub(crate) max_deg: f64,
     pub(crate) home_deg: Option<f64>,
     pub(crate) servo: Option<RawServo>,
+    pub(crate) shadow: Option<RawShadow>,
+}
+
+/// A DOF's `shadow = { ... }`: the second servo of a doubled joint.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawShadow {
+    pub(crate) id: i64,
+    pub(crate) model: crate::servo::ServoModel,
+    pub(crate) direction: Option<crate::servo::Direction>,
 }
 
 /// A DOF's `servo = { ... }`.

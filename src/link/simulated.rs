@@ -3,6 +3,7 @@
 
 use crate::config::ArmConfig;
 use crate::servo::ServoModel;
+use armctl_sim::table::addr;
 use armctl_sim::table::{
     XC330_M288, XC430_W150, XC430_W240, XH430_W350, XL330_M077, XL330_M288, XL430_W250, XM430_W210,
     XM430_W350, XM540_W270,
@@ -12,14 +13,19 @@ use armctl_sim::{Chain, Model, Servo};
 /// One configured servo, as the simulator would model it.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct SimulatedServo {
-    /// The DOF it drives.
+    /// The DOF it drives (`DOF's shadow` for a doubled joint's second).
     pub dof: String,
     /// The simulator's model.
     pub model: Model,
     /// Its id.
     pub id: u8,
-    /// Its shaft at the DOF's home angle, ticks.
+    /// Its shaft at the DOF's home angle, ticks (the actual position: a
+    /// mirrored shadow's stands where its reversed reading is the
+    /// primary's).
     pub home_ticks: i64,
+    /// For a shadow: the primary's id (its Secondary ID once set up), and
+    /// the Drive Mode and Operating Mode it follows with.
+    pub follows: Option<(u8, u8, u8)>,
 }
 
 /// The simulator's control table for a model.
@@ -38,30 +44,52 @@ pub fn simulated_model(model: ServoModel) -> Model {
     }
 }
 
-/// Every configured servo, in DOF order.
+/// Every configured servo, in DOF order, each DOF's shadow after it.
 pub fn simulated_servos(config: &ArmConfig) -> Vec<SimulatedServo> {
-    config
-        .actuators
-        .iter()
-        .map(|a| {
-            let dof = config.skeleton.dof(a.dof);
-            SimulatedServo {
-                dof: dof.name.clone(),
-                model: simulated_model(a.servo.model),
-                id: a.servo.id,
-                home_ticks: a.servo.ticks_for(dof.home_rad),
-            }
-        })
-        .collect()
+    let mut out = Vec::new();
+    for a in &config.actuators {
+        let dof = config.skeleton.dof(a.dof);
+        let home = a.servo.ticks_for(dof.home_rad);
+        out.push(SimulatedServo {
+            dof: dof.name.clone(),
+            model: simulated_model(a.servo.model),
+            id: a.servo.id,
+            home_ticks: home,
+            follows: None,
+        });
+        if let Some(sh) = a.servo.shadow {
+            out.push(SimulatedServo {
+                dof: format!("{}'s shadow", dof.name),
+                model: simulated_model(sh.model),
+                id: sh.id,
+                // Present Position = −actual (one turn) when reversed.
+                home_ticks: if sh.reversed {
+                    (4096 - home).rem_euclid(4096)
+                } else {
+                    home
+                },
+                follows: Some((a.servo.id, sh.drive_mode(), a.servo.mode.register_value())),
+            });
+        }
+    }
+    out
 }
 
 /// The chain the config describes, every servo set up (its id, at `baud`)
-/// and standing at its home pose. Wire timing is off; turn it on with
+/// and standing at its home pose; a doubled joint's shadow set up to follow
+/// its primary (Secondary ID, Drive Mode's reverse bit when mirrored, the
+/// primary's Operating Mode). Wire timing is off; turn it on with
 /// [`Chain::set_wire_timing`].
 pub fn simulated_chain(config: &ArmConfig, baud: u32) -> Chain {
     let mut chain = Chain::new();
     for s in simulated_servos(config) {
-        chain.attach(Servo::new(s.model, s.id, baud, s.home_ticks));
+        let mut servo = Servo::new(s.model, s.id, baud, s.home_ticks);
+        if let Some((primary, drive_mode, operating_mode)) = s.follows {
+            servo.poke(addr::SECONDARY_ID, i64::from(primary));
+            servo.poke(addr::DRIVE_MODE, i64::from(drive_mode));
+            servo.poke(addr::OPERATING_MODE, i64::from(operating_mode));
+        }
+        chain.attach(servo);
     }
     chain
 }

@@ -85,6 +85,7 @@ mod tests {
             return_delay_us: 0,
             mode: crate::servo::OperatingMode::Position,
             homing_offset_ticks: 0,
+            shadow: None,
         }
     }
 

@@ -76,6 +76,29 @@ impl Direction {
     }
 }
 
+/// A doubled joint's second servo: it follows its primary through its
+/// Secondary ID (the primary's id), obeying every packet to the primary
+/// without answering, and turns the other way when mounted mirrored.
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Shadow {
+    /// Its own bus id (for reads of its health and state).
+    pub id: u8,
+    /// Its model, checked at connect.
+    pub model: ServoModel,
+    /// Whether it turns the other way for the same goal (mounted mirrored):
+    /// its Drive Mode reverse bit.
+    pub reversed: bool,
+}
+
+impl Shadow {
+    /// The Drive Mode it must have: the reverse bit when mirrored, the
+    /// primary's velocity-based profile otherwise.
+    pub fn drive_mode(&self) -> u8 {
+        u8::from(self.reversed)
+    }
+}
+
 /// The servo that drives one DOF.
 #[cfg_attr(feature = "serde", derive(serde::Serialize))]
 #[derive(Debug, Clone, PartialEq)]
@@ -96,6 +119,8 @@ pub struct ServoSpec {
     /// of a joint's travel); written (torque off) and checked at connect.
     /// Ticks here and everywhere are Present Position's, offset included.
     pub homing_offset_ticks: i32,
+    /// The second servo of a doubled joint, if it has one.
+    pub shadow: Option<Shadow>,
 }
 
 impl ServoSpec {

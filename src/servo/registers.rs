@@ -106,6 +106,10 @@ pub const RETURN_DELAY_TIME: Register = reg("Return Delay Time", 9, 1, E, RW);
 pub const DRIVE_MODE: Register = reg("Drive Mode", 10, 1, E, RW);
 /// Operating Mode (3 = position control).
 pub const OPERATING_MODE: Register = reg("Operating Mode", 11, 1, E, RW);
+/// Secondary (Shadow) ID: a servo obeys packets to this id too (RAM only)
+/// and never answers them; 253 and above switch it off. A doubled joint's
+/// second servo has its primary's id here.
+pub const SECONDARY_ID: Register = reg("Secondary ID", 12, 1, E, RW);
 /// Homing Offset, ticks: Present Position = actual position + this
 /// (±1,024 in position control, where it moves the 0/4095 seam).
 pub const HOMING_OFFSET: Register = signed(reg("Homing Offset", 20, 4, E, RW));
@@ -150,7 +154,7 @@ pub const PRESENT_INPUT_VOLTAGE: Register = reg("Present Input Voltage", 144, 2,
 pub const PRESENT_TEMPERATURE: Register = reg("Present Temperature", 146, 1, M, R);
 
 /// Every item above, by address.
-pub const ALL: [Register; 27] = [
+pub const ALL: [Register; 28] = [
     MODEL_NUMBER,
     FIRMWARE_VERSION,
     ID,
@@ -158,6 +162,7 @@ pub const ALL: [Register; 27] = [
     RETURN_DELAY_TIME,
     DRIVE_MODE,
     OPERATING_MODE,
+    SECONDARY_ID,
     HOMING_OFFSET,
     TEMPERATURE_LIMIT,
     MAX_VOLTAGE_LIMIT,

@@ -23,6 +23,21 @@ pub struct SetupTarget {
     pub baud: u32,
     /// Return Delay Time, µs.
     pub return_delay_us: u16,
+    /// For a doubled joint's shadow: the primary's id it follows, and the
+    /// Drive Mode and Operating Mode it follows with (written with its
+    /// Secondary ID).
+    pub follows: Option<Follows>,
+}
+
+/// How a shadow is set up to follow its primary.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Follows {
+    /// The primary's id: the shadow's Secondary ID.
+    pub primary: u8,
+    /// Its Drive Mode (the reverse bit when mirrored).
+    pub drive_mode: u8,
+    /// Its Operating Mode: the primary's.
+    pub operating_mode: u8,
 }
 
 /// A servo that answered a scan.
@@ -231,6 +246,20 @@ pub fn setup_one<B: ServoBus>(
         bus.write(new.id, reg::ID.address, &[target.id])
             .map_err(bus_err(dof, "write ID"))?;
     }
+    if let Some(f) = target.follows {
+        for (item, value, what) in [
+            (reg::DRIVE_MODE, f.drive_mode, "write Drive Mode"),
+            (
+                reg::OPERATING_MODE,
+                f.operating_mode,
+                "write Operating Mode",
+            ),
+            (reg::SECONDARY_ID, f.primary, "write Secondary ID"),
+        ] {
+            bus.write(target.id, item.address, &[value])
+                .map_err(bus_err(dof, what))?;
+        }
+    }
     if new.baud != target.baud {
         bus.write(target.id, reg::BAUD_RATE.address, &[index])
             .map_err(bus_err(dof, "write Baud Rate"))?;
@@ -259,6 +288,22 @@ pub fn setup_one<B: ServoBus>(
                 delay.data
             ),
         });
+    }
+    if let Some(f) = target.follows {
+        // Drive Mode, Operating Mode and Secondary ID are adjacent (10..=12).
+        let got = bus
+            .read(target.id, reg::DRIVE_MODE.address, 3)
+            .map_err(bus_err(dof, "read Drive Mode … Secondary ID"))?;
+        let wanted = [f.drive_mode, f.operating_mode, f.primary];
+        if got.data != wanted {
+            return Err(SetupError::Verify {
+                dof: dof.into(),
+                detail: format!(
+                    "Drive Mode, Operating Mode, Secondary ID read {:?}, wrote {wanted:?}",
+                    got.data
+                ),
+            });
+        }
     }
     Ok(SetupReport {
         found: new,

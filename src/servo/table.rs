@@ -14,6 +14,10 @@ pub struct ControlTable {
     pub drive_mode: Register,
     /// Operating Mode (EEPROM).
     pub operating_mode: Register,
+    /// Secondary (Shadow) ID (EEPROM).
+    pub secondary_id: Register,
+    /// Secondary IDs from this value up switch the feature off.
+    pub secondary_id_off: i64,
     /// Homing Offset (EEPROM), ticks.
     pub homing_offset: Register,
     /// The Homing Offset range position control honours, ticks.
@@ -61,6 +65,8 @@ pub const X_SERIES: ControlTable = ControlTable {
     family: "X series",
     drive_mode: reg::DRIVE_MODE,
     operating_mode: reg::OPERATING_MODE,
+    secondary_id: reg::SECONDARY_ID,
+    secondary_id_off: 253,
     homing_offset: reg::HOMING_OFFSET,
     homing_offset_max_ticks: 1024,
     torque_enable: reg::TORQUE_ENABLE,
@@ -96,7 +102,8 @@ impl ControlTable {
         item.decode(block.get(from..from + usize::from(item.size))?)
     }
 
-    /// The settings block: Drive Mode through Homing Offset, read in one.
+    /// The settings block: Drive Mode (with Operating Mode and Secondary
+    /// ID) through Homing Offset, read in one.
     pub fn settings_block(&self) -> (u16, u16) {
         ControlTable::span(self.drive_mode, self.homing_offset)
     }

@@ -197,6 +197,9 @@ pub(crate) struct LineError<'a> {
 pub(crate) struct StatusOut {
     pub id: u8,
     pub dof: String,
+    /// For a doubled joint's shadow, the primary it follows; else absent.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub shadow_of: Option<u8>,
     pub model: &'static str,
     pub position_deg: f64,
     pub position_ticks: i64,
@@ -212,10 +215,15 @@ pub(crate) struct StatusOut {
 
 impl StatusOut {
     pub(crate) fn of(r: &ServoStatus) -> StatusOut {
+        let model = match (r.shadow_of, r.servo.spec.shadow) {
+            (Some(_), Some(sh)) => sh.model,
+            _ => r.servo.spec.model,
+        };
         StatusOut {
-            id: r.servo.spec.id,
+            id: r.id,
             dof: r.servo.dof_name.clone(),
-            model: r.servo.spec.model.name(),
+            shadow_of: r.shadow_of,
+            model: model.name(),
             position_deg: rad_to_deg(r.position_rad),
             position_ticks: r.position_ticks,
             velocity: r.velocity,

@@ -64,10 +64,14 @@ pub(crate) fn status(
     ]);
     for r in &rows {
         let names = hardware_error_names(r.hardware_error);
+        let (dof, model) = match (r.shadow_of, r.servo.spec.shadow) {
+            (Some(_), Some(sh)) => (format!("{} (shadow)", r.servo.dof_name), sh.model),
+            _ => (r.servo.dof_name.clone(), r.servo.spec.model),
+        };
         t.row(vec![
-            r.servo.spec.id.to_string(),
-            r.servo.dof_name.clone(),
-            r.servo.spec.model.name().to_string(),
+            r.id.to_string(),
+            dof,
+            model.name().to_string(),
             fmt_deg(rad_to_deg(r.position_rad)),
             r.position_ticks.to_string(),
             r.temperature_c.to_string(),

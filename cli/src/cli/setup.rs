@@ -4,7 +4,7 @@
 use super::connect::{self, Target};
 use super::exit;
 use armctl::config::ArmConfig;
-use armctl::servo::setup::{all_bauds, setup_one, SetupTarget};
+use armctl::servo::setup::{all_bauds, setup_one, Follows, SetupTarget};
 use std::io::{BufRead, Write};
 use std::process::ExitCode;
 
@@ -19,18 +19,51 @@ pub(crate) struct SetupArgs {
     done: Vec<String>,
 }
 
+/// Every servo to set up, in config order; a doubled joint's shadow right
+/// after its primary (named `DOF's shadow`; `--dof DOF` takes both).
 fn targets(config: &ArmConfig) -> Vec<SetupTarget> {
-    config
-        .actuators
-        .iter()
-        .map(|a| SetupTarget {
-            dof: config.skeleton.dof(a.dof).name.clone(),
-            id: a.servo.id,
-            model: a.servo.model,
-            baud: config.bus.baud,
-            return_delay_us: a.servo.return_delay_us,
-        })
-        .collect()
+    let mut out = Vec::new();
+    for a in &config.actuators {
+        let dof = config.skeleton.dof(a.dof).name.clone();
+        if let Some(sh) = a.servo.shadow {
+            out.push(SetupTarget {
+                dof: dof.clone(),
+                id: a.servo.id,
+                model: a.servo.model,
+                baud: config.bus.baud,
+                return_delay_us: a.servo.return_delay_us,
+                follows: None,
+            });
+            out.push(SetupTarget {
+                dof: format!("{dof}'s shadow"),
+                id: sh.id,
+                model: sh.model,
+                baud: config.bus.baud,
+                return_delay_us: a.servo.return_delay_us,
+                follows: Some(Follows {
+                    primary: a.servo.id,
+                    drive_mode: sh.drive_mode(),
+                    operating_mode: a.servo.mode.register_value(),
+                }),
+            });
+        } else {
+            out.push(SetupTarget {
+                dof,
+                id: a.servo.id,
+                model: a.servo.model,
+                baud: config.bus.baud,
+                return_delay_us: a.servo.return_delay_us,
+                follows: None,
+            });
+        }
+    }
+    out
+}
+
+/// Whether `--dof name` (or `--done name`) takes target `t`: the DOF's
+/// servo and its shadow, or the shadow alone by its own name.
+fn is_for(t: &SetupTarget, name: &str) -> bool {
+    t.dof == name || t.dof.strip_suffix("'s shadow") == Some(name)
 }
 
 /// `bauds`: the global `--baud LIST|all` (default all).
@@ -44,7 +77,7 @@ pub(crate) fn run(
     let bauds = bauds.map_or_else(all_bauds, super::baud::Bauds::rates);
     let all = targets(config);
     for name in args.dofs.iter().chain(&args.done) {
-        if !all.iter().any(|t| &t.dof == name) {
+        if !all.iter().any(|t| is_for(t, name)) {
             eprintln!("error: no servo drives a DOF named `{name}`");
             return Ok(exit::Exit::BadInput.into());
         }
@@ -53,13 +86,13 @@ pub(crate) fn run(
         all.clone()
     } else {
         all.iter()
-            .filter(|t| args.dofs.contains(&t.dof))
+            .filter(|t| args.dofs.iter().any(|n| is_for(t, n)))
             .cloned()
             .collect()
     };
     let mut done: Vec<SetupTarget> = all
         .iter()
-        .filter(|t| args.done.contains(&t.dof))
+        .filter(|t| args.done.iter().any(|n| is_for(t, n)))
         .cloned()
         .collect();
     let mut link = connect::open(config, target)?;

@@ -10,6 +10,7 @@ use super::{ticks_to_angle, ServoSpec};
 use crate::skeleton::{DofId, Limits, Pose};
 use std::time::Duration;
 
+mod shadows;
 mod watch;
 
 pub use watch::{Halt, HEALTH_CHECK_PERIOD};
@@ -204,6 +205,22 @@ pub enum ArmError {
         /// The servos that could not be read, so not stopped.
         not_held: Vec<u8>,
     },
+    /// A doubled joint's shadow is not set up to follow its primary.
+    #[error("servo {shadow} ({dof}'s shadow): its {setting} is {found}, but to follow servo {primary} it must be {wanted}; set it up with `armctl setup --dof {dof}` (torque off), or fix the config's `shadow`")]
+    ShadowNotSetUp {
+        /// The DOF.
+        dof: String,
+        /// The primary's id.
+        primary: u8,
+        /// The shadow's id.
+        shadow: u8,
+        /// The control-table item.
+        setting: &'static str,
+        /// Its value in the shadow.
+        found: i64,
+        /// The value it must have.
+        wanted: i64,
+    },
     /// A reply of the wrong size.
     #[error("servo {id}: {what}: expected {expected} bytes, got {got}")]
     ShortReply {
@@ -292,6 +309,7 @@ impl ArmError {
             | ArmError::SettingNeedsTorqueOff { .. }
             | ArmError::SettingNotTaken { .. }
             | ArmError::TorqueOff { .. }
+            | ArmError::ShadowNotSetUp { .. }
             | ArmError::ShortReply { .. } => true,
             ArmError::Bus { id, kind, .. } => id.is_some() && *kind != ErrorKind::Io,
             ArmError::BadGoal { .. } | ArmError::Halted { .. } => false,
@@ -328,8 +346,12 @@ impl<'a> CommandReport<'a> {
 #[cfg_attr(feature = "serde", derive(serde::Serialize))]
 #[derive(Debug, Clone, PartialEq)]
 pub struct ServoStatus {
-    /// The servo.
+    /// The servo (for a shadow, the DOF's servo it follows).
     pub servo: ArmServo,
+    /// The bus id read: the servo's, or its shadow's.
+    pub id: u8,
+    /// For a shadow, the id of the primary it follows.
+    pub shadow_of: Option<u8>,
     /// Present position, ticks.
     pub position_ticks: i64,
     /// Present position as the DOF's angle, radians.
@@ -397,8 +419,12 @@ pub struct Arm<B: ServoBus> {
     /// Per servo: whether armctl switched its torque on (and so expects it
     /// on at every health check).
     holding: Vec<bool>,
-    /// Firmware Version per servo, from the pings at connect (0: not known).
+    /// Firmware Version per watched servo, from the pings at connect (0:
+    /// not known).
     firmware: Vec<u8>,
+    /// Every servo read for health and faults: the primaries in arm order,
+    /// then the shadows.
+    watched: Vec<u8>,
     /// Whether multi-servo reads go as one Fast Sync Read.
     fast: bool,
     /// The servos' ids, in arm order.
@@ -429,11 +455,14 @@ impl<B: ServoBus> Arm<B> {
     /// servos.
     pub fn new(bus: B, servos: Vec<ArmServo>, table: &'static ControlTable) -> Arm<B> {
         let n = servos.len();
+        let mut watched: Vec<u8> = servos.iter().map(|s| s.spec.id).collect();
+        watched.extend(servos.iter().filter_map(|s| s.spec.shadow.map(|sh| sh.id)));
         Arm {
             bus,
             table,
             holding: vec![false; n],
-            firmware: vec![0; n],
+            firmware: vec![0; watched.len()],
+            watched,
             fast: false,
             ids: servos.iter().map(|s| s.spec.id).collect(),
             goals: Vec::with_capacity(n),
@@ -468,30 +497,39 @@ impl<B: ServoBus> Arm<B> {
     }
 
     fn check_presence(&mut self) -> Result<(), ArmError> {
-        for i in 0..self.servos.len() {
+        for w in 0..self.watched.len() {
+            let id = self.watched[w];
+            let Some((i, shadow)) = self.who(id) else {
+                continue;
+            };
             let s = self.servos[i].clone();
+            let model = match s.spec.shadow {
+                Some(sh) if shadow => sh.model,
+                _ => s.spec.model,
+            };
+            let dof = self.name_of(i, shadow);
             let ping = self
-                .retry("ping", Some(&s), |b| b.ping(s.spec.id))
+                .retry("ping", None, |b| b.ping(id))
                 .map_err(|e| match e {
                     ArmError::Bus {
                         kind: ErrorKind::Timeout,
                         source,
                         ..
                     } => ArmError::Missing {
-                        id: s.spec.id,
-                        dof: s.dof_name.clone(),
+                        id,
+                        dof: dof.clone(),
                         joint: s.joint.clone(),
                         source,
                     },
                     other => other,
                 })?;
-            self.firmware[i] = ping.data.firmware;
-            if ping.data.model != s.spec.model.model_number() {
+            self.firmware[w] = ping.data.firmware;
+            if ping.data.model != model.model_number() {
                 return Err(ArmError::ModelMismatch {
-                    id: s.spec.id,
-                    dof: s.dof_name.clone(),
-                    expected: s.spec.model.name().to_string(),
-                    expected_number: s.spec.model.model_number(),
+                    id,
+                    dof,
+                    expected: model.name().to_string(),
+                    expected_number: model.model_number(),
                     found: ping.data.model,
                 });
             }
@@ -589,6 +627,7 @@ impl<B: ServoBus> Arm<B> {
         arm.check_presence()?;
         arm.use_fast_sync_read(true);
         arm.refresh_faults()?;
+        arm.check_shadows()?;
         arm.ensure_settings()?;
         arm.write_limits()?;
         arm.write_profiles()?;
@@ -723,23 +762,34 @@ impl<B: ServoBus> Arm<B> {
         sent
     }
 
-    /// Reads Hardware Error Status of every servo (one Sync Read).
+    /// Reads Hardware Error Status of every servo, shadows included (one
+    /// Sync Read).
     pub fn refresh_faults(&mut self) -> Result<&[HardwareFault], ArmError> {
-        let flags = self.sync_read_item(
+        let item = self.table.hardware_error_status;
+        let watched = std::mem::take(&mut self.watched);
+        let read = self.sync_read_of(
             "sync read of Hardware Error Status",
-            self.table.hardware_error_status,
-        )?;
-        self.faults = self
-            .servos
-            .iter()
-            .zip(flags)
-            .filter(|(_, f)| *f != 0)
-            .map(|(s, f)| HardwareFault {
-                id: s.spec.id,
-                dof: s.dof_name.clone(),
-                flags: f as u8,
-            })
-            .collect();
+            &watched,
+            item.address,
+            item.size,
+        );
+        self.watched = watched;
+        read?;
+        let mut faults = Vec::new();
+        for r in self.replies.iter() {
+            let flags = decoded(item, r.id, r.data)?;
+            if flags != 0 {
+                let dof = self
+                    .who(r.id)
+                    .map_or_else(String::new, |(i, shadow)| self.name_of(i, shadow));
+                faults.push(HardwareFault {
+                    id: r.id,
+                    dof,
+                    flags: flags as u8,
+                });
+            }
+        }
+        self.faults = faults;
         Ok(&self.faults)
     }
 
@@ -991,38 +1041,47 @@ impl<B: ServoBus> Arm<B> {
         Ok(())
     }
 
-    /// Every servo's state: per servo, one read of the status block and
-    /// one of the health block (torque, hardware error).
+    /// Every servo's state, each DOF's shadow after its primary: per
+    /// servo, one read of the status block and one of the health block
+    /// (torque, hardware error).
     pub fn status(&mut self) -> Result<Vec<ServoStatus>, ArmError> {
         let t = self.table;
         let (addr, len) = t.status_block();
         let (health_addr, health_len) = t.health_block();
-        let mut out = Vec::with_capacity(self.servos.len());
+        let mut out = Vec::with_capacity(self.watched.len());
         for s in self.servos.clone() {
-            let id = s.spec.id;
-            let block = self.retry("read of the status block", Some(&s), |b| {
-                b.read(id, addr, len)
-            })?;
-            let health = self.retry(
-                "read of Torque Enable and Hardware Error Status",
-                Some(&s),
-                |b| b.read(id, health_addr, health_len),
-            )?;
-            let at = |item: Register| decoded_in(item, id, addr, &block.data);
-            let ticks = at(t.present_position)?;
-            out.push(ServoStatus {
-                position_rad: ticks_to_angle(ticks, s.spec.direction, s.spec.zero_offset_ticks),
-                position_ticks: ticks,
-                velocity: at(t.present_velocity)?,
-                load: at(t.present_load)?,
-                voltage_v: at(t.present_input_voltage)? as f64 * t.voltage_v_per_unit,
-                temperature_c: at(t.present_temperature)?,
-                hardware_error: decoded_in(t.hardware_error_status, id, health_addr, &health.data)?
-                    as u8,
-                torque_on: decoded_in(t.torque_enable, id, health_addr, &health.data)? == 1,
-                moving: at(t.moving)? != 0,
-                servo: s,
-            });
+            let mut ids = vec![(s.spec.id, None)];
+            ids.extend(s.spec.shadow.map(|sh| (sh.id, Some(s.spec.id))));
+            for (id, shadow_of) in ids {
+                let block =
+                    self.retry("read of the status block", None, |b| b.read(id, addr, len))?;
+                let health = self.retry(
+                    "read of Torque Enable and Hardware Error Status",
+                    None,
+                    |b| b.read(id, health_addr, health_len),
+                )?;
+                let at = |item: Register| decoded_in(item, id, addr, &block.data);
+                let ticks = at(t.present_position)?;
+                out.push(ServoStatus {
+                    position_rad: ticks_to_angle(ticks, s.spec.direction, s.spec.zero_offset_ticks),
+                    position_ticks: ticks,
+                    velocity: at(t.present_velocity)?,
+                    load: at(t.present_load)?,
+                    voltage_v: at(t.present_input_voltage)? as f64 * t.voltage_v_per_unit,
+                    temperature_c: at(t.present_temperature)?,
+                    hardware_error: decoded_in(
+                        t.hardware_error_status,
+                        id,
+                        health_addr,
+                        &health.data,
+                    )? as u8,
+                    torque_on: decoded_in(t.torque_enable, id, health_addr, &health.data)? == 1,
+                    moving: at(t.moving)? != 0,
+                    id,
+                    shadow_of,
+                    servo: s.clone(),
+                });
+            }
         }
         Ok(out)
     }

@@ -36,6 +36,8 @@ pub struct Halt {
 #[derive(Debug, Clone, Copy)]
 pub(super) struct Health {
     index: usize,
+    /// Whether it is that servo's shadow.
+    shadow: bool,
     torque_on: bool,
     hardware_error: u8,
 }
@@ -77,18 +79,15 @@ impl<B: ServoBus> Arm<B> {
         }
         self.health.clear();
         for r in self.replies.iter() {
-            let index =
-                self.servos
-                    .iter()
-                    .position(|s| s.spec.id == r.id)
-                    .ok_or(ArmError::ShortReply {
-                        id: r.id,
-                        what: "health block (a servo that was not asked)",
-                        expected: usize::from(length),
-                        got: r.data.len(),
-                    })?;
+            let (index, shadow) = self.who(r.id).ok_or(ArmError::ShortReply {
+                id: r.id,
+                what: "health block (a servo that was not asked)",
+                expected: usize::from(length),
+                got: r.data.len(),
+            })?;
             self.health.push(Health {
                 index,
+                shadow,
                 torque_on: super::decoded_in(t.torque_enable, r.id, address, r.data)? != 0,
                 hardware_error: super::decoded_in(t.hardware_error_status, r.id, address, r.data)?
                     as u8,
@@ -106,8 +105,8 @@ impl<B: ServoBus> Arm<B> {
                 .iter()
                 .filter(|h| h.hardware_error != 0)
                 .map(|h| HardwareFault {
-                    id: self.servos[h.index].spec.id,
-                    dof: self.servos[h.index].dof_name.clone(),
+                    id: self.id_of(h.index, h.shadow),
+                    dof: self.name_of(h.index, h.shadow),
                     flags: h.hardware_error,
                 })
                 .collect();
@@ -118,14 +117,11 @@ impl<B: ServoBus> Arm<B> {
             .iter()
             .find(|h| !h.torque_on && self.holding[h.index])
         {
-            Some(h) => {
-                let s = &self.servos[h.index];
-                Err(ArmError::TorqueOff {
-                    id: s.spec.id,
-                    dof: s.dof_name.clone(),
-                    refused,
-                })
-            }
+            Some(h) => Err(ArmError::TorqueOff {
+                id: self.id_of(h.index, h.shadow),
+                dof: self.name_of(h.index, h.shadow),
+                refused,
+            }),
             None => Ok(()),
         }
     }
@@ -135,20 +131,22 @@ impl<B: ServoBus> Arm<B> {
         if ids.is_empty() {
             return Ok(());
         }
-        self.health_of(ids)?;
+        // A shadow takes torque on from its primary's packet: it is checked too.
+        let all = self.with_shadows(ids);
+        self.health_of(&all)?;
         self.judge(true)
     }
 
     /// The health check: one Sync Read of Torque Enable through Hardware
-    /// Error Status (64..=70) of every servo. An error names the servo that
+    /// Error Status (64..=70) of every servo, shadows included. An error names the servo that
     /// is silent (missing), faulty (hardware error) or limp though armctl
     /// switched its torque on. It does not stop the arm: see
     /// [`Arm::halt_for`].
     /// Allocates nothing when all is well.
     pub fn check_health(&mut self) -> Result<(), ArmError> {
-        let ids = std::mem::take(&mut self.ids);
-        let health = self.health_of(&ids);
-        self.ids = ids;
+        let watched = std::mem::take(&mut self.watched);
+        let health = self.health_of(&watched);
+        self.watched = watched;
         health?;
         self.judge(false)
     }
