@@ -20,6 +20,9 @@ Commands (one per line):
   delay ID MS [N]              send its next N replies MS milliseconds late
   absent ID                    take the servo off the bus (it hears and answers nothing)
   present ID                   put it back
+  obstruct ID TICKS            put an object in the servo's way at TICKS (actual): a
+                               move into it stops there, pressing at the current limit
+  clear ID                     take the object away
   firmware ID VERSION          give the servo another Firmware Version (below 45: no
                                Fast Sync Read)
   detach ID                    unplug the servo
@@ -77,6 +80,18 @@ pub enum Command {
         id: u8,
         /// Off (true) or back (false).
         absent: bool,
+    },
+    /// Put an object in a servo's way (a gripper closing on something).
+    Obstruct {
+        /// Which servo.
+        id: u8,
+        /// Where, actual ticks.
+        ticks: i64,
+    },
+    /// Take the object away.
+    Clear {
+        /// Which servo.
+        id: u8,
     },
     /// Set a servo's Firmware Version.
     Firmware {
@@ -177,6 +192,13 @@ pub fn parse(line: &str) -> Result<Option<Command>, String> {
         "present" => Command::Absent {
             id: number(words.next(), "id")?,
             absent: false,
+        },
+        "obstruct" => Command::Obstruct {
+            id: number(words.next(), "id")?,
+            ticks: number(words.next(), "tick count")?,
+        },
+        "clear" => Command::Clear {
+            id: number(words.next(), "id")?,
         },
         "firmware" => Command::Firmware {
             id: number(words.next(), "id")?,
@@ -294,6 +316,19 @@ pub fn apply(chain: &mut Chain, cmd: &Command) -> Result<String, String> {
                     "back on the bus"
                 }
             ))
+        }
+        Command::Obstruct { id, ticks } => {
+            if !(0..=4095).contains(ticks) {
+                return Err(format!("{ticks} is outside 0..4095"));
+            }
+            servo(chain, *id)?.obstruct(*ticks);
+            Ok(format!(
+                "servo {id}: an object in the way at {ticks}; a move into it stops there, its current at the limit"
+            ))
+        }
+        Command::Clear { id } => {
+            servo(chain, *id)?.clear_obstruction();
+            Ok(format!("servo {id}: the way is clear"))
         }
         Command::Firmware { id, version } => {
             servo(chain, *id)?.set_firmware(*version);

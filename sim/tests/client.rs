@@ -746,3 +746,44 @@ fn a_shadow_obeys_its_primary_without_answering_and_turns_the_other_way() {
         Some(0)
     );
 }
+
+#[test]
+fn current_based_position_presses_on_an_object_at_its_goal_current() {
+    let (mut bus, server) = connect(three(), Clock::Manual);
+    bus.write_u8(1, addr::OPERATING_MODE, 5)
+        .unwrap_or_else(|e| panic!("{e}"));
+    bus.write_u16(1, addr::GOAL_CURRENT, 200)
+        .unwrap_or_else(|e| panic!("{e}"));
+    bus.write_u8(1, addr::TORQUE_ENABLE, 1)
+        .unwrap_or_else(|e| panic!("{e}"));
+    with_servo(&server, 1, |s| s.obstruct(2300));
+    bus.write_u32(1, addr::GOAL_POSITION, 2600)
+        .unwrap_or_else(|e| panic!("{e}"));
+    server.advance(Duration::from_secs(2));
+    let read = |bus: &mut Client| {
+        (
+            bus.read_u32(1, addr::PRESENT_POSITION).map(|r| r.data).ok(),
+            bus.read_u16(1, addr::PRESENT_CURRENT)
+                .map(|r| r.data as i16)
+                .ok(),
+            bus.read_u8(1, addr::MOVING).map(|r| r.data).ok(),
+        )
+    };
+    // Stopped at the object, pressing with the Goal Current, not moving.
+    assert_eq!(read(&mut bus), (Some(2300), Some(200), Some(0)));
+    // Away from it: free, no current.
+    bus.write_u32(1, addr::GOAL_POSITION, 2100)
+        .unwrap_or_else(|e| panic!("{e}"));
+    assert!(bus.ping(1).is_ok());
+    server.advance(Duration::from_secs(2));
+    assert_eq!(read(&mut bus), (Some(2100), Some(0), Some(0)));
+    // Into it again, then the way cleared: the goal is reached.
+    bus.write_u32(1, addr::GOAL_POSITION, 2600)
+        .unwrap_or_else(|e| panic!("{e}"));
+    assert!(bus.ping(1).is_ok());
+    server.advance(Duration::from_secs(2));
+    assert_eq!(read(&mut bus).0, Some(2300));
+    with_servo(&server, 1, |s| s.clear_obstruction());
+    server.advance(Duration::from_secs(2));
+    assert_eq!(read(&mut bus), (Some(2600), Some(0), Some(0)));
+}

@@ -59,6 +59,12 @@ pub struct Servo {
     voltage_dv: i64,
     load: i64,
     clock: Duration,
+    /// An object in the shaft's way: where (actual ticks) and on which side
+    /// of it the shaft is (+1 above, −1 below).
+    obstruction: Option<(f64, f64)>,
+    /// Where the last goal asked the shaft to go, actual ticks (an
+    /// obstruction may stop it short).
+    wanted_ticks: f64,
 }
 
 /// What a successful write changed that the chain must act on.
@@ -84,6 +90,8 @@ impl Servo {
             voltage_dv: model.nominal_voltage,
             load: 0,
             clock: Duration::ZERO,
+            obstruction: None,
+            wanted_ticks: position_ticks as f64,
         };
         for item in model.items {
             s.set_item(item, item.default);
@@ -265,7 +273,66 @@ impl Servo {
         self.clock += dt;
         if self.torque_on() {
             self.motion.advance(dt.as_secs_f64());
+            // An object in the way stops the shaft where it touches it.
+            if let Some((at, side)) = self.obstruction {
+                if (self.motion.position_ticks - at) * side < 0.0 {
+                    self.motion.place(at);
+                }
+            }
         }
+    }
+
+    /// Puts an object in the shaft's way at `actual_ticks` (what Present
+    /// Position reads with no Homing Offset and Drive Mode 0): a move
+    /// toward it stops there, and the servo presses on it, its current at
+    /// the limit (Goal Current in current-based position control, Current
+    /// Limit otherwise).
+    pub fn obstruct(&mut self, actual_ticks: i64) {
+        let at = actual_ticks as f64;
+        let side = if self.motion.position_ticks >= at {
+            1.0
+        } else {
+            -1.0
+        };
+        self.obstruction = Some((at, side));
+    }
+
+    /// Takes the object away: a goal beyond it is reached again.
+    pub fn clear_obstruction(&mut self) {
+        self.obstruction = None;
+        if self.torque_on() {
+            let goal = self.peek(addr::GOAL_POSITION);
+            self.start_move(goal);
+        }
+    }
+
+    /// Whether the shaft presses on an object: stopped at it, its goal past it.
+    pub fn pressing(&self) -> bool {
+        self.obstruction.is_some_and(|(at, side)| {
+            self.torque_on()
+                && (self.motion.position_ticks - at).abs() < 0.5
+                && (self.wanted_ticks - at) * side < 0.0
+        })
+    }
+
+    /// Present Current (units of the model): pressing on an object, the
+    /// limit in force, toward the goal; otherwise the load set by a fault.
+    fn present_current(&self) -> i64 {
+        if !self.pressing() {
+            return self.load;
+        }
+        let toward = self.obstruction.map_or(1.0, |(_, side)| -side) * self.sign();
+        if self.model.item_at(addr::CURRENT_LIMIT).is_none() {
+            // No current sensing: Present Load, 0.1 % units, at full load.
+            return (toward * 1000.0) as i64;
+        }
+        let limit = self.peek(addr::CURRENT_LIMIT);
+        let magnitude = if self.peek(addr::OPERATING_MODE) == 5 {
+            self.peek(addr::GOAL_CURRENT).abs().min(limit)
+        } else {
+            limit
+        };
+        (toward * magnitude as f64) as i64
     }
 
     /// Moves the shaft by hand to the actual position `position_ticks` (what
@@ -328,7 +395,8 @@ impl Servo {
         );
         self.poke(addr::PRESENT_INPUT_VOLTAGE, self.voltage_dv);
         self.poke(addr::PRESENT_TEMPERATURE, self.temperature_c);
-        self.poke(addr::PRESENT_CURRENT, self.load);
+        let current = self.present_current();
+        self.poke(addr::PRESENT_CURRENT, current);
         self.poke(
             addr::REGISTERED_INSTRUCTION,
             i64::from(self.registered.is_some()),
@@ -448,6 +516,7 @@ impl Servo {
             let total_s = pv as f64 / 1000.0;
             let ramp_s = (pa as f64 / 1000.0).min(total_s / 2.0);
             let distance = (target - self.motion.position_ticks).abs();
+            self.wanted_ticks = target;
             let v = distance / (total_s - ramp_s).max(1e-9);
             let a = if ramp_s > 0.0 {
                 v / ramp_s
@@ -472,6 +541,7 @@ impl Servo {
         // the goal is from where Present Position stands.
         let from = self.reported(self.motion.position_ticks);
         let target = self.motion.position_ticks + self.sign() * (goal as f64 - from);
+        self.wanted_ticks = target;
         self.motion
             .start(target, v_units as f64 * TICKS_PER_S_PER_VELOCITY_UNIT, a);
     }

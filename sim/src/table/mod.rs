@@ -120,6 +120,10 @@ pub mod addr {
     pub const MAX_VOLTAGE_LIMIT: u16 = 32;
     /// Min Voltage Limit, 0.1 V.
     pub const MIN_VOLTAGE_LIMIT: u16 = 34;
+    /// Current Limit (models that sense current), their current units.
+    pub const CURRENT_LIMIT: u16 = 38;
+    /// Goal Current (models that sense current), their current units.
+    pub const GOAL_CURRENT: u16 = 102;
     /// Velocity Limit, 0.229 rpm units.
     pub const VELOCITY_LIMIT: u16 = 44;
     /// Max Position Limit, ticks.
