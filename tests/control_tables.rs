@@ -11,6 +11,12 @@ const MODELS: [Model; 10] = Model::ALL;
 fn every_item_armctl_uses_is_the_simulators_item() {
     for model in MODELS {
         for ours in registers::ALL {
+            // Goal Current exists only where the model senses current (it
+            // has a Current Limit); armctl writes it only in current-based
+            // position control, which the config allows only there.
+            if ours.address == registers::GOAL_CURRENT.address && model.item_at(38).is_none() {
+                continue;
+            }
             let theirs = model.item_at(ours.address).unwrap_or_else(|| {
                 panic!(
                     "{}: no item at {} ({})",

@@ -209,3 +209,92 @@ fn a_fault_on_a_shadow_stops_the_arm_and_names_it() {
     );
     assert!(sim.finish().success());
 }
+
+#[test]
+fn the_gripper_opens_closes_and_holds_an_object() {
+    let dir = tempfile::tempdir().unwrap_or_else(|e| panic!("{e}"));
+    let link = dir.path().join("omx-port").display().to_string();
+    let omx = "config/open_manipulator_x.toml";
+    let mut sim = SimProcess::spawn(&["-c", omx, "--no-wire-timing", "--link", &link]);
+    let grip = |args: &[&str]| {
+        let mut all = vec!["-c", omx, "--port", link.as_str(), "grip"];
+        all.extend_from_slice(args);
+        all.extend_from_slice(&["--wait", "--json"]);
+        armctl(&all, None)
+    };
+    let out = grip(&["close"]);
+    assert_eq!(code(&out), 0, "{}", stderr(&out));
+    let v = one_json(&out);
+    assert_eq!(v["outcome"], "closed", "{v}");
+    assert_eq!(v["unit"], "m");
+    let out = grip(&["open"]);
+    assert_eq!(one_json(&out)["outcome"], "open");
+    // An object between the fingers: closing stops on it and holds it,
+    // pressing with the current limit. That is success.
+    assert!(sim.say("obstruct 15 2000").contains("in the way"));
+    let out = grip(&["close", "--current-ma", "400"]);
+    assert_eq!(code(&out), 0, "{}", stderr(&out));
+    let v = one_json(&out);
+    assert_eq!(v["outcome"], "holding", "{v}");
+    assert_eq!(v["position_ticks"], 2000);
+    let pressing = v["holding_current_ma"].as_f64().unwrap_or(0.0);
+    assert!(
+        (pressing - 400.0).abs() < 3.0,
+        "pressing with {pressing} mA"
+    );
+    // The object taken away, the same grip closes.
+    assert!(sim.say("clear 15").contains("clear"));
+    let out = grip(&["close"]);
+    assert_eq!(one_json(&out)["outcome"], "closed");
+    assert!(sim.finish().success());
+}
+
+#[test]
+fn a_gripper_without_current_sensing_holds_by_its_load() {
+    let dir = tempfile::tempdir().unwrap_or_else(|e| panic!("{e}"));
+    let link = dir.path().join("wx-port").display().to_string();
+    let wx = "config/wx250s.toml";
+    let mut sim = SimProcess::spawn(&["-c", wx, "--no-wire-timing", "--link", &link]);
+    assert!(sim.say("obstruct 9 1800").contains("in the way"));
+    let out = armctl(
+        &[
+            "-c", wx, "--port", &link, "grip", "close", "--wait", "--json",
+        ],
+        None,
+    );
+    assert_eq!(code(&out), 0, "{}", stderr(&out));
+    let v = one_json(&out);
+    assert_eq!(v["outcome"], "holding", "{v}");
+    assert!(
+        v.get("current_ma").is_none(),
+        "an XL430 grips by position alone"
+    );
+    assert!(sim.finish().success());
+}
+
+#[test]
+fn a_grip_outside_the_gripper_s_range_is_refused_and_nothing_is_sent() {
+    let omx = "config/open_manipulator_x.toml";
+    for args in [
+        &["grip", "0.5"][..],
+        &["grip", "-0.02"],
+        &["grip", "wide"],
+        &["grip", "close", "--current-ma", "5000"],
+        &["grip", "close", "--current-ma", "-1"],
+        &["grip", "close", "--wait", "--timeout", "0"],
+    ] {
+        let mut all = vec!["-c", omx, "--dry-run"];
+        all.extend_from_slice(args);
+        let out = armctl(&all, None);
+        assert_eq!(code(&out), 5, "{args:?}: {}", stderr(&out));
+        assert!(
+            stderr(&out).contains("nothing was sent"),
+            "{args:?}: {}",
+            stderr(&out)
+        );
+    }
+    // The desk arm has no gripper.
+    let out = armctl(&["--dry-run", "grip", "open"], None);
+    assert_eq!(code(&out), 5);
+    assert!(stderr(&out).contains("no [gripper]"));
+}

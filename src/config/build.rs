@@ -18,7 +18,7 @@ use std::collections::HashMap;
 /// A broken rule before line numbers are attached: the key and the rule.
 pub(crate) type Broken = (KeyPath, String);
 
-fn at(path: KeyPath, rule: impl Into<String>) -> Broken {
+pub(crate) fn at(path: KeyPath, rule: impl Into<String>) -> Broken {
     (path, rule.into())
 }
 
@@ -489,6 +489,15 @@ pub(crate) fn build(raw: RawConfig, path: std::path::PathBuf) -> Result<ArmConfi
     );
     let ik = ik_settings(&raw.ik, &skeleton, movable)?;
     let motion = motion(&raw.motion)?;
+    let taken: Vec<u8> = actuators
+        .iter()
+        .flat_map(|a| std::iter::once(a.servo.id).chain(a.servo.shadow.map(|s| s.id)))
+        .collect();
+    let gripper = raw
+        .gripper
+        .as_ref()
+        .map(|g| super::gripper::gripper(g, &taken))
+        .transpose()?;
     Ok(ArmConfig {
         name: raw.name.unwrap_or_else(|| "arm".to_string()),
         path,
@@ -499,5 +508,6 @@ pub(crate) fn build(raw: RawConfig, path: std::path::PathBuf) -> Result<ArmConfi
         motion,
         calibration_path,
         calibration,
+        gripper,
     })
 }

@@ -11,6 +11,7 @@
 
 mod build;
 mod error;
+mod gripper;
 mod raw;
 mod span;
 
@@ -19,6 +20,7 @@ pub use error::{ConfigError, Invalid};
 use crate::ik::{Chain, ChainError};
 use crate::skeleton::{Frame, Frames, JointId, Skeleton, Tool};
 use glam::DVec3;
+pub use gripper::{GripperConfig, OpeningMap};
 use span::{line_column, offset_of, KeyPath, Seg};
 use std::path::{Path, PathBuf};
 
@@ -164,6 +166,8 @@ pub struct ArmConfig {
     pub calibration_path: PathBuf,
     /// The calibration applied, if the file exists.
     pub calibration: Option<crate::calibration::Calibration>,
+    /// The gripper, if the arm has one.
+    pub gripper: Option<GripperConfig>,
 }
 
 impl ArmConfig {

@@ -18,7 +18,30 @@ pub(crate) struct RawConfig {
     #[serde(default)]
     pub(crate) calibration: RawCalibration,
     pub(crate) ik: RawIk,
+    pub(crate) gripper: Option<RawGripper>,
     pub(crate) joint: Vec<RawJoint>,
+}
+
+/// `[gripper]`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawGripper {
+    pub(crate) name: Option<String>,
+    pub(crate) servo: RawServo,
+    pub(crate) open_deg: Option<f64>,
+    pub(crate) closed_deg: Option<f64>,
+    pub(crate) open_m: Option<f64>,
+    pub(crate) closed_m: Option<f64>,
+    pub(crate) opening: Option<RawOpening>,
+    pub(crate) current_limit_ma: Option<f64>,
+}
+
+/// `[gripper] opening = { ... }`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawOpening {
+    pub(crate) m_per_tick: f64,
+    pub(crate) m_at_tick_0: f64,
 }
 
 /// `[bus]`.

@@ -44,7 +44,8 @@ pub fn simulated_model(model: ServoModel) -> Model {
     }
 }
 
-/// Every configured servo, in DOF order, each DOF's shadow after it.
+/// Every configured servo, in DOF order, each DOF's shadow after it, the
+/// gripper (open) last.
 pub fn simulated_servos(config: &ArmConfig) -> Vec<SimulatedServo> {
     let mut out = Vec::new();
     for a in &config.actuators {
@@ -71,6 +72,15 @@ pub fn simulated_servos(config: &ArmConfig) -> Vec<SimulatedServo> {
                 follows: Some((a.servo.id, sh.drive_mode(), a.servo.mode.register_value())),
             });
         }
+    }
+    if let Some(g) = &config.gripper {
+        out.push(SimulatedServo {
+            dof: g.servo.name.clone(),
+            model: simulated_model(g.servo.spec.model),
+            id: g.servo.spec.id,
+            home_ticks: g.servo.open_ticks,
+            follows: None,
+        });
     }
     out
 }

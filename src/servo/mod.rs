@@ -9,6 +9,7 @@ pub mod cpu_latency;
 mod dxl;
 mod fake;
 pub mod fast_sync;
+pub mod gripper;
 pub mod limits;
 mod mode;
 mod model;
@@ -128,6 +129,11 @@ impl ServoSpec {
     /// angle to the DOF's limits first).
     pub fn ticks_for(&self, angle_rad: f64) -> i64 {
         angle_to_ticks(angle_rad, self.direction, self.zero_offset_ticks)
+    }
+
+    /// The DOF angle that `ticks` mean, radians.
+    pub fn angle_of(&self, ticks: i64) -> f64 {
+        ticks_to_angle(ticks, self.direction, self.zero_offset_ticks)
     }
 
     /// The Goal Position range the servo takes in its mode, ticks.

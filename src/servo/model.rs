@@ -68,6 +68,19 @@ impl ServoModel {
         self.facts().2
     }
 
+    /// The largest Current Limit (38) the model takes, its current units
+    /// (0 for the models that sense no current).
+    pub fn max_current_units(self) -> u16 {
+        match self {
+            ServoModel::Xm430W350 | ServoModel::Xm430W210 => 1193,
+            ServoModel::Xm540W270 => 2047,
+            ServoModel::Xh430W350 => 648,
+            ServoModel::Xc330M288 => 2352,
+            ServoModel::Xl330M288 | ServoModel::Xl330M077 => 1750,
+            ServoModel::Xl430W250 | ServoModel::Xc430W150 | ServoModel::Xc430W240 => 0,
+        }
+    }
+
     /// Name, model number and current unit, from the e-Manual's pages.
     fn facts(self) -> (&'static str, u16, Option<f64>) {
         match self {

@@ -133,6 +133,9 @@ pub const LED: Register = reg("LED", 65, 1, M, RW);
 pub const STATUS_RETURN_LEVEL: Register = reg("Status Return Level", 68, 1, M, RW);
 /// Hardware Error Status.
 pub const HARDWARE_ERROR_STATUS: Register = reg("Hardware Error Status", 70, 1, M, R);
+/// Goal Current (models that sense current): the limit current-based
+/// position control presses with, the model's current units.
+pub const GOAL_CURRENT: Register = signed(reg("Goal Current", 102, 2, M, RW));
 /// Profile Acceleration, 214.577 rev/min² units.
 pub const PROFILE_ACCELERATION: Register = reg("Profile Acceleration", 108, 4, M, RW);
 /// Profile Velocity, 0.229 rev/min units.
@@ -154,7 +157,7 @@ pub const PRESENT_INPUT_VOLTAGE: Register = reg("Present Input Voltage", 144, 2,
 pub const PRESENT_TEMPERATURE: Register = reg("Present Temperature", 146, 1, M, R);
 
 /// Every item above, by address.
-pub const ALL: [Register; 28] = [
+pub const ALL: [Register; 29] = [
     MODEL_NUMBER,
     FIRMWARE_VERSION,
     ID,
@@ -174,6 +177,7 @@ pub const ALL: [Register; 28] = [
     LED,
     STATUS_RETURN_LEVEL,
     HARDWARE_ERROR_STATUS,
+    GOAL_CURRENT,
     PROFILE_ACCELERATION,
     PROFILE_VELOCITY,
     GOAL_POSITION,

@@ -30,6 +30,8 @@ pub struct ControlTable {
     pub max_position_limit: Register,
     /// Min Position Limit, ticks.
     pub min_position_limit: Register,
+    /// Goal Current (models that sense current).
+    pub goal_current: Register,
     /// Profile Acceleration.
     pub profile_acceleration: Register,
     /// Profile Velocity.
@@ -73,6 +75,7 @@ pub const X_SERIES: ControlTable = ControlTable {
     hardware_error_status: reg::HARDWARE_ERROR_STATUS,
     max_position_limit: reg::MAX_POSITION_LIMIT,
     min_position_limit: reg::MIN_POSITION_LIMIT,
+    goal_current: reg::GOAL_CURRENT,
     profile_acceleration: reg::PROFILE_ACCELERATION,
     profile_velocity: reg::PROFILE_VELOCITY,
     goal_position: reg::GOAL_POSITION,

@@ -122,13 +122,17 @@ pub(crate) fn open(config: &ArmConfig, target: &Target) -> anyhow::Result<Link> 
     })
 }
 
-/// Opens the bus and connects the arm (ping, models, limits, profiles).
+/// Opens the bus and connects the arm (ping, models, limits, profiles),
+/// and its gripper if the config has one.
 pub(crate) fn arm(
     config: &ArmConfig,
     target: &Target,
 ) -> anyhow::Result<(Arm<Dynamixel2Bus>, Held)> {
     let link = open(config, target)?;
-    let arm = Arm::connect(link.bus, config.arm_servos(), config.arm_options())?;
+    let mut arm = Arm::connect(link.bus, config.arm_servos(), config.arm_options())?;
+    if let Some(g) = &config.gripper {
+        arm.attach_gripper(g.servo.clone())?;
+    }
     if target.verbose {
         eprintln!(
             "armctl: {} servos answered; position limits and motion profile set",

@@ -10,6 +10,7 @@ mod connect;
 mod drive;
 mod exit;
 mod fk;
+mod grip;
 mod import;
 mod input;
 mod parse;
@@ -193,6 +194,14 @@ enum Command {
         #[arg(short, long, value_name = "FILE")]
         output: Option<PathBuf>,
     },
+    /// Open or close the gripper, or send it to a position; with --wait, say whether it is open, closed or holding an object.
+    #[command(
+        after_help = "Examples:\n  armctl -c config/open_manipulator_x.toml --dry-run grip close --wait\n  \
+                            armctl -c config/open_manipulator_x.toml grip 0.01 --current-ma 300 --wait --json\n\n\
+                            In current-based position control the gripper presses with its current limit: closing on an object, it \
+                            stops there and holds it (`holding`, exit 0). A position outside closed…open is refused (exit 5), nothing sent."
+    )]
+    Grip(grip::GripArgs),
     /// Make a config from another description of the arm (a URDF's chain).
     #[command(
         after_help = "Examples:\n  armctl import urdf robot.urdf --tip ee_gripper_link -o config/my_arm.toml\n  \
@@ -237,6 +246,7 @@ fn command_name(command: &Command) -> &'static str {
         Command::Completions { .. } => "completions",
         Command::Man => "man",
         Command::Import(_) => "import",
+        Command::Grip(_) => "grip",
     }
 }
 
@@ -334,6 +344,7 @@ pub(crate) fn run() -> ExitCode {
         Command::Reach(args) => drive::run_reach(&config, &target, args, false, cli.json, &mut out),
         Command::Point(args) => drive::run_reach(&config, &target, args, true, cli.json, &mut out),
         Command::Pose(args) => drive::run_pose(&config, &target, args, cli.json, &mut out),
+        Command::Grip(args) => grip::run(&config, &target, args, cli.json, &mut out),
         Command::Status => servos::status(&config, &target, cli.json, &mut out),
         Command::Scan(args) => {
             scan::run(&config, &target, bauds.as_ref(), args, cli.json, &mut out)

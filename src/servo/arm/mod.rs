@@ -10,6 +10,7 @@ use super::{ticks_to_angle, ServoSpec};
 use crate::skeleton::{DofId, Limits, Pose};
 use std::time::Duration;
 
+mod grip;
 mod shadows;
 mod watch;
 
@@ -221,6 +222,9 @@ pub enum ArmError {
         /// The value it must have.
         wanted: i64,
     },
+    /// A grip was asked of an arm with no gripper.
+    #[error("the config has no [gripper]")]
+    NoGripper,
     /// A reply of the wrong size.
     #[error("servo {id}: {what}: expected {expected} bytes, got {got}")]
     ShortReply {
@@ -312,7 +316,7 @@ impl ArmError {
             | ArmError::ShadowNotSetUp { .. }
             | ArmError::ShortReply { .. } => true,
             ArmError::Bus { id, kind, .. } => id.is_some() && *kind != ErrorKind::Io,
-            ArmError::BadGoal { .. } | ArmError::Halted { .. } => false,
+            ArmError::BadGoal { .. } | ArmError::Halted { .. } | ArmError::NoGripper => false,
         }
     }
 }
@@ -437,6 +441,13 @@ pub struct Arm<B: ServoBus> {
     replies: SyncReplies,
     /// The last health check's findings, per servo read.
     health: Vec<watch::Health>,
+    /// The gripper, once attached (its holding flag is `holding`'s last).
+    gripper: Option<crate::servo::gripper::GripperServo>,
+    /// The gripper's last goal, ticks.
+    gripper_goal: Option<i64>,
+    /// The Goal Current it presses with, its units (current-based position
+    /// control).
+    gripper_current: Option<i64>,
 }
 
 impl<B: ServoBus> Arm<B> {
@@ -460,7 +471,8 @@ impl<B: ServoBus> Arm<B> {
         Arm {
             bus,
             table,
-            holding: vec![false; n],
+            // One flag per servo, and the last for a gripper.
+            holding: vec![false; n + 1],
             firmware: vec![0; watched.len()],
             watched,
             fast: false,
@@ -469,6 +481,9 @@ impl<B: ServoBus> Arm<B> {
             wire: Vec::with_capacity(n * 8),
             replies: SyncReplies::with_capacity(n, 8),
             health: Vec::with_capacity(n),
+            gripper: None,
+            gripper_goal: None,
+            gripper_current: None,
             servos,
             options: ArmOptions::default(),
             faults: Vec::new(),
@@ -666,6 +681,13 @@ impl<B: ServoBus> Arm<B> {
         self.ids.clone()
     }
 
+    /// The ids goals go to: the arm's servos and the gripper.
+    pub(super) fn driven_ids(&self) -> Vec<u8> {
+        let mut ids = self.ids.clone();
+        ids.extend(self.gripper.as_ref().map(|g| g.spec.id));
+        ids
+    }
+
     /// Runs `op`, trying again on timeouts and corrupted replies.
     fn retry<T>(
         &mut self,
@@ -806,24 +828,34 @@ impl<B: ServoBus> Arm<B> {
     /// per servo; where one differs it is written with torque off (refused,
     /// with the fix, while torque is on) and read back.
     fn ensure_settings(&mut self) -> Result<(), ArmError> {
-        let t = self.table;
-        let (address, length) = t.settings_block();
         for i in 0..self.servos.len() {
             let s = self.servos[i].clone();
-            let id = s.spec.id;
-            let block = self.retry("read of Drive Mode … Homing Offset", Some(&s), |b| {
-                b.read(id, address, length)
-            })?;
-            let wanted = [
-                (t.drive_mode, 0),
-                (t.operating_mode, i64::from(s.spec.mode.register_value())),
-                (t.homing_offset, i64::from(s.spec.homing_offset_ticks)),
-            ];
-            for (item, value) in wanted {
-                let found = decoded_in(item, id, address, &block.data)?;
-                if found != value {
-                    self.write_setting(&s, item, found, value)?;
-                }
+            self.ensure_settings_of(s.spec.id, &s.dof_name, &s.spec)?;
+        }
+        Ok(())
+    }
+
+    /// [`Arm::ensure_settings`] for one servo, `name` in messages.
+    pub(super) fn ensure_settings_of(
+        &mut self,
+        id: u8,
+        name: &str,
+        spec: &ServoSpec,
+    ) -> Result<(), ArmError> {
+        let t = self.table;
+        let (address, length) = t.settings_block();
+        let block = self.retry("read of Drive Mode … Homing Offset", None, |b| {
+            b.read(id, address, length)
+        })?;
+        let wanted = [
+            (t.drive_mode, 0),
+            (t.operating_mode, i64::from(spec.mode.register_value())),
+            (t.homing_offset, i64::from(spec.homing_offset_ticks)),
+        ];
+        for (item, value) in wanted {
+            let found = decoded_in(item, id, address, &block.data)?;
+            if found != value {
+                self.write_setting(id, name, item, found, value)?;
             }
         }
         Ok(())
@@ -832,14 +864,14 @@ impl<B: ServoBus> Arm<B> {
     /// Writes one EEPROM setting (torque must be off) and checks it took.
     fn write_setting(
         &mut self,
-        s: &ArmServo,
+        id: u8,
+        name: &str,
         item: Register,
         found: i64,
         wanted: i64,
     ) -> Result<(), ArmError> {
-        let id = s.spec.id;
-        let setting = |found| (id, s.dof_name.clone(), item.name, found, wanted);
-        if self.read_item(s, "read of Torque Enable", self.table.torque_enable)? != 0 {
+        let setting = |found| (id, name.to_string(), item.name, found, wanted);
+        if self.read_value(id, "read of Torque Enable", self.table.torque_enable)? != 0 {
             let (id, dof, setting, found, wanted) = setting(found);
             return Err(ArmError::SettingNeedsTorqueOff {
                 id,
@@ -850,10 +882,10 @@ impl<B: ServoBus> Arm<B> {
             });
         }
         let data = item.encode(wanted);
-        self.retry("write of a setting", Some(s), |b| {
+        self.retry("write of a setting", None, |b| {
             b.write(id, item.address, &data)
         })?;
-        let now = self.read_item(s, "read of a setting", item)?;
+        let now = self.read_value(id, "read of a setting", item)?;
         if now != wanted {
             let (id, dof, setting, found, wanted) = setting(now);
             return Err(ArmError::SettingNotTaken {
@@ -948,7 +980,7 @@ impl<B: ServoBus> Arm<B> {
     /// holding.
     pub fn set_torque(&mut self, on: bool, ids: Option<&[u8]>) -> Result<(), ArmError> {
         let chosen: Vec<u8> = self
-            .ids()
+            .driven_ids()
             .into_iter()
             .filter(|id| ids.is_none_or(|w| w.contains(id)))
             .collect();
@@ -977,8 +1009,12 @@ impl<B: ServoBus> Arm<B> {
             item.size,
             &chosen,
         )?;
-        for (s, holding) in self.servos.iter().zip(&mut self.holding) {
-            if chosen.contains(&s.spec.id) {
+        for (i, holding) in self.holding.iter_mut().enumerate() {
+            let id = match self.servos.get(i) {
+                Some(s) => Some(s.spec.id),
+                None => self.gripper.as_ref().map(|g| g.spec.id),
+            };
+            if id.is_some_and(|id| chosen.contains(&id)) {
                 *holding = on;
             }
         }

@@ -9,8 +9,11 @@ use crate::servo::bus::ServoBus;
 
 impl<B: ServoBus> Arm<B> {
     /// Which servo `id` is: its index in the arm and whether it is that
-    /// DOF's shadow.
+    /// DOF's shadow. The gripper's index is one past the arm's servos.
     pub(super) fn who(&self, id: u8) -> Option<(usize, bool)> {
+        if self.gripper.as_ref().is_some_and(|g| g.spec.id == id) {
+            return Some((self.servos.len(), false));
+        }
         self.servos.iter().enumerate().find_map(|(i, s)| {
             if s.spec.id == id {
                 Some((i, false))
@@ -22,22 +25,40 @@ impl<B: ServoBus> Arm<B> {
         })
     }
 
-    /// How a servo is named in messages: its DOF, or the DOF's shadow.
+    /// How a servo is named in messages: its DOF, the DOF's shadow, or the
+    /// gripper.
     pub(super) fn name_of(&self, index: usize, shadow: bool) -> String {
-        let dof = &self.servos[index].dof_name;
+        let Some(s) = self.servos.get(index) else {
+            return self
+                .gripper
+                .as_ref()
+                .map_or_else(|| "gripper".to_string(), |g| g.name.clone());
+        };
         if shadow {
-            format!("{dof}'s shadow")
+            format!("{}'s shadow", s.dof_name)
         } else {
-            dof.clone()
+            s.dof_name.clone()
         }
     }
 
-    /// The bus id of servo `index`, or of its shadow.
+    /// The bus id of servo `index`, of its shadow, or of the gripper.
     pub(super) fn id_of(&self, index: usize, shadow: bool) -> u8 {
-        let spec = &self.servos[index].spec;
-        match spec.shadow {
+        let Some(s) = self.servos.get(index) else {
+            return self.gripper.as_ref().map_or(0, |g| g.spec.id);
+        };
+        match s.spec.shadow {
             Some(sh) if shadow => sh.id,
-            _ => spec.id,
+            _ => s.spec.id,
+        }
+    }
+
+    /// The Min/Max Position Limit goals are clamped into for servo `id`
+    /// (an arm servo's, or the gripper's range), ticks.
+    pub(super) fn limits_of(&self, id: u8) -> Option<(i64, i64)> {
+        match self.who(id) {
+            Some((i, false)) if i < self.servos.len() => Some(self.servos[i].limits_ticks),
+            Some((_, false)) => self.gripper.as_ref().map(|g| g.range_ticks()),
+            _ => None,
         }
     }
 

@@ -157,7 +157,7 @@ impl<B: ServoBus> Arm<B> {
     /// that cannot be read are left out (and listed), so one dead servo does
     /// not keep the others moving. Fails only if the goals cannot be sent.
     pub fn stop(&mut self) -> Result<Halt, ArmError> {
-        let all = self.ids();
+        let all = self.driven_ids();
         self.hold(&all)
     }
 
@@ -191,14 +191,13 @@ impl<B: ServoBus> Arm<B> {
         let mut held = Vec::with_capacity(present.len());
         let mut wire = Vec::with_capacity(present.len() * 4);
         for r in present.iter() {
-            let Some(s) = self.servos.iter().find(|s| s.spec.id == r.id) else {
+            let Some((lo, hi)) = self.limits_of(r.id) else {
                 continue;
             };
             let Some(ticks) = self.table.present_position.decode(r.data) else {
                 not_held.push(r.id);
                 continue;
             };
-            let (lo, hi) = s.limits_ticks;
             self.table
                 .goal_position
                 .encode_into(ticks.clamp(lo, hi), &mut wire);
@@ -218,7 +217,7 @@ impl<B: ServoBus> Arm<B> {
     pub fn halt_for(&mut self, cause: ArmError) -> ArmError {
         let (held, not_held) = match self.stop() {
             Ok(h) => (h.held, h.not_held),
-            Err(_) => (Vec::new(), self.ids()),
+            Err(_) => (Vec::new(), self.driven_ids()),
         };
         ArmError::Halted {
             cause: Box::new(cause),

@@ -1,0 +1,189 @@
+//! `armctl grip open|close|POSITION`: the gripper, with its current limit.
+
+use super::connect::{self, Target};
+use super::exit::{self, BadInput};
+use super::signals;
+use armctl::config::ArmConfig;
+use armctl::servo::gripper::GripOutcome;
+use std::io::Write;
+use std::process::ExitCode;
+use std::time::Duration;
+
+#[derive(Debug, clap::Args)]
+pub(crate) struct GripArgs {
+    /// `open`, `close`, or a position: metres of opening for a gripper with
+    /// an `opening` map, degrees of its servo otherwise.
+    #[arg(value_name = "open|close|POSITION", allow_negative_numbers = true)]
+    goal: String,
+
+    /// Grip with this current, mA (default: the config's `current_limit_ma`).
+    #[arg(long, value_name = "MA", allow_negative_numbers = true)]
+    current_ma: Option<f64>,
+
+    /// Follow the gripper until it is open, closed, or holding an object.
+    #[arg(long)]
+    wait: bool,
+
+    /// With --wait: give up after this many seconds.
+    #[arg(long, value_name = "S", default_value_t = 5.0)]
+    timeout: f64,
+}
+
+/// One grip, as `--json` prints it.
+#[derive(serde::Serialize)]
+struct GripOut {
+    goal: String,
+    goal_ticks: i64,
+    /// The goal in the config's units (`unit`).
+    goal_position: f64,
+    unit: &'static str,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    current_ma: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    outcome: Option<&'static str>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    position_ticks: Option<i64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    holding_current_ma: Option<f64>,
+}
+
+pub(crate) fn run(
+    config: &ArmConfig,
+    target: &Target,
+    args: &GripArgs,
+    json_out: bool,
+    out: &mut dyn Write,
+) -> anyhow::Result<ExitCode> {
+    // Everything is checked before the bus is opened.
+    let g = config.gripper.as_ref().ok_or_else(|| {
+        BadInput(format!(
+            "{}: the config has no [gripper]; nothing was sent",
+            config.path.display()
+        ))
+    })?;
+    let position = match args.goal.as_str() {
+        "open" => g.open,
+        "close" | "closed" => g.closed,
+        text => text
+            .parse::<f64>()
+            .ok()
+            .filter(|p| g.contains(*p))
+            .ok_or_else(|| {
+                BadInput(format!(
+                    "grip: `{text}` is not open, close or a position from {} to {} {}; nothing was sent",
+                    g.closed.min(g.open),
+                    g.closed.max(g.open),
+                    g.unit()
+                ))
+            })?,
+    };
+    let model = g.servo.spec.model;
+    let current_units = match args.current_ma {
+        None => None,
+        Some(ma) => {
+            let per_unit = model
+                .current_ma_per_unit()
+                .filter(|_| g.servo.current_limit_units.is_some())
+                .ok_or_else(|| {
+                    BadInput(format!(
+                        "--current-ma: the gripper's {model} is not in current-based position control; nothing was sent"
+                    ))
+                })?;
+            let max_ma = f64::from(model.max_current_units()) * per_unit;
+            if !(ma.is_finite() && ma > 0.0 && ma <= max_ma) {
+                return Err(BadInput(format!(
+                    "--current-ma must be above 0 and at most the {model}'s {max_ma:.0} mA, got {ma}; nothing was sent"
+                ))
+                .into());
+            }
+            Some(((ma / per_unit).round() as i64).max(1))
+        }
+    };
+    let timeout = if args.timeout.is_finite() && args.timeout > 0.0 && args.timeout <= 86_400.0 {
+        Duration::from_secs_f64(args.timeout)
+    } else {
+        return Err(BadInput(format!(
+            "--timeout must be a number of seconds above 0 and at most a day, got {}; nothing was sent",
+            args.timeout
+        ))
+        .into());
+    };
+    let stop = signals::catch()?;
+    let (mut arm, _sim) = connect::arm(config, target)?;
+    arm.set_torque(true, Some(&[g.servo.spec.id]))?;
+    let ticks = g.servo.spec.ticks_for(g.angle_rad(position));
+    let sent = match arm.grip(ticks, current_units) {
+        Ok(t) => t,
+        Err(e) => return Err(arm.halt_for(e).into()),
+    };
+    let ma_of = |units: i64| model.current_ma_per_unit().map(|u| units as f64 * u);
+    let outcome = if args.wait {
+        Some(arm.wait_grip(timeout, stop)?)
+    } else {
+        None
+    };
+    let report = GripOut {
+        goal: args.goal.clone(),
+        goal_ticks: sent,
+        goal_position: position,
+        unit: g.unit(),
+        current_ma: current_units
+            .or(g.servo.current_limit_units)
+            .and_then(ma_of),
+        outcome: outcome.map(GripOutcome::name),
+        position_ticks: match outcome {
+            Some(GripOutcome::Holding { position_ticks, .. }) => Some(position_ticks),
+            _ => None,
+        },
+        holding_current_ma: match outcome {
+            Some(GripOutcome::Holding { current_units, .. }) => ma_of(current_units.abs()),
+            _ => None,
+        },
+    };
+    if json_out {
+        super::report::json_line(out, &report)?;
+    } else {
+        writeln!(
+            out,
+            "{}: {} ({} {}, {sent} ticks){}",
+            g.servo.name,
+            args.goal,
+            report.goal_position,
+            report.unit,
+            report
+                .current_ma
+                .map_or_else(String::new, |ma| format!(", gripping with {ma:.0} mA"))
+        )?;
+        if let Some(o) = outcome {
+            match o {
+                GripOutcome::Holding { position_ticks, .. } => writeln!(
+                    out,
+                    "holding an object at {position_ticks} ticks ({:.4} {}){}",
+                    g.position(g.servo.spec.angle_of(position_ticks)),
+                    g.unit(),
+                    report
+                        .holding_current_ma
+                        .map_or_else(String::new, |ma| format!(", pressing with {ma:.0} mA"))
+                )?,
+                other => writeln!(out, "{}", other.name())?,
+            }
+        }
+    }
+    Ok(match outcome {
+        Some(GripOutcome::Interrupted) => {
+            eprintln!(
+                "error: interrupted by {}; the arm was stopped where it was",
+                signals::name()
+            );
+            exit::Exit::Interrupted.into()
+        }
+        Some(GripOutcome::TimedOut) => {
+            eprintln!(
+                "error: the gripper had not arrived after {} s; it was stopped where it was",
+                timeout.as_secs_f64()
+            );
+            exit::Exit::TimedOut.into()
+        }
+        _ => ExitCode::SUCCESS,
+    })
+}

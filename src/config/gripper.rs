@@ -1,0 +1,236 @@
+//! `[gripper]`: the gripper's servo, its open and closed positions
+//! (degrees of the servo, or metres of opening through a linear map such as
+//! the OpenMANIPULATOR-X's), and the current it grips with.
+
+use super::build::{at, Broken};
+use super::raw::RawGripper;
+use super::span::KeyPath;
+use crate::servo::gripper::GripperServo;
+use crate::servo::{Direction, OperatingMode, ServoSpec, MAX_SERVO_ID};
+
+/// Ticks a turn, for the opening map's ticks.
+const TICKS_PER_TURN: f64 = 4096.0;
+
+/// Opening, metres, as a linear function of the servo's ticks as its
+/// maker counts them: 2048 plus the angle in ticks, the servo's direction
+/// applied (metres = `m_per_tick` × ticks + `m_at_tick_0`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct OpeningMap {
+    /// Metres of opening per tick.
+    pub m_per_tick: f64,
+    /// The opening at tick 0, metres.
+    pub m_at_tick_0: f64,
+}
+
+impl OpeningMap {
+    /// The servo angle for an opening, radians.
+    pub fn angle_rad(&self, opening_m: f64) -> f64 {
+        let ticks = (opening_m - self.m_at_tick_0) / self.m_per_tick;
+        (ticks - TICKS_PER_TURN / 2.0) / TICKS_PER_TURN * std::f64::consts::TAU
+    }
+
+    /// The opening at a servo angle, metres.
+    pub fn opening_m(&self, angle_rad: f64) -> f64 {
+        let ticks = angle_rad / std::f64::consts::TAU * TICKS_PER_TURN + TICKS_PER_TURN / 2.0;
+        self.m_per_tick * ticks + self.m_at_tick_0
+    }
+}
+
+/// A checked `[gripper]`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GripperConfig {
+    /// The servo as the arm drives it.
+    pub servo: GripperServo,
+    /// The open and closed positions as the config gives them: degrees of
+    /// the servo, or metres of opening with `opening`.
+    pub open: f64,
+    /// See `open`.
+    pub closed: f64,
+    /// With a map, positions are metres of opening.
+    pub opening: Option<OpeningMap>,
+}
+
+impl GripperConfig {
+    /// The servo angle for a position in the config's units (degrees, or
+    /// metres of opening), radians.
+    pub fn angle_rad(&self, position: f64) -> f64 {
+        match self.opening {
+            Some(map) => map.angle_rad(position),
+            None => position.to_radians(),
+        }
+    }
+
+    /// The position at a servo angle, in the config's units.
+    pub fn position(&self, angle_rad: f64) -> f64 {
+        match self.opening {
+            Some(map) => map.opening_m(angle_rad),
+            None => angle_rad.to_degrees(),
+        }
+    }
+
+    /// The unit positions are in: `m` or `deg`.
+    pub fn unit(&self) -> &'static str {
+        if self.opening.is_some() {
+            "m"
+        } else {
+            "deg"
+        }
+    }
+
+    /// Whether `position` lies between closed and open (inclusive).
+    pub fn contains(&self, position: f64) -> bool {
+        position.is_finite()
+            && (self.open.min(self.closed)..=self.open.max(self.closed)).contains(&position)
+    }
+}
+
+/// Checks `[gripper]` and builds it. `taken` are the arm's servo ids.
+pub(crate) fn gripper(raw: &RawGripper, taken: &[u8]) -> Result<GripperConfig, Broken> {
+    let g = || KeyPath::default().key("gripper");
+    let s = &raw.servo;
+    let id = u8::try_from(s.id)
+        .ok()
+        .filter(|&id| id <= MAX_SERVO_ID)
+        .ok_or_else(|| {
+            at(
+                g().key("servo").key("id"),
+                format!("servo id must be in 0..={MAX_SERVO_ID}, got {}", s.id),
+            )
+        })?;
+    if taken.contains(&id) {
+        return Err(at(
+            g().key("servo").key("id"),
+            format!("servo id {id} is already used by the arm"),
+        ));
+    }
+    let senses_current = s.model.current_ma_per_unit().is_some();
+    let mode = match s.mode {
+        Some(m) => m,
+        None if senses_current => OperatingMode::CurrentPosition,
+        None => OperatingMode::Position,
+    };
+    if mode == OperatingMode::CurrentPosition && !senses_current {
+        return Err(at(
+            g().key("servo").key("mode"),
+            format!(
+                "the {} senses no current, so it has no current-based position control; use mode = \"position\"",
+                s.model
+            ),
+        ));
+    }
+    let zero = i32::try_from(s.zero_offset_ticks.unwrap_or(0))
+        .ok()
+        .filter(|z| (-4095..=4095).contains(z))
+        .ok_or_else(|| {
+            at(
+                g().key("servo").key("zero_offset_ticks"),
+                "must be in -4095..=4095",
+            )
+        })?;
+    let spec = ServoSpec {
+        id,
+        model: s.model,
+        direction: s.direction.unwrap_or(Direction::Normal),
+        zero_offset_ticks: zero,
+        return_delay_us: 0,
+        mode,
+        homing_offset_ticks: 0,
+        shadow: None,
+    };
+    let opening = match &raw.opening {
+        Some(o) if o.m_per_tick.is_finite() && o.m_per_tick != 0.0 && o.m_at_tick_0.is_finite() => {
+            Some(OpeningMap {
+                m_per_tick: o.m_per_tick,
+                m_at_tick_0: o.m_at_tick_0,
+            })
+        }
+        Some(_) => {
+            return Err(at(
+                g().key("opening"),
+                "m_per_tick must be finite and not 0, m_at_tick_0 finite",
+            ))
+        }
+        None => None,
+    };
+    let (open_key, closed_key) = if opening.is_some() {
+        ("open_m", "closed_m")
+    } else {
+        ("open_deg", "closed_deg")
+    };
+    let pick = |key: &str, deg: Option<f64>, m: Option<f64>| -> Result<f64, Broken> {
+        let (given, other) = if opening.is_some() {
+            (m, deg)
+        } else {
+            (deg, m)
+        };
+        if other.is_some() {
+            return Err(at(
+                g().key(key),
+                "degrees go without `opening`, metres with it: give open_deg/closed_deg, or opening with open_m/closed_m",
+            ));
+        }
+        given
+            .filter(|v| v.is_finite())
+            .ok_or_else(|| at(g().key(key), "must be given, a finite number"))
+    };
+    let open = pick(open_key, raw.open_deg, raw.open_m)?;
+    let closed = pick(closed_key, raw.closed_deg, raw.closed_m)?;
+    let mut config = GripperConfig {
+        servo: GripperServo {
+            name: raw.name.clone().unwrap_or_else(|| "gripper".to_string()),
+            spec,
+            open_ticks: 0,
+            closed_ticks: 0,
+            current_limit_units: None,
+        },
+        open,
+        closed,
+        opening,
+    };
+    let ticks = |p: f64| config.servo.spec.ticks_for(config.angle_rad(p));
+    let (open_ticks, closed_ticks) = (ticks(open), ticks(closed));
+    let (lo, hi) = config.servo.spec.position_range_ticks();
+    for (key, t) in [(open_key, open_ticks), (closed_key, closed_ticks)] {
+        if !(lo..=hi).contains(&t) {
+            return Err(at(
+                g().key(key),
+                format!("maps to {t} ticks, outside the position range {lo}..={hi}"),
+            ));
+        }
+    }
+    if open_ticks == closed_ticks {
+        return Err(at(
+            g().key(closed_key),
+            "must differ from the open position by a tick at least",
+        ));
+    }
+    config.servo.open_ticks = open_ticks;
+    config.servo.closed_ticks = closed_ticks;
+    config.servo.current_limit_units = match (mode, raw.current_limit_ma) {
+        (OperatingMode::CurrentPosition, Some(ma)) => {
+            let per_unit = s.model.current_ma_per_unit().unwrap_or(1.0);
+            let max_ma = f64::from(s.model.max_current_units()) * per_unit;
+            if !(ma.is_finite() && ma > 0.0 && ma <= max_ma) {
+                return Err(at(
+                    g().key("current_limit_ma"),
+                    format!("must be above 0 and at most the {}'s {max_ma:.0} mA, got {ma}", s.model),
+                ));
+            }
+            Some(((ma / per_unit).round() as i64).max(1))
+        }
+        (OperatingMode::CurrentPosition, None) => {
+            return Err(at(
+                g().key("current_limit_ma"),
+                "current-based position control grips with a current: give it in mA",
+            ))
+        }
+        (_, Some(_)) => {
+            return Err(at(
+                g().key("current_limit_ma"),
+                "only current-based position control (mode = \"current-position\") grips with a current",
+            ))
+        }
+        (_, None) => None,
+    };
+    Ok(config)
+}
