@@ -25,8 +25,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let errors = hardware_error_names(s.hardware_error);
         println!(
             "{:>2}  {:<16} {:>6} {:>8.2} {:>7} {:>6.1} {:>5}  {:<6}  {}",
-            s.servo.spec.id,
-            s.servo.dof_name,
+            s.id,
+            s.dof_name,
             s.position_ticks,
             // + 0.0 turns -0 into 0.
             s.position_rad.to_degrees() + 0.0,

@@ -50,8 +50,8 @@ fn goals_and_status_serialize_with_names_as_the_config_spells_them() {
         .unwrap_or_else(|e| panic!("{e}"));
     let status = arm.status().unwrap_or_else(|e| panic!("{e}"));
     let v = serde_json::to_value(&status).unwrap_or_else(|e| panic!("{e}"));
-    assert_eq!(v[0]["servo"]["spec"]["model"], Value::from("XM430-W350"));
-    assert_eq!(v[0]["servo"]["spec"]["id"], Value::from(1));
+    assert_eq!(v[0]["model"], Value::from("XM430-W350"));
+    assert_eq!(v[0]["id"], Value::from(1));
     assert_eq!(v[0]["torque_on"], Value::Bool(false));
     let sent = arm
         .command(&config.skeleton.home_pose())

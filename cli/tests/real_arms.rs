@@ -144,8 +144,8 @@ fn sim_serves_a_shipped_arm_to_the_commands_shadows_and_all() {
     let ids: Vec<i64> = servos.iter().filter_map(|s| s["id"].as_i64()).collect();
     assert_eq!(
         ids,
-        [1, 2, 3, 4, 5, 6, 7, 8],
-        "the maker's ids, each shadow after its primary"
+        [1, 2, 3, 4, 5, 6, 7, 8, 9],
+        "the maker's ids, each shadow after its primary, the gripper last"
     );
     let shadows: Vec<(i64, i64)> = servos
         .iter()

@@ -182,6 +182,7 @@ fn a_doubled_joint_s_shadow_is_set_up_to_follow_and_the_arm_connects() {
         ("forearm_roll", 6),
         ("wrist_angle", 7),
         ("wrist_rotate", 8),
+        ("gripper", 9),
     ];
     for (dof, id) in steps {
         let prompt = setup.line();
@@ -198,7 +199,7 @@ fn a_doubled_joint_s_shadow_is_set_up_to_follow_and_the_arm_connects() {
             "{done}"
         );
     }
-    assert_eq!(setup.line().trim(), "8 servos set up");
+    assert_eq!(setup.line().trim(), "9 servos set up");
     let (code, err) = setup.finish();
     assert_eq!(code, 0, "{err}");
     // The shadows follow their primaries: Drive Mode (reversed), Operating

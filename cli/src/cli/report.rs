@@ -200,6 +200,9 @@ pub(crate) struct StatusOut {
     /// For a doubled joint's shadow, the primary it follows; else absent.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub shadow_of: Option<u8>,
+    /// `true` for the gripper; else absent.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub gripper: Option<bool>,
     pub model: &'static str,
     pub position_deg: f64,
     pub position_ticks: i64,
@@ -215,15 +218,12 @@ pub(crate) struct StatusOut {
 
 impl StatusOut {
     pub(crate) fn of(r: &ServoStatus) -> StatusOut {
-        let model = match (r.shadow_of, r.servo.spec.shadow) {
-            (Some(_), Some(sh)) => sh.model,
-            _ => r.servo.spec.model,
-        };
         StatusOut {
             id: r.id,
-            dof: r.servo.dof_name.clone(),
+            dof: r.dof_name.clone(),
             shadow_of: r.shadow_of,
-            model: model.name(),
+            gripper: r.gripper.then_some(true),
+            model: r.model.name(),
             position_deg: rad_to_deg(r.position_rad),
             position_ticks: r.position_ticks,
             velocity: r.velocity,

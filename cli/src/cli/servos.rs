@@ -64,10 +64,12 @@ pub(crate) fn status(
     ]);
     for r in &rows {
         let names = hardware_error_names(r.hardware_error);
-        let (dof, model) = match (r.shadow_of, r.servo.spec.shadow) {
-            (Some(_), Some(sh)) => (format!("{} (shadow)", r.servo.dof_name), sh.model),
-            _ => (r.servo.dof_name.clone(), r.servo.spec.model),
+        let dof = if r.shadow_of.is_some() {
+            format!("{} (shadow)", r.dof_name)
+        } else {
+            r.dof_name.clone()
         };
+        let model = r.model;
         t.row(vec![
             r.id.to_string(),
             dof,

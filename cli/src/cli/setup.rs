@@ -20,7 +20,8 @@ pub(crate) struct SetupArgs {
 }
 
 /// Every servo to set up, in config order; a doubled joint's shadow right
-/// after its primary (named `DOF's shadow`; `--dof DOF` takes both).
+/// after its primary (named `DOF's shadow`; `--dof DOF` takes both); the
+/// gripper last (`--dof gripper`).
 fn targets(config: &ArmConfig) -> Vec<SetupTarget> {
     let mut out = Vec::new();
     for a in &config.actuators {
@@ -56,6 +57,16 @@ fn targets(config: &ArmConfig) -> Vec<SetupTarget> {
                 follows: None,
             });
         }
+    }
+    if let Some(g) = &config.gripper {
+        out.push(SetupTarget {
+            dof: g.servo.name.clone(),
+            id: g.servo.spec.id,
+            model: g.servo.spec.model,
+            baud: config.bus.baud,
+            return_delay_us: config.bus.return_delay_us,
+            follows: None,
+        });
     }
     out
 }

@@ -350,12 +350,18 @@ impl<'a> CommandReport<'a> {
 #[cfg_attr(feature = "serde", derive(serde::Serialize))]
 #[derive(Debug, Clone, PartialEq)]
 pub struct ServoStatus {
-    /// The servo (for a shadow, the DOF's servo it follows).
-    pub servo: ArmServo,
-    /// The bus id read: the servo's, or its shadow's.
+    /// What it drives: its DOF's name (a shadow's too), or the gripper's.
+    pub dof_name: String,
+    /// Its DOF; `None` for the gripper.
+    pub dof: Option<DofId>,
+    /// Its model.
+    pub model: super::ServoModel,
+    /// Its bus id.
     pub id: u8,
-    /// For a shadow, the id of the primary it follows.
+    /// For a doubled joint's shadow, the id of the primary it follows.
     pub shadow_of: Option<u8>,
+    /// Whether it is the gripper.
+    pub gripper: bool,
     /// Present position, ticks.
     pub position_ticks: i64,
     /// Present position as the DOF's angle, radians.
@@ -1077,48 +1083,95 @@ impl<B: ServoBus> Arm<B> {
         Ok(())
     }
 
-    /// Every servo's state, each DOF's shadow after its primary: per
-    /// servo, one read of the status block and one of the health block
-    /// (torque, hardware error).
+    /// Every servo's state, each DOF's shadow after its primary, the
+    /// gripper last: per servo, one read of the status block and one of the
+    /// health block (torque, hardware error).
     pub fn status(&mut self) -> Result<Vec<ServoStatus>, ArmError> {
+        // (id, what it drives, its DOF, model, shadow of, gripper, spec for angles)
+        let mut rows = Vec::with_capacity(self.watched.len());
+        for s in &self.servos {
+            rows.push((
+                s.spec.id,
+                s.dof_name.clone(),
+                Some(s.dof),
+                s.spec.model,
+                None,
+                false,
+                s.spec.clone(),
+            ));
+            if let Some(sh) = s.spec.shadow {
+                rows.push((
+                    sh.id,
+                    s.dof_name.clone(),
+                    Some(s.dof),
+                    sh.model,
+                    Some(s.spec.id),
+                    false,
+                    s.spec.clone(),
+                ));
+            }
+        }
+        if let Some(g) = &self.gripper {
+            rows.push((
+                g.spec.id,
+                g.name.clone(),
+                None,
+                g.spec.model,
+                None,
+                true,
+                g.spec.clone(),
+            ));
+        }
+        let mut out = Vec::with_capacity(rows.len());
+        for (id, dof_name, dof, model, shadow_of, gripper, spec) in rows {
+            out.push(self.status_of(id, spec, |mut st| {
+                st.dof_name = dof_name;
+                st.dof = dof;
+                st.model = model;
+                st.shadow_of = shadow_of;
+                st.gripper = gripper;
+                st
+            })?);
+        }
+        Ok(out)
+    }
+
+    /// One servo's state, its angle read as `spec` reads ticks; `name`
+    /// fills in what it drives.
+    fn status_of(
+        &mut self,
+        id: u8,
+        spec: ServoSpec,
+        name: impl FnOnce(ServoStatus) -> ServoStatus,
+    ) -> Result<ServoStatus, ArmError> {
         let t = self.table;
         let (addr, len) = t.status_block();
         let (health_addr, health_len) = t.health_block();
-        let mut out = Vec::with_capacity(self.watched.len());
-        for s in self.servos.clone() {
-            let mut ids = vec![(s.spec.id, None)];
-            ids.extend(s.spec.shadow.map(|sh| (sh.id, Some(s.spec.id))));
-            for (id, shadow_of) in ids {
-                let block =
-                    self.retry("read of the status block", None, |b| b.read(id, addr, len))?;
-                let health = self.retry(
-                    "read of Torque Enable and Hardware Error Status",
-                    None,
-                    |b| b.read(id, health_addr, health_len),
-                )?;
-                let at = |item: Register| decoded_in(item, id, addr, &block.data);
-                let ticks = at(t.present_position)?;
-                out.push(ServoStatus {
-                    position_rad: ticks_to_angle(ticks, s.spec.direction, s.spec.zero_offset_ticks),
-                    position_ticks: ticks,
-                    velocity: at(t.present_velocity)?,
-                    load: at(t.present_load)?,
-                    voltage_v: at(t.present_input_voltage)? as f64 * t.voltage_v_per_unit,
-                    temperature_c: at(t.present_temperature)?,
-                    hardware_error: decoded_in(
-                        t.hardware_error_status,
-                        id,
-                        health_addr,
-                        &health.data,
-                    )? as u8,
-                    torque_on: decoded_in(t.torque_enable, id, health_addr, &health.data)? == 1,
-                    moving: at(t.moving)? != 0,
-                    id,
-                    shadow_of,
-                    servo: s.clone(),
-                });
-            }
-        }
-        Ok(out)
+        let block = self.retry("read of the status block", None, |b| b.read(id, addr, len))?;
+        let health = self.retry(
+            "read of Torque Enable and Hardware Error Status",
+            None,
+            |b| b.read(id, health_addr, health_len),
+        )?;
+        let at = |item: Register| decoded_in(item, id, addr, &block.data);
+        let ticks = at(t.present_position)?;
+        Ok(name(ServoStatus {
+            dof_name: String::new(),
+            dof: None,
+            model: spec.model,
+            id,
+            shadow_of: None,
+            gripper: false,
+            position_rad: spec.angle_of(ticks),
+            position_ticks: ticks,
+            velocity: at(t.present_velocity)?,
+            load: at(t.present_load)?,
+            voltage_v: at(t.present_input_voltage)? as f64 * t.voltage_v_per_unit,
+            temperature_c: at(t.present_temperature)?,
+            hardware_error: decoded_in(t.hardware_error_status, id, health_addr, &health.data)?
+                as u8,
+            torque_on: decoded_in(t.torque_enable, id, health_addr, &health.data)? == 1,
+            moving: at(t.moving)? != 0,
+        }))
     }
 }
