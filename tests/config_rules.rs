@@ -610,3 +610,125 @@ fn an_unreadable_file_names_it() {
         .unwrap_or_default();
     assert!(err.starts_with("no/such/arm.toml: cannot read"), "{err}");
 }
+
+#[test]
+fn the_real_arms_load() {
+    for (file, dofs, gripper) in [
+        ("config/wx250s.toml", 6, 9),
+        ("config/vx300s.toml", 6, 9),
+        ("config/open_manipulator_x.toml", 4, 15),
+    ] {
+        let cfg = common::load(file);
+        assert_eq!(cfg.skeleton.dofs().len(), dofs, "{file}");
+        assert_eq!(
+            cfg.gripper.as_ref().map(|g| g.servo.spec.id),
+            Some(gripper),
+            "{file}"
+        );
+    }
+}
+
+#[test]
+fn a_shadow_needs_its_own_id_and_a_servo_to_follow() {
+    let shadowed = |shadow: &str| {
+        with(
+            "servo = { id = 2, model = \"XM430-W350\" }",
+            &format!("servo = {{ id = 2, model = \"XM430-W350\" }}\nshadow = {shadow}"),
+        )
+    };
+    let ok = shadowed("{ id = 7, model = \"XM430-W350\", direction = \"reversed\" }");
+    let cfg = load(&ok).unwrap_or_else(|e| panic!("{e}"));
+    let pitch = cfg
+        .skeleton
+        .find_dof("pitch")
+        .unwrap_or_else(|| panic!("pitch"));
+    let shadow = cfg.actuators.servo_of(pitch).and_then(|s| s.shadow);
+    assert_eq!(shadow.map(|s| (s.id, s.reversed)), Some((7, true)));
+    let text = shadowed("{ id = 2, model = \"XM430-W350\" }");
+    refused(
+        &text,
+        "joint[0].dof[1].shadow.id",
+        "shadow =",
+        "not its primary's (2)",
+    );
+    let text = shadowed("{ id = 3, model = \"XM430-W350\" }");
+    refused(
+        &text,
+        "joint[0].dof[1].shadow.id",
+        "shadow =",
+        "already used by",
+    );
+    let text = shadowed("{ id = 9, model = \"XM430-W350\", speed = 3 }");
+    assert!(load(&text).is_err_and(|e| e.to_string().contains("speed")));
+    // A DOF without a servo has nothing for a shadow to follow.
+    let text = with(
+        "servo = { id = 4, model = \"XC330-M288\" }",
+        "shadow = { id = 9, model = \"XC330-M288\" }",
+    );
+    refused(
+        &text,
+        "joint[1].dof[0].shadow",
+        "shadow =",
+        "a shadow follows a servo",
+    );
+}
+
+#[test]
+fn the_gripper_s_rules() {
+    let gripper = |body: &str| format!("{BASE}\n[gripper]\n{body}\n");
+    let ok = gripper(
+        "servo = { id = 9, model = \"XM430-W350\" }\nopen_deg = 30\nclosed_deg = -30\ncurrent_limit_ma = 300",
+    );
+    let cfg = load(&ok).unwrap_or_else(|e| panic!("{e}"));
+    let g = cfg.gripper.unwrap_or_else(|| panic!("no gripper"));
+    assert_eq!(
+        g.servo.current_limit_units,
+        Some(112),
+        "300 mA in 2.69 mA units"
+    );
+    assert_eq!(g.servo.range_ticks(), (2048 - 341, 2048 + 341));
+    let base_lines = BASE.lines().count();
+    // Its id is the arm's already.
+    let text = gripper("servo = { id = 3, model = \"XM430-W350\" }\nopen_deg = 30\nclosed_deg = -30\ncurrent_limit_ma = 300");
+    refused_at(
+        &text,
+        "gripper.servo.id",
+        base_lines + 3,
+        "already used by the arm",
+    );
+    // Current-based position control needs its current, and a model that senses one.
+    let text =
+        gripper("servo = { id = 9, model = \"XM430-W350\" }\nopen_deg = 30\nclosed_deg = -30");
+    refused_at(
+        &text,
+        "gripper.current_limit_ma",
+        base_lines + 2,
+        "give it in mA",
+    );
+    let text = gripper("servo = { id = 9, model = \"XL430-W250\", mode = \"current-position\" }\nopen_deg = 30\nclosed_deg = -30");
+    refused_at(
+        &text,
+        "gripper.servo.mode",
+        base_lines + 3,
+        "senses no current",
+    );
+    let text = gripper("servo = { id = 9, model = \"XM430-W350\" }\nopen_deg = 30\nclosed_deg = -30\ncurrent_limit_ma = 9000");
+    refused_at(&text, "gripper.current_limit_ma", base_lines + 6, "at most");
+    // Degrees without a map, metres with one; open and closed apart.
+    let text = gripper("servo = { id = 9, model = \"XM430-W350\" }\nopen_m = 0.02\nclosed_deg = -30\ncurrent_limit_ma = 300");
+    refused_at(
+        &text,
+        "gripper.open_deg",
+        base_lines + 2,
+        "degrees go without `opening`",
+    );
+    let text = gripper("servo = { id = 9, model = \"XM430-W350\" }\nopen_deg = 30\nclosed_deg = 30\ncurrent_limit_ma = 300");
+    refused_at(&text, "gripper.closed_deg", base_lines + 5, "must differ");
+    let text = gripper("servo = { id = 9, model = \"XM430-W350\" }\nopen_deg = 200\nclosed_deg = -30\ncurrent_limit_ma = 300");
+    refused_at(
+        &text,
+        "gripper.open_deg",
+        base_lines + 4,
+        "outside the position range",
+    );
+}

@@ -400,22 +400,27 @@ fn apply_calibration(
 /// limit of a DOF within the servo's position range.
 fn check_servos(specs: &[JointSpec], servos: &[PlacedServo]) -> Result<(), Broken> {
     let mut ids: HashMap<u8, String> = HashMap::new();
+    // The primaries first, so a shadow that takes a servo's id is the one
+    // named.
     for p in servos {
-        if let Some(other) = ids.insert(p.spec.id, p.dof.clone()) {
+        if let Some(other) = ids.insert(p.spec.id, format!("DOF `{}`", p.dof)) {
             return Err(at(
                 dof_path(p.j, p.d).key("servo").key("id"),
-                format!("servo id {} is already used by DOF `{other}`", p.spec.id),
+                format!("servo id {} is already used by {other}", p.spec.id),
             ));
         }
+    }
+    for p in servos {
         if let Some(sh) = p.spec.shadow {
-            let owner = format!("{}'s shadow", p.dof);
-            if let Some(other) = ids.insert(sh.id, owner) {
+            if let Some(other) = ids.insert(sh.id, format!("{}'s shadow", p.dof)) {
                 return Err(at(
                     dof_path(p.j, p.d).key("shadow").key("id"),
-                    format!("servo id {} is already used by `{other}`", sh.id),
+                    format!("servo id {} is already used by {other}", sh.id),
                 ));
             }
         }
+    }
+    for p in servos {
         let Some(dof) = specs.get(p.j).and_then(|j| j.dofs.get(p.d)) else {
             continue;
         };
