@@ -135,13 +135,14 @@ fn sync_read_and_sync_write_as_the_e_manual_spells_them() {
     check(rx, &[sync_read, sync_write, broadcast_ping]);
 }
 
-#[test]
-fn the_arm_commands_goals_in_the_e_manual_sync_write() {
-    // The arm's own Goal Position packet for goals 150 and 170 ticks is the
-    // e-Manual's Sync Write example, byte for byte.
-    let cfg = common::two_servos();
-    let sync_write = "FF FF FD 00 FE 11 00 83 74 00 04 00 01 96 00 00 00 02 AA 00 00 00 82 87";
-    let (bus, rx) = bus_with_peer(vec![(hex(sync_write), vec![])]);
+/// The e-Manual's Sync Write example: Goal Position 150 to id 1, 170 to id 2.
+const E_MANUAL_SYNC_WRITE: &str =
+    "FF FF FD 00 FE 11 00 83 74 00 04 00 01 96 00 00 00 02 AA 00 00 00 82 87";
+
+/// Commands goals of 150 and 170 ticks to the two DOFs of `cfg` and checks
+/// the wire carried exactly the e-Manual's Sync Write.
+fn commands_the_e_manual_sync_write(cfg: &armctl::config::ArmConfig) {
+    let (bus, rx) = bus_with_peer(vec![(hex(E_MANUAL_SYNC_WRITE), vec![])]);
     let options = ArmOptions {
         retries: 0,
         profile_velocity: 1,
@@ -157,7 +158,14 @@ fn the_arm_commands_goals_in_the_e_manual_sync_write() {
         report.goals().iter().map(|g| g.ticks).collect::<Vec<_>>(),
         vec![150, 170]
     );
-    check(rx, &[sync_write]);
+    check(rx, &[E_MANUAL_SYNC_WRITE]);
+}
+
+#[test]
+fn the_arm_commands_goals_in_the_e_manual_sync_write() {
+    // The arm's own Goal Position packet for goals 150 and 170 ticks is the
+    // e-Manual's Sync Write example, byte for byte.
+    commands_the_e_manual_sync_write(&common::two_servos());
 }
 
 #[test]
@@ -172,18 +180,5 @@ fn a_doubled_joint_s_goals_go_to_the_primary_alone() {
     let cfg = armctl::config::ArmConfig::from_toml(&text, std::path::Path::new("two.toml"))
         .unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(cfg.arm_servos()[1].spec.shadow.map(|s| s.id), Some(3));
-    let sync_write = "FF FF FD 00 FE 11 00 83 74 00 04 00 01 96 00 00 00 02 AA 00 00 00 82 87";
-    let (bus, rx) = bus_with_peer(vec![(hex(sync_write), vec![])]);
-    let options = ArmOptions {
-        retries: 0,
-        profile_velocity: 1,
-        profile_acceleration: 1,
-    };
-    let mut arm = Arm::unchecked(bus, cfg.arm_servos(), options);
-    let angle = |t: f64| (t - 2048.0) / 4096.0 * std::f64::consts::TAU;
-    let mut pose = Pose::from_angles(vec![0.0, 0.0]);
-    pose.set(DofId(0), angle(150.0));
-    pose.set(DofId(1), angle(170.0));
-    arm.command(&pose).unwrap_or_else(|e| panic!("{e}"));
-    check(rx, &[sync_write]);
+    commands_the_e_manual_sync_write(&cfg);
 }

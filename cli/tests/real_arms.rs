@@ -298,3 +298,48 @@ fn a_grip_outside_the_gripper_s_range_is_refused_and_nothing_is_sent() {
     assert_eq!(code(&out), 5);
     assert!(stderr(&out).contains("no [gripper]"));
 }
+
+#[test]
+fn calibrate_runs_on_a_doubled_arm() {
+    let dir = tempfile::tempdir().unwrap_or_else(|e| panic!("{e}"));
+    let config = dir.path().join("wx250s.toml");
+    std::fs::copy(common::repo_path("config/wx250s.toml"), &config)
+        .unwrap_or_else(|e| panic!("{e}"));
+    let c = config.display().to_string();
+    // Zero: the arm held at its home pose, Enter.
+    let out = armctl(
+        &["-c", &c, "--dry-run", "calibrate", "zero"],
+        Some("\n\n\n"),
+    );
+    assert_eq!(code(&out), 0, "{}", stderr(&out));
+    let written = dir.path().join("wx250s.calibration.toml");
+    let text = std::fs::read_to_string(&written).unwrap_or_default();
+    for dof in [
+        "waist",
+        "shoulder",
+        "elbow",
+        "forearm_roll",
+        "wrist_angle",
+        "wrist_rotate",
+    ] {
+        assert!(
+            text.contains(&format!("dof = \"{dof}\"")),
+            "{dof} in {text}"
+        );
+    }
+    // The calibrated arm still connects, shadows checked, and drives.
+    let out = armctl(
+        &[
+            "-c",
+            &c,
+            "--dry-run",
+            "reach",
+            "0.3",
+            "0.1",
+            "0.2",
+            "--wait",
+        ],
+        None,
+    );
+    assert_eq!(code(&out), 0, "{}", stderr(&out));
+}

@@ -385,82 +385,47 @@ const XL330_M077_ITEMS: [Item; 54] = patched(
     ],
 );
 
+/// A model whose table is derived from its form factor's (see
+/// [`patched`]), with the firmware the simulator gives the newer models.
+const fn derived(
+    name: &'static str,
+    number: u16,
+    items: &'static [Item],
+    table_size: usize,
+    nominal_voltage: i64,
+    max_baud_index: u8,
+) -> Model {
+    Model {
+        name,
+        number,
+        firmware: 46,
+        table_size,
+        items,
+        nominal_voltage,
+        max_baud_index,
+    }
+}
+
 /// The XM430-W210.
-pub const XM430_W210: Model = Model {
-    name: "XM430-W210",
-    number: 1030,
-    firmware: 46,
-    table_size: 662,
-    items: &XM430_W210_ITEMS,
-    nominal_voltage: 120,
-    max_baud_index: 7,
-};
+pub const XM430_W210: Model = derived("XM430-W210", 1030, &XM430_W210_ITEMS, 662, 120, 7);
 
 /// The XH430-W350.
-pub const XH430_W350: Model = Model {
-    name: "XH430-W350",
-    number: 1000,
-    firmware: 46,
-    table_size: 662,
-    items: &XH430_W350_ITEMS,
-    nominal_voltage: 120,
-    max_baud_index: 7,
-};
+pub const XH430_W350: Model = derived("XH430-W350", 1000, &XH430_W350_ITEMS, 662, 120, 7);
 
 /// The XM540-W270 (the ViperX 300's arm servos).
-pub const XM540_W270: Model = Model {
-    name: "XM540-W270",
-    number: 1120,
-    firmware: 46,
-    table_size: 662,
-    items: &XM540_W270_ITEMS,
-    nominal_voltage: 120,
-    max_baud_index: 7,
-};
+pub const XM540_W270: Model = derived("XM540-W270", 1120, &XM540_W270_ITEMS, 662, 120, 7);
 
 /// The XC430-W150.
-pub const XC430_W150: Model = Model {
-    name: "XC430-W150",
-    number: 1070,
-    firmware: 46,
-    table_size: 662,
-    items: &XC430_W150_ITEMS,
-    nominal_voltage: 111,
-    max_baud_index: 7,
-};
+pub const XC430_W150: Model = derived("XC430-W150", 1070, &XC430_W150_ITEMS, 662, 111, 7);
 
 /// The XC430-W240.
-pub const XC430_W240: Model = Model {
-    name: "XC430-W240",
-    number: 1080,
-    firmware: 46,
-    table_size: 662,
-    items: &XC430_W240_ITEMS,
-    nominal_voltage: 111,
-    max_baud_index: 7,
-};
+pub const XC430_W240: Model = derived("XC430-W240", 1080, &XC430_W240_ITEMS, 662, 111, 7);
 
 /// The XL330-M288: a 5 V servo, baud up to 4 Mbps (index 6).
-pub const XL330_M288: Model = Model {
-    name: "XL330-M288",
-    number: 1200,
-    firmware: 46,
-    table_size: 228,
-    items: &XL330_M288_ITEMS,
-    nominal_voltage: 50,
-    max_baud_index: 6,
-};
+pub const XL330_M288: Model = derived("XL330-M288", 1200, &XL330_M288_ITEMS, 228, 50, 6);
 
 /// The XL330-M077.
-pub const XL330_M077: Model = Model {
-    name: "XL330-M077",
-    number: 1190,
-    firmware: 46,
-    table_size: 228,
-    items: &XL330_M077_ITEMS,
-    nominal_voltage: 50,
-    max_baud_index: 6,
-};
+pub const XL330_M077: Model = derived("XL330-M077", 1190, &XL330_M077_ITEMS, 228, 50, 6);
 
 /// The XM430-W350.
 pub const XM430_W350: Model = Model {
