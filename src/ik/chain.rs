@@ -63,6 +63,8 @@ pub struct Chain {
     pub(crate) pointer_local: DVec3,
     /// The tool point E in J0's frame.
     pub(crate) tool_local: DVec3,
+    /// The tool frame's rotation in J0's frame.
+    pub(crate) tool_rotation: DQuat,
     /// For each chain joint J, the paper's Len: the summed lengths from J to E.
     pub(crate) len_to_effector_m: Vec<f64>,
     /// For each chain joint, how many movable DOFs lie in joints 0..=it.
@@ -150,6 +152,7 @@ impl Chain {
             dofs,
             pointer_local,
             tool_local,
+            tool_rotation: tool.rotation,
             len_to_effector_m: len,
             movable_upto,
             top,

@@ -1,5 +1,7 @@
 //! Inverse kinematics: find DOF angles that bring the end effector E to a
-//! target D (reach), or turn its pointing axis through D (aim).
+//! target D (reach), or turn its pointing axis through D (aim); and, with
+//! [`PoseSolver`], bring E to a position with the tool turned a given way
+//! (a full orientation, or only its pointing axis).
 //!
 //! Two solvers share the [`Solver`] interface and are chosen by name
 //! ([`SolverKind`]):
@@ -22,6 +24,7 @@ mod chain;
 mod goal;
 mod improved;
 mod polish;
+mod pose;
 mod seed;
 mod state;
 mod sweep;
@@ -31,6 +34,7 @@ pub use ccd::Ccd;
 pub use chain::{Chain, ChainError};
 pub use goal::Goal;
 pub use improved::ImprovedCcd;
+pub use pose::{Orientation, PoseGoal, PoseSolution, PoseSolver};
 
 use crate::skeleton::{DofId, JointId, Pose, PoseError};
 use glam::DVec3;
@@ -103,6 +107,10 @@ pub enum IkError {
     /// The start pose does not fit the skeleton.
     #[error("start pose: {0}")]
     Start(#[from] PoseError),
+    /// The goal's orientation is not a direction or a rotation (a zero or
+    /// non-finite axis or quaternion).
+    #[error("the goal's orientation must be a non-zero, finite axis or quaternion")]
+    BadOrientation,
     /// The tolerance is not a positive finite number.
     #[error("tolerance must be finite and > 0, got {0} m")]
     BadTolerance(f64),

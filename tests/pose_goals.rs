@@ -1,0 +1,160 @@
+//! Pose goals (position and orientation) on every shipped arm: random
+//! reachable poses (forward kinematics of random in-limit poses) solved
+//! from home, each answer checked by forward kinematics, never a limit
+//! broken; axis goals; refusals; determinism; an orientation the arm cannot
+//! take has its position met first.
+
+mod common;
+
+use armctl::config::ArmConfig;
+use armctl::ik::workload::PoseSampler;
+use armctl::ik::{IkError, Options, Orientation, PoseGoal, PoseSolver};
+use glam::{DQuat, DVec3};
+
+const TOLERANCE_RAD: f64 = 0.1 * std::f64::consts::PI / 180.0;
+
+/// Solves `n` random reachable goals (full or axis) on `config`; returns
+/// how many were reached. Every answer is FK-checked and within limits.
+fn survey(config: &ArmConfig, n: usize, axis: bool) -> usize {
+    let chain = config.chain().unwrap_or_else(|e| panic!("{e}"));
+    let mut sampler = PoseSampler::new(77);
+    let home = config.skeleton.home_pose();
+    let mut solver = PoseSolver::new();
+    let options = Options::default();
+    let mut reached = 0;
+    for _ in 0..n {
+        let truth = sampler.pose(&config.skeleton, &chain);
+        let frames = config.skeleton.forward(&truth);
+        let tool = config.ik.effector_frame(&frames);
+        let pointer = frames.joint(config.ik.effector).rotation * config.ik.pointer_local;
+        let goal = PoseGoal {
+            position: tool.position_m,
+            orientation: if axis {
+                Orientation::Axis(pointer)
+            } else {
+                Orientation::Full(tool.rotation)
+            },
+        };
+        let found = solver
+            .solve(&chain, &goal, &home, &options, TOLERANCE_RAD)
+            .unwrap_or_else(|e| panic!("{e}"));
+        let sol = &found.solution;
+        assert!(sol.pose.check(&config.skeleton).is_ok(), "a limit broken");
+        // Forward kinematics of the answer agrees with what it reports.
+        let frames = config.skeleton.forward(&sol.pose);
+        let got = config.ik.effector_frame(&frames);
+        let position_m = (got.position_m - goal.position).length();
+        assert!((position_m - sol.error_m).abs() < 1e-9);
+        let angle_rad = match goal.orientation {
+            Orientation::Axis(a) => (frames.joint(config.ik.effector).rotation
+                * config.ik.pointer_local)
+                .angle_between(a),
+            Orientation::Full(q) => {
+                let d = (q * got.rotation.inverse()).normalize();
+                2.0 * d.xyz().length().atan2(d.w.abs())
+            }
+        };
+        assert!(
+            (angle_rad - found.orientation_error_rad).abs() < 1e-7,
+            "{angle_rad} vs {}",
+            found.orientation_error_rad
+        );
+        if sol.reached {
+            assert!(position_m <= options.tolerance_m && angle_rad <= TOLERANCE_RAD);
+            reached += 1;
+        }
+    }
+    reached
+}
+
+#[test]
+fn full_poses_on_the_six_dof_arms_and_the_desk_arm() {
+    for file in [
+        "config/wx250s.toml",
+        "config/vx300s.toml",
+        "config/arm.toml",
+    ] {
+        let reached = survey(&common::load(file), 300, false);
+        assert!(reached >= 297, "{file}: {reached}/300 reached");
+    }
+}
+
+#[test]
+fn axis_goals_on_every_shipped_arm() {
+    for file in [
+        "config/wx250s.toml",
+        "config/open_manipulator_x.toml",
+        "config/arm.toml",
+    ] {
+        let reached = survey(&common::load(file), 300, true);
+        assert!(reached >= 297, "{file}: {reached}/300 reached");
+    }
+}
+
+#[test]
+fn a_bad_orientation_is_refused_and_a_non_unit_one_normalised() {
+    let config = common::load("config/wx250s.toml");
+    let chain = config.chain().unwrap_or_else(|e| panic!("{e}"));
+    let home = config.skeleton.home_pose();
+    let mut solver = PoseSolver::new();
+    let at = DVec3::new(0.3, 0.0, 0.2);
+    for orientation in [
+        Orientation::Full(DQuat::from_xyzw(0.0, 0.0, 0.0, 0.0)),
+        Orientation::Full(DQuat::from_xyzw(f64::NAN, 0.0, 0.0, 1.0)),
+        Orientation::Axis(DVec3::ZERO),
+        Orientation::Axis(DVec3::new(f64::INFINITY, 0.0, 0.0)),
+    ] {
+        let goal = PoseGoal {
+            position: at,
+            orientation,
+        };
+        let r = solver.solve(&chain, &goal, &home, &Options::default(), TOLERANCE_RAD);
+        assert_eq!(r.err(), Some(IkError::BadOrientation), "{orientation:?}");
+    }
+    // Twice the length is the same rotation, and the same answer, bit for bit.
+    let q = DQuat::from_rotation_y(0.5);
+    let solve = |solver: &mut PoseSolver, q: DQuat| {
+        let goal = PoseGoal {
+            position: at,
+            orientation: Orientation::Full(q),
+        };
+        solver
+            .solve(&chain, &goal, &home, &Options::default(), TOLERANCE_RAD)
+            .unwrap_or_else(|e| panic!("{e}"))
+    };
+    let a = solve(&mut solver, q);
+    let b = solve(&mut PoseSolver::new(), q * 2.0);
+    assert_eq!(
+        a.solution.pose, b.solution.pose,
+        "deterministic, scale-free"
+    );
+}
+
+#[test]
+fn an_orientation_the_arm_cannot_take_meets_the_position_first() {
+    // The 4-DOF OpenMANIPULATOR-X cannot roll its hand: a full pose with a
+    // roll it cannot make is met in position, the orientation as close as
+    // it gets, and reported as not reached.
+    let config = common::load("config/open_manipulator_x.toml");
+    let chain = config.chain().unwrap_or_else(|e| panic!("{e}"));
+    let home = config.skeleton.home_pose();
+    let rolled = DQuat::from_rotation_x(0.8);
+    let goal = PoseGoal {
+        position: DVec3::new(0.2, 0.0, 0.15),
+        orientation: Orientation::Full(rolled),
+    };
+    let found = PoseSolver::new()
+        .solve(&chain, &goal, &home, &Options::default(), TOLERANCE_RAD)
+        .unwrap_or_else(|e| panic!("{e}"));
+    assert!(!found.solution.reached);
+    assert!(
+        found.solution.error_m <= Options::default().tolerance_m,
+        "{}",
+        found.solution.error_m
+    );
+    assert!(
+        (found.orientation_error_rad - 0.8).abs() < 0.05,
+        "{}",
+        found.orientation_error_rad
+    );
+}
