@@ -103,6 +103,9 @@ pub(crate) struct SolveOut {
     pub error_mm: f64,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub aim_error_deg: Option<f64>,
+    /// For a pose or axis goal: the tool's orientation from the goal's.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub orientation_error_deg: Option<f64>,
     pub passes: u32,
     pub polish_iterations: u32,
     pub restarts: u32,
@@ -132,6 +135,7 @@ impl SolveOut {
             reached: sol.reached,
             error_mm: m_to_mm(sol.error_m),
             aim_error_deg: sol.aim_error_rad.map(rad_to_deg),
+            orientation_error_deg: None,
             passes: sol.passes,
             polish_iterations: sol.polish_iterations,
             restarts: sol.restarts,

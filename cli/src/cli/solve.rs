@@ -5,11 +5,11 @@ use super::parse::{self, fmt_deg};
 use super::report::{self, LineError, SolveOut};
 use super::table::{Align, Table};
 use armctl::config::ArmConfig;
-use armctl::ik::{Chain, Goal, Options, Solution, SolverKind};
+use armctl::ik::{Chain, Goal, Options, Orientation, PoseGoal, PoseSolver, Solution, SolverKind};
 use armctl::skeleton::Pose;
 use armctl::units::{m_to_mm, mm_to_m, rad_to_deg};
 use clap::ValueEnum;
-use glam::DVec3;
+use glam::{DQuat, DVec3};
 use std::io::Write;
 use std::process::ExitCode;
 use std::time::Instant;
@@ -62,6 +62,65 @@ pub(crate) struct SolveArgs {
     /// Also draw the start and the solution (front, side, top) to this SVG file.
     #[arg(long, value_name = "FILE")]
     svg: Option<std::path::PathBuf>,
+
+    /// A full pose: the tool turned as this quaternion (base frame; not unit
+    /// length is normalised).
+    #[arg(long, value_names = ["X", "Y", "Z", "W"], num_args = 4, allow_negative_numbers = true,
+          conflicts_with_all = ["rpy", "axis", "aim"])]
+    quat: Option<Vec<f64>>,
+
+    /// A full pose: the tool turned by roll, pitch, yaw, degrees (URDF/ROS:
+    /// fixed axes x, y, z).
+    #[arg(long, value_names = ["R", "P", "Y"], num_args = 3, allow_negative_numbers = true,
+          conflicts_with_all = ["axis", "aim"])]
+    rpy: Option<Vec<f64>>,
+
+    /// Position and the tool's pointing axis (the config's `pointer`) along
+    /// this direction, base frame: 5 constraints.
+    #[arg(long, value_names = ["AX", "AY", "AZ"], num_args = 3, allow_negative_numbers = true,
+          conflicts_with = "aim")]
+    axis: Option<Vec<f64>>,
+
+    /// Orientation tolerance for --quat/--rpy/--axis, degrees.
+    #[arg(long, value_name = "T", default_value_t = 0.1)]
+    tolerance_deg: f64,
+}
+
+/// The orientation `--quat`, `--rpy` or `--axis` asks for, checked.
+fn orientation_of(args: &SolveArgs) -> Result<Option<Orientation>, String> {
+    let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
+    if let Some(q) = &args.quat {
+        let q = DQuat::from_xyzw(q[0], q[1], q[2], q[3]);
+        if !(finite(&q.to_array()) && q.length() > 1e-12) {
+            return Err(format!(
+                "--quat must be four finite numbers, not all zero, got {:?}",
+                q.to_array()
+            ));
+        }
+        return Ok(Some(Orientation::Full(q.normalize())));
+    }
+    if let Some(r) = &args.rpy {
+        if !finite(r) {
+            return Err(format!("--rpy must be three finite angles, got {r:?}"));
+        }
+        let [roll, pitch, yaw] = [r[0], r[1], r[2]].map(f64::to_radians);
+        return Ok(Some(Orientation::Full(armctl::units::rpy_rotation(
+            roll, pitch, yaw,
+        ))));
+    }
+    if let Some(a) = &args.axis {
+        let v = DVec3::new(a[0], a[1], a[2]);
+        return match (v / v.abs().max_element())
+            .try_normalize()
+            .filter(|_| v.is_finite())
+        {
+            Some(unit) => Ok(Some(Orientation::Axis(unit))),
+            None => Err(format!(
+                "--axis must be three finite numbers, not all zero, got {a:?}"
+            )),
+        };
+    }
+    Ok(None)
 }
 
 fn parse_solver(s: &str) -> Result<SolverKind, String> {
@@ -73,6 +132,8 @@ struct Solved {
     target: DVec3,
     solution: Solution,
     micros: f64,
+    /// For a pose goal: how far the tool's orientation is from the goal's.
+    orientation_error_rad: Option<f64>,
 }
 
 struct Context<'a> {
@@ -82,10 +143,35 @@ struct Context<'a> {
     options: Options,
     solver: Box<dyn armctl::ik::Solver>,
     solver_name: &'static str,
+    /// A pose goal's orientation (`--quat`, `--rpy`, `--axis`).
+    orientation: Option<Orientation>,
+    tolerance_rad: f64,
+    pose_solver: PoseSolver,
 }
 
 impl Context<'_> {
     fn solve(&mut self, target: DVec3, start: &Pose) -> anyhow::Result<Solved> {
+        if let Some(orientation) = self.orientation {
+            let goal = PoseGoal {
+                position: target,
+                orientation,
+            };
+            let t0 = Instant::now();
+            let found = self.pose_solver.solve(
+                &self.chain,
+                &goal,
+                start,
+                &self.options,
+                self.tolerance_rad,
+            )?;
+            let micros = t0.elapsed().as_secs_f64() * 1e6;
+            return Ok(Solved {
+                target,
+                solution: found.solution,
+                micros,
+                orientation_error_rad: Some(found.orientation_error_rad),
+            });
+        }
         let goal = if self.goal_aim {
             Goal::Aim(target)
         } else {
@@ -98,11 +184,22 @@ impl Context<'_> {
             target,
             solution,
             micros,
+            orientation_error_rad: None,
         })
     }
 
+    /// The goal's kind, as the output names it.
+    fn goal_name(&self) -> &'static str {
+        match self.orientation {
+            Some(Orientation::Full(_)) => "pose",
+            Some(Orientation::Axis(_)) => "axis",
+            None if self.goal_aim => "aim",
+            None => "reach",
+        }
+    }
+
     fn json(&self, s: &Solved, line: Option<usize>) -> SolveOut {
-        SolveOut::new(
+        let mut o = SolveOut::new(
             self.config,
             s.target,
             self.goal_aim,
@@ -110,7 +207,10 @@ impl Context<'_> {
             &s.solution,
             s.micros,
             line,
-        )
+        );
+        o.goal = self.goal_name();
+        o.orientation_error_deg = s.orientation_error_rad.map(rad_to_deg);
+        o
     }
 
     fn print_one(&self, s: &Solved, out: &mut dyn Write) -> std::io::Result<()> {
@@ -123,11 +223,12 @@ impl Context<'_> {
             t.x,
             t.y,
             t.z,
-            if self.goal_aim { "aim" } else { "reach" },
+            self.goal_name(),
             self.solver_name
         )?;
         let aim = sol
             .aim_error_rad
+            .or(s.orientation_error_rad)
             .map_or_else(String::new, |a| format!("  ({:.3}°)", rad_to_deg(a)));
         writeln!(out,
             "reached   {}  error {:.4} mm{aim}  passes {}  polish {}  restarts {}  JTmpRoot {}  {:.0} µs",
@@ -237,8 +338,22 @@ pub(crate) fn run(
         Some(t) if t.is_finite() && t > 0.0 => mm_to_m(t),
         Some(t) => return bad(format!("--tolerance-mm must be finite and > 0, got {t}")),
     };
+    let orientation = match orientation_of(args) {
+        Ok(o) => o,
+        Err(e) => return bad(format!("{e}; nothing was solved")),
+    };
+    if !(args.tolerance_deg.is_finite() && args.tolerance_deg > 0.0 && args.tolerance_deg <= 180.0)
+    {
+        return bad(format!(
+            "--tolerance-deg must be above 0 and at most 180, got {}",
+            args.tolerance_deg
+        ));
+    }
     let chain = config.chain_to(effector)?;
     let mut ctx = Context {
+        orientation,
+        tolerance_rad: args.tolerance_deg.to_radians(),
+        pose_solver: PoseSolver::new(),
         config,
         chain,
         goal_aim: args.aim,

@@ -1,0 +1,160 @@
+//! `solve --quat/--rpy/--axis` from the command line, each answer checked
+//! by running `fk` on the angles it printed.
+
+mod common;
+
+use common::{armctl, code, one_json, stderr};
+use glam::{DQuat, DVec3};
+
+/// `fk --json` of the angles a `solve --json` printed.
+fn fk_of(config: &str, solved: &serde_json::Value) -> serde_json::Value {
+    let angles: Vec<String> = solved["angles_deg"]
+        .as_object()
+        .map(|m| {
+            m.iter()
+                .map(|(k, v)| format!("{k}={}", v.as_f64().unwrap_or(0.0)))
+                .collect()
+        })
+        .unwrap_or_default();
+    let mut args = vec!["-c", config, "fk", "--json"];
+    args.extend(angles.iter().map(String::as_str));
+    let out = armctl(&args, None);
+    assert_eq!(code(&out), 0, "{}", stderr(&out));
+    one_json(&out)
+}
+
+fn vec3(v: &serde_json::Value) -> DVec3 {
+    let a: Vec<f64> = v
+        .as_array()
+        .map(|a| a.iter().filter_map(|x| x.as_f64()).collect())
+        .unwrap_or_default();
+    DVec3::new(a[0], a[1], a[2])
+}
+
+fn quat(v: &serde_json::Value) -> DQuat {
+    let a: Vec<f64> = v
+        .as_array()
+        .map(|a| a.iter().filter_map(|x| x.as_f64()).collect())
+        .unwrap_or_default();
+    DQuat::from_xyzw(a[0], a[1], a[2], a[3])
+}
+
+fn angle_deg(a: DQuat, b: DQuat) -> f64 {
+    let d = (a * b.inverse()).normalize();
+    (2.0 * d.xyz().length().atan2(d.w.abs())).to_degrees()
+}
+
+#[test]
+fn a_full_pose_from_rpy_or_quat_lands_where_fk_says() {
+    let wx = "config/wx250s.toml";
+    // Come down from above: the tool's x pointing straight down.
+    let out = armctl(
+        &[
+            "-c", wx, "solve", "0.3", "0.05", "0.15", "--rpy", "0", "90", "0", "--json",
+        ],
+        None,
+    );
+    assert_eq!(code(&out), 0, "{}", stderr(&out));
+    let v = one_json(&out);
+    assert_eq!(
+        (v["goal"].as_str(), v["reached"].as_bool()),
+        (Some("pose"), Some(true)),
+        "{v}"
+    );
+    assert!(v["orientation_error_deg"]
+        .as_f64()
+        .is_some_and(|e| e <= 0.1));
+    let fk = fk_of(wx, &v);
+    assert!((vec3(&fk["effector"]) - DVec3::new(0.3, 0.05, 0.15)).length() < 1e-4);
+    let want = DQuat::from_rotation_y(90f64.to_radians());
+    assert!(angle_deg(quat(&fk["effector_quat"]), want) < 0.11);
+    // The same as a quaternion, not unit length.
+    let q = want * 3.0;
+    let (x, y, z, w) = (
+        q.x.to_string(),
+        q.y.to_string(),
+        q.z.to_string(),
+        q.w.to_string(),
+    );
+    let out = armctl(
+        &[
+            "-c", wx, "solve", "0.3", "0.05", "0.15", "--quat", &x, &y, &z, &w, "--json",
+        ],
+        None,
+    );
+    assert_eq!(code(&out), 0, "{}", stderr(&out));
+    assert_eq!(
+        one_json(&out)["angles_deg"],
+        v["angles_deg"],
+        "the same goal, the same answer"
+    );
+}
+
+#[test]
+fn an_axis_goal_points_the_tool_and_leaves_its_roll_free() {
+    let omx = "config/open_manipulator_x.toml";
+    let out = armctl(
+        &[
+            "-c", omx, "solve", "0.2", "0.0", "0.1", "--axis", "1", "0", "-1", "--json",
+        ],
+        None,
+    );
+    assert_eq!(code(&out), 0, "{}", stderr(&out));
+    let v = one_json(&out);
+    assert_eq!(
+        (v["goal"].as_str(), v["reached"].as_bool()),
+        (Some("axis"), Some(true)),
+        "{v}"
+    );
+    let fk = fk_of(omx, &v);
+    // The OpenMANIPULATOR-X's pointer is its tool's +x.
+    let pointer = quat(&fk["effector_quat"]) * DVec3::X;
+    assert!(
+        pointer
+            .angle_between(DVec3::new(1.0, 0.0, -1.0))
+            .to_degrees()
+            < 0.11,
+        "{pointer}"
+    );
+}
+
+#[test]
+fn an_orientation_out_of_reach_is_not_reached_and_bad_ones_are_refused() {
+    let omx = "config/open_manipulator_x.toml";
+    // The OpenMANIPULATOR-X cannot roll its tool: exit 4, the position met.
+    let out = armctl(
+        &[
+            "-c", omx, "solve", "0.2", "0", "0.15", "--rpy", "30", "0", "0", "--json",
+        ],
+        None,
+    );
+    assert_eq!(code(&out), 4, "{}", stderr(&out));
+    let v = one_json(&out);
+    assert!(v["error_mm"].as_f64().is_some_and(|e| e <= 0.1), "{v}");
+    assert!(
+        v["orientation_error_deg"]
+            .as_f64()
+            .is_some_and(|e| (e - 30.0).abs() < 1.0),
+        "{v}"
+    );
+    for args in [
+        &["--quat", "0", "0", "0", "0"][..],
+        &["--quat", "nan", "0", "0", "1"],
+        &["--axis", "0", "0", "0"],
+        &["--rpy", "inf", "0", "0"],
+        &["--rpy", "0", "0", "0", "--tolerance-deg", "0"],
+    ] {
+        let mut all = vec!["-c", omx, "solve", "0.2", "0", "0.15"];
+        all.extend_from_slice(args);
+        let out = armctl(&all, None);
+        assert_eq!(code(&out), 5, "{args:?}: {}", stderr(&out));
+    }
+    // --quat with --axis, or with --aim: the command line is not understood.
+    let out = armctl(
+        &[
+            "-c", omx, "solve", "0.2", "0", "0.15", "--rpy", "0", "0", "0", "--axis", "1", "0", "0",
+        ],
+        None,
+    );
+    assert_eq!(code(&out), 2);
+}
