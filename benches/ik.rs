@@ -202,8 +202,70 @@ fn arms_survey() {
     println!();
 }
 
+/// Per arm: 2,000 seeded random reachable poses (position and the tool's
+/// full orientation, from FK of random in-limit poses) solved from home at
+/// 0.1 mm / 0.1°, each timed on its own (the fastest of three runs).
+fn pose_survey() {
+    use armctl::ik::{Orientation, PoseGoal, PoseSolver};
+    const POSES: usize = 2_000;
+    println!("| arm | goal | solved | median µs | p99 µs | slowest µs | limit violations |");
+    println!("|---|---|---|---|---|---|---|");
+    for relative in ARMS {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(relative);
+        let cfg = ArmConfig::load(&path).unwrap_or_else(|e| panic!("{e}"));
+        let chain = cfg.chain().unwrap_or_else(|e| panic!("{e}"));
+        // A 4-DOF arm cannot take every orientation: it is surveyed with
+        // axis goals (5 constraints) instead.
+        let full = chain.movable_dofs().len() >= 6;
+        let mut sampler = PoseSampler::new(SEED);
+        let home = cfg.skeleton.home_pose();
+        let options = Options::default();
+        let mut solver = PoseSolver::new();
+        let mut micros = Vec::with_capacity(POSES);
+        let (mut solved, mut violations) = (0usize, 0usize);
+        for _ in 0..POSES {
+            let truth = sampler.pose(&cfg.skeleton, &chain);
+            let frames = cfg.skeleton.forward(&truth);
+            let tool = cfg.ik.effector_frame(&frames);
+            let goal = PoseGoal {
+                position: tool.position_m,
+                orientation: if full {
+                    Orientation::Full(tool.rotation)
+                } else {
+                    Orientation::Axis(frames.joint(cfg.ik.effector).rotation * cfg.ik.pointer_local)
+                },
+            };
+            let mut fastest = f64::INFINITY;
+            let mut sol = None;
+            for _ in 0..REPEATS {
+                let t0 = Instant::now();
+                let s = solver.solve(&chain, &goal, &home, &options, 0.1f64.to_radians());
+                fastest = fastest.min(t0.elapsed().as_secs_f64() * 1e6);
+                sol = Some(s);
+            }
+            micros.push(fastest);
+            let Some(Ok(sol)) = sol else { continue };
+            solved += usize::from(sol.solution.reached);
+            violations += usize::from(sol.solution.pose.check(&cfg.skeleton).is_err());
+        }
+        micros.sort_by(f64::total_cmp);
+        println!(
+            "| {} | {} | {:.2} % | {:.1} | {:.1} | {:.0} | {} |",
+            relative,
+            if full { "full pose" } else { "axis" },
+            100.0 * solved as f64 / POSES as f64,
+            percentile(&micros, 0.5),
+            percentile(&micros, 0.99),
+            micros.last().copied().unwrap_or(0.0),
+            violations
+        );
+    }
+    println!();
+}
+
 fn main() {
     arms_survey();
+    pose_survey();
     let cfg = match ArmConfig::load(Path::new(concat!(
         env!("CARGO_MANIFEST_DIR"),
         "/config/arm.toml"

@@ -158,3 +158,80 @@ fn an_orientation_out_of_reach_is_not_reached_and_bad_ones_are_refused() {
     );
     assert_eq!(code(&out), 2);
 }
+
+#[test]
+fn reach_drives_a_pose_on_the_simulated_bus_and_point_refuses_one() {
+    let wx = "config/wx250s.toml";
+    let out = armctl(
+        &[
+            "-c",
+            wx,
+            "--dry-run",
+            "reach",
+            "0.3",
+            "0.05",
+            "0.15",
+            "--rpy",
+            "0",
+            "90",
+            "0",
+            "--wait",
+            "--json",
+        ],
+        None,
+    );
+    assert_eq!(code(&out), 0, "{}", stderr(&out));
+    let v = one_json(&out);
+    assert_eq!(
+        (v["goal"].as_str(), v["reached"].as_bool()),
+        (Some("pose"), Some(true)),
+        "{v}"
+    );
+    let measured = v["wait"]["measured_error_mm"].as_f64().unwrap_or(f64::MAX);
+    let resolution = v["wait"]["resolution_mm"].as_f64().unwrap_or(0.0);
+    assert!(measured <= 0.1 + resolution, "{measured} mm");
+    // The angles sent put the tool where fk says, turned down.
+    let fk = fk_of(wx, &v);
+    let down = quat(&fk["effector_quat"]) * DVec3::X;
+    assert!(down.angle_between(-DVec3::Z).to_degrees() < 0.11, "{down}");
+    // A stream keeps the orientation for every line.
+    let out = armctl(
+        &[
+            "-c",
+            wx,
+            "--dry-run",
+            "reach",
+            "-",
+            "--axis",
+            "0",
+            "0",
+            "-1",
+            "--json",
+        ],
+        Some("0.3 0 0.2\n0.3 0.02 0.2\n"),
+    );
+    assert_eq!(code(&out), 0, "{}", stderr(&out));
+    let lines = common::json_lines(&out);
+    assert_eq!(lines.len(), 2);
+    assert!(lines
+        .iter()
+        .all(|l| l["goal"] == "axis" && l["reached"] == true));
+    // point aims: an orientation is refused, nothing sent.
+    let out = armctl(
+        &[
+            "-c",
+            wx,
+            "--dry-run",
+            "point",
+            "0.3",
+            "0",
+            "0.2",
+            "--rpy",
+            "0",
+            "90",
+            "0",
+        ],
+        None,
+    );
+    assert_eq!(code(&out), 5, "{}", stderr(&out));
+}

@@ -7,7 +7,7 @@ use super::report::{self, ByName, GoalOut, LineError, PoseOut, ReachOut, WaitOut
 use super::table::{Align, Table};
 use super::{input, parse, signals};
 use armctl::config::ArmConfig;
-use armctl::ik::{Goal, Options, Solution, SolverKind};
+use armctl::ik::{Goal, Options, Orientation, PoseGoal, PoseSolver, Solution, SolverKind};
 use armctl::servo::{Arm, Dynamixel2Bus, WaitOutcome, HEALTH_CHECK_PERIOD};
 use armctl::skeleton::Pose;
 use armctl::units::{m_to_mm, rad_to_deg};
@@ -41,6 +41,10 @@ pub(crate) struct ReachArgs {
     /// Also draw the present pose and the goal pose to this SVG file.
     #[arg(long, value_name = "FILE")]
     svg: Option<std::path::PathBuf>,
+
+    /// The orientation of a pose goal (`reach` only).
+    #[command(flatten)]
+    pose: super::orientation::OrientationArgs,
 }
 
 #[derive(Debug, clap::Args)]
@@ -242,6 +246,21 @@ pub(crate) fn run_reach(
     } else {
         Some(parse::target(&args.target.join(" ")).map_err(BadInput)?)
     };
+    if aim && args.pose.given() {
+        return Err(BadInput(
+            "point aims at a target; --quat, --rpy and --axis are for `reach`; nothing was sent"
+                .into(),
+        )
+        .into());
+    }
+    let orientation = args
+        .pose
+        .orientation()
+        .map_err(|e| BadInput(format!("{e}; nothing was sent")))?;
+    let tolerance_rad = args
+        .pose
+        .tolerance_rad()
+        .map_err(|e| BadInput(format!("{e}; nothing was sent")))?;
     let timeout = timeout_of(args.timeout)?;
     check_svg_path(args.svg.as_deref())?;
     let stop = signals::catch()?;
@@ -261,6 +280,9 @@ pub(crate) fn run_reach(
         json_out,
         current: arm.read_pose(&config.skeleton.home_pose())?,
         outcome: Outcome::default(),
+        orientation,
+        tolerance_rad,
+        pose_solver: PoseSolver::new(),
     };
     arm.set_torque(true, None)?;
     match single {
@@ -280,6 +302,10 @@ struct Reacher<'a> {
     /// Where the arm was sent last: the next solve starts here.
     current: Pose,
     outcome: Outcome,
+    /// A pose goal's orientation, its tolerance and its solver.
+    orientation: Option<Orientation>,
+    tolerance_rad: f64,
+    pose_solver: PoseSolver,
 }
 
 /// One target solved and sent.
@@ -289,6 +315,8 @@ struct Sent {
     micros: f64,
     /// The goals sent, by DOF.
     servos: ByName<GoalOut>,
+    /// For a pose goal: the solved orientation's error.
+    orientation_error_rad: Option<f64>,
 }
 
 impl Reacher<'_> {
@@ -301,9 +329,27 @@ impl Reacher<'_> {
             Goal::Reach(t)
         };
         let t0 = Instant::now();
-        let solution = self
-            .solver
-            .solve(self.chain, goal, &self.current, &self.options)?;
+        let (solution, orientation_error_rad) = match self.orientation {
+            Some(orientation) => {
+                let pose_goal = PoseGoal {
+                    position: t,
+                    orientation,
+                };
+                let found = self.pose_solver.solve(
+                    self.chain,
+                    &pose_goal,
+                    &self.current,
+                    &self.options,
+                    self.tolerance_rad,
+                )?;
+                (found.solution, Some(found.orientation_error_rad))
+            }
+            None => (
+                self.solver
+                    .solve(self.chain, goal, &self.current, &self.options)?,
+                None,
+            ),
+        };
         let micros = t0.elapsed().as_secs_f64() * 1e6;
         let servos = match arm.command(&solution.pose) {
             Ok(r) => report::goals(self.config, &r),
@@ -315,6 +361,7 @@ impl Reacher<'_> {
             solution,
             micros,
             servos,
+            orientation_error_rad,
         })
     }
 
@@ -330,11 +377,12 @@ impl Reacher<'_> {
         if self.json_out {
             let line_out = ReachOut {
                 target: t.to_array(),
-                goal: report::goal_name(self.aim),
+                goal: super::orientation::goal_name(self.orientation, self.aim),
                 reached: sol.reached
                     && measured.is_none_or(|m| m.reached(self.options.tolerance_m)),
                 error_mm: m_to_mm(sol.error_m),
                 aim_error_deg: sol.aim_error_rad.map(rad_to_deg),
+                orientation_error_deg: sent.orientation_error_rad.map(rad_to_deg),
                 passes: sol.passes,
                 tmp_root: config.skeleton.joint(sol.tmp_root).name.clone(),
                 angles_deg: report::angles_deg(config, sol),

@@ -167,6 +167,9 @@ pub(crate) struct ReachOut {
     pub error_mm: f64,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub aim_error_deg: Option<f64>,
+    /// For a pose or axis goal: the tool's orientation from the goal's.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub orientation_error_deg: Option<f64>,
     pub passes: u32,
     pub tmp_root: String,
     pub angles_deg: ByName<f64>,

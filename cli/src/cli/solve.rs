@@ -9,7 +9,7 @@ use armctl::ik::{Chain, Goal, Options, Orientation, PoseGoal, PoseSolver, Soluti
 use armctl::skeleton::Pose;
 use armctl::units::{m_to_mm, mm_to_m, rad_to_deg};
 use clap::ValueEnum;
-use glam::{DQuat, DVec3};
+use glam::DVec3;
 use std::io::Write;
 use std::process::ExitCode;
 use std::time::Instant;
@@ -63,64 +63,9 @@ pub(crate) struct SolveArgs {
     #[arg(long, value_name = "FILE")]
     svg: Option<std::path::PathBuf>,
 
-    /// A full pose: the tool turned as this quaternion (base frame; not unit
-    /// length is normalised).
-    #[arg(long, value_names = ["X", "Y", "Z", "W"], num_args = 4, allow_negative_numbers = true,
-          conflicts_with_all = ["rpy", "axis", "aim"])]
-    quat: Option<Vec<f64>>,
-
-    /// A full pose: the tool turned by roll, pitch, yaw, degrees (URDF/ROS:
-    /// fixed axes x, y, z).
-    #[arg(long, value_names = ["R", "P", "Y"], num_args = 3, allow_negative_numbers = true,
-          conflicts_with_all = ["axis", "aim"])]
-    rpy: Option<Vec<f64>>,
-
-    /// Position and the tool's pointing axis (the config's `pointer`) along
-    /// this direction, base frame: 5 constraints.
-    #[arg(long, value_names = ["AX", "AY", "AZ"], num_args = 3, allow_negative_numbers = true,
-          conflicts_with = "aim")]
-    axis: Option<Vec<f64>>,
-
-    /// Orientation tolerance for --quat/--rpy/--axis, degrees.
-    #[arg(long, value_name = "T", default_value_t = 0.1)]
-    tolerance_deg: f64,
-}
-
-/// The orientation `--quat`, `--rpy` or `--axis` asks for, checked.
-fn orientation_of(args: &SolveArgs) -> Result<Option<Orientation>, String> {
-    let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
-    if let Some(q) = &args.quat {
-        let q = DQuat::from_xyzw(q[0], q[1], q[2], q[3]);
-        if !(finite(&q.to_array()) && q.length() > 1e-12) {
-            return Err(format!(
-                "--quat must be four finite numbers, not all zero, got {:?}",
-                q.to_array()
-            ));
-        }
-        return Ok(Some(Orientation::Full(q.normalize())));
-    }
-    if let Some(r) = &args.rpy {
-        if !finite(r) {
-            return Err(format!("--rpy must be three finite angles, got {r:?}"));
-        }
-        let [roll, pitch, yaw] = [r[0], r[1], r[2]].map(f64::to_radians);
-        return Ok(Some(Orientation::Full(armctl::units::rpy_rotation(
-            roll, pitch, yaw,
-        ))));
-    }
-    if let Some(a) = &args.axis {
-        let v = DVec3::new(a[0], a[1], a[2]);
-        return match (v / v.abs().max_element())
-            .try_normalize()
-            .filter(|_| v.is_finite())
-        {
-            Some(unit) => Ok(Some(Orientation::Axis(unit))),
-            None => Err(format!(
-                "--axis must be three finite numbers, not all zero, got {a:?}"
-            )),
-        };
-    }
-    Ok(None)
+    /// The orientation of a pose goal.
+    #[command(flatten)]
+    pose: super::orientation::OrientationArgs,
 }
 
 fn parse_solver(s: &str) -> Result<SolverKind, String> {
@@ -190,12 +135,7 @@ impl Context<'_> {
 
     /// The goal's kind, as the output names it.
     fn goal_name(&self) -> &'static str {
-        match self.orientation {
-            Some(Orientation::Full(_)) => "pose",
-            Some(Orientation::Axis(_)) => "axis",
-            None if self.goal_aim => "aim",
-            None => "reach",
-        }
+        super::orientation::goal_name(self.orientation, self.goal_aim)
     }
 
     fn json(&self, s: &Solved, line: Option<usize>) -> SolveOut {
@@ -338,21 +278,23 @@ pub(crate) fn run(
         Some(t) if t.is_finite() && t > 0.0 => mm_to_m(t),
         Some(t) => return bad(format!("--tolerance-mm must be finite and > 0, got {t}")),
     };
-    let orientation = match orientation_of(args) {
+    if args.aim && args.pose.given() {
+        return bad(
+            "--aim points at a target; --quat, --rpy and --axis are for reaching it".into(),
+        );
+    }
+    let orientation = match args.pose.orientation() {
         Ok(o) => o,
         Err(e) => return bad(format!("{e}; nothing was solved")),
     };
-    if !(args.tolerance_deg.is_finite() && args.tolerance_deg > 0.0 && args.tolerance_deg <= 180.0)
-    {
-        return bad(format!(
-            "--tolerance-deg must be above 0 and at most 180, got {}",
-            args.tolerance_deg
-        ));
-    }
+    let tolerance_rad = match args.pose.tolerance_rad() {
+        Ok(t) => t,
+        Err(e) => return bad(e),
+    };
     let chain = config.chain_to(effector)?;
     let mut ctx = Context {
         orientation,
-        tolerance_rad: args.tolerance_deg.to_radians(),
+        tolerance_rad,
         pose_solver: PoseSolver::new(),
         config,
         chain,
