@@ -235,3 +235,44 @@ fn reach_drives_a_pose_on_the_simulated_bus_and_point_refuses_one() {
     );
     assert_eq!(code(&out), 5, "{}", stderr(&out));
 }
+
+#[test]
+fn stream_lines_say_a_position_a_pose_or_anything_as_json() {
+    let wx = "config/wx250s.toml";
+    let input = "0.3 0 0.2\n\
+                 0.3 0 0.2 0 0.7071068 0 0.7071068\n\
+                 {\"position\": [0.3, 0.02, 0.2], \"axis\": [0, 0, -1]}\n\
+                 {\"position\": [0.3, 0, 0.2], \"rpy_deg\": [0, 90, 0]}\n\
+                 {\"position\": [0.3, 0, 0.2], \"quat\": [0, 0, 0, 0]}\n\
+                 0.3 0 0.2 1\n";
+    for command in ["solve", "reach"] {
+        let mut args = vec!["-c", wx];
+        if command == "reach" {
+            args.push("--dry-run");
+        }
+        args.extend_from_slice(&[command, "-", "--json"]);
+        let out = armctl(&args, Some(input));
+        assert_eq!(
+            code(&out),
+            5,
+            "{command}: the bad lines make it 5: {}",
+            stderr(&out)
+        );
+        let lines = common::json_lines(&out);
+        let goals: Vec<&str> = lines
+            .iter()
+            .map(|l| l["goal"].as_str().unwrap_or("error"))
+            .collect();
+        assert_eq!(
+            goals,
+            ["reach", "pose", "axis", "pose", "error", "error"],
+            "{command}"
+        );
+        assert!(lines[..4].iter().all(|l| l["reached"] == true), "{command}");
+        // The quaternion line and the rpy line ask for the same pose.
+        assert!(lines[1]["orientation_error_deg"]
+            .as_f64()
+            .is_some_and(|e| e <= 0.1));
+        assert_eq!(lines[4]["line"], 5);
+    }
+}

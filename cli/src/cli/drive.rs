@@ -317,19 +317,31 @@ struct Sent {
     servos: ByName<GoalOut>,
     /// For a pose goal: the solved orientation's error.
     orientation_error_rad: Option<f64>,
+    /// The goal's kind, as the output names it.
+    goal_name: &'static str,
 }
 
 impl Reacher<'_> {
     /// Solves for `t` from the present goal and sends the answer in one Sync
     /// Write; a refusal (a servo's recorded fault) stops the arm.
     fn send(&mut self, arm: &mut Arm<Dynamixel2Bus>, t: DVec3) -> anyhow::Result<Sent> {
+        self.send_with(arm, t, self.orientation)
+    }
+
+    /// As [`Reacher::send`], with this target's orientation.
+    fn send_with(
+        &mut self,
+        arm: &mut Arm<Dynamixel2Bus>,
+        t: DVec3,
+        orientation: Option<Orientation>,
+    ) -> anyhow::Result<Sent> {
         let goal = if self.aim {
             Goal::Aim(t)
         } else {
             Goal::Reach(t)
         };
         let t0 = Instant::now();
-        let (solution, orientation_error_rad) = match self.orientation {
+        let (solution, orientation_error_rad) = match orientation {
             Some(orientation) => {
                 let pose_goal = PoseGoal {
                     position: t,
@@ -362,6 +374,7 @@ impl Reacher<'_> {
             micros,
             servos,
             orientation_error_rad,
+            goal_name: super::orientation::goal_name(orientation, self.aim),
         })
     }
 
@@ -377,7 +390,7 @@ impl Reacher<'_> {
         if self.json_out {
             let line_out = ReachOut {
                 target: t.to_array(),
-                goal: super::orientation::goal_name(self.orientation, self.aim),
+                goal: sent.goal_name,
                 reached: sol.reached
                     && measured.is_none_or(|m| m.reached(self.options.tolerance_m)),
                 error_mm: m_to_mm(sol.error_m),
@@ -502,9 +515,20 @@ impl Reacher<'_> {
                 continue;
             }
             let n = line.number;
-            match line.text.and_then(|text| parse::target(&text)) {
-                Ok(t) => {
-                    let sent = self.send(arm, t)?;
+            let goal = line
+                .text
+                .and_then(|text| super::orientation::goal_line(&text))
+                .and_then(|g| {
+                    if self.aim && g.orientation.is_some() {
+                        Err("point aims at a target; an orientation is for `reach`".to_string())
+                    } else {
+                        Ok(g)
+                    }
+                });
+            match goal {
+                Ok(g) => {
+                    let sent =
+                        self.send_with(arm, g.position, g.orientation.or(self.orientation))?;
                     self.print(&sent, Some(n), None, out)?;
                     self.current = sent.solution.pose;
                 }

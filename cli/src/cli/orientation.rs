@@ -94,3 +94,120 @@ pub(crate) fn goal_name(orientation: Option<Orientation>, aim: bool) -> &'static
         None => "reach",
     }
 }
+
+/// One stdin line's goal: a position, and the orientation it asks for (or
+/// `None`: the command line's, if any).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct LineGoal {
+    pub(crate) position: DVec3,
+    pub(crate) orientation: Option<Orientation>,
+}
+
+/// A JSON goal line: `{"position": [x, y, z]}` with at most one of
+/// `"quat": [x, y, z, w]`, `"rpy_deg": [r, p, y]`, `"axis": [x, y, z]`.
+#[derive(serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+struct JsonGoal {
+    position: [f64; 3],
+    quat: Option<[f64; 4]>,
+    rpy_deg: Option<[f64; 3]>,
+    axis: Option<[f64; 3]>,
+}
+
+/// Reads a stream line: `x y z` (a position), `x y z qx qy qz qw` (a
+/// pose), or a JSON object (`position`, and `quat`, `rpy_deg` or `axis`).
+pub(crate) fn goal_line(text: &str) -> Result<LineGoal, String> {
+    let trimmed = text.trim();
+    if trimmed.starts_with('{') {
+        let g: JsonGoal =
+            serde_json::from_str(trimmed).map_err(|e| format!("not a goal object: {e}"))?;
+        let args = OrientationArgs {
+            quat: g.quat.map(|q| q.to_vec()),
+            rpy: g.rpy_deg.map(|r| r.to_vec()),
+            axis: g.axis.map(|a| a.to_vec()),
+            tolerance_deg: 0.1,
+        };
+        if [args.quat.is_some(), args.rpy.is_some(), args.axis.is_some()]
+            .iter()
+            .filter(|&&b| b)
+            .count()
+            > 1
+        {
+            return Err("give at most one of quat, rpy_deg and axis".into());
+        }
+        let position = DVec3::from_array(g.position);
+        if !position.is_finite() {
+            return Err(format!(
+                "position {:?} is not three finite numbers",
+                g.position
+            ));
+        }
+        return Ok(LineGoal {
+            position,
+            orientation: args.orientation()?,
+        });
+    }
+    let parts: Vec<&str> = trimmed
+        .split(|c: char| c.is_whitespace() || c == ',')
+        .filter(|s| !s.is_empty())
+        .collect();
+    match parts.len() {
+        3 => Ok(LineGoal {
+            position: super::parse::target(trimmed)?,
+            orientation: None,
+        }),
+        7 => {
+            let position = super::parse::target(&parts[..3].join(" "))?;
+            let mut q = [0.0; 4];
+            for (slot, part) in q.iter_mut().zip(&parts[3..]) {
+                *slot = part
+                    .parse()
+                    .map_err(|_| format!("`{}` is not a number", super::text::quoted(part)))?;
+            }
+            let args = OrientationArgs {
+                quat: Some(q.to_vec()),
+                rpy: None,
+                axis: None,
+                tolerance_deg: 0.1,
+            };
+            Ok(LineGoal {
+                position,
+                orientation: args.orientation()?,
+            })
+        }
+        n => Err(format!(
+            "expected three numbers `x y z` (metres), seven `x y z qx qy qz qw` (a pose) or a JSON goal object, got {n} value(s)"
+        )),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn stream_lines_of_every_form() {
+        let p = goal_line("0.3 0 0.2").unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(
+            (p.position, p.orientation),
+            (DVec3::new(0.3, 0.0, 0.2), None)
+        );
+        let q = goal_line("0.3 0 0.2 0 0 0 2").unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(q.orientation, Some(Orientation::Full(DQuat::IDENTITY)));
+        let j = goal_line(r#"{"position": [0.3, 0, 0.2], "axis": [0, 0, -5]}"#)
+            .unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(j.orientation, Some(Orientation::Axis(-DVec3::Z)));
+        let r = goal_line(r#"{"position": [0.3, 0, 0.2], "rpy_deg": [0, 90, 0]}"#)
+            .unwrap_or_else(|e| panic!("{e}"));
+        assert!(matches!(r.orientation, Some(Orientation::Full(_))));
+        for bad in [
+            "0.3 0 0.2 0 0 0 0",
+            "0.3 0 0.2 1",
+            r#"{"position": [0.3, 0, 0.2], "quat": [0, 0, 0, 1], "axis": [0, 0, 1]}"#,
+            r#"{"position": [0.3, 0, 0.2], "speed": 3}"#,
+            r#"{"quat": [0, 0, 0, 1]}"#,
+        ] {
+            assert!(goal_line(bad).is_err(), "{bad}");
+        }
+    }
+}

@@ -79,6 +79,8 @@ struct Solved {
     micros: f64,
     /// For a pose goal: how far the tool's orientation is from the goal's.
     orientation_error_rad: Option<f64>,
+    /// The goal's kind, as the output names it.
+    goal_name: &'static str,
 }
 
 struct Context<'a> {
@@ -96,7 +98,17 @@ struct Context<'a> {
 
 impl Context<'_> {
     fn solve(&mut self, target: DVec3, start: &Pose) -> anyhow::Result<Solved> {
-        if let Some(orientation) = self.orientation {
+        self.solve_with(target, self.orientation, start)
+    }
+
+    /// As [`Context::solve`], with this line's orientation.
+    fn solve_with(
+        &mut self,
+        target: DVec3,
+        orientation: Option<Orientation>,
+        start: &Pose,
+    ) -> anyhow::Result<Solved> {
+        if let Some(orientation) = orientation {
             let goal = PoseGoal {
                 position: target,
                 orientation,
@@ -115,6 +127,7 @@ impl Context<'_> {
                 solution: found.solution,
                 micros,
                 orientation_error_rad: Some(found.orientation_error_rad),
+                goal_name: super::orientation::goal_name(Some(orientation), false),
             });
         }
         let goal = if self.goal_aim {
@@ -130,12 +143,8 @@ impl Context<'_> {
             solution,
             micros,
             orientation_error_rad: None,
+            goal_name: super::orientation::goal_name(None, self.goal_aim),
         })
-    }
-
-    /// The goal's kind, as the output names it.
-    fn goal_name(&self) -> &'static str {
-        super::orientation::goal_name(self.orientation, self.goal_aim)
     }
 
     fn json(&self, s: &Solved, line: Option<usize>) -> SolveOut {
@@ -148,7 +157,7 @@ impl Context<'_> {
             s.micros,
             line,
         );
-        o.goal = self.goal_name();
+        o.goal = s.goal_name;
         o.orientation_error_deg = s.orientation_error_rad.map(rad_to_deg);
         o
     }
@@ -160,11 +169,7 @@ impl Context<'_> {
         writeln!(
             out,
             "target    x {:.4}  y {:.4}  z {:.4}  m  ({}, {})",
-            t.x,
-            t.y,
-            t.z,
-            self.goal_name(),
-            self.solver_name
+            t.x, t.y, t.z, s.goal_name, self.solver_name
         )?;
         let aim = sol
             .aim_error_rad
@@ -360,7 +365,17 @@ pub(crate) fn run(
         if line.is_blank_or_comment() {
             continue;
         }
-        match line.text.and_then(|text| parse::target(&text)) {
+        let goal = line
+            .text
+            .and_then(|text| super::orientation::goal_line(&text))
+            .and_then(|g| {
+                if ctx.goal_aim && g.orientation.is_some() {
+                    Err("--aim points at a target; an orientation is for reaching it".to_string())
+                } else {
+                    Ok(g)
+                }
+            });
+        match goal {
             Err(e) => {
                 outcome.bad_input = true;
                 eprintln!("error: line {n}: {e}");
@@ -368,8 +383,9 @@ pub(crate) fn run(
                     report::json_line(out, &LineError { line: n, error: &e })?;
                 }
             }
-            Ok(target) => {
-                let solved = ctx.solve(target, &start)?;
+            Ok(goal) => {
+                let orientation = goal.orientation.or(ctx.orientation);
+                let solved = ctx.solve_with(goal.position, orientation, &start)?;
                 outcome.not_reached |= !solved.solution.reached;
                 if json_out {
                     report::json_line(out, &ctx.json(&solved, Some(n)))?;
