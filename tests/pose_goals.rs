@@ -158,3 +158,33 @@ fn an_orientation_the_arm_cannot_take_meets_the_position_first() {
         found.orientation_error_rad
     );
 }
+
+#[test]
+fn a_warm_started_pose_path_tracks_smoothly() {
+    // A 12 x 8 cm ellipse at 100 Hz (one lap in 4 s), the tool held pointing
+    // down the whole way: every frame reached, no joint jumping more than
+    // 0.02 rad from one frame to the next.
+    let config = common::load("config/wx250s.toml");
+    let chain = config.chain().unwrap_or_else(|e| panic!("{e}"));
+    let path = armctl::ik::workload::tracking_path(DVec3::new(0.3, 0.0, 0.15), [0.12, 0.08], 4.0, 100.0);
+    let down = DQuat::from_rotation_y(std::f64::consts::FRAC_PI_2);
+    let mut solver = PoseSolver::new();
+    let mut pose = config.skeleton.home_pose();
+    let (mut largest, mut reached) = (0.0f64, 0);
+    for (i, p) in path.iter().enumerate() {
+        let goal = PoseGoal {
+            position: *p,
+            orientation: Orientation::Full(down),
+        };
+        let found = solver
+            .solve(&chain, &goal, &pose, &Options::default(), TOLERANCE_RAD)
+            .unwrap_or_else(|e| panic!("{e}"));
+        reached += usize::from(found.solution.reached);
+        if i > 0 {
+            largest = largest.max(found.solution.pose.max_difference_rad(&pose));
+        }
+        pose = found.solution.pose;
+    }
+    assert_eq!(reached, path.len());
+    assert!(largest <= 0.02, "largest jump {largest} rad");
+}
