@@ -166,7 +166,8 @@ fn a_warm_started_pose_path_tracks_smoothly() {
     // 0.02 rad from one frame to the next.
     let config = common::load("config/wx250s.toml");
     let chain = config.chain().unwrap_or_else(|e| panic!("{e}"));
-    let path = armctl::ik::workload::tracking_path(DVec3::new(0.3, 0.0, 0.15), [0.12, 0.08], 4.0, 100.0);
+    let path =
+        armctl::ik::workload::tracking_path(DVec3::new(0.3, 0.0, 0.15), [0.12, 0.08], 4.0, 100.0);
     let down = DQuat::from_rotation_y(std::f64::consts::FRAC_PI_2);
     let mut solver = PoseSolver::new();
     let mut pose = config.skeleton.home_pose();

@@ -45,6 +45,25 @@ pub(crate) struct ReachArgs {
     /// The orientation of a pose goal (`reach` only).
     #[command(flatten)]
     pose: super::orientation::OrientationArgs,
+
+    /// Move the tool point on the straight line from where it is to the
+    /// target (its orientation by slerp), as goals at 100 Hz, the whole path
+    /// solved before anything moves (`reach` only).
+    #[arg(long)]
+    linear: bool,
+
+    /// With --linear: the speed along the line, m/s (default 0.05).
+    #[arg(
+        long,
+        value_name = "M/S",
+        requires = "linear",
+        conflicts_with = "duration"
+    )]
+    speed: Option<f64>,
+
+    /// With --linear: how long the move takes, seconds.
+    #[arg(long, value_name = "S", requires = "linear")]
+    duration: Option<f64>,
 }
 
 #[derive(Debug, clap::Args)]
@@ -139,6 +158,34 @@ fn print_goals(out: &mut dyn Write, goals: &ByName<GoalOut>) -> std::io::Result<
     write!(out, "{}", t.render())
 }
 
+/// The line of `reach --linear --json`.
+#[derive(serde::Serialize)]
+struct LinearOut {
+    target: [f64; 3],
+    goal: &'static str,
+    /// Where the tool point started.
+    from: [f64; 3],
+    frames: usize,
+    duration_s: f64,
+    /// The farthest a goal's tool point lay from the line.
+    largest_deviation_mm: f64,
+    /// The last goal's tool point from the target.
+    error_mm: f64,
+    /// `done`, or `interrupted` (a signal stopped the arm where it was).
+    outcome: &'static str,
+    /// The last goals sent.
+    servos: ByName<GoalOut>,
+}
+
+/// The line of a refused `reach --linear --json`.
+#[derive(serde::Serialize)]
+struct LinearRefused {
+    target: [f64; 3],
+    refused_at: [f64; 3],
+    fraction: f64,
+    why: String,
+}
+
 /// After `--wait`: where the effector is by the positions read back.
 struct Measured {
     outcome: WaitOutcome,
@@ -210,6 +257,38 @@ fn wait_out(m: &Measured) -> WaitOut {
     }
 }
 
+/// `--linear` with `--speed`/`--duration`, checked before the bus opens.
+fn linear_timing(
+    args: &ReachArgs,
+    aim: bool,
+    stream: bool,
+) -> Result<Option<super::linear::Timing>, BadInput> {
+    use super::linear::{Timing, DEFAULT_SPEED_M_S};
+    if !args.linear {
+        return Ok(None);
+    }
+    if aim || stream || args.wait {
+        return Err(BadInput(
+            "--linear is for one `reach` target (it follows the move itself, so no --wait); nothing was sent"
+                .into(),
+        ));
+    }
+    let check = |what: &str, v: f64, max: f64| {
+        if v.is_finite() && v > 0.0 && v <= max {
+            Ok(v)
+        } else {
+            Err(BadInput(format!(
+                "{what} must be above 0 and at most {max}, got {v}; nothing was sent"
+            )))
+        }
+    };
+    Ok(Some(match (args.speed, args.duration) {
+        (_, Some(d)) => Timing::Duration(check("--duration", d, 3600.0)?),
+        (Some(v), None) => Timing::Speed(check("--speed", v, 2.0)?),
+        (None, None) => Timing::Speed(DEFAULT_SPEED_M_S),
+    }))
+}
+
 /// `reach` (or `point` when `aim`).
 pub(crate) fn run_reach(
     config: &ArmConfig,
@@ -261,6 +340,7 @@ pub(crate) fn run_reach(
         .pose
         .tolerance_rad()
         .map_err(|e| BadInput(format!("{e}; nothing was sent")))?;
+    let timing = linear_timing(args, aim, stream)?;
     let timeout = timeout_of(args.timeout)?;
     check_svg_path(args.svg.as_deref())?;
     let stop = signals::catch()?;
@@ -285,9 +365,10 @@ pub(crate) fn run_reach(
         pose_solver: PoseSolver::new(),
     };
     arm.set_torque(true, None)?;
-    match single {
-        Some(t) => reacher.one(&mut arm, t, args, timeout, stop, out),
-        None => reacher.stream(&mut arm, out),
+    match (single, timing) {
+        (Some(t), Some(timing)) => reacher.linear(&mut arm, t, timing, stop, out),
+        (Some(t), None) => reacher.one(&mut arm, t, args, timeout, stop, out),
+        (None, _) => reacher.stream(&mut arm, out),
     }
 }
 
@@ -437,6 +518,110 @@ impl Reacher<'_> {
         }
         out.flush()?;
         Ok(())
+    }
+
+    /// One target reached along the straight line: the path solved first
+    /// (refused with where and why, exit 4, nothing sent), then streamed.
+    fn linear(
+        &mut self,
+        arm: &mut Arm<Dynamixel2Bus>,
+        t: DVec3,
+        timing: super::linear::Timing,
+        stop: &AtomicBool,
+        out: &mut dyn Write,
+    ) -> anyhow::Result<ExitCode> {
+        use super::linear::{execute, plan, Ended, Solvers};
+        let planned = plan(
+            self.config,
+            self.chain,
+            Solvers {
+                position: self.solver.as_mut(),
+                pose: &mut self.pose_solver,
+                options: &self.options,
+                tolerance_rad: self.tolerance_rad,
+            },
+            self.orientation,
+            &self.current,
+            t,
+            timing,
+        );
+        let path = match planned {
+            Ok(p) => p,
+            Err(r) => {
+                eprintln!(
+                    "error: the straight line to ({:.4}, {:.4}, {:.4}) cannot be followed: at ({:.4}, {:.4}, {:.4}) m, {:.0} % of the way, {}; nothing was sent",
+                    t.x, t.y, t.z, r.at.x, r.at.y, r.at.z, r.fraction * 100.0, r.why
+                );
+                if self.json_out {
+                    report::json_line(
+                        out,
+                        &LinearRefused {
+                            target: t.to_array(),
+                            refused_at: r.at.to_array(),
+                            fraction: r.fraction,
+                            why: r.why,
+                        },
+                    )?;
+                }
+                return Ok(exit::Exit::NotReached.into());
+            }
+        };
+        let ended = execute(arm, &path, stop)?;
+        let last = path
+            .frames
+            .last()
+            .cloned()
+            .unwrap_or_else(|| self.current.clone());
+        let servos = report::goals(self.config, &arm.last_command());
+        let e = self
+            .config
+            .ik
+            .effector_m(&self.config.skeleton.forward(&last));
+        if self.json_out {
+            report::json_line(
+                out,
+                &LinearOut {
+                    target: t.to_array(),
+                    goal: self.goal_name(),
+                    from: path.from.to_array(),
+                    frames: path.frames.len(),
+                    duration_s: path.period.as_secs_f64() * path.frames.len() as f64,
+                    largest_deviation_mm: m_to_mm(path.largest_deviation_m),
+                    error_mm: m_to_mm((e - t).length()),
+                    outcome: if ended == Ended::Done {
+                        "done"
+                    } else {
+                        "interrupted"
+                    },
+                    servos,
+                },
+            )?;
+        } else {
+            writeln!(
+                out,
+                "straight line ({:.4}, {:.4}, {:.4}) → ({:.4}, {:.4}, {:.4}) m: {} goals in {:.2} s, at most {:.3} mm off the line",
+                path.from.x,
+                path.from.y,
+                path.from.z,
+                t.x,
+                t.y,
+                t.z,
+                path.frames.len(),
+                path.period.as_secs_f64() * path.frames.len() as f64,
+                m_to_mm(path.largest_deviation_m)
+            )?;
+            print_goals(out, &servos)?;
+        }
+        self.current = last;
+        if ended == Ended::Interrupted {
+            return Ok(stopped_by_signal());
+        }
+        Ok(ExitCode::SUCCESS)
+    }
+
+    /// The goal's kind, as the output names it.
+    fn goal_name(&self) -> &'static str {
+        super::orientation::goal_name(self.orientation, self.aim)
     }
 
     /// One target from the command line, followed with `--wait`.

@@ -233,6 +233,13 @@ pub(crate) fn run(
         }
         out.flush()?;
     };
+    // What arrived since the last look is traced too, before it stops.
+    if tracing {
+        for entry in server.chain().take_log() {
+            writeln!(out, "{entry}")?;
+        }
+        out.flush()?;
+    }
     server.stop()?;
     result.map(|()| ExitCode::SUCCESS)
 }

@@ -212,6 +212,20 @@ impl SimProcess {
             .collect()
     }
 
+    /// Closes its input, reads everything else it prints (a trace), and
+    /// waits for it to stop.
+    #[allow(dead_code)]
+    pub fn finish_with_output(mut self) -> (std::process::ExitStatus, String) {
+        use std::io::Read;
+        drop(self.stdin.take());
+        let mut rest = String::new();
+        let _ = self.stdout.read_to_string(&mut rest);
+        let status = self
+            .wait_for_exit(std::time::Duration::from_secs(5))
+            .unwrap_or_else(|| panic!("armctl sim did not stop at the end of its input"));
+        (status, rest)
+    }
+
     /// Closes its input and waits (5 s at most) for it to stop.
     pub fn finish(mut self) -> std::process::ExitStatus {
         drop(self.stdin.take());

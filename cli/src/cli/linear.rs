@@ -1,0 +1,217 @@
+//! `reach --linear`: the tool point moves on the straight segment from where
+//! it is to the target (its orientation by slerp, for a pose goal), as a
+//! stream of goals at the control rate, each solved warm from the last and
+//! sent in one Sync Write. The whole path is solved before anything moves.
+
+use armctl::config::ArmConfig;
+use armctl::ik::{Chain, Goal, Options, Orientation, PoseGoal, PoseSolver, Solver};
+use armctl::servo::{Arm, ServoBus, HEALTH_CHECK_PERIOD};
+use armctl::skeleton::Pose;
+use glam::{DQuat, DVec3};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
+
+/// Goals a second along the line.
+pub(crate) const CONTROL_RATE_HZ: f64 = 100.0;
+/// The speed along the line without `--speed` or `--duration`, m/s.
+pub(crate) const DEFAULT_SPEED_M_S: f64 = 0.05;
+/// How far an intermediate pose may stray from the line, metres.
+pub(crate) const MAX_DEVIATION_M: f64 = 1e-3;
+
+/// A path solved before anything moves.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct LinearPlan {
+    /// One pose per control period, the last at the target.
+    pub(crate) frames: Vec<Pose>,
+    /// The time between frames.
+    pub(crate) period: Duration,
+    /// The farthest any frame's tool point lies from the segment, metres.
+    pub(crate) largest_deviation_m: f64,
+    /// Where the tool point started.
+    pub(crate) from: DVec3,
+}
+
+/// Why a path was refused: where on it, and what.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct Refusal {
+    /// The point of the line the arm could not take.
+    pub(crate) at: DVec3,
+    /// How far along the line, 0..1.
+    pub(crate) fraction: f64,
+    /// What was wrong.
+    pub(crate) why: String,
+}
+
+/// What the path is solved with.
+pub(crate) struct Solvers<'a> {
+    pub(crate) position: &'a mut dyn Solver,
+    pub(crate) pose: &'a mut PoseSolver,
+    pub(crate) options: &'a Options,
+    pub(crate) tolerance_rad: f64,
+}
+
+/// The distance from `p` to the segment `a`–`b`.
+fn from_segment(p: DVec3, a: DVec3, b: DVec3) -> f64 {
+    let ab = b - a;
+    let t = if ab.length_squared() > 0.0 {
+        ((p - a).dot(ab) / ab.length_squared()).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    (p - (a + ab * t)).length()
+}
+
+/// Solves the straight path from `start` to `target` at the control rate,
+/// taking `duration` (or `speed` m/s): every frame must be reached and lie
+/// within 1 mm of the line, or the path is refused where it first fails.
+pub(crate) fn plan(
+    config: &ArmConfig,
+    chain: &Chain,
+    solvers: Solvers<'_>,
+    orientation: Option<Orientation>,
+    start: &Pose,
+    target: DVec3,
+    timing: Timing,
+) -> Result<LinearPlan, Refusal> {
+    let frames0 = config.skeleton.forward(start);
+    let tool0 = config.ik.effector_frame(&frames0);
+    let from = tool0.position_m;
+    let distance_m = (target - from).length();
+    let duration_s = match timing {
+        Timing::Duration(s) => s,
+        Timing::Speed(v) => distance_m / v,
+    };
+    let n = ((duration_s * CONTROL_RATE_HZ).ceil() as usize).max(1);
+    let period = Duration::from_secs_f64(duration_s / n as f64);
+    let mut frames = Vec::with_capacity(n);
+    let mut at = start.clone();
+    let mut largest = 0.0f64;
+    for i in 1..=n {
+        let s = i as f64 / n as f64;
+        let point = from.lerp(target, s);
+        let refuse = |why: String| Refusal {
+            at: point,
+            fraction: s,
+            why,
+        };
+        let solution = match orientation {
+            Some(o) => {
+                let o = match o {
+                    Orientation::Full(q) => Orientation::Full(slerp(tool0.rotation, q, s)),
+                    axis => axis,
+                };
+                let goal = PoseGoal {
+                    position: point,
+                    orientation: o,
+                };
+                let found = solvers
+                    .pose
+                    .solve(chain, &goal, &at, solvers.options, solvers.tolerance_rad)
+                    .map_err(|e| refuse(e.to_string()))?;
+                if !found.solution.reached {
+                    return Err(refuse(format!(
+                        "out of reach there ({:.2} mm, {:.2}° off)",
+                        found.solution.error_m * 1e3,
+                        found.orientation_error_rad.to_degrees()
+                    )));
+                }
+                found.solution
+            }
+            None => {
+                let sol = solvers
+                    .position
+                    .solve(chain, Goal::Reach(point), &at, solvers.options)
+                    .map_err(|e| refuse(e.to_string()))?;
+                if !sol.reached {
+                    return Err(refuse(format!(
+                        "out of reach there ({:.2} mm off)",
+                        sol.error_m * 1e3
+                    )));
+                }
+                sol
+            }
+        };
+        let e = config
+            .ik
+            .effector_m(&config.skeleton.forward(&solution.pose));
+        let off = from_segment(e, from, target);
+        if off > MAX_DEVIATION_M {
+            return Err(refuse(format!("{:.2} mm off the line", off * 1e3)));
+        }
+        largest = largest.max(off);
+        at = solution.pose;
+        frames.push(at.clone());
+    }
+    Ok(LinearPlan {
+        frames,
+        period,
+        largest_deviation_m: largest,
+        from,
+    })
+}
+
+/// The shorter way from `a` to `b`, `s` of the way.
+fn slerp(a: DQuat, b: DQuat, s: f64) -> DQuat {
+    let b = if a.dot(b) < 0.0 { -b } else { b };
+    a.slerp(b, s).normalize()
+}
+
+/// How long the move takes.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) enum Timing {
+    /// This many seconds.
+    Duration(f64),
+    /// At this speed along the line, m/s.
+    Speed(f64),
+}
+
+/// How a linear move ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Ended {
+    /// Every frame was sent.
+    Done,
+    /// A signal stopped it; the arm holds where it was.
+    Interrupted,
+}
+
+/// Sends the frames, one Sync Write each at the plan's rate, checking the
+/// servos' health every 50 ms; a fault or a signal stops the arm where it is.
+pub(crate) fn execute<B: ServoBus>(
+    arm: &mut Arm<B>,
+    plan: &LinearPlan,
+    stop: &AtomicBool,
+) -> Result<Ended, armctl::servo::ArmError> {
+    let start = Instant::now();
+    let mut checked = start;
+    for (i, frame) in plan.frames.iter().enumerate() {
+        if stop.load(Ordering::Relaxed) {
+            arm.stop()?;
+            return Ok(Ended::Interrupted);
+        }
+        let due = start + plan.period * i as u32;
+        std::thread::sleep(due.saturating_duration_since(Instant::now()));
+        if let Err(e) = arm.command(frame) {
+            return Err(arm.halt_for(e));
+        }
+        if checked.elapsed() >= HEALTH_CHECK_PERIOD {
+            checked = Instant::now();
+            if let Err(e) = arm.check_health() {
+                return Err(arm.halt_for(e));
+            }
+        }
+    }
+    Ok(Ended::Done)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn distance_to_a_segment() {
+        let (a, b) = (DVec3::ZERO, DVec3::X);
+        assert!((from_segment(DVec3::new(0.5, 1.0, 0.0), a, b) - 1.0).abs() < 1e-12);
+        assert!((from_segment(DVec3::new(2.0, 0.0, 0.0), a, b) - 1.0).abs() < 1e-12);
+        assert_eq!(from_segment(DVec3::new(0.3, 0.0, 0.0), a, b), 0.0);
+    }
+}
