@@ -36,3 +36,4 @@ pub mod render;
 pub mod servo;
 pub mod skeleton;
 pub mod units;
+pub mod workspace;

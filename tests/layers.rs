@@ -8,12 +8,13 @@ use std::collections::BTreeMap;
 use std::path::Path;
 
 /// Each top-level module and its layer (lower numbers are lower layers).
-const LAYERS: [(&str, u8); 12] = [
+const LAYERS: [(&str, u8); 13] = [
     ("units", 0),
     ("files", 0),
     ("skeleton", 1),
     ("servo", 2),
     ("ik", 2),
+    ("workspace", 2),
     ("actuators", 3),
     ("calibration", 3),
     ("config", 4),

@@ -23,6 +23,7 @@ fn picture(cfg: &ArmConfig, target: DVec3) -> (String, armctl::ik::Solution) {
         start: Some(&home),
         target: Some(target),
         title: "test".into(),
+        workspace: None,
     });
     (svg, sol)
 }
@@ -110,6 +111,7 @@ fn the_target_and_the_effector_land_where_they_should() {
         start: None,
         target: Some(target),
         title: String::new(),
+        workspace: None,
     });
     let doc = roxmltree::Document::parse(&svg).unwrap_or_else(|e| panic!("{e}"));
     let s = num(doc.root_element(), "data-scale-px-per-m");

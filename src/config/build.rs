@@ -498,6 +498,7 @@ pub(crate) fn build(raw: RawConfig, path: std::path::PathBuf) -> Result<ArmConfi
         .iter()
         .flat_map(|a| std::iter::once(a.servo.id).chain(a.servo.shadow.map(|s| s.id)))
         .collect();
+    let workspace = workspace(&raw.workspace, &skeleton)?;
     let gripper = raw
         .gripper
         .as_ref()
@@ -514,5 +515,60 @@ pub(crate) fn build(raw: RawConfig, path: std::path::PathBuf) -> Result<ArmConfi
         calibration_path,
         calibration,
         gripper,
+        workspace,
     })
+}
+
+/// `[workspace]`: a floor at or below the base's first joint, boxes with
+/// `min_m` below `max_m` on every axis, every number finite.
+fn workspace(
+    raw: &super::raw::RawWorkspace,
+    skeleton: &Skeleton,
+) -> Result<crate::workspace::Workspace, Broken> {
+    let w = || KeyPath::default().key("workspace");
+    let root_z = skeleton.joint(skeleton.root()).offset_m.z;
+    let floor_z_m = match raw.floor_z_m {
+        None => None,
+        Some(z) if !z.is_finite() => {
+            return Err(at(
+                w().key("floor_z_m"),
+                format!("must be a finite height, got {z}"),
+            ))
+        }
+        Some(z) if z > root_z => {
+            return Err(at(
+                w().key("floor_z_m"),
+                format!(
+                "the floor at {z} m is above the arm's base (its first joint stands at {root_z} m)"
+            ),
+            ))
+        }
+        Some(z) => Some(z),
+    };
+    let mut boxes = Vec::with_capacity(raw.boxes.len());
+    for (i, b) in raw.boxes.iter().enumerate() {
+        let p = || w().key("box").index(i);
+        let (min, max) = (DVec3::from_array(b.min_m), DVec3::from_array(b.max_m));
+        if !(min.is_finite() && max.is_finite()) {
+            return Err(at(
+                p().key("min_m"),
+                "every corner coordinate must be finite",
+            ));
+        }
+        if !min.cmplt(max).all() {
+            return Err(at(
+                p().key("max_m"),
+                format!(
+                    "must be above min_m {:?} on every axis, got {:?}",
+                    b.min_m, b.max_m
+                ),
+            ));
+        }
+        boxes.push(crate::workspace::KeepOutBox {
+            name: b.name.clone().unwrap_or_else(|| format!("box[{i}]")),
+            min_m: min,
+            max_m: max,
+        });
+    }
+    Ok(crate::workspace::Workspace { floor_z_m, boxes })
 }

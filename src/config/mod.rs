@@ -168,6 +168,8 @@ pub struct ArmConfig {
     pub calibration: Option<crate::calibration::Calibration>,
     /// The gripper, if the arm has one.
     pub gripper: Option<GripperConfig>,
+    /// Keep-out zones (`[workspace]`).
+    pub workspace: crate::workspace::Workspace,
 }
 
 impl ArmConfig {
@@ -271,6 +273,16 @@ impl ArmConfig {
             profile_velocity: self.motion.profile_velocity_units(),
             profile_acceleration: self.motion.profile_acceleration_units(),
         }
+    }
+
+    /// Where the arm posed as `pose` enters a keep-out zone, if it does.
+    pub fn intrusion(&self, pose: &crate::skeleton::Pose) -> Option<crate::workspace::Intrusion> {
+        if self.workspace.is_empty() {
+            return None;
+        }
+        let frames = self.skeleton.forward(pose);
+        self.workspace
+            .intrusion(&self.skeleton, &frames, self.ik.effector, &self.ik.tool)
     }
 
     /// The chain from another effector joint to the root.

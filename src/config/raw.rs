@@ -19,7 +19,27 @@ pub(crate) struct RawConfig {
     pub(crate) calibration: RawCalibration,
     pub(crate) ik: RawIk,
     pub(crate) gripper: Option<RawGripper>,
+    #[serde(default)]
+    pub(crate) workspace: RawWorkspace,
     pub(crate) joint: Vec<RawJoint>,
+}
+
+/// `[workspace]`: keep-out zones.
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawWorkspace {
+    pub(crate) floor_z_m: Option<f64>,
+    #[serde(rename = "box", default)]
+    pub(crate) boxes: Vec<RawBox>,
+}
+
+/// `[[workspace.box]]`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawBox {
+    pub(crate) name: Option<String>,
+    pub(crate) min_m: [f64; 3],
+    pub(crate) max_m: [f64; 3],
 }
 
 /// `[gripper]`.

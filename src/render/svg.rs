@@ -21,6 +21,8 @@ pub struct Scene<'a> {
     pub target: Option<DVec3>,
     /// A title line.
     pub title: String,
+    /// Keep-out zones to draw (the floor and boxes), if any.
+    pub workspace: Option<&'a crate::workspace::Workspace>,
 }
 
 /// One of the three views: which world axes map to the page's right and up.
@@ -120,6 +122,9 @@ pub fn render_svg(scene: &Scene<'_>) -> String {
         };
         let _ = writeln!(out, "  <g class=\"view\" id=\"{}\">", view.id);
         panel.frame(&mut out, scene, &end);
+        if let Some(w) = scene.workspace {
+            panel.zones(&mut out, w);
+        }
         if let Some(s) = &start {
             panel.bones(&mut out, sk, s, "start", "#c8c8c8", 4.0);
         }
@@ -170,6 +175,49 @@ struct Panel<'v> {
 }
 
 impl Panel<'_> {
+    /// The keep-out zones: the floor as a line (in the views that look at
+    /// it side on), each box as the rectangle it projects to.
+    fn zones(&self, out: &mut String, w: &crate::workspace::Workspace) {
+        let id = self.view.id;
+        if let Some(z) = w.floor_z_m {
+            if self.view.up.z.abs() > 0.5 {
+                let y = self.project(DVec3::new(self.mid.x, self.mid.y, z)).y;
+                let (x0, x1) = (
+                    self.centre_px.x - PANEL_PX / 2.0,
+                    self.centre_px.x + PANEL_PX / 2.0,
+                );
+                let _ = writeln!(
+                    out,
+                    "    <line class=\"floor\" clip-path=\"url(#clip-{id})\" x1=\"{x0}\" y1=\"{y}\" x2=\"{x1}\" y2=\"{y}\" stroke=\"#8d6e63\" stroke-width=\"2\"/>"
+                );
+            }
+        }
+        for b in &w.boxes {
+            let corners = (0..8).map(|i| {
+                DVec3::new(
+                    if i & 1 == 0 { b.min_m.x } else { b.max_m.x },
+                    if i & 2 == 0 { b.min_m.y } else { b.max_m.y },
+                    if i & 4 == 0 { b.min_m.z } else { b.max_m.z },
+                )
+            });
+            let (mut lo, mut hi) = (DVec2::splat(f64::INFINITY), DVec2::splat(f64::NEG_INFINITY));
+            for c in corners {
+                let p = self.project(c);
+                lo = lo.min(p);
+                hi = hi.max(p);
+            }
+            let _ = writeln!(
+                out,
+                "    <rect class=\"keepout\" data-zone=\"{}\" clip-path=\"url(#clip-{id})\" x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\" fill=\"#e6394633\" stroke=\"#e63946\"/>",
+                escape(&b.name),
+                lo.x,
+                lo.y,
+                hi.x - lo.x,
+                hi.y - lo.y
+            );
+        }
+    }
+
     fn project(&self, p: DVec3) -> DVec2 {
         let d = p - self.mid;
         DVec2::new(

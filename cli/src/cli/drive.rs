@@ -421,28 +421,18 @@ impl Reacher<'_> {
         } else {
             Goal::Reach(t)
         };
+        super::keepout::check_target(self.config, t)?;
         let t0 = Instant::now();
-        let (solution, orientation_error_rad) = match orientation {
-            Some(orientation) => {
-                let pose_goal = PoseGoal {
-                    position: t,
-                    orientation,
-                };
-                let found = self.pose_solver.solve(
-                    self.chain,
-                    &pose_goal,
-                    &self.current,
-                    &self.options,
-                    self.tolerance_rad,
-                )?;
-                (found.solution, Some(found.orientation_error_rad))
-            }
-            None => (
-                self.solver
-                    .solve(self.chain, goal, &self.current, &self.options)?,
-                None,
-            ),
-        };
+        let current = self.current.clone();
+        let (first, mut orientation_error_rad) = self.solve_from(goal, orientation, &current)?;
+        // An answer that enters a keep-out zone is never sent: look again.
+        let config = self.config;
+        let kept = super::keepout::outside(config, first, |seed| {
+            let (s, e) = self.solve_from(goal, orientation, seed)?;
+            orientation_error_rad = e;
+            Ok(s)
+        })?;
+        let solution = kept.map_err(super::keepout::Refused)?;
         let micros = t0.elapsed().as_secs_f64() * 1e6;
         let servos = match arm.command(&solution.pose) {
             Ok(r) => report::goals(self.config, &r),
@@ -619,6 +609,36 @@ impl Reacher<'_> {
         Ok(ExitCode::SUCCESS)
     }
 
+    /// One solve from `start`: the pose solver for an orientation, the
+    /// position (or aim) solver otherwise.
+    fn solve_from(
+        &mut self,
+        goal: Goal,
+        orientation: Option<Orientation>,
+        start: &Pose,
+    ) -> anyhow::Result<(Solution, Option<f64>)> {
+        match orientation {
+            Some(orientation) => {
+                let pose_goal = PoseGoal {
+                    position: goal.target(),
+                    orientation,
+                };
+                let found = self.pose_solver.solve(
+                    self.chain,
+                    &pose_goal,
+                    start,
+                    &self.options,
+                    self.tolerance_rad,
+                )?;
+                Ok((found.solution, Some(found.orientation_error_rad)))
+            }
+            None => Ok((
+                self.solver.solve(self.chain, goal, start, &self.options)?,
+                None,
+            )),
+        }
+    }
+
     /// The goal's kind, as the output names it.
     fn goal_name(&self) -> &'static str {
         super::orientation::goal_name(self.orientation, self.aim)
@@ -712,8 +732,32 @@ impl Reacher<'_> {
                 });
             match goal {
                 Ok(g) => {
-                    let sent =
-                        self.send_with(arm, g.position, g.orientation.or(self.orientation))?;
+                    let orientation = g.orientation.or(self.orientation);
+                    let sent = match self.send_with(arm, g.position, orientation) {
+                        Ok(s) => s,
+                        // A target in a keep-out zone, or no answer
+                        // outside them: nothing sent for this line.
+                        Err(e) if super::keepout::is_line_error(&e) => {
+                            let text = e.to_string();
+                            if e.downcast_ref::<BadInput>().is_some() {
+                                self.outcome.bad_input = true;
+                            } else {
+                                self.outcome.not_reached = true;
+                            }
+                            eprintln!("error: line {n}: {text}");
+                            if self.json_out {
+                                report::json_line(
+                                    out,
+                                    &LineError {
+                                        line: n,
+                                        error: &text,
+                                    },
+                                )?;
+                            }
+                            continue;
+                        }
+                        Err(e) => return Err(e),
+                    };
                     self.print(&sent, Some(n), None, out)?;
                     self.current = sent.solution.pose;
                 }
@@ -764,6 +808,12 @@ pub(crate) fn run_pose(
     for a in &args.angles {
         parse::assignment(&config.skeleton, &mut pose, a)
             .map_err(|e| BadInput(format!("{e}; nothing sent")))?;
+    }
+    if let Some(intrusion) = config.intrusion(&pose) {
+        return Err(BadInput(format!(
+            "that pose enters a keep-out zone ({intrusion}); nothing was sent"
+        ))
+        .into());
     }
     let present = arm.read_pose(&config.skeleton.home_pose())?;
     arm.set_torque(true, None)?;

@@ -130,6 +130,9 @@ pub(crate) fn code_for(err: &anyhow::Error) -> Exit {
     if err.downcast_ref::<ConfigError>().is_some() {
         return Exit::Config;
     }
+    if err.downcast_ref::<super::keepout::Refused>().is_some() {
+        return Exit::NotReached;
+    }
     match err.downcast_ref::<ArmError>() {
         Some(e) if e.is_servo_fault() => Exit::Servo,
         _ => Exit::Failure,

@@ -131,6 +131,11 @@ pub(crate) fn plan(
                 sol
             }
         };
+        if let Some(intrusion) = config.intrusion(&solution.pose) {
+            return Err(refuse(format!(
+                "the path crosses a keep-out zone: {intrusion}"
+            )));
+        }
         let e = config
             .ik
             .effector_m(&config.skeleton.forward(&solution.pose));

@@ -13,6 +13,7 @@ mod fk;
 mod grip;
 mod import;
 mod input;
+mod keepout;
 mod linear;
 mod orientation;
 mod parse;

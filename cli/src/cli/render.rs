@@ -42,6 +42,7 @@ pub(crate) fn write_svg(
         start,
         target,
         title,
+        workspace: (!config.workspace.is_empty()).then_some(&config.workspace),
     });
     armctl::files::write_atomically(path, svg.as_bytes())
         .map_err(|e| anyhow::anyhow!("{}: cannot write the SVG: {e}", path.display()))
@@ -104,6 +105,7 @@ pub(crate) fn run(
                 start: Some(&home),
                 target,
                 title,
+                workspace: (!config.workspace.is_empty()).then_some(&config.workspace),
             });
             out.write_all(svg.as_bytes())?;
         }

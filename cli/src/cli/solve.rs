@@ -108,12 +108,40 @@ impl Context<'_> {
         orientation: Option<Orientation>,
         start: &Pose,
     ) -> anyhow::Result<Solved> {
+        super::keepout::check_target(self.config, target)?;
+        let t0 = Instant::now();
+        let (first, orientation_error_rad) = self.solve_from(target, orientation, start)?;
+        // An answer that enters a keep-out zone is not taken: look again.
+        let mut err = orientation_error_rad;
+        let kept = super::keepout::outside(self.config, first, |seed| {
+            let (s, e) = self.solve_from(target, orientation, seed)?;
+            err = e;
+            Ok(s)
+        })?;
+        let solution = kept.map_err(super::keepout::Refused)?;
+        let micros = t0.elapsed().as_secs_f64() * 1e6;
+        Ok(Solved {
+            target,
+            solution,
+            micros,
+            orientation_error_rad: err,
+            goal_name: super::orientation::goal_name(orientation, self.goal_aim),
+        })
+    }
+
+    /// One solve from `start`: the pose solver for an orientation, the
+    /// configured solver otherwise.
+    fn solve_from(
+        &mut self,
+        target: DVec3,
+        orientation: Option<Orientation>,
+        start: &Pose,
+    ) -> anyhow::Result<(Solution, Option<f64>)> {
         if let Some(orientation) = orientation {
             let goal = PoseGoal {
                 position: target,
                 orientation,
             };
-            let t0 = Instant::now();
             let found = self.pose_solver.solve(
                 &self.chain,
                 &goal,
@@ -121,30 +149,17 @@ impl Context<'_> {
                 &self.options,
                 self.tolerance_rad,
             )?;
-            let micros = t0.elapsed().as_secs_f64() * 1e6;
-            return Ok(Solved {
-                target,
-                solution: found.solution,
-                micros,
-                orientation_error_rad: Some(found.orientation_error_rad),
-                goal_name: super::orientation::goal_name(Some(orientation), false),
-            });
+            return Ok((found.solution, Some(found.orientation_error_rad)));
         }
         let goal = if self.goal_aim {
             Goal::Aim(target)
         } else {
             Goal::Reach(target)
         };
-        let t0 = Instant::now();
-        let solution = self.solver.solve(&self.chain, goal, start, &self.options)?;
-        let micros = t0.elapsed().as_secs_f64() * 1e6;
-        Ok(Solved {
-            target,
-            solution,
-            micros,
-            orientation_error_rad: None,
-            goal_name: super::orientation::goal_name(None, self.goal_aim),
-        })
+        Ok((
+            self.solver.solve(&self.chain, goal, start, &self.options)?,
+            None,
+        ))
     }
 
     fn json(&self, s: &Solved, line: Option<usize>) -> SolveOut {
@@ -385,7 +400,31 @@ pub(crate) fn run(
             }
             Ok(goal) => {
                 let orientation = goal.orientation.or(ctx.orientation);
-                let solved = ctx.solve_with(goal.position, orientation, &start)?;
+                let solved = match ctx.solve_with(goal.position, orientation, &start) {
+                    Ok(s) => s,
+                    // A target in a keep-out zone, or no answer outside
+                    // them: this line's error, and the stream goes on.
+                    Err(e) if super::keepout::is_line_error(&e) => {
+                        let text = e.to_string();
+                        if e.downcast_ref::<super::exit::BadInput>().is_some() {
+                            outcome.bad_input = true;
+                        } else {
+                            outcome.not_reached = true;
+                        }
+                        eprintln!("error: line {n}: {text}");
+                        if json_out {
+                            report::json_line(
+                                out,
+                                &LineError {
+                                    line: n,
+                                    error: &text,
+                                },
+                            )?;
+                        }
+                        continue;
+                    }
+                    Err(e) => return Err(e),
+                };
                 outcome.not_reached |= !solved.solution.reached;
                 if json_out {
                     report::json_line(out, &ctx.json(&solved, Some(n)))?;
