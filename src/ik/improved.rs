@@ -25,6 +25,14 @@ const POLISH_ITERATIONS: u32 = 30;
 /// away) need up to about thirty; a target most arms reach first time costs
 /// nothing more.
 const MAX_RESTARTS: u32 = 40;
+/// Restarts after the lean on a target beyond the reach: enough to find the
+/// closest point the limits allow when they stop the lean short.
+const OUT_OF_REACH_RESTARTS: u32 = 16;
+/// Iterations of the whole-chain polish toward a target beyond the reach.
+const WHOLE_CHAIN_POLISH_ITERATIONS: u32 = 40;
+/// An answer replaces the best so far only if it is closer by this much,
+/// metres.
+const CLOSER_M: f64 = 1e-9;
 /// From this restart on, seeds are uniformly random in-limit poses.
 const FULLY_RANDOM_FROM: f64 = 6.0;
 /// Seed of the restart generator.
@@ -214,6 +222,29 @@ fn attempt(
     (false, tmp)
 }
 
+/// The damped least-squares polish over the whole chain toward a target
+/// beyond its reach: it settles where the residual is least, the closest
+/// point the limits allow near the present pose.
+fn polish_whole_chain(
+    chain: &Chain,
+    st: &mut ChainState,
+    goal: &Goal,
+    options: &Options,
+    scratch: &mut PolishScratch,
+    tally: &mut Tally,
+) {
+    let out = polish(
+        chain,
+        st,
+        goal,
+        chain.top,
+        options.tolerance_m,
+        WHOLE_CHAIN_POLISH_ITERATIONS,
+        scratch,
+    );
+    tally.polish_iterations += out.iterations;
+}
+
 impl Solver for ImprovedCcd {
     fn name(&self) -> &'static str {
         "improved"
@@ -237,46 +268,57 @@ impl Solver for ImprovedCcd {
             let top_pos = st.pos[chain.top];
             let within_reach =
                 inner.is_aim() || (inner.target() - top_pos).length() <= chain.reach_m();
-            if within_reach {
-                let failed = st.angles.clone();
-                let mut best_m = inner.error_m(st.effector, st.pointer);
-                self.best.clone_from(&st.angles);
-                let mut best_tmp = tmp;
-                let mut rng = SplitMix64::new(RESTART_SEED);
-                while restarts < MAX_RESTARTS {
-                    restarts += 1;
-                    // Near the failed pose first, fully random from the sixth on.
-                    let mix = (f64::from(restarts) / FULLY_RANDOM_FROM).min(1.0);
-                    for (k, dof) in chain.dofs.iter().enumerate() {
-                        let u = rng.next_f64();
-                        if dof.movable && k < chain.joints[chain.top].dofs.end {
-                            let random = dof.limits.min_rad + u * dof.limits.span_rad();
-                            st.angles[k] = dof.limits.clamp(failed[k] + mix * (random - failed[k]));
-                        } else {
-                            st.angles[k] = failed[k];
-                        }
-                    }
-                    // Every other restart turns the twists the other way
-                    // round: the arm facing away, reaching back over itself.
-                    st.facing = if restarts % 2 == 0 { -1.0 } else { 1.0 };
-                    st.forward(chain);
-                    let (ok, t) =
-                        attempt(chain, st, &inner, options, &mut self.scratch, &mut tally);
-                    let err_m = inner.error_m(st.effector, st.pointer);
-                    if ok || err_m < best_m {
-                        best_m = err_m;
-                        self.best.clone_from(&st.angles);
-                        best_tmp = t;
-                    }
-                    if ok {
-                        break;
+            // Beyond the reach, the answer is the closest point the limits
+            // allow: the lean first, then the whole chain polished toward
+            // the target, and restarts that may find a closer one.
+            let budget = if within_reach {
+                MAX_RESTARTS
+            } else {
+                polish_whole_chain(chain, st, &inner, options, &mut self.scratch, &mut tally);
+                OUT_OF_REACH_RESTARTS
+            };
+            let failed = st.angles.clone();
+            let mut best_m = inner.error_m(st.effector, st.pointer);
+            self.best.clone_from(&st.angles);
+            let mut best_tmp = tmp;
+            let mut rng = SplitMix64::new(RESTART_SEED);
+            while restarts < budget {
+                restarts += 1;
+                // Near the failed pose first, fully random from the sixth on.
+                let mix = (f64::from(restarts) / FULLY_RANDOM_FROM).min(1.0);
+                for (k, dof) in chain.dofs.iter().enumerate() {
+                    let u = rng.next_f64();
+                    if dof.movable && k < chain.joints[chain.top].dofs.end {
+                        let random = dof.limits.min_rad + u * dof.limits.span_rad();
+                        st.angles[k] = dof.limits.clamp(failed[k] + mix * (random - failed[k]));
+                    } else {
+                        st.angles[k] = failed[k];
                     }
                 }
-                st.angles.clone_from(&self.best);
-                st.facing = 1.0;
+                // Every other restart turns the twists the other way
+                // round: the arm facing away, reaching back over itself.
+                st.facing = if restarts % 2 == 0 { -1.0 } else { 1.0 };
                 st.forward(chain);
-                tmp = best_tmp;
+                let (ok, t) = attempt(chain, st, &inner, options, &mut self.scratch, &mut tally);
+                if !within_reach {
+                    polish_whole_chain(chain, st, &inner, options, &mut self.scratch, &mut tally);
+                }
+                let err_m = inner.error_m(st.effector, st.pointer);
+                // A closer answer must be closer by more than rounding:
+                // the lean stays when it is the best there is.
+                if ok || err_m < best_m - CLOSER_M {
+                    best_m = err_m;
+                    self.best.clone_from(&st.angles);
+                    best_tmp = t;
+                }
+                if ok {
+                    break;
+                }
             }
+            st.angles.clone_from(&self.best);
+            st.facing = 1.0;
+            st.forward(chain);
+            tmp = best_tmp;
         }
         Ok(finish(
             chain,
