@@ -263,9 +263,109 @@ fn pose_survey() {
     println!();
 }
 
+/// armctl's pose solver and a peer, side by side on the same targets: the
+/// `k` crate's Jacobian solver (a Rust kinematics library that loads the
+/// maker's URDF itself), both from the zero pose at 0.1 mm and 0.1°, on the
+/// two 6-DOF Interbotix arms.
+fn peer_survey() {
+    use armctl::ik::{Orientation, PoseGoal, PoseSolver};
+    use k::nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion};
+    use k::InverseKinematicsSolver;
+    const POSES: usize = 1_000;
+    println!("| arm | solver | solved | median µs | p99 µs |");
+    println!("|---|---|---|---|---|");
+    for (config, urdf, tip) in [
+        (
+            "config/wx250s.toml",
+            "tests/robots/wx250s.urdf",
+            "ee_gripper",
+        ),
+        (
+            "config/vx300s.toml",
+            "tests/robots/vx300s.urdf",
+            "ee_gripper",
+        ),
+    ] {
+        let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+        let cfg = ArmConfig::load(&root.join(config)).unwrap_or_else(|e| panic!("{e}"));
+        let chain = cfg.chain().unwrap_or_else(|e| panic!("{e}"));
+        let mut sampler = PoseSampler::new(SEED);
+        let goals: Vec<PoseGoal> = (0..POSES)
+            .map(|_| {
+                let truth = sampler.pose(&cfg.skeleton, &chain);
+                let tool = cfg.ik.effector_frame(&cfg.skeleton.forward(&truth));
+                PoseGoal {
+                    position: tool.position_m,
+                    orientation: Orientation::Full(tool.rotation),
+                }
+            })
+            .collect();
+        let tolerance_rad = 0.1f64.to_radians();
+        // armctl.
+        let home = cfg.skeleton.home_pose();
+        let options = Options::default();
+        let mut solver = PoseSolver::new();
+        let mut micros = Vec::with_capacity(POSES);
+        let mut solved = 0usize;
+        for goal in &goals {
+            let t0 = Instant::now();
+            let found = solver.solve(&chain, goal, &home, &options, tolerance_rad);
+            micros.push(t0.elapsed().as_secs_f64() * 1e6);
+            solved += usize::from(found.is_ok_and(|f| f.solution.reached));
+        }
+        micros.sort_by(f64::total_cmp);
+        println!(
+            "| {config} | armctl (improved CCD + 6-D polish) | {:.2} % | {:.1} | {:.1} |",
+            100.0 * solved as f64 / POSES as f64,
+            percentile(&micros, 0.5),
+            percentile(&micros, 0.99)
+        );
+        // k, on the URDF.
+        let robot =
+            k::Chain::<f64>::from_urdf_file(root.join(urdf)).unwrap_or_else(|e| panic!("{e}"));
+        let end = robot
+            .iter()
+            .find(|n| n.joint().name.ends_with(tip))
+            .unwrap_or_else(|| panic!("no joint {tip}"));
+        let arm = k::SerialChain::from_end(end);
+        let peer = k::JacobianIkSolver::new(1e-4, tolerance_rad, 0.5, 100);
+        // From the zero pose, as the figures to beat were taken; and, as
+        // k's undamped Jacobian cannot invert there (the wrist's two rolls
+        // line up: InverseMatrixError), from every joint at 0.1 rad too.
+        for (label, start) in [("from zero", 0.0), ("from 0.1 rad", 0.1)] {
+            let seed = vec![start; arm.dof()];
+            let mut micros = Vec::with_capacity(POSES);
+            let mut solved = 0usize;
+            for goal in &goals {
+                let Orientation::Full(q) = goal.orientation else {
+                    continue;
+                };
+                let target = Isometry3::from_parts(
+                    Translation3::new(goal.position.x, goal.position.y, goal.position.z),
+                    UnitQuaternion::from_quaternion(Quaternion::new(q.w, q.x, q.y, q.z)),
+                );
+                let _ = arm.set_joint_positions(&seed);
+                let t0 = Instant::now();
+                let ok = peer.solve(&arm, &target).is_ok();
+                micros.push(t0.elapsed().as_secs_f64() * 1e6);
+                solved += usize::from(ok);
+            }
+            micros.sort_by(f64::total_cmp);
+            println!(
+                "| {config} | k 0.31 JacobianIkSolver, {label} | {:.2} % | {:.1} | {:.1} |",
+                100.0 * solved as f64 / POSES as f64,
+                percentile(&micros, 0.5),
+                percentile(&micros, 0.99)
+            );
+        }
+    }
+    println!();
+}
+
 fn main() {
     arms_survey();
     pose_survey();
+    peer_survey();
     let cfg = match ArmConfig::load(Path::new(concat!(
         env!("CARGO_MANIFEST_DIR"),
         "/config/arm.toml"
