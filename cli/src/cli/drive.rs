@@ -738,21 +738,10 @@ impl Reacher<'_> {
                         // A target in a keep-out zone, or no answer
                         // outside them: nothing sent for this line.
                         Err(e) if super::keepout::is_line_error(&e) => {
-                            let text = e.to_string();
-                            if e.downcast_ref::<BadInput>().is_some() {
+                            if super::keepout::report_line(&e, n, self.json_out, out)? {
                                 self.outcome.bad_input = true;
                             } else {
                                 self.outcome.not_reached = true;
-                            }
-                            eprintln!("error: line {n}: {text}");
-                            if self.json_out {
-                                report::json_line(
-                                    out,
-                                    &LineError {
-                                        line: n,
-                                        error: &text,
-                                    },
-                                )?;
                             }
                             continue;
                         }

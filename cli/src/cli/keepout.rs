@@ -59,3 +59,26 @@ pub(crate) struct Refused(pub(crate) Intrusion);
 pub(crate) fn is_line_error(e: &anyhow::Error) -> bool {
     e.downcast_ref::<Refused>().is_some() || e.downcast_ref::<BadInput>().is_some()
 }
+
+/// Reports a stream line's keep-out error (on stderr, and as a JSON error
+/// line); returns whether it was bad input (a target in a zone) rather
+/// than a target with no answer outside the zones.
+pub(crate) fn report_line(
+    e: &anyhow::Error,
+    n: usize,
+    json_out: bool,
+    out: &mut dyn std::io::Write,
+) -> anyhow::Result<bool> {
+    let text = e.to_string();
+    eprintln!("error: line {n}: {text}");
+    if json_out {
+        super::report::json_line(
+            out,
+            &super::report::LineError {
+                line: n,
+                error: &text,
+            },
+        )?;
+    }
+    Ok(e.downcast_ref::<BadInput>().is_some())
+}

@@ -405,21 +405,10 @@ pub(crate) fn run(
                     // A target in a keep-out zone, or no answer outside
                     // them: this line's error, and the stream goes on.
                     Err(e) if super::keepout::is_line_error(&e) => {
-                        let text = e.to_string();
-                        if e.downcast_ref::<super::exit::BadInput>().is_some() {
+                        if super::keepout::report_line(&e, n, json_out, out)? {
                             outcome.bad_input = true;
                         } else {
                             outcome.not_reached = true;
-                        }
-                        eprintln!("error: line {n}: {text}");
-                        if json_out {
-                            report::json_line(
-                                out,
-                                &LineError {
-                                    line: n,
-                                    error: &text,
-                                },
-                            )?;
                         }
                         continue;
                     }
