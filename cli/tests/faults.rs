@@ -520,3 +520,29 @@ fn reboot_says_which_servo_and_bit_and_leaves_torque_off_unless_asked() {
         "{listed:?}"
     );
 }
+
+#[test]
+fn ctrl_c_during_a_linear_move_stops_the_arm_where_it_is() {
+    let (_dir, config, mut sim) = slow_sim();
+    let drive = Driver::start(&[
+        "-c",
+        &config,
+        "--port",
+        &sim.device,
+        "reach",
+        "0.25",
+        "0.1",
+        "0.2",
+        "--linear",
+        "--duration",
+        "4",
+    ]);
+    // The path is solved, then goals go out at 100 Hz for 4 s.
+    std::thread::sleep(Duration::from_millis(800));
+    kill("-INT", drive.child.id());
+    let (code, err, took) = drive.exit_within(Duration::from_secs(5));
+    assert_eq!(code, Some(6), "{err}");
+    assert!(took < Duration::from_millis(500), "took {took:?}");
+    assert!(err.contains("interrupted by SIGINT (Ctrl-C)"), "{err}");
+    assert_still(&mut sim, &[]);
+}

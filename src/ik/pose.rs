@@ -64,7 +64,14 @@ pub struct PoseSolver {
     position: ImprovedCcd,
     state: ChainState,
     best: Vec<f64>,
+    scratch: Polish6Scratch,
+}
+
+/// Buffers the 6-D polish keeps between calls.
+#[derive(Debug, Clone, Default)]
+struct Polish6Scratch {
     backup: Vec<f64>,
+    columns: Vec<[f64; 6]>,
 }
 
 impl PoseSolver {
@@ -125,7 +132,7 @@ impl PoseSolver {
                 &goal,
                 options.tolerance_m,
                 tolerance_rad,
-                &mut self.backup,
+                &mut self.scratch,
             );
             let score = Score::of(chain, st, &goal, options.tolerance_m, tolerance_rad);
             if best.as_ref().is_none_or(|(b, _)| score.better_than(b)) {
@@ -273,7 +280,7 @@ fn polish6(
     goal: &PoseGoal,
     tol_m: f64,
     tol_rad: f64,
-    backup: &mut Vec<f64>,
+    scratch: &mut Polish6Scratch,
 ) -> u32 {
     let scale_m = chain.reach_m().max(1e-3);
     let n = chain.joints[chain.top].dofs.end;
@@ -302,54 +309,52 @@ fn polish6(
             e_r.z * scale_m,
         ];
         let mut a = [[0.0f64; 6]; 6];
-        let column = |k: usize, st: &ChainState| -> [f64; 6] {
-            let dof = &chain.dofs[k];
-            if !dof.movable {
-                return [0.0; 6];
-            }
-            let axis = st.axis[k];
-            let lin = axis.cross(st.effector - st.pos[dof.joint]);
-            let ang = axis * scale_m;
-            let c = [lin.x, lin.y, lin.z, ang.x, ang.y, ang.z];
-            let g: f64 = c.iter().zip(&e).map(|(x, y)| x * y).sum();
-            let angle = st.angles[k];
-            let pinned = (angle <= dof.limits.min_rad && g < 0.0)
-                || (angle >= dof.limits.max_rad && g > 0.0);
-            if pinned {
-                [0.0; 6]
-            } else {
-                c
-            }
-        };
+        // Each DOF's column of the weighted Jacobian, once: zero for a DOF
+        // that cannot move or rests on a limit and is pushed past it.
+        scratch.columns.clear();
         for k in 0..n {
-            let c = column(k, st);
+            let dof = &chain.dofs[k];
+            let mut c = [0.0; 6];
+            if dof.movable {
+                let axis = st.axis[k];
+                let lin = axis.cross(st.effector - st.pos[dof.joint]);
+                let ang = axis * scale_m;
+                c = [lin.x, lin.y, lin.z, ang.x, ang.y, ang.z];
+                let g: f64 = c.iter().zip(&e).map(|(x, y)| x * y).sum();
+                let angle = st.angles[k];
+                let pinned = (angle <= dof.limits.min_rad && g < 0.0)
+                    || (angle >= dof.limits.max_rad && g > 0.0);
+                if pinned {
+                    c = [0.0; 6];
+                }
+            }
             for (i, row) in a.iter_mut().enumerate() {
                 for (j, cell) in row.iter_mut().enumerate() {
                     *cell += c[i] * c[j];
                 }
             }
+            scratch.columns.push(c);
         }
         let lambda2 = damping * damping * scale_m * scale_m;
         for (i, row) in a.iter_mut().enumerate() {
             row[i] += lambda2;
         }
         let Some(y) = solve6(a, e) else { break };
-        let steps: Vec<f64> = (0..n)
-            .map(|k| {
-                let c = column(k, st);
-                c.iter().zip(&y).map(|(x, y)| x * y).sum()
-            })
-            .collect();
-        let largest = steps.iter().fold(0.0f64, |m, s| m.max(s.abs()));
+        let step_of = |c: &[f64; 6]| -> f64 { c.iter().zip(&y).map(|(x, y)| x * y).sum() };
+        let largest = scratch
+            .columns
+            .iter()
+            .fold(0.0f64, |m, c| m.max(step_of(c).abs()));
         let shrink = if largest > MAX_STEP_RAD {
             MAX_STEP_RAD / largest
         } else {
             1.0
         };
-        backup.clear();
-        backup.extend_from_slice(&st.angles[..n]);
-        for (k, step) in steps.iter().enumerate() {
-            if *step != 0.0 {
+        scratch.backup.clear();
+        scratch.backup.extend_from_slice(&st.angles[..n]);
+        for (k, c) in scratch.columns.iter().enumerate() {
+            let step = step_of(c);
+            if step != 0.0 {
                 st.angles[k] = chain.dofs[k].limits.clamp(st.angles[k] + step * shrink);
             }
         }
@@ -359,7 +364,7 @@ fn polish6(
             current = trial;
             damping = (damping * 0.3).max(1e-6);
         } else {
-            st.angles[..n].copy_from_slice(backup);
+            st.angles[..n].copy_from_slice(&scratch.backup);
             st.forward(chain);
             damping *= 10.0;
             if damping > 10.0 {
