@@ -217,48 +217,60 @@ fn pose_survey() {
         // A 4-DOF arm cannot take every orientation: it is surveyed with
         // axis goals (5 constraints) instead.
         let full = chain.movable_dofs().len() >= 6;
-        let mut sampler = PoseSampler::new(SEED);
-        let home = cfg.skeleton.home_pose();
-        let options = Options::default();
-        let mut solver = PoseSolver::new();
-        let mut micros = Vec::with_capacity(POSES);
-        let (mut solved, mut violations) = (0usize, 0usize);
-        for _ in 0..POSES {
-            let truth = sampler.pose(&cfg.skeleton, &chain);
-            let frames = cfg.skeleton.forward(&truth);
-            let tool = cfg.ik.effector_frame(&frames);
-            let goal = PoseGoal {
-                position: tool.position_m,
-                orientation: if full {
-                    Orientation::Full(tool.rotation)
-                } else {
-                    Orientation::Axis(frames.joint(cfg.ik.effector).rotation * cfg.ik.pointer_local)
+        for (label, options) in [
+            ("", Options::default()),
+            (
+                ", pose CCD alone (--pure)",
+                Options {
+                    extensions: false,
+                    ..Options::default()
                 },
-            };
-            let mut fastest = f64::INFINITY;
-            let mut sol = None;
-            for _ in 0..REPEATS {
-                let t0 = Instant::now();
-                let s = solver.solve(&chain, &goal, &home, &options, 0.1f64.to_radians());
-                fastest = fastest.min(t0.elapsed().as_secs_f64() * 1e6);
-                sol = Some(s);
+            ),
+        ] {
+            let mut sampler = PoseSampler::new(SEED);
+            let home = cfg.skeleton.home_pose();
+            let mut solver = PoseSolver::new();
+            let mut micros = Vec::with_capacity(POSES);
+            let (mut solved, mut violations) = (0usize, 0usize);
+            for _ in 0..POSES {
+                let truth = sampler.pose(&cfg.skeleton, &chain);
+                let frames = cfg.skeleton.forward(&truth);
+                let tool = cfg.ik.effector_frame(&frames);
+                let goal = PoseGoal {
+                    position: tool.position_m,
+                    orientation: if full {
+                        Orientation::Full(tool.rotation)
+                    } else {
+                        Orientation::Axis(
+                            frames.joint(cfg.ik.effector).rotation * cfg.ik.pointer_local,
+                        )
+                    },
+                };
+                let mut fastest = f64::INFINITY;
+                let mut sol = None;
+                for _ in 0..REPEATS {
+                    let t0 = Instant::now();
+                    let s = solver.solve(&chain, &goal, &home, &options, 0.1f64.to_radians());
+                    fastest = fastest.min(t0.elapsed().as_secs_f64() * 1e6);
+                    sol = Some(s);
+                }
+                micros.push(fastest);
+                let Some(Ok(sol)) = sol else { continue };
+                solved += usize::from(sol.solution.reached);
+                violations += usize::from(sol.solution.pose.check(&cfg.skeleton).is_err());
             }
-            micros.push(fastest);
-            let Some(Ok(sol)) = sol else { continue };
-            solved += usize::from(sol.solution.reached);
-            violations += usize::from(sol.solution.pose.check(&cfg.skeleton).is_err());
+            micros.sort_by(f64::total_cmp);
+            println!(
+                "| {} | {}{label} | {:.2} % | {:.1} | {:.1} | {:.0} | {} |",
+                relative,
+                if full { "full pose" } else { "axis" },
+                100.0 * solved as f64 / POSES as f64,
+                percentile(&micros, 0.5),
+                percentile(&micros, 0.99),
+                micros.last().copied().unwrap_or(0.0),
+                violations
+            );
         }
-        micros.sort_by(f64::total_cmp);
-        println!(
-            "| {} | {} | {:.2} % | {:.1} | {:.1} | {:.0} | {} |",
-            relative,
-            if full { "full pose" } else { "axis" },
-            100.0 * solved as f64 / POSES as f64,
-            percentile(&micros, 0.5),
-            percentile(&micros, 0.99),
-            micros.last().copied().unwrap_or(0.0),
-            violations
-        );
     }
     println!();
 }
@@ -274,16 +286,18 @@ fn peer_survey() {
     const POSES: usize = 1_000;
     println!("| arm | solver | solved | median µs | p99 µs |");
     println!("|---|---|---|---|---|");
-    for (config, urdf, tip) in [
+    for (config, urdf, tip, base) in [
         (
             "config/wx250s.toml",
             "tests/robots/wx250s.urdf",
             "ee_gripper",
+            "wx250s/base_link",
         ),
         (
             "config/vx300s.toml",
             "tests/robots/vx300s.urdf",
             "ee_gripper",
+            "vx300s/base_link",
         ),
     ] {
         let root = Path::new(env!("CARGO_MANIFEST_DIR"));
@@ -358,8 +372,76 @@ fn peer_survey() {
                 percentile(&micros, 0.99)
             );
         }
+        let ee_link = format!("{}/{tip}_link", base.split('/').next().unwrap_or(""));
+        match optik_peer(&root.join(urdf), base, &ee_link, &goals) {
+            Ok((solved, mut micros)) => {
+                micros.sort_by(f64::total_cmp);
+                println!(
+                    "| {config} | optik 0.5 (optik-py), from zero, 1 thread | {:.2} % | {:.1} | {:.1} |",
+                    100.0 * solved as f64 / micros.len().max(1) as f64,
+                    percentile(&micros, 0.5),
+                    percentile(&micros, 0.99)
+                );
+            }
+            Err(why) => println!("| {config} | optik: not run ({why}) | | | |"),
+        }
     }
     println!();
+}
+
+/// Runs the optik peer (`benches/peer_optik.py`, optik-py from PyPI) on
+/// `goals`: how many it reached and the time of each solve, microseconds.
+fn optik_peer(
+    urdf: &Path,
+    base: &str,
+    ee: &str,
+    goals: &[armctl::ik::PoseGoal],
+) -> Result<(usize, Vec<f64>), String> {
+    use armctl::ik::Orientation;
+    use std::io::Write;
+    use std::process::{Command, Stdio};
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("benches/peer_optik.py");
+    let mut child = Command::new("python3")
+        .arg(script)
+        .arg(urdf)
+        .arg(base)
+        .arg(ee)
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .map_err(|e| format!("python3: {e}"))?;
+    let mut input = String::new();
+    for goal in goals {
+        let Orientation::Full(q) = goal.orientation else {
+            continue;
+        };
+        let m = glam::DMat3::from_quat(q);
+        let p = goal.position;
+        for (row, t) in [(m.row(0), p.x), (m.row(1), p.y), (m.row(2), p.z)] {
+            input.push_str(&format!("{} {} {} {} ", row.x, row.y, row.z, t));
+        }
+        input.push_str("0 0 0 1\n");
+    }
+    child
+        .stdin
+        .take()
+        .ok_or("no stdin")?
+        .write_all(input.as_bytes())
+        .map_err(|e| e.to_string())?;
+    let out = child.wait_with_output().map_err(|e| e.to_string())?;
+    if !out.status.success() {
+        let err = String::from_utf8_lossy(&out.stderr);
+        return Err(err.lines().last().unwrap_or("failed").to_string());
+    }
+    let mut solved = 0;
+    let mut micros = Vec::new();
+    for line in String::from_utf8_lossy(&out.stdout).lines() {
+        let mut f = line.split_whitespace();
+        solved += usize::from(f.next() == Some("1"));
+        micros.push(f.next().and_then(|t| t.parse().ok()).unwrap_or(f64::NAN));
+    }
+    Ok((solved, micros))
 }
 
 fn main() {

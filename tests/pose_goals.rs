@@ -74,8 +74,9 @@ fn full_poses_on_the_six_dof_arms_and_the_desk_arm() {
         "config/vx300s.toml",
         "config/arm.toml",
     ] {
+        // The target is 99.9 %: at most one miss in 300 (none today).
         let reached = survey(&common::load(file), 300, false);
-        assert!(reached >= 297, "{file}: {reached}/300 reached");
+        assert!(reached >= 299, "{file}: {reached}/300 reached");
     }
 }
 
@@ -188,4 +189,66 @@ fn a_warm_started_pose_path_tracks_smoothly() {
     }
     assert_eq!(reached, path.len());
     assert!(largest <= 0.02, "largest jump {largest} rad");
+}
+
+#[test]
+fn pure_pose_goals_run_the_pose_ccd_alone() {
+    // `--pure`: the paper's loop extended to orientation, no polish, no
+    // restarts. CCD closes the last millimetres of a pose slowly (the polish
+    // is there for that; docs/BENCHMARKS.md has its solve rate), so this
+    // asks what it must do on goals a tenth of the way from home to a random
+    // pose: bring the tool much closer than home has it (position and
+    // orientation together, a radian weighed as the reach), never leave a
+    // limit, and report its own FK.
+    let pure = Options {
+        extensions: false,
+        ..Options::default()
+    };
+    for file in ["config/wx250s.toml", "config/arm.toml"] {
+        let config = common::load(file);
+        let chain = config.chain().unwrap_or_else(|e| panic!("{e}"));
+        let home = config.skeleton.home_pose();
+        let at_home = config.ik.effector_frame(&config.skeleton.forward(&home));
+        let mut solver = PoseSolver::new();
+        let mut rng = armctl::ik::workload::PoseSampler::new(19);
+        for _ in 0..100 {
+            let random = rng.pose(&config.skeleton, &chain);
+            let mut near = home.clone();
+            for id in chain.movable_dofs() {
+                let h = home.get(id);
+                near.set(id, h + 0.1 * (random.get(id) - h));
+            }
+            let tool = config.ik.effector_frame(&config.skeleton.forward(&near));
+            let goal = PoseGoal {
+                position: tool.position_m,
+                orientation: Orientation::Full(tool.rotation),
+            };
+            let found = solver
+                .solve(&chain, &goal, &home, &pure, TOLERANCE_RAD)
+                .unwrap_or_else(|e| panic!("{e}"));
+            let sol = &found.solution;
+            assert_eq!((sol.polish_iterations, sol.restarts), (0, 0), "{file}");
+            assert!(sol.passes <= pure.max_passes);
+            assert!(
+                sol.pose.check(&config.skeleton).is_ok(),
+                "{file}: a limit broken"
+            );
+            let got = config
+                .ik
+                .effector_frame(&config.skeleton.forward(&sol.pose));
+            assert!(((got.position_m - goal.position).length() - sol.error_m).abs() < 1e-9);
+            let weighed = |frame: &armctl::skeleton::Frame| {
+                let d = (tool.rotation * frame.rotation.inverse()).normalize();
+                let angle = 2.0 * d.xyz().length().atan2(d.w.abs());
+                (frame.position_m - goal.position).length_squared()
+                    + (angle * chain.reach_m()).powi(2)
+            };
+            assert!(
+                weighed(&got) <= 0.1 * weighed(&at_home),
+                "{file}: {} m² left of {} m²",
+                weighed(&got),
+                weighed(&at_home)
+            );
+        }
+    }
 }

@@ -2,8 +2,9 @@
 //! up to the skeleton's root, with what the solvers need of each joint copied
 //! out of the skeleton so that the hot loop touches only this.
 
+use super::state::ChainState;
 use crate::skeleton::{Axis, DofId, Frames, JointId, Limits, Skeleton, Tool};
-use glam::{DQuat, DVec3};
+use glam::{DMat3, DQuat, DVec3};
 use std::ops::Range;
 
 /// A joint of the chain.
@@ -75,6 +76,83 @@ pub struct Chain {
     pub(crate) all_limits: Vec<Limits>,
     dof_names: Vec<String>,
     joint_names: Vec<String>,
+    /// The spherical wrist, when the last three movable DOFs' axes meet.
+    wrist: Option<Box<Wrist>>,
+}
+
+/// A spherical wrist: the axes of the chain's last three movable DOFs meet
+/// in one point W, the wrist centre. W does not move when the wrist turns,
+/// so a pose goal splits in two: the arm above brings W to where the goal's
+/// position and orientation put it (a point goal), and the wrist turns the
+/// tool about W (an orientation alone).
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct Wrist {
+    /// W in the tool frame: where it lies for any pose, given the tool's.
+    pub(crate) centre_tool: DVec3,
+    /// The chain with the wrist held still and the tool point at W.
+    pub(crate) arm: Chain,
+    /// The chain with the arm held still: only the wrist moves.
+    pub(crate) hand: Chain,
+}
+
+/// Axes closer than this to a common point (times the reach, at least 1 m)
+/// meet there.
+const WRIST_MEET_FRACTION: f64 = 1e-7;
+
+impl Wrist {
+    /// The wrist of `chain`, if its last three movable DOFs have axes that
+    /// meet in one point (in the zero pose, and so in every pose: each turns
+    /// the later axes about a line through that point) and no DOF among
+    /// them is held still.
+    fn find(chain: &Chain) -> Option<Wrist> {
+        let movable: Vec<usize> = (0..chain.dofs.len())
+            .filter(|&k| chain.dofs[k].movable)
+            .take(3)
+            .collect();
+        let &[_, _, last] = movable.as_slice() else {
+            return None;
+        };
+        if chain.dofs[..=last].iter().any(|d| !d.movable) {
+            return None;
+        }
+        // The arm must keep movable DOFs of its own.
+        if !chain.dofs[last + 1..].iter().any(|d| d.movable) {
+            return None;
+        }
+        let mut st = ChainState::default();
+        st.load_zero(chain);
+        // The point nearest the three lines: Σ (I − a·aᵀ)(W − P) = 0.
+        let mut m = DMat3::ZERO;
+        let mut rhs = DVec3::ZERO;
+        let line = |k: usize| (st.pos[chain.dofs[k].joint], st.axis[k]);
+        for &k in &movable {
+            let (p, a) = line(k);
+            let proj = DMat3::IDENTITY - DMat3::from_cols(a * a.x, a * a.y, a * a.z);
+            m += proj;
+            rhs += proj * p;
+        }
+        let det = m.determinant();
+        if !(det.is_finite() && det.abs() > 1e-9) {
+            return None;
+        }
+        let w = m.inverse() * rhs;
+        let tol = WRIST_MEET_FRACTION * chain.reach_m().max(1.0);
+        let meets = movable.iter().all(|&k| {
+            let (p, a) = line(k);
+            (w - p).cross(a).length() <= tol
+        });
+        if !meets || !w.is_finite() {
+            return None;
+        }
+        let tool = st.rot[0] * chain.tool_rotation;
+        let centre_tool = tool.inverse() * (w - st.effector);
+        let centre_j0 = st.rot[0].inverse() * (w - st.pos[0]);
+        Some(Wrist {
+            centre_tool,
+            arm: chain.derived(0..last + 1, centre_j0),
+            hand: chain.derived(last + 1..chain.dofs.len(), chain.tool_local),
+        })
+    }
 }
 
 impl Chain {
@@ -129,37 +207,87 @@ impl Chain {
                 .ok_or_else(|| ChainError::NothingToMove {
                     effector: skeleton.joint(effector).name.clone(),
                 })?;
-        // Len(J0) is the distance from J0 to the tool point (its bone, for
-        // the paper's effector); each step up adds the rigid distance from
-        // the parent joint to the child joint (the child's offset): the true
-        // distances along the chain, however the joints are placed.
-        let mut len = Vec::with_capacity(joints.len());
-        let mut acc = tool_local.length();
-        len.push(acc);
-        for i in 1..joints.len() {
-            acc += joints[i - 1].offset_m.length();
-            len.push(acc);
-        }
-        let mut movable_upto = Vec::with_capacity(joints.len());
-        let mut count = 0;
-        for j in &joints {
-            count += dofs[j.dofs.clone()].iter().filter(|d| d.movable).count();
-            movable_upto.push(count);
-        }
-        Ok(Chain {
+        let mut chain = Chain {
             effector,
             joints,
             dofs,
             pointer_local,
             tool_local,
             tool_rotation: tool.rotation,
-            len_to_effector_m: len,
-            movable_upto,
+            len_to_effector_m: Vec::new(),
+            movable_upto: Vec::new(),
             top,
             all_limits: skeleton.dofs().iter().map(|d| d.limits).collect(),
             dof_names: skeleton.dofs().iter().map(|d| d.name.clone()).collect(),
             joint_names: skeleton.joints().iter().map(|j| j.name.clone()).collect(),
-        })
+            wrist: None,
+        };
+        chain.derive();
+        chain.wrist = Wrist::find(&chain).map(Box::new);
+        Ok(chain)
+    }
+
+    /// Recomputes what follows from the joints, the DOFs and the tool point:
+    /// each joint's Len, the movable counts and the top movable joint.
+    fn derive(&mut self) {
+        for j in &mut self.joints {
+            j.movable = self.dofs[j.dofs.clone()].iter().any(|d| d.movable);
+        }
+        // Len(J0) is the distance from J0 to the tool point (its bone, for
+        // the paper's effector); each step up adds the rigid distance from
+        // the parent joint to the child joint (the child's offset): the true
+        // distances along the chain, however the joints are placed.
+        self.len_to_effector_m.clear();
+        let mut acc = self.tool_local.length();
+        self.len_to_effector_m.push(acc);
+        for i in 1..self.joints.len() {
+            acc += self.joints[i - 1].offset_m.length();
+            self.len_to_effector_m.push(acc);
+        }
+        self.movable_upto.clear();
+        let mut count = 0;
+        for j in &self.joints {
+            count += self.dofs[j.dofs.clone()]
+                .iter()
+                .filter(|d| d.movable)
+                .count();
+            self.movable_upto.push(count);
+        }
+        self.top = self
+            .joints
+            .iter()
+            .rposition(|j| j.movable)
+            .unwrap_or(self.top);
+    }
+
+    /// The same chain with chain DOFs `frozen` held still and the tool
+    /// point at `tool_local` (J0's frame).
+    fn derived(&self, frozen: std::ops::Range<usize>, tool_local: DVec3) -> Chain {
+        let mut c = Chain {
+            effector: self.effector,
+            joints: self.joints.clone(),
+            dofs: self.dofs.clone(),
+            pointer_local: self.pointer_local,
+            tool_local,
+            tool_rotation: self.tool_rotation,
+            len_to_effector_m: Vec::new(),
+            movable_upto: Vec::new(),
+            top: self.top,
+            all_limits: self.all_limits.clone(),
+            dof_names: self.dof_names.clone(),
+            joint_names: self.joint_names.clone(),
+            wrist: None,
+        };
+        for d in &mut c.dofs[frozen] {
+            d.movable = false;
+        }
+        c.derive();
+        c
+    }
+
+    /// The chain's spherical wrist, if it has one.
+    pub(crate) fn wrist(&self) -> Option<&Wrist> {
+        self.wrist.as_deref()
     }
 
     /// The effector joint (J0).
@@ -224,5 +352,60 @@ impl Chain {
     /// The chain index of the next joint above `i` that can move.
     pub(crate) fn next_movable_above(&self, i: usize) -> Option<usize> {
         (i + 1..=self.top).find(|&k| self.joints[k].movable)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::ArmConfig;
+    use crate::ik::workload::PoseSampler;
+    use std::path::Path;
+
+    fn load(name: &str) -> Chain {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("config")
+            .join(name);
+        let cfg = ArmConfig::load(&path).unwrap_or_else(|e| panic!("{e}"));
+        cfg.chain().unwrap_or_else(|e| panic!("{e}"))
+    }
+
+    #[test]
+    fn the_wrist_centre_stays_where_the_tool_frame_puts_it() {
+        for name in ["wx250s.toml", "vx300s.toml"] {
+            let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+                .join("config")
+                .join(name);
+            let cfg = ArmConfig::load(&path).unwrap_or_else(|e| panic!("{e}"));
+            let chain = load(name);
+            let Some(wrist) = chain.wrist() else {
+                panic!("{name}: no spherical wrist found");
+            };
+            let mut sampler = PoseSampler::new(11);
+            let mut st = ChainState::default();
+            for _ in 0..50 {
+                let pose = sampler.pose(&cfg.skeleton, &chain);
+                st.load(&chain, pose.angles_rad());
+                let tool = st.rot[0] * chain.tool_rotation;
+                let centre = st.effector + tool * wrist.centre_tool;
+                st.forward(&wrist.arm);
+                assert!(
+                    (st.effector - centre).length() < 1e-9,
+                    "{name}: {} vs {centre}",
+                    st.effector
+                );
+                // Turning the wrist alone does not move it.
+                for k in 0..3 {
+                    st.angles[k] += 0.3;
+                }
+                st.forward(&wrist.arm);
+                assert!((st.effector - centre).length() < 1e-9, "{name}");
+            }
+        }
+    }
+
+    #[test]
+    fn a_wrist_whose_axes_do_not_meet_is_no_wrist() {
+        assert!(load("open_manipulator_x.toml").wrist().is_none());
     }
 }

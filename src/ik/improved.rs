@@ -78,9 +78,9 @@ pub struct ImprovedCcd {
 
 /// Counters over all attempts of one solve.
 #[derive(Debug, Clone, Copy, Default)]
-struct Tally {
-    passes: u32,
-    polish_iterations: u32,
+pub(crate) struct Tally {
+    pub(crate) passes: u32,
+    pub(crate) polish_iterations: u32,
 }
 
 impl ImprovedCcd {
@@ -114,7 +114,7 @@ fn unavoidable_error_m(chain: &Chain, st: &ChainState, goal: &Goal, tmp: usize) 
 
 /// One attempt from the angles in `st`: steps 1–3, and with extensions the
 /// polish. Returns whether the goal was met and the last `JTmpRoot`.
-fn attempt(
+pub(crate) fn attempt(
     chain: &Chain,
     st: &mut ChainState,
     goal: &Goal,

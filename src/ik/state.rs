@@ -41,6 +41,30 @@ impl ChainState {
         self.forward(chain);
     }
 
+    /// Sizes the buffers for `chain` and sets every angle to zero (for
+    /// looking at the chain's geometry, not for solving: zero may lie
+    /// outside a limit).
+    pub(crate) fn load_zero(&mut self, chain: &Chain) {
+        self.angles.clear();
+        self.angles.resize(chain.dofs.len(), 0.0);
+        self.pos.resize(chain.joints.len(), DVec3::ZERO);
+        self.rot.resize(chain.joints.len(), DQuat::IDENTITY);
+        self.axis.resize(chain.dofs.len(), DVec3::ZERO);
+        self.facing = 1.0;
+        self.forward(chain);
+    }
+
+    /// Makes this a copy of `other` (same chain), reusing the buffers.
+    pub(crate) fn copy_from(&mut self, other: &ChainState) {
+        self.angles.clone_from(&other.angles);
+        self.pos.clone_from(&other.pos);
+        self.rot.clone_from(&other.rot);
+        self.axis.clone_from(&other.axis);
+        self.effector = other.effector;
+        self.pointer = other.pointer;
+        self.facing = other.facing;
+    }
+
     /// Full forward kinematics of the chain from its angles: recomputes every
     /// frame and axis, which also discards the rounding of incremental steps.
     pub(crate) fn forward(&mut self, chain: &Chain) {

@@ -99,7 +99,7 @@ pub(crate) fn angle_about(a: DVec3, v1: DVec3, v2: DVec3) -> Option<f64> {
 
 /// `v` rotated about unit axis `a` by the angle whose cosine and sine are
 /// `c` and `s` (Rodrigues).
-fn rotate(v: DVec3, a: DVec3, c: f64, s: f64) -> DVec3 {
+pub(crate) fn rotate(v: DVec3, a: DVec3, c: f64, s: f64) -> DVec3 {
     v * c + a.cross(v) * s + a * (a.dot(v) * (1.0 - c))
 }
 

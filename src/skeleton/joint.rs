@@ -132,6 +132,29 @@ impl Limits {
     pub fn span_rad(&self) -> f64 {
         self.max_rad - self.min_rad
     }
+
+    /// Whether the range holds a whole turn, so that every rotation about
+    /// the axis has an angle in it (a wrist roll of ±180°).
+    pub fn is_full_turn(&self) -> bool {
+        self.span_rad() >= std::f64::consts::TAU
+    }
+
+    /// `angle_rad` brought into the range: within it, as it is; past an end
+    /// of a range that holds the same rotation a whole turn away (a wrist
+    /// roll at +180° turning on), that angle; otherwise clamped.
+    pub fn wrap_or_clamp(&self, angle_rad: f64) -> f64 {
+        if self.contains(angle_rad) {
+            return angle_rad;
+        }
+        let tau = std::f64::consts::TAU;
+        let turns = ((angle_rad - self.min_rad) / tau).floor();
+        let wrapped = angle_rad - turns * tau;
+        if wrapped.is_finite() && self.contains(wrapped) {
+            wrapped
+        } else {
+            self.clamp(angle_rad)
+        }
+    }
 }
 
 /// One rotational degree of freedom: a single revolute axis of its joint.
@@ -173,4 +196,35 @@ pub struct Joint {
     /// The orientation vector O in the joint's local frame (unit): the facing
     /// that the twist step turns toward the target.
     pub orientation: DVec3,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::f64::consts::{PI, TAU};
+
+    #[test]
+    fn a_whole_turn_range_wraps_and_a_shorter_one_clamps() {
+        let full = Limits {
+            min_rad: -PI,
+            max_rad: PI,
+        };
+        assert!(full.is_full_turn());
+        // Past +180°, the same rotation at the other end.
+        let a = full.wrap_or_clamp(PI + 0.1);
+        assert!((a - (-PI + 0.1)).abs() < 1e-12, "{a}");
+        let b = full.wrap_or_clamp(-PI - 0.3 - 2.0 * TAU);
+        assert!((b - (PI - 0.3)).abs() < 1e-9, "{b}");
+        assert_eq!(full.wrap_or_clamp(0.5), 0.5);
+        // A range short of a whole turn cannot hold the wrapped angle.
+        let short = Limits {
+            min_rad: -3.0,
+            max_rad: 3.0,
+        };
+        assert!(!short.is_full_turn());
+        assert_eq!(short.wrap_or_clamp(3.2), 3.0);
+        assert_eq!(short.wrap_or_clamp(f64::INFINITY), 3.0);
+        // 3.5 is −2.78 a turn away, inside.
+        assert!((short.wrap_or_clamp(3.5) - (3.5 - TAU)).abs() < 1e-12);
+    }
 }
