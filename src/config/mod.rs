@@ -285,6 +285,12 @@ impl ArmConfig {
             .intrusion(&self.skeleton, &frames, self.ik.effector, &self.ik.tool)
     }
 
+    /// Whether `pose` keeps every point of the arm out of the keep-out
+    /// zones: the check to hand the solvers' `solve_admitting`.
+    pub fn keeps_out(&self, pose: &crate::skeleton::Pose) -> bool {
+        self.intrusion(pose).is_none()
+    }
+
     /// The chain from another effector joint to the root.
     pub fn chain_to(&self, effector: JointId) -> Result<Chain, ChainError> {
         let tool = if effector == self.ik.effector {

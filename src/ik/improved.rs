@@ -6,7 +6,7 @@ use super::polish::{polish, PolishScratch};
 use super::seed::SplitMix64;
 use super::state::ChainState;
 use super::sweep::{sweep_joint, Twist};
-use super::{check_inputs, finish, tame_target, IkError, Options, Solution, Solver};
+use super::{check_inputs, finish, pose_of, tame_target, IkError, Options, Solution, Solver};
 use crate::skeleton::Pose;
 
 /// A pass that shrinks the error by less than this fraction has stalled.
@@ -257,12 +257,26 @@ impl Solver for ImprovedCcd {
         start: &Pose,
         options: &Options,
     ) -> Result<Solution, IkError> {
+        self.solve_admitting(chain, goal, start, options, &|_| true)
+    }
+
+    fn solve_admitting(
+        &mut self,
+        chain: &Chain,
+        goal: Goal,
+        start: &Pose,
+        options: &Options,
+        admits: &dyn Fn(&Pose) -> bool,
+    ) -> Result<Solution, IkError> {
         check_inputs(chain, &goal, start, options)?;
         let st = &mut self.state;
         st.load(chain, start.angles_rad());
         let inner = tame_target(chain, st, &goal);
         let mut tally = Tally::default();
+        // A met answer counts only if it is admitted (keep-out zones).
+        let admitted = |st: &ChainState| admits(&pose_of(chain, st, start));
         let (reached, mut tmp) = attempt(chain, st, &inner, options, &mut self.scratch, &mut tally);
+        let reached = reached && admitted(st);
         let mut restarts = 0;
         if !reached && options.extensions {
             let top_pos = st.pos[chain.top];
@@ -300,6 +314,7 @@ impl Solver for ImprovedCcd {
                 st.facing = if restarts % 2 == 0 { -1.0 } else { 1.0 };
                 st.forward(chain);
                 let (ok, t) = attempt(chain, st, &inner, options, &mut self.scratch, &mut tally);
+                let ok = ok && admitted(st);
                 if !within_reach {
                     polish_whole_chain(chain, st, &inner, options, &mut self.scratch, &mut tally);
                 }

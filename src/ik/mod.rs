@@ -152,6 +152,24 @@ pub trait Solver {
         start: &Pose,
         options: &Options,
     ) -> Result<Solution, IkError>;
+
+    /// As [`Solver::solve`], taking as met only an answer that `admits`
+    /// accepts (keep-out zones: `ArmConfig::keeps_out`); a solver with
+    /// restarts goes on looking for one. If none is found, the best answer
+    /// is returned as `solve` would, and the caller must check it again:
+    /// `reached` says only that the goal is within tolerance. The plain CCD
+    /// has nothing to look again with and returns its one answer.
+    fn solve_admitting(
+        &mut self,
+        chain: &Chain,
+        goal: Goal,
+        start: &Pose,
+        options: &Options,
+        admits: &dyn Fn(&Pose) -> bool,
+    ) -> Result<Solution, IkError> {
+        let _ = admits;
+        self.solve(chain, goal, start, options)
+    }
 }
 
 /// The solvers, by name.
@@ -280,6 +298,19 @@ fn reported_error_m(goal: &Goal, effector: DVec3, pointer: DVec3) -> f64 {
     }
 }
 
+/// The whole-skeleton pose of a chain state: the chain's angles, and the
+/// start's (clamped) for every DOF off the chain.
+fn pose_of(chain: &Chain, st: &state::ChainState, start: &Pose) -> Pose {
+    let mut angles: Vec<f64> = start
+        .angles_rad()
+        .iter()
+        .zip(&chain.all_limits)
+        .map(|(&a, l)| l.clamp(a))
+        .collect();
+    st.store(chain, &mut angles);
+    Pose::from_angles(angles)
+}
+
 /// Builds the [`Solution`] from the final chain state.
 #[allow(clippy::too_many_arguments)]
 fn finish(
@@ -293,13 +324,7 @@ fn finish(
     restarts: u32,
     tmp_root: usize,
 ) -> Solution {
-    let mut angles: Vec<f64> = start
-        .angles_rad()
-        .iter()
-        .zip(&chain.all_limits)
-        .map(|(&a, l)| l.clamp(a))
-        .collect();
-    st.store(chain, &mut angles);
+    let pose = pose_of(chain, st, start);
     let error_m = reported_error_m(goal, st.effector, st.pointer);
     let at_limit = chain
         .dofs
@@ -309,7 +334,7 @@ fn finish(
         .map(|(d, _)| d.id)
         .collect();
     Solution {
-        pose: Pose::from_angles(angles),
+        pose,
         reached: error_m <= tolerance_m,
         error_m,
         aim_error_rad: goal.aim_angle_rad(st.effector, st.pointer),

@@ -32,7 +32,9 @@ use super::pose_goal::{
 };
 use super::seed::SplitMix64;
 use super::state::ChainState;
-use super::{check_inputs, finish, safe_length, tame_target, Goal, IkError, Options, Solution};
+use super::{
+    check_inputs, finish, pose_of, safe_length, tame_target, Goal, IkError, Options, Solution,
+};
 use crate::skeleton::Pose;
 
 /// What a pose solve found.
@@ -100,6 +102,22 @@ impl PoseSolver {
         options: &Options,
         tolerance_rad: f64,
     ) -> Result<PoseSolution, IkError> {
+        self.solve_admitting(chain, goal, start, options, tolerance_rad, &|_| true)
+    }
+
+    /// As [`PoseSolver::solve`], taking as met only an answer that `admits`
+    /// accepts (keep-out zones: `ArmConfig::keeps_out`): the restarts go
+    /// on looking for one. If none is found, the best answer is returned as
+    /// `solve` would, and the caller must check it again.
+    pub fn solve_admitting(
+        &mut self,
+        chain: &Chain,
+        goal: &PoseGoal,
+        start: &Pose,
+        options: &Options,
+        tolerance_rad: f64,
+        admits: &dyn Fn(&Pose) -> bool,
+    ) -> Result<PoseSolution, IkError> {
         if !(tolerance_rad.is_finite() && tolerance_rad > 0.0) {
             return Err(IkError::BadTolerance(tolerance_rad));
         }
@@ -141,11 +159,12 @@ impl PoseSolver {
             let tmp_root =
                 self.attempt(chain, &work, approach, options.max_passes, tol, &mut tally);
             let score = Score::of(chain, &self.state, &goal, tol);
-            if best.is_none_or(|(b, _)| score.better_than(&b)) {
+            let found = score.met && admits(&pose_of(chain, &self.state, start));
+            if found || best.is_none_or(|(b, _)| score.better_than(&b)) {
                 self.best.clone_from(&self.state.angles);
                 best = Some((score, tmp_root));
             }
-            if best.is_some_and(|(b, _)| b.met) || restarts >= MAX_RESTARTS {
+            if found || restarts >= MAX_RESTARTS {
                 break;
             }
             if approach == Approach::Polish && restarts == 0 {

@@ -424,15 +424,9 @@ impl Reacher<'_> {
         super::keepout::check_target(self.config, t)?;
         let t0 = Instant::now();
         let current = self.current.clone();
-        let (first, mut orientation_error_rad) = self.solve_from(goal, orientation, &current)?;
-        // An answer that enters a keep-out zone is never sent: look again.
-        let config = self.config;
-        let kept = super::keepout::outside(config, first, |seed| {
-            let (s, e) = self.solve_from(goal, orientation, seed)?;
-            orientation_error_rad = e;
-            Ok(s)
-        })?;
-        let solution = kept.map_err(super::keepout::Refused)?;
+        let (found, orientation_error_rad) = self.solve_from(goal, orientation, &current)?;
+        // An answer that enters a keep-out zone is never sent.
+        let solution = super::keepout::keep_out(self.config, found)?;
         let micros = t0.elapsed().as_secs_f64() * 1e6;
         let servos = match arm.command(&solution.pose) {
             Ok(r) => report::goals(self.config, &r),
@@ -617,23 +611,27 @@ impl Reacher<'_> {
         orientation: Option<Orientation>,
         start: &Pose,
     ) -> anyhow::Result<(Solution, Option<f64>)> {
+        let config = self.config;
+        let admits = |p: &Pose| config.keeps_out(p);
         match orientation {
             Some(orientation) => {
                 let pose_goal = PoseGoal {
                     position: goal.target(),
                     orientation,
                 };
-                let found = self.pose_solver.solve(
+                let found = self.pose_solver.solve_admitting(
                     self.chain,
                     &pose_goal,
                     start,
                     &self.options,
                     self.tolerance_rad,
+                    &admits,
                 )?;
                 Ok((found.solution, Some(found.orientation_error_rad)))
             }
             None => Ok((
-                self.solver.solve(self.chain, goal, start, &self.options)?,
+                self.solver
+                    .solve_admitting(self.chain, goal, start, &self.options, &admits)?,
                 None,
             )),
         }

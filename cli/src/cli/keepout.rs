@@ -1,20 +1,13 @@
 //! Keep-out zones at the command line: a target inside one is refused
-//! before anything is solved or sent; an answer that enters one is not
-//! taken — the solver looks again from other seeds — and a pose that would
-//! is never sent.
+//! before anything is solved or sent; the solvers take as met only answers
+//! that keep out (`solve_admitting`), and a pose that enters one is never
+//! sent.
 
 use super::exit::BadInput;
 use armctl::config::ArmConfig;
-use armctl::ik::workload::PoseSampler;
 use armctl::ik::Solution;
-use armctl::skeleton::Pose;
 use armctl::workspace::Intrusion;
 use glam::DVec3;
-
-/// Seeds tried after an answer that enters a zone.
-const SEEDS: usize = 24;
-/// Seed of the seeds (fixed: answers stay deterministic).
-const SEED: u64 = 0x0EE9_0017;
 
 /// Refuses a target inside a zone, naming it.
 pub(crate) fn check_target(config: &ArmConfig, target: DVec3) -> Result<(), BadInput> {
@@ -27,27 +20,14 @@ pub(crate) fn check_target(config: &ArmConfig, target: DVec3) -> Result<(), BadI
     }
 }
 
-/// `first` if it keeps out of every zone; else the first answer from
-/// `again` (from seeded random poses) that is reached and keeps out; else
-/// the intrusion of `first`.
-pub(crate) fn outside(
-    config: &ArmConfig,
-    first: Solution,
-    mut again: impl FnMut(&Pose) -> anyhow::Result<Solution>,
-) -> anyhow::Result<Result<Solution, Intrusion>> {
-    let Some(intrusion) = config.intrusion(&first.pose) else {
-        return Ok(Ok(first));
-    };
-    let chain = config.chain()?;
-    let mut sampler = PoseSampler::new(SEED);
-    for _ in 0..SEEDS {
-        let seed = sampler.pose(&config.skeleton, &chain);
-        let sol = again(&seed)?;
-        if sol.reached && config.intrusion(&sol.pose).is_none() {
-            return Ok(Ok(sol));
-        }
+/// The answer if it keeps out of every zone (the solvers were asked for one
+/// that does, and looked again from their restarts' seeds); else the zone
+/// it enters, and nothing may be sent.
+pub(crate) fn keep_out(config: &ArmConfig, solution: Solution) -> Result<Solution, Refused> {
+    match config.intrusion(&solution.pose) {
+        None => Ok(solution),
+        Some(intrusion) => Err(Refused(intrusion)),
     }
-    Ok(Err(intrusion))
 }
 
 /// Every answer found enters a zone: nothing is returned or sent.

@@ -110,15 +110,8 @@ impl Context<'_> {
     ) -> anyhow::Result<Solved> {
         super::keepout::check_target(self.config, target)?;
         let t0 = Instant::now();
-        let (first, orientation_error_rad) = self.solve_from(target, orientation, start)?;
-        // An answer that enters a keep-out zone is not taken: look again.
-        let mut err = orientation_error_rad;
-        let kept = super::keepout::outside(self.config, first, |seed| {
-            let (s, e) = self.solve_from(target, orientation, seed)?;
-            err = e;
-            Ok(s)
-        })?;
-        let solution = kept.map_err(super::keepout::Refused)?;
+        let (found, err) = self.solve_from(target, orientation, start)?;
+        let solution = super::keepout::keep_out(self.config, found)?;
         let micros = t0.elapsed().as_secs_f64() * 1e6;
         Ok(Solved {
             target,
@@ -142,12 +135,14 @@ impl Context<'_> {
                 position: target,
                 orientation,
             };
-            let found = self.pose_solver.solve(
+            let config = self.config;
+            let found = self.pose_solver.solve_admitting(
                 &self.chain,
                 &goal,
                 start,
                 &self.options,
                 self.tolerance_rad,
+                &|p| config.keeps_out(p),
             )?;
             return Ok((found.solution, Some(found.orientation_error_rad)));
         }
@@ -156,10 +151,13 @@ impl Context<'_> {
         } else {
             Goal::Reach(target)
         };
-        Ok((
-            self.solver.solve(&self.chain, goal, start, &self.options)?,
-            None,
-        ))
+        let config = self.config;
+        let found = self
+            .solver
+            .solve_admitting(&self.chain, goal, start, &self.options, &|p| {
+                config.keeps_out(p)
+            })?;
+        Ok((found, None))
     }
 
     fn json(&self, s: &Solved, line: Option<usize>) -> SolveOut {

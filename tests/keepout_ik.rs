@@ -1,0 +1,104 @@
+//! Keep-out zones as constraints of the solvers: `solve_admitting` takes as
+//! met only an answer the check admits, and its restarts look for one.
+//! Measured on targets whose plain answer enters a zone: how many get an
+//! answer that keeps out instead.
+
+mod common;
+
+use armctl::config::ArmConfig;
+use armctl::ik::workload::PoseSampler;
+use armctl::ik::{Goal, Options, Orientation, PoseGoal, PoseSolver, SolverKind};
+use armctl::workspace::{KeepOutBox, Workspace};
+use glam::DVec3;
+
+/// A floor at the base and one box.
+fn with_zones(mut config: ArmConfig, min: [f64; 3], max: [f64; 3]) -> ArmConfig {
+    config.workspace = Workspace {
+        floor_z_m: Some(0.0),
+        boxes: vec![KeepOutBox {
+            name: "block".into(),
+            min_m: DVec3::from_array(min),
+            max_m: DVec3::from_array(max),
+        }],
+    };
+    config
+}
+
+/// Of the targets whose plain answer is reached but enters a zone: how many
+/// there were, and how many `solve_admitting` answered outside the zones.
+fn rescued(config: &ArmConfig, n: usize, pose: bool) -> (usize, usize) {
+    let chain = config.chain().unwrap_or_else(|e| panic!("{e}"));
+    let home = config.skeleton.home_pose();
+    let options = Options::default();
+    let tol_rad = 0.1f64.to_radians();
+    let mut sampler = PoseSampler::new(41);
+    let mut point = SolverKind::Improved.build();
+    let mut poses = PoseSolver::new();
+    let admits = |p: &armctl::skeleton::Pose| config.keeps_out(p);
+    let (mut crossing, mut kept) = (0, 0);
+    for _ in 0..n {
+        let truth = sampler.pose(&config.skeleton, &chain);
+        // Only goals that some pose reaches outside the zones.
+        if !config.keeps_out(&truth) {
+            continue;
+        }
+        let tool = config.ik.effector_frame(&config.skeleton.forward(&truth));
+        let goal = PoseGoal {
+            position: tool.position_m,
+            orientation: Orientation::Full(tool.rotation),
+        };
+        let (plain, admitted) = if pose {
+            let a = poses.solve(&chain, &goal, &home, &options, tol_rad);
+            let b = poses.solve_admitting(&chain, &goal, &home, &options, tol_rad, &admits);
+            let a = a.unwrap_or_else(|e| panic!("{e}")).solution;
+            let b = b.unwrap_or_else(|e| panic!("{e}")).solution;
+            (a, b)
+        } else {
+            let g = Goal::Reach(tool.position_m);
+            let a = point.solve(&chain, g, &home, &options);
+            let b = point.solve_admitting(&chain, g, &home, &options, &admits);
+            (
+                a.unwrap_or_else(|e| panic!("{e}")),
+                b.unwrap_or_else(|e| panic!("{e}")),
+            )
+        };
+        if plain.reached && !config.keeps_out(&plain.pose) {
+            crossing += 1;
+            assert!(admitted.pose.check(&config.skeleton).is_ok());
+            kept += usize::from(admitted.reached && config.keeps_out(&admitted.pose));
+        }
+        // An answer the plain solve keeps out is the same answer.
+        if plain.reached && config.keeps_out(&plain.pose) {
+            assert_eq!(plain.pose, admitted.pose);
+        }
+    }
+    (crossing, kept)
+}
+
+#[test]
+fn point_goals_look_again_for_an_answer_outside_the_zones() {
+    let config = with_zones(common::arm(), [0.05, -0.15, 0.0], [0.2, 0.15, 0.12]);
+    let (crossing, kept) = rescued(&config, 2_000, false);
+    println!("desk arm, points: {kept} of {crossing} kept out");
+    assert!(
+        crossing >= 20,
+        "only {crossing} plain answers crossed a zone"
+    );
+    assert!(kept * 10 >= crossing * 9, "{kept} of {crossing}");
+}
+
+#[test]
+fn pose_goals_look_again_for_an_answer_outside_the_zones() {
+    let config = with_zones(
+        common::load("config/wx250s.toml"),
+        [-0.1, -0.3, 0.25],
+        [0.1, 0.3, 0.6],
+    );
+    let (crossing, kept) = rescued(&config, 2_000, true);
+    println!("WidowX, poses: {kept} of {crossing} kept out");
+    assert!(
+        crossing >= 20,
+        "only {crossing} plain answers crossed a zone"
+    );
+    assert!(kept * 10 >= crossing * 9, "{kept} of {crossing}");
+}
