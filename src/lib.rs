@@ -33,6 +33,7 @@ pub mod ik;
 pub mod import;
 pub mod link;
 pub mod render;
+pub mod ros2;
 pub mod servo;
 pub mod skeleton;
 pub mod units;
