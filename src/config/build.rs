@@ -499,6 +499,17 @@ pub(crate) fn build(raw: RawConfig, path: std::path::PathBuf) -> Result<ArmConfi
         .flat_map(|a| std::iter::once(a.servo.id).chain(a.servo.shadow.map(|s| s.id)))
         .collect();
     let workspace = workspace(&raw.workspace, &skeleton)?;
+    let ros_base_frame = match raw.ros.base_frame.as_deref() {
+        None => "base_link".to_string(),
+        Some(f) if !f.is_empty() && !f.chars().any(char::is_whitespace) => f.to_string(),
+        Some(f) => {
+            return Err(at(
+                KeyPath::default().key("ros").key("base_frame"),
+                format!("must be a frame name without spaces, got {f:?}"),
+            )
+            .into())
+        }
+    };
     let gripper = raw
         .gripper
         .as_ref()
@@ -516,6 +527,7 @@ pub(crate) fn build(raw: RawConfig, path: std::path::PathBuf) -> Result<ArmConfi
         calibration,
         gripper,
         workspace,
+        ros_base_frame,
     })
 }
 

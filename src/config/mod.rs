@@ -170,6 +170,9 @@ pub struct ArmConfig {
     pub gripper: Option<GripperConfig>,
     /// Keep-out zones (`[workspace]`).
     pub workspace: crate::workspace::Workspace,
+    /// The frame ROS 2 targets must be given in (`[ros] base_frame`,
+    /// `base_link` unless the config names another).
+    pub ros_base_frame: String,
 }
 
 impl ArmConfig {

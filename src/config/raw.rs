@@ -21,7 +21,16 @@ pub(crate) struct RawConfig {
     pub(crate) gripper: Option<RawGripper>,
     #[serde(default)]
     pub(crate) workspace: RawWorkspace,
+    #[serde(default)]
+    pub(crate) ros: RawRos,
     pub(crate) joint: Vec<RawJoint>,
+}
+
+/// `[ros]`: how the arm appears to ROS 2 (`armctl serve`).
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawRos {
+    pub(crate) base_frame: Option<String>,
 }
 
 /// `[workspace]`: keep-out zones.

@@ -21,7 +21,7 @@ pub mod table;
 mod ticks;
 
 pub use arm::{
-    Arm, ArmError, ArmOptions, ArmServo, CommandReport, Halt, HardwareFault, ServoStatus,
+    Arm, ArmError, ArmOptions, ArmServo, CommandReport, Halt, HardwareFault, Motion, ServoStatus,
     WaitOutcome, WrittenLimits, HEALTH_CHECK_PERIOD,
 };
 pub use bus::{

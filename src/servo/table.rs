@@ -54,6 +54,8 @@ pub struct ControlTable {
     pub voltage_v_per_unit: f64,
     /// Position ticks per turn of the shaft.
     pub ticks_per_turn: f64,
+    /// Revolutions per minute per unit of Present Velocity.
+    pub rpm_per_velocity_unit: f64,
     /// Hardware Error Status bits and their names.
     pub hardware_errors: &'static [(u8, &'static str)],
     /// The first firmware version that answers Fast Sync Read (0x8A), if
@@ -87,6 +89,7 @@ pub const X_SERIES: ControlTable = ControlTable {
     present_temperature: reg::PRESENT_TEMPERATURE,
     voltage_v_per_unit: 0.1,
     ticks_per_turn: 4096.0,
+    rpm_per_velocity_unit: 0.229,
     hardware_errors: &reg::HARDWARE_ERROR_BITS,
     fast_sync_read_firmware: Some(45),
 };

@@ -21,6 +21,7 @@ mod ports;
 mod render;
 mod report;
 mod scan;
+mod serve;
 mod servos;
 mod setup;
 mod signals;
@@ -205,6 +206,18 @@ enum Command {
                             stops there and holds it (`holding`, exit 0). A position outside closed…open is refused (exit 5), nothing sent."
     )]
     Grip(grip::GripArgs),
+    /// Serve the arm as a ROS 2 node over zenoh: joint_states out, targets in (rmw_zenoh's wire; no ROS install).
+    #[command(
+        after_help = "Examples:\n  armctl -c config/wx250s.toml --port /dev/ttyUSB0 serve\n  \
+                            armctl --dry-run serve --listen tcp/0.0.0.0:7448 --namespace arm1 --rate 100\n\n\
+                            Publishes joint_states (sensor_msgs/msg/JointState) and armctl/status (std_msgs/msg/String, JSON, once a second); \
+                            takes armctl/target_point (geometry_msgs/msg/PointStamped), armctl/target_pose (geometry_msgs/msg/PoseStamped) and \
+                            armctl/joint_command (sensor_msgs/msg/JointState, positions by name). Targets go through the same IK, clamping and \
+                            keep-out as `reach`; the newest wins. A bad sample (not valid CDR, NaN, another frame than the config's base frame, \
+                            stamped over 2 s ago, an unknown joint) is refused, counted and said on stderr. Ctrl-C or SIGTERM stops the arm where \
+                            it is and leaves the network (exit 0)."
+    )]
+    Serve(serve::ServeArgs),
     /// Make a config from another description of the arm (a URDF's chain).
     #[command(
         after_help = "Examples:\n  armctl import urdf robot.urdf --tip ee_gripper_link -o config/my_arm.toml\n  \
@@ -250,6 +263,7 @@ fn command_name(command: &Command) -> &'static str {
         Command::Man => "man",
         Command::Import(_) => "import",
         Command::Grip(_) => "grip",
+        Command::Serve(_) => "serve",
     }
 }
 
@@ -348,6 +362,7 @@ pub(crate) fn run() -> ExitCode {
         Command::Point(args) => drive::run_reach(&config, &target, args, true, cli.json, &mut out),
         Command::Pose(args) => drive::run_pose(&config, &target, args, cli.json, &mut out),
         Command::Grip(args) => grip::run(&config, &target, args, cli.json, &mut out),
+        Command::Serve(args) => serve::run(&config, &target, args),
         Command::Status => servos::status(&config, &target, cli.json, &mut out),
         Command::Scan(args) => {
             scan::run(&config, &target, bauds.as_ref(), args, cli.json, &mut out)

@@ -11,9 +11,11 @@ use crate::skeleton::{DofId, Limits, Pose};
 use std::time::Duration;
 
 mod grip;
+mod motion;
 mod shadows;
 mod watch;
 
+pub use motion::Motion;
 pub use watch::{Halt, HEALTH_CHECK_PERIOD};
 
 /// One servo of the arm, with what the controller needs of its DOF.

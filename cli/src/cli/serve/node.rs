@@ -1,0 +1,226 @@
+//! The zenoh side of `serve`, after rmw_zenoh's conventions: one session,
+//! a node's liveliness token and one for each publisher and subscription,
+//! data on `<domain>/<topic>/<DDS type>/<RIHS01 hash>`, every sample with
+//! its attachment (sequence number, source timestamp, publisher GID).
+
+use super::inbox::{Checker, Inbox, Topic};
+use armctl::ros2::msg::{JointState, Message, StringMsg};
+use armctl::ros2::names::{self, Attachment, EntityKind, NodeName, QOS_KEEP_LAST_10};
+use armctl::ros2::type_hash::rihs01;
+use std::sync::{Arc, Condvar, Mutex, PoisonError};
+use std::time::{SystemTime, UNIX_EPOCH};
+use zenoh::liveliness::LivelinessToken;
+use zenoh::pubsub::{Publisher, Subscriber};
+use zenoh::{Session, Wait};
+
+/// Where and as what the node appears.
+#[derive(Debug, Clone)]
+pub(crate) struct Identity {
+    /// The ROS domain.
+    pub(crate) domain: u32,
+    /// The namespace, as [`names::namespace`] gives it.
+    pub(crate) namespace: String,
+    /// The node's name.
+    pub(crate) name: String,
+}
+
+/// A publisher with what rmw_zenoh sends along.
+struct Outlet {
+    publisher: Publisher<'static>,
+    gid: [u8; 16],
+    sequence: i64,
+}
+
+impl Outlet {
+    fn put(&mut self, payload: Vec<u8>) -> zenoh::Result<()> {
+        self.sequence += 1;
+        let attachment = Attachment {
+            sequence: self.sequence,
+            source_timestamp_ns: now_ns(),
+            gid: self.gid,
+        };
+        self.publisher
+            .put(payload)
+            .attachment(attachment.to_bytes().to_vec())
+            .wait()
+    }
+}
+
+/// Nanoseconds since the Unix epoch.
+pub(crate) fn now_ns() -> i64 {
+    SystemTime::now()
+        .duration_since(UNIX_EPOCH)
+        .map_or(0, |d| i64::try_from(d.as_nanos()).unwrap_or(i64::MAX))
+}
+
+/// The open node: dropping it undeclares everything and leaves the network.
+pub(crate) struct Node {
+    session: Session,
+    joint_states: Outlet,
+    status: Outlet,
+    _subscriptions: Vec<Subscriber<()>>,
+    _tokens: Vec<LivelinessToken>,
+}
+
+/// A GID for entity `entity` of the session: its id's bytes, mixed with the
+/// entity number, so that each publisher has its own.
+fn gid(session: &Session, entity: u32) -> [u8; 16] {
+    let mut g = session.zid().to_le_bytes();
+    for (i, b) in entity.to_le_bytes().iter().enumerate() {
+        g[12 + i] ^= b;
+    }
+    g
+}
+
+impl Node {
+    /// Opens the session and declares the node, its two publishers
+    /// (`joint_states`, `armctl/status`) and its three subscriptions, whose
+    /// samples are checked by `checker` and filed in `inbox` (whose condvar
+    /// is told of each).
+    pub(crate) fn open(
+        config: zenoh::Config,
+        id: &Identity,
+        checker: Checker,
+        inbox: Arc<(Mutex<Inbox>, Condvar)>,
+    ) -> anyhow::Result<Node> {
+        let session = zenoh::open(config)
+            .wait()
+            .map_err(|e| anyhow::anyhow!("zenoh: cannot open a session: {e}"))?;
+        let zid = session.zid().to_string();
+        let node = NodeName {
+            domain: id.domain,
+            session_id: &zid,
+            node_id: 0,
+            namespace: &id.namespace,
+            name: &id.name,
+        };
+        let mut tokens = vec![declare_token(&session, node.token())?];
+        let mut entity = 10;
+        let mut outlet = |topic: &str, ros_type: &str| -> anyhow::Result<Outlet> {
+            let fq = names::fully_qualified(&id.namespace, topic)?;
+            let hash = rihs01(ros_type)?;
+            let key = names::topic_key(id.domain, &fq, ros_type, &hash);
+            let publisher = session
+                .declare_publisher(key.clone())
+                .wait()
+                .map_err(|e| anyhow::anyhow!("zenoh: cannot publish on {key}: {e}"))?;
+            tokens.push(declare_token(
+                &session,
+                node.entity_token(
+                    entity,
+                    EntityKind::Publisher,
+                    &fq,
+                    ros_type,
+                    &hash,
+                    QOS_KEEP_LAST_10,
+                ),
+            )?);
+            let g = gid(&session, entity);
+            entity += 1;
+            Ok(Outlet {
+                publisher,
+                gid: g,
+                sequence: 0,
+            })
+        };
+        let joint_states = outlet("joint_states", JointState::TYPE)?;
+        let status = outlet("armctl/status", StringMsg::TYPE)?;
+        let mut subscriptions = Vec::new();
+        for topic in [Topic::Point, Topic::Pose, Topic::Joints] {
+            let fq = names::fully_qualified(&id.namespace, topic.name())?;
+            let hash = rihs01(topic.ros_type())?;
+            let key = names::topic_key(id.domain, &fq, topic.ros_type(), &hash);
+            let (checker, inbox) = (checker.clone(), Arc::clone(&inbox));
+            let sub = session
+                .declare_subscriber(key.clone())
+                .callback(move |sample| {
+                    let payload = sample.payload().to_bytes();
+                    let outcome = checker.check(topic, &payload, SystemTime::now());
+                    // When the sender published it, if its attachment says.
+                    let sent_ns = sample
+                        .attachment()
+                        .and_then(|a| Attachment::from_bytes(&a.to_bytes()).ok())
+                        .map(|a| a.source_timestamp_ns);
+                    let (lock, wake) = &*inbox;
+                    lock.lock()
+                        .unwrap_or_else(PoisonError::into_inner)
+                        .file(topic, outcome, sent_ns);
+                    wake.notify_one();
+                })
+                .wait()
+                .map_err(|e| anyhow::anyhow!("zenoh: cannot subscribe to {key}: {e}"))?;
+            subscriptions.push(sub);
+            tokens.push(declare_token(
+                &session,
+                node.entity_token(
+                    entity,
+                    EntityKind::Subscription,
+                    &fq,
+                    topic.ros_type(),
+                    &hash,
+                    QOS_KEEP_LAST_10,
+                ),
+            )?);
+            entity += 1;
+        }
+        Ok(Node {
+            session,
+            joint_states,
+            status,
+            _subscriptions: subscriptions,
+            _tokens: tokens,
+        })
+    }
+
+    /// Publishes a joint state.
+    pub(crate) fn publish_joint_state(&mut self, js: &JointState) -> anyhow::Result<()> {
+        self.joint_states
+            .put(js.to_cdr())
+            .map_err(|e| anyhow::anyhow!("zenoh: cannot publish joint_states: {e}"))
+    }
+
+    /// Publishes the status text.
+    pub(crate) fn publish_status(&mut self, text: String) -> anyhow::Result<()> {
+        self.status
+            .put(StringMsg { data: text }.to_cdr())
+            .map_err(|e| anyhow::anyhow!("zenoh: cannot publish armctl/status: {e}"))
+    }
+
+    /// How many zenoh peers and routers the session is connected to.
+    pub(crate) fn connections(&self) -> usize {
+        let info = self.session.info();
+        info.peers_zid().wait().count() + info.routers_zid().wait().count()
+    }
+
+    /// The session's id, as the tokens carry it.
+    pub(crate) fn session_id(&self) -> String {
+        self.session.zid().to_string()
+    }
+
+    /// Undeclares everything and closes the session.
+    pub(crate) fn close(self) -> anyhow::Result<()> {
+        let Node {
+            session,
+            joint_states,
+            status,
+            _subscriptions,
+            _tokens,
+        } = self;
+        drop(_tokens);
+        drop(_subscriptions);
+        drop(joint_states);
+        drop(status);
+        session
+            .close()
+            .wait()
+            .map_err(|e| anyhow::anyhow!("zenoh: closing the session: {e}"))
+    }
+}
+
+fn declare_token(session: &Session, key: String) -> anyhow::Result<LivelinessToken> {
+    session
+        .liveliness()
+        .declare_token(key.clone())
+        .wait()
+        .map_err(|e| anyhow::anyhow!("zenoh: cannot declare the token {key}: {e}"))
+}

@@ -1,0 +1,411 @@
+//! `armctl serve` against a zenoh peer that is not armctl: this test opens
+//! its own zenoh session (the zenoh crate, configured as an rmw_zenoh node
+//! would be) and speaks to the node with its own CDR code and the key
+//! expressions and type hashes rmw_zenoh and ROS 2 publish, written out
+//! here. It decodes joint_states, sends a PointStamped and sees the arm
+//! reach it (FK of the published positions within 1 mm), finds the
+//! liveliness tokens, has bad samples refused and counted, and sees the
+//! node leave the network on SIGTERM.
+
+mod common;
+
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
+use zenoh::{Config, Wait};
+
+const JOINT_STATES: &str = "0/joint_states/sensor_msgs::msg::dds_::JointState_/RIHS01_a13ee3a330e346c9d87b5aa18d24e11690752bd33a0350f11c5882bc9179260e";
+const TARGET_POINT: &str = "0/armctl/target_point/geometry_msgs::msg::dds_::PointStamped_/RIHS01_4c0296af86e01e562e9e0405d138a01537247580076c58ea38d7923ac1045897";
+const JOINT_COMMAND: &str = "0/armctl/joint_command/sensor_msgs::msg::dds_::JointState_/RIHS01_a13ee3a330e346c9d87b5aa18d24e11690752bd33a0350f11c5882bc9179260e";
+const STATUS: &str = "0/armctl/status/std_msgs::msg::dds_::String_/RIHS01_df668c740482bbd48fb39d76a70dfd4bd59db1288021743503259e948f6b1a18";
+
+/// Little-endian CDR, written here (not armctl's).
+#[derive(Default)]
+struct Out(Vec<u8>);
+
+impl Out {
+    fn new() -> Out {
+        Out(vec![0, 1, 0, 0])
+    }
+    fn pad(&mut self, n: usize) {
+        while (self.0.len() - 4) % n != 0 {
+            self.0.push(0);
+        }
+    }
+    fn u32(&mut self, v: u32) {
+        self.pad(4);
+        self.0.extend_from_slice(&v.to_le_bytes());
+    }
+    fn f64(&mut self, v: f64) {
+        self.pad(8);
+        self.0.extend_from_slice(&v.to_le_bytes());
+    }
+    fn string(&mut self, s: &str) {
+        self.u32(s.len() as u32 + 1);
+        self.0.extend_from_slice(s.as_bytes());
+        self.0.push(0);
+    }
+    fn header(&mut self, sec: u32, nanosec: u32, frame: &str) {
+        self.u32(sec);
+        self.u32(nanosec);
+        self.string(frame);
+    }
+}
+
+struct In<'a>(&'a [u8], usize);
+
+impl In<'_> {
+    fn pad(&mut self, n: usize) {
+        while (self.1 - 4) % n != 0 {
+            self.1 += 1;
+        }
+    }
+    fn u32(&mut self) -> u32 {
+        self.pad(4);
+        let v = u32::from_le_bytes(self.0[self.1..self.1 + 4].try_into().unwrap_or([0; 4]));
+        self.1 += 4;
+        v
+    }
+    fn f64(&mut self) -> f64 {
+        self.pad(8);
+        let v = f64::from_le_bytes(self.0[self.1..self.1 + 8].try_into().unwrap_or([0; 8]));
+        self.1 += 8;
+        v
+    }
+    fn string(&mut self) -> String {
+        let n = self.u32() as usize;
+        let s = String::from_utf8_lossy(&self.0[self.1..self.1 + n - 1]).into_owned();
+        self.1 += n;
+        s
+    }
+}
+
+/// The fields of a JointState this test needs.
+struct Joints {
+    frame: String,
+    name: Vec<String>,
+    position: Vec<f64>,
+    velocity: Vec<f64>,
+}
+
+fn decode_joints(b: &[u8]) -> Joints {
+    assert_eq!(&b[..2], &[0, 1], "little-endian CDR");
+    let mut r = In(b, 4);
+    let (_sec, _nsec) = (r.u32(), r.u32());
+    let frame = r.string();
+    let n = r.u32();
+    let name = (0..n).map(|_| r.string()).collect();
+    let n = r.u32();
+    let position = (0..n).map(|_| r.f64()).collect();
+    let n = r.u32();
+    let velocity = (0..n).map(|_| r.f64()).collect();
+    Joints {
+        frame,
+        name,
+        position,
+        velocity,
+    }
+}
+
+fn now() -> (u32, u32) {
+    let d = SystemTime::now()
+        .duration_since(UNIX_EPOCH)
+        .unwrap_or_default();
+    (d.as_secs() as u32, d.subsec_nanos())
+}
+
+fn point_stamped(frame: &str, stamp: (u32, u32), p: [f64; 3]) -> Vec<u8> {
+    let mut o = Out::new();
+    o.header(stamp.0, stamp.1, frame);
+    for v in p {
+        o.f64(v);
+    }
+    o.0
+}
+
+/// The attachment rmw_zenoh sends: sequence, timestamp, GID length, GID.
+fn attachment(seq: i64) -> Vec<u8> {
+    let mut a = seq.to_le_bytes().to_vec();
+    a.extend_from_slice(&0i64.to_le_bytes());
+    a.push(16);
+    a.extend_from_slice(&[0x5A; 16]);
+    a
+}
+
+fn free_port() -> u16 {
+    std::net::TcpListener::bind("127.0.0.1:0")
+        .and_then(|l| l.local_addr())
+        .map(|a| a.port())
+        .unwrap_or_else(|e| panic!("{e}"))
+}
+
+fn peer(port: u16) -> zenoh::Session {
+    let mut c = Config::default();
+    for (k, v) in [
+        ("mode", r#""peer""#.to_string()),
+        ("connect/endpoints", format!(r#"["tcp/127.0.0.1:{port}"]"#)),
+        ("listen/endpoints", "[]".to_string()),
+        ("scouting/multicast/enabled", "false".to_string()),
+    ] {
+        c.insert_json5(k, &v).unwrap_or_else(|e| panic!("{k}: {e}"));
+    }
+    zenoh::open(c).wait().unwrap_or_else(|e| panic!("{e}"))
+}
+
+struct Served(Child);
+
+impl Drop for Served {
+    fn drop(&mut self) {
+        let _ = self.0.kill();
+        let _ = self.0.wait();
+    }
+}
+
+fn serve(port: u16, config: &str) -> Served {
+    let child = Command::new(env!("CARGO_BIN_EXE_armctl"))
+        .args(["-c", config, "--dry-run", "serve", "--rate", "50"])
+        .args(["--listen", &format!("tcp/127.0.0.1:{port}")])
+        .current_dir(common::repo())
+        .stdin(Stdio::null())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap_or_else(|e| panic!("cannot run armctl: {e}"));
+    Served(child)
+}
+
+#[test]
+fn a_zenoh_peer_sees_the_arm_moves_it_and_sees_it_leave() {
+    let config = common::arm();
+    let port = free_port();
+    let mut served = serve(port, "config/arm.toml");
+    let session = peer(port);
+    let states = session
+        .declare_subscriber(JOINT_STATES)
+        .wait()
+        .unwrap_or_else(|e| panic!("{e}"));
+    let status = session
+        .declare_subscriber(STATUS)
+        .wait()
+        .unwrap_or_else(|e| panic!("{e}"));
+
+    // joint_states: every servo-driven DOF by name, in the base frame,
+    // with rmw_zenoh's 33-byte attachment counting up.
+    let sample = states
+        .recv_timeout(Duration::from_secs(30))
+        .ok()
+        .flatten()
+        .unwrap_or_else(|| panic!("no joint_states within 30 s"));
+    let js = decode_joints(&sample.payload().to_bytes());
+    let dofs: Vec<String> = config
+        .arm_servos()
+        .iter()
+        .map(|s| s.dof_name.clone())
+        .collect();
+    assert_eq!(js.name, dofs);
+    assert_eq!(js.frame, "base_link");
+    assert_eq!(js.position.len(), dofs.len());
+    assert_eq!(js.velocity.len(), dofs.len());
+    let att = sample
+        .attachment()
+        .map(|a| a.to_bytes().to_vec())
+        .unwrap_or_default();
+    assert_eq!(att.len(), 33);
+    assert_eq!(att[16], 16);
+    let seq = i64::from_le_bytes(att[..8].try_into().unwrap_or([0; 8]));
+    assert!(seq >= 1);
+
+    // The liveliness tokens: the node, its publisher, its subscriptions.
+    let mut tokens = Vec::new();
+    let deadline = Instant::now() + Duration::from_secs(10);
+    while Instant::now() < deadline && tokens.len() < 6 {
+        tokens.clear();
+        let replies = session
+            .liveliness()
+            .get("@ros2_lv/0/**")
+            .wait()
+            .unwrap_or_else(|e| panic!("{e}"));
+        while let Ok(Some(r)) = replies.recv_timeout(Duration::from_secs(2)) {
+            if let Ok(s) = r.result() {
+                tokens.push(s.key_expr().to_string());
+            }
+        }
+    }
+    let has = |part: &str| tokens.iter().any(|t| t.contains(part));
+    assert!(has("/0/0/NN/%/%/armctl"), "{tokens:#?}");
+    assert!(
+        has("/MP/%/%/armctl/%joint_states/sensor_msgs::msg::dds_::JointState_/RIHS01_a13ee3a330e346c9d87b5aa18d24e11690752bd33a0350f11c5882bc9179260e/"),
+        "{tokens:#?}"
+    );
+    assert!(
+        has("/MS/%/%/armctl/%armctl%target_point/geometry_msgs::msg::dds_::PointStamped_/RIHS01_4c0296af86e01e562e9e0405d138a01537247580076c58ea38d7923ac1045897/"),
+        "{tokens:#?}"
+    );
+    let node_token = tokens
+        .iter()
+        .find(|t| t.contains("/NN/"))
+        .cloned()
+        .unwrap_or_default();
+
+    // A target the arm can reach (FK of an in-limit pose), sent as a ROS 2
+    // node would: the arm goes there.
+    let chain = config.chain().unwrap_or_else(|e| panic!("{e}"));
+    let mut want = config.skeleton.home_pose();
+    for (i, id) in chain.movable_dofs().into_iter().enumerate() {
+        let d = &config.skeleton.dofs()[id.0];
+        want.set(
+            id,
+            d.limits.min_rad + (0.35 + 0.05 * i as f64) * d.limits.span_rad(),
+        );
+    }
+    let target = config.ik.effector_m(&config.skeleton.forward(&want));
+    session
+        .put(
+            TARGET_POINT,
+            point_stamped("base_link", now(), target.to_array()),
+        )
+        .attachment(attachment(1))
+        .wait()
+        .unwrap_or_else(|e| panic!("{e}"));
+    let deadline = Instant::now() + Duration::from_secs(30);
+    let mut closest = f64::INFINITY;
+    while Instant::now() < deadline && closest > 1e-3 {
+        let Ok(Some(s)) = states.recv_timeout(Duration::from_secs(1)) else {
+            continue;
+        };
+        let js = decode_joints(&s.payload().to_bytes());
+        let mut pose = config.skeleton.home_pose();
+        for (name, a) in js.name.iter().zip(&js.position) {
+            let i = config.skeleton.dofs().iter().position(|d| &d.name == name);
+            if let Some(i) = i {
+                pose.set(armctl::skeleton::DofId(i), *a);
+            }
+        }
+        let e = config.ik.effector_m(&config.skeleton.forward(&pose));
+        closest = closest.min((e - target).length());
+    }
+    assert!(
+        closest <= 1e-3,
+        "the arm came no closer than {} mm",
+        closest * 1e3
+    );
+
+    // Let it settle, and note where it stands.
+    let latest = |states: &zenoh::pubsub::Subscriber<
+        zenoh::handlers::FifoChannelHandler<zenoh::sample::Sample>,
+    >|
+     -> Joints {
+        let mut last = None;
+        let deadline = Instant::now() + Duration::from_secs(2);
+        while Instant::now() < deadline {
+            match states.recv_timeout(Duration::from_millis(100)) {
+                Ok(Some(s)) => last = Some(decode_joints(&s.payload().to_bytes())),
+                _ if last.is_some() => break,
+                _ => {}
+            }
+        }
+        last.unwrap_or_else(|| panic!("no joint_states"))
+    };
+    let deadline = Instant::now() + Duration::from_secs(20);
+    let settled = loop {
+        let js = latest(&states);
+        if js.velocity.iter().all(|v| v.abs() < 1e-6) {
+            break js.position;
+        }
+        assert!(Instant::now() < deadline, "the arm never came to rest");
+    };
+
+    // Bad samples: refused, counted by reason; the node goes on.
+    let bad: Vec<(&str, Vec<u8>)> = vec![
+        (TARGET_POINT, vec![0, 1, 0, 0, 9]),
+        (
+            TARGET_POINT,
+            point_stamped("base_link", now(), [f64::NAN, 0.0, 0.2]),
+        ),
+        (TARGET_POINT, point_stamped("world", now(), [0.2, 0.0, 0.2])),
+        (
+            TARGET_POINT,
+            point_stamped("base_link", (now().0 - 600, 0), [0.2, 0.0, 0.2]),
+        ),
+        (JOINT_COMMAND, {
+            let mut o = Out::new();
+            o.header(0, 0, "");
+            o.u32(1);
+            o.string("no_such_joint");
+            o.u32(1);
+            o.f64(0.1);
+            o.u32(0);
+            o.u32(0);
+            o.0
+        }),
+    ];
+    for (i, (key, payload)) in bad.into_iter().enumerate() {
+        session
+            .put(key, payload)
+            .attachment(attachment(2 + i as i64))
+            .wait()
+            .unwrap_or_else(|e| panic!("{e}"));
+    }
+    let deadline = Instant::now() + Duration::from_secs(15);
+    let mut last = serde_json::Value::Null;
+    while Instant::now() < deadline {
+        let Ok(Some(s)) = status.recv_timeout(Duration::from_secs(2)) else {
+            continue;
+        };
+        let b = s.payload().to_bytes();
+        let text = In(&b, 4).string();
+        last = serde_json::from_str(&text).unwrap_or_else(|e| panic!("{e}: {text}"));
+        if last["rejected"].as_u64() >= Some(5) {
+            break;
+        }
+    }
+    for reason in ["cdr", "not_finite", "wrong_frame", "stale", "unknown_joint"] {
+        assert_eq!(
+            last["rejected_by_reason"][reason].as_u64(),
+            Some(1),
+            "{reason}: {last}"
+        );
+    }
+    // Nothing of them reached a servo: one target sent, the arm where it was.
+    assert_eq!(last["targets_sent"].as_u64(), Some(1), "{last}");
+    let after = latest(&states).position;
+    for (a, b) in settled.iter().zip(&after) {
+        assert!(
+            (a - b).abs() < 1e-9,
+            "the arm moved: {settled:?} -> {after:?}"
+        );
+    }
+
+    // SIGTERM: the node's token goes, the process ends 0.
+    let gone = session
+        .liveliness()
+        .declare_subscriber(node_token.as_str())
+        .wait()
+        .unwrap_or_else(|e| panic!("{e}"));
+    let pid = served.0.id() as libc::pid_t;
+    // SAFETY: kill(2) on our own child's pid.
+    unsafe {
+        libc::kill(pid, libc::SIGTERM);
+    }
+    let left = gone
+        .recv_timeout(Duration::from_secs(15))
+        .ok()
+        .flatten()
+        .map(|s| s.kind());
+    assert_eq!(left, Some(zenoh::sample::SampleKind::Delete));
+    let deadline = Instant::now() + Duration::from_secs(15);
+    let status = loop {
+        if let Ok(Some(st)) = served.0.try_wait() {
+            break st;
+        }
+        assert!(Instant::now() < deadline, "serve did not end after SIGTERM");
+        std::thread::sleep(Duration::from_millis(50));
+    };
+    assert_eq!(status.code(), Some(0));
+    let mut err = String::new();
+    if let Some(mut e) = served.0.stderr.take() {
+        use std::io::Read;
+        let _ = e.read_to_string(&mut err);
+    }
+    assert!(err.contains("stopped by SIGTERM"), "{err}");
+    assert!(err.contains("rejected armctl/target_point"), "{err}");
+}
