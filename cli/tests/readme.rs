@@ -1,8 +1,8 @@
 //! Every `armctl` command in README.md runs, in a scratch copy of the
 //! repository's configs. Commands shown with `--port /dev/ttyUSB0` run on
 //! the simulated bus (`--dry-run`) instead (and `--port /dev/ttyDXL`, the
-//! Interbotix arms' port). The `cargo` commands are run by
-//! `.ci/run`.
+//! Interbotix arms' port); `serve` commands are started, seen serving and
+//! stopped with SIGTERM. The `cargo` commands are run by `.ci/run`.
 
 use std::path::Path;
 use std::process::{Command, Stdio};
@@ -61,6 +61,10 @@ fn every_readme_command_runs() {
         let line = cmd
             .replace("--port /dev/ttyUSB0", "--dry-run")
             .replace("--port /dev/ttyDXL", "--dry-run");
+        if line.contains(" serve") {
+            serves_until_stopped(&line, &path, dir.path());
+            continue;
+        }
         let out = Command::new("sh")
             .args(["-c", &line])
             .env("PATH", &path)
@@ -82,4 +86,48 @@ fn every_readme_command_runs() {
     // The calibration steps left their file beside the config.
     assert!(dir.path().join("config/arm.calibration.toml").exists());
     assert!(dir.path().join("figure7.svg").exists() && dir.path().join("arm.urdf").exists());
+}
+
+/// `serve` runs until it is stopped: it must come up (say it is serving)
+/// and leave on SIGTERM with exit 0, as the README says.
+fn serves_until_stopped(line: &str, path: &str, dir: &Path) {
+    use std::io::{BufRead, BufReader};
+    // `exec`, so that the signal reaches armctl and not the shell.
+    let mut child = Command::new("sh")
+        .args(["-c", &format!("exec {line}")])
+        .env("PATH", path)
+        .current_dir(dir)
+        .stdin(Stdio::null())
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap_or_else(|e| panic!("{line}: {e}"));
+    let stderr = child
+        .stderr
+        .take()
+        .unwrap_or_else(|| panic!("{line}: no stderr"));
+    let (tx, rx) = std::sync::mpsc::channel();
+    std::thread::spawn(move || {
+        for text in BufReader::new(stderr).lines().map_while(Result::ok) {
+            let _ = tx.send(text);
+        }
+    });
+    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(20);
+    let mut seen = Vec::new();
+    let serving = loop {
+        let left = deadline.saturating_duration_since(std::time::Instant::now());
+        match rx.recv_timeout(left) {
+            Ok(text) if text.contains(" serving") => break true,
+            Ok(text) => seen.push(text),
+            Err(_) => break false,
+        }
+    };
+    let pid = child.id() as libc::pid_t;
+    // SAFETY: kill(2) on our own child's pid.
+    unsafe {
+        libc::kill(pid, libc::SIGTERM);
+    }
+    let status = child.wait().unwrap_or_else(|e| panic!("{line}: {e}"));
+    assert!(serving, "`{line}` never said it was serving: {seen:?}");
+    assert_eq!(status.code(), Some(0), "`{line}` after SIGTERM: {seen:?}");
 }

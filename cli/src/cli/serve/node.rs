@@ -11,6 +11,7 @@ use std::sync::{Arc, Condvar, Mutex, PoisonError};
 use std::time::{SystemTime, UNIX_EPOCH};
 use zenoh::liveliness::LivelinessToken;
 use zenoh::pubsub::{Publisher, Subscriber};
+use zenoh::qos::CongestionControl;
 use zenoh::{Session, Wait};
 
 /// Where and as what the node appears.
@@ -100,8 +101,11 @@ impl Node {
             let fq = names::fully_qualified(&id.namespace, topic)?;
             let hash = rihs01(ros_type)?;
             let key = names::topic_key(id.domain, &fq, ros_type, &hash);
+            // A slow or stalled subscriber must never hold up the control
+            // loop: samples it cannot take are dropped, not waited for.
             let publisher = session
                 .declare_publisher(key.clone())
+                .congestion_control(CongestionControl::Drop)
                 .wait()
                 .map_err(|e| anyhow::anyhow!("zenoh: cannot publish on {key}: {e}"))?;
             tokens.push(declare_token(
