@@ -5,7 +5,9 @@
 //! here. It decodes joint_states, sends a PointStamped and sees the arm
 //! reach it (FK of the published positions within 1 mm), finds the
 //! liveliness tokens, has bad samples refused and counted, and sees the
-//! node leave the network on SIGTERM.
+//! node leave the network on SIGTERM. A second node, under a namespace and
+//! a domain from `ROS_DOMAIN_ID` with its session from `--zenoh-config`,
+//! takes a full pose and joint commands.
 
 mod common;
 
@@ -16,6 +18,7 @@ use zenoh::{Config, Wait};
 const JOINT_STATES: &str = "0/joint_states/sensor_msgs::msg::dds_::JointState_/RIHS01_a13ee3a330e346c9d87b5aa18d24e11690752bd33a0350f11c5882bc9179260e";
 const TARGET_POINT: &str = "0/armctl/target_point/geometry_msgs::msg::dds_::PointStamped_/RIHS01_4c0296af86e01e562e9e0405d138a01537247580076c58ea38d7923ac1045897";
 const JOINT_COMMAND: &str = "0/armctl/joint_command/sensor_msgs::msg::dds_::JointState_/RIHS01_a13ee3a330e346c9d87b5aa18d24e11690752bd33a0350f11c5882bc9179260e";
+const TARGET_POSE: &str = "0/armctl/target_pose/geometry_msgs::msg::dds_::PoseStamped_/RIHS01_10f3786d7d40fd2b54367835614bff85d4ad3b5dab62bf8bca0cc232d73b4cd8";
 const STATUS: &str = "0/armctl/status/std_msgs::msg::dds_::String_/RIHS01_df668c740482bbd48fb39d76a70dfd4bd59db1288021743503259e948f6b1a18";
 
 /// Little-endian CDR, written here (not armctl's).
@@ -161,9 +164,15 @@ impl Drop for Served {
 }
 
 fn serve(port: u16, config: &str) -> Served {
+    serve_with(config, &["--listen", &format!("tcp/127.0.0.1:{port}")], &[])
+}
+
+fn serve_with(config: &str, extra: &[&str], env: &[(&str, &str)]) -> Served {
     let child = Command::new(env!("CARGO_BIN_EXE_armctl"))
         .args(["-c", config, "--dry-run", "serve", "--rate", "50"])
-        .args(["--listen", &format!("tcp/127.0.0.1:{port}")])
+        .args(extra)
+        .env_remove("ROS_DOMAIN_ID")
+        .envs(env.iter().copied())
         .current_dir(common::repo())
         .stdin(Stdio::null())
         .stdout(Stdio::piped())
@@ -273,13 +282,7 @@ fn a_zenoh_peer_sees_the_arm_moves_it_and_sees_it_leave() {
             continue;
         };
         let js = decode_joints(&s.payload().to_bytes());
-        let mut pose = config.skeleton.home_pose();
-        for (name, a) in js.name.iter().zip(&js.position) {
-            let i = config.skeleton.dofs().iter().position(|d| &d.name == name);
-            if let Some(i) = i {
-                pose.set(armctl::skeleton::DofId(i), *a);
-            }
-        }
+        let pose = pose_of(&config, &js);
         let e = config.ik.effector_m(&config.skeleton.forward(&pose));
         closest = closest.min((e - target).length());
     }
@@ -290,20 +293,8 @@ fn a_zenoh_peer_sees_the_arm_moves_it_and_sees_it_leave() {
     );
 
     // Let it settle, and note where it stands.
-    let latest = |states: &zenoh::pubsub::Subscriber<
-        zenoh::handlers::FifoChannelHandler<zenoh::sample::Sample>,
-    >|
-     -> Joints {
-        let mut last = None;
-        let deadline = Instant::now() + Duration::from_secs(2);
-        while Instant::now() < deadline {
-            match states.recv_timeout(Duration::from_millis(100)) {
-                Ok(Some(s)) => last = Some(decode_joints(&s.payload().to_bytes())),
-                _ if last.is_some() => break,
-                _ => {}
-            }
-        }
-        last.unwrap_or_else(|| panic!("no joint_states"))
+    let latest = |states: &_| {
+        newest(states, Duration::from_secs(2)).unwrap_or_else(|| panic!("no joint_states"))
     };
     let deadline = Instant::now() + Duration::from_secs(20);
     let settled = loop {
@@ -408,4 +399,232 @@ fn a_zenoh_peer_sees_the_arm_moves_it_and_sees_it_leave() {
     }
     assert!(err.contains("stopped by SIGTERM"), "{err}");
     assert!(err.contains("rejected armctl/target_point"), "{err}");
+}
+
+/// The joint_states of `states` for the next `wait`, the newest one.
+fn newest(
+    states: &zenoh::pubsub::Subscriber<zenoh::handlers::FifoChannelHandler<zenoh::sample::Sample>>,
+    wait: Duration,
+) -> Option<Joints> {
+    let mut last = None;
+    let deadline = Instant::now() + wait;
+    while Instant::now() < deadline {
+        match states.recv_timeout(Duration::from_millis(100)) {
+            Ok(Some(s)) => last = Some(decode_joints(&s.payload().to_bytes())),
+            _ if last.is_some() => break,
+            _ => {}
+        }
+    }
+    last
+}
+
+/// The pose `js` names, on the config's home pose.
+fn pose_of(config: &armctl::config::ArmConfig, js: &Joints) -> armctl::skeleton::Pose {
+    let mut pose = config.skeleton.home_pose();
+    for (name, a) in js.name.iter().zip(&js.position) {
+        if let Some(i) = config.skeleton.dofs().iter().position(|d| &d.name == name) {
+            pose.set(armctl::skeleton::DofId(i), *a);
+        }
+    }
+    pose
+}
+
+/// The node under a namespace, its domain from `ROS_DOMAIN_ID`, its zenoh
+/// session from `--zenoh-config`: a PoseStamped turns the WidowX's hand to
+/// the asked orientation, a joint_command moves the named joints and no
+/// other, and one outside a joint's limits is refused.
+#[test]
+fn a_namespaced_node_takes_poses_and_joint_commands() {
+    const DOMAIN: &str = "7";
+    let config = common::load("config/wx250s.toml");
+    let port = free_port();
+    let dir = tempfile::tempdir().unwrap_or_else(|e| panic!("{e}"));
+    let zconf = dir.path().join("zenoh.json5");
+    std::fs::write(
+        &zconf,
+        format!(
+            "{{ mode: \"peer\", listen: {{ endpoints: [\"tcp/127.0.0.1:{port}\"] }},\n  \
+             connect: {{ endpoints: [] }}, scouting: {{ multicast: {{ enabled: false }} }} }}\n"
+        ),
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    let zconf = zconf.display().to_string();
+    let _served = serve_with(
+        "config/wx250s.toml",
+        &["--namespace", "/arm1", "--zenoh-config", &zconf],
+        &[("ROS_DOMAIN_ID", DOMAIN)],
+    );
+    let session = peer(port);
+    let key = |k: &str| format!("{DOMAIN}/arm1/{}", k.split_once('/').map_or(k, |(_, t)| t));
+    let states = session
+        .declare_subscriber(key(JOINT_STATES))
+        .wait()
+        .unwrap_or_else(|e| panic!("{e}"));
+    let status = session
+        .declare_subscriber(key(STATUS))
+        .wait()
+        .unwrap_or_else(|e| panic!("{e}"));
+    let first = newest(&states, Duration::from_secs(30))
+        .unwrap_or_else(|| panic!("no joint_states on {}", key(JOINT_STATES)));
+
+    // The node's token carries the domain and the namespace.
+    let replies = session
+        .liveliness()
+        .get(format!("@ros2_lv/{DOMAIN}/**"))
+        .wait()
+        .unwrap_or_else(|e| panic!("{e}"));
+    let mut tokens = Vec::new();
+    while let Ok(Some(r)) = replies.recv_timeout(Duration::from_secs(2)) {
+        if let Ok(s) = r.result() {
+            tokens.push(s.key_expr().to_string());
+        }
+    }
+    assert!(
+        tokens.iter().any(|t| t.contains("/NN/%/%arm1/armctl")),
+        "{tokens:#?}"
+    );
+
+    // A full pose the arm can take: FK of an in-limit pose.
+    let chain = config.chain().unwrap_or_else(|e| panic!("{e}"));
+    let mut want = config.skeleton.home_pose();
+    for (i, id) in chain.movable_dofs().into_iter().enumerate() {
+        let d = &config.skeleton.dofs()[id.0];
+        want.set(
+            id,
+            d.limits.min_rad + (0.6 - 0.04 * i as f64) * d.limits.span_rad(),
+        );
+    }
+    let goal = config.ik.effector_frame(&config.skeleton.forward(&want));
+    // Far from where the arm starts, so that arriving means it moved.
+    let start = config
+        .ik
+        .effector_frame(&config.skeleton.forward(&pose_of(&config, &first)));
+    assert!(
+        (start.position_m - goal.position_m).length() > 0.02
+            && start.rotation.angle_between(goal.rotation) > 10f64.to_radians()
+    );
+    let mut o = Out::new();
+    let (sec, nsec) = now();
+    o.header(sec, nsec, "base_link");
+    let q = goal.rotation;
+    for v in goal
+        .position_m
+        .to_array()
+        .into_iter()
+        .chain([q.x, q.y, q.z, q.w])
+    {
+        o.f64(v);
+    }
+    session
+        .put(key(TARGET_POSE), o.0)
+        .attachment(attachment(1))
+        .wait()
+        .unwrap_or_else(|e| panic!("{e}"));
+    let deadline = Instant::now() + Duration::from_secs(30);
+    let (mut off_m, mut off_rad) = (f64::INFINITY, f64::INFINITY);
+    while Instant::now() < deadline && (off_m > 1e-3 || off_rad > 0.5f64.to_radians()) {
+        let Some(js) = newest(&states, Duration::from_millis(200)) else {
+            continue;
+        };
+        let at = config
+            .ik
+            .effector_frame(&config.skeleton.forward(&pose_of(&config, &js)));
+        off_m = (at.position_m - goal.position_m).length();
+        off_rad = at.rotation.angle_between(goal.rotation);
+    }
+    assert!(
+        off_m <= 1e-3 && off_rad <= 0.5f64.to_radians(),
+        "the hand came to {:.3} mm and {:.3}° from the pose",
+        off_m * 1e3,
+        off_rad.to_degrees()
+    );
+    // A joint command by name: the named joints go there, the others stay.
+    let deadline = Instant::now() + Duration::from_secs(20);
+    let rest = loop {
+        let js =
+            newest(&states, Duration::from_secs(2)).unwrap_or_else(|| panic!("no joint_states"));
+        if js.velocity.iter().all(|v| v.abs() < 1e-6) {
+            break js;
+        }
+        assert!(Instant::now() < deadline, "the arm never came to rest");
+    };
+    let names = [rest.name[0].clone(), rest.name[2].clone()];
+    let angles = [0.3, -0.4];
+    let command = |names: &[String], angles: &[f64]| {
+        let mut o = Out::new();
+        let (sec, nsec) = now();
+        o.header(sec, nsec, "");
+        o.u32(names.len() as u32);
+        for n in names {
+            o.string(n);
+        }
+        o.u32(angles.len() as u32);
+        for a in angles {
+            o.f64(*a);
+        }
+        o.u32(0);
+        o.u32(0);
+        o.0
+    };
+    session
+        .put(key(JOINT_COMMAND), command(&names, &angles))
+        .attachment(attachment(2))
+        .wait()
+        .unwrap_or_else(|e| panic!("{e}"));
+    let tick_rad = std::f64::consts::TAU / 4096.0;
+    let deadline = Instant::now() + Duration::from_secs(30);
+    let moved = loop {
+        let js = newest(&states, Duration::from_millis(300))
+            .unwrap_or_else(|| panic!("no joint_states"));
+        let there = names.iter().zip(angles).all(|(n, a)| {
+            let i = js.name.iter().position(|m| m == n).unwrap_or(usize::MAX);
+            js.position
+                .get(i)
+                .is_some_and(|p| (p - a).abs() <= tick_rad)
+        });
+        if there && js.velocity.iter().all(|v| v.abs() < 1e-6) {
+            break js;
+        }
+        assert!(
+            Instant::now() < deadline,
+            "the joints never arrived: {:?}",
+            js.position
+        );
+    };
+    for (i, name) in moved.name.iter().enumerate() {
+        if !names.contains(name) {
+            assert!(
+                (moved.position[i] - rest.position[i]).abs() < 1e-9,
+                "{name} moved: {} -> {}",
+                rest.position[i],
+                moved.position[i]
+            );
+        }
+    }
+
+    // Outside a joint's limits: refused (as `armctl pose` refuses it), the
+    // arm untouched.
+    session
+        .put(key(JOINT_COMMAND), command(&names[..1], &[10.0]))
+        .attachment(attachment(3))
+        .wait()
+        .unwrap_or_else(|e| panic!("{e}"));
+    let deadline = Instant::now() + Duration::from_secs(15);
+    let mut last = serde_json::Value::Null;
+    while Instant::now() < deadline && last["rejected"].as_u64() != Some(1) {
+        if let Ok(Some(s)) = status.recv_timeout(Duration::from_secs(2)) {
+            let b = s.payload().to_bytes();
+            let text = In(&b, 4).string();
+            last = serde_json::from_str(&text).unwrap_or_else(|e| panic!("{e}: {text}"));
+        }
+    }
+    assert_eq!(
+        last["rejected_by_reason"]["outside_limits"].as_u64(),
+        Some(1),
+        "{last}"
+    );
+    assert_eq!(last["targets_sent"].as_u64(), Some(2), "{last}");
+    let after =
+        newest(&states, Duration::from_secs(2)).unwrap_or_else(|| panic!("no joint_states"));
+    assert_eq!(after.position, moved.position, "the arm moved");
 }
