@@ -84,32 +84,6 @@ impl Driver {
     }
 }
 
-/// Nothing moves: two looks at the chain 300 ms apart find every servo
-/// where it was, and every servo that answers holds its goal.
-fn assert_still(sim: &mut SimProcess, skip: &[u8]) {
-    std::thread::sleep(Duration::from_millis(200));
-    // An unplugged servo is not listed.
-    let servos = 7 - usize::from(sim.unplugged);
-    let before = sim.list(servos);
-    std::thread::sleep(Duration::from_millis(300));
-    let after = sim.list(servos);
-    for (b, a) in before.iter().zip(&after) {
-        if skip.contains(&b.id) {
-            continue;
-        }
-        assert_eq!(
-            b.present_ticks, a.present_ticks,
-            "servo {} still moves: {before:?} then {after:?}",
-            b.id
-        );
-        assert!(
-            (a.goal_ticks - a.present_ticks).abs() <= 2,
-            "servo {} is heading elsewhere: {a:?}",
-            a.id
-        );
-    }
-}
-
 /// A far target from home: at 3°/s the move takes many seconds.
 const FAR: &str = "0.25 0.1 0.2";
 
@@ -141,7 +115,7 @@ fn stream_notices(fault: &str, id: u8, says: &str) {
     // Noticed within a bounded time: the check period (50 ms) plus, for a
     // silent servo, the retries' timeouts.
     assert!(took < Duration::from_millis(1500), "took {took:?}: {err}");
-    assert_still(&mut sim, &[id]);
+    sim.assert_still(&[id]);
 }
 
 #[test]
@@ -183,7 +157,7 @@ fn a_stream_that_gets_lines_fast_still_checks() {
         err.contains("servo 6 (") && err.contains("overheating"),
         "{err}"
     );
-    assert_still(&mut sim, &[6]);
+    sim.assert_still(&[6]);
 }
 
 /// Starts a slow `reach … --wait`, gives the console `fault` mid-move, and
@@ -205,7 +179,7 @@ fn during_wait(fault: &str, id: u8) -> (Option<i32>, String) {
     std::thread::sleep(Duration::from_millis(700));
     sim.say(fault);
     let (code, err, _) = drive.exit_within(Duration::from_secs(5));
-    assert_still(&mut sim, &[id]);
+    sim.assert_still(&[id]);
     (code, err)
 }
 
@@ -260,7 +234,7 @@ fn sigterm_sighup_and_sigquit_stop_a_move_like_ctrl_c() {
             )),
             "{err}"
         );
-        assert_still(&mut sim, &[]);
+        sim.assert_still(&[]);
     }
 }
 
@@ -276,7 +250,7 @@ fn ctrl_c_while_a_stream_waits_for_a_line_acts_at_once() {
     assert_eq!(code, Some(6), "{err}");
     assert!(took < Duration::from_millis(500), "took {took:?}");
     assert!(err.contains("interrupted by SIGINT (Ctrl-C)"), "{err}");
-    assert_still(&mut sim, &[]);
+    sim.assert_still(&[]);
 }
 
 #[test]
@@ -544,5 +518,5 @@ fn ctrl_c_during_a_linear_move_stops_the_arm_where_it_is() {
     assert_eq!(code, Some(6), "{err}");
     assert!(took < Duration::from_millis(500), "took {took:?}");
     assert!(err.contains("interrupted by SIGINT (Ctrl-C)"), "{err}");
-    assert_still(&mut sim, &[]);
+    sim.assert_still(&[]);
 }

@@ -168,8 +168,13 @@ fn serve(port: u16, config: &str) -> Served {
 }
 
 fn serve_with(config: &str, extra: &[&str], env: &[(&str, &str)]) -> Served {
+    serve_on(config, "--dry-run", extra, env)
+}
+
+/// `armctl serve` on `bus` (`--dry-run`, or a port given as `--port=P`).
+fn serve_on(config: &str, bus: &str, extra: &[&str], env: &[(&str, &str)]) -> Served {
     let child = Command::new(env!("CARGO_BIN_EXE_armctl"))
-        .args(["-c", config, "--dry-run", "serve", "--rate", "50"])
+        .args(["-c", config, bus, "serve", "--rate", "50"])
         .args(extra)
         .env_remove("ROS_DOMAIN_ID")
         .envs(env.iter().copied())
@@ -358,6 +363,8 @@ fn a_zenoh_peer_sees_the_arm_moves_it_and_sees_it_leave() {
     }
     // Nothing of them reached a servo: one target sent, the arm where it was.
     assert_eq!(last["targets_sent"].as_u64(), Some(1), "{last}");
+    // Time for a move, had one been sent, to show.
+    std::thread::sleep(Duration::from_millis(500));
     let after = latest(&states).position;
     for (a, b) in settled.iter().zip(&after) {
         assert!(
@@ -401,21 +408,17 @@ fn a_zenoh_peer_sees_the_arm_moves_it_and_sees_it_leave() {
     assert!(err.contains("rejected armctl/target_point"), "{err}");
 }
 
-/// The joint_states of `states` for the next `wait`, the newest one.
+/// The newest joint_states `states` holds, waiting up to `wait` for one
+/// if none is queued.
 fn newest(
     states: &zenoh::pubsub::Subscriber<zenoh::handlers::FifoChannelHandler<zenoh::sample::Sample>>,
     wait: Duration,
 ) -> Option<Joints> {
-    let mut last = None;
-    let deadline = Instant::now() + wait;
-    while Instant::now() < deadline {
-        match states.recv_timeout(Duration::from_millis(100)) {
-            Ok(Some(s)) => last = Some(decode_joints(&s.payload().to_bytes())),
-            _ if last.is_some() => break,
-            _ => {}
-        }
+    let mut last = states.recv_timeout(wait).ok().flatten();
+    while let Ok(Some(s)) = states.try_recv() {
+        last = Some(s);
     }
-    last
+    last.map(|s| decode_joints(&s.payload().to_bytes()))
 }
 
 /// The pose `js` names, on the config's home pose.
@@ -624,7 +627,90 @@ fn a_namespaced_node_takes_poses_and_joint_commands() {
         "{last}"
     );
     assert_eq!(last["targets_sent"].as_u64(), Some(2), "{last}");
+    // Time for a move, had one been sent, to show.
+    std::thread::sleep(Duration::from_millis(500));
     let after =
         newest(&states, Duration::from_secs(2)).unwrap_or_else(|| panic!("no joint_states"));
     assert_eq!(after.position, moved.position, "the arm moved");
+}
+
+/// A servo that fails while the node drives the arm stops every servo; the
+/// node names the servo and why, leaves the network and exits 7, as every
+/// command does on a fault.
+#[test]
+fn a_fault_while_serving_stops_the_arm_and_ends_the_node() {
+    let dir = tempfile::tempdir().unwrap_or_else(|e| panic!("{e}"));
+    let config = common::slow_arm(dir.path()).display().to_string();
+    let mut sim = common::SimProcess::spawn(&["-c", &config, "--no-wire-timing"]);
+    let port = free_port();
+    let mut served = serve_on(
+        &config,
+        &format!("--port={}", sim.device),
+        &["--listen", &format!("tcp/127.0.0.1:{port}")],
+        &[],
+    );
+    let session = peer(port);
+    let states = session
+        .declare_subscriber(JOINT_STATES)
+        .wait()
+        .unwrap_or_else(|e| panic!("{e}"));
+    newest(&states, Duration::from_secs(30)).unwrap_or_else(|| panic!("no joint_states"));
+    let node = session
+        .liveliness()
+        .declare_subscriber("@ros2_lv/0/**/NN/**")
+        .history(true)
+        .wait()
+        .unwrap_or_else(|e| panic!("{e}"));
+    let joined = node
+        .recv_timeout(Duration::from_secs(10))
+        .ok()
+        .flatten()
+        .map(|s| (s.kind(), s.key_expr().to_string()));
+    assert!(
+        matches!(joined, Some((zenoh::sample::SampleKind::Put, _))),
+        "{joined:?}"
+    );
+
+    // A far target: at 3°/s the arm is still on its way when servo 6 fails.
+    session
+        .put(
+            TARGET_POINT,
+            point_stamped("base_link", now(), [0.25, 0.1, 0.2]),
+        )
+        .attachment(attachment(1))
+        .wait()
+        .unwrap_or_else(|e| panic!("{e}"));
+    let deadline = Instant::now() + Duration::from_secs(20);
+    while !newest(&states, Duration::from_millis(300))
+        .is_some_and(|js| js.velocity.iter().any(|v| v.abs() > 1e-3))
+    {
+        assert!(Instant::now() < deadline, "the arm never started moving");
+    }
+    sim.say("fault 6 overheating");
+
+    let left = node
+        .recv_timeout(Duration::from_secs(10))
+        .ok()
+        .flatten()
+        .map(|s| s.kind());
+    assert_eq!(left, Some(zenoh::sample::SampleKind::Delete));
+    let deadline = Instant::now() + Duration::from_secs(10);
+    let status = loop {
+        if let Ok(Some(st)) = served.0.try_wait() {
+            break st;
+        }
+        assert!(Instant::now() < deadline, "serve went on after the fault");
+        std::thread::sleep(Duration::from_millis(50));
+    };
+    let mut err = String::new();
+    if let Some(mut e) = served.0.stderr.take() {
+        use std::io::Read;
+        let _ = e.read_to_string(&mut err);
+    }
+    assert_eq!(status.code(), Some(7), "{err}");
+    assert!(
+        err.contains("servo 6 (") && err.contains("overheating"),
+        "{err}"
+    );
+    sim.assert_still(&[6]);
 }

@@ -212,6 +212,34 @@ impl SimProcess {
             .collect()
     }
 
+    /// Nothing moves: two looks at the chain 300 ms apart find every servo
+    /// but those in `skip` where it was, and every servo that answers holds
+    /// its goal.
+    pub fn assert_still(&mut self, skip: &[u8]) {
+        use std::time::Duration;
+        std::thread::sleep(Duration::from_millis(200));
+        // An unplugged servo is not listed.
+        let servos = 7 - usize::from(self.unplugged);
+        let before = self.list(servos);
+        std::thread::sleep(Duration::from_millis(300));
+        let after = self.list(servos);
+        for (b, a) in before.iter().zip(&after) {
+            if skip.contains(&b.id) {
+                continue;
+            }
+            assert_eq!(
+                b.present_ticks, a.present_ticks,
+                "servo {} still moves: {before:?} then {after:?}",
+                b.id
+            );
+            assert!(
+                (a.goal_ticks - a.present_ticks).abs() <= 2,
+                "servo {} is heading elsewhere: {a:?}",
+                a.id
+            );
+        }
+    }
+
     /// Closes its input, reads everything else it prints (a trace), and
     /// waits for it to stop.
     #[allow(dead_code)]
