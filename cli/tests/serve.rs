@@ -156,6 +156,40 @@ fn peer(port: u16) -> zenoh::Session {
 
 struct Served(Child);
 
+type Samples =
+    zenoh::pubsub::Subscriber<zenoh::handlers::FifoChannelHandler<zenoh::sample::Sample>>;
+
+/// A subscriber on `session` to `key`.
+fn subscribe(session: &zenoh::Session, key: impl Into<String>) -> Samples {
+    session
+        .declare_subscriber(key.into())
+        .wait()
+        .unwrap_or_else(|e| panic!("{e}"))
+}
+
+impl Served {
+    /// Sees the node's token (`node`, a liveliness subscriber) deleted and
+    /// the process end within `within`; its exit code and its stderr.
+    fn leaves(&mut self, node: &Samples, within: Duration, why: &str) -> (Option<i32>, String) {
+        let left = node.recv_timeout(within).ok().flatten().map(|s| s.kind());
+        assert_eq!(left, Some(zenoh::sample::SampleKind::Delete), "after {why}");
+        let deadline = Instant::now() + within;
+        let status = loop {
+            if let Ok(Some(st)) = self.0.try_wait() {
+                break st;
+            }
+            assert!(Instant::now() < deadline, "serve went on after {why}");
+            std::thread::sleep(Duration::from_millis(50));
+        };
+        let mut err = String::new();
+        if let Some(mut e) = self.0.stderr.take() {
+            use std::io::Read;
+            let _ = e.read_to_string(&mut err);
+        }
+        (status.code(), err)
+    }
+}
+
 impl Drop for Served {
     fn drop(&mut self) {
         let _ = self.0.kill();
@@ -193,14 +227,8 @@ fn a_zenoh_peer_sees_the_arm_moves_it_and_sees_it_leave() {
     let port = free_port();
     let mut served = serve(port, "config/arm.toml");
     let session = peer(port);
-    let states = session
-        .declare_subscriber(JOINT_STATES)
-        .wait()
-        .unwrap_or_else(|e| panic!("{e}"));
-    let status = session
-        .declare_subscriber(STATUS)
-        .wait()
-        .unwrap_or_else(|e| panic!("{e}"));
+    let states = subscribe(&session, JOINT_STATES);
+    let status = subscribe(&session, STATUS);
 
     // joint_states: every servo-driven DOF by name, in the base frame,
     // with rmw_zenoh's 33-byte attachment counting up.
@@ -262,15 +290,7 @@ fn a_zenoh_peer_sees_the_arm_moves_it_and_sees_it_leave() {
 
     // A target the arm can reach (FK of an in-limit pose), sent as a ROS 2
     // node would: the arm goes there.
-    let chain = config.chain().unwrap_or_else(|e| panic!("{e}"));
-    let mut want = config.skeleton.home_pose();
-    for (i, id) in chain.movable_dofs().into_iter().enumerate() {
-        let d = &config.skeleton.dofs()[id.0];
-        want.set(
-            id,
-            d.limits.min_rad + (0.35 + 0.05 * i as f64) * d.limits.span_rad(),
-        );
-    }
+    let want = in_limits(&config, 0.35, 0.05);
     let target = config.ik.effector_m(&config.skeleton.forward(&want));
     session
         .put(
@@ -384,41 +404,35 @@ fn a_zenoh_peer_sees_the_arm_moves_it_and_sees_it_leave() {
     unsafe {
         libc::kill(pid, libc::SIGTERM);
     }
-    let left = gone
-        .recv_timeout(Duration::from_secs(15))
-        .ok()
-        .flatten()
-        .map(|s| s.kind());
-    assert_eq!(left, Some(zenoh::sample::SampleKind::Delete));
-    let deadline = Instant::now() + Duration::from_secs(15);
-    let status = loop {
-        if let Ok(Some(st)) = served.0.try_wait() {
-            break st;
-        }
-        assert!(Instant::now() < deadline, "serve did not end after SIGTERM");
-        std::thread::sleep(Duration::from_millis(50));
-    };
-    assert_eq!(status.code(), Some(0));
-    let mut err = String::new();
-    if let Some(mut e) = served.0.stderr.take() {
-        use std::io::Read;
-        let _ = e.read_to_string(&mut err);
-    }
+    let (code, err) = served.leaves(&gone, Duration::from_secs(15), "SIGTERM");
+    assert_eq!(code, Some(0), "{err}");
     assert!(err.contains("stopped by SIGTERM"), "{err}");
     assert!(err.contains("rejected armctl/target_point"), "{err}");
 }
 
 /// The newest joint_states `states` holds, waiting up to `wait` for one
 /// if none is queued.
-fn newest(
-    states: &zenoh::pubsub::Subscriber<zenoh::handlers::FifoChannelHandler<zenoh::sample::Sample>>,
-    wait: Duration,
-) -> Option<Joints> {
+fn newest(states: &Samples, wait: Duration) -> Option<Joints> {
     let mut last = states.recv_timeout(wait).ok().flatten();
     while let Ok(Some(s)) = states.try_recv() {
         last = Some(s);
     }
     last.map(|s| decode_joints(&s.payload().to_bytes()))
+}
+
+/// A pose inside every limit: movable DOF `i` at `first + step * i` of
+/// the way from its minimum to its maximum.
+fn in_limits(config: &armctl::config::ArmConfig, first: f64, step: f64) -> armctl::skeleton::Pose {
+    let chain = config.chain().unwrap_or_else(|e| panic!("{e}"));
+    let mut want = config.skeleton.home_pose();
+    for (i, id) in chain.movable_dofs().into_iter().enumerate() {
+        let d = &config.skeleton.dofs()[id.0];
+        want.set(
+            id,
+            d.limits.min_rad + (first + step * i as f64) * d.limits.span_rad(),
+        );
+    }
+    want
 }
 
 /// The pose `js` names, on the config's home pose.
@@ -459,14 +473,8 @@ fn a_namespaced_node_takes_poses_and_joint_commands() {
     );
     let session = peer(port);
     let key = |k: &str| format!("{DOMAIN}/arm1/{}", k.split_once('/').map_or(k, |(_, t)| t));
-    let states = session
-        .declare_subscriber(key(JOINT_STATES))
-        .wait()
-        .unwrap_or_else(|e| panic!("{e}"));
-    let status = session
-        .declare_subscriber(key(STATUS))
-        .wait()
-        .unwrap_or_else(|e| panic!("{e}"));
+    let states = subscribe(&session, key(JOINT_STATES));
+    let status = subscribe(&session, key(STATUS));
     let first = newest(&states, Duration::from_secs(30))
         .unwrap_or_else(|| panic!("no joint_states on {}", key(JOINT_STATES)));
 
@@ -488,15 +496,7 @@ fn a_namespaced_node_takes_poses_and_joint_commands() {
     );
 
     // A full pose the arm can take: FK of an in-limit pose.
-    let chain = config.chain().unwrap_or_else(|e| panic!("{e}"));
-    let mut want = config.skeleton.home_pose();
-    for (i, id) in chain.movable_dofs().into_iter().enumerate() {
-        let d = &config.skeleton.dofs()[id.0];
-        want.set(
-            id,
-            d.limits.min_rad + (0.6 - 0.04 * i as f64) * d.limits.span_rad(),
-        );
-    }
+    let want = in_limits(&config, 0.6, -0.04);
     let goal = config.ik.effector_frame(&config.skeleton.forward(&want));
     // Far from where the arm starts, so that arriving means it moved.
     let start = config
@@ -650,10 +650,7 @@ fn a_fault_while_serving_stops_the_arm_and_ends_the_node() {
         &[],
     );
     let session = peer(port);
-    let states = session
-        .declare_subscriber(JOINT_STATES)
-        .wait()
-        .unwrap_or_else(|e| panic!("{e}"));
+    let states = subscribe(&session, JOINT_STATES);
     newest(&states, Duration::from_secs(30)).unwrap_or_else(|| panic!("no joint_states"));
     let node = session
         .liveliness()
@@ -688,26 +685,8 @@ fn a_fault_while_serving_stops_the_arm_and_ends_the_node() {
     }
     sim.say("fault 6 overheating");
 
-    let left = node
-        .recv_timeout(Duration::from_secs(10))
-        .ok()
-        .flatten()
-        .map(|s| s.kind());
-    assert_eq!(left, Some(zenoh::sample::SampleKind::Delete));
-    let deadline = Instant::now() + Duration::from_secs(10);
-    let status = loop {
-        if let Ok(Some(st)) = served.0.try_wait() {
-            break st;
-        }
-        assert!(Instant::now() < deadline, "serve went on after the fault");
-        std::thread::sleep(Duration::from_millis(50));
-    };
-    let mut err = String::new();
-    if let Some(mut e) = served.0.stderr.take() {
-        use std::io::Read;
-        let _ = e.read_to_string(&mut err);
-    }
-    assert_eq!(status.code(), Some(7), "{err}");
+    let (code, err) = served.leaves(&node, Duration::from_secs(10), "the fault");
+    assert_eq!(code, Some(7), "{err}");
     assert!(
         err.contains("servo 6 (") && err.contains("overheating"),
         "{err}"
