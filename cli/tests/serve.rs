@@ -693,3 +693,30 @@ fn a_fault_while_serving_stops_the_arm_and_ends_the_node() {
     );
     sim.assert_still(&[6]);
 }
+
+/// An endpoint armctl cannot use is refused before the arm is touched:
+/// a typo or another transport with exit 5, a port in use with exit 1
+/// (zenoh's own reason said); torque stays off on every servo.
+#[test]
+fn a_bad_endpoint_leaves_the_arm_alone() {
+    let mut sim = common::SimProcess::start();
+    let taken = std::net::TcpListener::bind("127.0.0.1:0").unwrap_or_else(|e| panic!("{e}"));
+    let in_use = format!(
+        "tcp/{}",
+        taken.local_addr().unwrap_or_else(|e| panic!("{e}"))
+    );
+    for (flag, endpoint, code, says) in [
+        ("--listen", "127.0.0.1:7447", 5, "PROTOCOL/ADDRESS"),
+        ("--connect", "udp/127.0.0.1:7447", 5, "TCP only"),
+        ("--connect", "tcp/127.0.0.1:0", 5, "only for --listen"),
+        ("--listen", in_use.as_str(), 1, "Address already in use"),
+    ] {
+        let out = common::armctl(&["--port", &sim.device, "serve", flag, endpoint], None);
+        let err = common::stderr(&out);
+        assert_eq!(common::code(&out), code, "{flag} {endpoint}: {err}");
+        assert!(err.contains(says), "{flag} {endpoint}: {err}");
+        assert!(!err.contains(".rs:"), "zenoh's source lines shown: {err}");
+        let listed = sim.list(7);
+        assert!(listed.iter().all(|s| !s.torque_on), "{listed:?}");
+    }
+}

@@ -9,6 +9,7 @@
 mod inbox;
 mod latency;
 mod node;
+mod session;
 
 use super::exit::BadInput;
 use super::{connect, keepout, signals};
@@ -63,41 +64,6 @@ pub(crate) struct ServeArgs {
     /// zenoh's own JSON5 configuration, read before the flags above.
     #[arg(long, value_name = "FILE")]
     zenoh_config: Option<PathBuf>,
-}
-
-/// The zenoh configuration: the file's (or rmw_zenoh's session defaults:
-/// peer mode, a router at tcp/localhost:7447, listening on the loopback,
-/// gossip on, multicast scouting off), then the endpoints given.
-fn zenoh_config(args: &ServeArgs) -> Result<zenoh::Config, BadInput> {
-    let bad =
-        |what: &str, e: &dyn std::fmt::Display| BadInput(format!("{what}: {e}; nothing was sent"));
-    let mut c = match &args.zenoh_config {
-        Some(path) => zenoh::Config::from_file(path)
-            .map_err(|e| bad(&format!("--zenoh-config {}", path.display()), &e))?,
-        None => {
-            let mut c = zenoh::Config::default();
-            for (key, value) in [
-                ("mode", r#""peer""#),
-                ("connect/endpoints", r#"["tcp/localhost:7447"]"#),
-                ("listen/endpoints", r#"["tcp/localhost:0"]"#),
-                ("scouting/multicast/enabled", "false"),
-                ("scouting/gossip/enabled", "true"),
-            ] {
-                c.insert_json5(key, value).map_err(|e| bad(key, &e))?;
-            }
-            c
-        }
-    };
-    for (key, given, flag) in [
-        ("connect/endpoints", &args.connect, "--connect"),
-        ("listen/endpoints", &args.listen, "--listen"),
-    ] {
-        if !given.is_empty() {
-            let list = serde_json::to_string(given).map_err(|e| bad(flag, &e))?;
-            c.insert_json5(key, &list).map_err(|e| bad(flag, &e))?;
-        }
-    }
-    Ok(c)
 }
 
 /// The domain: the flag, else `ROS_DOMAIN_ID`, else 0.
@@ -177,14 +143,16 @@ pub(crate) fn run(
         ))
         .into());
     }
-    let zconfig = zenoh_config(args)?;
+    let zconfig = session::config(args.zenoh_config.as_deref(), &args.connect, &args.listen)?;
     let stop = signals::catch()?;
+    // The network first: a session that cannot open leaves the arm as it
+    // was. Targets that come in meanwhile wait in the inbox (the newest).
+    let inbox = Arc::new((Mutex::new(Inbox::default()), Condvar::new()));
+    let node = Node::open(zconfig, &id, Checker::new(config), Arc::clone(&inbox))?;
     let (mut arm, _sim) = connect::arm(config, target)?;
     let chain = config.chain()?;
     let mut current = arm.read_pose(&config.skeleton.home_pose())?;
     arm.set_torque(true, None)?;
-    let inbox = Arc::new((Mutex::new(Inbox::default()), Condvar::new()));
-    let node = Node::open(zconfig, &id, Checker::new(config), Arc::clone(&inbox))?;
     let session = node.session_id();
     let mut connected = node.connections();
     if connected == 0 {

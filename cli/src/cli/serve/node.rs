@@ -4,6 +4,7 @@
 //! its attachment (sequence number, source timestamp, publisher GID).
 
 use super::inbox::{Checker, Inbox, Topic};
+use super::session::text_of;
 use armctl::ros2::msg::{JointState, Message, StringMsg};
 use armctl::ros2::names::{self, Attachment, EntityKind, NodeName, QOS_KEEP_LAST_10};
 use armctl::ros2::type_hash::rihs01;
@@ -86,7 +87,7 @@ impl Node {
     ) -> anyhow::Result<Node> {
         let session = zenoh::open(config)
             .wait()
-            .map_err(|e| anyhow::anyhow!("zenoh: cannot open a session: {e}"))?;
+            .map_err(|e| anyhow::anyhow!("zenoh: cannot open a session: {}", text_of(&e)))?;
         let zid = session.zid().to_string();
         let node = NodeName {
             domain: id.domain,
@@ -107,7 +108,7 @@ impl Node {
                 .declare_publisher(key.clone())
                 .congestion_control(CongestionControl::Drop)
                 .wait()
-                .map_err(|e| anyhow::anyhow!("zenoh: cannot publish on {key}: {e}"))?;
+                .map_err(|e| anyhow::anyhow!("zenoh: cannot publish on {key}: {}", text_of(&e)))?;
             tokens.push(declare_token(
                 &session,
                 node.entity_token(
@@ -152,7 +153,9 @@ impl Node {
                     wake.notify_one();
                 })
                 .wait()
-                .map_err(|e| anyhow::anyhow!("zenoh: cannot subscribe to {key}: {e}"))?;
+                .map_err(|e| {
+                    anyhow::anyhow!("zenoh: cannot subscribe to {key}: {}", text_of(&e))
+                })?;
             subscriptions.push(sub);
             tokens.push(declare_token(
                 &session,
@@ -180,14 +183,14 @@ impl Node {
     pub(crate) fn publish_joint_state(&mut self, js: &JointState) -> anyhow::Result<()> {
         self.joint_states
             .put(js.to_cdr())
-            .map_err(|e| anyhow::anyhow!("zenoh: cannot publish joint_states: {e}"))
+            .map_err(|e| anyhow::anyhow!("zenoh: cannot publish joint_states: {}", text_of(&e)))
     }
 
     /// Publishes the status text.
     pub(crate) fn publish_status(&mut self, text: String) -> anyhow::Result<()> {
         self.status
             .put(StringMsg { data: text }.to_cdr())
-            .map_err(|e| anyhow::anyhow!("zenoh: cannot publish armctl/status: {e}"))
+            .map_err(|e| anyhow::anyhow!("zenoh: cannot publish armctl/status: {}", text_of(&e)))
     }
 
     /// How many zenoh peers and routers the session is connected to.
@@ -217,7 +220,7 @@ impl Node {
         session
             .close()
             .wait()
-            .map_err(|e| anyhow::anyhow!("zenoh: closing the session: {e}"))
+            .map_err(|e| anyhow::anyhow!("zenoh: closing the session: {}", text_of(&e)))
     }
 }
 
@@ -226,5 +229,5 @@ fn declare_token(session: &Session, key: String) -> anyhow::Result<LivelinessTok
         .liveliness()
         .declare_token(key.clone())
         .wait()
-        .map_err(|e| anyhow::anyhow!("zenoh: cannot declare the token {key}: {e}"))
+        .map_err(|e| anyhow::anyhow!("zenoh: cannot declare the token {key}: {}", text_of(&e)))
 }
