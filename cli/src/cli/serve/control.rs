@@ -1,0 +1,239 @@
+//! The control loop of `serve`: a cycle at the control rate (one read of
+//! every servo, joint states out, the health check, once a second the
+//! status), and between cycles each target taken the moment it arrives,
+//! solved and sent. Any servo fault stops every servo and ends the loop.
+
+use super::inbox::{Inbox, Target};
+use super::latency;
+use super::node::{self, Node};
+use super::{Sent, Server};
+use armctl::config::ArmConfig;
+use armctl::ros2::msg::{Header, JointState, Time};
+use armctl::servo::{Arm, Dynamixel2Bus, Motion, HEALTH_CHECK_PERIOD};
+use armctl::skeleton::Pose;
+use std::collections::BTreeMap;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Condvar, Mutex, PoisonError};
+use std::time::{Duration, Instant};
+
+/// How often the status is published.
+const STATUS_PERIOD: Duration = Duration::from_secs(1);
+
+/// The status line published once a second.
+#[derive(serde::Serialize)]
+struct Status<'a> {
+    node: &'a str,
+    session: &'a str,
+    connections: usize,
+    received: u64,
+    accepted: u64,
+    rejected: u64,
+    rejected_by_reason: &'a BTreeMap<&'static str, u64>,
+    superseded: u64,
+    #[serde(flatten)]
+    sent: &'a Sent,
+    /// Publish to Sync Write, over the targets that said when they were
+    /// published.
+    latency: Option<latency::Summary>,
+    last_rejection: Option<&'a str>,
+}
+
+/// The arm, the node and the loop's clocks.
+pub(super) struct Control<'a> {
+    arm: Arm<Dynamixel2Bus>,
+    node: Node,
+    inbox: Arc<(Mutex<Inbox>, Condvar)>,
+    server: Server<'a>,
+    /// Where the arm was sent last: the next solve starts here.
+    current: Pose,
+    /// The node's name, for the status.
+    name: String,
+    /// The servo-driven DOFs' names, in the order of the arm's servos.
+    names: Vec<String>,
+    motion: Motion,
+    period: Duration,
+    /// When the next cycle is due.
+    next: Instant,
+    /// When the health was last checked, and the status last published.
+    checked: Instant,
+    reported: Instant,
+    /// zenoh connections when last reported.
+    connected: usize,
+}
+
+impl<'a> Control<'a> {
+    /// A loop over `arm` (torque on, at `current`) and `node`, whose
+    /// subscriptions file targets in `inbox`; a cycle each `period`.
+    pub(super) fn new(
+        arm: Arm<Dynamixel2Bus>,
+        node: Node,
+        inbox: Arc<(Mutex<Inbox>, Condvar)>,
+        server: Server<'a>,
+        current: Pose,
+        period: Duration,
+        name: String,
+    ) -> Control<'a> {
+        let names = arm.servos().iter().map(|s| s.dof_name.clone()).collect();
+        let connected = node.connections();
+        let now = Instant::now();
+        Control {
+            arm,
+            node,
+            inbox,
+            server,
+            current,
+            name,
+            names,
+            motion: Motion::default(),
+            period,
+            next: now,
+            checked: now,
+            reported: now,
+            connected,
+        }
+    }
+
+    /// Runs until `stop` is set (then stops the arm where it is) or a
+    /// fault (then every servo has been stopped, and the fault is the
+    /// error).
+    pub(super) fn until(&mut self, stop: &AtomicBool) -> anyhow::Result<()> {
+        loop {
+            if stop.load(Ordering::SeqCst) {
+                return self.arm.stop().map(|_| ()).map_err(anyhow::Error::from);
+            }
+            if Instant::now() >= self.next {
+                self.cycle()?;
+            }
+            if let Some((target, sent_ns)) = self.wait_for_target() {
+                self.send(&target, sent_ns)?;
+            }
+        }
+    }
+
+    /// Leaves the network: the node's tokens go.
+    pub(super) fn close(self) -> anyhow::Result<()> {
+        self.node.close()
+    }
+
+    /// One control cycle: joint states, health, status.
+    fn cycle(&mut self) -> anyhow::Result<()> {
+        if let Err(e) = self.arm.read_motion_into(&mut self.motion) {
+            return Err(self.arm.halt_for(e).into());
+        }
+        let js = joint_state(self.server.config, &self.names, &self.motion);
+        self.node
+            .publish_joint_state(&js)
+            .map_err(|e| self.stopped(e))?;
+        self.server.sent.joint_states += 1;
+        if self.checked.elapsed() >= HEALTH_CHECK_PERIOD {
+            self.checked = Instant::now();
+            if let Err(e) = self.arm.check_health() {
+                return Err(self.arm.halt_for(e).into());
+            }
+        }
+        if self.reported.elapsed() >= STATUS_PERIOD {
+            self.reported = Instant::now();
+            self.report().map_err(|e| self.stopped(e))?;
+        }
+        self.next += self.period;
+        // Behind by more than a cycle: start afresh rather than burst.
+        self.next = self.next.max(Instant::now());
+        Ok(())
+    }
+
+    /// Publishes the status, and says on stderr when the number of zenoh
+    /// connections changed.
+    fn report(&mut self) -> anyhow::Result<()> {
+        let now = self.node.connections();
+        if now != self.connected {
+            eprintln!("armctl serve: {now} zenoh connection(s)");
+            self.connected = now;
+        }
+        let session = self.node.session_id();
+        let text = {
+            let i = self.inbox.0.lock().unwrap_or_else(PoisonError::into_inner);
+            serde_json::to_string(&Status {
+                node: &self.name,
+                session: &session,
+                connections: now,
+                received: i.received,
+                accepted: i.accepted,
+                rejected: i.rejected,
+                rejected_by_reason: &i.by_reason,
+                superseded: i.superseded,
+                sent: &self.server.sent,
+                latency: self.server.latency.summary(),
+                last_rejection: i.last_rejection.as_deref(),
+            })?
+        };
+        self.node.publish_status(text)
+    }
+
+    /// The newest target, as soon as one arrives before the next cycle is
+    /// due; `None` when the cycle is due first.
+    fn wait_for_target(&mut self) -> Option<(Target, Option<i64>)> {
+        let (lock, wake) = &*self.inbox;
+        let guard = lock.lock().unwrap_or_else(PoisonError::into_inner);
+        let wait = self.next.saturating_duration_since(Instant::now());
+        let (mut guard, _) = wake
+            .wait_timeout_while(guard, wait, |i| !i.has_target())
+            .unwrap_or_else(PoisonError::into_inner);
+        guard.take()
+    }
+
+    /// Solves `target` and sends it, or files why not; `sent_ns`, when the
+    /// sender said, is when it was published.
+    fn send(&mut self, target: &Target, sent_ns: Option<i64>) -> anyhow::Result<()> {
+        match self.server.pose_for(target, &self.current) {
+            Ok(pose) => {
+                if let Err(e) = self.arm.command(&pose) {
+                    return Err(self.arm.halt_for(e).into());
+                }
+                self.current = pose;
+                self.server.sent.targets_sent += 1;
+                if let Some(ns) = sent_ns.filter(|&ns| ns > 0) {
+                    self.server
+                        .latency
+                        .record((node::now_ns() - ns) as f64 * 1e-6);
+                }
+            }
+            Err(r) => self
+                .inbox
+                .0
+                .lock()
+                .unwrap_or_else(PoisonError::into_inner)
+                .refuse("target", r),
+        }
+        Ok(())
+    }
+
+    /// A failure that is not a servo's (the network, the output): the arm
+    /// is stopped where it is before `serve` ends with `e`.
+    fn stopped(&mut self, e: anyhow::Error) -> anyhow::Error {
+        match self.arm.stop() {
+            Ok(_) => e,
+            Err(s) => e.context(format!("and stopping the arm failed: {s}")),
+        }
+    }
+}
+
+/// A joint state from one read: DOF names, positions, velocities, and
+/// efforts as Present Current in amperes (NaN for a servo that does not
+/// sense current; none at all when no servo does).
+fn joint_state(config: &ArmConfig, names: &[String], m: &Motion) -> JointState {
+    let effort = if m.current_a.iter().any(Option::is_some) {
+        m.current_a.iter().map(|c| c.unwrap_or(f64::NAN)).collect()
+    } else {
+        Vec::new()
+    };
+    JointState {
+        header: Header {
+            stamp: Time::from_nanos(node::now_ns()),
+            frame_id: config.ros_base_frame.clone(),
+        },
+        name: names.to_vec(),
+        position: m.position_rad.clone(),
+        velocity: m.velocity_rad_s.clone(),
+        effort,
+    }
+}
