@@ -382,4 +382,78 @@ mod tests {
             (3, 2, 1, 1)
         );
     }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(3000))]
+
+        /// Whatever a peer sends, on any topic: a refusal with a reason,
+        /// or a target that is finite, in the base frame's terms, and (for
+        /// joints) names only movable DOFs at angles inside their limits.
+        #[test]
+        fn whatever_arrives_is_refused_or_safe(
+            names in proptest::collection::vec(
+                proptest::sample::select(vec!["shoulder_yaw", "elbow_flex", "wrist_flex", "nope", ""]),
+                0..4,
+            ),
+            angles in proptest::collection::vec(
+                proptest::prop_oneof![
+                    -4.0f64..4.0,
+                    proptest::sample::select(vec![f64::NAN, f64::INFINITY, f64::NEG_INFINITY, 1e300]),
+                ],
+                0..4,
+            ),
+            frame in proptest::sample::select(vec!["base_link", "", "world"]),
+            stamp_s in proptest::prop_oneof![proptest::strategy::Just(0i32), -5i32..5, 1_000_000_000i32..2_000_000_000],
+            junk in proptest::collection::vec(proptest::arbitrary::any::<u8>(), 0..64),
+        ) {
+            let c = checker();
+            let now = SystemTime::now();
+            let stamp = Time { sec: stamp_s, nanosec: 0 };
+            let header = Header { stamp, frame_id: frame.into() };
+            let v = |i: usize| angles.get(i).copied().unwrap_or(0.1);
+            let payloads = [
+                (Topic::Joints, JointState {
+                    header: header.clone(),
+                    name: names.iter().map(|n| n.to_string()).collect(),
+                    position: angles.clone(),
+                    ..JointState::default()
+                }.to_cdr()),
+                (Topic::Point, PointStamped {
+                    header: header.clone(),
+                    point: Point { x: v(0), y: v(1), z: v(2) },
+                }.to_cdr()),
+                (Topic::Pose, PoseStamped {
+                    header,
+                    pose: armctl::ros2::msg::Pose {
+                        position: Point { x: v(0), y: v(1), z: v(2) },
+                        orientation: armctl::ros2::msg::Quaternion { x: v(3), y: v(0), z: v(1), w: v(2) },
+                    },
+                }.to_cdr()),
+                (Topic::Joints, junk.clone()),
+                (Topic::Point, junk.clone()),
+                (Topic::Pose, junk),
+            ];
+            for (topic, bytes) in payloads {
+                match c.check(topic, &bytes, now) {
+                    Err(r) => proptest::prop_assert!(!r.reason.is_empty() && !r.text.is_empty()),
+                    Ok(Target::Point(p)) => proptest::prop_assert!(p.is_finite()),
+                    Ok(Target::Pose(p, q)) => {
+                        proptest::prop_assert!(p.is_finite() && q.is_finite());
+                        proptest::prop_assert!((q.length() - 1.0).abs() < 1e-9);
+                    }
+                    Ok(Target::Joints(js)) => {
+                        for (id, a) in js {
+                            let (_, lo, hi) = c.dofs.values().find(|d| d.0 == id).copied()
+                                .unwrap_or((id, f64::NAN, f64::NAN));
+                            proptest::prop_assert!(a.is_finite() && lo <= a && a <= hi, "{a} outside [{lo}, {hi}]");
+                        }
+                    }
+                }
+                // Accepted only in the arm's base frame (or, for joints, any).
+                if topic != Topic::Joints && frame != "base_link" {
+                    proptest::prop_assert!(c.check(topic, &bytes, now).is_err());
+                }
+            }
+        }
+    }
 }
