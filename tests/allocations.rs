@@ -1,6 +1,7 @@
 //! A control cycle allocates nothing: command (clamp, encode, one Sync
-//! Write), read the pose back (one Fast Sync Read, or Sync Read) and check
-//! the servos' health, on the real backend talking to the simulated chain
+//! Write), read the pose back (one Fast Sync Read, or Sync Read), read the
+//! motion (the gripper's too, where there is one) and check the servos'
+//! health, on the real backend talking to the simulated chain
 //! through a pty. Counted by a global allocator, on this thread only (the
 //! simulator's thread allocates as it likes).
 
@@ -150,9 +151,9 @@ impl ServoBus for Watched {
 
 /// Runs `CYCLES` control cycles; returns the allocations of the cycles in
 /// which no bus call failed, and how many cycles that was.
-fn cycles_allocate(fast: bool) -> (usize, usize) {
+fn cycles_allocate(config_file: &str, fast: bool) -> (usize, usize) {
     let root = env!("CARGO_MANIFEST_DIR");
-    let config = ArmConfig::load(format!("{root}/config/arm.toml").as_ref())
+    let config = ArmConfig::load(format!("{root}/config/{config_file}").as_ref())
         .unwrap_or_else(|e| panic!("{e}"));
     let link = open(&config, &Where::Simulated, None).unwrap_or_else(|e| panic!("{e}"));
     let errors = Rc::new(Cell::new(0));
@@ -162,12 +163,19 @@ fn cycles_allocate(fast: bool) -> (usize, usize) {
     };
     let mut arm = Arm::connect(bus, config.arm_servos(), config.arm_options())
         .unwrap_or_else(|e| panic!("{e}"));
+    if let Some(g) = &config.gripper {
+        arm.attach_gripper(g.servo.clone())
+            .unwrap_or_else(|e| panic!("{e}"));
+    }
     assert_eq!(arm.use_fast_sync_read(fast), fast);
+    let mut motion = armctl::servo::Motion::default();
     arm.set_torque(true, None).unwrap_or_else(|e| panic!("{e}"));
     let mut pose = config.skeleton.home_pose();
     let mut cycle = |pose: &mut armctl::skeleton::Pose| {
         arm.command(pose).unwrap_or_else(|e| panic!("{e}"));
         arm.read_pose_into(pose).unwrap_or_else(|e| panic!("{e}"));
+        arm.read_motion_into(&mut motion)
+            .unwrap_or_else(|e| panic!("{e}"));
         arm.check_health().unwrap_or_else(|e| panic!("{e}"));
     };
     for _ in 0..WARM_UP {
@@ -186,8 +194,8 @@ fn cycles_allocate(fast: bool) -> (usize, usize) {
     (allocations, clean)
 }
 
-fn assert_allocates_nothing(fast: bool) {
-    let (allocations, clean) = cycles_allocate(fast);
+fn assert_allocates_nothing(config_file: &str, fast: bool) {
+    let (allocations, clean) = cycles_allocate(config_file, fast);
     assert_eq!(allocations, 0, "allocations in {clean} clean cycles");
     assert!(
         clean >= CYCLES * 9 / 10,
@@ -197,12 +205,17 @@ fn assert_allocates_nothing(fast: bool) {
 
 #[test]
 fn a_control_cycle_with_fast_sync_read_allocates_nothing() {
-    assert_allocates_nothing(true);
+    assert_allocates_nothing("arm.toml", true);
+}
+
+#[test]
+fn a_control_cycle_with_a_gripper_and_shadow_servos_allocates_nothing() {
+    assert_allocates_nothing("wx250s.toml", true);
 }
 
 #[test]
 fn a_control_cycle_with_sync_read_allocates_nothing() {
-    assert_allocates_nothing(false);
+    assert_allocates_nothing("arm.toml", false);
 }
 
 #[test]

@@ -21,8 +21,8 @@ pub mod table;
 mod ticks;
 
 pub use arm::{
-    Arm, ArmError, ArmOptions, ArmServo, CommandReport, Halt, HardwareFault, Motion, ServoStatus,
-    WaitOutcome, WrittenLimits, HEALTH_CHECK_PERIOD,
+    Arm, ArmError, ArmOptions, ArmServo, CommandReport, Halt, HardwareFault, Motion, ServoMotion,
+    ServoStatus, WaitOutcome, WrittenLimits, HEALTH_CHECK_PERIOD,
 };
 pub use bus::{
     motor_error_name, sync_write_fits, Broadcast, BusError, BusFailure, ErrorKind, PingInfo,

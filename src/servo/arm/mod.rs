@@ -15,7 +15,7 @@ mod motion;
 mod shadows;
 mod watch;
 
-pub use motion::Motion;
+pub use motion::{Motion, ServoMotion};
 pub use watch::{Halt, HEALTH_CHECK_PERIOD};
 
 /// One servo of the arm, with what the controller needs of its DOF.

@@ -1,11 +1,12 @@
 //! Reading how the arm moves: each servo's position, velocity and current
-//! from one multi-servo read of Present Current (or Load) through Present
-//! Position, as a joint-state publisher needs it every cycle.
+//! (the gripper's too) from one multi-servo read of Present Current (or
+//! Load) through Present Position, as a joint-state publisher needs it
+//! every cycle.
 
 use super::{decoded_in, Arm, ArmError};
 use crate::servo::bus::ServoBus;
 use crate::servo::ticks::ticks_to_angle;
-use crate::servo::ControlTable;
+use crate::servo::{ControlTable, ServoSpec};
 use std::f64::consts::TAU;
 
 /// Each servo's motion, in the order of [`Arm::servos`].
@@ -18,42 +19,83 @@ pub struct Motion {
     /// Present Current, amperes, where the model senses current (`None`
     /// for a model whose register there is Present Load).
     pub current_a: Vec<Option<f64>>,
+    /// The gripper's, when one is attached: its servo's angle, rate and
+    /// current, read in the same transfer.
+    pub gripper: Option<ServoMotion>,
+}
+
+/// One servo's motion.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct ServoMotion {
+    /// Present Position as the servo's angle (its direction and zero
+    /// applied), radians.
+    pub position_rad: f64,
+    /// Present Velocity, radians per second.
+    pub velocity_rad_s: f64,
+    /// Present Current, amperes (`None` where the model reports Load).
+    pub current_a: Option<f64>,
 }
 
 impl<B: ServoBus> Arm<B> {
-    /// Reads every servo's [`Motion`] in one Sync (or Fast Sync) Read into
-    /// `out`, reusing its buffers.
+    /// Reads every servo's [`Motion`], and the gripper's, in one Sync (or
+    /// Fast Sync) Read into `out`, reusing its buffers.
     pub fn read_motion_into(&mut self, out: &mut Motion) -> Result<(), ArmError> {
         let t = self.table;
         let (address, length) = ControlTable::span(t.present_load, t.present_position);
-        self.read_all(
+        let gripper_id = self.gripper.as_ref().map(|g| g.spec.id);
+        // The arm's ids and the gripper's, in one transfer; the list keeps
+        // its capacity, so this allocates only the first time.
+        let mut ids = std::mem::take(&mut self.ids);
+        ids.extend(gripper_id);
+        let read = self.sync_read_of(
             "sync read of Present Current..Present Position",
+            &ids,
             address,
             length,
-        )?;
+        );
+        if gripper_id.is_some() {
+            ids.pop();
+        }
+        self.ids = ids;
+        read?;
         out.position_rad.clear();
         out.velocity_rad_s.clear();
         out.current_a.clear();
-        let rad_s_per_unit = t.rpm_per_velocity_unit * TAU / 60.0;
+        out.gripper = None;
         for (s, r) in self.servos.iter().zip(self.replies.iter()) {
-            let ticks = decoded_in(t.present_position, r.id, address, r.data)?;
-            let velocity = decoded_in(t.present_velocity, r.id, address, r.data)?;
-            let load = decoded_in(t.present_load, r.id, address, r.data)?;
-            let sign = s.spec.direction.sign();
-            out.position_rad.push(ticks_to_angle(
-                ticks,
-                s.spec.direction,
-                s.spec.zero_offset_ticks,
-            ));
-            out.velocity_rad_s
-                .push(sign * velocity as f64 * rad_s_per_unit);
-            out.current_a.push(
-                s.spec
-                    .model
-                    .current_ma_per_unit()
-                    .map(|ma| sign * load as f64 * ma / 1000.0),
-            );
+            let m = servo_motion(&t, &s.spec, r.id, address, r.data)?;
+            out.position_rad.push(m.position_rad);
+            out.velocity_rad_s.push(m.velocity_rad_s);
+            out.current_a.push(m.current_a);
+        }
+        if let Some(g) = &self.gripper {
+            let r = self.replies.iter().find(|r| r.id == g.spec.id);
+            let data = r.map_or(&[][..], |r| r.data);
+            out.gripper = Some(servo_motion(&t, &g.spec, g.spec.id, address, data)?);
         }
         Ok(())
     }
+}
+
+/// Decodes one servo's Present Current..Present Position block.
+fn servo_motion(
+    t: &ControlTable,
+    spec: &ServoSpec,
+    id: u8,
+    address: u16,
+    data: &[u8],
+) -> Result<ServoMotion, ArmError> {
+    let ticks = decoded_in(t.present_position, id, address, data)?;
+    let velocity = decoded_in(t.present_velocity, id, address, data)?;
+    let load = decoded_in(t.present_load, id, address, data)?;
+    let sign = spec.direction.sign();
+    let rad_s_per_unit = t.rpm_per_velocity_unit * TAU / 60.0;
+    Ok(ServoMotion {
+        position_rad: ticks_to_angle(ticks, spec.direction, spec.zero_offset_ticks),
+        velocity_rad_s: sign * velocity as f64 * rad_s_per_unit,
+        current_a: spec
+            .model
+            .current_ma_per_unit()
+            .map(|ma| sign * load as f64 * ma / 1000.0),
+    })
 }
