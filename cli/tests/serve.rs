@@ -448,8 +448,9 @@ fn pose_of(config: &armctl::config::ArmConfig, js: &Joints) -> armctl::skeleton:
 
 /// The node under a namespace, its domain from `ROS_DOMAIN_ID`, its zenoh
 /// session from `--zenoh-config`: a PoseStamped turns the WidowX's hand to
-/// the asked orientation, a joint_command moves the named joints and no
-/// other, and one outside a joint's limits is refused.
+/// the asked orientation, a joint_command moves the named joints (the
+/// gripper among them) and no other, and one outside a joint's limits is
+/// refused.
 #[test]
 fn a_namespaced_node_takes_poses_and_joint_commands() {
     const DOMAIN: &str = "7";
@@ -551,8 +552,17 @@ fn a_namespaced_node_takes_poses_and_joint_commands() {
         }
         assert!(Instant::now() < deadline, "the arm never came to rest");
     };
-    let names = [rest.name[0].clone(), rest.name[2].clone()];
-    let angles = [0.3, -0.4];
+    // The gripper is the last joint, by its config name, in radians of its
+    // servo (the WidowX's config maps no opening); it moves with the rest.
+    let gripper = config
+        .gripper
+        .as_ref()
+        .map(|g| g.servo.name.clone())
+        .unwrap_or_else(|| panic!("the WidowX has a gripper"));
+    assert_eq!(rest.name.last(), Some(&gripper), "{:?}", rest.name);
+    assert_eq!(rest.position.len(), rest.name.len());
+    let names = [rest.name[0].clone(), rest.name[2].clone(), gripper];
+    let angles = [0.3, -0.4, 0.3];
     let command = |names: &[String], angles: &[f64]| {
         let mut o = Out::new();
         let (sec, nsec) = now();

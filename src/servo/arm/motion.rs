@@ -63,7 +63,7 @@ impl<B: ServoBus> Arm<B> {
         out.current_a.clear();
         out.gripper = None;
         for (s, r) in self.servos.iter().zip(self.replies.iter()) {
-            let m = servo_motion(&t, &s.spec, r.id, address, r.data)?;
+            let m = servo_motion(t, &s.spec, r.id, address, r.data)?;
             out.position_rad.push(m.position_rad);
             out.velocity_rad_s.push(m.velocity_rad_s);
             out.current_a.push(m.current_a);
@@ -71,7 +71,7 @@ impl<B: ServoBus> Arm<B> {
         if let Some(g) = &self.gripper {
             let r = self.replies.iter().find(|r| r.id == g.spec.id);
             let data = r.map_or(&[][..], |r| r.data);
-            out.gripper = Some(servo_motion(&t, &g.spec, g.spec.id, address, data)?);
+            out.gripper = Some(servo_motion(t, &g.spec, g.spec.id, address, data)?);
         }
         Ok(())
     }

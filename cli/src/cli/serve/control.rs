@@ -3,6 +3,7 @@
 //! status), and between cycles each target taken the moment it arrives,
 //! solved and sent. Any servo fault stops every servo and ends the loop.
 
+use super::gripper::GripperJoint;
 use super::inbox::{Inbox, Target};
 use super::latency;
 use super::node::{self, Node};
@@ -48,8 +49,11 @@ pub(super) struct Control<'a> {
     current: Pose,
     /// The node's name, for the status.
     name: String,
-    /// The servo-driven DOFs' names, in the order of the arm's servos.
+    /// The servo-driven DOFs' names, in the order of the arm's servos,
+    /// then the gripper's.
     names: Vec<String>,
+    /// The gripper's joint, if the arm has one.
+    gripper: Option<GripperJoint>,
     motion: Motion,
     period: Duration,
     /// When the next cycle is due.
@@ -73,7 +77,13 @@ impl<'a> Control<'a> {
         period: Duration,
         name: String,
     ) -> Control<'a> {
-        let names = arm.servos().iter().map(|s| s.dof_name.clone()).collect();
+        let gripper = GripperJoint::of(server.config);
+        let names = arm
+            .servos()
+            .iter()
+            .map(|s| s.dof_name.clone())
+            .chain(gripper.iter().map(|g| g.name().to_string()))
+            .collect();
         let connected = node.connections();
         let now = Instant::now();
         Control {
@@ -84,6 +94,7 @@ impl<'a> Control<'a> {
             current,
             name,
             names,
+            gripper,
             motion: Motion::default(),
             period,
             next: now,
@@ -120,7 +131,12 @@ impl<'a> Control<'a> {
         if let Err(e) = self.arm.read_motion_into(&mut self.motion) {
             return Err(self.arm.halt_for(e).into());
         }
-        let js = joint_state(self.server.config, &self.names, &self.motion);
+        let js = joint_state(
+            self.server.config,
+            &self.names,
+            &self.motion,
+            self.gripper.as_ref(),
+        );
         self.node
             .publish_joint_state(&js)
             .map_err(|e| self.stopped(e))?;
@@ -190,6 +206,11 @@ impl<'a> Control<'a> {
                     return Err(self.arm.halt_for(e).into());
                 }
                 self.current = pose;
+                if let Target::Joints(_, Some(ticks)) = target {
+                    if let Err(e) = self.arm.grip(*ticks, None) {
+                        return Err(self.arm.halt_for(e).into());
+                    }
+                }
                 self.server.sent.targets_sent += 1;
                 if let Some(ns) = sent_ns.filter(|&ns| ns > 0) {
                     self.server
@@ -219,10 +240,29 @@ impl<'a> Control<'a> {
 
 /// A joint state from one read: DOF names, positions, velocities, and
 /// efforts as Present Current in amperes (NaN for a servo that does not
-/// sense current; none at all when no servo does).
-fn joint_state(config: &ArmConfig, names: &[String], m: &Motion) -> JointState {
-    let effort = if m.current_a.iter().any(Option::is_some) {
-        m.current_a.iter().map(|c| c.unwrap_or(f64::NAN)).collect()
+/// sense current; none at all when no servo does); the gripper last, in its
+/// joint's unit.
+fn joint_state(
+    config: &ArmConfig,
+    names: &[String],
+    m: &Motion,
+    gripper: Option<&GripperJoint>,
+) -> JointState {
+    let mut position = m.position_rad.clone();
+    let mut velocity = m.velocity_rad_s.clone();
+    let mut current = m.current_a.clone();
+    if let Some(g) = gripper {
+        // Named, so always a value: NaN had the read not included it.
+        let (p, v) = m
+            .gripper
+            .as_ref()
+            .map_or((f64::NAN, f64::NAN), |s| g.state(s));
+        position.push(p);
+        velocity.push(v);
+        current.push(m.gripper.and_then(|s| s.current_a));
+    }
+    let effort = if current.iter().any(Option::is_some) {
+        current.iter().map(|c| c.unwrap_or(f64::NAN)).collect()
     } else {
         Vec::new()
     };
@@ -232,8 +272,8 @@ fn joint_state(config: &ArmConfig, names: &[String], m: &Motion) -> JointState {
             frame_id: config.ros_base_frame.clone(),
         },
         name: names.to_vec(),
-        position: m.position_rad.clone(),
-        velocity: m.velocity_rad_s.clone(),
+        position,
+        velocity,
         effort,
     }
 }

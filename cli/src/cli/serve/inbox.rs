@@ -4,6 +4,7 @@
 //! replaces any older one not yet taken, so the newest wins and nothing
 //! queues up; a bad one is counted by reason, said on stderr, and dropped.
 
+use super::gripper::GripperJoint;
 use armctl::config::ArmConfig;
 use armctl::ros2::cdr::CdrError;
 use armctl::ros2::msg::{Header, JointState, Message, PointStamped, PoseStamped};
@@ -23,8 +24,9 @@ pub(crate) enum Target {
     Point(DVec3),
     /// Reach this pose, base frame.
     Pose(DVec3, DQuat),
-    /// Move these DOFs to these angles, radians (the others stay).
-    Joints(Vec<(DofId, f64)>),
+    /// Move these DOFs to these angles, radians (the others stay), and
+    /// the gripper to this Goal Position (ticks) if named.
+    Joints(Vec<(DofId, f64)>, Option<i64>),
 }
 
 /// Why a sample was refused.
@@ -80,6 +82,8 @@ pub(crate) struct Checker {
     base_frame: String,
     /// Each movable DOF by name, with its limits.
     dofs: BTreeMap<String, (DofId, f64, f64)>,
+    /// The gripper's joint, if the arm has one.
+    gripper: Option<GripperJoint>,
 }
 
 impl Checker {
@@ -100,6 +104,7 @@ impl Checker {
         Checker {
             base_frame: config.ros_base_frame.clone(),
             dofs,
+            gripper: GripperJoint::of(config),
         }
     }
 
@@ -147,7 +152,12 @@ impl Checker {
                 }
                 finite(&m.position, "position")?;
                 let mut out = Vec::with_capacity(m.name.len());
+                let mut grip = None;
                 for (name, &angle) in m.name.iter().zip(&m.position) {
+                    if let Some(g) = self.gripper.as_ref().filter(|g| g.name() == name) {
+                        grip = Some(gripper_goal(g, angle)?);
+                        continue;
+                    }
                     let Some(&(id, lo, hi)) = self.dofs.get(name) else {
                         return Err(reject(
                             "unknown_joint",
@@ -167,7 +177,7 @@ impl Checker {
                     }
                     out.push((id, angle));
                 }
-                Ok(Target::Joints(out))
+                Ok(Target::Joints(out, grip))
             }
         }
     }
@@ -209,6 +219,23 @@ impl Checker {
         }
         Ok(())
     }
+}
+
+/// The gripper's Goal Position for a commanded `position` in its joint's
+/// unit, refused outside its range.
+fn gripper_goal(g: &GripperJoint, position: f64) -> Result<i64, Rejection> {
+    let (lo, hi) = g.range();
+    if !(lo..=hi).contains(&position) {
+        return Err(reject(
+            "outside_limits",
+            format!(
+                "{}: {position} {unit} is outside its range [{lo}, {hi}] {unit}",
+                g.name(),
+                unit = g.unit()
+            ),
+        ));
+    }
+    Ok(g.goal_ticks(position))
 }
 
 fn finite(values: &[f64], what: &str) -> Result<(), Rejection> {
@@ -353,7 +380,7 @@ mod tests {
         );
         assert!(matches!(
             c.check(Topic::Joints, &js("elbow_flex", 0.5), now),
-            Ok(Target::Joints(_))
+            Ok(Target::Joints(_, None))
         ));
     }
 
@@ -381,6 +408,31 @@ mod tests {
             ),
             (3, 2, 1, 1)
         );
+    }
+
+    #[test]
+    fn the_gripper_is_a_joint_by_its_name_inside_its_range() {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../config/wx250s.toml");
+        let config = ArmConfig::load(&path).unwrap_or_else(|e| panic!("{e}"));
+        let c = Checker::new(&config);
+        let command = |position: f64| {
+            JointState {
+                name: vec!["gripper".into()],
+                position: vec![position],
+                ..JointState::default()
+            }
+            .to_cdr()
+        };
+        let now = SystemTime::now();
+        let g = GripperJoint::of(&config).unwrap_or_else(|| panic!("a gripper"));
+        assert_eq!(
+            c.check(Topic::Joints, &command(0.3), now),
+            Ok(Target::Joints(Vec::new(), Some(g.goal_ticks(0.3))))
+        );
+        // open_deg = 45, closed_deg = -45: 1 rad is past open.
+        let refused = c.check(Topic::Joints, &command(1.0), now).err();
+        assert_eq!(refused.as_ref().map(|r| r.reason), Some("outside_limits"));
+        assert!(refused.is_some_and(|r| r.text.contains("gripper") && r.text.contains("rad")));
     }
 
     proptest::proptest! {
@@ -441,7 +493,7 @@ mod tests {
                         proptest::prop_assert!(p.is_finite() && q.is_finite());
                         proptest::prop_assert!((q.length() - 1.0).abs() < 1e-9);
                     }
-                    Ok(Target::Joints(js)) => {
+                    Ok(Target::Joints(js, _)) => {
                         for (id, a) in js {
                             let (_, lo, hi) = c.dofs.values().find(|d| d.0 == id).copied()
                                 .unwrap_or((id, f64::NAN, f64::NAN));

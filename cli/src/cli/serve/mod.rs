@@ -7,6 +7,7 @@
 //! Ctrl-C or SIGTERM stops the arm where it is and leaves the network.
 
 mod control;
+mod gripper;
 mod inbox;
 mod latency;
 mod node;
@@ -245,7 +246,7 @@ impl<'a> Server<'a> {
                 };
                 found.map_err(|e| refusal("no_answer", e.to_string()))?
             }
-            Target::Joints(angles) => {
+            Target::Joints(angles, _) => {
                 let mut pose = current.clone();
                 for &(id, a) in angles {
                     pose.set(id, a);

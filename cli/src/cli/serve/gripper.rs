@@ -1,0 +1,123 @@
+//! The gripper as ROS 2 sees it: one more joint in `joint_states` and
+//! `joint_command`, by its config name, its position the finger opening in
+//! metres where the config maps one (a prismatic joint's unit) and else its
+//! servo's angle in radians.
+
+use armctl::config::{ArmConfig, GripperConfig};
+use armctl::servo::{angle_to_ticks, ServoMotion, TICKS_PER_TURN};
+use std::f64::consts::TAU;
+
+/// The gripper's joint.
+#[derive(Debug, Clone)]
+pub(crate) struct GripperJoint {
+    config: GripperConfig,
+}
+
+impl GripperJoint {
+    /// The config's gripper, if it has one.
+    pub(crate) fn of(config: &ArmConfig) -> Option<GripperJoint> {
+        config.gripper.clone().map(|config| GripperJoint { config })
+    }
+
+    /// Its joint name.
+    pub(crate) fn name(&self) -> &str {
+        &self.config.servo.name
+    }
+
+    /// Position and velocity for `joint_states`, in the joint's unit (and
+    /// per second).
+    pub(crate) fn state(&self, m: &ServoMotion) -> (f64, f64) {
+        let (position, velocity) = match self.config.opening {
+            Some(map) => (
+                map.opening_m(m.position_rad),
+                m.velocity_rad_s * map.m_per_tick * TICKS_PER_TURN / TAU,
+            ),
+            None => (m.position_rad, m.velocity_rad_s),
+        };
+        (position, velocity)
+    }
+
+    /// The range a command may ask for, low first: between closed and
+    /// open, in the joint's unit (metres or radians).
+    pub(crate) fn range(&self) -> (f64, f64) {
+        let si = |p: f64| match self.config.opening {
+            Some(_) => p,
+            None => p.to_radians(),
+        };
+        let (a, b) = (si(self.config.open), si(self.config.closed));
+        (a.min(b), a.max(b))
+    }
+
+    /// The unit of its position, for messages.
+    pub(crate) fn unit(&self) -> &'static str {
+        if self.config.opening.is_some() {
+            "m"
+        } else {
+            "rad"
+        }
+    }
+
+    /// Goal Position, ticks, for a commanded position in the joint's unit.
+    pub(crate) fn goal_ticks(&self, position: f64) -> i64 {
+        let angle_rad = match self.config.opening {
+            Some(map) => map.angle_rad(position),
+            None => position,
+        };
+        let spec = &self.config.servo.spec;
+        angle_to_ticks(angle_rad, spec.direction, spec.zero_offset_ticks)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn joint(file: &str) -> GripperJoint {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../config")
+            .join(file);
+        let config = ArmConfig::load(&path).unwrap_or_else(|e| panic!("{e}"));
+        GripperJoint::of(&config).unwrap_or_else(|| panic!("{file} has a gripper"))
+    }
+
+    #[test]
+    fn positions_go_out_and_come_back_in_the_joints_unit() {
+        for file in ["wx250s.toml", "open_manipulator_x.toml"] {
+            let g = joint(file);
+            let (lo, hi) = g.range();
+            assert!(lo < hi, "{file}");
+            for share in [0.0, 0.3, 1.0] {
+                let p = lo + share * (hi - lo);
+                let ticks = g.goal_ticks(p);
+                let spec = &g.config.servo.spec;
+                let angle =
+                    armctl::servo::ticks_to_angle(ticks, spec.direction, spec.zero_offset_ticks);
+                let (back, _) = g.state(&ServoMotion {
+                    position_rad: angle,
+                    ..ServoMotion::default()
+                });
+                // One tick of the servo, in the joint's unit.
+                let tick =
+                    (g.state(&ServoMotion {
+                        position_rad: angle + TAU / TICKS_PER_TURN,
+                        ..ServoMotion::default()
+                    })
+                    .0 - back)
+                        .abs();
+                assert!(
+                    (back - p).abs() <= tick,
+                    "{file}: {p} {} -> {back}",
+                    g.unit()
+                );
+            }
+            // The ends are the config's closed and open ticks.
+            let ends = [g.goal_ticks(lo), g.goal_ticks(hi)];
+            let (c, o) = (g.config.servo.closed_ticks, g.config.servo.open_ticks);
+            assert!(
+                (ends[0] - c.min(o)).abs() <= 1 && (ends[1] - c.max(o)).abs() <= 1
+                    || (ends[0] - c.max(o)).abs() <= 1 && (ends[1] - c.min(o)).abs() <= 1,
+                "{file}: {ends:?} vs closed {c}, open {o}"
+            );
+        }
+    }
+}
