@@ -23,19 +23,34 @@ fn fk_of(config: &str, solved: &serde_json::Value) -> serde_json::Value {
     one_json(&out)
 }
 
-fn vec3(v: &serde_json::Value) -> DVec3 {
-    let a: Vec<f64> = v
-        .as_array()
+/// The JSON of `armctl ARGS`, which must exit 0 with a `goal` of kind
+/// `goal` reached.
+fn met(args: &[&str], goal: &str) -> serde_json::Value {
+    let out = armctl(args, None);
+    assert_eq!(code(&out), 0, "{}", stderr(&out));
+    let v = one_json(&out);
+    assert_eq!(
+        (v["goal"].as_str(), v["reached"].as_bool()),
+        (Some(goal), Some(true)),
+        "{v}"
+    );
+    v
+}
+
+/// The numbers of a JSON array.
+fn floats(v: &serde_json::Value) -> Vec<f64> {
+    v.as_array()
         .map(|a| a.iter().filter_map(|x| x.as_f64()).collect())
-        .unwrap_or_default();
+        .unwrap_or_default()
+}
+
+fn vec3(v: &serde_json::Value) -> DVec3 {
+    let a = floats(v);
     DVec3::new(a[0], a[1], a[2])
 }
 
 fn quat(v: &serde_json::Value) -> DQuat {
-    let a: Vec<f64> = v
-        .as_array()
-        .map(|a| a.iter().filter_map(|x| x.as_f64()).collect())
-        .unwrap_or_default();
+    let a = floats(v);
     DQuat::from_xyzw(a[0], a[1], a[2], a[3])
 }
 
@@ -48,18 +63,11 @@ fn angle_deg(a: DQuat, b: DQuat) -> f64 {
 fn a_full_pose_from_rpy_or_quat_lands_where_fk_says() {
     let wx = "config/wx250s.toml";
     // Come down from above: the tool's x pointing straight down.
-    let out = armctl(
+    let v = met(
         &[
             "-c", wx, "solve", "0.3", "0.05", "0.15", "--rpy", "0", "90", "0", "--json",
         ],
-        None,
-    );
-    assert_eq!(code(&out), 0, "{}", stderr(&out));
-    let v = one_json(&out);
-    assert_eq!(
-        (v["goal"].as_str(), v["reached"].as_bool()),
-        (Some("pose"), Some(true)),
-        "{v}"
+        "pose",
     );
     assert!(v["orientation_error_deg"]
         .as_f64()
@@ -93,18 +101,11 @@ fn a_full_pose_from_rpy_or_quat_lands_where_fk_says() {
 #[test]
 fn an_axis_goal_points_the_tool_and_leaves_its_roll_free() {
     let omx = "config/open_manipulator_x.toml";
-    let out = armctl(
+    let v = met(
         &[
             "-c", omx, "solve", "0.2", "0.0", "0.1", "--axis", "1", "0", "-1", "--json",
         ],
-        None,
-    );
-    assert_eq!(code(&out), 0, "{}", stderr(&out));
-    let v = one_json(&out);
-    assert_eq!(
-        (v["goal"].as_str(), v["reached"].as_bool()),
-        (Some("axis"), Some(true)),
-        "{v}"
+        "axis",
     );
     let fk = fk_of(omx, &v);
     // The OpenMANIPULATOR-X's pointer is its tool's +x.
@@ -162,7 +163,7 @@ fn an_orientation_out_of_reach_is_not_reached_and_bad_ones_are_refused() {
 #[test]
 fn reach_drives_a_pose_on_the_simulated_bus_and_point_refuses_one() {
     let wx = "config/wx250s.toml";
-    let out = armctl(
+    let v = met(
         &[
             "-c",
             wx,
@@ -178,14 +179,7 @@ fn reach_drives_a_pose_on_the_simulated_bus_and_point_refuses_one() {
             "--wait",
             "--json",
         ],
-        None,
-    );
-    assert_eq!(code(&out), 0, "{}", stderr(&out));
-    let v = one_json(&out);
-    assert_eq!(
-        (v["goal"].as_str(), v["reached"].as_bool()),
-        (Some("pose"), Some(true)),
-        "{v}"
+        "pose",
     );
     let measured = v["wait"]["measured_error_mm"].as_f64().unwrap_or(f64::MAX);
     let resolution = v["wait"]["resolution_mm"].as_f64().unwrap_or(0.0);
