@@ -4,10 +4,11 @@
 use super::connect::{self, Target};
 use super::exit::{self, BadInput, Outcome};
 use super::report::{self, ByName, GoalOut, LineError, PoseOut, ReachOut, WaitOut};
+use super::solvers::Solvers;
 use super::table::{Align, Table};
 use super::{input, parse, signals};
 use armctl::config::ArmConfig;
-use armctl::ik::{Goal, Options, Orientation, PoseGoal, PoseSolver, Solution, SolverKind};
+use armctl::ik::{Goal, Options, Orientation, PoseSolver, Solution, SolverKind};
 use armctl::servo::{Arm, Dynamixel2Bus, WaitOutcome, HEALTH_CHECK_PERIOD};
 use armctl::skeleton::Pose;
 use armctl::units::{m_to_mm, rad_to_deg};
@@ -514,10 +515,11 @@ impl Reacher<'_> {
         stop: &AtomicBool,
         out: &mut dyn Write,
     ) -> anyhow::Result<ExitCode> {
-        use super::linear::{execute, plan, Ended, Solvers};
+        use super::linear::{execute, plan, Ended};
         let planned = plan(
             self.config,
             self.chain,
+            // The fields by name: `self.solvers()` would hold all of `self`.
             Solvers {
                 position: self.solver.as_mut(),
                 pose: &mut self.pose_solver,
@@ -603,37 +605,26 @@ impl Reacher<'_> {
         Ok(ExitCode::SUCCESS)
     }
 
-    /// One solve from `start`: the pose solver for an orientation, the
-    /// position (or aim) solver otherwise.
+    /// One solve from `start`, keeping out of the zones.
     fn solve_from(
         &mut self,
         goal: Goal,
         orientation: Option<Orientation>,
         start: &Pose,
     ) -> anyhow::Result<(Solution, Option<f64>)> {
-        let config = self.config;
-        let admits = |p: &Pose| config.keeps_out(p);
-        match orientation {
-            Some(orientation) => {
-                let pose_goal = PoseGoal {
-                    position: goal.target(),
-                    orientation,
-                };
-                let found = self.pose_solver.solve_admitting(
-                    self.chain,
-                    &pose_goal,
-                    start,
-                    &self.options,
-                    self.tolerance_rad,
-                    &admits,
-                )?;
-                Ok((found.solution, Some(found.orientation_error_rad)))
-            }
-            None => Ok((
-                self.solver
-                    .solve_admitting(self.chain, goal, start, &self.options, &admits)?,
-                None,
-            )),
+        let (config, chain) = (self.config, self.chain);
+        Ok(self
+            .solvers()
+            .solve(chain, goal, orientation, start, &|p| config.keeps_out(p))?)
+    }
+
+    /// The solvers, borrowed.
+    fn solvers(&mut self) -> Solvers<'_> {
+        Solvers {
+            position: self.solver.as_mut(),
+            pose: &mut self.pose_solver,
+            options: &self.options,
+            tolerance_rad: self.tolerance_rad,
         }
     }
 
@@ -796,12 +787,7 @@ pub(crate) fn run_pose(
         parse::assignment(&config.skeleton, &mut pose, a)
             .map_err(|e| BadInput(format!("{e}; nothing sent")))?;
     }
-    if let Some(intrusion) = config.intrusion(&pose) {
-        return Err(BadInput(format!(
-            "that pose enters a keep-out zone ({intrusion}); nothing was sent"
-        ))
-        .into());
-    }
+    super::keepout::check_pose(config, &pose)?;
     let present = arm.read_pose(&config.skeleton.home_pose())?;
     arm.set_torque(true, None)?;
     let servos = match arm.command(&pose) {

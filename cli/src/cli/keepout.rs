@@ -6,6 +6,7 @@
 use super::exit::BadInput;
 use armctl::config::ArmConfig;
 use armctl::ik::Solution;
+use armctl::skeleton::Pose;
 use armctl::workspace::Intrusion;
 use glam::DVec3;
 
@@ -15,6 +16,16 @@ pub(crate) fn check_target(config: &ArmConfig, target: DVec3) -> Result<(), BadI
         Some(zone) => Err(BadInput(format!(
             "the target ({:.4}, {:.4}, {:.4}) m lies in {zone}, a keep-out zone; nothing was sent",
             target.x, target.y, target.z
+        ))),
+        None => Ok(()),
+    }
+}
+
+/// Refuses a pose (set joint by joint, not solved) that enters a zone.
+pub(crate) fn check_pose(config: &ArmConfig, pose: &Pose) -> Result<(), BadInput> {
+    match config.intrusion(pose) {
+        Some(intrusion) => Err(BadInput(format!(
+            "that pose enters a keep-out zone ({intrusion}); nothing was sent"
         ))),
         None => Ok(()),
     }

@@ -3,8 +3,9 @@
 //! stream of goals at the control rate, each solved warm from the last and
 //! sent in one Sync Write. The whole path is solved before anything moves.
 
+use super::solvers::Solvers;
 use armctl::config::ArmConfig;
-use armctl::ik::{Chain, Goal, Options, Orientation, PoseGoal, PoseSolver, Solver};
+use armctl::ik::{Chain, Goal, Orientation};
 use armctl::servo::{Arm, ServoBus, HEALTH_CHECK_PERIOD};
 use armctl::skeleton::Pose;
 use glam::{DQuat, DVec3};
@@ -42,14 +43,6 @@ pub(crate) struct Refusal {
     pub(crate) why: String,
 }
 
-/// What the path is solved with.
-pub(crate) struct Solvers<'a> {
-    pub(crate) position: &'a mut dyn Solver,
-    pub(crate) pose: &'a mut PoseSolver,
-    pub(crate) options: &'a Options,
-    pub(crate) tolerance_rad: f64,
-}
-
 /// The distance from `p` to the segment `a`–`b`.
 fn from_segment(p: DVec3, a: DVec3, b: DVec3) -> f64 {
     let ab = b - a;
@@ -67,7 +60,7 @@ fn from_segment(p: DVec3, a: DVec3, b: DVec3) -> f64 {
 pub(crate) fn plan(
     config: &ArmConfig,
     chain: &Chain,
-    solvers: Solvers<'_>,
+    mut solvers: Solvers<'_>,
     orientation: Option<Orientation>,
     start: &Pose,
     target: DVec3,
@@ -94,43 +87,23 @@ pub(crate) fn plan(
             fraction: s,
             why,
         };
-        let solution = match orientation {
-            Some(o) => {
-                let o = match o {
-                    Orientation::Full(q) => Orientation::Full(slerp(tool0.rotation, q, s)),
-                    axis => axis,
-                };
-                let goal = PoseGoal {
-                    position: point,
-                    orientation: o,
-                };
-                let found = solvers
-                    .pose
-                    .solve(chain, &goal, &at, solvers.options, solvers.tolerance_rad)
-                    .map_err(|e| refuse(e.to_string()))?;
-                if !found.solution.reached {
-                    return Err(refuse(format!(
-                        "out of reach there ({:.2} mm, {:.2}° off)",
-                        found.solution.error_m * 1e3,
-                        found.orientation_error_rad.to_degrees()
-                    )));
-                }
-                found.solution
-            }
-            None => {
-                let sol = solvers
-                    .position
-                    .solve(chain, Goal::Reach(point), &at, solvers.options)
-                    .map_err(|e| refuse(e.to_string()))?;
-                if !sol.reached {
-                    return Err(refuse(format!(
-                        "out of reach there ({:.2} mm off)",
-                        sol.error_m * 1e3
-                    )));
-                }
-                sol
-            }
-        };
+        let o = orientation.map(|o| match o {
+            Orientation::Full(q) => Orientation::Full(slerp(tool0.rotation, q, s)),
+            axis => axis,
+        });
+        let (solution, orientation_error_rad) = solvers
+            .solve(chain, Goal::Reach(point), o, &at, &|_| true)
+            .map_err(|e| refuse(e.to_string()))?;
+        if !solution.reached {
+            return Err(refuse(match orientation_error_rad {
+                Some(e) => format!(
+                    "out of reach there ({:.2} mm, {:.2}° off)",
+                    solution.error_m * 1e3,
+                    e.to_degrees()
+                ),
+                None => format!("out of reach there ({:.2} mm off)", solution.error_m * 1e3),
+            }));
+        }
         if let Some(intrusion) = config.intrusion(&solution.pose) {
             return Err(refuse(format!(
                 "the path crosses a keep-out zone: {intrusion}"

@@ -27,6 +27,7 @@ mod setup;
 mod signals;
 mod sim;
 mod solve;
+mod solvers;
 mod table;
 mod text;
 mod trace;

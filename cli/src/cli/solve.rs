@@ -3,9 +3,10 @@
 use super::exit::Outcome;
 use super::parse::{self, fmt_deg};
 use super::report::{self, LineError, SolveOut};
+use super::solvers::Solvers;
 use super::table::{Align, Table};
 use armctl::config::ArmConfig;
-use armctl::ik::{Chain, Goal, Options, Orientation, PoseGoal, PoseSolver, Solution, SolverKind};
+use armctl::ik::{Chain, Goal, Options, Orientation, PoseSolver, Solution, SolverKind};
 use armctl::skeleton::Pose;
 use armctl::units::{m_to_mm, mm_to_m, rad_to_deg};
 use clap::ValueEnum;
@@ -122,42 +123,28 @@ impl Context<'_> {
         })
     }
 
-    /// One solve from `start`: the pose solver for an orientation, the
-    /// configured solver otherwise.
+    /// One solve from `start`, keeping out of the zones.
     fn solve_from(
         &mut self,
         target: DVec3,
         orientation: Option<Orientation>,
         start: &Pose,
     ) -> anyhow::Result<(Solution, Option<f64>)> {
-        if let Some(orientation) = orientation {
-            let goal = PoseGoal {
-                position: target,
-                orientation,
-            };
-            let config = self.config;
-            let found = self.pose_solver.solve_admitting(
-                &self.chain,
-                &goal,
-                start,
-                &self.options,
-                self.tolerance_rad,
-                &|p| config.keeps_out(p),
-            )?;
-            return Ok((found.solution, Some(found.orientation_error_rad)));
-        }
         let goal = if self.goal_aim {
             Goal::Aim(target)
         } else {
             Goal::Reach(target)
         };
         let config = self.config;
-        let found = self
-            .solver
-            .solve_admitting(&self.chain, goal, start, &self.options, &|p| {
-                config.keeps_out(p)
-            })?;
-        Ok((found, None))
+        let mut solvers = Solvers {
+            position: self.solver.as_mut(),
+            pose: &mut self.pose_solver,
+            options: &self.options,
+            tolerance_rad: self.tolerance_rad,
+        };
+        Ok(solvers.solve(&self.chain, goal, orientation, start, &|p| {
+            config.keeps_out(p)
+        })?)
     }
 
     fn json(&self, s: &Solved, line: Option<usize>) -> SolveOut {

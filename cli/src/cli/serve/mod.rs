@@ -14,9 +14,10 @@ mod node;
 mod session;
 
 use super::exit::BadInput;
+use super::solvers::Solvers;
 use super::{connect, keepout, signals};
 use armctl::config::ArmConfig;
-use armctl::ik::{Goal, Options, Orientation, PoseGoal, PoseSolver, SolverKind};
+use armctl::ik::{Goal, Options, Orientation, PoseSolver, SolverKind};
 use armctl::ros2::names;
 use armctl::skeleton::Pose;
 use control::Control;
@@ -215,54 +216,32 @@ impl<'a> Server<'a> {
     /// set (joints), or why not.
     fn pose_for(&mut self, t: &Target, current: &Pose) -> Result<Pose, Rejection> {
         let config = self.config;
-        let admits = |p: &Pose| config.keeps_out(p);
-        let solution = match t {
-            Target::Point(p) | Target::Pose(p, _) => {
-                if let Err(e) = keepout::check_target(config, *p) {
-                    return Err(refusal("in_keep_out_zone", e.0));
-                }
-                let found = match t {
-                    Target::Pose(_, q) => self
-                        .pose_solver
-                        .solve_admitting(
-                            self.chain,
-                            &PoseGoal {
-                                position: *p,
-                                orientation: Orientation::Full(*q),
-                            },
-                            current,
-                            &self.options,
-                            POSE_TOLERANCE_RAD,
-                            &admits,
-                        )
-                        .map(|f| f.solution),
-                    _ => self.point_solver.solve_admitting(
-                        self.chain,
-                        Goal::Reach(*p),
-                        current,
-                        &self.options,
-                        &admits,
-                    ),
-                };
-                found.map_err(|e| refusal("no_answer", e.to_string()))?
-            }
+        let (p, orientation) = match t {
+            Target::Point(p) => (*p, None),
+            Target::Pose(p, q) => (*p, Some(Orientation::Full(*q))),
             Target::Joints(angles, _) => {
                 let mut pose = current.clone();
                 for &(id, a) in angles {
                     pose.set(id, a);
                 }
-                return match config.intrusion(&pose) {
-                    Some(i) => Err(refusal("keep_out", format!("the pose enters a zone: {i}"))),
-                    None => Ok(pose),
-                };
+                keepout::check_pose(config, &pose).map_err(|e| refusal("keep_out", e.0))?;
+                return Ok(pose);
             }
         };
-        if let Some(i) = config.intrusion(&solution.pose) {
-            return Err(refusal(
-                "keep_out",
-                format!("every answer found enters a keep-out zone ({i})"),
-            ));
-        }
+        keepout::check_target(config, p).map_err(|e| refusal("in_keep_out_zone", e.0))?;
+        let mut solvers = Solvers {
+            position: self.point_solver.as_mut(),
+            pose: &mut self.pose_solver,
+            options: &self.options,
+            tolerance_rad: POSE_TOLERANCE_RAD,
+        };
+        let (found, _) = solvers
+            .solve(self.chain, Goal::Reach(p), orientation, current, &|p| {
+                config.keeps_out(p)
+            })
+            .map_err(|e| refusal("no_answer", e.to_string()))?;
+        let solution =
+            keepout::keep_out(config, found).map_err(|e| refusal("keep_out", e.to_string()))?;
         if !solution.reached {
             self.sent.not_reached += 1;
         }

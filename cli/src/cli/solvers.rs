@@ -1,0 +1,58 @@
+//! The solvers a command solves targets with: the position (or aim) solver
+//! and the pose solver, and the one choice between them every command
+//! makes the same way.
+
+use armctl::ik::{
+    Chain, Goal, IkError, Options, Orientation, PoseGoal, PoseSolver, Solution, Solver,
+};
+use armctl::skeleton::Pose;
+
+/// The solvers and their settings, borrowed from the command.
+pub(crate) struct Solvers<'a> {
+    /// The position (or aim) solver.
+    pub(crate) position: &'a mut dyn Solver,
+    /// The pose solver.
+    pub(crate) pose: &'a mut PoseSolver,
+    /// Tolerance and budget.
+    pub(crate) options: &'a Options,
+    /// A pose goal's orientation tolerance, radians.
+    pub(crate) tolerance_rad: f64,
+}
+
+impl Solvers<'_> {
+    /// One solve of `goal` from `start`: with an `orientation`, the pose
+    /// solver on the goal's point (its orientation error returned too);
+    /// otherwise the position (or aim) solver. Only an answer `admits`
+    /// accepts is taken as met (keep-out zones: `ArmConfig::keeps_out`).
+    pub(crate) fn solve(
+        &mut self,
+        chain: &Chain,
+        goal: Goal,
+        orientation: Option<Orientation>,
+        start: &Pose,
+        admits: &dyn Fn(&Pose) -> bool,
+    ) -> Result<(Solution, Option<f64>), IkError> {
+        match orientation {
+            Some(orientation) => {
+                let goal = PoseGoal {
+                    position: goal.target(),
+                    orientation,
+                };
+                let found = self.pose.solve_admitting(
+                    chain,
+                    &goal,
+                    start,
+                    self.options,
+                    self.tolerance_rad,
+                    admits,
+                )?;
+                Ok((found.solution, Some(found.orientation_error_rad)))
+            }
+            None => Ok((
+                self.position
+                    .solve_admitting(chain, goal, start, self.options, admits)?,
+                None,
+            )),
+        }
+    }
+}
