@@ -8,7 +8,6 @@ use super::inbox::{Inbox, Target};
 use super::latency;
 use super::node::{self, Node};
 use super::{Sent, Server};
-use armctl::config::ArmConfig;
 use armctl::ros2::msg::{Header, JointState, Time};
 use armctl::servo::{Arm, Dynamixel2Bus, Motion, HEALTH_CHECK_PERIOD};
 use armctl::skeleton::Pose;
@@ -49,9 +48,10 @@ pub(super) struct Control<'a> {
     current: Pose,
     /// The node's name, for the status.
     name: String,
-    /// The servo-driven DOFs' names, in the order of the arm's servos,
-    /// then the gripper's.
-    names: Vec<String>,
+    /// The joint state published each cycle, kept between cycles: its
+    /// frame and names (the servo-driven DOFs in the order of the arm's
+    /// servos, then the gripper) are set once, the rest from each read.
+    state: JointState,
     /// The gripper's joint, if the arm has one.
     gripper: Option<GripperJoint>,
     motion: Motion,
@@ -78,12 +78,19 @@ impl<'a> Control<'a> {
         name: String,
     ) -> Control<'a> {
         let gripper = GripperJoint::of(server.config);
-        let names = arm
-            .servos()
-            .iter()
-            .map(|s| s.dof_name.clone())
-            .chain(gripper.iter().map(|g| g.name().to_string()))
-            .collect();
+        let state = JointState {
+            header: Header {
+                frame_id: server.config.ros_base_frame.clone(),
+                ..Header::default()
+            },
+            name: arm
+                .servos()
+                .iter()
+                .map(|s| s.dof_name.clone())
+                .chain(gripper.iter().map(|g| g.name().to_string()))
+                .collect(),
+            ..JointState::default()
+        };
         let connected = node.connections();
         let now = Instant::now();
         Control {
@@ -93,7 +100,7 @@ impl<'a> Control<'a> {
             server,
             current,
             name,
-            names,
+            state,
             gripper,
             motion: Motion::default(),
             period,
@@ -131,14 +138,9 @@ impl<'a> Control<'a> {
         if let Err(e) = self.arm.read_motion_into(&mut self.motion) {
             return Err(self.arm.halt_for(e).into());
         }
-        let js = joint_state(
-            self.server.config,
-            &self.names,
-            &self.motion,
-            self.gripper.as_ref(),
-        );
+        fill(&mut self.state, &self.motion, self.gripper.as_ref());
         self.node
-            .publish_joint_state(&js)
+            .publish_joint_state(&self.state)
             .map_err(|e| self.stopped(e))?;
         self.server.sent.joint_states += 1;
         if self.checked.elapsed() >= HEALTH_CHECK_PERIOD {
@@ -238,42 +240,71 @@ impl<'a> Control<'a> {
     }
 }
 
-/// A joint state from one read: DOF names, positions, velocities, and
-/// efforts as Present Current in amperes (NaN for a servo that does not
-/// sense current; none at all when no servo does); the gripper last, in its
-/// joint's unit.
-fn joint_state(
-    config: &ArmConfig,
-    names: &[String],
-    m: &Motion,
-    gripper: Option<&GripperJoint>,
-) -> JointState {
-    let mut position = m.position_rad.clone();
-    let mut velocity = m.velocity_rad_s.clone();
-    let mut current = m.current_a.clone();
-    if let Some(g) = gripper {
+/// The joint state of one read, into `js` (its names and frame already
+/// set): positions, velocities, and efforts as Present Current in amperes
+/// (NaN for a servo that does not sense current; none at all when no servo
+/// does); the gripper last, in its joint's unit.
+fn fill(js: &mut JointState, m: &Motion, gripper: Option<&GripperJoint>) {
+    js.header.stamp = Time::from_nanos(node::now_ns());
+    js.position.clone_from(&m.position_rad);
+    js.velocity.clone_from(&m.velocity_rad_s);
+    js.effort.clear();
+    let grip = gripper.map(|g| {
         // Named, so always a value: NaN had the read not included it.
         let (p, v) = m
             .gripper
             .as_ref()
             .map_or((f64::NAN, f64::NAN), |s| g.state(s));
-        position.push(p);
-        velocity.push(v);
-        current.push(m.gripper.and_then(|s| s.current_a));
+        (p, v, m.gripper.and_then(|s| s.current_a))
+    });
+    if let Some((p, v, _)) = grip {
+        js.position.push(p);
+        js.velocity.push(v);
     }
-    let effort = if current.iter().any(Option::is_some) {
-        current.iter().map(|c| c.unwrap_or(f64::NAN)).collect()
-    } else {
-        Vec::new()
-    };
-    JointState {
-        header: Header {
-            stamp: Time::from_nanos(node::now_ns()),
-            frame_id: config.ros_base_frame.clone(),
-        },
-        name: names.to_vec(),
-        position,
-        velocity,
-        effort,
+    let currents = m.current_a.iter().copied().chain(grip.map(|(_, _, c)| c));
+    if currents.clone().any(|c| c.is_some()) {
+        js.effort.extend(currents.map(|c| c.unwrap_or(f64::NAN)));
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use armctl::config::ArmConfig;
+    use armctl::servo::ServoMotion;
+
+    #[test]
+    fn a_joint_state_is_filled_again_each_cycle_the_gripper_last() {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../config/wx250s.toml");
+        let config = ArmConfig::load(&path).unwrap_or_else(|e| panic!("{e}"));
+        let gripper = GripperJoint::of(&config);
+        let m = Motion {
+            position_rad: vec![0.1, 0.2],
+            velocity_rad_s: vec![1.0, 2.0],
+            current_a: vec![Some(0.5), None],
+            gripper: Some(ServoMotion {
+                position_rad: 0.3,
+                velocity_rad_s: 3.0,
+                current_a: None,
+            }),
+        };
+        let mut js = JointState::default();
+        for _ in 0..3 {
+            fill(&mut js, &m, gripper.as_ref());
+        }
+        assert_eq!(js.position, [0.1, 0.2, 0.3]);
+        assert_eq!(js.velocity, [1.0, 2.0, 3.0]);
+        assert_eq!(js.effort.len(), 3);
+        assert_eq!(js.effort[0], 0.5);
+        assert!(js.effort[1].is_nan() && js.effort[2].is_nan());
+        assert!(js.header.stamp.sec > 0);
+        // No servo senses current: no efforts at all.
+        let quiet = Motion {
+            current_a: vec![None, None],
+            ..m
+        };
+        fill(&mut js, &quiet, gripper.as_ref());
+        assert!(js.effort.is_empty());
+        assert_eq!(js.position.len(), 3);
     }
 }
