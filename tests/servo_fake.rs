@@ -16,6 +16,7 @@ fn options() -> ArmOptions {
         retries: 2,
         profile_velocity: 66,
         profile_acceleration: 17,
+        ..ArmOptions::default()
     }
 }
 

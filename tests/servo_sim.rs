@@ -26,6 +26,7 @@ fn fast() -> ArmOptions {
         retries: 2,
         profile_velocity: 2000,
         profile_acceleration: 2000,
+        stop_deceleration: ArmOptions::stop_deceleration_for(2000, 0.1),
     }
 }
 
@@ -65,7 +66,9 @@ fn arm_with_modes(modes: &[(u8, &str)]) -> ArmConfig {
         .unwrap_or_else(|e| panic!("{e}"))
 }
 
-/// The goal ticks of every Sync Write to Goal Position the chain received.
+/// The goal ticks of every Sync Write to Goal Position the chain received:
+/// the goal alone (116), or a stop's Profile Acceleration … Goal Position
+/// (108, 12 bytes a servo).
 fn goal_writes(server: &Server) -> Vec<Vec<(u8, u32)>> {
     server
         .chain()
@@ -73,15 +76,21 @@ fn goal_writes(server: &Server) -> Vec<Vec<(u8, u32)>> {
         .iter()
         .filter_map(|p| match &p.instruction {
             Instruction::SyncWrite {
-                address: 116,
+                address: at @ (108 | 116),
                 writes,
                 ..
-            } => Some(
-                writes
-                    .iter()
-                    .map(|(id, d)| (*id, u32::from_le_bytes([d[0], d[1], d[2], d[3]])))
-                    .collect(),
-            ),
+            } if *at == 116 || writes.iter().all(|(_, d)| d.len() == 12) => {
+                let from = if *at == 108 { 8 } else { 0 };
+                Some(
+                    writes
+                        .iter()
+                        .map(|(id, d)| {
+                            let g = &d[from..from + 4];
+                            (*id, u32::from_le_bytes([g[0], g[1], g[2], g[3]]))
+                        })
+                        .collect(),
+                )
+            }
             _ => None,
         })
         .collect()
@@ -302,15 +311,12 @@ fn a_hardware_error_stops_motion_and_reboot_clears_it() {
 }
 
 #[test]
-fn stop_holds_the_arm_where_it_is() {
+fn a_stop_decelerates_to_rest_and_never_turns_back() {
     let cfg = common::arm();
-    // 100 units: about 1,560 ticks/s, so 100 ms covers about 156 of the 652 ticks.
-    let slow = ArmOptions {
-        retries: 2,
-        profile_velocity: 100,
-        profile_acceleration: 0,
-    };
-    let (arm, server) = connect_with(&cfg, chain_for(&cfg), Clock::Manual, slow);
+    // The default profile (66, 17: 90 °/s, 360 °/s²) and stop (43: to rest
+    // from 90 °/s in 100 ms).
+    let options = cfg.arm_options();
+    let (arm, server) = connect_with(&cfg, chain_for(&cfg), Clock::RealTime, options.clone());
     let mut arm = arm.unwrap_or_else(|e| panic!("{e}"));
     arm.set_torque(true, None).unwrap_or_else(|e| panic!("{e}"));
     let mut pose = cfg.skeleton.home_pose();
@@ -318,22 +324,49 @@ fn stop_holds_the_arm_where_it_is() {
         .skeleton
         .find_dof("shoulder_yaw")
         .unwrap_or_else(|| panic!("yaw"));
-    pose.set(yaw, 1.0);
+    pose.set(yaw, -2.0);
     arm.command(&pose).unwrap_or_else(|e| panic!("{e}"));
-    // Sync writes are not answered: a read round trip makes sure each was handled.
-    let home = cfg.skeleton.home_pose();
-    arm.read_pose(&home).unwrap_or_else(|e| panic!("{e}"));
-    server.advance(Duration::from_millis(100));
+    // Up to cruising speed: 90 °/s takes 0.25 s at 360 °/s².
+    std::thread::sleep(Duration::from_millis(400));
+    let at_stop = server
+        .chain()
+        .servo(1)
+        .map(|s| s.present_position())
+        .unwrap_or_else(|| panic!("servo 1"));
     let stop = AtomicBool::new(true);
     assert_eq!(
         arm.wait(Duration::from_secs(1), &stop).ok(),
         Some(WaitOutcome::Interrupted)
     );
-    arm.read_pose(&home).unwrap_or_else(|e| panic!("{e}"));
+    let halt = arm
+        .last_stop()
+        .cloned()
+        .unwrap_or_else(|| panic!("no stop"));
+    assert!(halt.at_rest(), "{halt}");
+    assert!(halt.moving.contains(&1), "{halt:?}");
+    let rest_ms = halt.rest_after_ms.unwrap_or(f64::INFINITY);
+    assert!(rest_ms < 200.0, "{halt}");
+    assert!(
+        halt.to_string().contains("decelerated to rest in"),
+        "{halt}"
+    );
+    // Sync writes are not answered: a read round trip makes sure each was handled.
+    arm.read_pose(&cfg.skeleton.home_pose())
+        .unwrap_or_else(|e| panic!("{e}"));
     let c = server.chain();
     let s = c.servo(1).unwrap_or_else(|| panic!("servo 1"));
-    assert_eq!(s.goal_position(), s.present_position());
-    assert!(s.present_position() > 2048 && s.present_position() < 2048 + 652);
+    assert!(!s.moving(), "still moving after the stop");
+    // At rest a little further on (v²/2a ≈ 51 ticks), held there, and
+    // the profile put back.
+    let travelled = at_stop - s.present_position();
+    assert!(
+        (1..=120).contains(&travelled),
+        "{at_stop} -> {}",
+        s.present_position()
+    );
+    assert!((s.goal_position() - s.present_position()).abs() <= 1);
+    assert_eq!(s.peek(108), i64::from(options.profile_acceleration));
+    assert_eq!(s.peek(112), i64::from(options.profile_velocity));
 }
 
 #[test]

@@ -343,17 +343,50 @@ fn motion(raw: &RawMotion) -> Result<MotionConfig, Broken> {
             ))
         }
     };
+    let max_velocity_dps = check(
+        "max_velocity_dps",
+        raw.max_velocity_dps.unwrap_or(90.0),
+        2000.0,
+    )?;
+    let max_acceleration_dps2 = check(
+        "max_acceleration_dps2",
+        raw.max_acceleration_dps2.unwrap_or(360.0),
+        100_000.0,
+    )?;
+    // The stop's deceleration must be one the servos can give: from one
+    // Profile Acceleration unit to the largest they take.
+    let t = &crate::servo::X_SERIES;
+    let unit = t.dps2_per_acceleration_unit();
+    let hardest = f64::from(t.profile_acceleration_max_units) * unit;
+    let stop_deceleration_dps2 = match raw.stop_deceleration_dps2 {
+        // From the velocity the servos are given (whole units) to rest in
+        // the default time.
+        None => {
+            let velocity = MotionConfig {
+                max_velocity_dps,
+                max_acceleration_dps2,
+                stop_deceleration_dps2: hardest,
+            };
+            f64::from(velocity.profile_velocity_units()) * t.dps_per_velocity_unit()
+                / MotionConfig::DEFAULT_STOP_S
+        }
+        Some(v) if v.is_finite() && v >= unit && v <= hardest => v,
+        Some(v) => {
+            return Err(at(
+                KeyPath::default()
+                    .key("motion")
+                    .key("stop_deceleration_dps2"),
+                format!(
+                    "must be a deceleration the servos can give: finite, from {unit} \
+                     (one Profile Acceleration unit) to {hardest:.0} °/s², got {v}"
+                ),
+            ))
+        }
+    };
     Ok(MotionConfig {
-        max_velocity_dps: check(
-            "max_velocity_dps",
-            raw.max_velocity_dps.unwrap_or(90.0),
-            2000.0,
-        )?,
-        max_acceleration_dps2: check(
-            "max_acceleration_dps2",
-            raw.max_acceleration_dps2.unwrap_or(360.0),
-            100_000.0,
-        )?,
+        max_velocity_dps,
+        max_acceleration_dps2,
+        stop_deceleration_dps2,
     })
 }
 

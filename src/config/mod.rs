@@ -127,9 +127,26 @@ pub struct MotionConfig {
     pub max_velocity_dps: f64,
     /// Profile Acceleration, degrees per second².
     pub max_acceleration_dps2: f64,
+    /// The deceleration of a controlled stop, degrees per second² (by
+    /// default, from `max_velocity_dps` to rest in
+    /// [`MotionConfig::DEFAULT_STOP_S`]).
+    pub stop_deceleration_dps2: f64,
 }
 
 impl MotionConfig {
+    /// How long a stop from the profile velocity takes when the config
+    /// names no deceleration, seconds.
+    pub const DEFAULT_STOP_S: f64 = 0.1;
+
+    /// The stop deceleration in Profile Acceleration units, rounded up (a
+    /// stop never softer than asked).
+    pub fn stop_deceleration_units(&self) -> u32 {
+        let t = &crate::servo::X_SERIES;
+        (self.stop_deceleration_dps2 / t.dps2_per_acceleration_unit())
+            .ceil()
+            .clamp(1.0, f64::from(t.profile_acceleration_max_units)) as u32
+    }
+
     /// Profile Velocity in servo units (0.229 rev/min = 1.374 °/s), rounded, at least 1.
     pub fn profile_velocity_units(&self) -> u32 {
         (self.max_velocity_dps / (0.229 * 6.0))
@@ -275,6 +292,7 @@ impl ArmConfig {
             retries: self.bus.retries,
             profile_velocity: self.motion.profile_velocity_units(),
             profile_acceleration: self.motion.profile_acceleration_units(),
+            stop_deceleration: self.motion.stop_deceleration_units(),
         }
     }
 

@@ -98,6 +98,7 @@ pub(crate) struct RawCalibration {
 pub(crate) struct RawMotion {
     pub(crate) max_velocity_dps: Option<f64>,
     pub(crate) max_acceleration_dps2: Option<f64>,
+    pub(crate) stop_deceleration_dps2: Option<f64>,
 }
 
 /// `[ik]`.

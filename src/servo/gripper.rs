@@ -51,9 +51,9 @@ pub enum GripOutcome {
         /// Present Current (or Present Load), the model's units.
         current_units: i64,
     },
-    /// The timeout passed first; the gripper was stopped where it was.
+    /// The timeout passed first; the arm was brought to a controlled stop.
     TimedOut,
-    /// A signal raised the stop flag; the gripper was stopped where it was.
+    /// A signal raised the stop flag; the arm was brought to a controlled stop.
     Interrupted,
 }
 

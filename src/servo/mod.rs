@@ -17,6 +17,7 @@ pub mod port_lock;
 pub mod registers;
 pub mod scan;
 pub mod setup;
+pub mod stopping;
 pub mod table;
 mod ticks;
 

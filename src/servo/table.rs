@@ -56,6 +56,10 @@ pub struct ControlTable {
     pub ticks_per_turn: f64,
     /// Revolutions per minute per unit of Present Velocity.
     pub rpm_per_velocity_unit: f64,
+    /// Revolutions per minute² per unit of Profile Acceleration.
+    pub rev_per_min2_per_acceleration_unit: f64,
+    /// The largest Profile Acceleration the family takes, units.
+    pub profile_acceleration_max_units: u32,
     /// Hardware Error Status bits and their names.
     pub hardware_errors: &'static [(u8, &'static str)],
     /// The first firmware version that answers Fast Sync Read (0x8A), if
@@ -90,6 +94,8 @@ pub const X_SERIES: ControlTable = ControlTable {
     voltage_v_per_unit: 0.1,
     ticks_per_turn: 4096.0,
     rpm_per_velocity_unit: 0.229,
+    rev_per_min2_per_acceleration_unit: 214.577,
+    profile_acceleration_max_units: 32_767,
     hardware_errors: &reg::HARDWARE_ERROR_BITS,
     fast_sync_read_firmware: Some(45),
 };
@@ -134,6 +140,32 @@ impl ControlTable {
         ControlTable::span(self.profile_acceleration, self.profile_velocity)
     }
 
+    /// Ticks per second in one unit of Present (and Profile) Velocity.
+    pub fn ticks_per_s_per_velocity_unit(&self) -> f64 {
+        self.rpm_per_velocity_unit * self.ticks_per_turn / 60.0
+    }
+
+    /// Ticks per second² in one unit of Profile Acceleration.
+    pub fn ticks_per_s2_per_acceleration_unit(&self) -> f64 {
+        self.rev_per_min2_per_acceleration_unit * self.ticks_per_turn / 3600.0
+    }
+
+    /// Degrees per second² of the shaft in one unit of Profile Acceleration.
+    pub fn dps2_per_acceleration_unit(&self) -> f64 {
+        self.rev_per_min2_per_acceleration_unit * 360.0 / 3600.0
+    }
+
+    /// Degrees per second of the shaft in one unit of Profile Velocity.
+    pub fn dps_per_velocity_unit(&self) -> f64 {
+        self.rpm_per_velocity_unit * 360.0 / 60.0
+    }
+
+    /// The stop block in one transfer: Profile Acceleration, Profile
+    /// Velocity and Goal Position (a controlled stop's one Sync Write).
+    pub fn stop_block(&self) -> (u16, u16) {
+        ControlTable::span(self.profile_acceleration, self.goal_position)
+    }
+
     /// The names of the bits set in a Hardware Error Status value.
     pub fn hardware_error_names(&self, flags: u8) -> Vec<&'static str> {
         reg::names_of(self.hardware_errors, flags)
@@ -150,6 +182,14 @@ mod tests {
         assert_eq!(X_SERIES.status_block(), (122, 25));
         assert_eq!(X_SERIES.limits_block(), (48, 8));
         assert_eq!(X_SERIES.profile_block(), (108, 8));
+        // A controlled stop writes these three back to back.
+        assert_eq!(X_SERIES.stop_block(), (108, 12));
+        let t = X_SERIES;
+        assert_eq!(
+            t.profile_acceleration.size + t.profile_velocity.size + t.goal_position.size,
+            12
+        );
+        assert_eq!(t.profile_velocity.address, 112);
         let mut block = vec![0u8; 25];
         block[132 - 122..136 - 122].copy_from_slice(&(-5i32).to_le_bytes());
         assert_eq!(

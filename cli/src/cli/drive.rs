@@ -120,17 +120,25 @@ fn check_svg_path(path: Option<&std::path::Path>) -> Result<(), BadInput> {
     }
 }
 
-/// After a signal: the arm stopped where it is, exit 6.
+/// After a signal: a controlled stop, exit 6.
 fn interrupted<B: armctl::servo::ServoBus>(arm: &mut Arm<B>) -> anyhow::Result<ExitCode> {
     arm.stop()?;
-    Ok(stopped_by_signal())
+    Ok(stopped_by_signal(arm))
+}
+
+/// What the arm's last stop did, for a message: "the arm decelerated to
+/// rest in 96 ms at 923 °/s² (…)".
+pub(crate) fn stop_text<B: armctl::servo::ServoBus>(arm: &Arm<B>) -> String {
+    arm.last_stop()
+        .map_or_else(|| "the arm was stopped".to_string(), ToString::to_string)
 }
 
 /// Says that a signal stopped the arm (already stopped); exit 6.
-fn stopped_by_signal() -> ExitCode {
+fn stopped_by_signal<B: armctl::servo::ServoBus>(arm: &Arm<B>) -> ExitCode {
     eprintln!(
-        "error: interrupted by {}; the arm was stopped where it was",
-        signals::name()
+        "error: interrupted by {}; {}",
+        signals::name(),
+        stop_text(arm)
     );
     exit::Exit::Interrupted.into()
 }
@@ -172,7 +180,7 @@ struct LinearOut {
     largest_deviation_mm: f64,
     /// The last goal's tool point from the target.
     error_mm: f64,
-    /// `done`, or `interrupted` (a signal stopped the arm where it was).
+    /// `done`, or `interrupted` (a signal brought the arm to a controlled stop).
     outcome: &'static str,
     /// The last goals sent.
     servos: ByName<GoalOut>,
@@ -494,7 +502,7 @@ impl Reacher<'_> {
                     outcome_name(m.outcome),
                     m_to_mm(m.error_m),
                     if m.outcome == WaitOutcome::TimedOut {
-                        "; the arm was stopped where it was"
+                        "; the arm was brought to a controlled stop"
                     } else {
                         ""
                     }
@@ -600,7 +608,7 @@ impl Reacher<'_> {
         }
         self.current = last;
         if ended == Ended::Interrupted {
-            return Ok(stopped_by_signal());
+            return Ok(stopped_by_signal(arm));
         }
         Ok(ExitCode::SUCCESS)
     }
@@ -839,11 +847,12 @@ fn finish_move<B: armctl::servo::ServoBus>(
     code: ExitCode,
 ) -> anyhow::Result<ExitCode> {
     match waited {
-        Some(WaitOutcome::Interrupted) => Ok(stopped_by_signal()),
+        Some(WaitOutcome::Interrupted) => Ok(stopped_by_signal(arm)),
         Some(WaitOutcome::TimedOut) => {
             eprintln!(
-                "error: the servos had not arrived after {} s; the arm was stopped where it was",
-                timeout.as_secs_f64()
+                "error: the servos had not arrived after {} s; {}",
+                timeout.as_secs_f64(),
+                stop_text(arm)
             );
             Ok(code)
         }

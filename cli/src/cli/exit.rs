@@ -67,14 +67,15 @@ pub(crate) const TABLE: [(Exit, &str); 11] = [
     ),
     (
         Exit::Interrupted,
-        "interrupted: SIGINT (Ctrl-C), SIGTERM, SIGHUP or SIGQUIT stopped the arm where it \
-         was, or input ended before a calibration or set-up step completed",
+        "interrupted: SIGINT (Ctrl-C), SIGTERM, SIGHUP or SIGQUIT brought the arm to a \
+         controlled stop (decelerated to rest, never turning back), or input ended before a \
+         calibration or set-up step completed",
     ),
     (
         Exit::Servo,
         "servo fault: a servo missing, silent or garbled after the retries, the wrong model, \
          a hardware error (`armctl reboot`), torque off or refused, or limits not writable \
-         with torque on; every servo still answering was stopped where it was",
+         with torque on; every servo still answering was decelerated to rest",
     ),
     (
         Exit::Port,
@@ -87,7 +88,7 @@ pub(crate) const TABLE: [(Exit, &str); 11] = [
     ),
     (
         Exit::TimedOut,
-        "--wait timed out before the servos arrived; the arm was stopped where it was",
+        "--wait timed out before the servos arrived; the arm was decelerated to rest",
     ),
 ];
 

@@ -172,15 +172,17 @@ pub(crate) fn run(
     Ok(match outcome {
         Some(GripOutcome::Interrupted) => {
             eprintln!(
-                "error: interrupted by {}; the arm was stopped where it was",
-                signals::name()
+                "error: interrupted by {}; {}",
+                signals::name(),
+                super::drive::stop_text(&arm)
             );
             exit::Exit::Interrupted.into()
         }
         Some(GripOutcome::TimedOut) => {
             eprintln!(
-                "error: the gripper had not arrived after {} s; it was stopped where it was",
-                timeout.as_secs_f64()
+                "error: the gripper had not arrived after {} s; {}",
+                timeout.as_secs_f64(),
+                super::drive::stop_text(&arm)
             );
             exit::Exit::TimedOut.into()
         }

@@ -148,7 +148,7 @@ pub(crate) enum Timing {
 pub(crate) enum Ended {
     /// Every frame was sent.
     Done,
-    /// A signal stopped it; the arm holds where it was.
+    /// A signal stopped it: the arm decelerated to rest.
     Interrupted,
 }
 

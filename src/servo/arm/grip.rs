@@ -68,6 +68,16 @@ impl<B: ServoBus> Arm<B> {
         if let Some(units) = gripper.current_limit_units {
             self.write_goal_current(id, units)?;
         }
+        // Its motion profile as it is, for a stop to write back.
+        let (address, length) = t.profile_block();
+        let block = self.retry("read of the gripper's motion profile", None, |b| {
+            b.read(id, address, length)
+        })?;
+        self.gripper_profile = Some((
+            id,
+            decoded_in(t.profile_acceleration, id, address, &block.data)?,
+            decoded_in(t.profile_velocity, id, address, &block.data)?,
+        ));
         Ok(())
     }
 
@@ -110,6 +120,7 @@ impl<B: ServoBus> Arm<B> {
             self.write_goal_current(g.spec.id, units)?;
         }
         self.gripper_current = pressing;
+        self.restore_profiles()?;
         let item = self.table.goal_position;
         let data = item.encode(goal);
         self.retry("write of the gripper's Goal Position", None, |b| {

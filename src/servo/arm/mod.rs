@@ -13,10 +13,12 @@ use std::time::Duration;
 mod grip;
 mod motion;
 mod shadows;
+mod stop;
 mod watch;
 
 pub use motion::{Motion, ServoMotion};
-pub use watch::{Halt, HEALTH_CHECK_PERIOD};
+pub use stop::Halt;
+pub use watch::HEALTH_CHECK_PERIOD;
 
 /// One servo of the arm, with what the controller needs of its DOF.
 #[cfg_attr(feature = "serde", derive(serde::Serialize))]
@@ -45,16 +47,33 @@ pub struct ArmOptions {
     pub profile_velocity: u32,
     /// Profile Acceleration written to every servo, 214.577 rev/min² units.
     pub profile_acceleration: u32,
+    /// The deceleration of a controlled stop ([`Arm::stop`]), Profile
+    /// Acceleration units.
+    pub stop_deceleration: u32,
+}
+
+impl ArmOptions {
+    /// The stop deceleration, Profile Acceleration units (X series), that
+    /// brings a servo from `profile_velocity` (its units) to rest within
+    /// `within_s` seconds: rounded up, at least 1.
+    pub fn stop_deceleration_for(profile_velocity: u32, within_s: f64) -> u32 {
+        let t = &X_SERIES;
+        let dps = f64::from(profile_velocity) * t.dps_per_velocity_unit();
+        let units = dps / within_s.max(1e-3) / t.dps2_per_acceleration_unit();
+        (units.ceil() as u32).clamp(1, t.profile_acceleration_max_units)
+    }
 }
 
 impl Default for ArmOptions {
     /// What a config that says nothing gets: 2 retries, Profile Velocity
-    /// 66 (≈ 90 °/s) and Profile Acceleration 17 (≈ 360 °/s²).
+    /// 66 (≈ 90 °/s), Profile Acceleration 17 (≈ 360 °/s²) and a stop from
+    /// that velocity to rest within 100 ms (43, ≈ 923 °/s²).
     fn default() -> ArmOptions {
         ArmOptions {
             retries: 2,
             profile_velocity: 66,
             profile_acceleration: 17,
+            stop_deceleration: ArmOptions::stop_deceleration_for(66, 0.1),
         }
     }
 }
@@ -197,16 +216,14 @@ pub enum ArmError {
         /// Whether it refused the write (rather than going off later).
         refused: bool,
     },
-    /// A fault stopped the arm: every servo that still answered was given
-    /// its present position as its goal.
-    #[error("{}; {}", chain_text(.cause), stopped_text(.held, .not_held))]
+    /// A fault stopped the arm: every servo that still answered was
+    /// brought to a controlled stop ([`Arm::stop`]).
+    #[error("{}; {}", chain_text(.cause), .halt)]
     Halted {
         /// What went wrong.
         cause: Box<ArmError>,
-        /// The servos held where they were.
-        held: Vec<u8>,
-        /// The servos that could not be read, so not stopped.
-        not_held: Vec<u8>,
+        /// What the stop did.
+        halt: Box<Halt>,
     },
     /// A doubled joint's shadow is not set up to follow its primary.
     #[error("servo {shadow} ({dof}'s shadow): its {setting} is {found}, but to follow servo {primary} it must be {wanted}; set it up with `armctl setup --dof {dof}` (torque off), or fix the config's `shadow`")]
@@ -252,36 +269,6 @@ fn chain_text(e: &dyn std::error::Error) -> String {
         source = s.source();
     }
     text
-}
-
-fn ids_text(ids: &[u8]) -> String {
-    ids.iter().map(u8::to_string).collect::<Vec<_>>().join(", ")
-}
-
-fn stopped_text(held: &[u8], not_held: &[u8]) -> String {
-    let mut s = if held.is_empty() {
-        "no servo could be stopped".to_string()
-    } else {
-        format!(
-            "the arm was stopped where it was (servo{} {} held)",
-            if held.len() == 1 { "" } else { "s" },
-            ids_text(held)
-        )
-    };
-    if !not_held.is_empty() {
-        s.push_str(&if not_held.len() == 1 {
-            format!(
-                "; servo {} could not be read and keeps its last goal",
-                ids_text(not_held)
-            )
-        } else {
-            format!(
-                "; servos {} could not be read and keep their last goals",
-                ids_text(not_held)
-            )
-        });
-    }
-    s
 }
 
 impl ArmError {
@@ -393,9 +380,9 @@ pub type WrittenLimits = (ArmServo, (i64, i64));
 pub enum WaitOutcome {
     /// Every servo stopped moving.
     Arrived,
-    /// The timeout passed first; the arm was stopped where it was.
+    /// The timeout passed first; the arm was brought to a controlled stop ([`Arm::stop`]).
     TimedOut,
-    /// The stop flag was raised (a signal); the arm was stopped where it was.
+    /// The stop flag was raised (a signal); the arm was brought to a controlled stop.
     Interrupted,
 }
 
@@ -453,6 +440,15 @@ pub struct Arm<B: ServoBus> {
     gripper: Option<crate::servo::gripper::GripperServo>,
     /// The gripper's last goal, ticks.
     gripper_goal: Option<i64>,
+    /// The gripper's id with its Profile Acceleration and Velocity as found
+    /// at attach (a stop writes them back).
+    gripper_profile: Option<(u8, i64, i64)>,
+    /// What the last controlled stop did.
+    last_stop: Option<Halt>,
+    /// Whether a stop left a servo with its stop deceleration as Profile
+    /// Acceleration (it was not seen at rest): the profile is written again
+    /// before the next goal.
+    profile_pending: bool,
     /// The Goal Current it presses with, its units (current-based position
     /// control).
     gripper_current: Option<i64>,
@@ -492,6 +488,9 @@ impl<B: ServoBus> Arm<B> {
             gripper: None,
             gripper_goal: None,
             gripper_current: None,
+            gripper_profile: None,
+            last_stop: None,
+            profile_pending: false,
             servos,
             options: ArmOptions::default(),
             faults: Vec::new(),
@@ -937,6 +936,24 @@ impl<B: ServoBus> Arm<B> {
         Ok(())
     }
 
+    /// Writes the motion profile again where a stop left its deceleration
+    /// in a servo still moving (see [`Arm::stop`]); nothing otherwise.
+    pub(super) fn restore_profiles(&mut self) -> Result<(), ArmError> {
+        if !self.profile_pending {
+            return Ok(());
+        }
+        self.write_profiles()?;
+        if let Some((id, acceleration, _)) = self.gripper_profile {
+            let item = self.table.profile_acceleration;
+            let data = item.encode(acceleration);
+            self.retry("write of the gripper's Profile Acceleration", None, |b| {
+                b.write(id, item.address, &data)
+            })?;
+        }
+        self.profile_pending = false;
+        Ok(())
+    }
+
     fn write_profiles(&mut self) -> Result<(), ArmError> {
         // Profile Acceleration then Profile Velocity: one Sync Write.
         let t = self.table;
@@ -994,7 +1011,7 @@ impl<B: ServoBus> Arm<B> {
             .collect();
         if on && !chosen.is_empty() {
             let missed = self.hold(&chosen)?;
-            if let Some(&id) = missed.not_held.first() {
+            if let Some(&id) = missed.first() {
                 // It cannot be read: torque on could move it anywhere.
                 return Err(self.as_missing(ArmError::Bus {
                     op: "sync read of Present Position before torque on".into(),
@@ -1039,6 +1056,7 @@ impl<B: ServoBus> Arm<B> {
         if !self.faults.is_empty() {
             return Err(ArmError::Hardware(self.faults.clone()));
         }
+        self.restore_profiles()?;
         let item = self.table.goal_position;
         self.goals.clear();
         self.wire.clear();

@@ -5,8 +5,8 @@
 //!
 //! The rule these keep: a fault anywhere stops motion everywhere. A servo
 //! that goes silent or faulty mid-move must not leave the others finishing
-//! their moves around it, so every path that finds a fault first gives every
-//! servo that still answers its present position as its goal.
+//! their moves around it, so every path that finds a fault first brings
+//! every servo that still answers to a controlled stop ([`Arm::stop`]).
 
 use super::{Arm, ArmError, HardwareFault, WaitOutcome};
 use crate::servo::bus::{ErrorKind, ServoBus};
@@ -19,17 +19,6 @@ pub const HEALTH_CHECK_PERIOD: Duration = Duration::from_millis(50);
 
 /// How often [`Arm::wait`] reads Moving.
 const MOVING_POLL: Duration = Duration::from_millis(10);
-
-/// What stopping the arm did.
-#[cfg_attr(feature = "serde", derive(serde::Serialize))]
-#[derive(Debug, Clone, PartialEq, Eq, Default)]
-pub struct Halt {
-    /// The servos given their present position as goal.
-    pub held: Vec<u8>,
-    /// The servos that could not be read (silent, or garbled after the
-    /// retries), so not stopped: they keep their last goal.
-    pub not_held: Vec<u8>,
-}
 
 /// One servo's health: its index in the arm, Torque Enable, Hardware Error
 /// Status.
@@ -151,50 +140,26 @@ impl<B: ServoBus> Arm<B> {
         self.judge(false)
     }
 
-    /// Stops every servo where it is: goal := present position, clamped to
-    /// the servo's limits like every other goal (a joint pushed past a limit
-    /// by hand is held at the limit, never sent a goal outside it). Servos
-    /// that cannot be read are left out (and listed), so one dead servo does
-    /// not keep the others moving. Fails only if the goals cannot be sent.
-    pub fn stop(&mut self) -> Result<Halt, ArmError> {
-        let all = self.driven_ids();
-        self.hold(&all)
-    }
-
-    /// [`Arm::stop`] for the servos `ids` only.
-    pub(super) fn hold(&mut self, ids: &[u8]) -> Result<Halt, ArmError> {
-        let mut readable = ids.to_vec();
-        let mut not_held = Vec::new();
-        let present = loop {
-            if readable.is_empty() {
-                break crate::servo::bus::SyncReplies::new();
-            }
-            let present = self.table.present_position;
-            let attempt = self.sync_read_of(
-                "sync read of Present Position",
-                &readable,
-                present.address,
-                present.size,
-            );
-            match attempt {
-                Ok(()) => break self.replies.clone(),
-                // That one cannot be read: stop the others without it.
-                Err(ArmError::Bus {
-                    id: Some(id), kind, ..
-                }) if kind != ErrorKind::Io && readable.contains(&id) => {
-                    readable.retain(|&r| r != id);
-                    not_held.push(id);
-                }
-                Err(e) => return Err(e),
-            }
-        };
-        let mut held = Vec::with_capacity(present.len());
-        let mut wire = Vec::with_capacity(present.len() * 4);
-        for r in present.iter() {
+    /// Goal := present position for the servos `ids`, clamped to each
+    /// servo's limits (a joint pushed past a limit by hand is held at the
+    /// limit): what switching torque on starts from, so a limp servo holds
+    /// where it stands. Not a stop for a moving arm (see [`Arm::stop`]).
+    /// Returns the servos that could not be read, so were left alone.
+    pub(super) fn hold(&mut self, ids: &[u8]) -> Result<Vec<u8>, ArmError> {
+        let present = self.table.present_position;
+        let mut not_held = self.read_answering(
+            "sync read of Present Position",
+            ids,
+            present.address,
+            present.size,
+        )?;
+        let mut held = Vec::with_capacity(self.replies.len());
+        let mut wire = Vec::with_capacity(self.replies.len() * 4);
+        for r in self.replies.iter() {
             let Some((lo, hi)) = self.limits_of(r.id) else {
                 continue;
             };
-            let Some(ticks) = self.table.present_position.decode(r.data) else {
+            let Some(ticks) = present.decode(r.data) else {
                 not_held.push(r.id);
                 continue;
             };
@@ -209,28 +174,15 @@ impl<B: ServoBus> Arm<B> {
                 b.sync_write(goal.address, goal.size, &held, &wire)
             })?;
         }
-        Ok(Halt { held, not_held })
-    }
-
-    /// Stops the arm because of `cause` (see [`Arm::stop`]) and returns the
-    /// error to report: the cause, with which servos were held.
-    pub fn halt_for(&mut self, cause: ArmError) -> ArmError {
-        let (held, not_held) = match self.stop() {
-            Ok(h) => (h.held, h.not_held),
-            Err(_) => (Vec::new(), self.driven_ids()),
-        };
-        ArmError::Halted {
-            cause: Box::new(cause),
-            held,
-            not_held,
-        }
+        Ok(not_held)
     }
 
     /// Follows the motion until every servo stops moving, the timeout passes
     /// or `stop` is raised. Reads Moving every 10 ms and the health block
     /// every [`HEALTH_CHECK_PERIOD`] (and at once when a reply carries the
-    /// Alert bit). A timeout or `stop` stops the arm where it is; a servo
-    /// that goes silent, faulty or limp stops it too, and is the error.
+    /// Alert bit). A timeout or `stop` brings the arm to a controlled stop
+    /// ([`Arm::stop`]; what it did is [`Arm::last_stop`]); a servo that goes
+    /// silent, faulty or limp stops it too, and is the error.
     pub fn wait(&mut self, timeout: Duration, stop: &AtomicBool) -> Result<WaitOutcome, ArmError> {
         let ids = self.ids.clone();
         let moving = self.table.moving;

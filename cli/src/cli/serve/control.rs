@@ -111,7 +111,7 @@ impl<'a> Control<'a> {
         }
     }
 
-    /// Runs until `stop` is set (then stops the arm where it is) or a
+    /// Runs until `stop` is set (then brings the arm to a controlled stop) or a
     /// fault (then every servo has been stopped, and the fault is the
     /// error).
     pub(super) fn until(&mut self, stop: &AtomicBool) -> anyhow::Result<()> {
@@ -230,8 +230,13 @@ impl<'a> Control<'a> {
         Ok(())
     }
 
+    /// What the last stop did, for a message.
+    pub(super) fn stop_text(&self) -> String {
+        crate::cli::drive::stop_text(&self.arm)
+    }
+
     /// A failure that is not a servo's (the network, the output): the arm
-    /// is stopped where it is before `serve` ends with `e`.
+    /// is brought to a controlled stop before `serve` ends with `e`.
     fn stopped(&mut self, e: anyhow::Error) -> anyhow::Error {
         match self.arm.stop() {
             Ok(_) => e,

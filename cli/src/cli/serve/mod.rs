@@ -115,11 +115,12 @@ pub(crate) fn run(
         id.name,
     );
     let ended = control.until(stop);
+    let stopped = control.stop_text();
     let closed = control.close();
     ended?;
     closed?;
     eprintln!(
-        "armctl serve: stopped by {}; the arm holds where it was, the node left the network",
+        "armctl serve: stopped by {}; {stopped}, the node left the network",
         signals::name()
     );
     Ok(ExitCode::SUCCESS)
