@@ -732,3 +732,33 @@ fn the_gripper_s_rules() {
         "outside the position range",
     );
 }
+
+#[test]
+fn the_stop_deceleration_is_one_the_servos_can_give() {
+    let motion = |value: &str| {
+        with(
+            "[ik]",
+            &format!("[motion]\nmax_velocity_dps = 90\nstop_deceleration_dps2 = {value}\n\n[ik]"),
+        )
+    };
+    for bad in ["0", "-900", "nan", "inf", "10", "1e6"] {
+        refused(
+            &motion(bad),
+            "motion.stop_deceleration_dps2",
+            "stop_deceleration_dps2",
+            "a deceleration the servos can give",
+        );
+    }
+    let cfg = load(&motion("2000")).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(cfg.motion.stop_deceleration_dps2, 2000.0);
+    // 2000 °/s² is 93.2 units: rounded up, never a softer stop than asked.
+    assert_eq!(cfg.arm_options().stop_deceleration, 94);
+    // The default: the profile velocity actually written (66 units, 90.68
+    // °/s) to rest within 100 ms.
+    let cfg = load(BASE).unwrap_or_else(|e| panic!("{e}"));
+    let o = cfg.arm_options();
+    assert_eq!((o.profile_velocity, o.stop_deceleration), (66, 43));
+    let v_dps = 66.0 * 0.229 * 6.0;
+    let a_dps2 = 43.0 * 21.4577;
+    assert!(v_dps / a_dps2 <= 0.1, "{}", v_dps / a_dps2);
+}

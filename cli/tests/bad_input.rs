@@ -62,7 +62,7 @@ fn a_wait_that_times_out_is_not_success() {
     assert_eq!(v["reached"], false, "the measured result: {v}");
     assert!(v["wait"]["measured_error_mm"].as_f64().unwrap_or(0.0) > 5.0);
     assert!(
-        stderr(&out).contains("had not arrived after 0.3 s; the arm was stopped"),
+        stderr(&out).contains("had not arrived after 0.3 s; the arm decelerated to rest in"),
         "{}",
         stderr(&out)
     );

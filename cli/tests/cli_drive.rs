@@ -186,7 +186,7 @@ fn ctrl_c_during_a_wait_stops_the_arm_and_exits_6() {
     let _ = std::io::Read::read_to_string(&mut err, &mut rest);
     assert_eq!(status.code(), Some(6), "{seen}{rest}");
     assert!(
-        rest.contains("interrupted by SIGINT (Ctrl-C); the arm was stopped where it was"),
+        rest.contains("interrupted by SIGINT (Ctrl-C); the arm decelerated to rest in"),
         "{rest}"
     );
 }

@@ -111,7 +111,7 @@ fn stream_notices(fault: &str, id: u8, says: &str) {
         err.contains(&format!("servo {id} (")) && err.contains(says),
         "{err}"
     );
-    assert!(err.contains("stopped where it was"), "{err}");
+    assert!(err.contains("decelerated to rest in"), "{err}");
     // Noticed within a bounded time: the check period (50 ms) plus, for a
     // silent servo, the retries' timeouts.
     assert!(took < Duration::from_millis(1500), "took {took:?}: {err}");
@@ -191,7 +191,7 @@ fn a_fault_during_wait_stops_every_servo() {
         err.contains("servo 3 (") && err.contains("overload"),
         "{err}"
     );
-    assert!(err.contains("stopped where it was"), "{err}");
+    assert!(err.contains("decelerated to rest in"), "{err}");
 }
 
 #[test]
@@ -230,7 +230,7 @@ fn sigterm_sighup_and_sigquit_stop_a_move_like_ctrl_c() {
         assert_eq!(code, Some(6), "{signal}: {err}");
         assert!(
             err.contains(&format!(
-                "interrupted by {name}; the arm was stopped where it was"
+                "interrupted by {name}; the arm decelerated to rest in"
             )),
             "{err}"
         );

@@ -294,3 +294,13 @@ impl Drop for SimProcess {
         }
     }
 }
+
+/// Everything a child that has ended printed on stderr.
+pub fn stderr_of(child: &mut std::process::Child) -> String {
+    use std::io::Read;
+    let mut err = String::new();
+    if let Some(mut e) = child.stderr.take() {
+        let _ = e.read_to_string(&mut err);
+    }
+    err
+}

@@ -20,8 +20,9 @@ const GRIP_POLL: Duration = Duration::from_millis(10);
 impl<B: ServoBus> Arm<B> {
     /// Adds the gripper: pings it (the model checked), sets its Drive Mode,
     /// Operating Mode and Homing Offset (torque off, as for the arm's
-    /// servos), writes its Min/Max Position Limit (its range) and Goal
-    /// Current, and watches it from then on with the arm's servos.
+    /// servos), writes its Min/Max Position Limit (its range), Goal
+    /// Current and the arm's motion profile, and watches it from then on
+    /// with the arm's servos.
     pub fn attach_gripper(&mut self, gripper: GripperServo) -> Result<(), ArmError> {
         let id = gripper.spec.id;
         let name = gripper.name.clone();
@@ -68,16 +69,14 @@ impl<B: ServoBus> Arm<B> {
         if let Some(units) = gripper.current_limit_units {
             self.write_goal_current(id, units)?;
         }
-        // Its motion profile as it is, for a stop to write back.
-        let (address, length) = t.profile_block();
-        let block = self.retry("read of the gripper's motion profile", None, |b| {
-            b.read(id, address, length)
+        // The arm's motion profile, so the gripper moves smoothly too (at
+        // the factory's Profile Velocity 0 it would jump to its velocity
+        // limit) and a stop brings it to rest as fast as the arm.
+        let data = self.profile_bytes();
+        let (address, _) = t.profile_block();
+        self.retry("write of the gripper's motion profile", None, |b| {
+            b.write(id, address, &data)
         })?;
-        self.gripper_profile = Some((
-            id,
-            decoded_in(t.profile_acceleration, id, address, &block.data)?,
-            decoded_in(t.profile_velocity, id, address, &block.data)?,
-        ));
         Ok(())
     }
 

@@ -440,9 +440,6 @@ pub struct Arm<B: ServoBus> {
     gripper: Option<crate::servo::gripper::GripperServo>,
     /// The gripper's last goal, ticks.
     gripper_goal: Option<i64>,
-    /// The gripper's id with its Profile Acceleration and Velocity as found
-    /// at attach (a stop writes them back).
-    gripper_profile: Option<(u8, i64, i64)>,
     /// What the last controlled stop did.
     last_stop: Option<Halt>,
     /// Whether a stop left a servo with its stop deceleration as Profile
@@ -488,7 +485,6 @@ impl<B: ServoBus> Arm<B> {
             gripper: None,
             gripper_goal: None,
             gripper_current: None,
-            gripper_profile: None,
             last_stop: None,
             profile_pending: false,
             servos,
@@ -942,20 +938,21 @@ impl<B: ServoBus> Arm<B> {
         if !self.profile_pending {
             return Ok(());
         }
-        self.write_profiles()?;
-        if let Some((id, acceleration, _)) = self.gripper_profile {
-            let item = self.table.profile_acceleration;
-            let data = item.encode(acceleration);
-            self.retry("write of the gripper's Profile Acceleration", None, |b| {
-                b.write(id, item.address, &data)
-            })?;
+        let data = self.profile_bytes();
+        let (address, length) = self.table.profile_block();
+        let ids = self.driven_ids();
+        self.wire.clear();
+        for _ in &ids {
+            self.wire.extend_from_slice(&data);
         }
+        self.sync_write_all("sync write of the motion profile", address, length, &ids)?;
         self.profile_pending = false;
         Ok(())
     }
 
-    fn write_profiles(&mut self) -> Result<(), ArmError> {
-        // Profile Acceleration then Profile Velocity: one Sync Write.
+    /// One servo's motion profile as written: Profile Acceleration then
+    /// Profile Velocity, from the options.
+    pub(super) fn profile_bytes(&self) -> Vec<u8> {
         let t = self.table;
         let mut data = t
             .profile_acceleration
@@ -964,7 +961,13 @@ impl<B: ServoBus> Arm<B> {
             t.profile_velocity
                 .encode(i64::from(self.options.profile_velocity)),
         );
-        let (address, length) = t.profile_block();
+        data
+    }
+
+    fn write_profiles(&mut self) -> Result<(), ArmError> {
+        // Profile Acceleration then Profile Velocity: one Sync Write.
+        let data = self.profile_bytes();
+        let (address, length) = self.table.profile_block();
         self.wire.clear();
         for _ in 0..self.servos.len() {
             self.wire.extend_from_slice(&data);

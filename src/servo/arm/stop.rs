@@ -179,7 +179,7 @@ impl<B: ServoBus> Arm<B> {
                 continue;
             };
             let s = stopping_point(position, velocity, lead_s, limits, &profile);
-            let (acceleration, profile_velocity) = self.profile_of(r.id);
+            let (acceleration, profile_velocity) = self.profile();
             t.profile_acceleration.encode_into(
                 s.acceleration_units.map_or(acceleration, i64::from),
                 &mut wire,
@@ -220,8 +220,8 @@ impl<B: ServoBus> Arm<B> {
         if !rested.is_empty() {
             let item = t.profile_acceleration;
             self.wire.clear();
-            for &id in &rested {
-                let (acceleration, _) = self.profile_of(id);
+            let (acceleration, _) = self.profile();
+            for _ in &rested {
                 item.encode_into(acceleration, &mut self.wire);
             }
             self.sync_write_all(
@@ -312,16 +312,12 @@ impl<B: ServoBus> Arm<B> {
         }
     }
 
-    /// Servo `id`'s motion profile, units: Profile Acceleration and
-    /// Profile Velocity as armctl keeps them (the arm's from the options,
-    /// the gripper's as found at attach).
-    fn profile_of(&self, id: u8) -> (i64, i64) {
-        match &self.gripper_profile {
-            Some((gid, acceleration, velocity)) if *gid == id => (*acceleration, *velocity),
-            _ => (
-                i64::from(self.options.profile_acceleration),
-                i64::from(self.options.profile_velocity),
-            ),
-        }
+    /// The motion profile every driven servo is given, units: Profile
+    /// Acceleration and Profile Velocity.
+    fn profile(&self) -> (i64, i64) {
+        (
+            i64::from(self.options.profile_acceleration),
+            i64::from(self.options.profile_velocity),
+        )
     }
 }
