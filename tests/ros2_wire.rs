@@ -1,5 +1,6 @@
 //! The ROS 2 wire against a serializer armctl did not write: rosbags
-//! (PyPI, `tests/peers/rosbags_cdr.py`) computes every type's RIHS01 hash,
+//! (PyPI, from the tests' own Python environment, `tests/common/python.rs`;
+//! the script is `tests/peers/rosbags_cdr.py`) computes every type's RIHS01 hash,
 //! encodes the same messages to CDR byte for byte, and decodes armctl's.
 
 use armctl::ros2::cdr::CdrError;
@@ -12,10 +13,12 @@ use serde_json::{json, Value};
 use std::io::{BufRead, BufReader, Write};
 use std::process::{Command, Stdio};
 
+mod common;
+
 /// Sends `requests` to the peer, one a line; its answers, one a line.
 fn peer(requests: &[Value]) -> Vec<String> {
     let script = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/peers/rosbags_cdr.py");
-    let mut child = Command::new("python3")
+    let mut child = Command::new(common::python::python3())
         .arg(script)
         .stdin(Stdio::piped())
         .stdout(Stdio::piped())
@@ -34,10 +37,6 @@ fn peer(requests: &[Value]) -> Vec<String> {
     }
     let out = child.wait_with_output().unwrap_or_else(|e| panic!("{e}"));
     let err = String::from_utf8_lossy(&out.stderr);
-    assert!(
-        !err.contains("No module named 'rosbags'"),
-        "rosbags is missing: python3 -m pip install rosbags==0.11.9"
-    );
     assert!(out.status.success(), "the peer failed: {err}");
     BufReader::new(&out.stdout[..])
         .lines()

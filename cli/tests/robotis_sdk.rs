@@ -1,6 +1,6 @@
 //! ROBOTIS's own Python SDK (`dynamixel-sdk` from PyPI) against `armctl
-//! sim`'s pty: what it reads is what a real chain would answer. CI installs
-//! the SDK (`.ci/run`); without it these tests fail and say how to get it.
+//! sim`'s pty: what it reads is what a real chain would answer. The SDK
+//! comes from the tests' own Python environment (`common::python`).
 
 mod common;
 
@@ -9,17 +9,13 @@ use std::process::Command;
 
 /// Runs a Python script with the SDK on the pty; its stdout.
 fn python(script: &str, port: &str) -> String {
-    let out = Command::new("python3")
+    let out = Command::new(common::python::python3())
         .arg("-c")
         .arg(script)
         .arg(port)
         .output()
         .unwrap_or_else(|e| panic!("python3: {e}"));
     let err = String::from_utf8_lossy(&out.stderr);
-    assert!(
-        !err.contains("No module named 'dynamixel_sdk'"),
-        "ROBOTIS's SDK is missing: pip install dynamixel-sdk==4.1.0"
-    );
     assert!(out.status.success(), "{err}");
     String::from_utf8_lossy(&out.stdout).trim().to_string()
 }

@@ -5,6 +5,8 @@
 use armctl::config::ArmConfig;
 use std::path::{Path, PathBuf};
 
+pub mod python;
+
 /// The repository's top: the package's folder, or the one above it for
 /// the command line's package (`cli/`).
 pub fn repo() -> PathBuf {
