@@ -83,11 +83,17 @@ fn decode(bytes: &[u8], whole: bool) -> Result<String, String> {
     })
 }
 
+/// Lines read ahead of the one being handled, at most. A producer faster
+/// than the arm (a script piping a file) then waits on the pipe instead of
+/// queueing its whole output in memory: a stream at 100 Hz runs for days.
+pub(crate) const READ_AHEAD_LINES: usize = 64;
+
 /// The lines of `reader`, numbered; `None` marks the end (or a read error).
+/// At most [`READ_AHEAD_LINES`] wait to be taken.
 pub(crate) fn lines_of(
     mut reader: impl BufRead + Send + 'static,
 ) -> mpsc::Receiver<Option<InputLine>> {
-    let (tx, rx) = mpsc::channel();
+    let (tx, rx) = mpsc::sync_channel(READ_AHEAD_LINES);
     std::thread::spawn(move || {
         let mut buf = Vec::new();
         let mut number = 0;
