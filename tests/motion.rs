@@ -2,6 +2,8 @@
 //! every servo's angle where it was sent, a rate while it moves and none
 //! at rest, and the gripper's angle in the same transfer.
 
+mod common;
+
 use armctl::config::ArmConfig;
 use armctl::link::{open, Where};
 use armctl::servo::{angle_to_ticks, Arm, Motion};
@@ -47,9 +49,11 @@ fn one_read_gives_the_arms_and_the_grippers_motion() {
 
     // On its way: some servo turns.
     let mut m = Motion::default();
-    std::thread::sleep(Duration::from_millis(100));
-    arm.read_motion_into(&mut m)
-        .unwrap_or_else(|e| panic!("{e}"));
+    common::wait_until("a servo to turn", Duration::from_secs(5), || {
+        arm.read_motion_into(&mut m)
+            .unwrap_or_else(|e| panic!("{e}"));
+        m.velocity_rad_s.iter().any(|v| v.abs() > 0.01)
+    });
     assert_eq!(m.position_rad.len(), arm.servos().len());
     assert!(
         m.velocity_rad_s.iter().any(|v| v.abs() > 0.01),

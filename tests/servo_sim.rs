@@ -326,8 +326,18 @@ fn a_stop_decelerates_to_rest_and_never_turns_back() {
         .unwrap_or_else(|| panic!("yaw"));
     pose.set(yaw, -2.0);
     arm.command(&pose).unwrap_or_else(|e| panic!("{e}"));
-    // Up to cruising speed: 90 °/s takes 0.25 s at 360 °/s².
-    std::thread::sleep(Duration::from_millis(400));
+    // Up to cruising speed (90 °/s, 66 units, is 0.25 s away at 360 °/s²).
+    common::wait_until(
+        "servo 1 at its profile velocity",
+        Duration::from_secs(3),
+        || {
+            let velocity = server
+                .chain()
+                .servo_mut(1)
+                .and_then(|s| s.read(128, 4).ok());
+            velocity.is_some_and(|v| i32::from_le_bytes([v[0], v[1], v[2], v[3]]).abs() >= 65)
+        },
+    );
     let at_stop = server
         .chain()
         .servo(1)

@@ -102,7 +102,7 @@ fn stream_notices(fault: &str, id: u8, says: &str) {
     let mut drive = Driver::start(&["-c", &config, "--port", &sim.device, "reach", "-"]);
     drive.send(FAR);
     drive.stdout_until("sent in one sync write");
-    std::thread::sleep(Duration::from_millis(300));
+    sim.wait_for_motion();
     assert!(!sim.say(fault).starts_with("error"), "{fault}");
     sim.unplugged = fault.starts_with("detach");
     let (code, err, took) = drive.exit_within(Duration::from_secs(5));
@@ -176,7 +176,7 @@ fn during_wait(fault: &str, id: u8) -> (Option<i32>, String) {
         "0.2",
         "--wait",
     ]);
-    std::thread::sleep(Duration::from_millis(700));
+    sim.wait_for_motion();
     sim.say(fault);
     let (code, err, _) = drive.exit_within(Duration::from_secs(5));
     sim.assert_still(&[id]);
@@ -224,7 +224,7 @@ fn sigterm_sighup_and_sigquit_stop_a_move_like_ctrl_c() {
             "0.2",
             "--wait",
         ]);
-        std::thread::sleep(Duration::from_millis(700));
+        sim.wait_for_motion();
         kill(signal, drive.child.id());
         let (code, err, _) = drive.exit_within(Duration::from_secs(5));
         assert_eq!(code, Some(6), "{signal}: {err}");
@@ -244,7 +244,7 @@ fn ctrl_c_while_a_stream_waits_for_a_line_acts_at_once() {
     let mut drive = Driver::start(&["-c", &config, "--port", &sim.device, "reach", "-"]);
     drive.send(FAR);
     drive.stdout_until("sent in one sync write");
-    std::thread::sleep(Duration::from_millis(300));
+    sim.wait_for_motion();
     kill("-INT", drive.child.id());
     let (code, err, took) = drive.exit_within(Duration::from_secs(5));
     assert_eq!(code, Some(6), "{err}");
@@ -444,7 +444,7 @@ fn ctrl_c_during_a_linear_move_stops_the_arm_where_it_is() {
         "4",
     ]);
     // The path is solved, then goals go out at 100 Hz for 4 s.
-    std::thread::sleep(Duration::from_millis(800));
+    sim.wait_for_motion();
     kill("-INT", drive.child.id());
     let (code, err, took) = drive.exit_within(Duration::from_secs(5));
     assert_eq!(code, Some(6), "{err}");

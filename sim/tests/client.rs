@@ -390,12 +390,22 @@ fn reply_faults_reach_the_client_as_real_ones_do() {
     with_servo(&server, 3, |s| {
         s.reply_faults.delay = (1, Duration::from_millis(80))
     });
+    let replied = server.timing().replies;
     assert!(is_timeout(
         &bus.ping(3)
             .err()
             .unwrap_or_else(|| panic!("a late reply was in time"))
     ));
-    std::thread::sleep(Duration::from_millis(100));
+    // The late reply goes out when it is due; then the bus is quiet.
+    let deadline = std::time::Instant::now() + Duration::from_secs(3);
+    while server.timing().replies == replied && std::time::Instant::now() < deadline {
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    assert_eq!(
+        server.timing().replies,
+        replied + 1,
+        "the late reply never came"
+    );
 
     with_servo(&server, 3, |s| s.reply_faults.absent = true);
     assert!(is_timeout(
@@ -581,7 +591,10 @@ fn a_delayed_reply_holds_back_that_servo_only() {
     );
     // The late reply still comes, when it is due.
     assert_eq!(server.timing().replies, 1, "only servo 1's so far");
-    std::thread::sleep(Duration::from_millis(450));
+    let deadline = std::time::Instant::now() + Duration::from_secs(3);
+    while server.timing().replies < 2 && std::time::Instant::now() < deadline {
+        std::thread::sleep(Duration::from_millis(5));
+    }
     assert_eq!(server.timing().replies, 2);
 }
 

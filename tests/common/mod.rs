@@ -79,3 +79,17 @@ servo = { id = 2, model = "XM430-W350" }
 pub fn two_servos() -> ArmConfig {
     ArmConfig::from_toml(TWO_SERVOS, Path::new("two.toml")).unwrap_or_else(|e| panic!("{e}"))
 }
+
+/// Waits until `done` holds, looking every 5 ms, and fails the test saying
+/// `what` if `within` passes first: for a condition, rather than a fixed
+/// sleep that a loaded machine outruns.
+pub fn wait_until(what: &str, within: std::time::Duration, mut done: impl FnMut() -> bool) {
+    let deadline = std::time::Instant::now() + within;
+    while !done() {
+        assert!(
+            std::time::Instant::now() < deadline,
+            "waited {within:?} in vain for {what}"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+}

@@ -212,26 +212,44 @@ impl SimProcess {
             .collect()
     }
 
-    /// Nothing moves: two looks at the chain 300 ms apart find every servo
-    /// but those in `skip` where it was, and every servo that answers holds
-    /// its goal.
+    /// The number of servos `list` shows (an unplugged one is not listed).
+    fn listed(&self) -> usize {
+        7 - usize::from(self.unplugged)
+    }
+
+    /// Waits (5 s at most) until a move is under way on the desk arm: some
+    /// servo holding torque more than 2 ticks from its goal.
+    pub fn wait_for_motion(&mut self) {
+        let servos = self.listed();
+        wait_until("a servo to move", std::time::Duration::from_secs(5), || {
+            self.list(servos)
+                .iter()
+                .any(|s| s.torque_on && (s.goal_ticks - s.present_ticks).abs() > 2)
+        });
+    }
+
+    /// Nothing moves: once two looks at the chain 100 ms apart find every
+    /// servo but those in `skip` where it was (within 3 s), every servo that
+    /// answers holds its goal.
     pub fn assert_still(&mut self, skip: &[u8]) {
         use std::time::Duration;
-        std::thread::sleep(Duration::from_millis(200));
-        // An unplugged servo is not listed.
-        let servos = 7 - usize::from(self.unplugged);
-        let before = self.list(servos);
-        std::thread::sleep(Duration::from_millis(300));
-        let after = self.list(servos);
-        for (b, a) in before.iter().zip(&after) {
-            if skip.contains(&b.id) {
+        let servos = self.listed();
+        let mut before = self.list(servos);
+        let mut after = before.clone();
+        wait_until("the arm to be still", Duration::from_secs(3), || {
+            std::thread::sleep(Duration::from_millis(100));
+            after = self.list(servos);
+            let still = before
+                .iter()
+                .zip(&after)
+                .all(|(b, a)| skip.contains(&b.id) || b.present_ticks == a.present_ticks);
+            before.clone_from(&after);
+            still
+        });
+        for a in &after {
+            if skip.contains(&a.id) {
                 continue;
             }
-            assert_eq!(
-                b.present_ticks, a.present_ticks,
-                "servo {} still moves: {before:?} then {after:?}",
-                b.id
-            );
             assert!(
                 (a.goal_ticks - a.present_ticks).abs() <= 2,
                 "servo {} is heading elsewhere: {a:?}",
