@@ -159,6 +159,73 @@ fn measure(config: &ArmConfig, home: &Pose, baud: u32, cpus: &str, fast: bool) {
     );
 }
 
+/// Connecting, as every command does first: instructions and bytes on the
+/// wire, and the time at `baud` with wire timing, on a chain fresh from the
+/// factory (the position limits to write) and on one already set up.
+fn connect_figures(config: &ArmConfig, baud: u32) {
+    println!(
+        "Connect ({} servos, {} bps, Return Delay Time 0):",
+        config.arm_servos().len(),
+        baud
+    );
+    println!("| chain | instructions | bytes on the wire | median ms | p90 ms |");
+    println!("|---|---|---|---|---|");
+    for set_up in [false, true] {
+        let mut ms = Vec::new();
+        let (mut instructions, mut bytes) = (0, 0);
+        for _ in 0..30 {
+            let (port, server) = match Server::pair(chain(config, baud), Clock::RealTime) {
+                Ok(x) => x,
+                Err(e) => panic!("{e}"),
+            };
+            let bus = match Dynamixel2Bus::from_port(port, baud) {
+                Ok(b) => b,
+                Err(e) => panic!("{e}"),
+            };
+            let mut bus = Some(bus);
+            if set_up {
+                // Connect once, so limits and settings are in place.
+                let mut arm = Arm::connect(
+                    bus.take().unwrap_or_else(|| panic!("bus")),
+                    config.arm_servos(),
+                    config.arm_options(),
+                )
+                .unwrap_or_else(|e| panic!("{e}"));
+                let _ = arm.read_pose(&config.skeleton.home_pose());
+                bus = Some(arm.into_bus());
+                let _ = server.chain().take_log();
+            }
+            let t0 = Instant::now();
+            let mut arm = Arm::connect(
+                bus.take().unwrap_or_else(|| panic!("bus")),
+                config.arm_servos(),
+                config.arm_options(),
+            )
+            .unwrap_or_else(|e| panic!("{e}"));
+            ms.push(t0.elapsed().as_secs_f64() * 1e3);
+            // A round trip, so the connect's last (unanswered) Sync Write
+            // is logged; then it is taken off the count.
+            let home = config.skeleton.home_pose();
+            let _ = arm.read_pose(&home);
+            let log = server.chain().packets().len();
+            instructions = log - 1;
+            bytes = wire_bytes(&server) - (14 + 7 + 8 + 7 * 8);
+        }
+        ms.sort_by(f64::total_cmp);
+        println!(
+            "| {} | {instructions} | {bytes} | {:.2} | {:.2} |",
+            if set_up {
+                "set up already"
+            } else {
+                "factory limits"
+            },
+            ms[ms.len() / 2],
+            ms[ms.len() * 9 / 10]
+        );
+    }
+    println!();
+}
+
 fn main() {
     let config = match ArmConfig::load(Path::new(concat!(
         env!("CARGO_MANIFEST_DIR"),
@@ -168,6 +235,7 @@ fn main() {
         Err(e) => panic!("{e}"),
     };
     let home = config.skeleton.home_pose();
+    connect_figures(&config, 1_000_000);
 
     // Each baud twice: as the host is, then holding CPUs awake through
     // PM QoS as `--low-latency` does (when this process may).

@@ -28,7 +28,7 @@ fn limits_bytes() -> Vec<u8> {
 }
 
 /// Drive Mode (10) through Homing Offset (20..=23) of a servo in `mode`,
-/// as connect reads them: Drive Mode 0, no Homing Offset.
+/// as connect reads them back: Drive Mode 0, no Homing Offset.
 fn settings(mode: u8) -> Vec<u8> {
     let mut b = vec![0, mode, 255, 2];
     b.extend([0; 6]);
@@ -36,33 +36,66 @@ fn settings(mode: u8) -> Vec<u8> {
     b
 }
 
+/// Drive Mode (10) through Min Position Limit (52..=55), as connect reads
+/// them: [`settings`], then these limits at 48.
+fn eeprom(mode: u8, limits: &[u8]) -> Vec<u8> {
+    let mut b = settings(mode);
+    b.extend([0; 24]);
+    b.extend(limits);
+    b
+}
+
+/// Model Number (0) through Firmware Version (6) of `info`.
+fn identity(info: PingInfo) -> Vec<u8> {
+    let mut b = info.model.to_le_bytes().to_vec();
+    b.extend([0; 4]);
+    b.push(info.firmware);
+    b
+}
+
+/// Torque Enable (64) through Hardware Error Status (70).
+fn health(torque: u8, error: u8) -> Vec<u8> {
+    vec![torque, 0, 0, 0, 0, 0, error]
+}
+
+/// A connect's first calls: the two servos found (one Sync Read of Model
+/// Number … Firmware Version), their health read with torque off and these
+/// Hardware Error Status values.
+fn found(bus: FakeBus, errors: [u8; 2]) -> FakeBus {
+    bus.expect(
+        Call::SyncRead(vec![1, 2], 0, 7),
+        Answer::SyncData(vec![identity(XM430), identity(XM430)]),
+    )
+    .expect(
+        Call::FastSyncRead(vec![1, 2], 64, 7),
+        Answer::SyncData(vec![health(0, errors[0]), health(0, errors[1])]),
+    )
+}
+
+/// The motion profile's Sync Write, connect's last call.
+fn profile_write() -> Call {
+    let mut profile = 17u32.to_le_bytes().to_vec();
+    profile.extend(66u32.to_le_bytes());
+    Call::SyncWrite(108, 8, vec![(1, profile.clone()), (2, profile)])
+}
+
 /// The calls of a clean connect whose servos already hold the right limits.
 fn connect_script(bus: FakeBus) -> FakeBus {
     connect_script_with_errors(bus, [0, 0])
 }
 
-/// The same, with these Hardware Error Status values.
+/// The same, with these Hardware Error Status values: four transfers.
 fn connect_script_with_errors(bus: FakeBus, errors: [u8; 2]) -> FakeBus {
-    let mut profile = 17u32.to_le_bytes().to_vec();
-    profile.extend(66u32.to_le_bytes());
-    bus.expect(Call::Ping(1), Answer::Ping(XM430))
-        .expect(Call::Ping(2), Answer::Ping(XM430))
+    found(bus, errors)
         .expect(
-            Call::FastSyncRead(vec![1, 2], 70, 1),
-            Answer::SyncData(vec![vec![errors[0]], vec![errors[1]]]),
+            Call::FastSyncRead(vec![1, 2], 10, 46),
+            Answer::SyncData(vec![eeprom(3, &limits_bytes()), eeprom(3, &limits_bytes())]),
         )
-        .expect(Call::Read(1, 10, 14), Answer::Data(settings(3)))
-        .expect(Call::Read(2, 10, 14), Answer::Data(settings(3)))
-        .expect(Call::Read(1, 48, 8), Answer::Data(limits_bytes()))
-        .expect(Call::Read(2, 48, 8), Answer::Data(limits_bytes()))
-        .expect(
-            Call::SyncWrite(108, 8, vec![(1, profile.clone()), (2, profile)]),
-            Answer::Done,
-        )
+        .expect(profile_write(), Answer::Done)
 }
 
 #[test]
-fn connect_pings_checks_faults_limits_and_sets_the_profile() {
+fn connect_finds_checks_faults_limits_and_sets_the_profile_in_four_transfers() {
     let cfg = common::two_servos();
     let arm = Arm::connect(
         connect_script(FakeBus::new(1_000_000)),
@@ -78,22 +111,33 @@ fn connect_pings_checks_faults_limits_and_sets_the_profile() {
 fn limits_are_written_when_they_differ_and_torque_is_off() {
     let cfg = common::two_servos();
     let wrong = vec![0xFF, 0x0F, 0, 0, 0, 0, 0, 0]; // factory 4095 / 0
-    let mut profile = 17u32.to_le_bytes().to_vec();
-    profile.extend(66u32.to_le_bytes());
-    let bus = FakeBus::new(1_000_000)
-        .expect(Call::Ping(1), Answer::Ping(XM430))
-        .expect(Call::Ping(2), Answer::Ping(XM430))
+                                                    // Torque off on both: both written, in one Sync Write.
+    let bus = found(FakeBus::new(1_000_000), [0, 0])
         .expect(
-            Call::FastSyncRead(vec![1, 2], 70, 1),
-            Answer::SyncData(vec![vec![0], vec![0]]),
+            Call::FastSyncRead(vec![1, 2], 10, 46),
+            Answer::SyncData(vec![eeprom(3, &wrong), eeprom(3, &wrong)]),
         )
-        .expect(Call::Read(1, 10, 14), Answer::Data(settings(3)))
-        .expect(Call::Read(2, 10, 14), Answer::Data(settings(3)))
-        .expect(Call::Read(1, 48, 8), Answer::Data(wrong.clone()))
-        .expect(Call::Read(1, 64, 1), Answer::Data(vec![0]))
-        .expect(Call::Write(1, 48, limits_bytes()), Answer::Done)
-        .expect(Call::Read(2, 48, 8), Answer::Data(wrong))
-        .expect(Call::Read(2, 64, 1), Answer::Data(vec![1]));
+        .expect(
+            Call::SyncWrite(48, 8, vec![(1, limits_bytes()), (2, limits_bytes())]),
+            Answer::Done,
+        )
+        .expect(profile_write(), Answer::Done);
+    let arm = Arm::connect(bus, cfg.arm_servos(), options()).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(arm.bus().done(), Ok(()));
+    // Torque on on servo 2: refused with the fix, nothing written.
+    let bus = FakeBus::new(1_000_000)
+        .expect(
+            Call::SyncRead(vec![1, 2], 0, 7),
+            Answer::SyncData(vec![identity(XM430), identity(XM430)]),
+        )
+        .expect(
+            Call::FastSyncRead(vec![1, 2], 64, 7),
+            Answer::SyncData(vec![health(0, 0), health(1, 0)]),
+        )
+        .expect(
+            Call::FastSyncRead(vec![1, 2], 10, 46),
+            Answer::SyncData(vec![eeprom(3, &limits_bytes()), eeprom(3, &wrong)]),
+        );
     let err = Arm::connect(bus, cfg.arm_servos(), options()).err();
     match err {
         Some(ArmError::LimitsNeedTorqueOff {
@@ -109,11 +153,12 @@ fn limits_are_written_when_they_differ_and_torque_is_off() {
 #[test]
 fn a_missing_servo_is_named_with_its_joint_after_the_retries() {
     let cfg = common::two_servos();
+    let identify = || Call::SyncRead(vec![1, 2], 0, 7);
+    let silent = || Answer::FailFrom(2, ErrorKind::Timeout);
     let bus = FakeBus::new(1_000_000)
-        .expect(Call::Ping(1), Answer::Ping(XM430))
-        .expect(Call::Ping(2), Answer::Fail(ErrorKind::Timeout))
-        .expect(Call::Ping(2), Answer::Fail(ErrorKind::Timeout))
-        .expect(Call::Ping(2), Answer::Fail(ErrorKind::Timeout));
+        .expect(identify(), silent())
+        .expect(identify(), silent())
+        .expect(identify(), silent());
     let err = Arm::connect(bus, cfg.arm_servos(), options())
         .err()
         .map(|e| e.to_string())
@@ -128,21 +173,26 @@ fn a_missing_servo_is_named_with_its_joint_after_the_retries() {
 fn a_transient_failure_is_retried_and_then_succeeds() {
     let cfg = common::two_servos();
     let bus = FakeBus::new(1_000_000)
-        .expect(Call::Ping(1), Answer::Fail(ErrorKind::Corrupted))
-        .expect(Call::Ping(1), Answer::Ping(XM430))
-        .expect(Call::Ping(2), Answer::Ping(XM430))
         .expect(
-            Call::FastSyncRead(vec![1, 2], 70, 1),
+            Call::SyncRead(vec![1, 2], 0, 7),
+            Answer::Fail(ErrorKind::Corrupted),
+        )
+        .expect(
+            Call::SyncRead(vec![1, 2], 0, 7),
+            Answer::SyncData(vec![identity(XM430), identity(XM430)]),
+        )
+        .expect(
+            Call::FastSyncRead(vec![1, 2], 64, 7),
             Answer::Fail(ErrorKind::Timeout),
         )
         .expect(
-            Call::FastSyncRead(vec![1, 2], 70, 1),
-            Answer::SyncData(vec![vec![0], vec![0]]),
+            Call::FastSyncRead(vec![1, 2], 64, 7),
+            Answer::SyncData(vec![health(0, 0), health(0, 0)]),
         )
-        .expect(Call::Read(1, 10, 14), Answer::Data(settings(3)))
-        .expect(Call::Read(2, 10, 14), Answer::Data(settings(3)))
-        .expect(Call::Read(1, 48, 8), Answer::Data(limits_bytes()))
-        .expect(Call::Read(2, 48, 8), Answer::Data(limits_bytes()))
+        .expect(
+            Call::FastSyncRead(vec![1, 2], 10, 46),
+            Answer::SyncData(vec![eeprom(3, &limits_bytes()), eeprom(3, &limits_bytes())]),
+        )
         .expect(
             Call::SyncWrite(
                 108,
@@ -163,7 +213,10 @@ fn a_transient_failure_is_retried_and_then_succeeds() {
 #[test]
 fn a_motor_error_is_not_retried() {
     let cfg = common::two_servos();
-    let bus = FakeBus::new(1_000_000).expect(Call::Ping(1), Answer::Fail(ErrorKind::Motor(7)));
+    let bus = FakeBus::new(1_000_000).expect(
+        Call::SyncRead(vec![1, 2], 0, 7),
+        Answer::Fail(ErrorKind::Motor(7)),
+    );
     let err = Arm::connect(bus, cfg.arm_servos(), options()).err();
     assert!(
         matches!(
@@ -181,12 +234,13 @@ fn a_motor_error_is_not_retried() {
 #[test]
 fn a_model_mismatch_stops_the_connect() {
     let cfg = common::two_servos();
+    let other = PingInfo {
+        model: 1060,
+        firmware: 46,
+    };
     let bus = FakeBus::new(1_000_000).expect(
-        Call::Ping(1),
-        Answer::Ping(PingInfo {
-            model: 1060,
-            firmware: 46,
-        }),
+        Call::SyncRead(vec![1, 2], 0, 7),
+        Answer::SyncData(vec![identity(other), identity(XM430)]),
     );
     let err = Arm::connect(bus, cfg.arm_servos(), options())
         .err()
@@ -265,8 +319,8 @@ fn hardware_errors_refuse_motion_until_a_reboot() {
         .clone()
         .expect(Call::Reboot(2), Answer::Done)
         .expect(
-            Call::FastSyncRead(vec![1, 2], 70, 1),
-            Answer::SyncData(vec![vec![0], vec![0]]),
+            Call::FastSyncRead(vec![1, 2], 64, 7),
+            Answer::SyncData(vec![health(0, 0), health(0, 0)]),
         )
         .expect(
             Call::SyncWrite(
@@ -293,23 +347,20 @@ fn servos_on_firmware_before_45_are_read_with_plain_sync_read() {
         model: 1020,
         firmware: 44,
     };
-    let mut profile = 17u32.to_le_bytes().to_vec();
-    profile.extend(66u32.to_le_bytes());
     let bus = FakeBus::new(1_000_000)
-        .expect(Call::Ping(1), Answer::Ping(XM430))
-        .expect(Call::Ping(2), Answer::Ping(old))
         .expect(
-            Call::SyncRead(vec![1, 2], 70, 1),
-            Answer::SyncData(vec![vec![0], vec![0]]),
+            Call::SyncRead(vec![1, 2], 0, 7),
+            Answer::SyncData(vec![identity(XM430), identity(old)]),
         )
-        .expect(Call::Read(1, 10, 14), Answer::Data(settings(3)))
-        .expect(Call::Read(2, 10, 14), Answer::Data(settings(3)))
-        .expect(Call::Read(1, 48, 8), Answer::Data(limits_bytes()))
-        .expect(Call::Read(2, 48, 8), Answer::Data(limits_bytes()))
         .expect(
-            Call::SyncWrite(108, 8, vec![(1, profile.clone()), (2, profile)]),
-            Answer::Done,
-        );
+            Call::SyncRead(vec![1, 2], 64, 7),
+            Answer::SyncData(vec![health(0, 0), health(0, 0)]),
+        )
+        .expect(
+            Call::SyncRead(vec![1, 2], 10, 46),
+            Answer::SyncData(vec![eeprom(3, &limits_bytes()), eeprom(3, &limits_bytes())]),
+        )
+        .expect(profile_write(), Answer::Done);
     let cfg = common::two_servos();
     let arm = Arm::connect(bus, cfg.arm_servos(), options()).unwrap_or_else(|e| panic!("{e}"));
     assert!(!arm.uses_fast_sync_read());
@@ -325,19 +376,23 @@ fn an_operating_mode_that_differs_is_written_with_torque_off_and_checked() {
     );
     let cfg = armctl::config::ArmConfig::from_toml(&text, std::path::Path::new("two.toml"))
         .unwrap_or_else(|e| panic!("{e}"));
-    let start = || {
+    let start = |torque: u8| {
         FakeBus::new(1_000_000)
-            .expect(Call::Ping(1), Answer::Ping(XM430))
-            .expect(Call::Ping(2), Answer::Ping(XM430))
             .expect(
-                Call::FastSyncRead(vec![1, 2], 70, 1),
-                Answer::SyncData(vec![vec![0], vec![0]]),
+                Call::SyncRead(vec![1, 2], 0, 7),
+                Answer::SyncData(vec![identity(XM430), identity(XM430)]),
             )
-            .expect(Call::Read(1, 10, 14), Answer::Data(settings(3)))
-            .expect(Call::Read(2, 10, 14), Answer::Data(settings(3)))
+            .expect(
+                Call::FastSyncRead(vec![1, 2], 64, 7),
+                Answer::SyncData(vec![health(0, 0), health(torque, 0)]),
+            )
+            .expect(
+                Call::FastSyncRead(vec![1, 2], 10, 46),
+                Answer::SyncData(vec![eeprom(3, &limits_bytes()), eeprom(3, &limits_bytes())]),
+            )
     };
     // Torque on: refused with the fix, nothing written.
-    let bus = start().expect(Call::Read(2, 64, 1), Answer::Data(vec![1]));
+    let bus = start(1);
     match Arm::connect(bus, cfg.arm_servos(), options()).err() {
         Some(
             e @ ArmError::SettingNeedsTorqueOff {
@@ -352,15 +407,27 @@ fn an_operating_mode_that_differs_is_written_with_torque_off_and_checked() {
         }
         other => panic!("{other:?}"),
     }
-    // Torque off: written (5), read back.
-    let bus = start()
-        .expect(Call::Read(2, 64, 1), Answer::Data(vec![0]))
-        .expect(Call::Write(2, 11, vec![5]), Answer::Done)
-        .expect(Call::Read(2, 11, 1), Answer::Data(vec![3]));
+    // Torque off: written (5) in a Sync Write, read back in a Sync Read.
+    let bus = start(0)
+        .expect(Call::SyncWrite(11, 1, vec![(2, vec![5])]), Answer::Done)
+        .expect(
+            Call::FastSyncRead(vec![2], 10, 14),
+            Answer::SyncData(vec![settings(3)]),
+        );
     match Arm::connect(bus, cfg.arm_servos(), options()).err() {
         Some(ArmError::SettingNotTaken {
             id: 2, found: 3, ..
         }) => {}
         other => panic!("a mode that did not take: {other:?}"),
     }
+    // And when it takes, connect goes on to the profile.
+    let bus = start(0)
+        .expect(Call::SyncWrite(11, 1, vec![(2, vec![5])]), Answer::Done)
+        .expect(
+            Call::FastSyncRead(vec![2], 10, 14),
+            Answer::SyncData(vec![settings(5)]),
+        )
+        .expect(profile_write(), Answer::Done);
+    let arm = Arm::connect(bus, cfg.arm_servos(), options()).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(arm.bus().done(), Ok(()));
 }

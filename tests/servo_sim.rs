@@ -101,6 +101,9 @@ fn reach_arrives_at_the_goal_ticks_within_tolerance() {
     let cfg = common::arm();
     let (arm, server) = connect(&cfg, chain_for(&cfg), Clock::RealTime);
     let mut arm = arm.unwrap_or_else(|e| panic!("{e}"));
+    // Sync writes are not answered: a read round trip makes sure each was handled.
+    arm.read_pose(&cfg.skeleton.home_pose())
+        .unwrap_or_else(|e| panic!("{e}"));
     // Connect wrote the joint limits into every servo.
     for s in arm.servos() {
         let sim = server.chain();
@@ -523,7 +526,10 @@ fn fast_sync_read_is_used_and_retried_like_sync_read() {
 fn operating_modes_are_written_at_connect_and_extended_mode_keeps_no_limits() {
     let cfg = arm_with_modes(&[(1, "extended-position"), (4, "current-position")]);
     let (arm, server) = connect(&cfg, chain_for(&cfg), Clock::Manual);
-    let arm = arm.unwrap_or_else(|e| panic!("{e}"));
+    let mut arm = arm.unwrap_or_else(|e| panic!("{e}"));
+    // Sync writes are not answered: a read round trip makes sure each was handled.
+    arm.read_pose(&cfg.skeleton.home_pose())
+        .unwrap_or_else(|e| panic!("{e}"));
     let c = server.chain();
     let mode = |id: u8| c.servo(id).map(|s| s.peek(11));
     assert_eq!((mode(1), mode(2), mode(4)), (Some(4), Some(3), Some(5)));
@@ -536,4 +542,30 @@ fn operating_modes_are_written_at_connect_and_extended_mode_keeps_no_limits() {
         c.servo(4).map(|s| (s.peek(52), s.peek(48))),
         Some(arm.servos()[3].limits_ticks)
     );
+}
+
+#[test]
+fn connect_takes_five_transfers_for_seven_servos() {
+    let cfg = common::arm();
+    let (arm, server) = connect(&cfg, chain_for(&cfg), Clock::Manual);
+    let mut arm = arm.unwrap_or_else(|e| panic!("{e}"));
+    // A round trip, so connect's last (unanswered) Sync Write is logged.
+    arm.read_pose(&cfg.skeleton.home_pose())
+        .unwrap_or_else(|e| panic!("{e}"));
+    let first: Vec<String> = server
+        .chain()
+        .packets()
+        .iter()
+        .map(|p| p.instruction.to_string())
+        .collect();
+    // Model Number … Firmware, health, EEPROM, the factory limits written,
+    // the profile; then the round trip.
+    assert_eq!(first.len(), 6, "{first:#?}");
+    // Again, with the limits in place: one transfer fewer.
+    let bus = arm.into_bus();
+    let _ = server.chain().take_log();
+    let mut arm = Arm::connect(bus, cfg.arm_servos(), fast()).unwrap_or_else(|e| panic!("{e}"));
+    arm.read_pose(&cfg.skeleton.home_pose())
+        .unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(server.chain().packets().len(), 5);
 }

@@ -282,3 +282,20 @@ fn low_latency_holds_the_cpus_awake_or_says_why_not() {
     assert_eq!(code(&out), 0);
     assert!(!stderr(&out).contains("cpu_dma_latency"));
 }
+
+#[test]
+fn a_one_shot_reach_puts_at_most_12_instructions_on_the_wire() {
+    let out = armctl(
+        &["--dry-run", "--trace", "reach", "0.25", "0.1", "0.2"],
+        None,
+    );
+    assert_eq!(code(&out), 0, "{}", stderr(&out));
+    let sent: Vec<String> = stderr(&out)
+        .lines()
+        .filter(|l| l.contains("sending instruction"))
+        .map(str::to_string)
+        .collect();
+    // Connect (5 on the simulated chain, fresh from the factory), the pose
+    // read, the safe start and torque on with its check, the goals.
+    assert!(sent.len() <= 12, "{} instructions: {sent:#?}", sent.len());
+}

@@ -46,6 +46,9 @@ pub enum Answer {
     SyncData(Vec<Vec<u8>>),
     /// A failure of this kind.
     Fail(ErrorKind),
+    /// A failure of this kind that names a servo (in a Sync Read, the one
+    /// whose reply was missing).
+    FailFrom(u8, ErrorKind),
 }
 
 /// An expectation: a call and its answer, with the Alert bit to report.
@@ -62,8 +65,8 @@ pub struct Expect {
 /// An error of the fake: a scripted failure, or a call nobody expected.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub enum FakeError {
-    /// The script said this call fails.
-    Scripted(ErrorKind),
+    /// The script said this call fails (naming the servo, if it did).
+    Scripted(ErrorKind, Option<u8>),
     /// The call was not the one expected next.
     Unexpected {
         /// What came.
@@ -76,7 +79,7 @@ pub enum FakeError {
 impl fmt::Display for FakeError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            FakeError::Scripted(k) => write!(f, "scripted failure: {k}"),
+            FakeError::Scripted(k, _) => write!(f, "scripted failure: {k}"),
             FakeError::Unexpected { got, expected } => {
                 write!(f, "unexpected call {got:?}, expected {expected:?}")
             }
@@ -89,8 +92,15 @@ impl std::error::Error for FakeError {}
 impl BusError for FakeError {
     fn kind(&self) -> ErrorKind {
         match self {
-            FakeError::Scripted(k) => *k,
+            FakeError::Scripted(k, _) => *k,
             FakeError::Unexpected { .. } => ErrorKind::Io,
+        }
+    }
+
+    fn servo(&self) -> Option<u8> {
+        match self {
+            FakeError::Scripted(_, id) => *id,
+            FakeError::Unexpected { .. } => None,
         }
     }
 }
@@ -168,7 +178,8 @@ impl FakeBus {
                     expected: None,
                 })?;
                 match e.answer {
-                    Answer::Fail(k) => Err(FakeError::Scripted(k)),
+                    Answer::Fail(k) => Err(FakeError::Scripted(k, None)),
+                    Answer::FailFrom(id, k) => Err(FakeError::Scripted(k, Some(id))),
                     a => Ok((a, e.alert)),
                 }
             }
@@ -252,7 +263,7 @@ impl ServoBus for FakeBus {
         data: &[u8],
     ) -> Result<(), FakeError> {
         if !sync_write_fits(ids, length, data) || length == 0 {
-            return Err(FakeError::Scripted(ErrorKind::Request));
+            return Err(FakeError::Scripted(ErrorKind::Request, None));
         }
         let writes = ids
             .iter()

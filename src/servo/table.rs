@@ -10,6 +10,10 @@ use super::registers::{self as reg, Register};
 pub struct ControlTable {
     /// The family's name, e.g. `X series`.
     pub family: &'static str,
+    /// Model Number (EEPROM, read only).
+    pub model_number: Register,
+    /// Firmware Version (EEPROM, read only).
+    pub firmware_version: Register,
     /// Drive Mode (EEPROM).
     pub drive_mode: Register,
     /// Operating Mode (EEPROM).
@@ -71,6 +75,8 @@ pub struct ControlTable {
 /// share these addresses (ROBOTIS e-Manual).
 pub const X_SERIES: ControlTable = ControlTable {
     family: "X series",
+    model_number: reg::MODEL_NUMBER,
+    firmware_version: reg::FIRMWARE_VERSION,
     drive_mode: reg::DRIVE_MODE,
     operating_mode: reg::OPERATING_MODE,
     secondary_id: reg::SECONDARY_ID,
@@ -107,6 +113,61 @@ impl ControlTable {
         (first.address, last.address + last.size - first.address)
     }
 
+    /// The one transfer that covers every one of `items`, in whatever
+    /// order they lie: the lowest address and the length to the end of the
+    /// last. `(0, 0)` for none.
+    pub fn covering(items: &[Register]) -> (u16, u16) {
+        let start = items.iter().map(|i| i.address).min().unwrap_or(0);
+        let end = items.iter().map(|i| i.address + i.size).max().unwrap_or(0);
+        (start, end.saturating_sub(start))
+    }
+
+    /// `values` of `items` as one block from `start`, `length` long, each at
+    /// its own address (bytes between them 0): what one write of items
+    /// that lie together sends, in whatever order they lie.
+    pub fn block_of(start: u16, length: u16, values: &[(Register, i64)]) -> Vec<u8> {
+        let mut block = vec![0u8; usize::from(length)];
+        for (item, value) in values {
+            let at = usize::from(item.address.saturating_sub(start));
+            let bytes = item.encode(*value);
+            if let Some(room) = block.get_mut(at..at + bytes.len()) {
+                room.copy_from_slice(&bytes);
+            }
+        }
+        block
+    }
+
+    /// The identity block: Model Number through Firmware Version.
+    pub fn identity_block(&self) -> (u16, u16) {
+        ControlTable::covering(&[self.model_number, self.firmware_version])
+    }
+
+    /// The EEPROM settings connect checks, in one transfer: Drive Mode,
+    /// Operating Mode, Secondary ID, Homing Offset and the position limits.
+    pub fn eeprom_block(&self) -> (u16, u16) {
+        ControlTable::covering(&[
+            self.drive_mode,
+            self.operating_mode,
+            self.secondary_id,
+            self.homing_offset,
+            self.min_position_limit,
+            self.max_position_limit,
+        ])
+    }
+
+    /// The position limits as one write from [`ControlTable::limits_block`].
+    pub fn limits_bytes(&self, (min, max): (i64, i64)) -> Vec<u8> {
+        let (start, length) = self.limits_block();
+        ControlTable::block_of(
+            start,
+            length,
+            &[
+                (self.min_position_limit, min),
+                (self.max_position_limit, max),
+            ],
+        )
+    }
+
     /// The value of `item` inside a block read from `start`, if the block
     /// covers it.
     pub fn value_in(item: Register, start: u16, block: &[u8]) -> Option<i64> {
@@ -130,9 +191,10 @@ impl ControlTable {
         ControlTable::span(self.moving, self.present_temperature)
     }
 
-    /// The position limits in one transfer: Max then Min Position Limit.
+    /// The position limits in one transfer (Max then Min Position Limit in
+    /// the X series).
     pub fn limits_block(&self) -> (u16, u16) {
-        ControlTable::span(self.max_position_limit, self.min_position_limit)
+        ControlTable::covering(&[self.max_position_limit, self.min_position_limit])
     }
 
     /// The motion profile in one transfer: Profile Acceleration then Velocity.
@@ -182,6 +244,12 @@ mod tests {
         assert_eq!(X_SERIES.status_block(), (122, 25));
         assert_eq!(X_SERIES.limits_block(), (48, 8));
         assert_eq!(X_SERIES.profile_block(), (108, 8));
+        assert_eq!(X_SERIES.identity_block(), (0, 7));
+        assert_eq!(X_SERIES.eeprom_block(), (10, 46));
+        assert_eq!(
+            X_SERIES.limits_bytes((114, 3982)),
+            [3982u32.to_le_bytes(), 114u32.to_le_bytes()].concat()
+        );
         // A controlled stop writes these three back to back.
         assert_eq!(X_SERIES.stop_block(), (108, 12));
         let t = X_SERIES;

@@ -25,10 +25,19 @@ pub fn armctl_bytes(args: &[&str], stdin: &[u8]) -> std::process::Output {
         .stderr(Stdio::piped())
         .spawn()
         .unwrap_or_else(|e| panic!("cannot run armctl: {e}"));
-    if let Some(mut input) = child.stdin.take() {
-        input.write_all(stdin).unwrap_or_else(|e| panic!("{e}"));
+    // Fed from another thread while the output is read, as a shell pipe
+    // does: armctl reads a stream only a few lines ahead of its output.
+    let feeder = child.stdin.take().map(|mut input| {
+        let bytes = stdin.to_vec();
+        std::thread::spawn(move || {
+            let _ = input.write_all(&bytes);
+        })
+    });
+    let out = child.wait_with_output().unwrap_or_else(|e| panic!("{e}"));
+    if let Some(f) = feeder {
+        let _ = f.join();
     }
-    child.wait_with_output().unwrap_or_else(|e| panic!("{e}"))
+    out
 }
 
 /// The exit code (-1 for a signal).

@@ -5,7 +5,6 @@
 use super::{decoded_in, Arm, ArmError};
 use crate::servo::bus::ServoBus;
 use crate::servo::gripper::{GripOutcome, GripperServo};
-use crate::servo::registers::Register;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
@@ -40,19 +39,24 @@ impl<B: ServoBus> Arm<B> {
         self.firmware.push(ping.data.firmware);
         self.gripper = Some(gripper.clone());
         self.fast = self.fast && self.supports_fast_sync_read();
-        self.ensure_settings_of(id, &name, &gripper.spec)?;
+        // Its torque, then its EEPROM settings and range: as connect does
+        // for the arm's servos.
+        self.health_of(&[id])?;
+        let eeprom = self.read_eeprom_of(&[id])?;
+        let kept = [super::connect::Kept {
+            id,
+            name: name.clone(),
+            spec: gripper.spec.clone(),
+        }];
+        self.ensure_settings(&kept, &eeprom)?;
         let t = self.table;
         let (lo, hi) = gripper.range_ticks();
-        let (address, length) = t.limits_block();
-        let block = self.retry("read of the gripper's position limits", None, |b| {
-            b.read(id, address, length)
-        })?;
         let found = (
-            decoded_in(t.min_position_limit, id, address, &block.data)?,
-            decoded_in(t.max_position_limit, id, address, &block.data)?,
+            self.eeprom_value(&eeprom, id, t.min_position_limit)?,
+            self.eeprom_value(&eeprom, id, t.max_position_limit)?,
         );
         if found != (lo, hi) {
-            if self.read_value(id, "read of Torque Enable", t.torque_enable)? != 0 {
+            if self.torque_on(id) {
                 return Err(ArmError::LimitsNeedTorqueOff {
                     id,
                     dof: name,
@@ -60,8 +64,8 @@ impl<B: ServoBus> Arm<B> {
                     wanted: (lo, hi),
                 });
             }
-            let mut data = t.max_position_limit.encode(hi);
-            data.extend(t.min_position_limit.encode(lo));
+            let data = t.limits_bytes((lo, hi));
+            let (address, _) = t.limits_block();
             self.retry("write of the gripper's position limits", None, |b| {
                 b.write(id, address, &data)
             })?;
@@ -92,12 +96,6 @@ impl<B: ServoBus> Arm<B> {
             b.write(id, item.address, &data)
         })?;
         Ok(())
-    }
-
-    /// One servo's single item, decoded.
-    pub(super) fn read_value(&mut self, id: u8, op: &str, item: Register) -> Result<i64, ArmError> {
-        let r = self.retry(op, None, |b| b.read(id, item.address, item.size))?;
-        super::decoded(item, id, &r.data)
     }
 
     /// Sends the gripper to `goal_ticks`, clamped into its range, pressing

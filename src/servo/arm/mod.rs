@@ -10,6 +10,7 @@ use super::{ticks_to_angle, ServoSpec};
 use crate::skeleton::{DofId, Limits, Pose};
 use std::time::Duration;
 
+mod connect;
 mod grip;
 mod motion;
 mod shadows;
@@ -514,53 +515,11 @@ impl<B: ServoBus> Arm<B> {
         Ok(arm)
     }
 
-    fn check_presence(&mut self) -> Result<(), ArmError> {
-        for w in 0..self.watched.len() {
-            let id = self.watched[w];
-            let Some((i, shadow)) = self.who(id) else {
-                continue;
-            };
-            let s = self.servos[i].clone();
-            let model = match s.spec.shadow {
-                Some(sh) if shadow => sh.model,
-                _ => s.spec.model,
-            };
-            let dof = self.name_of(i, shadow);
-            let ping = self
-                .retry("ping", None, |b| b.ping(id))
-                .map_err(|e| match e {
-                    ArmError::Bus {
-                        kind: ErrorKind::Timeout,
-                        source,
-                        ..
-                    } => ArmError::Missing {
-                        id,
-                        dof: dof.clone(),
-                        joint: s.joint.clone(),
-                        source,
-                    },
-                    other => other,
-                })?;
-            self.firmware[w] = ping.data.firmware;
-            if ping.data.model != model.model_number() {
-                return Err(ArmError::ModelMismatch {
-                    id,
-                    dof,
-                    expected: model.name().to_string(),
-                    expected_number: model.model_number(),
-                    found: ping.data.model,
-                });
-            }
-        }
-        Ok(())
-    }
-
     /// Writes one servo's Max and Min Position Limit (adjacent: one write)
     /// from its joint limits.
     fn write_limits_of(&mut self, s: &ArmServo) -> Result<(), ArmError> {
         let t = self.table;
-        let mut data = t.max_position_limit.encode(s.limits_ticks.1);
-        data.extend(t.min_position_limit.encode(s.limits_ticks.0));
+        let data = t.limits_bytes(s.limits_ticks);
         let (address, _) = t.limits_block();
         let id = s.spec.id;
         self.retry("write of the position limits", Some(s), |b| {
@@ -636,22 +595,6 @@ impl<B: ServoBus> Arm<B> {
         Ok(out)
     }
 
-    /// Connects: pings every configured servo and checks its model, reads
-    /// hardware errors, writes Min/Max Position Limit from the joint limits
-    /// (EEPROM: only while torque is off; already-right limits are left
-    /// alone) and sets Profile Velocity/Acceleration so moves are smooth.
-    pub fn connect(bus: B, servos: Vec<ArmServo>, options: ArmOptions) -> Result<Arm<B>, ArmError> {
-        let mut arm = Arm::unchecked(bus, servos, options);
-        arm.check_presence()?;
-        arm.use_fast_sync_read(true);
-        arm.refresh_faults()?;
-        arm.check_shadows()?;
-        arm.ensure_settings()?;
-        arm.write_limits()?;
-        arm.write_profiles()?;
-        Ok(arm)
-    }
-
     /// The servos, in DOF order.
     pub fn servos(&self) -> &[ArmServo] {
         &self.servos
@@ -667,6 +610,11 @@ impl<B: ServoBus> Arm<B> {
         &mut self.bus
     }
 
+    /// The bus, given back: the arm is done with it (nothing is sent).
+    pub fn into_bus(self) -> B {
+        self.bus
+    }
+
     /// Hardware faults seen at the last check.
     pub fn faults(&self) -> &[HardwareFault] {
         &self.faults
@@ -678,10 +626,6 @@ impl<B: ServoBus> Arm<B> {
             .iter()
             .find(|s| s.spec.id == id)
             .map(|s| s.dof_name.clone())
-    }
-
-    fn ids(&self) -> Vec<u8> {
-        self.ids.clone()
     }
 
     /// The ids goals go to: the arm's servos and the gripper.
@@ -787,149 +731,11 @@ impl<B: ServoBus> Arm<B> {
         sent
     }
 
-    /// Reads Hardware Error Status of every servo, shadows included (one
-    /// Sync Read).
-    pub fn refresh_faults(&mut self) -> Result<&[HardwareFault], ArmError> {
-        let item = self.table.hardware_error_status;
-        let watched = std::mem::take(&mut self.watched);
-        let read = self.sync_read_of(
-            "sync read of Hardware Error Status",
-            &watched,
-            item.address,
-            item.size,
-        );
-        self.watched = watched;
-        read?;
-        let mut faults = Vec::new();
-        for r in self.replies.iter() {
-            let flags = decoded(item, r.id, r.data)?;
-            if flags != 0 {
-                let dof = self
-                    .who(r.id)
-                    .map_or_else(String::new, |(i, shadow)| self.name_of(i, shadow));
-                faults.push(HardwareFault {
-                    id: r.id,
-                    dof,
-                    flags: flags as u8,
-                });
-            }
-        }
-        self.faults = faults;
-        Ok(&self.faults)
-    }
-
     /// One servo's single-item read, decoded.
     fn read_item(&mut self, s: &ArmServo, op: &str, item: Register) -> Result<i64, ArmError> {
         let id = s.spec.id;
         let r = self.retry(op, Some(s), |b| b.read(id, item.address, item.size))?;
         decoded(item, id, &r.data)
-    }
-
-    /// The EEPROM settings armctl keeps on each servo: Drive Mode 0 (armctl
-    /// reverses in software, profiles velocity-based), the configured
-    /// Operating Mode and the calibrated Homing Offset. Read in one block
-    /// per servo; where one differs it is written with torque off (refused,
-    /// with the fix, while torque is on) and read back.
-    fn ensure_settings(&mut self) -> Result<(), ArmError> {
-        for i in 0..self.servos.len() {
-            let s = self.servos[i].clone();
-            self.ensure_settings_of(s.spec.id, &s.dof_name, &s.spec)?;
-        }
-        Ok(())
-    }
-
-    /// [`Arm::ensure_settings`] for one servo, `name` in messages.
-    pub(super) fn ensure_settings_of(
-        &mut self,
-        id: u8,
-        name: &str,
-        spec: &ServoSpec,
-    ) -> Result<(), ArmError> {
-        let t = self.table;
-        let (address, length) = t.settings_block();
-        let block = self.retry("read of Drive Mode … Homing Offset", None, |b| {
-            b.read(id, address, length)
-        })?;
-        let wanted = [
-            (t.drive_mode, 0),
-            (t.operating_mode, i64::from(spec.mode.register_value())),
-            (t.homing_offset, i64::from(spec.homing_offset_ticks)),
-        ];
-        for (item, value) in wanted {
-            let found = decoded_in(item, id, address, &block.data)?;
-            if found != value {
-                self.write_setting(id, name, item, found, value)?;
-            }
-        }
-        Ok(())
-    }
-
-    /// Writes one EEPROM setting (torque must be off) and checks it took.
-    fn write_setting(
-        &mut self,
-        id: u8,
-        name: &str,
-        item: Register,
-        found: i64,
-        wanted: i64,
-    ) -> Result<(), ArmError> {
-        let setting = |found| (id, name.to_string(), item.name, found, wanted);
-        if self.read_value(id, "read of Torque Enable", self.table.torque_enable)? != 0 {
-            let (id, dof, setting, found, wanted) = setting(found);
-            return Err(ArmError::SettingNeedsTorqueOff {
-                id,
-                dof,
-                setting,
-                found,
-                wanted,
-            });
-        }
-        let data = item.encode(wanted);
-        self.retry("write of a setting", None, |b| {
-            b.write(id, item.address, &data)
-        })?;
-        let now = self.read_value(id, "read of a setting", item)?;
-        if now != wanted {
-            let (id, dof, setting, found, wanted) = setting(now);
-            return Err(ArmError::SettingNotTaken {
-                id,
-                dof,
-                setting,
-                found,
-                wanted,
-            });
-        }
-        Ok(())
-    }
-
-    fn write_limits(&mut self) -> Result<(), ArmError> {
-        for i in 0..self.servos.len() {
-            let s = self.servos[i].clone();
-            // Extended position mode ignores the limits (and they could not
-            // hold its range): armctl's clamps are all there is.
-            if !s.spec.mode.honours_position_limits() {
-                continue;
-            }
-            let id = s.spec.id;
-            let found = self.read_limits_of(&s)?;
-            if found == s.limits_ticks {
-                continue;
-            }
-            let item = self.table.torque_enable;
-            let torque = self.retry("read of Torque Enable", Some(&s), |b| {
-                b.read(id, item.address, item.size)
-            })?;
-            if decoded(item, id, &torque.data)? != 0 {
-                return Err(ArmError::LimitsNeedTorqueOff {
-                    id,
-                    dof: s.dof_name.clone(),
-                    found,
-                    wanted: s.limits_ticks,
-                });
-            }
-            self.write_limits_of(&s)?;
-        }
-        Ok(())
     }
 
     /// Writes the motion profile again where a stop left its deceleration
@@ -962,18 +768,6 @@ impl<B: ServoBus> Arm<B> {
                 .encode(i64::from(self.options.profile_velocity)),
         );
         data
-    }
-
-    fn write_profiles(&mut self) -> Result<(), ArmError> {
-        // Profile Acceleration then Profile Velocity: one Sync Write.
-        let data = self.profile_bytes();
-        let (address, length) = self.table.profile_block();
-        self.wire.clear();
-        for _ in 0..self.servos.len() {
-            self.wire.extend_from_slice(&data);
-        }
-        let ids = self.ids();
-        self.sync_write_all("sync write of the motion profile", address, length, &ids)
     }
 
     /// Present positions as a pose (one Sync Read); DOFs without a servo

@@ -4,7 +4,7 @@
 //! primary alone; the arm reads the shadow by its own id for its health and
 //! state, and checks at connect that it is set up to follow.
 
-use super::{decoded_in, Arm, ArmError};
+use super::Arm;
 use crate::servo::bus::ServoBus;
 
 impl<B: ServoBus> Arm<B> {
@@ -73,43 +73,5 @@ impl<B: ServoBus> Arm<B> {
                 .filter_map(|s| s.spec.shadow.map(|sh| sh.id)),
         );
         all
-    }
-
-    /// Checks each shadow is set up to follow its primary: Secondary ID the
-    /// primary's id, Drive Mode its reverse bit (mirrored or not), the
-    /// primary's Operating Mode. A shadow set up otherwise would not move
-    /// with its primary (or would fight it): refused, with the fix. Reads
-    /// one block per shadow; writes nothing.
-    pub(super) fn check_shadows(&mut self) -> Result<(), ArmError> {
-        let t = self.table;
-        let (address, length) = t.settings_block();
-        for i in 0..self.servos.len() {
-            let s = self.servos[i].clone();
-            let Some(sh) = s.spec.shadow else { continue };
-            let block = self.retry(
-                "read of a shadow's Drive Mode … Secondary ID",
-                None,
-                |b| b.read(sh.id, address, length),
-            )?;
-            let wanted = [
-                (t.secondary_id, i64::from(s.spec.id)),
-                (t.drive_mode, i64::from(sh.drive_mode())),
-                (t.operating_mode, i64::from(s.spec.mode.register_value())),
-            ];
-            for (item, want) in wanted {
-                let found = decoded_in(item, sh.id, address, &block.data)?;
-                if found != want {
-                    return Err(ArmError::ShadowNotSetUp {
-                        dof: s.dof_name.clone(),
-                        primary: s.spec.id,
-                        shadow: sh.id,
-                        setting: item.name,
-                        found,
-                        wanted: want,
-                    });
-                }
-            }
-        }
-        Ok(())
     }
 }

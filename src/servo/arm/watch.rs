@@ -24,15 +24,16 @@ const MOVING_POLL: Duration = Duration::from_millis(10);
 /// Status.
 #[derive(Debug, Clone, Copy)]
 pub(super) struct Health {
-    index: usize,
+    pub(super) index: usize,
     /// Whether it is that servo's shadow.
-    shadow: bool,
-    torque_on: bool,
-    hardware_error: u8,
+    pub(super) shadow: bool,
+    pub(super) torque_on: bool,
+    pub(super) hardware_error: u8,
 }
 
 impl<B: ServoBus> Arm<B> {
-    /// A timeout naming a configured servo is that servo missing.
+    /// A timeout naming a configured servo (a shadow, the gripper) is that
+    /// servo missing.
     pub(super) fn as_missing(&self, e: ArmError) -> ArmError {
         if let ArmError::Bus {
             kind: ErrorKind::Timeout,
@@ -41,11 +42,15 @@ impl<B: ServoBus> Arm<B> {
             ..
         } = &e
         {
-            if let Some(s) = self.servos.iter().find(|s| s.spec.id == *id) {
+            if let Some((i, shadow)) = self.who(*id) {
+                let joint = self
+                    .servos
+                    .get(i)
+                    .map_or_else(|| "gripper".to_string(), |s| s.joint.clone());
                 return ArmError::Missing {
                     id: *id,
-                    dof: s.dof_name.clone(),
-                    joint: s.joint.clone(),
+                    dof: self.name_of(i, shadow),
+                    joint,
                     source: source.clone(),
                 };
             }
@@ -53,9 +58,31 @@ impl<B: ServoBus> Arm<B> {
         e
     }
 
+    /// Reads the health block (Torque Enable … Hardware Error Status) of
+    /// every servo, shadows and gripper included, in one Sync Read, and
+    /// keeps the hardware errors it finds ([`Arm::command`] refuses while
+    /// any is kept) and the torque it sees.
+    pub fn refresh_faults(&mut self) -> Result<&[HardwareFault], ArmError> {
+        let watched = std::mem::take(&mut self.watched);
+        let read = self.health_of(&watched);
+        self.watched = watched;
+        read?;
+        self.faults = self
+            .health
+            .iter()
+            .filter(|h| h.hardware_error != 0)
+            .map(|h| HardwareFault {
+                id: self.id_of(h.index, h.shadow),
+                dof: self.name_of(h.index, h.shadow),
+                flags: h.hardware_error,
+            })
+            .collect();
+        Ok(&self.faults)
+    }
+
     /// One Sync Read of the health block of the servos `ids`, into
     /// `self.health`.
-    fn health_of(&mut self, ids: &[u8]) -> Result<(), ArmError> {
+    pub(super) fn health_of(&mut self, ids: &[u8]) -> Result<(), ArmError> {
         let t = self.table;
         let (address, length) = t.health_block();
         if let Err(e) = self.sync_read_of(

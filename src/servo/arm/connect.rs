@@ -1,0 +1,318 @@
+//! Connecting: every configured servo found, checked and set up in a few
+//! transfers, however many servos there are. One Sync Read of Model Number
+//! … Firmware Version (each answers, and is the configured model), one of
+//! Torque Enable … Hardware Error Status (faults, and whether an EEPROM
+//! write may go ahead), one of the EEPROM settings armctl keeps (Drive Mode
+//! … the position limits, shadows included); then one Sync Write per item
+//! that must change (torque off), read back in one Sync Read, and one Sync
+//! Write of the motion profile.
+
+use super::{decoded_in, Arm, ArmError, ArmOptions, ArmServo};
+use crate::servo::bus::{ServoBus, SyncReplies};
+use crate::servo::registers::Register;
+use crate::servo::ServoSpec;
+
+/// A servo whose EEPROM settings connect keeps: its id, what it drives (for
+/// messages) and its spec.
+pub(super) struct Kept {
+    pub(super) id: u8,
+    pub(super) name: String,
+    pub(super) spec: ServoSpec,
+}
+
+impl<B: ServoBus> Arm<B> {
+    /// Connects: checks that every configured servo answers and is its
+    /// model, reads hardware errors (kept: [`Arm::command`] refuses while
+    /// any is set), checks each shadow is set up, makes each servo's Drive
+    /// Mode, Operating Mode and Homing Offset what armctl keeps and its
+    /// Min/Max Position Limit its joint limits (EEPROM: written only while
+    /// torque is off, refused with the fix otherwise; values already right
+    /// are left alone), and writes Profile Velocity/Acceleration so moves
+    /// are smooth. Five transfers on an arm set up already, whatever its
+    /// number of servos.
+    pub fn connect(bus: B, servos: Vec<ArmServo>, options: ArmOptions) -> Result<Arm<B>, ArmError> {
+        let mut arm = Arm::unchecked(bus, servos, options);
+        arm.check_presence()?;
+        arm.use_fast_sync_read(true);
+        arm.refresh_faults()?;
+        let eeprom = arm.read_eeprom()?;
+        arm.check_shadows(&eeprom)?;
+        let kept: Vec<Kept> = arm
+            .servos
+            .iter()
+            .map(|s| Kept {
+                id: s.spec.id,
+                name: s.dof_name.clone(),
+                spec: s.spec.clone(),
+            })
+            .collect();
+        arm.ensure_settings(&kept, &eeprom)?;
+        arm.write_limits(&eeprom)?;
+        arm.write_profiles()?;
+        Ok(arm)
+    }
+
+    /// Checks every watched servo answers and is its configured model: one
+    /// Sync Read of Model Number … Firmware Version (the firmware decides
+    /// Fast Sync Read). A servo that does not answer is named as missing.
+    pub(super) fn check_presence(&mut self) -> Result<(), ArmError> {
+        let t = self.table;
+        let (address, length) = t.identity_block();
+        let watched = std::mem::take(&mut self.watched);
+        let read = self.sync_read_of(
+            "sync read of Model Number … Firmware Version",
+            &watched,
+            address,
+            length,
+        );
+        self.watched = watched;
+        if let Err(e) = read {
+            return Err(self.as_missing(e));
+        }
+        for (w, r) in self.replies.iter().enumerate() {
+            let Some((i, shadow)) = self.who(r.id) else {
+                continue;
+            };
+            let s = &self.servos[i];
+            let model = match s.spec.shadow {
+                Some(sh) if shadow => sh.model,
+                _ => s.spec.model,
+            };
+            let found = decoded_in(t.model_number, r.id, address, r.data)?;
+            let firmware = decoded_in(t.firmware_version, r.id, address, r.data)?;
+            if let Some(f) = self.firmware.get_mut(w) {
+                *f = firmware as u8;
+            }
+            if found != i64::from(model.model_number()) {
+                return Err(ArmError::ModelMismatch {
+                    id: r.id,
+                    dof: self.name_of(i, shadow),
+                    expected: model.name().to_string(),
+                    expected_number: model.model_number(),
+                    found: found as u16,
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// One Sync Read of the EEPROM block of every watched servo (see
+    /// [`crate::servo::ControlTable::eeprom_block`]).
+    fn read_eeprom(&mut self) -> Result<SyncReplies, ArmError> {
+        let watched = std::mem::take(&mut self.watched);
+        let read = self.read_eeprom_of(&watched);
+        self.watched = watched;
+        read
+    }
+
+    /// One Sync Read of the EEPROM block of the servos `ids`.
+    pub(super) fn read_eeprom_of(&mut self, ids: &[u8]) -> Result<SyncReplies, ArmError> {
+        let (address, length) = self.table.eeprom_block();
+        self.sync_read_of(
+            "sync read of Drive Mode … Min Position Limit",
+            ids,
+            address,
+            length,
+        )?;
+        Ok(self.replies.clone())
+    }
+
+    /// `item` of servo `id` in the EEPROM block read at connect.
+    pub(super) fn eeprom_value(
+        &self,
+        eeprom: &SyncReplies,
+        id: u8,
+        item: Register,
+    ) -> Result<i64, ArmError> {
+        let (address, length) = self.table.eeprom_block();
+        let data =
+            eeprom
+                .iter()
+                .find(|r| r.id == id)
+                .map(|r| r.data)
+                .ok_or(ArmError::ShortReply {
+                    id,
+                    what: "EEPROM block (no reply)",
+                    expected: usize::from(length),
+                    got: 0,
+                })?;
+        decoded_in(item, id, address, data)
+    }
+
+    /// Whether servo `id` holds torque, as the last health read found it.
+    pub(super) fn torque_on(&self, id: u8) -> bool {
+        self.health
+            .iter()
+            .any(|h| h.torque_on && self.id_of(h.index, h.shadow) == id)
+    }
+
+    /// Checks each shadow follows its primary (Secondary ID, Drive Mode's
+    /// reverse bit, Operating Mode), from the EEPROM block read.
+    fn check_shadows(&self, eeprom: &SyncReplies) -> Result<(), ArmError> {
+        let t = self.table;
+        for s in &self.servos {
+            let Some(sh) = s.spec.shadow else { continue };
+            let wanted = [
+                (t.secondary_id, i64::from(s.spec.id)),
+                (t.drive_mode, i64::from(sh.drive_mode())),
+                (t.operating_mode, i64::from(s.spec.mode.register_value())),
+            ];
+            for (item, want) in wanted {
+                let found = self.eeprom_value(eeprom, sh.id, item)?;
+                if found != want {
+                    return Err(ArmError::ShadowNotSetUp {
+                        dof: s.dof_name.clone(),
+                        primary: s.spec.id,
+                        shadow: sh.id,
+                        setting: item.name,
+                        found,
+                        wanted: want,
+                    });
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// The EEPROM settings armctl keeps on each of `servos`: Drive Mode 0
+    /// (armctl reverses in software, profiles velocity-based), the
+    /// configured Operating Mode and the calibrated Homing Offset, as found
+    /// in `eeprom`. Those that differ are written with torque off (refused,
+    /// with the fix, while torque is on), one Sync Write per item, and read
+    /// back in one Sync Read.
+    pub(super) fn ensure_settings(
+        &mut self,
+        servos: &[Kept],
+        eeprom: &SyncReplies,
+    ) -> Result<(), ArmError> {
+        let t = self.table;
+        let items = [t.drive_mode, t.operating_mode, t.homing_offset];
+        let wanted = |spec: &ServoSpec| {
+            [
+                0,
+                i64::from(spec.mode.register_value()),
+                i64::from(spec.homing_offset_ticks),
+            ]
+        };
+        let mut changed: Vec<u8> = Vec::new();
+        for (k, item) in items.into_iter().enumerate() {
+            let mut ids = Vec::new();
+            let mut wire = Vec::new();
+            for s in servos {
+                let value = wanted(&s.spec)[k];
+                let found = self.eeprom_value(eeprom, s.id, item)?;
+                if found == value {
+                    continue;
+                }
+                if self.torque_on(s.id) {
+                    return Err(ArmError::SettingNeedsTorqueOff {
+                        id: s.id,
+                        dof: s.name.clone(),
+                        setting: item.name,
+                        found,
+                        wanted: value,
+                    });
+                }
+                ids.push(s.id);
+                item.encode_into(value, &mut wire);
+            }
+            if ids.is_empty() {
+                continue;
+            }
+            self.retry("sync write of a setting", None, |b| {
+                b.sync_write(item.address, item.size, &ids, &wire)
+            })?;
+            for id in ids {
+                if !changed.contains(&id) {
+                    changed.push(id);
+                }
+            }
+        }
+        if changed.is_empty() {
+            return Ok(());
+        }
+        // Each one took: read back in one.
+        let (address, length) = t.settings_block();
+        self.sync_read_of(
+            "sync read of the settings written",
+            &changed,
+            address,
+            length,
+        )?;
+        let replies = self.replies.clone();
+        for s in servos.iter().filter(|s| changed.contains(&s.id)) {
+            let data = replies
+                .iter()
+                .find(|r| r.id == s.id)
+                .map_or(&[][..], |r| r.data);
+            for (item, value) in items.into_iter().zip(wanted(&s.spec)) {
+                let now = decoded_in(item, s.id, address, data)?;
+                if now != value {
+                    return Err(ArmError::SettingNotTaken {
+                        id: s.id,
+                        dof: s.name.clone(),
+                        setting: item.name,
+                        found: now,
+                        wanted: value,
+                    });
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Min/Max Position Limit of every servo that honours them made its
+    /// joint limits: those that differ in `eeprom` are written in one Sync
+    /// Write (torque off; refused with the fix while torque is on).
+    fn write_limits(&mut self, eeprom: &SyncReplies) -> Result<(), ArmError> {
+        let t = self.table;
+        let mut ids = Vec::new();
+        let mut wire = Vec::new();
+        for s in &self.servos {
+            // Extended position mode ignores the limits (and they could not
+            // hold its range): armctl's clamps are all there is.
+            if !s.spec.mode.honours_position_limits() {
+                continue;
+            }
+            let id = s.spec.id;
+            let found = (
+                self.eeprom_value(eeprom, id, t.min_position_limit)?,
+                self.eeprom_value(eeprom, id, t.max_position_limit)?,
+            );
+            if found == s.limits_ticks {
+                continue;
+            }
+            if self.torque_on(id) {
+                return Err(ArmError::LimitsNeedTorqueOff {
+                    id,
+                    dof: s.dof_name.clone(),
+                    found,
+                    wanted: s.limits_ticks,
+                });
+            }
+            ids.push(id);
+            wire.extend(t.limits_bytes(s.limits_ticks));
+        }
+        if ids.is_empty() {
+            return Ok(());
+        }
+        let (address, length) = t.limits_block();
+        self.retry("sync write of the position limits", None, |b| {
+            b.sync_write(address, length, &ids, &wire)
+        })?;
+        Ok(())
+    }
+
+    /// Profile Acceleration then Profile Velocity of every arm servo: one
+    /// Sync Write.
+    pub(super) fn write_profiles(&mut self) -> Result<(), ArmError> {
+        let data = self.profile_bytes();
+        let (address, length) = self.table.profile_block();
+        self.wire.clear();
+        for _ in 0..self.servos.len() {
+            self.wire.extend_from_slice(&data);
+        }
+        let ids = self.ids.clone();
+        self.sync_write_all("sync write of the motion profile", address, length, &ids)
+    }
+}
