@@ -36,20 +36,15 @@ fn settings(mode: u8) -> Vec<u8> {
     b
 }
 
-/// Drive Mode (10) through Min Position Limit (52..=55), as connect reads
-/// them: [`settings`], then these limits at 48.
-fn eeprom(mode: u8, limits: &[u8]) -> Vec<u8> {
-    let mut b = settings(mode);
-    b.extend([0; 24]);
-    b.extend(limits);
-    b
-}
-
-/// Model Number (0) through Firmware Version (6) of `info`.
-fn identity(info: PingInfo) -> Vec<u8> {
+/// Model Number (0) through Homing Offset (20..=23), as connect reads
+/// them first: the model and firmware of `info`, then [`settings`] of a
+/// servo in `mode`.
+fn identity(info: PingInfo, mode: u8) -> Vec<u8> {
     let mut b = info.model.to_le_bytes().to_vec();
     b.extend([0; 4]);
     b.push(info.firmware);
+    b.extend([0; 3]);
+    b.extend(settings(mode));
     b
 }
 
@@ -59,12 +54,12 @@ fn health(torque: u8, error: u8) -> Vec<u8> {
 }
 
 /// A connect's first calls: the two servos found (one Sync Read of Model
-/// Number … Firmware Version), their health read with torque off and these
+/// Number … Homing Offset), their health read with torque off and these
 /// Hardware Error Status values.
 fn found(bus: FakeBus, errors: [u8; 2]) -> FakeBus {
     bus.expect(
-        Call::SyncRead(vec![1, 2], 0, 7),
-        Answer::SyncData(vec![identity(XM430), identity(XM430)]),
+        Call::SyncRead(vec![1, 2], 0, 24),
+        Answer::SyncData(vec![identity(XM430, 3), identity(XM430, 3)]),
     )
     .expect(
         Call::FastSyncRead(vec![1, 2], 64, 7),
@@ -88,8 +83,8 @@ fn connect_script(bus: FakeBus) -> FakeBus {
 fn connect_script_with_errors(bus: FakeBus, errors: [u8; 2]) -> FakeBus {
     found(bus, errors)
         .expect(
-            Call::FastSyncRead(vec![1, 2], 10, 46),
-            Answer::SyncData(vec![eeprom(3, &limits_bytes()), eeprom(3, &limits_bytes())]),
+            Call::FastSyncRead(vec![1, 2], 48, 8),
+            Answer::SyncData(vec![limits_bytes(), limits_bytes()]),
         )
         .expect(profile_write(), Answer::Done)
 }
@@ -114,8 +109,8 @@ fn limits_are_written_when_they_differ_and_torque_is_off() {
                                                     // Torque off on both: both written, in one Sync Write.
     let bus = found(FakeBus::new(1_000_000), [0, 0])
         .expect(
-            Call::FastSyncRead(vec![1, 2], 10, 46),
-            Answer::SyncData(vec![eeprom(3, &wrong), eeprom(3, &wrong)]),
+            Call::FastSyncRead(vec![1, 2], 48, 8),
+            Answer::SyncData(vec![wrong.clone(), wrong.clone()]),
         )
         .expect(
             Call::SyncWrite(48, 8, vec![(1, limits_bytes()), (2, limits_bytes())]),
@@ -127,16 +122,16 @@ fn limits_are_written_when_they_differ_and_torque_is_off() {
     // Torque on on servo 2: refused with the fix, nothing written.
     let bus = FakeBus::new(1_000_000)
         .expect(
-            Call::SyncRead(vec![1, 2], 0, 7),
-            Answer::SyncData(vec![identity(XM430), identity(XM430)]),
+            Call::SyncRead(vec![1, 2], 0, 24),
+            Answer::SyncData(vec![identity(XM430, 3), identity(XM430, 3)]),
         )
         .expect(
             Call::FastSyncRead(vec![1, 2], 64, 7),
             Answer::SyncData(vec![health(0, 0), health(1, 0)]),
         )
         .expect(
-            Call::FastSyncRead(vec![1, 2], 10, 46),
-            Answer::SyncData(vec![eeprom(3, &limits_bytes()), eeprom(3, &wrong)]),
+            Call::FastSyncRead(vec![1, 2], 48, 8),
+            Answer::SyncData(vec![limits_bytes(), wrong.clone()]),
         );
     let err = Arm::connect(bus, cfg.arm_servos(), options()).err();
     match err {
@@ -153,7 +148,7 @@ fn limits_are_written_when_they_differ_and_torque_is_off() {
 #[test]
 fn a_missing_servo_is_named_with_its_joint_after_the_retries() {
     let cfg = common::two_servos();
-    let identify = || Call::SyncRead(vec![1, 2], 0, 7);
+    let identify = || Call::SyncRead(vec![1, 2], 0, 24);
     let silent = || Answer::FailFrom(2, ErrorKind::Timeout);
     let bus = FakeBus::new(1_000_000)
         .expect(identify(), silent())
@@ -174,12 +169,12 @@ fn a_transient_failure_is_retried_and_then_succeeds() {
     let cfg = common::two_servos();
     let bus = FakeBus::new(1_000_000)
         .expect(
-            Call::SyncRead(vec![1, 2], 0, 7),
+            Call::SyncRead(vec![1, 2], 0, 24),
             Answer::Fail(ErrorKind::Corrupted),
         )
         .expect(
-            Call::SyncRead(vec![1, 2], 0, 7),
-            Answer::SyncData(vec![identity(XM430), identity(XM430)]),
+            Call::SyncRead(vec![1, 2], 0, 24),
+            Answer::SyncData(vec![identity(XM430, 3), identity(XM430, 3)]),
         )
         .expect(
             Call::FastSyncRead(vec![1, 2], 64, 7),
@@ -190,8 +185,8 @@ fn a_transient_failure_is_retried_and_then_succeeds() {
             Answer::SyncData(vec![health(0, 0), health(0, 0)]),
         )
         .expect(
-            Call::FastSyncRead(vec![1, 2], 10, 46),
-            Answer::SyncData(vec![eeprom(3, &limits_bytes()), eeprom(3, &limits_bytes())]),
+            Call::FastSyncRead(vec![1, 2], 48, 8),
+            Answer::SyncData(vec![limits_bytes(), limits_bytes()]),
         )
         .expect(
             Call::SyncWrite(
@@ -214,7 +209,7 @@ fn a_transient_failure_is_retried_and_then_succeeds() {
 fn a_motor_error_is_not_retried() {
     let cfg = common::two_servos();
     let bus = FakeBus::new(1_000_000).expect(
-        Call::SyncRead(vec![1, 2], 0, 7),
+        Call::SyncRead(vec![1, 2], 0, 24),
         Answer::Fail(ErrorKind::Motor(7)),
     );
     let err = Arm::connect(bus, cfg.arm_servos(), options()).err();
@@ -239,8 +234,8 @@ fn a_model_mismatch_stops_the_connect() {
         firmware: 46,
     };
     let bus = FakeBus::new(1_000_000).expect(
-        Call::SyncRead(vec![1, 2], 0, 7),
-        Answer::SyncData(vec![identity(other), identity(XM430)]),
+        Call::SyncRead(vec![1, 2], 0, 24),
+        Answer::SyncData(vec![identity(other, 3), identity(XM430, 3)]),
     );
     let err = Arm::connect(bus, cfg.arm_servos(), options())
         .err()
@@ -349,16 +344,16 @@ fn servos_on_firmware_before_45_are_read_with_plain_sync_read() {
     };
     let bus = FakeBus::new(1_000_000)
         .expect(
-            Call::SyncRead(vec![1, 2], 0, 7),
-            Answer::SyncData(vec![identity(XM430), identity(old)]),
+            Call::SyncRead(vec![1, 2], 0, 24),
+            Answer::SyncData(vec![identity(XM430, 3), identity(old, 3)]),
         )
         .expect(
             Call::SyncRead(vec![1, 2], 64, 7),
             Answer::SyncData(vec![health(0, 0), health(0, 0)]),
         )
         .expect(
-            Call::SyncRead(vec![1, 2], 10, 46),
-            Answer::SyncData(vec![eeprom(3, &limits_bytes()), eeprom(3, &limits_bytes())]),
+            Call::SyncRead(vec![1, 2], 48, 8),
+            Answer::SyncData(vec![limits_bytes(), limits_bytes()]),
         )
         .expect(profile_write(), Answer::Done);
     let cfg = common::two_servos();
@@ -379,16 +374,12 @@ fn an_operating_mode_that_differs_is_written_with_torque_off_and_checked() {
     let start = |torque: u8| {
         FakeBus::new(1_000_000)
             .expect(
-                Call::SyncRead(vec![1, 2], 0, 7),
-                Answer::SyncData(vec![identity(XM430), identity(XM430)]),
+                Call::SyncRead(vec![1, 2], 0, 24),
+                Answer::SyncData(vec![identity(XM430, 3), identity(XM430, 3)]),
             )
             .expect(
                 Call::FastSyncRead(vec![1, 2], 64, 7),
                 Answer::SyncData(vec![health(0, 0), health(torque, 0)]),
-            )
-            .expect(
-                Call::FastSyncRead(vec![1, 2], 10, 46),
-                Answer::SyncData(vec![eeprom(3, &limits_bytes()), eeprom(3, &limits_bytes())]),
             )
     };
     // Torque on: refused with the fix, nothing written.
@@ -426,6 +417,10 @@ fn an_operating_mode_that_differs_is_written_with_torque_off_and_checked() {
         .expect(
             Call::FastSyncRead(vec![2], 10, 14),
             Answer::SyncData(vec![settings(5)]),
+        )
+        .expect(
+            Call::FastSyncRead(vec![1, 2], 48, 8),
+            Answer::SyncData(vec![limits_bytes(), limits_bytes()]),
         )
         .expect(profile_write(), Answer::Done);
     let arm = Arm::connect(bus, cfg.arm_servos(), options()).unwrap_or_else(|e| panic!("{e}"));

@@ -558,7 +558,7 @@ fn connect_takes_five_transfers_for_seven_servos() {
         .iter()
         .map(|p| p.instruction.to_string())
         .collect();
-    // Model Number … Firmware, health, EEPROM, the factory limits written,
+    // Model Number … Homing Offset, health, the limits, the factory limits written,
     // the profile; then the round trip.
     assert_eq!(first.len(), 6, "{first:#?}");
     // Again, with the limits in place: one transfer fewer.
@@ -568,4 +568,48 @@ fn connect_takes_five_transfers_for_seven_servos() {
     arm.read_pose(&cfg.skeleton.home_pose())
         .unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(server.chain().packets().len(), 5);
+}
+
+#[test]
+fn torque_on_here_holds_where_the_arm_stands_and_gives_that_pose_in_one_read() {
+    let cfg = common::arm();
+    let (arm, server) = connect(&cfg, chain_for(&cfg), Clock::Manual);
+    let mut arm = arm.unwrap_or_else(|e| panic!("{e}"));
+    let turned = server.chain().servo_mut(1).map(|s| {
+        s.poke(116, 2048);
+        s.turn_by_hand(2300)
+    });
+    assert_eq!(turned, Some(true));
+    let _ = server.chain().take_log();
+    let home = cfg.skeleton.home_pose();
+    let pose = arm.torque_on_here(&home).unwrap_or_else(|e| panic!("{e}"));
+    // The pose is the present one: servo 1 where the hand left it.
+    let shoulder = &arm.servos()[0];
+    assert!((pose.get(shoulder.dof) - shoulder.spec.angle_of(2300)).abs() < 1e-12);
+    for s in &arm.servos()[1..] {
+        assert!(
+            (pose.get(s.dof) - home.get(s.dof)).abs() < 2e-3,
+            "{}",
+            s.dof_name
+        );
+    }
+    // Held there (goal := present), then torque on; one read of Present
+    // Position (132) for both.
+    assert!(goal_writes(&server)
+        .first()
+        .is_some_and(|w| w.contains(&(1, 2300))));
+    let present_reads = server
+        .chain()
+        .packets()
+        .iter()
+        .filter(|p| {
+            matches!(
+                p.instruction,
+                Instruction::FastSyncRead { address: 132, .. }
+                    | Instruction::SyncRead { address: 132, .. }
+            )
+        })
+        .count();
+    assert_eq!(present_reads, 1);
+    assert!(arm.check_health().is_ok());
 }

@@ -295,7 +295,9 @@ fn a_one_shot_reach_puts_at_most_12_instructions_on_the_wire() {
         .filter(|l| l.contains("sending instruction"))
         .map(str::to_string)
         .collect();
-    // Connect (5 on the simulated chain, fresh from the factory), the pose
-    // read, the safe start and torque on with its check, the goals.
+    // Connect (5 on the simulated chain, fresh from the factory: identity,
+    // health, limits read and written, the profile), the safe start (its
+    // read is the pose the solve starts from, its goal := present), torque
+    // on and its check, the goals: 10.
     assert!(sent.len() <= 12, "{} instructions: {sent:#?}", sent.len());
 }

@@ -26,6 +26,8 @@ pub struct SimulatedServo {
     /// For a shadow: the primary's id (its Secondary ID once set up), and
     /// the Drive Mode and Operating Mode it follows with.
     pub follows: Option<(u8, u8, u8)>,
+    /// Its Return Delay Time, µs: what `armctl setup` gives it.
+    pub return_delay_us: u16,
 }
 
 /// The simulator's control table for a model.
@@ -57,6 +59,7 @@ pub fn simulated_servos(config: &ArmConfig) -> Vec<SimulatedServo> {
             id: a.servo.id,
             home_ticks: home,
             follows: None,
+            return_delay_us: a.servo.return_delay_us,
         });
         if let Some(sh) = a.servo.shadow {
             out.push(SimulatedServo {
@@ -70,6 +73,8 @@ pub fn simulated_servos(config: &ArmConfig) -> Vec<SimulatedServo> {
                     home
                 },
                 follows: Some((a.servo.id, sh.drive_mode(), a.servo.mode.register_value())),
+                // `setup` gives a shadow its primary's.
+                return_delay_us: a.servo.return_delay_us,
             });
         }
     }
@@ -80,13 +85,15 @@ pub fn simulated_servos(config: &ArmConfig) -> Vec<SimulatedServo> {
             id: g.servo.spec.id,
             home_ticks: g.servo.open_ticks,
             follows: None,
+            return_delay_us: g.servo.spec.return_delay_us,
         });
     }
     out
 }
 
-/// The chain the config describes, every servo set up (its id, at `baud`)
-/// and standing at its home pose; a doubled joint's shadow set up to follow
+/// The chain the config describes, every servo set up as `armctl setup`
+/// leaves it (its id, at `baud`, its Return Delay Time) and standing at its
+/// home pose; a doubled joint's shadow set up to follow
 /// its primary (Secondary ID, Drive Mode's reverse bit when mirrored, the
 /// primary's Operating Mode). Wire timing is off; turn it on with
 /// [`Chain::set_wire_timing`].
@@ -94,6 +101,7 @@ pub fn simulated_chain(config: &ArmConfig, baud: u32) -> Chain {
     let mut chain = Chain::new();
     for s in simulated_servos(config) {
         let mut servo = Servo::new(s.model, s.id, baud, s.home_ticks);
+        servo.poke(addr::RETURN_DELAY_TIME, i64::from(s.return_delay_us / 2));
         if let Some((primary, drive_mode, operating_mode)) = s.follows {
             servo.poke(addr::SECONDARY_ID, i64::from(primary));
             servo.poke(addr::DRIVE_MODE, i64::from(drive_mode));

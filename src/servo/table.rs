@@ -137,13 +137,25 @@ impl ControlTable {
         block
     }
 
-    /// The identity block: Model Number through Firmware Version.
+    /// The identity block, read first at connect: who each servo is (Model
+    /// Number, Firmware Version) and the settings armctl keeps that lie
+    /// near (Drive Mode, Operating Mode, Secondary ID, Homing Offset), in one
+    /// transfer. In the X series, 0..24: the few bytes between cost less
+    /// than a second instruction and its status header.
     pub fn identity_block(&self) -> (u16, u16) {
-        ControlTable::covering(&[self.model_number, self.firmware_version])
+        ControlTable::covering(&[
+            self.model_number,
+            self.firmware_version,
+            self.drive_mode,
+            self.operating_mode,
+            self.secondary_id,
+            self.homing_offset,
+        ])
     }
 
-    /// The EEPROM settings connect checks, in one transfer: Drive Mode,
-    /// Operating Mode, Secondary ID, Homing Offset and the position limits.
+    /// The EEPROM settings connect keeps, in one transfer: Drive Mode,
+    /// Operating Mode, Secondary ID, Homing Offset and the position limits
+    /// (what attaching a gripper, a single servo, reads).
     pub fn eeprom_block(&self) -> (u16, u16) {
         ControlTable::covering(&[
             self.drive_mode,
@@ -244,7 +256,7 @@ mod tests {
         assert_eq!(X_SERIES.status_block(), (122, 25));
         assert_eq!(X_SERIES.limits_block(), (48, 8));
         assert_eq!(X_SERIES.profile_block(), (108, 8));
-        assert_eq!(X_SERIES.identity_block(), (0, 7));
+        assert_eq!(X_SERIES.identity_block(), (0, 24));
         assert_eq!(X_SERIES.eeprom_block(), (10, 46));
         assert_eq!(
             X_SERIES.limits_bytes((114, 3982)),

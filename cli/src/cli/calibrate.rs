@@ -339,8 +339,7 @@ fn check(config: &ArmConfig, target: &Target, out: &mut dyn Write) -> anyhow::Re
     let lines = stdin_lines();
     let (mut arm, _sim) = probe(config, target)?;
     let home = config.skeleton.home_pose();
-    let start = arm.read_pose(&home)?;
-    arm.set_torque(true, None)?;
+    let start = arm.torque_on_here(&home)?;
     let step = 5f64.to_radians();
     let mut cal = current(config);
     let mut fixed = Vec::new();

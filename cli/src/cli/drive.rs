@@ -355,6 +355,8 @@ pub(crate) fn run_reach(
     let stop = signals::catch()?;
     let (mut arm, _sim) = connect::arm(config, target)?;
     let chain = config.chain()?;
+    // Torque on where the arm stands; the first solve starts there.
+    let current = arm.torque_on_here(&config.skeleton.home_pose())?;
     let options = Options {
         tolerance_m,
         max_passes: config.ik.max_passes,
@@ -367,13 +369,12 @@ pub(crate) fn run_reach(
         solver: SolverKind::Improved.build(),
         aim,
         json_out,
-        current: arm.read_pose(&config.skeleton.home_pose())?,
+        current,
         outcome: Outcome::default(),
         orientation,
         tolerance_rad,
         pose_solver: PoseSolver::new(),
     };
-    arm.set_torque(true, None)?;
     match (single, timing) {
         (Some(t), Some(timing)) => reacher.linear(&mut arm, t, timing, stop, out),
         (Some(t), None) => reacher.one(&mut arm, t, args, timeout, stop, out),
@@ -796,8 +797,7 @@ pub(crate) fn run_pose(
             .map_err(|e| BadInput(format!("{e}; nothing sent")))?;
     }
     super::keepout::check_pose(config, &pose)?;
-    let present = arm.read_pose(&config.skeleton.home_pose())?;
-    arm.set_torque(true, None)?;
+    let present = arm.torque_on_here(&config.skeleton.home_pose())?;
     let servos = match arm.command(&pose) {
         Ok(r) => report::goals(config, &r),
         Err(e) => return Err(arm.halt_for(e).into()),

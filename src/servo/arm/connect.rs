@@ -1,11 +1,11 @@
 //! Connecting: every configured servo found, checked and set up in a few
 //! transfers, however many servos there are. One Sync Read of Model Number
-//! … Firmware Version (each answers, and is the configured model), one of
-//! Torque Enable … Hardware Error Status (faults, and whether an EEPROM
-//! write may go ahead), one of the EEPROM settings armctl keeps (Drive Mode
-//! … the position limits, shadows included); then one Sync Write per item
-//! that must change (torque off), read back in one Sync Read, and one Sync
-//! Write of the motion profile.
+//! … Homing Offset (each answers, is the configured model, and has the
+//! settings armctl keeps, shadows included), one of Torque Enable …
+//! Hardware Error Status (faults, and whether an EEPROM write may go ahead),
+//! one of the position limits; then one Sync Write per item that must
+//! change (torque off), read back in one Sync Read, one Sync Write of the
+//! limits where they differ, and one of the motion profile.
 
 use super::{decoded_in, Arm, ArmError, ArmOptions, ArmServo};
 use crate::servo::bus::{ServoBus, SyncReplies};
@@ -20,6 +20,31 @@ pub(super) struct Kept {
     pub(super) spec: ServoSpec,
 }
 
+/// One Sync Read's replies and where the block they hold starts: the
+/// values connect decides from.
+pub(super) struct Block {
+    start: u16,
+    replies: SyncReplies,
+}
+
+impl Block {
+    /// `item` of servo `id`, from its reply.
+    pub(super) fn value(&self, id: u8, item: Register) -> Result<i64, ArmError> {
+        let data = self
+            .replies
+            .iter()
+            .find(|r| r.id == id)
+            .map(|r| r.data)
+            .ok_or(ArmError::ShortReply {
+                id,
+                what: item.name,
+                expected: usize::from(item.address + item.size - self.start),
+                got: 0,
+            })?;
+        decoded_in(item, id, self.start, data)
+    }
+}
+
 impl<B: ServoBus> Arm<B> {
     /// Connects: checks that every configured servo answers and is its
     /// model, reads hardware errors (kept: [`Arm::command`] refuses while
@@ -28,15 +53,14 @@ impl<B: ServoBus> Arm<B> {
     /// Min/Max Position Limit its joint limits (EEPROM: written only while
     /// torque is off, refused with the fix otherwise; values already right
     /// are left alone), and writes Profile Velocity/Acceleration so moves
-    /// are smooth. Five transfers on an arm set up already, whatever its
-    /// number of servos.
+    /// are smooth. Four transfers on an arm set up already, whatever its
+    /// number of servos (five where the limits must be written).
     pub fn connect(bus: B, servos: Vec<ArmServo>, options: ArmOptions) -> Result<Arm<B>, ArmError> {
         let mut arm = Arm::unchecked(bus, servos, options);
-        arm.check_presence()?;
+        let identity = arm.check_presence()?;
         arm.use_fast_sync_read(true);
         arm.refresh_faults()?;
-        let eeprom = arm.read_eeprom()?;
-        arm.check_shadows(&eeprom)?;
+        arm.check_shadows(&identity)?;
         let kept: Vec<Kept> = arm
             .servos
             .iter()
@@ -46,21 +70,26 @@ impl<B: ServoBus> Arm<B> {
                 spec: s.spec.clone(),
             })
             .collect();
-        arm.ensure_settings(&kept, &eeprom)?;
-        arm.write_limits(&eeprom)?;
+        arm.ensure_settings(&kept, &identity)?;
+        let limits = arm.read_watched(
+            "sync read of Max/Min Position Limit",
+            arm.table.limits_block(),
+        )?;
+        arm.write_limits(&limits)?;
         arm.write_profiles()?;
         Ok(arm)
     }
 
     /// Checks every watched servo answers and is its configured model: one
-    /// Sync Read of Model Number … Firmware Version (the firmware decides
-    /// Fast Sync Read). A servo that does not answer is named as missing.
-    pub(super) fn check_presence(&mut self) -> Result<(), ArmError> {
+    /// Sync Read of the identity block (the firmware decides Fast Sync
+    /// Read), given back for the settings it holds. A servo that does not
+    /// answer is named as missing.
+    pub(super) fn check_presence(&mut self) -> Result<Block, ArmError> {
         let t = self.table;
         let (address, length) = t.identity_block();
         let watched = std::mem::take(&mut self.watched);
         let read = self.sync_read_of(
-            "sync read of Model Number … Firmware Version",
+            "sync read of Model Number … Homing Offset",
             &watched,
             address,
             length,
@@ -93,50 +122,32 @@ impl<B: ServoBus> Arm<B> {
                 });
             }
         }
-        Ok(())
+        Ok(Block {
+            start: address,
+            replies: self.replies.clone(),
+        })
     }
 
-    /// One Sync Read of the EEPROM block of every watched servo (see
-    /// [`crate::servo::ControlTable::eeprom_block`]).
-    fn read_eeprom(&mut self) -> Result<SyncReplies, ArmError> {
+    /// One Sync Read of `(address, length)` of every watched servo.
+    fn read_watched(&mut self, what: &str, block: (u16, u16)) -> Result<Block, ArmError> {
         let watched = std::mem::take(&mut self.watched);
-        let read = self.read_eeprom_of(&watched);
+        let read = self.read_block_of(what, &watched, block);
         self.watched = watched;
         read
     }
 
-    /// One Sync Read of the EEPROM block of the servos `ids`.
-    pub(super) fn read_eeprom_of(&mut self, ids: &[u8]) -> Result<SyncReplies, ArmError> {
-        let (address, length) = self.table.eeprom_block();
-        self.sync_read_of(
-            "sync read of Drive Mode … Min Position Limit",
-            ids,
-            address,
-            length,
-        )?;
-        Ok(self.replies.clone())
-    }
-
-    /// `item` of servo `id` in the EEPROM block read at connect.
-    pub(super) fn eeprom_value(
-        &self,
-        eeprom: &SyncReplies,
-        id: u8,
-        item: Register,
-    ) -> Result<i64, ArmError> {
-        let (address, length) = self.table.eeprom_block();
-        let data =
-            eeprom
-                .iter()
-                .find(|r| r.id == id)
-                .map(|r| r.data)
-                .ok_or(ArmError::ShortReply {
-                    id,
-                    what: "EEPROM block (no reply)",
-                    expected: usize::from(length),
-                    got: 0,
-                })?;
-        decoded_in(item, id, address, data)
+    /// One Sync Read of `(address, length)` of the servos `ids`.
+    pub(super) fn read_block_of(
+        &mut self,
+        what: &str,
+        ids: &[u8],
+        (address, length): (u16, u16),
+    ) -> Result<Block, ArmError> {
+        self.sync_read_of(what, ids, address, length)?;
+        Ok(Block {
+            start: address,
+            replies: self.replies.clone(),
+        })
     }
 
     /// Whether servo `id` holds torque, as the last health read found it.
@@ -147,8 +158,8 @@ impl<B: ServoBus> Arm<B> {
     }
 
     /// Checks each shadow follows its primary (Secondary ID, Drive Mode's
-    /// reverse bit, Operating Mode), from the EEPROM block read.
-    fn check_shadows(&self, eeprom: &SyncReplies) -> Result<(), ArmError> {
+    /// reverse bit, Operating Mode), from the identity block read.
+    fn check_shadows(&self, identity: &Block) -> Result<(), ArmError> {
         let t = self.table;
         for s in &self.servos {
             let Some(sh) = s.spec.shadow else { continue };
@@ -158,7 +169,7 @@ impl<B: ServoBus> Arm<B> {
                 (t.operating_mode, i64::from(s.spec.mode.register_value())),
             ];
             for (item, want) in wanted {
-                let found = self.eeprom_value(eeprom, sh.id, item)?;
+                let found = identity.value(sh.id, item)?;
                 if found != want {
                     return Err(ArmError::ShadowNotSetUp {
                         dof: s.dof_name.clone(),
@@ -177,13 +188,13 @@ impl<B: ServoBus> Arm<B> {
     /// The EEPROM settings armctl keeps on each of `servos`: Drive Mode 0
     /// (armctl reverses in software, profiles velocity-based), the
     /// configured Operating Mode and the calibrated Homing Offset, as found
-    /// in `eeprom`. Those that differ are written with torque off (refused,
+    /// in `found_in`. Those that differ are written with torque off (refused,
     /// with the fix, while torque is on), one Sync Write per item, and read
     /// back in one Sync Read.
     pub(super) fn ensure_settings(
         &mut self,
         servos: &[Kept],
-        eeprom: &SyncReplies,
+        found_in: &Block,
     ) -> Result<(), ArmError> {
         let t = self.table;
         let items = [t.drive_mode, t.operating_mode, t.homing_offset];
@@ -200,7 +211,7 @@ impl<B: ServoBus> Arm<B> {
             let mut wire = Vec::new();
             for s in servos {
                 let value = wanted(&s.spec)[k];
-                let found = self.eeprom_value(eeprom, s.id, item)?;
+                let found = found_in.value(s.id, item)?;
                 if found == value {
                     continue;
                 }
@@ -262,9 +273,9 @@ impl<B: ServoBus> Arm<B> {
     }
 
     /// Min/Max Position Limit of every servo that honours them made its
-    /// joint limits: those that differ in `eeprom` are written in one Sync
+    /// joint limits: those that differ in `found` are written in one Sync
     /// Write (torque off; refused with the fix while torque is on).
-    fn write_limits(&mut self, eeprom: &SyncReplies) -> Result<(), ArmError> {
+    fn write_limits(&mut self, found: &Block) -> Result<(), ArmError> {
         let t = self.table;
         let mut ids = Vec::new();
         let mut wire = Vec::new();
@@ -275,18 +286,18 @@ impl<B: ServoBus> Arm<B> {
                 continue;
             }
             let id = s.spec.id;
-            let found = (
-                self.eeprom_value(eeprom, id, t.min_position_limit)?,
-                self.eeprom_value(eeprom, id, t.max_position_limit)?,
+            let now = (
+                found.value(id, t.min_position_limit)?,
+                found.value(id, t.max_position_limit)?,
             );
-            if found == s.limits_ticks {
+            if now == s.limits_ticks {
                 continue;
             }
             if self.torque_on(id) {
                 return Err(ArmError::LimitsNeedTorqueOff {
                     id,
                     dof: s.dof_name.clone(),
-                    found,
+                    found: now,
                     wanted: s.limits_ticks,
                 });
             }

@@ -42,7 +42,11 @@ impl<B: ServoBus> Arm<B> {
         // Its torque, then its EEPROM settings and range: as connect does
         // for the arm's servos.
         self.health_of(&[id])?;
-        let eeprom = self.read_eeprom_of(&[id])?;
+        let eeprom = self.read_block_of(
+            "sync read of Drive Mode … Min Position Limit",
+            &[id],
+            self.table.eeprom_block(),
+        )?;
         let kept = [super::connect::Kept {
             id,
             name: name.clone(),
@@ -52,8 +56,8 @@ impl<B: ServoBus> Arm<B> {
         let t = self.table;
         let (lo, hi) = gripper.range_ticks();
         let found = (
-            self.eeprom_value(&eeprom, id, t.min_position_limit)?,
-            self.eeprom_value(&eeprom, id, t.max_position_limit)?,
+            eeprom.value(id, t.min_position_limit)?,
+            eeprom.value(id, t.max_position_limit)?,
         );
         if found != (lo, hi) {
             if self.torque_on(id) {

@@ -801,13 +801,34 @@ impl<B: ServoBus> Arm<B> {
     /// hardware error's shutdown refuses it) is reported, never taken as
     /// holding.
     pub fn set_torque(&mut self, on: bool, ids: Option<&[u8]>) -> Result<(), ArmError> {
+        self.switch_torque(on, ids, None)
+    }
+
+    /// Turns torque on on every driven servo as [`Arm::set_torque`] does,
+    /// and returns the pose the arm stands in: the present positions read
+    /// for the safe start (DOFs without a servo keep their value in
+    /// `base`). What [`Arm::read_pose`] then `set_torque(true, None)` give,
+    /// in one read fewer.
+    pub fn torque_on_here(&mut self, base: &Pose) -> Result<Pose, ArmError> {
+        let mut pose = base.clone();
+        self.switch_torque(true, None, Some(&mut pose))?;
+        Ok(pose)
+    }
+
+    /// [`Arm::set_torque`], the present pose read into `pose` when given.
+    fn switch_torque(
+        &mut self,
+        on: bool,
+        ids: Option<&[u8]>,
+        pose: Option<&mut Pose>,
+    ) -> Result<(), ArmError> {
         let chosen: Vec<u8> = self
             .driven_ids()
             .into_iter()
             .filter(|id| ids.is_none_or(|w| w.contains(id)))
             .collect();
         if on && !chosen.is_empty() {
-            let missed = self.hold(&chosen)?;
+            let missed = self.hold(&chosen, pose)?;
             if let Some(&id) = missed.first() {
                 // It cannot be read: torque on could move it anywhere.
                 return Err(self.as_missing(ArmError::Bus {

@@ -10,6 +10,8 @@
 
 use super::{Arm, ArmError, HardwareFault, WaitOutcome};
 use crate::servo::bus::{ErrorKind, ServoBus};
+use crate::servo::ticks_to_angle;
+use crate::skeleton::Pose;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
@@ -171,8 +173,13 @@ impl<B: ServoBus> Arm<B> {
     /// servo's limits (a joint pushed past a limit by hand is held at the
     /// limit): what switching torque on starts from, so a limp servo holds
     /// where it stands. Not a stop for a moving arm (see [`Arm::stop`]).
-    /// Returns the servos that could not be read, so were left alone.
-    pub(super) fn hold(&mut self, ids: &[u8]) -> Result<Vec<u8>, ArmError> {
+    /// Returns the servos that could not be read, so were left alone; into
+    /// `pose`, when given, the arm servos' DOFs as read (before the clamp).
+    pub(super) fn hold(
+        &mut self,
+        ids: &[u8],
+        mut pose: Option<&mut Pose>,
+    ) -> Result<Vec<u8>, ArmError> {
         let present = self.table.present_position;
         let mut not_held = self.read_answering(
             "sync read of Present Position",
@@ -190,6 +197,14 @@ impl<B: ServoBus> Arm<B> {
                 not_held.push(r.id);
                 continue;
             };
+            if let (Some(pose), Some((i, false))) = (pose.as_deref_mut(), self.who(r.id)) {
+                if let Some(s) = self.servos.get(i) {
+                    pose.set(
+                        s.dof,
+                        ticks_to_angle(ticks, s.spec.direction, s.spec.zero_offset_ticks),
+                    );
+                }
+            }
             self.table
                 .goal_position
                 .encode_into(ticks.clamp(lo, hi), &mut wire);
