@@ -7,7 +7,8 @@
 //! liveliness tokens, has bad samples refused and counted, and sees the
 //! node leave the network on SIGTERM. A second node, under a namespace and
 //! a domain from `ROS_DOMAIN_ID` with its session from `--zenoh-config`,
-//! takes a full pose and joint commands.
+//! takes a full pose and joint commands. Over 30,000 targets published at
+//! 4,000 a second, the node's resident memory stays flat.
 
 mod common;
 
@@ -729,4 +730,91 @@ fn a_bad_endpoint_leaves_the_arm_alone() {
         let listed = sim.list(7);
         assert!(listed.iter().all(|s| !s.torque_on), "{listed:?}");
     }
+}
+
+/// The status's JSON from one sample.
+fn status_of(s: &zenoh::sample::Sample) -> serde_json::Value {
+    let b = s.payload().to_bytes();
+    let text = In(&b, 4).string();
+    serde_json::from_str(&text).unwrap_or_else(|e| panic!("{e}: {text}"))
+}
+
+/// The attachment rmw_zenoh sends, stamped with the time of publishing, so
+/// the node records each target's latency.
+fn attachment_now(seq: i64) -> Vec<u8> {
+    let ns = SystemTime::now()
+        .duration_since(UNIX_EPOCH)
+        .unwrap_or_default()
+        .as_nanos() as i64;
+    let mut a = attachment(seq);
+    a[8..16].copy_from_slice(&ns.to_le_bytes());
+    a
+}
+
+#[test]
+fn serving_30000_targets_grows_by_at_most_1_mb() {
+    // The desk arm at 4 Mbps: little simulated wire time per target, so the
+    // node solves and sends most of what comes.
+    let dir = tempfile::tempdir().unwrap_or_else(|e| panic!("{e}"));
+    let config = dir.path().join("fast.toml");
+    let text = std::fs::read_to_string(common::repo_path("config/arm.toml")).unwrap_or_default();
+    std::fs::write(&config, text.replace("baud = 1000000", "baud = 4000000"))
+        .unwrap_or_else(|e| panic!("{e}"));
+    let port = free_port();
+    let served = serve(port, &config.display().to_string());
+    let session = peer(port);
+    let status = subscribe(&session, STATUS);
+    // Published at 4,000 a second, a small circle in front of the arm; the
+    // RSS is read once 3,000 have come, and then as each status says more.
+    let publishing = session.clone();
+    let publisher = std::thread::spawn(move || {
+        let start = Instant::now();
+        for i in 0..30_000u32 {
+            let at = start + Duration::from_micros(250 * u64::from(i));
+            if let Some(wait) = at.checked_duration_since(Instant::now()) {
+                std::thread::sleep(wait);
+            }
+            let t = f64::from(i) * 0.01;
+            let p = [0.3, 0.05 * t.sin(), 0.2 + 0.03 * t.cos()];
+            let put = publishing
+                .put(TARGET_POINT, point_stamped("base_link", now(), p))
+                .attachment(attachment_now(i64::from(i) + 1))
+                .wait();
+            if put.is_err() {
+                return;
+            }
+        }
+    });
+    let published = || publisher.is_finished();
+    let pid = served.0.id();
+    let (mut base, mut peak, mut last) = (0, 0, serde_json::Value::Null);
+    let mut before = 0;
+    let deadline = Instant::now() + Duration::from_secs(60);
+    while Instant::now() < deadline {
+        let Ok(Some(s)) = status.recv_timeout(Duration::from_secs(2)) else {
+            continue;
+        };
+        last = status_of(&s);
+        let received = last["received"].as_u64().unwrap_or(0);
+        if base == 0 && received >= 3_000 {
+            base = common::rss_kb(pid);
+        } else if base > 0 {
+            peak = peak.max(common::rss_kb(pid));
+        }
+        // All sent, and the node has taken what it will (zenoh drops
+        // samples a congested link cannot carry): two statuses agree.
+        if published() && received == before {
+            break;
+        }
+        before = received;
+    }
+    assert!(published(), "the publisher did not finish: {last}");
+    assert!(last["received"].as_u64() >= Some(20_000), "{last}");
+    assert_eq!(last["rejected"].as_u64(), Some(0), "{last}");
+    assert!(last["targets_sent"].as_u64() >= Some(10_000), "{last}");
+    assert!(base > 0 && peak > 0, "RSS not read: {base} {peak}");
+    assert!(
+        peak <= base + 1024,
+        "serve's RSS grew from {base} kB (3,000 targets) to {peak} kB: {last}"
+    );
 }
