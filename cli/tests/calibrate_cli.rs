@@ -120,7 +120,14 @@ fn range_with_moves(cfg: &Path, sim: &mut SimProcess, moves: &[&str]) -> Output 
     assert!(first.contains("Move each joint"), "{first}");
     for m in moves {
         assert!(sim.say(m).contains("turned by hand"), "{m}");
-        std::thread::sleep(Duration::from_millis(200));
+        // The next packet is answered from where the hand left the servo:
+        // armctl has sampled the move once one more has come.
+        let seen = sim.packets_received();
+        common::wait_until(
+            "armctl to read after the move",
+            Duration::from_secs(5),
+            || sim.packets_received() > seen,
+        );
     }
     let mut stdin = child.stdin.take().unwrap_or_else(|| panic!("stdin"));
     writeln!(stdin).unwrap_or_else(|e| panic!("{e}"));

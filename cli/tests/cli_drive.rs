@@ -6,7 +6,6 @@ mod common;
 use common::{armctl, code, json_lines, one_json, stderr, SimProcess};
 use std::io::{BufRead, BufReader};
 use std::process::{Command, Stdio};
-use std::time::Duration;
 
 #[test]
 fn reach_on_the_dry_run_bus_arrives_and_measures_its_error() {
@@ -153,7 +152,7 @@ fn ctrl_c_during_a_wait_stops_the_arm_and_exits_6() {
             "-c",
             &config,
             "--dry-run",
-            "-v",
+            "--trace",
             "reach",
             "0.25",
             "0.1",
@@ -164,17 +163,22 @@ fn ctrl_c_during_a_wait_stops_the_arm_and_exits_6() {
         .stderr(Stdio::piped())
         .spawn()
         .unwrap_or_else(|e| panic!("{e}"));
-    // Wait until it has connected (and so is about to move), then Ctrl-C.
+    // Wait until it follows the move (its first read of Moving, 122, one
+    // byte, on the trace: the goals are sent), then Ctrl-C.
     let mut err = BufReader::new(child.stderr.take().unwrap_or_else(|| panic!("stderr")));
     let mut seen = String::new();
-    while !seen.contains("servos answered") {
+    let following = |l: &str| l.contains("8A, 7A, 00, 01, 00") || l.contains("82, 7A, 00, 01, 00");
+    loop {
         let mut line = String::new();
         if err.read_line(&mut line).unwrap_or(0) == 0 {
+            panic!("armctl ended before it followed the move: {seen}");
+        }
+        let found = following(&line);
+        seen.push_str(&line);
+        if found {
             break;
         }
-        seen.push_str(&line);
     }
-    std::thread::sleep(Duration::from_millis(300));
     let pid = child.id().to_string();
     assert!(Command::new("kill")
         .args(["-INT", &pid])

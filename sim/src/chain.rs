@@ -86,6 +86,9 @@ pub struct Chain {
     /// With wire timing: when the half-duplex line is next free (the end of
     /// the last packet on it, ours or the host's).
     wire_free_at: Duration,
+    /// Packets received since the chain was made, counted whether or not
+    /// the log still holds them.
+    packets_received: u64,
 }
 
 /// A reply being assembled.
@@ -114,6 +117,7 @@ impl Default for Chain {
             log_limit: DEFAULT_LOG_LIMIT,
             wire_timing: false,
             wire_free_at: Duration::ZERO,
+            packets_received: 0,
         }
     }
 }
@@ -140,6 +144,9 @@ impl Chain {
     }
 
     fn record(&mut self, entry: LogEntry) {
+        if matches!(entry.what, Logged::Packet(_)) {
+            self.packets_received += 1;
+        }
         self.log.push(entry);
         self.trim_log();
     }
@@ -216,6 +223,12 @@ impl Chain {
     /// Takes the log, leaving it empty.
     pub fn take_log(&mut self) -> Vec<LogEntry> {
         std::mem::take(&mut self.log)
+    }
+
+    /// How many instruction packets the chain has received since it was
+    /// made (the log may have let the oldest go; this counts them all).
+    pub fn packets_received(&self) -> u64 {
+        self.packets_received
     }
 
     /// The instruction packets received so far, without discarded frames.

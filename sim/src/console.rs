@@ -29,6 +29,7 @@ Commands (one per line):
   attach MODEL ID BAUD [TICKS] plug in a configured servo
   factory MODEL [TICKS]        plug in a factory-new servo (id 1, 57600 baud)
   trace on|off                 print every packet received
+  count                        how many packets the chain has received
   help                         this list
   quit                         stop serving";
 
@@ -118,6 +119,8 @@ pub enum Command {
     },
     /// Turn packet tracing on or off.
     Trace(bool),
+    /// Say how many packets have been received.
+    Count,
     /// Print the help.
     Help,
     /// Stop serving.
@@ -228,6 +231,7 @@ pub fn parse(line: &str) -> Result<Option<Command>, String> {
             Some("off") => Command::Trace(false),
             _ => return Err("trace takes `on` or `off`".into()),
         },
+        "count" => Command::Count,
         "help" | "?" => Command::Help,
         "quit" | "exit" => Command::Quit,
         other => return Err(format!("unknown command `{other}` (try `help`)")),
@@ -360,6 +364,7 @@ pub fn apply(chain: &mut Chain, cmd: &Command) -> Result<String, String> {
                 model.name
             ))
         }
+        Command::Count => Ok(format!("{} packets received", chain.packets_received())),
         Command::Trace(_) | Command::Help | Command::Quit => Ok(String::new()),
     }
 }
@@ -397,5 +402,11 @@ mod tests {
         assert!(run(&mut chain, "factory XL430-W250").is_ok());
         assert_eq!(chain.servo(1).map(|s| s.baud()), Some(57_600));
         assert_eq!(parse("  # comment"), Ok(None));
+        // A ping of id 1 (the e-Manual's packet), then a frame with a bad CRC.
+        let ping = [0xFF, 0xFF, 0xFD, 0x00, 0x01, 0x03, 0x00, 0x01, 0x19, 0x4E];
+        assert_eq!(run(&mut chain, "count"), Ok("0 packets received".into()));
+        chain.receive(&ping, 1_000_000);
+        chain.receive(&[0xFF, 0xFF, 0xFD, 0x00, 0x01, 0x03, 0x00, 0x01, 0, 0], 1_000_000);
+        assert_eq!(run(&mut chain, "count"), Ok("1 packets received".into()));
     }
 }

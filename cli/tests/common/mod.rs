@@ -178,6 +178,16 @@ impl SimProcess {
         reply
     }
 
+    /// How many packets the chain has received (the console's `count`).
+    pub fn packets_received(&mut self) -> u64 {
+        let reply = self.say("count");
+        reply
+            .split_whitespace()
+            .next()
+            .and_then(|n| n.parse().ok())
+            .unwrap_or_else(|| panic!("count said {reply:?}"))
+    }
+
     /// Sends a console command and returns the `n` lines it prints.
     pub fn say_lines(&mut self, line: &str, n: usize) -> Vec<String> {
         use std::io::BufRead;
