@@ -811,7 +811,9 @@ fn serving_30000_targets_grows_by_at_most_1_mb() {
     assert!(published(), "the publisher did not finish: {last}");
     assert!(last["received"].as_u64() >= Some(20_000), "{last}");
     assert_eq!(last["rejected"].as_u64(), Some(0), "{last}");
-    assert!(last["targets_sent"].as_u64() >= Some(10_000), "{last}");
+    // Solved and sent: most on an idle machine (16,504 of 27,893 seen), a
+    // fifth with both cores busy beside it (6,413); the rest superseded.
+    assert!(last["targets_sent"].as_u64() >= Some(3_000), "{last}");
     assert!(base > 0 && peak > 0, "RSS not read: {base} {peak}");
     assert!(
         peak <= base + 1024,

@@ -406,7 +406,10 @@ mod tests {
         let ping = [0xFF, 0xFF, 0xFD, 0x00, 0x01, 0x03, 0x00, 0x01, 0x19, 0x4E];
         assert_eq!(run(&mut chain, "count"), Ok("0 packets received".into()));
         chain.receive(&ping, 1_000_000);
-        chain.receive(&[0xFF, 0xFF, 0xFD, 0x00, 0x01, 0x03, 0x00, 0x01, 0, 0], 1_000_000);
+        chain.receive(
+            &[0xFF, 0xFF, 0xFD, 0x00, 0x01, 0x03, 0x00, 0x01, 0, 0],
+            1_000_000,
+        );
         assert_eq!(run(&mut chain, "count"), Ok("1 packets received".into()));
     }
 }
