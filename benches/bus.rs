@@ -47,15 +47,20 @@ fn chain(config: &ArmConfig, baud: u32) -> Chain {
     chain
 }
 
-fn connect(config: &ArmConfig, baud: u32) -> (Arm<Dynamixel2Bus>, Server) {
+/// The configured chain served at `baud`, and a bus to it.
+fn bus_to_chain(config: &ArmConfig, baud: u32) -> (Dynamixel2Bus, Server) {
     let (port, server) = match Server::pair(chain(config, baud), Clock::RealTime) {
         Ok(x) => x,
         Err(e) => panic!("{e}"),
     };
-    let bus = match Dynamixel2Bus::from_port(port, baud) {
-        Ok(b) => b,
+    match Dynamixel2Bus::from_port(port, baud) {
+        Ok(b) => (b, server),
         Err(e) => panic!("{e}"),
-    };
+    }
+}
+
+fn connect(config: &ArmConfig, baud: u32) -> (Arm<Dynamixel2Bus>, Server) {
+    let (bus, server) = bus_to_chain(config, baud);
     match Arm::connect(bus, config.arm_servos(), config.arm_options()) {
         Ok(a) => (a, server),
         Err(e) => panic!("{e}"),
@@ -174,14 +179,7 @@ fn connect_figures(config: &ArmConfig, baud: u32) {
         let mut ms = Vec::new();
         let (mut instructions, mut bytes) = (0, 0);
         for _ in 0..30 {
-            let (port, server) = match Server::pair(chain(config, baud), Clock::RealTime) {
-                Ok(x) => x,
-                Err(e) => panic!("{e}"),
-            };
-            let bus = match Dynamixel2Bus::from_port(port, baud) {
-                Ok(b) => b,
-                Err(e) => panic!("{e}"),
-            };
+            let (bus, server) = bus_to_chain(config, baud);
             let mut bus = Some(bus);
             if set_up {
                 // Connect once, so limits and settings are in place.

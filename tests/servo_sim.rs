@@ -168,17 +168,21 @@ fn reach_arrives_at_the_goal_ticks_within_tolerance() {
     );
 }
 
-#[test]
-fn a_servo_turned_by_hand_while_limp_does_not_snap_back_at_torque_on() {
-    let cfg = common::arm();
-    let (arm, server) = connect(&cfg, chain_for(&cfg), Clock::Manual);
-    let mut arm = arm.unwrap_or_else(|e| panic!("{e}"));
-    // Its goal is 2048 (home); by hand it is turned to 2300.
+/// Servo 1, its goal 2048 (home), turned by hand to 2300 while limp.
+fn turn_servo_1_by_hand_to_2300(server: &Server) {
     let turned = server.chain().servo_mut(1).map(|s| {
         s.poke(116, 2048);
         s.turn_by_hand(2300)
     });
     assert_eq!(turned, Some(true));
+}
+
+#[test]
+fn a_servo_turned_by_hand_while_limp_does_not_snap_back_at_torque_on() {
+    let cfg = common::arm();
+    let (arm, server) = connect(&cfg, chain_for(&cfg), Clock::Manual);
+    let mut arm = arm.unwrap_or_else(|e| panic!("{e}"));
+    turn_servo_1_by_hand_to_2300(&server);
     arm.set_torque(true, None).unwrap_or_else(|e| panic!("{e}"));
     let writes = goal_writes(&server);
     let first = writes.first().cloned().unwrap_or_default();
@@ -575,11 +579,7 @@ fn torque_on_here_holds_where_the_arm_stands_and_gives_that_pose_in_one_read() {
     let cfg = common::arm();
     let (arm, server) = connect(&cfg, chain_for(&cfg), Clock::Manual);
     let mut arm = arm.unwrap_or_else(|e| panic!("{e}"));
-    let turned = server.chain().servo_mut(1).map(|s| {
-        s.poke(116, 2048);
-        s.turn_by_hand(2300)
-    });
-    assert_eq!(turned, Some(true));
+    turn_servo_1_by_hand_to_2300(&server);
     let _ = server.chain().take_log();
     let home = cfg.skeleton.home_pose();
     let pose = arm.torque_on_here(&home).unwrap_or_else(|e| panic!("{e}"));

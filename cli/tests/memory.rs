@@ -6,19 +6,7 @@ mod common;
 
 use common::{rss_kb, SimProcess};
 use std::io::{BufRead, BufReader, Write};
-use std::process::{Child, Command, Stdio};
-
-/// `armctl` with `args`, stdin and stdout piped.
-fn start(args: &[&str]) -> Child {
-    Command::new(env!("CARGO_BIN_EXE_armctl"))
-        .args(args)
-        .current_dir(common::repo())
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap_or_else(|e| panic!("cannot run armctl: {e}"))
-}
+use std::process::Child;
 
 /// Target `i` of a small circle, as a stream line.
 fn target(i: usize) -> String {
@@ -90,7 +78,7 @@ fn fast_arm(dir: &std::path::Path) -> String {
 fn a_dry_run_stream_of_200000_targets_grows_by_at_most_1_mb() {
     let dir = tempfile::tempdir().unwrap_or_else(|e| panic!("{e}"));
     let config = fast_arm(dir.path());
-    let mut child = start(&["-c", &config, "--dry-run", "--json", "reach", "-"]);
+    let mut child = common::spawn_armctl(&["-c", &config, "--dry-run", "--json", "reach", "-"]);
     let (go, wait) = std::sync::mpsc::channel();
     let feeder = feed(&mut child, 20_000, 200_000, wait);
     let pid = child.id();
@@ -111,7 +99,8 @@ fn armctl_sim_serving_a_long_stream_stays_flat() {
     let dir = tempfile::tempdir().unwrap_or_else(|e| panic!("{e}"));
     let config = fast_arm(dir.path());
     let sim = SimProcess::spawn(&["-c", &config, "--no-wire-timing"]);
-    let mut child = start(&["-c", &config, "--port", &sim.device, "--json", "reach", "-"]);
+    let mut child =
+        common::spawn_armctl(&["-c", &config, "--port", &sim.device, "--json", "reach", "-"]);
     let (go, wait) = std::sync::mpsc::channel();
     let feeder = feed(&mut child, 4_000, 40_000, wait);
     let (base, peak) = rss_over(&mut child, sim.child.id(), 4_000, 4_000, go);

@@ -11,7 +11,7 @@
 mod common;
 
 use common::{kill, stderr_of, ListedServo, SimProcess};
-use std::process::{Child, Command, Stdio};
+use std::process::Child;
 use std::time::{Duration, Instant};
 
 /// The simulator's console sampled as fast as it answers: when, and each
@@ -133,18 +133,6 @@ impl Track {
     }
 }
 
-/// `armctl` in another process, its output piped.
-fn start(args: &[&str]) -> Child {
-    Command::new(env!("CARGO_BIN_EXE_armctl"))
-        .args(args)
-        .current_dir(common::repo())
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap_or_else(|e| panic!("cannot run armctl: {e}"))
-}
-
 /// Waits (5 s at most) for `child` to end: its exit code and stderr.
 fn ended(mut child: Child) -> (Option<i32>, String) {
     let deadline = Instant::now() + Duration::from_secs(5);
@@ -178,7 +166,7 @@ fn stop_is_controlled(
     let mut sim = SimProcess::start();
     let mut all = vec!["--port", sim.device.as_str()];
     all.extend_from_slice(args);
-    let child = start(&all);
+    let child = common::spawn_armctl(&all);
     let mut track = Track::new();
     track
         .until_moving(&mut sim, ARM.len(), Duration::from_millis(300))
@@ -238,7 +226,7 @@ fn a_fault_during_reach_wait_decelerates_every_servo_to_rest() {
 #[test]
 fn a_fault_during_a_stream_decelerates_every_servo_to_rest() {
     let mut sim = SimProcess::start();
-    let mut child = start(&["--port", &sim.device, "reach", "-"]);
+    let mut child = common::spawn_armctl(&["--port", &sim.device, "reach", "-"]);
     {
         use std::io::Write;
         let stdin = child.stdin.as_mut().unwrap_or_else(|| panic!("stdin"));
@@ -280,7 +268,7 @@ fn sigterm_during_grip_decelerates_the_gripper_to_rest() {
     // The OpenMANIPULATOR-X: four arm servos and the gripper (id 15).
     let mut sim = SimProcess::spawn(&["-c", "config/open_manipulator_x.toml", "--no-wire-timing"]);
     let servos = [11, 12, 13, 14, 15];
-    let child = start(&[
+    let child = common::spawn_armctl(&[
         "-c",
         "config/open_manipulator_x.toml",
         "--port",

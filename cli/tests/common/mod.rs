@@ -8,6 +8,20 @@ mod library;
 
 pub use library::*;
 
+/// Starts `armctl` with `args` in the repository, stdin, stdout and stderr
+/// piped.
+pub fn spawn_armctl(args: &[&str]) -> std::process::Child {
+    use std::process::Stdio;
+    std::process::Command::new(env!("CARGO_BIN_EXE_armctl"))
+        .args(args)
+        .current_dir(repo())
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap_or_else(|e| panic!("cannot run armctl: {e}"))
+}
+
 /// Runs the `armctl` binary in the repository with `args`, feeding `stdin`.
 pub fn armctl(args: &[&str], stdin: Option<&str>) -> std::process::Output {
     armctl_bytes(args, stdin.unwrap_or("").as_bytes())

@@ -69,8 +69,13 @@ impl<B: ServoBus> Arm<B> {
         let read = self.health_of(&watched);
         self.watched = watched;
         read?;
-        self.faults = self
-            .health
+        self.faults = self.faults_in_health();
+        Ok(&self.faults)
+    }
+
+    /// The hardware errors the last health read found.
+    fn faults_in_health(&self) -> Vec<HardwareFault> {
+        self.health
             .iter()
             .filter(|h| h.hardware_error != 0)
             .map(|h| HardwareFault {
@@ -78,8 +83,7 @@ impl<B: ServoBus> Arm<B> {
                 dof: self.name_of(h.index, h.shadow),
                 flags: h.hardware_error,
             })
-            .collect();
-        Ok(&self.faults)
+            .collect()
     }
 
     /// One Sync Read of the health block of the servos `ids`, into
@@ -119,15 +123,7 @@ impl<B: ServoBus> Arm<B> {
     fn judge(&mut self, refused: bool) -> Result<(), ArmError> {
         let health = &self.health;
         if health.iter().any(|h| h.hardware_error != 0) {
-            let faults: Vec<HardwareFault> = health
-                .iter()
-                .filter(|h| h.hardware_error != 0)
-                .map(|h| HardwareFault {
-                    id: self.id_of(h.index, h.shadow),
-                    dof: self.name_of(h.index, h.shadow),
-                    flags: h.hardware_error,
-                })
-                .collect();
+            let faults = self.faults_in_health();
             self.faults.clone_from(&faults);
             return Err(ArmError::Hardware(faults));
         }
