@@ -30,15 +30,7 @@ pub fn armctl(args: &[&str], stdin: Option<&str>) -> std::process::Output {
 /// Runs the `armctl` binary with `args`, feeding raw bytes on stdin.
 pub fn armctl_bytes(args: &[&str], stdin: &[u8]) -> std::process::Output {
     use std::io::Write;
-    use std::process::{Command, Stdio};
-    let mut child = Command::new(env!("CARGO_BIN_EXE_armctl"))
-        .args(args)
-        .current_dir(repo())
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap_or_else(|e| panic!("cannot run armctl: {e}"));
+    let mut child = spawn_armctl(args);
     // Fed from another thread while the output is read, as a shell pipe
     // does: armctl reads a stream only a few lines ahead of its output.
     let feeder = child.stdin.take().map(|mut input| {
