@@ -49,9 +49,11 @@ fn zero_records_offsets_and_the_config_applies_them() {
     let port = sim.device.clone();
     // The elbow's horn sits 28 ticks off: at its 90° home it reads 3100.
     assert!(sim.say("move 4 3100").contains("turned by hand"));
-    let out = run(&cfg, &port, &["calibrate", "zero"], "\n");
+    let out = run(&cfg, &port, &["calibrate", "zero"], "\n\n");
     assert_eq!(code(&out), 0, "{}", stderr(&out));
+    assert!(stdout(&out).contains("Hold the arm, then press Enter"));
     assert!(stdout(&out).contains("Put the arm in its reference pose"));
+    assert!(!stdout(&out).contains("warning"), "{}", stdout(&out));
     let cal = calibration(dir.path());
     assert_eq!(cal.entries.len(), 7);
     assert_eq!(
@@ -86,7 +88,10 @@ fn an_interrupted_step_writes_nothing() {
     assert!(stderr(&out).contains("the calibration file was not touched"));
     assert!(!dir.path().join("arm.calibration.toml").exists());
     // With one: it stays byte for byte.
-    assert_eq!(code(&run(&cfg, &port, &["calibrate", "zero"], "\n")), 0);
+    assert_eq!(
+        code(&run(&cfg, &port, &["calibrate", "zero", "--yes"], "\n")),
+        0
+    );
     let before = std::fs::read(dir.path().join("arm.calibration.toml")).unwrap_or_default();
     let out = run(&cfg, &port, &["calibrate", "range"], "");
     assert_eq!(code(&out), 6, "{}", stderr(&out));
@@ -106,6 +111,7 @@ fn range_with_moves(cfg: &Path, sim: &mut SimProcess, moves: &[&str]) -> Output 
             &sim.device,
             "calibrate",
             "range",
+            "--yes",
         ])
         .stdin(Stdio::piped())
         .stdout(Stdio::piped())
@@ -339,7 +345,7 @@ fn a_bad_calibration_file_is_no_dead_end() {
     assert!(stdout(&out).contains("[[servo]"), "{}", stdout(&out));
     // `zero` starts over, keeping the bad file as .bad.
     let sim = SimProcess::start();
-    let out = run(&cfg, &sim.device, &["calibrate", "zero"], "\n");
+    let out = run(&cfg, &sim.device, &["calibrate", "zero"], "\n\n");
     assert_eq!(code(&out), 0, "{}", stderr(&out));
     assert!(
         stderr(&out).contains("kept as") && stderr(&out).contains("calibration starts over"),
@@ -350,4 +356,56 @@ fn a_bad_calibration_file_is_no_dead_end() {
     assert_eq!(std::fs::read_to_string(&kept).unwrap_or_default(), broken);
     assert!(calibration(dir.path()).entry("elbow_flex").is_some());
     assert_eq!(code(&common::armctl(&["-c", &config, "check"], None)), 0);
+}
+
+#[test]
+fn torque_goes_off_only_after_the_person_says_they_hold_the_arm() {
+    let dir = tempfile::tempdir().unwrap_or_else(|e| panic!("{e}"));
+    let cfg = config_copy(dir.path());
+    let mut sim = SimProcess::start();
+    let port = sim.device.clone();
+    assert_eq!(code(&run(&cfg, &port, &["torque", "on"], "")), 0);
+    for step in ["zero", "range"] {
+        // No answer to the question: nothing goes limp, nothing is written.
+        let out = run(&cfg, &port, &["calibrate", step], "");
+        assert_eq!(code(&out), 6, "{step}: {}", stderr(&out));
+        assert!(
+            stdout(&out).contains("the arm goes limp at once"),
+            "{}",
+            stdout(&out)
+        );
+        let servos = sim.list(7);
+        assert!(servos.iter().all(|s| s.torque_on), "{step}: {servos:?}");
+        assert!(!dir.path().join("arm.calibration.toml").exists());
+    }
+}
+
+#[test]
+fn a_zero_far_from_the_configs_is_asked_about_again() {
+    let dir = tempfile::tempdir().unwrap_or_else(|e| panic!("{e}"));
+    let cfg = config_copy(dir.path());
+    let mut sim = SimProcess::start();
+    let port = sim.device.clone();
+    // The elbow 89° (1013 ticks) short of its 90° home: not the home pose.
+    assert!(sim.say("move 4 2059").contains("turned by hand"));
+    // Asked, and the input ends: nothing recorded.
+    let out = run(&cfg, &port, &["calibrate", "zero"], "\n\n");
+    assert_eq!(code(&out), 6, "{}", stderr(&out));
+    assert!(
+        stdout(&out).contains("warning: elbow_flex is 89° from where the config expects it"),
+        "{}",
+        stdout(&out)
+    );
+    assert!(stdout(&out).contains("Is the arm in its home pose?"));
+    assert!(!dir.path().join("arm.calibration.toml").exists());
+    // Measured again (Enter), still far, then `yes`: recorded as found.
+    let out = run(&cfg, &port, &["calibrate", "zero"], "\n\n\nyes\n");
+    assert_eq!(code(&out), 0, "{}", stderr(&out));
+    assert_eq!(stdout(&out).matches("warning: elbow_flex").count(), 2);
+    assert_eq!(
+        calibration(dir.path())
+            .entry("elbow_flex")
+            .map(|e| e.zero_offset_ticks),
+        Some(-1013)
+    );
 }

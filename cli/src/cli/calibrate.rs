@@ -26,9 +26,17 @@ use std::time::Duration;
 #[derive(Debug, Subcommand)]
 pub(crate) enum Step {
     /// Torque off; put the arm in its reference pose; Enter records every servo's zero offset.
-    Zero,
+    Zero {
+        /// Switch torque off without asking first (for scripts): the arm goes limp at once.
+        #[arg(long)]
+        yes: bool,
+    },
     /// Torque off; move each joint through its whole range; Enter stores the ranges.
-    Range,
+    Range {
+        /// Switch torque off without asking first (for scripts): the arm goes limp at once.
+        #[arg(long)]
+        yes: bool,
+    },
     /// Move each DOF a few degrees and back, ask whether it went the right way, fix those that did not.
     Check,
     /// Write the calibrated limits into the servos' Min/Max Position Limit.
@@ -41,7 +49,7 @@ impl Step {
     /// Whether the step measures the servos afresh, so it can start over
     /// from no calibration at all (and a bad file can be set aside).
     pub(crate) fn measures_afresh(&self) -> bool {
-        matches!(self, Step::Zero | Step::Range | Step::Check)
+        matches!(self, Step::Zero { .. } | Step::Range { .. } | Step::Check)
     }
 }
 
@@ -118,9 +126,40 @@ fn probe(
     ))
 }
 
-fn zero(config: &ArmConfig, target: &Target, out: &mut dyn Write) -> anyhow::Result<ExitCode> {
+/// How far from what the config expects a zero offset may be before
+/// `calibrate zero` asks whether the arm really is in its home pose.
+const ZERO_SURPRISE_DEG: f64 = 45.0;
+
+/// Says that torque is about to go off and waits for Enter (unless `yes`):
+/// a limp arm drops. Whether to go on.
+fn limp_now_ok(
+    step: &str,
+    yes: bool,
+    lines: &mpsc::Receiver<Option<super::input::InputLine>>,
+    out: &mut dyn Write,
+) -> anyhow::Result<bool> {
+    if yes {
+        return Ok(true);
+    }
+    writeln!(
+        out,
+        "`calibrate {step}` switches torque off on every servo: the arm goes limp at once and falls where gravity takes it. Hold the arm, then press Enter (`--yes` skips this question)."
+    )?;
+    out.flush()?;
+    Ok(matches!(lines.recv(), Ok(Some(_))))
+}
+
+fn zero(
+    config: &ArmConfig,
+    target: &Target,
+    yes: bool,
+    out: &mut dyn Write,
+) -> anyhow::Result<ExitCode> {
     let lines = stdin_lines();
     let (mut arm, _sim) = probe(config, target)?;
+    if !limp_now_ok("zero", yes, &lines, out)? {
+        return Ok(interrupted("calibrate zero"));
+    }
     arm.set_torque(false, None)?;
     writeln!(
         out,
@@ -143,7 +182,34 @@ fn zero(config: &ArmConfig, target: &Target, out: &mut dyn Write) -> anyhow::Res
     if !matches!(lines.recv(), Ok(Some(_))) {
         return Ok(interrupted("calibrate zero"));
     }
-    let ticks = arm.present_ticks()?;
+    let mut ticks = arm.present_ticks()?;
+    // Far from what the config expects: most likely not the home pose.
+    // Ask again until the offsets look right or the person says `yes`.
+    loop {
+        let far = surprising_offsets(config, arm.servos(), &ticks);
+        if far.is_empty() {
+            break;
+        }
+        for (dof, deg) in &far {
+            writeln!(
+                out,
+                "warning: {dof} is {deg:.0}° from where the config expects it at home (over {ZERO_SURPRISE_DEG:.0}°)"
+            )?;
+        }
+        if yes {
+            break;
+        }
+        writeln!(
+            out,
+            "Is the arm in its home pose? Put it there and press Enter to measure again, or type `yes` and Enter to record these offsets."
+        )?;
+        out.flush()?;
+        match lines.recv() {
+            Ok(Some(l)) if l.text.as_deref().map(str::trim) == Ok("yes") => break,
+            Ok(Some(_)) => ticks = arm.present_ticks()?,
+            _ => return Ok(interrupted("calibrate zero")),
+        }
+    }
     // The zero is in Present Position's ticks, which count the Homing
     // Offset the servo runs with: recorded with it.
     let homing = arm.homing_offsets()?;
@@ -172,9 +238,37 @@ fn zero(config: &ArmConfig, target: &Target, out: &mut dyn Write) -> anyhow::Res
     Ok(ExitCode::SUCCESS)
 }
 
-fn range(config: &ArmConfig, target: &Target, out: &mut dyn Write) -> anyhow::Result<ExitCode> {
+/// The DOFs whose zero offset from `ticks` (read at the home pose) lies more
+/// than [`ZERO_SURPRISE_DEG`] from the one the config has, with how far.
+fn surprising_offsets(
+    config: &ArmConfig,
+    servos: &[ArmServo],
+    ticks: &[i64],
+) -> Vec<(String, f64)> {
+    servos
+        .iter()
+        .zip(ticks)
+        .filter_map(|(s, &now)| {
+            let home = config.skeleton.dof(s.dof).home_rad;
+            let found = zero_offset_for(now, home, s.spec.direction);
+            let off_deg = f64::from(found - s.spec.zero_offset_ticks).abs() * 360.0
+                / armctl::servo::TICKS_PER_TURN;
+            (off_deg > ZERO_SURPRISE_DEG).then(|| (s.dof_name.clone(), off_deg))
+        })
+        .collect()
+}
+
+fn range(
+    config: &ArmConfig,
+    target: &Target,
+    yes: bool,
+    out: &mut dyn Write,
+) -> anyhow::Result<ExitCode> {
     let lines = stdin_lines();
     let (mut arm, _sim) = probe(config, target)?;
+    if !limp_now_ok("range", yes, &lines, out)? {
+        return Ok(interrupted("calibrate range"));
+    }
     arm.set_torque(false, None)?;
     let servos = arm.servos().to_vec();
     let mut trackers: Vec<RangeTracker> = arm
@@ -484,8 +578,8 @@ pub(crate) fn run(
     out: &mut dyn Write,
 ) -> anyhow::Result<ExitCode> {
     match step {
-        Step::Zero => zero(config, target, out),
-        Step::Range => range(config, target, out),
+        Step::Zero { yes } => zero(config, target, *yes, out),
+        Step::Range { yes } => range(config, target, *yes, out),
         Step::Check => check(config, target, out),
         Step::WriteLimits => write_limits(config, target, out),
         Step::Show => show(config, out),
