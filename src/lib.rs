@@ -36,5 +36,6 @@ pub mod render;
 pub mod ros2;
 pub mod servo;
 pub mod skeleton;
+pub mod target_bound;
 pub mod units;
 pub mod workspace;

@@ -762,3 +762,35 @@ fn the_stop_deceleration_is_one_the_servos_can_give() {
     let a_dps2 = 43.0 * 21.4577;
     assert!(v_dps / a_dps2 <= 0.1, "{}", v_dps / a_dps2);
 }
+
+#[test]
+fn the_target_bounds_are_at_least_the_arms_reach() {
+    let workspace = |line: &str| with("[ik]", &format!("[workspace]\n{line}\n\n[ik]"));
+    let cfg = load(BASE).unwrap_or_else(|e| panic!("{e}"));
+    let b = cfg.target_bound;
+    let chain = cfg.chain().unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(b.reach_m, chain.reach_m());
+    assert!((b.max_target_m - 3.0 * b.reach_m).abs() < 1e-12);
+    assert_eq!(b.max_aim_m, 1000.0);
+    for bad in ["0", "-1", "nan", "inf", &format!("{}", b.reach_m * 0.9)] {
+        refused(
+            &workspace(&format!("max_target_m = {bad}")),
+            "workspace.max_target_m",
+            "max_target_m",
+            "at least",
+        );
+    }
+    // The aim bound is at least the target bound.
+    refused(
+        &workspace(&format!("max_aim_m = {}", b.max_target_m * 0.5)),
+        "workspace.max_aim_m",
+        "max_aim_m",
+        "at least",
+    );
+    let cfg =
+        load(&workspace("max_target_m = 2.5\nmax_aim_m = 50")).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(
+        (cfg.target_bound.max_target_m, cfg.target_bound.max_aim_m),
+        (2.5, 50.0)
+    );
+}

@@ -208,3 +208,45 @@ fn a_baud_is_read_once_and_given_to_each_command_as_it_takes_it() {
     );
     assert_eq!(code(&out), 0, "{}", stderr(&out));
 }
+
+#[test]
+fn a_target_in_millimetres_is_refused_and_nothing_moves() {
+    for cmd in [
+        vec!["reach", "250", "100", "200"],
+        vec!["reach", "250", "100", "200", "--linear"],
+        vec!["solve", "250", "100", "200"],
+        vec!["point", "1e6", "0", "0"],
+    ] {
+        let mut args = vec!["--dry-run", "--trace"];
+        args.extend(cmd.iter().copied());
+        let out = armctl(&args, None);
+        assert_eq!(code(&out), 5, "{cmd:?}: {}", stderr(&out));
+        assert!(stderr(&out).contains("the arm reaches"), "{}", stderr(&out));
+        assert!(!sent_anything(&out), "{cmd:?} sent: {}", stderr(&out));
+    }
+    let out = armctl(&["--dry-run", "reach", "250", "100", "200"], None);
+    assert!(
+        stderr(&out).contains("Are the numbers millimetres? In metres that is 0.25 0.1 0.2"),
+        "{}",
+        stderr(&out)
+    );
+    // Aiming at a far point is what `point` is for.
+    let out = armctl(&["--dry-run", "point", "250", "100", "200"], None);
+    assert_eq!(code(&out), 0, "{}", stderr(&out));
+    // In a stream, the far line is skipped and the others are sent.
+    let out = armctl(
+        &["--dry-run", "--json", "reach", "-"],
+        Some("0.25 0.1 0.2\n250 100 200\n0.25 0.1 0.21\n"),
+    );
+    assert_eq!(code(&out), 5, "{}", stderr(&out));
+    assert!(
+        stderr(&out).contains("line 2: the target"),
+        "{}",
+        stderr(&out)
+    );
+    let reached = json_lines(&out)
+        .iter()
+        .filter(|v| v["reached"].as_bool() == Some(true))
+        .count();
+    assert_eq!(reached, 2, "{}", stdout(&out));
+}

@@ -183,11 +183,12 @@ fn solve_human_output_is_a_table() {
 
 #[test]
 fn solve_unreachable_exits_4_and_leans() {
-    let out = armctl(&["solve", "5", "5", "5", "--json"], None);
-    assert_eq!(code(&out), 4);
+    // 1.375 m from the shoulder: out of reach, within the bound for typos.
+    let out = armctl(&["solve", "1", "0.8", "0.6", "--json"], None);
+    assert_eq!(code(&out), 4, "{}", stderr(&out));
     let v = json(&out);
     assert_eq!(v["reached"], false);
-    let expected_mm = ((25.0f64 + 25.0 + 4.9f64.powi(2)).sqrt() - 0.51) * 1000.0;
+    let expected_mm = ((1.0f64 + 0.64 + 0.5f64.powi(2)).sqrt() - 0.51) * 1000.0;
     assert!(
         (v["error_mm"].as_f64().unwrap_or(0.0) - expected_mm).abs() < 1.0,
         "{v}"

@@ -21,7 +21,7 @@ fn with_box(
     min: [f64; 3],
     max: [f64; 3],
 ) -> (String, ArmConfig) {
-    let text = std::fs::read_to_string(common::repo_path("config/arm.toml")).unwrap_or_default();
+    let text = without_its_floor();
     let text = text.replacen(
         "[ik]",
         &format!(
@@ -33,6 +33,15 @@ fn with_box(
     std::fs::write(&path, text).unwrap_or_else(|e| panic!("{e}"));
     let config = ArmConfig::load(&path).unwrap_or_else(|e| panic!("{e}"));
     (path.display().to_string(), config)
+}
+
+/// The desk arm's config with its own `[workspace]` (the table's floor)
+/// taken out, so a test can give it zones of its own.
+fn without_its_floor() -> String {
+    let text = std::fs::read_to_string(common::repo_path("config/arm.toml")).unwrap_or_default();
+    let floor = "[workspace]\nfloor_z_m = -0.005\n";
+    assert!(text.contains(floor), "config/arm.toml has no floor");
+    text.replacen(floor, "", 1)
 }
 
 /// The pose a result line's `angles_deg` give.
@@ -159,7 +168,7 @@ fn a_target_in_a_zone_is_refused_naming_it_and_nothing_is_sent() {
 #[test]
 fn the_workspace_rules() {
     let dir = tempfile::tempdir().unwrap_or_else(|e| panic!("{e}"));
-    let base = std::fs::read_to_string(common::repo_path("config/arm.toml")).unwrap_or_default();
+    let base = without_its_floor();
     for (zones, key, rule) in [
         (
             "[workspace]\nfloor_z_m = 0.5\n",

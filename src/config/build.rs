@@ -532,6 +532,7 @@ pub(crate) fn build(raw: RawConfig, path: std::path::PathBuf) -> Result<ArmConfi
         .flat_map(|a| std::iter::once(a.servo.id).chain(a.servo.shadow.map(|s| s.id)))
         .collect();
     let workspace = workspace(&raw.workspace, &skeleton)?;
+    let target_bound = target_bound(&raw.workspace, &skeleton, &ik)?;
     let ros_base_frame = match raw.ros.base_frame.as_deref() {
         None => "base_link".to_string(),
         Some(f) if !f.is_empty() && !f.chars().any(char::is_whitespace) => f.to_string(),
@@ -560,7 +561,53 @@ pub(crate) fn build(raw: RawConfig, path: std::path::PathBuf) -> Result<ArmConfi
         calibration,
         gripper,
         workspace,
+        target_bound,
         ros_base_frame,
+    })
+}
+
+/// `[workspace] max_target_m` and `max_aim_m`, each at least the arm's
+/// reach (every point the arm can reach is a target) and finite. The reach
+/// is the IK chain's from its highest movable joint; a config whose chain
+/// cannot be built (refused when it is used) gets no bound here.
+fn target_bound(
+    raw: &super::raw::RawWorkspace,
+    skeleton: &Skeleton,
+    ik: &super::IkSettings,
+) -> Result<crate::target_bound::TargetBound, Broken> {
+    use crate::target_bound::{TargetBound, DEFAULT_MAX_AIM_M, DEFAULT_TARGET_REACHES};
+    let w = || KeyPath::default().key("workspace");
+    let (base_m, reach_m) = match Chain::new(skeleton, ik.effector, &ik.tool, ik.pointer_local) {
+        Ok(chain) => {
+            let frames = skeleton.forward(&skeleton.home_pose());
+            (
+                frames.joint(chain.top_joint()).point(DVec3::ZERO),
+                chain.reach_m(),
+            )
+        }
+        Err(_) => (DVec3::ZERO, f64::INFINITY),
+    };
+    let checked = |key: &'static str, value: Option<f64>, default: f64, least: f64| match value {
+        None => Ok(default.max(least)),
+        Some(v) if v.is_finite() && v >= least => Ok(v),
+        Some(v) => Err(at(
+            w().key(key),
+            format!("must be a finite distance of at least {least:.3} m, got {v}"),
+        )),
+    };
+    let least = if reach_m.is_finite() { reach_m } else { 0.0 };
+    let max_target_m = checked(
+        "max_target_m",
+        raw.max_target_m,
+        DEFAULT_TARGET_REACHES * reach_m,
+        least,
+    )?;
+    let max_aim_m = checked("max_aim_m", raw.max_aim_m, DEFAULT_MAX_AIM_M, max_target_m)?;
+    Ok(TargetBound {
+        base_m,
+        reach_m,
+        max_target_m,
+        max_aim_m,
     })
 }
 

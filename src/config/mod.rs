@@ -187,6 +187,9 @@ pub struct ArmConfig {
     pub gripper: Option<GripperConfig>,
     /// Keep-out zones (`[workspace]`).
     pub workspace: crate::workspace::Workspace,
+    /// How far targets may be (`[workspace] max_target_m`, `max_aim_m`):
+    /// farther ones are refused as typos before anything moves.
+    pub target_bound: crate::target_bound::TargetBound,
     /// The frame ROS 2 targets must be given in (`[ros] base_frame`,
     /// `base_link` unless the config names another).
     pub ros_base_frame: String,

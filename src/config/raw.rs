@@ -38,6 +38,8 @@ pub(crate) struct RawRos {
 #[serde(deny_unknown_fields)]
 pub(crate) struct RawWorkspace {
     pub(crate) floor_z_m: Option<f64>,
+    pub(crate) max_target_m: Option<f64>,
+    pub(crate) max_aim_m: Option<f64>,
     #[serde(rename = "box", default)]
     pub(crate) boxes: Vec<RawBox>,
 }

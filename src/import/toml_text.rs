@@ -8,6 +8,10 @@ use std::fmt::Write;
 /// (1e-12 m is a millionth of a micrometre): written as 0.
 const NOISE: f64 = 1e-12;
 
+/// How far below the base link's origin an imported config's floor lies,
+/// metres: a little, so the base's own joints never count as under it.
+const FLOOR_BELOW_BASE_M: f64 = 0.005;
+
 /// A number as TOML: the shortest text that reads back as the same f64,
 /// rounding noise as 0 and never `-0`.
 fn num(v: f64) -> String {
@@ -146,6 +150,26 @@ pub fn config_text(arm: &UrdfArm, source: &str) -> String {
         "movable = \"all\"      # every DOF may move, with a servo or not"
     );
     let _ = writeln!(t, "tolerance_mm = 0.1");
+    // The base link's origin is where a maker's URDF puts the mounting
+    // face; the floor goes a little below it (and never above the first
+    // joint, which the config's rules refuse).
+    let first_z = arm.joints.first().map_or(0.0, |j| j.offset_m.z);
+    let floor_z_m = first_z.min(0.0) - FLOOR_BELOW_BASE_M;
+    let _ = writeln!(t);
+    let _ = writeln!(t, "[workspace]");
+    let _ = writeln!(
+        t,
+        "# The surface the arm stands on: no point of it may go below this height"
+    );
+    let _ = writeln!(
+        t,
+        "# (metres, base frame; 5 mm below the base link's origin). Lower it if the"
+    );
+    let _ = writeln!(
+        t,
+        "# arm is mounted above its surface; delete the line for no floor."
+    );
+    let _ = writeln!(t, "floor_z_m = {}", num(floor_z_m));
     for j in &arm.joints {
         let _ = writeln!(t);
         let _ = writeln!(

@@ -332,7 +332,9 @@ pub(crate) fn run_reach(
     let single = if stream {
         None
     } else {
-        Some(parse::target(&args.target.join(" ")).map_err(BadInput)?)
+        let t = parse::target(&args.target.join(" ")).map_err(BadInput)?;
+        super::keepout::check_distance(config, t, aim)?;
+        Some(t)
     };
     if aim && args.pose.given() {
         return Err(BadInput(
@@ -431,6 +433,7 @@ impl Reacher<'_> {
         } else {
             Goal::Reach(t)
         };
+        super::keepout::check_distance(self.config, t, self.aim)?;
         super::keepout::check_target(self.config, t)?;
         let t0 = Instant::now();
         let current = self.current.clone();

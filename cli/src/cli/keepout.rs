@@ -21,6 +21,18 @@ pub(crate) fn check_target(config: &ArmConfig, target: DVec3) -> Result<(), BadI
     }
 }
 
+/// Refuses a target too far from the arm to be meant (`[workspace]
+/// max_target_m`; `max_aim_m` for one to aim at), or not finite.
+pub(crate) fn check_distance(config: &ArmConfig, target: DVec3, aim: bool) -> Result<(), BadInput> {
+    let bound = &config.target_bound;
+    let checked = if aim {
+        bound.check_aim(target)
+    } else {
+        bound.check_reach(target)
+    };
+    checked.map_err(|e| BadInput(format!("{e}; nothing was sent")))
+}
+
 /// Refuses a pose (set joint by joint, not solved) that enters a zone.
 pub(crate) fn check_pose(config: &ArmConfig, pose: &Pose) -> Result<(), BadInput> {
     match config.intrusion(pose) {

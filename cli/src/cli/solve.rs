@@ -109,6 +109,7 @@ impl Context<'_> {
         orientation: Option<Orientation>,
         start: &Pose,
     ) -> anyhow::Result<Solved> {
+        super::keepout::check_distance(self.config, target, self.goal_aim)?;
         super::keepout::check_target(self.config, target)?;
         let t0 = Instant::now();
         let (found, err) = self.solve_from(target, orientation, start)?;

@@ -229,6 +229,7 @@ impl<'a> Server<'a> {
                 return Ok(pose);
             }
         };
+        keepout::check_distance(config, p, false).map_err(|e| refusal("too_far", e.0))?;
         keepout::check_target(config, p).map_err(|e| refusal("in_keep_out_zone", e.0))?;
         let mut solvers = Solvers {
             position: self.point_solver.as_mut(),
