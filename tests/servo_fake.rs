@@ -243,7 +243,7 @@ fn a_model_mismatch_stops_the_connect() {
         .unwrap_or_default();
     assert_eq!(
         err,
-        "servo 1 (a) reports model 1060, but the config says XM430-W350 (1020)"
+        "servo 1 (a) is an XL430-W250 (model 1060) where the config says XM430-W350 (model 1020)"
     );
 }
 

@@ -233,7 +233,7 @@ fn a_model_mismatch_is_named_at_connect() {
     let err = arm.err().map(|e| e.to_string()).unwrap_or_default();
     assert_eq!(
         err,
-        "servo 6 (wrist_flex) reports model 1060, but the config says XC330-M288 (1240)"
+        "servo 6 (wrist_flex) is an XL430-W250 (model 1060) where the config says XC330-M288 (model 1240)"
     );
 }
 

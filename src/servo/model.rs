@@ -61,6 +61,23 @@ impl ServoModel {
         self.facts().1
     }
 
+    /// The model that reports `number`, if armctl knows it.
+    pub fn from_model_number(number: u16) -> Option<ServoModel> {
+        ServoModel::ALL
+            .into_iter()
+            .find(|m| m.model_number() == number)
+    }
+
+    /// What reports `number`, as a person reads it: the model's name where
+    /// armctl knows it (`an XL430-W250 (model 1060)`; every name armctl
+    /// knows starts with an X, hence `an`).
+    pub fn describe_number(number: u16) -> String {
+        match ServoModel::from_model_number(number) {
+            Some(m) => format!("an {} (model {number})", m.name()),
+            None => format!("a servo of model {number}, which armctl does not know,"),
+        }
+    }
+
     /// What one unit of Present Current / Goal Current / Current Limit is,
     /// mA; `None` for the models that sense no current (they report
     /// Present Load, 0.1 % units, at the same address).
@@ -146,5 +163,18 @@ mod tests {
             assert_eq!(m.name().to_lowercase().parse::<ServoModel>(), Ok(m));
         }
         assert!("XM999".parse::<ServoModel>().is_err());
+    }
+
+    #[test]
+    fn a_reported_number_is_named_where_known() {
+        for m in ServoModel::ALL {
+            assert_eq!(ServoModel::from_model_number(m.model_number()), Some(m));
+        }
+        assert_eq!(
+            ServoModel::describe_number(1060),
+            "an XL430-W250 (model 1060)"
+        );
+        assert_eq!(ServoModel::from_model_number(9999), None);
+        assert!(ServoModel::describe_number(9999).contains("armctl does not know"));
     }
 }

@@ -121,7 +121,10 @@ pub enum ArmError {
         source: Option<BusFailure>,
     },
     /// A servo is not the model the config says.
-    #[error("servo {id} ({dof}) reports model {found}, but the config says {expected} ({expected_number})")]
+    #[error(
+        "servo {id} ({dof}) is {} where the config says {expected} (model {expected_number})",
+        crate::servo::ServoModel::describe_number(*.found)
+    )]
     ModelMismatch {
         /// Its id.
         id: u8,
