@@ -37,6 +37,33 @@ fn a_timeout_is_checked_before_anything_is_sent() {
 }
 
 #[test]
+fn a_timeout_without_wait_is_refused_not_ignored() {
+    for cmd in [
+        vec!["reach", "0.25", "0.1", "0.2", "--timeout", "3"],
+        vec!["pose", "--home", "--timeout", "3"],
+        vec![
+            "-c",
+            "config/open_manipulator_x.toml",
+            "grip",
+            "close",
+            "--timeout",
+            "3",
+        ],
+    ] {
+        let mut args = vec!["--dry-run", "--trace"];
+        args.extend(cmd.iter().copied());
+        let out = armctl(&args, None);
+        assert_eq!(code(&out), 5, "{cmd:?}: {}", stderr(&out));
+        assert!(
+            stderr(&out).contains("add --wait or leave --timeout out"),
+            "{}",
+            stderr(&out)
+        );
+        assert!(!sent_anything(&out), "{cmd:?} sent: {}", stderr(&out));
+    }
+}
+
+#[test]
 fn a_wait_that_times_out_is_not_success() {
     let dir = tempfile::tempdir().unwrap_or_else(|e| panic!("{e}"));
     let slow = slow_arm(dir.path()).display().to_string();
@@ -249,4 +276,20 @@ fn a_target_in_millimetres_is_refused_and_nothing_moves() {
         .filter(|v| v["reached"].as_bool() == Some(true))
         .count();
     assert_eq!(reached, 2, "{}", stdout(&out));
+}
+
+#[test]
+fn a_stream_refuses_svg_as_reach_does() {
+    let dir = tempfile::tempdir().unwrap_or_else(|e| panic!("{e}"));
+    let svg = dir.path().join("s.svg").display().to_string();
+    for cmd in ["solve", "reach"] {
+        let mut args = vec!["--dry-run", cmd, "-", "--svg", &svg];
+        if cmd == "solve" {
+            args.remove(0);
+        }
+        let out = armctl(&args, Some("0.25 0.1 0.2\n"));
+        assert_eq!(code(&out), 5, "{cmd}: {}", stderr(&out));
+        assert!(stderr(&out).contains("--svg"), "{}", stderr(&out));
+        assert!(!std::path::Path::new(&svg).exists());
+    }
 }

@@ -31,9 +31,9 @@ pub(crate) struct ReachArgs {
     #[arg(long)]
     wait: bool,
 
-    /// With --wait: give up after this many seconds.
-    #[arg(long, value_name = "S", default_value_t = 10.0)]
-    timeout: f64,
+    /// With --wait: give up after this many seconds (default 10).
+    #[arg(long, value_name = "S")]
+    timeout: Option<f64>,
 
     /// Tolerance, millimetres.
     #[arg(long, value_name = "T")]
@@ -81,9 +81,9 @@ pub(crate) struct PoseArgs {
     #[arg(long)]
     wait: bool,
 
-    /// With --wait: give up after this many seconds.
-    #[arg(long, value_name = "S", default_value_t = 10.0)]
-    timeout: f64,
+    /// With --wait: give up after this many seconds (default 10).
+    #[arg(long, value_name = "S")]
+    timeout: Option<f64>,
 
     /// Also draw the present pose and the goal pose to this SVG file.
     #[arg(long, value_name = "FILE")]
@@ -96,8 +96,27 @@ const MAX_TIMEOUT_S: f64 = 86_400.0;
 /// How often a stream looks at the signal flag while it waits for a line.
 const SIGNAL_POLL: Duration = Duration::from_millis(20);
 
-/// `--timeout`, checked before anything is sent.
-fn timeout_of(seconds: f64) -> Result<Duration, BadInput> {
+/// How long `reach` and `pose` follow a move with `--wait` unless told.
+const DEFAULT_TIMEOUT_S: f64 = 10.0;
+
+/// `--timeout` (`default_s` when not given), checked before anything is
+/// sent: a number of seconds, and only with `--wait`, the one thing that
+/// waits (given without it, it would be ignored, and the person expects a
+/// wait that does not happen).
+pub(crate) fn timeout_of(
+    seconds: Option<f64>,
+    wait: bool,
+    default_s: f64,
+) -> Result<Duration, BadInput> {
+    let Some(seconds) = seconds else {
+        return Ok(Duration::from_secs_f64(default_s));
+    };
+    if !wait {
+        return Err(BadInput(
+            "--timeout is how long --wait follows the move, and nothing waits without --wait: add --wait or leave --timeout out; nothing was sent"
+                .into(),
+        ));
+    }
     if seconds.is_finite() && seconds > 0.0 && seconds <= MAX_TIMEOUT_S {
         Ok(Duration::from_secs_f64(seconds))
     } else {
@@ -352,7 +371,7 @@ pub(crate) fn run_reach(
         .tolerance_rad()
         .map_err(|e| BadInput(format!("{e}; nothing was sent")))?;
     let timing = linear_timing(args, aim, stream)?;
-    let timeout = timeout_of(args.timeout)?;
+    let timeout = timeout_of(args.timeout, args.wait, DEFAULT_TIMEOUT_S)?;
     check_svg_path(args.svg.as_deref())?;
     let stop = signals::catch()?;
     let (mut arm, _sim) = connect::arm(config, target)?;
@@ -779,7 +798,7 @@ pub(crate) fn run_pose(
     if !args.home && args.angles.is_empty() {
         return Err(BadInput("name DOFs to move (NAME=DEG ...) or give --home".into()).into());
     }
-    let timeout = timeout_of(args.timeout)?;
+    let timeout = timeout_of(args.timeout, args.wait, DEFAULT_TIMEOUT_S)?;
     check_svg_path(args.svg.as_deref())?;
     // The angles are checked against the names and limits before the bus
     // is opened.

@@ -69,7 +69,8 @@ pub(crate) const TABLE: [(Exit, &str); 11] = [
         Exit::Interrupted,
         "interrupted: SIGINT (Ctrl-C), SIGTERM, SIGHUP or SIGQUIT brought the arm to a \
          controlled stop (decelerated to rest, never turning back), or input ended before a \
-         calibration or set-up step completed",
+         calibration or set-up step completed (`serve` and `sim` end on a signal as their \
+         normal end: exit 0)",
     ),
     (
         Exit::Servo,

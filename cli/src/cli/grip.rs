@@ -7,7 +7,6 @@ use armctl::config::ArmConfig;
 use armctl::servo::gripper::GripOutcome;
 use std::io::Write;
 use std::process::ExitCode;
-use std::time::Duration;
 
 #[derive(Debug, clap::Args)]
 pub(crate) struct GripArgs {
@@ -24,10 +23,13 @@ pub(crate) struct GripArgs {
     #[arg(long)]
     wait: bool,
 
-    /// With --wait: give up after this many seconds.
-    #[arg(long, value_name = "S", default_value_t = 5.0)]
-    timeout: f64,
+    /// With --wait: give up after this many seconds (default 5).
+    #[arg(long, value_name = "S")]
+    timeout: Option<f64>,
 }
+
+/// How long `grip --wait` follows the gripper unless told.
+const DEFAULT_TIMEOUT_S: f64 = 5.0;
 
 /// One grip, as `--json` prints it.
 #[derive(serde::Serialize)]
@@ -99,15 +101,7 @@ pub(crate) fn run(
             Some(((ma / per_unit).round() as i64).max(1))
         }
     };
-    let timeout = if args.timeout.is_finite() && args.timeout > 0.0 && args.timeout <= 86_400.0 {
-        Duration::from_secs_f64(args.timeout)
-    } else {
-        return Err(BadInput(format!(
-            "--timeout must be a number of seconds above 0 and at most a day, got {}; nothing was sent",
-            args.timeout
-        ))
-        .into());
-    };
+    let timeout = super::drive::timeout_of(args.timeout, args.wait, DEFAULT_TIMEOUT_S)?;
     let stop = signals::catch()?;
     let (mut arm, _sim) = connect::arm(config, target)?;
     arm.set_torque(true, Some(&[g.servo.spec.id]))?;

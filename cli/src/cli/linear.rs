@@ -153,7 +153,7 @@ pub(crate) enum Ended {
 }
 
 /// Sends the frames, one Sync Write each at the plan's rate, checking the
-/// servos' health every 50 ms; a fault or a signal stops the arm where it is.
+/// servos' health every 50 ms; a fault or a signal brings the arm to a controlled stop.
 pub(crate) fn execute<B: ServoBus>(
     arm: &mut Arm<B>,
     plan: &LinearPlan,

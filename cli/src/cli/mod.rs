@@ -215,8 +215,8 @@ enum Command {
                             takes armctl/target_point (geometry_msgs/msg/PointStamped), armctl/target_pose (geometry_msgs/msg/PoseStamped) and \
                             armctl/joint_command (sensor_msgs/msg/JointState, positions by name). Targets go through the same IK, clamping and \
                             keep-out as `reach`; the newest wins. A bad sample (not valid CDR, NaN, another frame than the config's base frame, \
-                            stamped over 2 s ago, an unknown joint) is refused, counted and said on stderr. Ctrl-C or SIGTERM stops the arm where \
-                            it is and leaves the network (exit 0)."
+                            stamped over 2 s ago, an unknown joint) is refused, counted and said on stderr. Ctrl-C or SIGTERM brings the arm to \
+                            a controlled stop (decelerated to rest) and leaves the network: serve's normal end, exit 0 (not 6)."
     )]
     Serve(serve::ServeArgs),
     /// Make a config from another description of the arm (a URDF's chain).

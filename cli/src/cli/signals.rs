@@ -2,7 +2,7 @@
 //! manager), SIGHUP (the terminal closed) and SIGQUIT (Ctrl-\). Each only
 //! raises a flag; the command that is driving the arm looks at it between
 //! bus transfers and at least every few tens of milliseconds while it waits
-//! for input, stops the arm where it is, and exits 6. Without this, any of
+//! for input, brings the arm to a controlled stop, and exits 6. Without this, any of
 //! them would end armctl mid-move with the servos still following their
 //! last goals.
 

@@ -289,6 +289,12 @@ pub(crate) fn run(
             "--aim points at a target; --quat, --rpy and --axis are for reaching it".into(),
         );
     }
+    if args.svg.is_some() && args.target.len() == 1 && args.target[0] == "-" {
+        return bad(
+            "--svg draws one target; a stream (`-`) has many: give the target on the command line; nothing was solved"
+                .into(),
+        );
+    }
     let orientation = match args.pose.orientation() {
         Ok(o) => o,
         Err(e) => return bad(format!("{e}; nothing was solved")),
