@@ -3,7 +3,7 @@
 
 mod common;
 
-use common::{armctl, code, json_lines, one_json, stderr, SimProcess};
+use common::{armctl, code, json_lines, one_json, stderr, stdout, SimProcess};
 use std::io::{BufRead, BufReader};
 use std::process::{Command, Stdio};
 
@@ -119,6 +119,17 @@ fn status_scan_torque_reboot_on_the_dry_run_bus() {
     assert_eq!(v["servos"][4]["model"], "XL430-W250");
     let out = armctl(&["--dry-run", "scan", "--baud", "57600", "--json"], None);
     assert_eq!(one_json(&out)["servos"].as_array().map(Vec::len), Some(0));
+    // Without --json, nothing found says what was tried and what to check
+    // (the exit code is the same: a scan that finds none did its job).
+    let out = armctl(&["--dry-run", "scan", "--baud", "57600"], None);
+    assert_eq!(code(&out), 0, "{}", stderr(&out));
+    assert!(
+        stdout(&out).contains("no servo answered at 57600 baud (a broadcast ping at each)")
+            && stdout(&out).contains("have power")
+            && stdout(&out).contains("`armctl scan --baud all`"),
+        "{}",
+        stdout(&out)
+    );
     assert_eq!(
         code(&armctl(&["--dry-run", "torque", "off", "elbow_flex"], None)),
         0
@@ -244,6 +255,21 @@ fn every_command_works_through_armctl_sims_pty() {
     assert_eq!(code(&out), 7);
     assert!(
         stderr(&out).contains("servo 5 (forearm_twist, joint elbow) does not answer"),
+        "{}",
+        stderr(&out)
+    );
+    // And what to try.
+    assert!(
+        stderr(&out).contains("hint: check that the servo has power")
+            && stderr(&out).contains("`armctl scan --baud all`"),
+        "{}",
+        stderr(&out)
+    );
+    // The whole chain at another baud: every servo silent, the same hint.
+    let out = with_port(&["--baud", "57600", "status"]);
+    assert_eq!(code(&out), 7, "{}", stderr(&out));
+    assert!(
+        stderr(&out).contains("`armctl scan --baud all`"),
         "{}",
         stderr(&out)
     );

@@ -123,12 +123,19 @@ pub(crate) fn run(
     } else if found.is_empty() {
         writeln!(
             out,
-            "no servo answered at {}",
+            "no servo answered at {} baud ({}). Check that the servos have power (the \
+             adapter's own supply, not only USB) and that the cable runs from the adapter's \
+             TTL or RS-485 port, whichever the servos use; `armctl scan --baud all` tries \
+             every rate.",
             bauds
                 .iter()
                 .map(u32::to_string)
                 .collect::<Vec<_>>()
-                .join(", ")
+                .join(", "),
+            match &ids {
+                None => "a broadcast ping at each".to_string(),
+                Some(list) => format!("ids {}", text_ids(list)),
+            }
         )?;
     } else {
         let mut t = Table::new(&[
@@ -171,6 +178,16 @@ struct Unreadable {
     error: String,
 }
 
+/// Ids as a short list for a message: `1..=20` for a run, else each.
+fn text_ids(ids: &[u8]) -> String {
+    match (ids.first(), ids.last()) {
+        (Some(&a), Some(&b)) if ids.len() > 2 && usize::from(b - a) + 1 == ids.len() => {
+            format!("{a}..={b}")
+        }
+        _ => ids.iter().map(u8::to_string).collect::<Vec<_>>().join(", "),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -181,5 +198,12 @@ mod tests {
         assert_eq!(parse_ids(Some("7")), Ok(Some(vec![7])));
         assert!(parse_ids(Some("9-2")).is_err());
         assert!(parse_ids(Some("1-300")).is_err());
+    }
+
+    #[test]
+    fn ids_print_short() {
+        assert_eq!(text_ids(&[1, 2, 3, 4]), "1..=4");
+        assert_eq!(text_ids(&[3, 7]), "3, 7");
+        assert_eq!(text_ids(&[1, 2, 5]), "1, 2, 5");
     }
 }
