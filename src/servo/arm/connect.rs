@@ -286,20 +286,8 @@ impl<B: ServoBus> Arm<B> {
                 continue;
             }
             let id = s.spec.id;
-            let now = (
-                found.value(id, t.min_position_limit)?,
-                found.value(id, t.max_position_limit)?,
-            );
-            if now == s.limits_ticks {
+            if !self.limits_differ(found, id, &s.dof_name, s.limits_ticks)? {
                 continue;
-            }
-            if self.torque_on(id) {
-                return Err(ArmError::LimitsNeedTorqueOff {
-                    id,
-                    dof: s.dof_name.clone(),
-                    found: now,
-                    wanted: s.limits_ticks,
-                });
             }
             ids.push(id);
             wire.extend(t.limits_bytes(s.limits_ticks));
@@ -312,6 +300,36 @@ impl<B: ServoBus> Arm<B> {
             b.sync_write(address, length, &ids, &wire)
         })?;
         Ok(())
+    }
+
+    /// Whether servo `id`'s Min/Max Position Limit, as `found` holds them,
+    /// must be written to become `wanted`: not when they are already; an
+    /// error (with the fix) when they differ while its torque is on, since
+    /// EEPROM takes no write then.
+    pub(super) fn limits_differ(
+        &self,
+        found: &Block,
+        id: u8,
+        name: &str,
+        wanted: (i64, i64),
+    ) -> Result<bool, ArmError> {
+        let t = self.table;
+        let now = (
+            found.value(id, t.min_position_limit)?,
+            found.value(id, t.max_position_limit)?,
+        );
+        if now == wanted {
+            return Ok(false);
+        }
+        if self.torque_on(id) {
+            return Err(ArmError::LimitsNeedTorqueOff {
+                id,
+                dof: name.to_string(),
+                found: now,
+                wanted,
+            });
+        }
+        Ok(true)
     }
 
     /// Profile Acceleration then Profile Velocity of every arm servo: one

@@ -54,21 +54,9 @@ impl<B: ServoBus> Arm<B> {
         }];
         self.ensure_settings(&kept, &eeprom)?;
         let t = self.table;
-        let (lo, hi) = gripper.range_ticks();
-        let found = (
-            eeprom.value(id, t.min_position_limit)?,
-            eeprom.value(id, t.max_position_limit)?,
-        );
-        if found != (lo, hi) {
-            if self.torque_on(id) {
-                return Err(ArmError::LimitsNeedTorqueOff {
-                    id,
-                    dof: name,
-                    found,
-                    wanted: (lo, hi),
-                });
-            }
-            let data = t.limits_bytes((lo, hi));
+        let range = gripper.range_ticks();
+        if self.limits_differ(&eeprom, id, &name, range)? {
+            let data = t.limits_bytes(range);
             let (address, _) = t.limits_block();
             self.retry("write of the gripper's position limits", None, |b| {
                 b.write(id, address, &data)
