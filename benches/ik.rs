@@ -275,6 +275,91 @@ fn pose_survey() {
     println!();
 }
 
+/// Per arm: 1,000 seeded reachable points (FK of random in-limit poses),
+/// each with a random orientation (uniform over rotations; for axis goals
+/// its x axis), which the arm mostly cannot take there, solved from home at
+/// 0.1 mm / 0.1°: how often the point is met, the time, and the orientation
+/// error against the position-only answer's (the improved CCD on the point
+/// alone, from home).
+fn position_first_survey() {
+    use armctl::ik::{ImprovedCcd, Orientation, PoseGoal, PoseSolver, Solver};
+    use glam::DQuat;
+    const GOALS: usize = 1_000;
+    println!(
+        "| arm | goal | point met | median µs | p99 µs | orientation error, mean ° | position-only answer's, mean ° | worse than it |"
+    );
+    println!("|---|---|---|---|---|---|---|---|");
+    for relative in ARMS {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(relative);
+        let cfg = ArmConfig::load(&path).unwrap_or_else(|e| panic!("{e}"));
+        let chain = cfg.chain().unwrap_or_else(|e| panic!("{e}"));
+        let options = Options::default();
+        let tol_rad = 0.1f64.to_radians();
+        for axis in [false, true] {
+            let mut sampler = PoseSampler::new(SEED);
+            let home = cfg.skeleton.home_pose();
+            let (mut solver, mut point) = (PoseSolver::new(), ImprovedCcd::new());
+            let mut micros = Vec::with_capacity(GOALS);
+            let (mut met, mut worse) = (0usize, 0usize);
+            let (mut sum_deg, mut sum_point_deg) = (0.0, 0.0);
+            for _ in 0..GOALS {
+                let truth = sampler.pose(&cfg.skeleton, &chain);
+                let position = cfg.ik.effector_m(&cfg.skeleton.forward(&truth));
+                let (u1, u2, u3) = (sampler.unit(), sampler.unit(), sampler.unit());
+                let tau = std::f64::consts::TAU;
+                let q = DQuat::from_xyzw(
+                    (1.0 - u1).sqrt() * (tau * u2).sin(),
+                    (1.0 - u1).sqrt() * (tau * u2).cos(),
+                    u1.sqrt() * (tau * u3).sin(),
+                    u1.sqrt() * (tau * u3).cos(),
+                );
+                let orientation = if axis {
+                    Orientation::Axis(q * DVec3::X)
+                } else {
+                    Orientation::Full(q)
+                };
+                let goal = PoseGoal {
+                    position,
+                    orientation,
+                };
+                let t0 = Instant::now();
+                let found = solver.solve(&chain, &goal, &home, &options, tol_rad);
+                micros.push(t0.elapsed().as_secs_f64() * 1e6);
+                let Ok(found) = found else { continue };
+                let Ok(alone) = point.solve(&chain, Goal::Reach(position), &home, &options) else {
+                    continue;
+                };
+                let frames = cfg.skeleton.forward(&alone.pose);
+                let alone_rad = match orientation {
+                    Orientation::Axis(a) => (frames.joint(cfg.ik.effector).rotation
+                        * cfg.ik.pointer_local)
+                        .angle_between(a),
+                    Orientation::Full(q) => {
+                        let tool = cfg.ik.effector_frame(&frames).rotation;
+                        let d = (q * tool.inverse()).normalize();
+                        2.0 * d.xyz().length().atan2(d.w.abs())
+                    }
+                };
+                met += usize::from(found.solution.error_m <= options.tolerance_m);
+                worse += usize::from(found.orientation_error_rad > alone_rad + 1e-9);
+                sum_deg += found.orientation_error_rad.to_degrees();
+                sum_point_deg += alone_rad.to_degrees();
+            }
+            micros.sort_by(f64::total_cmp);
+            println!(
+                "| {relative} | {} | {:.1} % | {:.0} | {:.0} | {:.1} | {:.1} | {worse} |",
+                if axis { "axis" } else { "full pose" },
+                100.0 * met as f64 / GOALS as f64,
+                percentile(&micros, 0.5),
+                percentile(&micros, 0.99),
+                sum_deg / GOALS as f64,
+                sum_point_deg / GOALS as f64,
+            );
+        }
+    }
+    println!();
+}
+
 /// armctl's pose solver and a peer, side by side on the same targets: the
 /// `k` crate's Jacobian solver (a Rust kinematics library that loads the
 /// maker's URDF itself), both from the zero pose at 0.1 mm and 0.1°, on the
@@ -445,6 +530,13 @@ fn optik_peer(
 }
 
 fn main() {
+    // `ARMCTL_BENCH_ONLY=position_first` (or `pose`) runs that survey alone.
+    match std::env::var("ARMCTL_BENCH_ONLY").as_deref() {
+        Ok("position_first") => return position_first_survey(),
+        Ok("pose") => return pose_survey(),
+        _ => {}
+    }
+    position_first_survey();
     arms_survey();
     pose_survey();
     peer_survey();

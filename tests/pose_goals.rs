@@ -2,7 +2,9 @@
 //! reachable poses (forward kinematics of random in-limit poses) solved
 //! from home, each answer checked by forward kinematics, never a limit
 //! broken; axis goals; refusals; determinism; an orientation the arm cannot
-//! take has its position met first.
+//! take has its position met first, on random reachable points with random
+//! orientations on every shipped arm, never farther from the orientation
+//! than the point's own answer.
 
 mod common;
 
@@ -251,4 +253,117 @@ fn pure_pose_goals_run_the_pose_ccd_alone() {
             );
         }
     }
+}
+
+/// A random unit quaternion (uniform on the sphere of rotations, Shoemake).
+fn random_rotation(sampler: &mut PoseSampler) -> DQuat {
+    let (u1, u2, u3) = (sampler.unit(), sampler.unit(), sampler.unit());
+    let tau = std::f64::consts::TAU;
+    let (a, b) = ((1.0 - u1).sqrt(), u1.sqrt());
+    DQuat::from_xyzw(
+        a * (tau * u2).sin(),
+        a * (tau * u2).cos(),
+        b * (tau * u3).sin(),
+        b * (tau * u3).cos(),
+    )
+}
+
+/// Reachable points (forward kinematics of random in-limit poses), each
+/// with a random orientation the arm mostly cannot take there, solved from
+/// home: returns how many had the point met, after checking on each that
+/// the orientation is no farther from the goal than the position-only
+/// answer's (the improved CCD on the point alone, from the same start).
+fn position_first_survey(config: &ArmConfig, n: usize, axis: bool) -> usize {
+    use armctl::ik::{Goal, ImprovedCcd, Solver};
+    let chain = config.chain().unwrap_or_else(|e| panic!("{e}"));
+    let mut sampler = PoseSampler::new(2026);
+    let home = config.skeleton.home_pose();
+    let options = Options::default();
+    let (mut pose_solver, mut point_solver) = (PoseSolver::new(), ImprovedCcd::new());
+    let mut met = 0;
+    for i in 0..n {
+        let truth = sampler.pose(&config.skeleton, &chain);
+        let position = config.ik.effector_m(&config.skeleton.forward(&truth));
+        let q = random_rotation(&mut sampler);
+        let orientation = if axis {
+            Orientation::Axis(q * DVec3::X)
+        } else {
+            Orientation::Full(q)
+        };
+        let goal = PoseGoal {
+            position,
+            orientation,
+        };
+        let found = pose_solver
+            .solve(&chain, &goal, &home, &options, TOLERANCE_RAD)
+            .unwrap_or_else(|e| panic!("{e}"));
+        let point = point_solver
+            .solve(&chain, Goal::Reach(position), &home, &options)
+            .unwrap_or_else(|e| panic!("{e}"));
+        let frames = config.skeleton.forward(&point.pose);
+        let tool = config.ik.effector_frame(&frames);
+        let point_angle_rad = match orientation {
+            Orientation::Axis(a) => (frames.joint(config.ik.effector).rotation
+                * config.ik.pointer_local)
+                .angle_between(a),
+            Orientation::Full(q) => {
+                let d = (q * tool.rotation.inverse()).normalize();
+                2.0 * d.xyz().length().atan2(d.w.abs())
+            }
+        };
+        assert!(found.solution.pose.check(&config.skeleton).is_ok());
+        if found.solution.error_m <= options.tolerance_m {
+            met += 1;
+            assert!(
+                found.orientation_error_rad <= point_angle_rad + 1e-9,
+                "goal {i}: {} rad off where the point alone gives {point_angle_rad}",
+                found.orientation_error_rad
+            );
+        } else {
+            eprintln!(
+                "goal {i}: position {:.3} mm off (point solver: {:.3} mm)",
+                found.solution.error_m * 1e3,
+                point.error_m * 1e3
+            );
+        }
+    }
+    met
+}
+
+/// The point met on at least 99 % of 150 full poses and 150 axis goals.
+fn point_met_whatever_the_orientation(file: &str) {
+    let config = common::load(file);
+    for axis in [false, true] {
+        let n = 150;
+        let met = position_first_survey(&config, n, axis);
+        assert!(
+            met * 100 >= n * 99,
+            "{file} axis={axis}: point met on {met}/{n}"
+        );
+    }
+}
+
+#[test]
+fn a_reachable_point_is_met_whatever_the_orientation_on_the_desk_arm() {
+    point_met_whatever_the_orientation("config/arm.toml");
+}
+
+#[test]
+fn a_reachable_point_is_met_whatever_the_orientation_on_the_widowx() {
+    point_met_whatever_the_orientation("config/wx250s.toml");
+}
+
+#[test]
+fn a_reachable_point_is_met_whatever_the_orientation_on_the_viperx() {
+    point_met_whatever_the_orientation("config/vx300s.toml");
+}
+
+#[test]
+fn a_reachable_point_is_met_whatever_the_orientation_on_the_open_manipulator() {
+    point_met_whatever_the_orientation("config/open_manipulator_x.toml");
+}
+
+#[test]
+fn a_reachable_point_is_met_whatever_the_orientation_on_the_humanoid() {
+    point_met_whatever_the_orientation("config/humanoid.toml");
 }

@@ -138,6 +138,43 @@ fn an_orientation_out_of_reach_is_not_reached_and_bad_ones_are_refused() {
             .is_some_and(|e| (e - 30.0).abs() < 1.0),
         "{v}"
     );
+    assert_eq!(v["position_met"], true, "{v}");
+    // Goals the weighed polish used to answer 202 mm and 70 mm off the
+    // point: the point met, the orientation as close as the arm gets there,
+    // and `reach` sends that answer.
+    for (config, rpy) in [
+        (omx, ["0", "0", "90"]),
+        ("config/arm.toml", ["0", "90", "0"]),
+    ] {
+        let point = if config == omx {
+            ["0.2", "0", "0.1"]
+        } else {
+            ["0.25", "0.1", "0.2"]
+        };
+        for command in ["solve", "reach"] {
+            let mut args = vec!["-c", config, "--dry-run", command];
+            args.extend_from_slice(&point);
+            args.push("--rpy");
+            args.extend_from_slice(&rpy);
+            args.push("--json");
+            let out = armctl(&args, None);
+            assert_eq!(code(&out), 4, "{args:?}: {}", stderr(&out));
+            let v = one_json(&out);
+            assert!(v["error_mm"].as_f64().is_some_and(|e| e <= 0.1), "{v}");
+            assert_eq!(
+                (&v["reached"], &v["position_met"]),
+                (&false.into(), &true.into())
+            );
+            assert!(
+                v["orientation_error_deg"].as_f64().is_some_and(|e| e > 0.1),
+                "{v}"
+            );
+        }
+    }
+    // A point goal has no `position_met`: `reached` says it.
+    let out = armctl(&["-c", omx, "solve", "0.2", "0", "0.1", "--json"], None);
+    assert_eq!(code(&out), 0, "{}", stderr(&out));
+    assert!(one_json(&out).get("position_met").is_none());
     for args in [
         &["--quat", "0", "0", "0", "0"][..],
         &["--quat", "nan", "0", "0", "1"],

@@ -28,6 +28,7 @@ mod polish6;
 mod pose;
 mod pose_ccd;
 mod pose_goal;
+mod position_first;
 mod seed;
 mod state;
 mod sweep;

@@ -15,25 +15,36 @@
 //! goal puts it (a point goal, three DOFs' worth for the arm), the pose CCD
 //! turns the wrist, and the polish finishes. The first attempt polishes
 //! from the start, the second searches from it; then up to forty restarts
-//! from seeded random in-limit poses alternate the two searches. The best
-//! answer is the one with the position met (or closest) and the
-//! orientation closest there. With the extensions off (`--pure`), only the
-//! pose CCD runs, from the start.
+//! from seeded random in-limit poses alternate the two searches.
 //!
+//! The weighed polish trades position against orientation, so when no
+//! attempt meets the goal the answer is finished position first
+//! ([`position_first`]): the point met, then the orientation turned in the
+//! freedom the point leaves, from the point's own answer (the improved CCD
+//! on the point alone) and from the unmet attempts closest in orientation.
+//! The best answer is the one with the position met (or closest) and the
+//! orientation closest there; the point's own answer being among the
+//! candidates, a reachable point is met and the orientation is never
+//! farther from the goal than that answer leaves it. With the extensions
+//! off (`--pure`), only the pose CCD runs, from the start.
+//!
+//! [`position_first`]: super::position_first
 //! [`pose_ccd`]: super::pose_ccd
 
 use super::chain::Chain;
-use super::improved;
+use super::improved::{self, ImprovedCcd};
 use super::polish::PolishScratch;
 use super::polish6::{polish6, Polish6Scratch};
 use super::pose_ccd::pose_ccd;
 use super::pose_goal::{
     normalised, orientation_error, orientation_weight_m, Orientation, PoseGoal,
 };
+use super::position_first::{position_first, PositionFirstScratch};
 use super::seed::SplitMix64;
 use super::state::ChainState;
 use super::{
     check_inputs, finish, pose_of, safe_length, tame_target, Goal, IkError, Options, Solution,
+    Solver,
 };
 use crate::skeleton::Pose;
 
@@ -46,6 +57,10 @@ pub struct PoseSolution {
     /// The angle between the tool's orientation and the goal's, radians
     /// (for an axis goal: between the pointing axis and the goal axis).
     pub orientation_error_rad: f64,
+    /// Whether the position is within its tolerance (met first: where the
+    /// orientation cannot be taken there, it is as close as the arm allows
+    /// with the point met).
+    pub position_met: bool,
 }
 
 /// Restarts after the first attempt misses.
@@ -56,6 +71,10 @@ const CCD_HANDOFF_FRACTION: f64 = 0.02;
 /// Passes of the pose CCD before the polish takes over: the CCD finds the
 /// basin, the polish converges in it far faster than more passes would.
 const CCD_PASSES_BEFORE_POLISH: u32 = 5;
+/// Unmet attempts finished position first, the closest in orientation
+/// first (with the point's own answer): enough to find the best the
+/// restarts saw, at a fraction of finishing them all.
+const FINISHED: usize = 8;
 /// Seed of the restart generator (fixed: solves are deterministic).
 const RESTART_SEED: u64 = 0x5E5E_2026_1214_0006;
 
@@ -66,6 +85,11 @@ pub struct PoseSolver {
     best: Vec<f64>,
     scratch: Polish6Scratch,
     point_scratch: PolishScratch,
+    /// The point alone, for the answer that meets it first.
+    point: ImprovedCcd,
+    position_first: PositionFirstScratch,
+    /// The attempts that did not meet the goal, to finish position first.
+    unmet: Unmet,
 }
 
 /// How one attempt starts.
@@ -155,7 +179,8 @@ impl PoseSolver {
         let mut best: Option<(Score, usize)> = None;
         let mut restarts = 0;
         let mut approach = Approach::Polish;
-        loop {
+        self.unmet.clear();
+        let found = loop {
             let tmp_root =
                 self.attempt(chain, &work, approach, options.max_passes, tol, &mut tally);
             let score = Score::of(chain, &self.state, &goal, tol);
@@ -164,8 +189,12 @@ impl PoseSolver {
                 self.best.clone_from(&self.state.angles);
                 best = Some((score, tmp_root));
             }
+            if !score.met {
+                self.unmet
+                    .keep(&self.state.angles, score.angle_rad, tmp_root, approach);
+            }
             if found || restarts >= MAX_RESTARTS {
-                break;
+                break found;
             }
             if approach == Approach::Polish && restarts == 0 {
                 // The same start again, the pose CCD first.
@@ -183,12 +212,99 @@ impl PoseSolver {
             };
             self.state.load(chain, start.angles_rad());
             self.random_seed(chain, &mut rng);
+        };
+        if !found {
+            self.finish_position_first(
+                chain, &work, &goal, start, options, tol, &mut best, &mut tally,
+            )?;
         }
         let (score, tmp_root) = best.ok_or(IkError::BadTolerance(options.tolerance_m))?;
         self.state.angles.clone_from(&self.best);
         self.state.forward(chain);
         tally.restarts = restarts;
         Ok(self.answer(chain, start, &goal, score, &tally, tmp_root))
+    }
+
+    /// No attempt met the goal: finishes position first. The point's own
+    /// answer (the improved CCD on the point alone, from `start`) and the
+    /// [`FINISHED`] unmet attempts closest in orientation each have the
+    /// point met, then the orientation turned with the point held
+    /// ([`position_first`]); the best of these replaces `best` when better.
+    /// The point's own answer being among them, a reachable point is met,
+    /// the orientation no farther from the goal than that answer leaves it.
+    #[allow(clippy::too_many_arguments)]
+    fn finish_position_first(
+        &mut self,
+        chain: &Chain,
+        work: &PoseGoal,
+        goal: &PoseGoal,
+        start: &Pose,
+        options: &Options,
+        tol: Tolerance,
+        best: &mut Option<(Score, usize)>,
+        tally: &mut Tally,
+    ) -> Result<(), IkError> {
+        // As a program asking for the point alone gets it: what is finished
+        // from it is admitted or not as a whole.
+        let point = self
+            .point
+            .solve(chain, Goal::Reach(goal.position), start, options)?;
+        tally.passes += point.passes;
+        tally.polish_iterations += point.polish_iterations;
+        let point_root = chain
+            .joints
+            .iter()
+            .position(|j| j.id == point.tmp_root)
+            .unwrap_or(chain.top);
+        self.state.load(chain, point.pose.angles_rad());
+        // Near the point's own answer: no DOF turned through a whole turn.
+        self.finish_one(chain, work, goal, tol, false, point_root, best, tally);
+        self.unmet.sort();
+        for rank in 0..self.unmet.len().min(FINISHED) {
+            let (angle_rad, tmp_root, approach) = self.unmet.meta(rank);
+            // With the point held the orientation only gets farther than
+            // the weighed polish left it: one already farther than the best
+            // with the point met cannot win.
+            if best.is_some_and(|(b, _)| b.position_met && angle_rad >= b.angle_rad) {
+                break;
+            }
+            self.state.angles.copy_from_slice(self.unmet.angles(rank));
+            self.state.forward(chain);
+            let wrap = approach != Approach::Polish;
+            self.finish_one(chain, work, goal, tol, wrap, tmp_root, best, tally);
+        }
+        Ok(())
+    }
+
+    /// Finishes the pose in `self.state` position first; keeps it in
+    /// `self.best` if it is better than `best`.
+    #[allow(clippy::too_many_arguments)]
+    fn finish_one(
+        &mut self,
+        chain: &Chain,
+        work: &PoseGoal,
+        goal: &PoseGoal,
+        tol: Tolerance,
+        wrap: bool,
+        tmp_root: usize,
+        best: &mut Option<(Score, usize)>,
+        tally: &mut Tally,
+    ) {
+        let out = position_first(
+            chain,
+            &mut self.state,
+            work,
+            tol.m,
+            tol.rad,
+            wrap,
+            &mut self.position_first,
+        );
+        tally.polish_iterations += out.iterations;
+        let score = Score::of(chain, &self.state, goal, tol);
+        if best.is_none_or(|(b, _)| score.better_than(&b)) {
+            self.best.clone_from(&self.state.angles);
+            *best = Some((score, tmp_root));
+        }
     }
 
     /// Puts a random in-limit pose into `self.state`.
@@ -304,6 +420,7 @@ impl PoseSolver {
         PoseSolution {
             solution,
             orientation_error_rad: score.angle_rad,
+            position_met: score.position_met,
         }
     }
 }
@@ -365,5 +482,55 @@ impl Score {
             (true, true) => self.angle_rad < other.angle_rad,
             (false, false) => self.position_m < other.position_m,
         }
+    }
+}
+
+/// The attempts of one solve that did not meet the goal: their angles in
+/// one buffer (kept between solves), each with its orientation error, its
+/// `JTmpRoot` and how it was found.
+#[derive(Debug, Clone, Default)]
+struct Unmet {
+    angles: Vec<f64>,
+    meta: Vec<(f64, usize, Approach)>,
+    /// Indices into `meta`, closest orientation first after [`Unmet::sort`].
+    order: Vec<usize>,
+    width: usize,
+}
+
+impl Unmet {
+    fn clear(&mut self) {
+        self.angles.clear();
+        self.meta.clear();
+        self.order.clear();
+    }
+
+    fn keep(&mut self, angles: &[f64], angle_rad: f64, tmp_root: usize, approach: Approach) {
+        self.width = angles.len();
+        self.angles.extend_from_slice(angles);
+        self.meta.push((angle_rad, tmp_root, approach));
+    }
+
+    fn len(&self) -> usize {
+        self.meta.len()
+    }
+
+    /// Orders the attempts by orientation error (ties in the order found).
+    fn sort(&mut self) {
+        self.order.clear();
+        self.order.extend(0..self.meta.len());
+        let meta = &self.meta;
+        self.order
+            .sort_by(|&a, &b| meta[a].0.total_cmp(&meta[b].0).then(a.cmp(&b)));
+    }
+
+    /// The `rank`-th closest attempt's error, `JTmpRoot` and approach.
+    fn meta(&self, rank: usize) -> (f64, usize, Approach) {
+        self.meta[self.order[rank]]
+    }
+
+    /// The `rank`-th closest attempt's angles.
+    fn angles(&self, rank: usize) -> &[f64] {
+        let i = self.order[rank];
+        &self.angles[i * self.width..(i + 1) * self.width]
     }
 }

@@ -493,6 +493,9 @@ impl Reacher<'_> {
                 error_mm: m_to_mm(sol.error_m),
                 aim_error_deg: sol.aim_error_rad.map(rad_to_deg),
                 orientation_error_deg: sent.orientation_error_rad.map(rad_to_deg),
+                position_met: sent
+                    .orientation_error_rad
+                    .map(|_| sol.error_m <= self.options.tolerance_m),
                 passes: sol.passes,
                 tmp_root: config.skeleton.joint(sol.tmp_root).name.clone(),
                 angles_deg: report::angles_deg(config, sol),

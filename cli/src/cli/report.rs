@@ -106,6 +106,10 @@ pub(crate) struct SolveOut {
     /// For a pose or axis goal: the tool's orientation from the goal's.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub orientation_error_deg: Option<f64>,
+    /// For a pose or axis goal: whether the point is met (it is met first;
+    /// `reached` says whether the orientation is too).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub position_met: Option<bool>,
     pub passes: u32,
     pub polish_iterations: u32,
     pub restarts: u32,
@@ -136,6 +140,7 @@ impl SolveOut {
             error_mm: m_to_mm(sol.error_m),
             aim_error_deg: sol.aim_error_rad.map(rad_to_deg),
             orientation_error_deg: None,
+            position_met: None,
             passes: sol.passes,
             polish_iterations: sol.polish_iterations,
             restarts: sol.restarts,
@@ -170,6 +175,10 @@ pub(crate) struct ReachOut {
     /// For a pose or axis goal: the tool's orientation from the goal's.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub orientation_error_deg: Option<f64>,
+    /// For a pose or axis goal: whether the point is met (it is met first;
+    /// `reached` says whether the orientation is too).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub position_met: Option<bool>,
     pub passes: u32,
     pub tmp_root: String,
     pub angles_deg: ByName<f64>,

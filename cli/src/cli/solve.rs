@@ -160,6 +160,9 @@ impl Context<'_> {
         );
         o.goal = s.goal_name;
         o.orientation_error_deg = s.orientation_error_rad.map(rad_to_deg);
+        o.position_met = s
+            .orientation_error_rad
+            .map(|_| s.solution.error_m <= self.options.tolerance_m);
         o
     }
 
@@ -178,7 +181,13 @@ impl Context<'_> {
             .map_or_else(String::new, |a| format!("  ({:.3}°)", rad_to_deg(a)));
         writeln!(out,
             "reached   {}  error {:.4} mm{aim}  passes {}  polish {}  restarts {}  JTmpRoot {}  {:.0} µs",
-            if sol.reached { "yes" } else { "no" },
+            match (sol.reached, s.orientation_error_rad) {
+                (true, _) => "yes",
+                (false, Some(_)) if sol.error_m <= self.options.tolerance_m => {
+                    "no (the point met, not the orientation)"
+                }
+                (false, _) => "no",
+            },
             m_to_mm(sol.error_m),
             sol.passes,
             sol.polish_iterations,
