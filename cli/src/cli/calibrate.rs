@@ -500,10 +500,24 @@ fn check(config: &ArmConfig, target: &Target, out: &mut dyn Write) -> anyhow::Re
 fn write_limits(
     config: &ArmConfig,
     target: &Target,
+    json_out: bool,
     out: &mut dyn Write,
 ) -> anyhow::Result<ExitCode> {
     let (mut arm, _sim) = probe(config, target)?;
     let written = arm.write_position_limits()?;
+    if json_out {
+        let limits: Vec<_> = written
+            .iter()
+            .map(|(s, (lo, hi))| super::report::LimitsOut {
+                dof: s.dof_name.clone(),
+                id: s.spec.id,
+                min_ticks: *lo,
+                max_ticks: *hi,
+            })
+            .collect();
+        super::report::json_line(out, &serde_json::json!({ "limits": limits }))?;
+        return Ok(ExitCode::SUCCESS);
+    }
     let mut t = Table::new(&[
         ("DOF", Align::Left),
         ("servo", Align::Right),
@@ -575,13 +589,36 @@ pub(crate) fn run(
     config: &ArmConfig,
     target: &Target,
     step: &Step,
+    json_out: bool,
     out: &mut dyn Write,
 ) -> anyhow::Result<ExitCode> {
+    let path = &config.calibration_path;
     match step {
-        Step::Zero { yes } => zero(config, target, *yes, out),
-        Step::Range { yes } => range(config, target, *yes, out),
-        Step::Check => check(config, target, out),
-        Step::WriteLimits => write_limits(config, target, out),
-        Step::Show => show(config, out),
+        Step::WriteLimits => return write_limits(config, target, json_out, out),
+        Step::Show if json_out => {
+            let line = super::report::CalibrationOut::of(path, config.calibration.as_ref(), false);
+            super::report::json_line(out, &line)?;
+            return Ok(ExitCode::SUCCESS);
+        }
+        _ => {}
     }
+    // With --json the steps talk to the person on stderr; stdout gets the
+    // calibration as the step left it.
+    let before = std::fs::read(path).ok();
+    let mut stderr = std::io::stderr();
+    let text = super::report::text_sink(json_out, out, &mut stderr);
+    let code = match step {
+        Step::Zero { yes } => zero(config, target, *yes, text)?,
+        Step::Range { yes } => range(config, target, *yes, text)?,
+        Step::Check => check(config, target, text)?,
+        Step::Show | Step::WriteLimits => show(config, text)?,
+    };
+    if json_out && code == ExitCode::SUCCESS {
+        let after = std::fs::read(path).ok();
+        let cal = Calibration::load(path)
+            .map_err(|e| anyhow::anyhow!("{}: cannot read it back: {e}", path.display()))?;
+        let line = super::report::CalibrationOut::of(path, cal.as_ref(), before != after);
+        super::report::json_line(out, &line)?;
+    }
+    Ok(code)
 }

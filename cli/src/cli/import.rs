@@ -34,7 +34,7 @@ pub(crate) struct ImportArgs {
 
     /// Write the config to this file (atomically) instead of stdout.
     #[arg(short, long, value_name = "OUT.toml")]
-    output: Option<PathBuf>,
+    pub(crate) output: Option<PathBuf>,
 
     /// Overwrite OUT.toml if it exists.
     #[arg(long)]
@@ -42,7 +42,11 @@ pub(crate) struct ImportArgs {
 }
 
 /// Imports, checks the config it makes as `check` would, and writes it.
-pub(crate) fn run(args: &ImportArgs, out: &mut dyn Write) -> anyhow::Result<ExitCode> {
+pub(crate) fn run(
+    args: &ImportArgs,
+    json_out: bool,
+    out: &mut dyn Write,
+) -> anyhow::Result<ExitCode> {
     let ImportFormat::Urdf = args.format;
     if let Some(o) = &args.output {
         if o.exists() && !args.force {
@@ -76,8 +80,10 @@ pub(crate) fn run(args: &ImportArgs, out: &mut dyn Write) -> anyhow::Result<Exit
         Some(o) => {
             armctl::files::write_atomically(o, config.as_bytes())
                 .map_err(|e| anyhow::anyhow!("{}: cannot write: {e}", o.display()))?;
+            let mut stderr = std::io::stderr();
+            let text = super::report::text_sink(json_out, out, &mut stderr);
             writeln!(
-                out,
+                text,
                 "{}: {} joints from `{}` to `{}` ({}), written to {}",
                 args.file.display(),
                 arm.joints.len(),
@@ -90,6 +96,12 @@ pub(crate) fn run(args: &ImportArgs, out: &mut dyn Write) -> anyhow::Result<Exit
                     .join(", "),
                 o.display()
             )?;
+            if json_out {
+                let line = super::report::WrittenOut {
+                    written: o.display().to_string(),
+                };
+                super::report::json_line(out, &line)?;
+            }
         }
         None => write!(out, "{config}")?,
     }

@@ -298,6 +298,10 @@ pub(crate) fn run() -> ExitCode {
     if cli.trace {
         trace::enable();
     }
+    if let Some(why) = cli.json.then(|| json_refusal(&cli.command)).flatten() {
+        eprintln!("error: --json: {why}");
+        return exit::Exit::BadInput.into();
+    }
     match &cli.command {
         Command::Completions { shell } => {
             let mut cmd = <Cli as clap::CommandFactory>::command();
@@ -319,7 +323,8 @@ pub(crate) fn run() -> ExitCode {
     if let Command::Import(args) = &cli.command {
         let mut out = std::io::stdout().lock();
         return finish(
-            import::run(args, &mut out).and_then(|c| out.flush().map(|()| c).map_err(Into::into)),
+            import::run(args, cli.json, &mut out)
+                .and_then(|c| out.flush().map(|()| c).map_err(Into::into)),
         );
     }
     if matches!(cli.command, Command::Ports) {
@@ -379,20 +384,64 @@ pub(crate) fn run() -> ExitCode {
         Command::Scan(args) => {
             scan::run(&config, &target, bauds.as_ref(), args, cli.json, &mut out)
         }
-        Command::Torque(args) => servos::torque(&config, &target, args, &mut out),
-        Command::Reboot(args) => servos::reboot(&config, &target, args, &mut out),
-        Command::Render(args) => render::run(&config, args, &mut out),
-        Command::Calibrate(step) => calibrate::run(&config, &target, step, &mut out),
-        Command::Setup(args) => setup::run(&config, &target, bauds.as_ref(), args, &mut out),
+        Command::Torque(args) => servos::torque(&config, &target, args, cli.json, &mut out),
+        Command::Reboot(args) => servos::reboot(&config, &target, args, cli.json, &mut out),
+        Command::Render(args) => render::run(&config, args, &mut out)
+            .and_then(|code| written_json(cli.json, code, args.output.as_deref(), &mut out)),
+        Command::Calibrate(step) => calibrate::run(&config, &target, step, cli.json, &mut out),
+        Command::Setup(args) => {
+            setup::run(&config, &target, bauds.as_ref(), args, cli.json, &mut out)
+        }
         Command::Export {
             format: ExportFormat::Urdf,
             output,
-        } => export_urdf(&config, output.as_deref(), &mut out),
+        } => export_urdf(&config, output.as_deref(), &mut out)
+            .and_then(|code| written_json(cli.json, code, output.as_deref(), &mut out)),
         Command::Ports | Command::Completions { .. } | Command::Man | Command::Import(_) => {
             handled_before_the_config()
         }
     };
     finish(result.and_then(|code| out.flush().map(|()| code).map_err(Into::into)))
+}
+
+/// Why a command cannot keep `--json`'s promise (stdout carries only JSON):
+/// it prints a document or a console there.
+fn json_refusal(command: &Command) -> Option<String> {
+    let to_stdout = |name: &str, what: &str| {
+        format!("`armctl {name}` without -o prints {what} on stdout; give -o FILE, and --json prints where it went")
+    };
+    match command {
+        Command::Completions { .. } => Some(
+            "`armctl completions` prints a shell script, not JSON; drop --json".to_string(),
+        ),
+        Command::Man => Some("`armctl man` prints a manual page, not JSON; drop --json".to_string()),
+        Command::Sim(_) => Some(
+            "`armctl sim`'s stdout is its console (the port on the first line, then the console's text); drop --json"
+                .to_string(),
+        ),
+        Command::Render(args) if args.output.is_none() => Some(to_stdout("render", "the SVG")),
+        Command::Export { output: None, .. } => Some(to_stdout("export", "the file")),
+        Command::Import(args) if args.output.is_none() => {
+            Some(to_stdout("import", "the config"))
+        }
+        _ => None,
+    }
+}
+
+/// With `--json`, after a command that wrote a file: the line saying where.
+fn written_json(
+    json: bool,
+    code: ExitCode,
+    output: Option<&std::path::Path>,
+    out: &mut dyn Write,
+) -> anyhow::Result<ExitCode> {
+    if let (true, true, Some(path)) = (json, code == ExitCode::SUCCESS, output) {
+        let line = report::WrittenOut {
+            written: path.display().to_string(),
+        };
+        report::json_line(out, &line)?;
+    }
+    Ok(code)
 }
 
 fn export_urdf(

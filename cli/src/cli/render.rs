@@ -22,7 +22,7 @@ pub(crate) struct RenderArgs {
 
     /// Write the SVG here (atomically) instead of stdout.
     #[arg(short, long, value_name = "FILE")]
-    output: Option<PathBuf>,
+    pub(crate) output: Option<PathBuf>,
 }
 
 /// Writes the picture of `start` → `end` to `path`.

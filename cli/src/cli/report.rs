@@ -269,3 +269,122 @@ pub(crate) fn json_line(
     writeln!(out)?;
     Ok(())
 }
+
+/// Where a command's human text goes: stdout, or with `--json` stderr, so
+/// that stdout carries only the JSON lines.
+pub(crate) fn text_sink<'a>(
+    json: bool,
+    out: &'a mut dyn std::io::Write,
+    stderr: &'a mut std::io::Stderr,
+) -> &'a mut dyn std::io::Write {
+    if json {
+        stderr
+    } else {
+        out
+    }
+}
+
+/// The line of `torque --json`.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub(crate) struct TorqueOut {
+    /// `on` or `off`.
+    pub torque: &'static str,
+    /// The DOFs whose servos were switched.
+    pub dofs: Vec<String>,
+}
+
+/// A servo's hardware error, as `reboot --json` reports it.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub(crate) struct FaultOut {
+    pub id: u8,
+    pub dof: String,
+    pub hardware_error: Vec<&'static str>,
+}
+
+impl FaultOut {
+    pub(crate) fn of(f: &armctl::servo::HardwareFault) -> FaultOut {
+        FaultOut {
+            id: f.id,
+            dof: f.dof.clone(),
+            hardware_error: armctl::servo::registers::hardware_error_names(f.flags),
+        }
+    }
+}
+
+/// The line of `reboot --json`.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub(crate) struct RebootOut {
+    /// The errors the servos reported before the reboot (`null` when they
+    /// could not be read).
+    pub faults_before: Option<Vec<FaultOut>>,
+    /// The DOFs whose servos were rebooted.
+    pub rebooted: Vec<String>,
+    /// `on` (`--torque-on`) or `off`.
+    pub torque: &'static str,
+}
+
+/// One DOF of a calibration, as `calibrate … --json` reports it.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub(crate) struct CalibrationEntryOut {
+    pub dof: String,
+    pub id: u8,
+    pub model: String,
+    pub zero_offset_ticks: i32,
+    pub homing_offset_ticks: i32,
+    pub direction: &'static str,
+    /// The measured range, ticks (`null` before `calibrate range`).
+    pub range_ticks: Option<[i64; 2]>,
+}
+
+/// The line of `calibrate … --json`: the calibration file and what it holds.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub(crate) struct CalibrationOut {
+    pub path: String,
+    /// Whether this command wrote the file.
+    pub written: bool,
+    /// Every DOF calibrated (`null`: no calibration yet).
+    pub entries: Option<Vec<CalibrationEntryOut>>,
+}
+
+impl CalibrationOut {
+    pub(crate) fn of(
+        path: &std::path::Path,
+        cal: Option<&armctl::calibration::Calibration>,
+        written: bool,
+    ) -> CalibrationOut {
+        CalibrationOut {
+            path: path.display().to_string(),
+            written,
+            entries: cal.map(|c| {
+                c.entries
+                    .iter()
+                    .map(|e| CalibrationEntryOut {
+                        dof: e.dof.clone(),
+                        id: e.id,
+                        model: e.model.clone(),
+                        zero_offset_ticks: e.zero_offset_ticks,
+                        homing_offset_ticks: e.homing_offset_ticks,
+                        direction: e.direction.name(),
+                        range_ticks: e.range_ticks.map(|(a, b)| [a, b]),
+                    })
+                    .collect()
+            }),
+        }
+    }
+}
+
+/// One servo of `calibrate write-limits --json`.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub(crate) struct LimitsOut {
+    pub dof: String,
+    pub id: u8,
+    pub min_ticks: i64,
+    pub max_ticks: i64,
+}
+
+/// The line of a command that wrote a file (`render -o`, `export -o`,
+/// `import -o`).
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub(crate) struct WrittenOut {
+    pub written: String,
+}

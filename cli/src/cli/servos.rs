@@ -95,29 +95,50 @@ pub(crate) fn torque(
     config: &ArmConfig,
     target: &Target,
     args: &TorqueArgs,
+    json_out: bool,
     out: &mut dyn Write,
 ) -> anyhow::Result<ExitCode> {
     let (mut arm, _sim) = connect::arm(config, target)?;
     let ids = connect::ids_of(&arm, &args.dofs)?;
     let on = args.state == OnOff::On;
     arm.set_torque(on, ids.as_deref())?;
-    writeln!(
-        out,
-        "torque {} on {}",
-        if on { "on" } else { "off" },
-        if args.dofs.is_empty() {
-            "every servo".to_string()
-        } else {
-            args.dofs.join(", ")
-        }
-    )?;
+    let torque = if on { "on" } else { "off" };
+    if json_out {
+        let dofs = chosen_dofs(config, &args.dofs);
+        super::report::json_line(out, &super::report::TorqueOut { torque, dofs })?;
+    } else {
+        writeln!(out, "torque {torque} on {}", which(&args.dofs))?;
+    }
     Ok(ExitCode::SUCCESS)
+}
+
+/// The DOFs a command names, or every servo's.
+fn chosen_dofs(config: &ArmConfig, dofs: &[String]) -> Vec<String> {
+    if dofs.is_empty() {
+        config
+            .arm_servos()
+            .into_iter()
+            .map(|s| s.dof_name)
+            .collect()
+    } else {
+        dofs.to_vec()
+    }
+}
+
+/// "every servo", or the DOFs named.
+fn which(dofs: &[String]) -> String {
+    if dofs.is_empty() {
+        "every servo".to_string()
+    } else {
+        dofs.join(", ")
+    }
 }
 
 pub(crate) fn reboot(
     config: &ArmConfig,
     target: &Target,
     args: &RebootArgs,
+    json_out: bool,
     out: &mut dyn Write,
 ) -> anyhow::Result<ExitCode> {
     let link = connect::open(config, target)?;
@@ -127,42 +148,51 @@ pub(crate) fn reboot(
         armctl::servo::Arm::unchecked(link.bus, config.arm_servos(), config.arm_options());
     let ids = connect::ids_of(&arm, &args.dofs)?;
     let chosen = |id: u8| ids.as_ref().is_none_or(|w| w.contains(&id));
+    let mut stderr = std::io::stderr();
+    let text = super::report::text_sink(json_out, out, &mut stderr);
     // What each servo reported before: the reason for the reboot.
-    match arm.refresh_faults() {
+    let before = match arm.refresh_faults() {
         Ok(faults) => {
             let faults: Vec<_> = faults.iter().filter(|f| chosen(f.id)).cloned().collect();
-            if faults.is_empty() {
-                writeln!(out, "no hardware error before the reboot")?;
+            if faults.is_empty() && !json_out {
+                writeln!(text, "no hardware error before the reboot")?;
             }
-            for f in faults {
-                writeln!(out, "before the reboot: {f}")?;
+            for f in &faults {
+                writeln!(text, "before the reboot: {f}")?;
             }
+            Some(faults)
         }
-        Err(e) => writeln!(
-            out,
-            "before the reboot, the errors could not be read: {:#}",
-            anyhow::Error::from(e)
-        )?,
-    }
+        Err(e) => {
+            writeln!(
+                text,
+                "before the reboot, the errors could not be read: {:#}",
+                anyhow::Error::from(e)
+            )?;
+            None
+        }
+    };
     arm.reboot(ids.as_deref())?;
     let left = arm.faults().to_vec();
-    writeln!(
-        out,
-        "rebooted {}",
-        if args.dofs.is_empty() {
-            "every servo".to_string()
-        } else {
-            args.dofs.join(", ")
-        }
-    )?;
+    if !json_out {
+        writeln!(text, "rebooted {}", which(&args.dofs))?;
+    }
     for f in &left {
-        writeln!(out, "still faulty after reboot: {f}")?;
+        writeln!(text, "still faulty after reboot: {f}")?;
     }
     if !left.is_empty() {
         return Err(armctl::servo::ArmError::Hardware(left).into());
     }
     if args.torque_on {
         arm.set_torque(true, ids.as_deref())?;
+    }
+    if json_out {
+        let line = super::report::RebootOut {
+            faults_before: before.map(|f| f.iter().map(super::report::FaultOut::of).collect()),
+            rebooted: chosen_dofs(config, &args.dofs),
+            torque: if args.torque_on { "on" } else { "off" },
+        };
+        super::report::json_line(out, &line)?;
+    } else if args.torque_on {
         writeln!(out, "torque on; each servo holds where it stands")?;
     } else {
         writeln!(

@@ -83,6 +83,7 @@ pub(crate) fn run(
     target: &Target,
     bauds: Option<&super::baud::Bauds>,
     args: &SetupArgs,
+    json_out: bool,
     out: &mut dyn Write,
 ) -> anyhow::Result<ExitCode> {
     let bauds = bauds.map_or_else(all_bauds, super::baud::Bauds::rates);
@@ -108,16 +109,20 @@ pub(crate) fn run(
         .collect();
     let mut link = connect::open(config, target)?;
     let mut lines = std::io::stdin().lock().lines();
+    // With --json the prompts go to stderr and stdout gets one line at the end.
+    let mut stderr = std::io::stderr();
+    let text = super::report::text_sink(json_out, out, &mut stderr);
+    let mut set_up = Vec::new();
     for t in &todo {
         writeln!(
-            out,
+            text,
             "Connect the servo for {} ({}, to become id {}) — keep the {} set up before connected — then press Enter.",
             t.dof,
             t.model.name(),
             t.id,
             done.len()
         )?;
-        out.flush()?;
+        text.flush()?;
         if !matches!(lines.next(), Some(Ok(_))) {
             let names: Vec<&str> = done.iter().map(|d| d.dof.as_str()).collect();
             eprintln!(
@@ -134,10 +139,17 @@ pub(crate) fn run(
         match setup_one(&mut link.bus, t, &done, &bauds) {
             Ok(r) => {
                 writeln!(
-                    out,
+                    text,
                     "{}: found {} → now id {} at {} baud, Return Delay Time {} µs; verified",
                     t.dof, r.found, t.id, t.baud, t.return_delay_us
                 )?;
+                set_up.push(serde_json::json!({
+                    "dof": t.dof,
+                    "model": t.model.name(),
+                    "id": t.id,
+                    "baud": t.baud,
+                    "return_delay_us": t.return_delay_us,
+                }));
                 done.push(t.clone());
             }
             Err(e) => {
@@ -146,6 +158,10 @@ pub(crate) fn run(
             }
         }
     }
-    writeln!(out, "{} servos set up", todo.len())?;
+    if json_out {
+        super::report::json_line(out, &serde_json::json!({ "set_up": set_up }))?;
+    } else {
+        writeln!(text, "{} servos set up", todo.len())?;
+    }
     Ok(ExitCode::SUCCESS)
 }
