@@ -450,5 +450,12 @@ fn ctrl_c_during_a_linear_move_stops_the_arm_where_it_is() {
     assert_eq!(code, Some(6), "{err}");
     assert!(took < Duration::from_millis(500), "took {took:?}");
     assert!(err.contains("interrupted by SIGINT (Ctrl-C)"), "{err}");
+    // It says how far it got: soon after the start of a 4 s move.
+    let pct: Option<f64> = err
+        .split("was stopped ")
+        .nth(1)
+        .and_then(|rest| rest.split(" %").next())
+        .and_then(|n| n.trim().parse().ok());
+    assert!(pct.is_some_and(|p| p < 90.0), "{err}");
     sim.assert_still(&[]);
 }

@@ -76,6 +76,18 @@ fn every_goal_sent_along_a_linear_move_lies_on_the_line() {
     let v = one_json(&out);
     assert_eq!(v["frames"], 50);
     assert!(v["largest_deviation_mm"].as_f64().is_some_and(|d| d <= 1.0));
+    // It ends when the servos have arrived at the last goal, and says so
+    // from the positions read back.
+    assert_eq!(
+        (&v["outcome"], &v["frames_sent"]),
+        (&"arrived".into(), &50.into()),
+        "{v}"
+    );
+    assert!(v["progress"].as_f64().is_some_and(|p| p >= 0.99), "{v}");
+    assert!(
+        v["measured_error_mm"].as_f64().is_some_and(|e| e <= 1.0),
+        "{v}"
+    );
     let from = vec3(&v["from"]);
     // A round trip after it: the simulator has taken every packet before.
     let status = armctl(&["-c", wx, "--port", &link, "status"], None);
@@ -140,7 +152,6 @@ fn a_line_that_leaves_the_workspace_is_refused_before_anything_moves() {
     for args in [
         &["reach", "0.3", "0", "0.2", "--linear", "--speed", "0"][..],
         &["reach", "0.3", "0", "0.2", "--linear", "--duration", "-1"],
-        &["reach", "0.3", "0", "0.2", "--linear", "--wait"],
         &["reach", "-", "--linear"],
         &["point", "0.3", "0", "0.2", "--linear"],
     ] {
@@ -148,5 +159,27 @@ fn a_line_that_leaves_the_workspace_is_refused_before_anything_moves() {
         all.extend_from_slice(args);
         let out = armctl(&all, Some(""));
         assert_eq!(code(&out), 5, "{args:?}: {}", stderr(&out));
+    }
+    // --wait is what --linear does anyway, and --timeout bounds it.
+    for extra in [
+        &["--wait"][..],
+        &["--timeout", "5"],
+        &["--wait", "--timeout", "5"],
+    ] {
+        let mut all = vec![
+            "--dry-run",
+            "reach",
+            "0.3",
+            "0",
+            "0.2",
+            "--linear",
+            "--duration",
+            "0.2",
+            "--json",
+        ];
+        all.extend_from_slice(extra);
+        let out = armctl(&all, None);
+        assert_eq!(code(&out), 0, "{extra:?}: {}", stderr(&out));
+        assert_eq!(one_json(&out)["outcome"], "arrived", "{extra:?}");
     }
 }

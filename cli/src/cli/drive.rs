@@ -49,7 +49,8 @@ pub(crate) struct ReachArgs {
 
     /// Move the tool point on the straight line from where it is to the
     /// target (its orientation by slerp), as goals at 100 Hz, the whole path
-    /// solved before anything moves (`reach` only).
+    /// solved before anything moves; ends when the servos have arrived
+    /// (`reach` only).
     #[arg(long)]
     linear: bool,
 
@@ -199,8 +200,19 @@ struct LinearOut {
     largest_deviation_mm: f64,
     /// The last goal's tool point from the target.
     error_mm: f64,
-    /// `done`, or `interrupted` (a signal brought the arm to a controlled stop).
+    /// `arrived` (every goal sent and the servos at the last), `timed out`
+    /// (they had not arrived within --timeout: stopped), or `interrupted`
+    /// (a signal brought the arm to a controlled stop).
     outcome: &'static str,
+    /// Goals sent (all of `frames` unless interrupted).
+    frames_sent: usize,
+    /// Where the tool point is by the positions read back at the end.
+    measured_effector: [f64; 3],
+    /// That point from the target.
+    measured_error_mm: f64,
+    /// How far along the line the tool point came, by the positions read
+    /// back: 0 where it started, 1 at the target.
+    progress: f64,
     /// The last goals sent.
     servos: ByName<GoalOut>,
 }
@@ -239,6 +251,16 @@ fn follow(
     stop: &AtomicBool,
 ) -> anyhow::Result<Measured> {
     let outcome = arm.wait(timeout, stop)?;
+    measure(arm, config, goal, outcome)
+}
+
+/// Where the effector is by the positions read back, after `outcome`.
+fn measure(
+    arm: &mut Arm<Dynamixel2Bus>,
+    config: &ArmConfig,
+    goal: &Goal,
+    outcome: WaitOutcome,
+) -> anyhow::Result<Measured> {
     let pose = arm.read_pose(&config.skeleton.home_pose())?;
     let frames = config.skeleton.forward(&pose);
     let effector = config.ik.effector_m(&frames);
@@ -295,10 +317,9 @@ fn linear_timing(
     if !args.linear {
         return Ok(None);
     }
-    if aim || stream || args.wait {
+    if aim || stream {
         return Err(BadInput(
-            "--linear is for one `reach` target (it follows the move itself, so no --wait); nothing was sent"
-                .into(),
+            "--linear is for one `reach` target; nothing was sent".into(),
         ));
     }
     let check = |what: &str, v: f64, max: f64| {
@@ -371,7 +392,9 @@ pub(crate) fn run_reach(
         .tolerance_rad()
         .map_err(|e| BadInput(format!("{e}; nothing was sent")))?;
     let timing = linear_timing(args, aim, stream)?;
-    let timeout = timeout_of(args.timeout, args.wait, DEFAULT_TIMEOUT_S)?;
+    // A straight-line move always follows the arm until it has arrived.
+    let waits = args.wait || timing.is_some();
+    let timeout = timeout_of(args.timeout, waits, DEFAULT_TIMEOUT_S)?;
     check_svg_path(args.svg.as_deref())?;
     let stop = signals::catch()?;
     let (mut arm, _sim) = connect::arm(config, target)?;
@@ -397,7 +420,7 @@ pub(crate) fn run_reach(
         pose_solver: PoseSolver::new(),
     };
     match (single, timing) {
-        (Some(t), Some(timing)) => reacher.linear(&mut arm, t, timing, stop, out),
+        (Some(t), Some(timing)) => reacher.linear(&mut arm, t, timing, timeout, stop, out),
         (Some(t), None) => reacher.one(&mut arm, t, args, timeout, stop, out),
         (None, _) => reacher.stream(&mut arm, out),
     }
@@ -546,10 +569,11 @@ impl Reacher<'_> {
         arm: &mut Arm<Dynamixel2Bus>,
         t: DVec3,
         timing: super::linear::Timing,
+        timeout: Duration,
         stop: &AtomicBool,
         out: &mut dyn Write,
     ) -> anyhow::Result<ExitCode> {
-        use super::linear::{execute, plan, Ended};
+        use super::linear::{execute, plan, progress, Ended};
         let planned = plan(
             self.config,
             self.chain,
@@ -587,9 +611,23 @@ impl Reacher<'_> {
             }
         };
         let ended = execute(arm, &path, stop)?;
+        // The servos trail the goals: the move ends when they have arrived
+        // at the last (or were stopped), and says where the tool point is.
+        let goal = Goal::Reach(t);
+        let (outcome, sent, measured) = match ended {
+            Ended::Done => {
+                let m = follow(arm, self.config, &goal, timeout, stop)?;
+                (m.outcome, path.frames.len(), m)
+            }
+            Ended::Interrupted { sent } => {
+                // Already at rest: where it stopped.
+                let m = measure(arm, self.config, &goal, WaitOutcome::Interrupted)?;
+                (WaitOutcome::Interrupted, sent, m)
+            }
+        };
         let last = path
             .frames
-            .last()
+            .get(sent.saturating_sub(1))
             .cloned()
             .unwrap_or_else(|| self.current.clone());
         let servos = report::goals(self.config, &arm.last_command());
@@ -597,6 +635,7 @@ impl Reacher<'_> {
             .config
             .ik
             .effector_m(&self.config.skeleton.forward(&last));
+        let came = progress(measured.effector, path.from, t);
         if self.json_out {
             report::json_line(
                 out,
@@ -608,11 +647,11 @@ impl Reacher<'_> {
                     duration_s: path.period.as_secs_f64() * path.frames.len() as f64,
                     largest_deviation_mm: m_to_mm(path.largest_deviation_m),
                     error_mm: m_to_mm((e - t).length()),
-                    outcome: if ended == Ended::Done {
-                        "done"
-                    } else {
-                        "interrupted"
-                    },
+                    outcome: outcome_name(outcome),
+                    frames_sent: sent,
+                    measured_effector: measured.effector.to_array(),
+                    measured_error_mm: m_to_mm(measured.error_m),
+                    progress: came,
                     servos,
                 },
             )?;
@@ -631,12 +670,32 @@ impl Reacher<'_> {
                 m_to_mm(path.largest_deviation_m)
             )?;
             print_goals(out, &servos)?;
+            writeln!(
+                out,
+                "after the move ({}): {sent} of {} goals sent, the tool point {:.0} % of the way, measured error {:.3} mm",
+                outcome_name(outcome),
+                path.frames.len(),
+                came * 100.0,
+                m_to_mm(measured.error_m)
+            )?;
         }
         self.current = last;
-        if ended == Ended::Interrupted {
-            return Ok(stopped_by_signal(arm));
+        if outcome == WaitOutcome::Interrupted {
+            eprintln!(
+                "armctl: the straight-line move was stopped {:.0} % of the way, at ({:.4}, {:.4}, {:.4}) m",
+                came * 100.0,
+                measured.effector.x,
+                measured.effector.y,
+                measured.effector.z
+            );
         }
-        Ok(ExitCode::SUCCESS)
+        finish_move(arm, Some(outcome), timeout, ExitCode::SUCCESS).map(|code| {
+            if outcome == WaitOutcome::TimedOut {
+                exit::Exit::TimedOut.into()
+            } else {
+                code
+            }
+        })
     }
 
     /// One solve from `start`, keeping out of the zones.

@@ -148,8 +148,9 @@ pub(crate) enum Timing {
 pub(crate) enum Ended {
     /// Every frame was sent.
     Done,
-    /// A signal stopped it: the arm decelerated to rest.
-    Interrupted,
+    /// A signal stopped it after this many frames were sent: the arm
+    /// decelerated to rest.
+    Interrupted { sent: usize },
 }
 
 /// Sends the frames, one Sync Write each at the plan's rate, checking the
@@ -164,7 +165,7 @@ pub(crate) fn execute<B: ServoBus>(
     for (i, frame) in plan.frames.iter().enumerate() {
         if stop.load(Ordering::Relaxed) {
             arm.stop()?;
-            return Ok(Ended::Interrupted);
+            return Ok(Ended::Interrupted { sent: i });
         }
         let due = start + plan.period * i as u32;
         std::thread::sleep(due.saturating_duration_since(Instant::now()));
@@ -181,6 +182,17 @@ pub(crate) fn execute<B: ServoBus>(
     Ok(Ended::Done)
 }
 
+/// How far along the line from `from` to `to` the point `p` has come: its
+/// projection, 0 at `from`, 1 at `to` (clamped).
+pub(crate) fn progress(p: DVec3, from: DVec3, to: DVec3) -> f64 {
+    let d = to - from;
+    let len2 = d.length_squared();
+    if len2 <= 0.0 {
+        return 1.0;
+    }
+    ((p - from).dot(d) / len2).clamp(0.0, 1.0)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -191,5 +203,14 @@ mod tests {
         assert!((from_segment(DVec3::new(0.5, 1.0, 0.0), a, b) - 1.0).abs() < 1e-12);
         assert!((from_segment(DVec3::new(2.0, 0.0, 0.0), a, b) - 1.0).abs() < 1e-12);
         assert_eq!(from_segment(DVec3::new(0.3, 0.0, 0.0), a, b), 0.0);
+    }
+
+    #[test]
+    fn progress_along_the_line() {
+        let (a, b) = (DVec3::ZERO, DVec3::new(0.2, 0.0, 0.0));
+        assert!((progress(DVec3::new(0.05, 0.01, 0.0), a, b) - 0.25).abs() < 1e-12);
+        assert_eq!(progress(DVec3::new(-0.1, 0.0, 0.0), a, b), 0.0);
+        assert_eq!(progress(DVec3::new(0.3, 0.0, 0.0), a, b), 1.0);
+        assert_eq!(progress(a, a, a), 1.0);
     }
 }
