@@ -437,4 +437,35 @@ fn completions_and_man_page_come_from_the_definitions() {
         "{}",
         &man[..man.len().min(300)]
     );
+    // A subcommand's page, and every page the pages refer to.
+    let out = armctl(&["man", "calibrate", "zero"], None);
+    assert_eq!(code(&out), 0, "{}", stderr(&out));
+    assert!(stdout(&out).contains(".TH armctl-calibrate-zero 1"));
+    let out = armctl(&["man", "no-such-command"], None);
+    assert_eq!(code(&out), 5, "{}", stderr(&out));
+    let dir = tempfile::tempdir().unwrap_or_else(|e| panic!("{e}"));
+    let pages = dir.path().join("man1");
+    let out = armctl(&["man", "--dir", &pages.display().to_string()], None);
+    assert_eq!(code(&out), 0, "{}", stderr(&out));
+    let mut referred = 0;
+    for entry in std::fs::read_dir(&pages).unwrap_or_else(|e| panic!("{e}")) {
+        let path = entry.unwrap_or_else(|e| panic!("{e}")).path();
+        let text = std::fs::read_to_string(&path).unwrap_or_default();
+        for word in text.split_whitespace() {
+            let Some(name) = word.strip_suffix("(1)") else {
+                continue;
+            };
+            let name = name.replace("\\-", "-");
+            if name.starts_with("armctl") {
+                referred += 1;
+                assert!(
+                    pages.join(format!("{name}.1")).exists(),
+                    "{} refers to {name}(1), which was not generated",
+                    path.display()
+                );
+            }
+        }
+    }
+    assert!(referred >= 20, "only {referred} references");
+    assert!(pages.join("armctl-reach.1").exists() && pages.join("armctl.1").exists());
 }

@@ -153,13 +153,15 @@ fn a_line_that_leaves_the_workspace_is_refused_before_anything_moves() {
         &["reach", "0.3", "0", "0.2", "--linear", "--speed", "0"][..],
         &["reach", "0.3", "0", "0.2", "--linear", "--duration", "-1"],
         &["reach", "-", "--linear"],
-        &["point", "0.3", "0", "0.2", "--linear"],
     ] {
         let mut all = vec!["--dry-run"];
         all.extend_from_slice(args);
         let out = armctl(&all, Some(""));
         assert_eq!(code(&out), 5, "{args:?}: {}", stderr(&out));
     }
+    // point has no --linear: a usage error.
+    let out = armctl(&["--dry-run", "point", "0.3", "0", "0.2", "--linear"], None);
+    assert_eq!(code(&out), 2, "{}", stderr(&out));
     // --wait is what --linear does anyway, and --timeout bounds it.
     for extra in [
         &["--wait"][..],

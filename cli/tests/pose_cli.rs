@@ -247,7 +247,8 @@ fn reach_drives_a_pose_on_the_simulated_bus_and_point_refuses_one() {
     assert!(lines
         .iter()
         .all(|l| l["goal"] == "axis" && l["reached"] == true));
-    // point aims: an orientation is refused, nothing sent.
+    // point aims: it takes no orientation (not in its --help; a usage
+    // error, nothing sent).
     let out = armctl(
         &[
             "-c",
@@ -264,7 +265,26 @@ fn reach_drives_a_pose_on_the_simulated_bus_and_point_refuses_one() {
         ],
         None,
     );
-    assert_eq!(code(&out), 5, "{}", stderr(&out));
+    assert_eq!(code(&out), 2, "{}", stderr(&out));
+    let help = common::stdout(&armctl(&["point", "--help"], None));
+    for option in [
+        "--rpy",
+        "--quat",
+        "--axis",
+        "--tolerance-deg",
+        "--linear",
+        "--speed",
+        "--duration",
+    ] {
+        assert!(
+            !help.contains(option),
+            "point --help lists {option}:\n{help}"
+        );
+    }
+    assert!(
+        help.contains("--wait") && help.contains("--tolerance-mm"),
+        "{help}"
+    );
 }
 
 #[test]

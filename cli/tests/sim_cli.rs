@@ -88,15 +88,58 @@ fn help_lists_the_console_commands() {
         .output()
         .unwrap_or_else(|e| panic!("{e}"));
     let text = String::from_utf8_lossy(&out.stdout);
-    for cmd in [
-        "move ID TICKS",
-        "fault ID overload",
-        "drop ID",
-        "detach ID",
-        "trace on|off",
+    // Every command the console takes is listed…
+    let listed: Vec<&str> = text
+        .split("Commands (one per line):")
+        .nth(1)
+        .unwrap_or_default()
+        .lines()
+        .filter(|l| l.starts_with("  ") && !l.starts_with("    "))
+        .filter_map(|l| l.split_whitespace().next())
+        .collect();
+    for verb in [
+        "list", "move", "fault", "drop", "corrupt", "delay", "absent", "present", "obstruct",
+        "clear", "firmware", "detach", "attach", "factory", "trace", "count", "help", "quit",
+        "next",
     ] {
-        assert!(text.contains(cmd), "`{cmd}` missing from armctl sim --help");
+        assert!(
+            listed.contains(&verb),
+            "`{verb}` missing from armctl sim --help: {listed:?}"
+        );
     }
+    // …and every command listed is one the console knows.
+    let mut input: String = listed
+        .iter()
+        .filter(|v| **v != "quit")
+        .map(|v| format!("{v}\n"))
+        .collect();
+    input.push_str("quit\n");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_armctl"))
+        .args(["sim"])
+        .current_dir(common::repo())
+        .stdin(std::process::Stdio::piped())
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap_or_else(|e| panic!("{e}"));
+    if let Some(mut stdin) = child.stdin.take() {
+        use std::io::Write;
+        stdin
+            .write_all(input.as_bytes())
+            .unwrap_or_else(|e| panic!("{e}"));
+    }
+    let out = child.wait_with_output().unwrap_or_else(|e| panic!("{e}"));
+    let answers = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(!answers.contains("unknown command"), "{answers}");
+    assert!(
+        answers.contains("Commands (one per line)"),
+        "help answered: {answers}"
+    );
 }
 
 #[test]

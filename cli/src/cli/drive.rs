@@ -19,8 +19,9 @@ use std::sync::atomic::AtomicBool;
 use std::sync::mpsc;
 use std::time::{Duration, Instant};
 
-#[derive(Debug, clap::Args)]
-pub(crate) struct ReachArgs {
+/// What `reach` and `point` both take.
+#[derive(Debug, Clone, clap::Args)]
+pub(crate) struct TargetArgs {
     /// The target `X Y Z`, metres in the base frame, or `-` to follow a
     /// stream of `x y z` lines on stdin.
     #[arg(value_name = "X Y Z|-", num_args = 1..=3, allow_negative_numbers = true, required = true)]
@@ -42,15 +43,28 @@ pub(crate) struct ReachArgs {
     /// Also draw the present pose and the goal pose to this SVG file.
     #[arg(long, value_name = "FILE")]
     svg: Option<std::path::PathBuf>,
+}
 
-    /// The orientation of a pose goal (`reach` only).
+/// `point`'s arguments: a target to aim at, nothing about the tool's
+/// orientation or a straight line.
+#[derive(Debug, Clone, clap::Args)]
+pub(crate) struct PointArgs {
+    #[command(flatten)]
+    target: TargetArgs,
+}
+
+#[derive(Debug, Clone, clap::Args)]
+pub(crate) struct ReachArgs {
+    #[command(flatten)]
+    target: TargetArgs,
+
+    /// The orientation of a pose goal.
     #[command(flatten)]
     pose: super::orientation::OrientationArgs,
 
     /// Move the tool point on the straight line from where it is to the
     /// target (its orientation by slerp), as goals at 100 Hz, the whole path
-    /// solved before anything moves; ends when the servos have arrived
-    /// (`reach` only).
+    /// solved before anything moves; ends when the servos have arrived.
     #[arg(long)]
     linear: bool,
 
@@ -66,6 +80,19 @@ pub(crate) struct ReachArgs {
     /// With --linear: how long the move takes, seconds.
     #[arg(long, value_name = "S", requires = "linear")]
     duration: Option<f64>,
+}
+
+impl ReachArgs {
+    /// `point`'s arguments as `reach`'s: no orientation, no line.
+    pub(crate) fn aiming(point: &PointArgs) -> ReachArgs {
+        ReachArgs {
+            target: point.target.clone(),
+            pose: super::orientation::OrientationArgs::none(),
+            linear: false,
+            speed: None,
+            duration: None,
+        }
+    }
 }
 
 #[derive(Debug, clap::Args)]
@@ -310,16 +337,15 @@ fn wait_out(m: &Measured) -> WaitOut {
 /// `--linear` with `--speed`/`--duration`, checked before the bus opens.
 fn linear_timing(
     args: &ReachArgs,
-    aim: bool,
     stream: bool,
 ) -> Result<Option<super::linear::Timing>, BadInput> {
     use super::linear::{Timing, DEFAULT_SPEED_M_S};
     if !args.linear {
         return Ok(None);
     }
-    if aim || stream {
+    if stream {
         return Err(BadInput(
-            "--linear is for one `reach` target; nothing was sent".into(),
+            "--linear is for one `reach` target, not a stream; nothing was sent".into(),
         ));
     }
     let check = |what: &str, v: f64, max: f64| {
@@ -348,7 +374,7 @@ pub(crate) fn run_reach(
     out: &mut dyn Write,
 ) -> anyhow::Result<ExitCode> {
     // Every argument is checked before the bus is opened.
-    let tolerance_m = match args.tolerance_mm {
+    let tolerance_m = match args.target.tolerance_mm {
         None => config.ik.tolerance_m,
         Some(t) if t.is_finite() && t > 0.0 && t <= armctl::config::MAX_TOLERANCE_MM => {
             armctl::units::mm_to_m(t)
@@ -361,8 +387,8 @@ pub(crate) fn run_reach(
             .into())
         }
     };
-    let stream = args.target.len() == 1 && args.target[0] == "-";
-    if stream && (args.wait || args.svg.is_some()) {
+    let stream = args.target.target.len() == 1 && args.target.target[0] == "-";
+    if stream && (args.target.wait || args.target.svg.is_some()) {
         return Err(BadInput(
             "--wait and --svg are for one target; a stream (`-`) sends each target as its line comes and watches the servos between lines; nothing was sent"
                 .into(),
@@ -372,17 +398,10 @@ pub(crate) fn run_reach(
     let single = if stream {
         None
     } else {
-        let t = parse::target(&args.target.join(" ")).map_err(BadInput)?;
+        let t = parse::target(&args.target.target.join(" ")).map_err(BadInput)?;
         super::keepout::check_distance(config, t, aim)?;
         Some(t)
     };
-    if aim && args.pose.given() {
-        return Err(BadInput(
-            "point aims at a target; --quat, --rpy and --axis are for `reach`; nothing was sent"
-                .into(),
-        )
-        .into());
-    }
     let orientation = args
         .pose
         .orientation()
@@ -391,11 +410,11 @@ pub(crate) fn run_reach(
         .pose
         .tolerance_rad()
         .map_err(|e| BadInput(format!("{e}; nothing was sent")))?;
-    let timing = linear_timing(args, aim, stream)?;
+    let timing = linear_timing(args, stream)?;
     // A straight-line move always follows the arm until it has arrived.
-    let waits = args.wait || timing.is_some();
-    let timeout = timeout_of(args.timeout, waits, DEFAULT_TIMEOUT_S)?;
-    check_svg_path(args.svg.as_deref())?;
+    let waits = args.target.wait || timing.is_some();
+    let timeout = timeout_of(args.target.timeout, waits, DEFAULT_TIMEOUT_S)?;
+    check_svg_path(args.target.svg.as_deref())?;
     let stop = signals::catch()?;
     let (mut arm, _sim) = connect::arm(config, target)?;
     let chain = config.chain()?;
@@ -738,7 +757,7 @@ impl Reacher<'_> {
     ) -> anyhow::Result<ExitCode> {
         let start = self.current.clone();
         let sent = self.send(arm, t)?;
-        if let Some(path) = &args.svg {
+        if let Some(path) = &args.target.svg {
             let title = format!(
                 "{}: {} ({:.3}, {:.3}, {:.3}) m, from the present pose",
                 self.config.name,
@@ -756,7 +775,7 @@ impl Reacher<'_> {
                 title,
             )?;
         }
-        let measured = if args.wait {
+        let measured = if args.target.wait {
             Some(follow(arm, self.config, &sent.goal, timeout, stop)?)
         } else {
             None

@@ -15,6 +15,7 @@ mod import;
 mod input;
 mod keepout;
 mod linear;
+mod man;
 mod orientation;
 mod parse;
 mod ports;
@@ -123,14 +124,7 @@ enum Command {
     /// Prints the pty's path (e.g. /dev/pts/3) on the first line; any program
     /// opens it like a real serial port. Reads commands on stdin to move limp
     /// servos by hand and inject faults; end of input or Ctrl-C stops.
-    #[command(after_help = concat!(
-        "Examples:\n  armctl sim --link /tmp/arm-port\n  armctl sim --factory    # first set-up rehearsal\n\n",
-        "Commands on stdin:\n",
-        "  list | move ID TICKS | fault ID overload|overheating|voltage | drop ID [N]\n",
-        "  corrupt ID [N] | delay ID MS [N] | absent ID | present ID | detach ID\n",
-        "  firmware ID VERSION (below 45: no Fast Sync Read)\n",
-        "  attach MODEL ID BAUD [TICKS] | factory MODEL [TICKS] | next | trace on|off | help | quit"
-    ))]
+    #[command(after_help = sim::after_help())]
     Sim(sim::SimArgs),
     /// Move the end effector to a target: solve from the present pose, clamp, one sync write.
     #[command(
@@ -142,7 +136,7 @@ enum Command {
     #[command(
         after_help = "Examples:\n  armctl point 2 0.5 1 --wait\n  armctl point - < targets.txt"
     )]
-    Point(drive::ReachArgs),
+    Point(drive::PointArgs),
     /// Move DOFs to angles (the others stay), or go home.
     #[command(
         after_help = "Examples:\n  armctl pose elbow_flex=60 wrist_flex=-10 --wait\n  armctl pose --home"
@@ -236,9 +230,11 @@ enum Command {
         /// The shell.
         shell: clap_complete::Shell,
     },
-    /// Print the manual page (roff), generated from these definitions.
-    #[command(after_help = "Example:\n  armctl man > armctl.1 && man ./armctl.1")]
-    Man,
+    /// Print a manual page (roff), generated from these definitions: the main one, or a subcommand's.
+    #[command(
+        after_help = "Examples:\n  armctl man > armctl.1 && man ./armctl.1\n  armctl man reach | man -l -\n  armctl man --dir ~/.local/share/man/man1    # every page"
+    )]
+    Man(man::ManArgs),
 }
 
 /// The subcommand's name, as typed.
@@ -261,7 +257,7 @@ fn command_name(command: &Command) -> &'static str {
         Command::Render(_) => "render",
         Command::Export { .. } => "export",
         Command::Completions { .. } => "completions",
-        Command::Man => "man",
+        Command::Man(_) => "man",
         Command::Import(_) => "import",
         Command::Grip(_) => "grip",
         Command::Serve(_) => "serve",
@@ -308,14 +304,12 @@ pub(crate) fn run() -> ExitCode {
             clap_complete::generate(*shell, &mut cmd, "armctl", &mut std::io::stdout());
             return ExitCode::SUCCESS;
         }
-        Command::Man => {
+        Command::Man(args) => {
             let cmd = <Cli as clap::CommandFactory>::command();
             let mut out = std::io::stdout().lock();
             return finish(
-                clap_mangen::Man::new(cmd)
-                    .render(&mut out)
-                    .map(|()| ExitCode::SUCCESS)
-                    .map_err(Into::into),
+                man::run(cmd, args, &mut out)
+                    .and_then(|c| out.flush().map(|()| c).map_err(Into::into)),
             );
         }
         _ => {}
@@ -376,7 +370,10 @@ pub(crate) fn run() -> ExitCode {
         Command::Solve(args) => solve::run(&config, args, cli.json, &mut out),
         Command::Sim(args) => sim::run(&config, args, &target, &mut out),
         Command::Reach(args) => drive::run_reach(&config, &target, args, false, cli.json, &mut out),
-        Command::Point(args) => drive::run_reach(&config, &target, args, true, cli.json, &mut out),
+        Command::Point(args) => {
+            let args = drive::ReachArgs::aiming(args);
+            drive::run_reach(&config, &target, &args, true, cli.json, &mut out)
+        }
         Command::Pose(args) => drive::run_pose(&config, &target, args, cli.json, &mut out),
         Command::Grip(args) => grip::run(&config, &target, args, cli.json, &mut out),
         Command::Serve(args) => serve::run(&config, &target, args),
@@ -397,7 +394,7 @@ pub(crate) fn run() -> ExitCode {
             output,
         } => export_urdf(&config, output.as_deref(), &mut out)
             .and_then(|code| written_json(cli.json, code, output.as_deref(), &mut out)),
-        Command::Ports | Command::Completions { .. } | Command::Man | Command::Import(_) => {
+        Command::Ports | Command::Completions { .. } | Command::Man(_) | Command::Import(_) => {
             handled_before_the_config()
         }
     };
@@ -414,7 +411,7 @@ fn json_refusal(command: &Command) -> Option<String> {
         Command::Completions { .. } => Some(
             "`armctl completions` prints a shell script, not JSON; drop --json".to_string(),
         ),
-        Command::Man => Some("`armctl man` prints a manual page, not JSON; drop --json".to_string()),
+        Command::Man(_) => Some("`armctl man` prints a manual page, not JSON; drop --json".to_string()),
         Command::Sim(_) => Some(
             "`armctl sim`'s stdout is its console (the port on the first line, then the console's text); drop --json"
                 .to_string(),

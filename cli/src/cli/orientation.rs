@@ -4,6 +4,9 @@
 use armctl::ik::Orientation;
 use glam::{DQuat, DVec3};
 
+/// The orientation tolerance unless `--tolerance-deg` says otherwise.
+const DEFAULT_TOLERANCE_DEG: f64 = 0.1;
+
 #[derive(Debug, Clone, clap::Args)]
 pub(crate) struct OrientationArgs {
     /// A full pose: the tool turned as this quaternion (base frame; not unit
@@ -24,11 +27,21 @@ pub(crate) struct OrientationArgs {
     axis: Option<Vec<f64>>,
 
     /// Orientation tolerance for --quat/--rpy/--axis, degrees.
-    #[arg(long, value_name = "T", default_value_t = 0.1)]
+    #[arg(long, value_name = "T", default_value_t = DEFAULT_TOLERANCE_DEG)]
     tolerance_deg: f64,
 }
 
 impl OrientationArgs {
+    /// No orientation asked for (a position goal).
+    pub(crate) fn none() -> OrientationArgs {
+        OrientationArgs {
+            quat: None,
+            rpy: None,
+            axis: None,
+            tolerance_deg: DEFAULT_TOLERANCE_DEG,
+        }
+    }
+
     /// Whether any orientation was asked for.
     pub(crate) fn given(&self) -> bool {
         self.quat.is_some() || self.rpy.is_some() || self.axis.is_some()

@@ -211,11 +211,7 @@ pub(crate) fn run(
         match console::parse(&line) {
             Ok(None) => {}
             Ok(Some(Command::Quit)) => break Ok(()),
-            Ok(Some(Command::Help)) => writeln!(
-                out,
-                "{}\n  next                         plug in the next configured servo, factory-new",
-                console::HELP
-            )?,
+            Ok(Some(Command::Help)) => writeln!(out, "{}", console_help())?,
             Ok(Some(Command::Trace(on))) => {
                 tracing = on;
                 writeln!(out, "trace {}", if on { "on" } else { "off" })?;
@@ -242,4 +238,22 @@ pub(crate) fn run(
     }
     server.stop()?;
     result.map(|()| ExitCode::SUCCESS)
+}
+
+/// The console's commands: the chain's own, and `next`, which `armctl sim`
+/// adds (it knows the config's servos).
+pub(crate) fn console_help() -> String {
+    format!(
+        "{}\n  next                         plug in the next configured servo, factory-new",
+        console::HELP
+    )
+}
+
+/// `armctl sim --help`'s text after the options: examples, then every
+/// console command, from the console's own list.
+pub(crate) fn after_help() -> String {
+    format!(
+        "Examples:\n  armctl sim --link /tmp/arm-port\n  armctl sim --factory    # first set-up rehearsal\n\nOn stdin: {}",
+        console_help()
+    )
 }
