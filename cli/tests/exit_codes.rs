@@ -107,3 +107,45 @@ fn an_unknown_dof_is_5_and_a_bad_config_3_and_a_bad_port_8() {
     }
     assert_eq!(code(&armctl(&["reach", "--no-such-flag"], None)), 2);
 }
+
+#[test]
+fn status_with_a_servo_absent_shows_the_others_and_marks_it() {
+    let mut sim = SimProcess::start();
+    sim.say("absent 3");
+    let out = armctl(&["--port", &sim.device, "status"], None);
+    assert_eq!(code(&out), 7, "{}", stderr(&out));
+    let table = common::stdout(&out);
+    let rows: Vec<&str> = table.lines().skip(1).collect();
+    assert_eq!(rows.len(), 7, "{table}");
+    for (i, row) in rows.iter().enumerate() {
+        let id = i + 1;
+        assert!(row.trim_start().starts_with(&id.to_string()), "{table}");
+        // The others with their readings, servo 3 marked.
+        assert_eq!(row.contains("NO REPLY"), id == 3, "{table}");
+        assert!(row.contains("XM430") || row.contains("XL430") || row.contains("XC330"));
+    }
+    assert!(stderr(&out).contains("servo 3") && stderr(&out).contains("scan --baud all"));
+    let out = armctl(&["--port", &sim.device, "status", "--json"], None);
+    assert_eq!(code(&out), 7, "{}", stderr(&out));
+    let v = common::one_json(&out);
+    let ids: Vec<u64> = v["servos"]
+        .as_array()
+        .map(|a| a.iter().filter_map(|s| s["id"].as_u64()).collect())
+        .unwrap_or_default();
+    assert_eq!(ids, [1, 2, 4, 5, 6, 7], "{v}");
+    assert!(v["servos"][0]["temperature_c"].is_i64(), "{v}");
+    assert_eq!(v["silent"][0]["id"], 3, "{v}");
+    assert!(
+        v["silent"][0]["error"]
+            .as_str()
+            .is_some_and(|e| e.contains("does not answer")),
+        "{v}"
+    );
+    // Back on the bus: all seven, no `silent`, exit 0.
+    sim.say("present 3");
+    let out = armctl(&["--port", &sim.device, "status", "--json"], None);
+    assert_eq!(code(&out), 0, "{}", stderr(&out));
+    let v = common::one_json(&out);
+    assert_eq!(v["servos"].as_array().map(Vec::len), Some(7));
+    assert!(v.get("silent").is_none(), "{v}");
+}

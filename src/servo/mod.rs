@@ -23,7 +23,7 @@ mod ticks;
 
 pub use arm::{
     Arm, ArmError, ArmOptions, ArmServo, CommandReport, Halt, HardwareFault, Motion, ServoMotion,
-    ServoStatus, WaitOutcome, WrittenLimits, HEALTH_CHECK_PERIOD,
+    ServoReading, ServoStatus, WaitOutcome, WrittenLimits, HEALTH_CHECK_PERIOD,
 };
 pub use bus::{
     motor_error_name, sync_write_fits, Broadcast, BusError, BusFailure, ErrorKind, PingInfo,

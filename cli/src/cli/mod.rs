@@ -268,16 +268,20 @@ fn command_name(command: &Command) -> &'static str {
 /// a servo is silent (most often the baud rate, the power or a cable).
 pub(crate) fn report(err: &anyhow::Error) {
     eprintln!("error: {err:#}");
-    let silent = err.chain().any(|cause| {
-        cause
-            .downcast_ref::<armctl::servo::ArmError>()
-            .is_some_and(|e| matches!(e.root(), armctl::servo::ArmError::Missing { .. }))
-    });
-    if silent {
+    if is_silent(err) {
         eprintln!(
             "hint: check that the servo has power and its cable is seated, and that the bus runs at the servos' baud rate: `armctl scan --baud all` looks for servos at every rate"
         );
     }
+}
+
+/// Whether the root of `err` is a servo that does not answer.
+pub(crate) fn is_silent(err: &anyhow::Error) -> bool {
+    err.chain().any(|cause| {
+        cause
+            .downcast_ref::<armctl::servo::ArmError>()
+            .is_some_and(|e| matches!(e.root(), armctl::servo::ArmError::Missing { .. }))
+    })
 }
 
 fn is_broken_pipe(err: &anyhow::Error) -> bool {

@@ -257,7 +257,20 @@ impl StatusOut {
 /// The line of `status --json`.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub(crate) struct StatusReport {
+    /// Every servo that answered.
     pub servos: Vec<StatusOut>,
+    /// Those that did not (absent when all answered).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub silent: Vec<SilentOut>,
+}
+
+/// A servo `status` could not read.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub(crate) struct SilentOut {
+    pub id: u8,
+    pub dof: String,
+    pub model: &'static str,
+    pub error: String,
 }
 
 /// Prints one JSON line.

@@ -41,15 +41,87 @@ pub(crate) fn status(
     json_out: bool,
     out: &mut dyn Write,
 ) -> anyhow::Result<ExitCode> {
-    let (mut arm, _sim) = connect::arm(config, target)?;
-    let rows = arm.status()?;
+    let (readings, _sim) = readings(config, target)?;
+    let rows: Vec<_> = readings
+        .iter()
+        .filter_map(|r| r.status.as_ref().ok())
+        .collect();
+    let silent: Vec<_> = readings
+        .iter()
+        .filter_map(|r| r.status.as_ref().err().map(|e| (r, with_causes(e))))
+        .collect();
     if json_out {
         let report = super::report::StatusReport {
-            servos: rows.iter().map(super::report::StatusOut::of).collect(),
+            servos: rows
+                .iter()
+                .copied()
+                .map(super::report::StatusOut::of)
+                .collect(),
+            silent: silent
+                .iter()
+                .map(|(r, e)| super::report::SilentOut {
+                    id: r.id,
+                    dof: r.dof_name.clone(),
+                    model: r.model.name(),
+                    error: e.clone(),
+                })
+                .collect(),
         };
         super::report::json_line(out, &report)?;
-        return Ok(ExitCode::SUCCESS);
+    } else {
+        table(&readings, out)?;
     }
+    // The table shows who answered; the exit code and the message say who
+    // did not.
+    match readings.into_iter().find_map(|r| r.status.err()) {
+        Some(e) => Err(e.into()),
+        None => Ok(ExitCode::SUCCESS),
+    }
+}
+
+/// An error and its causes, as `error:` lines print them.
+fn with_causes(e: &dyn std::error::Error) -> String {
+    std::iter::successors(Some(e), |e| e.source())
+        .map(ToString::to_string)
+        .collect::<Vec<_>>()
+        .join(": ")
+}
+
+/// Every servo's reading. A full connect checks the whole arm; when a
+/// servo is silent, the others are read one by one all the same.
+fn readings(
+    config: &ArmConfig,
+    target: &Target,
+) -> anyhow::Result<(Vec<armctl::servo::ServoReading>, connect::Held)> {
+    match connect::arm(config, target) {
+        Ok((mut arm, held)) => Ok((arm.status_each(), held)),
+        Err(e) if super::is_silent(&e) => {
+            let link = connect::open(config, target)?;
+            let mut arm =
+                armctl::servo::Arm::unchecked(link.bus, config.arm_servos(), config.arm_options());
+            let mut readings = arm.status_each();
+            if let Some(g) = &config.gripper {
+                // Attaching reads the gripper: it may be the silent one.
+                if let Err(e) = arm.attach_gripper(g.servo.clone()) {
+                    readings.push(armctl::servo::ServoReading {
+                        id: g.servo.spec.id,
+                        dof_name: g.servo.name.clone(),
+                        model: g.servo.spec.model,
+                        status: Err(e),
+                    });
+                } else {
+                    readings = arm.status_each();
+                }
+            }
+            Ok((readings, link.held))
+        }
+        Err(e) => Err(e),
+    }
+}
+
+/// The status table: every servo that answered, and a row for each that
+/// did not.
+fn table(readings: &[armctl::servo::ServoReading], out: &mut dyn Write) -> anyhow::Result<()> {
     let mut t = Table::new(&[
         ("id", Align::Right),
         ("DOF", Align::Left),
@@ -62,7 +134,21 @@ pub(crate) fn status(
         ("torque", Align::Left),
         ("hardware error", Align::Left),
     ]);
-    for r in &rows {
+    for reading in readings {
+        let r = match &reading.status {
+            Ok(r) => r,
+            Err(_) => {
+                let mut row = vec![
+                    reading.id.to_string(),
+                    reading.dof_name.clone(),
+                    reading.model.name().to_string(),
+                ];
+                row.extend(std::iter::repeat_n("—".to_string(), 6));
+                row.push("NO REPLY".to_string());
+                t.row(row);
+                continue;
+            }
+        };
         let names = hardware_error_names(r.hardware_error);
         let dof = if r.shadow_of.is_some() {
             format!("{} (shadow)", r.dof_name)
@@ -88,7 +174,7 @@ pub(crate) fn status(
         ]);
     }
     write!(out, "{}", t.render())?;
-    Ok(ExitCode::SUCCESS)
+    Ok(())
 }
 
 pub(crate) fn torque(

@@ -375,6 +375,20 @@ pub struct ServoStatus {
     pub moving: bool,
 }
 
+/// One servo's reading in [`Arm::status_each`]: its state, or why it could
+/// not be read.
+#[derive(Debug)]
+pub struct ServoReading {
+    /// Its bus id.
+    pub id: u8,
+    /// What it drives (a DOF's name, or the gripper's).
+    pub dof_name: String,
+    /// The model the config gives it.
+    pub model: super::ServoModel,
+    /// Its state, or the error reading it.
+    pub status: Result<ServoStatus, ArmError>,
+}
+
 /// A servo and the Min/Max Position Limit read back after writing, ticks.
 pub type WrittenLimits = (ArmServo, (i64, i64));
 
@@ -928,6 +942,14 @@ impl<B: ServoBus> Arm<B> {
     /// gripper last: per servo, one read of the status block and one of the
     /// health block (torque, hardware error).
     pub fn status(&mut self) -> Result<Vec<ServoStatus>, ArmError> {
+        self.status_each().into_iter().map(|r| r.status).collect()
+    }
+
+    /// Every configured servo's state, each read on its own: a servo that
+    /// does not answer (or answers wrongly) has its error in its place and
+    /// the others are read all the same, as `armctl status` shows them with
+    /// one servo unplugged. In the order of [`Arm::status`].
+    pub fn status_each(&mut self) -> Vec<ServoReading> {
         // (id, what it drives, its DOF, model, shadow of, gripper, spec for angles)
         let mut rows = Vec::with_capacity(self.watched.len());
         for s in &self.servos {
@@ -965,16 +987,25 @@ impl<B: ServoBus> Arm<B> {
         }
         let mut out = Vec::with_capacity(rows.len());
         for (id, dof_name, dof, model, shadow_of, gripper, spec) in rows {
-            out.push(self.status_of(id, spec, |mut st| {
+            let name = dof_name.clone();
+            let status = self.status_of(id, spec, |mut st| {
                 st.dof_name = dof_name;
                 st.dof = dof;
                 st.model = model;
                 st.shadow_of = shadow_of;
                 st.gripper = gripper;
                 st
-            })?);
+            });
+            // A servo that does not answer is named as missing.
+            let status = status.map_err(|e| self.as_missing(e));
+            out.push(ServoReading {
+                id,
+                dof_name: name,
+                model,
+                status,
+            });
         }
-        Ok(out)
+        out
     }
 
     /// One servo's state, its angle read as `spec` reads ticks; `name`
