@@ -146,11 +146,40 @@ fn a_missing_port_says_what_to_do() {
     assert_eq!(code(&out), 8);
     let err = stderr(&out);
     assert!(
-        err.contains("/dev/does-not-exist: no such serial port") && err.contains("armctl ports"),
+        err.contains("/dev/does-not-exist: no such serial port"),
         "{err}"
     );
+    // The hint lists the ports `armctl ports` sees (or says there are none).
     assert_eq!(code(&armctl(&["ports"], None)), 0);
-    assert_eq!(code(&armctl(&["ports", "--json"], None)), 0);
+    let listed = armctl(&["ports", "--json"], None);
+    assert_eq!(code(&listed), 0);
+    let ports: Vec<String> = common::one_json(&listed)["ports"]
+        .as_array()
+        .map(|a| {
+            a.iter()
+                .filter_map(|p| p["path"].as_str().map(String::from))
+                .collect()
+        })
+        .unwrap_or_default();
+    if ports.is_empty() {
+        assert!(
+            err.contains("no serial port is there now (`armctl ports`"),
+            "{err}"
+        );
+    } else {
+        assert!(
+            err.contains(&format!("the serial ports there are: {}", ports.join(", "))),
+            "{err}"
+        );
+    }
+    // Something that is not a serial port is called that, not an ioctl.
+    let out = armctl(&["--port", "/dev/null", "status"], None);
+    assert_eq!(code(&out), 8);
+    assert!(
+        stderr(&out).contains("/dev/null: not a serial port"),
+        "{}",
+        stderr(&out)
+    );
 }
 
 #[test]

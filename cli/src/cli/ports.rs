@@ -36,6 +36,11 @@ pub(crate) fn latency_advice(tty: &str, ms: u32) -> Option<String> {
     })
 }
 
+/// The serial ports' paths, as `armctl ports` lists them.
+pub(crate) fn paths() -> Vec<String> {
+    list().into_iter().map(|p| p.path).collect()
+}
+
 fn list() -> Vec<PortInfo> {
     // serialport panics if /sys/class/tty is missing (containers), so look first.
     if !Path::new("/sys/class/tty").is_dir() {
