@@ -98,7 +98,7 @@ fn refused_at(text: &str, key: &str, line: usize, rule: &str) -> Invalid {
         .unwrap_or_else(|| panic!("not an Invalid error: {err}"))
         .clone();
     let msg = err.to_string();
-    assert_eq!(inv.key, key, "{msg}");
+    assert_eq!(inv.path, key, "{msg}");
     assert_eq!(inv.line, line, "{msg}");
     assert!(
         inv.rule.contains(rule),
@@ -107,8 +107,8 @@ fn refused_at(text: &str, key: &str, line: usize, rule: &str) -> Invalid {
     );
     assert!(
         msg.starts_with(&format!(
-            "arms/test.toml:{}:{}: `{key}`: ",
-            inv.line, inv.column
+            "arms/test.toml:{}:{}: `{}`: ",
+            inv.line, inv.column, inv.key
         )),
         "{msg}"
     );
@@ -793,4 +793,20 @@ fn the_target_bounds_are_at_least_the_arms_reach() {
         (cfg.target_bound.max_target_m, cfg.target_bound.max_aim_m),
         (2.5, 50.0)
     );
+}
+
+#[test]
+fn errors_name_the_dof_and_say_a_number() {
+    // The message names the DOF by its name, its place in the file is kept
+    // in `path`, and a wrong type is said in words.
+    let inv = refused(
+        &with("min_deg = -45", "min_deg = \"low\""),
+        "joint[0].dof[1].min_deg",
+        "min_deg = \"low\"",
+        "expected a number",
+    );
+    let base = load(BASE).unwrap_or_else(|e| panic!("{e}"));
+    let dof = base.skeleton.dofs()[1].name.clone();
+    assert_eq!(inv.key, format!("{dof}.min_deg"));
+    assert!(!inv.rule.contains("f64"), "{}", inv.rule);
 }

@@ -35,8 +35,11 @@ pub struct Invalid {
     pub line: usize,
     /// 1-based column (in characters).
     pub column: usize,
-    /// The key, as a path: `joint[2].dof[0].min_deg`.
+    /// The key as a person names it: a DOF's or joint's name in place of
+    /// its place in the file (`elbow_flex.min_deg`, `elbow.bone.length_m`).
     pub key: String,
+    /// The key as a path through the file: `joint[2].dof[0].min_deg`.
+    pub path: String,
     /// The rule broken, with the value found.
     pub rule: String,
 }

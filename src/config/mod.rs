@@ -223,36 +223,37 @@ impl ArmConfig {
 
     /// Checks config text; `path` is only used in messages.
     pub fn from_toml(text: &str, path: &Path) -> Result<ArmConfig, ConfigError> {
-        let invalid = |offset: usize, key: String, rule: String| {
+        let invalid = |offset: usize, key: Option<&KeyPath>, rule: String| {
             let (line, column) = line_column(text, offset);
+            let (key, key_path) = match key {
+                Some(k) if !k.0.is_empty() => (span::named(text, k), k.to_string()),
+                Some(_) => ("(top level)".to_string(), "(top level)".to_string()),
+                None => ("(syntax)".to_string(), "(syntax)".to_string()),
+            };
             ConfigError::Invalid(Box::new(Invalid {
                 file: path.to_path_buf(),
                 line,
                 column,
                 key,
-                rule,
+                path: key_path,
+                rule: span::plain_types(&rule),
             }))
         };
         let de = toml::de::Deserializer::parse(text).map_err(|e| {
             let offset = e.span().map_or(0, |s| s.start);
-            invalid(offset, "(syntax)".into(), e.message().trim().to_string())
+            invalid(offset, None, e.message().trim().to_string())
         })?;
         let raw: raw::RawConfig = serde_path_to_error::deserialize(de).map_err(|e| {
             let key = key_path_of(e.path());
-            let key_text = if key.0.is_empty() {
-                "(top level)".to_string()
-            } else {
-                key.to_string()
-            };
             let inner = e.into_inner();
             let offset = inner
                 .span()
                 .map_or_else(|| offset_of(text, &key), |s| s.start);
-            invalid(offset, key_text, inner.message().trim().to_string())
+            invalid(offset, Some(&key), inner.message().trim().to_string())
         })?;
         build::build(raw, path.to_path_buf()).map_err(|e| match e {
             build::BuildError::Config((key, rule)) => {
-                invalid(offset_of(text, &key), key.to_string(), rule)
+                invalid(offset_of(text, &key), Some(&key), rule)
             }
             build::BuildError::Calibration(c) => calibration_invalid(c),
         })
@@ -346,6 +347,7 @@ fn calibration_invalid(e: crate::calibration::CalibrationError) -> ConfigError {
         file: e.path,
         line,
         column,
+        path: e.key.clone(),
         key: e.key,
         rule: e.rule,
     }))

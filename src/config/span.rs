@@ -92,6 +92,103 @@ pub(crate) fn offset_of(text: &str, path: &KeyPath) -> usize {
     best
 }
 
+/// The key as a person names it: `joint[i].dof[j]` and `joint[i]` at its
+/// start replaced by the DOF's or the joint's `name` where the file gives
+/// one (`elbow_flex.max_deg`, `elbow.bone.length_m`); otherwise as it is.
+pub(crate) fn named(text: &str, path: &KeyPath) -> String {
+    let Ok(root) = DeTable::parse(text) else {
+        return path.to_string();
+    };
+    let name_of = |prefix: &[Seg]| -> Option<String> {
+        let mut table: Option<&DeTable<'_>> = Some(root.get_ref());
+        let mut value: Option<&DeValue<'_>> = None;
+        for seg in prefix
+            .iter()
+            .chain(std::iter::once(&Seg::Key("name".into())))
+        {
+            let next = match (seg, table, value) {
+                (Seg::Key(k), Some(t), _) => t.get(k.as_str()),
+                (Seg::Index(i), _, Some(v)) => v.as_array().and_then(|a| a.get(*i)),
+                _ => None,
+            }?;
+            value = Some(next.get_ref());
+            table = next.get_ref().as_table();
+        }
+        value.and_then(|v| v.as_str()).map(str::to_string)
+    };
+    let segs = &path.0;
+    let is = |i: usize, key: &str| matches!(segs.get(i), Some(Seg::Key(k)) if k == key);
+    let indexed = |i: usize| matches!(segs.get(i), Some(Seg::Index(_)));
+    // The longest named prefix: a DOF (4 segments), else a joint (2); the
+    // name itself is not renamed (an error in `name` is about the name).
+    let named_prefix = [4usize, 2].into_iter().find_map(|n| {
+        let shaped = match n {
+            4 => is(0, "joint") && indexed(1) && is(2, "dof") && indexed(3),
+            _ => is(0, "joint") && indexed(1),
+        };
+        let rest = &segs[n.min(segs.len())..];
+        let about_the_name = matches!(rest, [Seg::Key(k)] if k == "name");
+        (shaped && !about_the_name)
+            .then(|| name_of(&segs[..n]))
+            .flatten()
+            .map(|name| (n, name))
+    });
+    match named_prefix {
+        Some((n, name)) => {
+            let rest = KeyPath(segs[n..].to_vec()).to_string();
+            if rest.is_empty() {
+                name
+            } else if rest.starts_with('[') {
+                format!("{name}{rest}")
+            } else {
+                format!("{name}.{rest}")
+            }
+        }
+        None => path.to_string(),
+    }
+}
+
+/// A deserialiser's message in a person's words: `expected f64` is
+/// `expected a number`, `expected u8` `expected a whole number from 0 to
+/// 255`, and so on.
+pub(crate) fn plain_types(message: &str) -> String {
+    const WORDS: [(&str, &str); 10] = [
+        ("expected f64", "expected a number"),
+        ("expected f32", "expected a number"),
+        ("expected u8", "expected a whole number from 0 to 255"),
+        ("expected u16", "expected a whole number from 0 to 65535"),
+        (
+            "expected u32",
+            "expected a whole number from 0 to 4294967295",
+        ),
+        ("expected u64", "expected a whole number, 0 or more"),
+        ("expected usize", "expected a whole number, 0 or more"),
+        ("expected i32", "expected a whole number"),
+        ("expected i64", "expected a whole number"),
+        ("expected i16", "expected a whole number"),
+    ];
+    let mut out = message.to_string();
+    for (from, to) in WORDS {
+        // Whole words only: `expected u8` is not the start of `expected u80`.
+        let mut at = 0;
+        while let Some(i) = out[at..].find(from) {
+            let start = at + i;
+            let end = start + from.len();
+            let whole = out[end..]
+                .chars()
+                .next()
+                .is_none_or(|c| !c.is_ascii_alphanumeric());
+            if whole {
+                out.replace_range(start..end, to);
+                at = start + to.len();
+            } else {
+                at = end;
+            }
+        }
+    }
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -114,5 +211,59 @@ mod tests {
     #[test]
     fn line_column_counts_characters() {
         assert_eq!(line_column("ab\ncé d", 7), (2, 4));
+    }
+
+    #[test]
+    fn keys_are_named_by_their_dof_or_joint() {
+        let text =
+            "[[joint]]\nname = \"elbow\"\n[[joint.dof]]\nname = \"elbow_flex\"\nmax_deg = 1\n";
+        let p = |segs: Vec<Seg>| KeyPath(segs);
+        let key = |k: &str| Seg::Key(k.into());
+        let dof = p(vec![
+            key("joint"),
+            Seg::Index(0),
+            key("dof"),
+            Seg::Index(0),
+            key("max_deg"),
+        ]);
+        assert_eq!(named(text, &dof), "elbow_flex.max_deg");
+        let bone = p(vec![
+            key("joint"),
+            Seg::Index(0),
+            key("bone"),
+            key("length_m"),
+        ]);
+        assert_eq!(named(text, &bone), "elbow.bone.length_m");
+        // A DOF without a name, and the name itself, keep the path.
+        let other = p(vec![
+            key("joint"),
+            Seg::Index(0),
+            key("dof"),
+            Seg::Index(1),
+            key("min_deg"),
+        ]);
+        assert_eq!(named(text, &other), "elbow.dof[1].min_deg");
+        let name = p(vec![
+            key("joint"),
+            Seg::Index(0),
+            key("dof"),
+            Seg::Index(0),
+            key("name"),
+        ]);
+        assert_eq!(named(text, &name), "elbow.dof[0].name");
+        assert_eq!(named(text, &p(vec![key("bus"), key("baud")])), "bus.baud");
+    }
+
+    #[test]
+    fn type_names_become_words() {
+        assert_eq!(
+            plain_types("invalid type: string \"lots\", expected f64"),
+            "invalid type: string \"lots\", expected a number"
+        );
+        assert_eq!(
+            plain_types("invalid value: integer `300`, expected u8"),
+            "invalid value: integer `300`, expected a whole number from 0 to 255"
+        );
+        assert_eq!(plain_types("expected u80"), "expected u80");
     }
 }
