@@ -105,41 +105,6 @@ fn group_of(path: &Path) -> String {
         .unwrap_or_else(|| "dialout".to_string())
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn port_errors_say_what_to_do() {
-        let path = Path::new("/dev/ttyUSB0");
-        let ports = ["/dev/ttyACM0".to_string(), "/dev/ttyUSB1".to_string()];
-        let missing = std::io::Error::from(std::io::ErrorKind::NotFound);
-        let (reason, hint) = port_error_text(path, &missing, &ports, "dialout");
-        assert_eq!(reason, "no such serial port");
-        assert!(hint.contains("/dev/ttyACM0, /dev/ttyUSB1"), "{hint}");
-        let (_, hint) = port_error_text(path, &missing, &[], "dialout");
-        assert!(hint.contains("no serial port is there now"), "{hint}");
-        let denied = std::io::Error::from(std::io::ErrorKind::PermissionDenied);
-        let (reason, hint) = port_error_text(path, &denied, &ports, "uucp");
-        assert_eq!(reason, "permission denied");
-        assert!(
-            hint.contains("`uucp` group") && hint.contains("usermod -aG uucp"),
-            "{hint}"
-        );
-        let not_tty = std::io::Error::from_raw_os_error(NOT_A_TTY);
-        let (reason, _) = port_error_text(path, &not_tty, &ports, "dialout");
-        assert!(reason.starts_with("not a serial port"), "{reason}");
-    }
-
-    #[test]
-    fn the_group_of_a_file_is_named() {
-        // /etc/group's first entry is root's, gid 0; /etc is root's.
-        let g = group_of(Path::new("/etc"));
-        assert!(!g.is_empty());
-        assert_eq!(group_of(Path::new("/no/such/device")), "dialout");
-    }
-}
-
 /// What must stay alive as long as the bus is used (only held: dropping it
 /// stops the simulated chain and withdraws the latency request).
 pub(crate) struct Held {
@@ -246,4 +211,39 @@ pub(crate) fn ids_of<B: ServoBus>(
         ids.push(s.spec.id);
     }
     Ok(Some(ids))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn port_errors_say_what_to_do() {
+        let path = Path::new("/dev/ttyUSB0");
+        let ports = ["/dev/ttyACM0".to_string(), "/dev/ttyUSB1".to_string()];
+        let missing = std::io::Error::from(std::io::ErrorKind::NotFound);
+        let (reason, hint) = port_error_text(path, &missing, &ports, "dialout");
+        assert_eq!(reason, "no such serial port");
+        assert!(hint.contains("/dev/ttyACM0, /dev/ttyUSB1"), "{hint}");
+        let (_, hint) = port_error_text(path, &missing, &[], "dialout");
+        assert!(hint.contains("no serial port is there now"), "{hint}");
+        let denied = std::io::Error::from(std::io::ErrorKind::PermissionDenied);
+        let (reason, hint) = port_error_text(path, &denied, &ports, "uucp");
+        assert_eq!(reason, "permission denied");
+        assert!(
+            hint.contains("`uucp` group") && hint.contains("usermod -aG uucp"),
+            "{hint}"
+        );
+        let not_tty = std::io::Error::from_raw_os_error(NOT_A_TTY);
+        let (reason, _) = port_error_text(path, &not_tty, &ports, "dialout");
+        assert!(reason.starts_with("not a serial port"), "{reason}");
+    }
+
+    #[test]
+    fn the_group_of_a_file_is_named() {
+        // /etc/group's first entry is root's, gid 0; /etc is root's.
+        let g = group_of(Path::new("/etc"));
+        assert!(!g.is_empty());
+        assert_eq!(group_of(Path::new("/no/such/device")), "dialout");
+    }
 }
