@@ -293,3 +293,23 @@ fn a_stream_refuses_svg_as_reach_does() {
         assert!(!std::path::Path::new(&svg).exists());
     }
 }
+
+#[test]
+fn a_config_that_is_not_there_says_where_it_was_looked_for() {
+    let dir = tempfile::tempdir().unwrap_or_else(|e| panic!("{e}"));
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_armctl"))
+        .arg("check")
+        .current_dir(dir.path())
+        .output()
+        .unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(out.status.code(), Some(3));
+    let err = String::from_utf8_lossy(&out.stderr);
+    let here = dir
+        .path()
+        .canonicalize()
+        .unwrap_or_else(|e| panic!("{e}"))
+        .display()
+        .to_string();
+    assert!(err.contains("config/arm.toml: cannot read"), "{err}");
+    assert!(err.contains(&here) && err.contains("-c"), "{err}");
+}

@@ -462,6 +462,36 @@ fn export_urdf(
     Ok(ExitCode::SUCCESS)
 }
 
+/// For a config file that is not there: where armctl looked (a relative
+/// path is taken from the working directory, so the default works only in
+/// a checkout's top folder) and how to point it at one.
+fn missing_config_hint(
+    path: &std::path::Path,
+    err: &armctl::config::ConfigError,
+) -> Option<String> {
+    let armctl::config::ConfigError::Read { source, .. } = err else {
+        return None;
+    };
+    if source.kind() != std::io::ErrorKind::NotFound {
+        return None;
+    }
+    let here =
+        std::env::current_dir().map_or_else(|_| ".".to_string(), |d| d.display().to_string());
+    let which = if path == std::path::Path::new(DEFAULT_CONFIG) {
+        "the default config"
+    } else {
+        "the config"
+    };
+    Some(if path.is_relative() {
+        format!(
+            "{which} `{}` is looked for from the working directory, {here}; run armctl from the folder that holds `config/`, or give the file with -c (`armctl -c /path/to/arm.toml check`)",
+            path.display()
+        )
+    } else {
+        "give an existing config with -c (the shipped ones are in the checkout's `config/`; `armctl import urdf` makes one from a URDF)".to_string()
+    })
+}
+
 /// Loads the config. A bad calibration file is no dead end: a calibration
 /// step that measures afresh (`zero`, `range`, `check`) keeps it as `.bad`
 /// and starts over; `calibrate show` shows it; every other command says how
@@ -475,6 +505,9 @@ fn load_config(cli: &Cli) -> Result<ArmConfig, ExitCode> {
         (&err, &cli.command)
     else {
         eprintln!("error: {err}");
+        if let Some(hint) = missing_config_hint(&cli.config, &err) {
+            eprintln!("  hint: {hint}");
+        }
         if let armctl::config::ConfigError::Calibration(bad) = &err {
             eprintln!(
                 "  hint: `armctl calibrate zero` (or `range`, `check`) starts over, keeping {} as {}",
@@ -486,7 +519,8 @@ fn load_config(cli: &Cli) -> Result<ArmConfig, ExitCode> {
     };
     if !step.measures_afresh() {
         eprintln!("error: {err}");
-        if matches!(step, calibrate::Step::Show) {
+        // The file as it is, for a person (not with --json: stdout is JSON).
+        if matches!(step, calibrate::Step::Show) && !cli.json {
             let text = std::fs::read_to_string(&bad.file).unwrap_or_default();
             println!("{}: (not usable)\n{text}", bad.file.display());
         }
