@@ -469,3 +469,39 @@ fn completions_and_man_page_come_from_the_definitions() {
     assert!(referred >= 20, "only {referred} references");
     assert!(pages.join("armctl-reach.1").exists() && pages.join("armctl.1").exists());
 }
+
+/// `armctl ARGS` on a terminal (util-linux's `script` gives it one):
+/// everything the terminal showed.
+fn on_a_terminal(args: &str) -> String {
+    let command = format!("{} {args}", env!("CARGO_BIN_EXE_armctl"));
+    let out = Command::new("script")
+        .args(["-qec", &command, "/dev/null"])
+        .current_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/.."))
+        .output()
+        .unwrap_or_else(|e| panic!("`script` (util-linux) runs the command on a pty: {e}"));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8_lossy(&out.stdout).into_owned()
+}
+
+#[test]
+fn scan_shows_its_progress_on_a_terminal_only() {
+    // Three rates, two of them silent (each waits out its timeouts).
+    let seen = on_a_terminal("--dry-run scan --baud 57600,115200,1000000");
+    for rate in ["57600 baud: broadcast ping", "115200 baud: broadcast ping"] {
+        assert!(seen.contains(rate), "no progress for {rate}: {seen}");
+    }
+    assert!(seen.contains("XM430-W350"), "{seen}");
+    // By id, the id being tried.
+    let seen = on_a_terminal("--dry-run scan --baud 57600 --ids 1-40");
+    assert!(seen.contains("57600 baud: id "), "{seen}");
+    // Not with --json, and not when stderr is not a terminal.
+    let seen = on_a_terminal("--dry-run --json scan --baud 57600,1000000");
+    assert!(!seen.contains("scanning"), "{seen}");
+    let out = armctl(&["--dry-run", "scan", "--baud", "57600,1000000"], None);
+    assert_eq!(code(&out), 0, "{}", stderr(&out));
+    assert!(!stderr(&out).contains("scanning"), "{}", stderr(&out));
+}

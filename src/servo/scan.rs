@@ -51,15 +51,18 @@ pub fn broadcast<B: ServoBus>(bus: &mut B, attempts: u32) -> Result<Heard, B::Er
 }
 
 /// Pings each of `ids`, trying a timeout or a garbled reply again up to
-/// `attempts` times in all; `each` is called after every id (progress).
+/// `attempts` times in all; `each` is called before each id with the id
+/// and how many servos answered so far (progress).
 pub fn by_id<B: ServoBus>(
     bus: &mut B,
     ids: &[u8],
     attempts: u32,
-    mut each: impl FnMut(),
+    mut each: impl FnMut(u8, usize),
 ) -> Result<Heard, B::Error> {
     let mut out = Heard::default();
     for &id in ids {
+        // Said before the ping: a progress line shows the id being tried.
+        each(id, out.found.len());
         let mut garbled = None;
         for _ in 0..attempts.max(1) {
             match bus.ping(id) {
@@ -80,7 +83,6 @@ pub fn by_id<B: ServoBus>(
             }
         }
         out.unreadable.extend(garbled.map(|e| (Some(id), e)));
-        each();
     }
     Ok(out)
 }

@@ -59,14 +59,15 @@ pub(crate) fn run(
         bar.set_draw_target(ProgressDrawTarget::hidden());
     }
     bar.set_style(
-        ProgressStyle::with_template("{bar:30} {pos}/{len} {msg}")
+        ProgressStyle::with_template("scanning {bar:30} {pos}/{len} {msg}")
             .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
     let attempts = config.bus.retries + 1;
     let mut found: BTreeMap<(u32, u8), Vec<PingInfo>> = BTreeMap::new();
     let mut unreadable = Vec::new();
     for &baud in &bauds {
-        bar.set_message(format!("{baud} baud"));
+        let before = found.len();
+        bar.set_message(format!("{baud} baud: broadcast ping, {before} found"));
         link.bus.set_baud(baud)?;
         // Replies still on their way from the last baud are not this one's.
         link.bus.settle()?;
@@ -76,7 +77,10 @@ pub(crate) fn run(
                 bar.inc(1);
                 heard
             }
-            Some(list) => scan::by_id(&mut link.bus, list, attempts, || bar.inc(1))?,
+            Some(list) => scan::by_id(&mut link.bus, list, attempts, |id, here| {
+                bar.set_message(format!("{baud} baud: id {id}, {} found", before + here));
+                bar.inc(1);
+            })?,
         };
         for (id, info) in result.found {
             found.insert((baud, id), info);
