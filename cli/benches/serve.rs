@@ -77,6 +77,8 @@ fn main() {
                 "-c",
                 "config/arm.toml",
                 "--dry-run",
+                // A new chain at the bench's rate, not one a dry run left.
+                "--fresh",
                 "--baud",
                 "4000000",
                 "serve",

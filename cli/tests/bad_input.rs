@@ -297,7 +297,7 @@ fn a_stream_refuses_svg_as_reach_does() {
 #[test]
 fn a_config_that_is_not_there_says_where_it_was_looked_for() {
     let dir = tempfile::tempdir().unwrap_or_else(|e| panic!("{e}"));
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_armctl"))
+    let out = common::command()
         .arg("check")
         .current_dir(dir.path())
         .output()

@@ -7,7 +7,7 @@ mod common;
 use common::{code, stderr, stdout, SimProcess};
 use std::io::{BufRead, BufReader, Write};
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
+use std::process::{Output, Stdio};
 use std::time::Duration;
 
 /// A copy of the default arm's config in a temp folder, so the calibration
@@ -103,7 +103,7 @@ fn an_interrupted_step_writes_nothing() {
 
 /// Runs `calibrate range` while the sim's servos are moved by hand.
 fn range_with_moves(cfg: &Path, sim: &mut SimProcess, moves: &[&str]) -> Output {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_armctl"))
+    let mut child = common::command()
         .args([
             "-c",
             &cfg.display().to_string(),

@@ -324,7 +324,7 @@ fn a_bad_config_exits_3_naming_file_line_and_key() {
     let err = stderr(&out);
     assert!(err.starts_with(&format!("error: {p}:")), "{err}");
     assert!(
-        err.contains("`joint[0].dof[1].min_deg`: min_deg (145) must not exceed max_deg (120)"),
+        err.contains("`shoulder_pitch.min_deg`: min_deg (145) must not exceed max_deg (120)"),
         "{err}"
     );
     let out = armctl(&["-c", "no/such.toml", "check"], None);
@@ -392,7 +392,7 @@ fn help_documents_exit_codes_and_examples() {
 
 #[test]
 fn output_into_a_closed_pipe_is_not_a_crash() {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_armctl"))
+    let mut child = common::command()
         .args(["solve", "-"])
         .current_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/.."))
         .stdin(Stdio::piped())
@@ -476,6 +476,7 @@ fn on_a_terminal(args: &str) -> String {
     let command = format!("{} {args}", env!("CARGO_BIN_EXE_armctl"));
     let out = Command::new("script")
         .args(["-qec", &command, "/dev/null"])
+        .env("ARMCTL_STATE_DIR", common::state_dir())
         .current_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/.."))
         .output()
         .unwrap_or_else(|e| panic!("`script` (util-linux) runs the command on a pty: {e}"));

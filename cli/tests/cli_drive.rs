@@ -187,7 +187,7 @@ fn ctrl_c_during_a_wait_stops_the_arm_and_exits_6() {
     let dir = tempfile::tempdir().unwrap_or_else(|e| panic!("{e}"));
     let slow = common::slow_arm(dir.path());
     let config = slow.display().to_string();
-    let mut child = Command::new(env!("CARGO_BIN_EXE_armctl"))
+    let mut child = common::command()
         .args([
             "-c",
             &config,

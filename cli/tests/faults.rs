@@ -6,7 +6,7 @@ mod common;
 
 use common::{armctl, code, kill, slow_arm, stderr, SimProcess};
 use std::io::{BufRead, BufReader, Read, Write};
-use std::process::{Child, ChildStdin, Command, Stdio};
+use std::process::{Child, ChildStdin, Stdio};
 use std::time::{Duration, Instant};
 
 /// A running `armctl` with stdin to feed and stderr to read.
@@ -17,7 +17,7 @@ struct Driver {
 
 impl Driver {
     fn start(args: &[&str]) -> Driver {
-        let mut child = Command::new(env!("CARGO_BIN_EXE_armctl"))
+        let mut child = common::command()
             .args(args)
             .current_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/.."))
             .stdin(Stdio::piped())
@@ -297,7 +297,7 @@ fn a_link_a_live_simulator_serves_is_refused() {
     let dir = tempfile::tempdir().unwrap_or_else(|e| panic!("{e}"));
     let link = dir.path().join("arm-port").display().to_string();
     let first = SimProcess::spawn(&["--link", &link, "--no-wire-timing"]);
-    let out = Command::new(env!("CARGO_BIN_EXE_armctl"))
+    let out = common::command()
         .args(["sim", "--link", &link])
         .current_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/.."))
         .stdin(Stdio::null())

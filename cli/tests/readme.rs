@@ -68,6 +68,8 @@ fn every_readme_command_runs() {
         let out = Command::new("sh")
             .args(["-c", &line])
             .env("PATH", &path)
+            // One session: each dry run continues where the last left off.
+            .env("ARMCTL_STATE_DIR", dir.path().join("state"))
             .current_dir(dir.path())
             .stdin(Stdio::null())
             .output()
@@ -96,6 +98,7 @@ fn serves_until_stopped(line: &str, path: &str, dir: &Path) {
     let mut child = Command::new("sh")
         .args(["-c", &format!("exec {line}")])
         .env("PATH", path)
+        .env("ARMCTL_STATE_DIR", dir.join("state"))
         .current_dir(dir)
         .stdin(Stdio::null())
         .stdout(Stdio::null())

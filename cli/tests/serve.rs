@@ -12,7 +12,7 @@
 
 mod common;
 
-use std::process::{Child, Command, Stdio};
+use std::process::{Child, Stdio};
 use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
 use zenoh::{Config, Wait};
 
@@ -208,7 +208,7 @@ fn serve_with(config: &str, extra: &[&str], env: &[(&str, &str)]) -> Served {
 
 /// `armctl serve` on `bus` (`--dry-run`, or a port given as `--port=P`).
 fn serve_on(config: &str, bus: &str, extra: &[&str], env: &[(&str, &str)]) -> Served {
-    let child = Command::new(env!("CARGO_BIN_EXE_armctl"))
+    let child = common::command()
         .args(["-c", config, bus, "serve", "--rate", "50"])
         .args(extra)
         .env_remove("ROS_DOMAIN_ID")

@@ -5,7 +5,7 @@ mod common;
 
 use common::SimProcess;
 use std::io::{BufRead, BufReader, Write};
-use std::process::{Child, ChildStdin, ChildStdout, Command, Stdio};
+use std::process::{Child, ChildStdin, ChildStdout, Stdio};
 
 struct Setup {
     child: Child,
@@ -15,7 +15,7 @@ struct Setup {
 
 impl Setup {
     fn start(port: &str, extra: &[&str]) -> Setup {
-        let mut child = Command::new(env!("CARGO_BIN_EXE_armctl"))
+        let mut child = common::command()
             .args(["--port", port, "--baud", "57600,1000000", "setup"])
             .args(extra)
             .current_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/.."))

@@ -83,7 +83,7 @@ fn factory_mode_plugs_servos_in_one_at_a_time() {
 
 #[test]
 fn help_lists_the_console_commands() {
-    let out = Command::new(env!("CARGO_BIN_EXE_armctl"))
+    let out = common::command()
         .args(["sim", "--help"])
         .output()
         .unwrap_or_else(|e| panic!("{e}"));
@@ -114,7 +114,7 @@ fn help_lists_the_console_commands() {
         .map(|v| format!("{v}\n"))
         .collect();
     input.push_str("quit\n");
-    let mut child = Command::new(env!("CARGO_BIN_EXE_armctl"))
+    let mut child = common::command()
         .args(["sim"])
         .current_dir(common::repo())
         .stdin(std::process::Stdio::piped())
@@ -172,7 +172,7 @@ fn low_latency_holds_the_cpus_awake_while_it_serves() {
         .open("/dev/cpu_dma_latency")
         .is_ok();
     if !permitted {
-        let out = Command::new(env!("CARGO_BIN_EXE_armctl"))
+        let out = common::command()
             .args(["sim", "--low-latency"])
             .current_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/.."))
             .stdin(std::process::Stdio::null())

@@ -17,9 +17,10 @@ pub mod console;
 pub mod protocol;
 pub mod serve;
 pub mod servo;
+pub mod state;
 pub mod table;
 pub mod wire;
 
 pub use chain::{Chain, LogEntry, Logged, Reply};
-pub use servo::{Fault, ReplyFaults, Servo};
+pub use servo::{Fault, ReplyFaults, Servo, ServoSnapshot};
 pub use table::Model;

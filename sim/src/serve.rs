@@ -21,6 +21,11 @@ pub enum Clock {
     Manual,
 }
 
+/// How long the line must be quiet before [`Server::finish`] stops, and the
+/// most it waits for that.
+const QUIET: Duration = Duration::from_millis(10);
+const QUIET_AT_MOST: Duration = Duration::from_millis(200);
+
 /// A chain being served on a port by a thread of its own.
 #[derive(Debug)]
 pub struct Server {
@@ -73,6 +78,8 @@ struct Timing {
     reads: AtomicU64,
     /// When the last of them returned, ns after the server started.
     last_read_ns: AtomicU64,
+    /// Replies waiting for their time.
+    pending: AtomicU64,
 }
 
 /// How punctually the served chain's replies left.
@@ -139,6 +146,9 @@ fn run(
             port.write_all(&bytes)?;
             std::thread::yield_now();
         }
+        timing
+            .pending
+            .store(pending.len() as u64, Ordering::Relaxed);
         let busy = last_traffic.is_some_and(|t| t.elapsed() < BUSY_FOR);
         let wanted = if busy {
             Duration::ZERO
@@ -280,6 +290,34 @@ impl Server {
         }
         let chain = lock(&self.chain).clone();
         Ok(chain)
+    }
+
+    /// Stops serving and returns the chain, brought up to the present time,
+    /// whatever ended the serving, with how the serving ended (an error
+    /// such as the client closing its end is no reason to lose the chain).
+    pub fn finish(mut self) -> (Chain, io::Result<()>) {
+        // A packet the client wrote just before (a Sync Write, which has no
+        // reply to wait for) may still be on its way through the pty: wait
+        // for the line to go quiet, every reply sent, before stopping.
+        let quiet_ns = QUIET.as_nanos() as u64;
+        let deadline = Instant::now() + QUIET_AT_MOST;
+        while self.is_running() && Instant::now() < deadline {
+            let now_ns = since(self.started, Instant::now());
+            let last = self.timing.last_read_ns.load(Ordering::Relaxed);
+            let idle = now_ns.saturating_sub(last) >= quiet_ns;
+            if idle && self.timing.pending.load(Ordering::Relaxed) == 0 {
+                break;
+            }
+            std::thread::sleep(Duration::from_millis(1));
+        }
+        self.stop.store(true, Ordering::Relaxed);
+        let served = match self.thread.take().map(JoinHandle::join) {
+            Some(Ok(r)) => r,
+            Some(Err(_)) => Err(io::Error::other("the simulator thread panicked")),
+            None => Ok(()),
+        };
+        let chain = self.chain().clone();
+        (chain, served)
     }
 
     /// How punctually replies have left so far (wire timing makes each due

@@ -20,6 +20,8 @@
 //! ```
 
 #[cfg(feature = "sim")]
+pub mod remembered;
+#[cfg(feature = "sim")]
 pub mod simulated;
 
 use crate::config::{ArmConfig, Port};
@@ -51,9 +53,67 @@ pub struct Link {
     pub baud: u32,
     /// The device, for a serial port; `None` for the simulated chain.
     pub device: Option<PathBuf>,
-    /// The simulated chain's server (dropping it stops the chain).
+    /// The simulated chain (dropping it stops the chain, and saves it
+    /// where it is remembered).
     #[cfg(feature = "sim")]
-    pub simulator: Option<armctl_sim::serve::Server>,
+    pub simulator: Option<Simulator>,
+}
+
+/// How a remembered simulated arm started.
+#[cfg(feature = "sim")]
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Started {
+    /// Where the last command left it.
+    Continued,
+    /// A new chain: nothing was remembered, or a fresh start was asked for.
+    New,
+    /// A new chain, the remembered state being unusable: why.
+    Replaced(String),
+}
+
+/// The in-process simulated chain: its server, and where it is remembered
+/// between commands.
+#[cfg(feature = "sim")]
+#[derive(Debug)]
+pub struct Simulator {
+    server: Option<armctl_sim::serve::Server>,
+    remembered: Option<(remembered::RememberedArm, Started)>,
+}
+
+#[cfg(feature = "sim")]
+impl Simulator {
+    /// Where the chain is remembered, and how it started; `None` when it is
+    /// not remembered.
+    pub fn remembered(&self) -> Option<(&Path, &Started)> {
+        self.remembered.as_ref().map(|(r, s)| (r.path(), s))
+    }
+
+    /// Stops the chain and saves it where it is remembered; the error, if
+    /// it could not be saved (dropping does the same, silently).
+    pub fn finish(mut self) -> std::io::Result<()> {
+        self.stop_and_save()
+    }
+
+    fn stop_and_save(&mut self) -> std::io::Result<()> {
+        let Some(server) = self.server.take() else {
+            return Ok(());
+        };
+        // The serving ends with an error when the bus closed first (the
+        // usual end of a command): the chain is saved all the same.
+        let (chain, _served) = server.finish();
+        match &self.remembered {
+            Some((r, _)) => r.save(&chain),
+            None => Ok(()),
+        }
+    }
+}
+
+#[cfg(feature = "sim")]
+impl Drop for Simulator {
+    fn drop(&mut self) {
+        // A program that wants to hear of a failed save calls `finish`.
+        let _ = self.stop_and_save();
+    }
 }
 
 /// Why a bus could not be opened.
@@ -76,10 +136,53 @@ pub enum OpenError {
     /// The config asks for the simulated bus, and this build has none.
     #[error("the config's port is \"sim\", but this build of armctl has no simulated bus (feature `sim`)")]
     NoSimulator,
+    /// Another program has this config's simulated arm (a dry run, or
+    /// `armctl sim`).
+    #[error("the simulated arm of {} is in use by another program{}", .config.display(), .holder_pid.map_or_else(String::new, |p| format!(" (pid {p})")))]
+    SimulatorBusy {
+        /// The config.
+        config: PathBuf,
+        /// Who holds it, where the system says.
+        holder_pid: Option<u32>,
+    },
+    /// The place the simulated arm is remembered could not be used.
+    #[error("{}: {source}", .path.display())]
+    State {
+        /// The file or folder.
+        path: PathBuf,
+        /// What the system said.
+        #[source]
+        source: std::io::Error,
+    },
 }
 
-/// Opens the bus `at` names, at `baud` (the config's if `None`).
+/// Opens the bus `at` names, at `baud` (the config's if `None`); a
+/// simulated chain is new and forgotten when the link is dropped.
 pub fn open(config: &ArmConfig, at: &Where, baud: Option<u32>) -> Result<Link, OpenError> {
+    open_with(config, at, baud, &Memory::Forget)
+}
+
+/// What a simulated chain remembers between programs.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Memory {
+    /// Nothing: a new chain, forgotten at the end.
+    Forget,
+    /// The config's remembered arm in this state directory: continued
+    /// where the last program left it, saved at the end, held for this
+    /// program alone while the link lives.
+    Remember(PathBuf),
+    /// As `Remember`, starting from a new chain.
+    Fresh(PathBuf),
+}
+
+/// As [`open`], a simulated chain remembered as `memory` says (a serial
+/// device ignores it).
+pub fn open_with(
+    config: &ArmConfig,
+    at: &Where,
+    baud: Option<u32>,
+    memory: &Memory,
+) -> Result<Link, OpenError> {
     let baud = baud.unwrap_or(config.bus.baud);
     let device = match (at, &config.bus.port) {
         (Where::Simulated, _) | (Where::Config, Port::Simulated) => None,
@@ -88,7 +191,7 @@ pub fn open(config: &ArmConfig, at: &Where, baud: Option<u32>) -> Result<Link, O
     };
     match device {
         Some(path) => open_device(&path, baud),
-        None => open_simulated(config, baud),
+        None => open_simulated(config, baud, memory),
     }
 }
 
@@ -107,9 +210,28 @@ fn open_device(path: &Path, baud: u32) -> Result<Link, OpenError> {
 }
 
 #[cfg(feature = "sim")]
-fn open_simulated(config: &ArmConfig, baud: u32) -> Result<Link, OpenError> {
+fn open_simulated(config: &ArmConfig, baud: u32, memory: &Memory) -> Result<Link, OpenError> {
     use armctl_sim::serve::{Clock, Server};
-    let mut chain = simulated::simulated_chain(config, baud);
+    let remembered = match memory {
+        Memory::Forget => None,
+        Memory::Remember(dir) | Memory::Fresh(dir) => {
+            let arm = remembered::RememberedArm::acquire(config, dir)?;
+            let (chain, started) = match (memory, arm.chain(config)) {
+                (Memory::Fresh(_), _) => (None, Started::New),
+                (_, remembered::Remembered::Continued(c)) => (Some(c), Started::Continued),
+                (_, remembered::Remembered::New) => (None, Started::New),
+                (_, remembered::Remembered::Unusable(why)) => (None, Started::Replaced(why)),
+            };
+            Some((arm, chain, started))
+        }
+    };
+    let (mut chain, remembered) = match remembered {
+        Some((arm, chain, started)) => (
+            chain.unwrap_or_else(|| simulated::simulated_chain(config, baud)),
+            Some((arm, started)),
+        ),
+        None => (simulated::simulated_chain(config, baud), None),
+    };
     // Wire timing on: a dry run takes the time a real bus would.
     chain.set_wire_timing(true);
     chain.set_log_limit(SIMULATED_LOG_ENTRIES);
@@ -119,11 +241,14 @@ fn open_simulated(config: &ArmConfig, baud: u32) -> Result<Link, OpenError> {
         bus,
         baud,
         device: None,
-        simulator: Some(server),
+        simulator: Some(Simulator {
+            server: Some(server),
+            remembered,
+        }),
     })
 }
 
 #[cfg(not(feature = "sim"))]
-fn open_simulated(_config: &ArmConfig, _baud: u32) -> Result<Link, OpenError> {
+fn open_simulated(_config: &ArmConfig, _baud: u32, _memory: &Memory) -> Result<Link, OpenError> {
     Err(OpenError::NoSimulator)
 }

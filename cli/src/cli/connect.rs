@@ -2,11 +2,10 @@
 //! chain (`--dry-run`, or a config whose port is `sim`), or a serial device.
 
 use armctl::config::ArmConfig;
-use armctl::link::{OpenError, Where};
+use armctl::link::{Memory, OpenError, Simulator, Started, Where};
 use armctl::servo::cpu_latency::{CpuLatencyError, CpuLatencyRequest};
 use armctl::servo::port_lock::PortBusy;
 use armctl::servo::{Arm, Dynamixel2Bus, ServoBus};
-use armctl_sim::serve::Server;
 use std::path::{Path, PathBuf};
 
 /// Where to connect, from the global options.
@@ -18,6 +17,8 @@ pub(crate) struct Target {
     pub(crate) verbose: bool,
     /// Hold CPUs awake (PM QoS bound of 0 µs) while the bus is open.
     pub(crate) low_latency: bool,
+    /// On the simulated bus: start a new chain, not the remembered one.
+    pub(crate) fresh: bool,
 }
 
 /// A port that could not be opened, with what to do about it.
@@ -27,6 +28,20 @@ pub(crate) struct PortError {
     pub(crate) path: String,
     pub(crate) reason: String,
     pub(crate) hint: String,
+}
+
+/// A bus that could not be opened, said with what to do: a port's error,
+/// or another program holding the config's simulated arm (both exit 8).
+pub(crate) fn open_error(e: OpenError) -> anyhow::Error {
+    match e {
+        OpenError::Port { path, source } => anyhow::Error::new(port_error(&path, &source)),
+        OpenError::SimulatorBusy { config, holder_pid } => anyhow::Error::new(PortError {
+            path: format!("the simulated bus of {}", config.display()),
+            reason: PortBusy { holder_pid }.to_string(),
+            hint: "another dry run (or `armctl sim`) of this config is running; wait for it, or stop it first".to_string(),
+        }),
+        other => other.into(),
+    }
 }
 
 /// ENOTTY: the terminal ioctls a serial port answers were refused.
@@ -108,10 +123,21 @@ fn group_of(path: &Path) -> String {
 /// What must stay alive as long as the bus is used (only held: dropping it
 /// stops the simulated chain and withdraws the latency request).
 pub(crate) struct Held {
-    /// The simulated chain's server, for the simulated bus.
-    _sim: Option<Server>,
+    /// The simulated chain, for the simulated bus.
+    _sim: Option<Simulator>,
     /// The CPU wake-up latency request, for `--low-latency`.
     _cpu: Option<CpuLatencyRequest>,
+}
+
+impl Drop for Held {
+    fn drop(&mut self) {
+        // The simulated arm is saved for the next command; say so if not.
+        if let Some(sim) = self._sim.take() {
+            if let Err(e) = sim.finish() {
+                eprintln!("warning: the simulated arm could not be remembered: {e}");
+            }
+        }
+    }
 }
 
 /// The bus and what must outlive it.
@@ -147,10 +173,31 @@ pub(crate) fn open(config: &ArmConfig, target: &Target) -> anyhow::Result<Link> 
         None => Where::Config,
     };
     let cpu = hold_cpus_awake(target)?;
-    let link = armctl::link::open(config, &at, target.baud).map_err(|e| match e {
-        OpenError::Port { path, source } => anyhow::Error::new(port_error(&path, &source)),
-        other => other.into(),
-    })?;
+    let memory = match armctl::link::remembered::state_dir() {
+        Some(dir) if target.fresh => Memory::Fresh(dir),
+        Some(dir) => Memory::Remember(dir),
+        None => Memory::Forget,
+    };
+    let link = armctl::link::open_with(config, &at, target.baud, &memory).map_err(open_error)?;
+    if let Some(sim) = &link.simulator {
+        // Once, on stderr (stdout may be JSON): nothing real moves.
+        eprintln!("armctl: simulated bus: no hardware is moving");
+        match sim.remembered() {
+            Some((_, Started::Replaced(why))) => {
+                eprintln!("warning: the remembered simulated arm cannot be used ({why}); starting a new one");
+            }
+            Some((path, started)) if target.verbose => eprintln!(
+                "armctl: the simulated arm {} {}",
+                if *started == Started::Continued {
+                    "continues from"
+                } else {
+                    "starts new, remembered in"
+                },
+                path.display()
+            ),
+            _ => {}
+        }
+    }
     if target.verbose {
         match &link.device {
             Some(path) => eprintln!("armctl: opened {} at {} baud", path.display(), link.baud),

@@ -81,7 +81,8 @@ pub(crate) const TABLE: [(Exit, &str); 11] = [
     (
         Exit::Port,
         "the serial port could not be opened: missing, busy (held by another program), \
-         not permitted",
+         not permitted, not a serial port; or the config's simulated arm is in use by \
+         another dry run or `armctl sim`",
     ),
     (
         Exit::Host,

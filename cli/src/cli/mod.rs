@@ -66,9 +66,15 @@ pub(crate) struct Cli {
     baud: Option<String>,
 
     /// Use the in-process simulated chain built from the config, whatever
-    /// the config's `[bus]` says.
+    /// the config's `[bus]` says. It remembers its state between commands
+    /// (per config, under ~/.local/state/armctl), as a real arm would.
     #[arg(long, global = true)]
     dry_run: bool,
+
+    /// On the simulated bus: start a new chain (every servo at home, as
+    /// `armctl setup` leaves it) instead of the remembered one.
+    #[arg(long, global = true)]
+    fresh: bool,
 
     /// Say what is being done on the bus.
     #[arg(short, long, global = true)]
@@ -364,6 +370,7 @@ pub(crate) fn run() -> ExitCode {
         port: cli.port.clone(),
         baud,
         dry_run: cli.dry_run,
+        fresh: cli.fresh,
         verbose: cli.verbose,
         low_latency: cli.low_latency || config.bus.low_latency,
     };

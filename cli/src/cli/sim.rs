@@ -1,6 +1,7 @@
 //! `armctl sim`: serve the configured chain on a pseudo-terminal.
 
 use armctl::config::ArmConfig;
+use armctl::link::remembered::{Remembered, RememberedArm};
 use armctl::link::simulated::{simulated_chain, simulated_servos};
 use armctl_sim::console::{self, Command};
 use armctl_sim::serve::{Clock, Server};
@@ -31,6 +32,11 @@ pub(crate) struct SimArgs {
     /// Print every packet received.
     #[arg(long)]
     trace: bool,
+
+    /// Start a new chain (every servo at home, set up) instead of the one
+    /// dry runs of this config remember; it is remembered from then on.
+    #[arg(long)]
+    reset: bool,
 }
 
 /// `--link PATH` while this simulator serves: the symlink, and a lock file
@@ -129,10 +135,30 @@ pub(crate) fn run(
     let stop = super::signals::catch()?;
     let servos = simulated_servos(config);
     let baud = config.bus.baud;
-    let mut chain = if args.factory {
-        Chain::new()
-    } else {
-        simulated_chain(config, baud)
+    // The chain dry runs of this config remember (not for a factory
+    // rehearsal, which starts from nothing and is not kept): `armctl sim`
+    // and `--dry-run` show one arm, and take turns with it.
+    let remembered = match (args.factory, armctl::link::remembered::state_dir()) {
+        (false, Some(dir)) => {
+            Some(RememberedArm::acquire(config, &dir).map_err(super::connect::open_error)?)
+        }
+        _ => None,
+    };
+    let continued = match (&remembered, args.reset) {
+        (Some(r), false) => match r.chain(config) {
+            Remembered::Continued(c) => Some(c),
+            Remembered::New => None,
+            Remembered::Unusable(why) => {
+                eprintln!("warning: the remembered simulated arm cannot be used ({why}); starting a new one");
+                None
+            }
+        },
+        _ => None,
+    };
+    let mut chain = match continued {
+        _ if args.factory => Chain::new(),
+        Some(c) => c,
+        None => simulated_chain(config, baud),
     };
     chain.set_wire_timing(!args.no_wire_timing);
     let server = Server::pty(chain, Clock::RealTime)?;
@@ -236,7 +262,16 @@ pub(crate) fn run(
         }
         out.flush()?;
     }
-    server.stop()?;
+    let (chain, served) = server.finish();
+    if let Some(r) = &remembered {
+        r.save(&chain).map_err(|e| {
+            anyhow::anyhow!(
+                "{}: the simulated arm could not be remembered: {e}",
+                r.path().display()
+            )
+        })?;
+    }
+    served?;
     result.map(|()| ExitCode::SUCCESS)
 }
 
@@ -253,7 +288,7 @@ pub(crate) fn console_help() -> String {
 /// console command, from the console's own list.
 pub(crate) fn after_help() -> String {
     format!(
-        "Examples:\n  armctl sim --link /tmp/arm-port\n  armctl sim --factory    # first set-up rehearsal\n\nOn stdin: {}",
+        "Examples:\n  armctl sim --link /tmp/arm-port\n  armctl sim --factory    # first set-up rehearsal\n  armctl sim --reset      # a new chain, not the one dry runs left\n\nThe console reads commands on stdin; its answers go to stdout.\n{}",
         console_help()
     )
 }

@@ -8,11 +8,42 @@ mod library;
 
 pub use library::*;
 
+/// A state directory of its own for one armctl run (under cargo's
+/// `target/tmp`): the simulated arm it remembers is nobody else's, so a
+/// test's dry runs start as a fresh arm and run beside other tests'.
+pub fn state_dir() -> PathBuf {
+    use std::sync::atomic::{AtomicUsize, Ordering};
+    static NEXT: AtomicUsize = AtomicUsize::new(0);
+    let n = NEXT.fetch_add(1, Ordering::Relaxed);
+    Path::new(env!("CARGO_TARGET_TMPDIR"))
+        .join("armctl-state")
+        .join(format!("{}-{n}", std::process::id()))
+}
+
+/// The `armctl` binary, to run in the repository with a state directory
+/// of its own ([`state_dir`]).
+pub fn command() -> std::process::Command {
+    command_remembering(&state_dir())
+}
+
+/// The `armctl` binary, to run in the repository with the simulated arms
+/// remembered in `dir` (a test of what a dry run remembers shares one).
+pub fn command_remembering(dir: &Path) -> std::process::Command {
+    let mut c = std::process::Command::new(env!("CARGO_BIN_EXE_armctl"));
+    c.current_dir(repo()).env("ARMCTL_STATE_DIR", dir);
+    c
+}
+
 /// Starts `armctl` with `args` in the repository, stdin, stdout and stderr
 /// piped.
 pub fn spawn_armctl(args: &[&str]) -> std::process::Child {
+    spawn_remembering(args, &state_dir())
+}
+
+/// As [`spawn_armctl`], the simulated arms remembered in `dir`.
+pub fn spawn_remembering(args: &[&str], dir: &Path) -> std::process::Child {
     use std::process::Stdio;
-    std::process::Command::new(env!("CARGO_BIN_EXE_armctl"))
+    command_remembering(dir)
         .args(args)
         .current_dir(repo())
         .stdin(Stdio::piped())
@@ -29,8 +60,16 @@ pub fn armctl(args: &[&str], stdin: Option<&str>) -> std::process::Output {
 
 /// Runs the `armctl` binary with `args`, feeding raw bytes on stdin.
 pub fn armctl_bytes(args: &[&str], stdin: &[u8]) -> std::process::Output {
+    let dir = state_dir();
+    let out = armctl_remembering(args, stdin, &dir);
+    let _ = std::fs::remove_dir_all(&dir);
+    out
+}
+
+/// As [`armctl_bytes`], the simulated arms remembered in `dir` (kept).
+pub fn armctl_remembering(args: &[&str], stdin: &[u8], dir: &Path) -> std::process::Output {
     use std::io::Write;
-    let mut child = spawn_armctl(args);
+    let mut child = spawn_remembering(args, dir);
     // Fed from another thread while the output is read, as a shell pipe
     // does: armctl reads a stream only a few lines ahead of its output.
     let feeder = child.stdin.take().map(|mut input| {
@@ -142,12 +181,16 @@ impl SimProcess {
 
     /// Starts `armctl sim` with exactly these options.
     pub fn spawn(args: &[&str]) -> SimProcess {
+        SimProcess::spawn_remembering(args, &state_dir())
+    }
+
+    /// As [`SimProcess::spawn`], the simulated arms remembered in `dir`.
+    pub fn spawn_remembering(args: &[&str], dir: &Path) -> SimProcess {
         use std::io::BufRead;
-        use std::process::{Command, Stdio};
-        let mut child = Command::new(env!("CARGO_BIN_EXE_armctl"))
+        use std::process::Stdio;
+        let mut child = command_remembering(dir)
             .arg("sim")
             .args(args)
-            .current_dir(repo())
             .stdin(Stdio::piped())
             .stdout(Stdio::piped())
             .stderr(Stdio::null())

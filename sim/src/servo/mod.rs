@@ -67,6 +67,17 @@ pub struct Servo {
     wanted_ticks: f64,
 }
 
+/// A servo's lasting state: see [`Servo::snapshot`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct ServoSnapshot {
+    /// Its Model Number.
+    pub model_number: u16,
+    /// Where its shaft rests, actual ticks.
+    pub position_ticks: f64,
+    /// Its control table, EEPROM and RAM.
+    pub memory: Vec<u8>,
+}
+
 /// What a successful write changed that the chain must act on.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub struct WriteEffects {
@@ -108,6 +119,37 @@ impl Servo {
             s.poke(addr::BAUD_RATE, i64::from(i));
         }
         s
+    }
+
+    /// What lasts of the servo between two programs that use it: its model,
+    /// its whole control table, and where its shaft comes to rest (a move
+    /// under way with torque on ends at its goal, as a powered servo's
+    /// would; a limp shaft stays where it is).
+    pub fn snapshot(&self) -> ServoSnapshot {
+        let position_ticks = if self.torque_on() && self.motion.in_profile() {
+            self.motion.target_ticks()
+        } else {
+            self.motion.position_ticks
+        };
+        ServoSnapshot {
+            model_number: self.model.number,
+            position_ticks,
+            memory: self.memory.clone(),
+        }
+    }
+
+    /// The servo a [`Servo::snapshot`] was taken of, at rest; `None` for a
+    /// model the simulator does not know or a table of the wrong size.
+    pub fn from_snapshot(snapshot: &ServoSnapshot) -> Option<Servo> {
+        let model = Model::by_number(snapshot.model_number)?;
+        if snapshot.memory.len() != model.table_size || !snapshot.position_ticks.is_finite() {
+            return None;
+        }
+        let mut s = Servo::factory(model, 0);
+        s.memory.clone_from(&snapshot.memory);
+        s.motion = Motion::at_rest(snapshot.position_ticks);
+        s.wanted_ticks = snapshot.position_ticks;
+        Some(s)
     }
 
     /// Firmware Version (6): the model's by default; an older one can be
