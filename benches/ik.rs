@@ -283,7 +283,6 @@ fn pose_survey() {
 /// alone, from home).
 fn position_first_survey() {
     use armctl::ik::{ImprovedCcd, Orientation, PoseGoal, PoseSolver, Solver};
-    use glam::DQuat;
     const GOALS: usize = 1_000;
     println!(
         "| arm | goal | point met | median µs | p99 µs | orientation error, mean ° | position-only answer's, mean ° | worse than it |"
@@ -305,14 +304,7 @@ fn position_first_survey() {
             for _ in 0..GOALS {
                 let truth = sampler.pose(&cfg.skeleton, &chain);
                 let position = cfg.ik.effector_m(&cfg.skeleton.forward(&truth));
-                let (u1, u2, u3) = (sampler.unit(), sampler.unit(), sampler.unit());
-                let tau = std::f64::consts::TAU;
-                let q = DQuat::from_xyzw(
-                    (1.0 - u1).sqrt() * (tau * u2).sin(),
-                    (1.0 - u1).sqrt() * (tau * u2).cos(),
-                    u1.sqrt() * (tau * u3).sin(),
-                    u1.sqrt() * (tau * u3).cos(),
-                );
+                let q = sampler.rotation();
                 let orientation = if axis {
                     Orientation::Axis(q * DVec3::X)
                 } else {

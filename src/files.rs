@@ -64,17 +64,33 @@ pub fn check_writable(path: &Path) -> std::io::Result<()> {
 /// rename. A crash or a full disk never leaves a half-written file, and the
 /// temporary files of writes that were killed are cleaned up by the next.
 pub fn write_atomically(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    replace(path, bytes, true)
+}
+
+/// As [`write_atomically`], without waiting for the disk: a reader sees the
+/// old file or the new one whole, but a power cut may lose the new one. For
+/// state that is cheap to lose (a dry run's remembered arm, written at the
+/// end of every command), never for a person's files.
+pub fn write_atomically_unsynced(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    replace(path, bytes, false)
+}
+
+fn replace(path: &Path, bytes: &[u8], durable: bool) -> std::io::Result<()> {
     let (dir, tmp, prefix) = temp_names(path);
     remove_stale_temporaries(dir, &prefix);
     let tmp = dir.join(tmp);
     let result = (|| {
         let mut f = std::fs::File::create(&tmp)?;
         f.write_all(bytes)?;
-        f.sync_all()?;
+        if durable {
+            f.sync_all()?;
+        }
         std::fs::rename(&tmp, path)?;
         // The rename itself is durable once the directory is synced.
-        if let Ok(d) = std::fs::File::open(dir) {
-            let _ = d.sync_all();
+        if durable {
+            if let Ok(d) = std::fs::File::open(dir) {
+                let _ = d.sync_all();
+            }
         }
         Ok(())
     })();
@@ -96,6 +112,8 @@ mod tests {
         write_atomically(&p, b"one").unwrap_or_else(|e| panic!("{e}"));
         write_atomically(&p, b"two").unwrap_or_else(|e| panic!("{e}"));
         assert_eq!(std::fs::read_to_string(&p).unwrap_or_default(), "two");
+        write_atomically_unsynced(&p, b"three").unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(std::fs::read_to_string(&p).unwrap_or_default(), "three");
         let leftovers = std::fs::read_dir(&dir).map(|d| d.count()).unwrap_or(0);
         assert_eq!(leftovers, 1, "no temporary file left behind");
         let _ = std::fs::remove_dir_all(&dir);

@@ -255,19 +255,6 @@ fn pure_pose_goals_run_the_pose_ccd_alone() {
     }
 }
 
-/// A random unit quaternion (uniform on the sphere of rotations, Shoemake).
-fn random_rotation(sampler: &mut PoseSampler) -> DQuat {
-    let (u1, u2, u3) = (sampler.unit(), sampler.unit(), sampler.unit());
-    let tau = std::f64::consts::TAU;
-    let (a, b) = ((1.0 - u1).sqrt(), u1.sqrt());
-    DQuat::from_xyzw(
-        a * (tau * u2).sin(),
-        a * (tau * u2).cos(),
-        b * (tau * u3).sin(),
-        b * (tau * u3).cos(),
-    )
-}
-
 /// Reachable points (forward kinematics of random in-limit poses), each
 /// with a random orientation the arm mostly cannot take there, solved from
 /// home: returns how many had the point met, after checking on each that
@@ -284,7 +271,7 @@ fn position_first_survey(config: &ArmConfig, n: usize, axis: bool) -> usize {
     for i in 0..n {
         let truth = sampler.pose(&config.skeleton, &chain);
         let position = config.ik.effector_m(&config.skeleton.forward(&truth));
-        let q = random_rotation(&mut sampler);
+        let q = sampler.rotation();
         let orientation = if axis {
             Orientation::Axis(q * DVec3::X)
         } else {

@@ -19,14 +19,19 @@ const HEADER: &str = "# armctl-sim chain state 1";
 
 /// The text of `chain`'s lasting state.
 pub fn encode(chain: &Chain) -> String {
+    use std::fmt::Write;
+    const DIGITS: &[u8; 16] = b"0123456789abcdef";
     let mut out = format!("{HEADER}\n");
     for servo in chain.servos() {
         let s = servo.snapshot();
-        let hex: String = s.memory.iter().map(|b| format!("{b:02x}")).collect();
-        out.push_str(&format!(
-            "servo {} {:.6} {hex}\n",
-            s.model_number, s.position_ticks
-        ));
+        // Writing to a String cannot fail.
+        let _ = write!(out, "servo {} {:.6} ", s.model_number, s.position_ticks);
+        out.reserve(2 * s.memory.len() + 1);
+        for b in &s.memory {
+            out.push(char::from(DIGITS[usize::from(b >> 4)]));
+            out.push(char::from(DIGITS[usize::from(b & 0xf)]));
+        }
+        out.push('\n');
     }
     out
 }

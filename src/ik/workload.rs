@@ -26,6 +26,20 @@ impl PoseSampler {
         self.rng.next_f64()
     }
 
+    /// A rotation uniform over all rotations (Shoemake's method), as a unit
+    /// quaternion: a random orientation goal.
+    pub fn rotation(&mut self) -> glam::DQuat {
+        let (u1, u2, u3) = (self.unit(), self.unit(), self.unit());
+        let tau = std::f64::consts::TAU;
+        let (a, b) = ((1.0 - u1).sqrt(), u1.sqrt());
+        glam::DQuat::from_xyzw(
+            a * (tau * u2).sin(),
+            a * (tau * u2).cos(),
+            b * (tau * u3).sin(),
+            b * (tau * u3).cos(),
+        )
+    }
+
     /// A pose with every DOF of `chain` that may move uniform within its
     /// limits, and every other DOF at home.
     pub fn pose(&mut self, skeleton: &Skeleton, chain: &Chain) -> Pose {

@@ -89,7 +89,9 @@ impl Simulator {
     }
 
     /// Stops the chain and saves it where it is remembered; the error, if
-    /// it could not be saved (dropping does the same, silently).
+    /// it could not be saved (dropping does the same, silently). Drop the
+    /// bus first: the chain then stops as soon as it has taken every byte
+    /// sent (otherwise it waits for the line to be quiet for 10 ms).
     pub fn finish(mut self) -> std::io::Result<()> {
         self.stop_and_save()
     }

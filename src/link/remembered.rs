@@ -135,9 +135,13 @@ impl RememberedArm {
     }
 
     /// Writes `chain` as the state the next command starts from
-    /// (atomically: a killed write leaves the last state whole).
+    /// (atomically: a killed write leaves the last state whole; not synced
+    /// to disk, which would cost every command a millisecond or two: a
+    /// power cut may lose the last state, and the next command then starts
+    /// a new arm or continues an older one).
     pub fn save(&self, chain: &Chain) -> std::io::Result<()> {
-        crate::files::write_atomically(&self.path, armctl_sim::state::encode(chain).as_bytes())
+        let text = armctl_sim::state::encode(chain);
+        crate::files::write_atomically_unsynced(&self.path, text.as_bytes())
     }
 
     /// Forgets the remembered chain: the next command starts a new one.

@@ -118,12 +118,10 @@ fn save(cal: &Calibration, out: &mut dyn Write) -> anyhow::Result<()> {
 fn probe(
     config: &ArmConfig,
     target: &Target,
-) -> anyhow::Result<(Arm<Dynamixel2Bus>, connect::Held)> {
+) -> anyhow::Result<(connect::Held, Arm<Dynamixel2Bus>)> {
     let link = connect::open(config, target)?;
-    Ok((
-        Arm::probe(link.bus, config.arm_servos(), config.arm_options())?,
-        link.held,
-    ))
+    let arm = Arm::probe(link.bus, config.arm_servos(), config.arm_options())?;
+    Ok((link.held, arm))
 }
 
 /// How far from what the config expects a zero offset may be before
@@ -156,7 +154,7 @@ fn zero(
     out: &mut dyn Write,
 ) -> anyhow::Result<ExitCode> {
     let lines = stdin_lines();
-    let (mut arm, _sim) = probe(config, target)?;
+    let (_sim, mut arm) = probe(config, target)?;
     if !limp_now_ok("zero", yes, &lines, out)? {
         return Ok(interrupted("calibrate zero"));
     }
@@ -265,7 +263,7 @@ fn range(
     out: &mut dyn Write,
 ) -> anyhow::Result<ExitCode> {
     let lines = stdin_lines();
-    let (mut arm, _sim) = probe(config, target)?;
+    let (_sim, mut arm) = probe(config, target)?;
     if !limp_now_ok("range", yes, &lines, out)? {
         return Ok(interrupted("calibrate range"));
     }
@@ -431,7 +429,7 @@ fn describe(
 
 fn check(config: &ArmConfig, target: &Target, out: &mut dyn Write) -> anyhow::Result<ExitCode> {
     let lines = stdin_lines();
-    let (mut arm, _sim) = probe(config, target)?;
+    let (_sim, mut arm) = probe(config, target)?;
     let home = config.skeleton.home_pose();
     let start = arm.torque_on_here(&home)?;
     let step = 5f64.to_radians();
@@ -503,7 +501,7 @@ fn write_limits(
     json_out: bool,
     out: &mut dyn Write,
 ) -> anyhow::Result<ExitCode> {
-    let (mut arm, _sim) = probe(config, target)?;
+    let (_sim, mut arm) = probe(config, target)?;
     let written = arm.write_position_limits()?;
     if json_out {
         let limits: Vec<_> = written

@@ -214,11 +214,13 @@ pub(crate) fn open(config: &ArmConfig, target: &Target) -> anyhow::Result<Link> 
 }
 
 /// Opens the bus and connects the arm (ping, models, limits, profiles),
-/// and its gripper if the config has one.
+/// and its gripper if the config has one. What is held comes first, so that
+/// `let (_held, arm) = …` drops the arm (closing the bus) before it: the
+/// simulated chain then has every byte the arm sent before it is saved.
 pub(crate) fn arm(
     config: &ArmConfig,
     target: &Target,
-) -> anyhow::Result<(Arm<Dynamixel2Bus>, Held)> {
+) -> anyhow::Result<(Held, Arm<Dynamixel2Bus>)> {
     let link = open(config, target)?;
     let mut arm = Arm::connect(link.bus, config.arm_servos(), config.arm_options())?;
     if let Some(g) = &config.gripper {
@@ -230,7 +232,7 @@ pub(crate) fn arm(
             arm.servos().len()
         );
     }
-    Ok((arm, link.held))
+    Ok((link.held, arm))
 }
 
 /// Ids of the servos driving these DOFs (all if the list is empty).

@@ -416,7 +416,7 @@ pub(crate) fn run_reach(
     let timeout = timeout_of(args.target.timeout, waits, DEFAULT_TIMEOUT_S)?;
     check_svg_path(args.target.svg.as_deref())?;
     let stop = signals::catch()?;
-    let (mut arm, _sim) = connect::arm(config, target)?;
+    let (_sim, mut arm) = connect::arm(config, target)?;
     let chain = config.chain()?;
     // Torque on where the arm stands; the first solve starts there.
     let current = arm.torque_on_here(&config.skeleton.home_pose())?;
@@ -889,7 +889,7 @@ pub(crate) fn run_pose(
             .map_err(|e| BadInput(format!("{e}; nothing sent")))?;
     }
     let stop = signals::catch()?;
-    let (mut arm, _sim) = connect::arm(config, target)?;
+    let (_sim, mut arm) = connect::arm(config, target)?;
     let mut pose = if args.home {
         config.skeleton.home_pose()
     } else {

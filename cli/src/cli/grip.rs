@@ -103,7 +103,7 @@ pub(crate) fn run(
     };
     let timeout = super::drive::timeout_of(args.timeout, args.wait, DEFAULT_TIMEOUT_S)?;
     let stop = signals::catch()?;
-    let (mut arm, _sim) = connect::arm(config, target)?;
+    let (_sim, mut arm) = connect::arm(config, target)?;
     arm.set_torque(true, Some(&[g.servo.spec.id]))?;
     let ticks = g.servo.spec.ticks_for(g.angle_rad(position));
     let sent = match arm.grip(ticks, current_units) {

@@ -94,7 +94,7 @@ fn readings(
     target: &Target,
 ) -> anyhow::Result<(Vec<armctl::servo::ServoReading>, connect::Held)> {
     match connect::arm(config, target) {
-        Ok((mut arm, held)) => Ok((arm.status_each(), held)),
+        Ok((held, mut arm)) => Ok((arm.status_each(), held)),
         Err(e) if super::is_silent(&e) => {
             let link = connect::open(config, target)?;
             let mut arm =
@@ -184,7 +184,7 @@ pub(crate) fn torque(
     json_out: bool,
     out: &mut dyn Write,
 ) -> anyhow::Result<ExitCode> {
-    let (mut arm, _sim) = connect::arm(config, target)?;
+    let (_sim, mut arm) = connect::arm(config, target)?;
     let ids = connect::ids_of(&arm, &args.dofs)?;
     let on = args.state == OnOff::On;
     arm.set_torque(on, ids.as_deref())?;

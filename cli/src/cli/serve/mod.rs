@@ -100,7 +100,7 @@ pub(crate) fn run(
     // was. Targets that come in meanwhile wait in the inbox (the newest).
     let inbox = Arc::new((Mutex::new(Inbox::default()), Condvar::new()));
     let node = Node::open(zconfig, &id, Checker::new(config), Arc::clone(&inbox))?;
-    let (mut arm, _sim) = connect::arm(config, target)?;
+    let (_sim, mut arm) = connect::arm(config, target)?;
     let chain = config.chain()?;
     let current = arm.read_pose(&config.skeleton.home_pose())?;
     arm.set_torque(true, None)?;
