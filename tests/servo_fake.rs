@@ -426,3 +426,50 @@ fn an_operating_mode_that_differs_is_written_with_torque_off_and_checked() {
     let arm = Arm::connect(bus, cfg.arm_servos(), options()).unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(arm.bus().done(), Ok(()));
 }
+
+/// A table whose position limits lie apart, Min before Max, another
+/// setting between them (as no X-series table has them): writing the
+/// limits must not touch what lies between.
+static LIMITS_APART: armctl::servo::ControlTable = armctl::servo::ControlTable {
+    min_position_limit: armctl::servo::registers::Register {
+        address: 40,
+        ..armctl::servo::X_SERIES.min_position_limit
+    },
+    max_position_limit: armctl::servo::registers::Register {
+        address: 48,
+        ..armctl::servo::X_SERIES.max_position_limit
+    },
+    ..armctl::servo::X_SERIES
+};
+
+#[test]
+fn limits_apart_are_written_as_two_writes_and_nothing_between() {
+    let cfg = common::two_servos();
+    let mut bus = FakeBus::new(1_000_000).expect(
+        Call::SyncWrite(64, 1, vec![(1, vec![0]), (2, vec![0])]),
+        Answer::Done,
+    );
+    for id in [1u8, 2] {
+        // Min (40..44) and Max (48..52), each on its own: 44..48 untouched.
+        bus = bus
+            .expect(
+                Call::Write(id, 40, 114u32.to_le_bytes().to_vec()),
+                Answer::Done,
+            )
+            .expect(
+                Call::Write(id, 48, 3982u32.to_le_bytes().to_vec()),
+                Answer::Done,
+            );
+        // Read back in one read that covers both.
+        let mut back = 114u32.to_le_bytes().to_vec();
+        back.extend([0xAA; 4]);
+        back.extend(3982u32.to_le_bytes());
+        bus = bus.expect(Call::Read(id, 40, 12), Answer::Data(back));
+    }
+    let mut arm = Arm::new(bus, cfg.arm_servos(), &LIMITS_APART).with_options(options());
+    let written = arm
+        .write_position_limits()
+        .unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(arm.bus().done(), Ok(()));
+    assert!(written.iter().all(|(_, limits)| *limits == (114, 3982)));
+}

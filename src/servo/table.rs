@@ -122,21 +122,6 @@ impl ControlTable {
         (start, end.saturating_sub(start))
     }
 
-    /// `values` of `items` as one block from `start`, `length` long, each at
-    /// its own address (bytes between them 0): what one write of items
-    /// that lie together sends, in whatever order they lie.
-    pub fn block_of(start: u16, length: u16, values: &[(Register, i64)]) -> Vec<u8> {
-        let mut block = vec![0u8; usize::from(length)];
-        for (item, value) in values {
-            let at = usize::from(item.address.saturating_sub(start));
-            let bytes = item.encode(*value);
-            if let Some(room) = block.get_mut(at..at + bytes.len()) {
-                room.copy_from_slice(&bytes);
-            }
-        }
-        block
-    }
-
     /// The identity block, read first at connect: who each servo is (Model
     /// Number, Firmware Version) and the settings armctl keeps that lie
     /// near (Drive Mode, Operating Mode, Secondary ID, Homing Offset), in one
@@ -167,17 +152,34 @@ impl ControlTable {
         ])
     }
 
-    /// The position limits as one write from [`ControlTable::limits_block`].
-    pub fn limits_bytes(&self, (min, max): (i64, i64)) -> Vec<u8> {
-        let (start, length) = self.limits_block();
-        ControlTable::block_of(
-            start,
-            length,
-            &[
-                (self.min_position_limit, min),
-                (self.max_position_limit, max),
-            ],
-        )
+    /// The writes that set `values` and no other byte: items that lie
+    /// together (in whatever order) in one write, a gap between two items
+    /// splitting them, so that what lies between (in some tables another
+    /// EEPROM setting) is never written. In address order, each as
+    /// (address, bytes).
+    pub fn writes_of(values: &[(Register, i64)]) -> Vec<(u16, Vec<u8>)> {
+        let mut sorted = values.to_vec();
+        sorted.sort_by_key(|(item, _)| item.address);
+        let mut out: Vec<(u16, Vec<u8>)> = Vec::new();
+        for (item, value) in sorted {
+            let bytes = item.encode(value);
+            match out.last_mut() {
+                Some((start, run)) if *start + run.len() as u16 == item.address => {
+                    run.extend_from_slice(&bytes);
+                }
+                _ => out.push((item.address, bytes)),
+            }
+        }
+        out
+    }
+
+    /// The position limits' writes ([`ControlTable::writes_of`]): one in
+    /// the X series, where Max and Min Position Limit lie together.
+    pub fn limits_writes(&self, (min, max): (i64, i64)) -> Vec<(u16, Vec<u8>)> {
+        ControlTable::writes_of(&[
+            (self.min_position_limit, min),
+            (self.max_position_limit, max),
+        ])
     }
 
     /// The value of `item` inside a block read from `start`, if the block
@@ -251,6 +253,28 @@ mod tests {
     use super::*;
 
     #[test]
+    fn writes_set_the_items_and_nothing_between() {
+        let at = |address: u16, size: u16| Register {
+            address,
+            size,
+            ..X_SERIES.min_position_limit
+        };
+        // Feetech's order (Min before Max), adjacent: one write.
+        let (min, max) = (at(9, 2), at(11, 2));
+        assert_eq!(
+            ControlTable::writes_of(&[(max, 4000), (min, 100)]),
+            [(9, vec![100, 0, 0xa0, 0x0f])]
+        );
+        // A gap (another setting between): two writes, the gap untouched.
+        let far = at(15, 2);
+        assert_eq!(
+            ControlTable::writes_of(&[(min, 1), (far, 2)]),
+            [(9, vec![1, 0]), (15, vec![2, 0])]
+        );
+        assert!(ControlTable::writes_of(&[]).is_empty());
+    }
+
+    #[test]
     fn the_x_series_blocks_are_the_e_manuals() {
         assert_eq!(X_SERIES.health_block(), (64, 7));
         assert_eq!(X_SERIES.status_block(), (122, 25));
@@ -259,8 +283,8 @@ mod tests {
         assert_eq!(X_SERIES.identity_block(), (0, 24));
         assert_eq!(X_SERIES.eeprom_block(), (10, 46));
         assert_eq!(
-            X_SERIES.limits_bytes((114, 3982)),
-            [3982u32.to_le_bytes(), 114u32.to_le_bytes()].concat()
+            X_SERIES.limits_writes((114, 3982)),
+            [(48, [3982u32.to_le_bytes(), 114u32.to_le_bytes()].concat())]
         );
         // A controlled stop writes these three back to back.
         assert_eq!(X_SERIES.stop_block(), (108, 12));

@@ -274,11 +274,14 @@ impl<B: ServoBus> Arm<B> {
 
     /// Min/Max Position Limit of every servo that honours them made its
     /// joint limits: those that differ in `found` are written in one Sync
-    /// Write (torque off; refused with the fix while torque is on).
+    /// Write (one per run of adjacent items: one in the X series; torque
+    /// off; refused with the fix while torque is on).
     fn write_limits(&mut self, found: &Block) -> Result<(), ArmError> {
         let t = self.table;
         let mut ids = Vec::new();
-        let mut wire = Vec::new();
+        // Per write of the limits (the same for every servo of the
+        // table), every chosen servo's bytes for it, in id order.
+        let mut runs: Vec<(u16, u16, Vec<u8>)> = Vec::new();
         for s in &self.servos {
             // Extended position mode ignores the limits (and they could not
             // hold its range): armctl's clamps are all there is.
@@ -290,15 +293,18 @@ impl<B: ServoBus> Arm<B> {
                 continue;
             }
             ids.push(id);
-            wire.extend(t.limits_bytes(s.limits_ticks));
+            for (k, (address, data)) in t.limits_writes(s.limits_ticks).into_iter().enumerate() {
+                match runs.get_mut(k) {
+                    Some((_, _, wire)) => wire.extend_from_slice(&data),
+                    None => runs.push((address, data.len() as u16, data)),
+                }
+            }
         }
-        if ids.is_empty() {
-            return Ok(());
+        for (address, length, wire) in &runs {
+            self.retry("sync write of the position limits", None, |b| {
+                b.sync_write(*address, *length, &ids, wire)
+            })?;
         }
-        let (address, length) = t.limits_block();
-        self.retry("sync write of the position limits", None, |b| {
-            b.sync_write(address, length, &ids, &wire)
-        })?;
         Ok(())
     }
 

@@ -56,11 +56,11 @@ impl<B: ServoBus> Arm<B> {
         let t = self.table;
         let range = gripper.range_ticks();
         if self.limits_differ(&eeprom, id, &name, range)? {
-            let data = t.limits_bytes(range);
-            let (address, _) = t.limits_block();
-            self.retry("write of the gripper's position limits", None, |b| {
-                b.write(id, address, &data)
-            })?;
+            for (address, data) in t.limits_writes(range) {
+                self.retry("write of the gripper's position limits", None, |b| {
+                    b.write(id, address, &data)
+                })?;
+            }
         }
         if let Some(units) = gripper.current_limit_units {
             self.write_goal_current(id, units)?;

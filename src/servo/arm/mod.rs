@@ -532,16 +532,15 @@ impl<B: ServoBus> Arm<B> {
         Ok(arm)
     }
 
-    /// Writes one servo's Max and Min Position Limit (adjacent: one write)
-    /// from its joint limits.
+    /// Writes one servo's Min and Max Position Limit from its joint limits
+    /// (one write where they lie together, as in the X series).
     fn write_limits_of(&mut self, s: &ArmServo) -> Result<(), ArmError> {
-        let t = self.table;
-        let data = t.limits_bytes(s.limits_ticks);
-        let (address, _) = t.limits_block();
         let id = s.spec.id;
-        self.retry("write of the position limits", Some(s), |b| {
-            b.write(id, address, &data)
-        })?;
+        for (address, data) in self.table.limits_writes(s.limits_ticks) {
+            self.retry("write of the position limits", Some(s), |b| {
+                b.write(id, address, &data)
+            })?;
+        }
         Ok(())
     }
 
