@@ -6,7 +6,7 @@ mod common;
 
 use armctl::config::ArmConfig;
 use armctl::link::{open, Where};
-use armctl::servo::{angle_to_ticks, Arm, Motion};
+use armctl::servo::{Arm, Motion};
 use std::sync::atomic::AtomicBool;
 use std::time::Duration;
 
@@ -41,11 +41,8 @@ fn one_read_gives_the_arms_and_the_grippers_motion() {
     arm.command(&pose).unwrap_or_else(|e| panic!("{e}"));
     let grip_rad = gripper.angle_rad(0.25 * gripper.open + 0.75 * gripper.closed);
     let spec = &gripper.servo.spec;
-    arm.grip(
-        angle_to_ticks(grip_rad, spec.direction, spec.zero_offset_ticks),
-        None,
-    )
-    .unwrap_or_else(|e| panic!("{e}"));
+    arm.grip(spec.ticks_for(grip_rad), None)
+        .unwrap_or_else(|e| panic!("{e}"));
 
     // On its way: some servo turns.
     let mut m = Motion::default();

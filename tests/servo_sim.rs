@@ -449,7 +449,7 @@ proptest! {
                 let s = arm.servos().iter().find(|s| s.spec.id == id).ok_or_else(|| TestCaseError::fail("unknown id"))?;
                 let t = i64::from(ticks);
                 prop_assert!(s.limits_ticks.0 <= t && t <= s.limits_ticks.1, "servo {} got {} outside {:?}", id, t, s.limits_ticks);
-                let angle = armctl::servo::ticks_to_angle(t, s.spec.direction, s.spec.zero_offset_ticks);
+                let angle = s.spec.angle_of(t);
                 prop_assert!(s.joint_limits.contains(angle), "servo {} angle {} outside the joint limits", id, angle);
             }
         }
@@ -475,7 +475,7 @@ fn a_negative_present_position_reads_as_negative() {
     let pose = arm
         .read_pose(&cfg.skeleton.home_pose())
         .unwrap_or_else(|e| panic!("{e}"));
-    let expected = armctl::servo::ticks_to_angle(-300, armctl::servo::Direction::Normal, 0);
+    let expected = armctl::servo::X_SERIES.angle_of(-300, armctl::servo::Direction::Normal, 0);
     assert!((pose.get(arm.servos()[0].dof) - expected).abs() < 1e-12);
 }
 

@@ -1,6 +1,7 @@
-//! Following a joint through its range, across the 0/4095 tick boundary.
+//! Following a joint through its range, across the tick boundary at the
+//! end of a turn (0/4095 in the Dynamixel X series).
 //!
-//! Present Position in position mode wraps from 4095 to 0 within one turn;
+//! Present Position in position mode wraps from the turn's last tick to 0;
 //! a joint moved by hand across that boundary would otherwise seem to jump a
 //! whole turn (the known pitfall of naive min/max tracking). Each reading is
 //! unwrapped against the last one (a step of more than half a turn is taken
@@ -9,19 +10,19 @@
 /// The range one servo has been moved through.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct RangeTracker {
+    /// Ticks in a turn, the servo family's.
+    turn: i64,
     last_raw: i64,
     unwrapped: i64,
     min: i64,
     max: i64,
 }
 
-/// Ticks in a turn.
-const TURN: i64 = 4096;
-
 impl RangeTracker {
-    /// Starts at a reading.
-    pub fn new(raw: i64) -> RangeTracker {
+    /// Starts at a reading of a servo whose family's table is `table`.
+    pub fn new(table: &crate::servo::ControlTable, raw: i64) -> RangeTracker {
         RangeTracker {
+            turn: table.ticks_max() + 1,
             last_raw: raw,
             unwrapped: raw,
             min: raw,
@@ -31,9 +32,9 @@ impl RangeTracker {
 
     /// Takes the next reading.
     pub fn update(&mut self, raw: i64) {
-        let mut step = (raw - self.last_raw).rem_euclid(TURN);
-        if step > TURN / 2 {
-            step -= TURN;
+        let mut step = (raw - self.last_raw).rem_euclid(self.turn);
+        if step > self.turn / 2 {
+            step -= self.turn;
         }
         self.unwrapped += step;
         self.last_raw = raw;
@@ -46,25 +47,26 @@ impl RangeTracker {
         self.unwrapped
     }
 
-    /// The range so far, unwrapped: may reach below 0 or above 4095.
+    /// The range so far, unwrapped: may reach below 0 or past the turn.
     pub fn range(&self) -> (i64, i64) {
         (self.min, self.max)
     }
 
-    /// Whether the range crosses the 0/4095 boundary, where position mode
-    /// cannot follow.
+    /// Whether the range crosses the boundary at the end of the turn,
+    /// where position mode cannot follow.
     pub fn crosses_boundary(&self) -> bool {
-        self.min < 0 || self.max > TURN - 1
+        self.min < 0 || self.max > self.turn - 1
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::servo::X_SERIES;
 
     #[test]
     fn follows_a_plain_range() {
-        let mut t = RangeTracker::new(2000);
+        let mut t = RangeTracker::new(&X_SERIES, 2000);
         for raw in [2100, 2500, 1800, 1500, 2000] {
             t.update(raw);
         }
@@ -74,13 +76,13 @@ mod tests {
 
     #[test]
     fn unwraps_across_the_boundary_both_ways() {
-        let mut t = RangeTracker::new(4000);
+        let mut t = RangeTracker::new(&X_SERIES, 4000);
         for raw in [4090, 10, 100] {
             t.update(raw);
         }
         assert_eq!(t.range(), (4000, 4196));
         assert!(t.crosses_boundary());
-        let mut t = RangeTracker::new(50);
+        let mut t = RangeTracker::new(&X_SERIES, 50);
         for raw in [0, 4050, 3900] {
             t.update(raw);
         }

@@ -66,13 +66,15 @@ fn servo(
     let model = s.model;
     let direction = s.direction.unwrap_or(Direction::Normal);
     let zero = s.zero_offset_ticks.unwrap_or(0);
+    // Up to a turn either way, in the family's ticks.
+    let turn = model.table().ticks_max();
     let zero_offset_ticks = i32::try_from(zero)
         .ok()
-        .filter(|z| (-4095..=4095).contains(z))
+        .filter(|z| (-turn..=turn).contains(&i64::from(*z)))
         .ok_or_else(|| {
             at(
                 p().key("zero_offset_ticks"),
-                format!("must be in -4095..=4095, got {zero}"),
+                format!("must be in -{turn}..={turn}, got {zero}"),
             )
         })?;
     let return_delay_us = match s.return_delay_us {
@@ -413,12 +415,12 @@ fn apply_calibration(
         p.spec.zero_offset_ticks = e.zero_offset_ticks;
         p.spec.direction = e.direction;
         p.spec.homing_offset_ticks = e.homing_offset_ticks;
-        let (direction, zero) = (p.spec.direction, p.spec.zero_offset_ticks);
+
         let (Some((lo, hi)), Some(dof)) = (e.range_ticks, dof_of(specs, p)) else {
             continue;
         };
-        let a = crate::servo::ticks_to_angle(lo, direction, zero).to_degrees();
-        let b = crate::servo::ticks_to_angle(hi, direction, zero).to_degrees();
+        let a = p.spec.angle_of(lo).to_degrees();
+        let b = p.spec.angle_of(hi).to_degrees();
         let (a, b) = if a <= b { (a, b) } else { (b, a) };
         dof.min_deg = dof.min_deg.max(a);
         dof.max_deg = dof.max_deg.min(b);

@@ -8,30 +8,31 @@ use super::span::KeyPath;
 use crate::servo::gripper::GripperServo;
 use crate::servo::{Direction, OperatingMode, ServoSpec, MAX_SERVO_ID};
 
-/// Ticks a turn, for the opening map's ticks.
-const TICKS_PER_TURN: f64 = 4096.0;
-
 /// Opening, metres, as a linear function of the servo's ticks as its
-/// maker counts them: 2048 plus the angle in ticks, the servo's direction
-/// applied (metres = `m_per_tick` × ticks + `m_at_tick_0`).
+/// maker counts them: the centre tick plus the angle in ticks, the servo's
+/// direction applied (metres = `m_per_tick` × ticks + `m_at_tick_0`).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct OpeningMap {
     /// Metres of opening per tick.
     pub m_per_tick: f64,
     /// The opening at tick 0, metres.
     pub m_at_tick_0: f64,
+    /// The servo family's ticks a turn and centre tick (its table's).
+    pub ticks_per_turn: f64,
+    /// See `ticks_per_turn`.
+    pub ticks_centre: f64,
 }
 
 impl OpeningMap {
     /// The servo angle for an opening, radians.
     pub fn angle_rad(&self, opening_m: f64) -> f64 {
         let ticks = (opening_m - self.m_at_tick_0) / self.m_per_tick;
-        (ticks - TICKS_PER_TURN / 2.0) / TICKS_PER_TURN * std::f64::consts::TAU
+        (ticks - self.ticks_centre) / self.ticks_per_turn * std::f64::consts::TAU
     }
 
     /// The opening at a servo angle, metres.
     pub fn opening_m(&self, angle_rad: f64) -> f64 {
-        let ticks = angle_rad / std::f64::consts::TAU * TICKS_PER_TURN + TICKS_PER_TURN / 2.0;
+        let ticks = angle_rad / std::f64::consts::TAU * self.ticks_per_turn + self.ticks_centre;
         self.m_per_tick * ticks + self.m_at_tick_0
     }
 }
@@ -118,13 +119,14 @@ pub(crate) fn gripper(raw: &RawGripper, taken: &[u8]) -> Result<GripperConfig, B
             ),
         ));
     }
+    let turn = s.model.table().ticks_max();
     let zero = i32::try_from(s.zero_offset_ticks.unwrap_or(0))
         .ok()
-        .filter(|z| (-4095..=4095).contains(z))
+        .filter(|z| (-turn..=turn).contains(&i64::from(*z)))
         .ok_or_else(|| {
             at(
                 g().key("servo").key("zero_offset_ticks"),
-                "must be in -4095..=4095",
+                format!("must be in -{turn}..={turn}"),
             )
         })?;
     let spec = ServoSpec {
@@ -142,6 +144,8 @@ pub(crate) fn gripper(raw: &RawGripper, taken: &[u8]) -> Result<GripperConfig, B
             Some(OpeningMap {
                 m_per_tick: o.m_per_tick,
                 m_at_tick_0: o.m_at_tick_0,
+                ticks_per_turn: spec.table().ticks_per_turn,
+                ticks_centre: spec.table().ticks_centre as f64,
             })
         }
         Some(_) => {

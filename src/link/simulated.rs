@@ -68,7 +68,8 @@ pub fn simulated_servos(config: &ArmConfig) -> Vec<SimulatedServo> {
                 id: sh.id,
                 // Present Position = −actual (one turn) when reversed.
                 home_ticks: if sh.reversed {
-                    (4096 - home).rem_euclid(4096)
+                    let turn = a.servo.table().ticks_max() + 1;
+                    (turn - home).rem_euclid(turn)
                 } else {
                     home
                 },

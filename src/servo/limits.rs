@@ -1,16 +1,13 @@
 //! Goal clamping: every goal is clamped to the intersection of its joint's
 //! limits and its servo's position limits before it is encoded.
 
-use super::ticks::{TICKS_CENTRE, TICKS_PER_TURN};
 use super::{Direction, ServoSpec};
 use crate::skeleton::Limits;
-use std::f64::consts::TAU;
 
 /// The exact (unrounded) tick value of an angle.
 fn exact_ticks(angle_rad: f64, spec: &ServoSpec) -> f64 {
-    TICKS_CENTRE as f64
-        + f64::from(spec.zero_offset_ticks)
-        + spec.direction.sign() * angle_rad / TAU * TICKS_PER_TURN
+    spec.table()
+        .exact_ticks(angle_rad, spec.direction, spec.zero_offset_ticks)
 }
 
 /// The servo-side limits for a DOF: the whole ticks that lie inside the
@@ -56,8 +53,8 @@ pub fn clamp_goal(
     let within = joint.clamp(angle_rad);
     let raw = exact_ticks(within, spec).round() as i64;
     let ticks = raw.clamp(servo.0, servo.1);
-    let sent_rad = super::ticks_to_angle(ticks, spec.direction, spec.zero_offset_ticks);
-    let half_tick = TAU / TICKS_PER_TURN / 2.0 + 1e-12;
+    let sent_rad = spec.angle_of(ticks);
+    let half_tick = spec.table().rad_per_tick() / 2.0 + 1e-12;
     Some(ClampedGoal {
         requested_rad: angle_rad,
         ticks,
@@ -104,7 +101,7 @@ mod tests {
                 let j = limits(-33.3, 71.7);
                 let (lo, hi) = servo_limits(&s, j);
                 for t in [lo, hi] {
-                    let a = crate::servo::ticks_to_angle(t, s.direction, s.zero_offset_ticks);
+                    let a = s.angle_of(t);
                     assert!(j.contains(a), "{t} → {a} outside");
                 }
             }

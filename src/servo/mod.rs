@@ -34,7 +34,6 @@ pub use fake::{Answer, Call, Expect, FakeBus, FakeError};
 pub use mode::OperatingMode;
 pub use model::ServoModel;
 pub use table::{ControlTable, X_SERIES};
-pub use ticks::{angle_to_ticks, ticks_to_angle, TICKS_CENTRE, TICKS_MAX, TICKS_PER_TURN};
 
 /// The highest id a servo can take (253 is reserved, 254 is broadcast).
 pub const MAX_SERVO_ID: u8 = 252;
@@ -129,17 +128,24 @@ impl ServoSpec {
     /// Goal ticks for a DOF angle (rounded, not clamped: callers clamp the
     /// angle to the DOF's limits first).
     pub fn ticks_for(&self, angle_rad: f64) -> i64 {
-        angle_to_ticks(angle_rad, self.direction, self.zero_offset_ticks)
+        self.table()
+            .ticks_for(angle_rad, self.direction, self.zero_offset_ticks)
     }
 
     /// The DOF angle that `ticks` mean, radians.
     pub fn angle_of(&self, ticks: i64) -> f64 {
-        ticks_to_angle(ticks, self.direction, self.zero_offset_ticks)
+        self.table()
+            .angle_of(ticks, self.direction, self.zero_offset_ticks)
+    }
+
+    /// The control table of its family (its model's).
+    pub fn table(&self) -> &'static ControlTable {
+        self.model.table()
     }
 
     /// The Goal Position range the servo takes in its mode, ticks.
     pub fn position_range_ticks(&self) -> (i64, i64) {
-        self.mode.position_range_ticks()
+        self.table().position_range_ticks(self.mode)
     }
 }
 

@@ -58,12 +58,10 @@ impl OperatingMode {
         OperatingMode::ALL.into_iter().find(|m| m.name() == name)
     }
 
-    /// The Goal Position range the servo takes in this mode, ticks.
-    pub fn position_range_ticks(self) -> (i64, i64) {
-        match self {
-            OperatingMode::Position | OperatingMode::CurrentPosition => (0, 4095),
-            OperatingMode::ExtendedPosition => (-1_048_575, 1_048_575),
-        }
+    /// Whether Goal Position spans one turn in this mode (it counts turns
+    /// in extended position mode).
+    pub fn is_one_turn(self) -> bool {
+        self != OperatingMode::ExtendedPosition
     }
 
     /// Whether the servo itself honours Min/Max Position Limit in this mode.

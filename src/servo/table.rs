@@ -58,6 +58,11 @@ pub struct ControlTable {
     pub voltage_v_per_unit: f64,
     /// Position ticks per turn of the shaft.
     pub ticks_per_turn: f64,
+    /// The tick at the centre of the position range (DOF angle 0 with no
+    /// zero offset).
+    pub ticks_centre: i64,
+    /// The largest Goal Position, either way, in a mode that counts turns.
+    pub extended_position_max_ticks: i64,
     /// Revolutions per minute per unit of Present Velocity.
     pub rpm_per_velocity_unit: f64,
     /// Revolutions per minute² per unit of Profile Acceleration.
@@ -99,6 +104,8 @@ pub const X_SERIES: ControlTable = ControlTable {
     present_temperature: reg::PRESENT_TEMPERATURE,
     voltage_v_per_unit: 0.1,
     ticks_per_turn: 4096.0,
+    ticks_centre: 2048,
+    extended_position_max_ticks: 1_048_575,
     rpm_per_velocity_unit: 0.229,
     rev_per_min2_per_acceleration_unit: 214.577,
     profile_acceleration_max_units: 32_767,

@@ -15,7 +15,7 @@ use armctl::calibration::{
 };
 use armctl::config::ArmConfig;
 use armctl::servo::limits::servo_limits;
-use armctl::servo::{ticks_to_angle, Arm, ArmServo, Dynamixel2Bus};
+use armctl::servo::{Arm, ArmServo, Dynamixel2Bus};
 use armctl::units::rad_to_deg;
 use clap::Subcommand;
 use std::io::{IsTerminal, Write};
@@ -222,7 +222,7 @@ fn zero(
         let mut e = entry_for(&cal, s);
         e.homing_offset_ticks = i32::try_from(h).unwrap_or(0);
         let home = config.skeleton.dof(s.dof).home_rad;
-        e.zero_offset_ticks = zero_offset_for(now, home, e.direction);
+        e.zero_offset_ticks = zero_offset_for(s.spec.table(), now, home, e.direction);
         t.row(vec![
             s.dof_name.clone(),
             s.spec.id.to_string(),
@@ -248,9 +248,10 @@ fn surprising_offsets(
         .zip(ticks)
         .filter_map(|(s, &now)| {
             let home = config.skeleton.dof(s.dof).home_rad;
-            let found = zero_offset_for(now, home, s.spec.direction);
-            let off_deg = f64::from(found - s.spec.zero_offset_ticks).abs() * 360.0
-                / armctl::servo::TICKS_PER_TURN;
+            let table = s.spec.table();
+            let found = zero_offset_for(table, now, home, s.spec.direction);
+            let off_deg =
+                f64::from(found - s.spec.zero_offset_ticks).abs() * 360.0 / table.ticks_per_turn;
             (off_deg > ZERO_SURPRISE_DEG).then(|| (s.dof_name.clone(), off_deg))
         })
         .collect()
@@ -272,7 +273,8 @@ fn range(
     let mut trackers: Vec<RangeTracker> = arm
         .present_ticks()?
         .into_iter()
-        .map(RangeTracker::new)
+        .zip(&servos)
+        .map(|(raw, s)| RangeTracker::new(s.spec.table(), raw))
         .collect();
     writeln!(
         out,
@@ -338,9 +340,11 @@ fn range(
         if t.crosses_boundary() {
             // Position control cannot cross the seam: move the seam instead,
             // with the Homing Offset, and every tick value with it.
-            let Some(shift) = seam_shift(lo, hi, e.homing_offset_ticks, homing_max) else {
+            let table = s.spec.table();
+            let last = table.ticks_max();
+            let Some(shift) = seam_shift(table, lo, hi, e.homing_offset_ticks, homing_max) else {
                 anyhow::bail!(
-                    "{} (servo {}): its range {lo}..{hi} crosses the 0/4095 tick boundary, and no Homing Offset within ±{homing_max} moves it inside one turn; \
+                    "{} (servo {}): its range {lo}..{hi} crosses the 0/{last} tick boundary, and no Homing Offset within ±{homing_max} moves it inside one turn; \
                      turn the horn so the joint's range lies nearer the middle of the turn, run `armctl calibrate zero` again, then this",
                     s.dof_name,
                     s.spec.id
@@ -348,11 +352,12 @@ fn range(
             };
             let shifted = |v: i64| i32::try_from(v + shift).unwrap_or(0);
             e.homing_offset_ticks = shifted(i64::from(e.homing_offset_ticks));
-            e.zero_offset_ticks = shifted(i64::from(e.zero_offset_ticks)).clamp(-4095, 4095);
+            e.zero_offset_ticks =
+                shifted(i64::from(e.zero_offset_ticks)).clamp(-(last as i32), last as i32);
             lo += shift;
             hi += shift;
             moved_seam.push(format!(
-                "{}: Homing Offset {} moves the 0/4095 seam out of its travel (written at the next connect)",
+                "{}: Homing Offset {} moves the 0/{last} seam out of its travel (written at the next connect)",
                 s.dof_name, e.homing_offset_ticks
             ));
         }
@@ -377,10 +382,7 @@ fn range(
             anyhow::bail!("{}: the range moved ({lo}..{hi}) lies outside the joint limits ({jl}..{jh} ticks); run `armctl calibrate zero` first", s.dof_name);
         }
         e.range_ticks = Some((a, b));
-        let (da, db) = (
-            rad_to_deg(ticks_to_angle(a, e.direction, e.zero_offset_ticks)),
-            rad_to_deg(ticks_to_angle(b, e.direction, e.zero_offset_ticks)),
-        );
+        let (da, db) = (rad_to_deg(spec.angle_of(a)), rad_to_deg(spec.angle_of(b)));
         table.row(vec![
             s.dof_name.clone(),
             format!("{lo}..{hi}"),
@@ -471,7 +473,7 @@ fn check(config: &ArmConfig, target: &Target, out: &mut dyn Write) -> anyhow::Re
             "y" | "yes" => {}
             "n" | "no" => {
                 let home_rad = config.skeleton.dof(s.dof).home_rad;
-                let e = reversed(&entry_for(&cal, &s), home_rad);
+                let e = reversed(s.spec.table(), &entry_for(&cal, &s), home_rad);
                 fixed.push(s.dof_name.clone());
                 cal.set(e);
             }

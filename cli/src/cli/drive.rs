@@ -306,12 +306,12 @@ fn measure(
 /// times that DOF's joint's distance to the effector, summed (a bound).
 fn resolution_m(config: &ArmConfig, pose: &Pose, effector: DVec3) -> f64 {
     let frames = config.skeleton.forward(pose);
-    let half_tick_rad = std::f64::consts::PI / armctl::servo::TICKS_PER_TURN;
     config
         .actuators
         .iter()
         .map(|a| {
             let joint = config.skeleton.dof(a.dof).joint;
+            let half_tick_rad = a.servo.table().rad_per_tick() / 2.0;
             half_tick_rad * (effector - frames.joint(joint).position_m).length()
         })
         .sum()

@@ -6,7 +6,7 @@ use super::bus::{BusError, BusFailure, ErrorKind, ServoBus, SyncReplies};
 use super::limits::{clamp_goal, ClampedGoal};
 use super::registers::{hardware_error_names, Register};
 use super::table::{ControlTable, X_SERIES};
-use super::{ticks_to_angle, ServoSpec};
+use super::ServoSpec;
 use crate::skeleton::{DofId, Limits, Pose};
 use std::time::Duration;
 
@@ -801,10 +801,7 @@ impl<B: ServoBus> Arm<B> {
         self.read_all("sync read of Present Position", item.address, item.size)?;
         for (s, r) in self.servos.iter().zip(self.replies.iter()) {
             let ticks = decoded(item, r.id, r.data)?;
-            pose.set(
-                s.dof,
-                ticks_to_angle(ticks, s.spec.direction, s.spec.zero_offset_ticks),
-            );
+            pose.set(s.dof, s.spec.angle_of(ticks));
         }
         Ok(())
     }

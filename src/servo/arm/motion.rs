@@ -5,7 +5,6 @@
 
 use super::{decoded_in, Arm, ArmError};
 use crate::servo::bus::ServoBus;
-use crate::servo::ticks::ticks_to_angle;
 use crate::servo::{ControlTable, ServoSpec};
 use std::f64::consts::TAU;
 
@@ -91,7 +90,7 @@ fn servo_motion(
     let sign = spec.direction.sign();
     let rad_s_per_unit = t.rpm_per_velocity_unit * TAU / 60.0;
     Ok(ServoMotion {
-        position_rad: ticks_to_angle(ticks, spec.direction, spec.zero_offset_ticks),
+        position_rad: spec.angle_of(ticks),
         velocity_rad_s: sign * velocity as f64 * rad_s_per_unit,
         current_a: spec
             .model

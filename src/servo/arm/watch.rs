@@ -10,7 +10,6 @@
 
 use super::{Arm, ArmError, HardwareFault, WaitOutcome};
 use crate::servo::bus::{ErrorKind, ServoBus};
-use crate::servo::ticks_to_angle;
 use crate::skeleton::Pose;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
@@ -195,10 +194,7 @@ impl<B: ServoBus> Arm<B> {
             };
             if let (Some(pose), Some((i, false))) = (pose.as_deref_mut(), self.who(r.id)) {
                 if let Some(s) = self.servos.get(i) {
-                    pose.set(
-                        s.dof,
-                        ticks_to_angle(ticks, s.spec.direction, s.spec.zero_offset_ticks),
-                    );
+                    pose.set(s.dof, s.spec.angle_of(ticks));
                 }
             }
             self.table

@@ -4,7 +4,7 @@
 //! servo's angle in radians.
 
 use armctl::config::{ArmConfig, GripperConfig};
-use armctl::servo::{angle_to_ticks, ServoMotion, TICKS_PER_TURN};
+use armctl::servo::ServoMotion;
 use std::f64::consts::TAU;
 
 /// The gripper's joint.
@@ -30,7 +30,7 @@ impl GripperJoint {
         let (position, velocity) = match self.config.opening {
             Some(map) => (
                 map.opening_m(m.position_rad),
-                m.velocity_rad_s * map.m_per_tick * TICKS_PER_TURN / TAU,
+                m.velocity_rad_s * map.m_per_tick * map.ticks_per_turn / TAU,
             ),
             None => (m.position_rad, m.velocity_rad_s),
         };
@@ -63,8 +63,7 @@ impl GripperJoint {
             Some(map) => map.angle_rad(position),
             None => position,
         };
-        let spec = &self.config.servo.spec;
-        angle_to_ticks(angle_rad, spec.direction, spec.zero_offset_ticks)
+        self.config.servo.spec.ticks_for(angle_rad)
     }
 }
 
@@ -90,8 +89,7 @@ mod tests {
                 let p = lo + share * (hi - lo);
                 let ticks = g.goal_ticks(p);
                 let spec = &g.config.servo.spec;
-                let angle =
-                    armctl::servo::ticks_to_angle(ticks, spec.direction, spec.zero_offset_ticks);
+                let angle = spec.angle_of(ticks);
                 let (back, _) = g.state(&ServoMotion {
                     position_rad: angle,
                     ..ServoMotion::default()
@@ -99,7 +97,7 @@ mod tests {
                 // One tick of the servo, in the joint's unit.
                 let tick =
                     (g.state(&ServoMotion {
-                        position_rad: angle + TAU / TICKS_PER_TURN,
+                        position_rad: angle + spec.table().rad_per_tick(),
                         ..ServoMotion::default()
                     })
                     .0 - back)
