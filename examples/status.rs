@@ -7,7 +7,6 @@
 
 use armctl::config::ArmConfig;
 use armctl::link::{open, Where};
-use armctl::servo::registers::hardware_error_names;
 use armctl::servo::Arm;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -22,7 +21,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut arm = Arm::probe(link.bus, config.arm_servos(), config.arm_options())?;
     println!("id  DOF               ticks   angle°  temp°C  volts  load  torque  errors");
     for s in arm.status()? {
-        let errors = hardware_error_names(s.hardware_error);
+        let errors = s.model.table().hardware_error_names(s.hardware_error);
         println!(
             "{:>2}  {:<16} {:>6} {:>8.2} {:>7} {:>6.1} {:>5}  {:<6}  {}",
             s.id,

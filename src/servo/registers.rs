@@ -221,11 +221,6 @@ pub fn names_of(bits: &[(u8, &'static str)], flags: u8) -> Vec<&'static str> {
         .collect()
 }
 
-/// The names of the bits set in an X-series Hardware Error Status value.
-pub fn hardware_error_names(flags: u8) -> Vec<&'static str> {
-    names_of(&HARDWARE_ERROR_BITS, flags)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -264,7 +259,11 @@ mod tests {
 
     #[test]
     fn error_names() {
-        assert_eq!(hardware_error_names(0x24), vec!["overheating", "overload"]);
-        assert!(hardware_error_names(0).is_empty());
+        let t = crate::servo::X_SERIES;
+        assert_eq!(
+            t.hardware_error_names(0x24),
+            vec!["overheating", "overload"]
+        );
+        assert!(t.hardware_error_names(0).is_empty());
     }
 }

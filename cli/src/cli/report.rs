@@ -247,7 +247,7 @@ impl StatusOut {
             voltage_v: r.voltage_v,
             temperature_c: r.temperature_c,
             hardware_error: r.hardware_error,
-            hardware_error_names: armctl::servo::registers::hardware_error_names(r.hardware_error),
+            hardware_error_names: r.model.table().hardware_error_names(r.hardware_error),
             torque: r.torque_on,
             moving: r.moving,
         }
@@ -319,7 +319,7 @@ impl FaultOut {
         FaultOut {
             id: f.id,
             dof: f.dof.clone(),
-            hardware_error: armctl::servo::registers::hardware_error_names(f.flags),
+            hardware_error: f.names.clone(),
         }
     }
 }

@@ -4,7 +4,6 @@ use super::connect::{self, Target};
 use super::parse::fmt_deg;
 use super::table::{Align, Table};
 use armctl::config::ArmConfig;
-use armctl::servo::registers::hardware_error_names;
 use armctl::units::rad_to_deg;
 use clap::ValueEnum;
 use std::io::Write;
@@ -149,7 +148,7 @@ fn table(readings: &[armctl::servo::ServoReading], out: &mut dyn Write) -> anyho
                 continue;
             }
         };
-        let names = hardware_error_names(r.hardware_error);
+        let names = r.model.table().hardware_error_names(r.hardware_error);
         let dof = if r.shadow_of.is_some() {
             format!("{} (shadow)", r.dof_name)
         } else {

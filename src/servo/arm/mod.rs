@@ -4,7 +4,7 @@
 
 use super::bus::{BusError, BusFailure, ErrorKind, ServoBus, SyncReplies};
 use super::limits::{clamp_goal, ClampedGoal};
-use super::registers::{hardware_error_names, Register};
+use super::registers::Register;
 use super::table::{ControlTable, X_SERIES};
 use super::ServoSpec;
 use crate::skeleton::{DofId, Limits, Pose};
@@ -89,6 +89,8 @@ pub struct HardwareFault {
     pub dof: String,
     /// Hardware Error Status.
     pub flags: u8,
+    /// The names of the bits set, as its family's table names them.
+    pub names: Vec<&'static str>,
 }
 
 impl std::fmt::Display for HardwareFault {
@@ -98,7 +100,7 @@ impl std::fmt::Display for HardwareFault {
             "servo {} ({}): {} (0x{:02X})",
             self.id,
             self.dof,
-            hardware_error_names(self.flags).join(", "),
+            self.names.join(", "),
             self.flags
         )
     }

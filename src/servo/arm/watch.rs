@@ -81,6 +81,7 @@ impl<B: ServoBus> Arm<B> {
                 id: self.id_of(h.index, h.shadow),
                 dof: self.name_of(h.index, h.shadow),
                 flags: h.hardware_error,
+                names: self.table.hardware_error_names(h.hardware_error),
             })
             .collect()
     }
