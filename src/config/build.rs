@@ -334,7 +334,7 @@ fn bus(raw: &RawBus) -> Result<BusConfig, Broken> {
     })
 }
 
-fn motion(raw: &RawMotion) -> Result<MotionConfig, Broken> {
+fn motion(raw: &RawMotion, t: &crate::servo::ControlTable) -> Result<MotionConfig, Broken> {
     let check = |key: &str, v: f64, max: f64| -> Result<f64, Broken> {
         if v.is_finite() && v > 0.0 && v <= max {
             Ok(v)
@@ -357,7 +357,6 @@ fn motion(raw: &RawMotion) -> Result<MotionConfig, Broken> {
     )?;
     // The stop's deceleration must be one the servos can give: from one
     // Profile Acceleration unit to the largest they take.
-    let t = &crate::servo::X_SERIES;
     let unit = t.dps2_per_acceleration_unit();
     let hardest = f64::from(t.profile_acceleration_max_units) * unit;
     let stop_deceleration_dps2 = match raw.stop_deceleration_dps2 {
@@ -369,7 +368,7 @@ fn motion(raw: &RawMotion) -> Result<MotionConfig, Broken> {
                 max_acceleration_dps2,
                 stop_deceleration_dps2: hardest,
             };
-            f64::from(velocity.profile_velocity_units()) * t.dps_per_velocity_unit()
+            f64::from(velocity.profile_velocity_units(t)) * t.dps_per_velocity_unit()
                 / MotionConfig::DEFAULT_STOP_S
         }
         Some(v) if v.is_finite() && v >= unit && v <= hardest => v,
@@ -528,7 +527,12 @@ pub(crate) fn build(raw: RawConfig, path: std::path::PathBuf) -> Result<ArmConfi
             .collect(),
     );
     let ik = ik_settings(&raw.ik, &skeleton, movable)?;
-    let motion = motion(&raw.motion)?;
+    // The servos' family gives the units the motion is written in.
+    let table = actuators
+        .iter()
+        .next()
+        .map_or(&crate::servo::X_SERIES, |a| a.servo.table());
+    let motion = motion(&raw.motion, table)?;
     let taken: Vec<u8> = actuators
         .iter()
         .flat_map(|a| std::iter::once(a.servo.id).chain(a.servo.shadow.map(|s| s.id)))

@@ -138,27 +138,28 @@ impl MotionConfig {
     /// names no deceleration, seconds.
     pub const DEFAULT_STOP_S: f64 = 0.1;
 
-    /// The stop deceleration in Profile Acceleration units, rounded up (a
-    /// stop never softer than asked).
-    pub fn stop_deceleration_units(&self) -> u32 {
-        let t = &crate::servo::X_SERIES;
+    /// The stop deceleration in the family's Profile Acceleration units,
+    /// rounded up (a stop never softer than asked).
+    pub fn stop_deceleration_units(&self, t: &crate::servo::ControlTable) -> u32 {
         (self.stop_deceleration_dps2 / t.dps2_per_acceleration_unit())
             .ceil()
             .clamp(1.0, f64::from(t.profile_acceleration_max_units)) as u32
     }
 
-    /// Profile Velocity in servo units (0.229 rev/min = 1.374 °/s), rounded, at least 1.
-    pub fn profile_velocity_units(&self) -> u32 {
-        (self.max_velocity_dps / (0.229 * 6.0))
+    /// Profile Velocity in the family's units (X series: 0.229 rev/min =
+    /// 1.374 °/s), rounded, at least 1.
+    pub fn profile_velocity_units(&self, t: &crate::servo::ControlTable) -> u32 {
+        (self.max_velocity_dps / t.dps_per_velocity_unit())
             .round()
-            .clamp(1.0, 32_767.0) as u32
+            .clamp(1.0, f64::from(t.profile_velocity_max_units)) as u32
     }
 
-    /// Profile Acceleration in servo units (214.577 rev/min² = 21.4577 °/s²), rounded, at least 1.
-    pub fn profile_acceleration_units(&self) -> u32 {
-        (self.max_acceleration_dps2 / (214.577 * 0.1))
+    /// Profile Acceleration in the family's units (X series: 214.577
+    /// rev/min² = 21.4577 °/s²), rounded, at least 1.
+    pub fn profile_acceleration_units(&self, t: &crate::servo::ControlTable) -> u32 {
+        (self.max_acceleration_dps2 / t.dps2_per_acceleration_unit())
             .round()
-            .clamp(1.0, 32_767.0) as u32
+            .clamp(1.0, f64::from(t.profile_acceleration_max_units)) as u32
     }
 }
 
@@ -292,12 +293,22 @@ impl ArmConfig {
 
     /// How the servo layer drives this arm.
     pub fn arm_options(&self) -> crate::servo::ArmOptions {
+        let t = self.servo_table();
         crate::servo::ArmOptions {
             retries: self.bus.retries,
-            profile_velocity: self.motion.profile_velocity_units(),
-            profile_acceleration: self.motion.profile_acceleration_units(),
-            stop_deceleration: self.motion.stop_deceleration_units(),
+            profile_velocity: self.motion.profile_velocity_units(t),
+            profile_acceleration: self.motion.profile_acceleration_units(t),
+            stop_deceleration: self.motion.stop_deceleration_units(t),
         }
+    }
+
+    /// The control table of the arm's servos' family (one family a bus;
+    /// the X series for a config that drives no servo).
+    pub fn servo_table(&self) -> &'static crate::servo::ControlTable {
+        self.actuators
+            .iter()
+            .next()
+            .map_or(&crate::servo::X_SERIES, |a| a.servo.table())
     }
 
     /// Where the arm posed as `pose` enters a keep-out zone, if it does.

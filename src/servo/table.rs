@@ -69,6 +69,8 @@ pub struct ControlTable {
     pub rev_per_min2_per_acceleration_unit: f64,
     /// The largest Profile Acceleration the family takes, units.
     pub profile_acceleration_max_units: u32,
+    /// The largest Profile Velocity the family takes, units.
+    pub profile_velocity_max_units: u32,
     /// Hardware Error Status bits and their names.
     pub hardware_errors: &'static [(u8, &'static str)],
     /// The first firmware version that answers Fast Sync Read (0x8A), if
@@ -109,6 +111,7 @@ pub const X_SERIES: ControlTable = ControlTable {
     rpm_per_velocity_unit: 0.229,
     rev_per_min2_per_acceleration_unit: 214.577,
     profile_acceleration_max_units: 32_767,
+    profile_velocity_max_units: 32_767,
     hardware_errors: &reg::HARDWARE_ERROR_BITS,
     fast_sync_read_firmware: Some(45),
 };
