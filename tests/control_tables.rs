@@ -25,7 +25,7 @@ fn every_item_armctl_uses_is_the_simulators_item() {
             });
             let what = format!("{} {} at {}", model.name, ours.name, ours.address);
             assert_eq!(ours.size, theirs.size, "{what}: size");
-            assert_eq!(ours.signed, theirs.signed, "{what}: signedness");
+            assert_eq!(ours.is_signed(), theirs.signed, "{what}: signedness");
             assert_eq!(
                 ours.area == Area::Eeprom,
                 theirs.area == sim::Area::Eeprom,

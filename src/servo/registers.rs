@@ -33,9 +33,36 @@ pub struct Register {
     pub area: Area,
     /// Read-only or read-write.
     pub access: Access,
-    /// Whether the value is two's complement (Present Position goes
-    /// negative in extended position mode).
-    pub signed: bool,
+    /// How its bytes hold a number: unsigned, two's complement (the X
+    /// series' Present Position, negative in extended position mode), or
+    /// sign and magnitude (Feetech's positions and speeds).
+    pub encoding: Encoding,
+    /// The order of its bytes.
+    pub byte_order: ByteOrder,
+}
+
+/// How an item's bytes hold a number.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Encoding {
+    /// 0 and up.
+    Unsigned,
+    /// Two's complement, as wide as the item.
+    TwosComplement,
+    /// The magnitude in the bits below `sign_bit`, that bit set for a
+    /// negative value.
+    SignMagnitude {
+        /// The bit (from 0, least significant) that says negative.
+        sign_bit: u8,
+    },
+}
+
+/// The order of an item's bytes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ByteOrder {
+    /// Least significant byte first (Dynamixel, Feetech STS).
+    Little,
+    /// Most significant byte first (Feetech SCS).
+    Big,
 }
 
 const fn reg(name: &'static str, address: u16, size: u16, area: Area, access: Access) -> Register {
@@ -45,35 +72,60 @@ const fn reg(name: &'static str, address: u16, size: u16, area: Area, access: Ac
         size,
         area,
         access,
-        signed: false,
+        encoding: Encoding::Unsigned,
+        byte_order: ByteOrder::Little,
     }
 }
 
 const fn signed(mut r: Register) -> Register {
-    r.signed = true;
+    r.encoding = Encoding::TwosComplement;
     r
 }
 
 impl Register {
-    /// The value in `bytes` (little-endian, exactly `size` long), sign
-    /// extended for a signed item; `None` for bytes of another length.
+    /// Whether the item holds negative values.
+    pub fn is_signed(&self) -> bool {
+        self.encoding != Encoding::Unsigned
+    }
+
+    /// The value in `bytes` (exactly `size` long, at most 4, in the item's
+    /// byte order and encoding); `None` for bytes of another length.
     pub fn decode(&self, bytes: &[u8]) -> Option<i64> {
-        if bytes.len() != usize::from(self.size) || bytes.len() > 4 {
+        let n = bytes.len();
+        if n != usize::from(self.size) || n > 4 {
             return None;
         }
         let mut raw = [0u8; 4];
-        raw[..bytes.len()].copy_from_slice(bytes);
+        match self.byte_order {
+            ByteOrder::Little => raw[..n].copy_from_slice(bytes),
+            ByteOrder::Big => {
+                for (k, b) in bytes.iter().rev().enumerate() {
+                    raw[k] = *b;
+                }
+            }
+        }
         let u = u32::from_le_bytes(raw);
-        Some(match (self.signed, self.size) {
-            (false, _) => i64::from(u),
-            (true, 1) => i64::from(u as u8 as i8),
-            (true, 2) => i64::from(u as u16 as i16),
-            (true, _) => i64::from(u as i32),
+        Some(match (self.encoding, n) {
+            (Encoding::Unsigned, _) => i64::from(u),
+            (Encoding::TwosComplement, 1) => i64::from(u as u8 as i8),
+            (Encoding::TwosComplement, 2) => i64::from(u as u16 as i16),
+            (Encoding::TwosComplement, _) => i64::from(u as i32),
+            (Encoding::SignMagnitude { sign_bit }, _) => {
+                let sign = 1u32.checked_shl(u32::from(sign_bit)).unwrap_or(0);
+                let magnitude = i64::from(u & sign.wrapping_sub(1));
+                if u & sign != 0 {
+                    -magnitude
+                } else {
+                    magnitude
+                }
+            }
         })
     }
 
-    /// `value` as the item's bytes, little-endian, `size` long (the low
-    /// bytes of its two's complement: callers clamp to the item's range).
+    /// `value` as the item's bytes, `size` long, in its byte order and
+    /// encoding (two's complement: the low bytes; sign and magnitude: the
+    /// magnitude's low bits and the sign bit; callers clamp to the item's
+    /// range).
     pub fn encode(&self, value: i64) -> Vec<u8> {
         let mut out = Vec::with_capacity(usize::from(self.size));
         self.encode_into(value, &mut out);
@@ -83,7 +135,24 @@ impl Register {
     /// [`Register::encode`], appended to `out` (no allocation once `out`
     /// has room).
     pub fn encode_into(&self, value: i64, out: &mut Vec<u8>) {
-        out.extend_from_slice(&value.to_le_bytes()[..usize::from(self.size).min(8)]);
+        let word = match self.encoding {
+            Encoding::Unsigned | Encoding::TwosComplement => value,
+            Encoding::SignMagnitude { sign_bit } => {
+                let sign = 1i64.checked_shl(u32::from(sign_bit)).unwrap_or(0);
+                let magnitude = value.unsigned_abs().min((sign - 1).max(0) as u64) as i64;
+                if value < 0 {
+                    magnitude | sign
+                } else {
+                    magnitude
+                }
+            }
+        };
+        let n = usize::from(self.size).min(8);
+        let le = word.to_le_bytes();
+        match self.byte_order {
+            ByteOrder::Little => out.extend_from_slice(&le[..n]),
+            ByteOrder::Big => out.extend(le[..n].iter().rev()),
+        }
     }
 }
 
@@ -255,6 +324,54 @@ mod tests {
         assert_eq!(PRESENT_LOAD.decode(&[0xFF, 0xFF]), Some(-1));
         assert_eq!(PRESENT_INPUT_VOLTAGE.decode(&[0xFF, 0xFF]), Some(65_535));
         assert_eq!(PRESENT_POSITION.decode(&[1, 2]), None, "a short reply");
+    }
+
+    #[test]
+    fn every_encoding_and_byte_order_round_trips() {
+        let at = |size, encoding, byte_order| Register {
+            size,
+            encoding,
+            byte_order,
+            ..GOAL_POSITION
+        };
+        // Feetech's positions: sign and magnitude, bit 15, little-endian.
+        let sts = at(
+            2,
+            Encoding::SignMagnitude { sign_bit: 15 },
+            ByteOrder::Little,
+        );
+        assert_eq!(sts.encode(-300), vec![0x2C, 0x81]);
+        assert_eq!(sts.decode(&[0x2C, 0x81]), Some(-300));
+        assert_eq!(sts.decode(&[0x2C, 0x01]), Some(300));
+        // Homing Offset's sign at bit 11: the bits above are not magnitude.
+        let offset = at(
+            2,
+            Encoding::SignMagnitude { sign_bit: 11 },
+            ByteOrder::Little,
+        );
+        assert_eq!(offset.encode(-5), vec![5, 0x08]);
+        assert_eq!(offset.decode(&[5, 0x08]), Some(-5));
+        // Big-endian, as Feetech's SCS series.
+        let scs = at(2, Encoding::Unsigned, ByteOrder::Big);
+        assert_eq!(scs.encode(0x1234), vec![0x12, 0x34]);
+        assert_eq!(scs.decode(&[0x12, 0x34]), Some(0x1234));
+        let twos_be = at(4, Encoding::TwosComplement, ByteOrder::Big);
+        assert_eq!(twos_be.encode(-2), vec![0xFF, 0xFF, 0xFF, 0xFE]);
+        assert_eq!(twos_be.decode(&[0xFF, 0xFF, 0xFF, 0xFE]), Some(-2));
+        for item in [sts, offset, scs, twos_be, GOAL_POSITION, HOMING_OFFSET] {
+            let max = match item.encoding {
+                Encoding::SignMagnitude { sign_bit } => (1i64 << sign_bit) - 1,
+                Encoding::TwosComplement => (1i64 << (8 * item.size - 1)) - 1,
+                Encoding::Unsigned => (1i64 << (8 * item.size)) - 1,
+            };
+            let min = if item.is_signed() { -max } else { 0 };
+            for v in [min, min / 3, -1, 0, 1, max / 7, max] {
+                if v < min {
+                    continue;
+                }
+                assert_eq!(item.decode(&item.encode(v)), Some(v), "{item:?} {v}");
+            }
+        }
     }
 
     #[test]
