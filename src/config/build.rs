@@ -82,6 +82,12 @@ fn servo(
         None => default_delay_us,
     };
     let mode = s.mode.unwrap_or_default();
+    if model.table().mode_value(mode).is_none() {
+        return Err(at(
+            p().key("mode"),
+            format!("the {} has no {} mode", model.table().family, mode.name()),
+        ));
+    }
     let shadow = match &raw.shadow {
         None => None,
         Some(sh) => {

@@ -73,7 +73,12 @@ pub fn simulated_servos(config: &ArmConfig) -> Vec<SimulatedServo> {
                 } else {
                     home
                 },
-                follows: Some((a.servo.id, sh.drive_mode(), a.servo.mode.register_value())),
+                // The simulator models the X series, which has every mode.
+                follows: Some((
+                    a.servo.id,
+                    sh.drive_mode(),
+                    a.servo.table().mode_value(a.servo.mode).unwrap_or(0),
+                )),
                 // `setup` gives a shadow its primary's.
                 return_delay_us: a.servo.return_delay_us,
             });

@@ -28,22 +28,6 @@ impl OperatingMode {
         OperatingMode::CurrentPosition,
     ];
 
-    /// The value of Operating Mode (11).
-    pub fn register_value(self) -> u8 {
-        match self {
-            OperatingMode::Position => 3,
-            OperatingMode::ExtendedPosition => 4,
-            OperatingMode::CurrentPosition => 5,
-        }
-    }
-
-    /// The mode of a register value, if it is one of these.
-    pub fn from_register(value: i64) -> Option<OperatingMode> {
-        OperatingMode::ALL
-            .into_iter()
-            .find(|m| i64::from(m.register_value()) == value)
-    }
-
     /// The name used in config files.
     pub fn name(self) -> &'static str {
         match self {
@@ -86,7 +70,7 @@ impl TryFrom<String> for OperatingMode {
 
 impl fmt::Display for OperatingMode {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{} ({})", self.name(), self.register_value())
+        f.write_str(self.name())
     }
 }
 
@@ -104,17 +88,16 @@ mod tests {
 
     #[test]
     fn names_and_register_values_round_trip() {
+        let t = crate::servo::X_SERIES;
         for m in OperatingMode::ALL {
             assert_eq!(OperatingMode::from_name(m.name()), Some(m));
-            assert_eq!(
-                OperatingMode::from_register(i64::from(m.register_value())),
-                Some(m)
-            );
+            let value = t.mode_value(m).unwrap_or_else(|| panic!("{m}"));
+            assert_eq!(t.mode_of(i64::from(value)), Some(m));
         }
-        assert_eq!(
-            OperatingMode::from_register(1),
-            None,
-            "velocity control is not ours"
-        );
+        // The e-Manual's numbers.
+        assert_eq!(t.mode_value(OperatingMode::Position), Some(3));
+        assert_eq!(t.mode_value(OperatingMode::ExtendedPosition), Some(4));
+        assert_eq!(t.mode_value(OperatingMode::CurrentPosition), Some(5));
+        assert_eq!(t.mode_of(1), None, "velocity control is not ours");
     }
 }

@@ -37,7 +37,7 @@ pub struct Follows {
     /// Its Drive Mode (the reverse bit when mirrored).
     pub drive_mode: u8,
     /// Its Operating Mode: the primary's.
-    pub operating_mode: u8,
+    pub operating_mode: super::OperatingMode,
 }
 
 /// A servo that answered a scan.
@@ -138,6 +138,18 @@ pub struct SetupReport {
     pub found: Found,
     /// What it is now.
     pub target: SetupTarget,
+}
+
+/// The Operating Mode value a shadow is given: its primary's mode, in the
+/// numbers of the shadow's family.
+fn follow_mode(target: &SetupTarget, f: Follows, dof: &str) -> Result<u8, SetupError> {
+    let table = target.model.table();
+    table
+        .mode_value(f.operating_mode)
+        .ok_or_else(|| SetupError::Verify {
+            dof: dof.into(),
+            detail: format!("the {} has no {} mode", table.family, f.operating_mode),
+        })
 }
 
 fn bus_err<E: BusError>(dof: &str, op: &str) -> impl FnOnce(E) -> SetupError {
@@ -247,13 +259,10 @@ pub fn setup_one<B: ServoBus>(
             .map_err(bus_err(dof, "write ID"))?;
     }
     if let Some(f) = target.follows {
+        let mode = follow_mode(target, f, dof)?;
         for (item, value, what) in [
             (reg::DRIVE_MODE, f.drive_mode, "write Drive Mode"),
-            (
-                reg::OPERATING_MODE,
-                f.operating_mode,
-                "write Operating Mode",
-            ),
+            (reg::OPERATING_MODE, mode, "write Operating Mode"),
             (reg::SECONDARY_ID, f.primary, "write Secondary ID"),
         ] {
             bus.write(target.id, item.address, &[value])
@@ -294,7 +303,7 @@ pub fn setup_one<B: ServoBus>(
         let got = bus
             .read(target.id, reg::DRIVE_MODE.address, 3)
             .map_err(bus_err(dof, "read Drive Mode … Secondary ID"))?;
-        let wanted = [f.drive_mode, f.operating_mode, f.primary];
+        let wanted = [f.drive_mode, follow_mode(target, f, dof)?, f.primary];
         if got.data != wanted {
             return Err(SetupError::Verify {
                 dof: dof.into(),

@@ -71,6 +71,9 @@ pub struct ControlTable {
     pub profile_acceleration_max_units: u32,
     /// The largest Profile Velocity the family takes, units.
     pub profile_velocity_max_units: u32,
+    /// The modes the family has, with the value each writes to Operating
+    /// Mode.
+    pub operating_modes: &'static [(super::OperatingMode, u8)],
     /// Hardware Error Status bits and their names.
     pub hardware_errors: &'static [(u8, &'static str)],
     /// The first firmware version that answers Fast Sync Read (0x8A), if
@@ -112,6 +115,11 @@ pub const X_SERIES: ControlTable = ControlTable {
     rev_per_min2_per_acceleration_unit: 214.577,
     profile_acceleration_max_units: 32_767,
     profile_velocity_max_units: 32_767,
+    operating_modes: &[
+        (super::OperatingMode::Position, 3),
+        (super::OperatingMode::ExtendedPosition, 4),
+        (super::OperatingMode::CurrentPosition, 5),
+    ],
     hardware_errors: &reg::HARDWARE_ERROR_BITS,
     fast_sync_read_firmware: Some(45),
 };
@@ -250,6 +258,24 @@ impl ControlTable {
     /// Velocity and Goal Position (a controlled stop's one Sync Write).
     pub fn stop_block(&self) -> (u16, u16) {
         ControlTable::span(self.profile_acceleration, self.goal_position)
+    }
+
+    /// The value of Operating Mode for `mode`; `None` for a mode the family
+    /// does not have.
+    pub fn mode_value(&self, mode: super::OperatingMode) -> Option<u8> {
+        self.operating_modes
+            .iter()
+            .find(|(m, _)| *m == mode)
+            .map(|(_, v)| *v)
+    }
+
+    /// The mode an Operating Mode value means, if it is one of the
+    /// family's.
+    pub fn mode_of(&self, value: i64) -> Option<super::OperatingMode> {
+        self.operating_modes
+            .iter()
+            .find(|(_, v)| i64::from(*v) == value)
+            .map(|(m, _)| *m)
     }
 
     /// The names of the bits set in a Hardware Error Status value.

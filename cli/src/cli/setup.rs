@@ -44,7 +44,7 @@ fn targets(config: &ArmConfig) -> Vec<SetupTarget> {
                 follows: Some(Follows {
                     primary: a.servo.id,
                     drive_mode: sh.drive_mode(),
-                    operating_mode: a.servo.mode.register_value(),
+                    operating_mode: a.servo.mode,
                 }),
             });
         } else {

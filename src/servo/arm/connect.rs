@@ -10,7 +10,7 @@
 use super::{decoded_in, Arm, ArmError, ArmOptions, ArmServo};
 use crate::servo::bus::{ServoBus, SyncReplies};
 use crate::servo::registers::Register;
-use crate::servo::ServoSpec;
+use crate::servo::{ControlTable, ServoSpec};
 
 /// A servo whose EEPROM settings connect keeps: its id, what it drives (for
 /// messages) and its spec.
@@ -166,7 +166,7 @@ impl<B: ServoBus> Arm<B> {
             let wanted = [
                 (t.secondary_id, i64::from(s.spec.id)),
                 (t.drive_mode, i64::from(sh.drive_mode())),
-                (t.operating_mode, i64::from(s.spec.mode.register_value())),
+                (t.operating_mode, mode_value(t, &s.spec, &s.dof_name)?),
             ];
             for (item, want) in wanted {
                 let found = identity.value(sh.id, item)?;
@@ -198,19 +198,19 @@ impl<B: ServoBus> Arm<B> {
     ) -> Result<(), ArmError> {
         let t = self.table;
         let items = [t.drive_mode, t.operating_mode, t.homing_offset];
-        let wanted = |spec: &ServoSpec| {
-            [
+        let wanted = |spec: &ServoSpec, name: &str| -> Result<[i64; 3], ArmError> {
+            Ok([
                 0,
-                i64::from(spec.mode.register_value()),
+                mode_value(t, spec, name)?,
                 i64::from(spec.homing_offset_ticks),
-            ]
+            ])
         };
         let mut changed: Vec<u8> = Vec::new();
         for (k, item) in items.into_iter().enumerate() {
             let mut ids = Vec::new();
             let mut wire = Vec::new();
             for s in servos {
-                let value = wanted(&s.spec)[k];
+                let value = wanted(&s.spec, &s.name)?[k];
                 let found = found_in.value(s.id, item)?;
                 if found == value {
                     continue;
@@ -256,7 +256,7 @@ impl<B: ServoBus> Arm<B> {
                 .iter()
                 .find(|r| r.id == s.id)
                 .map_or(&[][..], |r| r.data);
-            for (item, value) in items.into_iter().zip(wanted(&s.spec)) {
+            for (item, value) in items.into_iter().zip(wanted(&s.spec, &s.name)?) {
                 let now = decoded_in(item, s.id, address, data)?;
                 if now != value {
                     return Err(ArmError::SettingNotTaken {
@@ -350,4 +350,18 @@ impl<B: ServoBus> Arm<B> {
         let ids = self.ids.clone();
         self.sync_write_all("sync write of the motion profile", address, length, &ids)
     }
+}
+
+/// The value of Operating Mode for `spec`'s mode in the family of `table`;
+/// a mode the family does not have is refused, naming the servo.
+fn mode_value(table: &ControlTable, spec: &ServoSpec, dof: &str) -> Result<i64, ArmError> {
+    table
+        .mode_value(spec.mode)
+        .map(i64::from)
+        .ok_or_else(|| ArmError::ModeNotInFamily {
+            id: spec.id,
+            dof: dof.to_string(),
+            family: table.family,
+            mode: spec.mode,
+        })
 }

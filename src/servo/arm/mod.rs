@@ -202,6 +202,18 @@ pub enum ArmError {
         /// What was written.
         wanted: i64,
     },
+    /// A servo asked for an operating mode its family does not have.
+    #[error("servo {id} ({dof}): the {family} has no {mode} mode")]
+    ModeNotInFamily {
+        /// Its id.
+        id: u8,
+        /// Its DOF.
+        dof: String,
+        /// The family's name.
+        family: &'static str,
+        /// The mode asked for.
+        mode: crate::servo::OperatingMode,
+    },
     /// A goal that is not a finite angle; never sent.
     #[error("DOF {dof}: goal {angle_rad} rad is not a finite angle; nothing was sent")]
     BadGoal {
@@ -309,6 +321,7 @@ impl ArmError {
             | ArmError::SettingNotTaken { .. }
             | ArmError::TorqueOff { .. }
             | ArmError::ShadowNotSetUp { .. }
+            | ArmError::ModeNotInFamily { .. }
             | ArmError::ShortReply { .. } => true,
             ArmError::Bus { id, kind, .. } => id.is_some() && *kind != ErrorKind::Io,
             ArmError::BadGoal { .. } | ArmError::Halted { .. } | ArmError::NoGripper => false,
