@@ -6,7 +6,7 @@
 //! before, and needs exactly one other servo to answer.
 
 use super::bus::{BusError, BusFailure, ServoBus};
-use super::registers::{self as reg, baud_index};
+use super::ControlTable;
 use super::ServoModel;
 use std::fmt;
 
@@ -162,9 +162,10 @@ fn bus_err<E: BusError>(dof: &str, op: &str) -> impl FnOnce(E) -> SetupError {
     }
 }
 
-/// Every X-series baud rate.
+/// Every baud rate of the X series (the family `scan --baud all` and
+/// `setup` look at).
 pub fn all_bauds() -> Vec<u32> {
-    reg::BAUDS.to_vec()
+    super::X_SERIES.bauds.to_vec()
 }
 
 /// Broadcast pings per baud when replies come garbled.
@@ -243,34 +244,37 @@ pub fn setup_one<B: ServoBus>(
             found: new,
         });
     }
-    let index = baud_index(target.baud).ok_or_else(|| SetupError::Verify {
+    // Every item through the servo's family's table.
+    let t = target.model.table();
+    let index = t.baud_code(target.baud).ok_or_else(|| SetupError::Verify {
         dof: dof.into(),
-        detail: format!("{} is not an X-series baud", target.baud),
+        detail: format!("{} is not a baud rate of the {}", target.baud, t.family),
     })?;
-    let delay_units = u8::try_from(target.return_delay_us / 2).unwrap_or(u8::MAX);
+    let delay_units =
+        u8::try_from(target.return_delay_us / t.return_delay_us_per_unit.max(1)).unwrap_or(u8::MAX);
     bus.set_baud(new.baud).map_err(bus_err(dof, "set baud"))?;
     // EEPROM items: torque off first (a factory servo has it off anyway).
-    bus.write(new.id, reg::TORQUE_ENABLE.address, &[0])
+    bus.write(new.id, t.torque_enable.address, &[0])
         .map_err(bus_err(dof, "torque off"))?;
-    bus.write(new.id, reg::RETURN_DELAY_TIME.address, &[delay_units])
+    bus.write(new.id, t.return_delay_time.address, &[delay_units])
         .map_err(bus_err(dof, "write Return Delay Time"))?;
     if new.id != target.id {
-        bus.write(new.id, reg::ID.address, &[target.id])
+        bus.write(new.id, t.id.address, &[target.id])
             .map_err(bus_err(dof, "write ID"))?;
     }
     if let Some(f) = target.follows {
         let mode = follow_mode(target, f, dof)?;
         for (item, value, what) in [
-            (reg::DRIVE_MODE, f.drive_mode, "write Drive Mode"),
-            (reg::OPERATING_MODE, mode, "write Operating Mode"),
-            (reg::SECONDARY_ID, f.primary, "write Secondary ID"),
+            (t.drive_mode, f.drive_mode, "write Drive Mode"),
+            (t.operating_mode, mode, "write Operating Mode"),
+            (t.secondary_id, f.primary, "write Secondary ID"),
         ] {
             bus.write(target.id, item.address, &[value])
                 .map_err(bus_err(dof, what))?;
         }
     }
     if new.baud != target.baud {
-        bus.write(target.id, reg::BAUD_RATE.address, &[index])
+        bus.write(target.id, t.baud_rate.address, &[index])
             .map_err(bus_err(dof, "write Baud Rate"))?;
     }
     // Verify at the new settings.
@@ -287,7 +291,7 @@ pub fn setup_one<B: ServoBus>(
         });
     }
     let delay = bus
-        .read(target.id, reg::RETURN_DELAY_TIME.address, 1)
+        .read(target.id, t.return_delay_time.address, 1)
         .map_err(bus_err(dof, "read Return Delay Time"))?;
     if delay.data.first() != Some(&delay_units) {
         return Err(SetupError::Verify {
@@ -299,12 +303,19 @@ pub fn setup_one<B: ServoBus>(
         });
     }
     if let Some(f) = target.follows {
-        // Drive Mode, Operating Mode and Secondary ID are adjacent (10..=12).
+        // Drive Mode, Operating Mode and Secondary ID, in one read that
+        // covers them (adjacent in the X series, 10..=12).
+        let items = [t.drive_mode, t.operating_mode, t.secondary_id];
+        let (start, length) = ControlTable::covering(&items);
         let got = bus
-            .read(target.id, reg::DRIVE_MODE.address, 3)
+            .read(target.id, start, length)
             .map_err(bus_err(dof, "read Drive Mode … Secondary ID"))?;
         let wanted = [f.drive_mode, follow_mode(target, f, dof)?, f.primary];
-        if got.data != wanted {
+        let read: Vec<Option<i64>> = items
+            .iter()
+            .map(|item| ControlTable::value_in(*item, start, &got.data))
+            .collect();
+        if read != wanted.map(|v| Some(i64::from(v))) {
             return Err(SetupError::Verify {
                 dof: dof.into(),
                 detail: format!(

@@ -14,6 +14,16 @@ pub struct ControlTable {
     pub model_number: Register,
     /// Firmware Version (EEPROM, read only).
     pub firmware_version: Register,
+    /// ID (EEPROM).
+    pub id: Register,
+    /// Baud Rate (EEPROM): a code, see `bauds`.
+    pub baud_rate: Register,
+    /// Return Delay Time (EEPROM), in `return_delay_us_per_unit`.
+    pub return_delay_time: Register,
+    /// Microseconds per unit of Return Delay Time.
+    pub return_delay_us_per_unit: u16,
+    /// The baud rates, bits/s, by their Baud Rate code (the index).
+    pub bauds: &'static [u32],
     /// Drive Mode (EEPROM).
     pub drive_mode: Register,
     /// Operating Mode (EEPROM).
@@ -87,6 +97,11 @@ pub const X_SERIES: ControlTable = ControlTable {
     family: "X series",
     model_number: reg::MODEL_NUMBER,
     firmware_version: reg::FIRMWARE_VERSION,
+    id: reg::ID,
+    baud_rate: reg::BAUD_RATE,
+    return_delay_time: reg::RETURN_DELAY_TIME,
+    return_delay_us_per_unit: 2,
+    bauds: &reg::BAUDS,
     drive_mode: reg::DRIVE_MODE,
     operating_mode: reg::OPERATING_MODE,
     secondary_id: reg::SECONDARY_ID,
@@ -258,6 +273,15 @@ impl ControlTable {
     /// Velocity and Goal Position (a controlled stop's one Sync Write).
     pub fn stop_block(&self) -> (u16, u16) {
         ControlTable::span(self.profile_acceleration, self.goal_position)
+    }
+
+    /// The Baud Rate code of `baud` bits/s; `None` for a rate the family
+    /// does not have.
+    pub fn baud_code(&self, baud: u32) -> Option<u8> {
+        self.bauds
+            .iter()
+            .position(|&b| b == baud)
+            .and_then(|i| u8::try_from(i).ok())
     }
 
     /// The value of Operating Mode for `mode`; `None` for a mode the family
