@@ -459,6 +459,16 @@ fn unknown_names_in_values_are_rejected() {
         "velocity",
         "unknown operating mode \"velocity\" (known: position, extended-position, current-position)",
     );
+    // A mode the model does not have: the XL430 senses no current.
+    refused(
+        &with(
+            "model = \"XL430-W250\", direction = \"reversed\"",
+            "model = \"XL430-W250\", direction = \"reversed\", mode = \"current-position\"",
+        ),
+        "joint[0].dof[2].servo.mode",
+        "model = \"XL430-W250\"",
+        "the XL430-W250 has no current-position mode (it senses no current)",
+    );
     refused(
         &with("direction = \"reversed\"", "direction = \"backwards\""),
         "joint[0].dof[2].servo.direction",

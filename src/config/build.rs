@@ -82,10 +82,19 @@ fn servo(
         None => default_delay_us,
     };
     let mode = s.mode.unwrap_or_default();
-    if model.table().mode_value(mode).is_none() {
+    if !model.has_mode(mode) || model.table().mode_value(mode).is_none() {
         return Err(at(
             p().key("mode"),
-            format!("the {} has no {} mode", model.table().family, mode.name()),
+            format!(
+                "the {} has no {} mode{}",
+                model,
+                mode.name(),
+                if model.current_ma_per_unit().is_none() {
+                    " (it senses no current)"
+                } else {
+                    ""
+                }
+            ),
         ));
     }
     let shadow = match &raw.shadow {

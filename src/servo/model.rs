@@ -45,20 +45,35 @@ impl ServoModel {
         ServoModel::Xl330M077,
     ];
 
+    /// The model's record: its facts, from the e-Manual's pages.
+    pub fn info(self) -> &'static ModelInfo {
+        match self {
+            ServoModel::Xl430W250 => &XL430_W250,
+            ServoModel::Xm430W350 => &XM430_W350,
+            ServoModel::Xc330M288 => &XC330_M288,
+            ServoModel::Xm540W270 => &XM540_W270,
+            ServoModel::Xm430W210 => &XM430_W210,
+            ServoModel::Xh430W350 => &XH430_W350,
+            ServoModel::Xc430W150 => &XC430_W150,
+            ServoModel::Xc430W240 => &XC430_W240,
+            ServoModel::Xl330M288 => &XL330_M288,
+            ServoModel::Xl330M077 => &XL330_M077,
+        }
+    }
+
     /// The name as ROBOTIS writes it, e.g. `XM430-W350`.
     pub fn name(self) -> &'static str {
-        self.facts().0
+        self.info().name
     }
 
     /// The control table of the model's family.
     pub fn table(self) -> &'static super::ControlTable {
-        // Every model known so far is of the X series.
-        &super::X_SERIES
+        self.info().table
     }
 
     /// The number the servo reports at control-table address 0.
     pub fn model_number(self) -> u16 {
-        self.facts().1
+        self.info().number
     }
 
     /// The model that reports `number`, if armctl knows it.
@@ -82,38 +97,75 @@ impl ServoModel {
     /// mA; `None` for the models that sense no current (they report
     /// Present Load, 0.1 % units, at the same address).
     pub fn current_ma_per_unit(self) -> Option<f64> {
-        self.facts().2
+        self.info().current_ma_per_unit
     }
 
     /// The largest Current Limit (38) the model takes, its current units
     /// (0 for the models that sense no current).
     pub fn max_current_units(self) -> u16 {
-        match self {
-            ServoModel::Xm430W350 | ServoModel::Xm430W210 => 1193,
-            ServoModel::Xm540W270 => 2047,
-            ServoModel::Xh430W350 => 648,
-            ServoModel::Xc330M288 => 2352,
-            ServoModel::Xl330M288 | ServoModel::Xl330M077 => 1750,
-            ServoModel::Xl430W250 | ServoModel::Xc430W150 | ServoModel::Xc430W240 => 0,
-        }
+        self.info().max_current_units
     }
 
-    /// Name, model number and current unit, from the e-Manual's pages.
-    fn facts(self) -> (&'static str, u16, Option<f64>) {
-        match self {
-            ServoModel::Xl430W250 => ("XL430-W250", 1060, None),
-            ServoModel::Xm430W350 => ("XM430-W350", 1020, Some(2.69)),
-            ServoModel::Xc330M288 => ("XC330-M288", 1240, Some(1.0)),
-            ServoModel::Xm540W270 => ("XM540-W270", 1120, Some(2.69)),
-            ServoModel::Xm430W210 => ("XM430-W210", 1030, Some(2.69)),
-            ServoModel::Xh430W350 => ("XH430-W350", 1000, Some(2.69)),
-            ServoModel::Xc430W150 => ("XC430-W150", 1070, None),
-            ServoModel::Xc430W240 => ("XC430-W240", 1080, None),
-            ServoModel::Xl330M288 => ("XL330-M288", 1200, Some(1.0)),
-            ServoModel::Xl330M077 => ("XL330-M077", 1190, Some(1.0)),
-        }
+    /// Whether the model has `mode`.
+    pub fn has_mode(self, mode: super::OperatingMode) -> bool {
+        self.info().modes.contains(&mode)
     }
 }
+
+/// One model's facts, in one record (as rustypot keeps a register table
+/// per model), from the e-Manual's pages.
+#[derive(Debug, PartialEq)]
+pub struct ModelInfo {
+    /// The name as its maker writes it.
+    pub name: &'static str,
+    /// The number it reports at Model Number.
+    pub number: u16,
+    /// Its family's control table.
+    pub table: &'static super::ControlTable,
+    /// One unit of its current items, mA; `None` if it senses no current.
+    pub current_ma_per_unit: Option<f64>,
+    /// The largest Current Limit it takes, its units (0: no current).
+    pub max_current_units: u16,
+    /// The operating modes it has.
+    pub modes: &'static [super::OperatingMode],
+}
+
+use super::OperatingMode::{CurrentPosition, ExtendedPosition, Position};
+
+/// The modes of a model that senses current, and of one that does not.
+const WITH_CURRENT: &[super::OperatingMode] = &[Position, ExtendedPosition, CurrentPosition];
+const WITHOUT_CURRENT: &[super::OperatingMode] = &[Position, ExtendedPosition];
+
+const fn model(
+    name: &'static str,
+    number: u16,
+    current_ma_per_unit: Option<f64>,
+    max_current_units: u16,
+) -> ModelInfo {
+    ModelInfo {
+        name,
+        number,
+        table: &super::X_SERIES,
+        current_ma_per_unit,
+        max_current_units,
+        modes: if current_ma_per_unit.is_some() {
+            WITH_CURRENT
+        } else {
+            WITHOUT_CURRENT
+        },
+    }
+}
+
+static XL430_W250: ModelInfo = model("XL430-W250", 1060, None, 0);
+static XM430_W350: ModelInfo = model("XM430-W350", 1020, Some(2.69), 1193);
+static XC330_M288: ModelInfo = model("XC330-M288", 1240, Some(1.0), 2352);
+static XM540_W270: ModelInfo = model("XM540-W270", 1120, Some(2.69), 2047);
+static XM430_W210: ModelInfo = model("XM430-W210", 1030, Some(2.69), 1193);
+static XH430_W350: ModelInfo = model("XH430-W350", 1000, Some(2.69), 648);
+static XC430_W150: ModelInfo = model("XC430-W150", 1070, None, 0);
+static XC430_W240: ModelInfo = model("XC430-W240", 1080, None, 0);
+static XL330_M288: ModelInfo = model("XL330-M288", 1200, Some(1.0), 1750);
+static XL330_M077: ModelInfo = model("XL330-M077", 1190, Some(1.0), 1750);
 
 impl fmt::Display for ServoModel {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
