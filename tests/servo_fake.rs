@@ -473,3 +473,57 @@ fn limits_apart_are_written_as_two_writes_and_nothing_between() {
     assert_eq!(arm.bus().done(), Ok(()));
     assert!(written.iter().all(|(_, limits)| *limits == (114, 3982)));
 }
+
+/// As [`LIMITS_APART`], with an EEPROM lock at 55 (as Feetech's).
+static LOCKED: armctl::servo::ControlTable = armctl::servo::ControlTable {
+    eeprom_lock: Some(armctl::servo::registers::Register {
+        name: "Lock",
+        address: 55,
+        size: 1,
+        ..armctl::servo::X_SERIES.torque_enable
+    }),
+    ..LIMITS_APART
+};
+
+#[test]
+fn an_eeprom_lock_is_opened_for_each_write_and_closed_after() {
+    let cfg = common::two_servos();
+    let mut bus = FakeBus::new(1_000_000).expect(
+        Call::SyncWrite(64, 1, vec![(1, vec![0]), (2, vec![0])]),
+        Answer::Done,
+    );
+    for id in [1u8, 2] {
+        for (address, value) in [(40u16, 114u32), (48, 3982)] {
+            bus = bus
+                .expect(Call::Write(id, 55, vec![0]), Answer::Done)
+                .expect(
+                    Call::Write(id, address, value.to_le_bytes().to_vec()),
+                    Answer::Done,
+                )
+                .expect(Call::Write(id, 55, vec![1]), Answer::Done);
+        }
+        let mut back = 114u32.to_le_bytes().to_vec();
+        back.extend([0; 4]);
+        back.extend(3982u32.to_le_bytes());
+        bus = bus.expect(Call::Read(id, 40, 12), Answer::Data(back));
+    }
+    let mut arm = Arm::new(bus, cfg.arm_servos(), &LOCKED).with_options(options());
+    arm.write_position_limits()
+        .unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(arm.bus().done(), Ok(()));
+    // A write that fails still leaves the EEPROM locked.
+    let bus = FakeBus::new(1_000_000)
+        .expect(
+            Call::SyncWrite(64, 1, vec![(1, vec![0]), (2, vec![0])]),
+            Answer::Done,
+        )
+        .expect(Call::Write(1, 55, vec![0]), Answer::Done)
+        .expect(
+            Call::Write(1, 40, 114u32.to_le_bytes().to_vec()),
+            Answer::Fail(ErrorKind::Io),
+        )
+        .expect(Call::Write(1, 55, vec![1]), Answer::Done);
+    let mut arm = Arm::new(bus, cfg.arm_servos(), &LOCKED).with_options(options());
+    assert!(arm.write_position_limits().is_err());
+    assert_eq!(arm.bus().done(), Ok(()));
+}

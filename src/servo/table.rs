@@ -24,6 +24,9 @@ pub struct ControlTable {
     pub return_delay_us_per_unit: u16,
     /// The baud rates, bits/s, by their Baud Rate code (the index).
     pub bauds: &'static [u32],
+    /// The item that must read 0 for EEPROM writes to be kept (1 locks it
+    /// again), where the family has one.
+    pub eeprom_lock: Option<Register>,
     /// Drive Mode (EEPROM).
     pub drive_mode: Register,
     /// Operating Mode (EEPROM).
@@ -102,6 +105,7 @@ pub const X_SERIES: ControlTable = ControlTable {
     return_delay_time: reg::RETURN_DELAY_TIME,
     return_delay_us_per_unit: 2,
     bauds: &reg::BAUDS,
+    eeprom_lock: None,
     drive_mode: reg::DRIVE_MODE,
     operating_mode: reg::OPERATING_MODE,
     secondary_id: reg::SECONDARY_ID,

@@ -230,9 +230,13 @@ impl<B: ServoBus> Arm<B> {
             if ids.is_empty() {
                 continue;
             }
-            self.retry("sync write of a setting", None, |b| {
-                b.sync_write(item.address, item.size, &ids, &wire)
-            })?;
+            self.sync_write_eeprom(
+                "sync write of a setting",
+                item.address,
+                item.size,
+                &ids,
+                &wire,
+            )?;
             for id in ids {
                 if !changed.contains(&id) {
                     changed.push(id);
@@ -301,9 +305,13 @@ impl<B: ServoBus> Arm<B> {
             }
         }
         for (address, length, wire) in &runs {
-            self.retry("sync write of the position limits", None, |b| {
-                b.sync_write(*address, *length, &ids, wire)
-            })?;
+            self.sync_write_eeprom(
+                "sync write of the position limits",
+                *address,
+                *length,
+                &ids,
+                wire,
+            )?;
         }
         Ok(())
     }

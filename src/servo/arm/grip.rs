@@ -57,9 +57,12 @@ impl<B: ServoBus> Arm<B> {
         let range = gripper.range_ticks();
         if self.limits_differ(&eeprom, id, &name, range)? {
             for (address, data) in t.limits_writes(range) {
-                self.retry("write of the gripper's position limits", None, |b| {
-                    b.write(id, address, &data)
-                })?;
+                self.write_eeprom_one(
+                    "write of the gripper's position limits",
+                    id,
+                    address,
+                    &data,
+                )?;
             }
         }
         if let Some(units) = gripper.current_limit_units {

@@ -11,6 +11,7 @@ use crate::skeleton::{DofId, Limits, Pose};
 use std::time::Duration;
 
 mod connect;
+mod eeprom;
 mod grip;
 mod motion;
 mod shadows;
@@ -552,9 +553,7 @@ impl<B: ServoBus> Arm<B> {
     fn write_limits_of(&mut self, s: &ArmServo) -> Result<(), ArmError> {
         let id = s.spec.id;
         for (address, data) in self.table.limits_writes(s.limits_ticks) {
-            self.retry("write of the position limits", Some(s), |b| {
-                b.write(id, address, &data)
-            })?;
+            self.write_eeprom_one("write of the position limits", id, address, &data)?;
         }
         Ok(())
     }
