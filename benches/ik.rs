@@ -322,16 +322,10 @@ fn position_first_survey() {
                     continue;
                 };
                 let frames = cfg.skeleton.forward(&alone.pose);
-                let alone_rad = match orientation {
-                    Orientation::Axis(a) => (frames.joint(cfg.ik.effector).rotation
-                        * cfg.ik.pointer_local)
-                        .angle_between(a),
-                    Orientation::Full(q) => {
-                        let tool = cfg.ik.effector_frame(&frames).rotation;
-                        let d = (q * tool.inverse()).normalize();
-                        2.0 * d.xyz().length().atan2(d.w.abs())
-                    }
-                };
+                let alone_rad = orientation.angle_from(
+                    cfg.ik.effector_frame(&frames).rotation,
+                    frames.joint(cfg.ik.effector).rotation * cfg.ik.pointer_local,
+                );
                 met += usize::from(found.solution.error_m <= options.tolerance_m);
                 worse += usize::from(found.orientation_error_rad > alone_rad + 1e-9);
                 sum_deg += found.orientation_error_rad.to_degrees();

@@ -288,16 +288,10 @@ fn position_first_survey(config: &ArmConfig, n: usize, axis: bool) -> usize {
             .solve(&chain, Goal::Reach(position), &home, &options)
             .unwrap_or_else(|e| panic!("{e}"));
         let frames = config.skeleton.forward(&point.pose);
-        let tool = config.ik.effector_frame(&frames);
-        let point_angle_rad = match orientation {
-            Orientation::Axis(a) => (frames.joint(config.ik.effector).rotation
-                * config.ik.pointer_local)
-                .angle_between(a),
-            Orientation::Full(q) => {
-                let d = (q * tool.rotation.inverse()).normalize();
-                2.0 * d.xyz().length().atan2(d.w.abs())
-            }
-        };
+        let point_angle_rad = orientation.angle_from(
+            config.ik.effector_frame(&frames).rotation,
+            frames.joint(config.ik.effector).rotation * config.ik.pointer_local,
+        );
         assert!(found.solution.pose.check(&config.skeleton).is_ok());
         if found.solution.error_m <= options.tolerance_m {
             met += 1;

@@ -18,6 +18,23 @@ pub enum Orientation {
     Full(DQuat),
 }
 
+impl Orientation {
+    /// How far a tool turned `tool_rotation` (base frame), its pointing
+    /// axis along `pointer`, is from this orientation: the angle between
+    /// the two rotations for a full pose, between the pointer and the goal
+    /// axis for an axis goal, radians. (For checking an answer by forward
+    /// kinematics; the solvers measure it on their own chain.)
+    pub fn angle_from(&self, tool_rotation: DQuat, pointer: DVec3) -> f64 {
+        match *self {
+            Orientation::Axis(a) => pointer.angle_between(a),
+            Orientation::Full(q) => {
+                let d = (q * tool_rotation.inverse()).normalize();
+                2.0 * d.xyz().length().atan2(d.w.abs())
+            }
+        }
+    }
+}
+
 /// A position and an orientation for the tool.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PoseGoal {
