@@ -4,10 +4,6 @@
 use crate::config::ArmConfig;
 use crate::servo::ServoModel;
 use armctl_sim::table::addr;
-use armctl_sim::table::{
-    XC330_M288, XC430_W150, XC430_W240, XH430_W350, XL330_M077, XL330_M288, XL430_W250, XM430_W210,
-    XM430_W350, XM540_W270,
-};
 use armctl_sim::{Chain, Model, Servo};
 
 /// One configured servo, as the simulator would model it.
@@ -30,20 +26,15 @@ pub struct SimulatedServo {
     pub return_delay_us: u16,
 }
 
-/// The simulator's control table for a model.
-pub fn simulated_model(model: ServoModel) -> Model {
-    match model {
-        ServoModel::Xl430W250 => XL430_W250,
-        ServoModel::Xm430W350 => XM430_W350,
-        ServoModel::Xc330M288 => XC330_M288,
-        ServoModel::Xm540W270 => XM540_W270,
-        ServoModel::Xm430W210 => XM430_W210,
-        ServoModel::Xh430W350 => XH430_W350,
-        ServoModel::Xc430W150 => XC430_W150,
-        ServoModel::Xc430W240 => XC430_W240,
-        ServoModel::Xl330M288 => XL330_M288,
-        ServoModel::Xl330M077 => XL330_M077,
+/// The simulator's model of a servo model: the one of the same model
+/// number in the same family (the simulator models the X series); `None`
+/// for a model it does not model, which is then absent from the simulated
+/// chain (and reported as silent, as an unplugged servo would be).
+pub fn simulated_model(model: ServoModel) -> Option<Model> {
+    if model.table().family != crate::servo::X_SERIES.family {
+        return None;
     }
+    Model::by_number(model.model_number())
 }
 
 /// Every configured servo, in DOF order, each DOF's shadow after it, the
@@ -53,18 +44,25 @@ pub fn simulated_servos(config: &ArmConfig) -> Vec<SimulatedServo> {
     for a in &config.actuators {
         let dof = config.skeleton.dof(a.dof);
         let home = a.servo.ticks_for(dof.home_rad);
+        let Some(model) = simulated_model(a.servo.model) else {
+            continue;
+        };
         out.push(SimulatedServo {
             dof: dof.name.clone(),
-            model: simulated_model(a.servo.model),
+            model,
             id: a.servo.id,
             home_ticks: home,
             follows: None,
             return_delay_us: a.servo.return_delay_us,
         });
-        if let Some(sh) = a.servo.shadow {
+        if let Some((sh, model)) = a
+            .servo
+            .shadow
+            .and_then(|sh| simulated_model(sh.model).map(|m| (sh, m)))
+        {
             out.push(SimulatedServo {
                 dof: format!("{}'s shadow", dof.name),
-                model: simulated_model(sh.model),
+                model,
                 id: sh.id,
                 // Present Position = −actual (one turn) when reversed.
                 home_ticks: if sh.reversed {
@@ -84,10 +82,14 @@ pub fn simulated_servos(config: &ArmConfig) -> Vec<SimulatedServo> {
             });
         }
     }
-    if let Some(g) = &config.gripper {
+    if let Some((g, model)) = config
+        .gripper
+        .as_ref()
+        .and_then(|g| simulated_model(g.servo.spec.model).map(|m| (g, m)))
+    {
         out.push(SimulatedServo {
             dof: g.servo.name.clone(),
-            model: simulated_model(g.servo.spec.model),
+            model,
             id: g.servo.spec.id,
             home_ticks: g.servo.open_ticks,
             follows: None,

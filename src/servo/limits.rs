@@ -76,7 +76,7 @@ mod tests {
     fn spec(direction: Direction, zero: i32) -> ServoSpec {
         ServoSpec {
             id: 1,
-            model: ServoModel::Xm430W350,
+            model: ServoModel::XM430_W350,
             direction,
             zero_offset_ticks: zero,
             return_delay_us: 0,

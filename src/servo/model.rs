@@ -3,62 +3,71 @@
 use std::fmt;
 use std::str::FromStr;
 
-/// A Dynamixel X-series model (Protocol 2.0). Read from a config by its
-/// ROBOTIS name, in any case.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Deserialize)]
+/// A servo model: a reference to its record ([`ModelInfo`]), so that a
+/// model, and with it a family, is data. The Dynamixel X-series models
+/// armctl ships are the constants below; a config names one by its maker's
+/// name, in any case. A program can make a model of its own family with
+/// [`ServoModel::new`].
+#[derive(Debug, Clone, Copy, serde::Deserialize)]
 #[serde(try_from = "String")]
-pub enum ServoModel {
-    /// XL430-W250, model number 1060.
-    Xl430W250,
-    /// XM430-W350, model number 1020.
-    Xm430W350,
-    /// XC330-M288, model number 1240.
-    Xc330M288,
-    /// XM540-W270, model number 1120 (the ViperX 300's arm servos).
-    Xm540W270,
-    /// XM430-W210, model number 1030.
-    Xm430W210,
-    /// XH430-W350, model number 1000.
-    Xh430W350,
-    /// XC430-W150, model number 1070.
-    Xc430W150,
-    /// XC430-W240, model number 1080.
-    Xc430W240,
-    /// XL330-M288, model number 1200.
-    Xl330M288,
-    /// XL330-M077, model number 1190 (the Koch arm's).
-    Xl330M077,
+pub struct ServoModel(&'static ModelInfo);
+
+impl PartialEq for ServoModel {
+    /// The same model: the same name and number in the same family.
+    fn eq(&self, other: &ServoModel) -> bool {
+        self.0.name == other.0.name
+            && self.0.number == other.0.number
+            && self.0.table.family == other.0.table.family
+    }
 }
 
+impl Eq for ServoModel {}
+
 impl ServoModel {
-    /// Every known model, in the order they are listed to users.
+    /// XL430-W250, model number 1060.
+    pub const XL430_W250: ServoModel = ServoModel(&INFO_XL430_W250);
+    /// XM430-W350, model number 1020.
+    pub const XM430_W350: ServoModel = ServoModel(&INFO_XM430_W350);
+    /// XC330-M288, model number 1240.
+    pub const XC330_M288: ServoModel = ServoModel(&INFO_XC330_M288);
+    /// XM540-W270, model number 1120 (the ViperX 300's arm servos).
+    pub const XM540_W270: ServoModel = ServoModel(&INFO_XM540_W270);
+    /// XM430-W210, model number 1030.
+    pub const XM430_W210: ServoModel = ServoModel(&INFO_XM430_W210);
+    /// XH430-W350, model number 1000.
+    pub const XH430_W350: ServoModel = ServoModel(&INFO_XH430_W350);
+    /// XC430-W150, model number 1070.
+    pub const XC430_W150: ServoModel = ServoModel(&INFO_XC430_W150);
+    /// XC430-W240, model number 1080.
+    pub const XC430_W240: ServoModel = ServoModel(&INFO_XC430_W240);
+    /// XL330-M288, model number 1200.
+    pub const XL330_M288: ServoModel = ServoModel(&INFO_XL330_M288);
+    /// XL330-M077, model number 1190 (the Koch arm's).
+    pub const XL330_M077: ServoModel = ServoModel(&INFO_XL330_M077);
+
+    /// Every model a config may name, in the order they are listed to users.
     pub const ALL: [ServoModel; 10] = [
-        ServoModel::Xl430W250,
-        ServoModel::Xm430W350,
-        ServoModel::Xc330M288,
-        ServoModel::Xm540W270,
-        ServoModel::Xm430W210,
-        ServoModel::Xh430W350,
-        ServoModel::Xc430W150,
-        ServoModel::Xc430W240,
-        ServoModel::Xl330M288,
-        ServoModel::Xl330M077,
+        ServoModel::XL430_W250,
+        ServoModel::XM430_W350,
+        ServoModel::XC330_M288,
+        ServoModel::XM540_W270,
+        ServoModel::XM430_W210,
+        ServoModel::XH430_W350,
+        ServoModel::XC430_W150,
+        ServoModel::XC430_W240,
+        ServoModel::XL330_M288,
+        ServoModel::XL330_M077,
     ];
 
-    /// The model's record: its facts, from the e-Manual's pages.
+    /// A model of its record: another family's, or one armctl does not
+    /// ship (configs name only [`ServoModel::ALL`]).
+    pub const fn new(info: &'static ModelInfo) -> ServoModel {
+        ServoModel(info)
+    }
+
+    /// The model's record: its facts, from its maker's pages.
     pub fn info(self) -> &'static ModelInfo {
-        match self {
-            ServoModel::Xl430W250 => &XL430_W250,
-            ServoModel::Xm430W350 => &XM430_W350,
-            ServoModel::Xc330M288 => &XC330_M288,
-            ServoModel::Xm540W270 => &XM540_W270,
-            ServoModel::Xm430W210 => &XM430_W210,
-            ServoModel::Xh430W350 => &XH430_W350,
-            ServoModel::Xc430W150 => &XC430_W150,
-            ServoModel::Xc430W240 => &XC430_W240,
-            ServoModel::Xl330M288 => &XL330_M288,
-            ServoModel::Xl330M077 => &XL330_M077,
-        }
+        self.0
     }
 
     /// The name as ROBOTIS writes it, e.g. `XM430-W350`.
@@ -132,11 +141,12 @@ pub struct ModelInfo {
 
 use super::OperatingMode::{CurrentPosition, ExtendedPosition, Position};
 
-/// The modes of a model that senses current, and of one that does not.
+/// The modes of an X-series model that senses current, and of one that
+/// does not.
 const WITH_CURRENT: &[super::OperatingMode] = &[Position, ExtendedPosition, CurrentPosition];
 const WITHOUT_CURRENT: &[super::OperatingMode] = &[Position, ExtendedPosition];
 
-const fn model(
+const fn x_series_model(
     name: &'static str,
     number: u16,
     current_ma_per_unit: Option<f64>,
@@ -156,16 +166,16 @@ const fn model(
     }
 }
 
-static XL430_W250: ModelInfo = model("XL430-W250", 1060, None, 0);
-static XM430_W350: ModelInfo = model("XM430-W350", 1020, Some(2.69), 1193);
-static XC330_M288: ModelInfo = model("XC330-M288", 1240, Some(1.0), 2352);
-static XM540_W270: ModelInfo = model("XM540-W270", 1120, Some(2.69), 2047);
-static XM430_W210: ModelInfo = model("XM430-W210", 1030, Some(2.69), 1193);
-static XH430_W350: ModelInfo = model("XH430-W350", 1000, Some(2.69), 648);
-static XC430_W150: ModelInfo = model("XC430-W150", 1070, None, 0);
-static XC430_W240: ModelInfo = model("XC430-W240", 1080, None, 0);
-static XL330_M288: ModelInfo = model("XL330-M288", 1200, Some(1.0), 1750);
-static XL330_M077: ModelInfo = model("XL330-M077", 1190, Some(1.0), 1750);
+static INFO_XL430_W250: ModelInfo = x_series_model("XL430-W250", 1060, None, 0);
+static INFO_XM430_W350: ModelInfo = x_series_model("XM430-W350", 1020, Some(2.69), 1193);
+static INFO_XC330_M288: ModelInfo = x_series_model("XC330-M288", 1240, Some(1.0), 2352);
+static INFO_XM540_W270: ModelInfo = x_series_model("XM540-W270", 1120, Some(2.69), 2047);
+static INFO_XM430_W210: ModelInfo = x_series_model("XM430-W210", 1030, Some(2.69), 1193);
+static INFO_XH430_W350: ModelInfo = x_series_model("XH430-W350", 1000, Some(2.69), 648);
+static INFO_XC430_W150: ModelInfo = x_series_model("XC430-W150", 1070, None, 0);
+static INFO_XC430_W240: ModelInfo = x_series_model("XC430-W240", 1080, None, 0);
+static INFO_XL330_M288: ModelInfo = x_series_model("XL330-M288", 1200, Some(1.0), 1750);
+static INFO_XL330_M077: ModelInfo = x_series_model("XL330-M077", 1190, Some(1.0), 1750);
 
 impl fmt::Display for ServoModel {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
