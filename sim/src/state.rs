@@ -67,11 +67,18 @@ pub fn decode(text: &str) -> Result<Vec<Servo>, String> {
         if words.next().is_some() || hex.len() % 2 != 0 {
             return Err(bad("the control table is not whole bytes of hex"));
         }
-        let memory = (0..hex.len())
-            .step_by(2)
-            .map(|k| u8::from_str_radix(&hex[k..k + 2], 16))
-            .collect::<Result<Vec<u8>, _>>()
-            .map_err(|_| bad("the control table is not hex"))?;
+        // Byte pairs, not string slices: a stray non-ASCII character is an
+        // error, never a cut through a character.
+        let memory = hex
+            .as_bytes()
+            .chunks(2)
+            .map(|pair| {
+                std::str::from_utf8(pair)
+                    .ok()
+                    .and_then(|p| u8::from_str_radix(p, 16).ok())
+            })
+            .collect::<Option<Vec<u8>>>()
+            .ok_or_else(|| bad("the control table is not hex"))?;
         let snapshot = ServoSnapshot {
             model_number,
             position_ticks,
@@ -131,6 +138,12 @@ mod tests {
     fn what_is_not_a_state_is_refused_with_its_line() {
         assert!(decode("servo 1020 0 00").is_err());
         let text = format!("{HEADER}\nservo 1020 0 zz\n");
+        assert_eq!(
+            decode(&text).err().as_deref(),
+            Some("line 2: the control table is not hex")
+        );
+        // Not ASCII where the hex is: refused, not a panic.
+        let text = format!("{HEADER}\nservo 1020 0 0é0\n");
         assert_eq!(
             decode(&text).err().as_deref(),
             Some("line 2: the control table is not hex")
