@@ -32,7 +32,7 @@ pub use bus::{
 pub use dxl::{DxlError, Dynamixel2Bus, What};
 pub use fake::{Answer, Call, Expect, FakeBus, FakeError};
 pub use mode::OperatingMode;
-pub use model::ServoModel;
+pub use model::{ModelInfo, ServoModel};
 pub use table::{ControlTable, X_SERIES};
 
 /// The highest id a servo can take (253 is reserved, 254 is broadcast).
