@@ -124,15 +124,22 @@ fn within<T: TryFrom<i64>>(
 
 /// A checked entry.
 fn entry(raw: RawEntry, path: &Path, at: &str) -> Result<Entry, CalibrationError> {
+    // The bounds are those of the servo's family, its model's.
+    let model: crate::servo::ServoModel = raw
+        .model
+        .parse()
+        .map_err(|e: String| fail(path, format!("{at}.model"), e))?;
+    let table = model.table();
+    let last = table.ticks_max();
     let range_ticks = match (raw.min_ticks, raw.max_ticks) {
         (None, None) => None,
-        (Some(lo), Some(hi)) if 0 <= lo && lo <= hi && hi <= 4095 => Some((lo, hi)),
+        (Some(lo), Some(hi)) if 0 <= lo && lo <= hi && hi <= last => Some((lo, hi)),
         (Some(lo), Some(hi)) => {
             return Err(fail(
                 path,
                 format!("{at}.min_ticks"),
                 format!(
-                    "the range must satisfy 0 <= min_ticks <= max_ticks <= 4095, got {lo}..{hi}"
+                    "the range must satisfy 0 <= min_ticks <= max_ticks <= {last}, got {lo}..{hi}"
                 ),
             ))
         }
@@ -151,14 +158,14 @@ fn entry(raw: RawEntry, path: &Path, at: &str) -> Result<Entry, CalibrationError
             at,
             "zero_offset_ticks",
             raw.zero_offset_ticks,
-            -4095..=4095,
+            -last..=last,
         )?,
         homing_offset_ticks: within(
             path,
             at,
             "homing_offset_ticks",
             raw.homing_offset_ticks,
-            -1024..=1024,
+            -table.homing_offset_max_ticks..=table.homing_offset_max_ticks,
         )?,
         direction: raw.direction.unwrap_or(Direction::Normal),
         dof: raw.dof,
@@ -407,6 +414,11 @@ mod tests {
                 "must be in -1024..=1024",
             ),
             ("min_ticks = 10", "servo[0].min_ticks", "go together"),
+            (
+                "min_ticks = 10\nmax_ticks = 4096",
+                "servo[0].min_ticks",
+                "max_ticks <= 4095",
+            ),
         ] {
             let e = Calibration::parse(&format!("{base}{extra}\n"), p).err();
             let e = e.unwrap_or_else(|| panic!("accepted {extra}"));
@@ -415,6 +427,12 @@ mod tests {
         }
         let e = Calibration::parse("[[servo]]\nid = 1\nmodel = \"x\"\n", p).err();
         assert!(e.is_some_and(|e| e.rule.contains("missing field `dof`")));
+        // The bounds are the model's family's: a model armctl does not know
+        // has none, and is refused by its key.
+        let e = Calibration::parse("[[servo]]\ndof = \"a\"\nid = 1\nmodel = \"XM999\"\n", p).err();
+        let e = e.unwrap_or_else(|| panic!("accepted an unknown model"));
+        assert_eq!(e.key, "servo[0].model");
+        assert!(e.rule.contains("unknown servo model `XM999`"), "{}", e.rule);
     }
 
     #[test]
