@@ -469,8 +469,8 @@ struct Sent {
     micros: f64,
     /// The goals sent, by DOF.
     servos: ByName<GoalOut>,
-    /// For a pose goal: the solved orientation's error.
-    orientation_error_rad: Option<f64>,
+    /// For a pose goal: what the pose solver says of the orientation.
+    orientation: Option<super::solvers::OrientationResult>,
     /// The goal's kind, as the output names it.
     goal_name: &'static str,
 }
@@ -498,7 +498,7 @@ impl Reacher<'_> {
         super::keepout::check_target(self.config, t)?;
         let t0 = Instant::now();
         let current = self.current.clone();
-        let (found, orientation_error_rad) = self.solve_from(goal, orientation, &current)?;
+        let (found, solved_orientation) = self.solve_from(goal, orientation, &current)?;
         // An answer that enters a keep-out zone is never sent.
         let solution = super::keepout::keep_out(self.config, found)?;
         let micros = t0.elapsed().as_secs_f64() * 1e6;
@@ -512,7 +512,7 @@ impl Reacher<'_> {
             solution,
             micros,
             servos,
-            orientation_error_rad,
+            orientation: solved_orientation,
             goal_name: super::orientation::goal_name(orientation, self.aim),
         })
     }
@@ -534,10 +534,8 @@ impl Reacher<'_> {
                     && measured.is_none_or(|m| m.reached(self.options.tolerance_m)),
                 error_mm: m_to_mm(sol.error_m),
                 aim_error_deg: sol.aim_error_rad.map(rad_to_deg),
-                orientation_error_deg: sent.orientation_error_rad.map(rad_to_deg),
-                position_met: sent
-                    .orientation_error_rad
-                    .map(|_| sol.error_m <= self.options.tolerance_m),
+                orientation_error_deg: sent.orientation.map(|o| rad_to_deg(o.error_rad)),
+                position_met: sent.orientation.map(|o| o.position_met),
                 passes: sol.passes,
                 tmp_root: config.skeleton.joint(sol.tmp_root).name.clone(),
                 angles_deg: report::angles_deg(config, sol),
@@ -723,7 +721,7 @@ impl Reacher<'_> {
         goal: Goal,
         orientation: Option<Orientation>,
         start: &Pose,
-    ) -> anyhow::Result<(Solution, Option<f64>)> {
+    ) -> anyhow::Result<(Solution, Option<super::solvers::OrientationResult>)> {
         let (config, chain) = (self.config, self.chain);
         Ok(self
             .solvers()

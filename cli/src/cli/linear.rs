@@ -96,10 +96,10 @@ pub(crate) fn plan(
             .map_err(|e| refuse(e.to_string()))?;
         if !solution.reached {
             return Err(refuse(match orientation_error_rad {
-                Some(e) => format!(
+                Some(o) => format!(
                     "out of reach there ({:.2} mm, {:.2}° off)",
                     solution.error_m * 1e3,
-                    e.to_degrees()
+                    o.error_rad.to_degrees()
                 ),
                 None => format!("out of reach there ({:.2} mm off)", solution.error_m * 1e3),
             }));

@@ -78,8 +78,8 @@ struct Solved {
     target: DVec3,
     solution: Solution,
     micros: f64,
-    /// For a pose goal: how far the tool's orientation is from the goal's.
-    orientation_error_rad: Option<f64>,
+    /// For a pose goal: what the pose solver says of the orientation.
+    orientation: Option<super::solvers::OrientationResult>,
     /// The goal's kind, as the output names it.
     goal_name: &'static str,
 }
@@ -119,7 +119,7 @@ impl Context<'_> {
             target,
             solution,
             micros,
-            orientation_error_rad: err,
+            orientation: err,
             goal_name: super::orientation::goal_name(orientation, self.goal_aim),
         })
     }
@@ -130,7 +130,7 @@ impl Context<'_> {
         target: DVec3,
         orientation: Option<Orientation>,
         start: &Pose,
-    ) -> anyhow::Result<(Solution, Option<f64>)> {
+    ) -> anyhow::Result<(Solution, Option<super::solvers::OrientationResult>)> {
         let goal = if self.goal_aim {
             Goal::Aim(target)
         } else {
@@ -159,10 +159,8 @@ impl Context<'_> {
             line,
         );
         o.goal = s.goal_name;
-        o.orientation_error_deg = s.orientation_error_rad.map(rad_to_deg);
-        o.position_met = s
-            .orientation_error_rad
-            .map(|_| s.solution.error_m <= self.options.tolerance_m);
+        o.orientation_error_deg = s.orientation.map(|r| rad_to_deg(r.error_rad));
+        o.position_met = s.orientation.map(|r| r.position_met);
         o
     }
 
@@ -177,15 +175,13 @@ impl Context<'_> {
         )?;
         let aim = sol
             .aim_error_rad
-            .or(s.orientation_error_rad)
+            .or(s.orientation.map(|r| r.error_rad))
             .map_or_else(String::new, |a| format!("  ({:.3}°)", rad_to_deg(a)));
         writeln!(out,
             "reached   {}  error {:.4} mm{aim}  passes {}  polish {}  restarts {}  JTmpRoot {}  {:.0} µs",
-            match (sol.reached, s.orientation_error_rad) {
+            match (sol.reached, s.orientation) {
                 (true, _) => "yes",
-                (false, Some(_)) if sol.error_m <= self.options.tolerance_m => {
-                    "no (the point met, not the orientation)"
-                }
+                (false, Some(r)) if r.position_met => "no (the point met, not the orientation)",
                 (false, _) => "no",
             },
             m_to_mm(sol.error_m),

@@ -7,6 +7,15 @@ use armctl::ik::{
 };
 use armctl::skeleton::Pose;
 
+/// What the pose solver says of a pose goal's answer: how far the tool's
+/// orientation is from the goal's, and whether the point was met (its own
+/// verdict: the point is met first).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct OrientationResult {
+    pub(crate) error_rad: f64,
+    pub(crate) position_met: bool,
+}
+
 /// The solvers and their settings, borrowed from the command.
 pub(crate) struct Solvers<'a> {
     /// The position (or aim) solver.
@@ -21,7 +30,8 @@ pub(crate) struct Solvers<'a> {
 
 impl Solvers<'_> {
     /// One solve of `goal` from `start`: with an `orientation`, the pose
-    /// solver on the goal's point (its orientation error returned too);
+    /// solver on the goal's point (what it says of the orientation returned
+    /// too);
     /// otherwise the position (or aim) solver. Only an answer `admits`
     /// accepts is taken as met (keep-out zones: `ArmConfig::keeps_out`).
     pub(crate) fn solve(
@@ -31,7 +41,7 @@ impl Solvers<'_> {
         orientation: Option<Orientation>,
         start: &Pose,
         admits: &dyn Fn(&Pose) -> bool,
-    ) -> Result<(Solution, Option<f64>), IkError> {
+    ) -> Result<(Solution, Option<OrientationResult>), IkError> {
         match orientation {
             Some(orientation) => {
                 let goal = PoseGoal {
@@ -46,7 +56,11 @@ impl Solvers<'_> {
                     self.tolerance_rad,
                     admits,
                 )?;
-                Ok((found.solution, Some(found.orientation_error_rad)))
+                let result = OrientationResult {
+                    error_rad: found.orientation_error_rad,
+                    position_met: found.position_met,
+                };
+                Ok((found.solution, Some(result)))
             }
             None => Ok((
                 self.position
