@@ -59,17 +59,8 @@ pub struct Link {
     pub simulator: Option<Simulator>,
 }
 
-/// How a remembered simulated arm started.
 #[cfg(feature = "sim")]
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub enum Started {
-    /// Where the last command left it.
-    Continued,
-    /// A new chain: nothing was remembered, or a fresh start was asked for.
-    New,
-    /// A new chain, the remembered state being unusable: why.
-    Replaced(String),
-}
+pub use remembered::Started;
 
 /// The in-process simulated chain: its server, and where it is remembered
 /// between commands.
@@ -214,25 +205,14 @@ fn open_device(path: &Path, baud: u32) -> Result<Link, OpenError> {
 #[cfg(feature = "sim")]
 fn open_simulated(config: &ArmConfig, baud: u32, memory: &Memory) -> Result<Link, OpenError> {
     use armctl_sim::serve::{Clock, Server};
-    let remembered = match memory {
-        Memory::Forget => None,
+    let (mut chain, remembered) = match memory {
+        Memory::Forget => (simulated::simulated_chain(config, baud), None),
         Memory::Remember(dir) | Memory::Fresh(dir) => {
             let arm = remembered::RememberedArm::acquire(config, dir)?;
-            let (chain, started) = match (memory, arm.chain(config)) {
-                (Memory::Fresh(_), _) => (None, Started::New),
-                (_, remembered::Remembered::Continued(c)) => (Some(c), Started::Continued),
-                (_, remembered::Remembered::New) => (None, Started::New),
-                (_, remembered::Remembered::Unusable(why)) => (None, Started::Replaced(why)),
-            };
-            Some((arm, chain, started))
+            let fresh = matches!(memory, Memory::Fresh(_));
+            let (chain, started) = arm.start(config, baud, fresh);
+            (chain, Some((arm, started)))
         }
-    };
-    let (mut chain, remembered) = match remembered {
-        Some((arm, chain, started)) => (
-            chain.unwrap_or_else(|| simulated::simulated_chain(config, baud)),
-            Some((arm, started)),
-        ),
-        None => (simulated::simulated_chain(config, baud), None),
     };
     // Wire timing on: a dry run takes the time a real bus would.
     chain.set_wire_timing(true);

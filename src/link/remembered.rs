@@ -39,6 +39,29 @@ pub struct RememberedArm {
     _lock: File,
 }
 
+/// How a remembered simulated arm started.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Started {
+    /// Where the last command left it.
+    Continued,
+    /// A new chain: nothing was remembered, or a fresh start was asked for.
+    New,
+    /// A new chain, the remembered state being unusable: why.
+    Replaced(String),
+}
+
+impl Started {
+    /// What to tell a person when the remembered arm could not be used.
+    pub fn warning(&self) -> Option<String> {
+        match self {
+            Started::Replaced(why) => Some(format!(
+                "the remembered simulated arm cannot be used ({why}); starting a new one"
+            )),
+            Started::Continued | Started::New => None,
+        }
+    }
+}
+
 /// What [`RememberedArm::chain`] found.
 #[derive(Debug)]
 pub enum Remembered {
@@ -121,6 +144,22 @@ impl RememberedArm {
             chain.attach(s);
         }
         Remembered::Continued(chain)
+    }
+
+    /// The chain to start from and how it started: the remembered one, or
+    /// a new one built from `config` at `baud` (every servo at home, set
+    /// up) when `fresh` is asked for, nothing is remembered, or what is
+    /// remembered cannot be used.
+    pub fn start(&self, config: &ArmConfig, baud: u32, fresh: bool) -> (Chain, Started) {
+        let new = || super::simulated::simulated_chain(config, baud);
+        if fresh {
+            return (new(), Started::New);
+        }
+        match self.chain(config) {
+            Remembered::Continued(c) => (c, Started::Continued),
+            Remembered::New => (new(), Started::New),
+            Remembered::Unusable(why) => (new(), Started::Replaced(why)),
+        }
     }
 
     /// Keeps a state that cannot be used as `.bad` (for a person to look

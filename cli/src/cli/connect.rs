@@ -182,20 +182,17 @@ pub(crate) fn open(config: &ArmConfig, target: &Target) -> anyhow::Result<Link> 
     if let Some(sim) = &link.simulator {
         // Once, on stderr (stdout may be JSON): nothing real moves.
         eprintln!("armctl: simulated bus: no hardware is moving");
-        match sim.remembered() {
-            Some((_, Started::Replaced(why))) => {
-                eprintln!("warning: the remembered simulated arm cannot be used ({why}); starting a new one");
-            }
-            Some((path, started)) if target.verbose => eprintln!(
-                "armctl: the simulated arm {} {}",
-                if *started == Started::Continued {
+        if let Some((path, started)) = sim.remembered() {
+            if let Some(w) = started.warning() {
+                eprintln!("warning: {w}");
+            } else if target.verbose {
+                let how = if *started == Started::Continued {
                     "continues from"
                 } else {
                     "starts new, remembered in"
-                },
-                path.display()
-            ),
-            _ => {}
+                };
+                eprintln!("armctl: the simulated arm {how} {}", path.display());
+            }
         }
     }
     if target.verbose {

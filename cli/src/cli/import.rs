@@ -96,12 +96,6 @@ pub(crate) fn run(
                     .join(", "),
                 o.display()
             )?;
-            if json_out {
-                let line = super::report::WrittenOut {
-                    written: o.display().to_string(),
-                };
-                super::report::json_line(out, &line)?;
-            }
         }
         None => write!(out, "{config}")?,
     }

@@ -328,6 +328,7 @@ pub(crate) fn run() -> ExitCode {
         let mut out = std::io::stdout().lock();
         return finish(
             import::run(args, cli.json, &mut out)
+                .and_then(|code| written_json(cli.json, code, args.output.as_deref(), &mut out))
                 .and_then(|c| out.flush().map(|()| c).map_err(Into::into)),
         );
     }

@@ -98,20 +98,20 @@ fn readings(
             let link = connect::open(config, target)?;
             let mut arm =
                 armctl::servo::Arm::unchecked(link.bus, config.arm_servos(), config.arm_options());
-            let mut readings = arm.status_each();
-            if let Some(g) = &config.gripper {
-                // Attaching reads the gripper: it may be the silent one.
-                if let Err(e) = arm.attach_gripper(g.servo.clone()) {
-                    readings.push(armctl::servo::ServoReading {
+            // Attaching reads the gripper: it may be the silent one, and is
+            // then reported in its place after the others.
+            let gripper_silent = config.gripper.as_ref().and_then(|g| {
+                arm.attach_gripper(g.servo.clone())
+                    .err()
+                    .map(|e| armctl::servo::ServoReading {
                         id: g.servo.spec.id,
                         dof_name: g.servo.name.clone(),
                         model: g.servo.spec.model,
                         status: Err(e),
-                    });
-                } else {
-                    readings = arm.status_each();
-                }
-            }
+                    })
+            });
+            let mut readings = arm.status_each();
+            readings.extend(gripper_silent);
             Ok((readings, link.held))
         }
         Err(e) => Err(e),

@@ -1,7 +1,7 @@
 //! `armctl sim`: serve the configured chain on a pseudo-terminal.
 
 use armctl::config::ArmConfig;
-use armctl::link::remembered::{Remembered, RememberedArm};
+use armctl::link::remembered::RememberedArm;
 use armctl::link::simulated::{simulated_chain, simulated_servos};
 use armctl_sim::console::{self, Command};
 use armctl_sim::serve::{Clock, Server};
@@ -144,20 +144,15 @@ pub(crate) fn run(
         }
         _ => None,
     };
-    let continued = match (&remembered, args.reset) {
-        (Some(r), false) => match r.chain(config) {
-            Remembered::Continued(c) => Some(c),
-            Remembered::New => None,
-            Remembered::Unusable(why) => {
-                eprintln!("warning: the remembered simulated arm cannot be used ({why}); starting a new one");
-                None
-            }
-        },
-        _ => None,
-    };
-    let mut chain = match continued {
+    let mut chain = match &remembered {
         _ if args.factory => Chain::new(),
-        Some(c) => c,
+        Some(r) => {
+            let (chain, started) = r.start(config, baud, args.reset);
+            if let Some(w) = started.warning() {
+                eprintln!("warning: {w}");
+            }
+            chain
+        }
         None => simulated_chain(config, baud),
     };
     chain.set_wire_timing(!args.no_wire_timing);
