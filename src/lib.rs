@@ -65,7 +65,6 @@ pub mod ik;
 pub mod import;
 pub mod link;
 pub mod render;
-pub mod ros2;
 pub mod safe;
 pub mod servo;
 pub mod skeleton;

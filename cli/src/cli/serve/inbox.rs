@@ -6,9 +6,9 @@
 
 use super::gripper::GripperJoint;
 use armctl::config::ArmConfig;
-use armctl::ros2::cdr::CdrError;
-use armctl::ros2::msg::{Header, JointState, Message, PointStamped, PoseStamped};
 use armctl::skeleton::DofId;
+use armctl_ros2::cdr::CdrError;
+use armctl_ros2::msg::{Header, JointState, Message, PointStamped, PoseStamped};
 use glam::{DQuat, DVec3};
 use std::collections::BTreeMap;
 use std::time::{Duration, SystemTime, UNIX_EPOCH};
@@ -314,7 +314,7 @@ impl Inbox {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use armctl::ros2::msg::{Point, Time};
+    use armctl_ros2::msg::{Point, Time};
 
     fn checker() -> Checker {
         let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../config/arm.toml");
@@ -476,9 +476,9 @@ mod tests {
                 }.to_cdr()),
                 (Topic::Pose, PoseStamped {
                     header,
-                    pose: armctl::ros2::msg::Pose {
+                    pose: armctl_ros2::msg::Pose {
                         position: Point { x: v(0), y: v(1), z: v(2) },
-                        orientation: armctl::ros2::msg::Quaternion { x: v(3), y: v(0), z: v(1), w: v(2) },
+                        orientation: armctl_ros2::msg::Quaternion { x: v(3), y: v(0), z: v(1), w: v(2) },
                     },
                 }.to_cdr()),
                 (Topic::Joints, junk.clone()),

@@ -5,9 +5,9 @@
 
 use super::inbox::{Checker, Inbox, Topic};
 use super::session::text_of;
-use armctl::ros2::msg::{JointState, Message, StringMsg};
-use armctl::ros2::names::{self, Attachment, EntityKind, NodeName, QOS_KEEP_LAST_10};
-use armctl::ros2::type_hash::rihs01;
+use armctl_ros2::msg::{JointState, Message, StringMsg};
+use armctl_ros2::names::{self, Attachment, EntityKind, NodeName, QOS_KEEP_LAST_10};
+use armctl_ros2::type_hash::rihs01;
 use std::sync::{Arc, Condvar, Mutex, PoisonError};
 use std::time::{SystemTime, UNIX_EPOCH};
 use zenoh::liveliness::LivelinessToken;

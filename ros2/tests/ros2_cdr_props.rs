@@ -3,7 +3,7 @@
 //! sequence count the payload cannot hold is refused; what armctl writes
 //! reads back equal; every strict prefix of a payload is refused.
 
-use armctl::ros2::msg::{
+use armctl_ros2::msg::{
     Header, JointState, Message, Point, PointStamped, Pose, PoseStamped, Quaternion, StringMsg,
     Time,
 };

@@ -7,6 +7,9 @@
 //! command line's (`armctl serve`). This is the part a program can test
 //! byte for byte.
 
+#![warn(missing_docs)]
+#![warn(unreachable_pub)]
+
 pub mod cdr;
 pub mod msg;
 pub mod names;

@@ -3,12 +3,12 @@
 //! the script is `tests/peers/rosbags_cdr.py`) computes every type's RIHS01 hash,
 //! encodes the same messages to CDR byte for byte, and decodes armctl's.
 
-use armctl::ros2::cdr::CdrError;
-use armctl::ros2::msg::{
+use armctl_ros2::cdr::CdrError;
+use armctl_ros2::msg::{
     Header, JointState, Message, Point, PointStamped, Pose, PoseStamped, Quaternion, StringMsg,
     Time,
 };
-use armctl::ros2::type_hash::{rihs01, TYPES};
+use armctl_ros2::type_hash::{rihs01, TYPES};
 use serde_json::{json, Value};
 use std::io::{BufRead, BufReader, Write};
 use std::process::{Command, Stdio};
@@ -17,9 +17,9 @@ mod common;
 
 /// Sends `requests` to the peer, one a line; its answers, one a line.
 fn peer(requests: &[Value]) -> Vec<String> {
-    let script = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/peers/rosbags_cdr.py");
+    let script = common::repo().join("tests/peers/rosbags_cdr.py");
     let mut child = Command::new(common::python::python3())
-        .arg(script)
+        .arg(&script)
         .stdin(Stdio::piped())
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
