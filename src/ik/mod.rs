@@ -32,6 +32,7 @@ mod position_first;
 mod seed;
 mod state;
 mod sweep;
+#[cfg(any(test, feature = "test-util"))]
 pub mod workload;
 
 pub use ccd::Ccd;

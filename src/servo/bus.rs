@@ -1,6 +1,7 @@
 //! What the controller needs of a servo bus, as a trait with two backends:
 //! [`super::Dynamixel2Bus`] (a real port, or the simulated chain through a
-//! pty) and [`super::FakeBus`] (scripted, in memory, for unit tests).
+//! pty) and `FakeBus` (scripted, in memory, for unit tests; feature
+//! `test-util`).
 
 use std::fmt;
 
@@ -245,7 +246,7 @@ pub fn sync_write_fits(ids: &[u8], length: u16, data: &[u8]) -> bool {
 }
 
 /// The operations the controller performs on a bus. A backend implements
-/// them for one protocol; [`super::FakeBus`] scripts them for tests, and
+/// them for one protocol; `FakeBus` (feature `test-util`) scripts them for tests, and
 /// `examples/logging_bus.rs` wraps another backend.
 ///
 /// ```

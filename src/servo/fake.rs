@@ -51,15 +51,11 @@ pub enum Answer {
     FailFrom(u8, ErrorKind),
 }
 
-/// An expectation: a call and its answer, with the Alert bit to report.
+/// An expectation: a call and its answer.
 #[derive(Debug, Clone, PartialEq, Eq)]
-pub struct Expect {
-    /// The call expected.
-    pub call: Call,
-    /// What to answer.
-    pub answer: Answer,
-    /// Whether replies carry the Alert bit.
-    pub alert: bool,
+struct Expect {
+    call: Call,
+    answer: Answer,
 }
 
 /// An error of the fake: a scripted failure, or a call nobody expected.
@@ -126,21 +122,7 @@ impl FakeBus {
 
     /// Adds an expectation.
     pub fn expect(mut self, call: Call, answer: Answer) -> FakeBus {
-        self.script.push_back(Expect {
-            call,
-            answer,
-            alert: false,
-        });
-        self
-    }
-
-    /// Adds an expectation whose reply carries the Alert bit.
-    pub fn expect_alert(mut self, call: Call, answer: Answer) -> FakeBus {
-        self.script.push_back(Expect {
-            call,
-            answer,
-            alert: true,
-        });
+        self.script.push_back(Expect { call, answer });
         self
     }
 
@@ -169,7 +151,7 @@ impl FakeBus {
         }
     }
 
-    fn next(&mut self, call: Call) -> Result<(Answer, bool), FakeError> {
+    fn next(&mut self, call: Call) -> Result<Answer, FakeError> {
         self.calls.push(call.clone());
         match self.script.front() {
             Some(e) if e.call == call => {
@@ -180,7 +162,7 @@ impl FakeBus {
                 match e.answer {
                     Answer::Fail(k) => Err(FakeError::Scripted(k, None)),
                     Answer::FailFrom(id, k) => Err(FakeError::Scripted(k, Some(id))),
-                    a => Ok((a, e.alert)),
+                    a => Ok(a),
                 }
             }
             other => {
@@ -195,12 +177,12 @@ impl FakeBus {
     }
 
     /// Puts a scripted sync read's data into `out`, one entry per id.
-    fn fill((answer, alert): (Answer, bool), ids: &[u8], out: &mut SyncReplies) -> Option<()> {
+    fn fill(answer: Answer, ids: &[u8], out: &mut SyncReplies) -> Option<()> {
         out.clear();
         match answer {
             Answer::SyncData(d) if d.len() == ids.len() => {
                 for (&id, data) in ids.iter().zip(&d) {
-                    out.push(id, alert, data);
+                    out.push(id, false, data);
                 }
                 Some(())
             }
@@ -221,17 +203,25 @@ impl ServoBus for FakeBus {
 
     fn ping(&mut self, id: u8) -> Result<Status<PingInfo>, FakeError> {
         match self.next(Call::Ping(id))? {
-            (Answer::Ping(p), alert) => Ok(Status { id, alert, data: p }),
+            Answer::Ping(p) => Ok(Status {
+                id,
+                alert: false,
+                data: p,
+            }),
             _ => Err(FakeBus::mismatch(Call::Ping(id))),
         }
     }
 
     fn broadcast_ping(&mut self) -> Result<Broadcast<FakeError>, FakeError> {
         match self.next(Call::BroadcastPing)? {
-            (Answer::Pings(p), alert) => Ok(Broadcast {
+            Answer::Pings(p) => Ok(Broadcast {
                 replies: p
                     .into_iter()
-                    .map(|(id, data)| Status { id, alert, data })
+                    .map(|(id, data)| Status {
+                        id,
+                        alert: false,
+                        data,
+                    })
                     .collect(),
                 cut_short: None,
             }),
@@ -241,16 +231,20 @@ impl ServoBus for FakeBus {
 
     fn read(&mut self, id: u8, address: u16, length: u16) -> Result<Status<Vec<u8>>, FakeError> {
         match self.next(Call::Read(id, address, length))? {
-            (Answer::Data(d), alert) => Ok(Status { id, alert, data: d }),
+            Answer::Data(d) => Ok(Status {
+                id,
+                alert: false,
+                data: d,
+            }),
             _ => Err(FakeBus::mismatch(Call::Read(id, address, length))),
         }
     }
 
     fn write(&mut self, id: u8, address: u16, data: &[u8]) -> Result<Status<()>, FakeError> {
-        let (_, alert) = self.next(Call::Write(id, address, data.to_vec()))?;
+        self.next(Call::Write(id, address, data.to_vec()))?;
         Ok(Status {
             id,
-            alert,
+            alert: false,
             data: (),
         })
     }
@@ -299,10 +293,10 @@ impl ServoBus for FakeBus {
     }
 
     fn reboot(&mut self, id: u8) -> Result<Status<()>, FakeError> {
-        let (_, alert) = self.next(Call::Reboot(id))?;
+        self.next(Call::Reboot(id))?;
         Ok(Status {
             id,
-            alert,
+            alert: false,
             data: (),
         })
     }

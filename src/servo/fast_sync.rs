@@ -14,14 +14,14 @@
 use super::bus::{ErrorKind, SyncReplies};
 
 /// The instruction code.
-pub const INSTRUCTION: u8 = 0x8A;
+pub(crate) const INSTRUCTION: u8 = 0x8A;
 
 /// Header bytes before the first servo's block.
 const HEADER_BYTES: usize = 8;
 
 /// Bytes a Fast Sync Read of `length` bytes from `servos` servos takes on
 /// the wire: the request, and the reply.
-pub fn wire_bytes(servos: usize, length: u16) -> (usize, usize) {
+pub(crate) fn wire_bytes(servos: usize, length: u16) -> (usize, usize) {
     (14 + servos, HEADER_BYTES + servos * block_bytes(length))
 }
 
@@ -30,13 +30,13 @@ fn block_bytes(length: u16) -> usize {
 }
 
 /// The request's parameter count.
-pub fn request_len(ids: &[u8]) -> usize {
+pub(crate) fn request_len(ids: &[u8]) -> usize {
     4 + ids.len()
 }
 
 /// Writes the request's parameters (address, length, the ids) into `buf`,
 /// which is [`request_len`] bytes.
-pub fn encode_request(address: u16, length: u16, ids: &[u8], buf: &mut [u8]) {
+pub(crate) fn encode_request(address: u16, length: u16, ids: &[u8], buf: &mut [u8]) {
     buf[0..2].copy_from_slice(&address.to_le_bytes());
     buf[2..4].copy_from_slice(&length.to_le_bytes());
     buf[4..].copy_from_slice(ids);
@@ -79,7 +79,7 @@ impl std::fmt::Display for StopReason {
 
 /// Why a reply stopped being read.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct Stopped {
+pub(crate) struct Stopped {
     /// The first servo not read.
     pub id: u8,
     /// Timeout (its block never came), Corrupted (it came damaged) or the
@@ -108,7 +108,12 @@ fn crc16(bytes: &[u8]) -> u16 {
 /// (anything before the header is skipped) into `out` (cleared first): the
 /// servos read, in order. Returns why the rest were not read, `None` when
 /// every servo asked was.
-pub fn parse(bytes: &[u8], ids: &[u8], length: u16, out: &mut SyncReplies) -> Option<Stopped> {
+pub(crate) fn parse(
+    bytes: &[u8],
+    ids: &[u8],
+    length: u16,
+    out: &mut SyncReplies,
+) -> Option<Stopped> {
     out.clear();
     let stop = |i: usize, kind, reason| ids.get(i).map(|&id| Stopped { id, kind, reason });
     let Some(start) = bytes

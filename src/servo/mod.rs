@@ -9,9 +9,10 @@ mod bus;
 pub mod cpu_latency;
 mod dxl;
 mod eeprom_lock;
+#[cfg(feature = "test-util")]
 mod fake;
 mod family_bus;
-pub mod fast_sync;
+pub(crate) mod fast_sync;
 pub mod feetech;
 pub mod gripper;
 pub mod limits;
@@ -35,8 +36,10 @@ pub use bus::{
     ServoBus, Status, SyncReplies,
 };
 pub use dxl::{DxlError, Dynamixel2Bus, What};
-pub use fake::{Answer, Call, Expect, FakeBus, FakeError};
+#[cfg(feature = "test-util")]
+pub use fake::{Answer, Call, FakeBus, FakeError};
 pub use family_bus::{FamilyBus, FamilyBusError, Protocol};
+pub use fast_sync::StopReason as FastSyncStop;
 pub use feetech::{FeetechBus, FeetechError, STS_SERIES};
 pub use mode::OperatingMode;
 pub use model::{ModelInfo, ServoModel};
