@@ -92,7 +92,13 @@ fn survey(cfg: &ArmConfig, chain: &Chain, targets: &[(Pose, DVec3)]) {
         let mut solver = v.kind.build();
         // Warm caches, branch predictors and the clock on one round first.
         for (_, t) in targets {
-            let _ = solver.solve(chain, Goal::Reach(*t), &home, &v.options);
+            let _ = solver.solve(
+                chain,
+                Goal::Reach(*t),
+                &home,
+                &v.options,
+                &armctl::ik::admit_any,
+            );
         }
         let mut micros = Vec::with_capacity(targets.len());
         let (mut solved, mut passes, mut violations) = (0usize, 0u64, 0usize);
@@ -103,7 +109,13 @@ fn survey(cfg: &ArmConfig, chain: &Chain, targets: &[(Pose, DVec3)]) {
             let mut sol = None;
             for _ in 0..REPEATS {
                 let t0 = Instant::now();
-                let s = solver.solve(chain, Goal::Reach(*t), &home, &v.options);
+                let s = solver.solve(
+                    chain,
+                    Goal::Reach(*t),
+                    &home,
+                    &v.options,
+                    &armctl::ik::admit_any,
+                );
                 fastest = fastest.min(t0.elapsed().as_secs_f64() * 1e6);
                 sol = Some(s);
             }
@@ -120,7 +132,13 @@ fn survey(cfg: &ArmConfig, chain: &Chain, targets: &[(Pose, DVec3)]) {
         let (mut reached, mut largest_jump, mut frame_micros) = (0usize, 0.0f64, 0.0);
         for (i, t) in frames.iter().enumerate() {
             let t0 = Instant::now();
-            let Ok(sol) = solver.solve(chain, Goal::Reach(*t), &start, &v.options) else {
+            let Ok(sol) = solver.solve(
+                chain,
+                Goal::Reach(*t),
+                &start,
+                &v.options,
+                &armctl::ik::admit_any,
+            ) else {
                 continue;
             };
             frame_micros += t0.elapsed().as_secs_f64() * 1e6;
@@ -178,7 +196,13 @@ fn arms_survey() {
             let mut sol = None;
             for _ in 0..REPEATS {
                 let t0 = Instant::now();
-                let s = solver.solve(&chain, Goal::Reach(*t), &home, &options);
+                let s = solver.solve(
+                    &chain,
+                    Goal::Reach(*t),
+                    &home,
+                    &options,
+                    &armctl::ik::admit_any,
+                );
                 fastest = fastest.min(t0.elapsed().as_secs_f64() * 1e6);
                 sol = Some(s);
             }
@@ -206,7 +230,7 @@ fn arms_survey() {
 /// full orientation, from FK of random in-limit poses) solved from home at
 /// 0.1 mm / 0.1°, each timed on its own (the fastest of three runs).
 fn pose_survey() {
-    use armctl::ik::{Orientation, PoseGoal, PoseSolver};
+    use armctl::ik::{ImprovedCcd, Orientation, PoseGoal, Solver};
     const POSES: usize = 2_000;
     println!("| arm | goal | solved | median µs | p99 µs | slowest µs | limit violations |");
     println!("|---|---|---|---|---|---|---|");
@@ -229,7 +253,7 @@ fn pose_survey() {
         ] {
             let mut sampler = PoseSampler::new(SEED);
             let home = cfg.skeleton.home_pose();
-            let mut solver = PoseSolver::new();
+            let mut solver = ImprovedCcd::new();
             let mut micros = Vec::with_capacity(POSES);
             let (mut solved, mut violations) = (0usize, 0usize);
             for _ in 0..POSES {
@@ -250,14 +274,20 @@ fn pose_survey() {
                 let mut sol = None;
                 for _ in 0..REPEATS {
                     let t0 = Instant::now();
-                    let s = solver.solve(&chain, &goal, &home, &options, 0.1f64.to_radians());
+                    let s = solver.solve(
+                        &chain,
+                        Goal::Pose(goal),
+                        &home,
+                        &options,
+                        &armctl::ik::admit_any,
+                    );
                     fastest = fastest.min(t0.elapsed().as_secs_f64() * 1e6);
                     sol = Some(s);
                 }
                 micros.push(fastest);
                 let Some(Ok(sol)) = sol else { continue };
-                solved += usize::from(sol.solution.reached);
-                violations += usize::from(sol.solution.pose.check(&cfg.skeleton).is_err());
+                solved += usize::from(sol.reached);
+                violations += usize::from(sol.pose.check(&cfg.skeleton).is_err());
             }
             micros.sort_by(f64::total_cmp);
             println!(
@@ -282,7 +312,7 @@ fn pose_survey() {
 /// error against the position-only answer's (the improved CCD on the point
 /// alone, from home).
 fn position_first_survey() {
-    use armctl::ik::{ImprovedCcd, Orientation, PoseGoal, PoseSolver, Solver};
+    use armctl::ik::{ImprovedCcd, Orientation, PoseGoal, Solver};
     const GOALS: usize = 1_000;
     println!(
         "| arm | goal | point met | median µs | p99 µs | orientation error, mean ° | position-only answer's, mean ° | worse than it |"
@@ -293,11 +323,10 @@ fn position_first_survey() {
         let cfg = ArmConfig::load(&path).unwrap_or_else(|e| panic!("{e}"));
         let chain = cfg.chain().unwrap_or_else(|e| panic!("{e}"));
         let options = Options::default();
-        let tol_rad = 0.1f64.to_radians();
         for axis in [false, true] {
             let mut sampler = PoseSampler::new(SEED);
             let home = cfg.skeleton.home_pose();
-            let (mut solver, mut point) = (PoseSolver::new(), ImprovedCcd::new());
+            let (mut solver, mut point) = (ImprovedCcd::new(), ImprovedCcd::new());
             let mut micros = Vec::with_capacity(GOALS);
             let (mut met, mut worse) = (0usize, 0usize);
             let (mut sum_deg, mut sum_point_deg) = (0.0, 0.0);
@@ -315,10 +344,22 @@ fn position_first_survey() {
                     orientation,
                 };
                 let t0 = Instant::now();
-                let found = solver.solve(&chain, &goal, &home, &options, tol_rad);
+                let found = solver.solve(
+                    &chain,
+                    Goal::Pose(goal),
+                    &home,
+                    &options,
+                    &armctl::ik::admit_any,
+                );
                 micros.push(t0.elapsed().as_secs_f64() * 1e6);
                 let Ok(found) = found else { continue };
-                let Ok(alone) = point.solve(&chain, Goal::Reach(position), &home, &options) else {
+                let Ok(alone) = point.solve(
+                    &chain,
+                    Goal::Reach(position),
+                    &home,
+                    &options,
+                    &armctl::ik::admit_any,
+                ) else {
                     continue;
                 };
                 let frames = cfg.skeleton.forward(&alone.pose);
@@ -326,9 +367,10 @@ fn position_first_survey() {
                     cfg.ik.effector_frame(&frames).rotation,
                     frames.joint(cfg.ik.effector).rotation * cfg.ik.pointer_local,
                 );
-                met += usize::from(found.solution.error_m <= options.tolerance_m);
-                worse += usize::from(found.orientation_error_rad > alone_rad + 1e-9);
-                sum_deg += found.orientation_error_rad.to_degrees();
+                met += usize::from(found.error_m <= options.tolerance_m);
+                worse +=
+                    usize::from(found.orientation_error_rad.unwrap_or(f64::NAN) > alone_rad + 1e-9);
+                sum_deg += found.orientation_error_rad.unwrap_or(f64::NAN).to_degrees();
                 sum_point_deg += alone_rad.to_degrees();
             }
             micros.sort_by(f64::total_cmp);
@@ -351,7 +393,7 @@ fn position_first_survey() {
 /// maker's URDF itself), both from the zero pose at 0.1 mm and 0.1°, on the
 /// two 6-DOF Interbotix arms.
 fn peer_survey() {
-    use armctl::ik::{Orientation, PoseGoal, PoseSolver};
+    use armctl::ik::{ImprovedCcd, Orientation, PoseGoal, Solver};
     use k::nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion};
     use k::InverseKinematicsSolver;
     const POSES: usize = 1_000;
@@ -389,14 +431,20 @@ fn peer_survey() {
         // armctl.
         let home = cfg.skeleton.home_pose();
         let options = Options::default();
-        let mut solver = PoseSolver::new();
+        let mut solver = ImprovedCcd::new();
         let mut micros = Vec::with_capacity(POSES);
         let mut solved = 0usize;
         for goal in &goals {
             let t0 = Instant::now();
-            let found = solver.solve(&chain, goal, &home, &options, tolerance_rad);
+            let found = solver.solve(
+                &chain,
+                Goal::Pose(*goal),
+                &home,
+                &options,
+                &armctl::ik::admit_any,
+            );
             micros.push(t0.elapsed().as_secs_f64() * 1e6);
-            solved += usize::from(found.is_ok_and(|f| f.solution.reached));
+            solved += usize::from(found.is_ok_and(|f| f.reached));
         }
         micros.sort_by(f64::total_cmp);
         println!(
@@ -551,7 +599,13 @@ fn main() {
                 i += 1;
                 black_box(
                     solver
-                        .solve(&chain, Goal::Reach(black_box(t)), &home, &v.options)
+                        .solve(
+                            &chain,
+                            Goal::Reach(black_box(t)),
+                            &home,
+                            &v.options,
+                            &armctl::ik::admit_any,
+                        )
                         .is_ok(),
                 )
             })
@@ -566,7 +620,13 @@ fn main() {
         b.iter(|| {
             let t = frames[i % frames.len()];
             i += 1;
-            if let Ok(sol) = solver.solve(&chain, Goal::Reach(black_box(t)), &start, &options) {
+            if let Ok(sol) = solver.solve(
+                &chain,
+                Goal::Reach(black_box(t)),
+                &start,
+                &options,
+                &armctl::ik::admit_any,
+            ) {
                 start = sol.pose;
             }
         })

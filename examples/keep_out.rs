@@ -6,7 +6,7 @@
 //! Runs on the simulated bus: `cargo run --example keep_out`.
 
 use armctl::config::ArmConfig;
-use armctl::ik::{Goal, Orientation};
+use armctl::ik::{Goal, Orientation, PoseGoal};
 use armctl::link::{open, Where};
 use armctl::safe::{MoveError, Mover};
 use armctl::servo::Arm;
@@ -25,25 +25,25 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut mover = Mover::new(&config, arm)?;
 
     // Inside the box: refused before anything is solved or sent.
-    match mover.move_to(Goal::Reach(DVec3::new(0.3, 0.0, 0.1)), None) {
+    match mover.move_to(Goal::Reach(DVec3::new(0.3, 0.0, 0.1))) {
         Err(MoveError::Refused(why)) => println!("refused: {why}"),
         other => println!("unexpected: {other:?}"),
     }
 
     // Above it, the tool pointing straight down: a pose goal.
     let down = Orientation::Full(DQuat::from_rotation_y(std::f64::consts::FRAC_PI_2));
-    let moved = mover.move_to(Goal::Reach(DVec3::new(0.3, 0.0, 0.3)), Some(down))?;
+    let goal = PoseGoal {
+        position: DVec3::new(0.3, 0.0, 0.3),
+        orientation: down,
+    };
+    let moved = mover.move_to(Goal::Pose(goal))?;
     // The point first; the orientation as near as the arm's wrist allows.
-    let orientation = moved.orientation;
+    let found = &moved.solution;
     println!(
         "sent: the point {} ({:.2} mm off), the orientation {:.1}° off",
-        if orientation.is_some_and(|o| o.position_met) {
-            "met"
-        } else {
-            "not met"
-        },
-        moved.solution.error_m * 1000.0,
-        orientation.map_or(0.0, |o| o.error_rad.to_degrees())
+        if found.position_met { "met" } else { "not met" },
+        found.error_m * 1000.0,
+        found.orientation_error_rad.unwrap_or(0.0).to_degrees()
     );
     for (servo, goal) in moved.sent.iter() {
         println!(

@@ -126,7 +126,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     // they make, logged.
     let arm = Arm::connect(bus, config.arm_servos(), config.arm_options())?;
     let mut mover = Mover::new(&config, arm)?;
-    let moved = mover.move_to(Goal::Reach(glam::DVec3::new(0.25, 0.1, 0.2)), None)?;
+    let moved = mover.move_to(Goal::Reach(glam::DVec3::new(0.25, 0.1, 0.2)))?;
     println!("reached: {}", moved.solution.reached);
     Ok(())
 }

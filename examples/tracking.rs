@@ -43,7 +43,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let due = start + PERIOD * frame;
         std::thread::sleep(due.saturating_duration_since(Instant::now()));
         let target = target_at(due.duration_since(start).as_secs_f64());
-        let found = solver.solve(&chain, Goal::Reach(target), &pose, &options)?;
+        let found = solver.solve(
+            &chain,
+            Goal::Reach(target),
+            &pose,
+            &options,
+            &armctl::ik::admit_any,
+        )?;
         if let Err(fault) = arm.command(&found.pose) {
             return Err(arm.halt_for(fault).into());
         }

@@ -33,13 +33,13 @@
 //! let chain = config.chain()?;
 //! let target = DVec3::new(0.25, 0.1, 0.2);
 //! let mut solver = armctl::ik::SolverKind::Improved.build();
-//! let found = solver.solve(&chain, Goal::Reach(target), &config.skeleton.home_pose(), &Default::default())?;
+//! let found = solver.solve(&chain, Goal::Reach(target), &config.skeleton.home_pose(), &Default::default(), &armctl::ik::admit_any)?;
 //! assert!(found.reached);
 //! // Drive the simulated arm there, and follow it to the end.
 //! let link = open(&config, &Where::Simulated, None)?;
 //! let arm = Arm::connect(link.bus, config.arm_servos(), config.arm_options())?;
 //! let mut mover = Mover::new(&config, arm)?;
-//! mover.move_to(Goal::Reach(target), None)?;
+//! mover.move_to(Goal::Reach(target))?;
 //! let outcome = mover.wait(Duration::from_secs(5), &AtomicBool::new(false))?;
 //! assert_eq!(outcome, armctl::servo::WaitOutcome::Arrived);
 //! # Ok::<(), Box<dyn std::error::Error>>(())

@@ -109,7 +109,7 @@ proptest! {
         let start = PoseSampler::new(seed).pose(&cfg.skeleton, &chain);
         let mut solver = SolverKind::Improved.build();
         for target in [DVec3::from_array(xyz), DVec3::from_array(xyz) * 10.0] {
-            let sol = solver.solve(&chain, Goal::Reach(target), &start, &Options::default()).map_err(|e| TestCaseError::fail(e.to_string()))?;
+            let sol = solver.solve(&chain, Goal::Reach(target), &start, &Options::default(), &armctl::ik::admit_any).map_err(|e| TestCaseError::fail(e.to_string()))?;
             arm.command(&sol.pose).map_err(|e| TestCaseError::fail(e.to_string()))?;
         }
         // A read round trip: the last Sync Write has surely been handled.

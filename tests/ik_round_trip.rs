@@ -31,7 +31,13 @@ fn round_trip(cfg: &ArmConfig, kind: SolverKind, count: usize, seed: u64) -> usi
     let mut reached = 0;
     for (_, target) in PoseSampler::new(seed).reachable(&cfg.skeleton, &chain, count) {
         let sol = solver
-            .solve(&chain, Goal::Reach(target), &home, &options)
+            .solve(
+                &chain,
+                Goal::Reach(target),
+                &home,
+                &options,
+                &armctl::ik::admit_any,
+            )
             .unwrap_or_else(|e| panic!("{e}"));
         check_solution(cfg, chain.effector(), &sol);
         if sol.reached {
@@ -72,7 +78,13 @@ fn ccd_swings_only() {
     let home = cfg.skeleton.home_pose();
     for (_, target) in PoseSampler::new(14).reachable(&cfg.skeleton, &chain, 50) {
         let sol = solver
-            .solve(&chain, Goal::Reach(target), &home, &Options::default())
+            .solve(
+                &chain,
+                Goal::Reach(target),
+                &home,
+                &Options::default(),
+                &armctl::ik::admit_any,
+            )
             .unwrap_or_else(|e| panic!("{e}"));
         for (i, dof) in cfg.skeleton.dofs().iter().enumerate() {
             if dof.axis.is_twist() {
@@ -99,18 +111,36 @@ fn solves_are_deterministic() {
         let first: Vec<Solution> = targets
             .iter()
             .map(|(_, t)| {
-                a.solve(&chain, Goal::Reach(*t), &home, &Options::default())
-                    .unwrap_or_else(|e| panic!("{e}"))
+                a.solve(
+                    &chain,
+                    Goal::Reach(*t),
+                    &home,
+                    &Options::default(),
+                    &armctl::ik::admit_any,
+                )
+                .unwrap_or_else(|e| panic!("{e}"))
             })
             .collect();
         // Same solver again (state must not carry over), and a fresh one in
         // reverse order.
         for (i, (_, t)) in targets.iter().enumerate().rev() {
             let again = a
-                .solve(&chain, Goal::Reach(*t), &home, &Options::default())
+                .solve(
+                    &chain,
+                    Goal::Reach(*t),
+                    &home,
+                    &Options::default(),
+                    &armctl::ik::admit_any,
+                )
                 .unwrap_or_else(|e| panic!("{e}"));
             let fresh = b
-                .solve(&chain, Goal::Reach(*t), &home, &Options::default())
+                .solve(
+                    &chain,
+                    Goal::Reach(*t),
+                    &home,
+                    &Options::default(),
+                    &armctl::ik::admit_any,
+                )
                 .unwrap_or_else(|e| panic!("{e}"));
             assert_eq!(first[i], again, "{kind} target {i}");
             assert_eq!(first[i], fresh, "{kind} target {i}");
@@ -125,7 +155,13 @@ fn warm_start_from_the_answer_needs_no_work() {
     let mut solver = SolverKind::Improved.build();
     for (pose, target) in PoseSampler::new(16).reachable(&cfg.skeleton, &chain, 20) {
         let sol = solver
-            .solve(&chain, Goal::Reach(target), &pose, &Options::default())
+            .solve(
+                &chain,
+                Goal::Reach(target),
+                &pose,
+                &Options::default(),
+                &armctl::ik::admit_any,
+            )
             .unwrap_or_else(|e| panic!("{e}"));
         assert!(sol.reached);
         assert_eq!(sol.passes, 0);
@@ -150,7 +186,13 @@ fn aim_turns_the_hand_through_targets_beyond_reach() {
         let dir = wrist.rotation * cfg.ik.pointer_local;
         let target = frames.tip(chain.effector()) + dir * (1.0 + 2.0 * sampler.unit());
         let sol = solver
-            .solve(&chain, Goal::Aim(target), &home, &Options::default())
+            .solve(
+                &chain,
+                Goal::Aim(target),
+                &home,
+                &Options::default(),
+                &armctl::ik::admit_any,
+            )
             .unwrap_or_else(|e| panic!("{e}"));
         check_solution(&cfg, chain.effector(), &sol);
         let angle = sol.aim_error_rad.unwrap_or(f64::NAN);
@@ -173,7 +215,13 @@ fn streaming_along_a_path_stays_smooth() {
     let mut start: Pose = cfg.skeleton.home_pose();
     for (i, t) in path.iter().enumerate() {
         let sol = solver
-            .solve(&chain, Goal::Reach(*t), &start, &Options::default())
+            .solve(
+                &chain,
+                Goal::Reach(*t),
+                &start,
+                &Options::default(),
+                &armctl::ik::admit_any,
+            )
             .unwrap_or_else(|e| panic!("{e}"));
         assert!(sol.reached, "frame {i}");
         if i > 0 {

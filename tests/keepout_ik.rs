@@ -1,4 +1,4 @@
-//! Keep-out zones as constraints of the solvers: `solve_admitting` takes as
+//! Keep-out zones as constraints of the solvers: `solve` with an admit check takes as
 //! met only an answer the check admits, and its restarts look for one.
 //! Measured on targets whose plain answer enters a zone: how many get an
 //! answer that keeps out instead.
@@ -7,7 +7,7 @@ mod common;
 
 use armctl::config::ArmConfig;
 use armctl::ik::workload::PoseSampler;
-use armctl::ik::{Goal, Options, Orientation, PoseGoal, PoseSolver, SolverKind};
+use armctl::ik::{Goal, ImprovedCcd, Options, Orientation, PoseGoal, Solver, SolverKind};
 use armctl::workspace::{KeepOutBox, Workspace};
 use glam::DVec3;
 
@@ -25,15 +25,14 @@ fn with_zones(mut config: ArmConfig, min: [f64; 3], max: [f64; 3]) -> ArmConfig 
 }
 
 /// Of the targets whose plain answer is reached but enters a zone: how many
-/// there were, and how many `solve_admitting` answered outside the zones.
+/// there were, and how many `solve` with the zones' check answered outside the zones.
 fn rescued(config: &ArmConfig, n: usize, pose: bool) -> (usize, usize) {
     let chain = config.chain().unwrap_or_else(|e| panic!("{e}"));
     let home = config.skeleton.home_pose();
     let options = Options::default();
-    let tol_rad = 0.1f64.to_radians();
     let mut sampler = PoseSampler::new(41);
     let mut point = SolverKind::Improved.build();
-    let mut poses = PoseSolver::new();
+    let mut poses = ImprovedCcd::new();
     let admits = |p: &armctl::skeleton::Pose| config.keeps_out(p);
     let (mut crossing, mut kept) = (0, 0);
     for _ in 0..n {
@@ -48,15 +47,21 @@ fn rescued(config: &ArmConfig, n: usize, pose: bool) -> (usize, usize) {
             orientation: Orientation::Full(tool.rotation),
         };
         let (plain, admitted) = if pose {
-            let a = poses.solve(&chain, &goal, &home, &options, tol_rad);
-            let b = poses.solve_admitting(&chain, &goal, &home, &options, tol_rad, &admits);
-            let a = a.unwrap_or_else(|e| panic!("{e}")).solution;
-            let b = b.unwrap_or_else(|e| panic!("{e}")).solution;
+            let a = poses.solve(
+                &chain,
+                Goal::Pose(goal),
+                &home,
+                &options,
+                &armctl::ik::admit_any,
+            );
+            let b = poses.solve(&chain, Goal::Pose(goal), &home, &options, &admits);
+            let a = a.unwrap_or_else(|e| panic!("{e}"));
+            let b = b.unwrap_or_else(|e| panic!("{e}"));
             (a, b)
         } else {
             let g = Goal::Reach(tool.position_m);
-            let a = point.solve(&chain, g, &home, &options);
-            let b = point.solve_admitting(&chain, g, &home, &options, &admits);
+            let a = point.solve(&chain, g, &home, &options, &armctl::ik::admit_any);
+            let b = point.solve(&chain, g, &home, &options, &admits);
             (
                 a.unwrap_or_else(|e| panic!("{e}")),
                 b.unwrap_or_else(|e| panic!("{e}")),

@@ -10,7 +10,13 @@ use glam::DVec3;
 
 fn solve(chain: &Chain, kind: SolverKind, goal: Goal, start: &Pose) -> Solution {
     kind.build()
-        .solve(chain, goal, start, &Options::default())
+        .solve(
+            chain,
+            goal,
+            start,
+            &Options::default(),
+            &armctl::ik::admit_any,
+        )
         .unwrap_or_else(|e| panic!("{e}"))
 }
 

@@ -10,7 +10,7 @@ mod common;
 
 use armctl::config::ArmConfig;
 use armctl::ik::workload::PoseSampler;
-use armctl::ik::{IkError, Options, Orientation, PoseGoal, PoseSolver};
+use armctl::ik::{Goal, IkError, ImprovedCcd, Options, Orientation, PoseGoal, Solver};
 use glam::{DQuat, DVec3};
 
 const TOLERANCE_RAD: f64 = 0.1 * std::f64::consts::PI / 180.0;
@@ -21,7 +21,7 @@ fn survey(config: &ArmConfig, n: usize, axis: bool) -> usize {
     let chain = config.chain().unwrap_or_else(|e| panic!("{e}"));
     let mut sampler = PoseSampler::new(77);
     let home = config.skeleton.home_pose();
-    let mut solver = PoseSolver::new();
+    let mut solver = ImprovedCcd::new();
     let options = Options::default();
     let mut reached = 0;
     for _ in 0..n {
@@ -38,9 +38,15 @@ fn survey(config: &ArmConfig, n: usize, axis: bool) -> usize {
             },
         };
         let found = solver
-            .solve(&chain, &goal, &home, &options, TOLERANCE_RAD)
+            .solve(
+                &chain,
+                Goal::Pose(goal),
+                &home,
+                &options,
+                &armctl::ik::admit_any,
+            )
             .unwrap_or_else(|e| panic!("{e}"));
-        let sol = &found.solution;
+        let sol = &found;
         assert!(sol.pose.check(&config.skeleton).is_ok(), "a limit broken");
         // Forward kinematics of the answer agrees with what it reports.
         let frames = config.skeleton.forward(&sol.pose);
@@ -57,9 +63,9 @@ fn survey(config: &ArmConfig, n: usize, axis: bool) -> usize {
             }
         };
         assert!(
-            (angle_rad - found.orientation_error_rad).abs() < 1e-7,
+            (angle_rad - found.orientation_error_rad.unwrap_or(f64::NAN)).abs() < 1e-7,
             "{angle_rad} vs {}",
-            found.orientation_error_rad
+            found.orientation_error_rad.unwrap_or(f64::NAN)
         );
         if sol.reached {
             assert!(position_m <= options.tolerance_m && angle_rad <= TOLERANCE_RAD);
@@ -99,7 +105,7 @@ fn a_bad_orientation_is_refused_and_a_non_unit_one_normalised() {
     let config = common::load("config/wx250s.toml");
     let chain = config.chain().unwrap_or_else(|e| panic!("{e}"));
     let home = config.skeleton.home_pose();
-    let mut solver = PoseSolver::new();
+    let mut solver = ImprovedCcd::new();
     let at = DVec3::new(0.3, 0.0, 0.2);
     for orientation in [
         Orientation::Full(DQuat::from_xyzw(0.0, 0.0, 0.0, 0.0)),
@@ -111,26 +117,35 @@ fn a_bad_orientation_is_refused_and_a_non_unit_one_normalised() {
             position: at,
             orientation,
         };
-        let r = solver.solve(&chain, &goal, &home, &Options::default(), TOLERANCE_RAD);
+        let r = solver.solve(
+            &chain,
+            Goal::Pose(goal),
+            &home,
+            &Options::default(),
+            &armctl::ik::admit_any,
+        );
         assert_eq!(r.err(), Some(IkError::BadOrientation), "{orientation:?}");
     }
     // Twice the length is the same rotation, and the same answer, bit for bit.
     let q = DQuat::from_rotation_y(0.5);
-    let solve = |solver: &mut PoseSolver, q: DQuat| {
+    let solve = |solver: &mut ImprovedCcd, q: DQuat| {
         let goal = PoseGoal {
             position: at,
             orientation: Orientation::Full(q),
         };
         solver
-            .solve(&chain, &goal, &home, &Options::default(), TOLERANCE_RAD)
+            .solve(
+                &chain,
+                Goal::Pose(goal),
+                &home,
+                &Options::default(),
+                &armctl::ik::admit_any,
+            )
             .unwrap_or_else(|e| panic!("{e}"))
     };
     let a = solve(&mut solver, q);
-    let b = solve(&mut PoseSolver::new(), q * 2.0);
-    assert_eq!(
-        a.solution.pose, b.solution.pose,
-        "deterministic, scale-free"
-    );
+    let b = solve(&mut ImprovedCcd::new(), q * 2.0);
+    assert_eq!(a.pose, b.pose, "deterministic, scale-free");
 }
 
 #[test]
@@ -146,19 +161,25 @@ fn an_orientation_the_arm_cannot_take_meets_the_position_first() {
         position: DVec3::new(0.2, 0.0, 0.15),
         orientation: Orientation::Full(rolled),
     };
-    let found = PoseSolver::new()
-        .solve(&chain, &goal, &home, &Options::default(), TOLERANCE_RAD)
+    let found = ImprovedCcd::new()
+        .solve(
+            &chain,
+            Goal::Pose(goal),
+            &home,
+            &Options::default(),
+            &armctl::ik::admit_any,
+        )
         .unwrap_or_else(|e| panic!("{e}"));
-    assert!(!found.solution.reached);
+    assert!(!found.reached);
     assert!(
-        found.solution.error_m <= Options::default().tolerance_m,
+        found.error_m <= Options::default().tolerance_m,
         "{}",
-        found.solution.error_m
+        found.error_m
     );
     assert!(
-        (found.orientation_error_rad - 0.8).abs() < 0.05,
+        (found.orientation_error_rad.unwrap_or(f64::NAN) - 0.8).abs() < 0.05,
         "{}",
-        found.orientation_error_rad
+        found.orientation_error_rad.unwrap_or(f64::NAN)
     );
 }
 
@@ -172,7 +193,7 @@ fn a_warm_started_pose_path_tracks_smoothly() {
     let path =
         armctl::ik::workload::tracking_path(DVec3::new(0.3, 0.0, 0.15), [0.12, 0.08], 4.0, 100.0);
     let down = DQuat::from_rotation_y(std::f64::consts::FRAC_PI_2);
-    let mut solver = PoseSolver::new();
+    let mut solver = ImprovedCcd::new();
     let mut pose = config.skeleton.home_pose();
     let (mut largest, mut reached) = (0.0f64, 0);
     for (i, p) in path.iter().enumerate() {
@@ -181,13 +202,19 @@ fn a_warm_started_pose_path_tracks_smoothly() {
             orientation: Orientation::Full(down),
         };
         let found = solver
-            .solve(&chain, &goal, &pose, &Options::default(), TOLERANCE_RAD)
+            .solve(
+                &chain,
+                Goal::Pose(goal),
+                &pose,
+                &Options::default(),
+                &armctl::ik::admit_any,
+            )
             .unwrap_or_else(|e| panic!("{e}"));
-        reached += usize::from(found.solution.reached);
+        reached += usize::from(found.reached);
         if i > 0 {
-            largest = largest.max(found.solution.pose.max_difference_rad(&pose));
+            largest = largest.max(found.pose.max_difference_rad(&pose));
         }
-        pose = found.solution.pose;
+        pose = found.pose;
     }
     assert_eq!(reached, path.len());
     assert!(largest <= 0.02, "largest jump {largest} rad");
@@ -211,7 +238,7 @@ fn pure_pose_goals_run_the_pose_ccd_alone() {
         let chain = config.chain().unwrap_or_else(|e| panic!("{e}"));
         let home = config.skeleton.home_pose();
         let at_home = config.ik.effector_frame(&config.skeleton.forward(&home));
-        let mut solver = PoseSolver::new();
+        let mut solver = ImprovedCcd::new();
         let mut rng = armctl::ik::workload::PoseSampler::new(19);
         for _ in 0..100 {
             let random = rng.pose(&config.skeleton, &chain);
@@ -226,9 +253,15 @@ fn pure_pose_goals_run_the_pose_ccd_alone() {
                 orientation: Orientation::Full(tool.rotation),
             };
             let found = solver
-                .solve(&chain, &goal, &home, &pure, TOLERANCE_RAD)
+                .solve(
+                    &chain,
+                    Goal::Pose(goal),
+                    &home,
+                    &pure,
+                    &armctl::ik::admit_any,
+                )
                 .unwrap_or_else(|e| panic!("{e}"));
-            let sol = &found.solution;
+            let sol = &found;
             assert_eq!((sol.polish_iterations, sol.restarts), (0, 0), "{file}");
             assert!(sol.passes <= pure.max_passes);
             assert!(
@@ -266,7 +299,7 @@ fn position_first_survey(config: &ArmConfig, n: usize, axis: bool) -> usize {
     let mut sampler = PoseSampler::new(2026);
     let home = config.skeleton.home_pose();
     let options = Options::default();
-    let (mut pose_solver, mut point_solver) = (PoseSolver::new(), ImprovedCcd::new());
+    let (mut pose_solver, mut point_solver) = (ImprovedCcd::new(), ImprovedCcd::new());
     let mut met = 0;
     for i in 0..n {
         let truth = sampler.pose(&config.skeleton, &chain);
@@ -282,28 +315,40 @@ fn position_first_survey(config: &ArmConfig, n: usize, axis: bool) -> usize {
             orientation,
         };
         let found = pose_solver
-            .solve(&chain, &goal, &home, &options, TOLERANCE_RAD)
+            .solve(
+                &chain,
+                Goal::Pose(goal),
+                &home,
+                &options,
+                &armctl::ik::admit_any,
+            )
             .unwrap_or_else(|e| panic!("{e}"));
         let point = point_solver
-            .solve(&chain, Goal::Reach(position), &home, &options)
+            .solve(
+                &chain,
+                Goal::Reach(position),
+                &home,
+                &options,
+                &armctl::ik::admit_any,
+            )
             .unwrap_or_else(|e| panic!("{e}"));
         let frames = config.skeleton.forward(&point.pose);
         let point_angle_rad = orientation.angle_from(
             config.ik.effector_frame(&frames).rotation,
             frames.joint(config.ik.effector).rotation * config.ik.pointer_local,
         );
-        assert!(found.solution.pose.check(&config.skeleton).is_ok());
-        if found.solution.error_m <= options.tolerance_m {
+        assert!(found.pose.check(&config.skeleton).is_ok());
+        if found.error_m <= options.tolerance_m {
             met += 1;
             assert!(
-                found.orientation_error_rad <= point_angle_rad + 1e-9,
+                found.orientation_error_rad.unwrap_or(f64::NAN) <= point_angle_rad + 1e-9,
                 "goal {i}: {} rad off where the point alone gives {point_angle_rad}",
-                found.orientation_error_rad
+                found.orientation_error_rad.unwrap_or(f64::NAN)
             );
         } else {
             eprintln!(
                 "goal {i}: position {:.3} mm off (point solver: {:.3} mm)",
-                found.solution.error_m * 1e3,
+                found.error_m * 1e3,
                 point.error_m * 1e3
             );
         }

@@ -68,7 +68,7 @@ fn check_all_solvers(
         for goal in [Goal::Reach(target), Goal::Aim(target)] {
             let sol = kind
                 .build()
-                .solve(chain, goal, start, &options)
+                .solve(chain, goal, start, &options, &armctl::ik::admit_any)
                 .map_err(|e| TestCaseError::fail(format!("{kind} {goal:?}: {e}")))?;
             if let Err(e) = sol.pose.check(&cfg.skeleton) {
                 return Err(TestCaseError::fail(format!("{kind} {goal:?}: {e}")));
@@ -123,9 +123,13 @@ fn non_finite_targets_are_refused_not_solved() {
         DVec3::new(0.0, f64::INFINITY, 0.0),
     ] {
         for kind in SolverKind::ALL {
-            let got = kind
-                .build()
-                .solve(chain, Goal::Reach(bad), &home, &Options::default());
+            let got = kind.build().solve(
+                chain,
+                Goal::Reach(bad),
+                &home,
+                &Options::default(),
+                &armctl::ik::admit_any,
+            );
             assert!(got.is_err(), "{kind} accepted {bad}");
         }
     }
@@ -148,7 +152,13 @@ fn extreme_targets_lean_the_arm_the_right_way() {
         let target = shoulder + dir * 1e300;
         let sol = SolverKind::Improved
             .build()
-            .solve(chain, Goal::Reach(target), &home, &Options::default())
+            .solve(
+                chain,
+                Goal::Reach(target),
+                &home,
+                &Options::default(),
+                &armctl::ik::admit_any,
+            )
             .unwrap_or_else(|e| panic!("{e}"));
         let arm_dir = (sol.effector_m - shoulder).normalize();
         assert!(

@@ -52,7 +52,7 @@ fn a_program_s_goals_keep_out_of_the_zones_and_nothing_reaches_the_wire() {
     let before = goal_writes(&server);
 
     // Inside the box: refused, the zone named, nothing sent.
-    let inside = mover.move_to(Goal::Reach(DVec3::new(0.3, 0.0, 0.1)), None);
+    let inside = mover.move_to(Goal::Reach(DVec3::new(0.3, 0.0, 0.1)));
     match inside {
         Err(MoveError::Refused(Refusal::InZone { zone, .. })) => {
             assert!(zone.contains("the monitor"), "{zone}")
@@ -61,7 +61,7 @@ fn a_program_s_goals_keep_out_of_the_zones_and_nothing_reaches_the_wire() {
     }
     // Below the floor, and absurdly far (millimetres for metres).
     for target in [DVec3::new(0.25, 0.1, -0.3), DVec3::new(250.0, 100.0, 200.0)] {
-        let r = mover.move_to(Goal::Reach(target), None);
+        let r = mover.move_to(Goal::Reach(target));
         assert!(matches!(r, Err(MoveError::Refused(_))), "{target}: {r:?}");
     }
     // A pose given joint by joint that reaches into the box.
@@ -90,7 +90,7 @@ fn a_program_s_goals_keep_out_of_the_zones_and_nothing_reaches_the_wire() {
     // Outside the zones: solved, kept out, one Sync Write.
     let target = DVec3::new(0.25, 0.1, 0.25);
     let moved = mover
-        .move_to(Goal::Reach(target), None)
+        .move_to(Goal::Reach(target))
         .unwrap_or_else(|e| panic!("{e}"));
     assert!(moved.solution.reached);
     assert!(cfg.keeps_out(&moved.solution.pose));

@@ -26,6 +26,7 @@ fn a_solution_serializes_with_its_fields_and_units() {
             Goal::Reach(target),
             &config.skeleton.home_pose(),
             &Options::default(),
+            &armctl::ik::admit_any,
         )
         .unwrap_or_else(|e| panic!("{e}"));
     let v = serde_json::to_value(&sol).unwrap_or_else(|e| panic!("{e}"));

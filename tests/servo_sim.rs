@@ -124,7 +124,13 @@ fn reach_arrives_at_the_goal_ticks_within_tolerance() {
     let target = DVec3::new(0.25, 0.1, 0.2);
     let sol = SolverKind::Improved
         .build()
-        .solve(&chain, Goal::Reach(target), &start, &Options::default())
+        .solve(
+            &chain,
+            Goal::Reach(target),
+            &start,
+            &Options::default(),
+            &armctl::ik::admit_any,
+        )
         .unwrap_or_else(|e| panic!("{e}"));
     assert!(sol.reached);
     arm.set_torque(true, None).unwrap_or_else(|e| panic!("{e}"));
@@ -436,7 +442,7 @@ proptest! {
         let start = PoseSampler::new(seed).pose(&cfg.skeleton, &chain);
         let mut solver = SolverKind::Improved.build();
         for target in [DVec3::from_array(xyz), DVec3::from_array(xyz) * 10.0] {
-            let sol = solver.solve(&chain, Goal::Reach(target), &start, &Options::default()).map_err(|e| TestCaseError::fail(e.to_string()))?;
+            let sol = solver.solve(&chain, Goal::Reach(target), &start, &Options::default(), &armctl::ik::admit_any).map_err(|e| TestCaseError::fail(e.to_string()))?;
             arm.command(&sol.pose).map_err(|e| TestCaseError::fail(e.to_string()))?;
         }
         // Ping once so that the last Sync Write has surely been handled.

@@ -14,7 +14,13 @@ fn picture(cfg: &ArmConfig, target: DVec3) -> (String, armctl::ik::Solution) {
     let home = cfg.skeleton.home_pose();
     let sol = SolverKind::Improved
         .build()
-        .solve(&chain, Goal::Reach(target), &home, &Options::default())
+        .solve(
+            &chain,
+            Goal::Reach(target),
+            &home,
+            &Options::default(),
+            &armctl::ik::admit_any,
+        )
         .unwrap_or_else(|e| panic!("{e}"));
     let svg = render_svg(&Scene {
         skeleton: &cfg.skeleton,

@@ -375,7 +375,7 @@ impl ArmConfig {
     }
 
     /// Whether `pose` keeps every point of the arm out of the keep-out
-    /// zones: the check to hand the solvers' `solve_admitting`.
+    /// zones: the `admits` check to hand a solver's `solve`.
     pub fn keeps_out(&self, pose: &crate::skeleton::Pose) -> bool {
         self.intrusion(pose).is_none()
     }

@@ -2,6 +2,7 @@
 
 use super::chain::Chain;
 use super::goal::Goal;
+use super::pose::PoseSolver;
 use super::state::ChainState;
 use super::sweep::{sweep_joint, Twist};
 use super::{check_inputs, finish, tame_target, IkError, Options, Solution, Solver};
@@ -10,9 +11,15 @@ use crate::skeleton::Pose;
 /// Plain CCD: each pass visits every joint from J0 up to the chain's root,
 /// swinging only (no twist), each DOF clamped to its limits; passes repeat
 /// until the goal is met or the budget is spent.
+///
+/// The baseline has no orientation step of its own: a pose goal
+/// ([`Goal::Pose`]) is solved by the improved CCD extended to orientation,
+/// as [`super::ImprovedCcd`] solves it.
 #[derive(Debug, Clone, Default)]
 pub struct Ccd {
     state: ChainState,
+    /// The pose goals' solver, made at the first pose goal.
+    pose: Option<Box<PoseSolver>>,
 }
 
 impl Ccd {
@@ -33,7 +40,14 @@ impl Solver for Ccd {
         goal: Goal,
         start: &Pose,
         options: &Options,
+        admits: &dyn Fn(&Pose) -> bool,
     ) -> Result<Solution, IkError> {
+        if let Goal::Pose(pose) = goal {
+            return self
+                .pose
+                .get_or_insert_with(Default::default)
+                .solve(chain, &pose, start, options, admits);
+        }
         check_inputs(chain, &goal, start, options)?;
         let st = &mut self.state;
         st.load(chain, start.angles_rad());

@@ -3,6 +3,7 @@
 use super::chain::Chain;
 use super::goal::Goal;
 use super::polish::{polish, PolishScratch};
+use super::pose::PoseSolver;
 use super::seed::SplitMix64;
 use super::state::ChainState;
 use super::sweep::{sweep_joint, Twist};
@@ -69,11 +70,15 @@ const RESTART_SEED: u64 = 0x1A2B_3C4D_2003_0627;
 /// reach some targets only facing away, leaning back over itself, which
 /// the twist toward O never tries. The best attempt is returned.
 ///
+/// A pose goal ([`Goal::Pose`]) is solved by the same CCD extended to
+/// orientation, its polish and restarts (the module `pose`).
 #[derive(Debug, Clone, Default)]
 pub struct ImprovedCcd {
     state: ChainState,
     best: Vec<f64>,
     scratch: PolishScratch,
+    /// The pose goals' solver, made at the first pose goal.
+    pose: Option<Box<PoseSolver>>,
 }
 
 /// Counters over all attempts of one solve.
@@ -108,7 +113,9 @@ fn predict_tmp_root(chain: &Chain, st: &ChainState, goal: &Goal) -> usize {
 fn unavoidable_error_m(chain: &Chain, st: &ChainState, goal: &Goal, tmp: usize) -> f64 {
     match goal {
         Goal::Aim(_) => 0.0,
-        Goal::Reach(d) => ((*d - st.pos[tmp]).length() - chain.len_to_effector_m[tmp]).max(0.0),
+        Goal::Reach(_) | Goal::Pose(_) => {
+            ((goal.target() - st.pos[tmp]).length() - chain.len_to_effector_m[tmp]).max(0.0)
+        }
     }
 }
 
@@ -250,17 +257,30 @@ impl Solver for ImprovedCcd {
         "improved"
     }
 
+    /// A point goal by the paper's improved CCD; a pose goal by the same
+    /// CCD extended to orientation (see the module `pose`).
     fn solve(
         &mut self,
         chain: &Chain,
         goal: Goal,
         start: &Pose,
         options: &Options,
+        admits: &dyn Fn(&Pose) -> bool,
     ) -> Result<Solution, IkError> {
-        self.solve_admitting(chain, goal, start, options, &|_| true)
+        match goal {
+            Goal::Pose(pose) => self
+                .pose
+                .get_or_insert_with(Default::default)
+                .solve(chain, &pose, start, options, admits),
+            Goal::Reach(_) | Goal::Aim(_) => self.solve_point(chain, goal, start, options, admits),
+        }
     }
+}
 
-    fn solve_admitting(
+impl ImprovedCcd {
+    /// A point (reach or aim) goal: the paper's algorithm, with the
+    /// extensions when `options` says so.
+    pub(crate) fn solve_point(
         &mut self,
         chain: &Chain,
         goal: Goal,

@@ -1,9 +1,12 @@
 //! Inverse kinematics: find DOF angles that bring the end effector E to a
-//! target D (reach), or turn its pointing axis through D (aim); and, with
-//! [`PoseSolver`], bring E to a position with the tool turned a given way
-//! (a full orientation, or only its pointing axis).
+//! target D (reach), turn its pointing axis through D (aim), or bring E to
+//! a position with the tool turned a given way (a pose: a full
+//! orientation, or only its pointing axis). One goal type, [`Goal`], says
+//! which; one interface, [`Solver`], solves them all, taking an admit
+//! check (keep-out zones) and returning one [`Solution`] (with the
+//! orientation error of a pose goal).
 //!
-//! Two solvers share the [`Solver`] interface and are chosen by name
+//! Two solvers share the interface and are chosen by name
 //! ([`SolverKind`]):
 //!
 //! - [`Ccd`] (`ccd`): the baseline of the paper's §2.3, the cyclic coordinate
@@ -39,7 +42,6 @@ pub use ccd::Ccd;
 pub use chain::{Chain, ChainError};
 pub use goal::Goal;
 pub use improved::ImprovedCcd;
-pub use pose::{PoseSolution, PoseSolver};
 pub use pose_goal::{Orientation, PoseGoal};
 
 use crate::skeleton::{DofId, JointId, Pose, PoseError};
@@ -49,6 +51,8 @@ use std::str::FromStr;
 
 /// Default tolerance: 0.1 mm.
 pub const DEFAULT_TOLERANCE_M: f64 = 1e-4;
+/// Default orientation tolerance of pose goals: 0.1°.
+pub const DEFAULT_TOLERANCE_RAD: f64 = 0.1 * std::f64::consts::PI / 180.0;
 /// Default pass budget.
 pub const DEFAULT_MAX_PASSES: u32 = 100;
 
@@ -58,6 +62,9 @@ pub struct Options {
     /// The goal counts as met when the error is at most this, metres (for an
     /// aim goal: the distance by which the pointing ray misses the target).
     pub tolerance_m: f64,
+    /// For a pose goal: the orientation counts as met when the tool is
+    /// turned from the goal's by at most this, radians.
+    pub tolerance_rad: f64,
     /// The most CCD passes (sweeps from J0 to the current root) per attempt.
     pub max_passes: u32,
     /// For `improved`: use the extensions beyond the paper (damped
@@ -70,6 +77,7 @@ impl Default for Options {
     fn default() -> Self {
         Options {
             tolerance_m: DEFAULT_TOLERANCE_M,
+            tolerance_rad: DEFAULT_TOLERANCE_RAD,
             max_passes: DEFAULT_MAX_PASSES,
             extensions: true,
         }
@@ -82,13 +90,24 @@ impl Default for Options {
 pub struct Solution {
     /// Every DOF's angle, radians, each within its limits.
     pub pose: Pose,
-    /// Whether the error is within the tolerance.
+    /// Whether the goal is met: the error within the tolerance, and for a
+    /// pose goal the orientation error within its own.
     pub reached: bool,
-    /// Residual, metres: |E − D| for reach; for aim, how far the pointing ray
-    /// passes from D (|E − D| when D is behind the effector).
+    /// Residual, metres: |E − D| for reach and a pose's position; for aim,
+    /// how far the pointing ray passes from D (|E − D| when D is behind the
+    /// effector).
     pub error_m: f64,
+    /// Whether the error is within the tolerance (for a pose goal the
+    /// position is met first: where the orientation cannot be taken there,
+    /// it is as close as the arm allows with the point met). For a reach
+    /// or an aim, the same as `reached`.
+    pub position_met: bool,
     /// For aim goals: the angle between the pointing axis and E → D, radians.
     pub aim_error_rad: Option<f64>,
+    /// For pose goals: the angle between the tool's orientation and the
+    /// goal's, radians (for an axis goal: between the pointing axis and the
+    /// goal axis).
+    pub orientation_error_rad: Option<f64>,
     /// Where the end effector ended, metres, world coordinates.
     pub effector_m: DVec3,
     /// CCD passes used, over every attempt.
@@ -121,9 +140,19 @@ pub enum IkError {
     /// The tolerance is not a positive finite number.
     #[error("tolerance must be finite and > 0, got {0} m")]
     BadTolerance(f64),
+    /// The orientation tolerance is not a positive finite number.
+    #[error("orientation tolerance must be finite and > 0, got {0} rad")]
+    BadAngleTolerance(f64),
 }
 
-/// An IK solver.
+/// Admits every answer: the `admits` of a solve with nothing to keep out of.
+pub fn admit_any(_: &Pose) -> bool {
+    true
+}
+
+/// An IK solver: one goal type for what is constrained ([`Goal`]), one
+/// `solve`, one result ([`Solution`], with the orientation error of a pose
+/// goal).
 pub trait Solver {
     /// The solver's name, as [`SolverKind`] parses it.
     fn name(&self) -> &'static str;
@@ -132,8 +161,15 @@ pub trait Solver {
     /// pose for a warm start). Start angles outside their limits are clamped
     /// first; every angle returned lies within its limits.
     ///
+    /// Only an answer that `admits` accepts is taken as met (keep-out
+    /// zones: `ArmConfig::keeps_out`; [`admit_any`] where there are none);
+    /// a solver with restarts goes on looking for one. If none is found,
+    /// the best answer is returned all the same, and the caller must check
+    /// it again: `reached` says only that the goal is within tolerance. The
+    /// plain CCD has nothing to look again with and returns its one answer.
+    ///
     /// ```
-    /// use armctl::ik::{Goal, Options, SolverKind};
+    /// use armctl::ik::{admit_any, Goal, Options, Orientation, PoseGoal, SolverKind};
     /// use glam::DVec3;
     ///
     /// let config = armctl::config::ArmConfig::load("config/arm.toml".as_ref())?;
@@ -141,11 +177,15 @@ pub trait Solver {
     /// let mut solver = SolverKind::Improved.build();
     /// let target = DVec3::new(0.25, 0.1, 0.2);
     /// let home = config.skeleton.home_pose();
-    /// let found = solver.solve(&chain, Goal::Reach(target), &home, &Options::default())?;
+    /// let found = solver.solve(&chain, Goal::Reach(target), &home, &Options::default(), &admit_any)?;
     /// assert!(found.reached && found.error_m <= 1e-4);
     /// // Forward kinematics of the answer puts the hand on the target.
     /// let hand = config.skeleton.forward(&found.pose).tip(config.ik.effector);
     /// assert!((hand - target).length() <= 1e-4);
+    /// // The same point, the tool pointing straight down: a pose goal.
+    /// let down = Goal::Pose(PoseGoal { position: target, orientation: Orientation::Axis(-DVec3::Z) });
+    /// let found = solver.solve(&chain, down, &home, &Options::default(), &admit_any)?;
+    /// assert!(found.position_met && found.orientation_error_rad.is_some());
     /// # Ok::<(), Box<dyn std::error::Error>>(())
     /// ```
     fn solve(
@@ -154,25 +194,8 @@ pub trait Solver {
         goal: Goal,
         start: &Pose,
         options: &Options,
-    ) -> Result<Solution, IkError>;
-
-    /// As [`Solver::solve`], taking as met only an answer that `admits`
-    /// accepts (keep-out zones: `ArmConfig::keeps_out`); a solver with
-    /// restarts goes on looking for one. If none is found, the best answer
-    /// is returned as `solve` would, and the caller must check it again:
-    /// `reached` says only that the goal is within tolerance. The plain CCD
-    /// has nothing to look again with and returns its one answer.
-    fn solve_admitting(
-        &mut self,
-        chain: &Chain,
-        goal: Goal,
-        start: &Pose,
-        options: &Options,
         admits: &dyn Fn(&Pose) -> bool,
-    ) -> Result<Solution, IkError> {
-        let _ = admits;
-        self.solve(chain, goal, start, options)
-    }
+    ) -> Result<Solution, IkError>;
 }
 
 /// The solvers, by name.
@@ -219,7 +242,10 @@ impl FromStr for SolverKind {
         SolverKind::ALL
             .into_iter()
             .find(|k| k.name() == s)
-            .ok_or_else(|| format!("unknown solver `{s}` (known: improved, ccd)"))
+            .ok_or_else(|| {
+                let known: Vec<&str> = SolverKind::ALL.iter().map(|k| k.name()).collect();
+                format!("unknown solver `{s}` (known: {})", known.join(", "))
+            })
     }
 }
 
@@ -287,7 +313,7 @@ fn safe_length(v: DVec3) -> f64 {
 fn reported_error_m(goal: &Goal, effector: DVec3, pointer: DVec3) -> f64 {
     let w = goal.target() - effector;
     match goal {
-        Goal::Reach(_) => safe_length(w),
+        Goal::Reach(_) | Goal::Pose(_) => safe_length(w),
         Goal::Aim(_) => {
             let scale = w.abs().max_element().max(f64::MIN_POSITIVE);
             let unit = w / scale;
@@ -340,7 +366,9 @@ fn finish(
         pose,
         reached: error_m <= tolerance_m,
         error_m,
+        position_met: error_m <= tolerance_m,
         aim_error_rad: goal.aim_angle_rad(st.effector, st.pointer),
+        orientation_error_rad: None,
         effector_m: st.effector,
         passes,
         polish_iterations,

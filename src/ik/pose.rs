@@ -43,25 +43,10 @@ use super::position_first::{position_first, PositionFirstScratch};
 use super::seed::SplitMix64;
 use super::state::ChainState;
 use super::{
-    check_inputs, finish, pose_of, safe_length, tame_target, Goal, IkError, Options, Solution,
-    Solver,
+    admit_any, check_inputs, finish, pose_of, safe_length, tame_target, Goal, IkError, Options,
+    Solution,
 };
 use crate::skeleton::Pose;
-
-/// What a pose solve found.
-#[derive(Debug, Clone, PartialEq)]
-pub struct PoseSolution {
-    /// The pose, the position error and the counters; `reached` means both
-    /// the position and the orientation are within their tolerances.
-    pub solution: Solution,
-    /// The angle between the tool's orientation and the goal's, radians
-    /// (for an axis goal: between the pointing axis and the goal axis).
-    pub orientation_error_rad: f64,
-    /// Whether the position is within its tolerance (met first: where the
-    /// orientation cannot be taken there, it is as close as the arm allows
-    /// with the point met).
-    pub position_met: bool,
-}
 
 /// Restarts after the first attempt misses.
 const MAX_RESTARTS: u32 = 40;
@@ -78,9 +63,10 @@ const FINISHED: usize = 8;
 /// Seed of the restart generator (fixed: solves are deterministic).
 const RESTART_SEED: u64 = 0x5E5E_2026_1214_0006;
 
-/// Solves pose goals; keeps its buffers between solves.
+/// Solves pose goals ([`super::Goal::Pose`], through [`ImprovedCcd`] and
+/// the [`super::Solver`] interface); keeps its buffers between solves.
 #[derive(Debug, Clone, Default)]
-pub struct PoseSolver {
+pub(crate) struct PoseSolver {
     state: ChainState,
     best: Vec<f64>,
     scratch: Polish6Scratch,
@@ -106,44 +92,28 @@ enum Approach {
 }
 
 impl PoseSolver {
-    /// A new solver.
-    pub fn new() -> PoseSolver {
-        PoseSolver::default()
-    }
-
     /// Solves `goal` from `start`: the position within
-    /// `options.tolerance_m` and the orientation within `tolerance_rad`,
-    /// or as close as the arm allows (the position first).
+    /// `options.tolerance_m` and the orientation within
+    /// `options.tolerance_rad`, or as close as the arm allows (the position
+    /// first). Only an answer `admits` accepts (keep-out zones:
+    /// `ArmConfig::keeps_out`) is taken as met: the restarts go on looking
+    /// for one. If none is found, the best answer is returned all the same,
+    /// and the caller must check it again.
     ///
     /// With `options.extensions` off, only the pose CCD runs (the paper's
     /// algorithm extended to orientation), from `start`, without the polish
     /// or restarts.
-    pub fn solve(
+    pub(crate) fn solve(
         &mut self,
         chain: &Chain,
         goal: &PoseGoal,
         start: &Pose,
         options: &Options,
-        tolerance_rad: f64,
-    ) -> Result<PoseSolution, IkError> {
-        self.solve_admitting(chain, goal, start, options, tolerance_rad, &|_| true)
-    }
-
-    /// As [`PoseSolver::solve`], taking as met only an answer that `admits`
-    /// accepts (keep-out zones: `ArmConfig::keeps_out`): the restarts go
-    /// on looking for one. If none is found, the best answer is returned as
-    /// `solve` would, and the caller must check it again.
-    pub fn solve_admitting(
-        &mut self,
-        chain: &Chain,
-        goal: &PoseGoal,
-        start: &Pose,
-        options: &Options,
-        tolerance_rad: f64,
         admits: &dyn Fn(&Pose) -> bool,
-    ) -> Result<PoseSolution, IkError> {
+    ) -> Result<Solution, IkError> {
+        let tolerance_rad = options.tolerance_rad;
         if !(tolerance_rad.is_finite() && tolerance_rad > 0.0) {
-            return Err(IkError::BadTolerance(tolerance_rad));
+            return Err(IkError::BadAngleTolerance(tolerance_rad));
         }
         check_inputs(chain, &Goal::Reach(goal.position), start, options)?;
         let goal = normalised(goal)?;
@@ -246,9 +216,13 @@ impl PoseSolver {
     ) -> Result<(), IkError> {
         // As a program asking for the point alone gets it: what is finished
         // from it is admitted or not as a whole.
-        let point = self
-            .point
-            .solve(chain, Goal::Reach(goal.position), start, options)?;
+        let point = self.point.solve_point(
+            chain,
+            Goal::Reach(goal.position),
+            start,
+            options,
+            &admit_any,
+        )?;
         tally.passes += point.passes;
         tally.polish_iterations += point.polish_iterations;
         let point_root = chain
@@ -339,6 +313,7 @@ impl PoseSolver {
             st.forward(&wrist.arm);
             let options = Options {
                 tolerance_m: tol.m,
+                tolerance_rad: tol.rad,
                 max_passes,
                 extensions: true,
             };
@@ -403,7 +378,7 @@ impl PoseSolver {
         score: Score,
         tally: &Tally,
         tmp_root: usize,
-    ) -> PoseSolution {
+    ) -> Solution {
         let mut solution = finish(
             chain,
             &self.state,
@@ -417,11 +392,9 @@ impl PoseSolver {
         );
         solution.reached = score.met;
         solution.aim_error_rad = None;
-        PoseSolution {
-            solution,
-            orientation_error_rad: score.angle_rad,
-            position_met: score.position_met,
-        }
+        solution.orientation_error_rad = Some(score.angle_rad);
+        solution.position_met = score.position_met;
+        solution
     }
 }
 

@@ -3,13 +3,13 @@
 //! keep-out zone refused, the zone named), solved by the one choice of
 //! solver admitting only answers that keep out of the zones, clamped and
 //! sent in one Sync Write; waiting watches the servos' health. [`Mover`] is
-//! the type a program uses; the checks and the choice of solver are here
-//! for those that plan their own moves.
+//! the type a program uses; [`Planner`] is its solve without an arm, and
+//! the checks are here for those that plan their own moves.
 
 mod mover;
+mod planner;
 mod refusal;
-mod solvers;
 
-pub use mover::{MoveError, Moved, Mover, DEFAULT_ORIENTATION_TOLERANCE_RAD};
+pub use mover::{MoveError, Moved, Mover};
+pub use planner::Planner;
 pub use refusal::{check_answer, check_distance, check_pose, check_target, Refusal};
-pub use solvers::{OrientationResult, Solvers};

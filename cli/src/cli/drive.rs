@@ -457,8 +457,6 @@ struct Sent {
     micros: f64,
     /// The goals sent, by DOF.
     servos: ByName<GoalOut>,
-    /// For a pose goal: what the pose solver says of the orientation.
-    orientation: Option<armctl::safe::OrientationResult>,
     /// The goal's kind, as the output names it.
     goal_name: &'static str,
 }
@@ -472,14 +470,10 @@ impl Reacher<'_> {
 
     /// As [`Reacher::send`], with this target's orientation.
     fn send_with(&mut self, t: DVec3, orientation: Option<Orientation>) -> anyhow::Result<Sent> {
-        let goal = if self.aim {
-            Goal::Aim(t)
-        } else {
-            Goal::Reach(t)
-        };
+        let goal = super::orientation::goal(t, self.aim, orientation);
         let moved = self
             .mover
-            .move_to(goal, orientation)
+            .move_to(goal)
             .map_err(super::keepout::move_error)?;
         let servos = report::goals(self.config, &moved.sent);
         self.outcome.not_reached |= !moved.solution.reached;
@@ -488,7 +482,6 @@ impl Reacher<'_> {
             solution: moved.solution,
             micros: moved.solve_us,
             servos,
-            orientation: moved.orientation,
             goal_name: super::orientation::goal_name(orientation, self.aim),
         })
     }
@@ -510,8 +503,8 @@ impl Reacher<'_> {
                     && measured.is_none_or(|m| m.reached(self.mover.options().tolerance_m)),
                 error_mm: m_to_mm(sol.error_m),
                 aim_error_deg: sol.aim_error_rad.map(rad_to_deg),
-                orientation_error_deg: sent.orientation.map(|o| rad_to_deg(o.error_rad)),
-                position_met: sent.orientation.map(|o| o.position_met),
+                orientation_error_deg: sol.orientation_error_rad.map(rad_to_deg),
+                position_met: sent.goal.orientation().map(|_| sol.position_met),
                 passes: sol.passes,
                 tmp_root: config.skeleton.joint(sol.tmp_root).name.clone(),
                 angles_deg: report::angles_deg(config, sol),
@@ -566,17 +559,9 @@ impl Reacher<'_> {
         out: &mut dyn Write,
     ) -> anyhow::Result<ExitCode> {
         use super::linear::{execute, plan, progress, Ended};
-        let (chain, solvers, current) = self.mover.planning();
+        let (planner, current) = self.mover.planning();
         let from_pose = current.clone();
-        let planned = plan(
-            self.config,
-            chain,
-            solvers,
-            self.orientation,
-            &from_pose,
-            t,
-            timing,
-        );
+        let planned = plan(planner, self.orientation, &from_pose, t, timing);
         let path = match planned {
             Ok(p) => p,
             Err(r) => {

@@ -3,9 +3,8 @@
 //! stream of goals at the control rate, each solved warm from the last and
 //! sent in one Sync Write. The whole path is solved before anything moves.
 
-use armctl::config::ArmConfig;
-use armctl::ik::{Chain, Goal, Orientation};
-use armctl::safe::Solvers;
+use armctl::ik::{admit_any, Goal, Orientation, PoseGoal};
+use armctl::safe::Planner;
 use armctl::servo::{Arm, ServoBus, HEALTH_CHECK_PERIOD};
 use armctl::skeleton::Pose;
 use glam::{DQuat, DVec3};
@@ -58,14 +57,13 @@ fn from_segment(p: DVec3, a: DVec3, b: DVec3) -> f64 {
 /// taking `duration` (or `speed` m/s): every frame must be reached and lie
 /// within 1 mm of the line, or the path is refused where it first fails.
 pub(crate) fn plan(
-    config: &ArmConfig,
-    chain: &Chain,
-    mut solvers: Solvers<'_>,
+    planner: &mut Planner<'_>,
     orientation: Option<Orientation>,
     start: &Pose,
     target: DVec3,
     timing: Timing,
 ) -> Result<LinearPlan, Refusal> {
+    let config = planner.config();
     let frames0 = config.skeleton.forward(start);
     let tool0 = config.ik.effector_frame(&frames0);
     let from = tool0.position_m;
@@ -91,15 +89,25 @@ pub(crate) fn plan(
             Orientation::Full(q) => Orientation::Full(slerp(tool0.rotation, q, s)),
             axis => axis,
         });
-        let (solution, orientation_error_rad) = solvers
-            .solve(chain, Goal::Reach(point), o, &at, &|_| true)
+        let goal = match o {
+            Some(orientation) => Goal::Pose(PoseGoal {
+                position: point,
+                orientation,
+            }),
+            None => Goal::Reach(point),
+        };
+        // Each frame is checked against the zones below, where the path
+        // is refused: a frame that found its way round one would leave
+        // the line.
+        let solution = planner
+            .solve(goal, &at, &admit_any)
             .map_err(|e| refuse(e.to_string()))?;
         if !solution.reached {
-            return Err(refuse(match orientation_error_rad {
+            return Err(refuse(match solution.orientation_error_rad {
                 Some(o) => format!(
                     "out of reach there ({:.2} mm, {:.2}° off)",
                     solution.error_m * 1e3,
-                    o.error_rad.to_degrees()
+                    o.to_degrees()
                 ),
                 None => format!("out of reach there ({:.2} mm off)", solution.error_m * 1e3),
             }));

@@ -1,7 +1,7 @@
 //! `--quat`, `--rpy`, `--axis` and `--tolerance-deg`: the orientation part
 //! of a pose goal, for `solve` and `reach`.
 
-use armctl::ik::Orientation;
+use armctl::ik::{Goal, Orientation, PoseGoal};
 use glam::{DQuat, DVec3};
 
 /// The orientation tolerance unless `--tolerance-deg` says otherwise.
@@ -105,6 +105,19 @@ pub(crate) fn goal_name(orientation: Option<Orientation>, aim: bool) -> &'static
         Some(Orientation::Axis(_)) => "axis",
         None if aim => "aim",
         None => "reach",
+    }
+}
+
+/// The library's goal for a target, `--aim`, and an orientation (a pose
+/// goal; `--aim` with one is refused before this).
+pub(crate) fn goal(target: DVec3, aim: bool, orientation: Option<Orientation>) -> Goal {
+    match orientation {
+        Some(orientation) => Goal::Pose(PoseGoal {
+            position: target,
+            orientation,
+        }),
+        None if aim => Goal::Aim(target),
+        None => Goal::Reach(target),
     }
 }
 

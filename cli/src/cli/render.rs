@@ -2,7 +2,7 @@
 
 use super::parse;
 use armctl::config::ArmConfig;
-use armctl::ik::{Goal, Options, SolverKind};
+use armctl::ik::{admit_any, Goal, Options, SolverKind};
 use armctl::render::{render_svg, Scene};
 use armctl::skeleton::Pose;
 use glam::DVec3;
@@ -77,6 +77,7 @@ pub(crate) fn run(
             Goal::Reach(t),
             &home,
             &Options::default(),
+            &admit_any,
         )?;
         title = format!(
             "{}: reach ({:.3}, {:.3}, {:.3}) m — {} ({:.3} mm), JTmpRoot {}",

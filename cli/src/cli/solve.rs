@@ -5,8 +5,8 @@ use super::parse::{self, fmt_deg};
 use super::report::{self, LineError, SolveOut};
 use super::table::{Align, Table};
 use armctl::config::ArmConfig;
-use armctl::ik::{Chain, Goal, Options, Orientation, PoseSolver, Solution, SolverKind};
-use armctl::safe::Solvers;
+use armctl::ik::{Options, Orientation, Solution, SolverKind};
+use armctl::safe::Planner;
 use armctl::skeleton::Pose;
 use armctl::units::{m_to_mm, mm_to_m, rad_to_deg};
 use clap::ValueEnum;
@@ -78,23 +78,20 @@ struct Solved {
     target: DVec3,
     solution: Solution,
     micros: f64,
-    /// For a pose goal: what the pose solver says of the orientation.
-    orientation: Option<armctl::safe::OrientationResult>,
+    /// Whether the goal had an orientation (a pose goal).
+    posed: bool,
     /// The goal's kind, as the output names it.
     goal_name: &'static str,
 }
 
 struct Context<'a> {
     config: &'a ArmConfig,
-    chain: Chain,
+    /// The library's safe solve: the target checked, the answer kept out
+    /// of the zones.
+    planner: Planner<'a>,
     goal_aim: bool,
-    options: Options,
-    solver: Box<dyn armctl::ik::Solver>,
-    solver_name: &'static str,
     /// A pose goal's orientation (`--quat`, `--rpy`, `--axis`).
     orientation: Option<Orientation>,
-    tolerance_rad: f64,
-    pose_solver: PoseSolver,
 }
 
 impl Context<'_> {
@@ -109,45 +106,24 @@ impl Context<'_> {
         orientation: Option<Orientation>,
         start: &Pose,
     ) -> anyhow::Result<Solved> {
-        armctl::safe::check_distance(self.config, target, self.goal_aim)
-            .map_err(super::keepout::refused)?;
-        armctl::safe::check_target(self.config, target).map_err(super::keepout::refused)?;
+        let goal = super::orientation::goal(target, self.goal_aim, orientation);
         let t0 = Instant::now();
-        let (found, err) = self.solve_from(target, orientation, start)?;
-        let solution =
-            armctl::safe::check_answer(self.config, found).map_err(super::keepout::refused)?;
+        let solution = self
+            .planner
+            .plan(goal, start)
+            .map_err(super::keepout::move_error)?;
         let micros = t0.elapsed().as_secs_f64() * 1e6;
         Ok(Solved {
             target,
             solution,
             micros,
-            orientation: err,
+            posed: orientation.is_some(),
             goal_name: super::orientation::goal_name(orientation, self.goal_aim),
         })
     }
 
-    /// One solve from `start`, keeping out of the zones.
-    fn solve_from(
-        &mut self,
-        target: DVec3,
-        orientation: Option<Orientation>,
-        start: &Pose,
-    ) -> anyhow::Result<(Solution, Option<armctl::safe::OrientationResult>)> {
-        let goal = if self.goal_aim {
-            Goal::Aim(target)
-        } else {
-            Goal::Reach(target)
-        };
-        let config = self.config;
-        let mut solvers = Solvers {
-            position: self.solver.as_mut(),
-            pose: &mut self.pose_solver,
-            options: &self.options,
-            tolerance_rad: self.tolerance_rad,
-        };
-        Ok(solvers.solve(&self.chain, goal, orientation, start, &|p| {
-            config.keeps_out(p)
-        })?)
+    fn solver_name(&self) -> &'static str {
+        self.planner.solver().name()
     }
 
     fn json(&self, s: &Solved, line: Option<usize>) -> SolveOut {
@@ -155,14 +131,14 @@ impl Context<'_> {
             self.config,
             s.target,
             self.goal_aim,
-            self.solver_name,
+            self.solver_name(),
             &s.solution,
             s.micros,
             line,
         );
         o.goal = s.goal_name;
-        o.orientation_error_deg = s.orientation.map(|r| rad_to_deg(r.error_rad));
-        o.position_met = s.orientation.map(|r| r.position_met);
+        o.orientation_error_deg = s.solution.orientation_error_rad.map(rad_to_deg);
+        o.position_met = s.posed.then_some(s.solution.position_met);
         o
     }
 
@@ -173,18 +149,22 @@ impl Context<'_> {
         writeln!(
             out,
             "target    x {:.4}  y {:.4}  z {:.4}  m  ({}, {})",
-            t.x, t.y, t.z, s.goal_name, self.solver_name
+            t.x,
+            t.y,
+            t.z,
+            s.goal_name,
+            self.solver_name()
         )?;
         let aim = sol
             .aim_error_rad
-            .or(s.orientation.map(|r| r.error_rad))
+            .or(sol.orientation_error_rad)
             .map_or_else(String::new, |a| format!("  ({:.3}°)", rad_to_deg(a)));
         writeln!(out,
             "reached   {}  error {:.4} mm{aim}  passes {}  polish {}  restarts {}  JTmpRoot {}  {:.0} µs",
-            match (sol.reached, s.orientation) {
+            match (sol.reached, s.posed && sol.position_met) {
                 (true, _) => "yes",
-                (false, Some(r)) if r.position_met => "no (the point met, not the orientation)",
-                (false, _) => "no",
+                (false, true) => "no (the point met, not the orientation)",
+                (false, false) => "no",
             },
             m_to_mm(sol.error_m),
             sol.passes,
@@ -311,20 +291,19 @@ pub(crate) fn run(
         Err(e) => return bad(e),
     };
     let chain = config.chain_to(effector)?;
-    let mut ctx = Context {
-        orientation,
-        tolerance_rad,
-        pose_solver: PoseSolver::new(),
-        config,
-        chain,
-        goal_aim: args.aim,
-        options: Options {
+    let planner = Planner::on_chain(config, chain)
+        .with_solver(args.solver)
+        .with_options(Options {
             tolerance_m,
+            tolerance_rad,
             max_passes: args.max_passes.unwrap_or(config.ik.max_passes),
             extensions: !args.pure,
-        },
-        solver: args.solver.build(),
-        solver_name: args.solver.name(),
+        });
+    let mut ctx = Context {
+        orientation,
+        config,
+        planner,
+        goal_aim: args.aim,
     };
     let home = config.skeleton.home_pose();
 

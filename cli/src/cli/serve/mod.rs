@@ -16,8 +16,8 @@ mod session;
 use super::exit::BadInput;
 use super::{connect, signals};
 use armctl::config::ArmConfig;
-use armctl::ik::{Goal, Options, Orientation, PoseSolver, SolverKind};
-use armctl::safe::Solvers;
+use armctl::ik::{Goal, Orientation, PoseGoal};
+use armctl::safe::{MoveError, Planner, Refusal};
 use armctl::skeleton::Pose;
 use armctl_ros2::names;
 use control::Control;
@@ -31,9 +31,6 @@ use std::time::Duration;
 
 /// The largest control rate, Hz.
 const MAX_RATE_HZ: f64 = 1000.0;
-/// The orientation tolerance of pose targets, radians (the command line's
-/// default 0.1°).
-const POSE_TOLERANCE_RAD: f64 = 0.1 * std::f64::consts::PI / 180.0;
 /// The highest ROS domain id.
 const MAX_DOMAIN: u32 = 232;
 
@@ -101,7 +98,7 @@ pub(crate) fn run(
     let inbox = Arc::new((Mutex::new(Inbox::default()), Condvar::new()));
     let node = Node::open(zconfig, &id, Checker::new(config), Arc::clone(&inbox))?;
     let (_sim, mut arm) = connect::arm(config, target)?;
-    let chain = config.chain()?;
+    let planner = Planner::new(config)?;
     let current = arm.read_pose(&config.skeleton.home_pose())?;
     arm.set_torque(true, None)?;
     announce(&id, &node);
@@ -109,7 +106,7 @@ pub(crate) fn run(
         arm,
         node,
         inbox,
-        Server::new(config, &chain),
+        Server::new(config, planner),
         current,
         period,
         id.name,
@@ -179,13 +176,10 @@ struct Sent {
     not_reached: u64,
 }
 
-/// The solvers and what the loop counts.
+/// The library's safe solve and what the loop counts.
 struct Server<'a> {
     config: &'a ArmConfig,
-    chain: &'a armctl::ik::Chain,
-    options: Options,
-    point_solver: Box<dyn armctl::ik::Solver>,
-    pose_solver: PoseSolver,
+    planner: Planner<'a>,
     sent: Sent,
     latency: Latencies,
 }
@@ -195,19 +189,12 @@ fn refusal(reason: &'static str, text: String) -> Rejection {
 }
 
 impl<'a> Server<'a> {
-    /// The solvers for `config`'s arm along `chain`, the command line's
-    /// defaults.
-    fn new(config: &'a ArmConfig, chain: &'a armctl::ik::Chain) -> Server<'a> {
+    /// Solving for `config`'s arm with `planner` (the command line's
+    /// defaults: the improved CCD, the config's tolerance, 0.1° for poses).
+    fn new(config: &'a ArmConfig, planner: Planner<'a>) -> Server<'a> {
         Server {
             config,
-            chain,
-            options: Options {
-                tolerance_m: config.ik.tolerance_m,
-                max_passes: config.ik.max_passes,
-                extensions: true,
-            },
-            point_solver: SolverKind::Improved.build(),
-            pose_solver: PoseSolver::new(),
+            planner,
             sent: Sent::default(),
             latency: Latencies::default(),
         }
@@ -217,9 +204,12 @@ impl<'a> Server<'a> {
     /// set (joints), or why not.
     fn pose_for(&mut self, t: &Target, current: &Pose) -> Result<Pose, Rejection> {
         let config = self.config;
-        let (p, orientation) = match t {
-            Target::Point(p) => (*p, None),
-            Target::Pose(p, q) => (*p, Some(Orientation::Full(*q))),
+        let goal = match t {
+            Target::Point(p) => Goal::Reach(*p),
+            Target::Pose(p, q) => Goal::Pose(PoseGoal {
+                position: *p,
+                orientation: Orientation::Full(*q),
+            }),
             Target::Joints(angles, _) => {
                 let mut pose = current.clone();
                 for &(id, a) in angles {
@@ -230,23 +220,15 @@ impl<'a> Server<'a> {
                 return Ok(pose);
             }
         };
-        armctl::safe::check_distance(config, p, false)
-            .map_err(|e| refusal("too_far", e.to_string()))?;
-        armctl::safe::check_target(config, p)
-            .map_err(|e| refusal("in_keep_out_zone", e.to_string()))?;
-        let mut solvers = Solvers {
-            position: self.point_solver.as_mut(),
-            pose: &mut self.pose_solver,
-            options: &self.options,
-            tolerance_rad: POSE_TOLERANCE_RAD,
-        };
-        let (found, _) = solvers
-            .solve(self.chain, Goal::Reach(p), orientation, current, &|p| {
-                config.keeps_out(p)
-            })
-            .map_err(|e| refusal("no_answer", e.to_string()))?;
-        let solution = armctl::safe::check_answer(config, found)
-            .map_err(|e| refusal("keep_out", e.to_string()))?;
+        let solution = self.planner.plan(goal, current).map_err(|e| {
+            let reason = match &e {
+                MoveError::Refused(Refusal::TooFar(_)) => "too_far",
+                MoveError::Refused(Refusal::InZone { .. }) => "in_keep_out_zone",
+                MoveError::Refused(_) => "keep_out",
+                _ => "no_answer",
+            };
+            refusal(reason, e.to_string())
+        })?;
         if !solution.reached {
             self.sent.not_reached += 1;
         }

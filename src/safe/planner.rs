@@ -1,0 +1,127 @@
+//! [`Planner`]: a goal checked against the workspace and solved keeping out
+//! of its zones, with no arm attached: what `armctl solve` does, and the
+//! first half of every move a [`super::Mover`] makes.
+
+use super::mover::MoveError;
+use super::refusal::{check_answer, check_distance, check_target};
+use crate::config::ArmConfig;
+use crate::ik::{Chain, ChainError, Goal, IkError, Options, Solution, Solver, SolverKind};
+use crate::skeleton::Pose;
+
+/// The safe path's solve: a goal refused when it is too far to be meant or
+/// lies in a keep-out zone (the zone named), solved from a start by the
+/// one solver for every goal kind (a point, an aim, a pose), taking only
+/// answers that keep out of the zones, the answer checked again.
+///
+/// ```
+/// use armctl::config::ArmConfig;
+/// use armctl::ik::Goal;
+/// use armctl::safe::{MoveError, Planner, Refusal};
+/// use glam::DVec3;
+///
+/// let config = ArmConfig::load("config/arm.toml".as_ref())?;
+/// let mut planner = Planner::new(&config)?;
+/// let home = config.skeleton.home_pose();
+/// let found = planner.plan(Goal::Reach(DVec3::new(0.25, 0.1, 0.2)), &home)?;
+/// assert!(found.reached);
+/// // Below the floor of `[workspace]`: refused before anything is solved.
+/// let below = planner.plan(Goal::Reach(DVec3::new(0.25, 0.1, -0.3)), &home);
+/// assert!(matches!(below, Err(MoveError::Refused(Refusal::InZone { .. }))));
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+pub struct Planner<'c> {
+    config: &'c ArmConfig,
+    chain: Chain,
+    kind: SolverKind,
+    solver: Box<dyn Solver>,
+    options: Options,
+}
+
+impl<'c> Planner<'c> {
+    /// A planner on the config's chain (its IK effector): the improved CCD,
+    /// the config's tolerance and pass budget, the default orientation
+    /// tolerance ([`crate::ik::DEFAULT_TOLERANCE_RAD`]), the extensions on.
+    pub fn new(config: &'c ArmConfig) -> Result<Planner<'c>, ChainError> {
+        Ok(Planner::on_chain(config, config.chain()?))
+    }
+
+    /// A planner on `chain` (one of the config's, e.g. to another
+    /// effector: `ArmConfig::chain_to`), set up as [`Planner::new`].
+    pub fn on_chain(config: &'c ArmConfig, chain: Chain) -> Planner<'c> {
+        let kind = SolverKind::default();
+        Planner {
+            config,
+            chain,
+            kind,
+            solver: kind.build(),
+            options: Options {
+                tolerance_m: config.ik.tolerance_m,
+                max_passes: config.ik.max_passes,
+                ..Options::default()
+            },
+        }
+    }
+
+    /// With this solver.
+    pub fn with_solver(mut self, kind: SolverKind) -> Planner<'c> {
+        self.kind = kind;
+        self.solver = kind.build();
+        self
+    }
+
+    /// With these tolerances and budget.
+    pub fn with_options(mut self, options: Options) -> Planner<'c> {
+        self.options = options;
+        self
+    }
+
+    /// The tolerances and budget, to change.
+    pub fn options_mut(&mut self) -> &mut Options {
+        &mut self.options
+    }
+
+    /// Checks `goal` and solves it from `start`; see [`Planner`]. Nothing
+    /// is sent anywhere: the errors are [`MoveError::Refused`] and
+    /// [`MoveError::Ik`].
+    pub fn plan(&mut self, goal: Goal, start: &Pose) -> Result<Solution, MoveError> {
+        let t = goal.target();
+        check_distance(self.config, t, goal.is_aim())?;
+        check_target(self.config, t)?;
+        let config = self.config;
+        let found = self.solve(goal, start, &|p| config.keeps_out(p))?;
+        Ok(check_answer(config, found)?)
+    }
+
+    /// The solver alone on this planner's chain and options, with the
+    /// caller's `admits`: for a path that checks each of its steps itself
+    /// (nothing here refuses a goal or checks the answer).
+    pub fn solve(
+        &mut self,
+        goal: Goal,
+        start: &Pose,
+        admits: &dyn Fn(&Pose) -> bool,
+    ) -> Result<Solution, IkError> {
+        self.solver
+            .solve(&self.chain, goal, start, &self.options, admits)
+    }
+
+    /// The solver's kind.
+    pub fn solver(&self) -> SolverKind {
+        self.kind
+    }
+
+    /// The chain it solves on.
+    pub fn chain(&self) -> &Chain {
+        &self.chain
+    }
+
+    /// The config it keeps to.
+    pub fn config(&self) -> &'c ArmConfig {
+        self.config
+    }
+
+    /// The tolerances and budget.
+    pub fn options(&self) -> &Options {
+        &self.options
+    }
+}
