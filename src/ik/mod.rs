@@ -26,6 +26,7 @@ mod ccd;
 mod chain;
 mod goal;
 mod improved;
+mod improved_ccd;
 mod polish;
 mod polish6;
 mod pose;
@@ -41,7 +42,7 @@ pub mod workload;
 pub use ccd::Ccd;
 pub use chain::{Chain, ChainError};
 pub use goal::Goal;
-pub use improved::ImprovedCcd;
+pub use improved_ccd::ImprovedCcd;
 pub use pose_goal::{Orientation, PoseGoal};
 
 use crate::skeleton::{DofId, JointId, Pose, PoseError};

@@ -32,7 +32,7 @@
 //! [`pose_ccd`]: super::pose_ccd
 
 use super::chain::Chain;
-use super::improved::{self, ImprovedCcd};
+use super::improved::{self, PointCcd};
 use super::polish::PolishScratch;
 use super::polish6::{polish6, Polish6Scratch};
 use super::pose_ccd::pose_ccd;
@@ -72,7 +72,7 @@ pub(crate) struct PoseSolver {
     scratch: Polish6Scratch,
     point_scratch: PolishScratch,
     /// The point alone, for the answer that meets it first.
-    point: ImprovedCcd,
+    point: PointCcd,
     position_first: PositionFirstScratch,
     /// The attempts that did not meet the goal, to finish position first.
     unmet: Unmet,

@@ -6,10 +6,12 @@
 //! the type a program uses; [`Planner`] is its solve without an arm, and
 //! the checks are here for those that plan their own moves.
 
+mod error;
 mod mover;
 mod planner;
 mod refusal;
 
-pub use mover::{MoveError, Moved, Mover};
+pub use error::MoveError;
+pub use mover::{Moved, Mover};
 pub use planner::Planner;
 pub use refusal::{check_answer, check_distance, check_pose, check_target, Refusal};

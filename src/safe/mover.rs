@@ -1,34 +1,15 @@
 //! [`Mover`]: a goal turned into motion the way every command of armctl
 //! turns it, so that a program gets the same protection.
 
+use super::error::MoveError;
 use super::planner::Planner;
-use super::refusal::{check_pose, Refusal};
+use super::refusal::check_pose;
 use crate::config::ArmConfig;
-use crate::ik::{Chain, ChainError, Goal, IkError, Options, Solution, SolverKind};
+use crate::ik::{Chain, Goal, Options, Solution, SolverKind};
 use crate::servo::{Arm, ArmError, CommandReport, ServoBus, WaitOutcome};
 use crate::skeleton::Pose;
 use std::sync::atomic::AtomicBool;
 use std::time::{Duration, Instant};
-
-/// Why a move was not made. Nothing was sent for the goal, but for
-/// [`MoveError::Arm`], where the arm was brought to a controlled stop.
-#[derive(Debug, thiserror::Error)]
-#[non_exhaustive]
-pub enum MoveError {
-    /// The goal was refused before anything was solved or sent.
-    #[error(transparent)]
-    Refused(#[from] Refusal),
-    /// The solver could not work on it (a target that is not finite, a
-    /// chain without the DOFs it needs).
-    #[error(transparent)]
-    Ik(#[from] IkError),
-    /// The config's chain could not be formed.
-    #[error(transparent)]
-    Chain(#[from] ChainError),
-    /// The servos refused or failed; the arm was stopped.
-    #[error(transparent)]
-    Arm(#[from] ArmError),
-}
 
 /// One goal solved and sent.
 #[derive(Debug)]

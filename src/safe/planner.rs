@@ -2,7 +2,7 @@
 //! of its zones, with no arm attached: what `armctl solve` does, and the
 //! first half of every move a [`super::Mover`] makes.
 
-use super::mover::MoveError;
+use super::error::MoveError;
 use super::refusal::{check_answer, check_distance, check_target};
 use crate::config::ArmConfig;
 use crate::ik::{Chain, ChainError, Goal, IkError, Options, Solution, Solver, SolverKind};
