@@ -18,7 +18,7 @@
 use armctl::config::ArmConfig;
 use armctl::servo::cpu_latency::CpuLatencyRequest;
 use armctl::servo::{Arm, Dynamixel2Bus, FamilyBus, Motion};
-use armctl::skeleton::Pose;
+use armctl::skeleton::JointAngles;
 use armctl_sim::protocol::Instruction;
 use armctl_sim::serve::{Clock, Server};
 use armctl_sim::Chain;
@@ -186,7 +186,7 @@ fn wire_bytes(server: &Server) -> usize {
 
 /// Runs the control loop at `baud` and prints its table row and, as HTML
 /// comments, where a cycle's time goes.
-fn measure(config: &ArmConfig, home: &Pose, baud: u32, cpus: &str, fast: bool) {
+fn measure(config: &ArmConfig, home: &JointAngles, baud: u32, cpus: &str, fast: bool) {
     let (mut arm, server) = connect(config, baud);
     assert_eq!(
         arm.use_fast_sync_read(fast),

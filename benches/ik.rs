@@ -10,7 +10,7 @@
 use armctl::config::ArmConfig;
 use armctl::ik::workload::{tracking_path, PoseSampler};
 use armctl::ik::{Chain, Goal, Options, SolverKind};
-use armctl::skeleton::Pose;
+use armctl::skeleton::JointAngles;
 use criterion::Criterion;
 use glam::DVec3;
 use std::hint::black_box;
@@ -84,7 +84,7 @@ fn percentile(sorted: &[f64], p: f64) -> f64 {
     sorted[i]
 }
 
-fn survey(cfg: &ArmConfig, chain: &Chain, targets: &[(Pose, DVec3)]) {
+fn survey(cfg: &ArmConfig, chain: &Chain, targets: &[(JointAngles, DVec3)]) {
     let home = cfg.skeleton.home_pose();
     println!("| solver | solved | median µs | p99 µs | mean passes | tracking: frames reached | mean µs/frame | largest jump rad | limit violations |");
     println!("|---|---|---|---|---|---|---|---|---|");

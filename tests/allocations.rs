@@ -176,7 +176,7 @@ fn cycles_allocate(config_file: &str, fast: bool) -> (usize, usize) {
     let mut motion = armctl::servo::Motion::default();
     arm.set_torque(true, None).unwrap_or_else(|e| panic!("{e}"));
     let mut pose = config.skeleton.home_pose();
-    let mut cycle = |pose: &mut armctl::skeleton::Pose| {
+    let mut cycle = |pose: &mut armctl::skeleton::JointAngles| {
         arm.command(pose).unwrap_or_else(|e| panic!("{e}"));
         arm.read_pose_into(pose).unwrap_or_else(|e| panic!("{e}"));
         arm.read_motion_into(&mut motion)

@@ -2,10 +2,10 @@
 
 mod common;
 
-use armctl::skeleton::{Pose, Skeleton};
+use armctl::skeleton::{JointAngles, Skeleton};
 use glam::DVec3;
 
-fn pose(skeleton: &Skeleton, angles_deg: &[(&str, f64)]) -> Pose {
+fn pose(skeleton: &Skeleton, angles_deg: &[(&str, f64)]) -> JointAngles {
     let mut pose = skeleton.home_pose();
     for (name, deg) in angles_deg {
         let id = skeleton

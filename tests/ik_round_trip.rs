@@ -6,7 +6,7 @@ mod common;
 use armctl::config::ArmConfig;
 use armctl::ik::workload::PoseSampler;
 use armctl::ik::{Goal, Options, Solution, SolverKind};
-use armctl::skeleton::Pose;
+use armctl::skeleton::JointAngles;
 use glam::DVec3;
 
 /// Checks what every solution must satisfy, whatever the goal.
@@ -212,7 +212,7 @@ fn streaming_along_a_path_stays_smooth() {
     let mut solver = SolverKind::Improved.build();
     let path =
         armctl::ik::workload::tracking_path(DVec3::new(0.28, 0.0, 0.25), [0.12, 0.08], 4.0, 100.0);
-    let mut start: Pose = cfg.skeleton.home_pose();
+    let mut start: JointAngles = cfg.skeleton.home_pose();
     for (i, t) in path.iter().enumerate() {
         let sol = solver
             .solve(

@@ -33,7 +33,7 @@ fn rescued(config: &ArmConfig, n: usize, pose: bool) -> (usize, usize) {
     let mut sampler = PoseSampler::new(41);
     let mut point = SolverKind::Improved.build();
     let mut poses = ImprovedCcd::new();
-    let admits = |p: &armctl::skeleton::Pose| config.keeps_out(p);
+    let admits = |p: &armctl::skeleton::JointAngles| config.keeps_out(p);
     let (mut crossing, mut kept) = (0, 0);
     for _ in 0..n {
         let truth = sampler.pose(&config.skeleton, &chain);

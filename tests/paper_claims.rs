@@ -5,10 +5,10 @@ mod common;
 
 use armctl::config::ArmConfig;
 use armctl::ik::{Chain, Goal, Options, Solution, SolverKind};
-use armctl::skeleton::{DofId, Pose};
+use armctl::skeleton::{DofId, JointAngles};
 use glam::DVec3;
 
-fn solve(chain: &Chain, kind: SolverKind, goal: Goal, start: &Pose) -> Solution {
+fn solve(chain: &Chain, kind: SolverKind, goal: Goal, start: &JointAngles) -> Solution {
     kind.build()
         .solve(
             chain,
@@ -26,7 +26,7 @@ fn dof(cfg: &ArmConfig, name: &str) -> DofId {
         .unwrap_or_else(|| panic!("no DOF {name}"))
 }
 
-fn with_angles(cfg: &ArmConfig, start: &Pose, angles_deg: &[(&str, f64)]) -> Pose {
+fn with_angles(cfg: &ArmConfig, start: &JointAngles, angles_deg: &[(&str, f64)]) -> JointAngles {
     let mut p = start.clone();
     for (n, a) in angles_deg {
         p.set(dof(cfg, n), a.to_radians());
@@ -101,7 +101,7 @@ fn palm_up_target_below_the_hand_is_met_with_a_twist() {
     let palm_up = with_angles(&cfg, &home, &[("forearm_twist", 90.0)]);
     let wrist = chain.effector();
     let o_local = cfg.skeleton.joint(wrist).orientation;
-    let palm = |pose: &Pose| {
+    let palm = |pose: &JointAngles| {
         let f = cfg.skeleton.forward(pose);
         let w = f.joint(wrist);
         (w.position_m, w.rotation * o_local)

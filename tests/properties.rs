@@ -5,7 +5,7 @@ mod common;
 
 use armctl::config::ArmConfig;
 use armctl::ik::{Chain, Goal, Options, SolverKind};
-use armctl::skeleton::Pose;
+use armctl::skeleton::JointAngles;
 use glam::DVec3;
 use proptest::prelude::*;
 use std::sync::OnceLock;
@@ -44,7 +44,7 @@ fn target() -> impl Strategy<Value = DVec3> {
 
 /// A start pose: each DOF's fraction of its range, some outside it (to be
 /// clamped by the solver).
-fn start(cfg: &ArmConfig, fractions: &[f64]) -> Pose {
+fn start(cfg: &ArmConfig, fractions: &[f64]) -> JointAngles {
     let mut pose = cfg.skeleton.home_pose();
     for (i, (dof, f)) in cfg.skeleton.dofs().iter().zip(fractions).enumerate() {
         let l = dof.limits;
@@ -57,7 +57,7 @@ fn check_all_solvers(
     cfg: &ArmConfig,
     chain: &Chain,
     target: DVec3,
-    start: &Pose,
+    start: &JointAngles,
     extensions: bool,
 ) -> Result<(), TestCaseError> {
     let options = Options {

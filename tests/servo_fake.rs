@@ -4,7 +4,7 @@
 mod common;
 
 use armctl::servo::{Answer, Arm, ArmError, ArmOptions, Call, ErrorKind, FakeBus, PingInfo};
-use armctl::skeleton::{DofId, Pose};
+use armctl::skeleton::{DofId, JointAngles};
 
 const XM430: PingInfo = PingInfo {
     model: 1020,
@@ -252,7 +252,7 @@ fn a_command_is_one_sync_write_of_clamped_goals() {
     let cfg = common::two_servos();
     let bus = connect_script(FakeBus::new(1_000_000));
     let mut arm = Arm::connect(bus, cfg.arm_servos(), options()).unwrap_or_else(|e| panic!("{e}"));
-    let mut pose = Pose::from_angles(vec![0.0, 0.0]);
+    let mut pose = JointAngles::from_angles(vec![0.0, 0.0]);
     pose.set(DofId(0), 3.0); // beyond +170°: clamped to 3982
     pose.set(DofId(1), -0.5);
     let expected_b = (2048.0 - 0.5 / std::f64::consts::TAU * 4096.0).round() as u32;
@@ -289,7 +289,9 @@ fn a_nan_goal_is_never_sent() {
         options(),
     )
     .unwrap_or_else(|e| panic!("{e}"));
-    let err = arm.command(&Pose::from_angles(vec![f64::NAN, 0.0])).err();
+    let err = arm
+        .command(&JointAngles::from_angles(vec![f64::NAN, 0.0]))
+        .err();
     assert!(matches!(err, Some(ArmError::BadGoal { .. })), "{err:?}");
     assert!(!arm
         .bus()
@@ -304,7 +306,7 @@ fn hardware_errors_refuse_motion_until_a_reboot() {
     let bus = connect_script_with_errors(FakeBus::new(1_000_000), [0, 0x20]);
     let mut arm = Arm::connect(bus, cfg.arm_servos(), options()).unwrap_or_else(|e| panic!("{e}"));
     let err = arm
-        .command(&Pose::from_angles(vec![0.0, 0.0]))
+        .command(&JointAngles::from_angles(vec![0.0, 0.0]))
         .err()
         .map(|e| e.to_string())
         .unwrap_or_default();
@@ -332,7 +334,7 @@ fn hardware_errors_refuse_motion_until_a_reboot() {
             Answer::Done,
         );
     arm.reboot(Some(&[2])).unwrap_or_else(|e| panic!("{e}"));
-    arm.command(&Pose::from_angles(vec![0.0, 0.0]))
+    arm.command(&JointAngles::from_angles(vec![0.0, 0.0]))
         .unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(arm.bus().done(), Ok(()));
 }

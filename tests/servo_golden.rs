@@ -5,7 +5,7 @@
 mod common;
 
 use armctl::servo::{Arm, ArmOptions, Dynamixel2Bus, ServoBus};
-use armctl::skeleton::{DofId, Pose};
+use armctl::skeleton::{DofId, JointAngles};
 #[path = "common/wire.rs"]
 mod wire;
 
@@ -107,7 +107,7 @@ fn commands_the_e_manual_sync_write(cfg: &armctl::config::ArmConfig) {
     };
     let mut arm = Arm::unchecked(bus, cfg.arm_servos(), options);
     let angle = |t: f64| (t - 2048.0) / 4096.0 * std::f64::consts::TAU;
-    let mut pose = Pose::from_angles(vec![0.0, 0.0]);
+    let mut pose = JointAngles::from_angles(vec![0.0, 0.0]);
     pose.set(DofId(0), angle(150.0));
     pose.set(DofId(1), angle(170.0));
     let report = arm.command(&pose).unwrap_or_else(|e| panic!("{e}"));

@@ -6,7 +6,7 @@ mod common;
 
 use armctl::config::ArmConfig;
 use armctl::ik::workload::PoseSampler;
-use armctl::skeleton::Pose;
+use armctl::skeleton::JointAngles;
 use common::{armctl, code, json_lines, stderr};
 
 /// The desk arm with a floor at the table and a cup in front of it.
@@ -45,7 +45,7 @@ fn without_its_floor() -> String {
 }
 
 /// The pose a result line's `angles_deg` give.
-fn pose_of(config: &ArmConfig, line: &serde_json::Value) -> Pose {
+fn pose_of(config: &ArmConfig, line: &serde_json::Value) -> JointAngles {
     let mut pose = config.skeleton.home_pose();
     for (name, deg) in line["angles_deg"].as_object().into_iter().flatten() {
         let dof = config

@@ -423,7 +423,11 @@ fn newest(states: &Samples, wait: Duration) -> Option<Joints> {
 
 /// A pose inside every limit: movable DOF `i` at `first + step * i` of
 /// the way from its minimum to its maximum.
-fn in_limits(config: &armctl::config::ArmConfig, first: f64, step: f64) -> armctl::skeleton::Pose {
+fn in_limits(
+    config: &armctl::config::ArmConfig,
+    first: f64,
+    step: f64,
+) -> armctl::skeleton::JointAngles {
     let chain = config.chain().unwrap_or_else(|e| panic!("{e}"));
     let mut want = config.skeleton.home_pose();
     for (i, id) in chain.movable_dofs().into_iter().enumerate() {
@@ -437,7 +441,7 @@ fn in_limits(config: &armctl::config::ArmConfig, first: f64, step: f64) -> armct
 }
 
 /// The pose `js` names, on the config's home pose.
-fn pose_of(config: &armctl::config::ArmConfig, js: &Joints) -> armctl::skeleton::Pose {
+fn pose_of(config: &armctl::config::ArmConfig, js: &Joints) -> armctl::skeleton::JointAngles {
     let mut pose = config.skeleton.home_pose();
     for (name, a) in js.name.iter().zip(&js.position) {
         if let Some(i) = config.skeleton.dofs().iter().position(|d| &d.name == name) {

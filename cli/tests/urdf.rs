@@ -5,7 +5,7 @@ mod common;
 
 use armctl::config::ArmConfig;
 use armctl::ik::workload::PoseSampler;
-use armctl::skeleton::Pose;
+use armctl::skeleton::JointAngles;
 use glam::{DQuat, DVec3, EulerRot};
 use std::collections::HashMap;
 
@@ -61,7 +61,7 @@ fn check(cfg: &ArmConfig, samples: usize) {
     assert!(robot.links.iter().any(|l| l.name == "tip"));
     let chain = cfg.chain().unwrap_or_else(|e| panic!("{e}"));
     let mut sampler = PoseSampler::new(99);
-    let all_poses: Vec<Pose> = (0..samples)
+    let all_poses: Vec<JointAngles> = (0..samples)
         .map(|_| sampler.pose(&cfg.skeleton, &chain))
         .collect();
     for pose in all_poses

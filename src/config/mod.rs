@@ -365,7 +365,10 @@ impl ArmConfig {
     }
 
     /// Where the arm posed as `pose` enters a keep-out zone, if it does.
-    pub fn intrusion(&self, pose: &crate::skeleton::Pose) -> Option<crate::workspace::Intrusion> {
+    pub fn intrusion(
+        &self,
+        pose: &crate::skeleton::JointAngles,
+    ) -> Option<crate::workspace::Intrusion> {
         if self.workspace.is_empty() {
             return None;
         }
@@ -376,7 +379,7 @@ impl ArmConfig {
 
     /// Whether `pose` keeps every point of the arm out of the keep-out
     /// zones: the `admits` check to hand a solver's `solve`.
-    pub fn keeps_out(&self, pose: &crate::skeleton::Pose) -> bool {
+    pub fn keeps_out(&self, pose: &crate::skeleton::JointAngles) -> bool {
         self.intrusion(pose).is_none()
     }
 

@@ -6,7 +6,7 @@ use super::pose::PoseSolver;
 use super::state::ChainState;
 use super::sweep::{sweep_joint, Twist};
 use super::{check_inputs, finish, tame_target, IkError, Options, Solution, Solver};
-use crate::skeleton::Pose;
+use crate::skeleton::JointAngles;
 
 /// Plain CCD: each pass visits every joint from J0 up to the chain's root,
 /// swinging only (no twist), each DOF clamped to its limits; passes repeat
@@ -38,9 +38,9 @@ impl Solver for Ccd {
         &mut self,
         chain: &Chain,
         goal: Goal,
-        start: &Pose,
+        start: &JointAngles,
         options: &Options,
-        admits: &dyn Fn(&Pose) -> bool,
+        admits: &dyn Fn(&JointAngles) -> bool,
     ) -> Result<Solution, IkError> {
         if let Goal::Pose(pose) = goal {
             return self

@@ -7,7 +7,7 @@ use super::seed::SplitMix64;
 use super::state::ChainState;
 use super::sweep::{sweep_joint, Twist};
 use super::{check_inputs, finish, pose_of, tame_target, IkError, Options, Solution};
-use crate::skeleton::Pose;
+use crate::skeleton::JointAngles;
 
 /// A pass that shrinks the error by less than this fraction has stalled.
 const STALL_RATIO: f64 = 0.01;
@@ -218,9 +218,9 @@ impl PointCcd {
         &mut self,
         chain: &Chain,
         goal: Goal,
-        start: &Pose,
+        start: &JointAngles,
         options: &Options,
-        admits: &dyn Fn(&Pose) -> bool,
+        admits: &dyn Fn(&JointAngles) -> bool,
     ) -> Result<Solution, IkError> {
         check_inputs(chain, &goal, start, options)?;
         let st = &mut self.state;

@@ -7,7 +7,7 @@ use super::goal::Goal;
 use super::improved::PointCcd;
 use super::pose::PoseSolver;
 use super::{IkError, Options, Solution, Solver};
-use crate::skeleton::Pose;
+use crate::skeleton::JointAngles;
 
 /// The paper's improved CCD (§2.4), with optional extensions.
 ///
@@ -67,9 +67,9 @@ impl Solver for ImprovedCcd {
         &mut self,
         chain: &Chain,
         goal: Goal,
-        start: &Pose,
+        start: &JointAngles,
         options: &Options,
-        admits: &dyn Fn(&Pose) -> bool,
+        admits: &dyn Fn(&JointAngles) -> bool,
     ) -> Result<Solution, IkError> {
         match goal {
             Goal::Pose(pose) => self

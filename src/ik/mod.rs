@@ -45,7 +45,7 @@ pub use goal::Goal;
 pub use improved_ccd::ImprovedCcd;
 pub use pose_goal::{Orientation, PoseGoal};
 
-use crate::skeleton::{DofId, JointId, Pose, PoseError};
+use crate::skeleton::{DofId, JointAngles, JointAnglesError, JointId};
 use glam::DVec3;
 use std::fmt;
 use std::str::FromStr;
@@ -90,7 +90,7 @@ impl Default for Options {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Solution {
     /// Every DOF's angle, radians, each within its limits.
-    pub pose: Pose,
+    pub pose: JointAngles,
     /// Whether the goal is met: the error within the tolerance, and for a
     /// pose goal the orientation error within its own.
     pub reached: bool,
@@ -133,7 +133,7 @@ pub enum IkError {
     TargetNotFinite([f64; 3]),
     /// The start pose does not fit the skeleton.
     #[error("start pose: {0}")]
-    Start(#[from] PoseError),
+    Start(#[from] JointAnglesError),
     /// The goal's orientation is not a direction or a rotation (a zero or
     /// non-finite axis or quaternion).
     #[error("the goal's orientation must be a non-zero, finite axis or quaternion")]
@@ -147,7 +147,7 @@ pub enum IkError {
 }
 
 /// Admits every answer: the `admits` of a solve with nothing to keep out of.
-pub fn admit_any(_: &Pose) -> bool {
+pub fn admit_any(_: &JointAngles) -> bool {
     true
 }
 
@@ -193,9 +193,9 @@ pub trait Solver {
         &mut self,
         chain: &Chain,
         goal: Goal,
-        start: &Pose,
+        start: &JointAngles,
         options: &Options,
-        admits: &dyn Fn(&Pose) -> bool,
+        admits: &dyn Fn(&JointAngles) -> bool,
     ) -> Result<Solution, IkError>;
 }
 
@@ -254,7 +254,7 @@ impl FromStr for SolverKind {
 fn check_inputs(
     chain: &Chain,
     goal: &Goal,
-    start: &Pose,
+    start: &JointAngles,
     options: &Options,
 ) -> Result<(), IkError> {
     let t = goal.target();
@@ -265,13 +265,13 @@ fn check_inputs(
         return Err(IkError::BadTolerance(options.tolerance_m));
     }
     if start.angles_rad().len() != chain.skeleton_dof_count() {
-        return Err(IkError::Start(PoseError::WrongLength {
+        return Err(IkError::Start(JointAnglesError::WrongLength {
             expected: chain.skeleton_dof_count(),
             got: start.angles_rad().len(),
         }));
     }
     if let Some(i) = start.angles_rad().iter().position(|a| !a.is_finite()) {
-        return Err(IkError::Start(PoseError::NotFinite {
+        return Err(IkError::Start(JointAnglesError::NotFinite {
             dof: chain.dof_name(DofId(i)).to_string(),
             angle_deg: start.angles_rad()[i].to_degrees(),
         }));
@@ -330,7 +330,7 @@ fn reported_error_m(goal: &Goal, effector: DVec3, pointer: DVec3) -> f64 {
 
 /// The whole-skeleton pose of a chain state: the chain's angles, and the
 /// start's (clamped) for every DOF off the chain.
-fn pose_of(chain: &Chain, st: &state::ChainState, start: &Pose) -> Pose {
+fn pose_of(chain: &Chain, st: &state::ChainState, start: &JointAngles) -> JointAngles {
     let mut angles: Vec<f64> = start
         .angles_rad()
         .iter()
@@ -338,7 +338,7 @@ fn pose_of(chain: &Chain, st: &state::ChainState, start: &Pose) -> Pose {
         .map(|(&a, l)| l.clamp(a))
         .collect();
     st.store(chain, &mut angles);
-    Pose::from_angles(angles)
+    JointAngles::from_angles(angles)
 }
 
 /// Builds the [`Solution`] from the final chain state.
@@ -346,7 +346,7 @@ fn pose_of(chain: &Chain, st: &state::ChainState, start: &Pose) -> Pose {
 fn finish(
     chain: &Chain,
     st: &state::ChainState,
-    start: &Pose,
+    start: &JointAngles,
     goal: &Goal,
     tolerance_m: f64,
     passes: u32,

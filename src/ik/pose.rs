@@ -46,7 +46,7 @@ use super::{
     admit_any, check_inputs, finish, pose_of, safe_length, tame_target, Goal, IkError, Options,
     Solution,
 };
-use crate::skeleton::Pose;
+use crate::skeleton::JointAngles;
 
 /// Restarts after the first attempt misses.
 const MAX_RESTARTS: u32 = 40;
@@ -107,9 +107,9 @@ impl PoseSolver {
         &mut self,
         chain: &Chain,
         goal: &PoseGoal,
-        start: &Pose,
+        start: &JointAngles,
         options: &Options,
-        admits: &dyn Fn(&Pose) -> bool,
+        admits: &dyn Fn(&JointAngles) -> bool,
     ) -> Result<Solution, IkError> {
         let tolerance_rad = options.tolerance_rad;
         if !(tolerance_rad.is_finite() && tolerance_rad > 0.0) {
@@ -208,7 +208,7 @@ impl PoseSolver {
         chain: &Chain,
         work: &PoseGoal,
         goal: &PoseGoal,
-        start: &Pose,
+        start: &JointAngles,
         options: &Options,
         tol: Tolerance,
         best: &mut Option<(Score, usize)>,
@@ -373,7 +373,7 @@ impl PoseSolver {
     fn answer(
         &self,
         chain: &Chain,
-        start: &Pose,
+        start: &JointAngles,
         goal: &PoseGoal,
         score: Score,
         tally: &Tally,

@@ -4,7 +4,7 @@
 
 use super::chain::Chain;
 use super::seed::SplitMix64;
-use crate::skeleton::{Pose, Skeleton};
+use crate::skeleton::{JointAngles, Skeleton};
 use glam::DVec3;
 
 /// A seeded source of random in-limit poses.
@@ -42,7 +42,7 @@ impl PoseSampler {
 
     /// A pose with every DOF of `chain` that may move uniform within its
     /// limits, and every other DOF at home.
-    pub fn pose(&mut self, skeleton: &Skeleton, chain: &Chain) -> Pose {
+    pub fn pose(&mut self, skeleton: &Skeleton, chain: &Chain) -> JointAngles {
         let mut pose = skeleton.home_pose();
         for id in chain.movable_dofs() {
             let l = skeleton.dof(id).limits;
@@ -58,7 +58,7 @@ impl PoseSampler {
         skeleton: &Skeleton,
         chain: &Chain,
         count: usize,
-    ) -> Vec<(Pose, DVec3)> {
+    ) -> Vec<(JointAngles, DVec3)> {
         (0..count)
             .map(|_| {
                 let pose = self.pose(skeleton, chain);

@@ -1,7 +1,7 @@
 //! The SVG renderer.
 
 use crate::ik::Chain;
-use crate::skeleton::{Axis, Frames, JointId, Pose, Skeleton};
+use crate::skeleton::{Axis, Frames, JointAngles, JointId, Skeleton};
 use glam::{DVec2, DVec3};
 use std::fmt::Write;
 
@@ -14,9 +14,9 @@ pub struct Scene<'a> {
     /// is marked).
     pub chain: &'a Chain,
     /// The pose drawn solid.
-    pub end: &'a Pose,
+    pub end: &'a JointAngles,
     /// The pose drawn ghosted behind it, if any.
-    pub start: Option<&'a Pose>,
+    pub start: Option<&'a JointAngles>,
     /// The target, metres.
     pub target: Option<DVec3>,
     /// A title line.

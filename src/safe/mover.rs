@@ -7,7 +7,7 @@ use super::refusal::check_pose;
 use crate::config::ArmConfig;
 use crate::ik::{Chain, Goal, Options, Solution, SolverKind};
 use crate::servo::{Arm, ArmError, CommandReport, ServoBus, WaitOutcome};
-use crate::skeleton::Pose;
+use crate::skeleton::JointAngles;
 use std::sync::atomic::AtomicBool;
 use std::time::{Duration, Instant};
 
@@ -63,7 +63,7 @@ pub struct Mover<'c, B: ServoBus> {
     planner: Planner<'c>,
     arm: Arm<B>,
     /// Where the arm was sent last: the next solve starts here.
-    current: Pose,
+    current: JointAngles,
 }
 
 impl<'c, B: ServoBus> Mover<'c, B> {
@@ -131,14 +131,14 @@ impl<'c, B: ServoBus> Mover<'c, B> {
 
     /// Sends a pose given joint by joint (not solved): refused if it enters
     /// a keep-out zone, clamped, one Sync Write.
-    pub fn move_pose(&mut self, pose: &Pose) -> Result<CommandReport<'_>, MoveError> {
+    pub fn move_pose(&mut self, pose: &JointAngles) -> Result<CommandReport<'_>, MoveError> {
         check_pose(self.planner.config(), pose)?;
         self.send(pose)
     }
 
     /// Sends an answer that was checked already, and makes it the start of
     /// the next solve; a servo that refuses stops the arm.
-    fn send(&mut self, pose: &Pose) -> Result<CommandReport<'_>, MoveError> {
+    fn send(&mut self, pose: &JointAngles) -> Result<CommandReport<'_>, MoveError> {
         if let Err(e) = self.arm.command(pose) {
             return Err(MoveError::Arm(self.arm.halt_for(e)));
         }
@@ -161,7 +161,7 @@ impl<'c, B: ServoBus> Mover<'c, B> {
     /// What planning a path of moves from here takes: the planner (the
     /// chain, the solver and its options) and where the arm was sent last,
     /// borrowed together.
-    pub fn planning(&mut self) -> (&mut Planner<'c>, &Pose) {
+    pub fn planning(&mut self) -> (&mut Planner<'c>, &JointAngles) {
         (&mut self.planner, &self.current)
     }
 
@@ -181,13 +181,13 @@ impl<'c, B: ServoBus> Mover<'c, B> {
     }
 
     /// Where the arm was sent last: the next solve starts here.
-    pub fn current(&self) -> &Pose {
+    pub fn current(&self) -> &JointAngles {
         &self.current
     }
 
     /// Makes `pose` the start of the next solve (after moving the arm by
     /// other means, e.g. a path of [`Arm::command`]s).
-    pub fn set_current(&mut self, pose: Pose) {
+    pub fn set_current(&mut self, pose: JointAngles) {
         self.current = pose;
     }
 

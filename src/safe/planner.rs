@@ -6,7 +6,7 @@ use super::error::MoveError;
 use super::refusal::{check_answer, check_distance, check_target};
 use crate::config::ArmConfig;
 use crate::ik::{Chain, ChainError, Goal, IkError, Options, Solution, Solver, SolverKind};
-use crate::skeleton::Pose;
+use crate::skeleton::JointAngles;
 
 /// The safe path's solve: a goal refused when it is too far to be meant or
 /// lies in a keep-out zone (the zone named), solved from a start by the
@@ -83,7 +83,7 @@ impl<'c> Planner<'c> {
     /// Checks `goal` and solves it from `start`; see [`Planner`]. Nothing
     /// is sent anywhere: the errors are [`MoveError::Refused`] and
     /// [`MoveError::Ik`].
-    pub fn plan(&mut self, goal: Goal, start: &Pose) -> Result<Solution, MoveError> {
+    pub fn plan(&mut self, goal: Goal, start: &JointAngles) -> Result<Solution, MoveError> {
         let t = goal.target();
         check_distance(self.config, t, goal.is_aim())?;
         check_target(self.config, t)?;
@@ -98,8 +98,8 @@ impl<'c> Planner<'c> {
     pub fn solve(
         &mut self,
         goal: Goal,
-        start: &Pose,
-        admits: &dyn Fn(&Pose) -> bool,
+        start: &JointAngles,
+        admits: &dyn Fn(&JointAngles) -> bool,
     ) -> Result<Solution, IkError> {
         self.solver
             .solve(&self.chain, goal, start, &self.options, admits)

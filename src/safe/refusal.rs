@@ -4,7 +4,7 @@
 
 use crate::config::ArmConfig;
 use crate::ik::Solution;
-use crate::skeleton::Pose;
+use crate::skeleton::JointAngles;
 use crate::workspace::Intrusion;
 use glam::DVec3;
 
@@ -79,7 +79,7 @@ pub fn check_target(config: &ArmConfig, target: DVec3) -> Result<(), Refusal> {
 }
 
 /// Refuses a pose (set joint by joint, not solved) that enters a zone.
-pub fn check_pose(config: &ArmConfig, pose: &Pose) -> Result<(), Refusal> {
+pub fn check_pose(config: &ArmConfig, pose: &JointAngles) -> Result<(), Refusal> {
     match config.intrusion(pose) {
         Some(intrusion) => Err(Refusal::PoseEntersZone(intrusion)),
         None => Ok(()),

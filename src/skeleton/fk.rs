@@ -1,7 +1,7 @@
 //! Forward kinematics: world frames of every joint from a pose.
 
 use super::joint::JointId;
-use super::pose::Pose;
+use super::joint_angles::JointAngles;
 use super::Skeleton;
 use glam::{DQuat, DVec3};
 
@@ -49,7 +49,7 @@ impl Frames {
 
 impl Skeleton {
     /// World frames of every joint for `pose` (angles are used as given; see
-    /// [`Pose::check`] for limits).
+    /// [`JointAngles::check`] for limits).
     ///
     /// ```
     /// let config = armctl::config::ArmConfig::load("config/arm.toml".as_ref())?;
@@ -67,7 +67,7 @@ impl Skeleton {
     ///
     /// If `pose` has fewer angles than the skeleton has DOFs (a pose of
     /// another skeleton).
-    pub fn forward(&self, pose: &Pose) -> Frames {
+    pub fn forward(&self, pose: &JointAngles) -> Frames {
         let angles = pose.angles_rad();
         let mut frames: Vec<Frame> = Vec::with_capacity(self.joints().len());
         for joint in self.joints() {

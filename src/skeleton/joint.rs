@@ -10,7 +10,7 @@ use std::ops::Range;
 pub struct JointId(pub usize);
 
 /// Index of a DOF in its [`Skeleton`](super::Skeleton); also the index of its
-/// angle in a [`Pose`](super::Pose).
+/// angle in a [`JointAngles`](super::JointAngles).
 #[cfg_attr(feature = "serde", derive(serde::Serialize))]
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct DofId(pub usize);

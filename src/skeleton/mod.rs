@@ -16,7 +16,7 @@ mod axis;
 mod bone;
 mod fk;
 mod joint;
-mod pose;
+mod joint_angles;
 mod spec;
 mod tool;
 
@@ -24,7 +24,7 @@ pub use axis::Axis;
 pub use bone::Bone;
 pub use fk::{Frame, Frames};
 pub use joint::{Dof, DofId, Joint, JointId, JointKind, Limits};
-pub use pose::{Pose, PoseError};
+pub use joint_angles::{JointAngles, JointAnglesError};
 pub use spec::{DofSpec, JointSpec, SpecError, SpecLocation, MAX_LENGTH_M, MIN_BONE_LENGTH_M};
 pub use tool::Tool;
 
@@ -128,7 +128,7 @@ impl Skeleton {
     }
 
     /// The home pose: every DOF at its configured home angle.
-    pub fn home_pose(&self) -> Pose {
-        Pose::from_angles(self.dofs.iter().map(|d| d.home_rad).collect())
+    pub fn home_pose(&self) -> JointAngles {
+        JointAngles::from_angles(self.dofs.iter().map(|d| d.home_rad).collect())
     }
 }

@@ -421,14 +421,14 @@ fn range(
 /// Which way the effector goes for a small positive turn of `dof`, in words.
 fn describe(
     config: &ArmConfig,
-    pose: &armctl::skeleton::Pose,
+    pose: &armctl::skeleton::JointAngles,
     s: &ArmServo,
     step_rad: f64,
 ) -> String {
     let sk = &config.skeleton;
     let mut moved = pose.clone();
     moved.set(s.dof, pose.get(s.dof) + step_rad);
-    let e = |p: &armctl::skeleton::Pose| config.ik.effector_m(&sk.forward(p));
+    let e = |p: &armctl::skeleton::JointAngles| config.ik.effector_m(&sk.forward(p));
     let d = e(&moved) - e(pose);
     let len = d.length().max(1e-12);
     let mut words = Vec::new();

@@ -10,7 +10,7 @@ use armctl::config::ArmConfig;
 use armctl::ik::{Goal, Orientation, Solution};
 use armctl::safe::Mover;
 use armctl::servo::{Arm, FamilyBus, WaitOutcome, HEALTH_CHECK_PERIOD};
-use armctl::skeleton::Pose;
+use armctl::skeleton::JointAngles;
 use armctl::units::{m_to_mm, rad_to_deg};
 use glam::DVec3;
 use std::io::Write;
@@ -304,7 +304,7 @@ fn measure(
 /// How far the effector can be from where the solver put it only because
 /// every servo sits on a whole tick: half a tick on each servo-driven DOF,
 /// times that DOF's joint's distance to the effector, summed (a bound).
-fn resolution_m(config: &ArmConfig, pose: &Pose, effector: DVec3) -> f64 {
+fn resolution_m(config: &ArmConfig, pose: &JointAngles, effector: DVec3) -> f64 {
     let frames = config.skeleton.forward(pose);
     config
         .actuators

@@ -5,7 +5,7 @@ use super::parse::{self, fixed};
 use super::report::ByName;
 use super::text::quoted;
 use armctl::config::ArmConfig;
-use armctl::skeleton::Pose;
+use armctl::skeleton::JointAngles;
 use armctl::units::rad_to_deg;
 use serde_json::Value;
 use std::io::Write;
@@ -38,7 +38,7 @@ struct FkOut {
     line: Option<usize>,
 }
 
-fn result_out(config: &ArmConfig, pose: &Pose, line: Option<usize>) -> FkOut {
+fn result_out(config: &ArmConfig, pose: &JointAngles, line: Option<usize>) -> FkOut {
     let sk = &config.skeleton;
     let frames = sk.forward(pose);
     let e = config.ik.effector_frame(&frames);
@@ -72,7 +72,7 @@ fn result_out(config: &ArmConfig, pose: &Pose, line: Option<usize>) -> FkOut {
 
 fn print_human(
     config: &ArmConfig,
-    pose: &Pose,
+    pose: &JointAngles,
     line: Option<usize>,
     out: &mut dyn Write,
 ) -> std::io::Result<()> {
@@ -118,7 +118,7 @@ impl<'de> serde::Deserialize<'de> for Members {
     }
 }
 
-fn pose_from_json(config: &ArmConfig, text: &str) -> Result<Pose, String> {
+fn pose_from_json(config: &ArmConfig, text: &str) -> Result<JointAngles, String> {
     let Members(members) = serde_json::from_str(text).map_err(|e| {
         if e.is_syntax() || e.is_eof() {
             format!("not JSON: {e}")

@@ -6,7 +6,7 @@
 use armctl::ik::{admit_any, Goal, Orientation, PoseGoal};
 use armctl::safe::Planner;
 use armctl::servo::{Arm, ServoBus, HEALTH_CHECK_PERIOD};
-use armctl::skeleton::Pose;
+use armctl::skeleton::JointAngles;
 use glam::{DQuat, DVec3};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
@@ -22,7 +22,7 @@ pub(crate) const MAX_DEVIATION_M: f64 = 1e-3;
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) struct LinearPlan {
     /// One pose per control period, the last at the target.
-    pub(crate) frames: Vec<Pose>,
+    pub(crate) frames: Vec<JointAngles>,
     /// The time between frames.
     pub(crate) period: Duration,
     /// The farthest any frame's tool point lies from the segment, metres.
@@ -59,7 +59,7 @@ fn from_segment(p: DVec3, a: DVec3, b: DVec3) -> f64 {
 pub(crate) fn plan(
     planner: &mut Planner<'_>,
     orientation: Option<Orientation>,
-    start: &Pose,
+    start: &JointAngles,
     target: DVec3,
     timing: Timing,
 ) -> Result<LinearPlan, Refusal> {

@@ -1,7 +1,7 @@
 //! Parsing of user-supplied values: `NAME=DEG` assignments and `x y z` lines.
 
 use super::text::quoted;
-use armctl::skeleton::{Pose, Skeleton};
+use armctl::skeleton::{JointAngles, Skeleton};
 use armctl::units::deg_to_rad;
 use glam::DVec3;
 
@@ -34,7 +34,7 @@ pub(crate) fn target(text: &str) -> Result<DVec3, String> {
 /// the DOF's limits (never clamped silently).
 pub(crate) fn set_angle(
     skeleton: &Skeleton,
-    pose: &mut Pose,
+    pose: &mut JointAngles,
     name: &str,
     angle_deg: f64,
 ) -> Result<(), String> {
@@ -63,7 +63,11 @@ pub(crate) fn set_angle(
 }
 
 /// Parses `NAME=DEG` and applies it.
-pub(crate) fn assignment(skeleton: &Skeleton, pose: &mut Pose, text: &str) -> Result<(), String> {
+pub(crate) fn assignment(
+    skeleton: &Skeleton,
+    pose: &mut JointAngles,
+    text: &str,
+) -> Result<(), String> {
     let (name, value) = text
         .split_once('=')
         .ok_or_else(|| format!("`{}` is not NAME=DEG", quoted(text)))?;

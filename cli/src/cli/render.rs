@@ -4,7 +4,7 @@ use super::parse;
 use armctl::config::ArmConfig;
 use armctl::ik::{admit_any, Goal, Options, SolverKind};
 use armctl::render::{render_svg, Scene};
-use armctl::skeleton::Pose;
+use armctl::skeleton::JointAngles;
 use glam::DVec3;
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -29,8 +29,8 @@ pub(crate) struct RenderArgs {
 pub(crate) fn write_svg(
     config: &ArmConfig,
     path: &Path,
-    start: Option<&Pose>,
-    end: &Pose,
+    start: Option<&JointAngles>,
+    end: &JointAngles,
     target: Option<DVec3>,
     title: String,
 ) -> anyhow::Result<()> {

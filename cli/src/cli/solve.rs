@@ -7,7 +7,7 @@ use super::table::{Align, Table};
 use armctl::config::ArmConfig;
 use armctl::ik::{Options, Orientation, Solution, SolverKind};
 use armctl::safe::Planner;
-use armctl::skeleton::Pose;
+use armctl::skeleton::JointAngles;
 use armctl::units::{m_to_mm, mm_to_m, rad_to_deg};
 use clap::ValueEnum;
 use glam::DVec3;
@@ -95,7 +95,7 @@ struct Context<'a> {
 }
 
 impl Context<'_> {
-    fn solve(&mut self, target: DVec3, start: &Pose) -> anyhow::Result<Solved> {
+    fn solve(&mut self, target: DVec3, start: &JointAngles) -> anyhow::Result<Solved> {
         self.solve_with(target, self.orientation, start)
     }
 
@@ -104,7 +104,7 @@ impl Context<'_> {
         &mut self,
         target: DVec3,
         orientation: Option<Orientation>,
-        start: &Pose,
+        start: &JointAngles,
     ) -> anyhow::Result<Solved> {
         let goal = super::orientation::goal(target, self.goal_aim, orientation);
         let t0 = Instant::now();

@@ -7,7 +7,7 @@ use super::limits::{clamp_goal, ClampedGoal};
 use super::registers::Register;
 use super::table::{ControlTable, X_SERIES};
 use super::ServoSpec;
-use crate::skeleton::{DofId, Limits, Pose};
+use crate::skeleton::{DofId, JointAngles, Limits};
 use std::time::Duration;
 
 mod connect;
@@ -870,7 +870,7 @@ impl<B: ServoBus> Arm<B> {
 
     /// Present positions as a pose (one Sync Read); DOFs without a servo
     /// keep their value in `base`.
-    pub fn read_pose(&mut self, base: &Pose) -> Result<Pose, ArmError> {
+    pub fn read_pose(&mut self, base: &JointAngles) -> Result<JointAngles, ArmError> {
         let mut pose = base.clone();
         self.read_pose_into(&mut pose)?;
         Ok(pose)
@@ -878,7 +878,7 @@ impl<B: ServoBus> Arm<B> {
 
     /// [`Arm::read_pose`] into `pose`: the servos' DOFs are overwritten,
     /// the others kept. Allocates nothing (a control cycle's read).
-    pub fn read_pose_into(&mut self, pose: &mut Pose) -> Result<(), ArmError> {
+    pub fn read_pose_into(&mut self, pose: &mut JointAngles) -> Result<(), ArmError> {
         let item = self.table.present_position;
         self.read_all("sync read of Present Position", item.address, item.size)?;
         for (s, r) in self.servos.iter().zip(self.replies.iter()) {
@@ -904,7 +904,7 @@ impl<B: ServoBus> Arm<B> {
     /// for the safe start (DOFs without a servo keep their value in
     /// `base`). What [`Arm::read_pose`] then `set_torque(true, None)` give,
     /// in one read fewer.
-    pub fn torque_on_here(&mut self, base: &Pose) -> Result<Pose, ArmError> {
+    pub fn torque_on_here(&mut self, base: &JointAngles) -> Result<JointAngles, ArmError> {
         let mut pose = base.clone();
         self.switch_torque(true, None, Some(&mut pose))?;
         Ok(pose)
@@ -915,7 +915,7 @@ impl<B: ServoBus> Arm<B> {
         &mut self,
         on: bool,
         ids: Option<&[u8]>,
-        pose: Option<&mut Pose>,
+        pose: Option<&mut JointAngles>,
     ) -> Result<(), ArmError> {
         let chosen: Vec<u8> = self
             .driven_ids()
@@ -965,7 +965,7 @@ impl<B: ServoBus> Arm<B> {
     /// Clamps every goal of `pose`, encodes it, and sends all in one Sync
     /// Write. Refuses while a servo reports a hardware error.
     /// Allocates nothing: the report borrows the arm's buffers.
-    pub fn command(&mut self, pose: &Pose) -> Result<CommandReport<'_>, ArmError> {
+    pub fn command(&mut self, pose: &JointAngles) -> Result<CommandReport<'_>, ArmError> {
         if !self.faults.is_empty() {
             return Err(ArmError::Hardware(self.faults.clone()));
         }

@@ -10,7 +10,7 @@
 
 use super::{Arm, ArmError, HardwareFault, WaitOutcome};
 use crate::servo::bus::{ErrorKind, ServoBus};
-use crate::skeleton::Pose;
+use crate::skeleton::JointAngles;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
@@ -174,7 +174,7 @@ impl<B: ServoBus> Arm<B> {
     pub(super) fn hold(
         &mut self,
         ids: &[u8],
-        mut pose: Option<&mut Pose>,
+        mut pose: Option<&mut JointAngles>,
     ) -> Result<Vec<u8>, ArmError> {
         let present = self.table.present_position;
         let mut not_held = self.read_answering(

@@ -9,7 +9,7 @@ use super::latency;
 use super::node::{self, Node};
 use super::{Sent, Server};
 use armctl::servo::{Arm, FamilyBus, Motion, HEALTH_CHECK_PERIOD};
-use armctl::skeleton::Pose;
+use armctl::skeleton::JointAngles;
 use armctl_ros2::msg::{Header, JointState, Time};
 use std::collections::BTreeMap;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -45,7 +45,7 @@ pub(super) struct Control<'a> {
     inbox: Arc<(Mutex<Inbox>, Condvar)>,
     server: Server<'a>,
     /// Where the arm was sent last: the next solve starts here.
-    current: Pose,
+    current: JointAngles,
     /// The node's name, for the status.
     name: String,
     /// The joint state published each cycle, kept between cycles: its
@@ -73,7 +73,7 @@ impl<'a> Control<'a> {
         node: Node,
         inbox: Arc<(Mutex<Inbox>, Condvar)>,
         server: Server<'a>,
-        current: Pose,
+        current: JointAngles,
         period: Duration,
         name: String,
     ) -> Control<'a> {

@@ -18,7 +18,7 @@ use super::{connect, signals};
 use armctl::config::ArmConfig;
 use armctl::ik::{Goal, Orientation, PoseGoal};
 use armctl::safe::{MoveError, Planner, Refusal};
-use armctl::skeleton::Pose;
+use armctl::skeleton::JointAngles;
 use armctl_ros2::names;
 use control::Control;
 use inbox::{Checker, Inbox, Rejection, Target};
@@ -202,7 +202,7 @@ impl<'a> Server<'a> {
 
     /// The pose to send for `t`, from `current`: solved (IK, keep-out) or
     /// set (joints), or why not.
-    fn pose_for(&mut self, t: &Target, current: &Pose) -> Result<Pose, Rejection> {
+    fn pose_for(&mut self, t: &Target, current: &JointAngles) -> Result<JointAngles, Rejection> {
         let config = self.config;
         let goal = match t {
             Target::Point(p) => Goal::Reach(*p),

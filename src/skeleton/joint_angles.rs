@@ -1,4 +1,5 @@
-//! A pose: one angle per DOF.
+//! Joint angles: one angle per DOF (a pose in joint space; a "pose"
+//! elsewhere in the crate is the tool's position and orientation).
 
 use super::joint::DofId;
 use super::Skeleton;
@@ -6,14 +7,14 @@ use super::Skeleton;
 /// One angle per DOF of a skeleton, radians, indexed by [`DofId`].
 #[cfg_attr(feature = "serde", derive(serde::Serialize))]
 #[derive(Debug, Clone, PartialEq)]
-pub struct Pose {
+pub struct JointAngles {
     angles_rad: Vec<f64>,
 }
 
-/// A pose that does not fit its skeleton.
+/// Joint angles that do not fit their skeleton.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
-pub enum PoseError {
+pub enum JointAnglesError {
     /// The pose has the wrong number of angles.
     #[error("the pose has {got} angles but the skeleton has {expected} DOFs")]
     WrongLength {
@@ -44,10 +45,10 @@ pub enum PoseError {
     },
 }
 
-impl Pose {
+impl JointAngles {
     /// A pose from its angles, radians, in DOF order.
-    pub fn from_angles(angles_rad: Vec<f64>) -> Pose {
-        Pose { angles_rad }
+    pub fn from_angles(angles_rad: Vec<f64>) -> JointAngles {
+        JointAngles { angles_rad }
     }
 
     /// All angles, radians, in DOF order.
@@ -67,23 +68,23 @@ impl Pose {
 
     /// Checks that the pose fits `skeleton`: one finite angle per DOF, each
     /// within its limits.
-    pub fn check(&self, skeleton: &Skeleton) -> Result<(), PoseError> {
+    pub fn check(&self, skeleton: &Skeleton) -> Result<(), JointAnglesError> {
         let dofs = skeleton.dofs();
         if dofs.len() != self.angles_rad.len() {
-            return Err(PoseError::WrongLength {
+            return Err(JointAnglesError::WrongLength {
                 expected: dofs.len(),
                 got: self.angles_rad.len(),
             });
         }
         for (dof, &a) in dofs.iter().zip(&self.angles_rad) {
             if !a.is_finite() {
-                return Err(PoseError::NotFinite {
+                return Err(JointAnglesError::NotFinite {
                     dof: dof.name.clone(),
                     angle_deg: a.to_degrees(),
                 });
             }
             if !dof.limits.contains(a) {
-                return Err(PoseError::OutOfLimits {
+                return Err(JointAnglesError::OutOfLimits {
                     dof: dof.name.clone(),
                     angle_deg: a.to_degrees(),
                     min_deg: dof.limits.min_rad.to_degrees(),
@@ -95,7 +96,7 @@ impl Pose {
     }
 
     /// The largest absolute angle difference to `other`, radians.
-    pub fn max_difference_rad(&self, other: &Pose) -> f64 {
+    pub fn max_difference_rad(&self, other: &JointAngles) -> f64 {
         self.angles_rad
             .iter()
             .zip(&other.angles_rad)
