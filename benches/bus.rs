@@ -44,7 +44,7 @@ fn read_name(fast: bool) -> &'static str {
 
 /// The configured chain with wire timing on and Return Delay Time 0.
 fn chain(config: &ArmConfig, baud: u32) -> Chain {
-    let mut chain = armctl::link::simulated::simulated_chain(config, baud);
+    let mut chain = armctl::connection::simulated::simulated_chain(config, baud);
     chain.set_wire_timing(true);
     for s in chain.servos_mut() {
         let at = s.model().layout.return_delay_time;

@@ -6,8 +6,8 @@
 //! Runs on the simulated bus: `cargo run --example keep_out`.
 
 use armctl::config::ArmConfig;
+use armctl::connection::{open, Where};
 use armctl::ik::{Goal, Orientation, PoseGoal};
-use armctl::link::{open, Where};
 use armctl::safe::{MoveError, Mover};
 use armctl::servo::Arm;
 use glam::{DQuat, DVec3};
@@ -20,8 +20,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let text = std::fs::read_to_string(path)?
         + "\n[[workspace.box]]\nname = \"the monitor\"\nmin_m = [0.2, -0.1, 0.0]\nmax_m = [0.4, 0.1, 0.15]\n";
     let config = ArmConfig::from_toml(&text, path)?;
-    let link = open(&config, &Where::Simulated, None)?;
-    let arm = Arm::connect(link.bus, config.arm_servos(), config.arm_options())?;
+    let connection = open(&config, &Where::Simulated, None)?;
+    let arm = Arm::connect(connection.bus, config.arm_servos(), config.arm_options())?;
     let mut mover = Mover::new(&config, arm)?;
 
     // Inside the box: refused before anything is solved or sent.

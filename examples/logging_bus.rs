@@ -6,8 +6,8 @@
 //! `cargo run --example logging_bus` (the simulated bus).
 
 use armctl::config::ArmConfig;
+use armctl::connection::{open, Where};
 use armctl::ik::Goal;
-use armctl::link::{open, Where};
 use armctl::safe::Mover;
 use armctl::servo::{Arm, Broadcast, PingInfo, ServoBus, Status, SyncReplies};
 use std::time::Instant;
@@ -117,9 +117,9 @@ impl<B: ServoBus> ServoBus for Logged<B> {
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let config = ArmConfig::load("config/arm.toml".as_ref())?;
-    let link = open(&config, &Where::Simulated, None)?;
+    let connection = open(&config, &Where::Simulated, None)?;
     let bus = Logged {
-        inner: link.bus,
+        inner: connection.bus,
         began: Instant::now(),
     };
     // Connect, torque on where the arm stands, one goal: every transfer

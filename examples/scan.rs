@@ -6,7 +6,7 @@
 //! SO-101's simulated bus.
 
 use armctl::config::ArmConfig;
-use armctl::link::{open, Where};
+use armctl::connection::{open, Where};
 use armctl::servo::{scan, Protocol, ServoBus, ServoModel};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -15,7 +15,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         Some(device) => Where::Device(device.into()),
         None => Where::Simulated,
     };
-    let link = open(&config, &at, None)?;
+    let connection = open(&config, &at, None)?;
     let bauds = |p: Protocol| match at {
         // The simulated bus answers at the config's rate alone.
         Where::Simulated => vec![config.bus.baud],
@@ -23,7 +23,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     };
     for family in Protocol::ALL {
         // The same port, asked in this family's protocol.
-        let mut bus = link.bus.speaking(family)?;
+        let mut bus = connection.bus.speaking(family)?;
         for baud in bauds(family) {
             bus.set_baud(baud)?;
             bus.settle()?;

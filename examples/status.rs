@@ -6,7 +6,7 @@
 //! `cargo run --example status -- /dev/ttyUSB0`.
 
 use armctl::config::ArmConfig;
-use armctl::link::{open, Where};
+use armctl::connection::{open, Where};
 use armctl::servo::Arm;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -15,10 +15,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         Some(device) => Where::Device(device.into()),
         None => Where::Simulated,
     };
-    let link = open(&config, &at, None)?;
+    let connection = open(&config, &at, None)?;
     // `probe` checks every servo answers and is the configured model, and
     // writes nothing: reading must not change the arm.
-    let mut arm = Arm::probe(link.bus, config.arm_servos(), config.arm_options())?;
+    let mut arm = Arm::probe(connection.bus, config.arm_servos(), config.arm_options())?;
     println!("id  DOF               ticks   angle°  temp°C  volts  load  torque  errors");
     for s in arm.status()? {
         let errors = s.model.table().hardware_error_names(s.hardware_error);

@@ -6,8 +6,8 @@
 //! real arm: `cargo run --example tracking -- /dev/ttyUSB0`.
 
 use armctl::config::ArmConfig;
+use armctl::connection::{open, Where};
 use armctl::ik::{Goal, Options, SolverKind};
-use armctl::link::{open, Where};
 use armctl::servo::{Arm, HEALTH_CHECK_PERIOD};
 use glam::DVec3;
 use std::time::{Duration, Instant};
@@ -28,8 +28,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         Some(device) => Where::Device(device.into()),
         None => Where::Simulated,
     };
-    let link = open(&config, &at, None)?;
-    let mut arm = Arm::connect(link.bus, config.arm_servos(), config.arm_options())?;
+    let connection = open(&config, &at, None)?;
+    let mut arm = Arm::connect(connection.bus, config.arm_servos(), config.arm_options())?;
     let chain = config.chain()?;
     let mut solver = SolverKind::Improved.build();
     let options = Options::default();

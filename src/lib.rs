@@ -14,14 +14,14 @@
 //!   and [`servo::Arm`], which drives them;
 //! - [`safe`]: [`safe::Mover`], the safe way to move an arm (keep-out zones
 //!   checked, the one choice of solver, clamped goals in one Sync Write);
-//! - [`link`]: opening the bus a config names, real or simulated.
+//! - [`connection`]: opening the bus a config names, real or simulated.
 //!
 //! A quick start — load a config, open its (simulated) bus, and move:
 //!
 //! ```
 //! use armctl::config::ArmConfig;
 //! use armctl::ik::Goal;
-//! use armctl::link::{open, Where};
+//! use armctl::connection::{open, Where};
 //! use armctl::safe::Mover;
 //! use armctl::servo::Arm;
 //! use glam::DVec3;
@@ -36,8 +36,8 @@
 //! let found = solver.solve(&chain, Goal::Reach(target), &config.skeleton.home_pose(), &Default::default(), &armctl::ik::admit_any)?;
 //! assert!(found.reached);
 //! // Drive the simulated arm there, and follow it to the end.
-//! let link = open(&config, &Where::Simulated, None)?;
-//! let arm = Arm::connect(link.bus, config.arm_servos(), config.arm_options())?;
+//! let connection = open(&config, &Where::Simulated, None)?;
+//! let arm = Arm::connect(connection.bus, config.arm_servos(), config.arm_options())?;
 //! let mut mover = Mover::new(&config, arm)?;
 //! mover.move_to(Goal::Reach(target))?;
 //! let outcome = mover.wait(Duration::from_secs(5), &AtomicBool::new(false))?;
@@ -45,7 +45,7 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 //!
-//! The feature `sim` (on by default) adds [`link::simulated`], the
+//! The feature `sim` (on by default) adds [`connection::simulated`], the
 //! configured servos as a chain of `armctl-sim`; without it the library
 //! needs no simulator. The `armctl` command line is a package of its own
 //! (`armctl-cli`), so a program built on this library compiles none of it.
@@ -58,12 +58,12 @@
 pub mod actuators;
 pub mod calibration;
 pub mod config;
+pub mod connection;
 pub mod export;
 pub mod files;
 pub mod ik;
 #[cfg(feature = "urdf")]
 pub mod import;
-pub mod link;
 pub mod render;
 pub mod safe;
 pub mod servo;

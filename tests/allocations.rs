@@ -6,7 +6,7 @@
 //! simulator's thread allocates as it likes).
 
 use armctl::config::ArmConfig;
-use armctl::link::{open, Where};
+use armctl::connection::{open, Where};
 use armctl::servo::{
     Arm, Broadcast, FamilyBus, FamilyBusError, PingInfo, ServoBus, Status, SyncReplies,
 };
@@ -160,10 +160,10 @@ fn cycles_allocate(config_file: &str, fast: bool) -> (usize, usize) {
     let root = env!("CARGO_MANIFEST_DIR");
     let config = ArmConfig::load(format!("{root}/config/{config_file}").as_ref())
         .unwrap_or_else(|e| panic!("{e}"));
-    let link = open(&config, &Where::Simulated, None).unwrap_or_else(|e| panic!("{e}"));
+    let connection = open(&config, &Where::Simulated, None).unwrap_or_else(|e| panic!("{e}"));
     let errors = Rc::new(Cell::new(0));
     let bus = Watched {
-        bus: link.bus,
+        bus: connection.bus,
         errors: Rc::clone(&errors),
     };
     let mut arm = Arm::connect(bus, config.arm_servos(), config.arm_options())
@@ -195,7 +195,7 @@ fn cycles_allocate(config_file: &str, fast: bool) -> (usize, usize) {
             clean += 1;
         }
     }
-    drop(link.simulator);
+    drop(connection.simulator);
     (allocations, clean)
 }
 

@@ -88,7 +88,7 @@ fn every_item_armctl_uses_is_the_simulators_item() {
 #[test]
 fn the_models_armctl_knows_are_the_simulators() {
     for model in armctl::servo::ServoModel::ALL {
-        let theirs = armctl::link::simulated::simulated_model(model)
+        let theirs = armctl::connection::simulated::simulated_model(model)
             .unwrap_or_else(|| panic!("the simulator has no {model}"));
         assert_eq!(model.model_number(), theirs.number, "{}", model.name());
         assert_eq!(model.name(), theirs.name);

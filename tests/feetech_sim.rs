@@ -17,7 +17,7 @@ fn so101() -> ArmConfig {
 }
 
 fn connect(cfg: &ArmConfig) -> (Result<Arm<FamilyBus>, ArmError>, Server) {
-    let chain = armctl::link::simulated::simulated_chain(cfg, cfg.bus.baud);
+    let chain = armctl::connection::simulated::simulated_chain(cfg, cfg.bus.baud);
     let (port, server) = Server::pair(chain, Clock::Manual).unwrap_or_else(|e| panic!("{e}"));
     let bus =
         FamilyBus::from_port(cfg.bus.family, port, cfg.bus.baud).unwrap_or_else(|e| panic!("{e}"));

@@ -19,7 +19,7 @@ const LAYERS: [(&str, u8); 15] = [
     ("actuators", 3),
     ("calibration", 3),
     ("config", 4),
-    ("link", 5),
+    ("connection", 5),
     ("safe", 5),
     ("export", 5),
     ("import", 5),

@@ -5,7 +5,7 @@
 mod common;
 
 use armctl::config::ArmConfig;
-use armctl::link::{open, Where};
+use armctl::connection::{open, Where};
 use armctl::servo::{Arm, Motion};
 use std::sync::atomic::AtomicBool;
 use std::time::Duration;
@@ -21,8 +21,8 @@ fn one_read_gives_the_arms_and_the_grippers_motion() {
         .gripper
         .clone()
         .unwrap_or_else(|| panic!("wx250s has a gripper"));
-    let link = open(&config, &Where::Simulated, None).unwrap_or_else(|e| panic!("{e}"));
-    let mut arm = Arm::connect(link.bus, config.arm_servos(), config.arm_options())
+    let connection = open(&config, &Where::Simulated, None).unwrap_or_else(|e| panic!("{e}"));
+    let mut arm = Arm::connect(connection.bus, config.arm_servos(), config.arm_options())
         .unwrap_or_else(|e| panic!("{e}"));
     arm.attach_gripper(gripper.servo.clone())
         .unwrap_or_else(|e| panic!("{e}"));
@@ -84,5 +84,5 @@ fn one_read_gives_the_arms_and_the_grippers_motion() {
         g.position_rad
     );
     assert_eq!(g.velocity_rad_s, 0.0);
-    drop(link.simulator);
+    drop(connection.simulator);
 }

@@ -37,7 +37,7 @@ fn goal_writes(server: &Server) -> usize {
 #[test]
 fn a_program_s_goals_keep_out_of_the_zones_and_nothing_reaches_the_wire() {
     let cfg = config();
-    let chain = armctl::link::simulated::simulated_chain(&cfg, cfg.bus.baud);
+    let chain = armctl::connection::simulated::simulated_chain(&cfg, cfg.bus.baud);
     let (port, server) = Server::pair(chain, Clock::RealTime).unwrap_or_else(|e| panic!("{e}"));
     let bus = Dynamixel2Bus::from_port(port, cfg.bus.baud).unwrap_or_else(|e| panic!("{e}"));
     let arm =

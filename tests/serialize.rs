@@ -3,8 +3,8 @@
 #![cfg(feature = "serde")]
 
 use armctl::config::ArmConfig;
+use armctl::connection::{open, Where};
 use armctl::ik::{Goal, Options, SolverKind};
-use armctl::link::{open, Where};
 use armctl::servo::Arm;
 use glam::DVec3;
 use serde_json::Value;
@@ -46,8 +46,8 @@ fn a_solution_serializes_with_its_fields_and_units() {
 #[test]
 fn goals_and_status_serialize_with_names_as_the_config_spells_them() {
     let config = config();
-    let link = open(&config, &Where::Simulated, None).unwrap_or_else(|e| panic!("{e}"));
-    let mut arm = Arm::connect(link.bus, config.arm_servos(), config.arm_options())
+    let connection = open(&config, &Where::Simulated, None).unwrap_or_else(|e| panic!("{e}"));
+    let mut arm = Arm::connect(connection.bus, config.arm_servos(), config.arm_options())
         .unwrap_or_else(|e| panic!("{e}"));
     let status = arm.status().unwrap_or_else(|e| panic!("{e}"));
     let v = serde_json::to_value(&status).unwrap_or_else(|e| panic!("{e}"));
@@ -60,5 +60,5 @@ fn goals_and_status_serialize_with_names_as_the_config_spells_them() {
     let goals = serde_json::to_value(sent.goals()).unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(goals.as_array().map(Vec::len), Some(config.actuators.len()));
     assert!(goals[0]["ticks"].is_i64());
-    drop(link.simulator);
+    drop(connection.simulator);
 }

@@ -18,7 +18,7 @@ const BAUD: u32 = 1_000_000;
 
 /// The configured chain at home; fast profiles keep the tests short.
 fn chain_for(cfg: &ArmConfig) -> Chain {
-    armctl::link::simulated::simulated_chain(cfg, BAUD)
+    armctl::connection::simulated::simulated_chain(cfg, BAUD)
 }
 
 fn fast() -> ArmOptions {

@@ -4,7 +4,7 @@
 
 mod common;
 
-use armctl::link::simulated::simulated_chain;
+use armctl::connection::simulated::simulated_chain;
 use armctl::servo::{Arm, ArmError, Dynamixel2Bus};
 use armctl_sim::serve::{Clock, Server};
 use armctl_sim::table::addr;

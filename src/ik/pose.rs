@@ -34,11 +34,11 @@
 use super::chain::Chain;
 use super::improved::{self, PointCcd};
 use super::polish::PolishScratch;
-use super::polish6::{polish6, Polish6Scratch};
 use super::pose_ccd::pose_ccd;
 use super::pose_goal::{
     normalised, orientation_error, orientation_weight_m, Orientation, PoseGoal,
 };
+use super::pose_polish::{polish_pose, PosePolishScratch};
 use super::position_first::{position_first, PositionFirstScratch};
 use super::seed::SplitMix64;
 use super::state::ChainState;
@@ -69,7 +69,7 @@ const RESTART_SEED: u64 = 0x5E5E_2026_1214_0006;
 pub(crate) struct PoseSolver {
     state: ChainState,
     best: Vec<f64>,
-    scratch: Polish6Scratch,
+    scratch: PosePolishScratch,
     point_scratch: PolishScratch,
     /// The point alone, for the answer that meets it first.
     point: PointCcd,
@@ -357,7 +357,7 @@ impl PoseSolver {
             tally.passes += out.passes;
             tmp_root = out.tmp_root;
         }
-        tally.polish_iterations += polish6(
+        tally.polish_iterations += polish_pose(
             chain,
             &mut self.state,
             goal,

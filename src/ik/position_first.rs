@@ -2,7 +2,7 @@
 //! point met first, then the orientation turned as close to the goal as the
 //! freedom left at that point allows (an extension beyond the paper).
 //!
-//! The weighed polish ([`polish6`]) trades position against orientation:
+//! The weighed polish ([`polish_pose`]) trades position against orientation:
 //! where no pose meets both, it settles between them, the hand off the
 //! point. Here the two are not traded. The position is met by the point
 //! polish; then each step turns the tool within the null space of the
@@ -20,7 +20,7 @@
 //! therefore never leaves it, and never ends farther from the goal's
 //! orientation than it began.
 //!
-//! [`polish6`]: super::polish6
+//! [`polish_pose`]: super::pose_polish::polish_pose
 
 use super::chain::Chain;
 use super::goal::Goal;

@@ -42,14 +42,14 @@ pub struct Moved<'m> {
 /// ```
 /// use armctl::config::ArmConfig;
 /// use armctl::ik::Goal;
-/// use armctl::link::{open, Where};
+/// use armctl::connection::{open, Where};
 /// use armctl::safe::{Mover, MoveError, Refusal};
 /// use armctl::servo::Arm;
 /// use glam::DVec3;
 ///
 /// let config = ArmConfig::load("config/arm.toml".as_ref())?;
-/// let link = open(&config, &Where::Simulated, None)?;
-/// let arm = Arm::connect(link.bus, config.arm_servos(), config.arm_options())?;
+/// let connection = open(&config, &Where::Simulated, None)?;
+/// let arm = Arm::connect(connection.bus, config.arm_servos(), config.arm_options())?;
 /// // Torque on where the arm stands: the first solve starts there.
 /// let mut mover = Mover::new(&config, arm)?;
 /// let moved = mover.move_to(Goal::Reach(DVec3::new(0.25, 0.1, 0.2)))?;

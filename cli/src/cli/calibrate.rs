@@ -124,9 +124,9 @@ fn save(cal: &Calibration, out: &mut dyn Write) -> anyhow::Result<()> {
 }
 
 fn probe(config: &ArmConfig, target: &Target) -> anyhow::Result<(connect::Held, Arm<FamilyBus>)> {
-    let link = connect::open(config, target)?;
-    let arm = Arm::probe(link.bus, config.arm_servos(), config.arm_options())?;
-    Ok((link.held, arm))
+    let connection = connect::open(config, target)?;
+    let arm = Arm::probe(connection.bus, config.arm_servos(), config.arm_options())?;
+    Ok((connection.held, arm))
 }
 
 /// How far from what the config expects a zero offset may be before

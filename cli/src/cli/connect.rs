@@ -3,7 +3,7 @@
 
 use super::exit::PortError;
 use armctl::config::ArmConfig;
-use armctl::link::{Memory, OpenError, Simulator, Started, Where};
+use armctl::connection::{Memory, OpenError, Simulator, Started, Where};
 use armctl::servo::cpu_latency::{CpuLatencyError, CpuLatencyRequest};
 use armctl::servo::port_lock::PortBusy;
 use armctl::servo::{Arm, FamilyBus, ServoBus};
@@ -133,7 +133,7 @@ impl Drop for Held {
 }
 
 /// The bus and what must outlive it.
-pub(crate) struct Link {
+pub(crate) struct Connection {
     pub(crate) bus: FamilyBus,
     pub(crate) held: Held,
 }
@@ -158,20 +158,21 @@ pub(crate) fn hold_cpus_awake(
 }
 
 /// Opens the bus.
-pub(crate) fn open(config: &ArmConfig, target: &Target) -> anyhow::Result<Link> {
+pub(crate) fn open(config: &ArmConfig, target: &Target) -> anyhow::Result<Connection> {
     let at = match &target.port {
         _ if target.dry_run => Where::Simulated,
         Some(p) => Where::Device(p.clone()),
         None => Where::Config,
     };
     let cpu = hold_cpus_awake(target)?;
-    let memory = match armctl::link::remembered::state_dir() {
+    let memory = match armctl::connection::remembered::state_dir() {
         Some(dir) if target.fresh => Memory::Fresh(dir),
         Some(dir) => Memory::Remember(dir),
         None => Memory::Forget,
     };
-    let link = armctl::link::open_with(config, &at, target.baud, &memory).map_err(open_error)?;
-    if let Some(sim) = &link.simulator {
+    let connection =
+        armctl::connection::open_with(config, &at, target.baud, &memory).map_err(open_error)?;
+    if let Some(sim) = &connection.simulator {
         // Once, on stderr (stdout may be JSON): nothing real moves.
         eprintln!("armctl: simulated bus: no hardware is moving");
         if let Some((path, started)) = sim.remembered() {
@@ -188,15 +189,22 @@ pub(crate) fn open(config: &ArmConfig, target: &Target) -> anyhow::Result<Link> 
         }
     }
     if target.verbose {
-        match &link.device {
-            Some(path) => eprintln!("armctl: opened {} at {} baud", path.display(), link.baud),
-            None => eprintln!("armctl: using the simulated bus at {} baud", link.baud),
+        match &connection.device {
+            Some(path) => eprintln!(
+                "armctl: opened {} at {} baud",
+                path.display(),
+                connection.baud
+            ),
+            None => eprintln!(
+                "armctl: using the simulated bus at {} baud",
+                connection.baud
+            ),
         }
     }
-    Ok(Link {
-        bus: link.bus,
+    Ok(Connection {
+        bus: connection.bus,
         held: Held {
-            _sim: link.simulator,
+            _sim: connection.simulator,
             _cpu: cpu,
         },
     })
@@ -207,8 +215,8 @@ pub(crate) fn open(config: &ArmConfig, target: &Target) -> anyhow::Result<Link> 
 /// `let (_held, arm) = …` drops the arm (closing the bus) before it: the
 /// simulated chain then has every byte the arm sent before it is saved.
 pub(crate) fn arm(config: &ArmConfig, target: &Target) -> anyhow::Result<(Held, Arm<FamilyBus>)> {
-    let link = open(config, target)?;
-    let mut arm = Arm::connect(link.bus, config.arm_servos(), config.arm_options())?;
+    let connection = open(config, target)?;
+    let mut arm = Arm::connect(connection.bus, config.arm_servos(), config.arm_options())?;
     if let Some(g) = &config.gripper {
         arm.attach_gripper(g.servo.clone())?;
     }
@@ -218,7 +226,7 @@ pub(crate) fn arm(config: &ArmConfig, target: &Target) -> anyhow::Result<(Held, 
             arm.servos().len()
         );
     }
-    Ok((link.held, arm))
+    Ok((connection.held, arm))
 }
 
 /// Ids of the servos driving these DOFs (all if the list is empty).

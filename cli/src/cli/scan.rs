@@ -83,7 +83,7 @@ pub(crate) fn run(
             (f, rates)
         })
         .collect();
-    let mut link = connect::open(config, target)?;
+    let mut connection = connect::open(config, target)?;
     let bauds: Vec<u32> = plan.iter().flat_map(|(_, r)| r.iter().copied()).collect();
     let steps = bauds.len() as u64 * ids.as_ref().map_or(1, |i| i.len() as u64);
     let bar = ProgressBar::new(steps);
@@ -101,10 +101,10 @@ pub(crate) fn run(
         // The other family is asked through a second handle to the same
         // port, in its own protocol.
         let mut other: Option<FamilyBus> = None;
-        if *family != link.bus.protocol() {
-            other = Some(link.bus.speaking(*family)?);
+        if *family != connection.bus.protocol() {
+            other = Some(connection.bus.speaking(*family)?);
         }
-        let bus = other.as_mut().unwrap_or(&mut link.bus);
+        let bus = other.as_mut().unwrap_or(&mut connection.bus);
         for &baud in rates {
             let before = found.len();
             // The family is named where more than one is scanned.

@@ -95,9 +95,12 @@ fn readings(
     match connect::arm(config, target) {
         Ok((held, mut arm)) => Ok((arm.status_each(), held)),
         Err(e) if super::is_silent(&e) => {
-            let link = connect::open(config, target)?;
-            let mut arm =
-                armctl::servo::Arm::unchecked(link.bus, config.arm_servos(), config.arm_options());
+            let connection = connect::open(config, target)?;
+            let mut arm = armctl::servo::Arm::unchecked(
+                connection.bus,
+                config.arm_servos(),
+                config.arm_options(),
+            );
             // Attaching reads the gripper: it may be the silent one, and is
             // then reported in its place after the others.
             let gripper_silent = config.gripper.as_ref().and_then(|g| {
@@ -112,7 +115,7 @@ fn readings(
             });
             let mut readings = arm.status_each();
             readings.extend(gripper_silent);
-            Ok((readings, link.held))
+            Ok((readings, connection.held))
         }
         Err(e) => Err(e),
     }
@@ -233,11 +236,11 @@ pub(crate) fn reboot(
         );
         return Ok(super::exit::Exit::BadInput.into());
     }
-    let link = connect::open(config, target)?;
+    let connection = connect::open(config, target)?;
     // Rebooting must work while servos report hardware errors, so the arm
     // is not connected (which would refuse nothing, but checks limits).
     let mut arm =
-        armctl::servo::Arm::unchecked(link.bus, config.arm_servos(), config.arm_options());
+        armctl::servo::Arm::unchecked(connection.bus, config.arm_servos(), config.arm_options());
     let ids = connect::ids_of(&arm, &args.dofs)?;
     let chosen = |id: u8| ids.as_ref().is_none_or(|w| w.contains(&id));
     let mut stderr = std::io::stderr();

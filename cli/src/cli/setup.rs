@@ -122,7 +122,7 @@ pub(crate) fn run(
         .filter(|t| args.done.iter().any(|n| is_for(t, n)))
         .cloned()
         .collect();
-    let mut link = connect::open(config, target)?;
+    let mut connection = connect::open(config, target)?;
     let mut lines = std::io::stdin().lock().lines();
     // With --json the prompts go to stderr and stdout gets one line at the end.
     let mut stderr = std::io::stderr();
@@ -151,7 +151,7 @@ pub(crate) fn run(
             );
             return Ok(exit::Exit::Interrupted.into());
         }
-        match setup_one(&mut link.bus, t, &done, &bauds) {
+        match setup_one(&mut connection.bus, t, &done, &bauds) {
             Ok(r) => {
                 writeln!(
                     text,

@@ -1,8 +1,8 @@
 //! `armctl sim`: serve the configured chain on a pseudo-terminal.
 
 use armctl::config::ArmConfig;
-use armctl::link::remembered::RememberedArm;
-use armctl::link::simulated::{simulated_chain, simulated_servos};
+use armctl::connection::remembered::RememberedArm;
+use armctl::connection::simulated::{simulated_chain, simulated_servos};
 use armctl_sim::console::{self, Command};
 use armctl_sim::serve::{Clock, Server};
 use armctl_sim::{Chain, Servo};
@@ -138,16 +138,16 @@ pub(crate) fn run(
     // The chain dry runs of this config remember (not for a factory
     // rehearsal, which starts from nothing and is not kept): `armctl sim`
     // and `--dry-run` show one arm, and take turns with it.
-    let remembered = match (args.factory, armctl::link::remembered::state_dir()) {
+    let remembered = match (args.factory, armctl::connection::remembered::state_dir()) {
         (false, Some(dir)) => {
             Some(RememberedArm::acquire(config, &dir).map_err(super::connect::open_error)?)
         }
         _ => None,
     };
     let mut chain = match &remembered {
-        _ if args.factory => {
-            Chain::for_family(armctl::link::simulated::simulated_family(config.bus.family))
-        }
+        _ if args.factory => Chain::for_family(armctl::connection::simulated::simulated_family(
+            config.bus.family,
+        )),
         Some(r) => {
             let (chain, started) = r.start(config, baud, args.reset);
             if let Some(w) = started.warning() {

@@ -489,12 +489,12 @@ fn decoded_in(item: Register, id: u8, start: u16, block: &[u8]) -> Result<i64, A
 ///
 /// ```
 /// use armctl::config::ArmConfig;
-/// use armctl::link::{open, Where};
+/// use armctl::connection::{open, Where};
 /// use armctl::servo::Arm;
 ///
 /// let config = ArmConfig::load("config/so101.toml".as_ref())?;
-/// let link = open(&config, &Where::Simulated, None)?;
-/// let mut arm = Arm::connect(link.bus, config.arm_servos(), config.arm_options())?;
+/// let connection = open(&config, &Where::Simulated, None)?;
+/// let mut arm = Arm::connect(connection.bus, config.arm_servos(), config.arm_options())?;
 /// // Every servo answers, in its family's protocol (Feetech's here).
 /// let status = arm.status()?;
 /// assert_eq!(status.len(), 5);

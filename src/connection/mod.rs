@@ -5,13 +5,13 @@
 //!
 //! ```
 //! use armctl::config::ArmConfig;
-//! use armctl::link::{open, Where};
+//! use armctl::connection::{open, Where};
 //! use armctl::servo::Arm;
 //!
 //! let config = ArmConfig::load("config/arm.toml".as_ref())?;
 //! // The simulated chain, as `armctl --dry-run` uses it.
-//! let link = open(&config, &Where::Simulated, None)?;
-//! let mut arm = Arm::connect(link.bus, config.arm_servos(), config.arm_options())?;
+//! let connection = open(&config, &Where::Simulated, None)?;
+//! let mut arm = Arm::connect(connection.bus, config.arm_servos(), config.arm_options())?;
 //! let pose = arm.read_pose(&config.skeleton.home_pose())?;
 //! arm.set_torque(true, None)?;
 //! let sent = arm.command(&pose)?;
@@ -46,7 +46,7 @@ const SIMULATED_LOG_ENTRIES: usize = 64;
 
 /// An open bus, and what must live as long as it is used.
 #[derive(Debug)]
-pub struct Link {
+pub struct Connection {
     /// The bus, speaking the config's `[bus] family`.
     pub bus: FamilyBus,
     /// The baud rate it was opened at.
@@ -151,8 +151,8 @@ pub enum OpenError {
 }
 
 /// Opens the bus `at` names, at `baud` (the config's if `None`); a
-/// simulated chain is new and forgotten when the link is dropped.
-pub fn open(config: &ArmConfig, at: &Where, baud: Option<u32>) -> Result<Link, OpenError> {
+/// simulated chain is new and forgotten when the connection is dropped.
+pub fn open(config: &ArmConfig, at: &Where, baud: Option<u32>) -> Result<Connection, OpenError> {
     open_with(config, at, baud, &Memory::Forget)
 }
 
@@ -163,7 +163,7 @@ pub enum Memory {
     Forget,
     /// The config's remembered arm in this state directory: continued
     /// where the last program left it, saved at the end, held for this
-    /// program alone while the link lives.
+    /// program alone while the connection lives.
     Remember(PathBuf),
     /// As `Remember`, starting from a new chain.
     Fresh(PathBuf),
@@ -176,7 +176,7 @@ pub fn open_with(
     at: &Where,
     baud: Option<u32>,
     memory: &Memory,
-) -> Result<Link, OpenError> {
+) -> Result<Connection, OpenError> {
     let baud = baud.unwrap_or(config.bus.baud);
     let device = match (at, &config.bus.port) {
         (Where::Simulated, _) | (Where::Config, Port::Simulated) => None,
@@ -189,12 +189,12 @@ pub fn open_with(
     }
 }
 
-fn open_device(config: &ArmConfig, path: &Path, baud: u32) -> Result<Link, OpenError> {
+fn open_device(config: &ArmConfig, path: &Path, baud: u32) -> Result<Connection, OpenError> {
     let bus = FamilyBus::open(config.bus.family, path, baud).map_err(|source| OpenError::Port {
         path: path.to_path_buf(),
         source,
     })?;
-    Ok(Link {
+    Ok(Connection {
         bus,
         baud,
         device: Some(path.to_path_buf()),
@@ -204,7 +204,7 @@ fn open_device(config: &ArmConfig, path: &Path, baud: u32) -> Result<Link, OpenE
 }
 
 #[cfg(feature = "sim")]
-fn open_simulated(config: &ArmConfig, baud: u32, memory: &Memory) -> Result<Link, OpenError> {
+fn open_simulated(config: &ArmConfig, baud: u32, memory: &Memory) -> Result<Connection, OpenError> {
     use armctl_sim::serve::{Clock, Server};
     let (mut chain, remembered) = match memory {
         Memory::Forget => (simulated::simulated_chain(config, baud), None),
@@ -220,7 +220,7 @@ fn open_simulated(config: &ArmConfig, baud: u32, memory: &Memory) -> Result<Link
     chain.set_log_limit(SIMULATED_LOG_ENTRIES);
     let (port, server) = Server::pair(chain, Clock::RealTime).map_err(OpenError::Simulator)?;
     let bus = FamilyBus::from_port(config.bus.family, port, baud).map_err(OpenError::Simulator)?;
-    Ok(Link {
+    Ok(Connection {
         bus,
         baud,
         device: None,
@@ -232,6 +232,10 @@ fn open_simulated(config: &ArmConfig, baud: u32, memory: &Memory) -> Result<Link
 }
 
 #[cfg(not(feature = "sim"))]
-fn open_simulated(_config: &ArmConfig, _baud: u32, _memory: &Memory) -> Result<Link, OpenError> {
+fn open_simulated(
+    _config: &ArmConfig,
+    _baud: u32,
+    _memory: &Memory,
+) -> Result<Connection, OpenError> {
     Err(OpenError::NoSimulator)
 }

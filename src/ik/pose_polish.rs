@@ -22,7 +22,7 @@ const MAX_STEP_RAD: f64 = 0.35;
 
 /// Buffers the 6-D polish keeps between calls.
 #[derive(Debug, Clone, Default)]
-pub(crate) struct Polish6Scratch {
+pub(crate) struct PosePolishScratch {
     backup: ChainState,
     columns: Vec<[f64; 6]>,
 }
@@ -35,14 +35,14 @@ pub(crate) struct Polish6Scratch {
 /// a search needs that, or it sticks at ±180°. Without it (tracking from
 /// the present pose) such a DOF stops at the end, as every other does: the
 /// servo would otherwise turn almost a whole turn between two close goals.
-pub(crate) fn polish6(
+pub(crate) fn polish_pose(
     chain: &Chain,
     st: &mut ChainState,
     goal: &PoseGoal,
     tol_m: f64,
     tol_rad: f64,
     wrap: bool,
-    scratch: &mut Polish6Scratch,
+    scratch: &mut PosePolishScratch,
 ) -> u32 {
     let scale_m = orientation_weight_m(chain);
     let n = chain.joints[chain.top].dofs.end;
