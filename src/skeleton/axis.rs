@@ -21,12 +21,17 @@ impl TryFrom<String> for Axis {
     type Error = String;
 
     fn try_from(name: String) -> Result<Axis, String> {
-        Axis::from_name(&name)
-            .ok_or_else(|| format!("unknown axis \"{name}\" (known: twist, swing_x, swing_z)"))
+        Axis::from_name(&name).ok_or_else(|| {
+            let known: Vec<&str> = Axis::ALL.iter().map(|a| a.name()).collect();
+            format!("unknown axis \"{name}\" (known: {})", known.join(", "))
+        })
     }
 }
 
 impl Axis {
+    /// Every axis, in the order of the config's names.
+    pub const ALL: [Axis; 3] = [Axis::Twist, Axis::SwingX, Axis::SwingZ];
+
     /// The axis as a unit vector in the joint's local frame.
     pub fn unit(self) -> DVec3 {
         match self {
@@ -63,12 +68,7 @@ impl Axis {
 
     /// Parses a config name (`twist`, `swing_x`, `swing_z`).
     pub fn from_name(name: &str) -> Option<Axis> {
-        match name {
-            "twist" => Some(Axis::Twist),
-            "swing_x" => Some(Axis::SwingX),
-            "swing_z" => Some(Axis::SwingZ),
-            _ => None,
-        }
+        Axis::ALL.into_iter().find(|a| a.name() == name)
     }
 }
 

@@ -27,9 +27,10 @@ fn parse_families(text: Option<&str>, config: Protocol) -> Result<Vec<Protocol>,
     match text {
         None => Ok(vec![config]),
         Some("all") => Ok(Protocol::ALL.to_vec()),
-        Some(name) => Protocol::from_name(name)
-            .map(|p| vec![p])
-            .ok_or_else(|| format!("--family: `{name}` is not dynamixel, feetech or all")),
+        Some(name) => Protocol::from_name(name).map(|p| vec![p]).ok_or_else(|| {
+            let known: Vec<&str> = Protocol::ALL.iter().map(|p| p.name()).collect();
+            format!("--family: `{name}` is not {} or all", known.join(", "))
+        }),
     }
 }
 
