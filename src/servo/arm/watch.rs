@@ -8,11 +8,23 @@
 //! their moves around it, so every path that finds a fault first brings
 //! every servo that still answers to a controlled stop ([`Arm::stop`]).
 
-use super::{Arm, ArmError, HardwareFault, WaitOutcome};
+use super::{Arm, ArmError, HardwareFault};
 use crate::servo::bus::{ErrorKind, ServoBus};
 use crate::skeleton::JointAngles;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
+
+/// How a wait for arrival ended.
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum WaitOutcome {
+    /// Every servo stopped moving.
+    Arrived,
+    /// The timeout passed first; the arm was brought to a controlled stop ([`Arm::stop`]).
+    TimedOut,
+    /// The stop flag was raised (a signal); the arm was brought to a controlled stop.
+    Interrupted,
+}
 
 /// How often [`Arm::wait`] runs the full health check while it follows a
 /// move (it reads Moving, and the Alert bit with it, every 10 ms).

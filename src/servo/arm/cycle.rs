@@ -1,0 +1,184 @@
+//! The control cycle: clamped goals out in one Sync Write, positions in
+//! with one (Fast) Sync Read, torque switched on where the arm stands,
+//! and reboots.
+
+use super::settings::ArmServo;
+use super::{decoded, Arm, ArmError};
+use crate::servo::bus::{ErrorKind, ServoBus};
+use crate::servo::limits::{clamp_goal, ClampedGoal};
+use crate::skeleton::JointAngles;
+use std::time::Duration;
+
+/// What one command sent: per servo, in arm order, the servo and its goal.
+/// Borrowed from the arm, so commanding allocates nothing.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CommandReport<'a> {
+    servos: &'a [ArmServo],
+    goals: &'a [ClampedGoal],
+}
+
+impl<'a> CommandReport<'a> {
+    /// The goals, in arm order.
+    pub fn goals(&self) -> &'a [ClampedGoal] {
+        self.goals
+    }
+
+    /// Each servo with its goal, in arm order.
+    pub fn iter(&self) -> impl ExactSizeIterator<Item = (&'a ArmServo, &'a ClampedGoal)> + 'a {
+        self.servos.iter().zip(self.goals)
+    }
+}
+
+impl<B: ServoBus> Arm<B> {
+    /// Present positions as a pose (one Sync Read); DOFs without a servo
+    /// keep their value in `base`.
+    pub fn read_pose(&mut self, base: &JointAngles) -> Result<JointAngles, ArmError> {
+        let mut pose = base.clone();
+        self.read_pose_into(&mut pose)?;
+        Ok(pose)
+    }
+
+    /// [`Arm::read_pose`] into `pose`: the servos' DOFs are overwritten,
+    /// the others kept. Allocates nothing (a control cycle's read).
+    pub fn read_pose_into(&mut self, pose: &mut JointAngles) -> Result<(), ArmError> {
+        let item = self.table.present_position;
+        self.read_all("sync read of Present Position", item.address, item.size)?;
+        for (s, r) in self.servos.iter().zip(self.replies.iter()) {
+            let ticks = decoded(item, r.id, r.data)?;
+            pose.set(s.dof, s.spec.angle_of(ticks));
+        }
+        Ok(())
+    }
+
+    /// Turns torque on or off on the servos with these ids (all if `None`).
+    /// Switching on starts safe: each servo's Goal Position is first set to
+    /// where it stands (within its limits), so a servo turned by hand while
+    /// limp holds there instead of snapping back to an old goal. It is
+    /// checked too: a servo whose Torque Enable still reads 0 afterwards (a
+    /// hardware error's shutdown refuses it) is reported, never taken as
+    /// holding.
+    pub fn set_torque(&mut self, on: bool, ids: Option<&[u8]>) -> Result<(), ArmError> {
+        self.switch_torque(on, ids, None)
+    }
+
+    /// Turns torque on on every driven servo as [`Arm::set_torque`] does,
+    /// and returns the pose the arm stands in: the present positions read
+    /// for the safe start (DOFs without a servo keep their value in
+    /// `base`). What [`Arm::read_pose`] then `set_torque(true, None)` give,
+    /// in one read fewer.
+    pub fn torque_on_here(&mut self, base: &JointAngles) -> Result<JointAngles, ArmError> {
+        let mut pose = base.clone();
+        self.switch_torque(true, None, Some(&mut pose))?;
+        Ok(pose)
+    }
+
+    /// [`Arm::set_torque`], the present pose read into `pose` when given.
+    fn switch_torque(
+        &mut self,
+        on: bool,
+        ids: Option<&[u8]>,
+        pose: Option<&mut JointAngles>,
+    ) -> Result<(), ArmError> {
+        let chosen: Vec<u8> = self
+            .driven_ids()
+            .into_iter()
+            .filter(|id| ids.is_none_or(|w| w.contains(id)))
+            .collect();
+        if on && !chosen.is_empty() {
+            let missed = self.hold(&chosen, pose)?;
+            if let Some(&id) = missed.first() {
+                // It cannot be read: torque on could move it anywhere.
+                return Err(self.as_missing(ArmError::Bus {
+                    op: "sync read of Present Position before torque on".into(),
+                    id: Some(id),
+                    dof: self.dof_of(id),
+                    kind: ErrorKind::Timeout,
+                    attempts: self.options.retries + 1,
+                    source: None,
+                }));
+            }
+        }
+        let item = self.table.torque_enable;
+        self.wire.clear();
+        for _ in &chosen {
+            item.encode_into(i64::from(on), &mut self.wire);
+        }
+        self.sync_write_all(
+            "sync write of Torque Enable",
+            item.address,
+            item.size,
+            &chosen,
+        )?;
+        for (i, holding) in self.holding.iter_mut().enumerate() {
+            let id = match self.servos.get(i) {
+                Some(s) => Some(s.spec.id),
+                None => self.gripper.as_ref().map(|g| g.spec.id),
+            };
+            if id.is_some_and(|id| chosen.contains(&id)) {
+                *holding = on;
+            }
+        }
+        if on {
+            self.verify_torque_on(&chosen)?;
+        }
+        Ok(())
+    }
+
+    /// Clamps every goal of `pose`, encodes it, and sends all in one Sync
+    /// Write. Refuses while a servo reports a hardware error.
+    /// Allocates nothing: the report borrows the arm's buffers.
+    pub fn command(&mut self, pose: &JointAngles) -> Result<CommandReport<'_>, ArmError> {
+        if !self.faults.is_empty() {
+            return Err(ArmError::Hardware(self.faults.clone()));
+        }
+        self.restore_profiles()?;
+        let item = self.table.goal_position;
+        self.goals.clear();
+        self.wire.clear();
+        for s in &self.servos {
+            let angle = pose.get(s.dof);
+            let Some(g) = clamp_goal(angle, s.joint_limits, &s.spec, s.limits_ticks) else {
+                self.goals.clear();
+                return Err(ArmError::BadGoal {
+                    dof: s.dof_name.clone(),
+                    angle_rad: angle,
+                });
+            };
+            item.encode_into(g.ticks, &mut self.wire);
+            self.goals.push(g);
+        }
+        let ids = std::mem::take(&mut self.ids);
+        let sent =
+            self.sync_write_all("sync write of Goal Position", item.address, item.size, &ids);
+        self.ids = ids;
+        sent?;
+        Ok(self.last_command())
+    }
+
+    /// The goals of the last [`Arm::command`] that was sent (empty before
+    /// the first).
+    pub fn last_command(&self) -> CommandReport<'_> {
+        CommandReport {
+            servos: &self.servos,
+            goals: &self.goals,
+        }
+    }
+
+    /// Reboots the servos with these ids (all if `None`) and clears the
+    /// faults seen.
+    pub fn reboot(&mut self, ids: Option<&[u8]>) -> Result<(), ArmError> {
+        let chosen: Vec<u8> = self
+            .servos
+            .iter()
+            .map(|s| s.spec.id)
+            .filter(|id| ids.is_none_or(|w| w.contains(id)))
+            .collect();
+        for id in chosen {
+            self.retry("reboot", Some(id), |b| b.reboot(id))?;
+        }
+        // The firmware takes a moment to come back.
+        std::thread::sleep(Duration::from_millis(50));
+        self.refresh_faults()?;
+        Ok(())
+    }
+}
