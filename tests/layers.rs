@@ -103,9 +103,12 @@ fn sibling_refs(code: &str, siblings: &[String], crate_path: &str) -> Vec<String
         }
     };
     let mut prefixes = vec!["super::".to_string()];
-    if !crate_path.is_empty() {
-        prefixes.push(format!("crate::{crate_path}::"));
-    }
+    prefixes.push(if crate_path.is_empty() {
+        // The crate's top folder: its files are the crate root's children.
+        "crate::".to_string()
+    } else {
+        format!("crate::{crate_path}::")
+    });
     for prefix in &prefixes {
         for (i, _) in code.match_indices(prefix.as_str()) {
             let rest = &code[i + prefix.len()..];
@@ -229,7 +232,7 @@ fn sibling_cycles(root: &Path, crate_prefix: &str) -> Vec<String> {
 fn no_sibling_files_use_each_other_in_a_cycle() {
     let here = Path::new(env!("CARGO_MANIFEST_DIR"));
     let mut cycles = sibling_cycles(&here.join("src"), "");
-    cycles.extend(sibling_cycles(&here.join("cli/src/cli"), "cli"));
+    cycles.extend(sibling_cycles(&here.join("cli/src"), ""));
     assert!(
         cycles.is_empty(),
         "sibling files that use each other in a cycle:\n{}",
@@ -256,4 +259,67 @@ fn the_cycle_check_finds_a_cycle() {
     );
     graph.insert("b".to_string(), Vec::new());
     assert_eq!(find_cycle(&graph), None);
+}
+
+/// The command line's layers go one way too: `main.rs` dispatches to the
+/// commands (`cli/src/commands/`), which use the helpers beside `main.rs`;
+/// a helper never uses a command.
+#[test]
+fn the_command_lines_helpers_use_no_command() {
+    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("cli/src");
+    let mut climbing = Vec::new();
+    for entry in std::fs::read_dir(&src).into_iter().flatten().flatten() {
+        let p = entry.path();
+        if p.extension().is_none_or(|e| e != "rs") || p.ends_with("main.rs") {
+            continue;
+        }
+        let text = std::fs::read_to_string(&p).unwrap_or_default();
+        let code = text.split("#[cfg(test)]").next().unwrap_or("");
+        for (n, line) in code.lines().enumerate() {
+            let l = line.trim_start();
+            if !l.starts_with("//")
+                && (l.contains("crate::commands") || l.contains("super::commands"))
+            {
+                climbing.push(format!("{}:{}: {}", p.display(), n + 1, l));
+            }
+        }
+    }
+    assert!(
+        src.join("commands/mod.rs").exists(),
+        "the commands are in cli/src/commands/"
+    );
+    assert!(
+        climbing.is_empty(),
+        "a helper uses a command:\n{}",
+        climbing.join("\n")
+    );
+}
+
+/// One place in the command line prints `error:` (`cli/src/say.rs`), so
+/// every message reads alike.
+#[test]
+fn the_command_line_prints_error_in_one_place() {
+    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("cli/src");
+    let mut dirs = vec![src.clone()];
+    let mut elsewhere = Vec::new();
+    while let Some(dir) = dirs.pop() {
+        for entry in std::fs::read_dir(&dir).into_iter().flatten().flatten() {
+            let p = entry.path();
+            if p.is_dir() {
+                dirs.push(p);
+            } else if p.extension().is_some_and(|e| e == "rs") && !p.ends_with("say.rs") {
+                let text = std::fs::read_to_string(&p).unwrap_or_default();
+                for (n, line) in text.lines().enumerate() {
+                    if line.contains("\"error: ") || line.contains("\"error:{") {
+                        elsewhere.push(format!("{}:{}: {}", p.display(), n + 1, line.trim()));
+                    }
+                }
+            }
+        }
+    }
+    assert!(
+        src.join("say.rs").exists() && elsewhere.is_empty(),
+        "`error:` printed outside cli/src/say.rs:\n{}",
+        elsewhere.join("\n")
+    );
 }

@@ -2,7 +2,7 @@
 //! JSON5 file, then the endpoints the command line gives, each checked here
 //! so that a typo is refused before the arm is touched.
 
-use super::super::exit::BadInput;
+use crate::exit::BadInput;
 use std::path::Path;
 
 /// rmw_zenoh's session defaults: peer mode, a router at

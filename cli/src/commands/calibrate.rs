@@ -5,11 +5,11 @@
 //! Nothing is written until a step completes: end of input or Ctrl-C before
 //! then leaves the calibration file as it was.
 
-use super::connect::{self, Target};
-use super::exit;
-use super::input::stdin_lines;
-use super::parse::fmt_deg;
-use super::table::{Align, Table};
+use crate::connect::{self, Target};
+use crate::exit;
+use crate::input::stdin_lines;
+use crate::parse::fmt_deg;
+use crate::text_table::{Align, TextTable};
 use armctl::calibration::{
     backup_path, reversed, seam_shift, zero_for, zero_offset_for, Calibration, Entry, RangeTracker,
 };
@@ -69,9 +69,9 @@ pub(crate) fn bad_path(path: &std::path::Path) -> std::path::PathBuf {
 }
 
 fn interrupted(what: &str) -> ExitCode {
-    eprintln!(
-        "error: {what} interrupted before it was complete; the calibration file was not touched"
-    );
+    crate::say::error(&format!(
+        "{what} interrupted before it was complete; the calibration file was not touched"
+    ));
     exit::Exit::Interrupted.into()
 }
 
@@ -138,7 +138,7 @@ const ZERO_SURPRISE_DEG: f64 = 45.0;
 fn limp_now_ok(
     step: &str,
     yes: bool,
-    lines: &mpsc::Receiver<Option<super::input::InputLine>>,
+    lines: &mpsc::Receiver<Option<crate::input::InputLine>>,
     out: &mut dyn Write,
 ) -> anyhow::Result<bool> {
     if yes {
@@ -169,7 +169,7 @@ fn zero(
         "Torque is off. Put the arm in its reference pose, the home pose of {}:",
         config.path.display()
     )?;
-    let mut t = Table::new(&[("DOF", Align::Left), ("angle°", Align::Right)]);
+    let mut t = TextTable::new(&[("DOF", Align::Left), ("angle°", Align::Right)]);
     for s in arm.servos() {
         t.row(vec![
             s.dof_name.clone(),
@@ -219,7 +219,7 @@ fn zero(
     // next connect.
     let homing = arm.homing_offsets()?;
     let mut cal = current(config);
-    let mut t = Table::new(&[
+    let mut t = TextTable::new(&[
         ("DOF", Align::Left),
         ("servo", Align::Right),
         ("ticks", Align::Right),
@@ -311,7 +311,7 @@ fn range(
         }
         if live {
             // A live table on the terminal, redrawn in place.
-            let mut table = Table::new(&[
+            let mut table = TextTable::new(&[
                 ("DOF", Align::Left),
                 ("now", Align::Right),
                 ("min", Align::Right),
@@ -341,7 +341,7 @@ fn range(
         t.update(raw);
     }
     let mut cal = current(config);
-    let mut table = Table::new(&[
+    let mut table = TextTable::new(&[
         ("DOF", Align::Left),
         ("moved (ticks)", Align::Right),
         ("stored (ticks)", Align::Right),
@@ -497,10 +497,10 @@ fn check(config: &ArmConfig, target: &Target, out: &mut dyn Write) -> anyhow::Re
                 cal.set(e);
             }
             other => {
-                return Err(super::exit::BadInput(format!(
+                return Err(crate::exit::BadInput(format!(
                     "{}: answer `y` or `n`, got `{}`; nothing was written",
                     s.dof_name,
-                    super::text::quoted(other)
+                    crate::text::quoted(other)
                 ))
                 .into())
             }
@@ -527,17 +527,17 @@ fn write_limits(
     if json_out {
         let limits: Vec<_> = written
             .iter()
-            .map(|(s, (lo, hi))| super::report::LimitsOut {
+            .map(|(s, (lo, hi))| crate::report::LimitsOut {
                 dof: s.dof_name.clone(),
                 id: s.spec.id,
                 min_ticks: *lo,
                 max_ticks: *hi,
             })
             .collect();
-        super::report::json_line(out, &serde_json::json!({ "limits": limits }))?;
+        crate::report::json_line(out, &serde_json::json!({ "limits": limits }))?;
         return Ok(ExitCode::SUCCESS);
     }
-    let mut t = Table::new(&[
+    let mut t = TextTable::new(&[
         ("DOF", Align::Left),
         ("servo", Align::Right),
         ("min ticks", Align::Right),
@@ -577,19 +577,19 @@ fn import(
     ) {
         Ok(g) => g,
         Err(e) => {
-            eprintln!("error: {e}");
+            crate::say::error(&e.to_string());
             return Ok(exit::Exit::BadInput.into());
         }
     };
     if got.entries.is_empty() {
-        eprintln!(
-            "error: {}: no motor of it drives one of this config's DOFs; nothing was imported",
+        crate::say::error(&format!(
+            "{}: no motor of it drives one of this config's DOFs; nothing was imported",
             file.display()
-        );
+        ));
         return Ok(exit::Exit::BadInput.into());
     }
     let mut cal = current(config);
-    let mut t = Table::new(&[
+    let mut t = TextTable::new(&[
         ("DOF", Align::Left),
         ("servo", Align::Right),
         ("Homing Offset", Align::Right),
@@ -613,10 +613,10 @@ fn import(
     // The config with it must load: a range that puts a limit outside its
     // servo's positions is refused here, not at the next command.
     if let Err(e) = config.with_calibration(&cal) {
-        eprintln!(
-            "error: {}: it does not fit the config: {e}; nothing was imported",
+        crate::say::error(&format!(
+            "{}: it does not fit the config: {e}; nothing was imported",
             file.display()
-        );
+        ));
         return Ok(exit::Exit::BadInput.into());
     }
     write!(out, "{}", t.render())?;
@@ -644,7 +644,7 @@ fn show(config: &ArmConfig, out: &mut dyn Write) -> anyhow::Result<ExitCode> {
         return Ok(ExitCode::SUCCESS);
     };
     writeln!(out, "{}", cal.path.display())?;
-    let mut t = Table::new(&[
+    let mut t = TextTable::new(&[
         ("DOF", Align::Left),
         ("servo", Align::Right),
         ("model", Align::Left),
@@ -690,8 +690,8 @@ pub(crate) fn run(
     match step {
         Step::WriteLimits => return write_limits(config, target, json_out, out),
         Step::Show if json_out => {
-            let line = super::report::CalibrationOut::of(path, config.calibration.as_ref(), false);
-            super::report::json_line(out, &line)?;
+            let line = crate::report::CalibrationOut::of(path, config.calibration.as_ref(), false);
+            crate::report::json_line(out, &line)?;
             return Ok(ExitCode::SUCCESS);
         }
         _ => {}
@@ -700,7 +700,7 @@ pub(crate) fn run(
     // calibration as the step left it.
     let before = std::fs::read(path).ok();
     let mut stderr = std::io::stderr();
-    let text = super::report::text_sink(json_out, out, &mut stderr);
+    let text = crate::report::text_sink(json_out, out, &mut stderr);
     let code = match step {
         Step::Zero { yes } => zero(config, target, *yes, text)?,
         Step::Range { yes } => range(config, target, *yes, text)?,
@@ -712,8 +712,8 @@ pub(crate) fn run(
         let after = std::fs::read(path).ok();
         let cal = Calibration::load(path)
             .map_err(|e| anyhow::anyhow!("{}: cannot read it back: {e}", path.display()))?;
-        let line = super::report::CalibrationOut::of(path, cal.as_ref(), before != after);
-        super::report::json_line(out, &line)?;
+        let line = crate::report::CalibrationOut::of(path, cal.as_ref(), before != after);
+        crate::report::json_line(out, &line)?;
     }
     Ok(code)
 }

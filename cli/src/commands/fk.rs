@@ -1,9 +1,9 @@
 //! `armctl fk`: forward kinematics from the command line or a JSON stream.
 
-use super::exit::Outcome;
-use super::parse::{self, fixed};
-use super::report::ByName;
-use super::text::quoted;
+use crate::exit::Outcome;
+use crate::parse::{self, fixed};
+use crate::report::ByName;
+use crate::text::quoted;
 use armctl::config::ArmConfig;
 use armctl::skeleton::JointAngles;
 use armctl::units::rad_to_deg;
@@ -153,7 +153,7 @@ pub(crate) fn run(
 ) -> anyhow::Result<ExitCode> {
     if args.angles.len() == 1 && args.angles[0] == "-" {
         let mut outcome = Outcome::default();
-        let lines = super::input::stdin_lines();
+        let lines = crate::input::stdin_lines();
         while let Ok(Some(line)) = lines.recv() {
             let n = line.number;
             if line.is_blank_or_comment() {
@@ -161,16 +161,16 @@ pub(crate) fn run(
             }
             match line.text.and_then(|text| pose_from_json(config, &text)) {
                 Ok(pose) if json_out => {
-                    super::report::json_line(out, &result_out(config, &pose, Some(n)))?
+                    crate::report::json_line(out, &result_out(config, &pose, Some(n)))?
                 }
                 Ok(pose) => print_human(config, &pose, Some(n), out)?,
                 Err(e) => {
                     outcome.bad_input = true;
-                    eprintln!("error: line {n}: {e}");
+                    crate::say::error(&format!("line {n}: {e}"));
                     if json_out {
-                        super::report::json_line(
+                        crate::report::json_line(
                             out,
-                            &super::report::LineError { line: n, error: &e },
+                            &crate::report::LineError { line: n, error: &e },
                         )?;
                     }
                 }
@@ -182,7 +182,7 @@ pub(crate) fn run(
     let mut pose = config.skeleton.home_pose();
     for a in &args.angles {
         if let Err(e) = parse::assignment(&config.skeleton, &mut pose, a) {
-            eprintln!("error: {e}");
+            crate::say::error(&e.to_string());
             return Ok(Outcome {
                 bad_input: true,
                 not_reached: false,
@@ -192,7 +192,7 @@ pub(crate) fn run(
         }
     }
     if json_out {
-        super::report::json_line(out, &result_out(config, &pose, None))?;
+        crate::report::json_line(out, &result_out(config, &pose, None))?;
     } else {
         print_human(config, &pose, None, out)?;
     }

@@ -1,9 +1,10 @@
 //! `armctl solve`: inverse kinematics for one target or a stream of them.
 
-use super::exit::Outcome;
-use super::parse::{self, fmt_deg};
-use super::report::{self, LineError, SolveOut};
-use super::table::{Align, Table};
+use crate::exit::Outcome;
+use crate::parse::{self, fmt_deg};
+use crate::report::{self, SolveOut};
+use crate::stream::Lines;
+use crate::text_table::{Align, TextTable};
 use armctl::config::ArmConfig;
 use armctl::ik::{Options, Orientation, Solution, SolverKind};
 use armctl::safe::Planner;
@@ -66,7 +67,7 @@ pub(crate) struct SolveArgs {
 
     /// The orientation of a pose goal.
     #[command(flatten)]
-    pose: super::orientation::OrientationArgs,
+    pose: crate::orientation::OrientationArgs,
 }
 
 fn parse_solver(s: &str) -> Result<SolverKind, String> {
@@ -106,19 +107,19 @@ impl Context<'_> {
         orientation: Option<Orientation>,
         start: &JointAngles,
     ) -> anyhow::Result<Solved> {
-        let goal = super::orientation::goal(target, self.goal_aim, orientation);
+        let goal = crate::orientation::goal(target, self.goal_aim, orientation);
         let t0 = Instant::now();
         let solution = self
             .planner
             .plan(goal, start)
-            .map_err(super::keepout::move_error)?;
+            .map_err(crate::keepout::move_error)?;
         let micros = t0.elapsed().as_secs_f64() * 1e6;
         Ok(Solved {
             target,
             solution,
             micros,
             posed: orientation.is_some(),
-            goal_name: super::orientation::goal_name(orientation, self.goal_aim),
+            goal_name: crate::orientation::goal_name(orientation, self.goal_aim),
         })
     }
 
@@ -174,7 +175,7 @@ impl Context<'_> {
             s.micros
         )?;
         writeln!(out)?;
-        let mut table = Table::new(&[
+        let mut table = TextTable::new(&[
             ("DOF", Align::Left),
             ("angle°", Align::Right),
             ("min°", Align::Right),
@@ -212,7 +213,7 @@ const STREAM_COLUMNS: [(&str, Align, usize); 9] = [
     ("µs", Align::Right, 7),
 ];
 
-fn stream_table(ctx: &Context<'_>) -> (Table, Vec<usize>) {
+fn stream_table(ctx: &Context<'_>) -> (TextTable, Vec<usize>) {
     let mut cols: Vec<(&str, Align)> = STREAM_COLUMNS.iter().map(|c| (c.0, c.1)).collect();
     let mut widths: Vec<usize> = STREAM_COLUMNS.iter().map(|c| c.2).collect();
     for d in ctx.config.skeleton.dofs() {
@@ -221,7 +222,7 @@ fn stream_table(ctx: &Context<'_>) -> (Table, Vec<usize>) {
             widths.push(d.name.chars().count().max(8));
         }
     }
-    (Table::new(&cols), widths)
+    (TextTable::new(&cols), widths)
 }
 
 fn stream_row(ctx: &Context<'_>, s: &Solved, n: usize) -> Vec<String> {
@@ -252,7 +253,7 @@ pub(crate) fn run(
     out: &mut dyn Write,
 ) -> anyhow::Result<ExitCode> {
     let bad = |msg: String| {
-        eprintln!("error: {msg}");
+        crate::say::error(&msg);
         Ok(Outcome {
             bad_input: true,
             ..Outcome::default()
@@ -352,59 +353,33 @@ pub(crate) fn run(
     if !json_out {
         writeln!(out, "{}", table.header_with(&widths))?;
     }
-    let lines = super::input::stdin_lines();
+    let lines = crate::input::stdin_lines();
+    let lines_of = Lines {
+        aim_refusal: ctx
+            .goal_aim
+            .then_some("--aim points at a target; an orientation is for reaching it"),
+        bad_line_note: "",
+        json_out,
+    };
     while let Ok(Some(line)) = lines.recv() {
         let n = line.number;
-        if line.is_blank_or_comment() {
-            continue;
-        }
-        let goal = line
-            .text
-            .and_then(|text| super::orientation::goal_line(&text))
-            .and_then(|g| {
-                if ctx.goal_aim && g.orientation.is_some() {
-                    Err("--aim points at a target; an orientation is for reaching it".to_string())
-                } else {
-                    Ok(g)
-                }
-            });
-        match goal {
-            Err(e) => {
-                outcome.bad_input = true;
-                eprintln!("error: line {n}: {e}");
-                if json_out {
-                    report::json_line(out, &LineError { line: n, error: &e })?;
-                }
+        let solved = lines_of.each(line, &mut outcome, out, |goal| {
+            let orientation = goal.orientation.or(ctx.orientation);
+            ctx.solve_with(goal.position, orientation, &start)
+        })?;
+        if let Some(solved) = solved {
+            outcome.not_reached |= !solved.solution.reached;
+            if json_out {
+                report::json_line(out, &ctx.json(&solved, Some(n)))?;
+            } else {
+                writeln!(
+                    out,
+                    "{}",
+                    table.row_with(&stream_row(&ctx, &solved, n), &widths)
+                )?;
             }
-            Ok(goal) => {
-                let orientation = goal.orientation.or(ctx.orientation);
-                let solved = match ctx.solve_with(goal.position, orientation, &start) {
-                    Ok(s) => s,
-                    // A target in a keep-out zone, or no answer outside
-                    // them: this line's error, and the stream goes on.
-                    Err(e) if super::keepout::is_line_error(&e) => {
-                        if super::keepout::report_line(&e, n, json_out, out)? {
-                            outcome.bad_input = true;
-                        } else {
-                            outcome.not_reached = true;
-                        }
-                        continue;
-                    }
-                    Err(e) => return Err(e),
-                };
-                outcome.not_reached |= !solved.solution.reached;
-                if json_out {
-                    report::json_line(out, &ctx.json(&solved, Some(n)))?;
-                } else {
-                    writeln!(
-                        out,
-                        "{}",
-                        table.row_with(&stream_row(&ctx, &solved, n), &widths)
-                    )?;
-                }
-                if from == From::Previous {
-                    start = solved.solution.pose;
-                }
+            if from == From::Previous {
+                start = solved.solution.pose;
             }
         }
         out.flush()?;

@@ -78,7 +78,7 @@ fn claim_link(link: &Path, device: &Path) -> anyhow::Result<LinkClaim> {
         let mut pid = String::new();
         let _ = lock.read_to_string(&mut pid);
         let pid = pid.trim();
-        return Err(super::exit::PortError {
+        return Err(crate::exit::PortError {
             path: link.display().to_string(),
             reason: format!(
                 "a live simulator already serves it{}",
@@ -125,14 +125,14 @@ impl Drop for LinkClaim {
 pub(crate) fn run(
     config: &ArmConfig,
     args: &SimArgs,
-    target: &super::connect::Target,
+    target: &crate::connect::Target,
     out: &mut dyn Write,
 ) -> anyhow::Result<ExitCode> {
     // The simulator's replies are as punctual as its thread's wake-ups.
-    let _cpu = super::connect::hold_cpus_awake(target)?;
+    let _cpu = crate::connect::hold_cpus_awake(target)?;
     // Ctrl-C is caught before the path is printed: whoever reads the path
     // may press it at once.
-    let stop = super::signals::catch()?;
+    let stop = crate::signals::catch()?;
     let servos = simulated_servos(config);
     let baud = config.bus.baud;
     // The chain dry runs of this config remember (not for a factory
@@ -140,7 +140,7 @@ pub(crate) fn run(
     // and `--dry-run` show one arm, and take turns with it.
     let remembered = match (args.factory, armctl::connection::remembered::state_dir()) {
         (false, Some(dir)) => {
-            Some(RememberedArm::acquire(config, &dir).map_err(super::connect::open_error)?)
+            Some(RememberedArm::acquire(config, &dir).map_err(crate::connect::open_error)?)
         }
         _ => None,
     };
@@ -191,7 +191,7 @@ pub(crate) fn run(
     }
     eprintln!("armctl sim: type `help` for commands; end of input or Ctrl-C stops");
 
-    let lines = super::input::stdin_lines();
+    let lines = crate::input::stdin_lines();
 
     let mut tracing = args.trace;
     let mut next_factory = 0;
@@ -212,7 +212,7 @@ pub(crate) fn run(
             Ok(Some(l)) => match l.text {
                 Ok(text) => text,
                 Err(e) => {
-                    writeln!(out, "error: line {}: {e}", l.number)?;
+                    crate::say::error_to(out, &format!("line {}: {e}", l.number))?;
                     out.flush()?;
                     continue;
                 }
@@ -232,7 +232,7 @@ pub(crate) fn run(
                     )?;
                     next_factory += 1;
                 }
-                None => writeln!(out, "error: every configured servo is plugged in")?,
+                None => crate::say::error_to(out, "every configured servo is plugged in")?,
             }
             out.flush()?;
             continue;
@@ -252,9 +252,9 @@ pub(crate) fn run(
                     text,
                     if text.ends_with('\n') { "" } else { "\n" }
                 )?,
-                Err(e) => writeln!(out, "error: {e}")?,
+                Err(e) => crate::say::error_to(out, &e.to_string())?,
             },
-            Err(e) => writeln!(out, "error: {e}")?,
+            Err(e) => crate::say::error_to(out, &e.to_string())?,
         }
         out.flush()?;
     };

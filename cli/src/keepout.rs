@@ -43,7 +43,7 @@ pub(crate) fn report_line(
     out: &mut dyn std::io::Write,
 ) -> anyhow::Result<bool> {
     let text = e.to_string();
-    eprintln!("error: line {n}: {text}");
+    crate::say::error(&format!("line {n}: {text}"));
     if json_out {
         super::report::json_line(
             out,

@@ -1,8 +1,8 @@
 //! `armctl status`, `torque` and `reboot`.
 
-use super::connect::{self, Target};
-use super::parse::fmt_deg;
-use super::table::{Align, Table};
+use crate::connect::{self, Target};
+use crate::parse::fmt_deg;
+use crate::text_table::{Align, TextTable};
 use armctl::config::ArmConfig;
 use armctl::units::rad_to_deg;
 use clap::ValueEnum;
@@ -50,15 +50,15 @@ pub(crate) fn status(
         .filter_map(|r| r.status.as_ref().err().map(|e| (r, with_causes(e))))
         .collect();
     if json_out {
-        let report = super::report::StatusReport {
+        let report = crate::report::StatusReport {
             servos: rows
                 .iter()
                 .copied()
-                .map(super::report::StatusOut::of)
+                .map(crate::report::StatusOut::of)
                 .collect(),
             silent: silent
                 .iter()
-                .map(|(r, e)| super::report::SilentOut {
+                .map(|(r, e)| crate::report::SilentOut {
                     id: r.id,
                     dof: r.dof_name.clone(),
                     model: r.model.name(),
@@ -66,7 +66,7 @@ pub(crate) fn status(
                 })
                 .collect(),
         };
-        super::report::json_line(out, &report)?;
+        crate::report::json_line(out, &report)?;
     } else {
         table(&readings, out)?;
     }
@@ -94,7 +94,7 @@ fn readings(
 ) -> anyhow::Result<(Vec<armctl::servo::ServoReading>, connect::Held)> {
     match connect::arm(config, target) {
         Ok((held, mut arm)) => Ok((arm.status_each(), held)),
-        Err(e) if super::is_silent(&e) => {
+        Err(e) if crate::is_silent(&e) => {
             let connection = connect::open(config, target)?;
             let mut arm = armctl::servo::Arm::unchecked(
                 connection.bus,
@@ -124,7 +124,7 @@ fn readings(
 /// The status table: every servo that answered, and a row for each that
 /// did not.
 fn table(readings: &[armctl::servo::ServoReading], out: &mut dyn Write) -> anyhow::Result<()> {
-    let mut t = Table::new(&[
+    let mut t = TextTable::new(&[
         ("id", Align::Right),
         ("DOF", Align::Left),
         ("model", Align::Left),
@@ -193,7 +193,7 @@ pub(crate) fn torque(
     let torque = if on { "on" } else { "off" };
     if json_out {
         let dofs = chosen_dofs(config, &args.dofs);
-        super::report::json_line(out, &super::report::TorqueOut { torque, dofs })?;
+        crate::report::json_line(out, &crate::report::TorqueOut { torque, dofs })?;
     } else {
         writeln!(out, "torque {torque} on {}", which(&args.dofs))?;
     }
@@ -230,11 +230,11 @@ pub(crate) fn reboot(
     out: &mut dyn Write,
 ) -> anyhow::Result<ExitCode> {
     if !config.bus.family.has_reboot() {
-        eprintln!(
-            "error: the {} protocol has no reboot instruction: to clear a hardware error, switch the servos' power off and on (nothing was sent)",
+        crate::say::error(&format!(
+            "the {} protocol has no reboot instruction: to clear a hardware error, switch the servos' power off and on (nothing was sent)",
             config.bus.family
-        );
-        return Ok(super::exit::Exit::BadInput.into());
+        ));
+        return Ok(crate::exit::Exit::BadInput.into());
     }
     let connection = connect::open(config, target)?;
     // Rebooting must work while servos report hardware errors, so the arm
@@ -244,7 +244,7 @@ pub(crate) fn reboot(
     let ids = connect::ids_of(&arm, &args.dofs)?;
     let chosen = |id: u8| ids.as_ref().is_none_or(|w| w.contains(&id));
     let mut stderr = std::io::stderr();
-    let text = super::report::text_sink(json_out, out, &mut stderr);
+    let text = crate::report::text_sink(json_out, out, &mut stderr);
     // What each servo reported before: the reason for the reboot.
     let before = match arm.refresh_faults() {
         Ok(faults) => {
@@ -281,12 +281,12 @@ pub(crate) fn reboot(
         arm.set_torque(true, ids.as_deref())?;
     }
     if json_out {
-        let line = super::report::RebootOut {
-            faults_before: before.map(|f| f.iter().map(super::report::FaultOut::of).collect()),
+        let line = crate::report::RebootOut {
+            faults_before: before.map(|f| f.iter().map(crate::report::FaultOut::of).collect()),
             rebooted: chosen_dofs(config, &args.dofs),
             torque: if args.torque_on { "on" } else { "off" },
         };
-        super::report::json_line(out, &line)?;
+        crate::report::json_line(out, &line)?;
     } else if args.torque_on {
         writeln!(out, "torque on; each servo holds where it stands")?;
     } else {

@@ -232,7 +232,7 @@ impl<'a> Control<'a> {
 
     /// What the last stop did, for a message.
     pub(super) fn stop_text(&self) -> String {
-        crate::cli::drive::stop_text(&self.arm)
+        crate::follow::stop_text(&self.arm)
     }
 
     /// A failure that is not a servo's (the network, the output): the arm

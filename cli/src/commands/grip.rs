@@ -1,8 +1,8 @@
 //! `armctl grip open|close|POSITION`: the gripper, with its current limit.
 
-use super::connect::{self, Target};
-use super::exit::{self, BadInput};
-use super::signals;
+use crate::connect::{self, Target};
+use crate::exit::{self, BadInput};
+use crate::signals;
 use armctl::config::ArmConfig;
 use armctl::servo::gripper::GripOutcome;
 use std::io::Write;
@@ -101,7 +101,7 @@ pub(crate) fn run(
             Some(((ma / per_unit).round() as i64).max(1))
         }
     };
-    let timeout = super::drive::timeout_of(args.timeout, args.wait, DEFAULT_TIMEOUT_S)?;
+    let timeout = crate::follow::timeout_of(args.timeout, args.wait, DEFAULT_TIMEOUT_S)?;
     let stop = signals::catch()?;
     let (_sim, mut arm) = connect::arm(config, target)?;
     arm.set_torque(true, Some(&[g.servo.spec.id]))?;
@@ -135,7 +135,7 @@ pub(crate) fn run(
         },
     };
     if json_out {
-        super::report::json_line(out, &report)?;
+        crate::report::json_line(out, &report)?;
     } else {
         writeln!(
             out,
@@ -165,19 +165,19 @@ pub(crate) fn run(
     }
     Ok(match outcome {
         Some(GripOutcome::Interrupted) => {
-            eprintln!(
-                "error: interrupted by {}; {}",
+            crate::say::error(&format!(
+                "interrupted by {}; {}",
                 signals::name(),
-                super::drive::stop_text(&arm)
-            );
+                crate::follow::stop_text(&arm)
+            ));
             exit::Exit::Interrupted.into()
         }
         Some(GripOutcome::TimedOut) => {
-            eprintln!(
-                "error: the gripper had not arrived after {} s; {}",
+            crate::say::error(&format!(
+                "the gripper had not arrived after {} s; {}",
                 timeout.as_secs_f64(),
-                super::drive::stop_text(&arm)
-            );
+                crate::follow::stop_text(&arm)
+            ));
             exit::Exit::TimedOut.into()
         }
         _ => ExitCode::SUCCESS,

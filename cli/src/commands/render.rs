@@ -1,6 +1,6 @@
 //! `armctl render` and the `--svg FILE` option of the moving commands.
 
-use super::parse;
+use crate::parse;
 use armctl::config::ArmConfig;
 use armctl::ik::{admit_any, Goal, Options, SolverKind};
 use armctl::render::{render_svg, Scene};
@@ -57,16 +57,16 @@ pub(crate) fn run(
     let target = match &args.target {
         Some(t) if t.iter().all(|v| v.is_finite()) => Some(DVec3::new(t[0], t[1], t[2])),
         Some(t) => {
-            eprintln!("error: --target: {t:?} is not three finite numbers");
-            return Ok(super::exit::Exit::BadInput.into());
+            crate::say::error(&format!("--target: {t:?} is not three finite numbers"));
+            return Ok(crate::exit::Exit::BadInput.into());
         }
         None => None,
     };
     let mut pose = home.clone();
     for a in &args.angles {
         if let Err(e) = parse::assignment(&config.skeleton, &mut pose, a) {
-            eprintln!("error: {e}");
-            return Ok(super::exit::Exit::BadInput.into());
+            crate::say::error(&e.to_string());
+            return Ok(crate::exit::Exit::BadInput.into());
         }
     }
     let mut title = format!("{}: home (grey) and pose (black)", config.name);

@@ -1,7 +1,7 @@
 //! `armctl check`: validate the config and print the chain.
 
-use super::parse::fmt_deg;
-use super::table::{Align, Table};
+use crate::parse::fmt_deg;
+use crate::text_table::{Align, TextTable};
 use armctl::config::{ArmConfig, Port};
 use armctl::ik::Chain;
 use armctl::skeleton::{DofId, JointId, Skeleton};
@@ -23,7 +23,7 @@ pub(crate) fn run(
 ) -> anyhow::Result<ExitCode> {
     let chain = config.chain()?;
     if json_out {
-        super::report::json_line(out, &report_out(config, &chain))?;
+        crate::report::json_line(out, &report_out(config, &chain))?;
     } else {
         print_report(config, &chain, out)?;
     }
@@ -148,8 +148,8 @@ fn report_out(config: &ArmConfig, chain: &Chain) -> CheckOut {
 }
 
 /// The joints as a table.
-fn joints_table(sk: &Skeleton) -> Table {
-    let mut joints = Table::new(&[
+fn joints_table(sk: &Skeleton) -> TextTable {
+    let mut joints = TextTable::new(&[
         ("joint", Align::Left),
         ("kind", Align::Left),
         ("parent bone", Align::Left),
@@ -170,9 +170,9 @@ fn joints_table(sk: &Skeleton) -> Table {
 }
 
 /// The DOFs and their servos as a table.
-fn dofs_table(config: &ArmConfig) -> Table {
+fn dofs_table(config: &ArmConfig) -> TextTable {
     let sk = &config.skeleton;
-    let mut dofs = Table::new(&[
+    let mut dofs = TextTable::new(&[
         ("DOF", Align::Left),
         ("joint", Align::Left),
         ("axis", Align::Left),

@@ -80,11 +80,11 @@ pub(crate) fn run(
             Ok(ExitCode::SUCCESS)
         }
         None => {
-            eprintln!(
-                "error: no subcommand `{}`; `armctl --help` lists them",
+            crate::say::error(&format!(
+                "no subcommand `{}`; `armctl --help` lists them",
                 args.subcommand.join(" ")
-            );
-            Ok(super::exit::Exit::BadInput.into())
+            ));
+            Ok(crate::exit::Exit::BadInput.into())
         }
     }
 }

@@ -1,16 +1,21 @@
 //! `armctl reach`, `point` and `pose`: solve, clamp, send, and optionally
 //! follow the motion to the end.
 
-use super::connect::{self, Target};
-use super::exit::{self, BadInput, Outcome};
-use super::report::{self, ByName, GoalOut, LineError, PoseOut, ReachOut, WaitOut};
-use super::table::{Align, Table};
-use super::{input, parse, signals};
+mod linear;
+
+use crate::connect::{self, Target};
+use crate::exit::{self, BadInput, Outcome};
+use crate::follow::{
+    check_svg_path, finish_move, follow, interrupted, measure, outcome_name, print_goals,
+    timeout_of, wait_out, Measured, DEFAULT_TIMEOUT_S, SIGNAL_POLL,
+};
+use crate::report::{self, ByName, GoalOut, ReachOut};
+use crate::stream::Lines;
+use crate::{input, parse, signals};
 use armctl::config::ArmConfig;
 use armctl::ik::{Goal, Orientation, Solution};
 use armctl::safe::Mover;
-use armctl::servo::{Arm, FamilyBus, WaitOutcome, HEALTH_CHECK_PERIOD};
-use armctl::skeleton::JointAngles;
+use armctl::servo::{FamilyBus, WaitOutcome, HEALTH_CHECK_PERIOD};
 use armctl::units::{m_to_mm, rad_to_deg};
 use glam::DVec3;
 use std::io::Write;
@@ -60,7 +65,7 @@ pub(crate) struct ReachArgs {
 
     /// The orientation of a pose goal.
     #[command(flatten)]
-    pose: super::orientation::OrientationArgs,
+    pose: crate::orientation::OrientationArgs,
 
     /// Move the tool point on the straight line from where it is to the
     /// target (its orientation by slerp), as goals at 100 Hz, the whole path
@@ -87,131 +92,12 @@ impl ReachArgs {
     pub(crate) fn aiming(point: &PointArgs) -> ReachArgs {
         ReachArgs {
             target: point.target.clone(),
-            pose: super::orientation::OrientationArgs::none(),
+            pose: crate::orientation::OrientationArgs::none(),
             linear: false,
             speed: None,
             duration: None,
         }
     }
-}
-
-#[derive(Debug, clap::Args)]
-pub(crate) struct PoseArgs {
-    /// `NAME=DEG` for each DOF to move (the others stay where they are).
-    #[arg(value_name = "NAME=DEG", allow_negative_numbers = true)]
-    angles: Vec<String>,
-
-    /// Go to the home pose.
-    #[arg(long, conflicts_with = "angles")]
-    home: bool,
-
-    /// Follow the motion until the servos arrive.
-    #[arg(long)]
-    wait: bool,
-
-    /// With --wait: give up after this many seconds (default 10).
-    #[arg(long, value_name = "S")]
-    timeout: Option<f64>,
-
-    /// Also draw the present pose and the goal pose to this SVG file.
-    #[arg(long, value_name = "FILE")]
-    svg: Option<std::path::PathBuf>,
-}
-
-/// The longest `--timeout` taken: a day. Longer is a typo, not a wait.
-const MAX_TIMEOUT_S: f64 = 86_400.0;
-
-/// How often a stream looks at the signal flag while it waits for a line.
-const SIGNAL_POLL: Duration = Duration::from_millis(20);
-
-/// How long `reach` and `pose` follow a move with `--wait` unless told.
-const DEFAULT_TIMEOUT_S: f64 = 10.0;
-
-/// `--timeout` (`default_s` when not given), checked before anything is
-/// sent: a number of seconds, and only with `--wait`, the one thing that
-/// waits (given without it, it would be ignored, and the person expects a
-/// wait that does not happen).
-pub(crate) fn timeout_of(
-    seconds: Option<f64>,
-    wait: bool,
-    default_s: f64,
-) -> Result<Duration, BadInput> {
-    let Some(seconds) = seconds else {
-        return Ok(Duration::from_secs_f64(default_s));
-    };
-    if !wait {
-        return Err(BadInput(
-            "--timeout is how long --wait follows the move, and nothing waits without --wait: add --wait or leave --timeout out; nothing was sent"
-                .into(),
-        ));
-    }
-    if seconds.is_finite() && seconds > 0.0 && seconds <= MAX_TIMEOUT_S {
-        Ok(Duration::from_secs_f64(seconds))
-    } else {
-        Err(BadInput(format!(
-            "--timeout must be a number of seconds above 0 and at most {MAX_TIMEOUT_S} (a day), got {seconds}; nothing was sent"
-        )))
-    }
-}
-
-/// `--svg FILE`, checked before anything is sent.
-fn check_svg_path(path: Option<&std::path::Path>) -> Result<(), BadInput> {
-    match path {
-        Some(p) => armctl::files::check_writable(p).map_err(|e| {
-            BadInput(format!(
-                "--svg {}: cannot write there: {e}; nothing was sent",
-                p.display()
-            ))
-        }),
-        None => Ok(()),
-    }
-}
-
-/// After a signal: a controlled stop, exit 6.
-fn interrupted<B: armctl::servo::ServoBus>(arm: &mut Arm<B>) -> anyhow::Result<ExitCode> {
-    arm.stop()?;
-    Ok(stopped_by_signal(arm))
-}
-
-/// What the arm's last stop did, for a message: "the arm decelerated to
-/// rest in 96 ms at 923 °/s² (…)".
-pub(crate) fn stop_text<B: armctl::servo::ServoBus>(arm: &Arm<B>) -> String {
-    arm.last_stop()
-        .map_or_else(|| "the arm was stopped".to_string(), ToString::to_string)
-}
-
-/// Says that a signal stopped the arm (already stopped); exit 6.
-fn stopped_by_signal<B: armctl::servo::ServoBus>(arm: &Arm<B>) -> ExitCode {
-    eprintln!(
-        "error: interrupted by {}; {}",
-        signals::name(),
-        stop_text(arm)
-    );
-    exit::Exit::Interrupted.into()
-}
-
-fn print_goals(out: &mut dyn Write, goals: &ByName<GoalOut>) -> std::io::Result<()> {
-    let mut t = Table::new(&[
-        ("DOF", Align::Left),
-        ("goal°", Align::Right),
-        ("servo", Align::Right),
-        ("ticks", Align::Right),
-        ("", Align::Left),
-    ]);
-    for (dof, g) in &goals.0 {
-        t.row(vec![
-            dof.clone(),
-            format!("{:.3}", g.goal_deg),
-            g.servo.to_string(),
-            g.goal_ticks.to_string(),
-            if g.clamped {
-                "clamped".to_string()
-            } else {
-                String::new()
-            },
-        ]);
-    }
-    write!(out, "{}", t.render())
 }
 
 /// The line of `reach --linear --json`.
@@ -253,93 +139,9 @@ struct LinearRefused {
     why: String,
 }
 
-/// After `--wait`: where the effector is by the positions read back.
-struct Measured {
-    outcome: WaitOutcome,
-    effector: DVec3,
-    error_m: f64,
-    /// What whole ticks alone can account for, see [`resolution_m`].
-    resolution_m: f64,
-}
-
-impl Measured {
-    /// Whether the servos arrived with the effector within the tolerance,
-    /// give or take what whole ticks account for.
-    fn reached(&self, tolerance_m: f64) -> bool {
-        self.outcome == WaitOutcome::Arrived && self.error_m <= tolerance_m + self.resolution_m
-    }
-}
-
-fn follow(
-    arm: &mut Arm<FamilyBus>,
-    config: &ArmConfig,
-    goal: &Goal,
-    timeout: Duration,
-    stop: &AtomicBool,
-) -> anyhow::Result<Measured> {
-    let outcome = arm.wait(timeout, stop)?;
-    measure(arm, config, goal, outcome)
-}
-
-/// Where the effector is by the positions read back, after `outcome`.
-fn measure(
-    arm: &mut Arm<FamilyBus>,
-    config: &ArmConfig,
-    goal: &Goal,
-    outcome: WaitOutcome,
-) -> anyhow::Result<Measured> {
-    let pose = arm.read_pose(&config.skeleton.home_pose())?;
-    let frames = config.skeleton.forward(&pose);
-    let effector = config.ik.effector_m(&frames);
-    let pointer = frames.joint(config.ik.effector).rotation * config.ik.pointer_local;
-    let error_m = goal.error_m(effector, pointer);
-    Ok(Measured {
-        outcome,
-        effector,
-        error_m,
-        resolution_m: resolution_m(config, &pose, effector),
-    })
-}
-
-/// How far the effector can be from where the solver put it only because
-/// every servo sits on a whole tick: half a tick on each servo-driven DOF,
-/// times that DOF's joint's distance to the effector, summed (a bound).
-fn resolution_m(config: &ArmConfig, pose: &JointAngles, effector: DVec3) -> f64 {
-    let frames = config.skeleton.forward(pose);
-    config
-        .actuators
-        .iter()
-        .map(|a| {
-            let joint = config.skeleton.dof(a.dof).joint;
-            let half_tick_rad = a.servo.table().rad_per_tick() / 2.0;
-            half_tick_rad * (effector - frames.joint(joint).position_m).length()
-        })
-        .sum()
-}
-
-fn outcome_name(outcome: WaitOutcome) -> &'static str {
-    match outcome {
-        WaitOutcome::Arrived => "arrived",
-        WaitOutcome::TimedOut => "timed out",
-        WaitOutcome::Interrupted => "interrupted",
-    }
-}
-
-fn wait_out(m: &Measured) -> WaitOut {
-    WaitOut {
-        outcome: outcome_name(m.outcome),
-        measured_effector: m.effector.to_array(),
-        measured_error_mm: m_to_mm(m.error_m),
-        resolution_mm: m_to_mm(m.resolution_m),
-    }
-}
-
 /// `--linear` with `--speed`/`--duration`, checked before the bus opens.
-fn linear_timing(
-    args: &ReachArgs,
-    stream: bool,
-) -> Result<Option<super::linear::Timing>, BadInput> {
-    use super::linear::{Timing, DEFAULT_SPEED_M_S};
+fn linear_timing(args: &ReachArgs, stream: bool) -> Result<Option<linear::Timing>, BadInput> {
+    use linear::{Timing, DEFAULT_SPEED_M_S};
     if !args.linear {
         return Ok(None);
     }
@@ -399,7 +201,7 @@ pub(crate) fn run_reach(
         None
     } else {
         let t = parse::target(&args.target.target.join(" ")).map_err(BadInput)?;
-        armctl::safe::check_distance(config, t, aim).map_err(super::keepout::refused)?;
+        armctl::safe::check_distance(config, t, aim).map_err(crate::keepout::refused)?;
         Some(t)
     };
     let orientation = args
@@ -419,7 +221,7 @@ pub(crate) fn run_reach(
     let (_sim, arm) = connect::arm(config, target)?;
     // Torque on where the arm stands; the first solve starts there.
     let mover = Mover::new(config, arm)
-        .map_err(super::keepout::move_error)?
+        .map_err(crate::keepout::move_error)?
         .with_tolerance_m(tolerance_m)
         .with_orientation_tolerance_rad(tolerance_rad);
     let mut reacher = Reacher {
@@ -470,11 +272,11 @@ impl Reacher<'_> {
 
     /// As [`Reacher::send`], with this target's orientation.
     fn send_with(&mut self, t: DVec3, orientation: Option<Orientation>) -> anyhow::Result<Sent> {
-        let goal = super::orientation::goal(t, self.aim, orientation);
+        let goal = crate::orientation::goal(t, self.aim, orientation);
         let moved = self
             .mover
             .move_to(goal)
-            .map_err(super::keepout::move_error)?;
+            .map_err(crate::keepout::move_error)?;
         let servos = report::goals(self.config, &moved.sent);
         self.outcome.not_reached |= !moved.solution.reached;
         Ok(Sent {
@@ -482,7 +284,7 @@ impl Reacher<'_> {
             solution: moved.solution,
             micros: moved.solve_us,
             servos,
-            goal_name: super::orientation::goal_name(orientation, self.aim),
+            goal_name: crate::orientation::goal_name(orientation, self.aim),
         })
     }
 
@@ -553,22 +355,22 @@ impl Reacher<'_> {
     fn linear(
         &mut self,
         t: DVec3,
-        timing: super::linear::Timing,
+        timing: linear::Timing,
         timeout: Duration,
         stop: &AtomicBool,
         out: &mut dyn Write,
     ) -> anyhow::Result<ExitCode> {
-        use super::linear::{execute, plan, progress, Ended};
+        use linear::{execute, plan, progress, Ended};
         let (planner, current) = self.mover.planning();
         let from_pose = current.clone();
         let planned = plan(planner, self.orientation, &from_pose, t, timing);
         let path = match planned {
             Ok(p) => p,
             Err(r) => {
-                eprintln!(
-                    "error: the straight line to ({:.4}, {:.4}, {:.4}) cannot be followed: at ({:.4}, {:.4}, {:.4}) m, {:.0} % of the way, {}; nothing was sent",
+                crate::say::error(&format!(
+                    "the straight line to ({:.4}, {:.4}, {:.4}) cannot be followed: at ({:.4}, {:.4}, {:.4}) m, {:.0} % of the way, {}; nothing was sent",
                     t.x, t.y, t.z, r.at.x, r.at.y, r.at.z, r.fraction * 100.0, r.why
-                );
+                ));
                 if self.json_out {
                     report::json_line(
                         out,
@@ -680,7 +482,7 @@ impl Reacher<'_> {
 
     /// The goal's kind, as the output names it.
     fn goal_name(&self) -> &'static str {
-        super::orientation::goal_name(self.orientation, self.aim)
+        crate::orientation::goal_name(self.orientation, self.aim)
     }
 
     /// One target from the command line, followed with `--wait`.
@@ -703,7 +505,7 @@ impl Reacher<'_> {
                 t.y,
                 t.z
             );
-            super::render::write_svg(
+            crate::commands::render::write_svg(
                 self.config,
                 path,
                 Some(&start),
@@ -757,46 +559,22 @@ impl Reacher<'_> {
                 Ok(None) | Err(mpsc::RecvTimeoutError::Disconnected) => break,
                 Err(mpsc::RecvTimeoutError::Timeout) => continue,
             };
-            if line.is_blank_or_comment() {
-                continue;
-            }
+            let lines_of = Lines {
+                aim_refusal: self
+                    .aim
+                    .then_some("point aims at a target; an orientation is for `reach`"),
+                bad_line_note: "; nothing sent",
+                json_out: self.json_out,
+            };
             let n = line.number;
-            let goal = line
-                .text
-                .and_then(|text| super::orientation::goal_line(&text))
-                .and_then(|g| {
-                    if self.aim && g.orientation.is_some() {
-                        Err("point aims at a target; an orientation is for `reach`".to_string())
-                    } else {
-                        Ok(g)
-                    }
-                });
-            match goal {
-                Ok(g) => {
-                    let orientation = g.orientation.or(self.orientation);
-                    let sent = match self.send_with(g.position, orientation) {
-                        Ok(s) => s,
-                        // A target in a keep-out zone, or no answer
-                        // outside them: nothing sent for this line.
-                        Err(e) if super::keepout::is_line_error(&e) => {
-                            if super::keepout::report_line(&e, n, self.json_out, out)? {
-                                self.outcome.bad_input = true;
-                            } else {
-                                self.outcome.not_reached = true;
-                            }
-                            continue;
-                        }
-                        Err(e) => return Err(e),
-                    };
-                    self.print(&sent, Some(n), None, out)?;
-                }
-                Err(e) => {
-                    self.outcome.bad_input = true;
-                    eprintln!("error: line {n}: {e}; nothing sent");
-                    if self.json_out {
-                        report::json_line(out, &LineError { line: n, error: &e })?;
-                    }
-                }
+            let mut outcome = std::mem::take(&mut self.outcome);
+            let sent = lines_of.each(line, &mut outcome, out, |g| {
+                let orientation = g.orientation.or(self.orientation);
+                self.send_with(g.position, orientation)
+            });
+            self.outcome = outcome;
+            if let Some(sent) = sent? {
+                self.print(&sent, Some(n), None, out)?;
             }
         }
         // One last look at the servos before the stream says all went well.
@@ -805,104 +583,5 @@ impl Reacher<'_> {
             return Err(arm.halt_for(e).into());
         }
         Ok(self.outcome.code())
-    }
-}
-
-/// `pose`.
-pub(crate) fn run_pose(
-    config: &ArmConfig,
-    target: &Target,
-    args: &PoseArgs,
-    json_out: bool,
-    out: &mut dyn Write,
-) -> anyhow::Result<ExitCode> {
-    if !args.home && args.angles.is_empty() {
-        return Err(BadInput("name DOFs to move (NAME=DEG ...) or give --home".into()).into());
-    }
-    let timeout = timeout_of(args.timeout, args.wait, DEFAULT_TIMEOUT_S)?;
-    check_svg_path(args.svg.as_deref())?;
-    // The angles are checked against the names and limits before the bus
-    // is opened.
-    let mut named = config.skeleton.home_pose();
-    for a in &args.angles {
-        parse::assignment(&config.skeleton, &mut named, a)
-            .map_err(|e| BadInput(format!("{e}; nothing sent")))?;
-    }
-    let stop = signals::catch()?;
-    let (_sim, mut arm) = connect::arm(config, target)?;
-    let mut pose = if args.home {
-        config.skeleton.home_pose()
-    } else {
-        arm.read_pose(&config.skeleton.home_pose())?
-    };
-    for a in &args.angles {
-        parse::assignment(&config.skeleton, &mut pose, a)
-            .map_err(|e| BadInput(format!("{e}; nothing sent")))?;
-    }
-    // Refused before torque goes on; the move checks it again.
-    armctl::safe::check_pose(config, &pose).map_err(super::keepout::refused)?;
-    let mut mover = Mover::new(config, arm).map_err(super::keepout::move_error)?;
-    let present = mover.current().clone();
-    let servos = match mover.move_pose(&pose) {
-        Ok(r) => report::goals(config, &r),
-        Err(e) => return Err(super::keepout::move_error(e)),
-    };
-    let arm = mover.arm_mut();
-    if let Some(path) = &args.svg {
-        super::render::write_svg(
-            config,
-            path,
-            Some(&present),
-            &pose,
-            None,
-            format!("{}: pose, from the present pose", config.name),
-        )?;
-    }
-    let measured = if args.wait {
-        Some(arm.wait(timeout, stop)?)
-    } else {
-        None
-    };
-    if json_out {
-        let pose_out = PoseOut {
-            outcome: measured.map(|m| format!("{m:?}").to_lowercase()),
-            servos,
-        };
-        report::json_line(out, &pose_out)?;
-    } else {
-        print_goals(out, &servos)?;
-        if let Some(m) = measured {
-            writeln!(out, "after the move: {m:?}")?;
-        }
-    }
-    let code = if measured == Some(WaitOutcome::TimedOut) {
-        exit::Exit::TimedOut.into()
-    } else {
-        ExitCode::SUCCESS
-    };
-    finish_move(arm, measured, timeout, code)
-}
-
-/// The end of a single move: says how a wait ended, and stops the arm for
-/// a signal that came after the goal was sent. `code` is the exit code
-/// when neither a signal nor the wait says otherwise.
-fn finish_move<B: armctl::servo::ServoBus>(
-    arm: &mut Arm<B>,
-    waited: Option<WaitOutcome>,
-    timeout: Duration,
-    code: ExitCode,
-) -> anyhow::Result<ExitCode> {
-    match waited {
-        Some(WaitOutcome::Interrupted) => Ok(stopped_by_signal(arm)),
-        Some(WaitOutcome::TimedOut) => {
-            eprintln!(
-                "error: the servos had not arrived after {} s; {}",
-                timeout.as_secs_f64(),
-                stop_text(arm)
-            );
-            Ok(code)
-        }
-        _ if signals::raised() => interrupted(arm),
-        _ => Ok(code),
     }
 }

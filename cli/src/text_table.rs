@@ -10,14 +10,14 @@ pub(crate) enum Align {
 /// A table: a header and rows of cells, printed with two spaces between
 /// columns, each as wide as its widest cell.
 #[derive(Debug, Clone)]
-pub(crate) struct Table {
+pub(crate) struct TextTable {
     columns: Vec<(String, Align)>,
     rows: Vec<Vec<String>>,
 }
 
-impl Table {
+impl TextTable {
     pub(crate) fn new(columns: &[(&str, Align)]) -> Self {
-        Table {
+        TextTable {
             columns: columns.iter().map(|(h, a)| (h.to_string(), *a)).collect(),
             rows: Vec::new(),
         }
@@ -98,7 +98,7 @@ mod tests {
 
     #[test]
     fn columns_line_up() {
-        let mut t = Table::new(&[("name", Align::Left), ("deg", Align::Right)]);
+        let mut t = TextTable::new(&[("name", Align::Left), ("deg", Align::Right)]);
         t.row(vec!["a".into(), "1.5".into()]);
         t.row(vec!["longer".into(), "-120.25".into()]);
         assert_eq!(

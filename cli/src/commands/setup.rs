@@ -1,8 +1,8 @@
 //! `armctl setup`: give factory-new servos their ids, baud and Return Delay
 //! Time, one at a time.
 
-use super::connect::{self, Target};
-use super::exit;
+use crate::connect::{self, Target};
+use crate::exit;
 use armctl::config::ArmConfig;
 use armctl::servo::setup::{setup_one, Follows, SetupTarget};
 use std::io::{BufRead, Write};
@@ -81,7 +81,7 @@ fn is_for(t: &SetupTarget, name: &str) -> bool {
 pub(crate) fn run(
     config: &ArmConfig,
     target: &Target,
-    bauds: Option<&super::baud::Bauds>,
+    bauds: Option<&crate::baud::Bauds>,
     args: &SetupArgs,
     json_out: bool,
     out: &mut dyn Write,
@@ -91,7 +91,7 @@ pub(crate) fn run(
     let all = targets(config);
     for name in args.dofs.iter().chain(&args.done) {
         if !all.iter().any(|t| is_for(t, name)) {
-            eprintln!("error: no servo drives a DOF named `{name}`");
+            crate::say::error(&format!("no servo drives a DOF named `{name}`"));
             return Ok(exit::Exit::BadInput.into());
         }
     }
@@ -126,7 +126,7 @@ pub(crate) fn run(
     let mut lines = std::io::stdin().lock().lines();
     // With --json the prompts go to stderr and stdout gets one line at the end.
     let mut stderr = std::io::stderr();
-    let text = super::report::text_sink(json_out, out, &mut stderr);
+    let text = crate::report::text_sink(json_out, out, &mut stderr);
     let mut set_up = Vec::new();
     for t in &todo {
         writeln!(
@@ -140,15 +140,15 @@ pub(crate) fn run(
         text.flush()?;
         if !matches!(lines.next(), Some(Ok(_))) {
             let names: Vec<&str> = done.iter().map(|d| d.dof.as_str()).collect();
-            eprintln!(
-                "error: setup interrupted before {}; set up so far: {}",
+            crate::say::error(&format!(
+                "setup interrupted before {}; set up so far: {}",
                 t.dof,
                 if names.is_empty() {
                     "none".to_string()
                 } else {
                     names.join(", ")
                 }
-            );
+            ));
             return Ok(exit::Exit::Interrupted.into());
         }
         match setup_one(&mut connection.bus, t, &done, &bauds) {
@@ -168,13 +168,13 @@ pub(crate) fn run(
                 done.push(t.clone());
             }
             Err(e) => {
-                super::report(&e.into());
+                crate::report(&e.into());
                 return Ok(exit::Exit::Servo.into());
             }
         }
     }
     if json_out {
-        super::report::json_line(out, &serde_json::json!({ "set_up": set_up }))?;
+        crate::report::json_line(out, &serde_json::json!({ "set_up": set_up }))?;
     } else {
         writeln!(text, "{} servos set up", todo.len())?;
     }

@@ -1,6 +1,6 @@
 //! `armctl import urdf`: a URDF's chain as a config file.
 
-use super::exit::BadInput;
+use crate::exit::BadInput;
 use armctl::config::ArmConfig;
 use armctl::import::{config_text, urdf};
 use std::io::Write;
@@ -81,7 +81,7 @@ pub(crate) fn run(
             armctl::files::write_atomically(o, config.as_bytes())
                 .map_err(|e| anyhow::anyhow!("{}: cannot write: {e}", o.display()))?;
             let mut stderr = std::io::stderr();
-            let text = super::report::text_sink(json_out, out, &mut stderr);
+            let text = crate::report::text_sink(json_out, out, &mut stderr);
             writeln!(
                 text,
                 "{}: {} joints from `{}` to `{}` ({}), written to {}",

@@ -13,8 +13,8 @@ mod latency;
 mod node;
 mod session;
 
-use super::exit::BadInput;
-use super::{connect, signals};
+use crate::exit::BadInput;
+use crate::{connect, signals};
 use armctl::config::ArmConfig;
 use armctl::ik::{Goal, Orientation, PoseGoal};
 use armctl::safe::{MoveError, Planner, Refusal};

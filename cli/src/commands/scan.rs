@@ -1,7 +1,7 @@
 //! `armctl scan`: find servos at any baud.
 
-use super::connect::{self, Target};
-use super::table::{Align, Table};
+use crate::connect::{self, Target};
+use crate::text_table::{Align, TextTable};
 use armctl::config::ArmConfig;
 use armctl::servo::{scan, FamilyBus, PingInfo, Protocol, ServoBus, ServoModel};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
@@ -56,7 +56,7 @@ fn parse_ids(text: Option<&str>) -> Result<Option<Vec<u8>>, String> {
 pub(crate) fn run(
     config: &ArmConfig,
     target: &Target,
-    bauds: Option<&super::baud::Bauds>,
+    bauds: Option<&crate::baud::Bauds>,
     args: &ScanArgs,
     json_out: bool,
     out: &mut dyn Write,
@@ -67,8 +67,8 @@ pub(crate) fn run(
     ) {
         (Ok(i), Ok(f)) => (i, f),
         (Err(e), _) | (_, Err(e)) => {
-            eprintln!("error: {e}");
-            return Ok(super::exit::Exit::BadInput.into());
+            crate::say::error(&e.to_string());
+            return Ok(crate::exit::Exit::BadInput.into());
         }
     };
     // Each family at its own rates: the list given, or all of them, or
@@ -216,7 +216,7 @@ pub(crate) fn run(
             }
         )?;
     } else {
-        let mut t = Table::new(&[
+        let mut t = TextTable::new(&[
             ("id", Align::Right),
             ("model", Align::Left),
             ("firmware", Align::Right),
@@ -235,18 +235,18 @@ pub(crate) fn run(
         write!(out, "{}", t.render())?;
     }
     for u in &unreadable {
-        eprintln!(
-            "error: {} at {} baud, {} could not be read after {attempts} attempt(s): {}",
+        crate::say::error(&format!(
+            "{} at {} baud, {} could not be read after {attempts} attempt(s): {}",
             u.family,
             u.baud,
             u.id.map_or_else(|| "a servo".to_string(), |id| format!("servo {id}")),
             u.error
-        );
+        ));
     }
     Ok(ExitCode::from(if unreadable.is_empty() {
-        super::exit::Exit::Ok
+        crate::exit::Exit::Ok
     } else {
-        super::exit::Exit::Servo
+        crate::exit::Exit::Servo
     }))
 }
 

@@ -1,0 +1,19 @@
+//! The commands, a file (or folder) each; what several share lies beside
+//! `main.rs`.
+
+pub(crate) mod calibrate;
+pub(crate) mod check;
+pub(crate) mod fk;
+pub(crate) mod grip;
+pub(crate) mod import;
+pub(crate) mod man;
+pub(crate) mod ports;
+pub(crate) mod pose;
+pub(crate) mod reach;
+pub(crate) mod render;
+pub(crate) mod scan;
+pub(crate) mod serve;
+pub(crate) mod servos;
+pub(crate) mod setup;
+pub(crate) mod sim;
+pub(crate) mod solve;

@@ -1,0 +1,221 @@
+//! Following a move to its end: `--wait` and `--timeout`, where the
+//! effector is by the positions read back, and how a move ends (a signal,
+//! a timeout: the arm brought to a controlled stop, and said so).
+
+use crate::exit::{self, BadInput};
+use crate::report::{ByName, GoalOut, WaitOut};
+use crate::signals;
+use crate::text_table::{Align, TextTable};
+use armctl::config::ArmConfig;
+use armctl::ik::Goal;
+use armctl::servo::{Arm, FamilyBus, WaitOutcome};
+use armctl::skeleton::JointAngles;
+use armctl::units::m_to_mm;
+use glam::DVec3;
+use std::io::Write;
+use std::process::ExitCode;
+use std::sync::atomic::AtomicBool;
+use std::time::Duration;
+
+/// The longest `--timeout` taken: a day. Longer is a typo, not a wait.
+pub(crate) const MAX_TIMEOUT_S: f64 = 86_400.0;
+
+/// How often a stream looks at the signal flag while it waits for a line.
+pub(crate) const SIGNAL_POLL: Duration = Duration::from_millis(20);
+
+/// How long `reach` and `pose` follow a move with `--wait` unless told.
+pub(crate) const DEFAULT_TIMEOUT_S: f64 = 10.0;
+
+/// `--timeout` (`default_s` when not given), checked before anything is
+/// sent: a number of seconds, and only with `--wait`, the one thing that
+/// waits (given without it, it would be ignored, and the person expects a
+/// wait that does not happen).
+pub(crate) fn timeout_of(
+    seconds: Option<f64>,
+    wait: bool,
+    default_s: f64,
+) -> Result<Duration, BadInput> {
+    let Some(seconds) = seconds else {
+        return Ok(Duration::from_secs_f64(default_s));
+    };
+    if !wait {
+        return Err(BadInput(
+            "--timeout is how long --wait follows the move, and nothing waits without --wait: add --wait or leave --timeout out; nothing was sent"
+                .into(),
+        ));
+    }
+    if seconds.is_finite() && seconds > 0.0 && seconds <= MAX_TIMEOUT_S {
+        Ok(Duration::from_secs_f64(seconds))
+    } else {
+        Err(BadInput(format!(
+            "--timeout must be a number of seconds above 0 and at most {MAX_TIMEOUT_S} (a day), got {seconds}; nothing was sent"
+        )))
+    }
+}
+
+/// `--svg FILE`, checked before anything is sent.
+pub(crate) fn check_svg_path(path: Option<&std::path::Path>) -> Result<(), BadInput> {
+    match path {
+        Some(p) => armctl::files::check_writable(p).map_err(|e| {
+            BadInput(format!(
+                "--svg {}: cannot write there: {e}; nothing was sent",
+                p.display()
+            ))
+        }),
+        None => Ok(()),
+    }
+}
+
+/// After a signal: a controlled stop, exit 6.
+pub(crate) fn interrupted<B: armctl::servo::ServoBus>(
+    arm: &mut Arm<B>,
+) -> anyhow::Result<ExitCode> {
+    arm.stop()?;
+    Ok(stopped_by_signal(arm))
+}
+
+/// What the arm's last stop did, for a message: "the arm decelerated to
+/// rest in 96 ms at 923 °/s² (…)".
+pub(crate) fn stop_text<B: armctl::servo::ServoBus>(arm: &Arm<B>) -> String {
+    arm.last_stop()
+        .map_or_else(|| "the arm was stopped".to_string(), ToString::to_string)
+}
+
+/// Says that a signal stopped the arm (already stopped); exit 6.
+pub(crate) fn stopped_by_signal<B: armctl::servo::ServoBus>(arm: &Arm<B>) -> ExitCode {
+    crate::say::error(&format!(
+        "interrupted by {}; {}",
+        signals::name(),
+        stop_text(arm)
+    ));
+    exit::Exit::Interrupted.into()
+}
+
+pub(crate) fn print_goals(out: &mut dyn Write, goals: &ByName<GoalOut>) -> std::io::Result<()> {
+    let mut t = TextTable::new(&[
+        ("DOF", Align::Left),
+        ("goal°", Align::Right),
+        ("servo", Align::Right),
+        ("ticks", Align::Right),
+        ("", Align::Left),
+    ]);
+    for (dof, g) in &goals.0 {
+        t.row(vec![
+            dof.clone(),
+            format!("{:.3}", g.goal_deg),
+            g.servo.to_string(),
+            g.goal_ticks.to_string(),
+            if g.clamped {
+                "clamped".to_string()
+            } else {
+                String::new()
+            },
+        ]);
+    }
+    write!(out, "{}", t.render())
+}
+
+/// After `--wait`: where the effector is by the positions read back.
+pub(crate) struct Measured {
+    pub(crate) outcome: WaitOutcome,
+    pub(crate) effector: DVec3,
+    pub(crate) error_m: f64,
+    /// What whole ticks alone can account for, see [`resolution_m`].
+    pub(crate) resolution_m: f64,
+}
+
+impl Measured {
+    /// Whether the servos arrived with the effector within the tolerance,
+    /// give or take what whole ticks account for.
+    pub(crate) fn reached(&self, tolerance_m: f64) -> bool {
+        self.outcome == WaitOutcome::Arrived && self.error_m <= tolerance_m + self.resolution_m
+    }
+}
+
+pub(crate) fn follow(
+    arm: &mut Arm<FamilyBus>,
+    config: &ArmConfig,
+    goal: &Goal,
+    timeout: Duration,
+    stop: &AtomicBool,
+) -> anyhow::Result<Measured> {
+    let outcome = arm.wait(timeout, stop)?;
+    measure(arm, config, goal, outcome)
+}
+
+/// Where the effector is by the positions read back, after `outcome`.
+pub(crate) fn measure(
+    arm: &mut Arm<FamilyBus>,
+    config: &ArmConfig,
+    goal: &Goal,
+    outcome: WaitOutcome,
+) -> anyhow::Result<Measured> {
+    let pose = arm.read_pose(&config.skeleton.home_pose())?;
+    let frames = config.skeleton.forward(&pose);
+    let effector = config.ik.effector_m(&frames);
+    let pointer = frames.joint(config.ik.effector).rotation * config.ik.pointer_local;
+    let error_m = goal.error_m(effector, pointer);
+    Ok(Measured {
+        outcome,
+        effector,
+        error_m,
+        resolution_m: resolution_m(config, &pose, effector),
+    })
+}
+
+/// How far the effector can be from where the solver put it only because
+/// every servo sits on a whole tick: half a tick on each servo-driven DOF,
+/// times that DOF's joint's distance to the effector, summed (a bound).
+pub(crate) fn resolution_m(config: &ArmConfig, pose: &JointAngles, effector: DVec3) -> f64 {
+    let frames = config.skeleton.forward(pose);
+    config
+        .actuators
+        .iter()
+        .map(|a| {
+            let joint = config.skeleton.dof(a.dof).joint;
+            let half_tick_rad = a.servo.table().rad_per_tick() / 2.0;
+            half_tick_rad * (effector - frames.joint(joint).position_m).length()
+        })
+        .sum()
+}
+
+pub(crate) fn outcome_name(outcome: WaitOutcome) -> &'static str {
+    match outcome {
+        WaitOutcome::Arrived => "arrived",
+        WaitOutcome::TimedOut => "timed out",
+        WaitOutcome::Interrupted => "interrupted",
+    }
+}
+
+pub(crate) fn wait_out(m: &Measured) -> WaitOut {
+    WaitOut {
+        outcome: outcome_name(m.outcome),
+        measured_effector: m.effector.to_array(),
+        measured_error_mm: m_to_mm(m.error_m),
+        resolution_mm: m_to_mm(m.resolution_m),
+    }
+}
+
+/// The end of a single move: says how a wait ended, and stops the arm for
+/// a signal that came after the goal was sent. `code` is the exit code
+/// when neither a signal nor the wait says otherwise.
+pub(crate) fn finish_move<B: armctl::servo::ServoBus>(
+    arm: &mut Arm<B>,
+    waited: Option<WaitOutcome>,
+    timeout: Duration,
+    code: ExitCode,
+) -> anyhow::Result<ExitCode> {
+    match waited {
+        Some(WaitOutcome::Interrupted) => Ok(stopped_by_signal(arm)),
+        Some(WaitOutcome::TimedOut) => {
+            crate::say::error(&format!(
+                "the servos had not arrived after {} s; {}",
+                timeout.as_secs_f64(),
+                stop_text(arm)
+            ));
+            Ok(code)
+        }
+        _ if signals::raised() => interrupted(arm),
+        _ => Ok(code),
+    }
+}
