@@ -1,4 +1,4 @@
-//! Every `armctl` command in README.md runs, in a scratch copy of the
+//! Every `armctl` command in README.md and the pages of `docs/` runs, in a scratch copy of the
 //! repository's configs. Commands shown with `--port /dev/ttyUSB0` run on
 //! the simulated bus (`--dry-run`) instead (and `--port /dev/ttyDXL`, the
 //! Interbotix arms' port, and `--port /dev/ttyACM0`, the SO-101's); `serve` commands are started, seen serving and
@@ -7,12 +7,21 @@
 use std::path::Path;
 use std::process::{Command, Stdio};
 
+/// The README and the pages of `docs/` it links to.
 fn readme_commands() -> Vec<String> {
-    let text = std::fs::read_to_string(concat!(
-        concat!(env!("CARGO_MANIFEST_DIR"), "/.."),
-        "/README.md"
-    ))
-    .unwrap_or_default();
+    let repo = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/.."));
+    let mut text = std::fs::read_to_string(repo.join("README.md")).unwrap_or_default();
+    let mut pages: Vec<_> = std::fs::read_dir(repo.join("docs"))
+        .into_iter()
+        .flatten()
+        .flatten()
+        .map(|e| e.path())
+        .filter(|p| p.extension().is_some_and(|e| e == "md"))
+        .collect();
+    pages.sort();
+    for page in pages {
+        text.push_str(&std::fs::read_to_string(page).unwrap_or_default());
+    }
     let mut out = Vec::new();
     let mut in_sh = false;
     for line in text.lines() {
