@@ -32,15 +32,13 @@ fn an_unreachable_target_gets_the_closest_pose_the_limits_allow() {
         )
         .normalize();
         let target = DVec3::new(0.0, 0.0, 0.1) + dir * (0.7 + rng.unit() * 2.3);
-        let sol = solver
-            .solve(
-                &chain,
-                Goal::Reach(target),
-                &home,
-                &Options::default(),
-                &armctl::ik::admit_any,
-            )
-            .unwrap_or_else(|e| panic!("{e}"));
+        let sol = common::solve(
+            &mut solver,
+            &chain,
+            Goal::Reach(target),
+            &home,
+            &Options::default(),
+        );
         assert!(!sol.reached, "target {n} is out of reach");
         assert!(sol.pose.check(&config.skeleton).is_ok());
         let bound = samples

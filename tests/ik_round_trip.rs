@@ -30,15 +30,7 @@ fn round_trip(cfg: &ArmConfig, kind: SolverKind, count: usize, seed: u64) -> usi
     let options = Options::default();
     let mut reached = 0;
     for (_, target) in PoseSampler::new(seed).reachable(&cfg.skeleton, &chain, count) {
-        let sol = solver
-            .solve(
-                &chain,
-                Goal::Reach(target),
-                &home,
-                &options,
-                &armctl::ik::admit_any,
-            )
-            .unwrap_or_else(|e| panic!("{e}"));
+        let sol = common::solve(&mut solver, &chain, Goal::Reach(target), &home, &options);
         check_solution(cfg, chain.effector(), &sol);
         if sol.reached {
             assert!((sol.effector_m - target).length() <= options.tolerance_m);
@@ -77,15 +69,13 @@ fn ccd_swings_only() {
     let mut solver = SolverKind::Ccd.build();
     let home = cfg.skeleton.home_pose();
     for (_, target) in PoseSampler::new(14).reachable(&cfg.skeleton, &chain, 50) {
-        let sol = solver
-            .solve(
-                &chain,
-                Goal::Reach(target),
-                &home,
-                &Options::default(),
-                &armctl::ik::admit_any,
-            )
-            .unwrap_or_else(|e| panic!("{e}"));
+        let sol = common::solve(
+            &mut solver,
+            &chain,
+            Goal::Reach(target),
+            &home,
+            &Options::default(),
+        );
         for (i, dof) in cfg.skeleton.dofs().iter().enumerate() {
             if dof.axis.is_twist() {
                 assert_eq!(
@@ -111,37 +101,14 @@ fn solves_are_deterministic() {
         let first: Vec<Solution> = targets
             .iter()
             .map(|(_, t)| {
-                a.solve(
-                    &chain,
-                    Goal::Reach(*t),
-                    &home,
-                    &Options::default(),
-                    &armctl::ik::admit_any,
-                )
-                .unwrap_or_else(|e| panic!("{e}"))
+                common::solve(&mut a, &chain, Goal::Reach(*t), &home, &Options::default())
             })
             .collect();
         // Same solver again (state must not carry over), and a fresh one in
         // reverse order.
         for (i, (_, t)) in targets.iter().enumerate().rev() {
-            let again = a
-                .solve(
-                    &chain,
-                    Goal::Reach(*t),
-                    &home,
-                    &Options::default(),
-                    &armctl::ik::admit_any,
-                )
-                .unwrap_or_else(|e| panic!("{e}"));
-            let fresh = b
-                .solve(
-                    &chain,
-                    Goal::Reach(*t),
-                    &home,
-                    &Options::default(),
-                    &armctl::ik::admit_any,
-                )
-                .unwrap_or_else(|e| panic!("{e}"));
+            let again = common::solve(&mut a, &chain, Goal::Reach(*t), &home, &Options::default());
+            let fresh = common::solve(&mut b, &chain, Goal::Reach(*t), &home, &Options::default());
             assert_eq!(first[i], again, "{kind} target {i}");
             assert_eq!(first[i], fresh, "{kind} target {i}");
         }
@@ -154,15 +121,13 @@ fn warm_start_from_the_answer_needs_no_work() {
     let chain = cfg.chain().unwrap_or_else(|e| panic!("{e}"));
     let mut solver = SolverKind::Improved.build();
     for (pose, target) in PoseSampler::new(16).reachable(&cfg.skeleton, &chain, 20) {
-        let sol = solver
-            .solve(
-                &chain,
-                Goal::Reach(target),
-                &pose,
-                &Options::default(),
-                &armctl::ik::admit_any,
-            )
-            .unwrap_or_else(|e| panic!("{e}"));
+        let sol = common::solve(
+            &mut solver,
+            &chain,
+            Goal::Reach(target),
+            &pose,
+            &Options::default(),
+        );
         assert!(sol.reached);
         assert_eq!(sol.passes, 0);
         assert_eq!(sol.pose, pose);
@@ -185,15 +150,13 @@ fn aim_turns_the_hand_through_targets_beyond_reach() {
         let wrist = frames.joint(chain.effector());
         let dir = wrist.rotation * cfg.ik.pointer_local;
         let target = frames.tip(chain.effector()) + dir * (1.0 + 2.0 * sampler.unit());
-        let sol = solver
-            .solve(
-                &chain,
-                Goal::Aim(target),
-                &home,
-                &Options::default(),
-                &armctl::ik::admit_any,
-            )
-            .unwrap_or_else(|e| panic!("{e}"));
+        let sol = common::solve(
+            &mut solver,
+            &chain,
+            Goal::Aim(target),
+            &home,
+            &Options::default(),
+        );
         check_solution(&cfg, chain.effector(), &sol);
         let angle = sol.aim_error_rad.unwrap_or(f64::NAN);
         if sol.reached {
@@ -214,15 +177,13 @@ fn streaming_along_a_path_stays_smooth() {
         armctl::ik::workload::tracking_path(DVec3::new(0.28, 0.0, 0.25), [0.12, 0.08], 4.0, 100.0);
     let mut start: JointAngles = cfg.skeleton.home_pose();
     for (i, t) in path.iter().enumerate() {
-        let sol = solver
-            .solve(
-                &chain,
-                Goal::Reach(*t),
-                &start,
-                &Options::default(),
-                &armctl::ik::admit_any,
-            )
-            .unwrap_or_else(|e| panic!("{e}"));
+        let sol = common::solve(
+            &mut solver,
+            &chain,
+            Goal::Reach(*t),
+            &start,
+            &Options::default(),
+        );
         assert!(sol.reached, "frame {i}");
         if i > 0 {
             let jump = sol.pose.max_difference_rad(&start);

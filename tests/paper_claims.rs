@@ -9,15 +9,7 @@ use armctl::skeleton::{DofId, JointAngles};
 use glam::DVec3;
 
 fn solve(chain: &Chain, kind: SolverKind, goal: Goal, start: &JointAngles) -> Solution {
-    kind.build()
-        .solve(
-            chain,
-            goal,
-            start,
-            &Options::default(),
-            &armctl::ik::admit_any,
-        )
-        .unwrap_or_else(|e| panic!("{e}"))
+    common::solve(&mut kind.build(), chain, goal, start, &Options::default())
 }
 
 fn dof(cfg: &ArmConfig, name: &str) -> DofId {

@@ -37,15 +37,7 @@ fn survey(config: &ArmConfig, n: usize, axis: bool) -> usize {
                 Orientation::Full(tool.rotation)
             },
         };
-        let found = solver
-            .solve(
-                &chain,
-                Goal::Pose(goal),
-                &home,
-                &options,
-                &armctl::ik::admit_any,
-            )
-            .unwrap_or_else(|e| panic!("{e}"));
+        let found = common::solve(&mut solver, &chain, Goal::Pose(goal), &home, &options);
         let sol = &found;
         assert!(sol.pose.check(&config.skeleton).is_ok(), "a limit broken");
         // Forward kinematics of the answer agrees with what it reports.
@@ -133,15 +125,7 @@ fn a_bad_orientation_is_refused_and_a_non_unit_one_normalised() {
             position: at,
             orientation: Orientation::Full(q),
         };
-        solver
-            .solve(
-                &chain,
-                Goal::Pose(goal),
-                &home,
-                &Options::default(),
-                &armctl::ik::admit_any,
-            )
-            .unwrap_or_else(|e| panic!("{e}"))
+        common::solve(solver, &chain, Goal::Pose(goal), &home, &Options::default())
     };
     let a = solve(&mut solver, q);
     let b = solve(&mut ImprovedCcd::new(), q * 2.0);
@@ -161,15 +145,13 @@ fn an_orientation_the_arm_cannot_take_meets_the_position_first() {
         position: DVec3::new(0.2, 0.0, 0.15),
         orientation: Orientation::Full(rolled),
     };
-    let found = ImprovedCcd::new()
-        .solve(
-            &chain,
-            Goal::Pose(goal),
-            &home,
-            &Options::default(),
-            &armctl::ik::admit_any,
-        )
-        .unwrap_or_else(|e| panic!("{e}"));
+    let found = common::solve(
+        &mut ImprovedCcd::new(),
+        &chain,
+        Goal::Pose(goal),
+        &home,
+        &Options::default(),
+    );
     assert!(!found.reached);
     assert!(
         found.error_m <= Options::default().tolerance_m,
@@ -201,15 +183,13 @@ fn a_warm_started_pose_path_tracks_smoothly() {
             position: *p,
             orientation: Orientation::Full(down),
         };
-        let found = solver
-            .solve(
-                &chain,
-                Goal::Pose(goal),
-                &pose,
-                &Options::default(),
-                &armctl::ik::admit_any,
-            )
-            .unwrap_or_else(|e| panic!("{e}"));
+        let found = common::solve(
+            &mut solver,
+            &chain,
+            Goal::Pose(goal),
+            &pose,
+            &Options::default(),
+        );
         reached += usize::from(found.reached);
         if i > 0 {
             largest = largest.max(found.pose.max_difference_rad(&pose));
@@ -252,15 +232,7 @@ fn pure_pose_goals_run_the_pose_ccd_alone() {
                 position: tool.position_m,
                 orientation: Orientation::Full(tool.rotation),
             };
-            let found = solver
-                .solve(
-                    &chain,
-                    Goal::Pose(goal),
-                    &home,
-                    &pure,
-                    &armctl::ik::admit_any,
-                )
-                .unwrap_or_else(|e| panic!("{e}"));
+            let found = common::solve(&mut solver, &chain, Goal::Pose(goal), &home, &pure);
             let sol = &found;
             assert_eq!((sol.polish_iterations, sol.restarts), (0, 0), "{file}");
             assert!(sol.passes <= pure.max_passes);
@@ -294,7 +266,7 @@ fn pure_pose_goals_run_the_pose_ccd_alone() {
 /// the orientation is no farther from the goal than the position-only
 /// answer's (the improved CCD on the point alone, from the same start).
 fn position_first_survey(config: &ArmConfig, n: usize, axis: bool) -> usize {
-    use armctl::ik::{Goal, ImprovedCcd, Solver};
+    use armctl::ik::{Goal, ImprovedCcd};
     let chain = config.chain().unwrap_or_else(|e| panic!("{e}"));
     let mut sampler = PoseSampler::new(2026);
     let home = config.skeleton.home_pose();
@@ -314,24 +286,14 @@ fn position_first_survey(config: &ArmConfig, n: usize, axis: bool) -> usize {
             position,
             orientation,
         };
-        let found = pose_solver
-            .solve(
-                &chain,
-                Goal::Pose(goal),
-                &home,
-                &options,
-                &armctl::ik::admit_any,
-            )
-            .unwrap_or_else(|e| panic!("{e}"));
-        let point = point_solver
-            .solve(
-                &chain,
-                Goal::Reach(position),
-                &home,
-                &options,
-                &armctl::ik::admit_any,
-            )
-            .unwrap_or_else(|e| panic!("{e}"));
+        let found = common::solve(&mut pose_solver, &chain, Goal::Pose(goal), &home, &options);
+        let point = common::solve(
+            &mut point_solver,
+            &chain,
+            Goal::Reach(position),
+            &home,
+            &options,
+        );
         let frames = config.skeleton.forward(&point.pose);
         let point_angle_rad = orientation.angle_from(
             config.ik.effector_frame(&frames).rotation,

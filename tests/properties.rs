@@ -150,16 +150,13 @@ fn extreme_targets_lean_the_arm_the_right_way() {
         DVec3::new(0.3, -1.0, 0.2).normalize(),
     ] {
         let target = shoulder + dir * 1e300;
-        let sol = SolverKind::Improved
-            .build()
-            .solve(
-                chain,
-                Goal::Reach(target),
-                &home,
-                &Options::default(),
-                &armctl::ik::admit_any,
-            )
-            .unwrap_or_else(|e| panic!("{e}"));
+        let sol = common::solve(
+            &mut SolverKind::Improved.build(),
+            chain,
+            Goal::Reach(target),
+            &home,
+            &Options::default(),
+        );
         let arm_dir = (sol.effector_m - shoulder).normalize();
         assert!(
             arm_dir.angle_between(dir) < 1e-3,

@@ -2,6 +2,8 @@
 //! a solution, the goals it sent and the servos' status as they are.
 #![cfg(feature = "serde")]
 
+mod common;
+
 use armctl::config::ArmConfig;
 use armctl::connection::{open, Where};
 use armctl::ik::{Goal, Options, SolverKind};
@@ -19,16 +21,13 @@ fn a_solution_serializes_with_its_fields_and_units() {
     let config = config();
     let chain = config.chain().unwrap_or_else(|e| panic!("{e}"));
     let target = DVec3::new(0.25, 0.1, 0.2);
-    let sol = SolverKind::Improved
-        .build()
-        .solve(
-            &chain,
-            Goal::Reach(target),
-            &config.skeleton.home_pose(),
-            &Options::default(),
-            &armctl::ik::admit_any,
-        )
-        .unwrap_or_else(|e| panic!("{e}"));
+    let sol = common::solve(
+        &mut SolverKind::Improved.build(),
+        &chain,
+        Goal::Reach(target),
+        &config.skeleton.home_pose(),
+        &Options::default(),
+    );
     let v = serde_json::to_value(&sol).unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(v["reached"], Value::Bool(sol.reached));
     assert_eq!(v["error_m"].as_f64(), Some(sol.error_m));

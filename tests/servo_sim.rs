@@ -122,16 +122,13 @@ fn reach_arrives_at_the_goal_ticks_within_tolerance() {
         .read_pose(&cfg.skeleton.home_pose())
         .unwrap_or_else(|e| panic!("{e}"));
     let target = DVec3::new(0.25, 0.1, 0.2);
-    let sol = SolverKind::Improved
-        .build()
-        .solve(
-            &chain,
-            Goal::Reach(target),
-            &start,
-            &Options::default(),
-            &armctl::ik::admit_any,
-        )
-        .unwrap_or_else(|e| panic!("{e}"));
+    let sol = common::solve(
+        &mut SolverKind::Improved.build(),
+        &chain,
+        Goal::Reach(target),
+        &start,
+        &Options::default(),
+    );
     assert!(sol.reached);
     arm.set_torque(true, None).unwrap_or_else(|e| panic!("{e}"));
     arm.command(&sol.pose).unwrap_or_else(|e| panic!("{e}"));

@@ -12,16 +12,13 @@ use glam::DVec3;
 fn picture(cfg: &ArmConfig, target: DVec3) -> (String, armctl::ik::Solution) {
     let chain = cfg.chain().unwrap_or_else(|e| panic!("{e}"));
     let home = cfg.skeleton.home_pose();
-    let sol = SolverKind::Improved
-        .build()
-        .solve(
-            &chain,
-            Goal::Reach(target),
-            &home,
-            &Options::default(),
-            &armctl::ik::admit_any,
-        )
-        .unwrap_or_else(|e| panic!("{e}"));
+    let sol = common::solve(
+        &mut SolverKind::Improved.build(),
+        &chain,
+        Goal::Reach(target),
+        &home,
+        &Options::default(),
+    );
     let svg = render_svg(&Scene {
         skeleton: &cfg.skeleton,
         chain: &chain,

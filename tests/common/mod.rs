@@ -3,6 +3,8 @@
 #![allow(dead_code)]
 
 use armctl::config::ArmConfig;
+use armctl::ik::{admit_any, Chain, Goal, Options, Solution, Solver};
+use armctl::skeleton::JointAngles;
 use std::path::{Path, PathBuf};
 
 pub mod python;
@@ -92,4 +94,18 @@ pub fn wait_until(what: &str, within: std::time::Duration, mut done: impl FnMut(
         );
         std::thread::sleep(std::time::Duration::from_millis(5));
     }
+}
+
+/// `solver`'s answer for `goal` from `start`, nothing kept out, failing
+/// the test on an error.
+pub fn solve<S: Solver + ?Sized>(
+    solver: &mut S,
+    chain: &Chain,
+    goal: Goal,
+    start: &JointAngles,
+    options: &Options,
+) -> Solution {
+    solver
+        .solve(chain, goal, start, options, &admit_any)
+        .unwrap_or_else(|e| panic!("{e}"))
 }
