@@ -10,6 +10,7 @@ use armctl::connection::{open, Where};
 use armctl::ik::Goal;
 use armctl::safe::Mover;
 use armctl::servo::{Arm, Broadcast, PingInfo, ServoBus, Status, SyncReplies};
+use armctl::servo::{SyncRead, SyncWrite};
 use std::time::Instant;
 
 /// Another bus, each call logged on stderr.
@@ -53,44 +54,24 @@ impl<B: ServoBus> ServoBus for Logged<B> {
         self.log(format!("write {data:02X?} at {address} of {id}"), r)
     }
 
-    fn sync_write(
-        &mut self,
-        address: u16,
-        length: u16,
-        ids: &[u8],
-        data: &[u8],
-    ) -> Result<(), B::Error> {
-        let r = self.inner.sync_write(address, length, ids, data);
+    fn sync_write(&mut self, write: SyncWrite) -> Result<(), Self::Error> {
+        let r = self.inner.sync_write(write);
+        let SyncWrite { ids, address, .. } = write;
         self.log(
-            format!("sync write {length} bytes at {address} to {ids:?}"),
+            format!("sync write {} bytes at {address} to {ids:?}", write.length),
             r,
         )
     }
 
-    fn sync_read(
-        &mut self,
-        ids: &[u8],
-        address: u16,
-        length: u16,
-        out: &mut SyncReplies,
-    ) -> Result<(), B::Error> {
-        let r = self.inner.sync_read(ids, address, length, out);
-        self.log(
-            format!("sync read {length} bytes at {address} from {ids:?}"),
-            r,
-        )
+    fn sync_read(&mut self, read: SyncRead, out: &mut SyncReplies) -> Result<(), Self::Error> {
+        let r = self.inner.sync_read(read, out);
+        self.log(format!("sync read {} from {:?}", span(read), read.ids), r)
     }
 
-    fn fast_sync_read(
-        &mut self,
-        ids: &[u8],
-        address: u16,
-        length: u16,
-        out: &mut SyncReplies,
-    ) -> Result<(), B::Error> {
-        let r = self.inner.fast_sync_read(ids, address, length, out);
+    fn fast_sync_read(&mut self, read: SyncRead, out: &mut SyncReplies) -> Result<(), Self::Error> {
+        let r = self.inner.fast_sync_read(read, out);
         self.log(
-            format!("fast sync read {length} bytes at {address} from {ids:?}"),
+            format!("fast sync read {} from {:?}", span(read), read.ids),
             r,
         )
     }
@@ -129,4 +110,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let moved = mover.move_to(Goal::Reach(glam::DVec3::new(0.25, 0.1, 0.2)))?;
     println!("reached: {}", moved.solution.reached);
     Ok(())
+}
+
+/// A read's bytes and where, for the log.
+fn span(read: SyncRead) -> String {
+    format!("{} bytes at {}", read.length, read.address)
 }

@@ -10,6 +10,7 @@ use armctl::connection::{open, Where};
 use armctl::servo::{
     Arm, Broadcast, FamilyBus, FamilyBusError, PingInfo, ServoBus, Status, SyncReplies,
 };
+use armctl::servo::{SyncRead, SyncWrite};
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 use std::rc::Rc;
@@ -107,34 +108,16 @@ impl ServoBus for Watched {
         let r = self.bus.write(id, address, data);
         self.count(r)
     }
-    fn sync_write(
-        &mut self,
-        address: u16,
-        length: u16,
-        ids: &[u8],
-        data: &[u8],
-    ) -> Result<(), FamilyBusError> {
-        let r = self.bus.sync_write(address, length, ids, data);
+    fn sync_write(&mut self, write: SyncWrite) -> Result<(), Self::Error> {
+        let r = self.bus.sync_write(write);
         self.count(r)
     }
-    fn sync_read(
-        &mut self,
-        ids: &[u8],
-        address: u16,
-        length: u16,
-        out: &mut SyncReplies,
-    ) -> Result<(), FamilyBusError> {
-        let r = self.bus.sync_read(ids, address, length, out);
+    fn sync_read(&mut self, read: SyncRead, out: &mut SyncReplies) -> Result<(), Self::Error> {
+        let r = self.bus.sync_read(read, out);
         self.count(r)
     }
-    fn fast_sync_read(
-        &mut self,
-        ids: &[u8],
-        address: u16,
-        length: u16,
-        out: &mut SyncReplies,
-    ) -> Result<(), FamilyBusError> {
-        let r = self.bus.fast_sync_read(ids, address, length, out);
+    fn fast_sync_read(&mut self, read: SyncRead, out: &mut SyncReplies) -> Result<(), Self::Error> {
+        let r = self.bus.fast_sync_read(read, out);
         self.count(r)
     }
     fn reboot(&mut self, id: u8) -> Result<Status<()>, FamilyBusError> {

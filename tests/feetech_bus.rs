@@ -6,6 +6,7 @@
 mod common;
 
 use armctl::servo::{ErrorKind, FeetechBus, ServoBus, SyncReplies};
+use armctl::servo::{SyncRead, SyncWrite};
 use armctl_sim::serve::{Clock, Server};
 use armctl_sim::table::{sts_addr, Family, STS3215};
 use armctl_sim::{Chain, Servo};
@@ -70,11 +71,23 @@ fn ping_read_write_and_the_sync_instructions_byte_for_byte() {
     );
     bus.write(1, 42, &[0x00, 0x08, 0, 0, 0xE8, 0x03])
         .unwrap_or_else(|e| panic!("{e}"));
-    bus.sync_write(42, 2, &[1, 2], &[0x00, 0x08, 0xFF, 0x0F])
-        .unwrap_or_else(|e| panic!("{e}"));
+    bus.sync_write(SyncWrite {
+        ids: &[1, 2],
+        address: 42,
+        length: 2,
+        data: &[0x00, 0x08, 0xFF, 0x0F],
+    })
+    .unwrap_or_else(|e| panic!("{e}"));
     let mut r = SyncReplies::new();
-    bus.sync_read(&[1, 2], 56, 2, &mut r)
-        .unwrap_or_else(|e| panic!("{e}"));
+    bus.sync_read(
+        SyncRead {
+            ids: &[1, 2],
+            address: 56,
+            length: 2,
+        },
+        &mut r,
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
     let got: Vec<(u8, bool, Vec<u8>)> =
         r.iter().map(|s| (s.id, s.alert, s.data.to_vec())).collect();
     // Servo 2's reply carries the overload bit (0x20): its alert.
@@ -89,7 +102,12 @@ fn ping_read_write_and_the_sync_instructions_byte_for_byte() {
 fn a_sync_write_that_does_not_fit_is_refused_before_the_wire() {
     let (mut bus, _rx) = bus_with_peer(vec![]);
     let e = bus
-        .sync_write(42, 2, &[1, 2], &[0, 8, 0])
+        .sync_write(SyncWrite {
+            ids: &[1, 2],
+            address: 42,
+            length: 2,
+            data: &[0, 8, 0],
+        })
         .err()
         .unwrap_or_else(|| panic!("three bytes for two servos of two"));
     assert_eq!(armctl::servo::BusError::kind(&e), ErrorKind::Request);
@@ -127,29 +145,60 @@ fn the_backend_and_the_simulator_agree_on_every_instruction() {
     let e = bus.ping(9).err().unwrap_or_else(|| panic!("no servo 9"));
     assert_eq!(armctl::servo::BusError::kind(&e), ErrorKind::Timeout);
     let mut r = SyncReplies::new();
-    bus.sync_read(&[1, 2, 3], sts_addr::PRESENT_POSITION, 2, &mut r)
-        .unwrap_or_else(|e| panic!("{e}"));
+    bus.sync_read(
+        SyncRead {
+            ids: &[1, 2, 3],
+            address: sts_addr::PRESENT_POSITION,
+            length: 2,
+        },
+        &mut r,
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
     let at: Vec<u16> = r
         .iter()
         .map(|s| u16::from_le_bytes([s.data[0], s.data[1]]))
         .collect();
     assert_eq!(at, [1000, 2048, 3000]);
     // Torque on, then one Sync Write of goals: each servo takes its own.
-    bus.sync_write(sts_addr::TORQUE_ENABLE, 1, &[1, 2, 3], &[1, 1, 1])
-        .unwrap_or_else(|e| panic!("{e}"));
+    bus.sync_write(SyncWrite {
+        ids: &[1, 2, 3],
+        address: sts_addr::TORQUE_ENABLE,
+        length: 1,
+        data: &[1, 1, 1],
+    })
+    .unwrap_or_else(|e| panic!("{e}"));
     let goals: Vec<u8> = [1100u16, 2100, 2900]
         .iter()
         .flat_map(|g| g.to_le_bytes())
         .collect();
-    bus.sync_write(sts_addr::GOAL_POSITION, 2, &[1, 2, 3], &goals)
-        .unwrap_or_else(|e| panic!("{e}"));
-    bus.sync_read(&[1, 2, 3], sts_addr::GOAL_POSITION, 2, &mut r)
-        .unwrap_or_else(|e| panic!("{e}"));
+    bus.sync_write(SyncWrite {
+        ids: &[1, 2, 3],
+        address: sts_addr::GOAL_POSITION,
+        length: 2,
+        data: &goals,
+    })
+    .unwrap_or_else(|e| panic!("{e}"));
+    bus.sync_read(
+        SyncRead {
+            ids: &[1, 2, 3],
+            address: sts_addr::GOAL_POSITION,
+            length: 2,
+        },
+        &mut r,
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
     let got: Vec<u8> = r.iter().flat_map(|s| s.data.to_vec()).collect();
     assert_eq!(got, goals);
     // A missing servo in a Sync Read is named.
     let e = bus
-        .sync_read(&[1, 7, 3], sts_addr::PRESENT_POSITION, 2, &mut r)
+        .sync_read(
+            SyncRead {
+                ids: &[1, 7, 3],
+                address: sts_addr::PRESENT_POSITION,
+                length: 2,
+            },
+            &mut r,
+        )
         .err()
         .unwrap_or_else(|| panic!("servo 7 is missing"));
     assert_eq!(armctl::servo::BusError::servo(&e), Some(7));
@@ -186,15 +235,29 @@ fn a_damaged_reply_is_corrupted_and_a_dropped_one_a_timeout_naming_the_servo() {
     assert_eq!(armctl::servo::BusError::servo(&e), Some(2));
     let mut r = SyncReplies::new();
     let e = bus
-        .sync_read(&[1, 3], sts_addr::PRESENT_POSITION, 2, &mut r)
+        .sync_read(
+            SyncRead {
+                ids: &[1, 3],
+                address: sts_addr::PRESENT_POSITION,
+                length: 2,
+            },
+            &mut r,
+        )
         .err()
         .unwrap_or_else(|| panic!("servo 3 dropped its reply"));
     assert_eq!(armctl::servo::BusError::servo(&e), Some(3));
     assert_eq!(armctl::servo::BusError::kind(&e), ErrorKind::Timeout);
     // Each fault was one reply: the next ones come whole.
     bus.settle().unwrap_or_else(|e| panic!("{e}"));
-    bus.sync_read(&[1, 2, 3], sts_addr::PRESENT_POSITION, 2, &mut r)
-        .unwrap_or_else(|e| panic!("{e}"));
+    bus.sync_read(
+        SyncRead {
+            ids: &[1, 2, 3],
+            address: sts_addr::PRESENT_POSITION,
+            length: 2,
+        },
+        &mut r,
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(r.len(), 3);
 }
 

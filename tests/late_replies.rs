@@ -2,6 +2,7 @@
 //! next attempt's: the real backend on a pty pair, the far end played by
 //! hand so that it can answer late.
 
+use armctl::servo::SyncRead;
 use armctl::servo::{Dynamixel2Bus, ServoBus};
 use armctl_sim::protocol::encode_status;
 use serial2::SerialPort;
@@ -50,8 +51,15 @@ fn settle_drops_replies_that_come_late() {
     let _ = settling.send(());
     bus.settle().unwrap_or_else(|e| panic!("{e}"));
     let mut retry = armctl::servo::SyncReplies::new();
-    bus.sync_read(&ids, 132, 4, &mut retry)
-        .unwrap_or_else(|e| panic!("{e}"));
+    bus.sync_read(
+        SyncRead {
+            ids: &ids,
+            address: 132,
+            length: 4,
+        },
+        &mut retry,
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
     let ticks: Vec<u32> = retry
         .iter()
         .map(|r| u32::from_le_bytes([r.data[0], r.data[1], r.data[2], r.data[3]]))

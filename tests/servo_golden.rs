@@ -5,6 +5,7 @@
 mod common;
 
 use armctl::servo::{Arm, ArmOptions, Dynamixel2Bus, ServoBus};
+use armctl::servo::{SyncRead, SyncWrite};
 use armctl::skeleton::{DofId, JointAngles};
 #[path = "common/wire.rs"]
 mod wire;
@@ -79,13 +80,25 @@ fn sync_read_and_sync_write_as_the_e_manual_spells_them() {
         ),
     ]);
     let mut r = armctl::servo::SyncReplies::new();
-    bus.sync_read(&[1, 2], 132, 4, &mut r)
-        .unwrap_or_else(|e| panic!("{e}"));
+    bus.sync_read(
+        SyncRead {
+            ids: &[1, 2],
+            address: 132,
+            length: 4,
+        },
+        &mut r,
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(r.iter().map(|s| s.id).collect::<Vec<_>>(), vec![1, 2]);
     // The e-Manual's Sync Write example: 150 to servo 1, 170 to servo 2.
     let data: Vec<u8> = [150u32.to_le_bytes(), 170u32.to_le_bytes()].concat();
-    bus.sync_write(116, 4, &[1, 2], &data)
-        .unwrap_or_else(|e| panic!("{e}"));
+    bus.sync_write(SyncWrite {
+        ids: &[1, 2],
+        address: 116,
+        length: 4,
+        data: &data,
+    })
+    .unwrap_or_else(|e| panic!("{e}"));
     let pings = bus.broadcast_ping().unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(pings.replies.len(), 2);
     check(rx, &[sync_read, sync_write, broadcast_ping]);

@@ -16,6 +16,7 @@ use armctl::servo::{
     Arm, Broadcast, BusError, ControlTable, ErrorKind, ModelInfo, OperatingMode, PingInfo,
     Protocol, ServoBus, ServoModel, Status, SyncReplies,
 };
+use armctl::servo::{SyncRead, SyncWrite};
 use std::collections::BTreeMap;
 
 const fn item(name: &'static str, address: u16, size: u16, area: Area, access: Access) -> Register {
@@ -285,26 +286,16 @@ impl ServoBus for TableBus {
             data: (),
         })
     }
-    fn sync_write(
-        &mut self,
-        address: u16,
-        length: u16,
-        ids: &[u8],
-        data: &[u8],
-    ) -> Result<(), NoReply> {
+    fn sync_write(&mut self, write: SyncWrite) -> Result<(), Self::Error> {
+        let (ids, address, length, data) = (write.ids, write.address, write.length, write.data);
         assert_eq!(data.len(), ids.len() * usize::from(length));
         for (&id, bytes) in ids.iter().zip(data.chunks_exact(usize::from(length))) {
             self.apply(id, address, bytes)?;
         }
         Ok(())
     }
-    fn sync_read(
-        &mut self,
-        ids: &[u8],
-        address: u16,
-        length: u16,
-        out: &mut SyncReplies,
-    ) -> Result<(), NoReply> {
+    fn sync_read(&mut self, read: SyncRead, out: &mut SyncReplies) -> Result<(), Self::Error> {
+        let (ids, address, length) = (read.ids, read.address, read.length);
         out.clear();
         for &id in ids {
             let b = self.bytes(id, address, length)?;
@@ -312,13 +303,8 @@ impl ServoBus for TableBus {
         }
         Ok(())
     }
-    fn fast_sync_read(
-        &mut self,
-        ids: &[u8],
-        _address: u16,
-        _length: u16,
-        _out: &mut SyncReplies,
-    ) -> Result<(), NoReply> {
+    fn fast_sync_read(&mut self, read: SyncRead, _: &mut SyncReplies) -> Result<(), Self::Error> {
+        let ids = read.ids;
         panic!("the strange family has no Fast Sync Read, yet it was used for {ids:?}");
     }
     fn reboot(&mut self, id: u8) -> Result<Status<()>, NoReply> {

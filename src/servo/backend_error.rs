@@ -3,7 +3,7 @@
 //! underlying error (the protocol crate's or the port's) as the source.
 //! One type for every backend, so [`super::FamilyBus`] passes it through.
 
-use super::bus::{BusError, ErrorKind};
+use super::bus::{BusError, ErrorKind, SyncWrite};
 use super::fast_sync::StopReason;
 use std::fmt;
 use std::sync::Arc;
@@ -64,14 +64,13 @@ impl BackendError {
 
     /// A Sync Write whose data does not fit its ids and length (or of no
     /// bytes a servo), refused before the wire.
-    pub(crate) fn check_sync_write(
-        ids: &[u8],
-        length: u16,
-        data: &[u8],
-    ) -> Result<(), BackendError> {
-        if super::bus::sync_write_fits(ids, length, data) && length > 0 {
+    pub(crate) fn check_sync_write(write: &SyncWrite) -> Result<(), BackendError> {
+        if write.fits() {
             return Ok(());
         }
+        let SyncWrite {
+            ids, length, data, ..
+        } = *write;
         Err(BackendError::saw(
             "sync write",
             None,

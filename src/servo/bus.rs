@@ -239,10 +239,39 @@ impl SyncReplies {
     }
 }
 
-/// Whether `data` holds `length` bytes for each of `ids`, as a Sync Write
-/// needs.
-pub fn sync_write_fits(ids: &[u8], length: u16, data: &[u8]) -> bool {
-    data.len() == ids.len() * usize::from(length)
+/// One Sync Read (or Fast Sync Read): the same `length` bytes at
+/// `address` from each of `ids`, in that order.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct SyncRead<'a> {
+    /// The servos, in the order their replies are wanted.
+    pub ids: &'a [u8],
+    /// The first byte of the block, in the family's control table.
+    pub address: u16,
+    /// The block's bytes per servo.
+    pub length: u16,
+}
+
+/// One Sync Write: the same `length` bytes at `address` for each of
+/// `ids`; `data` holds each id's bytes in turn. Borrowed, so a control
+/// cycle need not allocate.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct SyncWrite<'a> {
+    /// The servos written.
+    pub ids: &'a [u8],
+    /// The first byte of the block, in the family's control table.
+    pub address: u16,
+    /// The block's bytes per servo.
+    pub length: u16,
+    /// `ids.len() * length` bytes: each servo's, in the order of `ids`.
+    pub data: &'a [u8],
+}
+
+impl SyncWrite<'_> {
+    /// Whether `data` holds `length` bytes (at least one) for each of
+    /// `ids`, as the wire needs.
+    pub fn fits(&self) -> bool {
+        self.length > 0 && self.data.len() == self.ids.len() * usize::from(self.length)
+    }
 }
 
 /// The operations the controller performs on a bus. A backend implements
@@ -278,39 +307,20 @@ pub trait ServoBus {
     /// Writes `data` at `address` of one servo.
     fn write(&mut self, id: u8, address: u16, data: &[u8]) -> Result<Status<()>, Self::Error>;
 
-    /// One Sync Write: the same item, `length` bytes, for several servos:
-    /// `data` holds each id's bytes in turn (`ids.len() * length` bytes;
-    /// anything else is an error of kind [`ErrorKind::Request`], nothing
-    /// sent). Borrowed, so a control cycle need not allocate.
-    fn sync_write(
-        &mut self,
-        address: u16,
-        length: u16,
-        ids: &[u8],
-        data: &[u8],
-    ) -> Result<(), Self::Error>;
+    /// One Sync Write: the same item for several servos ([`SyncWrite`]; a
+    /// write that does not [`fit`](SyncWrite::fits) is an error of kind
+    /// [`ErrorKind::Request`], nothing sent).
+    fn sync_write(&mut self, write: SyncWrite) -> Result<(), Self::Error>;
 
     /// One Sync Read: the same item from several servos, into `out`
     /// (cleared first). Every id must answer: a missing reply is an error
     /// naming it.
-    fn sync_read(
-        &mut self,
-        ids: &[u8],
-        address: u16,
-        length: u16,
-        out: &mut SyncReplies,
-    ) -> Result<(), Self::Error>;
+    fn sync_read(&mut self, read: SyncRead, out: &mut SyncReplies) -> Result<(), Self::Error>;
 
     /// One Fast Sync Read (0x8A): the same item from several servos in one
     /// status packet, into `out`; X-series firmware 45 and later. Every id
     /// must answer, as for [`ServoBus::sync_read`].
-    fn fast_sync_read(
-        &mut self,
-        ids: &[u8],
-        address: u16,
-        length: u16,
-        out: &mut SyncReplies,
-    ) -> Result<(), Self::Error>;
+    fn fast_sync_read(&mut self, read: SyncRead, out: &mut SyncReplies) -> Result<(), Self::Error>;
 
     /// Reboots one servo (clears hardware errors).
     fn reboot(&mut self, id: u8) -> Result<Status<()>, Self::Error>;

@@ -12,6 +12,7 @@ use super::backend_error::BackendError;
 pub use super::backend_error::What;
 use super::bus::{Broadcast, ErrorKind, PingInfo, ServoBus, Status, SyncReplies};
 use super::fast_sync;
+use crate::servo::bus::{SyncRead, SyncWrite};
 use dynamixel2::{InvalidMessage, ReadError, TransferError, WriteError};
 use serial2::SerialPort;
 use std::fmt;
@@ -232,14 +233,9 @@ impl ServoBus for Dynamixel2Bus {
         })
     }
 
-    fn sync_write(
-        &mut self,
-        address: u16,
-        length: u16,
-        ids: &[u8],
-        data: &[u8],
-    ) -> Result<(), DxlError> {
-        BackendError::check_sync_write(ids, length, data)?;
+    fn sync_write(&mut self, write: SyncWrite) -> Result<(), Self::Error> {
+        let (ids, address, length, data) = (write.ids, write.address, write.length, write.data);
+        BackendError::check_sync_write(&write)?;
         // Writing faster than the wire carries would queue goals ever later
         // behind each other: wait, as a full UART buffer would block, until
         // the backlog is short.
@@ -262,13 +258,8 @@ impl ServoBus for Dynamixel2Bus {
         Ok(())
     }
 
-    fn sync_read(
-        &mut self,
-        ids: &[u8],
-        address: u16,
-        length: u16,
-        out: &mut SyncReplies,
-    ) -> Result<(), DxlError> {
+    fn sync_read(&mut self, read: SyncRead, out: &mut SyncReplies) -> Result<(), Self::Error> {
+        let (ids, address, length) = (read.ids, read.address, read.length);
         out.clear();
         // Replies come in the order asked; the first failure stops the rest
         // (they would arrive at the wrong time), so it names the first id
@@ -315,13 +306,8 @@ impl ServoBus for Dynamixel2Bus {
         }
     }
 
-    fn fast_sync_read(
-        &mut self,
-        ids: &[u8],
-        address: u16,
-        length: u16,
-        out: &mut SyncReplies,
-    ) -> Result<(), DxlError> {
+    fn fast_sync_read(&mut self, read: SyncRead, out: &mut SyncReplies) -> Result<(), Self::Error> {
+        let (ids, address, length) = (read.ids, read.address, read.length);
         out.clear();
         self.bus
             .write_instruction(

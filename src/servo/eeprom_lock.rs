@@ -4,6 +4,7 @@
 
 use super::bus::ServoBus;
 use super::registers::Register;
+use crate::servo::bus::SyncWrite;
 
 /// Writes `value` (0 opens, 1 closes) into `lock` of every one of `ids`.
 pub(crate) fn write_lock<B: ServoBus>(
@@ -17,7 +18,12 @@ pub(crate) fn write_lock<B: ServoBus>(
         [id] => bus.write(*id, lock.address, &bytes).map(|_| ()),
         _ => {
             let wire: Vec<u8> = ids.iter().flat_map(|_| bytes.iter().copied()).collect();
-            bus.sync_write(lock.address, lock.size, ids, &wire)
+            bus.sync_write(SyncWrite {
+                ids,
+                address: lock.address,
+                length: lock.size,
+                data: &wire,
+            })
         }
     }
 }

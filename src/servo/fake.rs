@@ -2,9 +2,8 @@
 //! checked against the next expectation, answered as scripted (errors
 //! included), and [`FakeBus::done`] says whether every expectation was met.
 
-use super::bus::{
-    sync_write_fits, Broadcast, BusError, ErrorKind, PingInfo, ServoBus, Status, SyncReplies,
-};
+use super::bus::{Broadcast, BusError, ErrorKind, PingInfo, ServoBus, Status, SyncReplies};
+use crate::servo::bus::{SyncRead, SyncWrite};
 use std::collections::VecDeque;
 use std::fmt;
 
@@ -249,14 +248,9 @@ impl ServoBus for FakeBus {
         })
     }
 
-    fn sync_write(
-        &mut self,
-        address: u16,
-        length: u16,
-        ids: &[u8],
-        data: &[u8],
-    ) -> Result<(), FakeError> {
-        if !sync_write_fits(ids, length, data) || length == 0 {
+    fn sync_write(&mut self, write: SyncWrite) -> Result<(), Self::Error> {
+        let (ids, address, length, data) = (write.ids, write.address, write.length, write.data);
+        if !write.fits() {
             return Err(FakeError::Scripted(ErrorKind::Request, None));
         }
         let writes = ids
@@ -268,25 +262,15 @@ impl ServoBus for FakeBus {
             .map(|_| ())
     }
 
-    fn sync_read(
-        &mut self,
-        ids: &[u8],
-        address: u16,
-        length: u16,
-        out: &mut SyncReplies,
-    ) -> Result<(), FakeError> {
+    fn sync_read(&mut self, read: SyncRead, out: &mut SyncReplies) -> Result<(), Self::Error> {
+        let (ids, address, length) = (read.ids, read.address, read.length);
         let call = Call::SyncRead(ids.to_vec(), address, length);
         let answer = self.next(call.clone())?;
         FakeBus::fill(answer, ids, out).ok_or(FakeBus::mismatch(call))
     }
 
-    fn fast_sync_read(
-        &mut self,
-        ids: &[u8],
-        address: u16,
-        length: u16,
-        out: &mut SyncReplies,
-    ) -> Result<(), FakeError> {
+    fn fast_sync_read(&mut self, read: SyncRead, out: &mut SyncReplies) -> Result<(), Self::Error> {
+        let (ids, address, length) = (read.ids, read.address, read.length);
         let call = Call::FastSyncRead(ids.to_vec(), address, length);
         let answer = self.next(call.clone())?;
         FakeBus::fill(answer, ids, out).ok_or(FakeBus::mismatch(call))

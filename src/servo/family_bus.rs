@@ -4,6 +4,7 @@
 
 use super::bus::{Broadcast, PingInfo, ServoBus, Status, SyncReplies};
 use super::{Dynamixel2Bus, FeetechBus};
+use crate::servo::bus::{SyncRead, SyncWrite};
 use serial2::SerialPort;
 use std::fmt;
 use std::path::Path;
@@ -164,34 +165,16 @@ impl ServoBus for FamilyBus {
         each!(self, b => b.write(id, address, data))
     }
 
-    fn sync_write(
-        &mut self,
-        address: u16,
-        length: u16,
-        ids: &[u8],
-        data: &[u8],
-    ) -> Result<(), FamilyBusError> {
-        each!(self, b => b.sync_write(address, length, ids, data))
+    fn sync_write(&mut self, write: SyncWrite) -> Result<(), Self::Error> {
+        each!(self, b => b.sync_write(write))
     }
 
-    fn sync_read(
-        &mut self,
-        ids: &[u8],
-        address: u16,
-        length: u16,
-        out: &mut SyncReplies,
-    ) -> Result<(), FamilyBusError> {
-        each!(self, b => b.sync_read(ids, address, length, out))
+    fn sync_read(&mut self, read: SyncRead, out: &mut SyncReplies) -> Result<(), Self::Error> {
+        each!(self, b => b.sync_read(read, out))
     }
 
-    fn fast_sync_read(
-        &mut self,
-        ids: &[u8],
-        address: u16,
-        length: u16,
-        out: &mut SyncReplies,
-    ) -> Result<(), FamilyBusError> {
-        each!(self, b => b.fast_sync_read(ids, address, length, out))
+    fn fast_sync_read(&mut self, read: SyncRead, out: &mut SyncReplies) -> Result<(), Self::Error> {
+        each!(self, b => b.fast_sync_read(read, out))
     }
 
     fn reboot(&mut self, id: u8) -> Result<Status<()>, FamilyBusError> {

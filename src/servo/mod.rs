@@ -32,8 +32,8 @@ pub use arm::{
 };
 pub use backend_error::BackendError;
 pub use bus::{
-    motor_error_name, sync_write_fits, Broadcast, BusError, BusFailure, ErrorKind, PingInfo,
-    ServoBus, Status, SyncReplies,
+    motor_error_name, Broadcast, BusError, BusFailure, ErrorKind, PingInfo, ServoBus, Status,
+    SyncRead, SyncReplies, SyncWrite,
 };
 pub use dxl::{DxlError, Dynamixel2Bus, What};
 #[cfg(feature = "test-util")]

@@ -6,6 +6,7 @@
 
 use super::{Arm, ArmError};
 use crate::servo::bus::ServoBus;
+use crate::servo::bus::SyncWrite;
 
 impl<B: ServoBus> Arm<B> {
     /// Writes `data` at `address` of servo `id`'s EEPROM.
@@ -33,7 +34,14 @@ impl<B: ServoBus> Arm<B> {
         wire: &[u8],
     ) -> Result<(), ArmError> {
         self.with_eeprom_open(ids, |arm| {
-            arm.retry(op, None, |b| b.sync_write(address, length, ids, wire))
+            arm.retry(op, None, |b| {
+                b.sync_write(SyncWrite {
+                    ids,
+                    address,
+                    length,
+                    data: wire,
+                })
+            })
         })
     }
 

@@ -8,6 +8,7 @@ use super::bus::{BusError, BusFailure, ServoBus, SyncReplies};
 use super::limits::ClampedGoal;
 use super::registers::Register;
 use super::table::{ControlTable, X_SERIES};
+use crate::servo::bus::{SyncRead, SyncWrite};
 
 mod connect;
 mod cycle;
@@ -320,10 +321,26 @@ impl<B: ServoBus> Arm<B> {
         let mut out = std::mem::take(&mut self.replies);
         let read = if self.fast {
             self.retry(op, None, |b| {
-                b.fast_sync_read(ids, address, length, &mut out)
+                b.fast_sync_read(
+                    SyncRead {
+                        ids,
+                        address,
+                        length,
+                    },
+                    &mut out,
+                )
             })
         } else {
-            self.retry(op, None, |b| b.sync_read(ids, address, length, &mut out))
+            self.retry(op, None, |b| {
+                b.sync_read(
+                    SyncRead {
+                        ids,
+                        address,
+                        length,
+                    },
+                    &mut out,
+                )
+            })
         };
         self.replies = out;
         read
@@ -339,7 +356,14 @@ impl<B: ServoBus> Arm<B> {
         ids: &[u8],
     ) -> Result<(), ArmError> {
         let wire = std::mem::take(&mut self.wire);
-        let sent = self.retry(op, None, |b| b.sync_write(address, length, ids, &wire));
+        let sent = self.retry(op, None, |b| {
+            b.sync_write(SyncWrite {
+                ids,
+                address,
+                length,
+                data: &wire,
+            })
+        });
         self.wire = wire;
         sent
     }

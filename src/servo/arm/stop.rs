@@ -10,6 +10,7 @@
 //! (gentler) Profile Acceleration, overshoot by v²/2a and come back.
 
 use super::{Arm, ArmError};
+use crate::servo::bus::SyncWrite;
 use crate::servo::bus::{ErrorKind, ServoBus};
 use crate::servo::stopping::{stopping_point, StopProfile};
 use crate::servo::ControlTable;
@@ -209,7 +210,14 @@ impl<B: ServoBus> Arm<B> {
             self.retry(
                 "sync write of the stop (Profile Acceleration, Velocity, Goal Position)",
                 None,
-                |b| b.sync_write(*address, *length, &held, wire),
+                |b| {
+                    b.sync_write(SyncWrite {
+                        ids: &held,
+                        address: *address,
+                        length: *length,
+                        data: wire,
+                    })
+                },
             )?;
         }
         let sent = Instant::now();

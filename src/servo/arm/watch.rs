@@ -9,6 +9,7 @@
 //! every servo that still answers to a controlled stop ([`Arm::stop`]).
 
 use super::{Arm, ArmError, HardwareFault};
+use crate::servo::bus::SyncWrite;
 use crate::servo::bus::{ErrorKind, ServoBus};
 use crate::skeleton::JointAngles;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -218,7 +219,12 @@ impl<B: ServoBus> Arm<B> {
         if !held.is_empty() {
             let goal = self.table.goal_position;
             self.retry("sync write of Goal Position", None, |b| {
-                b.sync_write(goal.address, goal.size, &held, &wire)
+                b.sync_write(SyncWrite {
+                    ids: &held,
+                    address: goal.address,
+                    length: goal.size,
+                    data: &wire,
+                })
             })?;
         }
         Ok(not_held)

@@ -11,6 +11,7 @@ use super::packet::{self, Parsed};
 use super::table::{FIRMWARE_MAJOR, ID, MODEL_NUMBER};
 use crate::servo::backend_error::BackendError;
 use crate::servo::bus::{Broadcast, ErrorKind, PingInfo, ServoBus, Status, SyncReplies};
+use crate::servo::bus::{SyncRead, SyncWrite};
 use crate::servo::dxl::readable_within;
 use crate::servo::What;
 use serial2::SerialPort;
@@ -395,14 +396,9 @@ impl ServoBus for FeetechBus {
         })
     }
 
-    fn sync_write(
-        &mut self,
-        address: u16,
-        length: u16,
-        ids: &[u8],
-        data: &[u8],
-    ) -> Result<(), FeetechError> {
-        BackendError::check_sync_write(ids, length, data)?;
+    fn sync_write(&mut self, write: SyncWrite) -> Result<(), Self::Error> {
+        let (ids, address, length, data) = (write.ids, write.address, write.length, write.data);
+        BackendError::check_sync_write(&write)?;
         let mut params = std::mem::take(&mut self.params);
         params.clear();
         params.push(byte("sync write", None, address)?);
@@ -416,13 +412,8 @@ impl ServoBus for FeetechBus {
         sent
     }
 
-    fn sync_read(
-        &mut self,
-        ids: &[u8],
-        address: u16,
-        length: u16,
-        out: &mut SyncReplies,
-    ) -> Result<(), FeetechError> {
+    fn sync_read(&mut self, read: SyncRead, out: &mut SyncReplies) -> Result<(), Self::Error> {
+        let (ids, address, length) = (read.ids, read.address, read.length);
         out.clear();
         let mut params = std::mem::take(&mut self.params);
         params.clear();
@@ -462,11 +453,9 @@ impl ServoBus for FeetechBus {
 
     fn fast_sync_read(
         &mut self,
-        _ids: &[u8],
-        _address: u16,
-        _length: u16,
+        _read: SyncRead,
         out: &mut SyncReplies,
-    ) -> Result<(), FeetechError> {
+    ) -> Result<(), Self::Error> {
         out.clear();
         Err(BackendError::refused(
             "fast sync read",
