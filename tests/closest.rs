@@ -33,7 +33,7 @@ fn an_unreachable_target_gets_the_closest_pose_the_limits_allow() {
         .normalize();
         let target = DVec3::new(0.0, 0.0, 0.1) + dir * (0.7 + rng.unit() * 2.3);
         let sol = common::solve(
-            &mut solver,
+            solver.as_mut(),
             &chain,
             Goal::Reach(target),
             &home,

@@ -30,7 +30,13 @@ fn round_trip(cfg: &ArmConfig, kind: SolverKind, count: usize, seed: u64) -> usi
     let options = Options::default();
     let mut reached = 0;
     for (_, target) in PoseSampler::new(seed).reachable(&cfg.skeleton, &chain, count) {
-        let sol = common::solve(&mut solver, &chain, Goal::Reach(target), &home, &options);
+        let sol = common::solve(
+            solver.as_mut(),
+            &chain,
+            Goal::Reach(target),
+            &home,
+            &options,
+        );
         check_solution(cfg, chain.effector(), &sol);
         if sol.reached {
             assert!((sol.effector_m - target).length() <= options.tolerance_m);
@@ -70,7 +76,7 @@ fn ccd_swings_only() {
     let home = cfg.skeleton.home_pose();
     for (_, target) in PoseSampler::new(14).reachable(&cfg.skeleton, &chain, 50) {
         let sol = common::solve(
-            &mut solver,
+            solver.as_mut(),
             &chain,
             Goal::Reach(target),
             &home,
@@ -101,14 +107,32 @@ fn solves_are_deterministic() {
         let first: Vec<Solution> = targets
             .iter()
             .map(|(_, t)| {
-                common::solve(&mut a, &chain, Goal::Reach(*t), &home, &Options::default())
+                common::solve(
+                    a.as_mut(),
+                    &chain,
+                    Goal::Reach(*t),
+                    &home,
+                    &Options::default(),
+                )
             })
             .collect();
         // Same solver again (state must not carry over), and a fresh one in
         // reverse order.
         for (i, (_, t)) in targets.iter().enumerate().rev() {
-            let again = common::solve(&mut a, &chain, Goal::Reach(*t), &home, &Options::default());
-            let fresh = common::solve(&mut b, &chain, Goal::Reach(*t), &home, &Options::default());
+            let again = common::solve(
+                a.as_mut(),
+                &chain,
+                Goal::Reach(*t),
+                &home,
+                &Options::default(),
+            );
+            let fresh = common::solve(
+                b.as_mut(),
+                &chain,
+                Goal::Reach(*t),
+                &home,
+                &Options::default(),
+            );
             assert_eq!(first[i], again, "{kind} target {i}");
             assert_eq!(first[i], fresh, "{kind} target {i}");
         }
@@ -122,7 +146,7 @@ fn warm_start_from_the_answer_needs_no_work() {
     let mut solver = SolverKind::Improved.build();
     for (pose, target) in PoseSampler::new(16).reachable(&cfg.skeleton, &chain, 20) {
         let sol = common::solve(
-            &mut solver,
+            solver.as_mut(),
             &chain,
             Goal::Reach(target),
             &pose,
@@ -151,7 +175,7 @@ fn aim_turns_the_hand_through_targets_beyond_reach() {
         let dir = wrist.rotation * cfg.ik.pointer_local;
         let target = frames.tip(chain.effector()) + dir * (1.0 + 2.0 * sampler.unit());
         let sol = common::solve(
-            &mut solver,
+            solver.as_mut(),
             &chain,
             Goal::Aim(target),
             &home,
@@ -178,7 +202,7 @@ fn streaming_along_a_path_stays_smooth() {
     let mut start: JointAngles = cfg.skeleton.home_pose();
     for (i, t) in path.iter().enumerate() {
         let sol = common::solve(
-            &mut solver,
+            solver.as_mut(),
             &chain,
             Goal::Reach(*t),
             &start,

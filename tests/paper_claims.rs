@@ -9,7 +9,13 @@ use armctl::skeleton::{DofId, JointAngles};
 use glam::DVec3;
 
 fn solve(chain: &Chain, kind: SolverKind, goal: Goal, start: &JointAngles) -> Solution {
-    common::solve(&mut kind.build(), chain, goal, start, &Options::default())
+    common::solve(
+        kind.build().as_mut(),
+        chain,
+        goal,
+        start,
+        &Options::default(),
+    )
 }
 
 fn dof(cfg: &ArmConfig, name: &str) -> DofId {

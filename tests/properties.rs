@@ -151,7 +151,7 @@ fn extreme_targets_lean_the_arm_the_right_way() {
     ] {
         let target = shoulder + dir * 1e300;
         let sol = common::solve(
-            &mut SolverKind::Improved.build(),
+            SolverKind::Improved.build().as_mut(),
             chain,
             Goal::Reach(target),
             &home,

@@ -22,7 +22,7 @@ fn a_solution_serializes_with_its_fields_and_units() {
     let chain = config.chain().unwrap_or_else(|e| panic!("{e}"));
     let target = DVec3::new(0.25, 0.1, 0.2);
     let sol = common::solve(
-        &mut SolverKind::Improved.build(),
+        SolverKind::Improved.build().as_mut(),
         &chain,
         Goal::Reach(target),
         &config.skeleton.home_pose(),

@@ -123,7 +123,7 @@ fn reach_arrives_at_the_goal_ticks_within_tolerance() {
         .unwrap_or_else(|e| panic!("{e}"));
     let target = DVec3::new(0.25, 0.1, 0.2);
     let sol = common::solve(
-        &mut SolverKind::Improved.build(),
+        SolverKind::Improved.build().as_mut(),
         &chain,
         Goal::Reach(target),
         &start,

@@ -67,20 +67,8 @@ fn a_timeout_without_wait_is_refused_not_ignored() {
 fn a_wait_that_times_out_is_not_success() {
     let dir = tempfile::tempdir().unwrap_or_else(|e| panic!("{e}"));
     let slow = slow_arm(dir.path()).display().to_string();
-    let out = armctl(
-        &[
-            "-c",
-            &slow,
-            "--dry-run",
-            "reach",
-            "0.25",
-            "0.1",
-            "0.2",
-            "--wait",
-            "--timeout",
-            "0.3",
-            "--json",
-        ],
+    let out = common::armctl_line(
+        &format!("-c {slow} --dry-run reach 0.25 0.1 0.2 --wait --timeout 0.3 --json"),
         None,
     );
     assert_eq!(code(&out), 10, "{}", stderr(&out));
@@ -93,17 +81,8 @@ fn a_wait_that_times_out_is_not_success() {
         "{}",
         stderr(&out)
     );
-    let out = armctl(
-        &[
-            "-c",
-            &slow,
-            "--dry-run",
-            "pose",
-            "elbow_flex=60",
-            "--wait",
-            "--timeout",
-            "0.3",
-        ],
+    let out = common::armctl_line(
+        &format!("-c {slow} --dry-run pose elbow_flex=60 --wait --timeout 0.3"),
         None,
     );
     assert_eq!(code(&out), 10, "{}", stderr(&out));

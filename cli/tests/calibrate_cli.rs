@@ -518,18 +518,8 @@ fn a_lerobot_calibration_drives_an_so101_without_calibrating_again() {
         "the gripper is the config's"
     );
     // The imported arm connects (its Homing Offsets written) and reaches.
-    let out = common::armctl(
-        &[
-            "-c",
-            &c,
-            "--dry-run",
-            "reach",
-            "0.2",
-            "0.05",
-            "0.15",
-            "--wait",
-            "--json",
-        ],
+    let out = common::armctl_line(
+        &format!("-c {c} --dry-run reach 0.2 0.05 0.15 --wait --json"),
         None,
     );
     assert_eq!(code(&out), 0, "{}", stderr(&out));

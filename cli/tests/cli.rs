@@ -246,18 +246,8 @@ fn solve_stream_human_prints_one_row_per_target() {
 
 #[test]
 fn solve_options_select_solver_goal_and_tolerance() {
-    let out = armctl(
-        &[
-            "solve",
-            "0.25",
-            "0.1",
-            "0.2",
-            "--solver",
-            "ccd",
-            "--tolerance-mm",
-            "1",
-            "--json",
-        ],
+    let out = common::armctl_line(
+        "solve 0.25 0.1 0.2 --solver ccd --tolerance-mm 1 --json",
         None,
     );
     assert_eq!(code(&out), 0, "{}", stderr(&out));
@@ -269,19 +259,7 @@ fn solve_options_select_solver_goal_and_tolerance() {
     let v = json(&aim);
     assert_eq!(v["goal"], "aim");
     assert!(v["aim_error_deg"].as_f64().unwrap_or(9.0) < 0.01, "{v}");
-    let pure = armctl(
-        &[
-            "solve",
-            "0.25",
-            "0.1",
-            "0.2",
-            "--pure",
-            "--max-passes",
-            "500",
-            "--json",
-        ],
-        None,
-    );
+    let pure = common::armctl_line("solve 0.25 0.1 0.2 --pure --max-passes 500 --json", None);
     let v = json(&pure);
     assert_eq!(v["polish_iterations"], 0);
     assert_eq!(v["restarts"], 0);
@@ -334,18 +312,7 @@ fn a_bad_config_exits_3_naming_file_line_and_key() {
 
 #[test]
 fn humanoid_reaches_the_papers_target_from_the_command_line() {
-    let out = armctl(
-        &[
-            "-c",
-            "config/humanoid.toml",
-            "solve",
-            "0.6",
-            "-0.1",
-            "0.3",
-            "--json",
-        ],
-        None,
-    );
+    let out = common::armctl_line("-c config/humanoid.toml solve 0.6 -0.1 0.3 --json", None);
     assert_eq!(code(&out), 0, "{}", stderr(&out));
     let v = json(&out);
     assert_eq!(v["reached"], true);

@@ -9,18 +9,7 @@ use std::process::{Command, Stdio};
 
 #[test]
 fn reach_on_the_dry_run_bus_arrives_and_measures_its_error() {
-    let out = armctl(
-        &[
-            "--dry-run",
-            "reach",
-            "0.25",
-            "0.1",
-            "0.2",
-            "--wait",
-            "--json",
-        ],
-        None,
-    );
+    let out = common::armctl_line("--dry-run reach 0.25 0.1 0.2 --wait --json", None);
     assert_eq!(code(&out), 0, "{}", stderr(&out));
     let v = one_json(&out);
     assert_eq!(v["reached"], true);
@@ -306,18 +295,7 @@ fn every_command_works_through_armctl_sims_pty() {
 
 #[test]
 fn low_latency_holds_the_cpus_awake_or_says_why_not() {
-    let out = armctl(
-        &[
-            "--dry-run",
-            "--low-latency",
-            "-v",
-            "reach",
-            "0.25",
-            "0.1",
-            "0.2",
-        ],
-        None,
-    );
+    let out = common::armctl_line("--dry-run --low-latency -v reach 0.25 0.1 0.2", None);
     let err = stderr(&out);
     // Whether this machine lets the test hold the request decides which
     // answer is right.

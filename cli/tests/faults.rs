@@ -165,17 +165,10 @@ fn a_stream_that_gets_lines_fast_still_checks() {
 /// checked to be still.
 fn during_wait(fault: &str, id: u8) -> (Option<i32>, String) {
     let (_dir, config, mut sim) = slow_sim();
-    let drive = Driver::start(&[
-        "-c",
-        &config,
-        "--port",
-        &sim.device,
-        "reach",
-        "0.25",
-        "0.1",
-        "0.2",
-        "--wait",
-    ]);
+    let drive = Driver::start(&common::words(&format!(
+        "-c {config} --port {} reach 0.25 0.1 0.2 --wait",
+        sim.device
+    )));
     sim.wait_for_motion();
     sim.say(fault);
     let (code, err, _) = drive.exit_within(Duration::from_secs(5));
@@ -215,17 +208,10 @@ fn sigterm_sighup_and_sigquit_stop_a_move_like_ctrl_c() {
         ("-QUIT", "SIGQUIT"),
     ] {
         let (_dir, config, mut sim) = slow_sim();
-        let drive = Driver::start(&[
-            "-c",
-            &config,
-            "--port",
-            &sim.device,
-            "reach",
-            "0.25",
-            "0.1",
-            "0.2",
-            "--wait",
-        ]);
+        let drive = Driver::start(&common::words(&format!(
+            "-c {config} --port {} reach 0.25 0.1 0.2 --wait",
+            sim.device
+        )));
         sim.wait_for_motion();
         kill(signal, drive.child.id());
         let (code, err, _) = drive.exit_within(Duration::from_secs(5));
@@ -432,19 +418,10 @@ fn reboot_says_which_servo_and_bit_and_leaves_torque_off_unless_asked() {
 #[test]
 fn ctrl_c_during_a_linear_move_stops_the_arm_where_it_is() {
     let (_dir, config, mut sim) = slow_sim();
-    let drive = Driver::start(&[
-        "-c",
-        &config,
-        "--port",
-        &sim.device,
-        "reach",
-        "0.25",
-        "0.1",
-        "0.2",
-        "--linear",
-        "--duration",
-        "4",
-    ]);
+    let drive = Driver::start(&common::words(&format!(
+        "-c {config} --port {} reach 0.25 0.1 0.2 --linear --duration 4",
+        sim.device
+    )));
     // The path is solved, then goals go out at 100 Hz for 4 s.
     sim.wait_for_motion();
     kill("-INT", drive.child.id());

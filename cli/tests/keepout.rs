@@ -145,20 +145,8 @@ fn a_target_in_a_zone_is_refused_naming_it_and_nothing_is_sent() {
     }
     // A straight line through a wall is refused before anything moves.
     let (wall, _) = with_box(dir.path(), "wall", [0.26, -0.2, 0.0], [0.32, 0.2, 0.25]);
-    let out = armctl(
-        &[
-            "-c",
-            &wall,
-            "--dry-run",
-            "reach",
-            "0.35",
-            "0",
-            "0.1",
-            "--linear",
-            "--duration",
-            "0.3",
-            "--json",
-        ],
+    let out = common::armctl_line(
+        &format!("-c {wall} --dry-run reach 0.35 0 0.1 --linear --duration 0.3 --json"),
         None,
     );
     assert_eq!(code(&out), 4, "{}", stderr(&out));

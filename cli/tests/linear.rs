@@ -133,18 +133,7 @@ fn every_goal_sent_along_a_linear_move_lies_on_the_line() {
 
 #[test]
 fn a_line_that_leaves_the_workspace_is_refused_before_anything_moves() {
-    let out = armctl(
-        &[
-            "--dry-run",
-            "reach",
-            "1.2",
-            "0",
-            "0.1",
-            "--linear",
-            "--json",
-        ],
-        None,
-    );
+    let out = common::armctl_line("--dry-run reach 1.2 0 0.1 --linear --json", None);
     assert_eq!(code(&out), 4, "{}", stderr(&out));
     let v = one_json(&out);
     assert!(v["refused_at"].is_array() && v["why"].is_string(), "{v}");

@@ -358,19 +358,7 @@ fn calibrate_runs_on_a_doubled_arm() {
         );
     }
     // The calibrated arm still connects, shadows checked, and drives.
-    let out = armctl(
-        &[
-            "-c",
-            &c,
-            "--dry-run",
-            "reach",
-            "0.3",
-            "0.1",
-            "0.2",
-            "--wait",
-        ],
-        None,
-    );
+    let out = common::armctl_line(&format!("-c {c} --dry-run reach 0.3 0.1 0.2 --wait"), None);
     assert_eq!(code(&out), 0, "{}", stderr(&out));
 }
 

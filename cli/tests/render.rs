@@ -13,7 +13,7 @@ fn picture(cfg: &ArmConfig, target: DVec3) -> (String, armctl::ik::Solution) {
     let chain = cfg.chain().unwrap_or_else(|e| panic!("{e}"));
     let home = cfg.skeleton.home_pose();
     let sol = common::solve(
-        &mut SolverKind::Improved.build(),
+        SolverKind::Improved.build().as_mut(),
         &chain,
         Goal::Reach(target),
         &home,

@@ -317,15 +317,10 @@ fn sigterm_during_grip_decelerates_the_gripper_to_rest() {
     // The OpenMANIPULATOR-X: four arm servos and the gripper (id 15).
     let mut sim = SimProcess::spawn(&["-c", "config/open_manipulator_x.toml", "--no-wire-timing"]);
     let servos = [11, 12, 13, 14, 15];
-    let child = common::spawn_armctl(&[
-        "-c",
-        "config/open_manipulator_x.toml",
-        "--port",
-        &sim.device,
-        "grip",
-        "close",
-        "--wait",
-    ]);
+    let child = common::spawn_armctl(&common::words(&format!(
+        "-c config/open_manipulator_x.toml --port {} grip close --wait",
+        sim.device
+    )));
     let mut track = Track::new();
     track
         .until_moving(&mut sim, servos.len(), Duration::from_millis(300))

@@ -2,7 +2,7 @@
 
 use super::chain::Chain;
 use super::goal::Goal;
-use super::pose::PoseSolver;
+use super::pose::PoseSlot;
 use super::state::ChainState;
 use super::sweep::{sweep_joint, Twist};
 use super::{check_inputs, finish, tame_target, IkError, Options, Solution, Solver};
@@ -18,8 +18,7 @@ use crate::skeleton::JointAngles;
 #[derive(Debug, Clone, Default)]
 pub struct Ccd {
     state: ChainState,
-    /// The pose goals' solver, made at the first pose goal.
-    pose: Option<Box<PoseSolver>>,
+    pose: PoseSlot,
 }
 
 impl Ccd {
@@ -43,10 +42,7 @@ impl Solver for Ccd {
         admits: &dyn Fn(&JointAngles) -> bool,
     ) -> Result<Solution, IkError> {
         if let Goal::Pose(pose) = goal {
-            return self
-                .pose
-                .get_or_insert_with(Default::default)
-                .solve(chain, &pose, start, options, admits);
+            return self.pose.get().solve(chain, &pose, start, options, admits);
         }
         check_inputs(chain, &goal, start, options)?;
         let st = &mut self.state;

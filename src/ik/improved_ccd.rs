@@ -5,7 +5,7 @@
 use super::chain::Chain;
 use super::goal::Goal;
 use super::improved::PointCcd;
-use super::pose::PoseSolver;
+use super::pose::PoseSlot;
 use super::{IkError, Options, Solution, Solver};
 use crate::skeleton::JointAngles;
 
@@ -45,8 +45,7 @@ use crate::skeleton::JointAngles;
 #[derive(Debug, Clone, Default)]
 pub struct ImprovedCcd {
     point: PointCcd,
-    /// The pose goals' solver, made at the first pose goal.
-    pose: Option<Box<PoseSolver>>,
+    pose: PoseSlot,
 }
 
 impl ImprovedCcd {
@@ -72,10 +71,7 @@ impl Solver for ImprovedCcd {
         admits: &dyn Fn(&JointAngles) -> bool,
     ) -> Result<Solution, IkError> {
         match goal {
-            Goal::Pose(pose) => self
-                .pose
-                .get_or_insert_with(Default::default)
-                .solve(chain, &pose, start, options, admits),
+            Goal::Pose(pose) => self.pose.get().solve(chain, &pose, start, options, admits),
             Goal::Reach(_) | Goal::Aim(_) => {
                 self.point.solve_point(chain, goal, start, options, admits)
             }

@@ -199,24 +199,6 @@ pub trait Solver {
     ) -> Result<Solution, IkError>;
 }
 
-/// A boxed solver (what [`SolverKind::build`] gives) is a solver.
-impl<S: Solver + ?Sized> Solver for Box<S> {
-    fn name(&self) -> &'static str {
-        (**self).name()
-    }
-
-    fn solve(
-        &mut self,
-        chain: &Chain,
-        goal: Goal,
-        start: &JointAngles,
-        options: &Options,
-        admits: &dyn Fn(&JointAngles) -> bool,
-    ) -> Result<Solution, IkError> {
-        (**self).solve(chain, goal, start, options, admits)
-    }
-}
-
 /// The solvers, by name.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum SolverKind {

@@ -78,6 +78,19 @@ pub(crate) struct PoseSolver {
     unmet: Unmet,
 }
 
+/// A pose solver made at the first pose goal, for the solvers that take
+/// pose goals through it ([`super::Ccd`], [`super::ImprovedCcd`]): its
+/// buffers cost nothing until then.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct PoseSlot(Option<Box<PoseSolver>>);
+
+impl PoseSlot {
+    /// The pose solver, made now if this is the first pose goal.
+    pub(crate) fn get(&mut self) -> &mut PoseSolver {
+        self.0.get_or_insert_with(Default::default)
+    }
+}
+
 /// How one attempt starts.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Approach {

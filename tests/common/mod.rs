@@ -98,8 +98,8 @@ pub fn wait_until(what: &str, within: std::time::Duration, mut done: impl FnMut(
 
 /// `solver`'s answer for `goal` from `start`, nothing kept out, failing
 /// the test on an error.
-pub fn solve<S: Solver + ?Sized>(
-    solver: &mut S,
+pub fn solve(
+    solver: &mut dyn Solver,
     chain: &Chain,
     goal: Goal,
     start: &JointAngles,

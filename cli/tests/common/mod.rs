@@ -58,6 +58,17 @@ pub fn armctl(args: &[&str], stdin: Option<&str>) -> std::process::Output {
     armctl_bytes(args, stdin.unwrap_or("").as_bytes())
 }
 
+/// The words of a command line (split at whitespace: the tests' paths
+/// have none), for [`armctl`] and its kin.
+pub fn words(line: &str) -> Vec<&str> {
+    line.split_whitespace().collect()
+}
+
+/// Runs `armctl` with the words of `line` ([`words`]), feeding `stdin`.
+pub fn armctl_line(line: &str, stdin: Option<&str>) -> std::process::Output {
+    armctl(&words(line), stdin)
+}
+
 /// Runs the `armctl` binary with `args`, feeding raw bytes on stdin.
 pub fn armctl_bytes(args: &[&str], stdin: &[u8]) -> std::process::Output {
     let dir = state_dir();
