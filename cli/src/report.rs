@@ -90,16 +90,9 @@ pub(crate) fn goal_name(aim: bool) -> &'static str {
     }
 }
 
-/// One line of `solve --json`.
+/// How far a solution is from its goal, as `solve` and `reach` give it.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
-pub(crate) struct SolveOut {
-    /// The stdin line, for a stream.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub line: Option<usize>,
-    pub target: [f64; 3],
-    pub goal: &'static str,
-    pub solver: &'static str,
-    pub reached: bool,
+pub(crate) struct GoalErrors {
     pub error_mm: f64,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub aim_error_deg: Option<f64>,
@@ -110,6 +103,32 @@ pub(crate) struct SolveOut {
     /// `reached` says whether the orientation is too).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub position_met: Option<bool>,
+}
+
+impl GoalErrors {
+    /// Of `sol`; `posed` when the goal had an orientation.
+    pub(crate) fn of(sol: &Solution, posed: bool) -> GoalErrors {
+        GoalErrors {
+            error_mm: m_to_mm(sol.error_m),
+            aim_error_deg: sol.aim_error_rad.map(rad_to_deg),
+            orientation_error_deg: sol.orientation_error_rad.map(rad_to_deg),
+            position_met: posed.then_some(sol.position_met),
+        }
+    }
+}
+
+/// One line of `solve --json`.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub(crate) struct SolveOut {
+    /// The stdin line, for a stream.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub line: Option<usize>,
+    pub target: [f64; 3],
+    pub goal: &'static str,
+    pub solver: &'static str,
+    pub reached: bool,
+    #[serde(flatten)]
+    pub errors: GoalErrors,
     pub passes: u32,
     pub polish_iterations: u32,
     pub restarts: u32,
@@ -137,10 +156,7 @@ impl SolveOut {
             goal: goal_name(aim),
             solver,
             reached: sol.reached,
-            error_mm: m_to_mm(sol.error_m),
-            aim_error_deg: sol.aim_error_rad.map(rad_to_deg),
-            orientation_error_deg: None,
-            position_met: None,
+            errors: GoalErrors::of(sol, sol.orientation_error_rad.is_some()),
             passes: sol.passes,
             polish_iterations: sol.polish_iterations,
             restarts: sol.restarts,
@@ -169,16 +185,8 @@ pub(crate) struct ReachOut {
     pub goal: &'static str,
     /// Solved within the tolerance; with `--wait`, also arrived there.
     pub reached: bool,
-    pub error_mm: f64,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub aim_error_deg: Option<f64>,
-    /// For a pose or axis goal: the tool's orientation from the goal's.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub orientation_error_deg: Option<f64>,
-    /// For a pose or axis goal: whether the point is met (it is met first;
-    /// `reached` says whether the orientation is too).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub position_met: Option<bool>,
+    #[serde(flatten)]
+    pub errors: GoalErrors,
     pub passes: u32,
     pub tmp_root: String,
     pub angles_deg: ByName<f64>,

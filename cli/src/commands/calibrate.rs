@@ -129,6 +129,34 @@ fn probe(config: &ArmConfig, target: &Target) -> anyhow::Result<(connect::Held, 
     Ok((connection.held, arm))
 }
 
+/// What a step calibrates: the config's arm, at the command line's bus.
+#[derive(Clone, Copy)]
+struct On<'a> {
+    config: &'a ArmConfig,
+    target: &'a Target,
+}
+
+/// A measuring step's arm once it is limp: the person's answers, the bus
+/// (held while it lasts) and the arm.
+type Limp = (
+    mpsc::Receiver<Option<crate::input::InputLine>>,
+    connect::Held,
+    Arm<FamilyBus>,
+);
+
+/// How a measuring step starts: the arm probed (nothing written), the
+/// person told that it goes limp and asked (unless `yes`), torque off.
+/// `None` when they did not go on.
+fn go_limp(on: On<'_>, step: &str, yes: bool, out: &mut dyn Write) -> anyhow::Result<Option<Limp>> {
+    let lines = stdin_lines();
+    let (_sim, mut arm) = probe(on.config, on.target)?;
+    if !limp_now_ok(step, yes, &lines, out)? {
+        return Ok(None);
+    }
+    arm.set_torque(false, None)?;
+    Ok(Some((lines, _sim, arm)))
+}
+
 /// How far from what the config expects a zero offset may be before
 /// `calibrate zero` asks whether the arm really is in its home pose.
 const ZERO_SURPRISE_DEG: f64 = 45.0;
@@ -152,18 +180,11 @@ fn limp_now_ok(
     Ok(matches!(lines.recv(), Ok(Some(_))))
 }
 
-fn zero(
-    config: &ArmConfig,
-    target: &Target,
-    yes: bool,
-    out: &mut dyn Write,
-) -> anyhow::Result<ExitCode> {
-    let lines = stdin_lines();
-    let (_sim, mut arm) = probe(config, target)?;
-    if !limp_now_ok("zero", yes, &lines, out)? {
+fn zero(on: On<'_>, yes: bool, out: &mut dyn Write) -> anyhow::Result<ExitCode> {
+    let config = on.config;
+    let Some((lines, _sim, mut arm)) = go_limp(on, "zero", yes, out)? else {
         return Ok(interrupted("calibrate zero"));
-    }
-    arm.set_torque(false, None)?;
+    };
     writeln!(
         out,
         "Torque is off. Put the arm in its reference pose, the home pose of {}:",
@@ -274,18 +295,11 @@ fn surprising_offsets(
         .collect()
 }
 
-fn range(
-    config: &ArmConfig,
-    target: &Target,
-    yes: bool,
-    out: &mut dyn Write,
-) -> anyhow::Result<ExitCode> {
-    let lines = stdin_lines();
-    let (_sim, mut arm) = probe(config, target)?;
-    if !limp_now_ok("range", yes, &lines, out)? {
+fn range(on: On<'_>, yes: bool, out: &mut dyn Write) -> anyhow::Result<ExitCode> {
+    let config = on.config;
+    let Some((lines, _sim, mut arm)) = go_limp(on, "range", yes, out)? else {
         return Ok(interrupted("calibrate range"));
-    }
-    arm.set_torque(false, None)?;
+    };
     let servos = arm.servos().to_vec();
     let mut trackers: Vec<RangeTracker> = arm
         .present_ticks()?
@@ -702,8 +716,8 @@ pub(crate) fn run(
     let mut stderr = std::io::stderr();
     let text = crate::report::text_sink(json_out, out, &mut stderr);
     let code = match step {
-        Step::Zero { yes } => zero(config, target, *yes, text)?,
-        Step::Range { yes } => range(config, target, *yes, text)?,
+        Step::Zero { yes } => zero(On { config, target }, *yes, text)?,
+        Step::Range { yes } => range(On { config, target }, *yes, text)?,
         Step::Check => check(config, target, text)?,
         Step::Import { file } => import(config, file, text)?,
         Step::Show | Step::WriteLimits => show(config, text)?,

@@ -138,8 +138,6 @@ impl Context<'_> {
             line,
         );
         o.goal = s.goal_name;
-        o.orientation_error_deg = s.solution.orientation_error_rad.map(rad_to_deg);
-        o.position_met = s.posed.then_some(s.solution.position_met);
         o
     }
 

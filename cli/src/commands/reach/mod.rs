@@ -16,7 +16,7 @@ use armctl::config::ArmConfig;
 use armctl::ik::{Goal, Orientation, Solution};
 use armctl::safe::Mover;
 use armctl::servo::{FamilyBus, WaitOutcome, HEALTH_CHECK_PERIOD};
-use armctl::units::{m_to_mm, rad_to_deg};
+use armctl::units::m_to_mm;
 use glam::DVec3;
 use std::io::Write;
 use std::process::ExitCode;
@@ -303,10 +303,7 @@ impl Reacher<'_> {
                 goal: sent.goal_name,
                 reached: sol.reached
                     && measured.is_none_or(|m| m.reached(self.mover.options().tolerance_m)),
-                error_mm: m_to_mm(sol.error_m),
-                aim_error_deg: sol.aim_error_rad.map(rad_to_deg),
-                orientation_error_deg: sol.orientation_error_rad.map(rad_to_deg),
-                position_met: sent.goal.orientation().map(|_| sol.position_met),
+                errors: report::GoalErrors::of(sol, sent.goal.orientation().is_some()),
                 passes: sol.passes,
                 tmp_root: config.skeleton.joint(sol.tmp_root).name.clone(),
                 angles_deg: report::angles_deg(config, sol),
