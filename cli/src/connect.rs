@@ -1,7 +1,7 @@
 //! Opening the bus the command line asks for: the in-process simulated
 //! chain (`--dry-run`, or a config whose port is `sim`), or a serial device.
 
-use super::exit::PortError;
+use super::exit::{CliError, PortError};
 use armctl::config::ArmConfig;
 use armctl::connection::{Memory, OpenError, Simulator, Started, Where};
 use armctl::servo::cpu_latency::{CpuLatencyError, CpuLatencyRequest};
@@ -24,15 +24,15 @@ pub(crate) struct Target {
 
 /// A bus that could not be opened, said with what to do: a port's error,
 /// or another program holding the config's simulated arm (both exit 8).
-pub(crate) fn open_error(e: OpenError) -> anyhow::Error {
+pub(crate) fn open_error(e: OpenError) -> CliError {
     match e {
-        OpenError::Port { path, source } => anyhow::Error::new(port_error(&path, &source)),
-        OpenError::SimulatorBusy { config, holder_pid } => anyhow::Error::new(PortError {
+        OpenError::Port { path, source } => port_error(&path, &source).into(),
+        OpenError::SimulatorBusy { config, holder_pid } => CliError::Port(PortError {
             path: format!("the simulated bus of {}", config.display()),
             reason: PortBusy { holder_pid }.to_string(),
             hint: "another dry run (or `armctl sim`) of this config is running; wait for it, or stop it first".to_string(),
         }),
-        other => other.into(),
+        other => CliError::Failure(other.into()),
     }
 }
 
@@ -158,7 +158,7 @@ pub(crate) fn hold_cpus_awake(
 }
 
 /// Opens the bus.
-pub(crate) fn open(config: &ArmConfig, target: &Target) -> anyhow::Result<Connection> {
+pub(crate) fn open(config: &ArmConfig, target: &Target) -> crate::exit::CliResult<Connection> {
     let at = match &target.port {
         _ if target.dry_run => Where::Simulated,
         Some(p) => Where::Device(p.clone()),
@@ -214,7 +214,10 @@ pub(crate) fn open(config: &ArmConfig, target: &Target) -> anyhow::Result<Connec
 /// and its gripper if the config has one. What is held comes first, so that
 /// `let (_held, arm) = …` drops the arm (closing the bus) before it: the
 /// simulated chain then has every byte the arm sent before it is saved.
-pub(crate) fn arm(config: &ArmConfig, target: &Target) -> anyhow::Result<(Held, Arm<FamilyBus>)> {
+pub(crate) fn arm(
+    config: &ArmConfig,
+    target: &Target,
+) -> crate::exit::CliResult<(Held, Arm<FamilyBus>)> {
     let connection = open(config, target)?;
     let mut arm = Arm::connect(connection.bus, config.arm_servos(), config.arm_options())?;
     if let Some(g) = &config.gripper {
@@ -233,7 +236,7 @@ pub(crate) fn arm(config: &ArmConfig, target: &Target) -> anyhow::Result<(Held, 
 pub(crate) fn ids_of<B: ServoBus>(
     arm: &Arm<B>,
     dofs: &[String],
-) -> anyhow::Result<Option<Vec<u8>>> {
+) -> crate::exit::CliResult<Option<Vec<u8>>> {
     if dofs.is_empty() {
         return Ok(None);
     }

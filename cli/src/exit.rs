@@ -3,6 +3,7 @@
 //! that turns an error into its code.
 
 use armctl::config::ConfigError;
+use armctl::safe::Refusal;
 use armctl::servo::cpu_latency::CpuLatencyError;
 use armctl::servo::ArmError;
 use std::process::ExitCode;
@@ -127,32 +128,102 @@ pub(crate) struct PortError {
 #[error("{0}")]
 pub(crate) struct BadInput(pub(crate) String);
 
-/// How a command that failed with `err` ends.
-pub(crate) fn code_for(err: &anyhow::Error) -> Exit {
-    if err.downcast_ref::<PortError>().is_some() {
-        return Exit::Port;
+/// Every way a command fails, by what decides its exit code: the library's
+/// errors a command lets through, each in its own variant, and the command
+/// line's own. [`CliError::exit`] is one exhaustive match, so a new kind of
+/// failure gets its code where it is added; what no servo is to blame for
+/// (I/O, a file that cannot be written, zenoh) is [`CliError::Failure`].
+#[derive(Debug, thiserror::Error)]
+pub(crate) enum CliError {
+    /// A rejected argument or input value.
+    #[error(transparent)]
+    BadInput(#[from] BadInput),
+    /// The config or calibration file.
+    #[error(transparent)]
+    Config(#[from] ConfigError),
+    /// A port that could not be opened.
+    #[error(transparent)]
+    Port(#[from] PortError),
+    /// `--low-latency` could not hold the CPUs awake.
+    #[error(transparent)]
+    Host(#[from] CpuLatencyError),
+    /// A goal the safe path refused.
+    #[error(transparent)]
+    Refused(#[from] Refusal),
+    /// The servos refused or failed.
+    #[error(transparent)]
+    Arm(#[from] ArmError),
+    /// The solver could not start (a target that is not finite).
+    #[error(transparent)]
+    Ik(#[from] armctl::ik::IkError),
+    /// The config's chain could not be formed.
+    #[error(transparent)]
+    Chain(#[from] armctl::ik::ChainError),
+    /// The bus itself, used without an arm (scan, set-up).
+    #[error(transparent)]
+    Bus(#[from] armctl::servo::BackendError),
+    /// A run-time failure no one servo is to blame for.
+    #[error(transparent)]
+    Failure(#[from] anyhow::Error),
+}
+
+/// Errors that are failures of the run, not of a servo or the input.
+macro_rules! failures {
+    ($($t:ty),*) => {$(
+        impl From<$t> for CliError {
+            fn from(e: $t) -> CliError {
+                CliError::Failure(e.into())
+            }
+        }
+    )*};
+}
+
+failures!(
+    std::io::Error,
+    serde_json::Error,
+    armctl_ros2::names::NameError,
+    armctl_ros2::type_hash::UnknownType
+);
+
+impl CliError {
+    /// How a command that failed so ends.
+    pub(crate) fn exit(&self) -> Exit {
+        match self {
+            CliError::BadInput(_) => Exit::BadInput,
+            CliError::Config(_) => Exit::Config,
+            CliError::Port(_) => Exit::Port,
+            CliError::Host(_) => Exit::Host,
+            CliError::Refused(r) if r.is_bad_goal() => Exit::BadInput,
+            CliError::Refused(_) => Exit::NotReached,
+            CliError::Arm(e) if e.is_servo_fault() => Exit::Servo,
+            CliError::Arm(_)
+            | CliError::Ik(_)
+            | CliError::Chain(_)
+            | CliError::Bus(_)
+            | CliError::Failure(_) => Exit::Failure,
+        }
     }
-    if err.downcast_ref::<CpuLatencyError>().is_some() {
-        return Exit::Host;
-    }
-    if err.downcast_ref::<BadInput>().is_some() {
-        return Exit::BadInput;
-    }
-    if err.downcast_ref::<ConfigError>().is_some() {
-        return Exit::Config;
-    }
-    if let Some(r) = err.downcast_ref::<armctl::safe::Refusal>() {
-        return if r.is_bad_goal() {
-            Exit::BadInput
-        } else {
-            Exit::NotReached
-        };
-    }
-    match err.downcast_ref::<ArmError>() {
-        Some(e) if e.is_servo_fault() => Exit::Servo,
-        _ => Exit::Failure,
+
+    /// The arm's error, when the servos are what failed.
+    pub(crate) fn arm(&self) -> Option<&ArmError> {
+        match self {
+            CliError::Arm(e) => Some(e),
+            _ => None,
+        }
     }
 }
+
+/// Ends the function with a [`CliError::Failure`] of this message (as
+/// `anyhow::bail!`, for the command line's error type).
+macro_rules! fail {
+    ($($message:tt)*) => {
+        return Err($crate::exit::CliError::Failure(anyhow::anyhow!($($message)*)))
+    };
+}
+pub(crate) use fail;
+
+/// What a command returns: its exit code, or why it failed.
+pub(crate) type CliResult<T> = Result<T, CliError>;
 
 /// Combines the outcome of many items: bad input outranks a timeout, which
 /// outranks not reached.
@@ -180,6 +251,34 @@ impl Outcome {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn each_kind_of_failure_has_its_code() {
+        use armctl::workspace::Intrusion;
+        let bad = CliError::from(BadInput("x".into()));
+        assert_eq!(bad.exit(), Exit::BadInput);
+        let port = CliError::from(PortError {
+            path: "/dev/ttyUSB0".into(),
+            reason: "busy".into(),
+            hint: "stop the other".into(),
+        });
+        assert_eq!(port.exit(), Exit::Port);
+        let io = CliError::from(std::io::Error::other("disk full"));
+        assert_eq!(io.exit(), Exit::Failure);
+        let ik = CliError::from(armctl::ik::IkError::BadTolerance(0.0));
+        assert_eq!(ik.exit(), Exit::Failure);
+        let cfg = armctl::config::ArmConfig::load("../config/arm.toml".as_ref())
+            .unwrap_or_else(|e| panic!("{e}"));
+        let below = armctl::safe::check_target(&cfg, glam::DVec3::new(0.2, 0.0, -0.5))
+            .err()
+            .unwrap_or_else(|| panic!("below the floor is refused"));
+        assert_eq!(CliError::from(below).exit(), Exit::BadInput);
+        let no_answer = Refusal::AnswerEntersZone(Intrusion {
+            zone: "the floor".into(),
+            part: "the tool".into(),
+        });
+        assert_eq!(CliError::from(no_answer).exit(), Exit::NotReached);
+    }
 
     #[test]
     fn every_code_once_in_order_and_help_fits_a_terminal() {

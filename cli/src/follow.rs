@@ -69,7 +69,7 @@ pub(crate) fn check_svg_path(path: Option<&std::path::Path>) -> Result<(), BadIn
 /// After a signal: a controlled stop, exit 6.
 pub(crate) fn interrupted<B: armctl::servo::ServoBus>(
     arm: &mut Arm<B>,
-) -> anyhow::Result<ExitCode> {
+) -> crate::exit::CliResult<ExitCode> {
     arm.stop()?;
     Ok(stopped_by_signal(arm))
 }
@@ -138,7 +138,7 @@ pub(crate) fn follow(
     goal: &Goal,
     timeout: Duration,
     stop: &AtomicBool,
-) -> anyhow::Result<Measured> {
+) -> crate::exit::CliResult<Measured> {
     let outcome = arm.wait(timeout, stop)?;
     measure(arm, config, goal, outcome)
 }
@@ -149,7 +149,7 @@ pub(crate) fn measure(
     config: &ArmConfig,
     goal: &Goal,
     outcome: WaitOutcome,
-) -> anyhow::Result<Measured> {
+) -> crate::exit::CliResult<Measured> {
     let pose = arm.read_pose(&config.skeleton.home_pose())?;
     let frames = config.skeleton.forward(&pose);
     let effector = config.ik.effector_m(&frames);
@@ -204,7 +204,7 @@ pub(crate) fn finish_move<B: armctl::servo::ServoBus>(
     waited: Option<WaitOutcome>,
     timeout: Duration,
     code: ExitCode,
-) -> anyhow::Result<ExitCode> {
+) -> crate::exit::CliResult<ExitCode> {
     match waited {
         Some(WaitOutcome::Interrupted) => Ok(stopped_by_signal(arm)),
         Some(WaitOutcome::TimedOut) => {

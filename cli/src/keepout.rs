@@ -4,12 +4,12 @@
 //! bad input, exit 5; no answer outside the zones: not reached, exit 4),
 //! and a stream line's refusal reported while the stream goes on.
 
-use super::exit::BadInput;
+use super::exit::{BadInput, CliError, Exit};
 use armctl::safe::{MoveError, Refusal};
 
 /// The command line's error for a refusal: bad input, or (no answer
 /// outside the zones) the refusal itself, which exits 4.
-pub(crate) fn refused(r: Refusal) -> anyhow::Error {
+pub(crate) fn refused(r: Refusal) -> CliError {
     if r.is_bad_goal() {
         BadInput(r.to_string()).into()
     } else {
@@ -18,30 +18,30 @@ pub(crate) fn refused(r: Refusal) -> anyhow::Error {
 }
 
 /// The command line's error for a move that was not made.
-pub(crate) fn move_error(e: MoveError) -> anyhow::Error {
+pub(crate) fn move_error(e: MoveError) -> CliError {
     match e {
         MoveError::Refused(r) => refused(r),
         MoveError::Ik(e) => e.into(),
         MoveError::Chain(e) => e.into(),
         MoveError::Arm(e) => e.into(),
-        other => anyhow::anyhow!(other),
+        other => CliError::Failure(anyhow::anyhow!(other)),
     }
 }
 
 /// Whether a stream line's error is a keep-out one (the stream goes on).
-pub(crate) fn is_line_error(e: &anyhow::Error) -> bool {
-    e.downcast_ref::<Refusal>().is_some() || e.downcast_ref::<BadInput>().is_some()
+pub(crate) fn is_line_error(e: &CliError) -> bool {
+    matches!(e, CliError::Refused(_) | CliError::BadInput(_))
 }
 
 /// Reports a stream line's keep-out error (on stderr, and as a JSON error
 /// line); returns whether it was bad input (a target in a zone) rather
 /// than a target with no answer outside the zones.
 pub(crate) fn report_line(
-    e: &anyhow::Error,
+    e: &CliError,
     n: usize,
     json_out: bool,
     out: &mut dyn std::io::Write,
-) -> anyhow::Result<bool> {
+) -> crate::exit::CliResult<bool> {
     let text = e.to_string();
     crate::say::error(&format!("line {n}: {text}"));
     if json_out {
@@ -53,5 +53,5 @@ pub(crate) fn report_line(
             },
         )?;
     }
-    Ok(e.downcast_ref::<BadInput>().is_some())
+    Ok(e.exit() == Exit::BadInput)
 }

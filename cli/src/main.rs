@@ -269,8 +269,15 @@ fn command_name(command: &Command) -> &'static str {
 
 /// Prints an error the one way every command does, with what to try when
 /// a servo is silent (most often the baud rate, the power or a cable).
-pub(crate) fn report(err: &anyhow::Error) {
-    say::error(&format!("{err:#}"));
+pub(crate) fn report(err: &exit::CliError) {
+    // The error and each of its causes, as anyhow's `{:#}` prints them.
+    let mut text = err.to_string();
+    let mut cause = std::error::Error::source(err);
+    while let Some(c) = cause {
+        text.push_str(&format!(": {c}"));
+        cause = c.source();
+    }
+    say::error(&text);
     if let Some(hint) = arm_hint(err) {
         eprintln!("hint: {hint}");
     }
@@ -282,12 +289,9 @@ pub(crate) fn report(err: &anyhow::Error) {
 }
 
 /// The library's hint for an arm error, as the command that does it.
-fn arm_hint(err: &anyhow::Error) -> Option<String> {
+fn arm_hint(err: &exit::CliError) -> Option<String> {
     use armctl::servo::Hint;
-    let hint = err
-        .chain()
-        .find_map(|c| c.downcast_ref::<armctl::servo::ArmError>())?
-        .hint()?;
+    let hint = err.arm()?.hint()?;
     Some(match hint {
         Hint::Reboot => "`armctl reboot` clears a hardware error (look at why first: it names each servo's error bits)".to_string(),
         Hint::TorqueOff => "run `armctl torque off` (hold the arm: it goes limp), then the command again".to_string(),
@@ -297,15 +301,15 @@ fn arm_hint(err: &anyhow::Error) -> Option<String> {
 }
 
 /// Whether the root of `err` is a servo that does not answer.
-pub(crate) fn is_silent(err: &anyhow::Error) -> bool {
-    err.chain().any(|cause| {
-        cause
-            .downcast_ref::<armctl::servo::ArmError>()
-            .is_some_and(|e| matches!(e.root(), armctl::servo::ArmError::Missing { .. }))
-    })
+pub(crate) fn is_silent(err: &exit::CliError) -> bool {
+    err.arm()
+        .is_some_and(|e| matches!(e.root(), armctl::servo::ArmError::Missing { .. }))
 }
 
-fn is_broken_pipe(err: &anyhow::Error) -> bool {
+fn is_broken_pipe(err: &exit::CliError) -> bool {
+    let exit::CliError::Failure(err) = err else {
+        return false;
+    };
     err.chain().any(|cause| {
         cause
             .downcast_ref::<std::io::Error>()
@@ -494,7 +498,7 @@ fn written_json(
     code: ExitCode,
     output: Option<&std::path::Path>,
     out: &mut dyn Write,
-) -> anyhow::Result<ExitCode> {
+) -> crate::exit::CliResult<ExitCode> {
     if let (true, true, Some(path)) = (json, code == ExitCode::SUCCESS, output) {
         let line = report::WrittenOut {
             written: path.display().to_string(),
@@ -508,7 +512,7 @@ fn export_urdf(
     config: &ArmConfig,
     output: Option<&std::path::Path>,
     out: &mut dyn Write,
-) -> anyhow::Result<ExitCode> {
+) -> crate::exit::CliResult<ExitCode> {
     let text = armctl::export::urdf(config);
     match output {
         Some(path) => {
@@ -609,21 +613,19 @@ fn load_config(cli: &Cli) -> Result<ArmConfig, ExitCode> {
 }
 
 /// `ports`, `completions` and `man` need no config and are handled first.
-fn handled_before_the_config() -> anyhow::Result<ExitCode> {
-    Err(anyhow::anyhow!(
-        "internal: this command is handled before the config is loaded"
-    ))
+fn handled_before_the_config() -> crate::exit::CliResult<ExitCode> {
+    exit::fail!("internal: this command is handled before the config is loaded")
 }
 
 /// Prints an error once and picks the exit code.
-fn finish(result: anyhow::Result<ExitCode>) -> ExitCode {
+fn finish(result: crate::exit::CliResult<ExitCode>) -> ExitCode {
     match result {
         Ok(code) => code,
         // A reader that went away (`armctl ... | head`) is not an error.
         Err(e) if is_broken_pipe(&e) => ExitCode::SUCCESS,
         Err(e) => {
             report(&e);
-            exit::code_for(&e).into()
+            e.exit().into()
         }
     }
 }

@@ -285,7 +285,7 @@ pub(crate) struct SilentOut {
 pub(crate) fn json_line(
     out: &mut dyn std::io::Write,
     value: &impl Serialize,
-) -> anyhow::Result<()> {
+) -> crate::exit::CliResult<()> {
     serde_json::to_writer(&mut *out, value)?;
     writeln!(out)?;
     Ok(())

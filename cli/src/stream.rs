@@ -30,8 +30,8 @@ impl Lines<'_> {
         line: InputLine,
         outcome: &mut Outcome,
         out: &mut dyn Write,
-        act: impl FnOnce(LineGoal) -> anyhow::Result<T>,
-    ) -> anyhow::Result<Option<T>> {
+        act: impl FnOnce(LineGoal) -> crate::exit::CliResult<T>,
+    ) -> crate::exit::CliResult<Option<T>> {
         if line.is_blank_or_comment() {
             return Ok(None);
         }

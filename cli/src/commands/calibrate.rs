@@ -105,7 +105,7 @@ fn complete(cal: &mut Calibration, servos: &[ArmServo]) {
     }
 }
 
-fn save(cal: &Calibration, out: &mut dyn Write) -> anyhow::Result<()> {
+fn save(cal: &Calibration, out: &mut dyn Write) -> crate::exit::CliResult<()> {
     let had = cal.path.exists();
     cal.save().map_err(|e| {
         anyhow::anyhow!("{}: cannot write the calibration: {e}", cal.path.display())
@@ -123,7 +123,10 @@ fn save(cal: &Calibration, out: &mut dyn Write) -> anyhow::Result<()> {
     Ok(())
 }
 
-fn probe(config: &ArmConfig, target: &Target) -> anyhow::Result<(connect::Held, Arm<FamilyBus>)> {
+fn probe(
+    config: &ArmConfig,
+    target: &Target,
+) -> crate::exit::CliResult<(connect::Held, Arm<FamilyBus>)> {
     let connection = connect::open(config, target)?;
     let arm = Arm::probe(connection.bus, config.arm_servos(), config.arm_options())?;
     Ok((connection.held, arm))
@@ -147,7 +150,12 @@ type Limp = (
 /// How a measuring step starts: the arm probed (nothing written), the
 /// person told that it goes limp and asked (unless `yes`), torque off.
 /// `None` when they did not go on.
-fn go_limp(on: On<'_>, step: &str, yes: bool, out: &mut dyn Write) -> anyhow::Result<Option<Limp>> {
+fn go_limp(
+    on: On<'_>,
+    step: &str,
+    yes: bool,
+    out: &mut dyn Write,
+) -> crate::exit::CliResult<Option<Limp>> {
     let lines = stdin_lines();
     let (_sim, mut arm) = probe(on.config, on.target)?;
     if !limp_now_ok(step, yes, &lines, out)? {
@@ -168,7 +176,7 @@ fn limp_now_ok(
     yes: bool,
     lines: &mpsc::Receiver<Option<crate::input::InputLine>>,
     out: &mut dyn Write,
-) -> anyhow::Result<bool> {
+) -> crate::exit::CliResult<bool> {
     if yes {
         return Ok(true);
     }
@@ -180,7 +188,7 @@ fn limp_now_ok(
     Ok(matches!(lines.recv(), Ok(Some(_))))
 }
 
-fn zero(on: On<'_>, yes: bool, out: &mut dyn Write) -> anyhow::Result<ExitCode> {
+fn zero(on: On<'_>, yes: bool, out: &mut dyn Write) -> crate::exit::CliResult<ExitCode> {
     let config = on.config;
     let Some((lines, _sim, mut arm)) = go_limp(on, "zero", yes, out)? else {
         return Ok(interrupted("calibrate zero"));
@@ -295,7 +303,7 @@ fn surprising_offsets(
         .collect()
 }
 
-fn range(on: On<'_>, yes: bool, out: &mut dyn Write) -> anyhow::Result<ExitCode> {
+fn range(on: On<'_>, yes: bool, out: &mut dyn Write) -> crate::exit::CliResult<ExitCode> {
     let config = on.config;
     let Some((lines, _sim, mut arm)) = go_limp(on, "range", yes, out)? else {
         return Ok(interrupted("calibrate range"));
@@ -374,7 +382,7 @@ fn range(on: On<'_>, yes: bool, out: &mut dyn Write) -> anyhow::Result<ExitCode>
             let table = s.spec.table();
             let last = table.ticks_max();
             let Some(shift) = seam_shift(table, lo, hi, e.homing_offset_ticks, homing_max) else {
-                anyhow::bail!(
+                crate::exit::fail!(
                     "{} (servo {}): its range {lo}..{hi} crosses the 0/{last} tick boundary, and no Homing Offset within ±{homing_max} moves it inside one turn; \
                      turn the horn so the joint's range lies nearer the middle of the turn, run `armctl calibrate zero` again, then this",
                     s.dof_name,
@@ -412,7 +420,7 @@ fn range(on: On<'_>, yes: bool, out: &mut dyn Write) -> anyhow::Result<ExitCode>
         let (jl, jh) = servo_limits(&spec, joint);
         let (a, b) = (lo.max(jl), hi.min(jh));
         if a > b {
-            anyhow::bail!("{}: the range moved ({lo}..{hi}) lies outside the joint limits ({jl}..{jh} ticks); run `armctl calibrate zero` first", s.dof_name);
+            crate::exit::fail!("{}: the range moved ({lo}..{hi}) lies outside the joint limits ({jl}..{jh} ticks); run `armctl calibrate zero` first", s.dof_name);
         }
         e.range_ticks = Some((a, b));
         let (da, db) = (rad_to_deg(spec.angle_of(a)), rad_to_deg(spec.angle_of(b)));
@@ -462,7 +470,11 @@ fn describe(
     }
 }
 
-fn check(config: &ArmConfig, target: &Target, out: &mut dyn Write) -> anyhow::Result<ExitCode> {
+fn check(
+    config: &ArmConfig,
+    target: &Target,
+    out: &mut dyn Write,
+) -> crate::exit::CliResult<ExitCode> {
     let lines = stdin_lines();
     let (_sim, mut arm) = probe(config, target)?;
     let home = config.skeleton.home_pose();
@@ -535,7 +547,7 @@ fn write_limits(
     target: &Target,
     json_out: bool,
     out: &mut dyn Write,
-) -> anyhow::Result<ExitCode> {
+) -> crate::exit::CliResult<ExitCode> {
     let (_sim, mut arm) = probe(config, target)?;
     let written = arm.write_position_limits()?;
     if json_out {
@@ -580,7 +592,7 @@ fn import(
     config: &ArmConfig,
     file: &std::path::Path,
     out: &mut dyn Write,
-) -> anyhow::Result<ExitCode> {
+) -> crate::exit::CliResult<ExitCode> {
     let servos = config.arm_servos();
     let gripper = config.gripper.as_ref().map(|g| g.servo.spec.id);
     let got = match armctl::calibration::lerobot::import_file(
@@ -648,7 +660,7 @@ fn import(
     Ok(ExitCode::SUCCESS)
 }
 
-fn show(config: &ArmConfig, out: &mut dyn Write) -> anyhow::Result<ExitCode> {
+fn show(config: &ArmConfig, out: &mut dyn Write) -> crate::exit::CliResult<ExitCode> {
     let Some(cal) = &config.calibration else {
         writeln!(
             out,
@@ -699,7 +711,7 @@ pub(crate) fn run(
     step: &Step,
     json_out: bool,
     out: &mut dyn Write,
-) -> anyhow::Result<ExitCode> {
+) -> crate::exit::CliResult<ExitCode> {
     let path = &config.calibration_path;
     match step {
         Step::WriteLimits => return write_limits(config, target, json_out, out),

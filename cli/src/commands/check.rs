@@ -20,7 +20,7 @@ pub(crate) fn run(
     config: &ArmConfig,
     json_out: bool,
     out: &mut dyn Write,
-) -> anyhow::Result<ExitCode> {
+) -> crate::exit::CliResult<ExitCode> {
     let chain = config.chain()?;
     if json_out {
         crate::report::json_line(out, &report_out(config, &chain))?;

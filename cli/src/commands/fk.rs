@@ -150,7 +150,7 @@ pub(crate) fn run(
     args: &FkArgs,
     json_out: bool,
     out: &mut dyn Write,
-) -> anyhow::Result<ExitCode> {
+) -> crate::exit::CliResult<ExitCode> {
     if args.angles.len() == 1 && args.angles[0] == "-" {
         let mut outcome = Outcome::default();
         let lines = crate::input::stdin_lines();

@@ -55,7 +55,7 @@ pub(crate) fn run(
     args: &GripArgs,
     json_out: bool,
     out: &mut dyn Write,
-) -> anyhow::Result<ExitCode> {
+) -> crate::exit::CliResult<ExitCode> {
     // Everything is checked before the bus is opened.
     let g = config.gripper.as_ref().ok_or_else(|| {
         BadInput(format!(

@@ -46,7 +46,7 @@ pub(crate) fn run(
     args: &ImportArgs,
     json_out: bool,
     out: &mut dyn Write,
-) -> anyhow::Result<ExitCode> {
+) -> crate::exit::CliResult<ExitCode> {
     let ImportFormat::Urdf = args.format;
     if let Some(o) = &args.output {
         if o.exists() && !args.force {

@@ -50,7 +50,7 @@ fn render(cmd: clap::Command) -> std::io::Result<Vec<u8>> {
 }
 
 /// Writes every page into `dir`.
-fn write_all(root: clap::Command, dir: &Path) -> anyhow::Result<ExitCode> {
+fn write_all(root: clap::Command, dir: &Path) -> crate::exit::CliResult<ExitCode> {
     std::fs::create_dir_all(dir)
         .map_err(|e| anyhow::anyhow!("{}: cannot make the folder: {e}", dir.display()))?;
     for (name, cmd) in pages(root) {
@@ -66,7 +66,7 @@ pub(crate) fn run(
     root: clap::Command,
     args: &ManArgs,
     out: &mut dyn Write,
-) -> anyhow::Result<ExitCode> {
+) -> crate::exit::CliResult<ExitCode> {
     if let Some(dir) = &args.dir {
         return write_all(root, dir);
     }

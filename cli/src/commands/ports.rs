@@ -66,7 +66,7 @@ fn list() -> Vec<PortInfo> {
         .collect()
 }
 
-pub(crate) fn run(json_out: bool, out: &mut dyn Write) -> anyhow::Result<ExitCode> {
+pub(crate) fn run(json_out: bool, out: &mut dyn Write) -> crate::exit::CliResult<ExitCode> {
     let ports = list();
     if json_out {
         let rows: Vec<_> = ports

@@ -42,7 +42,7 @@ pub(crate) fn run(
     args: &PoseArgs,
     json_out: bool,
     out: &mut dyn Write,
-) -> anyhow::Result<ExitCode> {
+) -> crate::exit::CliResult<ExitCode> {
     if !args.home && args.angles.is_empty() {
         return Err(BadInput("name DOFs to move (NAME=DEG ...) or give --home".into()).into());
     }

@@ -33,7 +33,7 @@ pub(crate) fn write_svg(
     end: &JointAngles,
     target: Option<DVec3>,
     title: String,
-) -> anyhow::Result<()> {
+) -> crate::exit::CliResult<()> {
     let chain = config.chain()?;
     let svg = render_svg(&Scene {
         skeleton: &config.skeleton,
@@ -45,14 +45,14 @@ pub(crate) fn write_svg(
         workspace: (!config.workspace.is_empty()).then_some(&config.workspace),
     });
     armctl::files::write_atomically(path, svg.as_bytes())
-        .map_err(|e| anyhow::anyhow!("{}: cannot write the SVG: {e}", path.display()))
+        .map_err(|e| anyhow::anyhow!("{}: cannot write the SVG: {e}", path.display()).into())
 }
 
 pub(crate) fn run(
     config: &ArmConfig,
     args: &RenderArgs,
     out: &mut dyn Write,
-) -> anyhow::Result<ExitCode> {
+) -> crate::exit::CliResult<ExitCode> {
     let home = config.skeleton.home_pose();
     let target = match &args.target {
         Some(t) if t.iter().all(|v| v.is_finite()) => Some(DVec3::new(t[0], t[1], t[2])),

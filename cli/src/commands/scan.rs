@@ -60,7 +60,7 @@ pub(crate) fn run(
     args: &ScanArgs,
     json_out: bool,
     out: &mut dyn Write,
-) -> anyhow::Result<ExitCode> {
+) -> crate::exit::CliResult<ExitCode> {
     let (ids, families) = match (
         parse_ids(args.ids.as_deref()),
         parse_families(args.family.as_deref(), config.bus.family),

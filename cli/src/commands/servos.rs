@@ -1,6 +1,7 @@
 //! `armctl status`, `torque` and `reboot`.
 
 use crate::connect::{self, Target};
+use crate::exit::CliError;
 use crate::parse::fmt_deg;
 use crate::text_table::{Align, TextTable};
 use armctl::config::ArmConfig;
@@ -39,7 +40,7 @@ pub(crate) fn status(
     target: &Target,
     json_out: bool,
     out: &mut dyn Write,
-) -> anyhow::Result<ExitCode> {
+) -> crate::exit::CliResult<ExitCode> {
     let (readings, _sim) = readings(config, target)?;
     let rows: Vec<_> = readings
         .iter()
@@ -91,7 +92,7 @@ fn with_causes(e: &dyn std::error::Error) -> String {
 fn readings(
     config: &ArmConfig,
     target: &Target,
-) -> anyhow::Result<(Vec<armctl::servo::ServoReading>, connect::Held)> {
+) -> crate::exit::CliResult<(Vec<armctl::servo::ServoReading>, connect::Held)> {
     match connect::arm(config, target) {
         Ok((held, mut arm)) => Ok((arm.status_each(), held)),
         Err(e) if crate::is_silent(&e) => {
@@ -123,7 +124,10 @@ fn readings(
 
 /// The status table: every servo that answered, and a row for each that
 /// did not.
-fn table(readings: &[armctl::servo::ServoReading], out: &mut dyn Write) -> anyhow::Result<()> {
+fn table(
+    readings: &[armctl::servo::ServoReading],
+    out: &mut dyn Write,
+) -> crate::exit::CliResult<()> {
     let mut t = TextTable::new(&[
         ("id", Align::Right),
         ("DOF", Align::Left),
@@ -185,7 +189,7 @@ pub(crate) fn torque(
     args: &TorqueArgs,
     json_out: bool,
     out: &mut dyn Write,
-) -> anyhow::Result<ExitCode> {
+) -> crate::exit::CliResult<ExitCode> {
     let (_sim, mut arm) = connect::arm(config, target)?;
     let ids = connect::ids_of(&arm, &args.dofs)?;
     let on = args.state == OnOff::On;
@@ -228,7 +232,7 @@ pub(crate) fn reboot(
     args: &RebootArgs,
     json_out: bool,
     out: &mut dyn Write,
-) -> anyhow::Result<ExitCode> {
+) -> crate::exit::CliResult<ExitCode> {
     if !config.bus.family.has_reboot() {
         crate::say::error(&format!(
             "the {} protocol has no reboot instruction: to clear a hardware error, switch the servos' power off and on (nothing was sent)",
@@ -261,7 +265,7 @@ pub(crate) fn reboot(
             writeln!(
                 text,
                 "before the reboot, the errors could not be read: {:#}",
-                anyhow::Error::from(e)
+                CliError::from(e)
             )?;
             None
         }

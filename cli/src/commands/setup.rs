@@ -85,7 +85,7 @@ pub(crate) fn run(
     args: &SetupArgs,
     json_out: bool,
     out: &mut dyn Write,
-) -> anyhow::Result<ExitCode> {
+) -> crate::exit::CliResult<ExitCode> {
     let family = config.bus.family;
     let bauds = bauds.map_or_else(|| family.bauds().to_vec(), |b| b.rates(family));
     let all = targets(config);
@@ -168,7 +168,7 @@ pub(crate) fn run(
                 done.push(t.clone());
             }
             Err(e) => {
-                crate::report(&e.into());
+                crate::report(&crate::exit::CliError::Failure(e.into()));
                 return Ok(exit::Exit::Servo.into());
             }
         }

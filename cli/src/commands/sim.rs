@@ -56,7 +56,7 @@ fn lock_path_of(link: &Path) -> PathBuf {
     PathBuf::from(name)
 }
 
-fn claim_link(link: &Path, device: &Path) -> anyhow::Result<LinkClaim> {
+fn claim_link(link: &Path, device: &Path) -> crate::exit::CliResult<LinkClaim> {
     use std::io::{Read, Seek};
     use std::os::unix::io::AsRawFd;
     let lock_path = lock_path_of(link);
@@ -97,7 +97,7 @@ fn claim_link(link: &Path, device: &Path) -> anyhow::Result<LinkClaim> {
     writeln!(lock, "{}", std::process::id())?;
     if let Ok(meta) = std::fs::symlink_metadata(link) {
         if !meta.file_type().is_symlink() {
-            anyhow::bail!(
+            crate::exit::fail!(
                 "--link {}: exists and is not a symlink; not replacing it",
                 link.display()
             );
@@ -127,7 +127,7 @@ pub(crate) fn run(
     args: &SimArgs,
     target: &crate::connect::Target,
     out: &mut dyn Write,
-) -> anyhow::Result<ExitCode> {
+) -> crate::exit::CliResult<ExitCode> {
     // The simulator's replies are as punctual as its thread's wake-ups.
     let _cpu = crate::connect::hold_cpus_awake(target)?;
     // Ctrl-C is caught before the path is printed: whoever reads the path
@@ -275,7 +275,7 @@ pub(crate) fn run(
         })?;
     }
     served?;
-    result.map(|()| ExitCode::SUCCESS)
+    Ok(result.map(|()| ExitCode::SUCCESS)?)
 }
 
 /// The console's commands: the chain's own, and `next`, which `armctl sim`

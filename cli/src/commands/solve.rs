@@ -96,7 +96,7 @@ struct Context<'a> {
 }
 
 impl Context<'_> {
-    fn solve(&mut self, target: DVec3, start: &JointAngles) -> anyhow::Result<Solved> {
+    fn solve(&mut self, target: DVec3, start: &JointAngles) -> crate::exit::CliResult<Solved> {
         self.solve_with(target, self.orientation, start)
     }
 
@@ -106,7 +106,7 @@ impl Context<'_> {
         target: DVec3,
         orientation: Option<Orientation>,
         start: &JointAngles,
-    ) -> anyhow::Result<Solved> {
+    ) -> crate::exit::CliResult<Solved> {
         let goal = crate::orientation::goal(target, self.goal_aim, orientation);
         let t0 = Instant::now();
         let solution = self
@@ -249,7 +249,7 @@ pub(crate) fn run(
     args: &SolveArgs,
     json_out: bool,
     out: &mut dyn Write,
-) -> anyhow::Result<ExitCode> {
+) -> crate::exit::CliResult<ExitCode> {
     let bad = |msg: String| {
         crate::say::error(&msg);
         Ok(Outcome {

@@ -174,7 +174,7 @@ pub(crate) fn run_reach(
     aim: bool,
     json_out: bool,
     out: &mut dyn Write,
-) -> anyhow::Result<ExitCode> {
+) -> crate::exit::CliResult<ExitCode> {
     // Every argument is checked before the bus is opened.
     let tolerance_m = match args.target.tolerance_mm {
         None => config.ik.tolerance_m,
@@ -266,12 +266,16 @@ struct Sent {
 impl Reacher<'_> {
     /// Solves for `t` from the present goal and sends the answer in one Sync
     /// Write; a refusal (a servo's recorded fault) stops the arm.
-    fn send(&mut self, t: DVec3) -> anyhow::Result<Sent> {
+    fn send(&mut self, t: DVec3) -> crate::exit::CliResult<Sent> {
         self.send_with(t, self.orientation)
     }
 
     /// As [`Reacher::send`], with this target's orientation.
-    fn send_with(&mut self, t: DVec3, orientation: Option<Orientation>) -> anyhow::Result<Sent> {
+    fn send_with(
+        &mut self,
+        t: DVec3,
+        orientation: Option<Orientation>,
+    ) -> crate::exit::CliResult<Sent> {
         let goal = crate::orientation::goal(t, self.aim, orientation);
         let moved = self
             .mover
@@ -295,7 +299,7 @@ impl Reacher<'_> {
         line: Option<usize>,
         measured: Option<&Measured>,
         out: &mut dyn Write,
-    ) -> anyhow::Result<()> {
+    ) -> crate::exit::CliResult<()> {
         let (config, sol, t) = (self.config, &sent.solution, sent.goal.target());
         if self.json_out {
             let line_out = ReachOut {
@@ -356,7 +360,7 @@ impl Reacher<'_> {
         timeout: Duration,
         stop: &AtomicBool,
         out: &mut dyn Write,
-    ) -> anyhow::Result<ExitCode> {
+    ) -> crate::exit::CliResult<ExitCode> {
         use linear::{execute, plan, progress, Ended};
         let (planner, current) = self.mover.planning();
         let from_pose = current.clone();
@@ -490,7 +494,7 @@ impl Reacher<'_> {
         timeout: Duration,
         stop: &AtomicBool,
         out: &mut dyn Write,
-    ) -> anyhow::Result<ExitCode> {
+    ) -> crate::exit::CliResult<ExitCode> {
         let start = self.mover.current().clone();
         let sent = self.send(t)?;
         if let Some(path) = &args.target.svg {
@@ -536,7 +540,7 @@ impl Reacher<'_> {
     /// Targets from stdin, one Sync Write each; the servos' health is read
     /// every [`HEALTH_CHECK_PERIOD`] whether lines come or not, and a signal
     /// is acted on within [`SIGNAL_POLL`], even while no line comes.
-    fn stream(&mut self, out: &mut dyn Write) -> anyhow::Result<ExitCode> {
+    fn stream(&mut self, out: &mut dyn Write) -> crate::exit::CliResult<ExitCode> {
         let lines = input::stdin_lines();
         let mut checked = Instant::now();
         loop {

@@ -8,6 +8,7 @@ use super::inbox::{Inbox, Target};
 use super::latency;
 use super::node::{self, Node};
 use super::{Sent, Server};
+use crate::exit::CliError;
 use armctl::servo::{Arm, FamilyBus, Motion, HEALTH_CHECK_PERIOD};
 use armctl::skeleton::JointAngles;
 use armctl_ros2::msg::{Header, JointState, Time};
@@ -114,10 +115,10 @@ impl<'a> Control<'a> {
     /// Runs until `stop` is set (then brings the arm to a controlled stop) or a
     /// fault (then every servo has been stopped, and the fault is the
     /// error).
-    pub(super) fn until(&mut self, stop: &AtomicBool) -> anyhow::Result<()> {
+    pub(super) fn until(&mut self, stop: &AtomicBool) -> crate::exit::CliResult<()> {
         loop {
             if stop.load(Ordering::SeqCst) {
-                return self.arm.stop().map(|_| ()).map_err(anyhow::Error::from);
+                return Ok(self.arm.stop().map(|_| ())?);
             }
             if Instant::now() >= self.next {
                 self.cycle()?;
@@ -129,12 +130,12 @@ impl<'a> Control<'a> {
     }
 
     /// Leaves the network: the node's tokens go.
-    pub(super) fn close(self) -> anyhow::Result<()> {
+    pub(super) fn close(self) -> crate::exit::CliResult<()> {
         self.node.close()
     }
 
     /// One control cycle: joint states, health, status.
-    fn cycle(&mut self) -> anyhow::Result<()> {
+    fn cycle(&mut self) -> crate::exit::CliResult<()> {
         if let Err(e) = self.arm.read_motion_into(&mut self.motion) {
             return Err(self.arm.halt_for(e).into());
         }
@@ -161,7 +162,7 @@ impl<'a> Control<'a> {
 
     /// Publishes the status, and says on stderr when the number of zenoh
     /// connections changed.
-    fn report(&mut self) -> anyhow::Result<()> {
+    fn report(&mut self) -> crate::exit::CliResult<()> {
         let now = self.node.connections();
         if now != self.connected {
             eprintln!("armctl serve: {now} zenoh connection(s)");
@@ -201,7 +202,7 @@ impl<'a> Control<'a> {
 
     /// Solves `target` and sends it, or files why not; `sent_ns`, when the
     /// sender said, is when it was published.
-    fn send(&mut self, target: &Target, sent_ns: Option<i64>) -> anyhow::Result<()> {
+    fn send(&mut self, target: &Target, sent_ns: Option<i64>) -> crate::exit::CliResult<()> {
         match self.server.pose_for(target, &self.current) {
             Ok(pose) => {
                 if let Err(e) = self.arm.command(&pose) {
@@ -237,10 +238,10 @@ impl<'a> Control<'a> {
 
     /// A failure that is not a servo's (the network, the output): the arm
     /// is brought to a controlled stop before `serve` ends with `e`.
-    fn stopped(&mut self, e: anyhow::Error) -> anyhow::Error {
+    fn stopped(&mut self, e: CliError) -> CliError {
         match self.arm.stop() {
             Ok(_) => e,
-            Err(s) => e.context(format!("and stopping the arm failed: {s}")),
+            Err(s) => CliError::Failure(anyhow::anyhow!("{e}: and stopping the arm failed: {s}")),
         }
     }
 }

@@ -88,7 +88,7 @@ pub(crate) fn run(
     config: &ArmConfig,
     target: &connect::Target,
     args: &ServeArgs,
-) -> anyhow::Result<ExitCode> {
+) -> crate::exit::CliResult<ExitCode> {
     let period = period(args)?;
     let id = identity(args)?;
     let zconfig = session::config(args.zenoh_config.as_deref(), &args.connect, &args.listen)?;

@@ -84,7 +84,7 @@ impl Node {
         id: &Identity,
         checker: Checker,
         inbox: Arc<(Mutex<Inbox>, Condvar)>,
-    ) -> anyhow::Result<Node> {
+    ) -> crate::exit::CliResult<Node> {
         let session = zenoh::open(config)
             .wait()
             .map_err(|e| anyhow::anyhow!("zenoh: cannot open a session: {}", text_of(&e)))?;
@@ -98,7 +98,7 @@ impl Node {
         };
         let mut tokens = vec![declare_token(&session, node.token())?];
         let mut entity = 10;
-        let mut outlet = |topic: &str, ros_type: &str| -> anyhow::Result<Outlet> {
+        let mut outlet = |topic: &str, ros_type: &str| -> crate::exit::CliResult<Outlet> {
             let fq = names::fully_qualified(&id.namespace, topic)?;
             let hash = rihs01(ros_type)?;
             let key = names::topic_key(id.domain, &fq, ros_type, &hash);
@@ -180,17 +180,19 @@ impl Node {
     }
 
     /// Publishes a joint state.
-    pub(crate) fn publish_joint_state(&mut self, js: &JointState) -> anyhow::Result<()> {
-        self.joint_states
-            .put(js.to_cdr())
-            .map_err(|e| anyhow::anyhow!("zenoh: cannot publish joint_states: {}", text_of(&e)))
+    pub(crate) fn publish_joint_state(&mut self, js: &JointState) -> crate::exit::CliResult<()> {
+        self.joint_states.put(js.to_cdr()).map_err(|e| {
+            anyhow::anyhow!("zenoh: cannot publish joint_states: {}", text_of(&e)).into()
+        })
     }
 
     /// Publishes the status text.
-    pub(crate) fn publish_status(&mut self, text: String) -> anyhow::Result<()> {
+    pub(crate) fn publish_status(&mut self, text: String) -> crate::exit::CliResult<()> {
         self.status
             .put(StringMsg { data: text }.to_cdr())
-            .map_err(|e| anyhow::anyhow!("zenoh: cannot publish armctl/status: {}", text_of(&e)))
+            .map_err(|e| {
+                anyhow::anyhow!("zenoh: cannot publish armctl/status: {}", text_of(&e)).into()
+            })
     }
 
     /// How many zenoh peers and routers the session is connected to.
@@ -205,7 +207,7 @@ impl Node {
     }
 
     /// Undeclares everything and closes the session.
-    pub(crate) fn close(self) -> anyhow::Result<()> {
+    pub(crate) fn close(self) -> crate::exit::CliResult<()> {
         let Node {
             session,
             joint_states,
@@ -220,14 +222,16 @@ impl Node {
         session
             .close()
             .wait()
-            .map_err(|e| anyhow::anyhow!("zenoh: closing the session: {}", text_of(&e)))
+            .map_err(|e| anyhow::anyhow!("zenoh: closing the session: {}", text_of(&e)).into())
     }
 }
 
-fn declare_token(session: &Session, key: String) -> anyhow::Result<LivelinessToken> {
+fn declare_token(session: &Session, key: String) -> crate::exit::CliResult<LivelinessToken> {
     session
         .liveliness()
         .declare_token(key.clone())
         .wait()
-        .map_err(|e| anyhow::anyhow!("zenoh: cannot declare the token {key}: {}", text_of(&e)))
+        .map_err(|e| {
+            anyhow::anyhow!("zenoh: cannot declare the token {key}: {}", text_of(&e)).into()
+        })
 }
