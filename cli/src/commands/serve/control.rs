@@ -9,8 +9,8 @@ use super::latency;
 use super::node::{self, Node};
 use super::{Sent, Server};
 use crate::exit::CliError;
-use armctl::servo::{Arm, FamilyBus, Motion, HEALTH_CHECK_PERIOD};
-use armctl::skeleton::JointAngles;
+use armctl::safe::Mover;
+use armctl::servo::{FamilyBus, Motion, HEALTH_CHECK_PERIOD};
 use armctl_ros2::msg::{Header, JointState, Time};
 use std::collections::BTreeMap;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -39,14 +39,13 @@ struct Status<'a> {
     last_rejection: Option<&'a str>,
 }
 
-/// The arm, the node and the loop's clocks.
+/// The arm (moved through the library's safe path), the node and the
+/// loop's clocks.
 pub(super) struct Control<'a> {
-    arm: Arm<FamilyBus>,
+    mover: Mover<'a, FamilyBus>,
     node: Node,
     inbox: Arc<(Mutex<Inbox>, Condvar)>,
     server: Server<'a>,
-    /// Where the arm was sent last: the next solve starts here.
-    current: JointAngles,
     /// The node's name, for the status.
     name: String,
     /// The joint state published each cycle, kept between cycles: its
@@ -67,14 +66,13 @@ pub(super) struct Control<'a> {
 }
 
 impl<'a> Control<'a> {
-    /// A loop over `arm` (torque on, at `current`) and `node`, whose
+    /// A loop over the arm of `mover` (torque on) and `node`, whose
     /// subscriptions file targets in `inbox`; a cycle each `period`.
     pub(super) fn new(
-        arm: Arm<FamilyBus>,
+        mover: Mover<'a, FamilyBus>,
         node: Node,
         inbox: Arc<(Mutex<Inbox>, Condvar)>,
         server: Server<'a>,
-        current: JointAngles,
         period: Duration,
         name: String,
     ) -> Control<'a> {
@@ -84,7 +82,8 @@ impl<'a> Control<'a> {
                 frame_id: server.config.ros_base_frame.clone(),
                 ..Header::default()
             },
-            name: arm
+            name: mover
+                .arm()
                 .servos()
                 .iter()
                 .map(|s| s.dof_name.clone())
@@ -95,11 +94,10 @@ impl<'a> Control<'a> {
         let connected = node.connections();
         let now = Instant::now();
         Control {
-            arm,
+            mover,
             node,
             inbox,
             server,
-            current,
             name,
             state,
             gripper,
@@ -118,7 +116,7 @@ impl<'a> Control<'a> {
     pub(super) fn until(&mut self, stop: &AtomicBool) -> crate::exit::CliResult<()> {
         loop {
             if stop.load(Ordering::SeqCst) {
-                return Ok(self.arm.stop().map(|_| ())?);
+                return Ok(self.mover.arm_mut().stop().map(|_| ())?);
             }
             if Instant::now() >= self.next {
                 self.cycle()?;
@@ -136,8 +134,8 @@ impl<'a> Control<'a> {
 
     /// One control cycle: joint states, health, status.
     fn cycle(&mut self) -> crate::exit::CliResult<()> {
-        if let Err(e) = self.arm.read_motion_into(&mut self.motion) {
-            return Err(self.arm.halt_for(e).into());
+        if let Err(e) = self.mover.arm_mut().read_motion_into(&mut self.motion) {
+            return Err(self.mover.arm_mut().halt_for(e).into());
         }
         fill(&mut self.state, &self.motion, self.gripper.as_ref());
         self.node
@@ -146,8 +144,8 @@ impl<'a> Control<'a> {
         self.server.sent.joint_states += 1;
         if self.checked.elapsed() >= HEALTH_CHECK_PERIOD {
             self.checked = Instant::now();
-            if let Err(e) = self.arm.check_health() {
-                return Err(self.arm.halt_for(e).into());
+            if let Err(e) = self.mover.arm_mut().check_health() {
+                return Err(self.mover.arm_mut().halt_for(e).into());
             }
         }
         if self.reported.elapsed() >= STATUS_PERIOD {
@@ -203,15 +201,11 @@ impl<'a> Control<'a> {
     /// Solves `target` and sends it, or files why not; `sent_ns`, when the
     /// sender said, is when it was published.
     fn send(&mut self, target: &Target, sent_ns: Option<i64>) -> crate::exit::CliResult<()> {
-        match self.server.pose_for(target, &self.current) {
-            Ok(pose) => {
-                if let Err(e) = self.arm.command(&pose) {
-                    return Err(self.arm.halt_for(e).into());
-                }
-                self.current = pose;
+        match self.server.send(&mut self.mover, target)? {
+            Ok(()) => {
                 if let Target::Joints(_, Some(ticks)) = target {
-                    if let Err(e) = self.arm.grip(*ticks, None) {
-                        return Err(self.arm.halt_for(e).into());
+                    if let Err(e) = self.mover.arm_mut().grip(*ticks, None) {
+                        return Err(self.mover.arm_mut().halt_for(e).into());
                     }
                 }
                 self.server.sent.targets_sent += 1;
@@ -233,13 +227,13 @@ impl<'a> Control<'a> {
 
     /// What the last stop did, for a message.
     pub(super) fn stop_text(&self) -> String {
-        crate::follow::stop_text(&self.arm)
+        crate::follow::stop_text(self.mover.arm())
     }
 
     /// A failure that is not a servo's (the network, the output): the arm
     /// is brought to a controlled stop before `serve` ends with `e`.
     fn stopped(&mut self, e: CliError) -> CliError {
-        match self.arm.stop() {
+        match self.mover.arm_mut().stop() {
             Ok(_) => e,
             Err(s) => CliError::Failure(anyhow::anyhow!("{e}: and stopping the arm failed: {s}")),
         }

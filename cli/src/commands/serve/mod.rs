@@ -17,8 +17,8 @@ use crate::exit::BadInput;
 use crate::{connect, signals};
 use armctl::config::ArmConfig;
 use armctl::ik::{Goal, Orientation, PoseGoal};
-use armctl::safe::{MoveError, Planner, Refusal};
-use armctl::skeleton::JointAngles;
+use armctl::safe::{MoveError, Mover, Refusal};
+use armctl::servo::{ArmError, FamilyBus};
 use armctl_ros2::names;
 use control::Control;
 use inbox::{Checker, Inbox, Rejection, Target};
@@ -97,20 +97,12 @@ pub(crate) fn run(
     // was. Targets that come in meanwhile wait in the inbox (the newest).
     let inbox = Arc::new((Mutex::new(Inbox::default()), Condvar::new()));
     let node = Node::open(zconfig, &id, Checker::new(config), Arc::clone(&inbox))?;
-    let (_sim, mut arm) = connect::arm(config, target)?;
-    let planner = Planner::new(config)?;
-    let current = arm.read_pose(&config.skeleton.home_pose())?;
-    arm.set_torque(true, None)?;
+    let (_sim, arm) = connect::arm(config, target)?;
+    // Torque on where the arm stands; every target goes through the
+    // library's safe path from here.
+    let mover = Mover::new(config, arm).map_err(crate::keepout::move_error)?;
     announce(&id, &node);
-    let mut control = Control::new(
-        arm,
-        node,
-        inbox,
-        Server::new(config, planner),
-        current,
-        period,
-        id.name,
-    );
+    let mut control = Control::new(mover, node, inbox, Server::new(config), period, id.name);
     let ended = control.until(stop);
     let stopped = control.stop_text();
     let closed = control.close();
@@ -176,10 +168,9 @@ struct Sent {
     not_reached: u64,
 }
 
-/// The library's safe solve and what the loop counts.
+/// What the loop counts, for the config's arm.
 struct Server<'a> {
     config: &'a ArmConfig,
-    planner: Planner<'a>,
     sent: Sent,
     latency: Latencies,
 }
@@ -189,49 +180,57 @@ fn refusal(reason: &'static str, text: String) -> Rejection {
 }
 
 impl<'a> Server<'a> {
-    /// Solving for `config`'s arm with `planner` (the command line's
-    /// defaults: the improved CCD, the config's tolerance, 0.1° for poses).
-    fn new(config: &'a ArmConfig, planner: Planner<'a>) -> Server<'a> {
+    /// Nothing counted yet.
+    fn new(config: &'a ArmConfig) -> Server<'a> {
         Server {
             config,
-            planner,
             sent: Sent::default(),
             latency: Latencies::default(),
         }
     }
 
-    /// The pose to send for `t`, from `current`: solved (IK, keep-out) or
-    /// set (joints), or why not.
-    fn pose_for(&mut self, t: &Target, current: &JointAngles) -> Result<JointAngles, Rejection> {
-        let config = self.config;
-        let goal = match t {
-            Target::Point(p) => Goal::Reach(*p),
-            Target::Pose(p, q) => Goal::Pose(PoseGoal {
-                position: *p,
-                orientation: Orientation::Full(*q),
-            }),
+    /// Sends `t` through the library's safe path (`mover`: solved from
+    /// where the arm was sent last, keeping out of the zones, clamped, one
+    /// Sync Write; joints checked against the zones, clamped). A target
+    /// refused is said why (`Ok(Err(_))`, nothing sent); a servo that
+    /// refuses is the error, the arm stopped.
+    fn send(
+        &mut self,
+        mover: &mut Mover<'_, FamilyBus>,
+        t: &Target,
+    ) -> Result<Result<(), Rejection>, ArmError> {
+        let sent = match t {
+            Target::Point(p) => mover.move_to(Goal::Reach(*p)).map(|m| m.solution.reached),
+            Target::Pose(p, q) => {
+                let goal = Goal::Pose(PoseGoal {
+                    position: *p,
+                    orientation: Orientation::Full(*q),
+                });
+                mover.move_to(goal).map(|m| m.solution.reached)
+            }
             Target::Joints(angles, _) => {
-                let mut pose = current.clone();
+                let mut pose = mover.current().clone();
                 for &(id, a) in angles {
                     pose.set(id, a);
                 }
-                armctl::safe::check_pose(config, &pose)
-                    .map_err(|e| refusal("keep_out", e.to_string()))?;
-                return Ok(pose);
+                mover.move_pose(&pose).map(|_| true)
             }
         };
-        let solution = self.planner.plan(goal, current).map_err(|e| {
-            let reason = match &e {
-                MoveError::Refused(Refusal::TooFar(_)) => "too_far",
-                MoveError::Refused(Refusal::InZone { .. }) => "in_keep_out_zone",
-                MoveError::Refused(_) => "keep_out",
-                _ => "no_answer",
-            };
-            refusal(reason, e.to_string())
-        })?;
-        if !solution.reached {
-            self.sent.not_reached += 1;
+        match sent {
+            Ok(reached) => {
+                self.sent.not_reached += u64::from(!reached);
+                Ok(Ok(()))
+            }
+            Err(MoveError::Arm(e)) => Err(e),
+            Err(e) => {
+                let reason = match &e {
+                    MoveError::Refused(Refusal::TooFar(_)) => "too_far",
+                    MoveError::Refused(Refusal::InZone { .. }) => "in_keep_out_zone",
+                    MoveError::Refused(_) => "keep_out",
+                    _ => "no_answer",
+                };
+                Ok(Err(refusal(reason, e.to_string())))
+            }
         }
-        Ok(solution.pose)
     }
 }
