@@ -49,6 +49,13 @@ fn connect(
     connect_with(cfg, chain, clock, fast())
 }
 
+/// The default arm connected to its simulated chain, failing the test if
+/// it cannot connect.
+fn connected(cfg: &ArmConfig, clock: Clock) -> (Arm<Dynamixel2Bus>, Server) {
+    let (arm, server) = connect(cfg, chain_for(cfg), clock);
+    (arm.unwrap_or_else(|e| panic!("{e}")), server)
+}
+
 /// The default arm with these servos (ids 1–4, XM430-W350) in these
 /// operating modes.
 fn arm_with_modes(modes: &[(u8, &str)]) -> ArmConfig {
@@ -99,8 +106,7 @@ fn goal_writes(server: &Server) -> Vec<Vec<(u8, u32)>> {
 #[test]
 fn reach_arrives_at_the_goal_ticks_within_tolerance() {
     let cfg = common::arm();
-    let (arm, server) = connect(&cfg, chain_for(&cfg), Clock::RealTime);
-    let mut arm = arm.unwrap_or_else(|e| panic!("{e}"));
+    let (mut arm, server) = connected(&cfg, Clock::RealTime);
     // Sync writes are not answered: a read round trip makes sure each was handled.
     arm.read_pose(&cfg.skeleton.home_pose())
         .unwrap_or_else(|e| panic!("{e}"));
@@ -183,8 +189,7 @@ fn turn_servo_1_by_hand_to_2300(server: &Server) {
 #[test]
 fn a_servo_turned_by_hand_while_limp_does_not_snap_back_at_torque_on() {
     let cfg = common::arm();
-    let (arm, server) = connect(&cfg, chain_for(&cfg), Clock::Manual);
-    let mut arm = arm.unwrap_or_else(|e| panic!("{e}"));
+    let (mut arm, server) = connected(&cfg, Clock::Manual);
     turn_servo_1_by_hand_to_2300(&server);
     arm.set_torque(true, None).unwrap_or_else(|e| panic!("{e}"));
     let writes = goal_writes(&server);
@@ -243,8 +248,7 @@ fn a_model_mismatch_is_named_at_connect() {
 #[test]
 fn dropped_and_corrupted_replies_are_retried() {
     let cfg = common::arm();
-    let (arm, server) = connect(&cfg, chain_for(&cfg), Clock::Manual);
-    let mut arm = arm.unwrap_or_else(|e| panic!("{e}"));
+    let (mut arm, server) = connected(&cfg, Clock::Manual);
     // Plain Sync Read: every servo answers each attempt on its own.
     assert!(!arm.use_fast_sync_read(false));
     server
@@ -292,8 +296,7 @@ fn dropped_and_corrupted_replies_are_retried() {
 #[test]
 fn a_hardware_error_stops_motion_and_reboot_clears_it() {
     let cfg = common::arm();
-    let (arm, server) = connect(&cfg, chain_for(&cfg), Clock::RealTime);
-    let mut arm = arm.unwrap_or_else(|e| panic!("{e}"));
+    let (mut arm, server) = connected(&cfg, Clock::RealTime);
     arm.set_torque(true, None).unwrap_or_else(|e| panic!("{e}"));
     let mut pose = cfg.skeleton.home_pose();
     let elbow = cfg
@@ -392,8 +395,7 @@ fn a_stop_decelerates_to_rest_and_never_turns_back() {
 #[test]
 fn stop_never_sends_a_goal_outside_the_limits() {
     let cfg = common::arm();
-    let (arm, server) = connect(&cfg, chain_for(&cfg), Clock::Manual);
-    let mut arm = arm.unwrap_or_else(|e| panic!("{e}"));
+    let (mut arm, server) = connected(&cfg, Clock::Manual);
     let yaw = arm.servos()[0].clone();
     let hi = yaw.limits_ticks.1;
     // Limp, and pushed by hand past its upper limit.
@@ -485,8 +487,7 @@ fn a_negative_present_position_reads_as_negative() {
 #[test]
 fn fast_sync_read_is_used_and_retried_like_sync_read() {
     let cfg = common::arm();
-    let (arm, server) = connect(&cfg, chain_for(&cfg), Clock::Manual);
-    let mut arm = arm.unwrap_or_else(|e| panic!("{e}"));
+    let (mut arm, server) = connected(&cfg, Clock::Manual);
     assert!(arm.uses_fast_sync_read(), "firmware 46..49 answers 0x8A");
     let home = cfg.skeleton.home_pose();
     arm.read_pose(&home).unwrap_or_else(|e| panic!("{e}"));
@@ -532,8 +533,7 @@ fn fast_sync_read_is_used_and_retried_like_sync_read() {
 #[test]
 fn operating_modes_are_written_at_connect_and_extended_mode_keeps_no_limits() {
     let cfg = arm_with_modes(&[(1, "extended-position"), (4, "current-position")]);
-    let (arm, server) = connect(&cfg, chain_for(&cfg), Clock::Manual);
-    let mut arm = arm.unwrap_or_else(|e| panic!("{e}"));
+    let (mut arm, server) = connected(&cfg, Clock::Manual);
     // Sync writes are not answered: a read round trip makes sure each was handled.
     arm.read_pose(&cfg.skeleton.home_pose())
         .unwrap_or_else(|e| panic!("{e}"));
@@ -554,8 +554,7 @@ fn operating_modes_are_written_at_connect_and_extended_mode_keeps_no_limits() {
 #[test]
 fn connect_takes_five_transfers_for_seven_servos() {
     let cfg = common::arm();
-    let (arm, server) = connect(&cfg, chain_for(&cfg), Clock::Manual);
-    let mut arm = arm.unwrap_or_else(|e| panic!("{e}"));
+    let (mut arm, server) = connected(&cfg, Clock::Manual);
     // A round trip, so connect's last (unanswered) Sync Write is logged.
     arm.read_pose(&cfg.skeleton.home_pose())
         .unwrap_or_else(|e| panic!("{e}"));
@@ -580,8 +579,7 @@ fn connect_takes_five_transfers_for_seven_servos() {
 #[test]
 fn torque_on_here_holds_where_the_arm_stands_and_gives_that_pose_in_one_read() {
     let cfg = common::arm();
-    let (arm, server) = connect(&cfg, chain_for(&cfg), Clock::Manual);
-    let mut arm = arm.unwrap_or_else(|e| panic!("{e}"));
+    let (mut arm, server) = connected(&cfg, Clock::Manual);
     turn_servo_1_by_hand_to_2300(&server);
     let _ = server.chain().take_log();
     let home = cfg.skeleton.home_pose();

@@ -5,7 +5,7 @@ use super::goal::Goal;
 use super::pose::PoseSlot;
 use super::state::ChainState;
 use super::sweep::{sweep_joint, Twist};
-use super::{check_inputs, finish, tame_target, IkError, Options, Solution, Solver};
+use super::{check_inputs, finish, tame_target, IkError, Job, Options, Solution, Solver};
 use crate::skeleton::JointAngles;
 
 /// Plain CCD: each pass visits every joint from J0 up to the chain's root,
@@ -17,8 +17,14 @@ use crate::skeleton::JointAngles;
 /// as [`super::ImprovedCcd`] solves it.
 #[derive(Debug, Clone, Default)]
 pub struct Ccd {
-    state: ChainState,
+    point: PlainCcd,
     pose: PoseSlot,
+}
+
+/// The plain CCD on point goals, with its buffers.
+#[derive(Debug, Clone, Default)]
+struct PlainCcd {
+    state: ChainState,
 }
 
 impl Ccd {
@@ -28,22 +34,12 @@ impl Ccd {
     }
 }
 
-impl Solver for Ccd {
-    fn name(&self) -> &'static str {
-        "ccd"
-    }
+super::point_and_pose_solver!(Ccd, "ccd");
 
-    fn solve(
-        &mut self,
-        chain: &Chain,
-        goal: Goal,
-        start: &JointAngles,
-        options: &Options,
-        admits: &dyn Fn(&JointAngles) -> bool,
-    ) -> Result<Solution, IkError> {
-        if let Goal::Pose(pose) = goal {
-            return self.pose.get().solve(chain, &pose, start, options, admits);
-        }
+impl PlainCcd {
+    /// A point (reach or aim) goal.
+    fn solve_point(&mut self, job: &Job<'_>) -> Result<Solution, IkError> {
+        let (chain, goal, start, options) = (job.chain, job.goal, job.start, job.options);
         check_inputs(chain, &goal, start, options)?;
         let st = &mut self.state;
         st.load(chain, start.angles_rad());

@@ -6,8 +6,7 @@ use super::polish::{polish, PolishScratch};
 use super::seed::SplitMix64;
 use super::state::ChainState;
 use super::sweep::{sweep_joint, Twist};
-use super::{check_inputs, finish, pose_of, tame_target, IkError, Options, Solution};
-use crate::skeleton::JointAngles;
+use super::{check_inputs, finish, pose_of, tame_target, IkError, Job, Options, Solution};
 
 /// A pass that shrinks the error by less than this fraction has stalled.
 const STALL_RATIO: f64 = 0.01;
@@ -214,14 +213,9 @@ fn polish_whole_chain(
 impl PointCcd {
     /// A point (reach or aim) goal: the paper's algorithm, with the
     /// extensions when `options` says so.
-    pub(crate) fn solve_point(
-        &mut self,
-        chain: &Chain,
-        goal: Goal,
-        start: &JointAngles,
-        options: &Options,
-        admits: &dyn Fn(&JointAngles) -> bool,
-    ) -> Result<Solution, IkError> {
+    pub(crate) fn solve_point(&mut self, job: &Job<'_>) -> Result<Solution, IkError> {
+        let (chain, goal, start, options) = (job.chain, job.goal, job.start, job.options);
+        let admits = job.admits;
         check_inputs(chain, &goal, start, options)?;
         let st = &mut self.state;
         st.load(chain, start.angles_rad());

@@ -55,26 +55,4 @@ impl ImprovedCcd {
     }
 }
 
-impl Solver for ImprovedCcd {
-    fn name(&self) -> &'static str {
-        "improved"
-    }
-
-    /// A point goal by the paper's improved CCD; a pose goal by the same
-    /// CCD extended to orientation (see the module `pose`).
-    fn solve(
-        &mut self,
-        chain: &Chain,
-        goal: Goal,
-        start: &JointAngles,
-        options: &Options,
-        admits: &dyn Fn(&JointAngles) -> bool,
-    ) -> Result<Solution, IkError> {
-        match goal {
-            Goal::Pose(pose) => self.pose.get().solve(chain, &pose, start, options, admits),
-            Goal::Reach(_) | Goal::Aim(_) => {
-                self.point.solve_point(chain, goal, start, options, admits)
-            }
-        }
-    }
-}
+super::point_and_pose_solver!(ImprovedCcd, "improved");

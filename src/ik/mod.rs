@@ -199,6 +199,51 @@ pub trait Solver {
     ) -> Result<Solution, IkError>;
 }
 
+/// One solve's inputs, as the solvers pass them among their parts.
+#[derive(Clone, Copy)]
+pub(crate) struct Job<'a> {
+    pub(crate) chain: &'a Chain,
+    pub(crate) goal: Goal,
+    pub(crate) start: &'a JointAngles,
+    pub(crate) options: &'a Options,
+    pub(crate) admits: &'a dyn Fn(&JointAngles) -> bool,
+}
+
+/// The [`Solver`] of a type that solves point goals itself (its `point`,
+/// with a `solve_point(&Job)`) and pose goals by the pose solver (its
+/// `pose`, a [`pose::PoseSlot`]): the one shape of `Ccd` and `ImprovedCcd`.
+macro_rules! point_and_pose_solver {
+    ($solver:ty, $name:literal) => {
+        impl Solver for $solver {
+            fn name(&self) -> &'static str {
+                $name
+            }
+
+            fn solve(
+                &mut self,
+                chain: &Chain,
+                goal: Goal,
+                start: &JointAngles,
+                options: &Options,
+                admits: &dyn Fn(&JointAngles) -> bool,
+            ) -> Result<Solution, IkError> {
+                let job = super::Job {
+                    chain,
+                    goal,
+                    start,
+                    options,
+                    admits,
+                };
+                match goal {
+                    Goal::Pose(pose) => self.pose.get().solve(&job, &pose),
+                    Goal::Reach(_) | Goal::Aim(_) => self.point.solve_point(&job),
+                }
+            }
+        }
+    };
+}
+pub(crate) use point_and_pose_solver;
+
 /// The solvers, by name.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum SolverKind {

@@ -43,8 +43,8 @@ use super::position_first::{position_first, PositionFirstScratch};
 use super::seed::SplitMix64;
 use super::state::ChainState;
 use super::{
-    admit_any, check_inputs, finish, pose_of, safe_length, tame_target, Goal, IkError, Options,
-    Solution,
+    admit_any, check_inputs, finish, pose_of, safe_length, tame_target, Goal, IkError, Job,
+    Options, Solution,
 };
 use crate::skeleton::JointAngles;
 
@@ -116,14 +116,8 @@ impl PoseSolver {
     /// With `options.extensions` off, only the pose CCD runs (the paper's
     /// algorithm extended to orientation), from `start`, without the polish
     /// or restarts.
-    pub(crate) fn solve(
-        &mut self,
-        chain: &Chain,
-        goal: &PoseGoal,
-        start: &JointAngles,
-        options: &Options,
-        admits: &dyn Fn(&JointAngles) -> bool,
-    ) -> Result<Solution, IkError> {
+    pub(crate) fn solve(&mut self, job: &Job<'_>, goal: &PoseGoal) -> Result<Solution, IkError> {
+        let (chain, start, options, admits) = (job.chain, job.start, job.options, job.admits);
         let tolerance_rad = options.tolerance_rad;
         if !(tolerance_rad.is_finite() && tolerance_rad > 0.0) {
             return Err(IkError::BadAngleTolerance(tolerance_rad));
@@ -229,13 +223,13 @@ impl PoseSolver {
     ) -> Result<(), IkError> {
         // As a program asking for the point alone gets it: what is finished
         // from it is admitted or not as a whole.
-        let point = self.point.solve_point(
+        let point = self.point.solve_point(&Job {
             chain,
-            Goal::Reach(goal.position),
+            goal: Goal::Reach(goal.position),
             start,
             options,
-            &admit_any,
-        )?;
+            admits: &admit_any,
+        })?;
         tally.passes += point.passes;
         tally.polish_iterations += point.polish_iterations;
         let point_root = chain
