@@ -11,10 +11,7 @@ use armctl::servo::{scan, Protocol, ServoBus, ServoModel};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let config = ArmConfig::load("config/so101.toml".as_ref())?;
-    let at = match std::env::args().nth(1) {
-        Some(device) => Where::Device(device.into()),
-        None => Where::Simulated,
-    };
+    let at = Where::device_or_simulated(std::env::args().nth(1));
     let connection = open(&config, &at, None)?;
     let bauds = |p: Protocol| match at {
         // The simulated bus answers at the config's rate alone.

@@ -11,10 +11,7 @@ use armctl::servo::Arm;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let config = ArmConfig::load("config/arm.toml".as_ref())?;
-    let at = match std::env::args().nth(1) {
-        Some(device) => Where::Device(device.into()),
-        None => Where::Simulated,
-    };
+    let at = Where::device_or_simulated(std::env::args().nth(1));
     let connection = open(&config, &at, None)?;
     // `probe` checks every servo answers and is the configured model, and
     // writes nothing: reading must not change the arm.

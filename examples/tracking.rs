@@ -24,10 +24,7 @@ fn target_at(t: f64) -> DVec3 {
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let config = ArmConfig::load("config/arm.toml".as_ref())?;
-    let at = match std::env::args().nth(1) {
-        Some(device) => Where::Device(device.into()),
-        None => Where::Simulated,
-    };
+    let at = Where::device_or_simulated(std::env::args().nth(1));
     let connection = open(&config, &at, None)?;
     let mut arm = Arm::connect(connection.bus, config.arm_servos(), config.arm_options())?;
     let chain = config.chain()?;

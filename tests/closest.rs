@@ -6,7 +6,7 @@
 mod common;
 
 use armctl::ik::workload::PoseSampler;
-use armctl::ik::{Goal, Options, SolverKind};
+use armctl::ik::SolverKind;
 use glam::DVec3;
 
 #[test]
@@ -32,13 +32,7 @@ fn an_unreachable_target_gets_the_closest_pose_the_limits_allow() {
         )
         .normalize();
         let target = DVec3::new(0.0, 0.0, 0.1) + dir * (0.7 + rng.unit() * 2.3);
-        let sol = common::solve(
-            solver.as_mut(),
-            &chain,
-            Goal::Reach(target),
-            &home,
-            &Options::default(),
-        );
+        let sol = common::reach(solver.as_mut(), &chain, target, &home);
         assert!(!sol.reached, "target {n} is out of reach");
         assert!(sol.pose.check(&config.skeleton).is_ok());
         let bound = samples

@@ -75,13 +75,7 @@ fn ccd_swings_only() {
     let mut solver = SolverKind::Ccd.build();
     let home = cfg.skeleton.home_pose();
     for (_, target) in PoseSampler::new(14).reachable(&cfg.skeleton, &chain, 50) {
-        let sol = common::solve(
-            solver.as_mut(),
-            &chain,
-            Goal::Reach(target),
-            &home,
-            &Options::default(),
-        );
+        let sol = common::reach(solver.as_mut(), &chain, target, &home);
         for (i, dof) in cfg.skeleton.dofs().iter().enumerate() {
             if dof.axis.is_twist() {
                 assert_eq!(
@@ -106,33 +100,13 @@ fn solves_are_deterministic() {
         let mut b = kind.build();
         let first: Vec<Solution> = targets
             .iter()
-            .map(|(_, t)| {
-                common::solve(
-                    a.as_mut(),
-                    &chain,
-                    Goal::Reach(*t),
-                    &home,
-                    &Options::default(),
-                )
-            })
+            .map(|(_, t)| common::reach(a.as_mut(), &chain, *t, &home))
             .collect();
         // Same solver again (state must not carry over), and a fresh one in
         // reverse order.
         for (i, (_, t)) in targets.iter().enumerate().rev() {
-            let again = common::solve(
-                a.as_mut(),
-                &chain,
-                Goal::Reach(*t),
-                &home,
-                &Options::default(),
-            );
-            let fresh = common::solve(
-                b.as_mut(),
-                &chain,
-                Goal::Reach(*t),
-                &home,
-                &Options::default(),
-            );
+            let again = common::reach(a.as_mut(), &chain, *t, &home);
+            let fresh = common::reach(b.as_mut(), &chain, *t, &home);
             assert_eq!(first[i], again, "{kind} target {i}");
             assert_eq!(first[i], fresh, "{kind} target {i}");
         }
@@ -145,13 +119,7 @@ fn warm_start_from_the_answer_needs_no_work() {
     let chain = cfg.chain().unwrap_or_else(|e| panic!("{e}"));
     let mut solver = SolverKind::Improved.build();
     for (pose, target) in PoseSampler::new(16).reachable(&cfg.skeleton, &chain, 20) {
-        let sol = common::solve(
-            solver.as_mut(),
-            &chain,
-            Goal::Reach(target),
-            &pose,
-            &Options::default(),
-        );
+        let sol = common::reach(solver.as_mut(), &chain, target, &pose);
         assert!(sol.reached);
         assert_eq!(sol.passes, 0);
         assert_eq!(sol.pose, pose);
@@ -201,13 +169,7 @@ fn streaming_along_a_path_stays_smooth() {
         armctl::ik::workload::tracking_path(DVec3::new(0.28, 0.0, 0.25), [0.12, 0.08], 4.0, 100.0);
     let mut start: JointAngles = cfg.skeleton.home_pose();
     for (i, t) in path.iter().enumerate() {
-        let sol = common::solve(
-            solver.as_mut(),
-            &chain,
-            Goal::Reach(*t),
-            &start,
-            &Options::default(),
-        );
+        let sol = common::reach(solver.as_mut(), &chain, *t, &start);
         assert!(sol.reached, "frame {i}");
         if i > 0 {
             let jump = sol.pose.max_difference_rad(&start);

@@ -139,11 +139,7 @@ fn an_unreachable_target_straightens_the_arm_toward_it() {
     let cfg = common::arm();
     let chain = cfg.chain().unwrap_or_else(|e| panic!("{e}"));
     let home = cfg.skeleton.home_pose();
-    let shoulder = cfg
-        .skeleton
-        .forward(&home)
-        .joint(chain.top_joint())
-        .position_m;
+    let shoulder = common::top_joint_m(&cfg, &chain, &home);
     for target in [
         DVec3::new(2.0, 1.0, 1.5),
         DVec3::new(0.8, -0.4, 0.3),

@@ -139,24 +139,14 @@ fn non_finite_targets_are_refused_not_solved() {
 fn extreme_targets_lean_the_arm_the_right_way() {
     let (cfg, chain) = arm();
     let home = cfg.skeleton.home_pose();
-    let shoulder = cfg
-        .skeleton
-        .forward(&home)
-        .joint(chain.top_joint())
-        .position_m;
+    let shoulder = common::top_joint_m(cfg, chain, &home);
     for dir in [
         DVec3::X,
         DVec3::new(1.0, 1.0, 1.0).normalize(),
         DVec3::new(0.3, -1.0, 0.2).normalize(),
     ] {
         let target = shoulder + dir * 1e300;
-        let sol = common::solve(
-            SolverKind::Improved.build().as_mut(),
-            chain,
-            Goal::Reach(target),
-            &home,
-            &Options::default(),
-        );
+        let sol = common::reach(SolverKind::Improved.build().as_mut(), chain, target, &home);
         let arm_dir = (sol.effector_m - shoulder).normalize();
         assert!(
             arm_dir.angle_between(dir) < 1e-3,

@@ -21,12 +21,11 @@ fn a_solution_serializes_with_its_fields_and_units() {
     let config = config();
     let chain = config.chain().unwrap_or_else(|e| panic!("{e}"));
     let target = DVec3::new(0.25, 0.1, 0.2);
-    let sol = common::solve(
+    let sol = common::reach(
         SolverKind::Improved.build().as_mut(),
         &chain,
-        Goal::Reach(target),
+        target,
         &config.skeleton.home_pose(),
-        &Options::default(),
     );
     let v = serde_json::to_value(&sol).unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(v["reached"], Value::Bool(sol.reached));

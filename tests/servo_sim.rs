@@ -128,12 +128,11 @@ fn reach_arrives_at_the_goal_ticks_within_tolerance() {
         .read_pose(&cfg.skeleton.home_pose())
         .unwrap_or_else(|e| panic!("{e}"));
     let target = DVec3::new(0.25, 0.1, 0.2);
-    let sol = common::solve(
+    let sol = common::reach(
         SolverKind::Improved.build().as_mut(),
         &chain,
-        Goal::Reach(target),
+        target,
         &start,
-        &Options::default(),
     );
     assert!(sol.reached);
     arm.set_torque(true, None).unwrap_or_else(|e| panic!("{e}"));

@@ -5,20 +5,14 @@
 mod common;
 
 use armctl::config::ArmConfig;
-use armctl::ik::{Goal, Options, SolverKind};
+use armctl::ik::SolverKind;
 use armctl::render::{render_svg, Scene};
 use glam::DVec3;
 
 fn picture(cfg: &ArmConfig, target: DVec3) -> (String, armctl::ik::Solution) {
     let chain = cfg.chain().unwrap_or_else(|e| panic!("{e}"));
     let home = cfg.skeleton.home_pose();
-    let sol = common::solve(
-        SolverKind::Improved.build().as_mut(),
-        &chain,
-        Goal::Reach(target),
-        &home,
-        &Options::default(),
-    );
+    let sol = common::reach(SolverKind::Improved.build().as_mut(), &chain, target, &home);
     let svg = render_svg(&Scene {
         skeleton: &cfg.skeleton,
         chain: &chain,

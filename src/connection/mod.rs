@@ -39,6 +39,15 @@ pub enum Where {
     Simulated,
 }
 
+impl Where {
+    /// This device if one is given (a program's first argument, say),
+    /// else the simulated chain: a program that runs on hardware when told
+    /// and dry otherwise.
+    pub fn device_or_simulated(device: Option<impl Into<PathBuf>>) -> Where {
+        device.map_or(Where::Simulated, |d| Where::Device(d.into()))
+    }
+}
+
 /// Log entries the in-process simulated chain keeps: nobody reads its log,
 /// and a stream of millions of targets must run in flat memory.
 #[cfg(feature = "sim")]

@@ -96,6 +96,31 @@ pub fn wait_until(what: &str, within: std::time::Duration, mut done: impl FnMut(
     }
 }
 
+/// Where `chain`'s top joint (the shoulder of an arm) stands in `pose`.
+pub fn top_joint_m(cfg: &ArmConfig, chain: &Chain, pose: &JointAngles) -> glam::DVec3 {
+    cfg.skeleton
+        .forward(pose)
+        .joint(chain.top_joint())
+        .position_m
+}
+
+/// `solver`'s answer for reaching `target` from `start` with the default
+/// options ([`solve`]).
+pub fn reach(
+    solver: &mut dyn Solver,
+    chain: &Chain,
+    target: glam::DVec3,
+    start: &JointAngles,
+) -> Solution {
+    solve(
+        solver,
+        chain,
+        Goal::Reach(target),
+        start,
+        &Options::default(),
+    )
+}
+
 /// `solver`'s answer for `goal` from `start`, nothing kept out, failing
 /// the test on an error.
 pub fn solve(
