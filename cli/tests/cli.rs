@@ -5,7 +5,7 @@ mod common;
 use common::{armctl, code, json_lines, one_json as json, stderr, stdout};
 use serde_json::Value;
 use std::io::Write;
-use std::process::{Command, Stdio};
+use std::process::Command;
 
 fn vec3(v: &Value) -> [f64; 3] {
     let a = v.as_array().unwrap_or_else(|| panic!("not an array: {v}"));
@@ -359,14 +359,7 @@ fn help_documents_exit_codes_and_examples() {
 
 #[test]
 fn output_into_a_closed_pipe_is_not_a_crash() {
-    let mut child = common::command()
-        .args(["solve", "-"])
-        .current_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/.."))
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap_or_else(|e| panic!("{e}"));
+    let mut child = common::spawn_armctl(&["solve", "-"]);
     drop(child.stdout.take());
     if let Some(mut input) = child.stdin.take() {
         for _ in 0..200 {

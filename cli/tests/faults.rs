@@ -17,14 +17,7 @@ struct Driver {
 
 impl Driver {
     fn start(args: &[&str]) -> Driver {
-        let mut child = common::command()
-            .args(args)
-            .current_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/.."))
-            .stdin(Stdio::piped())
-            .stdout(Stdio::piped())
-            .stderr(Stdio::piped())
-            .spawn()
-            .unwrap_or_else(|e| panic!("cannot run armctl: {e}"));
+        let mut child = common::spawn_armctl(args);
         let stdin = child.stdin.take();
         Driver { child, stdin }
     }

@@ -5,7 +5,7 @@ mod common;
 
 use common::SimProcess;
 use std::io::{BufRead, BufReader, Write};
-use std::process::{Child, ChildStdin, ChildStdout, Stdio};
+use std::process::{Child, ChildStdin, ChildStdout};
 
 struct Setup {
     child: Child,
@@ -15,15 +15,9 @@ struct Setup {
 
 impl Setup {
     fn start(port: &str, extra: &[&str]) -> Setup {
-        let mut child = common::command()
-            .args(["--port", port, "--baud", "57600,1000000", "setup"])
-            .args(extra)
-            .current_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/.."))
-            .stdin(Stdio::piped())
-            .stdout(Stdio::piped())
-            .stderr(Stdio::piped())
-            .spawn()
-            .unwrap_or_else(|e| panic!("{e}"));
+        let mut args = vec!["--port", port, "--baud", "57600,1000000", "setup"];
+        args.extend_from_slice(extra);
+        let mut child = common::spawn_armctl(&args);
         let stdin = child.stdin.take();
         let stdout = BufReader::new(child.stdout.take().unwrap_or_else(|| panic!("stdout")));
         Setup {
