@@ -53,23 +53,15 @@ fn chain(config: &ArmConfig, baud: u32) -> Chain {
     chain
 }
 
-/// Bytes on the wire of the Feetech packets logged: each instruction as
-/// sent, and the status packets it draws (6 bytes plus data).
-fn feetech_wire_bytes(server: &Server) -> usize {
-    server
-        .chain()
-        .packets()
-        .iter()
-        .map(|p| {
-            let replies = match &p.instruction {
-                Instruction::Read { length, .. } => 6 + usize::from(*length),
-                Instruction::SyncRead { ids, length, .. } => ids.len() * (6 + usize::from(*length)),
-                Instruction::Ping | Instruction::Write { .. } => 6,
-                _ => 0,
-            };
-            p.raw.len() + replies
-        })
-        .sum()
+/// The bytes of the Feetech status packets an instruction draws (6 bytes
+/// plus data each).
+fn feetech_replies(instruction: &Instruction) -> usize {
+    match instruction {
+        Instruction::Read { length, .. } => 6 + usize::from(*length),
+        Instruction::SyncRead { ids, length, .. } => ids.len() * (6 + usize::from(*length)),
+        Instruction::Ping | Instruction::Write { .. } => 6,
+        _ => 0,
+    }
 }
 
 /// The SO-101's cycle against its wire ceiling, the CPUs as `cpus` says.
@@ -104,7 +96,7 @@ fn measure_feetech(config: &ArmConfig, cpus: &str) {
     for _ in 0..sample {
         cycle(&mut arm);
     }
-    let bytes = feetech_wire_bytes(&server) as f64 / f64::from(sample);
+    let bytes = wire_bytes_of(&server, feetech_replies) as f64 / f64::from(sample);
     let _ = server.chain().take_log();
     let ceiling = f64::from(baud) / (10.0 * bytes);
     let cycles = 3000;
@@ -158,30 +150,33 @@ fn connect(config: &ArmConfig, baud: u32) -> (Arm<Dynamixel2Bus>, Server) {
 }
 
 /// Bytes on the wire for the packets logged: each instruction as sent, and
-/// the status packets it draws (11 bytes plus data).
-fn wire_bytes(server: &Server) -> usize {
+/// the status packets it draws (`replies`, the family's sizes).
+fn wire_bytes_of(server: &Server, replies: fn(&Instruction) -> usize) -> usize {
     server
         .chain()
         .packets()
         .iter()
-        .map(|p| {
-            let replies = match &p.instruction {
-                Instruction::Ping => 14,
-                Instruction::Read { length, .. } => 11 + usize::from(*length),
-                Instruction::SyncRead { ids, length, .. } => {
-                    ids.len() * (11 + usize::from(*length))
-                }
-                Instruction::FastSyncRead { ids, length, .. } => {
-                    8 + ids.len() * (4 + usize::from(*length))
-                }
-                Instruction::Write { .. } | Instruction::Reboot | Instruction::RegWrite { .. } => {
-                    11
-                }
-                _ => 0,
-            };
-            p.raw.len() + replies
-        })
+        .map(|p| p.raw.len() + replies(&p.instruction))
         .sum()
+}
+
+/// The bytes of the Dynamixel status packets an instruction draws (11
+/// bytes plus data each; a Fast Sync Read's one packet, 8 plus 4 and the
+/// data a servo).
+fn dynamixel_replies(instruction: &Instruction) -> usize {
+    match instruction {
+        Instruction::Ping => 14,
+        Instruction::Read { length, .. } => 11 + usize::from(*length),
+        Instruction::SyncRead { ids, length, .. } => ids.len() * (11 + usize::from(*length)),
+        Instruction::FastSyncRead { ids, length, .. } => 8 + ids.len() * (4 + usize::from(*length)),
+        Instruction::Write { .. } | Instruction::Reboot | Instruction::RegWrite { .. } => 11,
+        _ => 0,
+    }
+}
+
+/// Bytes on the wire of the Dynamixel packets logged.
+fn wire_bytes(server: &Server) -> usize {
+    wire_bytes_of(server, dynamixel_replies)
 }
 
 /// Runs the control loop at `baud` and prints its table row and, as HTML

@@ -5,11 +5,8 @@
 mod common;
 
 use armctl::config::ArmConfig;
-use armctl::ik::{workload::PoseSampler, Goal, Options, SolverKind};
 use armctl::servo::{Arm, ArmError, FamilyBus, STS_SERIES};
-use armctl_sim::protocol::Instruction;
 use armctl_sim::serve::{Clock, Server};
-use glam::DVec3;
 use proptest::prelude::*;
 
 fn so101() -> ArmConfig {
@@ -25,35 +22,6 @@ fn connect(cfg: &ArmConfig) -> (Result<Arm<FamilyBus>, ArmError>, Server) {
         Arm::connect(bus, cfg.arm_servos(), cfg.arm_options()),
         server,
     )
-}
-
-/// Every goal of every Sync Write the chain received, decoded as the STS
-/// table has Goal Position: a command's (Goal Position alone) or a stop's
-/// (Acceleration … Goal Speed, Goal Position at its place).
-fn goal_writes(server: &Server) -> Vec<Vec<(u8, i64)>> {
-    let goal = STS_SERIES.goal_position;
-    server
-        .chain()
-        .packets()
-        .iter()
-        .filter_map(|p| match &p.instruction {
-            Instruction::SyncWrite {
-                address,
-                length,
-                writes,
-            } if *address <= goal.address && goal.address + goal.size <= address + length => Some(
-                writes
-                    .iter()
-                    .filter_map(|(id, d)| {
-                        let at = usize::from(goal.address - address);
-                        let bytes = d.get(at..at + usize::from(goal.size))?;
-                        Some((*id, goal.decode(bytes)?))
-                    })
-                    .collect(),
-            ),
-            _ => None,
-        })
-        .collect()
 }
 
 #[test]
@@ -72,7 +40,7 @@ fn a_stop_never_sends_a_goal_outside_the_limits() {
     assert_eq!(turned, Some(true));
     arm.stop().unwrap_or_else(|e| panic!("{e}"));
     let _ = arm.read_pose(&cfg.skeleton.home_pose());
-    let writes = goal_writes(&server);
+    let writes = common::goal_writes(&server, &STS_SERIES);
     let last = writes
         .last()
         .unwrap_or_else(|| panic!("the stop wrote no goal"));
@@ -105,16 +73,10 @@ proptest! {
         let cfg = so101();
         let (arm, server) = connect(&cfg);
         let mut arm = arm.map_err(|e| TestCaseError::fail(e.to_string()))?;
-        let chain = cfg.chain().map_err(|e| TestCaseError::fail(e.to_string()))?;
-        let start = PoseSampler::new(seed).pose(&cfg.skeleton, &chain);
-        let mut solver = SolverKind::Improved.build();
-        for target in [DVec3::from_array(xyz), DVec3::from_array(xyz) * 10.0] {
-            let sol = solver.solve(&chain, Goal::Reach(target), &start, &Options::default(), &armctl::ik::admit_any).map_err(|e| TestCaseError::fail(e.to_string()))?;
-            arm.command(&sol.pose).map_err(|e| TestCaseError::fail(e.to_string()))?;
-        }
+        common::command_near_and_far(&cfg, &mut arm, xyz, seed).map_err(TestCaseError::fail)?;
         // A read round trip: the last Sync Write has surely been handled.
         let _ = arm.read_pose(&cfg.skeleton.home_pose());
-        let writes = goal_writes(&server);
+        let writes = common::goal_writes(&server, &STS_SERIES);
         prop_assert_eq!(writes.len(), 2);
         for w in writes {
             prop_assert_eq!(w.len(), 5);

@@ -4,7 +4,7 @@
 mod common;
 
 use armctl::config::ArmConfig;
-use armctl::ik::{workload::PoseSampler, Goal, Options, SolverKind};
+use armctl::ik::SolverKind;
 use armctl::servo::{Arm, ArmError, ArmOptions, Dynamixel2Bus, ErrorKind, WaitOutcome};
 use armctl_sim::protocol::Instruction;
 use armctl_sim::serve::{Clock, Server};
@@ -49,6 +49,20 @@ fn connect(
     connect_with(cfg, chain, clock, fast())
 }
 
+/// Servo `dropped` drops its next reply; servo `garbled` corrupts its
+/// next `corrupt` replies.
+fn drop_one_and_corrupt(server: &Server, dropped: u8, garbled: u8, corrupt: u32) {
+    let mut chain = server.chain();
+    chain
+        .servo_mut(dropped)
+        .map(|s| s.reply_faults.drop = 1)
+        .unwrap_or_default();
+    chain
+        .servo_mut(garbled)
+        .map(|s| s.reply_faults.corrupt = corrupt)
+        .unwrap_or_default();
+}
+
 /// The default arm connected to its simulated chain, failing the test if
 /// it cannot connect.
 fn connected(cfg: &ArmConfig, clock: Clock) -> (Arm<Dynamixel2Bus>, Server) {
@@ -71,36 +85,6 @@ fn arm_with_modes(modes: &[(u8, &str)]) -> ArmConfig {
     }
     ArmConfig::from_toml(&text, &common::repo_path("config/arm.toml"))
         .unwrap_or_else(|e| panic!("{e}"))
-}
-
-/// The goal ticks of every Sync Write to Goal Position the chain received:
-/// the goal alone (116), or a stop's Profile Acceleration … Goal Position
-/// (108, 12 bytes a servo).
-fn goal_writes(server: &Server) -> Vec<Vec<(u8, u32)>> {
-    server
-        .chain()
-        .packets()
-        .iter()
-        .filter_map(|p| match &p.instruction {
-            Instruction::SyncWrite {
-                address: at @ (108 | 116),
-                writes,
-                ..
-            } if *at == 116 || writes.iter().all(|(_, d)| d.len() == 12) => {
-                let from = if *at == 108 { 8 } else { 0 };
-                Some(
-                    writes
-                        .iter()
-                        .map(|(id, d)| {
-                            let g = &d[from..from + 4];
-                            (*id, u32::from_le_bytes([g[0], g[1], g[2], g[3]]))
-                        })
-                        .collect(),
-                )
-            }
-            _ => None,
-        })
-        .collect()
 }
 
 #[test]
@@ -163,12 +147,12 @@ fn reach_arrives_at_the_goal_ticks_within_tolerance() {
     assert!(err_mm < 1.5, "measured error {err_mm} mm");
     // Two goal Sync Writes: the safe start (every goal := where the servo
     // stands, before torque goes on) and the reach itself.
-    let writes = goal_writes(&server);
+    let writes = common::goal_writes(&server, &armctl::servo::X_SERIES);
     assert_eq!(writes.len(), 2, "safe start, then one Sync Write per reach");
-    let at_start: Vec<(u8, u32)> = arm
+    let at_start: Vec<(u8, i64)> = arm
         .servos()
         .iter()
-        .map(|s| (s.spec.id, s.spec.ticks_for(start.get(s.dof)) as u32))
+        .map(|s| (s.spec.id, s.spec.ticks_for(start.get(s.dof))))
         .collect();
     assert_eq!(
         writes[0], at_start,
@@ -191,7 +175,7 @@ fn a_servo_turned_by_hand_while_limp_does_not_snap_back_at_torque_on() {
     let (mut arm, server) = connected(&cfg, Clock::Manual);
     turn_servo_1_by_hand_to_2300(&server);
     arm.set_torque(true, None).unwrap_or_else(|e| panic!("{e}"));
-    let writes = goal_writes(&server);
+    let writes = common::goal_writes(&server, &armctl::servo::X_SERIES);
     let first = writes.first().cloned().unwrap_or_default();
     assert!(
         first.contains(&(1, 2300)),
@@ -250,16 +234,7 @@ fn dropped_and_corrupted_replies_are_retried() {
     let (mut arm, server) = connected(&cfg, Clock::Manual);
     // Plain Sync Read: every servo answers each attempt on its own.
     assert!(!arm.use_fast_sync_read(false));
-    server
-        .chain()
-        .servo_mut(3)
-        .map(|s| s.reply_faults.drop = 1)
-        .unwrap_or_default();
-    server
-        .chain()
-        .servo_mut(4)
-        .map(|s| s.reply_faults.corrupt = 2)
-        .unwrap_or_default();
+    drop_one_and_corrupt(&server, 3, 4, 2);
     let pose = arm
         .read_pose(&cfg.skeleton.home_pose())
         .unwrap_or_else(|e| panic!("{e}"));
@@ -409,19 +384,19 @@ fn stop_never_sends_a_goal_outside_the_limits() {
     // Sync writes are not answered: a read round trip makes sure it was handled.
     arm.read_pose(&cfg.skeleton.home_pose())
         .unwrap_or_else(|e| panic!("{e}"));
-    let writes = goal_writes(&server);
+    let writes = common::goal_writes(&server, &armctl::servo::X_SERIES);
     let last = writes
         .last()
         .unwrap_or_else(|| panic!("stop wrote no goal"));
     let sent = last
         .iter()
         .find(|(id, _)| *id == yaw.spec.id)
-        .map(|(_, t)| i64::from(*t));
+        .map(|(_, t)| *t);
     assert_eq!(sent, Some(hi));
     for (s, (id, ticks)) in arm.servos().iter().zip(last) {
         assert_eq!(s.spec.id, *id);
         let (lo_s, hi_s) = s.limits_ticks;
-        assert!((lo_s..=hi_s).contains(&i64::from(*ticks)), "{id}: {ticks}");
+        assert!((lo_s..=hi_s).contains(ticks), "{id}: {ticks}");
     }
 }
 
@@ -435,23 +410,16 @@ proptest! {
         let cfg = common::arm();
         let (arm, server) = connect(&cfg, chain_for(&cfg), Clock::Manual);
         let mut arm = arm.map_err(|e| TestCaseError::fail(e.to_string()))?;
-        let chain = cfg.chain().map_err(|e| TestCaseError::fail(e.to_string()))?;
-        // From a random present pose, as after an earlier move.
-        let start = PoseSampler::new(seed).pose(&cfg.skeleton, &chain);
-        let mut solver = SolverKind::Improved.build();
-        for target in [DVec3::from_array(xyz), DVec3::from_array(xyz) * 10.0] {
-            let sol = solver.solve(&chain, Goal::Reach(target), &start, &Options::default(), &armctl::ik::admit_any).map_err(|e| TestCaseError::fail(e.to_string()))?;
-            arm.command(&sol.pose).map_err(|e| TestCaseError::fail(e.to_string()))?;
-        }
+        common::command_near_and_far(&cfg, &mut arm, xyz, seed).map_err(TestCaseError::fail)?;
         // Ping once so that the last Sync Write has surely been handled.
         arm.bus_mut();
         let _ = arm.read_pose(&cfg.skeleton.home_pose());
-        let writes = goal_writes(&server);
+        let writes = common::goal_writes(&server, &armctl::servo::X_SERIES);
         prop_assert_eq!(writes.len(), 2);
         for w in writes {
             for (id, ticks) in w {
                 let s = arm.servos().iter().find(|s| s.spec.id == id).ok_or_else(|| TestCaseError::fail("unknown id"))?;
-                let t = i64::from(ticks);
+                let t = ticks;
                 prop_assert!(s.limits_ticks.0 <= t && t <= s.limits_ticks.1, "servo {} got {} outside {:?}", id, t, s.limits_ticks);
                 let angle = s.spec.angle_of(t);
                 prop_assert!(s.joint_limits.contains(angle), "servo {} angle {} outside the joint limits", id, angle);
@@ -501,16 +469,7 @@ fn fast_sync_read_is_used_and_retried_like_sync_read() {
     let before = fast_reads();
     // In one packet a dropped reply cuts the rest off: servo 4's garbled
     // reply comes only on the next attempt.
-    server
-        .chain()
-        .servo_mut(3)
-        .map(|s| s.reply_faults.drop = 1)
-        .unwrap_or_default();
-    server
-        .chain()
-        .servo_mut(4)
-        .map(|s| s.reply_faults.corrupt = 1)
-        .unwrap_or_default();
+    drop_one_and_corrupt(&server, 3, 4, 1);
     assert_eq!(arm.read_pose(&home).ok(), Some(home.clone()));
     assert_eq!(fast_reads() - before, 3, "two retries");
     // A servo that stays silent is named, as with Sync Read.
@@ -595,7 +554,7 @@ fn torque_on_here_holds_where_the_arm_stands_and_gives_that_pose_in_one_read() {
     }
     // Held there (goal := present), then torque on; one read of Present
     // Position (132) for both.
-    assert!(goal_writes(&server)
+    assert!(common::goal_writes(&server, &armctl::servo::X_SERIES)
         .first()
         .is_some_and(|w| w.contains(&(1, 2300))));
     let present_reads = server

@@ -96,6 +96,28 @@ pub fn wait_until(what: &str, within: std::time::Duration, mut done: impl FnMut(
     }
 }
 
+/// Sends `arm` the improved CCD's answers for `xyz` and for ten times as
+/// far (out of reach), solved from a random in-limit pose of `seed`, as a
+/// property test of what reaches the wire does.
+pub fn command_near_and_far<B: armctl::servo::ServoBus>(
+    cfg: &ArmConfig,
+    arm: &mut armctl::servo::Arm<B>,
+    xyz: [f64; 3],
+    seed: u64,
+) -> Result<(), String> {
+    let chain = cfg.chain().map_err(|e| e.to_string())?;
+    let start = armctl::ik::workload::PoseSampler::new(seed).pose(&cfg.skeleton, &chain);
+    let mut solver = armctl::ik::SolverKind::Improved.build();
+    for target in [
+        glam::DVec3::from_array(xyz),
+        glam::DVec3::from_array(xyz) * 10.0,
+    ] {
+        let sol = reach(solver.as_mut(), &chain, target, &start);
+        arm.command(&sol.pose).map_err(|e| e.to_string())?;
+    }
+    Ok(())
+}
+
 /// Where `chain`'s top joint (the shoulder of an arm) stands in `pose`.
 pub fn top_joint_m(cfg: &ArmConfig, chain: &Chain, pose: &JointAngles) -> glam::DVec3 {
     cfg.skeleton
@@ -133,4 +155,36 @@ pub fn solve(
     solver
         .solve(chain, goal, start, options, &admit_any)
         .unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// Every goal of every Sync Write `server`'s chain received, decoded as
+/// `table` has Goal Position: a command's (Goal Position alone) or a
+/// stop's (a run of items with Goal Position at its place).
+pub fn goal_writes(
+    server: &armctl_sim::serve::Server,
+    table: &armctl::servo::ControlTable,
+) -> Vec<Vec<(u8, i64)>> {
+    let goal = table.goal_position;
+    server
+        .chain()
+        .packets()
+        .iter()
+        .filter_map(|p| match &p.instruction {
+            armctl_sim::protocol::Instruction::SyncWrite {
+                address,
+                length,
+                writes,
+            } if *address <= goal.address && goal.address + goal.size <= address + length => Some(
+                writes
+                    .iter()
+                    .filter_map(|(id, d)| {
+                        let at = usize::from(goal.address - address);
+                        let bytes = d.get(at..at + usize::from(goal.size))?;
+                        Some((*id, goal.decode(bytes)?))
+                    })
+                    .collect(),
+            ),
+            _ => None,
+        })
+        .collect()
 }
