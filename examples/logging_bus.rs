@@ -44,7 +44,7 @@ impl<B: ServoBus> ServoBus for Logged<B> {
         self.log("broadcast ping".into(), r)
     }
 
-    fn read(&mut self, id: u8, address: u16, length: u16) -> Result<Status<Vec<u8>>, B::Error> {
+    fn read(&mut self, id: u8, address: u16, length: u16) -> Result<Status<Vec<u8>>, Self::Error> {
         let r = self.inner.read(id, address, length);
         self.log(format!("read {length} bytes at {address} of {id}"), r)
     }

@@ -95,12 +95,7 @@ impl ServoBus for Watched {
         let r = self.bus.broadcast_ping();
         self.count(r)
     }
-    fn read(
-        &mut self,
-        id: u8,
-        address: u16,
-        length: u16,
-    ) -> Result<Status<Vec<u8>>, FamilyBusError> {
+    fn read(&mut self, id: u8, address: u16, length: u16) -> Result<Status<Vec<u8>>, Self::Error> {
         let r = self.bus.read(id, address, length);
         self.count(r)
     }

@@ -271,7 +271,7 @@ impl ServoBus for TableBus {
             cut_short: None,
         })
     }
-    fn read(&mut self, id: u8, address: u16, length: u16) -> Result<Status<Vec<u8>>, NoReply> {
+    fn read(&mut self, id: u8, address: u16, length: u16) -> Result<Status<Vec<u8>>, Self::Error> {
         Ok(Status {
             id,
             alert: false,
@@ -280,11 +280,7 @@ impl ServoBus for TableBus {
     }
     fn write(&mut self, id: u8, address: u16, data: &[u8]) -> Result<Status<()>, NoReply> {
         self.apply(id, address, data)?;
-        Ok(Status {
-            id,
-            alert: false,
-            data: (),
-        })
+        Ok(Status::clear(id, ()))
     }
     fn sync_write(&mut self, write: SyncWrite) -> Result<(), Self::Error> {
         let (ids, address, length, data) = (write.ids, write.address, write.length, write.data);

@@ -8,7 +8,10 @@
 
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
-use zenoh::{Config, Wait};
+use zenoh::Wait;
+
+#[path = "../tests/common/zenoh_peer.rs"]
+mod zenoh_peer;
 
 const JOINT_STATES: &str = "0/joint_states/sensor_msgs::msg::dds_::JointState_/RIHS01_a13ee3a330e346c9d87b5aa18d24e11690752bd33a0350f11c5882bc9179260e";
 const TARGET_POINT: &str = "0/armctl/target_point/geometry_msgs::msg::dds_::PointStamped_/RIHS01_4c0296af86e01e562e9e0405d138a01537247580076c58ea38d7923ac1045897";
@@ -92,16 +95,7 @@ fn main() {
             .spawn()
             .unwrap_or_else(|e| panic!("cannot run armctl: {e}")),
     );
-    let mut c = Config::default();
-    for (k, v) in [
-        ("mode", r#""peer""#.to_string()),
-        ("connect/endpoints", format!(r#"["tcp/127.0.0.1:{port}"]"#)),
-        ("listen/endpoints", "[]".to_string()),
-        ("scouting/multicast/enabled", "false".to_string()),
-    ] {
-        c.insert_json5(k, &v).unwrap_or_else(|e| panic!("{k}: {e}"));
-    }
-    let session = zenoh::open(c).wait().unwrap_or_else(|e| panic!("{e}"));
+    let session = zenoh_peer::zenoh_peer(port);
     // Counted as they come (a channel left unread would fill and push back).
     let frames = std::sync::Arc::new(std::sync::atomic::AtomicUsize::new(0));
     let counter = std::sync::Arc::clone(&frames);

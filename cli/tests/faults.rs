@@ -80,6 +80,17 @@ impl Driver {
 /// A far target from home: at 3°/s the move takes many seconds.
 const FAR: &str = "0.25 0.1 0.2";
 
+/// A `reach -` stream on the slow arm, its first (far) target sent and
+/// said to be sent.
+fn streaming() -> (tempfile::TempDir, SimProcess, Driver) {
+    let (dir, config, sim) = slow_sim();
+    let mut drive = Driver::start(&["-c", &config, "--port", &sim.device, "reach", "-"]);
+    drive.send(FAR);
+    drive.stdout_until("sent in one sync write");
+    (dir, sim, drive)
+}
+
+/// The slow arm (3°/s) served by `armctl sim`, and its config.
 fn slow_sim() -> (tempfile::TempDir, String, SimProcess) {
     let dir = tempfile::tempdir().unwrap_or_else(|e| panic!("{e}"));
     let config = slow_arm(dir.path()).display().to_string();
@@ -91,10 +102,7 @@ fn slow_sim() -> (tempfile::TempDir, String, SimProcess) {
 /// line: the stream notices within a bounded time, stops every servo, names
 /// the servo and exits 7.
 fn stream_notices(fault: &str, id: u8, says: &str) {
-    let (_dir, config, mut sim) = slow_sim();
-    let mut drive = Driver::start(&["-c", &config, "--port", &sim.device, "reach", "-"]);
-    drive.send(FAR);
-    drive.stdout_until("sent in one sync write");
+    let (_dir, mut sim, drive) = streaming();
     sim.wait_for_motion();
     assert!(!sim.say(fault).starts_with("error"), "{fault}");
     sim.unplugged = fault.starts_with("detach");
@@ -128,10 +136,7 @@ fn a_stream_stops_the_arm_when_a_servo_goes_silent() {
 
 #[test]
 fn a_stream_that_gets_lines_fast_still_checks() {
-    let (_dir, config, mut sim) = slow_sim();
-    let mut drive = Driver::start(&["-c", &config, "--port", &sim.device, "reach", "-"]);
-    drive.send(FAR);
-    drive.stdout_until("sent in one sync write");
+    let (_dir, mut sim, mut drive) = streaming();
     sim.say("fault 6 overheating");
     // Lines keep coming; the fault still ends the stream.
     for _ in 0..100 {
@@ -145,12 +150,28 @@ fn a_stream_that_gets_lines_fast_still_checks() {
         std::thread::sleep(Duration::from_millis(5));
     }
     let (code, err, _) = drive.exit_within(Duration::from_secs(5));
+    assert_servo_stopped(code, &err, 6, "overheating");
+    sim.assert_still(&[6]);
+}
+
+/// A simulated arm with its torque switched `torque` (`on`, `off`), then
+/// the console's `fault` given; and its port.
+fn faulted(torque: &str, fault: &str) -> (SimProcess, String) {
+    let mut sim = SimProcess::start();
+    let port = sim.device.clone();
+    assert_eq!(code(&armctl(&["--port", &port, "torque", torque], None)), 0);
+    sim.say(fault);
+    (sim, port)
+}
+
+/// That armctl ended with exit 7 (a servo fault), naming servo `id` and
+/// `why` on stderr.
+fn assert_servo_stopped(code: Option<i32>, err: &str, id: u8, why: &str) {
     assert_eq!(code, Some(7), "{err}");
     assert!(
-        err.contains("servo 6 (") && err.contains("overheating"),
+        err.contains(&format!("servo {id} (")) && err.contains(why),
         "{err}"
     );
-    sim.assert_still(&[6]);
 }
 
 /// Starts a slow `reach … --wait`, gives the console `fault` mid-move, and
@@ -172,11 +193,7 @@ fn during_wait(fault: &str, id: u8) -> (Option<i32>, String) {
 #[test]
 fn a_fault_during_wait_stops_every_servo() {
     let (code, err) = during_wait("fault 3 overload", 3);
-    assert_eq!(code, Some(7), "{err}");
-    assert!(
-        err.contains("servo 3 (") && err.contains("overload"),
-        "{err}"
-    );
+    assert_servo_stopped(code, &err, 3, "overload");
     assert!(err.contains("decelerated to rest in"), "{err}");
     // The library's hint, said as the command that does it.
     assert!(err.contains("hint: `armctl reboot` clears"), "{err}");
@@ -185,11 +202,7 @@ fn a_fault_during_wait_stops_every_servo() {
 #[test]
 fn a_servo_gone_during_wait_stops_the_others_and_exits_7() {
     let (code, err) = during_wait("absent 2", 2);
-    assert_eq!(code, Some(7), "{err}");
-    assert!(
-        err.contains("servo 2 (") && err.contains("does not answer"),
-        "{err}"
-    );
+    assert_servo_stopped(code, &err, 2, "does not answer");
     assert!(err.contains("servo 2 could not be read"), "{err}");
 }
 
@@ -221,10 +234,7 @@ fn sigterm_sighup_and_sigquit_stop_a_move_like_ctrl_c() {
 
 #[test]
 fn ctrl_c_while_a_stream_waits_for_a_line_acts_at_once() {
-    let (_dir, config, mut sim) = slow_sim();
-    let mut drive = Driver::start(&["-c", &config, "--port", &sim.device, "reach", "-"]);
-    drive.send(FAR);
-    drive.stdout_until("sent in one sync write");
+    let (_dir, mut sim, drive) = streaming();
     sim.wait_for_motion();
     kill("-INT", drive.child.id());
     let (code, err, took) = drive.exit_within(Duration::from_secs(5));
@@ -236,10 +246,7 @@ fn ctrl_c_while_a_stream_waits_for_a_line_acts_at_once() {
 
 #[test]
 fn torque_on_a_servo_in_a_hardware_error_is_refused_naming_it() {
-    let mut sim = SimProcess::start();
-    let port = sim.device.clone();
-    assert_eq!(code(&armctl(&["--port", &port, "torque", "off"], None)), 0);
-    sim.say("fault 5 overload");
+    let (mut sim, port) = faulted("off", "fault 5 overload");
     let out = armctl(&["--port", &port, "torque", "on"], None);
     assert_eq!(code(&out), 7, "{}", stderr(&out));
     assert!(
@@ -379,10 +386,7 @@ fn scan_reports_what_stayed_unreadable_and_exits_7() {
 
 #[test]
 fn reboot_says_which_servo_and_bit_and_leaves_torque_off_unless_asked() {
-    let mut sim = SimProcess::start();
-    let port = sim.device.clone();
-    assert_eq!(code(&armctl(&["--port", &port, "torque", "on"], None)), 0);
-    sim.say("fault 4 overload");
+    let (mut sim, port) = faulted("on", "fault 4 overload");
     let out = armctl(&["--port", &port, "reboot", "elbow_flex"], None);
     assert_eq!(code(&out), 0, "{}", stderr(&out));
     let text = common::stdout(&out);

@@ -14,7 +14,7 @@ mod common;
 
 use std::process::{Child, Stdio};
 use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
-use zenoh::{Config, Wait};
+use zenoh::Wait;
 
 const JOINT_STATES: &str = "0/joint_states/sensor_msgs::msg::dds_::JointState_/RIHS01_a13ee3a330e346c9d87b5aa18d24e11690752bd33a0350f11c5882bc9179260e";
 const TARGET_POINT: &str = "0/armctl/target_point/geometry_msgs::msg::dds_::PointStamped_/RIHS01_4c0296af86e01e562e9e0405d138a01537247580076c58ea38d7923ac1045897";
@@ -143,16 +143,7 @@ fn free_port() -> u16 {
 }
 
 fn peer(port: u16) -> zenoh::Session {
-    let mut c = Config::default();
-    for (k, v) in [
-        ("mode", r#""peer""#.to_string()),
-        ("connect/endpoints", format!(r#"["tcp/127.0.0.1:{port}"]"#)),
-        ("listen/endpoints", "[]".to_string()),
-        ("scouting/multicast/enabled", "false".to_string()),
-    ] {
-        c.insert_json5(k, &v).unwrap_or_else(|e| panic!("{k}: {e}"));
-    }
-    zenoh::open(c).wait().unwrap_or_else(|e| panic!("{e}"))
+    common::zenoh_peer::zenoh_peer(port)
 }
 
 struct Served(Child);

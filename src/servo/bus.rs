@@ -151,6 +151,17 @@ pub struct Status<T> {
     pub data: T,
 }
 
+impl<T> Status<T> {
+    /// A reply of servo `id` carrying `data`, its Alert bit clear.
+    pub fn clear(id: u8, data: T) -> Status<T> {
+        Status {
+            id,
+            alert: false,
+            data,
+        }
+    }
+}
+
 /// What a ping returns.
 #[cfg_attr(feature = "serde", derive(serde::Serialize))]
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -209,7 +209,7 @@ impl ServoBus for Dynamixel2Bus {
         Ok(out)
     }
 
-    fn read(&mut self, id: u8, address: u16, length: u16) -> Result<Status<Vec<u8>>, DxlError> {
+    fn read(&mut self, id: u8, address: u16, length: u16) -> Result<Status<Vec<u8>>, Self::Error> {
         let r = self
             .bus
             .read(id, address, length)

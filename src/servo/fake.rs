@@ -202,11 +202,7 @@ impl ServoBus for FakeBus {
 
     fn ping(&mut self, id: u8) -> Result<Status<PingInfo>, FakeError> {
         match self.next(Call::Ping(id))? {
-            Answer::Ping(p) => Ok(Status {
-                id,
-                alert: false,
-                data: p,
-            }),
+            Answer::Ping(p) => Ok(Status::clear(id, p)),
             _ => Err(FakeBus::mismatch(Call::Ping(id))),
         }
     }
@@ -216,11 +212,7 @@ impl ServoBus for FakeBus {
             Answer::Pings(p) => Ok(Broadcast {
                 replies: p
                     .into_iter()
-                    .map(|(id, data)| Status {
-                        id,
-                        alert: false,
-                        data,
-                    })
+                    .map(|(id, data)| Status::clear(id, data))
                     .collect(),
                 cut_short: None,
             }),
@@ -228,24 +220,16 @@ impl ServoBus for FakeBus {
         }
     }
 
-    fn read(&mut self, id: u8, address: u16, length: u16) -> Result<Status<Vec<u8>>, FakeError> {
+    fn read(&mut self, id: u8, address: u16, length: u16) -> Result<Status<Vec<u8>>, Self::Error> {
         match self.next(Call::Read(id, address, length))? {
-            Answer::Data(d) => Ok(Status {
-                id,
-                alert: false,
-                data: d,
-            }),
+            Answer::Data(d) => Ok(Status::clear(id, d)),
             _ => Err(FakeBus::mismatch(Call::Read(id, address, length))),
         }
     }
 
     fn write(&mut self, id: u8, address: u16, data: &[u8]) -> Result<Status<()>, FakeError> {
         self.next(Call::Write(id, address, data.to_vec()))?;
-        Ok(Status {
-            id,
-            alert: false,
-            data: (),
-        })
+        Ok(Status::clear(id, ()))
     }
 
     fn sync_write(&mut self, write: SyncWrite) -> Result<(), Self::Error> {
@@ -278,11 +262,7 @@ impl ServoBus for FakeBus {
 
     fn reboot(&mut self, id: u8) -> Result<Status<()>, FakeError> {
         self.next(Call::Reboot(id))?;
-        Ok(Status {
-            id,
-            alert: false,
-            data: (),
-        })
+        Ok(Status::clear(id, ()))
     }
 
     fn baud(&self) -> u32 {

@@ -152,12 +152,7 @@ impl ServoBus for FamilyBus {
         each!(self, b => b.broadcast_ping())
     }
 
-    fn read(
-        &mut self,
-        id: u8,
-        address: u16,
-        length: u16,
-    ) -> Result<Status<Vec<u8>>, FamilyBusError> {
+    fn read(&mut self, id: u8, address: u16, length: u16) -> Result<Status<Vec<u8>>, Self::Error> {
         each!(self, b => b.read(id, address, length))
     }
 

@@ -5,6 +5,7 @@ use std::path::{Path, PathBuf};
 
 #[path = "../../../tests/common/mod.rs"]
 mod library;
+pub mod zenoh_peer;
 
 pub use library::*;
 

@@ -363,7 +363,7 @@ impl ServoBus for FeetechBus {
         Ok(out)
     }
 
-    fn read(&mut self, id: u8, address: u16, length: u16) -> Result<Status<Vec<u8>>, FeetechError> {
+    fn read(&mut self, id: u8, address: u16, length: u16) -> Result<Status<Vec<u8>>, Self::Error> {
         let params = [
             byte("read", Some(id), address)?,
             byte("read", Some(id), length)?,
