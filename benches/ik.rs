@@ -123,7 +123,7 @@ fn survey(cfg: &ArmConfig, chain: &Chain, targets: &[(JointAngles, DVec3)]) {
             let Some(Ok(sol)) = sol else { continue };
             solved += usize::from(sol.reached);
             passes += u64::from(sol.passes);
-            violations += usize::from(sol.pose.check(&cfg.skeleton).is_err());
+            violations += usize::from(sol.angles.check(&cfg.skeleton).is_err());
         }
         micros.sort_by(f64::total_cmp);
 
@@ -143,12 +143,12 @@ fn survey(cfg: &ArmConfig, chain: &Chain, targets: &[(JointAngles, DVec3)]) {
             };
             frame_micros += t0.elapsed().as_secs_f64() * 1e6;
             reached += usize::from(sol.reached);
-            violations += usize::from(sol.pose.check(&cfg.skeleton).is_err());
+            violations += usize::from(sol.angles.check(&cfg.skeleton).is_err());
             // Frame 0 moves from home onto the path; jumps count from frame 1.
             if i > 0 {
-                largest_jump = largest_jump.max(sol.pose.max_difference_rad(&start));
+                largest_jump = largest_jump.max(sol.angles.max_difference_rad(&start));
             }
-            start = sol.pose;
+            start = sol.angles;
         }
         println!(
             "| {} | {:.2} % | {:.1} | {:.1} | {:.1} | {}/{} | {:.1} | {:.4} | {} |",
@@ -209,7 +209,7 @@ fn arms_survey() {
             micros.push(fastest);
             let Some(Ok(sol)) = sol else { continue };
             solved += usize::from(sol.reached);
-            violations += usize::from(sol.pose.check(&cfg.skeleton).is_err());
+            violations += usize::from(sol.angles.check(&cfg.skeleton).is_err());
         }
         micros.sort_by(f64::total_cmp);
         println!(
@@ -287,7 +287,7 @@ fn pose_survey() {
                 micros.push(fastest);
                 let Some(Ok(sol)) = sol else { continue };
                 solved += usize::from(sol.reached);
-                violations += usize::from(sol.pose.check(&cfg.skeleton).is_err());
+                violations += usize::from(sol.angles.check(&cfg.skeleton).is_err());
             }
             micros.sort_by(f64::total_cmp);
             println!(
@@ -362,7 +362,7 @@ fn position_first_survey() {
                 ) else {
                     continue;
                 };
-                let frames = cfg.skeleton.forward(&alone.pose);
+                let frames = cfg.skeleton.forward(&alone.angles);
                 let alone_rad = orientation.angle_from(
                     cfg.ik.effector_frame(&frames).rotation,
                     frames.joint(cfg.ik.effector).rotation * cfg.ik.pointer_local,
@@ -627,7 +627,7 @@ fn main() {
                 &options,
                 &armctl::ik::admit_any,
             ) {
-                start = sol.pose;
+                start = sol.angles;
             }
         })
     });

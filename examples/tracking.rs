@@ -47,18 +47,18 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             &options,
             &armctl::ik::admit_any,
         )?;
-        if let Err(fault) = arm.command(&found.pose) {
+        if let Err(fault) = arm.command(&found.angles) {
             return Err(arm.halt_for(fault).into());
         }
         // The first frame moves from wherever the arm was (at the motion
         // profile's pace); from then on, frame to frame is the tracking.
         if frame > 0 {
-            for (a, b) in found.pose.angles_rad().iter().zip(pose.angles_rad()) {
+            for (a, b) in found.angles.angles_rad().iter().zip(pose.angles_rad()) {
                 worst_jump_rad = worst_jump_rad.max((a - b).abs());
             }
         }
         reached += u32::from(found.reached);
-        pose = found.pose;
+        pose = found.angles;
         if checked.elapsed() >= HEALTH_CHECK_PERIOD {
             checked = Instant::now();
             if let Err(fault) = arm.check_health() {

@@ -34,7 +34,7 @@ fn an_unreachable_target_gets_the_closest_pose_the_limits_allow() {
         let target = DVec3::new(0.0, 0.0, 0.1) + dir * (0.7 + rng.unit() * 2.3);
         let sol = common::reach(solver.as_mut(), &chain, target, &home);
         assert!(!sol.reached, "target {n} is out of reach");
-        assert!(sol.pose.check(&config.skeleton).is_ok());
+        assert!(sol.angles.check(&config.skeleton).is_ok());
         let bound = samples
             .iter()
             .map(|p| (*p - target).length())

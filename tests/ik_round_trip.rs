@@ -11,10 +11,10 @@ use glam::DVec3;
 
 /// Checks what every solution must satisfy, whatever the goal.
 fn check_solution(cfg: &ArmConfig, effector: armctl::skeleton::JointId, sol: &Solution) {
-    sol.pose
+    sol.angles
         .check(&cfg.skeleton)
         .unwrap_or_else(|e| panic!("{e}"));
-    let e = cfg.skeleton.forward(&sol.pose).tip(effector);
+    let e = cfg.skeleton.forward(&sol.angles).tip(effector);
     assert!(
         (e - sol.effector_m).length() < 1e-9,
         "reported effector {} but FK gives {e}",
@@ -79,7 +79,7 @@ fn ccd_swings_only() {
         for (i, dof) in cfg.skeleton.dofs().iter().enumerate() {
             if dof.axis.is_twist() {
                 assert_eq!(
-                    sol.pose.angles_rad()[i],
+                    sol.angles.angles_rad()[i],
                     home.angles_rad()[i],
                     "ccd moved twist DOF {}",
                     dof.name
@@ -122,7 +122,7 @@ fn warm_start_from_the_answer_needs_no_work() {
         let sol = common::reach(solver.as_mut(), &chain, target, &pose);
         assert!(sol.reached);
         assert_eq!(sol.passes, 0);
-        assert_eq!(sol.pose, pose);
+        assert_eq!(sol.angles, pose);
     }
 }
 
@@ -172,9 +172,9 @@ fn streaming_along_a_path_stays_smooth() {
         let sol = common::reach(solver.as_mut(), &chain, *t, &start);
         assert!(sol.reached, "frame {i}");
         if i > 0 {
-            let jump = sol.pose.max_difference_rad(&start);
+            let jump = sol.angles.max_difference_rad(&start);
             assert!(jump <= 0.02, "frame {i}: jump {jump} rad");
         }
-        start = sol.pose;
+        start = sol.angles;
     }
 }

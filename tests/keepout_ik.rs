@@ -67,14 +67,14 @@ fn rescued(config: &ArmConfig, n: usize, pose: bool) -> (usize, usize) {
                 b.unwrap_or_else(|e| panic!("{e}")),
             )
         };
-        if plain.reached && !config.keeps_out(&plain.pose) {
+        if plain.reached && !config.keeps_out(&plain.angles) {
             crossing += 1;
-            assert!(admitted.pose.check(&config.skeleton).is_ok());
-            kept += usize::from(admitted.reached && config.keeps_out(&admitted.pose));
+            assert!(admitted.angles.check(&config.skeleton).is_ok());
+            kept += usize::from(admitted.reached && config.keeps_out(&admitted.angles));
         }
         // An answer the plain solve keeps out is the same answer.
-        if plain.reached && config.keeps_out(&plain.pose) {
-            assert_eq!(plain.pose, admitted.pose);
+        if plain.reached && config.keeps_out(&plain.angles) {
+            assert_eq!(plain.angles, admitted.angles);
         }
     }
     (crossing, kept)

@@ -60,7 +60,7 @@ fn a_near_target_moves_only_the_distal_joints() {
     let moved = |sol: &Solution| -> f64 {
         shoulder
             .iter()
-            .map(|n| (sol.pose.get(dof(&cfg, n)) - home.get(dof(&cfg, n))).abs())
+            .map(|n| (sol.angles.get(dof(&cfg, n)) - home.get(dof(&cfg, n))).abs())
             .fold(0.0, f64::max)
     };
 
@@ -114,7 +114,7 @@ fn palm_up_target_below_the_hand_is_met_with_a_twist() {
     let target = hand_mid - DVec3::Z * 0.08;
     // Where the target lay, seen from the hand at the start: straight down.
     let toward = (target - hand_mid).normalize();
-    let facing = |sol: &Solution| palm(&sol.pose).1.dot(toward);
+    let facing = |sol: &Solution| palm(&sol.angles).1.dot(toward);
     let improved = solve(&chain, SolverKind::Improved, Goal::Reach(target), &palm_up);
     let ccd = solve(&chain, SolverKind::Ccd, Goal::Reach(target), &palm_up);
     eprintln!(
@@ -124,12 +124,12 @@ fn palm_up_target_below_the_hand_is_met_with_a_twist() {
         improved.reached,
         facing(&ccd),
         ccd.reached,
-        improved.pose.get(dof(&cfg, "forearm_twist")).to_degrees()
+        improved.angles.get(dof(&cfg, "forearm_twist")).to_degrees()
     );
     assert!(improved.reached);
     assert!(facing(&improved) > 0.5, "the palm should face the target");
     assert!(facing(&ccd) < 0.0, "plain CCD keeps the palm facing away");
-    assert!(improved.pose.get(dof(&cfg, "forearm_twist")) < 90f64.to_radians() - 0.5);
+    assert!(improved.angles.get(dof(&cfg, "forearm_twist")) < 90f64.to_radians() - 0.5);
 }
 
 /// (c) An unreachable target: the arm ends straight, along the line from the
@@ -155,7 +155,7 @@ fn an_unreachable_target_straightens_the_arm_toward_it() {
                 straightness, sol.passes
             );
             assert!(!sol.reached);
-            assert!(sol.pose.angles_rad().iter().all(|a| a.is_finite()));
+            assert!(sol.angles.angles_rad().iter().all(|a| a.is_finite()));
             if kind == SolverKind::Improved {
                 assert!(angle < 0.5, "{kind}: off the line by {angle}°");
                 assert!(
@@ -196,7 +196,7 @@ fn humanoid_left_hand_reaches_the_figure_target() {
     );
 
     let count_moved = |sol: &Solution| {
-        sol.pose
+        sol.angles
             .angles_rad()
             .iter()
             .zip(home.angles_rad())

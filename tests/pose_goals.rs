@@ -39,9 +39,9 @@ fn survey(config: &ArmConfig, n: usize, axis: bool) -> usize {
         };
         let found = common::solve(&mut solver, &chain, Goal::Pose(goal), &home, &options);
         let sol = &found;
-        assert!(sol.pose.check(&config.skeleton).is_ok(), "a limit broken");
+        assert!(sol.angles.check(&config.skeleton).is_ok(), "a limit broken");
         // Forward kinematics of the answer agrees with what it reports.
-        let frames = config.skeleton.forward(&sol.pose);
+        let frames = config.skeleton.forward(&sol.angles);
         let got = config.ik.effector_frame(&frames);
         let position_m = (got.position_m - goal.position).length();
         assert!((position_m - sol.error_m).abs() < 1e-9);
@@ -129,7 +129,7 @@ fn a_bad_orientation_is_refused_and_a_non_unit_one_normalised() {
     };
     let a = solve(&mut solver, q);
     let b = solve(&mut ImprovedCcd::new(), q * 2.0);
-    assert_eq!(a.pose, b.pose, "deterministic, scale-free");
+    assert_eq!(a.angles, b.angles, "deterministic, scale-free");
 }
 
 #[test]
@@ -192,9 +192,9 @@ fn a_warm_started_pose_path_tracks_smoothly() {
         );
         reached += usize::from(found.reached);
         if i > 0 {
-            largest = largest.max(found.pose.max_difference_rad(&pose));
+            largest = largest.max(found.angles.max_difference_rad(&pose));
         }
-        pose = found.pose;
+        pose = found.angles;
     }
     assert_eq!(reached, path.len());
     assert!(largest <= 0.02, "largest jump {largest} rad");
@@ -237,12 +237,12 @@ fn pure_pose_goals_run_the_pose_ccd_alone() {
             assert_eq!((sol.polish_iterations, sol.restarts), (0, 0), "{file}");
             assert!(sol.passes <= pure.max_passes);
             assert!(
-                sol.pose.check(&config.skeleton).is_ok(),
+                sol.angles.check(&config.skeleton).is_ok(),
                 "{file}: a limit broken"
             );
             let got = config
                 .ik
-                .effector_frame(&config.skeleton.forward(&sol.pose));
+                .effector_frame(&config.skeleton.forward(&sol.angles));
             assert!(((got.position_m - goal.position).length() - sol.error_m).abs() < 1e-9);
             let weighed = |frame: &armctl::skeleton::Frame| {
                 let d = (tool.rotation * frame.rotation.inverse()).normalize();
@@ -294,12 +294,12 @@ fn position_first_survey(config: &ArmConfig, n: usize, axis: bool) -> usize {
             &home,
             &options,
         );
-        let frames = config.skeleton.forward(&point.pose);
+        let frames = config.skeleton.forward(&point.angles);
         let point_angle_rad = orientation.angle_from(
             config.ik.effector_frame(&frames).rotation,
             frames.joint(config.ik.effector).rotation * config.ik.pointer_local,
         );
-        assert!(found.pose.check(&config.skeleton).is_ok());
+        assert!(found.angles.check(&config.skeleton).is_ok());
         if found.error_m <= options.tolerance_m {
             met += 1;
             assert!(

@@ -70,7 +70,7 @@ fn check_all_solvers(
                 .build()
                 .solve(chain, goal, start, &options, &armctl::ik::admit_any)
                 .map_err(|e| TestCaseError::fail(format!("{kind} {goal:?}: {e}")))?;
-            if let Err(e) = sol.pose.check(&cfg.skeleton) {
+            if let Err(e) = sol.angles.check(&cfg.skeleton) {
                 return Err(TestCaseError::fail(format!("{kind} {goal:?}: {e}")));
             }
             prop_assert!(

@@ -93,7 +93,7 @@ fn a_program_s_goals_keep_out_of_the_zones_and_nothing_reaches_the_wire() {
         .move_to(Goal::Reach(target))
         .unwrap_or_else(|e| panic!("{e}"));
     assert!(moved.solution.reached);
-    assert!(cfg.keeps_out(&moved.solution.pose));
+    assert!(cfg.keeps_out(&moved.solution.angles));
     assert_eq!(moved.sent.goals().len(), cfg.arm_servos().len());
     sync(&mut mover);
     assert_eq!(goal_writes(&server), before + 1);

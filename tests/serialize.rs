@@ -6,7 +6,7 @@ mod common;
 
 use armctl::config::ArmConfig;
 use armctl::connection::{open, Where};
-use armctl::ik::{Goal, Options, SolverKind};
+use armctl::ik::SolverKind;
 use armctl::servo::Arm;
 use glam::DVec3;
 use serde_json::Value;
@@ -36,7 +36,7 @@ fn a_solution_serializes_with_its_fields_and_units() {
         .unwrap_or_default();
     assert_eq!(effector, sol.effector_m.to_array());
     assert_eq!(
-        v["pose"]["angles_rad"].as_array().map(Vec::len),
+        v["angles"]["angles_rad"].as_array().map(Vec::len),
         Some(config.skeleton.dofs().len())
     );
 }

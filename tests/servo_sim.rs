@@ -120,7 +120,7 @@ fn reach_arrives_at_the_goal_ticks_within_tolerance() {
     );
     assert!(sol.reached);
     arm.set_torque(true, None).unwrap_or_else(|e| panic!("{e}"));
-    arm.command(&sol.pose).unwrap_or_else(|e| panic!("{e}"));
+    arm.command(&sol.angles).unwrap_or_else(|e| panic!("{e}"));
     let outcome = arm
         .wait(Duration::from_secs(5), &AtomicBool::new(false))
         .unwrap_or_else(|e| panic!("{e}"));

@@ -28,7 +28,7 @@ pub(crate) fn angles_deg(config: &ArmConfig, sol: &Solution) -> ByName<f64> {
             .skeleton
             .dofs()
             .iter()
-            .zip(sol.pose.angles_rad())
+            .zip(sol.angles.angles_rad())
             .map(|(d, &a)| (d.name.clone(), rad_to_deg(a)))
             .collect(),
     )

@@ -16,7 +16,7 @@ fn picture(cfg: &ArmConfig, target: DVec3) -> (String, armctl::ik::Solution) {
     let svg = render_svg(&Scene {
         skeleton: &cfg.skeleton,
         chain: &chain,
-        end: &sol.pose,
+        end: &sol.angles,
         start: Some(&home),
         target: Some(target),
         title: "test".into(),

@@ -90,7 +90,7 @@ impl Default for Options {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Solution {
     /// Every DOF's angle, radians, each within its limits.
-    pub pose: JointAngles,
+    pub angles: JointAngles,
     /// Whether the goal is met: the error within the tolerance, and for a
     /// pose goal the orientation error within its own.
     pub reached: bool,
@@ -181,7 +181,7 @@ pub trait Solver {
     /// let found = solver.solve(&chain, Goal::Reach(target), &home, &Options::default(), &admit_any)?;
     /// assert!(found.reached && found.error_m <= 1e-4);
     /// // Forward kinematics of the answer puts the hand on the target.
-    /// let hand = config.skeleton.forward(&found.pose).tip(config.ik.effector);
+    /// let hand = config.skeleton.forward(&found.angles).tip(config.ik.effector);
     /// assert!((hand - target).length() <= 1e-4);
     /// // The same point, the tool pointing straight down: a pose goal.
     /// let down = Goal::Pose(PoseGoal { position: target, orientation: Orientation::Axis(-DVec3::Z) });
@@ -399,7 +399,7 @@ fn finish(
     restarts: u32,
     tmp_root: usize,
 ) -> Solution {
-    let pose = pose_of(chain, st, start);
+    let angles = pose_of(chain, st, start);
     let error_m = reported_error_m(goal, st.effector, st.pointer);
     let at_limit = chain
         .dofs
@@ -409,7 +409,7 @@ fn finish(
         .map(|(d, _)| d.id)
         .collect();
     Solution {
-        pose,
+        angles,
         reached: error_m <= tolerance_m,
         error_m,
         position_met: error_m <= tolerance_m,

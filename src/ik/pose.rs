@@ -237,7 +237,7 @@ impl PoseSolver {
             .iter()
             .position(|j| j.id == point.tmp_root)
             .unwrap_or(chain.top);
-        self.state.load(chain, point.pose.angles_rad());
+        self.state.load(chain, point.angles.angles_rad());
         // Near the point's own answer: no DOF turned through a whole turn.
         self.finish_one(chain, work, goal, tol, false, point_root, best, tally);
         self.unmet.sort();

@@ -111,7 +111,7 @@ impl<'c, B: ServoBus> Mover<'c, B> {
     /// stops the arm, and is the error.
     pub fn move_to(&mut self, goal: Goal) -> Result<Moved<'_>, MoveError> {
         let (solution, solve_us) = self.solve(goal)?;
-        let sent = self.send(&solution.pose)?;
+        let sent = self.send(&solution.angles)?;
         Ok(Moved {
             goal,
             solution,

@@ -90,7 +90,7 @@ pub fn check_pose(config: &ArmConfig, pose: &JointAngles) -> Result<(), Refusal>
 /// that does, and looked again from their restarts' seeds); else the zone
 /// it enters, and nothing may be sent.
 pub fn check_answer(config: &ArmConfig, solution: Solution) -> Result<Solution, Refusal> {
-    match config.intrusion(&solution.pose) {
+    match config.intrusion(&solution.angles) {
         None => Ok(solution),
         Some(intrusion) => Err(Refusal::AnswerEntersZone(intrusion)),
     }

@@ -113,7 +113,7 @@ pub fn command_near_and_far<B: armctl::servo::ServoBus>(
         glam::DVec3::from_array(xyz) * 10.0,
     ] {
         let sol = reach(solver.as_mut(), &chain, target, &start);
-        arm.command(&sol.pose).map_err(|e| e.to_string())?;
+        arm.command(&sol.angles).map_err(|e| e.to_string())?;
     }
     Ok(())
 }

@@ -93,7 +93,7 @@ pub(crate) fn run(
             sol.error_m * 1e3,
             config.skeleton.joint(sol.tmp_root).name
         );
-        pose = sol.pose;
+        pose = sol.angles;
     }
     match &args.output {
         Some(path) => write_svg(config, path, Some(&home), &pose, target, title)?,

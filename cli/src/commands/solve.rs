@@ -180,7 +180,7 @@ impl Context<'_> {
             ("max°", Align::Right),
             ("", Align::Left),
         ]);
-        for (i, (d, &a)) in sk.dofs().iter().zip(sol.pose.angles_rad()).enumerate() {
+        for (i, (d, &a)) in sk.dofs().iter().zip(sol.angles.angles_rad()).enumerate() {
             let flag = if sol.at_limit.iter().any(|x| x.0 == i) {
                 "at limit"
             } else {
@@ -236,7 +236,13 @@ fn stream_row(ctx: &Context<'_>, s: &Solved, n: usize) -> Vec<String> {
         ctx.config.skeleton.joint(sol.tmp_root).name.clone(),
         format!("{:.0}", s.micros),
     ];
-    for (d, &a) in ctx.config.skeleton.dofs().iter().zip(sol.pose.angles_rad()) {
+    for (d, &a) in ctx
+        .config
+        .skeleton
+        .dofs()
+        .iter()
+        .zip(sol.angles.angles_rad())
+    {
         if d.movable {
             cells.push(format!("{:.3}", rad_to_deg(a)));
         }
@@ -326,7 +332,7 @@ pub(crate) fn run(
                 config,
                 path,
                 Some(&home),
-                &solved.solution.pose,
+                &solved.solution.angles,
                 Some(target),
                 title,
             )?;
@@ -377,7 +383,7 @@ pub(crate) fn run(
                 )?;
             }
             if from == From::Previous {
-                start = solved.solution.pose;
+                start = solved.solution.angles;
             }
         }
         out.flush()?;

@@ -112,20 +112,20 @@ pub(crate) fn plan(
                 None => format!("out of reach there ({:.2} mm off)", solution.error_m * 1e3),
             }));
         }
-        if let Some(intrusion) = config.intrusion(&solution.pose) {
+        if let Some(intrusion) = config.intrusion(&solution.angles) {
             return Err(refuse(format!(
                 "the path crosses a keep-out zone: {intrusion}"
             )));
         }
         let e = config
             .ik
-            .effector_m(&config.skeleton.forward(&solution.pose));
+            .effector_m(&config.skeleton.forward(&solution.angles));
         let off = from_segment(e, from, target);
         if off > MAX_DEVIATION_M {
             return Err(refuse(format!("{:.2} mm off the line", off * 1e3)));
         }
         largest = largest.max(off);
-        at = solution.pose;
+        at = solution.angles;
         frames.push(at.clone());
     }
     Ok(LinearPlan {

@@ -510,7 +510,7 @@ impl Reacher<'_> {
                 self.config,
                 path,
                 Some(&start),
-                &sent.solution.pose,
+                &sent.solution.angles,
                 Some(t),
                 title,
             )?;
