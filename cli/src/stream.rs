@@ -56,8 +56,8 @@ impl Lines<'_> {
         match act(goal) {
             Ok(done) => Ok(Some(done)),
             // Nothing was sent for this line, and the stream goes on.
-            Err(e) if crate::keepout::is_line_error(&e) => {
-                if crate::keepout::report_line(&e, n, self.json_out, out)? {
+            Err(e) if crate::refusals::is_line_error(&e) => {
+                if crate::refusals::report_line(&e, n, self.json_out, out)? {
                     outcome.bad_input = true;
                 } else {
                     outcome.not_reached = true;

@@ -67,12 +67,12 @@ pub(crate) fn run(
             .map_err(|e| BadInput(format!("{e}; nothing sent")))?;
     }
     // Refused before torque goes on; the move checks it again.
-    armctl::safe::check_pose(config, &pose).map_err(crate::keepout::refused)?;
-    let mut mover = Mover::new(config, arm).map_err(crate::keepout::move_error)?;
+    armctl::safe::check_pose(config, &pose).map_err(crate::refusals::refused)?;
+    let mut mover = Mover::new(config, arm).map_err(crate::refusals::move_error)?;
     let present = mover.current().clone();
     let servos = match mover.move_pose(&pose) {
         Ok(r) => report::goals(config, &r),
-        Err(e) => return Err(crate::keepout::move_error(e)),
+        Err(e) => return Err(crate::refusals::move_error(e)),
     };
     let arm = mover.arm_mut();
     if let Some(path) = &args.svg {

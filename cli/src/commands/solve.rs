@@ -112,7 +112,7 @@ impl Context<'_> {
         let solution = self
             .planner
             .plan(goal, start)
-            .map_err(crate::keepout::move_error)?;
+            .map_err(crate::refusals::move_error)?;
         let micros = t0.elapsed().as_secs_f64() * 1e6;
         Ok(Solved {
             target,

@@ -201,7 +201,7 @@ pub(crate) fn run_reach(
         None
     } else {
         let t = parse::target(&args.target.target.join(" ")).map_err(BadInput)?;
-        armctl::safe::check_distance(config, t, aim).map_err(crate::keepout::refused)?;
+        armctl::safe::check_distance(config, t, aim).map_err(crate::refusals::refused)?;
         Some(t)
     };
     let orientation = args
@@ -221,7 +221,7 @@ pub(crate) fn run_reach(
     let (_sim, arm) = connect::arm(config, target)?;
     // Torque on where the arm stands; the first solve starts there.
     let mover = Mover::new(config, arm)
-        .map_err(crate::keepout::move_error)?
+        .map_err(crate::refusals::move_error)?
         .with_tolerance_m(tolerance_m)
         .with_orientation_tolerance_rad(tolerance_rad);
     let mut reacher = Reacher {
@@ -280,7 +280,7 @@ impl Reacher<'_> {
         let moved = self
             .mover
             .move_to(goal)
-            .map_err(crate::keepout::move_error)?;
+            .map_err(crate::refusals::move_error)?;
         let servos = report::goals(self.config, &moved.sent);
         self.outcome.not_reached |= !moved.solution.reached;
         Ok(Sent {

@@ -100,7 +100,7 @@ pub(crate) fn run(
     let (_sim, arm) = connect::arm(config, target)?;
     // Torque on where the arm stands; every target goes through the
     // library's safe path from here.
-    let mover = Mover::new(config, arm).map_err(crate::keepout::move_error)?;
+    let mover = Mover::new(config, arm).map_err(crate::refusals::move_error)?;
     announce(&id, &node);
     let mut control = Control::new(mover, node, inbox, Server::new(config), period, id.name);
     let ended = control.until(stop);

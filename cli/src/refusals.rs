@@ -1,8 +1,8 @@
-//! Keep-out zones at the command line: the library's checks
-//! (`armctl::safe`), their refusals turned into the command line's errors
-//! and exit codes (a target in a zone or too far, a pose that enters one:
-//! bad input, exit 5; no answer outside the zones: not reached, exit 4),
-//! and a stream line's refusal reported while the stream goes on.
+//! The safe path's refusals (`armctl::safe`: the keep-out rules and the
+//! checks are the library's) as the command line's errors and exit codes
+//! (a target in a zone or too far, a pose that enters one: bad input,
+//! exit 5; no answer outside the zones: not reached, exit 4), and a stream
+//! line's refusal reported while the stream goes on.
 
 use super::exit::{BadInput, CliError, Exit};
 use armctl::safe::{MoveError, Refusal};
