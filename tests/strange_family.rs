@@ -280,7 +280,7 @@ impl ServoBus for TableBus {
     }
     fn write(&mut self, id: u8, address: u16, data: &[u8]) -> Result<Status<()>, NoReply> {
         self.apply(id, address, data)?;
-        Ok(Status::clear(id, ()))
+        Ok(Status::without_alert(id, ()))
     }
     fn sync_write(&mut self, write: SyncWrite) -> Result<(), Self::Error> {
         let (ids, address, length, data) = (write.ids, write.address, write.length, write.data);

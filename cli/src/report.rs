@@ -106,13 +106,13 @@ pub(crate) struct GoalErrors {
 }
 
 impl GoalErrors {
-    /// Of `sol`; `posed` when the goal had an orientation.
-    pub(crate) fn of(sol: &Solution, posed: bool) -> GoalErrors {
+    /// Of `sol` (a pose goal's answer is the one with an orientation error).
+    pub(crate) fn of(sol: &Solution) -> GoalErrors {
         GoalErrors {
             error_mm: m_to_mm(sol.error_m),
             aim_error_deg: sol.aim_error_rad.map(rad_to_deg),
             orientation_error_deg: sol.orientation_error_rad.map(rad_to_deg),
-            position_met: posed.then_some(sol.position_met),
+            position_met: sol.orientation_error_rad.map(|_| sol.position_met),
         }
     }
 }
@@ -156,7 +156,7 @@ impl SolveOut {
             goal: goal_name(aim),
             solver,
             reached: sol.reached,
-            errors: GoalErrors::of(sol, sol.orientation_error_rad.is_some()),
+            errors: GoalErrors::of(sol),
             passes: sol.passes,
             polish_iterations: sol.polish_iterations,
             restarts: sol.restarts,

@@ -5,7 +5,7 @@ use super::error::MoveError;
 use super::planner::Planner;
 use super::refusal::check_pose;
 use crate::config::ArmConfig;
-use crate::ik::{Chain, Goal, Options, Solution, SolverKind};
+use crate::ik::{Chain, Goal, Options, Solution};
 use crate::servo::{Arm, ArmError, CommandReport, ServoBus, WaitOutcome};
 use crate::skeleton::JointAngles;
 use std::sync::atomic::AtomicBool;
@@ -91,18 +91,6 @@ impl<'c, B: ServoBus> Mover<'c, B> {
     /// With this orientation tolerance for pose goals, radians.
     pub fn with_orientation_tolerance_rad(mut self, tolerance_rad: f64) -> Mover<'c, B> {
         self.planner.options_mut().tolerance_rad = tolerance_rad;
-        self
-    }
-
-    /// With this solver (the improved CCD unless said).
-    pub fn with_solver(mut self, solver: SolverKind) -> Mover<'c, B> {
-        self.planner = self.planner.with_solver(solver);
-        self
-    }
-
-    /// With the paper's algorithm alone (`false`), without the extensions.
-    pub fn with_extensions(mut self, extensions: bool) -> Mover<'c, B> {
-        self.planner.options_mut().extensions = extensions;
         self
     }
 

@@ -153,7 +153,7 @@ pub struct Status<T> {
 
 impl<T> Status<T> {
     /// A reply of servo `id` carrying `data`, its Alert bit clear.
-    pub fn clear(id: u8, data: T) -> Status<T> {
+    pub fn without_alert(id: u8, data: T) -> Status<T> {
         Status {
             id,
             alert: false,

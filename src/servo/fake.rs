@@ -202,7 +202,7 @@ impl ServoBus for FakeBus {
 
     fn ping(&mut self, id: u8) -> Result<Status<PingInfo>, FakeError> {
         match self.next(Call::Ping(id))? {
-            Answer::Ping(p) => Ok(Status::clear(id, p)),
+            Answer::Ping(p) => Ok(Status::without_alert(id, p)),
             _ => Err(FakeBus::mismatch(Call::Ping(id))),
         }
     }
@@ -212,7 +212,7 @@ impl ServoBus for FakeBus {
             Answer::Pings(p) => Ok(Broadcast {
                 replies: p
                     .into_iter()
-                    .map(|(id, data)| Status::clear(id, data))
+                    .map(|(id, data)| Status::without_alert(id, data))
                     .collect(),
                 cut_short: None,
             }),
@@ -222,14 +222,14 @@ impl ServoBus for FakeBus {
 
     fn read(&mut self, id: u8, address: u16, length: u16) -> Result<Status<Vec<u8>>, Self::Error> {
         match self.next(Call::Read(id, address, length))? {
-            Answer::Data(d) => Ok(Status::clear(id, d)),
+            Answer::Data(d) => Ok(Status::without_alert(id, d)),
             _ => Err(FakeBus::mismatch(Call::Read(id, address, length))),
         }
     }
 
     fn write(&mut self, id: u8, address: u16, data: &[u8]) -> Result<Status<()>, FakeError> {
         self.next(Call::Write(id, address, data.to_vec()))?;
-        Ok(Status::clear(id, ()))
+        Ok(Status::without_alert(id, ()))
     }
 
     fn sync_write(&mut self, write: SyncWrite) -> Result<(), Self::Error> {
@@ -262,7 +262,7 @@ impl ServoBus for FakeBus {
 
     fn reboot(&mut self, id: u8) -> Result<Status<()>, FakeError> {
         self.next(Call::Reboot(id))?;
-        Ok(Status::clear(id, ()))
+        Ok(Status::without_alert(id, ()))
     }
 
     fn baud(&self) -> u32 {

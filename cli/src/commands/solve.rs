@@ -79,8 +79,6 @@ struct Solved {
     target: DVec3,
     solution: Solution,
     micros: f64,
-    /// Whether the goal had an orientation (a pose goal).
-    posed: bool,
     /// The goal's kind, as the output names it.
     goal_name: &'static str,
 }
@@ -118,7 +116,6 @@ impl Context<'_> {
             target,
             solution,
             micros,
-            posed: orientation.is_some(),
             goal_name: crate::orientation::goal_name(orientation, self.goal_aim),
         })
     }
@@ -160,7 +157,7 @@ impl Context<'_> {
             .map_or_else(String::new, |a| format!("  ({:.3}°)", rad_to_deg(a)));
         writeln!(out,
             "reached   {}  error {:.4} mm{aim}  passes {}  polish {}  restarts {}  JTmpRoot {}  {:.0} µs",
-            match (sol.reached, s.posed && sol.position_met) {
+            match (sol.reached, sol.orientation_error_rad.is_some() && sol.position_met) {
                 (true, _) => "yes",
                 (false, true) => "no (the point met, not the orientation)",
                 (false, false) => "no",

@@ -307,7 +307,7 @@ impl Reacher<'_> {
                 goal: sent.goal_name,
                 reached: sol.reached
                     && measured.is_none_or(|m| m.reached(self.mover.options().tolerance_m)),
-                errors: report::GoalErrors::of(sol, sent.goal.orientation().is_some()),
+                errors: report::GoalErrors::of(sol),
                 passes: sol.passes,
                 tmp_root: config.skeleton.joint(sol.tmp_root).name.clone(),
                 angles_deg: report::angles_deg(config, sol),
