@@ -69,6 +69,7 @@ pub mod safe;
 pub mod servo;
 pub mod skeleton;
 pub mod target_bound;
+pub mod text;
 pub mod units;
 pub mod workspace;
 

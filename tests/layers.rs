@@ -8,9 +8,10 @@ use std::collections::BTreeMap;
 use std::path::Path;
 
 /// Each top-level module and its layer (lower numbers are lower layers).
-const LAYERS: [(&str, u8); 15] = [
+const LAYERS: [(&str, u8); 16] = [
     ("units", 0),
     ("files", 0),
+    ("text", 0),
     ("skeleton", 1),
     ("servo", 2),
     ("ik", 2),

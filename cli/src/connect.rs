@@ -1,13 +1,12 @@
 //! Opening the bus the command line asks for: the in-process simulated
 //! chain (`--dry-run`, or a config whose port is `sim`), or a serial device.
 
-use super::exit::{CliError, PortError};
+use super::exit::CliError;
 use armctl::config::ArmConfig;
-use armctl::connection::{Memory, OpenError, Simulator, Started, Where};
+use armctl::connection::{advise, Memory, OpenError, Simulator, Started, Where};
 use armctl::servo::cpu_latency::{CpuLatencyError, CpuLatencyRequest};
-use armctl::servo::port_lock::PortBusy;
 use armctl::servo::{Arm, FamilyBus, ServoBus};
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 /// Where to connect, from the global options.
 #[derive(Debug, Clone, Default)]
@@ -25,91 +24,10 @@ pub(crate) struct Target {
 /// A bus that could not be opened, said with what to do: a port's error,
 /// or another program holding the config's simulated arm (both exit 8).
 pub(crate) fn open_error(e: OpenError) -> CliError {
-    match e {
-        OpenError::Port { path, source } => port_error(&path, &source).into(),
-        OpenError::SimulatorBusy { config, holder_pid } => CliError::Port(PortError {
-            path: format!("the simulated bus of {}", config.display()),
-            reason: PortBusy { holder_pid }.to_string(),
-            hint: "another dry run (or `armctl sim`) of this config is running; wait for it, or stop it first".to_string(),
-        }),
-        other => CliError::Failure(other.into()),
+    match advise(&e, &super::ports::paths()) {
+        Some(advice) => CliError::Port(advice),
+        None => CliError::Failure(e.into()),
     }
-}
-
-/// ENOTTY: the terminal ioctls a serial port answers were refused.
-const NOT_A_TTY: i32 = 25;
-
-fn port_error(path: &Path, e: &std::io::Error) -> PortError {
-    let (reason, hint) = port_error_text(path, e, &super::ports::paths(), &group_of(path));
-    PortError {
-        path: path.display().to_string(),
-        reason,
-        hint,
-    }
-}
-
-/// What went wrong opening `path` and what to do, given the ports there
-/// are and the group that owns the device.
-fn port_error_text(
-    path: &Path,
-    e: &std::io::Error,
-    ports: &[String],
-    group: &str,
-) -> (String, String) {
-    let there_are = if ports.is_empty() {
-        "no serial port is there now (`armctl ports` lists them)".to_string()
-    } else {
-        format!("the serial ports there are: {}", ports.join(", "))
-    };
-    match e.kind() {
-        std::io::ErrorKind::NotFound => (
-            "no such serial port".to_string(),
-            format!("{there_are}; is the adapter plugged in?"),
-        ),
-        std::io::ErrorKind::PermissionDenied => (
-            "permission denied".to_string(),
-            format!(
-                "the device belongs to the `{group}` group: add yourself to it (`sudo usermod -aG {group} $USER`, then log out and in again)"
-            ),
-        ),
-        std::io::ErrorKind::ResourceBusy => (
-            e.get_ref()
-                .and_then(|inner| inner.downcast_ref::<PortBusy>())
-                .cloned()
-                // A port another program locked with TIOCEXCL alone: the
-                // kernel refused the open; /proc/locks may still say who.
-                .unwrap_or(PortBusy {
-                    holder_pid: armctl::servo::port_lock::holder_of(path),
-                })
-                .to_string(),
-            "another program is using it (another armctl, a terminal, Dynamixel Wizard?); stop that one first".to_string(),
-        ),
-        _ if e.raw_os_error() == Some(NOT_A_TTY) => (
-            "not a serial port (it is a file or a device that is not a terminal)".to_string(),
-            there_are,
-        ),
-        _ => (e.to_string(), there_are),
-    }
-}
-
-/// The name of the group that owns `path` (serial adapters: `dialout` on
-/// Debian and Ubuntu, `uucp` on Arch), `dialout` when it cannot be told.
-fn group_of(path: &Path) -> String {
-    use std::os::unix::fs::MetadataExt;
-    let Ok(gid) = std::fs::metadata(path).map(|m| m.gid()) else {
-        return "dialout".to_string();
-    };
-    std::fs::read_to_string("/etc/group")
-        .ok()
-        .and_then(|groups| {
-            groups.lines().find_map(|line| {
-                let mut f = line.split(':');
-                let name = f.next()?;
-                let id: u32 = f.nth(1)?.parse().ok()?;
-                (id == gid).then(|| name.to_string())
-            })
-        })
-        .unwrap_or_else(|| "dialout".to_string())
 }
 
 /// What must stay alive as long as the bus is used (only held: dropping it
@@ -257,39 +175,4 @@ pub(crate) fn ids_of<B: ServoBus>(
         ids.push(s.spec.id);
     }
     Ok(Some(ids))
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn port_errors_say_what_to_do() {
-        let path = Path::new("/dev/ttyUSB0");
-        let ports = ["/dev/ttyACM0".to_string(), "/dev/ttyUSB1".to_string()];
-        let missing = std::io::Error::from(std::io::ErrorKind::NotFound);
-        let (reason, hint) = port_error_text(path, &missing, &ports, "dialout");
-        assert_eq!(reason, "no such serial port");
-        assert!(hint.contains("/dev/ttyACM0, /dev/ttyUSB1"), "{hint}");
-        let (_, hint) = port_error_text(path, &missing, &[], "dialout");
-        assert!(hint.contains("no serial port is there now"), "{hint}");
-        let denied = std::io::Error::from(std::io::ErrorKind::PermissionDenied);
-        let (reason, hint) = port_error_text(path, &denied, &ports, "uucp");
-        assert_eq!(reason, "permission denied");
-        assert!(
-            hint.contains("`uucp` group") && hint.contains("usermod -aG uucp"),
-            "{hint}"
-        );
-        let not_tty = std::io::Error::from_raw_os_error(NOT_A_TTY);
-        let (reason, _) = port_error_text(path, &not_tty, &ports, "dialout");
-        assert!(reason.starts_with("not a serial port"), "{reason}");
-    }
-
-    #[test]
-    fn the_group_of_a_file_is_named() {
-        // /etc/group's first entry is root's, gid 0; /etc is root's.
-        let g = group_of(Path::new("/etc"));
-        assert!(!g.is_empty());
-        assert_eq!(group_of(Path::new("/no/such/device")), "dialout");
-    }
 }

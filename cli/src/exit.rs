@@ -115,13 +115,7 @@ pub(crate) fn help() -> String {
 }
 
 /// A port that could not be opened, with what to do about it: exit 8.
-#[derive(Debug, thiserror::Error)]
-#[error("{path}: {reason}\n  hint: {hint}")]
-pub(crate) struct PortError {
-    pub(crate) path: String,
-    pub(crate) reason: String,
-    pub(crate) hint: String,
-}
+pub(crate) use armctl::connection::PortAdvice as PortError;
 
 /// A rejected argument or input value: exit 5, nothing was sent.
 #[derive(Debug, thiserror::Error)]

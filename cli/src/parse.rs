@@ -38,28 +38,9 @@ pub(crate) fn set_angle(
     name: &str,
     angle_deg: f64,
 ) -> Result<(), String> {
-    let id = skeleton.find_dof(name).ok_or_else(|| {
-        let names: Vec<&str> = skeleton.dofs().iter().map(|d| d.name.as_str()).collect();
-        format!(
-            "no DOF is named `{}` (DOFs: {})",
-            quoted(name),
-            names.join(", ")
-        )
-    })?;
-    if !angle_deg.is_finite() {
-        return Err(format!("{name}: `{angle_deg}` is not a finite angle"));
-    }
-    let dof = skeleton.dof(id);
-    let a = deg_to_rad(angle_deg);
-    if !dof.limits.contains(a) {
-        return Err(format!(
-            "{name}: {angle_deg}° is outside its limits [{}, {}]°",
-            fmt_deg(dof.limits.min_rad.to_degrees()),
-            fmt_deg(dof.limits.max_rad.to_degrees())
-        ));
-    }
-    pose.set(id, a);
-    Ok(())
+    pose.set_named(skeleton, name, deg_to_rad(angle_deg))
+        .map(|_| ())
+        .map_err(|e| e.to_string())
 }
 
 /// Parses `NAME=DEG` and applies it.
@@ -91,16 +72,7 @@ pub(crate) fn fixed(v: f64, digits: usize) -> String {
     }
 }
 
-/// Degrees for messages: no trailing zeros.
-pub(crate) fn fmt_deg(v: f64) -> String {
-    let s = format!("{v:.3}");
-    let s = s.trim_end_matches('0').trim_end_matches('.');
-    if s == "-0" {
-        "0".to_string()
-    } else {
-        s.to_string()
-    }
-}
+pub(crate) use armctl::text::degrees as fmt_deg;
 
 #[cfg(test)]
 mod tests {
@@ -114,12 +86,5 @@ mod tests {
         assert!(target("1 2 x").unwrap_err().contains("`x` is not a number"));
         assert!(target("1 2 NaN").unwrap_err().contains("finite"));
         assert!(target("1 2 inf").unwrap_err().contains("finite"));
-    }
-
-    #[test]
-    fn degrees_print_without_trailing_zeros() {
-        assert_eq!(fmt_deg(150.0), "150");
-        assert_eq!(fmt_deg(-0.0001), "0");
-        assert_eq!(fmt_deg(12.5), "12.5");
     }
 }

@@ -83,6 +83,82 @@ impl GripperConfig {
         position.is_finite()
             && (self.open.min(self.closed)..=self.open.max(self.closed)).contains(&position)
     }
+
+    /// The position a grip goal names: `open`, `close` (or `closed`), or a
+    /// number in the config's units between closed and open.
+    pub fn position_for(&self, goal: &str) -> Result<f64, GripGoalError> {
+        match goal {
+            "open" => Ok(self.open),
+            "close" | "closed" => Ok(self.closed),
+            text => text
+                .parse::<f64>()
+                .ok()
+                .filter(|p| self.contains(*p))
+                .ok_or_else(|| GripGoalError::Position {
+                    goal: crate::text::quoted(text),
+                    from: self.closed.min(self.open),
+                    to: self.closed.max(self.open),
+                    unit: self.unit(),
+                }),
+        }
+    }
+
+    /// The current to grip with, `ma` milliamperes, in the servo's units:
+    /// for a gripper in current-based position control, above 0 and at
+    /// most what its model allows.
+    pub fn current_units_for(&self, ma: f64) -> Result<i64, GripGoalError> {
+        let model = self.servo.spec.model;
+        let per_unit = model
+            .current_ma_per_unit()
+            .filter(|_| self.servo.current_limit_units.is_some())
+            .ok_or(GripGoalError::NotCurrentBased {
+                model: model.name(),
+            })?;
+        let max_ma = f64::from(model.max_current_units()) * per_unit;
+        if !(ma.is_finite() && ma > 0.0 && ma <= max_ma) {
+            return Err(GripGoalError::Current {
+                ma,
+                max_ma,
+                model: model.name(),
+            });
+        }
+        Ok(((ma / per_unit).round() as i64).max(1))
+    }
+}
+
+/// A grip goal the gripper cannot take; nothing is sent.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum GripGoalError {
+    /// Not `open`, `close` or a position between the two.
+    #[error("`{goal}` is not open, close or a position from {from} to {to} {unit}")]
+    Position {
+        /// The goal given (quoted for a message).
+        goal: String,
+        /// The lowest position.
+        from: f64,
+        /// The highest.
+        to: f64,
+        /// Their unit, `m` or `deg`.
+        unit: &'static str,
+    },
+    /// A current asked of a gripper that is not in current-based position
+    /// control.
+    #[error("the gripper's {model} is not in current-based position control")]
+    NotCurrentBased {
+        /// The servo's model.
+        model: &'static str,
+    },
+    /// A current not above 0, or above the model's most.
+    #[error("the current must be above 0 and at most the {model}'s {max_ma:.0} mA, got {ma}")]
+    Current {
+        /// The current asked, mA.
+        ma: f64,
+        /// The model's most, mA.
+        max_ma: f64,
+        /// The servo's model.
+        model: &'static str,
+    },
 }
 
 /// Checks `[gripper]` and builds it. `taken` are the arm's servo ids.

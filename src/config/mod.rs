@@ -20,7 +20,7 @@ pub use error::{ConfigError, Invalid};
 use crate::ik::{Chain, ChainError};
 use crate::skeleton::{Frame, Frames, JointId, Skeleton, Tool};
 use glam::DVec3;
-pub use gripper::{GripperConfig, OpeningMap};
+pub use gripper::{GripGoalError, GripperConfig, OpeningMap};
 use span::{line_column, offset_of, KeyPath, Seg};
 use std::path::{Path, PathBuf};
 

@@ -19,6 +19,7 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
+mod advice;
 #[cfg(feature = "sim")]
 pub mod remembered;
 #[cfg(feature = "sim")]
@@ -68,6 +69,7 @@ pub struct Connection {
     pub simulator: Option<Simulator>,
 }
 
+pub use advice::{advise, PortAdvice};
 #[cfg(feature = "sim")]
 pub use remembered::Started;
 

@@ -154,7 +154,7 @@ pub fn admit_any(_: &JointAngles) -> bool {
 /// An IK solver: one goal type for what is constrained ([`Goal`]), one
 /// `solve`, one result ([`Solution`], with the orientation error of a pose
 /// goal).
-pub trait Solver {
+pub trait Solver: Send {
     /// The solver's name, as [`SolverKind`] parses it.
     fn name(&self) -> &'static str;
 

@@ -72,9 +72,15 @@ impl<'c, B: ServoBus> Mover<'c, B> {
     /// the first solve starts from that pose. The config's tolerance and
     /// pass budget, the improved CCD (for points and poses), the default
     /// orientation tolerance ([`crate::ik::DEFAULT_TOLERANCE_RAD`]).
-    pub fn new(config: &'c ArmConfig, mut arm: Arm<B>) -> Result<Mover<'c, B>, MoveError> {
-        let planner = Planner::new(config)?;
-        let current = arm.torque_on_here(&config.skeleton.home_pose())?;
+    pub fn new(config: &'c ArmConfig, arm: Arm<B>) -> Result<Mover<'c, B>, MoveError> {
+        Mover::with_planner(Planner::new(config)?, arm)
+    }
+
+    /// Takes the connected `arm`, switching its torque on where it stands,
+    /// to move it with `planner` (one that holds its config, say:
+    /// [`Planner::owning`], for a mover that lives on its own).
+    pub fn with_planner(planner: Planner<'c>, mut arm: Arm<B>) -> Result<Mover<'c, B>, MoveError> {
+        let current = arm.torque_on_here(&planner.config().skeleton.home_pose())?;
         Ok(Mover {
             planner,
             arm,
@@ -159,7 +165,7 @@ impl<'c, B: ServoBus> Mover<'c, B> {
     }
 
     /// The config it keeps to.
-    pub fn config(&self) -> &'c ArmConfig {
+    pub fn config(&self) -> &ArmConfig {
         self.planner.config()
     }
 
@@ -192,5 +198,19 @@ impl<'c, B: ServoBus> Mover<'c, B> {
     /// The arm back.
     pub fn into_arm(self) -> Arm<B> {
         self.arm
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A mover that holds its config goes to another thread (a binding's
+    /// arm, a control loop of its own).
+    #[test]
+    fn an_owning_mover_is_send() {
+        fn send<T: Send>() {}
+        send::<Mover<'static, crate::servo::FamilyBus>>();
+        send::<Planner<'static>>();
     }
 }

@@ -7,6 +7,7 @@ use super::refusal::{check_answer, check_distance, check_target};
 use crate::config::ArmConfig;
 use crate::ik::{Chain, ChainError, Goal, IkError, Options, Solution, Solver, SolverKind};
 use crate::skeleton::JointAngles;
+use std::sync::Arc;
 
 /// The safe path's solve: a goal refused when it is too far to be meant or
 /// lies in a keep-out zone (the zone named), solved from a start by the
@@ -30,7 +31,7 @@ use crate::skeleton::JointAngles;
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
 pub struct Planner<'c> {
-    config: &'c ArmConfig,
+    config: ConfigRef<'c>,
     chain: Chain,
     kind: SolverKind,
     solver: Box<dyn Solver>,
@@ -45,12 +46,23 @@ impl<'c> Planner<'c> {
         Ok(Planner::on_chain(config, config.chain()?))
     }
 
+    /// A planner that holds its config (shared, not borrowed), to keep in
+    /// a long-lived value or move to another thread; set up as
+    /// [`Planner::new`].
+    pub fn owning(config: Arc<ArmConfig>) -> Result<Planner<'static>, ChainError> {
+        let chain = config.chain()?;
+        Ok(Planner::with_config(ConfigRef::Shared(config), chain))
+    }
+
     /// A planner on `chain` (one of the config's, e.g. to another
     /// effector: `ArmConfig::chain_to`), set up as [`Planner::new`].
     pub fn on_chain(config: &'c ArmConfig, chain: Chain) -> Planner<'c> {
+        Planner::with_config(ConfigRef::Borrowed(config), chain)
+    }
+
+    fn with_config(config: ConfigRef<'c>, chain: Chain) -> Planner<'c> {
         let kind = SolverKind::default();
         Planner {
-            config,
             chain,
             kind,
             solver: kind.build(),
@@ -59,6 +71,7 @@ impl<'c> Planner<'c> {
                 max_passes: config.ik.max_passes,
                 ..Options::default()
             },
+            config,
         }
     }
 
@@ -85,10 +98,14 @@ impl<'c> Planner<'c> {
     /// [`MoveError::Ik`].
     pub fn plan(&mut self, goal: Goal, start: &JointAngles) -> Result<Solution, MoveError> {
         let t = goal.target();
-        check_distance(self.config, t, goal.is_aim())?;
-        check_target(self.config, t)?;
-        let config = self.config;
-        let found = self.solve(goal, start, &|p| config.keeps_out(p))?;
+        let config: &ArmConfig = &self.config;
+        check_distance(config, t, goal.is_aim())?;
+        check_target(config, t)?;
+        let found = self
+            .solver
+            .solve(&self.chain, goal, start, &self.options, &|p| {
+                config.keeps_out(p)
+            })?;
         Ok(check_answer(config, found)?)
     }
 
@@ -116,12 +133,37 @@ impl<'c> Planner<'c> {
     }
 
     /// The config it keeps to.
-    pub fn config(&self) -> &'c ArmConfig {
-        self.config
+    pub fn config(&self) -> &ArmConfig {
+        &self.config
+    }
+
+    /// The config, held apart from the planner: to read it while the
+    /// planner solves (a path checking each of its frames).
+    pub(super) fn config_ref(&self) -> ConfigRef<'c> {
+        self.config.clone()
     }
 
     /// The tolerances and budget.
     pub fn options(&self) -> &Options {
         &self.options
+    }
+}
+
+/// The config a planner keeps to: borrowed for a command that holds it,
+/// or shared for a value that lives on its own (a binding's arm, a thread).
+#[derive(Clone)]
+pub(super) enum ConfigRef<'c> {
+    Borrowed(&'c ArmConfig),
+    Shared(Arc<ArmConfig>),
+}
+
+impl std::ops::Deref for ConfigRef<'_> {
+    type Target = ArmConfig;
+
+    fn deref(&self) -> &ArmConfig {
+        match self {
+            ConfigRef::Borrowed(c) => c,
+            ConfigRef::Shared(c) => c,
+        }
     }
 }

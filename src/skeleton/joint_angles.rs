@@ -11,6 +11,41 @@ pub struct JointAngles {
     angles_rad: Vec<f64>,
 }
 
+/// An angle given for a DOF by its name that cannot be taken (the
+/// messages are the command line's, `armctl fk elbow_flex=200`).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum NamedAngleError {
+    /// No DOF has the name.
+    #[error("no DOF is named `{}` (DOFs: {})", crate::text::quoted(.name), .known.join(", "))]
+    UnknownDof {
+        /// The name given.
+        name: String,
+        /// The skeleton's DOFs.
+        known: Vec<String>,
+    },
+    /// The angle is NaN or infinite.
+    #[error("{dof}: `{angle_deg}` is not a finite angle")]
+    NotFinite {
+        /// The DOF.
+        dof: String,
+        /// The angle, degrees.
+        angle_deg: f64,
+    },
+    /// The angle lies outside the DOF's limits (never clamped silently).
+    #[error("{dof}: {}° is outside its limits [{}, {}]°", crate::text::degrees(*.angle_deg), crate::text::degrees(*.min_deg), crate::text::degrees(*.max_deg))]
+    OutOfLimits {
+        /// The DOF.
+        dof: String,
+        /// The angle, degrees.
+        angle_deg: f64,
+        /// Lower limit, degrees.
+        min_deg: f64,
+        /// Upper limit, degrees.
+        max_deg: f64,
+    },
+}
+
 /// Joint angles that do not fit their skeleton.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
@@ -64,6 +99,42 @@ impl JointAngles {
     /// Sets one angle, radians.
     pub fn set(&mut self, dof: DofId, angle_rad: f64) {
         self.angles_rad[dof.0] = angle_rad;
+    }
+
+    /// Sets the DOF of `skeleton` named `name` to `angle_rad`, checking
+    /// the name, that the angle is finite and within the DOF's limits
+    /// (nothing is clamped: an angle outside is an error, the pose
+    /// unchanged).
+    pub fn set_named(
+        &mut self,
+        skeleton: &Skeleton,
+        name: &str,
+        angle_rad: f64,
+    ) -> Result<DofId, NamedAngleError> {
+        let id = skeleton
+            .find_dof(name)
+            .ok_or_else(|| NamedAngleError::UnknownDof {
+                name: name.to_string(),
+                known: skeleton.dofs().iter().map(|d| d.name.clone()).collect(),
+            })?;
+        let angle_deg = angle_rad.to_degrees();
+        if !angle_rad.is_finite() {
+            return Err(NamedAngleError::NotFinite {
+                dof: name.to_string(),
+                angle_deg,
+            });
+        }
+        let dof = skeleton.dof(id);
+        if !dof.limits.contains(angle_rad) {
+            return Err(NamedAngleError::OutOfLimits {
+                dof: name.to_string(),
+                angle_deg,
+                min_deg: dof.limits.min_rad.to_degrees(),
+                max_deg: dof.limits.max_rad.to_degrees(),
+            });
+        }
+        self.set(id, angle_rad);
+        Ok(id)
     }
 
     /// Checks that the pose fits `skeleton`: one finite angle per DOF, each

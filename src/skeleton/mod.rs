@@ -24,7 +24,7 @@ pub use axis::Axis;
 pub use bone::Bone;
 pub use fk::{Frame, Frames};
 pub use joint::{Dof, DofId, Joint, JointId, JointKind, Limits};
-pub use joint_angles::{JointAngles, JointAnglesError};
+pub use joint_angles::{JointAngles, JointAnglesError, NamedAngleError};
 pub use spec::{DofSpec, JointSpec, SpecError, SpecLocation, MAX_LENGTH_M, MIN_BONE_LENGTH_M};
 pub use tool::Tool;
 

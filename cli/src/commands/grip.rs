@@ -63,44 +63,15 @@ pub(crate) fn run(
             config.path.display()
         ))
     })?;
-    let position = match args.goal.as_str() {
-        "open" => g.open,
-        "close" | "closed" => g.closed,
-        text => text
-            .parse::<f64>()
-            .ok()
-            .filter(|p| g.contains(*p))
-            .ok_or_else(|| {
-                BadInput(format!(
-                    "grip: `{text}` is not open, close or a position from {} to {} {}; nothing was sent",
-                    g.closed.min(g.open),
-                    g.closed.max(g.open),
-                    g.unit()
-                ))
-            })?,
-    };
+    let position = g
+        .position_for(&args.goal)
+        .map_err(|e| BadInput(format!("grip: {e}; nothing was sent")))?;
     let model = g.servo.spec.model;
-    let current_units = match args.current_ma {
-        None => None,
-        Some(ma) => {
-            let per_unit = model
-                .current_ma_per_unit()
-                .filter(|_| g.servo.current_limit_units.is_some())
-                .ok_or_else(|| {
-                    BadInput(format!(
-                        "--current-ma: the gripper's {model} is not in current-based position control; nothing was sent"
-                    ))
-                })?;
-            let max_ma = f64::from(model.max_current_units()) * per_unit;
-            if !(ma.is_finite() && ma > 0.0 && ma <= max_ma) {
-                return Err(BadInput(format!(
-                    "--current-ma must be above 0 and at most the {model}'s {max_ma:.0} mA, got {ma}; nothing was sent"
-                ))
-                .into());
-            }
-            Some(((ma / per_unit).round() as i64).max(1))
-        }
-    };
+    let current_units = args
+        .current_ma
+        .map(|ma| g.current_units_for(ma))
+        .transpose()
+        .map_err(|e| BadInput(format!("--current-ma: {e}; nothing was sent")))?;
     let timeout = crate::follow::timeout_of(args.timeout, args.wait, DEFAULT_TIMEOUT_S)?;
     let stop = signals::catch()?;
     let (_sim, mut arm) = connect::arm(config, target)?;

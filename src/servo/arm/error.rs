@@ -280,6 +280,26 @@ impl ArmError {
         }
     }
 
+    /// The servo to blame, where one is (for a hardware error on several,
+    /// the first named).
+    pub fn servo_id(&self) -> Option<u8> {
+        match self.root() {
+            ArmError::Missing { id, .. }
+            | ArmError::ModelMismatch { id, .. }
+            | ArmError::LimitsNeedTorqueOff { id, .. }
+            | ArmError::SettingNeedsTorqueOff { id, .. }
+            | ArmError::SettingNotTaken { id, .. }
+            | ArmError::TorqueOff { id, .. }
+            | ArmError::ModeNotInFamily { id, .. }
+            | ArmError::ItemNotInFamily { id, .. }
+            | ArmError::ShortReply { id, .. } => Some(*id),
+            ArmError::ShadowNotSetUp { shadow, .. } => Some(*shadow),
+            ArmError::Hardware(faults) => faults.first().map(|f| f.id),
+            ArmError::Bus { id, .. } => *id,
+            ArmError::BadGoal { .. } | ArmError::Halted { .. } | ArmError::NoGripper => None,
+        }
+    }
+
     /// Whether a servo is to blame: one missing, silent or garbled after
     /// the retries, the wrong model, a hardware error, torque off, limits
     /// not writable. The rest (a port that failed, a bad goal) is not.

@@ -1,8 +1,6 @@
 //! `armctl reach`, `point` and `pose`: solve, clamp, send, and optionally
 //! follow the motion to the end.
 
-mod linear;
-
 use crate::connect::{self, Target};
 use crate::exit::{self, BadInput, Outcome};
 use crate::follow::{
@@ -14,6 +12,7 @@ use crate::stream::Lines;
 use crate::{input, parse, signals};
 use armctl::config::ArmConfig;
 use armctl::ik::{Goal, Orientation, Solution};
+use armctl::safe::linear::Timing;
 use armctl::safe::Mover;
 use armctl::servo::{FamilyBus, WaitOutcome, HEALTH_CHECK_PERIOD};
 use armctl::units::m_to_mm;
@@ -140,8 +139,8 @@ struct LinearRefused {
 }
 
 /// `--linear` with `--speed`/`--duration`, checked before the bus opens.
-fn linear_timing(args: &ReachArgs, stream: bool) -> Result<Option<linear::Timing>, BadInput> {
-    use linear::{Timing, DEFAULT_SPEED_M_S};
+fn linear_timing(args: &ReachArgs, stream: bool) -> Result<Option<Timing>, BadInput> {
+    use armctl::safe::linear::DEFAULT_SPEED_M_S;
     if !args.linear {
         return Ok(None);
     }
@@ -356,12 +355,12 @@ impl Reacher<'_> {
     fn linear(
         &mut self,
         t: DVec3,
-        timing: linear::Timing,
+        timing: Timing,
         timeout: Duration,
         stop: &AtomicBool,
         out: &mut dyn Write,
     ) -> crate::exit::CliResult<ExitCode> {
-        use linear::{execute, plan, progress, Ended};
+        use armctl::safe::linear::{execute, plan, progress, Ended};
         let (planner, current) = self.mover.planning();
         let from_pose = current.clone();
         let planned = plan(planner, self.orientation, &from_pose, t, timing);
@@ -369,8 +368,8 @@ impl Reacher<'_> {
             Ok(p) => p,
             Err(r) => {
                 crate::say::error(&format!(
-                    "the straight line to ({:.4}, {:.4}, {:.4}) cannot be followed: at ({:.4}, {:.4}, {:.4}) m, {:.0} % of the way, {}; nothing was sent",
-                    t.x, t.y, t.z, r.at.x, r.at.y, r.at.z, r.fraction * 100.0, r.why
+                    "the straight line to ({:.4}, {:.4}, {:.4}) cannot be followed: {r}",
+                    t.x, t.y, t.z
                 ));
                 if self.json_out {
                     report::json_line(

@@ -1,45 +1,47 @@
-//! `reach --linear`: the tool point moves on the straight segment from where
-//! it is to the target (its orientation by slerp, for a pose goal), as a
-//! stream of goals at the control rate, each solved warm from the last and
-//! sent in one Sync Write. The whole path is solved before anything moves.
+//! A straight move (`reach --linear`): the tool point moves on the straight
+//! segment from where it is to the target (its orientation by slerp, for a
+//! pose goal), as a stream of goals at the control rate, each solved warm
+//! from the last and sent in one Sync Write. The whole path is solved, and
+//! every frame checked against the keep-out zones, before anything moves.
 
-use armctl::ik::{admit_any, Goal, Orientation, PoseGoal};
-use armctl::safe::Planner;
-use armctl::servo::{Arm, ServoBus, HEALTH_CHECK_PERIOD};
-use armctl::skeleton::JointAngles;
+use super::planner::Planner;
+use crate::ik::{admit_any, Goal, Orientation, PoseGoal};
+use crate::servo::{Arm, ArmError, ServoBus, HEALTH_CHECK_PERIOD};
+use crate::skeleton::JointAngles;
 use glam::{DQuat, DVec3};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
 /// Goals a second along the line.
-pub(crate) const CONTROL_RATE_HZ: f64 = 100.0;
+pub const CONTROL_RATE_HZ: f64 = 100.0;
 /// The speed along the line without `--speed` or `--duration`, m/s.
-pub(crate) const DEFAULT_SPEED_M_S: f64 = 0.05;
+pub const DEFAULT_SPEED_M_S: f64 = 0.05;
 /// How far an intermediate pose may stray from the line, metres.
-pub(crate) const MAX_DEVIATION_M: f64 = 1e-3;
+pub const MAX_DEVIATION_M: f64 = 1e-3;
 
 /// A path solved before anything moves.
 #[derive(Debug, Clone, PartialEq)]
-pub(crate) struct LinearPlan {
+pub struct LinearPlan {
     /// One pose per control period, the last at the target.
-    pub(crate) frames: Vec<JointAngles>,
+    pub frames: Vec<JointAngles>,
     /// The time between frames.
-    pub(crate) period: Duration,
+    pub period: Duration,
     /// The farthest any frame's tool point lies from the segment, metres.
-    pub(crate) largest_deviation_m: f64,
+    pub largest_deviation_m: f64,
     /// Where the tool point started.
-    pub(crate) from: DVec3,
+    pub from: DVec3,
 }
 
-/// Why a path was refused: where on it, and what.
-#[derive(Debug, Clone, PartialEq)]
-pub(crate) struct Refusal {
+/// Why a path was refused: where on it, and what. Nothing was sent.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("at ({:.4}, {:.4}, {:.4}) m, {:.0} % of the way, {why}; nothing was sent", .at.x, .at.y, .at.z, .fraction * 100.0)]
+pub struct PathRefusal {
     /// The point of the line the arm could not take.
-    pub(crate) at: DVec3,
+    pub at: DVec3,
     /// How far along the line, 0..1.
-    pub(crate) fraction: f64,
+    pub fraction: f64,
     /// What was wrong.
-    pub(crate) why: String,
+    pub why: String,
 }
 
 /// The distance from `p` to the segment `a`–`b`.
@@ -56,14 +58,14 @@ fn from_segment(p: DVec3, a: DVec3, b: DVec3) -> f64 {
 /// Solves the straight path from `start` to `target` at the control rate,
 /// taking `duration` (or `speed` m/s): every frame must be reached and lie
 /// within 1 mm of the line, or the path is refused where it first fails.
-pub(crate) fn plan(
+pub fn plan(
     planner: &mut Planner<'_>,
     orientation: Option<Orientation>,
     start: &JointAngles,
     target: DVec3,
     timing: Timing,
-) -> Result<LinearPlan, Refusal> {
-    let config = planner.config();
+) -> Result<LinearPlan, PathRefusal> {
+    let config = planner.config_ref();
     let frames0 = config.skeleton.forward(start);
     let tool0 = config.ik.effector_frame(&frames0);
     let from = tool0.position_m;
@@ -80,7 +82,7 @@ pub(crate) fn plan(
     for i in 1..=n {
         let s = i as f64 / n as f64;
         let point = from.lerp(target, s);
-        let refuse = |why: String| Refusal {
+        let refuse = |why: String| PathRefusal {
             at: point,
             fraction: s,
             why,
@@ -144,7 +146,7 @@ fn slerp(a: DQuat, b: DQuat, s: f64) -> DQuat {
 
 /// How long the move takes.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) enum Timing {
+pub enum Timing {
     /// This many seconds.
     Duration(f64),
     /// At this speed along the line, m/s.
@@ -153,21 +155,24 @@ pub(crate) enum Timing {
 
 /// How a linear move ended.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub(crate) enum Ended {
+pub enum Ended {
     /// Every frame was sent.
     Done,
     /// A signal stopped it after this many frames were sent: the arm
     /// decelerated to rest.
-    Interrupted { sent: usize },
+    Interrupted {
+        /// Frames sent before the stop.
+        sent: usize,
+    },
 }
 
 /// Sends the frames, one Sync Write each at the plan's rate, checking the
 /// servos' health every 50 ms; a fault or a signal brings the arm to a controlled stop.
-pub(crate) fn execute<B: ServoBus>(
+pub fn execute<B: ServoBus>(
     arm: &mut Arm<B>,
     plan: &LinearPlan,
     stop: &AtomicBool,
-) -> Result<Ended, armctl::servo::ArmError> {
+) -> Result<Ended, ArmError> {
     let start = Instant::now();
     let mut checked = start;
     for (i, frame) in plan.frames.iter().enumerate() {
@@ -192,7 +197,7 @@ pub(crate) fn execute<B: ServoBus>(
 
 /// How far along the line from `from` to `to` the point `p` has come: its
 /// projection, 0 at `from`, 1 at `to` (clamped).
-pub(crate) fn progress(p: DVec3, from: DVec3, to: DVec3) -> f64 {
+pub fn progress(p: DVec3, from: DVec3, to: DVec3) -> f64 {
     let d = to - from;
     let len2 = d.length_squared();
     if len2 <= 0.0 {

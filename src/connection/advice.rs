@@ -1,0 +1,147 @@
+//! What to say when a bus cannot be opened: the reason in a person's words
+//! and what to do about it (the ports there are, the group to join, who
+//! holds the port), as the command line and the bindings say it.
+
+use super::OpenError;
+use crate::servo::port_lock::PortBusy;
+use std::path::Path;
+
+/// A port that could not be opened, with what to do about it.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("{path}: {reason}\n  hint: {hint}")]
+pub struct PortAdvice {
+    /// The device (or the simulated bus of a config), as shown.
+    pub path: String,
+    /// What went wrong.
+    pub reason: String,
+    /// What to do.
+    pub hint: String,
+}
+
+/// The advice for an open that failed on its port (missing, not
+/// permitted, busy, not a serial port) or on a simulated arm another
+/// program holds; `None` for the rest. `ports` are the serial ports there
+/// are now, to name in the hint.
+pub fn advise(e: &OpenError, ports: &[String]) -> Option<PortAdvice> {
+    match e {
+        OpenError::Port { path, source } => {
+            let (reason, hint) = port_error_text(path, source, ports, &group_of(path));
+            Some(PortAdvice {
+                path: path.display().to_string(),
+                reason,
+                hint,
+            })
+        }
+        OpenError::SimulatorBusy { config, holder_pid } => Some(PortAdvice {
+            path: format!("the simulated bus of {}", config.display()),
+            reason: PortBusy {
+                holder_pid: *holder_pid,
+            }
+            .to_string(),
+            hint: "another dry run (or `armctl sim`) of this config is running; wait for it, or stop it first".to_string(),
+        }),
+        _ => None,
+    }
+}
+
+/// ENOTTY: the terminal ioctls a serial port answers were refused.
+const NOT_A_TTY: i32 = 25;
+
+/// What went wrong opening `path` and what to do, given the ports there
+/// are and the group that owns the device.
+fn port_error_text(
+    path: &Path,
+    e: &std::io::Error,
+    ports: &[String],
+    group: &str,
+) -> (String, String) {
+    let there_are = if ports.is_empty() {
+        "no serial port is there now (`armctl ports` lists them)".to_string()
+    } else {
+        format!("the serial ports there are: {}", ports.join(", "))
+    };
+    match e.kind() {
+        std::io::ErrorKind::NotFound => (
+            "no such serial port".to_string(),
+            format!("{there_are}; is the adapter plugged in?"),
+        ),
+        std::io::ErrorKind::PermissionDenied => (
+            "permission denied".to_string(),
+            format!(
+                "the device belongs to the `{group}` group: add yourself to it (`sudo usermod -aG {group} $USER`, then log out and in again)"
+            ),
+        ),
+        std::io::ErrorKind::ResourceBusy => (
+            e.get_ref()
+                .and_then(|inner| inner.downcast_ref::<PortBusy>())
+                .cloned()
+                // A port another program locked with TIOCEXCL alone: the
+                // kernel refused the open; /proc/locks may still say who.
+                .unwrap_or(PortBusy {
+                    holder_pid: crate::servo::port_lock::holder_of(path),
+                })
+                .to_string(),
+            "another program is using it (another armctl, a terminal, Dynamixel Wizard?); stop that one first".to_string(),
+        ),
+        _ if e.raw_os_error() == Some(NOT_A_TTY) => (
+            "not a serial port (it is a file or a device that is not a terminal)".to_string(),
+            there_are,
+        ),
+        _ => (e.to_string(), there_are),
+    }
+}
+
+/// The name of the group that owns `path` (serial adapters: `dialout` on
+/// Debian and Ubuntu, `uucp` on Arch), `dialout` when it cannot be told.
+fn group_of(path: &Path) -> String {
+    use std::os::unix::fs::MetadataExt;
+    let Ok(gid) = std::fs::metadata(path).map(|m| m.gid()) else {
+        return "dialout".to_string();
+    };
+    std::fs::read_to_string("/etc/group")
+        .ok()
+        .and_then(|groups| {
+            groups.lines().find_map(|line| {
+                let mut f = line.split(':');
+                let name = f.next()?;
+                let id: u32 = f.nth(1)?.parse().ok()?;
+                (id == gid).then(|| name.to_string())
+            })
+        })
+        .unwrap_or_else(|| "dialout".to_string())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn port_errors_say_what_to_do() {
+        let path = Path::new("/dev/ttyUSB0");
+        let ports = ["/dev/ttyACM0".to_string(), "/dev/ttyUSB1".to_string()];
+        let missing = std::io::Error::from(std::io::ErrorKind::NotFound);
+        let (reason, hint) = port_error_text(path, &missing, &ports, "dialout");
+        assert_eq!(reason, "no such serial port");
+        assert!(hint.contains("/dev/ttyACM0, /dev/ttyUSB1"), "{hint}");
+        let (_, hint) = port_error_text(path, &missing, &[], "dialout");
+        assert!(hint.contains("no serial port is there now"), "{hint}");
+        let denied = std::io::Error::from(std::io::ErrorKind::PermissionDenied);
+        let (reason, hint) = port_error_text(path, &denied, &ports, "uucp");
+        assert_eq!(reason, "permission denied");
+        assert!(
+            hint.contains("`uucp` group") && hint.contains("usermod -aG uucp"),
+            "{hint}"
+        );
+        let not_tty = std::io::Error::from_raw_os_error(NOT_A_TTY);
+        let (reason, _) = port_error_text(path, &not_tty, &ports, "dialout");
+        assert!(reason.starts_with("not a serial port"), "{reason}");
+    }
+
+    #[test]
+    fn the_group_of_a_file_is_named() {
+        // /etc/group's first entry is root's, gid 0; /etc is root's.
+        let g = group_of(Path::new("/etc"));
+        assert!(!g.is_empty());
+        assert_eq!(group_of(Path::new("/no/such/device")), "dialout");
+    }
+}
