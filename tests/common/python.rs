@@ -89,7 +89,9 @@ fn run(command: &mut Command) -> Result<(), String> {
 
 /// An exclusive `flock` on a file, held until dropped: one test binary at a
 /// time makes the environment.
-struct Lock(std::fs::File);
+struct Lock {
+    _held: std::fs::File,
+}
 
 impl Lock {
     fn take(path: &Path) -> Result<Lock, String> {
@@ -108,6 +110,6 @@ impl Lock {
                 std::io::Error::last_os_error()
             ));
         }
-        Ok(Lock(file))
+        Ok(Lock { _held: file })
     }
 }

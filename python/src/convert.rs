@@ -1,0 +1,155 @@
+//! Python arguments read and checked: targets, quaternions, axes and
+//! angles by name (degrees at this edge, radians inside), each refused with
+//! a `ValueError` or `TypeError` that says what was wanted, before anything
+//! is solved or sent.
+
+use armctl::config::ArmConfig;
+use armctl::ik::{Goal, Orientation, PoseGoal};
+use armctl::skeleton::JointAngles;
+use glam::{DQuat, DVec3};
+use pyo3::exceptions::{PyTypeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyString};
+
+/// `N` numbers from any sequence (a tuple, a list, a numpy array).
+fn numbers<const N: usize>(value: &Bound<'_, PyAny>, what: &str) -> PyResult<[f64; N]> {
+    if value.is_instance_of::<PyString>() {
+        return Err(PyTypeError::new_err(format!(
+            "{what} must be {N} numbers, got a string"
+        )));
+    }
+    let items: Vec<f64> = value.extract().map_err(|_| {
+        PyTypeError::new_err(format!(
+            "{what} must be a sequence of {N} numbers, got {}",
+            type_name(value)
+        ))
+    })?;
+    let array: [f64; N] = items.as_slice().try_into().map_err(|_| {
+        PyValueError::new_err(format!("{what} must be {N} numbers, got {}", items.len()))
+    })?;
+    if let Some(bad) = array.iter().find(|v| !v.is_finite()) {
+        return Err(PyValueError::new_err(format!(
+            "{what}: {bad} is not a finite number"
+        )));
+    }
+    Ok(array)
+}
+
+pub(crate) fn type_name(value: &Bound<'_, PyAny>) -> String {
+    value
+        .get_type()
+        .name()
+        .map_or_else(|_| "an object".to_string(), |n| n.to_string())
+}
+
+/// A point, metres: `(x, y, z)`.
+pub(crate) fn point(value: &Bound<'_, PyAny>, what: &str) -> PyResult<DVec3> {
+    numbers::<3>(value, what).map(DVec3::from_array)
+}
+
+/// A unit quaternion from `(x, y, z, w)` (normalised; a zero one refused).
+pub(crate) fn quaternion(q: [f64; 4], what: &str) -> PyResult<DQuat> {
+    let v = DQuat::from_array(q);
+    let norm = v.length();
+    if !(norm.is_finite() && norm > 1e-9) {
+        return Err(PyValueError::new_err(format!(
+            "{what} must be a quaternion (x, y, z, w) of non-zero length"
+        )));
+    }
+    Ok(v / norm)
+}
+
+/// A unit direction (normalised; a zero one refused).
+fn direction(d: DVec3, what: &str) -> PyResult<DVec3> {
+    let norm = d.length();
+    if !(norm.is_finite() && norm > 1e-9) {
+        return Err(PyValueError::new_err(format!(
+            "{what} must be a direction of non-zero length"
+        )));
+    }
+    Ok(d / norm)
+}
+
+/// The goal: a point to reach, with an orientation (`quat`) or a pointing
+/// axis (`axis`), never both.
+pub(crate) fn goal(
+    target: &Bound<'_, PyAny>,
+    quat: Option<&Bound<'_, PyAny>>,
+    axis: Option<&Bound<'_, PyAny>>,
+) -> PyResult<Goal> {
+    let position = point(target, "target")?;
+    let orientation = match (quat, axis) {
+        (Some(_), Some(_)) => {
+            return Err(PyValueError::new_err(
+                "give quat (a full orientation) or axis (a pointing direction), not both",
+            ))
+        }
+        (Some(q), None) => Some(Orientation::Full(quaternion(
+            numbers::<4>(q, "quat")?,
+            "quat",
+        )?)),
+        (None, Some(a)) => Some(Orientation::Axis(direction(point(a, "axis")?, "axis")?)),
+        (None, None) => None,
+    };
+    Ok(match orientation {
+        Some(orientation) => Goal::Pose(PoseGoal {
+            position,
+            orientation,
+        }),
+        None => Goal::Reach(position),
+    })
+}
+
+/// A tolerance, mm, above 0 and at most 100.
+pub(crate) fn tolerance_m(tolerance_mm: f64) -> PyResult<f64> {
+    if tolerance_mm.is_finite() && tolerance_mm > 0.0 && tolerance_mm <= 100.0 {
+        Ok(tolerance_mm * 1e-3)
+    } else {
+        Err(PyValueError::new_err(format!(
+            "tolerance_mm must be above 0 and at most 100, got {tolerance_mm}"
+        )))
+    }
+}
+
+/// `base` with the angles of `angles` (`{name: degrees}`) set: every name a
+/// DOF's, every angle finite and within its limits (nothing is clamped).
+pub(crate) fn angles_onto(
+    config: &ArmConfig,
+    base: &JointAngles,
+    angles: &Bound<'_, PyAny>,
+) -> PyResult<JointAngles> {
+    let dict = angles.cast::<PyDict>().map_err(|_| {
+        PyTypeError::new_err(format!(
+            "angles must be a dict of DOF names to degrees, got {}",
+            type_name(angles)
+        ))
+    })?;
+    let mut pose = base.clone();
+    for (k, v) in dict.iter() {
+        let name: String = k.extract().map_err(|_| {
+            PyTypeError::new_err(format!("a DOF's name must be a str, got {}", type_name(&k)))
+        })?;
+        let deg: f64 = v.extract().map_err(|_| {
+            PyTypeError::new_err(format!(
+                "{name}: the angle must be a number of degrees, got {}",
+                type_name(&v)
+            ))
+        })?;
+        pose.set_named(&config.skeleton, &name, deg.to_radians())
+            .map_err(|e| PyValueError::new_err(e.to_string()))?;
+    }
+    Ok(pose)
+}
+
+/// `{name: degrees}` of a pose, in DOF order.
+pub(crate) fn angles_dict<'py>(
+    py: Python<'py>,
+    config: &ArmConfig,
+    pose: &JointAngles,
+) -> PyResult<Bound<'py, PyDict>> {
+    let dict = PyDict::new(py);
+    for (dof, a) in config.skeleton.dofs().iter().zip(pose.angles_rad()) {
+        dict.set_item(&dof.name, a.to_degrees())?;
+    }
+    Ok(dict)
+}

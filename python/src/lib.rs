@@ -1,0 +1,30 @@
+//! `import armctl`: the armctl library from Python. Angles are degrees and
+//! lengths metres, as in the config files and on the command line; batches
+//! are numpy arrays. Everything that moves an arm goes through the
+//! library's safe path, and every solve, wait and bus transfer runs with
+//! the GIL released.
+
+mod arm;
+mod config;
+mod convert;
+mod errors;
+mod lock;
+mod sim;
+
+use pyo3::prelude::*;
+
+#[pymodule]
+fn _armctl(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add_class::<config::Config>()?;
+    m.add_class::<config::Dof>()?;
+    m.add_class::<config::Fk>()?;
+    m.add_class::<config::Solution>()?;
+    m.add_class::<config::Solutions>()?;
+    m.add_class::<arm::Arm>()?;
+    m.add_class::<arm::ServoStatus>()?;
+    m.add_class::<arm::Move>()?;
+    m.add_class::<sim::Sim>()?;
+    errors::add_to(m)?;
+    Ok(())
+}
