@@ -9,7 +9,7 @@ import time
 import pytest
 
 import armctl
-from conftest import ARM, SO101, ticks_of
+from conftest import ARM, REPO, SO101, ticks_of
 
 
 def settled(sim: armctl.Sim, within_s: float = 0.3) -> dict[int, tuple[int, int, str]]:
@@ -77,6 +77,19 @@ def test_a_linear_move_follows_the_line(desk: armctl.Config) -> None:
             arm.reach((0.2, 0.0, 0.2), linear=True, speed=-1)
         with pytest.raises(ValueError, match="linear"):
             arm.reach((0.2, 0.0, 0.2), speed=0.1)
+
+
+def test_a_straight_move_with_an_orientation_on_the_widowx() -> None:
+    wx250s = str(REPO / "config" / "wx250s.toml")
+    with armctl.Arm.open(wx250s, dry_run=True) as arm:
+        arm.reach((0.25, 0.0, 0.2), wait=True)
+        moved = arm.reach((0.2, 0.0, 0.15), quat=(0, 0.707, 0, 0.707), linear=True, speed=0.05)
+        assert moved.arrived and moved.frames is not None and moved.frames > 50
+        assert moved.measured_error_mm is not None and moved.measured_error_mm < 1.0
+        x, y, z, w = arm.where().quat
+        # Within a degree of the goal's orientation, measured.
+        dot = abs(0.707 * y + 0.707 * w) / math.hypot(0.707, 0.707)
+        assert dot > math.cos(math.radians(0.5)), (x, y, z, w)
 
 
 def test_a_move_on_the_simulators_pty_reaches_the_servos(sim: armctl.Sim) -> None:
