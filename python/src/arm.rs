@@ -256,6 +256,23 @@ pub(crate) struct Arm {
     baud: u32,
 }
 
+impl Drop for Arm {
+    /// An arm nobody closed (its program ended, its last reference went)
+    /// is brought to a controlled stop, as leaving a `with` block does.
+    fn drop(&mut self) {
+        let open = match self.open.get_mut() {
+            Ok(open) => open.take(),
+            Err(poisoned) => poisoned.into_inner().take(),
+        };
+        if let Some(mut open) = open {
+            if let Ok(arm) = open.arm() {
+                // Nobody is left to tell of a failed stop.
+                let _ = arm.stop();
+            }
+        }
+    }
+}
+
 impl Arm {
     fn lock<'a>(&'a self, py: Python<'_>) -> PyResult<MutexGuard<'a, Option<Open>>> {
         match crate::lock::without_gil(py, &self.open) {
@@ -501,15 +518,7 @@ impl Arm {
         let goal = convert::goal(target, quat, axis)?;
         let timeout = timeout_of(timeout, DEFAULT_TIMEOUT_S)?;
         let tolerance_m = tolerance_mm.map(convert::tolerance_m).transpose()?;
-        let tolerance_rad = match tolerance_deg {
-            None => None,
-            Some(d) if d.is_finite() && d > 0.0 && d <= 180.0 => Some(d.to_radians()),
-            Some(d) => {
-                return Err(PyValueError::new_err(format!(
-                    "tolerance_deg must be above 0 and at most 180, got {d}"
-                )))
-            }
-        };
+        let tolerance_rad = convert::orientation_tolerance_rad(tolerance_deg)?;
         let timing = linear_timing(linear, speed, duration)?;
         let done = self.with_open(py, wait || timing.is_some(), |open, config, stop| {
             let mover = open.mover(config)?;

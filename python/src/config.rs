@@ -93,7 +93,15 @@ impl Config {
             };
         }
         if let Ok(sol) = start.cast::<Solution>() {
-            return Ok(sol.get().angles.clone());
+            let angles = &sol.get().angles;
+            if angles.angles_rad().len() != home.angles_rad().len() {
+                return Err(PyValueError::new_err(format!(
+                    "start: the Solution has {} angles, this config {} DOFs (a solution of another config?)",
+                    angles.angles_rad().len(),
+                    home.angles_rad().len()
+                )));
+            }
+            return Ok(angles.clone());
         }
         if start.cast::<PyDict>().is_ok() {
             return angles_onto(&self.inner, &home, start);
@@ -107,17 +115,6 @@ impl Config {
 
 fn solver_kind(name: &str) -> PyResult<SolverKind> {
     name.parse::<SolverKind>().map_err(PyValueError::new_err)
-}
-
-/// An orientation tolerance, degrees, above 0 and at most 180.
-fn orientation_tolerance_rad(deg: Option<f64>) -> PyResult<Option<f64>> {
-    match deg {
-        None => Ok(None),
-        Some(d) if d.is_finite() && d > 0.0 && d <= 180.0 => Ok(Some(d.to_radians())),
-        Some(d) => Err(PyValueError::new_err(format!(
-            "tolerance_deg must be above 0 and at most 180, got {d}"
-        ))),
-    }
 }
 
 #[pymethods]
@@ -214,7 +211,7 @@ impl Config {
     ) -> PyResult<Solution> {
         let goal = convert::goal(target, quat, axis)?;
         let tolerance = tolerance_mm.map(convert::tolerance_m).transpose()?;
-        let orientation = orientation_tolerance_rad(tolerance_deg)?;
+        let orientation = convert::orientation_tolerance_rad(tolerance_deg)?;
         let kind = solver_kind(solver)?;
         let start = self.start(start)?;
         let (found, micros) = self.with_planner(py, kind, tolerance, orientation, |p| {
@@ -248,7 +245,7 @@ impl Config {
     ) -> PyResult<Solutions> {
         let goals = batch_goals(py, targets)?;
         let tolerance = tolerance_mm.map(convert::tolerance_m).transpose()?;
-        let orientation = orientation_tolerance_rad(tolerance_deg)?;
+        let orientation = convert::orientation_tolerance_rad(tolerance_deg)?;
         let kind = solver_kind(solver)?;
         let start = self.start(start)?;
         let dofs = self.inner.skeleton.dofs().len();

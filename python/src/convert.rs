@@ -111,6 +111,18 @@ pub(crate) fn tolerance_m(tolerance_mm: f64) -> PyResult<f64> {
     }
 }
 
+/// An orientation tolerance given in degrees, above 0 and at most 180, as
+/// radians; `None` for the default.
+pub(crate) fn orientation_tolerance_rad(deg: Option<f64>) -> PyResult<Option<f64>> {
+    match deg {
+        None => Ok(None),
+        Some(d) if d.is_finite() && d > 0.0 && d <= 180.0 => Ok(Some(d.to_radians())),
+        Some(d) => Err(PyValueError::new_err(format!(
+            "tolerance_deg must be above 0 and at most 180, got {d}"
+        ))),
+    }
+}
+
 /// `base` with the angles of `angles` (`{name: degrees}`) set: every name a
 /// DOF's, every angle finite and within its limits (nothing is clamped).
 pub(crate) fn angles_onto(

@@ -111,23 +111,12 @@ pub(crate) fn config_error(py: Python<'_>, e: &LibConfigError) -> PyErr {
                 ("message", object(py, format!("cannot read: {source}"))),
             ],
         ),
-        (_, None) => raise::<ConfigError>(
-            py,
-            message.clone(),
-            &[
-                ("file", none(py)),
-                ("line", none(py)),
-                ("column", none(py)),
-                ("key", none(py)),
-                ("message", object(py, message)),
-            ],
-        ),
+        (_, None) => unlocated(py, message),
     }
 }
 
-/// A config whose chain cannot be formed (a config error with no line).
-pub(crate) fn chain_error(py: Python<'_>, e: &ChainError) -> PyErr {
-    let message = e.to_string();
+/// A config error that no line of the file is to blame for.
+fn unlocated(py: Python<'_>, message: String) -> PyErr {
     raise::<ConfigError>(
         py,
         message.clone(),
@@ -139,6 +128,11 @@ pub(crate) fn chain_error(py: Python<'_>, e: &ChainError) -> PyErr {
             ("message", object(py, message)),
         ],
     )
+}
+
+/// A config whose chain cannot be formed (a config error with no line).
+pub(crate) fn chain_error(py: Python<'_>, e: &ChainError) -> PyErr {
+    unlocated(py, e.to_string())
 }
 
 /// What would fix an arm's error, in this module's words.

@@ -254,3 +254,22 @@ def test_the_sim_console_and_its_errors(sim: armctl.Sim) -> None:
     sim.close()
     with pytest.raises(ValueError, match="closed"):
         sim.console("list")
+
+
+def test_an_arm_nobody_closed_is_stopped_when_it_goes(sim: armctl.Sim) -> None:
+    import gc
+
+    arm = armctl.Arm.open(SO101, port=sim.port)
+    arm.pose({"shoulder_pan": -100.0}, wait=True)
+    arm.pose({"shoulder_pan": 100.0})
+    time.sleep(0.3)
+    del arm
+    gc.collect()
+    servos = settled(sim)
+    assert 2048 - 1200 < servos[1][0] < 2048 + 1100
+
+
+def test_a_solution_of_another_config_is_no_start(so101: armctl.Config, desk: armctl.Config) -> None:
+    other = desk.solve((0.25, 0.1, 0.2))
+    with pytest.raises(ValueError, match="another config"):
+        so101.solve((0.25, 0.1, 0.2), start=other)
