@@ -664,6 +664,12 @@ impl Arm {
     /// the arm stands.
     #[pyo3(signature = (ids=None))]
     fn reboot(&self, py: Python<'_>, ids: Option<Vec<u8>>) -> PyResult<()> {
+        let family = self.config.bus.family;
+        if !family.has_reboot() {
+            return Err(PyValueError::new_err(format!(
+                "the {family} protocol has no reboot instruction: to clear a hardware error, switch the servos' power off and on (nothing was sent)"
+            )));
+        }
         self.with_open(py, false, |open, _, _| {
             open.arm()?.reboot(ids.as_deref())?;
             open.limp = true;

@@ -236,6 +236,12 @@ def test_bad_arguments_send_nothing(sim: armctl.Sim) -> None:
         armctl.Arm.open(3.5)  # type: ignore[arg-type]
 
 
+def test_a_feetech_arm_has_no_reboot() -> None:
+    with armctl.Arm.open(SO101, dry_run=True) as arm:
+        with pytest.raises(ValueError, match="no reboot instruction"):
+            arm.reboot()
+
+
 def test_a_config_without_a_gripper_refuses_grip() -> None:
     with armctl.Arm.open(ARM, dry_run=True) as arm:
         with pytest.raises(ValueError, match="no \\[gripper\\]"):
