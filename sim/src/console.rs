@@ -12,6 +12,9 @@ pub const HELP: &str = "\
 Commands (one per line):
   list                         servos: id, model, baud, torque, position, goal, errors
   move ID TICKS                turn a limp servo by hand to TICKS (0..4095)
+  path ID TICKS... over MS     move a limp servo by hand through TICKS..., evenly, taking MS ms
+  poses FILE                   move limp servos by hand through a file of timed poses, one a line:
+                               `T_MS ID:TICKS [ID:TICKS...]` (T_MS from now, increasing)
   fault ID overload|overheating|voltage
                                set a hardware error (torque goes off if Shutdown lists it;
                                reboot clears it)
@@ -33,6 +36,10 @@ Commands (one per line):
   help                         this list
   quit                         stop serving";
 
+/// Servos' paths by hand: each servo's id and its waypoints (an offset
+/// from now, a position in ticks).
+pub type HandPaths = Vec<(u8, Vec<(Duration, i64)>)>;
+
 /// A parsed command.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub enum Command {
@@ -44,6 +51,16 @@ pub enum Command {
         id: u8,
         /// Where to, ticks.
         ticks: i64,
+    },
+    /// Move limp servos by hand through timed waypoints.
+    Path {
+        /// Each servo's waypoints.
+        paths: HandPaths,
+    },
+    /// Move limp servos by hand through the timed poses of a file.
+    Poses {
+        /// The file.
+        file: std::path::PathBuf,
     },
     /// Set a hardware error.
     Fault {
@@ -153,6 +170,33 @@ pub fn parse(line: &str) -> Result<Option<Command>, String> {
         "move" => Command::Move {
             id: number(words.next(), "id")?,
             ticks: number(words.next(), "tick count")?,
+        },
+        "path" => {
+            let id = number(words.next(), "id")?;
+            let mut ticks: Vec<i64> = Vec::new();
+            loop {
+                match words.next() {
+                    Some("over") => break,
+                    Some(w) => ticks.push(number(Some(w), "tick count")?),
+                    None => return Err("path ID TICKS... over MS: missing `over MS`".into()),
+                }
+            }
+            let ms: u64 = number(words.next(), "duration in ms")?;
+            if ticks.is_empty() {
+                return Err("path ID TICKS... over MS: no positions given".into());
+            }
+            let n = ticks.len() as u64;
+            let waypoints = ticks
+                .into_iter()
+                .enumerate()
+                .map(|(i, t)| (Duration::from_millis(ms * (i as u64 + 1) / n), t))
+                .collect();
+            Command::Path {
+                paths: vec![(id, waypoints)],
+            }
+        }
+        "poses" => Command::Poses {
+            file: words.next().ok_or("poses FILE: missing the file")?.into(),
         },
         "fault" => {
             let id = number(words.next(), "id")?;
@@ -271,11 +315,82 @@ pub fn list(chain: &Chain) -> String {
     out
 }
 
+/// A file of timed poses (`T_MS ID:TICKS …` a line, `#` comments), as
+/// each servo's waypoints; every time later than the one before.
+pub fn timed_poses(text: &str) -> Result<HandPaths, String> {
+    let mut paths: HandPaths = Vec::new();
+    let mut last_ms: Option<u64> = None;
+    for (i, line) in text.lines().enumerate() {
+        let line = line.split('#').next().unwrap_or("").trim();
+        if line.is_empty() {
+            continue;
+        }
+        let at = |e: String| format!("line {}: {e}", i + 1);
+        let mut words = line.split_whitespace();
+        let ms: u64 = number(words.next(), "time in ms").map_err(at)?;
+        if last_ms.is_some_and(|l| ms <= l) {
+            return Err(at(format!("{ms} ms is not after the line before")));
+        }
+        last_ms = Some(ms);
+        for w in words {
+            let (id, ticks) = w
+                .split_once(':')
+                .ok_or_else(|| at(format!("`{w}` is not ID:TICKS")))?;
+            let id: u8 = number(Some(id), "id").map_err(at)?;
+            let ticks: i64 = number(Some(ticks), "tick count").map_err(at)?;
+            if !(0..=4095).contains(&ticks) {
+                return Err(at(format!("{ticks} is outside 0..4095")));
+            }
+            let point = (Duration::from_millis(ms), ticks);
+            match paths.iter_mut().find(|(i, _)| *i == id) {
+                Some((_, p)) => p.push(point),
+                None => paths.push((id, vec![point])),
+            }
+        }
+    }
+    if paths.is_empty() {
+        return Err("no poses in the file".into());
+    }
+    Ok(paths)
+}
+
+/// Starts each servo's path by hand, all or none: every servo there and
+/// limp, every position in range.
+fn follow_paths(chain: &mut Chain, paths: &HandPaths) -> Result<String, String> {
+    for (id, points) in paths {
+        let s = servo(chain, *id)?;
+        if s.torque_on() {
+            return Err(format!("servo {id} has torque on and holds its position"));
+        }
+        if let Some((_, t)) = points.iter().find(|(_, t)| !(0..=4095).contains(t)) {
+            return Err(format!("{t} is outside 0..4095"));
+        }
+    }
+    let mut longest = Duration::ZERO;
+    for (id, points) in paths {
+        servo(chain, *id)?.follow_by_hand(points);
+        longest = longest.max(points.last().map_or(Duration::ZERO, |p| p.0));
+    }
+    let ids: Vec<String> = paths.iter().map(|(id, _)| id.to_string()).collect();
+    Ok(format!(
+        "servo(s) {} moving by hand for {} ms",
+        ids.join(", "),
+        longest.as_millis()
+    ))
+}
+
 /// Carries out a command on the chain and says what happened. `Trace`,
 /// `Help` and `Quit` concern the caller and change nothing here.
 pub fn apply(chain: &mut Chain, cmd: &Command) -> Result<String, String> {
     match cmd {
         Command::List => Ok(list(chain)),
+        Command::Path { paths } => follow_paths(chain, paths),
+        Command::Poses { file } => {
+            let text =
+                std::fs::read_to_string(file).map_err(|e| format!("{}: {e}", file.display()))?;
+            let paths = timed_poses(&text).map_err(|e| format!("{}: {e}", file.display()))?;
+            follow_paths(chain, &paths)
+        }
         Command::Move { id, ticks } => {
             if !(0..=4095).contains(ticks) {
                 return Err(format!("{ticks} is outside 0..4095"));
@@ -411,5 +526,62 @@ mod tests {
             1_000_000,
         );
         assert_eq!(run(&mut chain, "count"), Ok("1 packets received".into()));
+    }
+
+    #[test]
+    fn a_hand_moves_a_limp_servo_along_a_path() {
+        let mut chain = Chain::new();
+        chain.attach(Servo::new(XM430_W350, 4, 1_000_000, 2048));
+        chain.attach(Servo::new(XM430_W350, 5, 1_000_000, 2048));
+        let run = |chain: &mut Chain, line: &str| -> Result<String, String> {
+            let cmd = parse(line)?.ok_or("empty")?;
+            apply(chain, &cmd)
+        };
+        let position = |chain: &Chain, id: u8| chain.servo(id).map(|s| s.present_position());
+        assert!(run(&mut chain, "path 4 2148 1948 over 200").is_ok());
+        chain.advance(Duration::from_millis(50));
+        assert_eq!(position(&chain, 4), Some(2098));
+        chain.advance(Duration::from_millis(50));
+        assert_eq!(position(&chain, 4), Some(2148));
+        chain.advance(Duration::from_millis(100));
+        assert_eq!(position(&chain, 4), Some(1948));
+        chain.advance(Duration::from_millis(500));
+        assert_eq!(
+            position(&chain, 4),
+            Some(1948),
+            "the hand stops at its last point"
+        );
+        assert!(run(&mut chain, "path 4 over 100")
+            .unwrap_err()
+            .contains("no positions"));
+        assert!(run(&mut chain, "path 4 100 200")
+            .unwrap_err()
+            .contains("over MS"));
+        assert!(run(&mut chain, "path 4 5000 over 100")
+            .unwrap_err()
+            .contains("outside"));
+
+        let poses =
+            timed_poses("# t id:ticks\n100 4:2000 5:2100\n300 4:2048\n").unwrap_or_default();
+        assert_eq!(poses.len(), 2);
+        assert!(follow_paths(&mut chain, &poses).is_ok());
+        chain.advance(Duration::from_millis(100));
+        assert_eq!(
+            (position(&chain, 4), position(&chain, 5)),
+            (Some(2000), Some(2100))
+        );
+        chain.advance(Duration::from_millis(200));
+        assert_eq!(position(&chain, 4), Some(2048));
+        assert!(timed_poses("100 4:10\n50 4:20")
+            .unwrap_err()
+            .contains("line 2"));
+        assert!(timed_poses("100 4-10").unwrap_err().contains("ID:TICKS"));
+        // A servo with torque on holds: no path is started for any.
+        if let Some(s) = chain.servo_mut(5) {
+            s.poke(s.model().layout.torque_enable, 1);
+        }
+        assert!(run(&mut chain, "path 5 100 over 10")
+            .unwrap_err()
+            .contains("torque on"));
     }
 }

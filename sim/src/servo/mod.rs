@@ -44,6 +44,12 @@ pub struct ReplyFaults {
     pub absent: bool,
 }
 
+/// Timed waypoints of a hand on a limp shaft (servo clock, actual ticks).
+#[derive(Debug, Clone, PartialEq)]
+struct HandPath {
+    points: Vec<(Duration, f64)>,
+}
+
 /// A simulated X-series servo.
 #[derive(Debug, Clone)]
 pub struct Servo {
@@ -60,6 +66,9 @@ pub struct Servo {
     /// An object in the shaft's way: where (actual ticks) and on which side
     /// of it the shaft is (+1 above, −1 below).
     obstruction: Option<(f64, f64)>,
+    /// A scripted path for a hand turning the limp shaft: timed waypoints
+    /// (from the servo's clock, actual ticks), followed as time passes.
+    hand_path: Option<HandPath>,
     /// Where the last goal asked the shaft to go, actual ticks (an
     /// obstruction may stop it short).
     wanted_ticks: f64,
@@ -101,6 +110,7 @@ impl Servo {
             load: 0,
             clock: Duration::ZERO,
             obstruction: None,
+            hand_path: None,
             wanted_ticks: position_ticks as f64,
         };
         for item in model.items {
@@ -344,6 +354,9 @@ impl Servo {
     /// Lets `dt` pass: the shaft moves along its profile.
     pub fn advance(&mut self, dt: Duration) {
         self.clock += dt;
+        if !self.torque_on() {
+            self.follow_hand_path();
+        }
         if self.torque_on() {
             self.motion.advance(dt.as_secs_f64());
             // An object in the way stops the shaft where it touches it.
@@ -419,6 +432,50 @@ impl Servo {
         }
         self.motion.place(position_ticks as f64);
         true
+    }
+
+    /// Turns the limp shaft by hand along `waypoints`: each an offset from
+    /// now and an actual position (ticks), passed through in order at a
+    /// steady pace between them, as a person moves a leader arm. The shaft
+    /// reads where the hand has it, with the hand's speed; torque on stops
+    /// the hand (the servo holds). Refused (false) while torque is on.
+    pub fn follow_by_hand(&mut self, waypoints: &[(Duration, i64)]) -> bool {
+        if self.torque_on() {
+            return false;
+        }
+        let start = self.clock;
+        let mut points = vec![(start, self.motion.position_ticks)];
+        points.extend(waypoints.iter().map(|(at, t)| (start + *at, *t as f64)));
+        self.hand_path = Some(HandPath { points });
+        true
+    }
+
+    /// Where the hand has the shaft now, if it is moving it.
+    fn follow_hand_path(&mut self) {
+        let Some(path) = &self.hand_path else {
+            return;
+        };
+        let now = self.clock;
+        let Some(last) = path.points.last().copied() else {
+            self.hand_path = None;
+            return;
+        };
+        if now >= last.0 {
+            self.motion.place(last.1);
+            self.hand_path = None;
+            return;
+        }
+        let next = path.points.iter().position(|p| p.0 > now).unwrap_or(0);
+        let (t0, p0) = path.points[next.saturating_sub(1)];
+        let (t1, p1) = path.points[next];
+        let span = (t1 - t0).as_secs_f64();
+        let f = if span > 0.0 {
+            (now - t0).as_secs_f64() / span
+        } else {
+            1.0
+        };
+        self.motion.place(p0 + (p1 - p0) * f);
+        self.motion.velocity_ticks_s = if span > 0.0 { (p1 - p0) / span } else { 0.0 };
     }
 
     /// Sets a hardware fault, as the firmware does when it detects one: the
