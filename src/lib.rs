@@ -64,6 +64,7 @@ pub mod files;
 pub mod ik;
 #[cfg(feature = "urdf")]
 pub mod import;
+pub mod record;
 pub mod render;
 pub mod safe;
 pub mod servo;

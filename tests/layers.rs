@@ -8,7 +8,7 @@ use std::collections::BTreeMap;
 use std::path::Path;
 
 /// Each top-level module and its layer (lower numbers are lower layers).
-const LAYERS: [(&str, u8); 16] = [
+const LAYERS: [(&str, u8); 17] = [
     ("units", 0),
     ("files", 0),
     ("text", 0),
@@ -22,6 +22,7 @@ const LAYERS: [(&str, u8); 16] = [
     ("config", 4),
     ("connection", 5),
     ("safe", 5),
+    ("record", 1),
     ("export", 5),
     ("import", 5),
     ("render", 5),

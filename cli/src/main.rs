@@ -12,6 +12,7 @@ mod follow;
 mod input;
 mod orientation;
 mod parse;
+mod recording;
 mod refusals;
 mod report;
 mod say;
@@ -22,8 +23,8 @@ mod text_table;
 mod trace;
 
 use commands::{
-    calibrate, check, fk, grip, import, man, ports, pose, reach, render, scan, serve, servos,
-    setup, sim, solve,
+    calibrate, check, fk, grip, import, man, ports, pose, reach, record, render, replay, scan,
+    serve, servos, setup, sim, solve,
 };
 
 use armctl::config::ArmConfig;
@@ -204,6 +205,23 @@ enum Command {
                             stops there and holds it (`holding`, exit 0). A position outside closed…open is refused (exit 5), nothing sent."
     )]
     Grip(grip::GripArgs),
+    /// Record the arm's joint positions, velocities and currents (and the gripper's) to FILE.mcap or FILE.csv.
+    #[command(
+        after_help = "Examples:\n  armctl record demo.mcap --limp          # move the arm by hand; Ctrl-C ends it\n  \
+                            armctl -c config/so101.toml record take1.csv --rate 50 --duration 10\n\n\
+                            FILE.mcap is a ROS 2 bag (sensor_msgs/msg/JointState on /joint_states, CDR): `ros2 bag info`, Foxglove and the \
+                            mcap tools read it. What was recorded is written out every second: a recording cut short keeps all but the last second. \
+                            A signal ends the recording (exit 0)."
+    )]
+    Record(record::RecordArgs),
+    /// Play a recording back: eased in from where the arm stands, at the recorded timing, through the safe path.
+    #[command(
+        after_help = "Examples:\n  armctl replay demo.mcap\n  armctl replay take1.csv --speed 0.5 --from 2 --to 8 --release\n\n\
+                            The whole file is checked first: a frame with a value that is not finite or a time going backwards is refused \
+                            with its index, a recording of joints this arm does not have is refused naming them, a frame inside a keep-out \
+                            zone is refused naming it (exit 5 for each); nothing moves. Every goal is clamped to this arm's limits."
+    )]
+    Replay(replay::ReplayArgs),
     /// Serve the arm as a ROS 2 node over zenoh: joint_states out, targets in (rmw_zenoh's wire; no ROS install).
     #[command(
         after_help = "Examples:\n  armctl -c config/wx250s.toml --port /dev/ttyUSB0 serve\n  \
@@ -263,6 +281,8 @@ fn command_name(command: &Command) -> &'static str {
         Command::Man(_) => "man",
         Command::Import(_) => "import",
         Command::Grip(_) => "grip",
+        Command::Record(_) => "record",
+        Command::Replay(_) => "replay",
         Command::Serve(_) => "serve",
     }
 }
@@ -419,6 +439,8 @@ fn main() -> ExitCode {
         }
         Command::Pose(args) => pose::run(&config, &target, args, cli.json, &mut out),
         Command::Grip(args) => grip::run(&config, &target, args, cli.json, &mut out),
+        Command::Record(args) => record::run(&config, &target, args, cli.json, &mut out),
+        Command::Replay(args) => replay::run(&config, &target, args, cli.json, &mut out),
         Command::Serve(args) => serve::run(&config, &target, args),
         Command::Status => servos::status(&config, &target, cli.json, &mut out),
         Command::Scan(args) => {
@@ -456,6 +478,7 @@ fn leader_refusal(config: &armctl::config::ArmConfig, command: &Command) -> Opti
             | Command::Point(_)
             | Command::Pose(_)
             | Command::Grip(_)
+            | Command::Replay(_)
             | Command::Serve(_)
             | Command::Calibrate(calibrate::Step::Check)
     );

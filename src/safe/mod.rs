@@ -11,6 +11,7 @@ pub mod linear;
 mod mover;
 mod planner;
 mod refusal;
+pub mod replay;
 
 pub use error::MoveError;
 pub use mover::{Moved, Mover};

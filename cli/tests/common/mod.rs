@@ -176,6 +176,8 @@ pub struct SimProcess {
     /// Set by a test that unplugged a servo (`detach`), so `list` shows one
     /// fewer.
     pub unplugged: bool,
+    /// The servos its config has (the desk arm's 7 unless a test says).
+    pub servos: usize,
 }
 
 impl SimProcess {
@@ -221,6 +223,7 @@ impl SimProcess {
             stdout,
             device: device.trim().to_string(),
             unplugged: false,
+            servos: 7,
         }
     }
 
@@ -294,7 +297,7 @@ impl SimProcess {
 
     /// The number of servos `list` shows (an unplugged one is not listed).
     fn listed(&self) -> usize {
-        7 - usize::from(self.unplugged)
+        self.servos - usize::from(self.unplugged)
     }
 
     /// Waits (5 s at most) until a move is under way on the desk arm: some

@@ -1,0 +1,177 @@
+//! Recording files as the command line reads and writes them, by their
+//! extension: `.mcap` (a ROS 2 bag: JointState on `/joint_states`, through
+//! `armctl-ros2`) or `.csv` (time and degrees, through the library).
+
+use crate::exit::BadInput;
+use armctl::record::{Frame, Recording};
+use armctl_ros2::bag::{read_joint_states, BagWriter};
+use armctl_ros2::msg::{Header, JointState, Time};
+use std::io::BufWriter;
+use std::path::Path;
+
+/// The topic the arm's own joint states go on.
+pub(crate) const TOPIC: &str = "/joint_states";
+
+/// A recording's format, from its file's extension.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Format {
+    Mcap,
+    Csv,
+}
+
+impl Format {
+    pub(crate) fn of(path: &Path) -> Result<Format, BadInput> {
+        match path.extension().and_then(|e| e.to_str()) {
+            Some("mcap") => Ok(Format::Mcap),
+            Some("csv") => Ok(Format::Csv),
+            _ => Err(BadInput(format!(
+                "{}: a recording is FILE.mcap (ROS 2 bag) or FILE.csv; nothing was done",
+                path.display()
+            ))),
+        }
+    }
+}
+
+/// A recording being written.
+pub(crate) enum Writer {
+    Mcap(Box<BagWriter<BufWriter<std::fs::File>>>),
+    Csv(armctl::record::csv::CsvWriter<BufWriter<std::fs::File>>),
+}
+
+impl Writer {
+    /// Creates `path` (never over a file that is there: a recording is
+    /// not lost to a typo) for joints named `names`.
+    pub(crate) fn create(path: &Path, names: &[String]) -> crate::exit::CliResult<Writer> {
+        let format = Format::of(path)?;
+        let file = std::fs::OpenOptions::new()
+            .write(true)
+            .create_new(true)
+            .open(path)
+            .map_err(|e| match e.kind() {
+                std::io::ErrorKind::AlreadyExists => {
+                    crate::exit::CliError::from(BadInput(format!(
+                        "{} exists; remove it or record to another name (nothing was recorded)",
+                        path.display()
+                    )))
+                }
+                _ => anyhow::anyhow!("{}: {e}", path.display()).into(),
+            })?;
+        let out = BufWriter::new(file);
+        Ok(match format {
+            Format::Mcap => Writer::Mcap(Box::new(
+                BagWriter::create(out).map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?,
+            )),
+            Format::Csv => Writer::Csv(armctl::record::csv::CsvWriter::create(out, names)?),
+        })
+    }
+
+    /// Writes one frame at `time_s` of the recording, logged at
+    /// `unix_ns`.
+    pub(crate) fn write(
+        &mut self,
+        names: &[String],
+        frame: &Frame,
+        unix_ns: u64,
+    ) -> crate::exit::CliResult<()> {
+        match self {
+            Writer::Mcap(bag) => {
+                let state = JointState {
+                    header: Header {
+                        stamp: Time::from_nanos(i64::try_from(unix_ns).unwrap_or(i64::MAX)),
+                        frame_id: String::new(),
+                    },
+                    name: names.to_vec(),
+                    position: frame.position_rad.clone(),
+                    velocity: frame.velocity_rad_s.clone(),
+                    effort: frame.effort_a.clone(),
+                };
+                bag.write_joint_state(TOPIC, &state, unix_ns)
+                    .map_err(|e| anyhow::anyhow!("{e}"))?;
+            }
+            Writer::Csv(csv) => csv.write(frame.time_s, &frame.position_rad)?,
+        }
+        Ok(())
+    }
+
+    /// Writes out what was recorded so far (a chunk of the MCAP file).
+    pub(crate) fn flush(&mut self) -> crate::exit::CliResult<()> {
+        match self {
+            Writer::Mcap(bag) => bag.flush().map_err(|e| anyhow::anyhow!("{e}"))?,
+            Writer::Csv(csv) => csv.flush()?,
+        }
+        Ok(())
+    }
+
+    /// Finishes the file (the MCAP summary and footer).
+    pub(crate) fn finish(self) -> crate::exit::CliResult<()> {
+        use std::io::Write;
+        match self {
+            Writer::Mcap(bag) => {
+                let mut out = bag.finish().map_err(|e| anyhow::anyhow!("{e}"))?;
+                out.flush()?;
+            }
+            Writer::Csv(csv) => {
+                csv.finish()?;
+            }
+        }
+        Ok(())
+    }
+}
+
+/// A recording read back, and where it was cut short if it was.
+pub(crate) struct Read {
+    pub(crate) recording: Recording,
+    pub(crate) cut_short: Option<String>,
+}
+
+/// Reads a recording: the arm's own joint states (`/joint_states` of an
+/// MCAP file), or a CSV file's frames. A file that does not hold one is bad
+/// input, said with where.
+pub(crate) fn read(path: &Path) -> crate::exit::CliResult<Read> {
+    let format = Format::of(path)?;
+    let bytes = std::fs::read(path).map_err(|e| BadInput(format!("{}: {e}", path.display())))?;
+    let bad = |why: String| BadInput(format!("{}: {why}; nothing was sent", path.display()));
+    match format {
+        Format::Csv => {
+            let text = String::from_utf8(bytes).map_err(|_| bad("not UTF-8 text".to_string()))?;
+            let read = armctl::record::csv::read_csv(&text).map_err(|e| bad(e.to_string()))?;
+            Ok(Read {
+                recording: read.recording,
+                cut_short: read.cut_short.map(|l| format!("line {l} is cut short")),
+            })
+        }
+        Format::Mcap => {
+            let read = read_joint_states(&bytes).map_err(|e| bad(e.to_string()))?;
+            let mut recording = Recording::default();
+            let mut start_ns = None;
+            for (i, logged) in read.states.iter().filter(|s| s.topic == TOPIC).enumerate() {
+                let s = &logged.state;
+                if recording.names.is_empty() {
+                    recording.names = s.name.clone();
+                } else if s.name != recording.names {
+                    return Err(bad(format!(
+                        "frame {i} names its joints {} where the first named them {}",
+                        s.name.join(", "),
+                        recording.names.join(", ")
+                    ))
+                    .into());
+                }
+                let start = *start_ns.get_or_insert(logged.log_time_ns);
+                recording.frames.push(Frame {
+                    // Signed: a frame logged before the first is time going backwards.
+                    time_s: (logged.log_time_ns as f64 - start as f64) * 1e-9,
+                    position_rad: s.position.clone(),
+                    velocity_rad_s: s.velocity.clone(),
+                    effort_a: s.effort.clone(),
+                });
+            }
+            if recording.frames.is_empty() {
+                return Err(bad(format!("no sensor_msgs/msg/JointState on {TOPIC}")).into());
+            }
+            Ok(Read {
+                recording,
+                cut_short: read.cut_short,
+            })
+        }
+    }
+}
