@@ -24,7 +24,7 @@ mod trace;
 
 use commands::{
     calibrate, check, fk, grip, import, man, ports, pose, reach, record, render, replay, scan,
-    serve, servos, setup, sim, solve,
+    serve, servos, setup, sim, solve, teleop,
 };
 
 use armctl::config::ArmConfig;
@@ -222,6 +222,17 @@ enum Command {
                             zone is refused naming it (exit 5 for each); nothing moves. Every goal is clamped to this arm's limits."
     )]
     Replay(replay::ReplayArgs),
+    /// Teleoperate: a leader arm moved by hand drives this config's arm, joint by joint, through the safe path.
+    #[command(
+        after_help = "Examples:\n  armctl -c config/so101.toml --port /dev/ttyACM0 teleop --leader config/so101_leader.toml --leader-port /dev/ttyACM1\n  \
+                            armctl -c config/so101.toml --dry-run teleop --leader config/so101_leader.toml --duration 2 --record take.mcap\n\n\
+                            The leader's servos go limp; each cycle it is read in one sync read on its own bus and thread, and the follower's \
+                            goals go out clamped in one Sync Write on its bus. The follower first eases to the leader's pose; a leader that \
+                            jumps (more than 14.3° in a step) or stops answering is not followed: the follower holds, says why, and follows \
+                            again when the leader comes back. A fault on either arm stops the follower, naming the arm and the servo. \
+                            Ctrl-C or SIGTERM ends it (the follower decelerates to rest; exit 0)."
+    )]
+    Teleop(teleop::TeleopArgs),
     /// Serve the arm as a ROS 2 node over zenoh: joint_states out, targets in (rmw_zenoh's wire; no ROS install).
     #[command(
         after_help = "Examples:\n  armctl -c config/wx250s.toml --port /dev/ttyUSB0 serve\n  \
@@ -283,6 +294,7 @@ fn command_name(command: &Command) -> &'static str {
         Command::Grip(_) => "grip",
         Command::Record(_) => "record",
         Command::Replay(_) => "replay",
+        Command::Teleop(_) => "teleop",
         Command::Serve(_) => "serve",
     }
 }
@@ -441,6 +453,7 @@ fn main() -> ExitCode {
         Command::Grip(args) => grip::run(&config, &target, args, cli.json, &mut out),
         Command::Record(args) => record::run(&config, &target, args, cli.json, &mut out),
         Command::Replay(args) => replay::run(&config, &target, args, cli.json, &mut out),
+        Command::Teleop(args) => teleop::run(&config, &target, args, cli.json, &mut out),
         Command::Serve(args) => serve::run(&config, &target, args),
         Command::Status => servos::status(&config, &target, cli.json, &mut out),
         Command::Scan(args) => {
@@ -479,6 +492,7 @@ fn leader_refusal(config: &armctl::config::ArmConfig, command: &Command) -> Opti
             | Command::Pose(_)
             | Command::Grip(_)
             | Command::Replay(_)
+            | Command::Teleop(_)
             | Command::Serve(_)
             | Command::Calibrate(calibrate::Step::Check)
     );

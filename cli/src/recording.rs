@@ -11,6 +11,8 @@ use std::path::Path;
 
 /// The topic the arm's own joint states go on.
 pub(crate) const TOPIC: &str = "/joint_states";
+/// The topic a leader arm's joint states go on while teleoperating.
+pub(crate) const LEADER_TOPIC: &str = "/leader/joint_states";
 
 /// A recording's format, from its file's extension.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -73,7 +75,20 @@ impl Writer {
         frame: &Frame,
         unix_ns: u64,
     ) -> crate::exit::CliResult<()> {
+        self.write_on(TOPIC, names, frame, unix_ns)
+    }
+
+    /// As [`Writer::write`], on `topic` (an MCAP file holds several; a CSV
+    /// file only the arm's own, [`TOPIC`]).
+    pub(crate) fn write_on(
+        &mut self,
+        topic: &str,
+        names: &[String],
+        frame: &Frame,
+        unix_ns: u64,
+    ) -> crate::exit::CliResult<()> {
         match self {
+            Writer::Csv(_) if topic != TOPIC => {}
             Writer::Mcap(bag) => {
                 let state = JointState {
                     header: Header {
@@ -85,7 +100,7 @@ impl Writer {
                     velocity: frame.velocity_rad_s.clone(),
                     effort: frame.effort_a.clone(),
                 };
-                bag.write_joint_state(TOPIC, &state, unix_ns)
+                bag.write_joint_state(topic, &state, unix_ns)
                     .map_err(|e| anyhow::anyhow!("{e}"))?;
             }
             Writer::Csv(csv) => csv.write(frame.time_s, &frame.position_rad)?,

@@ -12,6 +12,7 @@ mod mover;
 mod planner;
 mod refusal;
 pub mod replay;
+pub mod teleop;
 
 pub use error::MoveError;
 pub use mover::{Moved, Mover};

@@ -19,3 +19,4 @@ pub(crate) mod servos;
 pub(crate) mod setup;
 pub(crate) mod sim;
 pub(crate) mod solve;
+pub(crate) mod teleop;

@@ -153,7 +153,7 @@ pub(crate) fn run(
 }
 
 /// A frame from the servos' motion, the gripper's last.
-fn fill(frame: &mut Frame, motion: &Motion) {
+pub(crate) fn fill(frame: &mut Frame, motion: &Motion) {
     frame.position_rad.clear();
     frame.velocity_rad_s.clear();
     frame.effort_a.clear();

@@ -1,0 +1,255 @@
+//! `armctl teleop` end to end: an SO-101 leader and follower, each an
+//! `armctl sim` of its own, the leader moved by hand through the console,
+//! the follower watched through its simulator: it eases in, tracks, holds
+//! on a jump or a leader that drops out and follows again, stops on a
+//! fault and on Ctrl-C; a recording holds both arms.
+
+mod common;
+
+use armctl_ros2::bag::read_joint_states;
+use common::{code, kill, stderr, SimProcess};
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+const FOLLOWER: &str = "config/so101.toml";
+const LEADER: &str = "config/so101_leader.toml";
+
+fn tmp(name: &str) -> PathBuf {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR"))
+        .join("teleop")
+        .join(format!("{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap_or_else(|e| panic!("{e}"));
+    dir
+}
+
+fn sim(config: &str, dir: &Path) -> SimProcess {
+    let mut s = SimProcess::spawn_remembering(&["-c", config, "--no-wire-timing", "--reset"], dir);
+    s.servos = 6;
+    s
+}
+
+struct Pair {
+    leader: SimProcess,
+    follower: SimProcess,
+    dir: PathBuf,
+}
+
+fn pair(name: &str) -> Pair {
+    let dir = tmp(name);
+    Pair {
+        leader: sim(LEADER, &dir.join("leader")),
+        follower: sim(FOLLOWER, &dir.join("follower")),
+        dir,
+    }
+}
+
+impl Pair {
+    fn teleop(&self, extra: &[&str]) -> std::process::Child {
+        let mut args = vec![
+            "-c",
+            FOLLOWER,
+            "--port",
+            &self.follower.device,
+            "teleop",
+            "--leader",
+            LEADER,
+            "--leader-port",
+            &self.leader.device,
+        ];
+        args.extend_from_slice(extra);
+        common::spawn_remembering(&args, &self.dir)
+    }
+}
+
+/// Servo `id`'s present position on a simulator.
+fn ticks(sim: &mut SimProcess, id: u8) -> i64 {
+    sim.list(6)[usize::from(id - 1)].present_ticks
+}
+
+/// Waits (5 s at most) until servo `id` of `sim` is within 3 ticks of
+/// `want`.
+fn wait_for(sim: &mut SimProcess, id: u8, want: i64) {
+    let deadline = Instant::now() + Duration::from_secs(5);
+    while (ticks(sim, id) - want).abs() > 3 {
+        assert!(
+            Instant::now() < deadline,
+            "servo {id} at {} not {want}",
+            ticks(sim, id)
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
+#[test]
+fn the_follower_eases_in_then_tracks_the_leader_and_both_are_recorded() {
+    let mut p = pair("track");
+    // The leader starts away from the follower: 600 ticks (53°) on the pan.
+    p.leader.say("move 1 2648");
+    let file = p.dir.join("take.mcap");
+    let child = p.teleop(&["--duration", "5", "--record", &file.display().to_string()]);
+    std::thread::sleep(Duration::from_millis(350));
+    // Easing in, not jumping: part of the way after 0.35 s.
+    let early = ticks(&mut p.follower, 1);
+    assert!(
+        early > 2060 && early < 2600,
+        "the follower jumped or did not move: {early}"
+    );
+    wait_for(&mut p.follower, 1, 2648);
+    // Tracking a hand: the follower's pan and elbow follow the leader's.
+    p.leader.say("path 1 2400 2200 over 1000");
+    p.leader.say("path 3 1900 over 800");
+    std::thread::sleep(Duration::from_millis(1200));
+    wait_for(&mut p.follower, 1, 2200);
+    wait_for(&mut p.follower, 3, 1900);
+    let out = child.wait_with_output().unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(code(&out), 0, "{}", stderr(&out));
+    p.follower.assert_still(&[]);
+
+    let read = read_joint_states(&std::fs::read(&file).unwrap_or_default())
+        .unwrap_or_else(|e| panic!("{e}"));
+    let follower: Vec<_> = read
+        .states
+        .iter()
+        .filter(|s| s.topic == "/joint_states")
+        .collect();
+    let leader: Vec<_> = read
+        .states
+        .iter()
+        .filter(|s| s.topic == "/leader/joint_states")
+        .collect();
+    assert!(
+        follower.len() > 200 && follower.len() == leader.len(),
+        "{} {}",
+        follower.len(),
+        leader.len()
+    );
+    assert_eq!(leader[0].state.name, follower[0].state.name);
+    // Within the lag bound: the follower's pan never further from the
+    // leader's than two cycles of the hand's speed (0.48 rad/s here) and
+    // the servo's own lag behind its goal; after the ease-in.
+    let tracked: Vec<f64> = follower
+        .iter()
+        .zip(&leader)
+        .skip(150)
+        .map(|(f, l)| (f.state.position[0] - l.state.position[0]).abs())
+        .collect();
+    let worst = tracked.iter().fold(0.0f64, |m, d| m.max(*d));
+    assert!(
+        worst < 0.08,
+        "the follower trailed the leader by {worst} rad"
+    );
+}
+
+#[test]
+fn a_jump_of_the_leader_is_not_followed_until_it_comes_back() {
+    let mut p = pair("jump");
+    let child = p.teleop(&["--duration", "4"]);
+    std::thread::sleep(Duration::from_millis(800));
+    let held = ticks(&mut p.follower, 1);
+    // A glitch: the leader's pan reads 1000 ticks (88°) away at once.
+    p.leader.say("move 1 3048");
+    std::thread::sleep(Duration::from_millis(500));
+    assert!(
+        (ticks(&mut p.follower, 1) - held).abs() <= 3,
+        "the follower followed a jump"
+    );
+    // Back near where the follower holds: followed again.
+    p.leader.say("move 1 2100");
+    wait_for(&mut p.follower, 1, 2100);
+    let out = child.wait_with_output().unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(code(&out), 0, "{}", stderr(&out));
+    let err = stderr(&out);
+    assert!(
+        err.contains("holding: the leader's shoulder_pan is 87.9°"),
+        "{err}"
+    );
+    assert!(err.contains("following again"), "{err}");
+}
+
+#[test]
+fn a_leader_servo_that_drops_out_is_held_on_then_followed_again() {
+    let mut p = pair("dropout");
+    let child = p.teleop(&["--duration", "3"]);
+    std::thread::sleep(Duration::from_millis(800));
+    p.leader.say("absent 2");
+    std::thread::sleep(Duration::from_millis(300));
+    p.leader.say("present 2");
+    p.leader.say("move 1 2150");
+    wait_for(&mut p.follower, 1, 2150);
+    let out = child.wait_with_output().unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(code(&out), 0, "{}", stderr(&out));
+    assert!(
+        stderr(&out).contains("holding: the leader does not answer"),
+        "{}",
+        stderr(&out)
+    );
+    // Gone for good: the follower stops, saying so.
+    let child = p.teleop(&["--duration", "4"]);
+    std::thread::sleep(Duration::from_millis(800));
+    p.leader.say("absent 2");
+    let out = child.wait_with_output().unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(code(&out), 1, "{}", stderr(&out));
+    assert!(
+        stderr(&out).contains("the leader has not answered for 1 s"),
+        "{}",
+        stderr(&out)
+    );
+    p.follower.assert_still(&[]);
+}
+
+#[test]
+fn a_follower_fault_stops_it_and_names_the_servo() {
+    let mut p = pair("fault");
+    let child = p.teleop(&[]);
+    std::thread::sleep(Duration::from_millis(800));
+    p.leader.say("path 1 2600 over 2000");
+    std::thread::sleep(Duration::from_millis(300));
+    p.follower.say("fault 3 overload");
+    let out = child.wait_with_output().unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(code(&out), 7, "{}", stderr(&out));
+    assert!(
+        stderr(&out).contains("servo 3 (elbow_flex)"),
+        "{}",
+        stderr(&out)
+    );
+    p.follower.assert_still(&[3]);
+}
+
+#[test]
+fn ctrl_c_ends_teleop_with_the_follower_at_rest() {
+    let mut p = pair("sigint");
+    let child = p.teleop(&[]);
+    std::thread::sleep(Duration::from_millis(800));
+    p.leader.say("path 1 2800 over 3000");
+    std::thread::sleep(Duration::from_millis(800));
+    kill("-INT", child.id());
+    let out = child.wait_with_output().unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(code(&out), 0, "{}", stderr(&out));
+    p.follower.assert_still(&[]);
+    let pan = ticks(&mut p.follower, 1);
+    assert!(pan > 2060 && pan < 2790, "stopped on the way: {pan}");
+}
+
+#[test]
+fn a_leader_with_other_dofs_is_refused() {
+    let out = common::armctl(
+        &[
+            "-c",
+            FOLLOWER,
+            "--dry-run",
+            "teleop",
+            "--leader",
+            "config/arm.toml",
+            "--duration",
+            "1",
+        ],
+        None,
+    );
+    assert_eq!(code(&out), 5, "{}", stderr(&out));
+    assert!(
+        stderr(&out).contains("has no DOF named shoulder_pan"),
+        "{}",
+        stderr(&out)
+    );
+}
