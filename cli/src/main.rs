@@ -225,7 +225,8 @@ enum Command {
     /// Teleoperate: a leader arm moved by hand drives this config's arm, joint by joint, through the safe path.
     #[command(
         after_help = "Examples:\n  armctl -c config/so101.toml --port /dev/ttyACM0 teleop --leader config/so101_leader.toml --leader-port /dev/ttyACM1\n  \
-                            armctl -c config/so101.toml --dry-run teleop --leader config/so101_leader.toml --duration 2 --record take.mcap\n\n\
+                            armctl -c config/so101.toml --dry-run teleop --leader config/so101_leader.toml --duration 2 --record take.mcap\n  \
+                            armctl -c config/wx250s.toml --dry-run teleop --leader config/so101_leader.toml --cartesian --duration 2\n\n\
                             The leader's servos go limp; each cycle it is read in one sync read on its own bus and thread, and the follower's \
                             goals go out clamped in one Sync Write on its bus. The follower first eases to the leader's pose; a leader that \
                             jumps (more than 14.3° in a step) or stops answering is not followed: the follower holds, says why, and follows \

@@ -253,3 +253,83 @@ fn a_leader_with_other_dofs_is_refused() {
         stderr(&out)
     );
 }
+
+#[test]
+fn an_so101_leader_drives_a_widowx_by_its_tool() {
+    use armctl::config::ArmConfig;
+    use armctl::skeleton::JointAngles;
+    let dir = tmp("cartesian");
+    let mut leader = sim(LEADER, &dir.join("leader"));
+    let mut follower = SimProcess::spawn_remembering(
+        &["-c", "config/wx250s.toml", "--no-wire-timing", "--reset"],
+        &dir.join("follower"),
+    );
+    follower.servos = 9;
+    let file = dir.join("take.mcap");
+    let child = common::spawn_remembering(
+        &[
+            "-c",
+            "config/wx250s.toml",
+            "--port",
+            &follower.device,
+            "teleop",
+            "--leader",
+            LEADER,
+            "--leader-port",
+            &leader.device,
+            "--cartesian",
+            "--duration",
+            "4",
+            "--record",
+            &file.display().to_string(),
+        ],
+        &dir,
+    );
+    std::thread::sleep(Duration::from_millis(800));
+    // The leader's pan 15° and its elbow a little: the tool moves sideways and in.
+    leader.say("path 1 2219 over 800");
+    leader.say("path 3 2148 over 800");
+    let out = child.wait_with_output().unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(code(&out), 0, "{}", stderr(&out));
+    let read = read_joint_states(&std::fs::read(&file).unwrap_or_default())
+        .unwrap_or_else(|e| panic!("{e}"));
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    let so101 = ArmConfig::load(&root.join(LEADER)).unwrap_or_else(|e| panic!("{e}"));
+    let wx = ArmConfig::load(&root.join("config/wx250s.toml")).unwrap_or_else(|e| panic!("{e}"));
+    let tool = |config: &ArmConfig, names: &[String], position: &[f64]| {
+        let mut pose = config.skeleton.home_pose();
+        for (n, p) in names.iter().zip(position) {
+            if let Some(d) = config.skeleton.find_dof(n) {
+                pose.set(d, *p);
+            }
+        }
+        config.ik.effector_m(&config.skeleton.forward(&pose))
+    };
+    let home = |config: &ArmConfig| {
+        config.ik.effector_m(
+            &config
+                .skeleton
+                .forward(&JointAngles::clone(&config.skeleton.home_pose())),
+        )
+    };
+    let last = |topic: &str| {
+        read.states
+            .iter()
+            .rev()
+            .find(|s| s.topic == topic)
+            .unwrap_or_else(|| panic!("no {topic}"))
+            .state
+            .clone()
+    };
+    let (f, l) = (last("/joint_states"), last("/leader/joint_states"));
+    let leader_moved = tool(&so101, &l.name, &l.position) - home(&so101);
+    let follower_moved = tool(&wx, &f.name, &f.position) - home(&wx);
+    assert!(
+        leader_moved.length() > 0.03,
+        "the leader's tool moved {leader_moved}"
+    );
+    assert!(
+        (leader_moved - follower_moved).length() < 0.003,
+        "the leader's tool moved {leader_moved}, the follower's {follower_moved}"
+    );
+}

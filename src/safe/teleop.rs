@@ -1,11 +1,14 @@
-//! Following a leader arm joint by joint: the leader's DOFs mapped onto
-//! the follower's by name, the gripper's opening mapped through both
-//! configs, and the guard that will not follow a jump (a glitch, a leader
-//! that dropped out and came back elsewhere). The loop that reads one arm
-//! and drives the other is the caller's.
+//! Following a leader arm: joint by joint (the leader's DOFs mapped onto
+//! the follower's by name) or by the tool's pose (for a leader of another
+//! shape), the gripper's opening mapped through both configs, and the
+//! largest step of the leader, for the guard that will not follow a jump
+//! (a glitch, a leader that dropped out and came back elsewhere). The loop
+//! that reads one arm and drives the other is the caller's.
 
 use crate::config::{ArmConfig, GripperConfig};
+use crate::ik::{ChainError, Goal, Orientation, PoseGoal};
 use crate::skeleton::{DofId, JointAngles};
+use glam::{DQuat, DVec3};
 
 /// The most any DOF of the leader may move between two cycles and still be
 /// followed, radians (a hand moves a leader well under 0.25 rad in 10 ms).
@@ -70,6 +73,89 @@ impl JointMap {
     }
 }
 
+/// A leader of any shape driving the follower by its tool: the leader's
+/// tool pose, taken relative to its home, scaled about the follower's home
+/// tool pose; with the orientation the follower has the DOFs for (a full
+/// one with six or more, its pointing axis with five, none with fewer).
+#[derive(Debug, Clone, PartialEq)]
+pub struct CartesianMap {
+    leader_home_m: DVec3,
+    leader_home_rotation: DQuat,
+    follower_home_m: DVec3,
+    follower_home_rotation: DQuat,
+    /// The follower's pointing axis at home, world frame.
+    follower_pointer: DVec3,
+    scale: f64,
+    orientation: OrientationKept,
+}
+
+/// How much of the leader's orientation the follower takes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum OrientationKept {
+    /// The whole orientation (six or more DOFs).
+    Full,
+    /// The pointing axis (five).
+    Axis,
+    /// None: the tool point alone.
+    None,
+}
+
+impl CartesianMap {
+    /// The map between `leader`'s and `follower`'s home tool poses, the
+    /// leader's motion scaled by `scale` (1: the same distance).
+    pub fn new(
+        follower: &ArmConfig,
+        leader: &ArmConfig,
+        scale: f64,
+    ) -> Result<CartesianMap, ChainError> {
+        let dofs = follower.chain()?.movable_dofs().len();
+        let lf = leader.skeleton.forward(&leader.skeleton.home_pose());
+        let ff = follower.skeleton.forward(&follower.skeleton.home_pose());
+        let l = leader.ik.effector_frame(&lf);
+        let f = follower.ik.effector_frame(&ff);
+        let joint = ff.joint(follower.ik.effector).rotation;
+        Ok(CartesianMap {
+            leader_home_m: l.position_m,
+            leader_home_rotation: l.rotation,
+            follower_home_m: f.position_m,
+            follower_home_rotation: f.rotation,
+            follower_pointer: (joint * follower.ik.pointer_local).normalize(),
+            scale,
+            orientation: match dofs {
+                6.. => OrientationKept::Full,
+                5 => OrientationKept::Axis,
+                _ => OrientationKept::None,
+            },
+        })
+    }
+
+    /// How much orientation the follower takes.
+    pub fn orientation(&self) -> OrientationKept {
+        self.orientation
+    }
+
+    /// The follower's goal for the leader at `leader_pose`.
+    pub fn goal(&self, leader: &ArmConfig, leader_pose: &JointAngles) -> Goal {
+        let frame = leader
+            .ik
+            .effector_frame(&leader.skeleton.forward(leader_pose));
+        let position = self.follower_home_m + (frame.position_m - self.leader_home_m) * self.scale;
+        // The leader's turn from its home, in the world frame.
+        let turn = (frame.rotation * self.leader_home_rotation.inverse()).normalize();
+        let orientation = match self.orientation {
+            OrientationKept::Full => {
+                Orientation::Full((turn * self.follower_home_rotation).normalize())
+            }
+            OrientationKept::Axis => Orientation::Axis((turn * self.follower_pointer).normalize()),
+            OrientationKept::None => return Goal::Reach(position),
+        };
+        Goal::Pose(PoseGoal {
+            position,
+            orientation,
+        })
+    }
+}
+
 /// The follower gripper's servo angle for the leader gripper's: the same
 /// fraction of the way from closed to open, each in its own config's units.
 pub fn gripper_angle_rad(leader: &GripperConfig, follower: &GripperConfig, leader_rad: f64) -> f64 {
@@ -82,8 +168,8 @@ pub fn gripper_angle_rad(leader: &GripperConfig, follower: &GripperConfig, leade
     follower.angle_rad(follower.closed + fraction * (follower.open - follower.closed))
 }
 
-/// Whether the leader's new pose is within [`MAX_STEP_RAD`] of the one
-/// followed last on every DOF: the largest step, and the DOF that took it.
+/// The largest step of any DOF from `last` to `next`, radians, and the
+/// DOF that took it (to hold on one larger than [`MAX_STEP_RAD`]).
 pub fn step_from(last: &JointAngles, next: &JointAngles) -> (f64, usize) {
     last.angles_rad()
         .iter()

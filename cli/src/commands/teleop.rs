@@ -13,7 +13,7 @@ use crate::signals;
 use armctl::config::ArmConfig;
 use armctl::record::Frame;
 use armctl::safe::replay::{ease, EASE_RATE_HZ};
-use armctl::safe::teleop::{gripper_angle_rad, step_from, JointMap, MAX_STEP_RAD};
+use armctl::safe::teleop::{gripper_angle_rad, step_from, CartesianMap, JointMap, MAX_STEP_RAD};
 use armctl::safe::{MoveError, Mover};
 use armctl::servo::{Arm, ArmError, FamilyBus, Motion, HEALTH_CHECK_PERIOD};
 use armctl::skeleton::JointAngles;
@@ -42,6 +42,19 @@ pub(crate) struct TeleopArgs {
     /// Stop after this many seconds (default: at Ctrl-C or SIGTERM).
     #[arg(long, value_name = "S")]
     duration: Option<f64>,
+
+    /// Follow the leader's tool, not its joints: its pose (relative to its
+    /// home, scaled by --scale about the follower's home), solved by the
+    /// follower's IK warm each cycle, so a leader of another shape or family
+    /// drives it. The orientation goes with it where the follower has the
+    /// DOFs (six: all of it; five: the pointing axis).
+    #[arg(long)]
+    cartesian: bool,
+
+    /// With --cartesian: the follower's tool moves this many times as far
+    /// as the leader's.
+    #[arg(long, value_name = "S", default_value_t = 1.0, requires = "cartesian")]
+    scale: f64,
 
     /// Record both arms to FILE.mcap (the follower on /joint_states, the
     /// leader on /leader/joint_states) or the follower to FILE.csv.
@@ -106,8 +119,21 @@ pub(crate) fn run(
     if let Some(r) = &args.record {
         crate::recording::Format::of(r)?;
     }
+    if !(args.scale.is_finite() && args.scale > 0.0 && args.scale <= 10.0) {
+        return Err(BadInput(format!(
+            "--scale must be above 0 and at most 10, got {}; nothing was sent",
+            args.scale
+        ))
+        .into());
+    }
     let leader_config = ArmConfig::load(&args.leader)?;
-    let map = JointMap::by_name(config, &leader_config).map_err(|e| BadInput(e.to_string()))?;
+    let map = if args.cartesian {
+        Mapping::Tool(CartesianMap::new(config, &leader_config, args.scale)?)
+    } else {
+        Mapping::Joints(
+            JointMap::by_name(config, &leader_config).map_err(|e| BadInput(e.to_string()))?,
+        )
+    };
     let stop = signals::catch()?;
 
     let leader_target = Target {
@@ -234,6 +260,33 @@ fn lead(
     }
 }
 
+/// How the leader's pose becomes the follower's.
+enum Mapping {
+    /// Joint by joint, by name.
+    Joints(JointMap),
+    /// By the tool's pose, through the follower's IK.
+    Tool(CartesianMap),
+}
+
+impl Mapping {
+    /// The follower's pose for the leader's: mapped, or solved from where
+    /// the follower was sent last (keeping out of the zones).
+    fn follower_pose(
+        &self,
+        leader_config: &ArmConfig,
+        leader: &JointAngles,
+        mover: &mut Mover<'_, FamilyBus>,
+    ) -> Result<JointAngles, MoveError> {
+        match self {
+            Mapping::Joints(map) => Ok(map.follower_pose(leader, mover.current())),
+            Mapping::Tool(map) => {
+                let goal = map.goal(leader_config, leader);
+                mover.solve(goal).map(|(solution, _)| solution.angles)
+            }
+        }
+    }
+}
+
 /// A failure of the follower loop, said with the arm it is on.
 fn on_leader(e: ArmError) -> crate::exit::CliError {
     anyhow::anyhow!("the leader: {e}; the follower was stopped").into()
@@ -245,7 +298,7 @@ fn follow(
     config: &ArmConfig,
     leader_config: &ArmConfig,
     mover: &mut Mover<'_, FamilyBus>,
-    map: &JointMap,
+    map: &Mapping,
     shared: &Mutex<Leader>,
     stop: &AtomicBool,
     period: Duration,
@@ -284,7 +337,9 @@ fn follow(
     };
     let mut followed = first.0.clone();
     for _ in 0..3 {
-        let goal = map.follower_pose(&followed, mover.current());
+        let goal = map
+            .follower_pose(leader_config, &followed, mover)
+            .map_err(crate::refusals::move_error)?;
         let path = ease(mover.current(), &goal);
         let t0 = Instant::now();
         for (i, pose) in path.iter().enumerate() {
@@ -373,7 +428,14 @@ fn follow(
                 continue;
             }
             followed = leader_pose.clone();
-            let goal = map.follower_pose(&followed, mover.current());
+            let goal = match map.follower_pose(leader_config, &followed, mover) {
+                Ok(g) => g,
+                Err(MoveError::Refused(r)) => {
+                    hold(&mut stats, r.to_string());
+                    continue;
+                }
+                Err(e) => return Err(on_follower(e)),
+            };
             match mover.move_pose(&goal) {
                 Ok(sent) => {
                     stats.clamps += sent.goals().iter().filter(|g| g.clamped).count();
