@@ -864,3 +864,36 @@ fn one_family_a_bus_is_refused_at_the_servo_of_the_other() {
     assert_eq!(so101.bus.family, armctl::servo::Protocol::Feetech);
     assert!(armctl::servo::Protocol::Feetech.bauds().contains(&500_000));
 }
+
+#[test]
+fn teleop_settings_are_checked() {
+    let teleop = |section: &str| with("[ik]\n", &format!("{section}\n\n[ik]\n"));
+    let good = load(&teleop(
+        "[teleop]\nease_s = 2\nmax_step_deg = 10\nmap = { yaw = \"waist\" }",
+    ))
+    .unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(good.teleop.ease_s, Some(2.0));
+    assert!((good.teleop.max_step_rad - 10f64.to_radians()).abs() < 1e-12);
+    assert_eq!(
+        good.teleop.map,
+        vec![("yaw".to_string(), "waist".to_string())]
+    );
+    let default = load(BASE).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(
+        default.teleop.max_step_rad,
+        armctl::config::DEFAULT_MAX_STEP_RAD
+    );
+    let text = teleop("[teleop]\nease_s = 0");
+    refused(
+        &text,
+        "teleop.ease_s",
+        "ease_s",
+        "must be above 0 and at most 60 s",
+    );
+    let text = teleop("[teleop]\nmax_step_deg = 120");
+    refused(&text, "teleop.max_step_deg", "max_step_deg", "at most 90");
+    let text = teleop("[teleop]\nmap = { knee = \"waist\" }");
+    refused(&text, "teleop.map.knee", "map", "no DOF named `knee`");
+    let text = teleop("[teleop]\nspeed = 3");
+    assert!(load(&text).is_err_and(|e| e.to_string().contains("speed")));
+}

@@ -604,6 +604,7 @@ pub(crate) fn build(
         .as_ref()
         .map(|g| super::gripper::gripper(g, &taken, bus.family))
         .transpose()?;
+    let teleop = teleop(&raw.teleop, &skeleton)?;
     let role = match raw.role.as_deref() {
         None | Some("follower") => super::Role::Follower,
         Some("leader") => super::Role::Leader,
@@ -631,6 +632,58 @@ pub(crate) fn build(
         workspace,
         target_bound,
         ros_base_frame,
+        teleop,
+    })
+}
+
+/// `[teleop]`: an ease of at most a minute, a step bound of 0–90°, a map
+/// from this arm's DOFs (each named once) to a leader's.
+fn teleop(raw: &super::raw::RawTeleop, skeleton: &Skeleton) -> Result<super::TeleopConfig, Broken> {
+    let t = || KeyPath::default().key("teleop");
+    let ease_s = match raw.ease_s {
+        None => None,
+        Some(s) if s.is_finite() && s > 0.0 && s <= 60.0 => Some(s),
+        Some(s) => {
+            return Err(at(
+                t().key("ease_s"),
+                format!("must be above 0 and at most 60 s, got {s}"),
+            ))
+        }
+    };
+    let max_step_rad = match raw.max_step_deg {
+        None => super::DEFAULT_MAX_STEP_RAD,
+        Some(d) if d.is_finite() && d > 0.0 && d <= 90.0 => d.to_radians(),
+        Some(d) => {
+            return Err(at(
+                t().key("max_step_deg"),
+                format!("must be above 0 and at most 90°, got {d}"),
+            ))
+        }
+    };
+    let mut map = Vec::new();
+    for (follower, leader) in &raw.map {
+        if skeleton.find_dof(follower).is_none() {
+            let names: Vec<&str> = skeleton.dofs().iter().map(|d| d.name.as_str()).collect();
+            return Err(at(
+                t().key("map").key(follower),
+                format!(
+                    "this arm has no DOF named `{follower}` (its DOFs: {})",
+                    names.join(", ")
+                ),
+            ));
+        }
+        if leader.trim().is_empty() {
+            return Err(at(
+                t().key("map").key(follower),
+                "must name the leader's DOF",
+            ));
+        }
+        map.push((follower.clone(), leader.clone()));
+    }
+    Ok(super::TeleopConfig {
+        ease_s,
+        max_step_rad,
+        map,
     })
 }
 

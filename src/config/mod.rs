@@ -102,6 +102,25 @@ pub enum Port {
     Device(String),
 }
 
+/// The most any DOF of a leader may move between two cycles and still be
+/// followed, radians, unless `[teleop] max_step_deg` says otherwise (a
+/// hand moves a leader well under 0.25 rad in 10 ms).
+pub const DEFAULT_MAX_STEP_RAD: f64 = 0.25;
+
+/// `[teleop]`: how this arm follows a leader (`armctl teleop`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct TeleopConfig {
+    /// The ease to the leader's pose at the start takes at least this long,
+    /// seconds (`ease_s`; without it, as fast as 0.5 rad/s allows).
+    pub ease_s: Option<f64>,
+    /// A leader step larger than this between two cycles is not followed,
+    /// radians (`max_step_deg`; [`DEFAULT_MAX_STEP_RAD`], 14.3°, without).
+    pub max_step_rad: f64,
+    /// This arm's DOFs and the leader's DOF each follows, where the names
+    /// differ (`map = { this_dof = "leader_dof" }`).
+    pub map: Vec<(String, String)>,
+}
+
 /// What the arm is for (`role`).
 #[cfg_attr(feature = "serde", derive(serde::Serialize))]
 #[cfg_attr(feature = "serde", serde(rename_all = "lowercase"))]
@@ -220,6 +239,8 @@ pub struct ArmConfig {
     /// How far targets may be (`[workspace] max_target_m`, `max_aim_m`):
     /// farther ones are refused as typos before anything moves.
     pub target_bound: crate::target_bound::TargetBound,
+    /// How it follows a leader arm (`[teleop]`).
+    pub teleop: TeleopConfig,
     /// The frame ROS 2 targets must be given in (`[ros] base_frame`,
     /// `base_link` unless the config names another).
     pub ros_base_frame: String,

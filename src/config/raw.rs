@@ -25,7 +25,19 @@ pub(crate) struct RawConfig {
     pub(crate) workspace: RawWorkspace,
     #[serde(default)]
     pub(crate) ros: RawRos,
+    #[serde(default)]
+    pub(crate) teleop: RawTeleop,
     pub(crate) joint: Vec<RawJoint>,
+}
+
+/// `[teleop]`: following a leader arm (`armctl teleop`).
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawTeleop {
+    pub(crate) ease_s: Option<f64>,
+    pub(crate) max_step_deg: Option<f64>,
+    #[serde(default)]
+    pub(crate) map: std::collections::BTreeMap<String, String>,
 }
 
 /// `[ros]`: how the arm appears to ROS 2 (`armctl serve`).

@@ -177,8 +177,14 @@ pub fn prepare(
 /// The joint-space line from `from` to `to` at most `EASE_SPEED_RAD_S` on
 /// any DOF, a pose every `1 / EASE_RATE_HZ` s, the last `to`.
 pub fn ease(from: &JointAngles, to: &JointAngles) -> Vec<JointAngles> {
+    ease_over(from, to, 0.0)
+}
+
+/// As [`ease`], taking `at_least_s` seconds at least.
+pub fn ease_over(from: &JointAngles, to: &JointAngles, at_least_s: f64) -> Vec<JointAngles> {
     let largest = from.max_difference_rad(to);
-    let steps = ((largest / EASE_SPEED_RAD_S * EASE_RATE_HZ).ceil() as usize).max(1);
+    let seconds = (largest / EASE_SPEED_RAD_S).max(at_least_s.max(0.0));
+    let steps = ((seconds * EASE_RATE_HZ).ceil() as usize).max(1);
     (1..=steps)
         .map(|i| {
             let s = i as f64 / steps as f64;

@@ -10,10 +10,6 @@ use crate::ik::{ChainError, Goal, Orientation, PoseGoal};
 use crate::skeleton::{DofId, JointAngles};
 use glam::{DQuat, DVec3};
 
-/// The most any DOF of the leader may move between two cycles and still be
-/// followed, radians (a hand moves a leader well under 0.25 rad in 10 ms).
-pub const MAX_STEP_RAD: f64 = 0.25;
-
 /// The follower's DOFs, each with the leader's DOF it follows.
 #[derive(Debug, Clone, PartialEq)]
 pub struct JointMap {
@@ -35,7 +31,7 @@ pub struct UnmappedDofs {
 
 impl JointMap {
     /// Maps each of the follower's servo-driven DOFs onto the leader's DOF
-    /// of the same name.
+    /// of the same name, or the one its `[teleop] map` names.
     pub fn by_name(follower: &ArmConfig, leader: &ArmConfig) -> Result<JointMap, UnmappedDofs> {
         let mut pairs = Vec::new();
         let mut missing = Vec::new();
@@ -43,9 +39,15 @@ impl JointMap {
             if pairs.iter().any(|(f, _)| *f == servo.dof) {
                 continue;
             }
-            match leader.skeleton.find_dof(&servo.dof_name) {
+            let name = follower
+                .teleop
+                .map
+                .iter()
+                .find(|(f, _)| *f == servo.dof_name)
+                .map_or(servo.dof_name.as_str(), |(_, l)| l.as_str());
+            match leader.skeleton.find_dof(name) {
                 Some(l) => pairs.push((servo.dof, l)),
-                None => missing.push(servo.dof_name.clone()),
+                None => missing.push(name.to_string()),
             }
         }
         if !missing.is_empty() {
@@ -169,7 +171,7 @@ pub fn gripper_angle_rad(leader: &GripperConfig, follower: &GripperConfig, leade
 }
 
 /// The largest step of any DOF from `last` to `next`, radians, and the
-/// DOF that took it (to hold on one larger than [`MAX_STEP_RAD`]).
+/// DOF that took it (to hold on one larger than `[teleop] max_step_deg`).
 pub fn step_from(last: &JointAngles, next: &JointAngles) -> (f64, usize) {
     last.angles_rad()
         .iter()

@@ -12,8 +12,8 @@ use crate::recording::{Writer, LEADER_TOPIC};
 use crate::signals;
 use armctl::config::ArmConfig;
 use armctl::record::Frame;
-use armctl::safe::replay::{ease, EASE_RATE_HZ};
-use armctl::safe::teleop::{gripper_angle_rad, step_from, CartesianMap, JointMap, MAX_STEP_RAD};
+use armctl::safe::replay::{ease_over, EASE_RATE_HZ};
+use armctl::safe::teleop::{gripper_angle_rad, step_from, CartesianMap, JointMap};
 use armctl::safe::{MoveError, Mover};
 use armctl::servo::{Arm, ArmError, FamilyBus, Motion, HEALTH_CHECK_PERIOD};
 use armctl::skeleton::JointAngles;
@@ -340,7 +340,7 @@ fn follow(
         let goal = map
             .follower_pose(leader_config, &followed, mover)
             .map_err(crate::refusals::move_error)?;
-        let path = ease(mover.current(), &goal);
+        let path = ease_over(mover.current(), &goal, config.teleop.ease_s.unwrap_or(0.0));
         let t0 = Instant::now();
         for (i, pose) in path.iter().enumerate() {
             if stop.load(Ordering::Relaxed) {
@@ -354,7 +354,7 @@ fn follow(
         }
         // Caught up if the leader has not moved on by more than a step.
         if let (Some((now, _, _)), _, _) = latest()? {
-            let caught_up = step_from(&followed, &now).0 <= MAX_STEP_RAD;
+            let caught_up = step_from(&followed, &now).0 <= config.teleop.max_step_rad;
             followed = now;
             if caught_up {
                 break;
@@ -415,14 +415,14 @@ fn follow(
         if reads != last_reads {
             last_reads = reads;
             let (step, dof) = step_from(&followed, &leader_pose);
-            if step > MAX_STEP_RAD {
+            if step > config.teleop.max_step_rad {
                 let name = &leader_config.skeleton.dofs()[dof].name;
                 hold(
                     &mut stats,
                     format!(
                         "the leader's {name} is {:.1}° from where the follower follows it (more than {:.1}° in a step); holding until it comes back",
                         step.to_degrees(),
-                        MAX_STEP_RAD.to_degrees()
+                        config.teleop.max_step_rad.to_degrees()
                     ),
                 );
                 continue;
