@@ -110,7 +110,7 @@ fn main() {
     for (name, leader, follower) in pairs {
         let (read_s, write_s) = cycle_times(leader, follower);
         let ceiling = 1.0 / read_s.max(write_s);
-        let asked = ceiling.floor().min(1000.0);
+        let asked = ceiling.floor().min(2000.0);
         let (mut lsim, lport) = sim(leader, &state.join("l"));
         let (mut fsim, fport) = sim(follower, &state.join("f"));
         let out = Command::new(env!("CARGO_BIN_EXE_armctl"))

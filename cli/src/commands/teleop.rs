@@ -87,6 +87,7 @@ struct Leader {
 /// Once a second: the loop's figures.
 #[derive(serde::Serialize, Default, Clone)]
 struct Stats {
+    /// Goals sent to the follower a second (one a new reading of the leader).
     rate_hz: f64,
     lag_ms: f64,
     lag_cycles: f64,
@@ -103,9 +104,9 @@ pub(crate) fn run(
     json_out: bool,
     out: &mut dyn Write,
 ) -> crate::exit::CliResult<ExitCode> {
-    if !(args.rate.is_finite() && args.rate > 0.0 && args.rate <= 1000.0) {
+    if !(args.rate.is_finite() && args.rate > 0.0 && args.rate <= 2000.0) {
         return Err(BadInput(format!(
-            "--rate must be above 0 and at most 1000 Hz, got {}; nothing was sent",
+            "--rate must be above 0 and at most 2000 Hz, got {}; nothing was sent",
             args.rate
         ))
         .into());
@@ -370,7 +371,9 @@ fn follow(
     let start = Instant::now();
     let mut second = Instant::now();
     let mut checked = Instant::now();
-    let (mut cycles, mut cycles_this_second) = (0u64, 0u64);
+    // Cycles run, and goals sent this second (a cycle with no new reading
+    // of the leader sends nothing).
+    let (mut cycles, mut sent_this_second) = (0u64, 0u64);
     let mut stats = Stats::default();
     let (mut lag_sum_ms, mut lag_n) = (0.0, 0u32);
     let mut last_reads = 0;
@@ -392,7 +395,6 @@ fn follow(
             (start + period * cycles as u32).saturating_duration_since(Instant::now()),
         );
         cycles += 1;
-        cycles_this_second += 1;
         let (sample, reads, failing) = latest()?;
         let Some((leader_pose, leader_gripper, at)) = sample else {
             continue;
@@ -438,6 +440,7 @@ fn follow(
             };
             match mover.move_pose(&goal) {
                 Ok(sent) => {
+                    sent_this_second += 1;
                     stats.clamps += sent.goals().iter().filter(|g| g.clamped).count();
                     if stats.holding.take().is_some() {
                         eprintln!("\narmctl teleop: following again");
@@ -505,7 +508,7 @@ fn follow(
         }
         if second.elapsed() >= Duration::from_secs(1) {
             let s = second.elapsed().as_secs_f64();
-            stats.rate_hz = cycles_this_second as f64 / s;
+            stats.rate_hz = sent_this_second as f64 / s;
             stats.lag_ms = if lag_n > 0 {
                 lag_sum_ms / f64::from(lag_n)
             } else {
@@ -517,7 +520,7 @@ fn follow(
                 writer.flush()?;
             }
             second = Instant::now();
-            cycles_this_second = 0;
+            sent_this_second = 0;
             lag_sum_ms = 0.0;
             lag_n = 0;
             stats.clamps = 0;
