@@ -14,6 +14,34 @@ pub(crate) const TOPIC: &str = "/joint_states";
 /// The topic a leader arm's joint states go on while teleoperating.
 pub(crate) const LEADER_TOPIC: &str = "/leader/joint_states";
 
+/// Checks a loop's `--rate` (above 0, at most `max_hz`) and `--duration`
+/// (above 0), saying what was not done (`nothing was recorded`).
+pub(crate) fn check_timing(
+    rate_hz: f64,
+    max_hz: f64,
+    duration_s: Option<f64>,
+    not_done: &str,
+) -> Result<(), BadInput> {
+    if !(rate_hz.is_finite() && rate_hz > 0.0 && rate_hz <= max_hz) {
+        return Err(BadInput(format!(
+            "--rate must be above 0 and at most {max_hz} Hz, got {rate_hz}; {not_done}"
+        )));
+    }
+    if let Some(d) = duration_s.filter(|d| !(d.is_finite() && *d > 0.0)) {
+        return Err(BadInput(format!(
+            "--duration must be above 0 s, got {d}; {not_done}"
+        )));
+    }
+    Ok(())
+}
+
+/// Now, nanoseconds since the epoch (a recording's log time).
+pub(crate) fn unix_ns() -> u64 {
+    std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0, |d| u64::try_from(d.as_nanos()).unwrap_or(u64::MAX))
+}
+
 /// A recording's format, from its file's extension.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(crate) enum Format {

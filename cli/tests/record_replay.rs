@@ -73,11 +73,7 @@ fn a_hand_move_is_recorded_to_mcap_and_replayed_within_a_tick() {
     let bytes = std::fs::read(&file).unwrap_or_else(|e| panic!("{e}"));
     let read = read_joint_states(&bytes).unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(read.cut_short, None);
-    let states: Vec<_> = read
-        .states
-        .iter()
-        .filter(|s| s.topic == "/joint_states")
-        .collect();
+    let states: Vec<_> = read.on("/joint_states");
     assert!(states.len() > 120, "{} frames", states.len());
     let names = &states[0].state.name;
     assert_eq!(names[0], "shoulder_pan");
@@ -215,40 +211,14 @@ fn a_csv_recording_plays_and_a_cut_short_file_plays_up_to_the_cut() {
         "time_s,shoulder_pan,shoulder_lift,elbow_flex,wrist_flex,wrist_roll,gripper\n"
     ));
     let mut b = so101_sim(&dir.join("b"));
-    let out = common::armctl_remembering(
-        &[
-            "-c",
-            SO101,
-            "--port",
-            &b.device,
-            "replay",
-            &file.display().to_string(),
-            "--speed",
-            "2",
-        ],
-        b"",
-        &dir,
-    );
+    let out = replay(&b, &file, &["--speed", "2"], &dir);
     assert_eq!(code(&out), 0, "{}", stderr(&out));
     assert!((b.list(6)[0].present_ticks - 1848).abs() <= 1);
 
     // A recording cut short mid-line plays what came before the cut.
     let cut = dir.join("cut.csv");
     std::fs::write(&cut, &text[..text.len() - 7]).unwrap_or_else(|e| panic!("{e}"));
-    let out = common::armctl_remembering(
-        &[
-            "-c",
-            SO101,
-            "--port",
-            &b.device,
-            "replay",
-            &cut.display().to_string(),
-            "--speed",
-            "4",
-        ],
-        b"",
-        &dir,
-    );
+    let out = replay(&b, &cut, &["--speed", "4"], &dir);
     assert_eq!(code(&out), 0, "{}", stderr(&out));
     assert!(stderr(&out).contains("ends early"), "{}", stderr(&out));
 }
@@ -425,12 +395,17 @@ fn sweep(dir: &Path) -> PathBuf {
     csv(dir, "sweep.csv", &lines)
 }
 
-#[test]
-fn ctrl_c_during_a_replay_stops_the_arm_where_it_is() {
-    let dir = tmp("sigint");
-    let mut sim = so101_sim(&dir.join("a"));
-    let file = sweep(&dir);
-    let player = common::spawn_remembering(
+/// `armctl replay FILE` with `extra` on the sim's port, to its end.
+fn replay(sim: &SimProcess, file: &Path, extra: &[&str], dir: &Path) -> std::process::Output {
+    let file = file.display().to_string();
+    let mut args = vec!["-c", SO101, "--port", &sim.device, "replay", &file];
+    args.extend_from_slice(extra);
+    common::armctl_remembering(&args, b"", dir)
+}
+
+/// `armctl replay FILE` on the sim's port, running.
+fn replaying(sim: &SimProcess, file: &Path, dir: &Path) -> std::process::Child {
+    common::spawn_remembering(
         &[
             "-c",
             SO101,
@@ -439,8 +414,16 @@ fn ctrl_c_during_a_replay_stops_the_arm_where_it_is() {
             "replay",
             &file.display().to_string(),
         ],
-        &dir,
-    );
+        dir,
+    )
+}
+
+#[test]
+fn ctrl_c_during_a_replay_stops_the_arm_where_it_is() {
+    let dir = tmp("sigint");
+    let mut sim = so101_sim(&dir.join("a"));
+    let file = sweep(&dir);
+    let player = replaying(&sim, &file, &dir);
     std::thread::sleep(Duration::from_millis(2000));
     kill("-INT", player.id());
     let out = player.wait_with_output().unwrap_or_else(|e| panic!("{e}"));
@@ -463,17 +446,7 @@ fn a_fault_during_a_replay_stops_the_arm_and_names_the_servo() {
     let dir = tmp("fault");
     let mut sim = so101_sim(&dir.join("a"));
     let file = sweep(&dir);
-    let player = common::spawn_remembering(
-        &[
-            "-c",
-            SO101,
-            "--port",
-            &sim.device,
-            "replay",
-            &file.display().to_string(),
-        ],
-        &dir,
-    );
+    let player = replaying(&sim, &file, &dir);
     std::thread::sleep(Duration::from_millis(1500));
     sim.say("fault 3 overload");
     let out = player.wait_with_output().unwrap_or_else(|e| panic!("{e}"));

@@ -108,16 +108,8 @@ fn the_follower_eases_in_then_tracks_the_leader_and_both_are_recorded() {
 
     let read = read_joint_states(&std::fs::read(&file).unwrap_or_default())
         .unwrap_or_else(|e| panic!("{e}"));
-    let follower: Vec<_> = read
-        .states
-        .iter()
-        .filter(|s| s.topic == "/joint_states")
-        .collect();
-    let leader: Vec<_> = read
-        .states
-        .iter()
-        .filter(|s| s.topic == "/leader/joint_states")
-        .collect();
+    let follower: Vec<_> = read.on("/joint_states");
+    let leader: Vec<_> = read.on("/leader/joint_states");
     assert!(
         follower.len() > 200 && follower.len() == leader.len(),
         "{} {}",

@@ -179,6 +179,13 @@ pub struct Read {
     pub cut_short: Option<String>,
 }
 
+impl Read {
+    /// The states on `topic`, in file order.
+    pub fn on(&self, topic: &str) -> Vec<&Logged> {
+        self.states.iter().filter(|s| s.topic == topic).collect()
+    }
+}
+
 /// Reads every JointState of an MCAP file (messages of other types are
 /// skipped). A file that does not start as MCAP is an error; one that ends
 /// early is read up to the cut.

@@ -43,16 +43,8 @@ fn a_recording_reads_back_as_it_was_written() {
     let n = 200;
     let read = read_joint_states(&bytes).unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(read.cut_short, None);
-    let follower: Vec<_> = read
-        .states
-        .iter()
-        .filter(|s| s.topic == "/joint_states")
-        .collect();
-    let leader: Vec<_> = read
-        .states
-        .iter()
-        .filter(|s| s.topic == "/leader/joint_states")
-        .collect();
+    let follower: Vec<_> = read.on("/joint_states");
+    let leader: Vec<_> = read.on("/leader/joint_states");
     assert_eq!((follower.len(), leader.len()), (n, n));
     for (i, s) in follower.iter().enumerate() {
         assert_eq!(s.state, state(i));
@@ -91,11 +83,7 @@ fn a_recording_cut_short_reads_up_to_the_cut() {
     for cut in [bytes.len() - 30, bytes.len() * 3 / 4, bytes.len() / 2] {
         let read = read_joint_states(&bytes[..cut]).unwrap_or_else(|e| panic!("{e}"));
         assert!(read.cut_short.is_some(), "a cut at {cut} was not noticed");
-        let follower: Vec<_> = read
-            .states
-            .iter()
-            .filter(|s| s.topic == "/joint_states")
-            .collect();
+        let follower: Vec<_> = read.on("/joint_states");
         // Every chunk before the cut is read: a chunk holds 50 cycles.
         assert!(
             follower.len() >= cut * 200 / bytes.len() - 60,

@@ -3,7 +3,6 @@
 //! MCAP file (ROS 2 bag) or CSV; until a signal or `--duration`.
 
 use crate::connect::{self, Target};
-use crate::exit::BadInput;
 use crate::recording::Writer;
 use crate::signals;
 use armctl::config::ArmConfig;
@@ -13,7 +12,7 @@ use std::io::Write;
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::sync::atomic::Ordering;
-use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
+use std::time::{Duration, Instant};
 
 #[derive(Debug, clap::Args)]
 pub(crate) struct RecordArgs {
@@ -59,19 +58,7 @@ pub(crate) fn run(
     json_out: bool,
     out: &mut dyn Write,
 ) -> crate::exit::CliResult<ExitCode> {
-    if !(args.rate.is_finite() && args.rate > 0.0 && args.rate <= 1000.0) {
-        return Err(BadInput(format!(
-            "--rate must be above 0 and at most 1000 Hz, got {}; nothing was recorded",
-            args.rate
-        ))
-        .into());
-    }
-    if let Some(d) = args.duration.filter(|d| !(d.is_finite() && *d > 0.0)) {
-        return Err(BadInput(format!(
-            "--duration must be above 0 s, got {d}; nothing was recorded"
-        ))
-        .into());
-    }
+    crate::recording::check_timing(args.rate, 1000.0, args.duration, "nothing was recorded")?;
     crate::recording::Format::of(&args.file)?;
     let stop = signals::catch()?;
     let (_held, mut arm) = connect::arm(config, target)?;
@@ -107,9 +94,7 @@ pub(crate) fn run(
         if let Err(e) = arm.read_motion_into(&mut motion) {
             break Err(crate::exit::CliError::from(arm.halt_for(e)));
         }
-        let unix_ns = SystemTime::now()
-            .duration_since(UNIX_EPOCH)
-            .map_or(0, |d| u64::try_from(d.as_nanos()).unwrap_or(u64::MAX));
+        let unix_ns = crate::recording::unix_ns();
         frame.time_s = start.elapsed().as_secs_f64();
         fill(&mut frame, &motion);
         writer.write(&names, &frame, unix_ns)?;

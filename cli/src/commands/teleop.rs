@@ -22,7 +22,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
-use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
+use std::time::{Duration, Instant};
 
 #[derive(Debug, clap::Args)]
 pub(crate) struct TeleopArgs {
@@ -104,19 +104,7 @@ pub(crate) fn run(
     json_out: bool,
     out: &mut dyn Write,
 ) -> crate::exit::CliResult<ExitCode> {
-    if !(args.rate.is_finite() && args.rate > 0.0 && args.rate <= 2000.0) {
-        return Err(BadInput(format!(
-            "--rate must be above 0 and at most 2000 Hz, got {}; nothing was sent",
-            args.rate
-        ))
-        .into());
-    }
-    if let Some(d) = args.duration.filter(|d| !(d.is_finite() && *d > 0.0)) {
-        return Err(BadInput(format!(
-            "--duration must be above 0 s, got {d}; nothing was sent"
-        ))
-        .into());
-    }
+    crate::recording::check_timing(args.rate, 2000.0, args.duration, "nothing was sent")?;
     if let Some(r) = &args.record {
         crate::recording::Format::of(r)?;
     }
@@ -475,7 +463,7 @@ fn follow(
             if let Err(e) = arm.read_motion_into(&mut motion) {
                 return Err(on_follower(MoveError::Arm(arm.halt_for(e))));
             }
-            let ns = unix_ns();
+            let ns = crate::recording::unix_ns();
             frame.time_s = start.elapsed().as_secs_f64();
             crate::commands::record::fill(&mut frame, &motion);
             for (servo, p) in arm.servos().iter().zip(&motion.position_rad) {
@@ -556,10 +544,4 @@ fn report(stats: &Stats, json_out: bool, out: &mut dyn Write) -> crate::exit::Cl
         );
     }
     Ok(())
-}
-
-fn unix_ns() -> u64 {
-    SystemTime::now()
-        .duration_since(UNIX_EPOCH)
-        .map_or(0, |d| u64::try_from(d.as_nanos()).unwrap_or(u64::MAX))
 }
