@@ -5,7 +5,7 @@
 //! stop.
 
 use crate::config::{fk_of, not_reached, Config, Fk, Solution};
-use crate::convert::{self, angles_dict, angles_onto};
+use crate::convert::{self, angles_dict};
 use crate::errors;
 use armctl::config::ArmConfig;
 use armctl::connection::{open_with, remembered, Memory, OpenError, Simulator, Where};
@@ -108,21 +108,7 @@ impl Open {
         config: &Arc<ArmConfig>,
     ) -> Result<&mut Mover<'static, FamilyBus>, Failure> {
         if let Drive::Idle(_) = self.drive {
-            let Drive::Idle(arm) = std::mem::replace(&mut self.drive, Drive::Broken(String::new()))
-            else {
-                unreachable!("matched just above")
-            };
-            let planner = Planner::owning(config.clone()).map_err(MoveError::from)?;
-            match Mover::with_planner(planner, *arm) {
-                Ok(mover) => {
-                    self.drive = Drive::Moving(Box::new(mover));
-                    self.limp = false;
-                }
-                Err(e) => {
-                    self.drive = Drive::Broken(e.to_string());
-                    return Err(e.into());
-                }
-            }
+            self.engage(config)?;
         }
         match &mut self.drive {
             Drive::Moving(mover) => {
@@ -136,7 +122,29 @@ impl Open {
                 Ok(mover)
             }
             Drive::Broken(why) => Err(Failure::Broken(why.clone())),
-            Drive::Idle(_) => unreachable!("replaced above"),
+            Drive::Idle(_) => Err(Failure::Broken("the arm was not engaged".to_string())),
+        }
+    }
+
+    /// The idle arm into a mover: torque on where it stands. The planner is
+    /// made first, so that a config it refuses leaves the arm idle; a safe
+    /// start that fails takes the arm with it (the mover owns it).
+    fn engage(&mut self, config: &Arc<ArmConfig>) -> Result<(), Failure> {
+        let planner = Planner::owning(config.clone()).map_err(MoveError::from)?;
+        let Drive::Idle(arm) = std::mem::replace(&mut self.drive, Drive::Broken(String::new()))
+        else {
+            return Ok(());
+        };
+        match Mover::with_planner(planner, *arm) {
+            Ok(mover) => {
+                self.drive = Drive::Moving(Box::new(mover));
+                self.limp = false;
+                Ok(())
+            }
+            Err(e) => {
+                self.drive = Drive::Broken(e.to_string());
+                Err(e.into())
+            }
         }
     }
 }
@@ -547,21 +555,13 @@ impl Arm {
     ) -> PyResult<Move> {
         let timeout = timeout_of(timeout, DEFAULT_TIMEOUT_S)?;
         // Checked against the limits before the bus is touched.
-        let named = angles_onto(&self.config, &self.config.skeleton.home_pose(), angles)?;
-        let dict = angles.cast::<PyDict>()?;
-        let mut ids = Vec::new();
-        for (k, _) in dict.iter() {
-            let name: String = k.extract()?;
-            if let Some(id) = self.config.skeleton.find_dof(&name) {
-                ids.push(id);
-            }
-        }
+        let named = convert::named_angles(&self.config, angles)?;
         self.send_pose(
             py,
             move |current| {
                 let mut pose = current.clone();
-                for id in ids {
-                    pose.set(id, named.get(id));
+                for (id, a) in named {
+                    pose.set(id, a);
                 }
                 pose
             },

@@ -59,11 +59,12 @@ impl Config {
         };
         let result = py.detach(|| match self.planner.try_lock() {
             Ok(mut cached) => {
-                if cached.as_ref().is_none_or(|p| p.solver() != solver) {
-                    *cached = Some(make()?.with_solver(solver));
+                if cached.as_ref().is_some_and(|p| p.solver() != solver) {
+                    *cached = None;
                 }
-                let Some(planner) = cached.as_mut() else {
-                    unreachable!("set just above")
+                let planner = match &mut *cached {
+                    Some(p) => p,
+                    None => cached.insert(make()?.with_solver(solver)),
                 };
                 set_up(planner);
                 Ok(work(planner))

@@ -5,7 +5,7 @@
 
 use armctl::config::ArmConfig;
 use armctl::ik::{Goal, Orientation, PoseGoal};
-use armctl::skeleton::JointAngles;
+use armctl::skeleton::{DofId, JointAngles};
 use glam::{DQuat, DVec3};
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
@@ -123,20 +123,22 @@ pub(crate) fn orientation_tolerance_rad(deg: Option<f64>) -> PyResult<Option<f64
     }
 }
 
-/// `base` with the angles of `angles` (`{name: degrees}`) set: every name a
-/// DOF's, every angle finite and within its limits (nothing is clamped).
-pub(crate) fn angles_onto(
+/// The angles of `angles` (`{name: degrees}`), radians by DOF: every name
+/// a DOF's, every angle finite and within its limits (nothing is clamped).
+pub(crate) fn named_angles(
     config: &ArmConfig,
-    base: &JointAngles,
     angles: &Bound<'_, PyAny>,
-) -> PyResult<JointAngles> {
+) -> PyResult<Vec<(DofId, f64)>> {
     let dict = angles.cast::<PyDict>().map_err(|_| {
         PyTypeError::new_err(format!(
             "angles must be a dict of DOF names to degrees, got {}",
             type_name(angles)
         ))
     })?;
-    let mut pose = base.clone();
+    // A pose to check each angle on (set_named checks name, finiteness
+    // and limits, and says which DOF).
+    let mut scratch = config.skeleton.home_pose();
+    let mut named = Vec::with_capacity(dict.len());
     for (k, v) in dict.iter() {
         let name: String = k.extract().map_err(|_| {
             PyTypeError::new_err(format!("a DOF's name must be a str, got {}", type_name(&k)))
@@ -147,8 +149,24 @@ pub(crate) fn angles_onto(
                 type_name(&v)
             ))
         })?;
-        pose.set_named(&config.skeleton, &name, deg.to_radians())
+        let id = scratch
+            .set_named(&config.skeleton, &name, deg.to_radians())
             .map_err(|e| PyValueError::new_err(e.to_string()))?;
+        named.push((id, deg.to_radians()));
+    }
+    Ok(named)
+}
+
+/// `base` with the angles of `angles` (`{name: degrees}`) set; see
+/// [`named_angles`].
+pub(crate) fn angles_onto(
+    config: &ArmConfig,
+    base: &JointAngles,
+    angles: &Bound<'_, PyAny>,
+) -> PyResult<JointAngles> {
+    let mut pose = base.clone();
+    for (id, a) in named_angles(config, angles)? {
+        pose.set(id, a);
     }
     Ok(pose)
 }

@@ -8,7 +8,7 @@ pub mod csv;
 
 /// One instant of a recording: every named joint's state, in the
 /// recording's name order.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Default)]
 pub struct Frame {
     /// Seconds from the start of the recording.
     pub time_s: f64,

@@ -76,15 +76,6 @@ pub enum ReplayError {
     },
 }
 
-impl ReplayError {
-    /// Whether the file itself is bad (a frame not finite or out of time
-    /// order, no frame, the wrong names, an empty window) rather than a
-    /// good recording this arm may not follow (a keep-out zone).
-    pub fn is_bad_input(&self) -> bool {
-        !matches!(self, ReplayError::EntersZone { .. })
-    }
-}
-
 /// Makes `recording` ready to play on `config`'s arm, between `from_s`
 /// and `to_s` seconds of it; see [`ReplayError`] for what is refused.
 pub fn prepare(

@@ -72,12 +72,7 @@ pub(crate) fn run(
     let mut writer = Writer::create(&args.file, &names)?;
     let period = Duration::from_secs_f64(1.0 / args.rate);
     let mut motion = Motion::default();
-    let mut frame = Frame {
-        time_s: 0.0,
-        position_rad: Vec::new(),
-        velocity_rad_s: Vec::new(),
-        effort_a: Vec::new(),
-    };
+    let mut frame = Frame::default();
     let start = Instant::now();
     let (mut flushed, mut checked) = (start, start);
     let mut frames = 0usize;

@@ -367,12 +367,7 @@ fn follow(
     let mut last_reads = 0;
     let mut lost_since: Option<Instant> = None;
     let mut motion = Motion::default();
-    let mut frame = Frame {
-        time_s: 0.0,
-        position_rad: Vec::new(),
-        velocity_rad_s: Vec::new(),
-        effort_a: Vec::new(),
-    };
+    let mut frame = Frame::default();
     loop {
         if stop.load(Ordering::Relaxed)
             || duration.is_some_and(|d| start.elapsed().as_secs_f64() >= d)
