@@ -701,6 +701,7 @@ impl Arm {
         stopped.map_err(|f| f.into_py(py, &self.config))
     }
 
+    /// The arm itself, for `with armctl.Arm.open(...) as arm:`.
     fn __enter__(slf: Py<Self>) -> Py<Self> {
         slf
     }

@@ -641,6 +641,7 @@ pub(crate) struct Solutions {
 
 #[pymethods]
 impl Solutions {
+    /// The targets in the batch.
     fn __len__(&self, py: Python<'_>) -> usize {
         self.reached.bind(py).len()
     }

@@ -143,10 +143,12 @@ impl Sim {
         Ok(())
     }
 
+    /// The simulator itself, for `with armctl.Sim(...) as sim:`.
     fn __enter__(slf: Py<Self>) -> Py<Self> {
         slf
     }
 
+    /// Leaving the block stops serving; the exception (if any) goes on.
     #[pyo3(signature = (*_exc))]
     fn __exit__(&self, py: Python<'_>, _exc: &Bound<'_, pyo3::types::PyTuple>) -> PyResult<bool> {
         self.close(py)?;
