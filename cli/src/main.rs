@@ -23,8 +23,8 @@ mod text_table;
 mod trace;
 
 use commands::{
-    calibrate, check, fk, grip, import, man, ports, pose, reach, record, render, replay, scan,
-    serve, servos, setup, sim, solve, teleop,
+    calibrate, check, export, fk, grip, import, man, ports, pose, reach, record, render, replay,
+    scan, serve, servos, setup, sim, solve, teleop,
 };
 
 use armctl::config::ArmConfig;
@@ -92,13 +92,6 @@ pub(crate) struct Cli {
 
     #[command(subcommand)]
     command: Command,
-}
-
-/// Export formats.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
-enum ExportFormat {
-    /// The Unified Robot Description Format (ROS, MoveIt, PyBullet, …).
-    Urdf,
 }
 
 #[derive(Debug, Subcommand)]
@@ -186,17 +179,15 @@ enum Command {
                             armctl -c config/humanoid.toml render --target 0.6 -0.1 0.3 -o figure7.svg"
     )]
     Render(render::RenderArgs),
-    /// Export the configured arm for other tools.
+    /// Export the configured arm for other tools (urdf), or recordings as a dataset to learn from (lerobot).
     #[command(
-        after_help = "Examples:\n  armctl export urdf -o arm.urdf\n  armctl -c config/humanoid.toml export urdf > humanoid.urdf"
+        after_help = "Examples:\n  armctl export urdf -o arm.urdf\n  armctl -c config/humanoid.toml export urdf > humanoid.urdf\n  \
+                            armctl export lerobot take1.mcap take2.mcap -o datasets/pick --task \"pick up the cube\" --robot-type so101_follower\n\n\
+                            lerobot: one episode a recording, resampled to --fps (30) from the recorded times; observation.state is the arm's \
+                            joints in degrees, action the leader's where the recording was teleoperated (else the arm's a frame later). \
+                            Recordings whose joints differ are refused (exit 5); nothing is written unless all of it is."
     )]
-    Export {
-        /// The format.
-        format: ExportFormat,
-        /// Write to this file (atomically) instead of stdout.
-        #[arg(short, long, value_name = "FILE")]
-        output: Option<PathBuf>,
-    },
+    Export(export::ExportArgs),
     /// Open or close the gripper, or send it to a position; with --wait, say whether it is open, closed or holding an object.
     #[command(
         after_help = "Examples:\n  armctl -c config/open_manipulator_x.toml --dry-run grip close --wait\n  \
@@ -288,7 +279,7 @@ fn command_name(command: &Command) -> &'static str {
         Command::Setup(_) => "setup",
         Command::Calibrate(_) => "calibrate",
         Command::Render(_) => "render",
-        Command::Export { .. } => "export",
+        Command::Export(_) => "export",
         Command::Completions { .. } => "completions",
         Command::Man(_) => "man",
         Command::Import(_) => "import",
@@ -384,6 +375,15 @@ fn main() -> ExitCode {
                 .and_then(|c| out.flush().map(|()| c).map_err(Into::into)),
         );
     }
+    if let Command::Export(args) = &cli.command {
+        if !args.needs_config() {
+            let mut out = std::io::stdout().lock();
+            return finish(
+                export::lerobot(args, cli.json, &mut out)
+                    .and_then(|c| out.flush().map(|()| c).map_err(Into::into)),
+            );
+        }
+    }
     if matches!(cli.command, Command::Ports) {
         let mut out = std::io::stdout().lock();
         return finish(
@@ -468,11 +468,8 @@ fn main() -> ExitCode {
         Command::Setup(args) => {
             setup::run(&config, &target, bauds.as_ref(), args, cli.json, &mut out)
         }
-        Command::Export {
-            format: ExportFormat::Urdf,
-            output,
-        } => export_urdf(&config, output.as_deref(), &mut out)
-            .and_then(|code| written_json(cli.json, code, output.as_deref(), &mut out)),
+        Command::Export(args) => export::urdf(&config, args, &mut out)
+            .and_then(|code| written_json(cli.json, code, args.output.as_deref(), &mut out)),
         Command::Ports | Command::Completions { .. } | Command::Man(_) | Command::Import(_) => {
             handled_before_the_config()
         }
@@ -522,7 +519,9 @@ fn json_refusal(command: &Command) -> Option<String> {
                 .to_string(),
         ),
         Command::Render(args) if args.output.is_none() => Some(to_stdout("render", "the SVG")),
-        Command::Export { output: None, .. } => Some(to_stdout("export", "the file")),
+        Command::Export(args) if args.output.is_none() && args.needs_config() => {
+            Some(to_stdout("export", "the file"))
+        }
         Command::Import(args) if args.output.is_none() => {
             Some(to_stdout("import", "the config"))
         }
@@ -544,23 +543,6 @@ fn written_json(
         report::json_line(out, &line)?;
     }
     Ok(code)
-}
-
-fn export_urdf(
-    config: &ArmConfig,
-    output: Option<&std::path::Path>,
-    out: &mut dyn Write,
-) -> crate::exit::CliResult<ExitCode> {
-    let text = armctl::export::urdf(config);
-    match output {
-        Some(path) => {
-            armctl::files::write_atomically(path, text.as_bytes())
-                .map_err(|e| anyhow::anyhow!("{}: cannot write: {e}", path.display()))?;
-            eprintln!("armctl: wrote {}", path.display());
-        }
-        None => out.write_all(text.as_bytes())?,
-    }
-    Ok(ExitCode::SUCCESS)
 }
 
 /// For a config file that is not there: where armctl looked (a relative

@@ -164,57 +164,78 @@ impl Writer {
 /// A recording read back, and where it was cut short if it was.
 pub(crate) struct Read {
     pub(crate) recording: Recording,
+    /// The leader's joint states (`/leader/joint_states`), on the
+    /// recording's clock, when it was teleoperated.
+    pub(crate) leader: Option<Recording>,
     pub(crate) cut_short: Option<String>,
 }
 
 /// Reads a recording: the arm's own joint states (`/joint_states` of an
-/// MCAP file), or a CSV file's frames. A file that does not hold one is bad
-/// input, said with where.
-pub(crate) fn read(path: &Path) -> crate::exit::CliResult<Read> {
+/// MCAP file) and the leader's if it holds them, or a CSV file's frames. A
+/// file that does not hold one is bad input, said with where and what was
+/// not done (`nothing was sent`).
+pub(crate) fn read(path: &Path, not_done: &str) -> crate::exit::CliResult<Read> {
     let format = Format::of(path)?;
     let bytes = std::fs::read(path).map_err(|e| BadInput(format!("{}: {e}", path.display())))?;
-    let bad = |why: String| BadInput(format!("{}: {why}; nothing was sent", path.display()));
+    let bad = |why: String| BadInput(format!("{}: {why}; {not_done}", path.display()));
     match format {
         Format::Csv => {
             let text = String::from_utf8(bytes).map_err(|_| bad("not UTF-8 text".to_string()))?;
             let read = armctl::record::csv::read_csv(&text).map_err(|e| bad(e.to_string()))?;
             Ok(Read {
                 recording: read.recording,
+                leader: None,
                 cut_short: read.cut_short.map(|l| format!("line {l} is cut short")),
             })
         }
         Format::Mcap => {
             let read = read_joint_states(&bytes).map_err(|e| bad(e.to_string()))?;
-            let mut recording = Recording::default();
-            let mut start_ns = None;
-            for (i, logged) in read.states.iter().filter(|s| s.topic == TOPIC).enumerate() {
-                let s = &logged.state;
-                if recording.names.is_empty() {
-                    recording.names = s.name.clone();
-                } else if s.name != recording.names {
-                    return Err(bad(format!(
-                        "frame {i} names its joints {} where the first named them {}",
-                        s.name.join(", "),
-                        recording.names.join(", ")
-                    ))
-                    .into());
-                }
-                let start = *start_ns.get_or_insert(logged.log_time_ns);
-                recording.frames.push(Frame {
-                    // Signed: a frame logged before the first is time going backwards.
-                    time_s: (logged.log_time_ns as f64 - start as f64) * 1e-9,
-                    position_rad: s.position.clone(),
-                    velocity_rad_s: s.velocity.clone(),
-                    effort_a: s.effort.clone(),
-                });
-            }
-            if recording.frames.is_empty() {
-                return Err(bad(format!("no sensor_msgs/msg/JointState on {TOPIC}")).into());
-            }
+            let origin_ns = read.on(TOPIC).first().map(|l| l.log_time_ns);
+            let recording = origin_ns
+                .map(|o| on_topic(&read, TOPIC, o))
+                .transpose()
+                .map_err(bad)?
+                .ok_or_else(|| bad(format!("no sensor_msgs/msg/JointState on {TOPIC}")))?;
+            let leader = origin_ns
+                .filter(|_| !read.on(LEADER_TOPIC).is_empty())
+                .map(|o| on_topic(&read, LEADER_TOPIC, o))
+                .transpose()
+                .map_err(bad)?;
             Ok(Read {
                 recording,
+                leader,
                 cut_short: read.cut_short,
             })
         }
     }
+}
+
+/// The joint states on `topic`, time 0 at `origin_ns` (a frame logged
+/// before it has a negative time).
+fn on_topic(
+    read: &armctl_ros2::bag::Read,
+    topic: &str,
+    origin_ns: u64,
+) -> Result<Recording, String> {
+    let mut recording = Recording::default();
+    for (i, logged) in read.on(topic).into_iter().enumerate() {
+        let s = &logged.state;
+        if recording.names.is_empty() {
+            recording.names = s.name.clone();
+        } else if s.name != recording.names {
+            return Err(format!(
+                "frame {i} on {topic} names its joints {} where the first named them {}",
+                s.name.join(", "),
+                recording.names.join(", ")
+            ));
+        }
+        recording.frames.push(Frame {
+            // Signed: a frame logged before the first is time going backwards.
+            time_s: (logged.log_time_ns as f64 - origin_ns as f64) * 1e-9,
+            position_rad: s.position.clone(),
+            velocity_rad_s: s.velocity.clone(),
+            effort_a: s.effort.clone(),
+        });
+    }
+    Ok(recording)
 }

@@ -409,3 +409,16 @@ pub(crate) struct LimitsOut {
 pub(crate) struct WrittenOut {
     pub written: String,
 }
+
+/// The line of `armctl export lerobot`: the dataset written.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub(crate) struct DatasetOut {
+    pub written: String,
+    pub episodes: usize,
+    pub frames: usize,
+    pub fps: u32,
+    /// `leader` (the leader's joints) or `next_state` (the arm's own, a
+    /// frame later).
+    pub action: &'static str,
+    pub files: Vec<String>,
+}

@@ -458,3 +458,55 @@ fn a_fault_during_a_replay_stops_the_arm_and_names_the_servo() {
     );
     sim.assert_still(&[3]);
 }
+
+#[test]
+fn a_recording_of_the_arm_exports_as_a_lerobot_dataset() {
+    let dir = tmp("lerobot");
+    let file = dir.join("hand.mcap");
+    let mut a = so101_sim(&dir.join("a"));
+    let out = record_a_hand_move(&mut a, &file, &dir);
+    assert_eq!(code(&out), 0, "{}", stderr(&out));
+    let recorded = read_joint_states(&std::fs::read(&file).unwrap_or_default())
+        .unwrap_or_else(|e| panic!("{e}"));
+    let states = recorded.on("/joint_states");
+    let span_s = states
+        .last()
+        .map_or(0, |l| l.log_time_ns - states[0].log_time_ns) as f64
+        * 1e-9;
+    let ds = dir.join("dataset");
+    let out = common::armctl(
+        &[
+            "export",
+            "lerobot",
+            &file.display().to_string(),
+            "-o",
+            &ds.display().to_string(),
+            "--task",
+            "wave the pan",
+        ],
+        None,
+    );
+    assert_eq!(code(&out), 0, "{}", stderr(&out));
+    let read = common::read_lerobot(&ds);
+    let rows = read["rows"].as_array().cloned().unwrap_or_default();
+    // 30 frames a second of the recording, and one at its start.
+    assert_eq!(
+        rows.len(),
+        (span_s * 30.0).floor() as usize + 1,
+        "{span_s} s"
+    );
+    let pan: Vec<f64> = rows
+        .iter()
+        .map(|r| r["observation.state"][0].as_f64().unwrap_or(f64::NAN))
+        .collect();
+    let top = pan.iter().fold(f64::MIN, |m, p| m.max(*p));
+    let bottom = pan.iter().fold(f64::MAX, |m, p| m.min(*p));
+    // The hand's path in degrees: 400 ticks up, 200 below the middle.
+    assert!((top - 35.16).abs() < 0.2, "{top}");
+    assert!((bottom + 17.58).abs() < 0.2, "{bottom}");
+    assert_eq!(
+        read["info"]["features"]["observation.state"]["names"],
+        serde_json::json!(states[0].state.name)
+    );
+    assert_eq!(read["tasks"][0]["task"], "wave the pan");
+}

@@ -131,6 +131,24 @@ fn the_follower_eases_in_then_tracks_the_leader_and_both_are_recorded() {
         worst < 0.08,
         "the follower trailed the leader by {worst} rad"
     );
+
+    // The take as a dataset: the leader's joints are the actions.
+    let ds = p.dir.join("dataset");
+    let out = common::armctl(
+        &[
+            "--json",
+            "export",
+            "lerobot",
+            &file.display().to_string(),
+            "-o",
+            &ds.display().to_string(),
+        ],
+        None,
+    );
+    assert_eq!(code(&out), 0, "{}", stderr(&out));
+    let said = common::one_json(&out);
+    assert_eq!(said["action"], "leader");
+    assert!(said["frames"].as_u64().unwrap_or(0) > 120, "{said}");
 }
 
 #[test]

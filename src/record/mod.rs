@@ -1,10 +1,15 @@
 //! Recordings of an arm's motion: joint positions, velocities and efforts
 //! (the servos' currents) by name over time, as `armctl record` takes them
 //! and `armctl replay` plays them; checked before anything moves, and
-//! written or read as plain CSV ([`csv`]). (MCAP files with the ROS 2
-//! profile are `armctl-ros2`'s: this library knows no ROS.)
+//! written or read as plain CSV ([`csv`]); resampled into a dataset to learn
+//! from ([`dataset`]), written as LeRobot reads it (`lerobot`, with the
+//! `lerobot` feature). (MCAP files with the ROS 2 profile are
+//! `armctl-ros2`'s: this library knows no ROS.)
 
 pub mod csv;
+pub mod dataset;
+#[cfg(feature = "lerobot")]
+pub mod lerobot;
 
 /// One instant of a recording: every named joint's state, in the
 /// recording's name order.

@@ -3,6 +3,7 @@
 
 pub(crate) mod calibrate;
 pub(crate) mod check;
+pub(crate) mod export;
 pub(crate) mod fk;
 pub(crate) mod grip;
 pub(crate) mod import;

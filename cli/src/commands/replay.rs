@@ -79,7 +79,7 @@ pub(crate) fn run(
         }
     }
     // Everything is checked before the bus is opened.
-    let read = crate::recording::read(&args.file)?;
+    let read = crate::recording::read(&args.file, "nothing was sent")?;
     if let Some(cut) = &read.cut_short {
         eprintln!(
             "warning: {} ends early ({cut}): {} frames read, played as they are",

@@ -417,3 +417,50 @@ pub fn rss_kb(pid: u32) -> u64 {
         })
         .unwrap_or(0)
 }
+
+/// Apache Arrow's own reader (pyarrow) on a LeRobot dataset: its metadata,
+/// the data file's column types and rows, the episodes (their statistics'
+/// column names apart), the tasks and the pandas index they carry, and the
+/// first state element's mean and standard deviation as Python computes
+/// them from the rows.
+const LEROBOT_READS: &str = r#"
+import json, pathlib, sys
+import pyarrow.parquet as pq
+root = pathlib.Path(sys.argv[1])
+data = pq.read_table(root / "data/chunk-000/file-000.parquet")
+episodes = pq.read_table(root / "meta/episodes/chunk-000/file-000.parquet")
+tasks = pq.read_table(root / "meta/tasks.parquet")
+rows = data.to_pylist()
+first = [r["observation.state"][0] for r in rows]
+mean = sum(first) / len(first)
+plain = [c for c in episodes.column_names if not c.startswith("stats/")]
+print(json.dumps({
+    "info": json.loads((root / "meta/info.json").read_text()),
+    "stats": json.loads((root / "meta/stats.json").read_text()),
+    "types": {f.name: str(f.type) for f in data.schema},
+    "rows": rows,
+    "episodes": episodes.select(plain).to_pylist(),
+    "episode_stats": [c for c in episodes.column_names if c.startswith("stats/")],
+    "tasks": tasks.to_pylist(),
+    "task_index": tasks.schema.pandas_metadata["index_columns"],
+    "state0_mean": mean,
+    "state0_std": (sum((v - mean) ** 2 for v in first) / len(first)) ** 0.5,
+}))
+"#;
+
+/// A LeRobot dataset as pyarrow reads it (see `LEROBOT_READS`).
+pub fn read_lerobot(dir: &Path) -> serde_json::Value {
+    let out = std::process::Command::new(python::python3())
+        .arg("-c")
+        .arg(LEROBOT_READS)
+        .arg(dir)
+        .output()
+        .unwrap_or_else(|e| panic!("{e}"));
+    assert!(
+        out.status.success(),
+        "pyarrow could not read {}: {}",
+        dir.display(),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).unwrap_or_else(|e| panic!("{e}"))
+}
