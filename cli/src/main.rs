@@ -217,7 +217,8 @@ enum Command {
     #[command(
         after_help = "Examples:\n  armctl -c config/so101.toml --port /dev/ttyACM0 teleop --leader config/so101_leader.toml --leader-port /dev/ttyACM1\n  \
                             armctl -c config/so101.toml --dry-run teleop --leader config/so101_leader.toml --duration 2 --record take.mcap\n  \
-                            armctl -c config/wx250s.toml --dry-run teleop --leader config/so101_leader.toml --cartesian --duration 2\n\n\
+                            armctl -c config/wx250s.toml --dry-run teleop --leader config/so101_leader.toml --cartesian --duration 2\n  \
+                            armctl --dry-run teleop --pair config/so101.toml:config/so101_leader.toml --pair config/so100.toml:config/so101_leader.toml --duration 2\n\n\
                             The leader's servos go limp; each cycle it is read in one sync read on its own bus and thread, and the follower's \
                             goals go out clamped in one Sync Write on its bus. The follower first eases to the leader's pose; a leader that \
                             jumps (more than 14.3° in a step) or stops answering is not followed: the follower holds, says why, and follows \
@@ -380,6 +381,28 @@ fn main() -> ExitCode {
             let mut out = std::io::stdout().lock();
             return finish(
                 export::lerobot(args, cli.json, &mut out)
+                    .and_then(|c| out.flush().map(|()| c).map_err(Into::into)),
+            );
+        }
+    }
+    if let Command::Teleop(args) = &cli.command {
+        if !args.pairs.is_empty() {
+            // Each pair's configs are its own: -c is not read.
+            if cli.baud.is_some() {
+                say::error("with --pair, each arm's baud rate is its config's; drop --baud");
+                return exit::Exit::BadInput.into();
+            }
+            let target = connect::Target {
+                port: cli.port.clone(),
+                baud: None,
+                dry_run: cli.dry_run,
+                fresh: cli.fresh,
+                verbose: cli.verbose,
+                low_latency: cli.low_latency,
+            };
+            let mut out = std::io::stdout().lock();
+            return finish(
+                teleop::run_pairs(&target, args, cli.json, &mut out)
                     .and_then(|c| out.flush().map(|()| c).map_err(Into::into)),
             );
         }

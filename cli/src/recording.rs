@@ -190,6 +190,9 @@ pub(crate) fn read(path: &Path, not_done: &str) -> crate::exit::CliResult<Read> 
         }
         Format::Mcap => {
             let read = read_joint_states(&bytes).map_err(|e| bad(e.to_string()))?;
+            if read.on(TOPIC).is_empty() {
+                return arms(&read, &bad);
+            }
             let origin_ns = read.on(TOPIC).first().map(|l| l.log_time_ns);
             let recording = origin_ns
                 .map(|o| on_topic(&read, TOPIC, o))
@@ -208,6 +211,54 @@ pub(crate) fn read(path: &Path, not_done: &str) -> crate::exit::CliResult<Read> 
             })
         }
     }
+}
+
+/// A recording of several pairs (`armctl teleop --pair`): each arm under
+/// its name (`/left/joint_states`, `/left/leader/joint_states`), merged
+/// into one recording of `left/shoulder_pan`… (and one of the leaders).
+fn arms(
+    read: &armctl_ros2::bag::Read,
+    bad: &dyn Fn(String) -> BadInput,
+) -> crate::exit::CliResult<Read> {
+    let mut prefixes: Vec<&str> = read
+        .states
+        .iter()
+        .filter_map(|l| l.topic.strip_suffix(TOPIC)?.strip_prefix('/'))
+        .filter(|p| !p.is_empty() && !p.ends_with("/leader") && *p != "leader")
+        .collect();
+    prefixes.sort_unstable();
+    prefixes.dedup();
+    let origin_ns = prefixes
+        .iter()
+        .filter_map(|p| {
+            read.on(&format!("/{p}{TOPIC}"))
+                .first()
+                .map(|l| l.log_time_ns)
+        })
+        .min()
+        .ok_or_else(|| bad(format!("no sensor_msgs/msg/JointState on {TOPIC}")))?;
+    let mut arms = Vec::new();
+    let mut leaders = Vec::new();
+    for p in &prefixes {
+        arms.push((
+            *p,
+            on_topic(read, &format!("/{p}{TOPIC}"), origin_ns).map_err(bad)?,
+        ));
+        let leader = format!("/{p}{LEADER_TOPIC}");
+        if !read.on(&leader).is_empty() {
+            leaders.push((*p, on_topic(read, &leader, origin_ns).map_err(bad)?));
+        }
+    }
+    Ok(Read {
+        recording: Recording::merged(&view(&arms)),
+        leader: (leaders.len() == arms.len()).then(|| Recording::merged(&view(&leaders))),
+        cut_short: read.cut_short.clone(),
+    })
+}
+
+/// Borrows each part of a merge.
+fn view<'a>(parts: &'a [(&'a str, Recording)]) -> Vec<(&'a str, &'a Recording)> {
+    parts.iter().map(|(p, r)| (*p, r)).collect()
 }
 
 /// The joint states on `topic`, time 0 at `origin_ns` (a frame logged

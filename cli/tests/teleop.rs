@@ -343,3 +343,120 @@ fn an_so101_leader_drives_a_widowx_by_its_tool() {
         "the leader's tool moved {leader_moved}, the follower's {follower_moved}"
     );
 }
+
+#[test]
+fn two_pairs_run_at_once_each_on_its_buses_and_a_fault_stops_both() {
+    let mut a = pair("pairs-a");
+    let mut b = pair("pairs-b");
+    let spec = |p: &Pair| {
+        format!(
+            "{FOLLOWER}@{}:{LEADER}@{}",
+            p.follower.device, p.leader.device
+        )
+    };
+    let file = a.dir.join("both.mcap");
+    let (sa, sb, f) = (spec(&a), spec(&b), file.display().to_string());
+    let args = [
+        "--json",
+        "teleop",
+        "--pair",
+        &sa,
+        "--pair",
+        &sb,
+        "--duration",
+        "4",
+        "--record",
+        &f,
+    ];
+    let child = common::spawn_remembering(&args, &a.dir);
+    std::thread::sleep(Duration::from_millis(900));
+    // Each leader moved by hand; each follower follows its own.
+    a.leader.say("path 1 2300 over 600");
+    b.leader.say("path 3 1800 over 600");
+    std::thread::sleep(Duration::from_millis(800));
+    wait_for(&mut a.follower, 1, 2300);
+    wait_for(&mut b.follower, 3, 1800);
+    assert!((ticks(&mut a.follower, 3) - 2048).abs() <= 3);
+    assert!((ticks(&mut b.follower, 1) - 2048).abs() <= 3);
+    let out = child.wait_with_output().unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(code(&out), 0, "{}", stderr(&out));
+    // A JSON object a second for each pair, named.
+    let said = common::json_lines(&out);
+    for name in ["so101-1", "so101-2"] {
+        assert!(
+            said.iter().filter(|j| j["pair"] == name).count() >= 2,
+            "{name}: {said:?}"
+        );
+    }
+    // Each pair recorded under its name; exported as one dataset of both.
+    let read = read_joint_states(&std::fs::read(&file).unwrap_or_default())
+        .unwrap_or_else(|e| panic!("{e}"));
+    for topic in [
+        "/so101-1/joint_states",
+        "/so101-1/leader/joint_states",
+        "/so101-2/joint_states",
+        "/so101-2/leader/joint_states",
+    ] {
+        assert!(read.on(topic).len() > 200, "{topic}");
+    }
+    let ds = a.dir.join("dataset");
+    let out = common::armctl(
+        &["export", "lerobot", &f, "-o", &ds.display().to_string()],
+        None,
+    );
+    assert_eq!(code(&out), 0, "{}", stderr(&out));
+    let info: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(ds.join("meta/info.json")).unwrap_or_default(),
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    let names = &info["features"]["observation.state"]["names"];
+    assert_eq!(names.as_array().map(Vec::len), Some(12), "{names}");
+    assert_eq!(names[0], "so101-1/shoulder_pan");
+    assert_eq!(names[6], "so101-2/shoulder_pan");
+
+    // A fault on the second follower stops both, naming the pair and servo.
+    let child = common::spawn_remembering(&["teleop", "--pair", &sa, "--pair", &sb], &a.dir);
+    std::thread::sleep(Duration::from_millis(900));
+    a.leader.say("path 1 2600 over 3000");
+    std::thread::sleep(Duration::from_millis(300));
+    b.follower.say("fault 2 overload");
+    let out = child.wait_with_output().unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(code(&out), 7, "{}", stderr(&out));
+    let err = stderr(&out);
+    assert!(
+        err.contains("so101-2 failed; every pair was stopped"),
+        "{err}"
+    );
+    assert!(err.contains("servo 2"), "{err}");
+    a.follower.assert_still(&[]);
+    b.follower.assert_still(&[2]);
+}
+
+#[test]
+fn a_pair_is_given_as_two_configs() {
+    for bad in [
+        "config/so101.toml",
+        "a.toml:b.toml:c.toml",
+        ":config/so101.toml",
+        "a.toml@:b.toml",
+    ] {
+        let out = common::armctl(&["--dry-run", "teleop", "--pair", bad], None);
+        assert_eq!(code(&out), 5, "{bad}: {}", stderr(&out));
+        assert!(
+            stderr(&out).contains("give FOLLOWER.toml:LEADER.toml"),
+            "{}",
+            stderr(&out)
+        );
+    }
+    let out = common::armctl(
+        &[
+            "teleop",
+            "--pair",
+            "config/so101.toml:config/so101_leader.toml",
+            "--leader",
+            "config/so101_leader.toml",
+        ],
+        None,
+    );
+    assert_eq!(code(&out), 2, "{}", stderr(&out));
+}

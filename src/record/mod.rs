@@ -135,6 +135,76 @@ impl Recording {
         }
     }
 
+    /// Several arms' recordings on one clock as one: each joint named
+    /// `PREFIX/name`, at the first recording's frame times (the others'
+    /// positions interpolated linearly, held at their ends), over the time
+    /// they all cover. Velocities and efforts are left out (they do not
+    /// interpolate into anything measured).
+    pub fn merged(parts: &[(&str, &Recording)]) -> Recording {
+        let mut names = Vec::new();
+        for (prefix, r) in parts {
+            names.extend(r.names.iter().map(|n| format!("{prefix}/{n}")));
+        }
+        let span = |r: &Recording| {
+            (
+                r.frames.first().map_or(f64::INFINITY, |f| f.time_s),
+                r.frames.last().map_or(f64::NEG_INFINITY, |f| f.time_s),
+            )
+        };
+        let (from, to) = parts
+            .iter()
+            .fold((f64::NEG_INFINITY, f64::INFINITY), |(a, b), (_, r)| {
+                let (s, e) = span(r);
+                (a.max(s), b.min(e))
+            });
+        let Some((_, first)) = parts.first() else {
+            return Recording::default();
+        };
+        let mut cursors = vec![0usize; parts.len()];
+        let frames = first
+            .frames
+            .iter()
+            .filter(|f| f.time_s >= from && f.time_s <= to)
+            .map(|f| {
+                let mut position_rad = Vec::with_capacity(names.len());
+                for ((_, r), i) in parts.iter().zip(cursors.iter_mut()) {
+                    position_rad.extend(r.position_at(f.time_s, i));
+                }
+                Frame {
+                    time_s: f.time_s,
+                    position_rad,
+                    ..Frame::default()
+                }
+            })
+            .collect();
+        Recording { names, frames }
+    }
+
+    /// The positions at `time_s`, linear between the frames either side
+    /// (held before the first and after the last); `cursor` is where the
+    /// last call found it, for calls in time order.
+    fn position_at(&self, time_s: f64, cursor: &mut usize) -> Vec<f64> {
+        let frames = &self.frames;
+        while *cursor + 1 < frames.len() && frames[*cursor + 1].time_s <= time_s {
+            *cursor += 1;
+        }
+        let Some(a) = frames.get(*cursor) else {
+            return vec![f64::NAN; self.names.len()];
+        };
+        let b = frames.get(*cursor + 1).unwrap_or(a);
+        let dt = b.time_s - a.time_s;
+        let w = if dt > 0.0 {
+            ((time_s - a.time_s) / dt).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        a.position_rad
+            .iter()
+            .zip(&b.position_rad)
+            .map(|(pa, pb)| pa + (pb - pa) * w)
+            .collect()
+    }
+
     /// The column of `name`, if recorded.
     pub fn column(&self, name: &str) -> Option<usize> {
         self.names.iter().position(|n| n == name)
@@ -152,6 +222,26 @@ mod tests {
             velocity_rad_s: Vec::new(),
             effort_a: Vec::new(),
         }
+    }
+
+    #[test]
+    fn arms_merge_onto_the_first_ones_frames() {
+        let a = Recording {
+            names: vec!["j".to_string()],
+            frames: vec![frame(0.0, &[0.0]), frame(0.1, &[1.0]), frame(0.2, &[2.0])],
+        };
+        let b = Recording {
+            names: vec!["j".to_string(), "k".to_string()],
+            frames: vec![frame(0.05, &[10.0, 0.0]), frame(0.25, &[30.0, 0.0])],
+        };
+        let m = Recording::merged(&[("left", &a), ("right", &b)]);
+        assert_eq!(m.names, ["left/j", "right/j", "right/k"]);
+        // Only the frames both cover: 0.1 and 0.2 s.
+        let times: Vec<f64> = m.frames.iter().map(|f| f.time_s).collect();
+        assert_eq!(times, [0.1, 0.2]);
+        assert!((m.frames[0].position_rad[1] - 15.0).abs() < 1e-9);
+        assert!((m.frames[1].position_rad[1] - 25.0).abs() < 1e-9);
+        assert_eq!(m.check(), Ok(()));
     }
 
     #[test]

@@ -8,7 +8,7 @@
 
 use crate::connect::{self, Target};
 use crate::exit::BadInput;
-use crate::recording::{Writer, LEADER_TOPIC};
+use crate::recording::{Writer, LEADER_TOPIC, TOPIC};
 use crate::signals;
 use armctl::config::ArmConfig;
 use armctl::record::Frame;
@@ -27,13 +27,24 @@ use std::time::{Duration, Instant};
 #[derive(Debug, clap::Args)]
 pub(crate) struct TeleopArgs {
     /// The leader arm's config (moved by hand; its servos go limp).
-    #[arg(long, value_name = "LEADER.toml")]
-    leader: PathBuf,
+    #[arg(long, value_name = "LEADER.toml", required_unless_present = "pairs")]
+    leader: Option<PathBuf>,
 
     /// The leader's serial port (default: its config's; with --dry-run and
     /// no port, its simulated chain).
-    #[arg(long, value_name = "PATH")]
+    #[arg(long, value_name = "PATH", requires = "leader")]
     leader_port: Option<PathBuf>,
+
+    /// A follower and its leader, each on its own buses (their configs'
+    /// ports, or PORT after @): `--pair left.toml:left_leader.toml --pair
+    /// right.toml@/dev/ttyUSB2:right_leader.toml@/dev/ttyUSB3` drives two
+    /// pairs at once, as ALOHA's two arms (instead of -c and --leader).
+    #[arg(
+        long = "pair",
+        value_name = "FOLLOWER.toml[@PORT]:LEADER.toml[@PORT]",
+        conflicts_with = "leader"
+    )]
+    pub(crate) pairs: Vec<String>,
 
     /// Cycles a second.
     #[arg(long, value_name = "HZ", default_value_t = 100.0)]
@@ -57,7 +68,9 @@ pub(crate) struct TeleopArgs {
     scale: f64,
 
     /// Record both arms to FILE.mcap (the follower on /joint_states, the
-    /// leader on /leader/joint_states) or the follower to FILE.csv.
+    /// leader on /leader/joint_states; with several pairs, each under its
+    /// follower's name: /left/joint_states, /left/leader/joint_states) or
+    /// the follower to FILE.csv.
     #[arg(long, value_name = "FILE")]
     record: Option<PathBuf>,
 }
@@ -97,6 +110,18 @@ struct Stats {
     holding: Option<String>,
 }
 
+/// One pair to drive: the follower's config and the leader's, with where
+/// each is, and what it is called in messages and topics.
+struct PairConfig<'c> {
+    label: String,
+    follower: &'c ArmConfig,
+    leader: &'c ArmConfig,
+    target: Target,
+    leader_target: Target,
+}
+
+/// `armctl teleop --leader LEADER.toml`: this config's arm follows the
+/// leader.
 pub(crate) fn run(
     config: &ArmConfig,
     target: &Target,
@@ -104,6 +129,157 @@ pub(crate) fn run(
     json_out: bool,
     out: &mut dyn Write,
 ) -> crate::exit::CliResult<ExitCode> {
+    check(args)?;
+    let Some(leader) = &args.leader else {
+        return Err(BadInput(
+            "give the leader with --leader LEADER.toml, or pairs with --pair; nothing was sent"
+                .to_string(),
+        )
+        .into());
+    };
+    let leader_config = ArmConfig::load(leader)?;
+    let leader_target = Target {
+        port: args.leader_port.clone(),
+        dry_run: target.dry_run && args.leader_port.is_none(),
+        ..target.clone()
+    };
+    let pair = PairConfig {
+        label: String::new(),
+        follower: config,
+        leader: &leader_config,
+        target: target.clone(),
+        leader_target,
+    };
+    drive(&[pair], args, json_out, out)
+}
+
+/// `armctl teleop --pair F.toml:L.toml …`: every pair at once, each on its
+/// own buses; `target` gives the flags they share (`--dry-run`, …).
+pub(crate) fn run_pairs(
+    target: &Target,
+    args: &TeleopArgs,
+    json_out: bool,
+    out: &mut dyn Write,
+) -> crate::exit::CliResult<ExitCode> {
+    check(args)?;
+    if target.port.is_some() {
+        return Err(BadInput(
+            "with --pair, each arm's port is its config's or given after @ (FOLLOWER.toml@PORT:LEADER.toml@PORT), not --port; nothing was sent".to_string(),
+        )
+        .into());
+    }
+    let specs: Vec<PairSpec> = args
+        .pairs
+        .iter()
+        .map(|p| PairSpec::parse(p))
+        .collect::<Result<_, _>>()?;
+    if specs.len() > 1
+        && args.record.as_deref().is_some_and(|r| {
+            crate::recording::Format::of(r).is_ok_and(|f| f == crate::recording::Format::Csv)
+        })
+    {
+        return Err(BadInput(
+            "a CSV file holds one arm; record several pairs to FILE.mcap; nothing was sent"
+                .to_string(),
+        )
+        .into());
+    }
+    let mut loaded = Vec::with_capacity(specs.len());
+    for spec in &specs {
+        loaded.push((
+            ArmConfig::load(&spec.follower.0)?,
+            ArmConfig::load(&spec.leader.0)?,
+        ));
+    }
+    let labels = labels(&specs);
+    let at = |port: &Option<PathBuf>| Target {
+        port: port.clone(),
+        dry_run: target.dry_run && port.is_none(),
+        ..target.clone()
+    };
+    let pairs: Vec<PairConfig<'_>> = specs
+        .iter()
+        .zip(&loaded)
+        .zip(labels)
+        .map(|((spec, (f, l)), label)| PairConfig {
+            label: if specs.len() > 1 {
+                label
+            } else {
+                String::new()
+            },
+            follower: f,
+            leader: l,
+            target: at(&spec.follower.1),
+            leader_target: at(&spec.leader.1),
+        })
+        .collect();
+    for p in &pairs {
+        if p.follower.role == armctl::config::Role::Leader {
+            return Err(BadInput(format!(
+                "{} is a leader arm (role = \"leader\"): it is moved by hand, not driven; nothing was sent",
+                p.follower.path.display()
+            ))
+            .into());
+        }
+    }
+    drive(&pairs, args, json_out, out)
+}
+
+/// A `--pair`: each config, and its port if given.
+struct PairSpec {
+    follower: (PathBuf, Option<PathBuf>),
+    leader: (PathBuf, Option<PathBuf>),
+}
+
+impl PairSpec {
+    fn parse(text: &str) -> Result<PairSpec, BadInput> {
+        let arm = |part: &str| -> (PathBuf, Option<PathBuf>) {
+            match part.split_once('@') {
+                Some((config, port)) => (PathBuf::from(config), Some(PathBuf::from(port))),
+                None => (PathBuf::from(part), None),
+            }
+        };
+        match text.split(':').collect::<Vec<_>>()[..] {
+            [f, l] if !f.is_empty() && !l.is_empty() && !f.ends_with('@') && !l.ends_with('@') => {
+                Ok(PairSpec {
+                    follower: arm(f),
+                    leader: arm(l),
+                })
+            }
+            _ => Err(BadInput(format!(
+                "--pair {text}: give FOLLOWER.toml:LEADER.toml, each with @PORT if not its config's; nothing was sent"
+            ))),
+        }
+    }
+}
+
+/// Each pair's name: its follower config's file name without `.toml`,
+/// numbered where two are the same.
+fn labels(specs: &[PairSpec]) -> Vec<String> {
+    let stems: Vec<String> = specs
+        .iter()
+        .map(|s| {
+            s.follower
+                .0
+                .file_stem()
+                .map_or_else(|| "arm".to_string(), |n| n.to_string_lossy().into_owned())
+        })
+        .collect();
+    stems
+        .iter()
+        .enumerate()
+        .map(|(i, stem)| {
+            if stems.iter().filter(|s| *s == stem).count() > 1 {
+                format!("{stem}-{}", i + 1)
+            } else {
+                stem.clone()
+            }
+        })
+        .collect()
+}
+
+/// The arguments every pair shares, checked before anything is opened.
+fn check(args: &TeleopArgs) -> Result<(), BadInput> {
     crate::recording::check_timing(args.rate, 2000.0, args.duration, "nothing was sent")?;
     if let Some(r) = &args.record {
         crate::recording::Format::of(r)?;
@@ -112,94 +288,312 @@ pub(crate) fn run(
         return Err(BadInput(format!(
             "--scale must be above 0 and at most 10, got {}; nothing was sent",
             args.scale
-        ))
-        .into());
+        )));
     }
-    let leader_config = ArmConfig::load(&args.leader)?;
-    let map = if args.cartesian {
-        Mapping::Tool(CartesianMap::new(config, &leader_config, args.scale)?)
+    Ok(())
+}
+
+/// A pair, connected.
+struct Opened<'c> {
+    pair: &'c PairConfig<'c>,
+    map: Mapping,
+    leader_arm: Arm<FamilyBus>,
+    mover: Mover<'c, FamilyBus>,
+    names: Vec<String>,
+    leader_names: Vec<String>,
+    _held: (connect::Held, connect::Held),
+}
+
+/// What the pairs share while they run: the stop they all obey, and each
+/// one's figures of the last second for the reporter.
+struct Shared {
+    /// A signal (Ctrl-C, SIGTERM).
+    signal: &'static AtomicBool,
+    /// A pair that failed: the others stop too.
+    quit: AtomicBool,
+    /// Each pair's latest figures, and whether they are new.
+    board: Mutex<Vec<(Stats, bool)>>,
+}
+
+impl Shared {
+    fn ended(&self) -> bool {
+        self.signal.load(Ordering::Relaxed) || self.quit.load(Ordering::Relaxed)
+    }
+
+    fn post(&self, slot: usize, stats: &Stats) {
+        if let Ok(mut board) = self.board.lock() {
+            if let Some(entry) = board.get_mut(slot) {
+                *entry = (stats.clone(), true);
+            }
+        }
+    }
+}
+
+/// Drives every pair, each on threads of its own (the leader's reads, the
+/// follower's goals), this thread reporting their figures; any pair's
+/// failure stops them all.
+fn drive(
+    pairs: &[PairConfig<'_>],
+    args: &TeleopArgs,
+    json_out: bool,
+    out: &mut dyn Write,
+) -> crate::exit::CliResult<ExitCode> {
+    // Every mapping checked before any bus is opened.
+    let mut maps = Vec::with_capacity(pairs.len());
+    for p in pairs {
+        maps.push(if args.cartesian {
+            Mapping::Tool(CartesianMap::new(p.follower, p.leader, args.scale)?)
+        } else {
+            Mapping::Joints(
+                JointMap::by_name(p.follower, p.leader).map_err(|e| BadInput(named(p, &e)))?,
+            )
+        });
+    }
+    let signal = signals::catch()?;
+    let mut opened = Vec::with_capacity(pairs.len());
+    for (p, map) in pairs.iter().zip(maps) {
+        let (leader_held, mut leader_arm) = connect::arm(p.leader, &p.leader_target)?;
+        // The leader is moved by hand.
+        leader_arm.set_torque(false, None)?;
+        let (held, arm) = connect::arm(p.follower, &p.target)?;
+        let mover = Mover::new(p.follower, arm).map_err(crate::refusals::move_error)?;
+        let names = joint_names(mover.arm());
+        let leader_names = joint_names(&leader_arm);
+        opened.push(Opened {
+            pair: p,
+            map,
+            leader_arm,
+            mover,
+            names,
+            leader_names,
+            _held: (leader_held, held),
+        });
+    }
+    let writer = match &args.record {
+        Some(r) if opened.len() == 1 => Some(Writer::create(r, &opened[0].names)?),
+        Some(r) => Some(Writer::create(r, &[])?),
+        None => None,
+    };
+    let writer = writer.map(Mutex::new);
+    let shared = Shared {
+        signal,
+        quit: AtomicBool::new(false),
+        board: Mutex::new(vec![(Stats::default(), false); opened.len()]),
+    };
+    let period = Duration::from_secs_f64(1.0 / args.rate);
+    let results: Vec<crate::exit::CliResult<()>> = std::thread::scope(|scope| {
+        let runs: Vec<_> = opened
+            .iter_mut()
+            .enumerate()
+            .map(|(slot, o)| {
+                let (shared, writer) = (&shared, writer.as_ref());
+                scope.spawn(move || {
+                    let r = run_pair(o, slot, args, period, shared, writer);
+                    if r.is_err() {
+                        shared.quit.store(true, Ordering::Relaxed);
+                    }
+                    r
+                })
+            })
+            .collect();
+        let reported = report_while(&runs, &shared, pairs, json_out, out);
+        let mut results: Vec<crate::exit::CliResult<()>> = runs
+            .into_iter()
+            .map(|h| {
+                h.join()
+                    .unwrap_or_else(|_| Err(anyhow::anyhow!("a follower's thread failed").into()))
+            })
+            .collect();
+        results.push(reported);
+        results
+    });
+    if let Some(w) = writer {
+        w.into_inner()
+            .map_err(|_| anyhow::anyhow!("the recording's writer failed"))?
+            .finish()?;
+    }
+    let mut failure = None;
+    for (i, r) in results.into_iter().enumerate() {
+        if let Err(e) = r {
+            if let Some(p) = pairs.get(i).filter(|p| !p.label.is_empty()) {
+                eprintln!(
+                    "\narmctl teleop: {} failed; every pair was stopped",
+                    p.label
+                );
+            }
+            failure.get_or_insert(e);
+        }
+    }
+    if let Some(e) = failure {
+        return Err(e);
+    }
+    for o in &opened {
+        eprintln!(
+            "\narmctl teleop: stopped{}; {}",
+            if o.pair.label.is_empty() {
+                String::new()
+            } else {
+                format!(" {}", o.pair.label)
+            },
+            crate::follow::stop_text(o.mover.arm())
+        );
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// A pair's message with the pair named, where there are several.
+fn named(pair: &PairConfig<'_>, e: &dyn std::fmt::Display) -> String {
+    if pair.label.is_empty() {
+        e.to_string()
     } else {
-        Mapping::Joints(
-            JointMap::by_name(config, &leader_config).map_err(|e| BadInput(e.to_string()))?,
+        format!("{}: {e}", pair.label)
+    }
+}
+
+/// An arm's joints as recorded: its DOFs, then its gripper.
+fn joint_names(arm: &Arm<FamilyBus>) -> Vec<String> {
+    let mut names: Vec<String> = arm.servos().iter().map(|s| s.dof_name.clone()).collect();
+    names.extend(arm.gripper().map(|g| g.name.clone()));
+    names
+}
+
+/// One pair: the leader read on a thread of its own, the follower driven
+/// on this one, until the end; the follower comes to rest whatever ended
+/// it.
+fn run_pair(
+    o: &mut Opened<'_>,
+    slot: usize,
+    args: &TeleopArgs,
+    period: Duration,
+    shared: &Shared,
+    writer: Option<&Mutex<Writer>>,
+) -> crate::exit::CliResult<()> {
+    let pair = o.pair;
+    let leader_state = Arc::new(Mutex::new(Leader::default()));
+    let done = Arc::new(AtomicBool::new(false));
+    let topics = if pair.label.is_empty() {
+        (TOPIC.to_string(), LEADER_TOPIC.to_string())
+    } else {
+        (
+            format!("/{}{TOPIC}", pair.label),
+            format!("/{}{LEADER_TOPIC}", pair.label),
         )
     };
-    let stop = signals::catch()?;
-
-    let leader_target = Target {
-        port: args.leader_port.clone(),
-        dry_run: target.dry_run && args.leader_port.is_none(),
-        ..target.clone()
-    };
-    let (_leader_held, mut leader_arm) = connect::arm(&leader_config, &leader_target)?;
-    // The leader is moved by hand.
-    leader_arm.set_torque(false, None)?;
-    let (_held, arm) = connect::arm(config, target)?;
-    let mut mover = Mover::new(config, arm).map_err(crate::refusals::move_error)?;
-
-    let mut names: Vec<String> = mover
-        .arm()
-        .servos()
-        .iter()
-        .map(|s| s.dof_name.clone())
-        .collect();
-    names.extend(mover.arm().gripper().map(|g| g.name.clone()));
-    let mut leader_names: Vec<String> = leader_arm
-        .servos()
-        .iter()
-        .map(|s| s.dof_name.clone())
-        .collect();
-    leader_names.extend(leader_arm.gripper().map(|g| g.name.clone()));
-    let mut writer = args
-        .record
-        .as_deref()
-        .map(|r| Writer::create(r, &names))
-        .transpose()?;
-
-    let shared = Arc::new(Mutex::new(Leader::default()));
-    let done = Arc::new(AtomicBool::new(false));
-    let period = Duration::from_secs_f64(1.0 / args.rate);
     let result = std::thread::scope(|scope| {
-        let leader_shared = Arc::clone(&shared);
+        let leader_shared = Arc::clone(&leader_state);
         let leader_done = Arc::clone(&done);
-        let home = leader_config.skeleton.home_pose();
+        let home = pair.leader.skeleton.home_pose();
+        let leader_arm = &mut o.leader_arm;
         scope.spawn(move || {
             lead(
-                &mut leader_arm,
+                leader_arm,
                 &home,
                 &leader_shared,
                 &leader_done,
-                stop,
+                shared,
                 period,
             )
         });
+        let recording = writer.map(|w| Recorder {
+            writer: w,
+            topic: &topics.0,
+            leader_topic: &topics.1,
+            names: &o.names,
+            leader_names: &o.leader_names,
+        });
         let followed = follow(
-            config,
-            &leader_config,
-            &mut mover,
-            &map,
-            &shared,
-            stop,
+            pair.follower,
+            pair.leader,
+            &mut o.mover,
+            &o.map,
+            &leader_state,
+            shared,
+            slot,
             period,
             args.duration,
-            writer.as_mut().map(|w| (w, &names[..], &leader_names[..])),
-            json_out,
-            out,
+            recording,
         );
         done.store(true, Ordering::Relaxed);
         followed
     });
     // The follower comes to rest, whatever ended the loop.
-    let stopped = mover.stop();
-    if let Some(w) = writer {
-        w.finish()?;
-    }
+    let stopped = o.mover.stop();
     result?;
     stopped?;
-    eprintln!(
-        "\narmctl teleop: stopped; {}",
-        crate::follow::stop_text(mover.arm())
-    );
-    Ok(ExitCode::SUCCESS)
+    Ok(())
+}
+
+/// Where a pair records: the file, its topics and the joints' names.
+struct Recorder<'a> {
+    writer: &'a Mutex<Writer>,
+    topic: &'a str,
+    leader_topic: &'a str,
+    names: &'a [String],
+    leader_names: &'a [String],
+}
+
+/// Reports the pairs' figures until every run has ended: the live line on
+/// stderr (rewritten in place), or each pair's JSON object a second.
+fn report_while<T>(
+    runs: &[std::thread::ScopedJoinHandle<'_, T>],
+    shared: &Shared,
+    pairs: &[PairConfig<'_>],
+    json_out: bool,
+    out: &mut dyn Write,
+) -> crate::exit::CliResult<()> {
+    while !runs.iter().all(|h| h.is_finished()) {
+        std::thread::sleep(Duration::from_millis(20));
+        let fresh: Vec<(usize, Stats)> = match shared.board.lock() {
+            Ok(mut board) if board.iter().any(|(_, f)| *f) => board
+                .iter_mut()
+                .enumerate()
+                .map(|(i, (s, f))| {
+                    let was = std::mem::replace(f, false);
+                    (i, was, s.clone())
+                })
+                .filter(|(_, was, _)| !json_out || *was)
+                .map(|(i, _, s)| (i, s))
+                .collect(),
+            _ => continue,
+        };
+        if json_out {
+            for (i, stats) in &fresh {
+                let pair = pairs.get(*i).map(|p| p.label.as_str()).unwrap_or("");
+                if pair.is_empty() {
+                    crate::report::json_line(out, stats)?;
+                } else {
+                    crate::report::json_line(out, &PairStats { pair, stats })?;
+                }
+            }
+            out.flush()?;
+        } else {
+            let parts: Vec<String> = fresh
+                .iter()
+                .map(|(i, s)| {
+                    let label = pairs.get(*i).map(|p| p.label.as_str()).unwrap_or("");
+                    format!(
+                        "{}{:.1} Hz, lag {:.1} ms ({:.1} cycles), {} clamped, worst joint error {:.2}°",
+                        if label.is_empty() { String::new() } else { format!("{label} ") },
+                        s.rate_hz,
+                        s.lag_ms,
+                        s.lag_cycles,
+                        s.clamps,
+                        s.worst_error_deg
+                    )
+                })
+                .collect();
+            eprint!("\rarmctl teleop: {}   ", parts.join("; "));
+        }
+    }
+    Ok(())
+}
+
+/// A pair's figures, named, where there are several.
+#[derive(serde::Serialize)]
+struct PairStats<'a> {
+    pair: &'a str,
+    #[serde(flatten)]
+    stats: &'a Stats,
 }
 
 /// The leader's thread: reads it every `period` until `done` or `stop`.
@@ -208,14 +602,14 @@ fn lead(
     home: &JointAngles,
     shared: &Mutex<Leader>,
     done: &AtomicBool,
-    stop: &AtomicBool,
+    ends: &Shared,
     period: Duration,
 ) {
     let mut motion = Motion::default();
     let start = Instant::now();
     let mut checked = start;
     let mut n: u32 = 0;
-    while !done.load(Ordering::Relaxed) && !stop.load(Ordering::Relaxed) {
+    while !done.load(Ordering::Relaxed) && !ends.ended() {
         std::thread::sleep((start + period * n).saturating_duration_since(Instant::now()));
         n = n.wrapping_add(1);
         let read = arm.read_motion_into(&mut motion);
@@ -289,12 +683,11 @@ fn follow(
     mover: &mut Mover<'_, FamilyBus>,
     map: &Mapping,
     shared: &Mutex<Leader>,
-    stop: &AtomicBool,
+    ends: &Shared,
+    slot: usize,
     period: Duration,
     duration: Option<f64>,
-    mut recording: Option<(&mut Writer, &[String], &[String])>,
-    json_out: bool,
-    out: &mut dyn Write,
+    recording: Option<Recorder<'_>>,
 ) -> crate::exit::CliResult<()> {
     let latest = || -> crate::exit::CliResult<(Option<Sample>, u64, Option<String>)> {
         let mut state = shared
@@ -308,7 +701,7 @@ fn follow(
     // The first reading of the leader, then the safe start: ease to it.
     let begun = Instant::now();
     let first = loop {
-        if stop.load(Ordering::Relaxed) {
+        if ends.ended() {
             return Ok(());
         }
         if let (Some(s), _, _) = latest()? {
@@ -332,7 +725,7 @@ fn follow(
         let path = ease_over(mover.current(), &goal, config.teleop.ease_s.unwrap_or(0.0));
         let t0 = Instant::now();
         for (i, pose) in path.iter().enumerate() {
-            if stop.load(Ordering::Relaxed) {
+            if ends.ended() {
                 return Ok(());
             }
             std::thread::sleep(
@@ -369,9 +762,7 @@ fn follow(
     let mut motion = Motion::default();
     let mut frame = Frame::default();
     loop {
-        if stop.load(Ordering::Relaxed)
-            || duration.is_some_and(|d| start.elapsed().as_secs_f64() >= d)
-        {
+        if ends.ended() || duration.is_some_and(|d| start.elapsed().as_secs_f64() >= d) {
             return Ok(());
         }
         std::thread::sleep(
@@ -452,7 +843,7 @@ fn follow(
             lag_sum_ms += lag;
             lag_n += 1;
         }
-        if let Some((writer, names, leader_names)) = recording.as_mut() {
+        if let Some(rec) = &recording {
             let sent = mover.current().clone();
             let arm = mover.arm_mut();
             if let Err(e) = arm.read_motion_into(&mut motion) {
@@ -465,14 +856,13 @@ fn follow(
                 let goal = sent.get(servo.dof);
                 stats.worst_error_deg = stats.worst_error_deg.max((p - goal).abs().to_degrees());
             }
-            writer.write(names, &frame, ns)?;
             let mut leader_frame = frame.clone();
             leader_frame.position_rad.clear();
             leader_frame.velocity_rad_s.clear();
             leader_frame.effort_a.clear();
             // The leader's joints by name, as its servos are listed (the
             // gripper last).
-            for name in leader_names.iter() {
+            for name in rec.leader_names {
                 match leader_config.skeleton.find_dof(name) {
                     Some(d) => leader_frame.position_rad.push(leader_pose.get(d)),
                     None => leader_frame
@@ -480,7 +870,12 @@ fn follow(
                         .push(leader_gripper.unwrap_or(f64::NAN)),
                 }
             }
-            writer.write_on(LEADER_TOPIC, leader_names, &leader_frame, ns)?;
+            let mut writer = rec
+                .writer
+                .lock()
+                .map_err(|_| anyhow::anyhow!("the recording's writer failed"))?;
+            writer.write_on(rec.topic, rec.names, &frame, ns)?;
+            writer.write_on(rec.leader_topic, rec.leader_names, &leader_frame, ns)?;
         }
         if checked.elapsed() >= HEALTH_CHECK_PERIOD {
             checked = Instant::now();
@@ -498,9 +893,12 @@ fn follow(
                 0.0
             };
             stats.lag_cycles = stats.lag_ms / (period.as_secs_f64() * 1e3);
-            report(&stats, json_out, out)?;
-            if let Some((writer, _, _)) = recording.as_mut() {
-                writer.flush()?;
+            ends.post(slot, &stats);
+            if let Some(rec) = &recording {
+                rec.writer
+                    .lock()
+                    .map_err(|_| anyhow::anyhow!("the recording's writer failed"))?
+                    .flush()?;
             }
             second = Instant::now();
             sent_this_second = 0;
@@ -525,18 +923,4 @@ fn hold(stats: &mut Stats, why: String) {
         eprintln!("\narmctl teleop: holding: {why}");
         stats.holding = Some(why);
     }
-}
-
-/// The live line on stderr (rewritten in place), or a JSON object a second.
-fn report(stats: &Stats, json_out: bool, out: &mut dyn Write) -> crate::exit::CliResult<()> {
-    if json_out {
-        crate::report::json_line(out, stats)?;
-        out.flush()?;
-    } else {
-        eprint!(
-            "\rarmctl teleop: {:.1} Hz, lag {:.1} ms ({:.1} cycles), {} clamped, worst joint error {:.2}°   ",
-            stats.rate_hz, stats.lag_ms, stats.lag_cycles, stats.clamps, stats.worst_error_deg
-        );
-    }
-    Ok(())
 }
