@@ -897,3 +897,61 @@ fn teleop_settings_are_checked() {
     let text = teleop("[teleop]\nspeed = 3");
     assert!(load(&text).is_err_and(|e| e.to_string().contains("speed")));
 }
+
+#[test]
+fn a_leader_holds_itself_at_a_current_only_where_its_servos_sense_one() {
+    let file = |name: &str| {
+        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join(name))
+            .unwrap_or_else(|e| panic!("{e}"))
+    };
+    let as_leader = |text: &str, hold: &str| {
+        text.replacen(
+            "\n[bus]",
+            &format!("role = \"leader\"\n\n[teleop]\n{hold}\n\n[bus]"),
+            1,
+        )
+    };
+    let omx = file("config/open_manipulator_x.toml");
+    let held = load(&as_leader(&omx, "hold_current_ma = 40")).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(held.teleop.hold_current_ma, Some(40.0));
+    // Its DOFs' servos run in current-based position control.
+    for a in held.actuators.iter() {
+        assert_eq!(a.servo.mode, armctl::servo::OperatingMode::CurrentPosition);
+    }
+    let text = as_leader(&omx, "hold_current_ma = 0");
+    refused(
+        &text,
+        "teleop.hold_current_ma",
+        "hold_current_ma",
+        "must be above 0 and at most 1000 mA",
+    );
+    let text = omx.replacen("\n[bus]", "[teleop]\nhold_current_ma = 40\n\n[bus]", 1);
+    refused(
+        &text,
+        "teleop.hold_current_ma",
+        "hold_current_ma",
+        "only a leader arm holds itself",
+    );
+    let text = as_leader(&omx, "hold_current_ma = 40").replacen(
+        "model = \"XM430-W350\", direction = \"normal\", zero_offset_ticks = 0 }",
+        "model = \"XM430-W350\", direction = \"normal\", zero_offset_ticks = 0, mode = \"position\" }",
+        1,
+    );
+    let err = load(&text).err().map(|e| e.to_string()).unwrap_or_default();
+    assert!(
+        err.contains("runs in current-position mode, not position"),
+        "{err}"
+    );
+    // The STS3215 senses no current: an SO-101 leader is held limp.
+    let so101 = file("config/so101_leader.toml").replacen(
+        "\n[bus]",
+        "\n[teleop]\nhold_current_ma = 40\n\n[bus]",
+        1,
+    );
+    refused(
+        &so101,
+        "teleop.hold_current_ma",
+        "hold_current_ma",
+        "the STS3215 of `shoulder_pan` senses no current",
+    );
+}

@@ -460,3 +460,68 @@ fn a_pair_is_given_as_two_configs() {
     );
     assert_eq!(code(&out), 2, "{}", stderr(&out));
 }
+
+#[test]
+fn a_leader_held_at_a_current_stays_where_the_hand_leaves_it() {
+    let dir = tmp("held");
+    const OMX: &str = "config/open_manipulator_x.toml";
+    let text = std::fs::read_to_string(common::repo().join(OMX)).unwrap_or_else(|e| panic!("{e}"));
+    let leader_config = dir.join("omx_leader.toml");
+    std::fs::write(
+        &leader_config,
+        text.replacen(
+            "\n[bus]",
+            "role = \"leader\"\n\n[teleop]\nhold_current_ma = 40\n\n[bus]",
+            1,
+        ),
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    let lc = leader_config.display().to_string();
+    let mut leader =
+        SimProcess::spawn_remembering(&["-c", &lc, "--no-wire-timing", "--reset"], &dir.join("l"));
+    leader.servos = 5;
+    let mut follower = sim(OMX, &dir.join("f"));
+    follower.servos = 5;
+    let child = common::spawn_remembering(
+        &[
+            "-c",
+            OMX,
+            "--port",
+            &follower.device,
+            "teleop",
+            "--leader",
+            &lc,
+            "--leader-port",
+            &leader.device,
+            "--duration",
+            "4",
+        ],
+        &dir,
+    );
+    std::thread::sleep(Duration::from_millis(900));
+    // Held (torque on, at 40 mA), yet a hand moves it.
+    let first = leader.list(5)[0];
+    assert!(first.torque_on, "{first:?}");
+    let said = leader.say("path 11 2300 over 500");
+    assert!(said.contains("moving by hand"), "{said}");
+    std::thread::sleep(Duration::from_millis(1300));
+    // Where the hand left it (its goal went with the hand), not back where
+    // it started; and the follower there too.
+    let now = leader.list(5)[0];
+    assert!((now.present_ticks - 2300).abs() <= 12, "{now:?}");
+    assert!((now.goal_ticks - 2300).abs() <= 12, "{now:?}");
+    let followed = follower.list(5)[0];
+    assert!(
+        (followed.present_ticks - now.present_ticks).abs() <= 3,
+        "{followed:?}"
+    );
+    let out = child.wait_with_output().unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(code(&out), 0, "{}", stderr(&out));
+    assert!(
+        stderr(&out).contains("holds itself at 40 mA"),
+        "{}",
+        stderr(&out)
+    );
+    // It still holds itself after.
+    assert!(leader.list(5)[0].torque_on);
+}

@@ -12,7 +12,7 @@ pub const HELP: &str = "\
 Commands (one per line):
   list                         servos: id, model, baud, torque, position, goal, errors
   move ID TICKS                turn a limp servo by hand to TICKS (0..4095)
-  path ID TICKS... over MS     move a limp servo by hand through TICKS..., evenly, taking MS ms
+  path ID TICKS... over MS     move a limp servo (or one held at a small current) by hand through TICKS..., evenly, taking MS ms
   poses FILE                   move limp servos by hand through a file of timed poses, one a line:
                                `T_MS ID:TICKS [ID:TICKS...]` (T_MS from now, increasing)
   fault ID overload|overheating|voltage
@@ -359,7 +359,7 @@ pub fn timed_poses(text: &str) -> Result<HandPaths, String> {
 fn follow_paths(chain: &mut Chain, paths: &HandPaths) -> Result<String, String> {
     for (id, points) in paths {
         let s = servo(chain, *id)?;
-        if s.torque_on() {
+        if !s.yields_to_hand() {
             return Err(format!("servo {id} has torque on and holds its position"));
         }
         if let Some((_, t)) = points.iter().find(|(_, t)| !(0..=4095).contains(t)) {

@@ -6,7 +6,7 @@ use super::{ArmConfig, BusConfig, IkSettings, MotionConfig, MovableRule, Port, M
 use crate::actuators::{Actuator, Actuators};
 use crate::calibration::{Calibration, CalibrationError};
 use crate::ik::Chain;
-use crate::servo::{Direction, ServoSpec, Shadow, MAX_SERVO_ID};
+use crate::servo::{Direction, OperatingMode, ServoSpec, Shadow, MAX_SERVO_ID};
 use crate::skeleton::{DofSpec, JointId, JointSpec, Skeleton, SpecError, Tool};
 use crate::units::mm_to_m;
 use glam::DVec3;
@@ -33,6 +33,7 @@ fn servo(
     j: usize,
     d: usize,
     default_delay_us: u16,
+    hold: bool,
 ) -> Result<Option<ServoSpec>, Broken> {
     let Some(s) = &raw.servo else {
         if raw.shadow.is_some() {
@@ -71,7 +72,28 @@ fn servo(
         Some(us) => return_delay(us, p().key("return_delay_us"))?,
         None => default_delay_us,
     };
-    let mode = s.mode.unwrap_or_default();
+    // A leader held at a current runs in current-based position control.
+    let mode = match s.mode {
+        None if hold => OperatingMode::CurrentPosition,
+        Some(m) if hold && m != OperatingMode::CurrentPosition => {
+            let rule = "a leader held at [teleop] hold_current_ma runs in current-position mode";
+            return Err(at(p().key("mode"), format!("{rule}, not {}", m.name())));
+        }
+        m => m.unwrap_or_default(),
+    };
+    let shadow_model = raw.shadow.as_ref().map(|sh| sh.model);
+    if let Some(m) = std::iter::once(model)
+        .chain(shadow_model)
+        .find(|m| hold && !(m.has_mode(mode) && m.table().mode_value(mode).is_some()))
+    {
+        return Err(at(
+            KeyPath::default().key("teleop").key("hold_current_ma"),
+            format!(
+                "the {m} of `{}` senses no current, so it cannot hold at one: a leader of them is held limp (drop hold_current_ma)",
+                raw.name
+            ),
+        ));
+    }
     if !model.has_mode(mode) || model.table().mode_value(mode).is_none() {
         return Err(at(
             p().key("mode"),
@@ -155,13 +177,14 @@ fn joint_spec(
     j: usize,
     rule: MovableRule,
     default_delay_us: u16,
+    hold: bool,
     servos: &mut Vec<PlacedServo>,
 ) -> Result<JointSpec, Broken> {
     let kind = raw.kind;
     let mut dofs = Vec::with_capacity(raw.dof.len());
     for (d, rd) in raw.dof.iter().enumerate() {
         let axis = rd.axis;
-        let servo = servo(rd, j, d, default_delay_us)?;
+        let servo = servo(rd, j, d, default_delay_us, hold)?;
         let movable = match rule {
             MovableRule::All => true,
             MovableRule::ServoDriven => servo.is_some(),
@@ -542,12 +565,14 @@ pub(crate) fn build(
 ) -> Result<ArmConfig, BuildError> {
     let movable = movable_rule(&raw.ik)?;
     let bus = bus(&raw.bus)?;
+    let role = role(raw.role.as_deref())?;
+    let hold = hold_current(&raw.teleop, role)?.is_some();
     let mut servos = Vec::new();
     let mut specs = raw
         .joint
         .iter()
         .enumerate()
-        .map(|(j, rj)| joint_spec(rj, j, movable, bus.return_delay_us, &mut servos))
+        .map(|(j, rj)| joint_spec(rj, j, movable, bus.return_delay_us, hold, &mut servos))
         .collect::<Result<Vec<_>, _>>()?;
     let configured_zero_ticks = servos
         .iter()
@@ -604,18 +629,7 @@ pub(crate) fn build(
         .as_ref()
         .map(|g| super::gripper::gripper(g, &taken, bus.family))
         .transpose()?;
-    let teleop = teleop(&raw.teleop, &skeleton)?;
-    let role = match raw.role.as_deref() {
-        None | Some("follower") => super::Role::Follower,
-        Some("leader") => super::Role::Leader,
-        Some(other) => {
-            return Err(at(
-                KeyPath::default().key("role"),
-                format!("must be \"follower\" or \"leader\", got {other:?}"),
-            )
-            .into())
-        }
-    };
+    let teleop = teleop(&raw.teleop, &skeleton, role)?;
     Ok(ArmConfig {
         name: raw.name.unwrap_or_else(|| "arm".to_string()),
         role,
@@ -638,7 +652,11 @@ pub(crate) fn build(
 
 /// `[teleop]`: an ease of at most a minute, a step bound of 0–90°, a map
 /// from this arm's DOFs (each named once) to a leader's.
-fn teleop(raw: &super::raw::RawTeleop, skeleton: &Skeleton) -> Result<super::TeleopConfig, Broken> {
+fn teleop(
+    raw: &super::raw::RawTeleop,
+    skeleton: &Skeleton,
+    role: super::Role,
+) -> Result<super::TeleopConfig, Broken> {
     let t = || KeyPath::default().key("teleop");
     let ease_s = match raw.ease_s {
         None => None,
@@ -684,7 +702,41 @@ fn teleop(raw: &super::raw::RawTeleop, skeleton: &Skeleton) -> Result<super::Tel
         ease_s,
         max_step_rad,
         map,
+        hold_current_ma: hold_current(raw, role)?,
     })
+}
+
+/// `role`: `follower` (the default) or `leader`.
+fn role(raw: Option<&str>) -> Result<super::Role, Broken> {
+    match raw {
+        None | Some("follower") => Ok(super::Role::Follower),
+        Some("leader") => Ok(super::Role::Leader),
+        Some(other) => Err(at(
+            KeyPath::default().key("role"),
+            format!("must be \"follower\" or \"leader\", got {other:?}"),
+        )),
+    }
+}
+
+/// `[teleop] hold_current_ma`: above 0 and at most
+/// [`super::MAX_HOLD_CURRENT_MA`], for a leader arm only.
+fn hold_current(raw: &super::raw::RawTeleop, role: super::Role) -> Result<Option<f64>, Broken> {
+    let key = || KeyPath::default().key("teleop").key("hold_current_ma");
+    match raw.hold_current_ma {
+        None => Ok(None),
+        Some(_) if role != super::Role::Leader => Err(at(
+            key(),
+            "only a leader arm holds itself while it leads (role = \"leader\")",
+        )),
+        Some(ma) if ma.is_finite() && ma > 0.0 && ma <= super::MAX_HOLD_CURRENT_MA => Ok(Some(ma)),
+        Some(ma) => Err(at(
+            key(),
+            format!(
+                "must be above 0 and at most {} mA, got {ma}",
+                super::MAX_HOLD_CURRENT_MA
+            ),
+        )),
+    }
 }
 
 /// `[workspace] max_target_m` and `max_aim_m`, each at least the arm's

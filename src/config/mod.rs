@@ -119,7 +119,16 @@ pub struct TeleopConfig {
     /// This arm's DOFs and the leader's DOF each follows, where the names
     /// differ (`map = { this_dof = "leader_dof" }`).
     pub map: Vec<(String, String)>,
+    /// A leader arm's (`role = "leader"`): while it leads, its servos hold
+    /// where the hand leaves them at this current, milliamperes
+    /// (`hold_current_ma`: current-based position control, the goal
+    /// following the hand), so it carries its own weight; `None`: limp.
+    pub hold_current_ma: Option<f64>,
 }
+
+/// The most a leader's hold current may be, milliamperes: enough to carry
+/// a small arm's weight, little enough that a hand overpowers it.
+pub const MAX_HOLD_CURRENT_MA: f64 = 1000.0;
 
 /// What the arm is for (`role`).
 #[cfg_attr(feature = "serde", derive(serde::Serialize))]

@@ -36,6 +36,7 @@ pub(crate) struct RawConfig {
 pub(crate) struct RawTeleop {
     pub(crate) ease_s: Option<f64>,
     pub(crate) max_step_deg: Option<f64>,
+    pub(crate) hold_current_ma: Option<f64>,
     #[serde(default)]
     pub(crate) map: std::collections::BTreeMap<String, String>,
 }

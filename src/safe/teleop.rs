@@ -184,9 +184,63 @@ pub fn step_from(last: &JointAngles, next: &JointAngles) -> (f64, usize) {
         )
 }
 
+/// How far a hand may push a held leader's joint from its goal before the
+/// goal follows it, radians (1°): more than the sag its own weight gives
+/// at the hold current, so it holds where the hand leaves it.
+pub const HOLD_DEADBAND_RAD: f64 = 1.0 * std::f64::consts::PI / 180.0;
+
+/// A leader held at a current (`[teleop] hold_current_ma`): its goal
+/// stays put while only its weight pulls at it, and moves to where the hand
+/// has it once the hand pushes it past [`HOLD_DEADBAND_RAD`].
+#[derive(Debug, Clone, Default)]
+pub struct HandHold {
+    goal: Option<JointAngles>,
+}
+
+impl HandHold {
+    /// A hold with no goal yet (the first pose read is the first goal).
+    pub fn new() -> HandHold {
+        HandHold::default()
+    }
+
+    /// The goal to send for the leader's `present` pose: the pose itself
+    /// the first time and whenever a DOF is further than the deadband
+    /// from the goal held; `None` while the goal holds.
+    pub fn goal_for(&mut self, present: &JointAngles) -> Option<&JointAngles> {
+        let moved = self
+            .goal
+            .as_ref()
+            .is_none_or(|g| step_from(g, present).0 > HOLD_DEADBAND_RAD);
+        if moved {
+            self.goal = Some(present.clone());
+        }
+        self.goal.as_ref().filter(|_| moved)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_held_leaders_goal_follows_the_hand_not_its_weight() {
+        let mut hold = HandHold::new();
+        let at = |a: f64| JointAngles::from_angles(vec![a, 0.0]);
+        assert_eq!(
+            hold.goal_for(&at(0.0)).map(|g| g.angles_rad()[0]),
+            Some(0.0)
+        );
+        // Sagging under its weight, within the deadband: the goal holds.
+        assert!(hold.goal_for(&at(0.5_f64.to_radians())).is_none());
+        assert!(hold.goal_for(&at(-0.9_f64.to_radians())).is_none());
+        // Pushed by the hand: the goal goes where the hand has it.
+        let pushed = 5.0_f64.to_radians();
+        assert_eq!(
+            hold.goal_for(&at(pushed)).map(|g| g.angles_rad()[0]),
+            Some(pushed)
+        );
+        assert!(hold.goal_for(&at(pushed + 0.5_f64.to_radians())).is_none());
+    }
 
     #[test]
     fn the_largest_step_is_found() {

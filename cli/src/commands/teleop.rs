@@ -13,7 +13,7 @@ use crate::signals;
 use armctl::config::ArmConfig;
 use armctl::record::Frame;
 use armctl::safe::replay::{ease_over, EASE_RATE_HZ};
-use armctl::safe::teleop::{gripper_angle_rad, step_from, CartesianMap, JointMap};
+use armctl::safe::teleop::{gripper_angle_rad, step_from, CartesianMap, HandHold, JointMap};
 use armctl::safe::{MoveError, Mover};
 use armctl::servo::{Arm, ArmError, FamilyBus, Motion, HEALTH_CHECK_PERIOD};
 use armctl::skeleton::JointAngles;
@@ -353,8 +353,23 @@ fn drive(
     let mut opened = Vec::with_capacity(pairs.len());
     for (p, map) in pairs.iter().zip(maps) {
         let (leader_held, mut leader_arm) = connect::arm(p.leader, &p.leader_target)?;
-        // The leader is moved by hand.
+        // The leader is moved by hand: limp, or held at a small current
+        // where its config says so (it carries its own weight).
         leader_arm.set_torque(false, None)?;
+        if let Some(ma) = p.leader.teleop.hold_current_ma {
+            leader_arm.set_hold_current_ma(ma)?;
+            // Where it stands (the gripper stays limp, for the hand).
+            let ids = leader_arm.dof_servo_ids();
+            leader_arm.set_torque(true, Some(&ids))?;
+            eprintln!(
+                "armctl teleop: the leader{} holds itself at {ma} mA; move it by hand",
+                if p.label.is_empty() {
+                    String::new()
+                } else {
+                    format!(" of {}", p.label)
+                }
+            );
+        }
         let (held, arm) = connect::arm(p.follower, &p.target)?;
         let mover = Mover::new(p.follower, arm).map_err(crate::refusals::move_error)?;
         let names = joint_names(mover.arm());
@@ -437,6 +452,12 @@ fn drive(
             },
             crate::follow::stop_text(o.mover.arm())
         );
+        if let Some(ma) = o.pair.leader.teleop.hold_current_ma {
+            eprintln!(
+                "armctl teleop: the leader holds itself where it is at {ma} mA (`armctl -c {} torque off` lets it go limp)",
+                o.pair.leader.path.display()
+            );
+        }
     }
     Ok(ExitCode::SUCCESS)
 }
@@ -484,10 +505,12 @@ fn run_pair(
         let leader_done = Arc::clone(&done);
         let home = pair.leader.skeleton.home_pose();
         let leader_arm = &mut o.leader_arm;
+        let hold = pair.leader.teleop.hold_current_ma.map(|_| HandHold::new());
         scope.spawn(move || {
             lead(
                 leader_arm,
                 &home,
+                hold,
                 &leader_shared,
                 &leader_done,
                 shared,
@@ -600,6 +623,7 @@ struct PairStats<'a> {
 fn lead(
     arm: &mut Arm<FamilyBus>,
     home: &JointAngles,
+    mut hold: Option<HandHold>,
     shared: &Mutex<Leader>,
     done: &AtomicBool,
     ends: &Shared,
@@ -612,16 +636,22 @@ fn lead(
     while !done.load(Ordering::Relaxed) && !ends.ended() {
         std::thread::sleep((start + period * n).saturating_duration_since(Instant::now()));
         n = n.wrapping_add(1);
-        let read = arm.read_motion_into(&mut motion);
+        let read = arm.read_motion_into(&mut motion).and_then(|()| {
+            let mut pose = home.clone();
+            for (servo, p) in arm.servos().iter().zip(&motion.position_rad) {
+                pose.set(servo.dof, *p);
+            }
+            // A held leader's goal follows the hand (not its weight).
+            if let Some(goal) = hold.as_mut().and_then(|h| h.goal_for(&pose)) {
+                arm.command(goal)?;
+            }
+            Ok(pose)
+        });
         let Ok(mut state) = shared.lock() else {
             return;
         };
         match read {
-            Ok(()) => {
-                let mut pose = home.clone();
-                for (servo, p) in arm.servos().iter().zip(&motion.position_rad) {
-                    pose.set(servo.dof, *p);
-                }
+            Ok(pose) => {
                 state.sample = Some((pose, motion.gripper.map(|g| g.position_rad), Instant::now()));
                 state.reads += 1;
                 state.failing = None;

@@ -354,8 +354,14 @@ impl Servo {
     /// Lets `dt` pass: the shaft moves along its profile.
     pub fn advance(&mut self, dt: Duration) {
         self.clock += dt;
-        if !self.torque_on() {
+        if self.hand_path.is_some() && self.yields_to_hand() {
             self.follow_hand_path();
+            if self.torque_on() && self.hand_path.is_none() {
+                // Let go: a servo with torque on goes back to its goal.
+                let goal = self.goal_position();
+                self.start_move(goal);
+            }
+            return;
         }
         if self.torque_on() {
             self.motion.advance(dt.as_secs_f64());
@@ -422,6 +428,22 @@ impl Servo {
         (toward * magnitude as f64) as i64
     }
 
+    /// Whether a hand can turn the shaft: limp, or holding in current-based
+    /// position control with a Goal Current under half its Current Limit
+    /// (a leader arm held at a small current, which a hand overpowers).
+    pub fn yields_to_hand(&self) -> bool {
+        if !self.torque_on() {
+            return true;
+        }
+        let l = self.model.layout;
+        match (l.current_position_mode, l.goal_current, l.current_limit) {
+            (Some(mode), Some(goal), Some(limit)) => {
+                self.peek(l.operating_mode) == mode && 2 * self.peek(goal).abs() < self.peek(limit)
+            }
+            _ => false,
+        }
+    }
+
     /// Moves the shaft by hand to the actual position `position_ticks` (what
     /// Present Position reads with no Homing Offset and Drive Mode 0), as a
     /// person turns a limp servo. Refused
@@ -438,9 +460,12 @@ impl Servo {
     /// now and an actual position (ticks), passed through in order at a
     /// steady pace between them, as a person moves a leader arm. The shaft
     /// reads where the hand has it, with the hand's speed; torque on stops
-    /// the hand (the servo holds). Refused (false) while torque is on.
+    /// the hand (the servo holds). Refused (false) while torque is on,
+    /// unless the servo yields to a hand ([`Servo::yields_to_hand`]): then
+    /// the hand has the shaft until the path ends, and the servo goes back
+    /// to its goal.
     pub fn follow_by_hand(&mut self, waypoints: &[(Duration, i64)]) -> bool {
-        if self.torque_on() {
+        if !self.yields_to_hand() {
             return false;
         }
         let start = self.clock;
@@ -753,6 +778,46 @@ impl Servo {
 mod tests {
     use super::*;
     use crate::table::{addr, XM430_W350};
+
+    #[test]
+    fn a_hand_overpowers_a_servo_held_at_a_small_current_then_it_goes_back() {
+        let mut s = Servo::new(XM430_W350, 3, 1_000_000, 2048);
+        let ms = Duration::from_millis;
+        // Position control: the servo holds, the hand cannot turn it.
+        s.write(addr::TORQUE_ENABLE, &[1]).unwrap_or_default();
+        assert!(!s.yields_to_hand());
+        assert!(!s.follow_by_hand(&[(ms(100), 2300)]));
+        s.write(addr::TORQUE_ENABLE, &[0]).unwrap_or_default();
+        // Current-based position control at 20 units of a 1193 limit.
+        s.write(addr::OPERATING_MODE, &[5]).unwrap_or_default();
+        s.write(addr::GOAL_CURRENT, &20u16.to_le_bytes())
+            .unwrap_or_default();
+        s.write(addr::TORQUE_ENABLE, &[1]).unwrap_or_default();
+        assert!(s.yields_to_hand());
+        assert!(s.follow_by_hand(&[(ms(100), 2300)]));
+        s.advance(ms(50));
+        assert_eq!(s.present_position(), 2174);
+        s.advance(ms(50));
+        assert_eq!(s.present_position(), 2300);
+        // Let go, its goal still 2048: it goes back there.
+        for _ in 0..100 {
+            s.advance(ms(10));
+        }
+        assert_eq!(s.present_position(), 2048);
+        // Its goal moved to where the hand leaves it: it stays.
+        assert!(s.follow_by_hand(&[(ms(100), 2300)]));
+        s.advance(ms(100));
+        s.write(addr::GOAL_POSITION, &2300u32.to_le_bytes())
+            .unwrap_or_default();
+        for _ in 0..100 {
+            s.advance(ms(10));
+        }
+        assert_eq!(s.present_position(), 2300);
+        // At its full current, it holds against the hand.
+        s.write(addr::GOAL_CURRENT, &1193u16.to_le_bytes())
+            .unwrap_or_default();
+        assert!(!s.yields_to_hand());
+    }
 
     #[test]
     fn eeprom_is_locked_while_torque_is_on() {

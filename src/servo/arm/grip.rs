@@ -85,18 +85,29 @@ impl<B: ServoBus> Arm<B> {
     }
 
     fn write_goal_current(&mut self, id: u8, units: i64) -> Result<(), ArmError> {
+        self.write_goal_current_of(id, "gripper", units)
+    }
+
+    /// Writes servo `id`'s Goal Current (the current it presses or holds
+    /// with in current-based position control), `dof` naming it.
+    pub(super) fn write_goal_current_of(
+        &mut self,
+        id: u8,
+        dof: &str,
+        units: i64,
+    ) -> Result<(), ArmError> {
         let t = self.table;
         let Some(item) = t.goal_current else {
             return Err(ArmError::ItemNotInFamily {
                 id,
-                dof: "gripper".into(),
+                dof: dof.into(),
                 family: t.family,
                 item: "Goal Current",
-                what: "a gripper's current limit",
+                what: "a current limit",
             });
         };
         let data = item.encode(units);
-        self.retry("write of the gripper's Goal Current", None, |b| {
+        self.retry("write of Goal Current", None, |b| {
             b.write(id, item.address, &data)
         })?;
         Ok(())

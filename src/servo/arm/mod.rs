@@ -15,6 +15,7 @@ mod cycle;
 mod eeprom;
 mod error;
 mod grip;
+mod hold;
 mod motion;
 mod settings;
 mod shadows;
