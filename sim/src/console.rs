@@ -12,7 +12,7 @@ pub const HELP: &str = "\
 Commands (one per line):
   list                         servos: id, model, baud, torque, position, goal, errors
   move ID TICKS                turn a limp servo by hand to TICKS (0..4095)
-  path ID TICKS... over MS     move a limp servo (or one held at a small current) by hand through TICKS..., evenly, taking MS ms
+  path ID TICKS... over MS     move a limp or lightly held servo by hand through TICKS... in MS ms
   poses FILE                   move limp servos by hand through a file of timed poses, one a line:
                                `T_MS ID:TICKS [ID:TICKS...]` (T_MS from now, increasing)
   fault ID overload|overheating|voltage
