@@ -23,7 +23,7 @@ mod text_table;
 mod trace;
 
 use commands::{
-    calibrate, check, export, fk, grip, import, man, ports, pose, reach, record, render, replay,
+    calibrate, check, export, fk, grip, import, man, panel, ports, pose, reach, record, render, replay,
     scan, serve, servos, setup, sim, solve, teleop,
 };
 
@@ -226,6 +226,14 @@ enum Command {
                             Ctrl-C or SIGTERM ends it (the follower decelerates to rest; exit 0)."
     )]
     Teleop(teleop::TeleopArgs),
+    /// The arm in a browser: live view, servo health, jog, targets and a STOP button, from the process that holds the bus.
+    #[command(
+        after_help = "Examples:\n  armctl --dry-run panel\n  armctl -c config/so101.toml --port /dev/ttyACM0 panel --open\n\n\
+                            Prints the page's address with a token in it: that page controls the arm (one page at a time; others watch). \
+                            It listens on 127.0.0.1 unless --listen says otherwise. Closing the controlling page stops a move; \
+                            Ctrl-C stops the arm and the panel (exit 0)."
+    )]
+    Panel(panel::PanelArgs),
     /// Serve the arm as a ROS 2 node over zenoh: joint_states out, targets in (rmw_zenoh's wire; no ROS install).
     #[command(
         after_help = "Examples:\n  armctl -c config/wx250s.toml --port /dev/ttyUSB0 serve\n  \
@@ -288,6 +296,7 @@ fn command_name(command: &Command) -> &'static str {
         Command::Record(_) => "record",
         Command::Replay(_) => "replay",
         Command::Teleop(_) => "teleop",
+        Command::Panel(_) => "panel",
         Command::Serve(_) => "serve",
     }
 }
@@ -479,6 +488,7 @@ fn main() -> ExitCode {
         Command::Replay(args) => replay::run(&config, &target, args, cli.json, &mut out),
         Command::Teleop(args) => teleop::run(&config, &target, args, cli.json, &mut out),
         Command::Serve(args) => serve::run(&config, &target, args),
+        Command::Panel(args) => panel::run(&config, &target, args, cli.json, &mut out),
         Command::Status => servos::status(&config, &target, cli.json, &mut out),
         Command::Scan(args) => {
             scan::run(&config, &target, bauds.as_ref(), args, cli.json, &mut out)
@@ -514,6 +524,7 @@ fn leader_refusal(config: &armctl::config::ArmConfig, command: &Command) -> Opti
             | Command::Grip(_)
             | Command::Replay(_)
             | Command::Teleop(_)
+            | Command::Panel(_)
             | Command::Serve(_)
             | Command::Calibrate(calibrate::Step::Check)
     );

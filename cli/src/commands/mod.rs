@@ -8,6 +8,7 @@ pub(crate) mod fk;
 pub(crate) mod grip;
 pub(crate) mod import;
 pub(crate) mod man;
+pub(crate) mod panel;
 pub(crate) mod ports;
 pub(crate) mod pose;
 pub(crate) mod reach;

@@ -25,7 +25,7 @@ mod watch;
 
 pub use cycle::CommandReport;
 pub use error::{ArmError, HardwareFault, Hint};
-pub use motion::{Motion, ServoMotion};
+pub use motion::{Motion, ServoMotion, Vitals};
 pub use settings::{ArmOptions, ArmServo, WrittenLimits};
 pub use status::{ServoReading, ServoStatus};
 pub use stop::Halt;
@@ -226,6 +226,13 @@ impl<B: ServoBus> Arm<B> {
     /// The bus, given back: the arm is done with it (nothing is sent).
     pub fn into_bus(self) -> B {
         self.bus
+    }
+
+    /// Whether each servo holds (its torque on, as armctl last switched
+    /// it), in the order of [`Arm::servos`], the gripper's last.
+    pub fn holding(&self) -> &[bool] {
+        let n = self.servos.len() + usize::from(self.gripper.is_some());
+        &self.holding[..n.min(self.holding.len())]
     }
 
     /// Hardware faults seen at the last check.

@@ -35,12 +35,42 @@ pub struct ServoMotion {
     pub current_a: Option<f64>,
 }
 
+/// Each servo's temperature and supply, read with its motion by
+/// [`Arm::read_live_into`], in the order of [`Arm::servos`] and the
+/// gripper's last.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Vitals {
+    /// Present Temperature, °C.
+    pub temperature_c: Vec<f64>,
+    /// Present Input Voltage, volts.
+    pub voltage_v: Vec<f64>,
+}
+
 impl<B: ServoBus> Arm<B> {
     /// Reads every servo's [`Motion`], and the gripper's, in one Sync (or
     /// Fast Sync) Read into `out`, reusing its buffers.
     pub fn read_motion_into(&mut self, out: &mut Motion) -> Result<(), ArmError> {
+        self.read_into(out, None)
+    }
+
+    /// As [`Arm::read_motion_into`], with each servo's temperature and
+    /// input voltage in the same transfer (it reaches a few bytes further):
+    /// what a live view shows every cycle.
+    pub fn read_live_into(&mut self, out: &mut Motion, vitals: &mut Vitals) -> Result<(), ArmError> {
+        self.read_into(out, Some(vitals))
+    }
+
+    fn read_into(&mut self, out: &mut Motion, vitals: Option<&mut Vitals>) -> Result<(), ArmError> {
         let t = self.table;
-        let (address, length) = ControlTable::span(t.present_load, t.present_position);
+        let (address, length) = match vitals {
+            Some(_) => ControlTable::covering(&[
+                t.present_load,
+                t.present_position,
+                t.present_input_voltage,
+                t.present_temperature,
+            ]),
+            None => ControlTable::span(t.present_load, t.present_position),
+        };
         let gripper_id = self.gripper.as_ref().map(|g| g.spec.id);
         // The arm's ids and the gripper's, in one transfer; the list keeps
         // its capacity, so this allocates only the first time.
@@ -67,10 +97,24 @@ impl<B: ServoBus> Arm<B> {
             out.velocity_rad_s.push(m.velocity_rad_s);
             out.current_a.push(m.current_a);
         }
-        if let Some(g) = &self.gripper {
+        let gripper_data = self.gripper.as_ref().map(|g| {
             let r = self.replies.iter().find(|r| r.id == g.spec.id);
-            let data = r.map_or(&[][..], |r| r.data);
+            (g, r.map_or(&[][..], |r| r.data))
+        });
+        if let Some((g, data)) = gripper_data {
             out.gripper = Some(servo_motion(t, &g.spec, g.spec.id, address, data)?);
+        }
+        if let Some(v) = vitals {
+            v.temperature_c.clear();
+            v.voltage_v.clear();
+            let gripper = gripper_data.map(|(g, data)| (g.spec.id, data));
+            let replies = self.replies.iter().take(self.servos.len()).map(|r| (r.id, r.data));
+            for (id, data) in replies.chain(gripper) {
+                let temperature = decoded_in(t.present_temperature, id, address, data)?;
+                let voltage = decoded_in(t.present_input_voltage, id, address, data)?;
+                v.temperature_c.push(temperature as f64);
+                v.voltage_v.push(voltage as f64 * t.voltage_v_per_unit);
+            }
         }
         Ok(())
     }

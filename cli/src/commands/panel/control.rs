@@ -1,0 +1,364 @@
+//! The panel's control loop: it holds the arm. Each cycle it carries out
+//! the orders that came in (every move through the library's safe path:
+//! limits, keep-out, clamps), makes one (fast) sync read of the servos'
+//! motion, temperature and supply, and publishes the state every page
+//! shares; the health check watches for faults, which stop the arm and are
+//! shown with the servo named.
+
+use super::hub::{FromPage, Hub, PageId};
+use super::protocol::{Order, Preview, Said, ServoState, State, Tool};
+use armctl::config::ArmConfig;
+use armctl::ik::Goal;
+use armctl::safe::{MoveError, Mover};
+use armctl::servo::{FamilyBus, Motion, Vitals, HEALTH_CHECK_PERIOD};
+use armctl::skeleton::JointAngles;
+use glam::DVec3;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::mpsc::Receiver;
+use std::time::{Duration, Instant};
+
+/// Below this speed (every servo) the arm is at rest, degrees per second.
+const AT_REST_DEG_S: f64 = 0.5;
+
+/// The loop's own state besides the mover.
+pub(crate) struct Loop<'a, 'c> {
+    config: &'c ArmConfig,
+    mover: Mover<'c, FamilyBus>,
+    hub: &'a Hub,
+    motion: Motion,
+    vitals: Vitals,
+    target: Option<[f64; 3]>,
+    clamps: usize,
+    fault: Option<String>,
+    moving: bool,
+    started: Instant,
+}
+
+impl<'a, 'c> Loop<'a, 'c> {
+    pub(crate) fn new(config: &'c ArmConfig, mover: Mover<'c, FamilyBus>, hub: &'a Hub) -> Self {
+        Loop {
+            config,
+            mover,
+            hub,
+            motion: Motion::default(),
+            vitals: Vitals::default(),
+            target: None,
+            clamps: 0,
+            fault: None,
+            moving: false,
+            started: Instant::now(),
+        }
+    }
+
+    /// Runs every `period` until `stop`; the arm comes to rest (a
+    /// controlled stop) whatever ends it. A failed read ends it.
+    pub(crate) fn run(
+        &mut self,
+        orders: &Receiver<FromPage>,
+        stop: &AtomicBool,
+        period: Duration,
+    ) -> crate::exit::CliResult<()> {
+        let mut checked = Instant::now();
+        let mut n: u32 = 0;
+        let ran: crate::exit::CliResult<()> = loop {
+            if stop.load(Ordering::Relaxed) {
+                break Ok(());
+            }
+            std::thread::sleep((self.started + period * n).saturating_duration_since(Instant::now()));
+            n = n.wrapping_add(1);
+            while let Ok(from) = orders.try_recv() {
+                self.carry_out(from);
+            }
+            if checked.elapsed() >= HEALTH_CHECK_PERIOD {
+                checked = Instant::now();
+                let arm = self.mover.arm_mut();
+                if let Err(e) = arm.check_health() {
+                    // The arm stops; the page shows why, and the servo.
+                    let e = arm.halt_for(e);
+                    self.fault = Some(e.to_string());
+                }
+            }
+            let arm = self.mover.arm_mut();
+            if let Err(e) = arm.read_live_into(&mut self.motion, &mut self.vitals) {
+                let e = arm.halt_for(e);
+                self.fault = Some(e.to_string());
+                if e.is_servo_fault() {
+                    // A servo that stops answering is shown, not the end.
+                    self.publish_fault_only();
+                    continue;
+                }
+                break Err(e.into());
+            }
+            self.publish();
+        };
+        let stopped = self.mover.stop();
+        ran?;
+        stopped?;
+        Ok(())
+    }
+
+    /// The arm, for the last words.
+    pub(crate) fn mover(&self) -> &Mover<'c, FamilyBus> {
+        &self.mover
+    }
+
+    fn tell(&self, page: PageId, said: Said) {
+        self.hub
+            .tell(page, serde_json::to_string(&said).unwrap_or_default());
+    }
+
+    fn carry_out(&mut self, from: FromPage) {
+        let page = from.page;
+        let Some(order) = from.order else {
+            // The page that controlled the arm has gone: a move under way
+            // stops, as Ctrl-C would stop it.
+            if self.moving {
+                let _ = self.mover.stop();
+            }
+            return;
+        };
+        let done = match order {
+            Order::Stop => self
+                .mover
+                .stop()
+                .map(|_| "stopped: the arm decelerates to rest".to_string())
+                .map_err(|e| e.to_string()),
+            Order::Jog { dof, deg } => self.jog(&dof, deg),
+            Order::Preview { target } => {
+                self.preview(page, target);
+                return;
+            }
+            Order::Reach { target } => self.reach(target),
+            Order::Nudge { delta_m } => {
+                let frames = self.config.skeleton.forward(self.mover.current());
+                let e = self.config.ik.effector_m(&frames);
+                let to = e + DVec3::from_array(delta_m);
+                self.reach(to.to_array())
+            }
+            Order::Torque { id, on } => self.torque(id, on),
+            Order::Reboot { id } => self.reboot(id),
+            Order::Grip { fraction } => self.grip(fraction),
+        };
+        match done {
+            Ok(text) => self.tell(page, Said::ok(text)),
+            Err(text) => self.tell(page, Said::refused(text)),
+        }
+    }
+
+    fn jog(&mut self, dof: &str, deg: f64) -> Result<String, String> {
+        let mut pose = self.mover.current().clone();
+        pose.set_named(&self.config.skeleton, dof, deg.to_radians())
+            .map_err(|e| format!("{e}; nothing was sent"))?;
+        self.send_pose(&pose)
+            .map(|clamped| format!("{dof} to {deg:.1}°{clamped}"))
+    }
+
+    /// Sends a pose through the safe path; says a clamp.
+    fn send_pose(&mut self, pose: &JointAngles) -> Result<String, String> {
+        match self.mover.move_pose(pose) {
+            Ok(sent) => {
+                self.clamps = sent.goals().iter().filter(|g| g.clamped).count();
+                Ok(if self.clamps > 0 {
+                    format!(" ({} goal(s) clamped to a limit)", self.clamps)
+                } else {
+                    String::new()
+                })
+            }
+            Err(e) => Err(self.failed(e)),
+        }
+    }
+
+    fn failed(&mut self, e: MoveError) -> String {
+        if let MoveError::Arm(a) = &e {
+            self.fault = Some(a.to_string());
+        }
+        format!("{e}")
+    }
+
+    fn reach(&mut self, target: [f64; 3]) -> Result<String, String> {
+        if !target.iter().all(|v| v.is_finite()) {
+            return Err("a target must be three finite numbers; nothing was sent".to_string());
+        }
+        match self.mover.move_to(Goal::Reach(DVec3::from_array(target))) {
+            Ok(moved) => {
+                let reached = moved.solution.reached;
+                let error_mm = moved.solution.error_m * 1e3;
+                self.target = Some(target);
+                Ok(if reached {
+                    "moving to the target".to_string()
+                } else {
+                    format!("out of reach: moving to the closest pose, {error_mm:.1} mm short")
+                })
+            }
+            Err(e) => Err(self.failed(e)),
+        }
+    }
+
+    fn preview(&mut self, page: PageId, target: [f64; 3]) {
+        if !target.iter().all(|v| v.is_finite()) {
+            self.tell(page, Said::refused("a target must be three finite numbers"));
+            return;
+        }
+        match self.mover.solve(Goal::Reach(DVec3::from_array(target))) {
+            Ok((solution, _)) => {
+                let preview = Preview {
+                    kind: "preview",
+                    target,
+                    reached: solution.reached,
+                    error_mm: solution.error_m * 1e3,
+                    points: points(self.config, &solution.angles).0,
+                };
+                self.hub
+                    .tell(page, serde_json::to_string(&preview).unwrap_or_default());
+            }
+            Err(e) => self.tell(page, Said::refused(format!("{e}"))),
+        }
+    }
+
+    fn servo_ids(&self) -> Vec<u8> {
+        let arm = self.mover.arm();
+        let mut ids: Vec<u8> = arm.servos().iter().map(|s| s.spec.id).collect();
+        ids.extend(arm.gripper().map(|g| g.spec.id));
+        ids
+    }
+
+    fn torque(&mut self, id: u8, on: bool) -> Result<String, String> {
+        if !self.servo_ids().contains(&id) {
+            return Err(format!("this arm has no servo {id}; nothing was sent"));
+        }
+        let home = self.config.skeleton.home_pose();
+        let arm = self.mover.arm_mut();
+        arm.set_torque(on, Some(&[id])).map_err(|e| e.to_string())?;
+        // Where the arm now stands is where it is held from.
+        let pose = arm.read_pose(&home).map_err(|e| e.to_string())?;
+        self.mover.set_current(pose);
+        Ok(format!("servo {id}: torque {}", if on { "on" } else { "off" }))
+    }
+
+    fn reboot(&mut self, id: u8) -> Result<String, String> {
+        if !self.servo_ids().contains(&id) {
+            return Err(format!("this arm has no servo {id}; nothing was sent"));
+        }
+        let arm = self.mover.arm_mut();
+        arm.reboot(Some(&[id])).map_err(|e| e.to_string())?;
+        if arm.refresh_faults().map(|f| f.is_empty()).unwrap_or(false) {
+            self.fault = None;
+        }
+        Ok(format!("servo {id} rebooted (its torque is off)"))
+    }
+
+    fn grip(&mut self, fraction: f64) -> Result<String, String> {
+        let Some(g) = &self.config.gripper else {
+            return Err("this arm has no gripper; nothing was sent".to_string());
+        };
+        if !(fraction.is_finite() && (0.0..=1.0).contains(&fraction)) {
+            return Err(format!(
+                "a gripper opening is 0 (closed) to 1 (open), got {fraction}; nothing was sent"
+            ));
+        }
+        let position = g.closed + fraction * (g.open - g.closed);
+        let ticks = g.servo.spec.ticks_for(g.angle_rad(position));
+        let id = g.servo.spec.id;
+        let arm = self.mover.arm_mut();
+        if !arm.holding().last().copied().unwrap_or(false) {
+            arm.set_torque(true, Some(&[id])).map_err(|e| e.to_string())?;
+        }
+        arm.grip(ticks, None).map_err(|e| e.to_string())?;
+        Ok(format!("gripper to {:.0} % open", fraction * 100.0))
+    }
+
+    fn servo_states(&self) -> Vec<ServoState> {
+        let arm = self.mover.arm();
+        let holding = arm.holding();
+        let faults = arm.faults();
+        let error_of = |id: u8| {
+            faults
+                .iter()
+                .find(|f| f.id == id)
+                .map(|f| f.names.join(", "))
+        };
+        let mut out = Vec::with_capacity(arm.servos().len() + 1);
+        for (i, s) in arm.servos().iter().enumerate() {
+            let p = self.motion.position_rad.get(i).copied().unwrap_or(f64::NAN);
+            let (lo, hi) = (s.joint_limits.min_rad, s.joint_limits.max_rad);
+            out.push(ServoState {
+                id: s.spec.id,
+                position_deg: p.to_degrees(),
+                velocity_deg_s: self.motion.velocity_rad_s.get(i).copied().unwrap_or(0.0).to_degrees(),
+                current_ma: self.motion.current_a.get(i).copied().flatten().map(|a| a * 1e3),
+                temperature_c: self.vitals.temperature_c.get(i).copied(),
+                voltage_v: self.vitals.voltage_v.get(i).copied(),
+                torque: holding.get(i).copied().unwrap_or(false),
+                error: error_of(s.spec.id),
+                at_limit: (p - lo).abs() < 0.5f64.to_radians() || (hi - p).abs() < 0.5f64.to_radians(),
+                voltage_low: false,
+            });
+        }
+        if let (Some(g), Some(m)) = (arm.gripper(), self.motion.gripper) {
+            let i = arm.servos().len();
+            out.push(ServoState {
+                id: g.spec.id,
+                position_deg: m.position_rad.to_degrees(),
+                velocity_deg_s: m.velocity_rad_s.to_degrees(),
+                current_ma: m.current_a.map(|a| a * 1e3),
+                temperature_c: self.vitals.temperature_c.get(i).copied(),
+                voltage_v: self.vitals.voltage_v.get(i).copied(),
+                torque: holding.get(i).copied().unwrap_or(false),
+                error: error_of(g.spec.id),
+                ..ServoState::default()
+            });
+        }
+        out
+    }
+
+    fn publish(&mut self) {
+        let arm = self.mover.arm();
+        let mut pose = self.mover.current().clone();
+        for (s, p) in arm.servos().iter().zip(&self.motion.position_rad) {
+            pose.set(s.dof, *p);
+        }
+        let servos = self.servo_states();
+        self.moving = servos.iter().any(|s| s.velocity_deg_s.abs() > AT_REST_DEG_S);
+        let mut angles = serde_json::Map::new();
+        for s in arm.servos() {
+            angles.insert(s.dof_name.clone(), pose.get(s.dof).to_degrees().into());
+        }
+        let (points, tool) = points(self.config, &pose);
+        let state = State {
+            kind: "state",
+            t_s: self.started.elapsed().as_secs_f64(),
+            servos,
+            angles_deg: angles,
+            points,
+            tool,
+            target: self.target,
+            clamps: self.clamps,
+            moving: self.moving,
+            fault: self.fault.clone(),
+            controlled: self.hub.controlled(),
+        };
+        self.hub
+            .publish(serde_json::to_string(&state).unwrap_or_default());
+    }
+
+    /// A cycle whose read failed: the last state, with the fault.
+    fn publish_fault_only(&mut self) {
+        self.publish();
+    }
+}
+
+/// Every joint's position and the tool's for `pose`, metres; the tool frame.
+pub(crate) fn points(config: &ArmConfig, pose: &JointAngles) -> (Vec<[f64; 3]>, Tool) {
+    let frames = config.skeleton.forward(pose);
+    let mut points: Vec<[f64; 3]> = frames.all().iter().map(|f| f.position_m.to_array()).collect();
+    let tool = config.ik.effector_frame(&frames);
+    points.push(tool.position_m.to_array());
+    let axes = [DVec3::X, DVec3::Y, DVec3::Z].map(|a| (tool.rotation * a).to_array());
+    (
+        points,
+        Tool {
+            position: tool.position_m.to_array(),
+            axes,
+        },
+    )
+}

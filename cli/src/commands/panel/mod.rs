@@ -1,0 +1,223 @@
+//! `armctl panel`: the arm in a browser. One page and a WebSocket served
+//! from the process that holds the bus (the same port lock, safe start,
+//! faults and controlled stop as every command): the arm drawn live, the
+//! servos' health, jog, targets and a STOP always in view. It listens on
+//! loopback unless told otherwise; control needs the token it prints, one
+//! page at a time, and a page that goes while it moves the arm stops it.
+
+mod control;
+mod hub;
+mod protocol;
+mod server;
+
+use crate::exit::BadInput;
+use crate::{connect, signals};
+use armctl::config::ArmConfig;
+use armctl::safe::Mover;
+use protocol::{BoxInfo, DofInfo, Hello, ServoInfo, Zones};
+use std::io::Write;
+use std::net::SocketAddr;
+use std::process::ExitCode;
+use std::sync::Arc;
+use std::time::Duration;
+
+/// The fastest state updates, a second.
+const MAX_RATE_HZ: f64 = 200.0;
+
+#[derive(Debug, clap::Args)]
+pub(crate) struct PanelArgs {
+    /// Where to listen: loopback unless told (any other address lets the
+    /// network see the page: a warning says so).
+    #[arg(long, value_name = "ADDR:PORT", default_value = "127.0.0.1:8080")]
+    listen: SocketAddr,
+
+    /// Open the page in the desktop's browser.
+    #[arg(long)]
+    open: bool,
+
+    /// State updates a second (each one sync read of the servos).
+    #[arg(long, value_name = "HZ", default_value_t = 50.0)]
+    rate: f64,
+}
+
+/// What `--json` says once the panel serves.
+#[derive(serde::Serialize)]
+struct Serving<'a> {
+    url: &'a str,
+    listen: String,
+    token: &'a str,
+}
+
+pub(crate) fn run(
+    config: &ArmConfig,
+    target: &connect::Target,
+    args: &PanelArgs,
+    json_out: bool,
+    out: &mut dyn Write,
+) -> crate::exit::CliResult<ExitCode> {
+    if !(args.rate.is_finite() && args.rate >= 1.0 && args.rate <= MAX_RATE_HZ) {
+        return Err(BadInput(format!(
+            "--rate must be 1 to {MAX_RATE_HZ} Hz, got {}; nothing was sent",
+            args.rate
+        ))
+        .into());
+    }
+    let token = hub::token().map_err(|e| anyhow::anyhow!("no random token: {e}"))?;
+    let stop = signals::catch()?;
+    let runtime = tokio::runtime::Builder::new_current_thread()
+        .enable_all()
+        .build()
+        .map_err(|e| anyhow::anyhow!("the server's runtime: {e}"))?;
+    // The address first: one in use leaves the arm as it was.
+    let listener = runtime
+        .block_on(tokio::net::TcpListener::bind(args.listen))
+        .map_err(|e| {
+            BadInput(format!(
+                "cannot listen on {}: {e} (another program there? give --listen 127.0.0.1:PORT); nothing was sent",
+                args.listen
+            ))
+        })?;
+    let listen = listener.local_addr()?;
+    if !listen.ip().is_loopback() {
+        eprintln!(
+            "warning: the panel listens on {listen}: any computer that reaches this one sees the arm (controlling it needs the token)"
+        );
+    }
+    let (_held, arm) = connect::arm(config, target)?;
+    // Torque on where the arm stands; every move through the safe path.
+    let mover = Mover::new(config, arm).map_err(crate::refusals::move_error)?;
+    let hello = hello(config, &mover, args.rate);
+    let (hub, orders) = hub::Hub::new(
+        serde_json::to_value(&hello).map_err(|e| anyhow::anyhow!("{e}"))?,
+        token.clone(),
+    );
+    let hub = Arc::new(hub);
+    let host = if listen.ip().is_unspecified() {
+        format!("127.0.0.1:{}", listen.port())
+    } else {
+        listen.to_string()
+    };
+    let url = format!("http://{host}/?token={token}");
+    eprintln!("armctl panel: serving {} at {url}", config.name);
+    eprintln!("armctl panel: the token in that address gives control; Ctrl-C stops the arm and the panel");
+    if json_out {
+        crate::report::json_line(
+            out,
+            &Serving {
+                url: &url,
+                listen: listen.to_string(),
+                token: &token,
+            },
+        )?;
+    }
+    out.flush()?;
+    if args.open {
+        open_browser(&url);
+    }
+    let (quit, quitting) = tokio::sync::oneshot::channel();
+    let served = std::thread::scope(|scope| {
+        let server_hub = Arc::clone(&hub);
+        let server = scope.spawn(move || runtime.block_on(server::serve(listener, server_hub, quitting)));
+        let period = Duration::from_secs_f64(1.0 / args.rate);
+        let mut looped = control::Loop::new(config, mover, &hub);
+        let ran = looped.run(&orders, stop, period);
+        let _ = quit.send(());
+        let served = server
+            .join()
+            .map_err(|_| anyhow::anyhow!("the panel's server failed"))?;
+        eprintln!(
+            "armctl panel: stopped; {}",
+            crate::follow::stop_text(looped.mover().arm())
+        );
+        ran?;
+        served.map_err(|e| anyhow::anyhow!("the panel's server: {e}"))?;
+        Ok::<(), crate::exit::CliError>(())
+    });
+    served?;
+    Ok(ExitCode::SUCCESS)
+}
+
+/// The arm as the page draws and lists it.
+fn hello(config: &ArmConfig, mover: &Mover<'_, armctl::servo::FamilyBus>, rate_hz: f64) -> Hello {
+    let arm = mover.arm();
+    let home = config.skeleton.home_pose();
+    let family = config.bus.family.to_string();
+    let dofs = arm
+        .servos()
+        .iter()
+        .map(|s| DofInfo {
+            name: s.dof_name.clone(),
+            min_deg: s.joint_limits.min_rad.to_degrees(),
+            max_deg: s.joint_limits.max_rad.to_degrees(),
+            home_deg: home.get(s.dof).to_degrees(),
+        })
+        .collect();
+    let servos = arm
+        .servos()
+        .iter()
+        .map(|s| ServoInfo {
+            id: s.spec.id,
+            dof: s.dof_name.clone(),
+            model: s.spec.model.name().to_string(),
+            family: family.clone(),
+        })
+        .chain(arm.gripper().map(|g| ServoInfo {
+            id: g.spec.id,
+            dof: g.name.clone(),
+            model: g.spec.model.name().to_string(),
+            family: family.clone(),
+        }))
+        .collect();
+    let gripper = arm.gripper().map(|g| ServoInfo {
+        id: g.spec.id,
+        dof: g.name.clone(),
+        model: g.spec.model.name().to_string(),
+        family: family.clone(),
+    });
+    let joints = config.skeleton.joints();
+    let mut bones: Vec<[usize; 2]> = joints
+        .iter()
+        .enumerate()
+        .filter_map(|(i, j)| j.parent.map(|p| [p.0, i]))
+        .collect();
+    bones.push([config.ik.effector.0, joints.len()]);
+    let zones = Zones {
+        floor_z_m: config.workspace.floor_z_m,
+        boxes: config
+            .workspace
+            .boxes
+            .iter()
+            .map(|b| BoxInfo {
+                name: b.name.clone(),
+                min: b.min_m.to_array(),
+                max: b.max_m.to_array(),
+            })
+            .collect(),
+    };
+    Hello {
+        kind: "hello",
+        arm: config.name.clone(),
+        family,
+        dofs,
+        servos,
+        gripper,
+        bones,
+        zones,
+        reach_m: config.chain().map(|c| c.reach_m()).unwrap_or(0.5),
+        rate_hz,
+        control: false,
+        why: None,
+    }
+}
+
+/// Opens `url` in the desktop's browser, if there is one.
+fn open_browser(url: &str) {
+    let opened = std::process::Command::new("xdg-open")
+        .arg(url)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn();
+    if let Err(e) = opened {
+        eprintln!("warning: --open: no browser started ({e}); open {url} by hand");
+    }
+}
