@@ -23,8 +23,8 @@ mod text_table;
 mod trace;
 
 use commands::{
-    calibrate, check, export, fk, grip, import, man, panel, ports, pose, reach, record, render, replay,
-    scan, serve, servos, setup, sim, solve, teleop,
+    calibrate, check, export, fk, grip, import, man, panel, ports, pose, reach, record, render,
+    replay, scan, serve, servos, setup, sim, solve, teleop,
 };
 
 use armctl::config::ArmConfig;

@@ -1,7 +1,7 @@
 //! Every `armctl` command in README.md and the pages of `docs/` runs, in a scratch copy of the
 //! repository's configs. Commands shown with `--port /dev/ttyUSB0` run on
 //! the simulated bus (`--dry-run`) instead (and `--port /dev/ttyDXL`, the
-//! Interbotix arms' port, and `--port /dev/ttyACM0`, the SO-101's); `serve` commands are started, seen serving and
+//! Interbotix arms' port, and `--port /dev/ttyACM0`, the SO-101's); `serve` and `panel` commands are started, seen serving and
 //! stopped with SIGTERM. The `cargo` commands are run by `.ci/run`.
 
 use std::path::Path;
@@ -71,7 +71,7 @@ fn every_readme_command_runs() {
             .replace("--port /dev/ttyUSB0", "--dry-run")
             .replace("--port /dev/ttyDXL", "--dry-run")
             .replace("--port /dev/ttyACM0", "--dry-run");
-        if line.contains(" serve") {
+        if line.contains(" serve") || line.contains(" panel") {
             serves_until_stopped(&line, &path, dir.path());
             continue;
         }
@@ -100,7 +100,7 @@ fn every_readme_command_runs() {
     assert!(dir.path().join("figure7.svg").exists() && dir.path().join("arm.urdf").exists());
 }
 
-/// `serve` runs until it is stopped: it must come up (say it is serving)
+/// `serve` and `panel` run until stopped: each must come up (say it is serving)
 /// and leave on SIGTERM with exit 0, as the README says.
 fn serves_until_stopped(line: &str, path: &str, dir: &Path) {
     use std::io::{BufRead, BufReader};

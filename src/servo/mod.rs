@@ -28,7 +28,8 @@ mod ticks;
 
 pub use arm::{
     Arm, ArmError, ArmOptions, ArmServo, CommandReport, Halt, HardwareFault, Hint, Motion,
-    ServoMotion, ServoReading, Vitals, ServoStatus, WaitOutcome, WrittenLimits, HEALTH_CHECK_PERIOD,
+    ServoMotion, ServoReading, ServoStatus, Vitals, WaitOutcome, WrittenLimits,
+    HEALTH_CHECK_PERIOD,
 };
 pub use backend_error::BackendError;
 pub use bus::{

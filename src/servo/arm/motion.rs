@@ -56,7 +56,11 @@ impl<B: ServoBus> Arm<B> {
     /// As [`Arm::read_motion_into`], with each servo's temperature and
     /// input voltage in the same transfer (it reaches a few bytes further):
     /// what a live view shows every cycle.
-    pub fn read_live_into(&mut self, out: &mut Motion, vitals: &mut Vitals) -> Result<(), ArmError> {
+    pub fn read_live_into(
+        &mut self,
+        out: &mut Motion,
+        vitals: &mut Vitals,
+    ) -> Result<(), ArmError> {
         self.read_into(out, Some(vitals))
     }
 
@@ -108,7 +112,11 @@ impl<B: ServoBus> Arm<B> {
             v.temperature_c.clear();
             v.voltage_v.clear();
             let gripper = gripper_data.map(|(g, data)| (g.spec.id, data));
-            let replies = self.replies.iter().take(self.servos.len()).map(|r| (r.id, r.data));
+            let replies = self
+                .replies
+                .iter()
+                .take(self.servos.len())
+                .map(|r| (r.id, r.data));
             for (id, data) in replies.chain(gripper) {
                 let temperature = decoded_in(t.present_temperature, id, address, data)?;
                 let voltage = decoded_in(t.present_input_voltage, id, address, data)?;

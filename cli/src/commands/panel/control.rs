@@ -64,7 +64,9 @@ impl<'a, 'c> Loop<'a, 'c> {
             if stop.load(Ordering::Relaxed) {
                 break Ok(());
             }
-            std::thread::sleep((self.started + period * n).saturating_duration_since(Instant::now()));
+            std::thread::sleep(
+                (self.started + period * n).saturating_duration_since(Instant::now()),
+            );
             n = n.wrapping_add(1);
             while let Ok(from) = orders.try_recv() {
                 self.carry_out(from);
@@ -232,7 +234,10 @@ impl<'a, 'c> Loop<'a, 'c> {
         // Where the arm now stands is where it is held from.
         let pose = arm.read_pose(&home).map_err(|e| e.to_string())?;
         self.mover.set_current(pose);
-        Ok(format!("servo {id}: torque {}", if on { "on" } else { "off" }))
+        Ok(format!(
+            "servo {id}: torque {}",
+            if on { "on" } else { "off" }
+        ))
     }
 
     fn reboot(&mut self, id: u8) -> Result<String, String> {
@@ -261,7 +266,8 @@ impl<'a, 'c> Loop<'a, 'c> {
         let id = g.servo.spec.id;
         let arm = self.mover.arm_mut();
         if !arm.holding().last().copied().unwrap_or(false) {
-            arm.set_torque(true, Some(&[id])).map_err(|e| e.to_string())?;
+            arm.set_torque(true, Some(&[id]))
+                .map_err(|e| e.to_string())?;
         }
         arm.grip(ticks, None).map_err(|e| e.to_string())?;
         Ok(format!("gripper to {:.0} % open", fraction * 100.0))
@@ -284,13 +290,26 @@ impl<'a, 'c> Loop<'a, 'c> {
             out.push(ServoState {
                 id: s.spec.id,
                 position_deg: p.to_degrees(),
-                velocity_deg_s: self.motion.velocity_rad_s.get(i).copied().unwrap_or(0.0).to_degrees(),
-                current_ma: self.motion.current_a.get(i).copied().flatten().map(|a| a * 1e3),
+                velocity_deg_s: self
+                    .motion
+                    .velocity_rad_s
+                    .get(i)
+                    .copied()
+                    .unwrap_or(0.0)
+                    .to_degrees(),
+                current_ma: self
+                    .motion
+                    .current_a
+                    .get(i)
+                    .copied()
+                    .flatten()
+                    .map(|a| a * 1e3),
                 temperature_c: self.vitals.temperature_c.get(i).copied(),
                 voltage_v: self.vitals.voltage_v.get(i).copied(),
                 torque: holding.get(i).copied().unwrap_or(false),
                 error: error_of(s.spec.id),
-                at_limit: (p - lo).abs() < 0.5f64.to_radians() || (hi - p).abs() < 0.5f64.to_radians(),
+                at_limit: (p - lo).abs() < 0.5f64.to_radians()
+                    || (hi - p).abs() < 0.5f64.to_radians(),
                 voltage_low: false,
             });
         }
@@ -318,7 +337,9 @@ impl<'a, 'c> Loop<'a, 'c> {
             pose.set(s.dof, *p);
         }
         let servos = self.servo_states();
-        self.moving = servos.iter().any(|s| s.velocity_deg_s.abs() > AT_REST_DEG_S);
+        self.moving = servos
+            .iter()
+            .any(|s| s.velocity_deg_s.abs() > AT_REST_DEG_S);
         let mut angles = serde_json::Map::new();
         for s in arm.servos() {
             angles.insert(s.dof_name.clone(), pose.get(s.dof).to_degrees().into());
@@ -350,7 +371,11 @@ impl<'a, 'c> Loop<'a, 'c> {
 /// Every joint's position and the tool's for `pose`, metres; the tool frame.
 pub(crate) fn points(config: &ArmConfig, pose: &JointAngles) -> (Vec<[f64; 3]>, Tool) {
     let frames = config.skeleton.forward(pose);
-    let mut points: Vec<[f64; 3]> = frames.all().iter().map(|f| f.position_m.to_array()).collect();
+    let mut points: Vec<[f64; 3]> = frames
+        .all()
+        .iter()
+        .map(|f| f.position_m.to_array())
+        .collect();
     let tool = config.ik.effector_frame(&frames);
     points.push(tool.position_m.to_array());
     let axes = [DVec3::X, DVec3::Y, DVec3::Z].map(|a| (tool.rotation * a).to_array());

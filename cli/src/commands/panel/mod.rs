@@ -99,7 +99,9 @@ pub(crate) fn run(
     };
     let url = format!("http://{host}/?token={token}");
     eprintln!("armctl panel: serving {} at {url}", config.name);
-    eprintln!("armctl panel: the token in that address gives control; Ctrl-C stops the arm and the panel");
+    eprintln!(
+        "armctl panel: the token in that address gives control; Ctrl-C stops the arm and the panel"
+    );
     if json_out {
         crate::report::json_line(
             out,
@@ -117,7 +119,8 @@ pub(crate) fn run(
     let (quit, quitting) = tokio::sync::oneshot::channel();
     let served = std::thread::scope(|scope| {
         let server_hub = Arc::clone(&hub);
-        let server = scope.spawn(move || runtime.block_on(server::serve(listener, server_hub, quitting)));
+        let server =
+            scope.spawn(move || runtime.block_on(server::serve(listener, server_hub, quitting)));
         let period = Duration::from_secs_f64(1.0 / args.rate);
         let mut looped = control::Loop::new(config, mover, &hub);
         let ran = looped.run(&orders, stop, period);

@@ -25,9 +25,18 @@ pub(crate) async fn serve(
     shutdown: tokio::sync::oneshot::Receiver<()>,
 ) -> std::io::Result<()> {
     let app = Router::new()
-        .route("/", get(|| async { page(INDEX_HTML, "text/html; charset=utf-8") }))
-        .route("/panel.js", get(|| async { page(PANEL_JS, "text/javascript; charset=utf-8") }))
-        .route("/panel.css", get(|| async { page(PANEL_CSS, "text/css; charset=utf-8") }))
+        .route(
+            "/",
+            get(|| async { page(INDEX_HTML, "text/html; charset=utf-8") }),
+        )
+        .route(
+            "/panel.js",
+            get(|| async { page(PANEL_JS, "text/javascript; charset=utf-8") }),
+        )
+        .route(
+            "/panel.css",
+            get(|| async { page(PANEL_CSS, "text/css; charset=utf-8") }),
+        )
         .route("/ws", get(socket))
         .with_state(hub);
     axum::serve(listener, app)
@@ -39,7 +48,10 @@ pub(crate) async fn serve(
 
 fn page(body: &'static str, kind: &'static str) -> Response {
     (
-        [(header::CONTENT_TYPE, kind), (header::CACHE_CONTROL, "no-store")],
+        [
+            (header::CONTENT_TYPE, kind),
+            (header::CACHE_CONTROL, "no-store"),
+        ],
         body,
     )
         .into_response()

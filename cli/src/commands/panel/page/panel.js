@@ -202,7 +202,8 @@ function drawZones(ctx, view, canvas) {
   ctx.fillStyle = "rgba(224,80,80,0.12)";
   ctx.lineWidth = 1;
   const z = hello.zones;
-  if (z.floor_z_m !== null) {
+  // Seen from above, the floor is everywhere: drawn in the other views.
+  if (z.floor_z_m !== null && view !== "top") {
     const r = hello.reach_m * 1.2;
     const corners = [[-r, -r], [r, -r], [r, r], [-r, r]].map(([x, y]) => project(view, canvas, [x, y, z.floor_z_m]));
     ctx.beginPath();

@@ -1,0 +1,437 @@
+//! `armctl panel` in a real browser: Debian's headless Chromium driven over
+//! WebDriver (Selenium, in the tests' own Python environment, through
+//! chromedriver), against `armctl panel --dry-run` and against `armctl
+//! sim`'s pty, whose servos are watched through the simulator itself. Where
+//! Chromium is not installed these tests say so and pass without a browser
+//! (`.ci/run` installs it, so CI always runs them).
+
+mod common;
+
+use common::SimProcess;
+use serde_json::{json, Value};
+use std::io::{BufRead, BufReader, Write};
+use std::path::{Path, PathBuf};
+use std::process::{Child, ChildStdin, ChildStdout};
+use std::time::{Duration, Instant};
+
+const CHROMIUM: &str = "/usr/bin/chromium";
+const CHROMEDRIVER: &str = "/usr/bin/chromedriver";
+
+/// The browser, or `None` (said on the terminal) where it is not installed.
+fn browser() -> Option<Browser> {
+    if !(Path::new(CHROMIUM).exists() && Path::new(CHROMEDRIVER).exists()) {
+        // Straight to the terminal: the test harness keeps what tests print.
+        let _ = std::io::stderr().write_all(
+            b"SKIPPED: the panel's browser tests need Debian's chromium and chromium-driver \
+              (/usr/bin/chromium, /usr/bin/chromedriver), which are not installed: \
+              apt install chromium chromium-driver (.ci/run does)\n",
+        );
+        return None;
+    }
+    let mut child = std::process::Command::new(common::python::python3())
+        .arg(common::repo().join("tests/peers/browser.py"))
+        .stdin(std::process::Stdio::piped())
+        .stdout(std::process::Stdio::piped())
+        .spawn()
+        .unwrap_or_else(|e| panic!("{e}"));
+    let stdin = child.stdin.take().unwrap_or_else(|| panic!("no stdin"));
+    let stdout = BufReader::new(child.stdout.take().unwrap_or_else(|| panic!("no stdout")));
+    Some(Browser {
+        child,
+        stdin,
+        stdout,
+    })
+}
+
+struct Browser {
+    child: Child,
+    stdin: ChildStdin,
+    stdout: BufReader<ChildStdout>,
+}
+
+impl Browser {
+    fn call(&mut self, order: Value) -> Value {
+        writeln!(self.stdin, "{order}").unwrap_or_else(|e| panic!("{e}"));
+        let mut line = String::new();
+        self.stdout
+            .read_line(&mut line)
+            .unwrap_or_else(|e| panic!("{e}"));
+        let answer: Value = serde_json::from_str(&line)
+            .unwrap_or_else(|e| panic!("the browser said {line:?}: {e}"));
+        assert_eq!(answer["ok"], true, "{order}: {answer}");
+        answer["result"].clone()
+    }
+
+    fn open(&mut self, tab: &str, url: &str) {
+        self.call(json!({"op": "open", "tab": tab, "url": url}));
+    }
+
+    fn js(&mut self, tab: &str, script: &str) -> Value {
+        self.call(json!({"op": "js", "tab": tab, "script": script}))
+    }
+
+    /// Polls `script` (a JS expression) until it is truthy; its value.
+    fn wait(&mut self, tab: &str, what: &str, expression: &str) -> Value {
+        let deadline = Instant::now() + Duration::from_secs(10);
+        loop {
+            let v = self.js(tab, &format!("return {expression};"));
+            if !(v.is_null() || v == false || v == 0) {
+                return v;
+            }
+            assert!(Instant::now() < deadline, "waited 10 s for {what}");
+            std::thread::sleep(Duration::from_millis(50));
+        }
+    }
+
+    fn click(&mut self, tab: &str, css: &str) {
+        self.call(json!({"op": "click", "tab": tab, "css": css}));
+    }
+
+    fn errors(&mut self, tab: &str) -> Vec<Value> {
+        self.call(json!({"op": "errors", "tab": tab}))
+            .as_array()
+            .cloned()
+            .unwrap_or_default()
+    }
+}
+
+impl Drop for Browser {
+    fn drop(&mut self) {
+        let _ = writeln!(self.stdin, "{}", json!({"op": "quit"}));
+        let _ = self.child.wait();
+    }
+}
+
+/// A running `armctl panel`, and the address it printed.
+struct Panel {
+    child: Child,
+    url: String,
+    /// The same page without the token.
+    bare: String,
+}
+
+fn panel(args: &[&str], dir: &Path) -> Panel {
+    let mut all: Vec<&str> = args.to_vec();
+    all.extend(["--json", "panel", "--listen", "127.0.0.1:0"]);
+    let mut child = common::spawn_remembering(&all, dir);
+    let mut out = BufReader::new(child.stdout.take().unwrap_or_else(|| panic!("no stdout")));
+    let mut line = String::new();
+    out.read_line(&mut line).unwrap_or_else(|e| panic!("{e}"));
+    let said: Value = serde_json::from_str(&line).unwrap_or_else(|e| {
+        panic!(
+            "armctl panel said {line:?} ({e}): {}",
+            common::stderr_of(&mut child)
+        )
+    });
+    let url = said["url"].as_str().unwrap_or_default().to_string();
+    let bare = url.split('?').next().unwrap_or_default().to_string();
+    Panel { child, url, bare }
+}
+
+impl Drop for Panel {
+    fn drop(&mut self) {
+        common::kill("-INT", self.child.id());
+        let _ = self.child.wait();
+    }
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR"))
+        .join("panel")
+        .join(format!("{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap_or_else(|e| panic!("{e}"));
+    dir
+}
+
+/// The page's tool position and the distance to `target`, metres.
+fn distance_to(b: &mut Browser, tab: &str, target: &Value) -> f64 {
+    let d = b.js(
+        tab,
+        &format!(
+            "const t = {target}; const p = state.tool.position; \
+             return Math.hypot(p[0] - t[0], p[1] - t[1], p[2] - t[2]);"
+        ),
+    );
+    d.as_f64().unwrap_or(f64::NAN)
+}
+
+#[test]
+fn the_page_shows_every_shipped_arm_with_no_console_errors() {
+    let Some(mut b) = browser() else { return };
+    let dir = tmp("arms");
+    let configs = [
+        ("config/arm.toml", 7, "dynamixel"),
+        ("config/so101.toml", 6, "feetech"),
+        ("config/so100.toml", 6, "feetech"),
+        ("config/wx250s.toml", 7, "dynamixel"),
+        ("config/vx300s.toml", 7, "dynamixel"),
+        ("config/open_manipulator_x.toml", 5, "dynamixel"),
+    ];
+    for (i, (config, servos, family)) in configs.iter().enumerate() {
+        let p = panel(&["-c", config, "--dry-run"], &dir.join(format!("{i}")));
+        // One tab, each arm's page in turn.
+        let tab = "t".to_string();
+        b.open(&tab, &p.url);
+        b.wait(&tab, "the state", "state !== null && hello !== null");
+        let rows = b.wait(
+            &tab,
+            "the servo table",
+            "document.querySelectorAll('#servos tbody tr').length",
+        );
+        assert_eq!(rows, *servos, "{config}");
+        let listed = b.js(&tab, "return hello.servos.map(s => s.family + ' ' + s.id);");
+        assert!(listed.to_string().contains(family), "{config}: {listed}");
+        // Every row filled in from the live read.
+        let empty = b.js(
+            &tab,
+            "return [...document.querySelectorAll('#servos td.pos')].filter(td => td.textContent === '').length;",
+        );
+        assert_eq!(empty, 0, "{config}");
+        assert_eq!(
+            b.js(
+                &tab,
+                "return document.getElementById('control').textContent;"
+            ),
+            "you control the arm"
+        );
+        let jogs = b.js(
+            &tab,
+            "return document.querySelectorAll('#jog input').length;",
+        );
+        assert_eq!(jogs, b.js(&tab, "return hello.dofs.length;"), "{config}");
+        if i == 0 {
+            // The picture in the README: a target previewed on the desk arm.
+            b.call(json!({"op": "click_at", "tab": tab, "css": "#view-side", "dx": 40, "dy": -60}));
+            b.wait(&tab, "a preview", "preview !== null");
+            std::thread::sleep(Duration::from_millis(300));
+            let shot = common::repo().join("target/panel.png");
+            b.call(json!({"op": "screenshot", "tab": tab, "path": shot}));
+            let docs = common::repo().join("docs/img/panel.png");
+            let _ = std::fs::copy(&shot, docs);
+        }
+        let errors = b.errors(&tab);
+        assert!(errors.is_empty(), "{config}: {errors:?}");
+    }
+}
+
+#[test]
+fn a_slider_a_target_and_stop_reach_the_wire() {
+    let Some(mut b) = browser() else { return };
+    let dir = tmp("wire");
+    let mut sim = SimProcess::spawn_remembering(&["--reset"], &dir.join("sim"));
+    let p = panel(&["--port", &sim.device], &dir);
+    b.open("a", &p.url);
+    b.wait("a", "the state", "state !== null && hello !== null");
+    let id = b
+        .js(
+            "a",
+            "return hello.servos.find(s => s.dof === 'elbow_flex').id;",
+        )
+        .as_u64()
+        .unwrap_or(0) as u8;
+    let idx = usize::from(id) - 1;
+
+    // A slider to its end: the Goal Position on the wire is the limit's.
+    let max = b.js(
+        "a",
+        "const d = hello.dofs.find(d => d.name === 'elbow_flex'); const i = document.getElementById('jog-elbow_flex'); \
+         i.value = d.max_deg; i.dispatchEvent(new Event('change')); return d.max_deg;",
+    );
+    let max = max.as_f64().unwrap_or(f64::NAN);
+    b.wait(
+        "a",
+        "the elbow at its limit",
+        &format!("!state.moving && Math.abs(state.angles_deg.elbow_flex - {max}) < 0.3"),
+    );
+    let at_limit = sim.list(7)[idx];
+    // Beyond the limit (a page that sends what no slider can): clamped to
+    // the same Goal Position, and said so.
+    b.js(
+        "a",
+        &format!(
+            "send({{cmd: 'jog', dof: 'elbow_flex', deg: {}}}); return 0;",
+            max + 30.0
+        ),
+    );
+    let said = b.wait(
+        "a",
+        "the clamp said",
+        "document.getElementById('said').textContent.includes('clamped') && document.getElementById('said').textContent",
+    );
+    std::thread::sleep(Duration::from_millis(300));
+    let clamped = sim.list(7)[idx];
+    assert_eq!(clamped.goal_ticks, at_limit.goal_ticks, "{said}");
+    sim.assert_still(&[]);
+
+    // A click in a view, its preview, then there: within 1 mm.
+    let centre = b.js(
+        "a",
+        "const c = document.getElementById('view-side'); const q = project('side', c, state.tool.position); \
+         return [q[0] - c.width / 2, q[1] - c.height / 2];",
+    );
+    let (dx, dy) = (
+        centre[0].as_f64().unwrap_or(0.0) - 25.0,
+        centre[1].as_f64().unwrap_or(0.0) + 20.0,
+    );
+    b.call(json!({"op": "click_at", "tab": "a", "css": "#view-side", "dx": dx as i64, "dy": dy as i64}));
+    let preview = b.wait("a", "a preview", "preview");
+    assert_eq!(preview["reached"], true, "{preview}");
+    let target = preview["target"].clone();
+    b.click("a", "#target-go");
+    b.wait(
+        "a",
+        "the arm at the target",
+        &format!(
+            "!state.moving && Math.hypot(...state.tool.position.map((v, i) => v - {target}[i])) < 0.001"
+        ),
+    );
+    let d = distance_to(&mut b, "a", &target);
+    assert!(d < 0.001, "{d} m from the target");
+
+    // A long move, and STOP: the arm decelerates to rest short of it.
+    for stop in ["button", "space"] {
+        let far = b.js(
+            "a",
+            "const p = state.tool.position; const a = 2.4; \
+             const t = [p[0] * Math.cos(a) - p[1] * Math.sin(a), p[0] * Math.sin(a) + p[1] * Math.cos(a), p[2]]; \
+             send({cmd: 'reach', target: t}); return t;",
+        );
+        sim.wait_for_motion();
+        match stop {
+            "button" => b.click("a", "#stop"),
+            _ => {
+                b.js("a", "document.activeElement.blur(); return 0;");
+                b.call(json!({"op": "key", "tab": "a", "key": "SPACE"}));
+            }
+        }
+        sim.assert_still(&[]);
+        let d = distance_to(&mut b, "a", &far);
+        assert!(d > 0.005, "{stop}: the arm went on to the target ({d} m)");
+        b.wait(
+            "a",
+            "the stop said",
+            "document.getElementById('said').textContent.startsWith('stop')",
+        );
+    }
+    assert!(b.errors("a").is_empty());
+}
+
+#[test]
+fn control_needs_the_token_and_one_page_holds_it() {
+    let Some(mut b) = browser() else { return };
+    let dir = tmp("control");
+    let p = panel(&["--dry-run"], &dir);
+    b.open("owner", &p.url);
+    b.wait("owner", "the state", "state !== null");
+    b.open("second", &p.url);
+    b.open("stranger", &p.bare);
+    for tab in ["second", "stranger"] {
+        b.wait(tab, "the state", "state !== null");
+    }
+    assert_eq!(
+        b.js(
+            "second",
+            "return document.getElementById('control').textContent;"
+        ),
+        "watching: another page controls the arm"
+    );
+    assert_eq!(
+        b.js(
+            "stranger",
+            "return document.getElementById('control').textContent;"
+        ),
+        "watching: control needs the token the panel printed"
+    );
+    // Their sliders are off; an order sent anyway is refused, nothing moves.
+    assert_eq!(
+        b.js(
+            "stranger",
+            "return document.getElementById('jog-elbow_flex').disabled;"
+        ),
+        true
+    );
+    let before = b.js("owner", "return state.angles_deg.elbow_flex;");
+    for tab in ["second", "stranger"] {
+        b.js(
+            tab,
+            "send({cmd: 'jog', dof: 'elbow_flex', deg: 40}); send({cmd: 'torque', id: 3, on: false}); return 0;",
+        );
+        b.wait(
+            tab,
+            "the refusal",
+            "document.getElementById('said').textContent.includes('this page watches')",
+        );
+    }
+    std::thread::sleep(Duration::from_millis(400));
+    let after = b.js("owner", "return state.angles_deg.elbow_flex;");
+    assert!(
+        (before.as_f64().unwrap_or(0.0) - after.as_f64().unwrap_or(1.0)).abs() < 0.05,
+        "{before} {after}"
+    );
+    // A STOP is anyone's.
+    b.js("stranger", "stop(); return 0;");
+    b.wait(
+        "stranger",
+        "the stop said",
+        "document.getElementById('said').textContent.startsWith('stop')",
+    );
+}
+
+#[test]
+fn closing_the_controlling_tab_stops_a_move() {
+    let Some(mut b) = browser() else { return };
+    let dir = tmp("close");
+    let mut sim = SimProcess::spawn_remembering(&["--reset"], &dir.join("sim"));
+    let p = panel(&["--port", &sim.device], &dir);
+    b.open("watcher", &p.bare);
+    b.open("owner", &p.url);
+    b.wait("owner", "the state", "state !== null");
+    let far = b.js(
+        "owner",
+        "const p = state.tool.position; const a = 1.2; \
+             const t = [p[0] * Math.cos(a) - p[1] * Math.sin(a), p[0] * Math.sin(a) + p[1] * Math.cos(a), p[2]]; \
+             send({cmd: 'reach', target: t}); return t;",
+    );
+    sim.wait_for_motion();
+    std::thread::sleep(Duration::from_millis(150));
+    b.call(json!({"op": "close", "tab": "owner"}));
+    sim.assert_still(&[]);
+    b.wait(
+        "watcher",
+        "the arm at rest",
+        "state && !state.moving && !state.controlled",
+    );
+    let d = distance_to(&mut b, "watcher", &far);
+    assert!(d > 0.005, "the arm went on to the target ({d} m)");
+}
+
+#[test]
+fn a_servo_fault_shows_on_the_page_with_the_servo_named() {
+    let Some(mut b) = browser() else { return };
+    let dir = tmp("fault");
+    let mut sim = SimProcess::spawn_remembering(&["--reset"], &dir.join("sim"));
+    let p = panel(&["--port", &sim.device], &dir);
+    b.open("a", &p.url);
+    b.wait("a", "the state", "state !== null");
+    sim.say("fault 2 overload");
+    let shown = b.wait(
+        "a",
+        "the fault shown",
+        "!document.getElementById('fault').hidden && document.getElementById('fault').textContent",
+    );
+    assert!(shown.to_string().contains("servo 2"), "{shown}");
+    let row = b.wait(
+        "a",
+        "servo 2's row",
+        "document.querySelector('#servo-2 .err').textContent",
+    );
+    assert!(row.to_string().to_lowercase().contains("overload"), "{row}");
+    assert_eq!(
+        b.js(
+            "a",
+            "return !document.querySelector('#servo-2 .reboot').hidden;"
+        ),
+        true
+    );
+}
