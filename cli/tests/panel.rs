@@ -17,6 +17,10 @@ use std::time::{Duration, Instant};
 const CHROMIUM: &str = "/usr/bin/chromium";
 const CHROMEDRIVER: &str = "/usr/bin/chromedriver";
 
+/// One browser at a time: several Chromiums at once on two cores starve
+/// the panels they test.
+static ONE_AT_A_TIME: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
 /// The browser, or `None` (said on the terminal) where it is not installed.
 fn browser() -> Option<Browser> {
     if !(Path::new(CHROMIUM).exists() && Path::new(CHROMEDRIVER).exists()) {
@@ -28,6 +32,7 @@ fn browser() -> Option<Browser> {
         );
         return None;
     }
+    let turn = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
     let mut child = std::process::Command::new(common::python::python3())
         .arg(common::repo().join("tests/peers/browser.py"))
         .stdin(std::process::Stdio::piped())
@@ -40,10 +45,13 @@ fn browser() -> Option<Browser> {
         child,
         stdin,
         stdout,
+        _turn: turn,
     })
 }
 
 struct Browser {
+    /// Held while the browser lives (see `ONE_AT_A_TIME`).
+    _turn: std::sync::MutexGuard<'static, ()>,
     child: Child,
     stdin: ChildStdin,
     stdout: BufReader<ChildStdout>,
@@ -72,13 +80,19 @@ impl Browser {
 
     /// Polls `script` (a JS expression) until it is truthy; its value.
     fn wait(&mut self, tab: &str, what: &str, expression: &str) -> Value {
-        let deadline = Instant::now() + Duration::from_secs(10);
+        let deadline = Instant::now() + Duration::from_secs(20);
         loop {
             let v = self.js(tab, &format!("return {expression};"));
             if !(v.is_null() || v == false || v == 0) {
                 return v;
             }
-            assert!(Instant::now() < deadline, "waited 10 s for {what}");
+            if Instant::now() >= deadline {
+                let seen = self.js(
+                    tab,
+                    "return [document.getElementById('said').textContent, JSON.stringify(state && state.angles_deg), state && state.moving, state && state.fault];",
+                );
+                panic!("waited 20 s for {what}; the page shows {seen}");
+            }
             std::thread::sleep(Duration::from_millis(50));
         }
     }
@@ -110,9 +124,11 @@ struct Panel {
     bare: String,
 }
 
-fn panel(args: &[&str], dir: &Path) -> Panel {
+/// `armctl ARGS --json panel --listen 127.0.0.1:0 PANEL_ARGS`.
+fn panel_with(args: &[&str], panel_args: &[&str], dir: &Path) -> Panel {
     let mut all: Vec<&str> = args.to_vec();
     all.extend(["--json", "panel", "--listen", "127.0.0.1:0"]);
+    all.extend_from_slice(panel_args);
     let mut child = common::spawn_remembering(&all, dir);
     let mut out = BufReader::new(child.stdout.take().unwrap_or_else(|| panic!("no stdout")));
     let mut line = String::new();
@@ -126,6 +142,10 @@ fn panel(args: &[&str], dir: &Path) -> Panel {
     let url = said["url"].as_str().unwrap_or_default().to_string();
     let bare = url.split('?').next().unwrap_or_default().to_string();
     Panel { child, url, bare }
+}
+
+fn panel(args: &[&str], dir: &Path) -> Panel {
+    panel_with(args, &[], dir)
 }
 
 impl Drop for Panel {
@@ -245,8 +265,8 @@ fn a_slider_a_target_and_stop_reach_the_wire() {
         &format!("!state.moving && Math.abs(state.angles_deg.elbow_flex - {max}) < 0.3"),
     );
     let at_limit = sim.list(7)[idx];
-    // Beyond the limit (a page that sends what no slider can): clamped to
-    // the same Goal Position, and said so.
+    // Beyond the limit (a page that sends what no slider can): refused,
+    // said so, and the Goal Position on the wire stays the limit's.
     b.js(
         "a",
         &format!(
@@ -256,12 +276,12 @@ fn a_slider_a_target_and_stop_reach_the_wire() {
     );
     let said = b.wait(
         "a",
-        "the clamp said",
-        "document.getElementById('said').textContent.includes('clamped') && document.getElementById('said').textContent",
+        "the refusal said",
+        "document.getElementById('said').textContent.includes('outside its limits') && document.getElementById('said').textContent",
     );
     std::thread::sleep(Duration::from_millis(300));
-    let clamped = sim.list(7)[idx];
-    assert_eq!(clamped.goal_ticks, at_limit.goal_ticks, "{said}");
+    let after = sim.list(7)[idx];
+    assert_eq!(after.goal_ticks, at_limit.goal_ticks, "{said}");
     sim.assert_still(&[]);
 
     // A click in a view, its preview, then there: within 1 mm.
@@ -434,4 +454,104 @@ fn a_servo_fault_shows_on_the_page_with_the_servo_named() {
         ),
         true
     );
+}
+
+#[test]
+fn a_recording_made_on_the_page_replays_from_it() {
+    let Some(mut b) = browser() else { return };
+    let dir = tmp("takes");
+    let mut sim = SimProcess::spawn_remembering(&["--reset"], &dir.join("sim"));
+    let folder = dir.join("takes");
+    std::fs::create_dir_all(&folder).unwrap_or_else(|e| panic!("{e}"));
+    let folder_arg = folder.display().to_string();
+    let p = panel_with(
+        &["--port", &sim.device],
+        &["--recordings", &folder_arg],
+        &dir,
+    );
+    b.open("a", &p.url);
+    b.wait("a", "the state", "state !== null");
+    let jog_to = |b: &mut Browser, deg: f64| {
+        b.js(
+            "a",
+            &format!("send({{cmd: 'jog', dof: 'elbow_flex', deg: {deg}}}); return 0;"),
+        );
+        b.wait(
+            "a",
+            "the elbow there",
+            &format!("!state.moving && Math.abs(state.angles_deg.elbow_flex - {deg}) < 0.3"),
+        );
+    };
+    // A name that is a path is refused: nothing is written outside.
+    b.js(
+        "a",
+        "document.getElementById('take-name').value = '../out.mcap'; return 0;",
+    );
+    b.click("a", "#record");
+    b.wait(
+        "a",
+        "the refusal",
+        "document.getElementById('said').textContent.includes('not a recording')",
+    );
+    assert!(!dir.join("out.mcap").exists());
+    b.js(
+        "a",
+        "document.getElementById('take-name').value = 'wave.mcap'; return 0;",
+    );
+    b.click("a", "#record");
+    b.wait(
+        "a",
+        "the recording under way",
+        "document.getElementById('take-status').textContent.includes('wave.mcap')",
+    );
+    jog_to(&mut b, 40.0);
+    jog_to(&mut b, 10.0);
+    b.click("a", "#record-stop");
+    b.wait(
+        "a",
+        "the recording ended",
+        "document.getElementById('said').textContent.startsWith('recorded')",
+    );
+    let bytes = std::fs::read(folder.join("wave.mcap")).unwrap_or_default();
+    let read = armctl_ros2::bag::read_joint_states(&bytes).unwrap_or_else(|e| panic!("{e}"));
+    let states = read.on("/joint_states");
+    assert!(states.len() > 50, "{} frames", states.len());
+    let column = states[0]
+        .state
+        .name
+        .iter()
+        .position(|n| n == "elbow_flex")
+        .unwrap_or(usize::MAX);
+    let elbow: Vec<f64> = states
+        .iter()
+        .map(|s| s.state.position[column].to_degrees())
+        .collect();
+    // From home (90°) to 40°, then 10°: both recorded.
+    assert!(elbow.iter().any(|v| (v - 40.0).abs() < 0.5), "{elbow:?}");
+    let last = elbow.last().copied().unwrap_or(f64::NAN);
+    assert!((last - 10.0).abs() < 0.5, "{last}");
+    // Elsewhere, then the take replayed from the page: it ends where the
+    // recording did.
+    jog_to(&mut b, 120.0);
+    b.wait(
+        "a",
+        "the file listed",
+        "[...document.getElementById('take-files').options].some(o => o.value === 'wave.mcap')",
+    );
+    b.js(
+        "a",
+        "document.getElementById('take-files').value = 'wave.mcap'; return 0;",
+    );
+    b.click("a", "#replay");
+    b.wait(
+        "a",
+        "the replay done",
+        "(state.notice || '').startsWith('replayed wave.mcap') && !state.moving",
+    );
+    let end = b.js("a", "return state.angles_deg.elbow_flex;");
+    assert!(
+        (end.as_f64().unwrap_or(f64::NAN) - last).abs() < 0.3,
+        "{end} vs {last}"
+    );
+    sim.assert_still(&[]);
 }

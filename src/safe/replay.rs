@@ -13,6 +13,7 @@ use crate::record::{Recording, RecordingError};
 use crate::servo::{ServoBus, ServoSpec, HEALTH_CHECK_PERIOD};
 use crate::skeleton::JointAngles;
 use crate::workspace::Intrusion;
+use std::borrow::Borrow;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
@@ -205,6 +206,114 @@ pub enum Played {
     },
 }
 
+/// A playback step by step, for a loop that does other things between
+/// (reads the arm, serves a page): eased in from where the arm was sent
+/// last, then each frame at its recorded time scaled by `speed`.
+#[derive(Debug, Clone)]
+pub struct Player<P: Borrow<Playback>> {
+    playback: P,
+    eased: Vec<JointAngles>,
+    speed: f64,
+    /// When the ease began, and when the frames did (once eased in).
+    eased_from: Instant,
+    frames_from: Option<Instant>,
+    /// The next ease step, then the next frame.
+    next_ease: usize,
+    next_frame: usize,
+}
+
+/// What a [`Player`] says to do now.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Step<'p> {
+    /// Send this pose (and the gripper's angle, where recorded): frame
+    /// `frame` of the playback, or an ease step (`None`).
+    Send {
+        /// The pose.
+        pose: &'p JointAngles,
+        /// The gripper servo's angle, radians.
+        gripper_rad: Option<f64>,
+        /// The frame, or `None` easing in.
+        frame: Option<usize>,
+    },
+    /// Nothing is due before this instant.
+    WaitUntil(Instant),
+    /// Every frame has been sent.
+    Done {
+        /// Frames sent.
+        frames: usize,
+    },
+}
+
+impl<P: Borrow<Playback>> Player<P> {
+    /// Starts now from `from` (where the arm was sent last); `playback`
+    /// borrowed or owned.
+    pub fn new(from: &JointAngles, playback: P, speed: f64) -> Player<P> {
+        let eased = playback
+            .borrow()
+            .poses
+            .first()
+            .map_or_else(Vec::new, |first| ease(from, first));
+        Player {
+            playback,
+            eased,
+            speed,
+            eased_from: Instant::now(),
+            frames_from: None,
+            next_ease: 0,
+            next_frame: 0,
+        }
+    }
+
+    /// Frames sent so far.
+    pub fn frames_sent(&self) -> usize {
+        self.next_frame
+    }
+
+    /// What is due at `now`: the latest pose due (a late loop skips those it
+    /// missed, as the recorded timing demands), or when the next one is.
+    pub fn step(&mut self, now: Instant) -> Step<'_> {
+        let ease_period = Duration::from_secs_f64(1.0 / EASE_RATE_HZ);
+        if self.next_ease < self.eased.len() {
+            let due = self.eased_from + ease_period * self.next_ease as u32;
+            if now < due {
+                return Step::WaitUntil(due);
+            }
+            let i = self.next_ease;
+            self.next_ease += 1;
+            if self.next_ease == self.eased.len() {
+                self.frames_from = Some(now);
+            }
+            return Step::Send {
+                pose: &self.eased[i],
+                gripper_rad: None,
+                frame: None,
+            };
+        }
+        let frames_from = *self.frames_from.get_or_insert(now);
+        let p = self.playback.borrow();
+        let at = |i: usize| frames_from + Duration::from_secs_f64(p.times_s[i] / self.speed);
+        if self.next_frame >= p.poses.len() {
+            return Step::Done {
+                frames: p.poses.len(),
+            };
+        }
+        if now < at(self.next_frame) {
+            return Step::WaitUntil(at(self.next_frame));
+        }
+        // The last frame due by now.
+        let mut i = self.next_frame;
+        while i + 1 < p.poses.len() && at(i + 1) <= now {
+            i += 1;
+        }
+        self.next_frame = i + 1;
+        Step::Send {
+            pose: &p.poses[i],
+            gripper_rad: p.gripper_rad.as_ref().and_then(|g| g.get(i).copied()),
+            frame: Some(i),
+        }
+    }
+}
+
 /// Plays `playback` on the mover's arm at `speed` times the recorded pace:
 /// eased in from where it was sent last, then each frame at its time, the
 /// gripper following where recorded. A frame's goal is clamped (a
@@ -216,47 +325,38 @@ pub fn play<B: ServoBus>(
     speed: f64,
     stop: &AtomicBool,
 ) -> Result<Played, MoveError> {
-    let Some(first) = playback.poses.first() else {
-        return Ok(Played::Done { frames: 0 });
-    };
-    let period = Duration::from_secs_f64(1.0 / EASE_RATE_HZ);
-    let eased = ease(mover.current(), first);
+    let mut player = Player::new(mover.current(), playback, speed);
     let mut gripper = Gripper::new(mover.config());
-    let started = Instant::now();
-    for (i, pose) in eased.iter().enumerate() {
+    let mut checked = Instant::now();
+    loop {
         if stop.load(Ordering::Relaxed) {
             mover.stop()?;
-            return Ok(Played::Interrupted { frames: 0 });
+            return Ok(Played::Interrupted {
+                frames: player.frames_sent(),
+            });
         }
-        sleep_until(started + period * i as u32);
-        send(mover, pose)?;
-    }
-    if let Some(g) = playback.gripper_rad.as_ref().and_then(|g| g.first()) {
-        gripper.follow(mover, *g)?;
-    }
-    let started = Instant::now();
-    let mut checked = started;
-    for (i, (t, pose)) in playback.times_s.iter().zip(&playback.poses).enumerate() {
-        if stop.load(Ordering::Relaxed) {
-            mover.stop()?;
-            return Ok(Played::Interrupted { frames: i });
-        }
-        sleep_until(started + Duration::from_secs_f64(t / speed));
-        send(mover, pose)?;
-        if let Some(g) = playback.gripper_rad.as_ref().and_then(|g| g.get(i)) {
-            gripper.follow(mover, *g)?;
-        }
-        if checked.elapsed() >= HEALTH_CHECK_PERIOD {
-            checked = Instant::now();
-            let arm = mover.arm_mut();
-            if let Err(e) = arm.check_health() {
-                return Err(MoveError::Arm(arm.halt_for(e)));
+        match player.step(Instant::now()) {
+            Step::WaitUntil(due) => sleep_until(due),
+            Step::Done { frames } => return Ok(Played::Done { frames }),
+            Step::Send {
+                pose,
+                gripper_rad,
+                frame,
+            } => {
+                send(mover, pose)?;
+                if let Some(g) = gripper_rad {
+                    gripper.follow(mover, g)?;
+                }
+                if frame.is_some() && checked.elapsed() >= HEALTH_CHECK_PERIOD {
+                    checked = Instant::now();
+                    let arm = mover.arm_mut();
+                    if let Err(e) = arm.check_health() {
+                        return Err(MoveError::Arm(arm.halt_for(e)));
+                    }
+                }
             }
         }
     }
-    Ok(Played::Done {
-        frames: playback.poses.len(),
-    })
 }
 
 /// Sends a frame checked already by [`prepare`] (the mover checks the
@@ -270,20 +370,24 @@ fn sleep_until(due: Instant) {
 }
 
 /// The gripper's goal while playing: sent when it moves by a tick or more.
-struct Gripper {
+#[derive(Debug, Clone)]
+pub struct Gripper {
     servo: Option<ServoSpec>,
     last_ticks: Option<i64>,
 }
 
 impl Gripper {
-    fn new(config: &ArmConfig) -> Gripper {
+    /// The config's gripper, no goal sent yet.
+    pub fn new(config: &ArmConfig) -> Gripper {
         Gripper {
             servo: config.gripper.as_ref().map(|g| g.servo.spec.clone()),
             last_ticks: None,
         }
     }
 
-    fn follow<B: ServoBus>(
+    /// Sends the gripper to `angle_rad` if that is a tick from the last
+    /// goal (torque on first).
+    pub fn follow<B: ServoBus>(
         &mut self,
         mover: &mut Mover<'_, B>,
         angle_rad: f64,
@@ -304,5 +408,47 @@ impl Gripper {
         }
         self.last_ticks = Some(ticks);
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_player_eases_in_then_sends_each_frame_at_its_time() {
+        let at = |a: f64| JointAngles::from_angles(vec![a]);
+        let playback = Playback {
+            times_s: vec![0.0, 0.1, 0.2, 0.3],
+            poses: vec![at(0.01), at(0.02), at(0.03), at(0.04)],
+            gripper_rad: None,
+            first_frame: 0,
+        };
+        let mut player = Player::new(&at(0.0), &playback, 2.0);
+        let t0 = Instant::now();
+        // 0.01 rad at 0.5 rad/s: one ease step, due at once.
+        assert!(matches!(player.step(t0), Step::Send { frame: None, .. }));
+        // Then the frames at half their recorded times.
+        let begun = t0 + Duration::from_millis(1);
+        assert!(matches!(
+            player.step(begun),
+            Step::Send { frame: Some(0), .. }
+        ));
+        assert!(matches!(player.step(begun), Step::WaitUntil(_)));
+        // Late: the frames missed are skipped, the latest due is sent.
+        let late = begun + Duration::from_millis(120);
+        match player.step(late) {
+            Step::Send { frame, pose, .. } => {
+                assert_eq!(frame, Some(2));
+                assert_eq!(pose.angles_rad(), &[0.03]);
+            }
+            other => panic!("{other:?}"),
+        }
+        let end = begun + Duration::from_millis(400);
+        assert!(matches!(
+            player.step(end),
+            Step::Send { frame: Some(3), .. }
+        ));
+        assert_eq!(player.step(end), Step::Done { frames: 4 });
     }
 }

@@ -6,13 +6,16 @@
 //! shown with the servo named.
 
 use super::hub::{FromPage, Hub, PageId};
-use super::protocol::{Order, Preview, Said, ServoState, State, Tool};
+use super::protocol::{self, Files, Order, Preview, Said, ServoState, State, Tool};
+use super::takes::{Replaying, Taking};
 use armctl::config::ArmConfig;
 use armctl::ik::Goal;
+use armctl::safe::replay::Step;
 use armctl::safe::{MoveError, Mover};
 use armctl::servo::{FamilyBus, Motion, Vitals, HEALTH_CHECK_PERIOD};
 use armctl::skeleton::JointAngles;
 use glam::DVec3;
+use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc::Receiver;
 use std::time::{Duration, Instant};
@@ -32,10 +35,20 @@ pub(crate) struct Loop<'a, 'c> {
     fault: Option<String>,
     moving: bool,
     started: Instant,
+    /// Where recordings are written and read.
+    folder: PathBuf,
+    taking: Option<Taking>,
+    replaying: Option<Replaying>,
+    notice: Option<String>,
 }
 
 impl<'a, 'c> Loop<'a, 'c> {
-    pub(crate) fn new(config: &'c ArmConfig, mover: Mover<'c, FamilyBus>, hub: &'a Hub) -> Self {
+    pub(crate) fn new(
+        config: &'c ArmConfig,
+        mover: Mover<'c, FamilyBus>,
+        hub: &'a Hub,
+        folder: PathBuf,
+    ) -> Self {
         Loop {
             config,
             mover,
@@ -47,6 +60,10 @@ impl<'a, 'c> Loop<'a, 'c> {
             fault: None,
             moving: false,
             started: Instant::now(),
+            folder,
+            taking: None,
+            replaying: None,
+            notice: None,
         }
     }
 
@@ -71,6 +88,7 @@ impl<'a, 'c> Loop<'a, 'c> {
             while let Ok(from) = orders.try_recv() {
                 self.carry_out(from);
             }
+            self.replay_step();
             if checked.elapsed() >= HEALTH_CHECK_PERIOD {
                 checked = Instant::now();
                 let arm = self.mover.arm_mut();
@@ -91,8 +109,15 @@ impl<'a, 'c> Loop<'a, 'c> {
                 }
                 break Err(e.into());
             }
+            if let Some(t) = self.taking.as_mut() {
+                if let Err(e) = t.take(&self.motion) {
+                    self.notice = Some(format!("the recording stopped: {e}"));
+                    self.end_recording();
+                }
+            }
             self.publish();
         };
+        self.end_recording();
         let stopped = self.mover.stop();
         ran?;
         stopped?;
@@ -112,19 +137,67 @@ impl<'a, 'c> Loop<'a, 'c> {
     fn carry_out(&mut self, from: FromPage) {
         let page = from.page;
         let Some(order) = from.order else {
-            // The page that controlled the arm has gone: a move under way
-            // stops, as Ctrl-C would stop it.
-            if self.moving {
+            // The page that controlled the arm has gone: a move or a replay
+            // under way stops, as Ctrl-C would stop it.
+            if self.moving || self.replaying.is_some() {
+                self.replaying = None;
                 let _ = self.mover.stop();
             }
             return;
         };
+        let moves = !matches!(
+            order,
+            Order::Stop
+                | Order::Preview { .. }
+                | Order::Files
+                | Order::Record { .. }
+                | Order::RecordStop
+        );
+        if moves && self.replaying.is_some() {
+            self.tell(
+                page,
+                Said::refused("a replay is playing: STOP it first; nothing was sent"),
+            );
+            return;
+        }
         let done = match order {
-            Order::Stop => self
-                .mover
-                .stop()
-                .map(|_| "stopped: the arm decelerates to rest".to_string())
-                .map_err(|e| e.to_string()),
+            Order::Stop => {
+                self.replaying = None;
+                self.mover
+                    .stop()
+                    .map(|_| "stopped: the arm decelerates to rest".to_string())
+                    .map_err(|e| e.to_string())
+            }
+            Order::Files => {
+                let files = Files {
+                    kind: "files",
+                    folder: self.folder.display().to_string(),
+                    files: super::takes::list(&self.folder),
+                };
+                self.hub
+                    .tell(page, serde_json::to_string(&files).unwrap_or_default());
+                return;
+            }
+            Order::Record { file } => self.record(&file),
+            Order::RecordStop => match self.taking.take() {
+                Some(t) => t.finish(),
+                None => Err("no recording is under way".to_string()),
+            },
+            Order::Replay { file, speed } => {
+                match Replaying::start(
+                    self.config,
+                    &self.folder,
+                    &file,
+                    speed.unwrap_or(1.0),
+                    self.mover.current(),
+                ) {
+                    Ok(r) => {
+                        self.replaying = Some(r);
+                        Ok(format!("replaying {file}: easing in to its first frame"))
+                    }
+                    Err(e) => Err(e),
+                }
+            }
             Order::Jog { dof, deg } => self.jog(&dof, deg),
             Order::Preview { target } => {
                 self.preview(page, target);
@@ -144,6 +217,59 @@ impl<'a, 'c> Loop<'a, 'c> {
         match done {
             Ok(text) => self.tell(page, Said::ok(text)),
             Err(text) => self.tell(page, Said::refused(text)),
+        }
+    }
+
+    fn record(&mut self, file: &str) -> Result<String, String> {
+        if let Some(t) = &self.taking {
+            return Err(format!("already recording to {}", t.file));
+        }
+        let arm = self.mover.arm();
+        let mut names: Vec<String> = arm.servos().iter().map(|s| s.dof_name.clone()).collect();
+        names.extend(arm.gripper().map(|g| g.name.clone()));
+        let t = Taking::start(&self.folder, file, names)?;
+        self.taking = Some(t);
+        Ok(format!("recording to {file}"))
+    }
+
+    fn end_recording(&mut self) {
+        if let Some(t) = self.taking.take() {
+            let ended = t.finish();
+            self.notice = Some(ended.unwrap_or_else(|e| format!("the recording failed: {e}")));
+        }
+    }
+
+    /// The replay's step due this cycle, if one plays.
+    fn replay_step(&mut self) {
+        let Some(r) = self.replaying.as_mut() else {
+            return;
+        };
+        let sent = match r.player.step(Instant::now()) {
+            Step::WaitUntil(_) => return,
+            Step::Done { frames } => {
+                self.notice = Some(format!(
+                    "replayed {} ({frames} frames); the arm holds the last pose",
+                    r.file
+                ));
+                self.replaying = None;
+                return;
+            }
+            Step::Send {
+                pose, gripper_rad, ..
+            } => self
+                .mover
+                .move_pose(pose)
+                .map(|_| ())
+                .and_then(|()| match gripper_rad {
+                    Some(g) => r.gripper.follow(&mut self.mover, g),
+                    None => Ok(()),
+                }),
+        };
+        if let Err(e) = sent {
+            self.notice = Some(format!("the replay stopped: {e}"));
+            self.replaying = None;
+            let _ = self.failed(e);
+            let _ = self.mover.stop();
         }
     }
 
@@ -357,6 +483,13 @@ impl<'a, 'c> Loop<'a, 'c> {
             moving: self.moving,
             fault: self.fault.clone(),
             controlled: self.hub.controlled(),
+            recording: self.taking.as_ref().map(|t| protocol::Taking {
+                file: t.file.clone(),
+                frames: t.frames,
+                seconds: t.seconds(),
+            }),
+            replaying: self.replaying.as_ref().map(|r| r.file.clone()),
+            notice: self.notice.clone(),
         };
         self.hub
             .publish(serde_json::to_string(&state).unwrap_or_default());

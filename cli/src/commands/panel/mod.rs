@@ -9,6 +9,7 @@ mod control;
 mod hub;
 mod protocol;
 mod server;
+mod takes;
 
 use crate::exit::BadInput;
 use crate::{connect, signals};
@@ -38,6 +39,11 @@ pub(crate) struct PanelArgs {
     /// State updates a second (each one sync read of the servos).
     #[arg(long, value_name = "HZ", default_value_t = 50.0)]
     rate: f64,
+
+    /// The folder the page records into and replays from (it names files
+    /// there, never a path).
+    #[arg(long, value_name = "DIR", default_value = ".")]
+    recordings: std::path::PathBuf,
 }
 
 /// What `--json` says once the panel serves.
@@ -59,6 +65,13 @@ pub(crate) fn run(
         return Err(BadInput(format!(
             "--rate must be 1 to {MAX_RATE_HZ} Hz, got {}; nothing was sent",
             args.rate
+        ))
+        .into());
+    }
+    if !args.recordings.is_dir() {
+        return Err(BadInput(format!(
+            "--recordings {}: not a folder; nothing was sent",
+            args.recordings.display()
         ))
         .into());
     }
@@ -122,7 +135,7 @@ pub(crate) fn run(
         let server =
             scope.spawn(move || runtime.block_on(server::serve(listener, server_hub, quitting)));
         let period = Duration::from_secs_f64(1.0 / args.rate);
-        let mut looped = control::Loop::new(config, mover, &hub);
+        let mut looped = control::Loop::new(config, mover, &hub, args.recordings.clone());
         let ran = looped.run(&orders, stop, period);
         let _ = quit.send(());
         let served = server

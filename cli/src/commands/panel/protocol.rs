@@ -106,6 +106,29 @@ pub(crate) struct State {
     pub fault: Option<String>,
     /// Whether a page controls the arm.
     pub controlled: bool,
+    /// The recording under way: its file, frames and seconds.
+    pub recording: Option<Taking>,
+    /// The file being replayed.
+    pub replaying: Option<String>,
+    /// What the loop has to say to every page (a recording ended).
+    pub notice: Option<String>,
+}
+
+/// A recording under way, as the page shows it.
+#[derive(Debug, Clone, Serialize, Default)]
+pub(crate) struct Taking {
+    pub file: String,
+    pub frames: u64,
+    pub seconds: f64,
+}
+
+/// The recordings in the panel's folder.
+#[derive(Debug, Clone, Serialize)]
+pub(crate) struct Files {
+    #[serde(rename = "type")]
+    pub kind: &'static str,
+    pub folder: String,
+    pub files: Vec<String>,
 }
 
 /// A target's preview: where the arm would go, before it goes.
@@ -175,13 +198,25 @@ pub(crate) enum Order {
     Reboot { id: u8 },
     /// The gripper's opening, 0 closed to 1 open.
     Grip { fraction: f64 },
+    /// Start recording to a file of the panel's folder.
+    Record { file: String },
+    /// End the recording.
+    RecordStop,
+    /// Play a recording of the panel's folder (at `speed` times its pace).
+    Replay {
+        file: String,
+        #[serde(default)]
+        speed: Option<f64>,
+    },
+    /// The recordings there are.
+    Files,
 }
 
 impl Order {
     /// Whether it moves (or may move) the arm: refused to a page that
     /// watches. A stop is everyone's.
     pub(crate) fn needs_control(&self) -> bool {
-        !matches!(self, Order::Stop | Order::Preview { .. })
+        !matches!(self, Order::Stop | Order::Preview { .. } | Order::Files)
     }
 }
 

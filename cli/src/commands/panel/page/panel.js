@@ -43,6 +43,7 @@ function connect() {
     else if (m.type === "preview") { onPreview(m); }
     else if (m.type === "said") { say(m.text, !m.ok); }
     else if (m.type === "control") { showControl(m); }
+    else if (m.type === "files") { showFiles(m); }
   };
 }
 
@@ -50,7 +51,7 @@ function showControl(m) {
   const c = $("control");
   c.textContent = m.control ? "you control the arm" : `watching: ${m.why}`;
   c.className = m.control ? "badge ok" : "badge";
-  for (const el of document.querySelectorAll("#jog input, #nudge button, #grip, #target-go, .torque, .reboot")) {
+  for (const el of document.querySelectorAll("#jog input, #nudge button, #grip, #target-go, .torque, .reboot, #record, #replay")) {
     el.disabled = !m.control || (el.id === "target-go" && !preview);
   }
 }
@@ -94,6 +95,7 @@ function setUp() {
     jog.appendChild(row);
   }
   $("gripper").hidden = !hello.gripper;
+  send({ cmd: "files" });
   $("grip").onchange = () => send({ cmd: "grip", fraction: Number($("grip").value) });
   showControl(hello);
 }
@@ -103,6 +105,7 @@ function onState(m) {
   const f = $("fault");
   f.hidden = !m.fault;
   f.textContent = m.fault || "";
+  showTakes(m);
   history.push([m.t_s, m.servos.map((s) => s.position_deg), m.servos.map((s) => s.current_ma)]);
   while (history.length && history[0][0] < m.t_s - HISTORY_S) history.shift();
   for (const s of m.servos) {
@@ -136,6 +139,31 @@ function onState(m) {
     }
   }
   draw();
+}
+
+function showFiles(m) {
+  const select = $("take-files");
+  select.innerHTML = "";
+  for (const f of m.files) {
+    const o = document.createElement("option");
+    o.textContent = f;
+    select.appendChild(o);
+  }
+  select.title = `in ${m.folder}`;
+}
+
+let lastNotice = null;
+function showTakes(m) {
+  const rec = m.recording;
+  $("record-stop").disabled = !rec;
+  $("take-status").textContent = rec
+    ? `● ${rec.file}: ${rec.frames} frames, ${rec.seconds.toFixed(1)} s`
+    : m.replaying ? `▶ ${m.replaying}` : "";
+  if (m.notice && m.notice !== lastNotice) {
+    lastNotice = m.notice;
+    say(m.notice, false);
+    send({ cmd: "files" });
+  }
 }
 
 function onPreview(m) {
@@ -346,6 +374,14 @@ for (const b of document.querySelectorAll("#nudge button")) {
     send({ cmd: "nudge", delta_m: delta });
   };
 }
+
+$("record").onclick = () => send({ cmd: "record", file: $("take-name").value.trim() });
+$("record-stop").onclick = () => { send({ cmd: "record_stop" }); setTimeout(() => send({ cmd: "files" }), 300); };
+$("replay").onclick = () => {
+  const file = $("take-files").value;
+  if (file) send({ cmd: "replay", file, speed: Number($("take-speed").value) || 1 });
+};
+$("take-refresh").onclick = () => send({ cmd: "files" });
 
 function stop() { send({ cmd: "stop" }); say("stop sent"); }
 $("stop").onclick = stop;
