@@ -156,12 +156,7 @@ impl Drop for Panel {
 }
 
 fn tmp(name: &str) -> PathBuf {
-    let dir = Path::new(env!("CARGO_TARGET_TMPDIR"))
-        .join("panel")
-        .join(format!("{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap_or_else(|e| panic!("{e}"));
-    dir
+    common::scratch("panel", name)
 }
 
 /// The page's tool position and the distance to `target`, metres.
@@ -284,6 +279,17 @@ fn a_slider_a_target_and_stop_reach_the_wire() {
     assert_eq!(after.goal_ticks, at_limit.goal_ticks, "{said}");
     sim.assert_still(&[]);
 
+    // Back to the elbow's home angle, away from its limit.
+    b.js(
+        "a",
+        "send({cmd: 'jog', dof: 'elbow_flex', deg: 90}); return 0;",
+    );
+    b.wait(
+        "a",
+        "the elbow home",
+        "!state.moving && Math.abs(state.angles_deg.elbow_flex - 90) < 0.3",
+    );
+
     // A click in a view, its preview, then there: within 1 mm.
     let centre = b.js(
         "a",
@@ -308,6 +314,63 @@ fn a_slider_a_target_and_stop_reach_the_wire() {
     );
     let d = distance_to(&mut b, "a", &target);
     assert!(d < 0.001, "{d} m from the target");
+
+    // A nudge up: the tool 10 mm higher, its orientation kept (the desk
+    // arm has seven DOFs); then a turn about z, its position kept.
+    assert_eq!(b.js("a", "return hello.orientation;"), "full");
+    let before = b.js("a", "return [state.tool.position, state.tool.axes];");
+    b.click("a", "#nudge button[data-axis='2'][data-sign='1']");
+    let said = b.wait(
+        "a",
+        "the nudge said",
+        "document.getElementById('said').textContent.startsWith('nudged') && document.getElementById('said').textContent",
+    );
+    b.wait(
+        "a",
+        "the tool 10 mm up",
+        &format!(
+            "!state.moving && Math.abs(state.tool.position[2] - {} - 0.01) < 0.001",
+            before[0][2]
+        ),
+    );
+    let after = b.js("a", "return [state.tool.position, state.tool.axes];");
+    for axis in 0..3 {
+        let dot: f64 = (0..3)
+            .map(|i| {
+                before[1][axis][i].as_f64().unwrap_or(0.0)
+                    * after[1][axis][i].as_f64().unwrap_or(0.0)
+            })
+            .sum();
+        assert!(
+            dot > 1f64.to_radians().cos(),
+            "axis {axis} turned ({said}): {before} {after}"
+        );
+    }
+    b.js(
+        "a",
+        "document.getElementById('said').textContent = ''; return 0;",
+    );
+    b.click("a", "#turn button[data-axis='2'][data-sign='1']");
+    b.wait(
+        "a",
+        "the turn said",
+        "document.getElementById('said').textContent.startsWith('nudged')",
+    );
+    // Under way, then at rest.
+    std::thread::sleep(Duration::from_millis(100));
+    b.wait("a", "the turn done", "!state.moving");
+    let turned = b.js("a", "return [state.tool.position, state.tool.axes];");
+    let moved_m: f64 = (0..3)
+        .map(|i| {
+            (turned[0][i].as_f64().unwrap_or(0.0) - after[0][i].as_f64().unwrap_or(0.0)).powi(2)
+        })
+        .sum::<f64>()
+        .sqrt();
+    let said = b.js("a", "return document.getElementById('said').textContent;");
+    assert!(
+        moved_m < 0.001,
+        "the turn moved the tool {moved_m} m ({said})"
+    );
 
     // A long move, and STOP: the arm decelerates to rest short of it.
     for stop in ["button", "space"] {
@@ -454,6 +517,28 @@ fn a_servo_fault_shows_on_the_page_with_the_servo_named() {
         ),
         true
     );
+    // Rebooted from the page: the error gone, the servo limp; its torque
+    // button holds it again.
+    b.click("a", "#servo-2 .reboot");
+    b.wait(
+        "a",
+        "the fault cleared",
+        "document.getElementById('fault').hidden && document.querySelector('#servo-2 .torque').textContent === 'off'",
+    );
+    let rebooted = sim.list(7)[1];
+    assert_eq!(
+        (rebooted.hardware_error, rebooted.torque_on),
+        (0, false),
+        "{rebooted:?}"
+    );
+    b.click("a", "#servo-2 .torque");
+    b.wait(
+        "a",
+        "servo 2 holding",
+        "document.querySelector('#servo-2 .torque').textContent === 'on'",
+    );
+    assert!(sim.list(7)[1].torque_on);
+    sim.assert_still(&[]);
 }
 
 #[test]

@@ -22,12 +22,7 @@ fn so101_sim(dir: &Path) -> SimProcess {
 }
 
 fn tmp(name: &str) -> PathBuf {
-    let dir = Path::new(env!("CARGO_TARGET_TMPDIR"))
-        .join("record-replay")
-        .join(format!("{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap_or_else(|e| panic!("{e}"));
-    dir
+    common::scratch("record-replay", name)
 }
 
 /// Records the sim's arm to `file` while a hand moves servo 1 from 2048 up

@@ -15,12 +15,7 @@ const FOLLOWER: &str = "config/so101.toml";
 const LEADER: &str = "config/so101_leader.toml";
 
 fn tmp(name: &str) -> PathBuf {
-    let dir = Path::new(env!("CARGO_TARGET_TMPDIR"))
-        .join("teleop")
-        .join(format!("{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap_or_else(|e| panic!("{e}"));
-    dir
+    common::scratch("teleop", name)
 }
 
 fn sim(config: &str, dir: &Path) -> SimProcess {

@@ -102,6 +102,24 @@ pub enum OrientationKept {
     None,
 }
 
+impl OrientationKept {
+    /// What an arm of `dofs` movable DOFs can keep of an orientation.
+    pub fn with_dofs(dofs: usize) -> OrientationKept {
+        match dofs {
+            6.. => OrientationKept::Full,
+            5 => OrientationKept::Axis,
+            _ => OrientationKept::None,
+        }
+    }
+
+    /// What `config`'s arm can keep (its IK chain's movable DOFs).
+    pub fn of(config: &ArmConfig) -> Result<OrientationKept, ChainError> {
+        Ok(OrientationKept::with_dofs(
+            config.chain()?.movable_dofs().len(),
+        ))
+    }
+}
+
 impl CartesianMap {
     /// The map between `leader`'s and `follower`'s home tool poses, the
     /// leader's motion scaled by `scale` (1: the same distance).
@@ -110,7 +128,7 @@ impl CartesianMap {
         leader: &ArmConfig,
         scale: f64,
     ) -> Result<CartesianMap, ChainError> {
-        let dofs = follower.chain()?.movable_dofs().len();
+        let orientation = OrientationKept::of(follower)?;
         let lf = leader.skeleton.forward(&leader.skeleton.home_pose());
         let ff = follower.skeleton.forward(&follower.skeleton.home_pose());
         let l = leader.ik.effector_frame(&lf);
@@ -123,11 +141,7 @@ impl CartesianMap {
             follower_home_rotation: f.rotation,
             follower_pointer: (joint * follower.ik.pointer_local).normalize(),
             scale,
-            orientation: match dofs {
-                6.. => OrientationKept::Full,
-                5 => OrientationKept::Axis,
-                _ => OrientationKept::None,
-            },
+            orientation,
         })
     }
 

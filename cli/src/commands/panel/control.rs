@@ -204,12 +204,7 @@ impl<'a, 'c> Loop<'a, 'c> {
                 return;
             }
             Order::Reach { target } => self.reach(target),
-            Order::Nudge { delta_m } => {
-                let frames = self.config.skeleton.forward(self.mover.current());
-                let e = self.config.ik.effector_m(&frames);
-                let to = e + DVec3::from_array(delta_m);
-                self.reach(to.to_array())
-            }
+            Order::Nudge { delta_m, turn_deg } => self.nudge(delta_m, turn_deg),
             Order::Torque { id, on } => self.torque(id, on),
             Order::Reboot { id } => self.reboot(id),
             Order::Grip { fraction } => self.grip(fraction),
@@ -322,6 +317,51 @@ impl<'a, 'c> Loop<'a, 'c> {
         }
     }
 
+    /// The tool moved and turned from where it was sent last, the rest of
+    /// its orientation kept as far as the arm's DOFs allow.
+    fn nudge(&mut self, delta_m: [f64; 3], turn_deg: [f64; 3]) -> Result<String, String> {
+        use armctl::ik::{Orientation, PoseGoal};
+        use armctl::safe::teleop::OrientationKept;
+        if !delta_m.iter().chain(&turn_deg).all(|v| v.is_finite()) {
+            return Err("a nudge is finite numbers; nothing was sent".to_string());
+        }
+        let frames = self.config.skeleton.forward(self.mover.current());
+        let tool = self.config.ik.effector_frame(&frames);
+        let position = tool.position_m + DVec3::from_array(delta_m);
+        let r = turn_deg.map(f64::to_radians);
+        let turn = glam::DQuat::from_euler(glam::EulerRot::ZYX, r[2], r[1], r[0]);
+        let pointer = frames.joint(self.config.ik.effector).rotation * self.config.ik.pointer_local;
+        let goal = match OrientationKept::of(self.config) {
+            Ok(OrientationKept::Full) => Goal::Pose(PoseGoal {
+                position,
+                orientation: Orientation::Full((turn * tool.rotation).normalize()),
+            }),
+            Ok(OrientationKept::Axis) => Goal::Pose(PoseGoal {
+                position,
+                orientation: Orientation::Axis((turn * pointer).normalize()),
+            }),
+            _ => Goal::Reach(position),
+        };
+        match self.mover.move_to(goal) {
+            Ok(moved) => {
+                self.target = Some(position.to_array());
+                let s = &moved.solution;
+                Ok(if s.reached {
+                    "nudged".to_string()
+                } else {
+                    let turned = s.orientation_error_rad.map_or(String::new(), |r| {
+                        format!(", turned {:.2}° off", r.to_degrees())
+                    });
+                    format!(
+                        "nudged to the closest pose: {:.1} mm short{turned}",
+                        s.error_m * 1e3
+                    )
+                })
+            }
+            Err(e) => Err(self.failed(e)),
+        }
+    }
+
     fn preview(&mut self, page: PageId, target: [f64; 3]) {
         if !target.iter().all(|v| v.is_finite()) {
             self.tell(page, Said::refused("a target must be three finite numbers"));
@@ -372,7 +412,11 @@ impl<'a, 'c> Loop<'a, 'c> {
         }
         let arm = self.mover.arm_mut();
         arm.reboot(Some(&[id])).map_err(|e| e.to_string())?;
-        if arm.refresh_faults().map(|f| f.is_empty()).unwrap_or(false) {
+        // A rebooted servo is limp: armctl knows it so (its torque button
+        // holds it again where it stands).
+        arm.set_torque(false, Some(&[id]))
+            .map_err(|e| e.to_string())?;
+        if arm.faults().is_empty() {
             self.fault = None;
         }
         Ok(format!("servo {id} rebooted (its torque is off)"))

@@ -220,6 +220,11 @@ fn hello(config: &ArmConfig, mover: &Mover<'_, armctl::servo::FamilyBus>, rate_h
         bones,
         zones,
         reach_m: config.chain().map(|c| c.reach_m()).unwrap_or(0.5),
+        orientation: match armctl::safe::teleop::OrientationKept::of(config) {
+            Ok(armctl::safe::teleop::OrientationKept::Full) => "full",
+            Ok(armctl::safe::teleop::OrientationKept::Axis) => "axis",
+            _ => "none",
+        },
         rate_hz,
         control: false,
         why: None,

@@ -53,6 +53,9 @@ pub(crate) struct Hello {
     pub bones: Vec<[usize; 2]>,
     pub zones: Zones,
     pub reach_m: f64,
+    /// What of the tool's orientation a nudge keeps: `full`, `axis`
+    /// (the pointing axis) or `none`.
+    pub orientation: &'static str,
     pub rate_hz: f64,
     /// Whether this page controls the arm, and if not, why.
     pub control: bool,
@@ -190,8 +193,14 @@ pub(crate) enum Order {
     Preview { target: [f64; 3] },
     /// To a target, metres.
     Reach { target: [f64; 3] },
-    /// The tool moved by `delta_m` from where it is.
-    Nudge { delta_m: [f64; 3] },
+    /// The tool moved by `delta_m` from where it is and turned by
+    /// `turn_deg` about the base's x, y and z, keeping the rest of its
+    /// orientation where the arm has the DOFs for it.
+    Nudge {
+        delta_m: [f64; 3],
+        #[serde(default)]
+        turn_deg: [f64; 3],
+    },
     /// One servo's torque on or off.
     Torque { id: u8, on: bool },
     /// A faulted servo rebooted.

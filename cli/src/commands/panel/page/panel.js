@@ -51,7 +51,7 @@ function showControl(m) {
   const c = $("control");
   c.textContent = m.control ? "you control the arm" : `watching: ${m.why}`;
   c.className = m.control ? "badge ok" : "badge";
-  for (const el of document.querySelectorAll("#jog input, #nudge button, #grip, #target-go, .torque, .reboot, #record, #replay")) {
+  for (const el of document.querySelectorAll("#jog input, #nudge button, #turn button, #grip, #target-go, .torque, .reboot, #record, #replay")) {
     el.disabled = !m.control || (el.id === "target-go" && !preview);
   }
 }
@@ -95,6 +95,7 @@ function setUp() {
     jog.appendChild(row);
   }
   $("gripper").hidden = !hello.gripper;
+  $("turn").hidden = hello.orientation === "none";
   send({ cmd: "files" });
   $("grip").onchange = () => send({ cmd: "grip", fraction: Number($("grip").value) });
   showControl(hello);
@@ -372,6 +373,14 @@ for (const b of document.querySelectorAll("#nudge button")) {
     const delta = [0, 0, 0];
     delta[Number(b.dataset.axis)] = Number(b.dataset.sign) * mm / 1000;
     send({ cmd: "nudge", delta_m: delta });
+  };
+}
+for (const b of document.querySelectorAll("#turn button")) {
+  b.onclick = () => {
+    const deg = Number($("turn-deg").value) || 10;
+    const turn = [0, 0, 0];
+    turn[Number(b.dataset.axis)] = Number(b.dataset.sign) * deg;
+    send({ cmd: "nudge", delta_m: [0, 0, 0], turn_deg: turn });
   };
 }
 
