@@ -247,15 +247,52 @@ fn zero(on: On<'_>, yes: bool, out: &mut dyn Write) -> crate::exit::CliResult<Ex
     // calibrates its own zero) made the Homing Offset, written at the
     // next connect.
     let homing = arm.homing_offsets()?;
+    let measured = zero_entries(config, arm.servos(), &ticks, &homing);
+    write!(out, "{}", measured.table().render())?;
+    save(&measured.calibration, out)?;
+    Ok(ExitCode::SUCCESS)
+}
+
+/// A measuring step's result before it is written: the calibration, and
+/// what it says, a row a servo.
+pub(crate) struct Measured {
+    pub(crate) calibration: Calibration,
+    pub(crate) columns: Vec<&'static str>,
+    pub(crate) rows: Vec<Vec<String>>,
+    /// What else it does (a seam moved).
+    pub(crate) notes: Vec<String>,
+}
+
+impl Measured {
+    fn table(&self) -> TextTable {
+        let aligns: Vec<(&str, Align)> = self
+            .columns
+            .iter()
+            .enumerate()
+            .map(|(i, c)| (*c, if i == 0 { Align::Left } else { Align::Right }))
+            .collect();
+        let mut t = TextTable::new(&aligns);
+        for r in &self.rows {
+            t.row(r.clone());
+        }
+        t
+    }
+}
+
+/// `calibrate zero`'s entries from each servo's Present Position `ticks`
+/// and Homing Offset, the arm in its home pose: the zero is in Present
+/// Position's ticks, which count the Homing Offset the servo runs with,
+/// recorded with it or (where the family calibrates its own zero) made
+/// the Homing Offset, written at the next connect.
+pub(crate) fn zero_entries(
+    config: &ArmConfig,
+    servos: &[ArmServo],
+    ticks: &[i64],
+    homing: &[i64],
+) -> Measured {
     let mut cal = current(config);
-    let mut t = TextTable::new(&[
-        ("DOF", Align::Left),
-        ("servo", Align::Right),
-        ("ticks", Align::Right),
-        ("zero offset", Align::Right),
-        ("Homing Offset", Align::Right),
-    ]);
-    for ((s, &now), &h) in arm.servos().to_vec().iter().zip(&ticks).zip(&homing) {
+    let mut rows = Vec::new();
+    for ((s, &now), &h) in servos.iter().zip(ticks).zip(homing) {
         let mut e = entry_for(&cal, s);
         let home = config.skeleton.dof(s.dof).home_rad;
         let (homing, zero) = zero_for(
@@ -268,7 +305,7 @@ fn zero(on: On<'_>, yes: bool, out: &mut dyn Write) -> crate::exit::CliResult<Ex
         );
         e.homing_offset_ticks = i32::try_from(homing).unwrap_or(0);
         e.zero_offset_ticks = zero;
-        t.row(vec![
+        rows.push(vec![
             s.dof_name.clone(),
             s.spec.id.to_string(),
             now.to_string(),
@@ -277,9 +314,12 @@ fn zero(on: On<'_>, yes: bool, out: &mut dyn Write) -> crate::exit::CliResult<Ex
         ]);
         cal.set(e);
     }
-    write!(out, "{}", t.render())?;
-    save(&cal, out)?;
-    Ok(ExitCode::SUCCESS)
+    Measured {
+        calibration: cal,
+        columns: vec!["DOF", "servo", "ticks", "zero offset", "Homing Offset"],
+        rows,
+        notes: Vec::new(),
+    }
 }
 
 /// The DOFs whose zero offset from `ticks` (read at the home pose) lies more
@@ -362,17 +402,38 @@ fn range(on: On<'_>, yes: bool, out: &mut dyn Write) -> crate::exit::CliResult<E
     for (t, raw) in trackers.iter_mut().zip(arm.present_ticks()?) {
         t.update(raw);
     }
-    let mut cal = current(config);
-    let mut table = TextTable::new(&[
-        ("DOF", Align::Left),
-        ("moved (ticks)", Align::Right),
-        ("stored (ticks)", Align::Right),
-        ("stored°", Align::Right),
-    ]);
     let homing = arm.homing_offsets()?;
-    let homing_max = arm.homing_offset_max_ticks();
+    let measured = range_entries(
+        config,
+        &servos,
+        &trackers,
+        &homing,
+        arm.homing_offset_max_ticks(),
+    )
+    .map_err(|e| anyhow::anyhow!("{e}"))?;
+    write!(out, "{}", measured.table().render())?;
+    for line in &measured.notes {
+        writeln!(out, "{line}")?;
+    }
+    save(&measured.calibration, out)?;
+    Ok(ExitCode::SUCCESS)
+}
+
+/// `calibrate range`'s entries from each servo's range moved (`trackers`)
+/// and Homing Offset: a range across the 0/4095 seam moves the seam with
+/// the Homing Offset; each range intersected with the joint's limits. A
+/// range that cannot be stored is the error, said with what to do.
+pub(crate) fn range_entries(
+    config: &ArmConfig,
+    servos: &[ArmServo],
+    trackers: &[RangeTracker],
+    homing: &[i64],
+    homing_max: i64,
+) -> Result<Measured, String> {
+    let mut cal = current(config);
+    let mut rows = Vec::new();
     let mut moved_seam = Vec::new();
-    for ((s, t), &h) in servos.iter().zip(&trackers).zip(&homing) {
+    for ((s, t), &h) in servos.iter().zip(trackers).zip(homing) {
         let (mut lo, mut hi) = t.range();
         let mut e = entry_for(&cal, s);
         e.homing_offset_ticks = i32::try_from(h).unwrap_or(0);
@@ -382,12 +443,11 @@ fn range(on: On<'_>, yes: bool, out: &mut dyn Write) -> crate::exit::CliResult<E
             let table = s.spec.table();
             let last = table.ticks_max();
             let Some(shift) = seam_shift(table, lo, hi, e.homing_offset_ticks, homing_max) else {
-                crate::exit::fail!(
+                return Err(format!(
                     "{} (servo {}): its range {lo}..{hi} crosses the 0/{last} tick boundary, and no Homing Offset within ±{homing_max} moves it inside one turn; \
                      turn the horn so the joint's range lies nearer the middle of the turn, run `armctl calibrate zero` again, then this",
-                    s.dof_name,
-                    s.spec.id
-                );
+                    s.dof_name, s.spec.id
+                ));
             };
             let shifted = |v: i64| i32::try_from(v + shift).unwrap_or(0);
             e.homing_offset_ticks =
@@ -403,7 +463,7 @@ fn range(on: On<'_>, yes: bool, out: &mut dyn Write) -> crate::exit::CliResult<E
             ));
         }
         if hi - lo < 10 {
-            table.row(vec![
+            rows.push(vec![
                 s.dof_name.clone(),
                 format!("{lo}..{hi}"),
                 "not moved: kept".into(),
@@ -420,11 +480,11 @@ fn range(on: On<'_>, yes: bool, out: &mut dyn Write) -> crate::exit::CliResult<E
         let (jl, jh) = servo_limits(&spec, joint);
         let (a, b) = (lo.max(jl), hi.min(jh));
         if a > b {
-            crate::exit::fail!("{}: the range moved ({lo}..{hi}) lies outside the joint limits ({jl}..{jh} ticks); run `armctl calibrate zero` first", s.dof_name);
+            return Err(format!("{}: the range moved ({lo}..{hi}) lies outside the joint limits ({jl}..{jh} ticks); run `armctl calibrate zero` first", s.dof_name));
         }
         e.range_ticks = Some((a, b));
         let (da, db) = (rad_to_deg(spec.angle_of(a)), rad_to_deg(spec.angle_of(b)));
-        table.row(vec![
+        rows.push(vec![
             s.dof_name.clone(),
             format!("{lo}..{hi}"),
             format!("{a}..{b}"),
@@ -432,12 +492,12 @@ fn range(on: On<'_>, yes: bool, out: &mut dyn Write) -> crate::exit::CliResult<E
         ]);
         cal.set(e);
     }
-    write!(out, "{}", table.render())?;
-    for line in &moved_seam {
-        writeln!(out, "{line}")?;
-    }
-    save(&cal, out)?;
-    Ok(ExitCode::SUCCESS)
+    Ok(Measured {
+        calibration: cal,
+        columns: vec!["DOF", "moved (ticks)", "stored (ticks)", "stored°"],
+        rows,
+        notes: moved_seam,
+    })
 }
 
 /// Which way the effector goes for a small positive turn of `dof`, in words.
