@@ -83,13 +83,13 @@ impl Browser {
         let deadline = Instant::now() + Duration::from_secs(20);
         loop {
             let v = self.js(tab, &format!("return {expression};"));
-            if !(v.is_null() || v == false || v == 0) {
+            if !(v.is_null() || v == false || v == 0 || v == "") {
                 return v;
             }
             if Instant::now() >= deadline {
                 let seen = self.js(
                     tab,
-                    "return [document.getElementById('said').textContent, JSON.stringify(state && state.angles_deg), state && state.moving, state && state.fault];",
+                    "return [document.getElementById('said').textContent, JSON.stringify(state && state.angles_deg), state && state.moving, state && state.fault, JSON.stringify(state && state.calibration)];",
                 );
                 panic!("waited 20 s for {what}; the page shows {seen}");
             }
@@ -639,4 +639,94 @@ fn a_recording_made_on_the_page_replays_from_it() {
         "{end} vs {last}"
     );
     sim.assert_still(&[]);
+}
+
+#[test]
+fn calibration_is_a_guided_page_that_shows_what_it_writes_first() {
+    let Some(mut b) = browser() else { return };
+    let dir = tmp("calibrate");
+    // A config of its own: its calibration file is written beside it.
+    let config = dir.join("arm.toml");
+    std::fs::copy(common::repo().join("config/arm.toml"), &config)
+        .unwrap_or_else(|e| panic!("{e}"));
+    let calibration = dir.join("arm.calibration.toml");
+    let mut sim = SimProcess::spawn_remembering(&["--reset"], &dir.join("sim"));
+    let c = config.display().to_string();
+    let p = panel(&["-c", &c, "--port", &sim.device], &dir);
+    b.open("a", &p.url);
+    b.wait("a", "the state", "state !== null");
+    let said = |b: &mut Browser, starts: &str| {
+        b.wait(
+            "a",
+            starts,
+            &format!("document.getElementById('said').textContent.startsWith({starts:?})"),
+        );
+    };
+    // Limp only once asked twice.
+    b.click("a", "#calib-limp");
+    assert!(sim.list(7).iter().all(|s| s.torque_on));
+    b.click("a", "#calib-limp-yes");
+    said(&mut b, "torque is off");
+    assert!(sim.list(7).iter().all(|s| !s.torque_on));
+    // The zero read with the elbow's servo turned 100 ticks by hand: shown
+    // first, nothing written yet.
+    sim.say("move 4 2148");
+    std::thread::sleep(Duration::from_millis(200));
+    b.click("a", "#calib-zero");
+    let notes = b.wait(
+        "a",
+        "the zero shown",
+        "document.getElementById('calib-notes').textContent",
+    );
+    assert!(
+        notes.to_string().contains("arm.calibration.toml"),
+        "{notes}"
+    );
+    let row = b.js(
+        "a",
+        "return [...document.querySelectorAll('#calib-table tr')].map(r => [...r.cells].map(c => c.textContent)).find(r => r[0] === 'elbow_flex');",
+    );
+    assert_eq!(row[2], "2148", "{row}");
+    assert!(!calibration.exists(), "written before Write");
+    b.click("a", "#calib-write");
+    said(&mut b, "written to");
+    let text = std::fs::read_to_string(&calibration).unwrap_or_default();
+    assert!(text.contains("elbow_flex"), "{text}");
+    // It drives no more until restarted.
+    b.js(
+        "a",
+        "send({cmd: 'jog', dof: 'shoulder_yaw', deg: 5}); return 0;",
+    );
+    said(&mut b, "the calibration was written: restart the panel");
+    // The range swept by hand, the live min and max on the page.
+    b.click("a", "#calib-range");
+    said(&mut b, "sweeping");
+    let moving = sim.say("path 4 1900 1900 2500 2500 2148 over 1500");
+    assert!(moving.contains("moving by hand"), "{moving}");
+    b.wait(
+        "a",
+        "the sweep's max",
+        "[...document.querySelectorAll('#calib-table tr')].some(r => r.cells[0].textContent === 'elbow_flex' && Number(r.cells[3].textContent) >= 2495 && Number(r.cells[2].textContent) <= 1905)",
+    );
+    std::thread::sleep(Duration::from_millis(700));
+    b.click("a", "#calib-range-done");
+    said(&mut b, "the ranges measured");
+    let before = std::fs::read_to_string(&calibration).unwrap_or_default();
+    b.click("a", "#calib-write");
+    said(&mut b, "written to");
+    let after = std::fs::read_to_string(&calibration).unwrap_or_default();
+    assert_ne!(before, after);
+    // The range stored, and the zero written before kept with it.
+    let elbow = after
+        .split("[[servo]]")
+        .find(|s| s.contains("dof = \"elbow_flex\""))
+        .unwrap_or_default();
+    for line in [
+        "zero_offset_ticks = -924",
+        "min_ticks = 1900",
+        "max_ticks = 2500",
+    ] {
+        assert!(elbow.contains(line), "{line}: {elbow}");
+    }
+    assert!(b.errors("a").is_empty());
 }

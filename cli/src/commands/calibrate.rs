@@ -76,7 +76,7 @@ fn interrupted(what: &str) -> ExitCode {
 }
 
 /// The calibration to edit: the one loaded with the config, or a new one.
-fn current(config: &ArmConfig) -> Calibration {
+pub(crate) fn current(config: &ArmConfig) -> Calibration {
     config
         .calibration
         .clone()
@@ -247,7 +247,7 @@ fn zero(on: On<'_>, yes: bool, out: &mut dyn Write) -> crate::exit::CliResult<Ex
     // calibrates its own zero) made the Homing Offset, written at the
     // next connect.
     let homing = arm.homing_offsets()?;
-    let measured = zero_entries(config, arm.servos(), &ticks, &homing);
+    let measured = zero_entries(config, current(config), arm.servos(), &ticks, &homing);
     write!(out, "{}", measured.table().render())?;
     save(&measured.calibration, out)?;
     Ok(ExitCode::SUCCESS)
@@ -286,11 +286,12 @@ impl Measured {
 /// the Homing Offset, written at the next connect.
 pub(crate) fn zero_entries(
     config: &ArmConfig,
+    base: Calibration,
     servos: &[ArmServo],
     ticks: &[i64],
     homing: &[i64],
 ) -> Measured {
-    let mut cal = current(config);
+    let mut cal = base;
     let mut rows = Vec::new();
     for ((s, &now), &h) in servos.iter().zip(ticks).zip(homing) {
         let mut e = entry_for(&cal, s);
@@ -405,6 +406,7 @@ fn range(on: On<'_>, yes: bool, out: &mut dyn Write) -> crate::exit::CliResult<E
     let homing = arm.homing_offsets()?;
     let measured = range_entries(
         config,
+        current(config),
         &servos,
         &trackers,
         &homing,
@@ -425,12 +427,13 @@ fn range(on: On<'_>, yes: bool, out: &mut dyn Write) -> crate::exit::CliResult<E
 /// range that cannot be stored is the error, said with what to do.
 pub(crate) fn range_entries(
     config: &ArmConfig,
+    base: Calibration,
     servos: &[ArmServo],
     trackers: &[RangeTracker],
     homing: &[i64],
     homing_max: i64,
 ) -> Result<Measured, String> {
-    let mut cal = current(config);
+    let mut cal = base;
     let mut rows = Vec::new();
     let mut moved_seam = Vec::new();
     for ((s, t), &h) in servos.iter().zip(trackers).zip(homing) {

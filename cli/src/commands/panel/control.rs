@@ -5,6 +5,7 @@
 //! shares; the health check watches for faults, which stop the arm and are
 //! shown with the servo named.
 
+use super::calibrating::{Calibrating, Shown};
 use super::hub::{FromPage, Hub, PageId};
 use super::protocol::{self, Files, Order, Preview, Said, ServoState, State, Tool};
 use super::takes::{Replaying, Taking};
@@ -40,6 +41,11 @@ pub(crate) struct Loop<'a, 'c> {
     taking: Option<Taking>,
     replaying: Option<Replaying>,
     notice: Option<String>,
+    calibrating: Option<Calibrating>,
+    /// A calibration was written: no more driving until a restart.
+    recalibrated: bool,
+    /// The calibration written last, which the next step builds on.
+    written: Option<armctl::calibration::Calibration>,
 }
 
 impl<'a, 'c> Loop<'a, 'c> {
@@ -64,6 +70,9 @@ impl<'a, 'c> Loop<'a, 'c> {
             taking: None,
             replaying: None,
             notice: None,
+            calibrating: None,
+            recalibrated: false,
+            written: None,
         }
     }
 
@@ -109,6 +118,12 @@ impl<'a, 'c> Loop<'a, 'c> {
                 }
                 break Err(e.into());
             }
+            if let Some(Calibrating::Sweeping(trackers)) = self.calibrating.as_mut() {
+                if let Err(e) = Calibrating::track(trackers, self.mover.arm_mut()) {
+                    self.notice = Some(format!("the range sweep failed: {e}"));
+                    self.calibrating = Some(Calibrating::Limp);
+                }
+            }
             if let Some(t) = self.taking.as_mut() {
                 if let Err(e) = t.take(&self.motion) {
                     self.notice = Some(format!("the recording stopped: {e}"));
@@ -145,22 +160,32 @@ impl<'a, 'c> Loop<'a, 'c> {
             }
             return;
         };
-        let moves = !matches!(
+        let moves = matches!(
             order,
-            Order::Stop
-                | Order::Preview { .. }
-                | Order::Files
-                | Order::Record { .. }
-                | Order::RecordStop
+            Order::Jog { .. }
+                | Order::Reach { .. }
+                | Order::Nudge { .. }
+                | Order::Torque { .. }
+                | Order::Reboot { .. }
+                | Order::Grip { .. }
+                | Order::Replay { .. }
         );
-        if moves && self.replaying.is_some() {
-            self.tell(
-                page,
-                Said::refused("a replay is playing: STOP it first; nothing was sent"),
-            );
+        let busy = if self.replaying.is_some() {
+            Some("a replay is playing: STOP it first; nothing was sent")
+        } else if self.recalibrated {
+            Some(
+                "the calibration was written: restart the panel to drive with it; nothing was sent",
+            )
+        } else if self.calibrating.is_some() {
+            Some("calibrating: write or cancel the calibration first; nothing was sent")
+        } else {
+            None
+        };
+        if let Some(why) = busy.filter(|_| moves) {
+            self.tell(page, Said::refused(why));
             return;
         }
-        let done = match order {
+        let done = match order.clone() {
             Order::Stop => {
                 self.replaying = None;
                 self.mover
@@ -178,6 +203,12 @@ impl<'a, 'c> Loop<'a, 'c> {
                     .tell(page, serde_json::to_string(&files).unwrap_or_default());
                 return;
             }
+            Order::CalibrateLimp
+            | Order::CalibrateZero
+            | Order::CalibrateRange
+            | Order::CalibrateRangeDone
+            | Order::CalibrateWrite
+            | Order::CalibrateCancel => self.calibrate(page, &order),
             Order::Record { file } => self.record(&file),
             Order::RecordStop => match self.taking.take() {
                 Some(t) => t.finish(),
@@ -213,6 +244,121 @@ impl<'a, 'c> Loop<'a, 'c> {
             Ok(text) => self.tell(page, Said::ok(text)),
             Err(text) => self.tell(page, Said::refused(text)),
         }
+    }
+
+    /// A calibration step; see [`Calibrating`].
+    fn calibrate(&mut self, page: PageId, order: &Order) -> Result<String, String> {
+        let step = self.calibrating.take();
+        let (next, said) = match (order, step) {
+            (Order::CalibrateCancel, _) => (
+                None,
+                Ok("the calibration is as it was; the arm stays limp (each servo's torque button holds it)".to_string()),
+            ),
+            (Order::CalibrateLimp, _) => {
+                self.replaying = None;
+                match self.mover.arm_mut().set_torque(false, None) {
+                    Ok(()) => (
+                        Some(Calibrating::Limp),
+                        Ok("torque is off: the arm is limp. For the zero, put it in its home pose; for the range, sweep each joint through its whole travel".to_string()),
+                    ),
+                    Err(e) => (None, Err(e.to_string())),
+                }
+            }
+            (_, None) => (
+                None,
+                Err("calibration starts with the arm limp (Go limp); nothing was done".to_string()),
+            ),
+            (Order::CalibrateZero | Order::CalibrateRange, Some(Calibrating::Sweeping(t))) => (
+                Some(Calibrating::Sweeping(t)),
+                Err("a range sweep is under way: Done first".to_string()),
+            ),
+            (Order::CalibrateZero, Some(_)) => match Calibrating::zero(self.config, self.base(), self.mover.arm_mut()) {
+                Ok(m) => {
+                    self.show(page, "zero", &m);
+                    (
+                        Some(Calibrating::Measured(m)),
+                        Ok("the zero read: check it, then Write".to_string()),
+                    )
+                }
+                Err(e) => (Some(Calibrating::Limp), Err(e)),
+            },
+            (Order::CalibrateRange, Some(_)) => match Calibrating::sweep(self.mover.arm_mut()) {
+                Ok(c) => (
+                    Some(c),
+                    Ok("sweeping: move each joint through its whole travel, then Done".to_string()),
+                ),
+                Err(e) => (Some(Calibrating::Limp), Err(e)),
+            },
+            (Order::CalibrateRangeDone, Some(Calibrating::Sweeping(mut t))) => {
+                match Calibrating::ranges(self.config, self.base(), &mut t, self.mover.arm_mut()) {
+                    Ok(m) => {
+                        self.show(page, "range", &m);
+                        (
+                            Some(Calibrating::Measured(m)),
+                            Ok("the ranges measured: check them, then Write".to_string()),
+                        )
+                    }
+                    Err(e) => (Some(Calibrating::Sweeping(t)), Err(e)),
+                }
+            }
+            (Order::CalibrateWrite, Some(Calibrating::Measured(m))) => {
+                let path = m.calibration.path.clone();
+                let had = path.exists();
+                match m.calibration.save() {
+                    Ok(()) => {
+                        self.recalibrated = true;
+                        self.written = Some(m.calibration.clone());
+                        let kept = if had {
+                            format!(
+                                " (the previous one kept as {})",
+                                armctl::calibration::backup_path(&path).display()
+                            )
+                        } else {
+                            String::new()
+                        };
+                        (
+                            Some(Calibrating::Limp),
+                            Ok(format!(
+                                "written to {}{kept}; restart the panel to drive with it",
+                                path.display()
+                            )),
+                        )
+                    }
+                    Err(e) => (
+                        Some(Calibrating::Measured(m)),
+                        Err(format!("{}: {e}", path.display())),
+                    ),
+                }
+            }
+            (_, Some(other)) => (
+                Some(other),
+                Err("not at this step of the calibration; nothing was done".to_string()),
+            ),
+        };
+        self.calibrating = next;
+        said
+    }
+
+    /// The calibration a step builds on: the one written last, else the
+    /// config's.
+    fn base(&self) -> armctl::calibration::Calibration {
+        self.written
+            .clone()
+            .unwrap_or_else(|| crate::commands::calibrate::current(self.config))
+    }
+
+    /// Shows a step's result to the page before it is written.
+    fn show(&self, page: PageId, step: &str, m: &crate::commands::calibrate::Measured) {
+        let shown = Shown {
+            kind: "calibration",
+            step,
+            file: m.calibration.path.display().to_string(),
+            columns: &m.columns,
+            rows: &m.rows,
+            notes: &m.notes,
+        };
+        self.hub
+            .tell(page, serde_json::to_string(&shown).unwrap_or_default());
     }
 
     fn record(&mut self, file: &str) -> Result<String, String> {
@@ -534,6 +680,21 @@ impl<'a, 'c> Loop<'a, 'c> {
             }),
             replaying: self.replaying.as_ref().map(|r| r.file.clone()),
             notice: self.notice.clone(),
+            calibration: self.calibrating.as_ref().map(|c| match c {
+                Calibrating::Limp => protocol::CalibrationState {
+                    step: "limp",
+                    rows: Vec::new(),
+                },
+                Calibrating::Sweeping(t) => protocol::CalibrationState {
+                    step: "sweeping",
+                    rows: Calibrating::sweep_rows(t, self.mover.arm()),
+                },
+                Calibrating::Measured(_) => protocol::CalibrationState {
+                    step: "measured",
+                    rows: Vec::new(),
+                },
+            }),
+            recalibrated: self.recalibrated,
         };
         self.hub
             .publish(serde_json::to_string(&state).unwrap_or_default());

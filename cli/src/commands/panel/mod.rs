@@ -5,6 +5,7 @@
 //! loopback unless told otherwise; control needs the token it prints, one
 //! page at a time, and a page that goes while it moves the arm stops it.
 
+mod calibrating;
 mod control;
 mod hub;
 mod protocol;

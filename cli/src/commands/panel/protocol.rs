@@ -115,6 +115,19 @@ pub(crate) struct State {
     pub replaying: Option<String>,
     /// What the loop has to say to every page (a recording ended).
     pub notice: Option<String>,
+    /// The calibration under way: its step (`limp`, `sweeping`,
+    /// `measured`) and, sweeping, each joint's DOF, now, min and max.
+    pub calibration: Option<CalibrationState>,
+    /// A calibration was written: the panel drives no more until it is
+    /// restarted.
+    pub recalibrated: bool,
+}
+
+/// The calibration under way, as every page shows it.
+#[derive(Debug, Clone, Serialize, Default)]
+pub(crate) struct CalibrationState {
+    pub step: &'static str,
+    pub rows: Vec<Vec<String>>,
 }
 
 /// A recording under way, as the page shows it.
@@ -219,6 +232,19 @@ pub(crate) enum Order {
     },
     /// The recordings there are.
     Files,
+    /// Calibration: torque off on every servo, for a step to measure.
+    CalibrateLimp,
+    /// Calibration: read the zero (the arm in its home pose); shown, not
+    /// written.
+    CalibrateZero,
+    /// Calibration: start sweeping each joint through its range by hand.
+    CalibrateRange,
+    /// Calibration: the sweep is done; its ranges shown, not written.
+    CalibrateRangeDone,
+    /// Calibration: write what was shown.
+    CalibrateWrite,
+    /// Calibration: leave it as it was.
+    CalibrateCancel,
 }
 
 impl Order {

@@ -44,6 +44,7 @@ function connect() {
     else if (m.type === "said") { say(m.text, !m.ok); }
     else if (m.type === "control") { showControl(m); }
     else if (m.type === "files") { showFiles(m); }
+    else if (m.type === "calibration") { showMeasured(m); }
   };
 }
 
@@ -51,7 +52,7 @@ function showControl(m) {
   const c = $("control");
   c.textContent = m.control ? "you control the arm" : `watching: ${m.why}`;
   c.className = m.control ? "badge ok" : "badge";
-  for (const el of document.querySelectorAll("#jog input, #nudge button, #turn button, #grip, #target-go, .torque, .reboot, #record, #replay")) {
+  for (const el of document.querySelectorAll("#jog input, #nudge button, #turn button, #grip, #target-go, .torque, .reboot, #record, #replay, #calib button")) {
     el.disabled = !m.control || (el.id === "target-go" && !preview);
   }
 }
@@ -107,6 +108,7 @@ function onState(m) {
   f.hidden = !m.fault;
   f.textContent = m.fault || "";
   showTakes(m);
+  showCalibration(m);
   history.push([m.t_s, m.servos.map((s) => s.position_deg), m.servos.map((s) => s.current_ma)]);
   while (history.length && history[0][0] < m.t_s - HISTORY_S) history.shift();
   for (const s of m.servos) {
@@ -165,6 +167,46 @@ function showTakes(m) {
     say(m.notice, false);
     send({ cmd: "files" });
   }
+}
+
+// The calibration's steps, each saying what to do; what a step will
+// write is shown before Write.
+const CALIB_TEXT = {
+  none: "Calibration measures the servos with the arm limp. Go limp first: the arm falls where gravity takes it, so hold it.",
+  limp: "The arm is limp. For the zero, put it in its home pose, then Read zero. For the ranges, Sweep, move every joint through its whole travel, then Done.",
+  sweeping: "Move each joint through its whole travel: min and max follow live. Then Done sweeping.",
+  measured: "Check what will be written (below), then Write, or Cancel to leave the calibration as it was.",
+  written: "Written. Restart the panel to drive with the new calibration (it drives no more until then).",
+};
+let calibStep = null;
+function showCalibration(m) {
+  const step = m.recalibrated && (!m.calibration || m.calibration.step === "limp") ? "written" : (m.calibration ? m.calibration.step : "none");
+  const controls = $("control").className === "badge ok";
+  if (step !== calibStep) {
+    calibStep = step;
+    $("calib-step").textContent = CALIB_TEXT[step];
+    if (step !== "measured" && step !== "sweeping") { $("calib-table").innerHTML = ""; $("calib-notes").textContent = ""; }
+  }
+  const on = (id, yes) => { $(id).disabled = !controls || !yes; };
+  on("calib-limp", step === "none" || step === "written");
+  on("calib-zero", step === "limp" || step === "written");
+  on("calib-range", step === "limp" || step === "written");
+  on("calib-range-done", step === "sweeping");
+  on("calib-write", step === "measured");
+  on("calib-cancel", step !== "none");
+  if (step === "sweeping") table($("calib-table"), ["DOF", "now", "min", "max"], m.calibration.rows);
+}
+
+function table(el, columns, rows) {
+  el.innerHTML = "";
+  const head = el.insertRow();
+  for (const c of columns) { const th = document.createElement("th"); th.textContent = c; head.appendChild(th); }
+  for (const r of rows) { const tr = el.insertRow(); for (const v of r) tr.insertCell().textContent = v; }
+}
+
+function showMeasured(m) {
+  table($("calib-table"), m.columns, m.rows);
+  $("calib-notes").textContent = `The ${m.step} step will write this to ${m.file}.` + (m.notes.length ? " " + m.notes.join(" ") : "");
 }
 
 function onPreview(m) {
@@ -391,6 +433,14 @@ $("replay").onclick = () => {
   if (file) send({ cmd: "replay", file, speed: Number($("take-speed").value) || 1 });
 };
 $("take-refresh").onclick = () => send({ cmd: "files" });
+
+$("calib-limp").onclick = () => { $("calib-limp-yes").hidden = false; };
+$("calib-limp-yes").onclick = () => { $("calib-limp-yes").hidden = true; send({ cmd: "calibrate_limp" }); };
+$("calib-zero").onclick = () => send({ cmd: "calibrate_zero" });
+$("calib-range").onclick = () => send({ cmd: "calibrate_range" });
+$("calib-range-done").onclick = () => send({ cmd: "calibrate_range_done" });
+$("calib-write").onclick = () => send({ cmd: "calibrate_write" });
+$("calib-cancel").onclick = () => send({ cmd: "calibrate_cancel" });
 
 function stop() { send({ cmd: "stop" }); say("stop sent"); }
 $("stop").onclick = stop;
