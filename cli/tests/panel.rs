@@ -662,6 +662,35 @@ fn calibration_is_a_guided_page_that_shows_what_it_writes_first() {
             &format!("document.getElementById('said').textContent.startsWith({starts:?})"),
         );
     };
+    // The check: the elbow turned 5°, the page saying which way the tool
+    // should go; "the other way" reverses it, shown and not yet written.
+    let goal_before = sim.list(7)[3].goal_ticks;
+    b.js(
+        "a",
+        "document.getElementById('calib-dof').value = 'elbow_flex'; return 0;",
+    );
+    b.click("a", "#calib-check");
+    said(&mut b, "elbow_flex: turned +5°");
+    b.wait(
+        "a",
+        "the turn done",
+        "!state.moving && Math.abs(state.angles_deg.elbow_flex - 95) < 0.3",
+    );
+    assert_eq!(sim.list(7)[3].goal_ticks - goal_before, 57);
+    b.click("a", "#calib-reverse");
+    said(&mut b, "elbow_flex's direction reversed");
+    let row = b.wait(
+        "a",
+        "the reversal shown",
+        "document.getElementById('calib-table').rows.length > 1 && [...document.getElementById('calib-table').rows[1].cells].map(c => c.textContent)",
+    );
+    assert_eq!(row[2], "reversed", "{row}");
+    assert!(!calibration.exists(), "written before Write");
+    // Cancelled: nothing written; the arm still held.
+    b.click("a", "#calib-cancel");
+    said(&mut b, "the calibration is as it was");
+    assert!(!calibration.exists());
+
     // Limp only once asked twice.
     b.click("a", "#calib-limp");
     assert!(sim.list(7).iter().all(|s| s.torque_on));

@@ -83,7 +83,7 @@ pub(crate) fn current(config: &ArmConfig) -> Calibration {
         .unwrap_or_else(|| Calibration::new(config.calibration_path.clone()))
 }
 
-fn entry_for(cal: &Calibration, s: &ArmServo) -> Entry {
+pub(crate) fn entry_for(cal: &Calibration, s: &ArmServo) -> Entry {
     cal.entry(&s.dof_name).cloned().unwrap_or(Entry {
         dof: s.dof_name.clone(),
         id: s.spec.id,
@@ -504,7 +504,7 @@ pub(crate) fn range_entries(
 }
 
 /// Which way the effector goes for a small positive turn of `dof`, in words.
-fn describe(
+pub(crate) fn describe(
     config: &ArmConfig,
     pose: &armctl::skeleton::JointAngles,
     s: &ArmServo,

@@ -203,6 +203,8 @@ impl<'a, 'c> Loop<'a, 'c> {
                     .tell(page, serde_json::to_string(&files).unwrap_or_default());
                 return;
             }
+            Order::CalibrateCheck { dof } => self.check(&dof),
+            Order::CalibrateReverse { dof } => self.reverse(page, &dof),
             Order::CalibrateLimp
             | Order::CalibrateZero
             | Order::CalibrateRange
@@ -252,7 +254,7 @@ impl<'a, 'c> Loop<'a, 'c> {
         let (next, said) = match (order, step) {
             (Order::CalibrateCancel, _) => (
                 None,
-                Ok("the calibration is as it was; the arm stays limp (each servo's torque button holds it)".to_string()),
+                Ok("the calibration is as it was (a limp arm stays limp: each servo's torque button holds it)".to_string()),
             ),
             (Order::CalibrateLimp, _) => {
                 self.replaying = None;
@@ -337,6 +339,95 @@ impl<'a, 'c> Loop<'a, 'c> {
         };
         self.calibrating = next;
         said
+    }
+
+    /// The check: `dof` turned 5° (away from a limit), and which way the
+    /// tool should go, in words.
+    fn check(&mut self, dof: &str) -> Result<String, String> {
+        if self.recalibrated {
+            return Err(
+                "the calibration was written: restart the panel, then check it".to_string(),
+            );
+        }
+        if self.calibrating.is_some() {
+            return Err(
+                "the check moves the arm: Cancel the calibration and switch torque on first"
+                    .to_string(),
+            );
+        }
+        let Some(s) = self
+            .mover
+            .arm()
+            .servos()
+            .iter()
+            .find(|s| s.dof_name == dof)
+            .cloned()
+        else {
+            return Err(format!(
+                "this arm has no servo-driven DOF `{dof}`; nothing was sent"
+            ));
+        };
+        let start = self.mover.current().clone();
+        let here = start.get(s.dof);
+        let step = 5f64.to_radians();
+        let delta = if here + step <= s.joint_limits.max_rad {
+            step
+        } else {
+            -step
+        };
+        let way = crate::commands::calibrate::describe(self.config, &start, &s, delta);
+        let mut pose = start;
+        pose.set(s.dof, here + delta);
+        self.send_pose(&pose)?;
+        Ok(format!(
+            "{dof}: turned {:+.0}°: {way} on the drawing. If the real arm went the other way, press It went the other way",
+            delta.to_degrees()
+        ))
+    }
+
+    /// `dof` went the other way: its direction reversed, keeping its ticks
+    /// at home; shown before it is written.
+    fn reverse(&mut self, page: PageId, dof: &str) -> Result<String, String> {
+        if self.recalibrated {
+            return Err(
+                "the calibration was written: restart the panel, then check it".to_string(),
+            );
+        }
+        let Some(s) = self
+            .mover
+            .arm()
+            .servos()
+            .iter()
+            .find(|s| s.dof_name == dof)
+            .cloned()
+        else {
+            return Err(format!(
+                "this arm has no servo-driven DOF `{dof}`; nothing was done"
+            ));
+        };
+        let mut cal = self.base();
+        let home = self.config.skeleton.dof(s.dof).home_rad;
+        let e = armctl::calibration::reversed(
+            s.spec.table(),
+            &crate::commands::calibrate::entry_for(&cal, &s),
+            home,
+        );
+        let row = vec![
+            s.dof_name.clone(),
+            s.spec.id.to_string(),
+            format!("{:?}", e.direction).to_lowercase(),
+            e.zero_offset_ticks.to_string(),
+        ];
+        cal.set(e);
+        let m = crate::commands::calibrate::Measured {
+            calibration: cal,
+            columns: vec!["DOF", "servo", "direction", "zero offset"],
+            rows: vec![row],
+            notes: Vec::new(),
+        };
+        self.show(page, "check", &m);
+        self.calibrating = Some(Calibrating::Measured(m));
+        Ok(format!("{dof}'s direction reversed: check it, then Write"))
     }
 
     /// The calibration a step builds on: the one written last, else the

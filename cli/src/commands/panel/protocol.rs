@@ -245,6 +245,12 @@ pub(crate) enum Order {
     CalibrateWrite,
     /// Calibration: leave it as it was.
     CalibrateCancel,
+    /// Calibration's check: turn one DOF 5° (the page says which way the
+    /// tool should go).
+    CalibrateCheck { dof: String },
+    /// Calibration's check: that DOF went the other way: its direction
+    /// reversed (shown, not written).
+    CalibrateReverse { dof: String },
 }
 
 impl Order {

@@ -97,6 +97,7 @@ function setUp() {
   }
   $("gripper").hidden = !hello.gripper;
   $("turn").hidden = hello.orientation === "none";
+  $("calib-dof").innerHTML = hello.dofs.map((d) => `<option>${d.name}</option>`).join("");
   send({ cmd: "files" });
   $("grip").onchange = () => send({ cmd: "grip", fraction: Number($("grip").value) });
   showControl(hello);
@@ -194,6 +195,8 @@ function showCalibration(m) {
   on("calib-range-done", step === "sweeping");
   on("calib-write", step === "measured");
   on("calib-cancel", step !== "none");
+  on("calib-check", step === "none");
+  on("calib-reverse", step === "none");
   if (step === "sweeping") table($("calib-table"), ["DOF", "now", "min", "max"], m.calibration.rows);
 }
 
@@ -441,6 +444,8 @@ $("calib-range").onclick = () => send({ cmd: "calibrate_range" });
 $("calib-range-done").onclick = () => send({ cmd: "calibrate_range_done" });
 $("calib-write").onclick = () => send({ cmd: "calibrate_write" });
 $("calib-cancel").onclick = () => send({ cmd: "calibrate_cancel" });
+$("calib-check").onclick = () => send({ cmd: "calibrate_check", dof: $("calib-dof").value });
+$("calib-reverse").onclick = () => send({ cmd: "calibrate_reverse", dof: $("calib-dof").value });
 
 function stop() { send({ cmd: "stop" }); say("stop sent"); }
 $("stop").onclick = stop;
