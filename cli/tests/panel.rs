@@ -176,14 +176,16 @@ fn the_page_shows_every_shipped_arm_with_no_console_errors() {
     let Some(mut b) = browser() else { return };
     let dir = tmp("arms");
     let configs = [
-        ("config/arm.toml", 7, "dynamixel"),
-        ("config/so101.toml", 6, "feetech"),
-        ("config/so100.toml", 6, "feetech"),
-        ("config/wx250s.toml", 7, "dynamixel"),
-        ("config/vx300s.toml", 7, "dynamixel"),
-        ("config/open_manipulator_x.toml", 5, "dynamixel"),
+        // The config, its table's rows, its family, the servos on its bus
+        // (the Interbotix arms' shadows too).
+        ("config/arm.toml", 7, "dynamixel", 7),
+        ("config/so101.toml", 6, "feetech", 6),
+        ("config/so100.toml", 6, "feetech", 6),
+        ("config/wx250s.toml", 7, "dynamixel", 9),
+        ("config/vx300s.toml", 7, "dynamixel", 9),
+        ("config/open_manipulator_x.toml", 5, "dynamixel", 5),
     ];
-    for (i, (config, servos, family)) in configs.iter().enumerate() {
+    for (i, (config, servos, family, on_bus)) in configs.iter().enumerate() {
         let p = panel(&["-c", config, "--dry-run"], &dir.join(format!("{i}")));
         // One tab, each arm's page in turn.
         let tab = "t".to_string();
@@ -209,6 +211,19 @@ fn the_page_shows_every_shipped_arm_with_no_console_errors() {
                 "return document.getElementById('control').textContent;"
             ),
             "you control the arm"
+        );
+        // A scan of the bus finds every servo, each one the config's.
+        b.click(&tab, "#scan");
+        let scanned = b.wait(
+            &tab,
+            "the scan",
+            "document.getElementById('scan-table').rows.length > 1 && [...document.getElementById('scan-table').rows].slice(1).map(r => r.cells[3].textContent)",
+        );
+        let roles = scanned.as_array().cloned().unwrap_or_default();
+        assert_eq!(roles.len(), *on_bus, "{config}: {scanned}");
+        assert!(
+            roles.iter().all(|r| r != "not in the config"),
+            "{config}: {scanned}"
         );
         let jogs = b.js(
             &tab,

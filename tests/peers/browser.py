@@ -42,6 +42,12 @@ def browser(profile: str) -> webdriver.Chrome:
     return webdriver.Chrome(service=Service("/usr/bin/chromedriver"), options=options)
 
 
+def centre(driver: webdriver.Chrome, element: object) -> None:
+    """Scrolls `element` to the middle of the window, clear of the page's
+    sticky header, before a click."""
+    driver.execute_script("arguments[0].scrollIntoView({block: 'center'});", element)
+
+
 def main() -> None:
     with tempfile.TemporaryDirectory() as profile:
         driver = browser(profile)
@@ -67,9 +73,12 @@ def main() -> None:
                     if op == "js":
                         result = driver.execute_script(order["script"])
                     elif op == "click":
-                        driver.find_element(By.CSS_SELECTOR, order["css"]).click()
+                        element = driver.find_element(By.CSS_SELECTOR, order["css"])
+                        centre(driver, element)
+                        element.click()
                     elif op == "click_at":
                         element = driver.find_element(By.CSS_SELECTOR, order["css"])
+                        centre(driver, element)
                         ActionChains(driver).move_to_element_with_offset(
                             element, order["dx"], order["dy"]
                         ).click().perform()

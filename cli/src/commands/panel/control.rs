@@ -193,6 +193,7 @@ impl<'a, 'c> Loop<'a, 'c> {
                     .map(|_| "stopped: the arm decelerates to rest".to_string())
                     .map_err(|e| e.to_string())
             }
+            Order::Scan => self.scan(page),
             Order::Files => {
                 let files = Files {
                     kind: "files",
@@ -339,6 +340,63 @@ impl<'a, 'c> Loop<'a, 'c> {
         };
         self.calibrating = next;
         said
+    }
+
+    /// A broadcast ping at the bus's baud, between two cycles, the arm at
+    /// rest: every servo that answers, and which the config drives.
+    fn scan(&mut self, page: PageId) -> Result<String, String> {
+        if self.moving || self.replaying.is_some() {
+            return Err("the arm is moving: scan it at rest".to_string());
+        }
+        let arm = self.mover.arm_mut();
+        let heard = armctl::servo::scan::broadcast(arm.bus_mut(), 3).map_err(|e| e.to_string())?;
+        let arm = self.mover.arm();
+        let known = |id: u8| {
+            arm.servos()
+                .iter()
+                .find(|s| s.spec.id == id)
+                .map(|s| s.dof_name.clone())
+                .or_else(|| {
+                    arm.gripper()
+                        .filter(|g| g.spec.id == id)
+                        .map(|g| g.name.clone())
+                })
+                .or_else(|| {
+                    arm.servos()
+                        .iter()
+                        .find(|s| s.spec.shadow.is_some_and(|sh| sh.id == id))
+                        .map(|s| format!("{} (its shadow)", s.dof_name))
+                })
+        };
+        let mut rows = Vec::new();
+        for (id, servos) in &heard.found {
+            for p in servos {
+                let role = match (known(*id), servos.len()) {
+                    (_, n) if n > 1 => format!("{n} servos share id {id}"),
+                    (Some(dof), _) => dof,
+                    (None, _) => "not in the config".to_string(),
+                };
+                rows.push([
+                    id.to_string(),
+                    armctl::servo::ServoModel::describe_number(p.model),
+                    p.firmware.to_string(),
+                    role,
+                ]);
+            }
+        }
+        let n = rows.len();
+        let scanned = protocol::Scanned { kind: "scan", rows };
+        self.hub
+            .tell(page, serde_json::to_string(&scanned).unwrap_or_default());
+        let garbled = heard.unreadable.len();
+        Ok(format!(
+            "{n} servo(s) answered{}",
+            if garbled > 0 {
+                format!(", {garbled} reply(ies) garbled")
+            } else {
+                String::new()
+            }
+        ))
     }
 
     /// The check: `dof` turned 5° (away from a limit), and which way the

@@ -138,6 +138,15 @@ pub(crate) struct Taking {
     pub seconds: f64,
 }
 
+/// Who answered a scan: id, model, firmware, and what the config makes of
+/// it.
+#[derive(Debug, Clone, Serialize)]
+pub(crate) struct Scanned {
+    #[serde(rename = "type")]
+    pub kind: &'static str,
+    pub rows: Vec<[String; 4]>,
+}
+
 /// The recordings in the panel's folder.
 #[derive(Debug, Clone, Serialize)]
 pub(crate) struct Files {
@@ -232,6 +241,9 @@ pub(crate) enum Order {
     },
     /// The recordings there are.
     Files,
+    /// Who answers on the bus (a broadcast ping at its baud), the arm at
+    /// rest.
+    Scan,
     /// Calibration: torque off on every servo, for a step to measure.
     CalibrateLimp,
     /// Calibration: read the zero (the arm in its home pose); shown, not

@@ -45,6 +45,7 @@ function connect() {
     else if (m.type === "control") { showControl(m); }
     else if (m.type === "files") { showFiles(m); }
     else if (m.type === "calibration") { showMeasured(m); }
+    else if (m.type === "scan") { table($("scan-table"), ["id", "model", "firmware", "in the config"], m.rows); }
   };
 }
 
@@ -52,7 +53,7 @@ function showControl(m) {
   const c = $("control");
   c.textContent = m.control ? "you control the arm" : `watching: ${m.why}`;
   c.className = m.control ? "badge ok" : "badge";
-  for (const el of document.querySelectorAll("#jog input, #nudge button, #turn button, #grip, #target-go, .torque, .reboot, #record, #replay, #calib button")) {
+  for (const el of document.querySelectorAll("#jog input, #nudge button, #turn button, #grip, #target-go, .torque, .reboot, #record, #replay, #calib button, #scan")) {
     el.disabled = !m.control || (el.id === "target-go" && !preview);
   }
 }
@@ -437,6 +438,7 @@ $("replay").onclick = () => {
 };
 $("take-refresh").onclick = () => send({ cmd: "files" });
 
+$("scan").onclick = () => send({ cmd: "scan" });
 $("calib-limp").onclick = () => { $("calib-limp-yes").hidden = false; };
 $("calib-limp-yes").onclick = () => { $("calib-limp-yes").hidden = true; send({ cmd: "calibrate_limp" }); };
 $("calib-zero").onclick = () => send({ cmd: "calibrate_zero" });
