@@ -440,7 +440,11 @@ fn main() -> ExitCode {
             return exit::Exit::BadInput.into();
         }
     };
-    let scanning = matches!(cli.command, Command::Scan(_) | Command::Setup(_));
+    let scanning = match &cli.command {
+        Command::Scan(_) | Command::Setup(_) => true,
+        Command::Panel(args) => args.setup,
+        _ => false,
+    };
     let baud = match (&bauds, scanning) {
         (Some(b), false) => match b.one(command_name(&cli.command)) {
             Ok(v) if config.bus.family.bauds().contains(&v) => Some(v),
@@ -488,7 +492,9 @@ fn main() -> ExitCode {
         Command::Replay(args) => replay::run(&config, &target, args, cli.json, &mut out),
         Command::Teleop(args) => teleop::run(&config, &target, args, cli.json, &mut out),
         Command::Serve(args) => serve::run(&config, &target, args),
-        Command::Panel(args) => panel::run(&config, &target, args, cli.json, &mut out),
+        Command::Panel(args) => {
+            panel::run(&config, &target, bauds.as_ref(), args, cli.json, &mut out)
+        }
         Command::Status => servos::status(&config, &target, cli.json, &mut out),
         Command::Scan(args) => {
             scan::run(&config, &target, bauds.as_ref(), args, cli.json, &mut out)

@@ -774,3 +774,72 @@ fn calibration_is_a_guided_page_that_shows_what_it_writes_first() {
     }
     assert!(b.errors("a").is_empty());
 }
+
+#[test]
+fn factory_new_servos_are_set_up_from_the_page_one_at_a_time() {
+    let Some(mut b) = browser() else { return };
+    let dir = tmp("setup");
+    let mut sim = SimProcess::spawn_remembering(&["--factory"], &dir.join("sim"));
+    let port = sim.device.clone();
+    {
+        let p = panel_with(
+            &["--port", &port, "--baud", "57600,1000000"],
+            &["--setup"],
+            &dir,
+        );
+        b.open("a", &p.url);
+        b.wait(
+            "a",
+            "the steps",
+            "document.querySelectorAll('#setup-steps li').length",
+        );
+        assert_eq!(
+            b.js("a", "return document.getElementById('views').hidden;"),
+            true
+        );
+        let steps = [
+            "shoulder_yaw",
+            "shoulder_pitch",
+            "shoulder_roll",
+            "elbow_flex",
+            "forearm_twist",
+            "wrist_flex",
+            "wrist_deviation",
+        ];
+        for (i, dof) in steps.iter().enumerate() {
+            b.wait(
+                "a",
+                "the step",
+                &format!("document.getElementById('setup-step').textContent.includes('servo for {dof} ')"),
+            );
+            assert!(sim.say("next").contains("plugged in a factory-new"));
+            b.click("a", "#setup-next");
+            let log = b.wait(
+                "a",
+                "the servo set up",
+                &format!("document.getElementById('setup-log').textContent.split('\\n').length === {} && document.getElementById('setup-log').textContent", i + 1),
+            );
+            let last = log
+                .as_str()
+                .unwrap_or_default()
+                .lines()
+                .last()
+                .unwrap_or_default()
+                .to_string();
+            assert!(
+                last.starts_with(&format!("{dof}: found id 1 at 57600 baud"))
+                    && last.contains(&format!("now id {} at 1000000 baud", i + 1)),
+                "{last}"
+            );
+        }
+        b.wait(
+            "a",
+            "the end",
+            "document.getElementById('setup-step').textContent.startsWith('All 7 servos are set up')",
+        );
+        assert!(b.errors("a").is_empty());
+    }
+    // The arm answers as configured.
+    let status = common::armctl(&["--port", &port, "status"], None);
+    assert_eq!(common::code(&status), 0, "{}", common::stderr(&status));
+}

@@ -22,7 +22,7 @@ pub(crate) struct SetupArgs {
 /// Every servo to set up, in config order; a doubled joint's shadow right
 /// after its primary (named `DOF's shadow`; `--dof DOF` takes both); the
 /// gripper last (`--dof gripper`).
-fn targets(config: &ArmConfig) -> Vec<SetupTarget> {
+pub(crate) fn targets(config: &ArmConfig) -> Vec<SetupTarget> {
     let mut out = Vec::new();
     for a in &config.actuators {
         let dof = config.skeleton.dof(a.dof).name.clone();
@@ -71,6 +71,20 @@ fn targets(config: &ArmConfig) -> Vec<SetupTarget> {
     out
 }
 
+/// Whether `t` becomes what a factory-new servo answers as (id 1 at
+/// 1 Mbps, for Feetech's).
+pub(crate) fn as_factory(t: &SetupTarget) -> bool {
+    (t.id, t.baud) == t.model.table().factory
+}
+
+/// `todo` with the servos that become what a factory-new one answers as
+/// last: set up earlier, they would answer with every new servo plugged in
+/// after them.
+pub(crate) fn factory_last(mut todo: Vec<SetupTarget>) -> Vec<SetupTarget> {
+    todo.sort_by_key(as_factory);
+    todo
+}
+
 /// Whether `--dof name` (or `--done name`) takes target `t`: the DOF's
 /// servo and its shadow, or the shadow alone by its own name.
 fn is_for(t: &SetupTarget, name: &str) -> bool {
@@ -103,12 +117,7 @@ pub(crate) fn run(
             .cloned()
             .collect()
     };
-    // A servo set up as a factory-new one answers (id 1 at 1 Mbps, for
-    // Feetech's) would answer with every new servo plugged in after it:
-    // it is set up last.
-    let as_factory = |t: &SetupTarget| (t.id, t.baud) == t.model.table().factory;
-    let mut todo = todo;
-    todo.sort_by_key(as_factory);
+    let todo = factory_last(todo);
     if let Some(last) = todo.iter().rev().find(|t| as_factory(t)) {
         if todo.len() > 1 {
             eprintln!(

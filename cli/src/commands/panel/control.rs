@@ -113,7 +113,7 @@ impl<'a, 'c> Loop<'a, 'c> {
                 self.fault = Some(e.to_string());
                 if e.is_servo_fault() {
                     // A servo that stops answering is shown, not the end.
-                    self.publish_fault_only();
+                    self.publish();
                     continue;
                 }
                 break Err(e.into());
@@ -194,6 +194,10 @@ impl<'a, 'c> Loop<'a, 'c> {
                     .map_err(|e| e.to_string())
             }
             Order::Scan => self.scan(page),
+            Order::SetupNext => Err(
+                "servos are set up with `armctl panel --setup` (the arm need not answer); nothing was sent"
+                    .to_string(),
+            ),
             Order::Files => {
                 let files = Files {
                     kind: "files",
@@ -847,11 +851,6 @@ impl<'a, 'c> Loop<'a, 'c> {
         };
         self.hub
             .publish(serde_json::to_string(&state).unwrap_or_default());
-    }
-
-    /// A cycle whose read failed: the last state, with the fault.
-    fn publish_fault_only(&mut self) {
-        self.publish();
     }
 }
 

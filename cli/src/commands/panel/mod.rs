@@ -10,6 +10,7 @@ mod control;
 mod hub;
 mod protocol;
 mod server;
+mod setting_up;
 mod takes;
 
 use crate::exit::BadInput;
@@ -45,6 +46,12 @@ pub(crate) struct PanelArgs {
     /// there, never a path).
     #[arg(long, value_name = "DIR", default_value = ".")]
     recordings: std::path::PathBuf,
+
+    /// Set up factory-new servos from the page (their ids, baud and Return
+    /// Delay Time, one at a time, as `armctl setup`) instead of driving
+    /// the arm: only the bus is opened.
+    #[arg(long)]
+    pub(crate) setup: bool,
 }
 
 /// What `--json` says once the panel serves.
@@ -55,9 +62,12 @@ struct Serving<'a> {
     token: &'a str,
 }
 
+/// `bauds`: with `--setup`, the global `--baud LIST|all` to scan (default
+/// all the family's).
 pub(crate) fn run(
     config: &ArmConfig,
     target: &connect::Target,
+    bauds: Option<&crate::baud::Bauds>,
     args: &PanelArgs,
     json_out: bool,
     out: &mut dyn Write,
@@ -97,61 +107,115 @@ pub(crate) fn run(
             "warning: the panel listens on {listen}: any computer that reaches this one sees the arm (controlling it needs the token)"
         );
     }
+    let site = Site {
+        runtime,
+        listener,
+        token,
+        open: args.open,
+        name: config.name.clone(),
+    };
+    if args.setup {
+        // Only the bus: factory-new servos do not answer as the arm's.
+        let mut connection = connect::open(config, target)?;
+        site.serve(setting_up::hello(config), json_out, out, |hub, orders| {
+            let family = config.bus.family;
+            let rates = bauds.map_or_else(|| family.bauds().to_vec(), |b| b.rates(family));
+            setting_up::run(config, &mut connection.bus, &rates, hub, orders, stop);
+            eprintln!("armctl panel: stopped (nothing moved)");
+            Ok(())
+        })?;
+        return Ok(ExitCode::SUCCESS);
+    }
     let (_held, arm) = connect::arm(config, target)?;
     // Torque on where the arm stands; every move through the safe path.
     let mover = Mover::new(config, arm).map_err(crate::refusals::move_error)?;
-    let hello = hello(config, &mover, args.rate);
-    let (hub, orders) = hub::Hub::new(
-        serde_json::to_value(&hello).map_err(|e| anyhow::anyhow!("{e}"))?,
-        token.clone(),
-    );
-    let hub = Arc::new(hub);
-    let host = if listen.ip().is_unspecified() {
-        format!("127.0.0.1:{}", listen.port())
-    } else {
-        listen.to_string()
-    };
-    let url = format!("http://{host}/?token={token}");
-    eprintln!("armctl panel: serving {} at {url}", config.name);
-    eprintln!(
-        "armctl panel: the token in that address gives control; Ctrl-C stops the arm and the panel"
-    );
-    if json_out {
-        crate::report::json_line(
-            out,
-            &Serving {
-                url: &url,
-                listen: listen.to_string(),
-                token: &token,
-            },
-        )?;
-    }
-    out.flush()?;
-    if args.open {
-        open_browser(&url);
-    }
-    let (quit, quitting) = tokio::sync::oneshot::channel();
-    let served = std::thread::scope(|scope| {
-        let server_hub = Arc::clone(&hub);
-        let server =
-            scope.spawn(move || runtime.block_on(server::serve(listener, server_hub, quitting)));
+    let hello = serde_json::to_value(hello(config, &mover, args.rate))
+        .map_err(|e| anyhow::anyhow!("{e}"))?;
+    site.serve(hello, json_out, out, |hub, orders| {
         let period = Duration::from_secs_f64(1.0 / args.rate);
-        let mut looped = control::Loop::new(config, mover, &hub, args.recordings.clone());
-        let ran = looped.run(&orders, stop, period);
-        let _ = quit.send(());
-        let served = server
-            .join()
-            .map_err(|_| anyhow::anyhow!("the panel's server failed"))?;
+        let mut looped = control::Loop::new(config, mover, hub, args.recordings.clone());
+        let ran = looped.run(orders, stop, period);
         eprintln!(
             "armctl panel: stopped; {}",
             crate::follow::stop_text(looped.mover().arm())
         );
-        ran?;
-        served.map_err(|e| anyhow::anyhow!("the panel's server: {e}"))?;
-        Ok::<(), crate::exit::CliError>(())
-    });
-    served?;
+        ran
+    })?;
     Ok(ExitCode::SUCCESS)
+}
+
+/// Where the panel serves, before it does: the runtime, the address bound,
+/// the token.
+struct Site {
+    runtime: tokio::runtime::Runtime,
+    listener: tokio::net::TcpListener,
+    token: String,
+    open: bool,
+    name: String,
+}
+
+impl Site {
+    /// Says where the page is, serves it on a thread of its own while
+    /// `work` holds the bus on this one, and stops serving when it ends.
+    fn serve(
+        self,
+        hello: serde_json::Value,
+        json_out: bool,
+        out: &mut dyn Write,
+        work: impl FnOnce(
+            &hub::Hub,
+            &std::sync::mpsc::Receiver<hub::FromPage>,
+        ) -> crate::exit::CliResult<()>,
+    ) -> crate::exit::CliResult<()> {
+        let Site {
+            runtime,
+            listener,
+            token,
+            open,
+            name,
+        } = self;
+        let listen = listener.local_addr()?;
+        let (hub, orders) = hub::Hub::new(hello, token.clone());
+        let hub = Arc::new(hub);
+        let host = if listen.ip().is_unspecified() {
+            format!("127.0.0.1:{}", listen.port())
+        } else {
+            listen.to_string()
+        };
+        let url = format!("http://{host}/?token={token}");
+        eprintln!("armctl panel: serving {name} at {url}");
+        eprintln!(
+            "armctl panel: the token in that address gives control; Ctrl-C stops the arm and the panel"
+        );
+        if json_out {
+            crate::report::json_line(
+                out,
+                &Serving {
+                    url: &url,
+                    listen: listen.to_string(),
+                    token: &token,
+                },
+            )?;
+        }
+        out.flush()?;
+        if open {
+            open_browser(&url);
+        }
+        let (quit, quitting) = tokio::sync::oneshot::channel();
+        std::thread::scope(|scope| {
+            let server_hub = Arc::clone(&hub);
+            let server = scope
+                .spawn(move || runtime.block_on(server::serve(listener, server_hub, quitting)));
+            let ran = work(&hub, &orders);
+            let _ = quit.send(());
+            let served = server
+                .join()
+                .map_err(|_| anyhow::anyhow!("the panel's server failed"))?;
+            ran?;
+            served.map_err(|e| anyhow::anyhow!("the panel's server: {e}"))?;
+            Ok(())
+        })
+    }
 }
 
 /// The arm as the page draws and lists it.

@@ -257,6 +257,9 @@ pub(crate) enum Order {
     CalibrateWrite,
     /// Calibration: leave it as it was.
     CalibrateCancel,
+    /// Set-up (`--setup`): find the one new servo on the line and give it
+    /// the next step's id, baud and Return Delay Time.
+    SetupNext,
     /// Calibration's check: turn one DOF 5° (the page says which way the
     /// tool should go).
     CalibrateCheck { dof: String },

@@ -53,7 +53,7 @@ function showControl(m) {
   const c = $("control");
   c.textContent = m.control ? "you control the arm" : `watching: ${m.why}`;
   c.className = m.control ? "badge ok" : "badge";
-  for (const el of document.querySelectorAll("#jog input, #nudge button, #turn button, #grip, #target-go, .torque, .reboot, #record, #replay, #calib button, #scan")) {
+  for (const el of document.querySelectorAll("#jog input, #nudge button, #turn button, #grip, #target-go, .torque, .reboot, #record, #replay, #calib button, #scan, #setup-next")) {
     el.disabled = !m.control || (el.id === "target-go" && !preview);
   }
 }
@@ -61,6 +61,17 @@ function showControl(m) {
 function setUp() {
   $("arm-name").textContent = `armctl · ${hello.arm}`;
   document.title = `armctl panel · ${hello.arm}`;
+  if (hello.mode === "setup") {
+    // Only the set-up: there is no arm to draw or drive yet.
+    $("setup").hidden = false;
+    $("views").hidden = true;
+    $("side").hidden = true;
+    $("setup-steps").innerHTML = hello.steps
+      .map((t) => `<li>${t.dof}: ${t.model}, to become id ${t.id} at ${t.baud} baud</li>`)
+      .join("");
+    showControl(hello);
+    return;
+  }
   const body = document.querySelector("#servos tbody");
   body.innerHTML = "";
   for (const s of hello.servos) {
@@ -104,8 +115,19 @@ function setUp() {
   showControl(hello);
 }
 
+function showSetup(m) {
+  const s = m.setup;
+  const next = s.steps[s.next];
+  $("setup-step").textContent = next
+    ? `Step ${s.next + 1} of ${s.steps.length}: connect the servo for ${next.dof} (${next.model}, to become id ${next.id}), keep the ${s.next} set up before connected, then press Set up.`
+    : `All ${s.steps.length} servos are set up: restart the panel without --setup to drive the arm.`;
+  $("setup-log").textContent = s.log.join("\n");
+  $("setup-next").disabled = !next || $("control").className !== "badge ok";
+}
+
 function onState(m) {
   state = m;
+  if (m.setup) { showSetup(m); return; }
   const f = $("fault");
   f.hidden = !m.fault;
   f.textContent = m.fault || "";
@@ -439,6 +461,7 @@ $("replay").onclick = () => {
 $("take-refresh").onclick = () => send({ cmd: "files" });
 
 $("scan").onclick = () => send({ cmd: "scan" });
+$("setup-next").onclick = () => send({ cmd: "setup_next" });
 $("calib-limp").onclick = () => { $("calib-limp-yes").hidden = false; };
 $("calib-limp-yes").onclick = () => { $("calib-limp-yes").hidden = true; send({ cmd: "calibrate_limp" }); };
 $("calib-zero").onclick = () => send({ cmd: "calibrate_zero" });
