@@ -47,7 +47,9 @@
 //!
 //! The feature `sim` (on by default) adds [`connection::simulated`], the
 //! configured servos as a chain of `armctl-sim`; without it the library
-//! needs no simulator. The `armctl` command line is a package of its own
+//! needs no simulator. The feature `lerobot` adds `record::lerobot`,
+//! recordings written as a LeRobot dataset (Parquet through the `parquet`
+//! and `arrow` crates). The `armctl` command line is a package of its own
 //! (`armctl-cli`), so a program built on this library compiles none of it.
 //!
 //! Angles are radians and lengths metres inside the library; degrees appear
