@@ -417,18 +417,7 @@ impl<'a, 'c> Loop<'a, 'c> {
                     .to_string(),
             );
         }
-        let Some(s) = self
-            .mover
-            .arm()
-            .servos()
-            .iter()
-            .find(|s| s.dof_name == dof)
-            .cloned()
-        else {
-            return Err(format!(
-                "this arm has no servo-driven DOF `{dof}`; nothing was sent"
-            ));
-        };
+        let s = self.servo_of(dof, "nothing was sent")?;
         let start = self.mover.current().clone();
         let here = start.get(s.dof);
         let step = 5f64.to_radians();
@@ -447,6 +436,17 @@ impl<'a, 'c> Loop<'a, 'c> {
         ))
     }
 
+    /// The servo that drives `dof`, or why not (`not_done` said with it).
+    fn servo_of(&self, dof: &str, not_done: &str) -> Result<armctl::servo::ArmServo, String> {
+        self.mover
+            .arm()
+            .servos()
+            .iter()
+            .find(|s| s.dof_name == dof)
+            .cloned()
+            .ok_or_else(|| format!("this arm has no servo-driven DOF `{dof}`; {not_done}"))
+    }
+
     /// `dof` went the other way: its direction reversed, keeping its ticks
     /// at home; shown before it is written.
     fn reverse(&mut self, page: PageId, dof: &str) -> Result<String, String> {
@@ -455,18 +455,7 @@ impl<'a, 'c> Loop<'a, 'c> {
                 "the calibration was written: restart the panel, then check it".to_string(),
             );
         }
-        let Some(s) = self
-            .mover
-            .arm()
-            .servos()
-            .iter()
-            .find(|s| s.dof_name == dof)
-            .cloned()
-        else {
-            return Err(format!(
-                "this arm has no servo-driven DOF `{dof}`; nothing was done"
-            ));
-        };
+        let s = self.servo_of(dof, "nothing was done")?;
         let mut cal = self.base();
         let home = self.config.skeleton.dof(s.dof).home_rad;
         let e = armctl::calibration::reversed(
