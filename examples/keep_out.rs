@@ -1,5 +1,5 @@
 //! A pose goal on an arm with a keep-out zone, moved the safe way
-//! (`armctl::safe::Mover`): a target inside the zone is refused with the
+//! (`armctl::motion::Mover`): a target inside the zone is refused with the
 //! zone named and nothing sent, one outside is solved keeping out of it
 //! and sent in one Sync Write, and the move is followed to the end.
 //!
@@ -8,7 +8,7 @@
 use armctl::config::ArmConfig;
 use armctl::connection::{open, Where};
 use armctl::ik::{Goal, Orientation, PoseGoal};
-use armctl::safe::{MoveError, Mover};
+use armctl::motion::{MoveError, Mover};
 use armctl::servo::Arm;
 use glam::{DQuat, DVec3};
 use std::sync::atomic::AtomicBool;

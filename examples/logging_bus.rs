@@ -8,7 +8,7 @@
 use armctl::config::ArmConfig;
 use armctl::connection::{open, Where};
 use armctl::ik::Goal;
-use armctl::safe::Mover;
+use armctl::motion::Mover;
 use armctl::servo::{Arm, Broadcast, PingInfo, ServoBus, Status, SyncReplies};
 use armctl::servo::{SyncRead, SyncWrite};
 use std::time::Instant;

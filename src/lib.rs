@@ -12,7 +12,7 @@
 //! - [`servo`]: what the kinematics needs to know of the servos that drive
 //!   each DOF (ids, models, each family's control table), the bus backends,
 //!   and [`servo::Arm`], which drives them;
-//! - [`safe`]: [`safe::Mover`], the safe way to move an arm (keep-out zones
+//! - [`motion`]: [`motion::Mover`], the safe way to move an arm (keep-out zones
 //!   checked, the one choice of solver, clamped goals in one Sync Write);
 //! - [`connection`]: opening the bus a config names, real or simulated.
 //!
@@ -22,7 +22,7 @@
 //! use armctl::config::ArmConfig;
 //! use armctl::ik::Goal;
 //! use armctl::connection::{open, Where};
-//! use armctl::safe::Mover;
+//! use armctl::motion::Mover;
 //! use armctl::servo::Arm;
 //! use glam::DVec3;
 //! use std::sync::atomic::AtomicBool;
@@ -66,9 +66,9 @@ pub mod files;
 pub mod ik;
 #[cfg(feature = "urdf")]
 pub mod import;
+pub mod motion;
 pub mod record;
 pub mod render;
-pub mod safe;
 pub mod servo;
 pub mod skeleton;
 pub mod target_bound;

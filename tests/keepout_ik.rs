@@ -115,7 +115,7 @@ fn pose_goals_look_again_for_an_answer_outside_the_zones() {
 /// its answer's orientation is never farther from the goal's than the
 /// point's own answer leaves it. Returns how many such goals were tried.
 fn the_point_is_the_floor_of_a_pose_goal(file: &str, n: usize) -> usize {
-    use armctl::safe::Planner;
+    use armctl::motion::Planner;
     let config = common::load(file);
     let chain = config.chain().unwrap_or_else(|e| panic!("{e}"));
     let home = config.skeleton.home_pose();

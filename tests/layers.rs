@@ -21,7 +21,7 @@ const LAYERS: [(&str, u8); 17] = [
     ("calibration", 3),
     ("config", 4),
     ("connection", 5),
-    ("safe", 5),
+    ("motion", 5),
     ("record", 1),
     ("export", 5),
     ("import", 5),

@@ -1,4 +1,4 @@
-//! The library's safe path (`armctl::safe::Mover`) against the simulated
+//! The library's safe path (`armctl::motion::Mover`) against the simulated
 //! chain, watched from the chain's own packet log: a program's target
 //! inside a keep-out zone, a pose given joint by joint that enters one, and
 //! a target too far to be meant are refused with nothing on the wire; a
@@ -8,7 +8,7 @@ mod common;
 
 use armctl::config::ArmConfig;
 use armctl::ik::Goal;
-use armctl::safe::{MoveError, Mover, Refusal};
+use armctl::motion::{MoveError, Mover, Refusal};
 use armctl::servo::{Arm, Dynamixel2Bus};
 use armctl_sim::protocol::Instruction;
 use armctl_sim::serve::{Clock, Server};

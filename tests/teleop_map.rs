@@ -2,7 +2,7 @@
 //! where the names differ, and refused naming what the leader lacks.
 
 use armctl::config::ArmConfig;
-use armctl::safe::teleop::JointMap;
+use armctl::motion::teleop::JointMap;
 use std::path::Path;
 
 fn so101(extra: &str) -> ArmConfig {

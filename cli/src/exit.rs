@@ -3,7 +3,7 @@
 //! that turns an error into its code.
 
 use armctl::config::ConfigError;
-use armctl::safe::Refusal;
+use armctl::motion::Refusal;
 use armctl::servo::cpu_latency::CpuLatencyError;
 use armctl::servo::ArmError;
 use std::process::ExitCode;
@@ -264,7 +264,7 @@ mod tests {
         assert_eq!(ik.exit(), Exit::Failure);
         let cfg = armctl::config::ArmConfig::load("../config/arm.toml".as_ref())
             .unwrap_or_else(|e| panic!("{e}"));
-        let below = armctl::safe::check_target(&cfg, glam::DVec3::new(0.2, 0.0, -0.5))
+        let below = armctl::motion::check_target(&cfg, glam::DVec3::new(0.2, 0.0, -0.5))
             .err()
             .unwrap_or_else(|| panic!("below the floor is refused"));
         assert_eq!(CliError::from(below).exit(), Exit::BadInput);

@@ -1,11 +1,11 @@
-//! The safe path's refusals (`armctl::safe`: the keep-out rules and the
+//! The safe path's refusals (`armctl::motion`: the keep-out rules and the
 //! checks are the library's) as the command line's errors and exit codes
 //! (a target in a zone or too far, a pose that enters one: bad input,
 //! exit 5; no answer outside the zones: not reached, exit 4), and a stream
 //! line's refusal reported while the stream goes on.
 
 use super::exit::{BadInput, CliError, Exit};
-use armctl::safe::{MoveError, Refusal};
+use armctl::motion::{MoveError, Refusal};
 
 /// The command line's error for a refusal: bad input, or (no answer
 /// outside the zones) the refusal itself, which exits 4.

@@ -12,7 +12,7 @@ mod common;
 use armctl::config::ArmConfig;
 use armctl::ik::workload::PoseSampler;
 use armctl::ik::Goal;
-use armctl::safe::Planner;
+use armctl::motion::Planner;
 use std::time::Instant;
 
 const TARGETS: usize = 10_000;

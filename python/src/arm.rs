@@ -1,5 +1,5 @@
 //! `armctl.Arm`: a connected arm, moved through the library's safe path
-//! (`safe::Mover`: keep-out zones, clamps, one Sync Write, health watched),
+//! (`motion::Mover`: keep-out zones, clamps, one Sync Write, health watched),
 //! with the GIL released for every bus transfer and wait, and Ctrl-C,
 //! an exception or the end of a `with` block bringing it to a controlled
 //! stop.
@@ -10,8 +10,8 @@ use crate::errors;
 use armctl::config::ArmConfig;
 use armctl::connection::{open_with, remembered, Memory, OpenError, Simulator, Where};
 use armctl::ik::{Goal, Orientation, Solution as LibSolution};
-use armctl::safe::linear::{self, PathRefusal, Timing};
-use armctl::safe::{MoveError, Mover, Planner};
+use armctl::motion::linear::{self, PathRefusal, Timing};
+use armctl::motion::{MoveError, Mover, Planner};
 use armctl::servo::gripper::GripOutcome;
 use armctl::servo::{Arm as LibArm, ArmError, CommandReport, FamilyBus, WaitOutcome};
 use armctl::skeleton::JointAngles;

@@ -6,7 +6,7 @@ use crate::convert::{self, angles_dict, angles_onto};
 use crate::errors;
 use armctl::config::ArmConfig;
 use armctl::ik::{Goal, Orientation, PoseGoal, Solution as LibSolution, SolverKind};
-use armctl::safe::{MoveError, Planner, Refusal};
+use armctl::motion::{MoveError, Planner, Refusal};
 use armctl::skeleton::JointAngles;
 use glam::{DQuat, DVec3};
 use numpy::ndarray::Array2;

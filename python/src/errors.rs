@@ -5,8 +5,8 @@
 use armctl::config::ConfigError as LibConfigError;
 use armctl::connection::{advise, OpenError};
 use armctl::ik::{ChainError, IkError};
-use armctl::safe::linear::PathRefusal;
-use armctl::safe::{MoveError, Refusal};
+use armctl::motion::linear::PathRefusal;
+use armctl::motion::{MoveError, Refusal};
 use armctl::servo::{ArmError, FaultClearing, Hint};
 use pyo3::exceptions::{PyException, PyValueError};
 use pyo3::prelude::*;

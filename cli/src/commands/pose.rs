@@ -7,7 +7,7 @@ use crate::follow::{check_svg_path, finish_move, print_goals, timeout_of, DEFAUL
 use crate::report::{self, PoseOut};
 use crate::{parse, signals};
 use armctl::config::ArmConfig;
-use armctl::safe::Mover;
+use armctl::motion::Mover;
 use armctl::servo::WaitOutcome;
 use std::io::Write;
 use std::process::ExitCode;
@@ -67,7 +67,7 @@ pub(crate) fn run(
             .map_err(|e| BadInput(format!("{e}; nothing sent")))?;
     }
     // Refused before torque goes on; the move checks it again.
-    armctl::safe::check_pose(config, &pose).map_err(crate::refusals::refused)?;
+    armctl::motion::check_pose(config, &pose).map_err(crate::refusals::refused)?;
     let mut mover = Mover::new(config, arm).map_err(crate::refusals::move_error)?;
     let present = mover.current().clone();
     let servos = match mover.move_pose(&pose) {

@@ -12,8 +12,8 @@ use crate::stream::Lines;
 use crate::{input, parse, signals};
 use armctl::config::ArmConfig;
 use armctl::ik::{Goal, Orientation, Solution};
-use armctl::safe::linear::Timing;
-use armctl::safe::Mover;
+use armctl::motion::linear::Timing;
+use armctl::motion::Mover;
 use armctl::servo::{FamilyBus, WaitOutcome, HEALTH_CHECK_PERIOD};
 use armctl::units::m_to_mm;
 use glam::DVec3;
@@ -140,7 +140,7 @@ struct LinearRefused {
 
 /// `--linear` with `--speed`/`--duration`, checked before the bus opens.
 fn linear_timing(args: &ReachArgs, stream: bool) -> Result<Option<Timing>, BadInput> {
-    use armctl::safe::linear::DEFAULT_SPEED_M_S;
+    use armctl::motion::linear::DEFAULT_SPEED_M_S;
     if !args.linear {
         return Ok(None);
     }
@@ -200,7 +200,7 @@ pub(crate) fn run_reach(
         None
     } else {
         let t = parse::target(&args.target.target.join(" ")).map_err(BadInput)?;
-        armctl::safe::check_distance(config, t, aim).map_err(crate::refusals::refused)?;
+        armctl::motion::check_distance(config, t, aim).map_err(crate::refusals::refused)?;
         Some(t)
     };
     let orientation = args
@@ -239,7 +239,7 @@ pub(crate) fn run_reach(
 }
 
 /// What `reach`/`point` keep from one target to the next: the arm, moved
-/// through the library's safe path (`armctl::safe::Mover`: zones checked,
+/// through the library's safe path (`armctl::motion::Mover`: zones checked,
 /// the one choice of solver, where it was sent last).
 struct Reacher<'a> {
     config: &'a ArmConfig,
@@ -375,7 +375,7 @@ impl Reacher<'_> {
         stop: &AtomicBool,
         out: &mut dyn Write,
     ) -> crate::exit::CliResult<ExitCode> {
-        use armctl::safe::linear::{execute, plan, progress, Ended};
+        use armctl::motion::linear::{execute, plan, progress, Ended};
         let (planner, current) = self.mover.planning();
         let from_pose = current.clone();
         let planned = plan(planner, self.orientation, &from_pose, t, timing);

@@ -7,7 +7,7 @@ use crate::stream::Lines;
 use crate::text_table::{Align, TextTable};
 use armctl::config::ArmConfig;
 use armctl::ik::{Options, Orientation, Solution, SolverKind};
-use armctl::safe::Planner;
+use armctl::motion::Planner;
 use armctl::skeleton::JointAngles;
 use armctl::units::{m_to_mm, mm_to_m, rad_to_deg};
 use clap::ValueEnum;

@@ -11,8 +11,8 @@ use super::protocol::{self, Files, Order, Preview, Said, ServoState, State, Tool
 use super::takes::{Replaying, Taking};
 use armctl::config::ArmConfig;
 use armctl::ik::Goal;
-use armctl::safe::replay::Step;
-use armctl::safe::{MoveError, Mover};
+use armctl::motion::replay::Step;
+use armctl::motion::{MoveError, Mover};
 use armctl::servo::{FamilyBus, Motion, Vitals, HEALTH_CHECK_PERIOD};
 use armctl::skeleton::JointAngles;
 use glam::DVec3;
@@ -609,7 +609,7 @@ impl<'a, 'c> Loop<'a, 'c> {
     /// its orientation kept as far as the arm's DOFs allow.
     fn nudge(&mut self, delta_m: [f64; 3], turn_deg: [f64; 3]) -> Result<String, String> {
         use armctl::ik::{Orientation, PoseGoal};
-        use armctl::safe::teleop::OrientationKept;
+        use armctl::motion::teleop::OrientationKept;
         if !delta_m.iter().chain(&turn_deg).all(|v| v.is_finite()) {
             return Err("a nudge is finite numbers; nothing was sent".to_string());
         }

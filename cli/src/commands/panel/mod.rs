@@ -16,7 +16,7 @@ mod takes;
 use crate::exit::BadInput;
 use crate::{connect, signals};
 use armctl::config::ArmConfig;
-use armctl::safe::Mover;
+use armctl::motion::Mover;
 use protocol::{BoxInfo, DofInfo, Hello, ServoInfo, Zones};
 use std::io::Write;
 use std::net::SocketAddr;
@@ -285,9 +285,9 @@ fn hello(config: &ArmConfig, mover: &Mover<'_, armctl::servo::FamilyBus>, rate_h
         bones,
         zones,
         reach_m: config.chain().map(|c| c.reach_m()).unwrap_or(0.5),
-        orientation: match armctl::safe::teleop::OrientationKept::of(config) {
-            Ok(armctl::safe::teleop::OrientationKept::Full) => "full",
-            Ok(armctl::safe::teleop::OrientationKept::Axis) => "axis",
+        orientation: match armctl::motion::teleop::OrientationKept::of(config) {
+            Ok(armctl::motion::teleop::OrientationKept::Full) => "full",
+            Ok(armctl::motion::teleop::OrientationKept::Axis) => "axis",
             _ => "none",
         },
         rate_hz,

@@ -5,8 +5,8 @@
 //! through the library's player a step a cycle, so the page stays live.
 
 use armctl::config::ArmConfig;
+use armctl::motion::replay::{prepare, Gripper, Playback, Player};
 use armctl::record::Frame;
-use armctl::safe::replay::{prepare, Gripper, Playback, Player};
 use armctl::servo::Motion;
 use std::path::{Path, PathBuf};
 use std::time::Instant;

@@ -9,7 +9,7 @@ use super::latency;
 use super::node::{self, Node};
 use super::{Sent, Server};
 use crate::exit::CliError;
-use armctl::safe::Mover;
+use armctl::motion::Mover;
 use armctl::servo::{FamilyBus, Motion, HEALTH_CHECK_PERIOD};
 use armctl_ros2::msg::{Header, JointState, Time};
 use std::collections::BTreeMap;

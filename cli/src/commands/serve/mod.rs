@@ -17,7 +17,7 @@ use crate::exit::BadInput;
 use crate::{connect, signals};
 use armctl::config::ArmConfig;
 use armctl::ik::{Goal, Orientation, PoseGoal};
-use armctl::safe::{MoveError, Mover, Refusal};
+use armctl::motion::{MoveError, Mover, Refusal};
 use armctl::servo::{ArmError, FamilyBus};
 use armctl_ros2::names;
 use control::Control;

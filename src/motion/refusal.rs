@@ -12,7 +12,7 @@ use glam::DVec3;
 ///
 /// ```
 /// use armctl::config::ArmConfig;
-/// use armctl::safe::{check_target, Refusal};
+/// use armctl::motion::{check_target, Refusal};
 /// use glam::DVec3;
 ///
 /// let config = ArmConfig::load("config/arm.toml".as_ref())?;

@@ -19,7 +19,7 @@ use std::sync::Arc;
 /// ```
 /// use armctl::config::ArmConfig;
 /// use armctl::ik::Goal;
-/// use armctl::safe::{MoveError, Planner, Refusal};
+/// use armctl::motion::{MoveError, Planner, Refusal};
 /// use glam::DVec3;
 ///
 /// let config = ArmConfig::load("config/arm.toml".as_ref())?;

@@ -43,7 +43,7 @@ pub struct Moved<'m> {
 /// use armctl::config::ArmConfig;
 /// use armctl::ik::Goal;
 /// use armctl::connection::{open, Where};
-/// use armctl::safe::{Mover, MoveError, Refusal};
+/// use armctl::motion::{Mover, MoveError, Refusal};
 /// use armctl::servo::Arm;
 /// use glam::DVec3;
 ///
