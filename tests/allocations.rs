@@ -214,3 +214,70 @@ fn the_counter_counts() {
     let n = allocations_in(|| drop(std::hint::black_box(vec![1u8; 64])));
     assert_eq!(n, 1);
 }
+
+/// The library's control cycle ([`armctl::motion::Cycle`]) over a mover:
+/// read, a joint goal through the safe path (keep-out zones checked,
+/// clamped, one Sync Write), the health check on its schedule and the
+/// cycle's figures. A run with a retried reply (the fault path allocates)
+/// is run again.
+fn motion_cycles_allocate(config_file: &str) -> usize {
+    use armctl::motion::{Cycle, Flow, Mover};
+    let root = env!("CARGO_MANIFEST_DIR");
+    let config = ArmConfig::load(format!("{root}/config/{config_file}").as_ref())
+        .unwrap_or_else(|e| panic!("{e}"));
+    let connection = open(&config, &Where::Simulated, None).unwrap_or_else(|e| panic!("{e}"));
+    let errors = Rc::new(Cell::new(0));
+    let bus = Watched {
+        bus: connection.bus,
+        errors: Rc::clone(&errors),
+    };
+    let mut arm = Arm::connect(bus, config.arm_servos(), config.arm_options())
+        .unwrap_or_else(|e| panic!("{e}"));
+    if let Some(g) = &config.gripper {
+        arm.attach_gripper(g.servo.clone())
+            .unwrap_or_else(|e| panic!("{e}"));
+    }
+    let mut mover = Mover::new(&config, arm).unwrap_or_else(|e| panic!("{e}"));
+    let mut goal = mover.current().clone();
+    let mut cycle = Cycle::unpaced();
+    let mut run = |n: u64, cycle: &mut Cycle| {
+        cycle
+            .run(&mut mover, |io| {
+                // A small swing of the first DOF, so every goal is new.
+                let wobble = 0.01 * (io.index() as f64 * 0.1).sin();
+                goal.set(armctl::skeleton::DofId(0), wobble);
+                if let Err(e) = io.send(&goal) {
+                    panic!("{e:?}");
+                }
+                if io.index() + 1 >= n {
+                    Flow::Finish
+                } else {
+                    Flow::Continue
+                }
+            })
+            .unwrap_or_else(|e| panic!("{e}"))
+    };
+    run(WARM_UP as u64, &mut cycle);
+    for _ in 0..5 {
+        let before = errors.get();
+        let n = allocations_in(|| {
+            run(CYCLES as u64, &mut cycle);
+        });
+        if errors.get() == before {
+            assert!(cycle.stats().cycle.count() >= CYCLES as u64);
+            drop(connection.simulator);
+            return n;
+        }
+    }
+    panic!("no run of {CYCLES} cycles without a retry in five");
+}
+
+#[test]
+fn the_librarys_control_cycle_allocates_nothing() {
+    assert_eq!(motion_cycles_allocate("arm.toml"), 0);
+}
+
+#[test]
+fn the_librarys_control_cycle_on_a_feetech_arm_allocates_nothing() {
+    assert_eq!(motion_cycles_allocate("so101.toml"), 0);
+}

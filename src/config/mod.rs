@@ -405,12 +405,23 @@ impl ArmConfig {
         &self,
         pose: &crate::skeleton::JointAngles,
     ) -> Option<crate::workspace::Intrusion> {
+        self.intrusion_with(pose, &mut crate::skeleton::Frames::default())
+    }
+
+    /// [`ArmConfig::intrusion`], the arm's frames worked out in `frames`
+    /// (its buffers reused: a control cycle's check allocates nothing while
+    /// the pose keeps out).
+    pub fn intrusion_with(
+        &self,
+        pose: &crate::skeleton::JointAngles,
+        frames: &mut crate::skeleton::Frames,
+    ) -> Option<crate::workspace::Intrusion> {
         if self.workspace.is_empty() {
             return None;
         }
-        let frames = self.skeleton.forward(pose);
+        self.skeleton.forward_into(pose, frames);
         self.workspace
-            .intrusion(&self.skeleton, &frames, self.ik.effector, &self.ik.tool)
+            .intrusion(&self.skeleton, frames, self.ik.effector, &self.ik.tool)
     }
 
     /// Whether `pose` keeps every point of the arm out of the keep-out

@@ -6,6 +6,8 @@
 //! the type a program uses; [`Planner`] is its solve without an arm, and
 //! the checks are here for those that plan their own moves.
 
+pub mod cycle;
+pub mod cycle_stats;
 mod error;
 pub mod jump_guard;
 pub mod linear;
@@ -15,6 +17,8 @@ mod refusal;
 pub mod replay;
 pub mod teleop;
 
+pub use cycle::{Cycle, CycleError, Ended, Flow, Io, NotSent};
+pub use cycle_stats::{CycleStats, CycleSummary};
 pub use error::MoveError;
 pub use mover::{Moved, Mover};
 pub use planner::Planner;

@@ -3,11 +3,11 @@
 
 use super::error::MoveError;
 use super::planner::Planner;
-use super::refusal::check_pose;
+use super::refusal::Refusal;
 use crate::config::ArmConfig;
 use crate::ik::{Chain, Goal, Options, Solution};
-use crate::servo::{Arm, ArmError, CommandReport, ServoBus, WaitOutcome};
-use crate::skeleton::JointAngles;
+use crate::servo::{Arm, ArmError, CommandReport, Motion, ServoBus, WaitOutcome};
+use crate::skeleton::{Frames, JointAngles};
 use std::sync::atomic::AtomicBool;
 use std::time::{Duration, Instant};
 
@@ -64,6 +64,12 @@ pub struct Mover<'c, B: ServoBus> {
     arm: Arm<B>,
     /// Where the arm was sent last: the next solve starts here.
     current: JointAngles,
+    /// The gripper's last goal, ticks (`None` before the first, its torque
+    /// not yet switched on by the mover).
+    gripper_ticks: Option<i64>,
+    /// The arm's frames for the zone check of a pose, kept for their
+    /// buffers.
+    frames: Frames,
 }
 
 impl<'c, B: ServoBus> Mover<'c, B> {
@@ -85,6 +91,8 @@ impl<'c, B: ServoBus> Mover<'c, B> {
             planner,
             arm,
             current,
+            gripper_ticks: None,
+            frames: Frames::default(),
         })
     }
 
@@ -126,7 +134,9 @@ impl<'c, B: ServoBus> Mover<'c, B> {
     /// Sends a pose given joint by joint (not solved): refused if it enters
     /// a keep-out zone, clamped, one Sync Write.
     pub fn move_pose(&mut self, pose: &JointAngles) -> Result<CommandReport<'_>, MoveError> {
-        check_pose(self.planner.config(), pose)?;
+        if let Some(intrusion) = self.planner.config().intrusion_with(pose, &mut self.frames) {
+            return Err(MoveError::Refused(Refusal::PoseEntersZone(intrusion)));
+        }
         self.send(pose)
     }
 
@@ -136,7 +146,8 @@ impl<'c, B: ServoBus> Mover<'c, B> {
         if let Err(e) = self.arm.command(pose) {
             return Err(MoveError::Arm(self.arm.halt_for(e)));
         }
-        self.current = pose.clone();
+        // Into the buffer it had: a cycle's send allocates nothing.
+        self.current.clone_from(pose);
         Ok(self.arm.last_command())
     }
 
@@ -145,6 +156,45 @@ impl<'c, B: ServoBus> Mover<'c, B> {
     /// stop on a fault, a timeout or `stop`).
     pub fn wait(&mut self, timeout: Duration, stop: &AtomicBool) -> Result<WaitOutcome, ArmError> {
         self.arm.wait(timeout, stop)
+    }
+
+    /// Reads every servo's position, velocity and current, the gripper's
+    /// too, into `out` ([`Arm::read_motion_into`]); a servo that fails the
+    /// read stops the arm, and is the error.
+    pub fn read_motion_into(&mut self, out: &mut Motion) -> Result<(), ArmError> {
+        match self.arm.read_motion_into(out) {
+            Ok(()) => Ok(()),
+            Err(e) => Err(self.arm.halt_for(e)),
+        }
+    }
+
+    /// The health check ([`Arm::check_health`]); a servo silent, faulty or
+    /// limp stops the arm, and is the error.
+    pub fn check_health(&mut self) -> Result<(), ArmError> {
+        match self.arm.check_health() {
+            Ok(()) => Ok(()),
+            Err(e) => Err(self.arm.halt_for(e)),
+        }
+    }
+
+    /// Sends the gripper to `ticks`, clamped into its range ([`Arm::grip`]),
+    /// switching its torque on the first time; a servo that refuses stops
+    /// the arm. Nothing is written when the goal is the last one sent.
+    pub fn grip(&mut self, ticks: i64) -> Result<(), MoveError> {
+        let Some(id) = self.arm.gripper().map(|g| g.spec.id) else {
+            return Err(MoveError::Arm(ArmError::NoGripper));
+        };
+        if self.gripper_ticks == Some(ticks) {
+            return Ok(());
+        }
+        if self.gripper_ticks.is_none() {
+            self.arm.set_torque(true, Some(&[id]))?;
+        }
+        if let Err(e) = self.arm.grip(ticks, None) {
+            return Err(MoveError::Arm(self.arm.halt_for(e)));
+        }
+        self.gripper_ticks = Some(ticks);
+        Ok(())
     }
 
     /// Brings the arm to a controlled stop ([`Arm::stop`]).

@@ -22,7 +22,7 @@ impl Frame {
 }
 
 /// The world frames of every joint for one pose.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Default)]
 pub struct Frames {
     frames: Vec<Frame>,
     bone_lengths_m: Vec<f64>,
@@ -68,8 +68,21 @@ impl Skeleton {
     /// If `pose` has fewer angles than the skeleton has DOFs (a pose of
     /// another skeleton).
     pub fn forward(&self, pose: &JointAngles) -> Frames {
+        let mut frames = Frames::default();
+        self.forward_into(pose, &mut frames);
+        frames
+    }
+
+    /// [`Skeleton::forward`] into `out`, reusing its buffers: a control
+    /// cycle's check against the keep-out zones allocates nothing.
+    ///
+    /// # Panics
+    ///
+    /// As [`Skeleton::forward`].
+    pub fn forward_into(&self, pose: &JointAngles, out: &mut Frames) {
         let angles = pose.angles_rad();
-        let mut frames: Vec<Frame> = Vec::with_capacity(self.joints().len());
+        let frames = &mut out.frames;
+        frames.clear();
         for joint in self.joints() {
             let (origin, parent_rot) = match joint.parent {
                 Some(p) => (frames[p.0].position_m, frames[p.0].rotation),
@@ -87,9 +100,8 @@ impl Skeleton {
                 rotation: rotation.normalize(),
             });
         }
-        Frames {
-            frames,
-            bone_lengths_m: self.bones().iter().map(|b| b.length_m).collect(),
-        }
+        out.bone_lengths_m.clear();
+        out.bone_lengths_m
+            .extend(self.bones().iter().map(|b| b.length_m));
     }
 }

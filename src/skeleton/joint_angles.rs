@@ -6,9 +6,23 @@ use super::Skeleton;
 
 /// One angle per DOF of a skeleton, radians, indexed by [`DofId`].
 #[cfg_attr(feature = "serde", derive(serde::Serialize))]
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, PartialEq)]
 pub struct JointAngles {
     angles_rad: Vec<f64>,
+}
+
+impl Clone for JointAngles {
+    fn clone(&self) -> JointAngles {
+        JointAngles {
+            angles_rad: self.angles_rad.clone(),
+        }
+    }
+
+    /// Into the buffer it has (a derived `clone_from` would allocate a new
+    /// one): a control cycle keeps the pose it sent without allocating.
+    fn clone_from(&mut self, source: &JointAngles) {
+        self.angles_rad.clone_from(&source.angles_rad);
+    }
 }
 
 /// An angle given for a DOF by its name that cannot be taken (the

@@ -1,0 +1,362 @@
+//! The control cycle: the one loop every front end moves an arm with
+//! (teleop, streams of targets, lines, replay, `serve`, the panel).
+//!
+//! Each cycle, in this order: wait for its due time (paced at a rate, or
+//! at once: as fast as the bus allows); read the arm (one multi-servo read
+//! of position, velocity and current, every cycle or on a schedule the
+//! caller sets); hand the reading to the caller's update, which may send
+//! one goal through the safe path (keep-out zones, clamps, limits: the
+//! [`Mover`]'s); the health check on its schedule. A stop flag any thread
+//! can raise ends it with a controlled stop, as does the update asking for
+//! one and any error of the arm, which also names the arm and the servo.
+//! The cycle keeps its timing ([`CycleStats`]: cycle time and lateness,
+//! median, p99, p99.9, late cycles) and allocates nothing once running.
+//!
+//! What the cycle must never know: where goals come from (a leader, a
+//! file, a socket), or how a front end shows its figures.
+
+use super::cycle_stats::CycleStats;
+use super::error::MoveError;
+use super::mover::Mover;
+use crate::config::ArmConfig;
+use crate::ik::{Goal, Solution};
+use crate::servo::{Motion, ServoBus, HEALTH_CHECK_PERIOD};
+use crate::skeleton::JointAngles;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+/// What the update wants after its cycle.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Flow {
+    /// Run the next cycle.
+    Continue,
+    /// The loop's work is done: end it, the arm left as it is (moving to
+    /// its last goal; the caller waits for it or stops it).
+    Finish,
+    /// End it with a controlled stop (the update met an error of its own:
+    /// a leader lost, a source that failed).
+    Stop,
+}
+
+/// How a loop ended, when no error of the arm ended it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Ended {
+    /// The update said [`Flow::Finish`].
+    Finished,
+    /// The stop flag was raised, or the update said [`Flow::Stop`]: the
+    /// arm came to a controlled stop.
+    Stopped,
+}
+
+/// Why a goal of one cycle was not sent.
+#[derive(Debug)]
+pub enum NotSent {
+    /// Refused before anything was sent (a keep-out zone, a target the
+    /// solver cannot work on); the arm is as it was, the loop goes on.
+    Goal(MoveError),
+    /// A goal was sent this cycle already: one write a cycle.
+    AlreadySent,
+    /// The servos failed: the arm was stopped, and the loop ends with the
+    /// error when the update returns.
+    Failed,
+}
+
+/// An error of the arm that ended a loop (the arm was brought to a
+/// controlled stop), with the arm's name.
+#[derive(Debug, thiserror::Error)]
+#[error("{}{error}", if .arm.is_empty() { String::new() } else { format!("{}: ", .arm) })]
+pub struct CycleError {
+    /// The arm's name as the loop was given it (empty for a lone arm).
+    pub arm: String,
+    /// What failed; a servo's error names the servo.
+    #[source]
+    pub error: MoveError,
+}
+
+/// A goal solved and sent by [`Io::send_goal`].
+#[derive(Debug, Clone)]
+pub struct GoalSent {
+    /// The answer sent.
+    pub solution: Solution,
+    /// The solve's time, µs.
+    pub solve_us: f64,
+    /// The goals clamped.
+    pub clamped: usize,
+}
+
+/// The loop: its pace, its schedules, its stop flag and its figures.
+#[derive(Debug)]
+pub struct Cycle {
+    period: Option<Duration>,
+    read_every: Duration,
+    health_every: Duration,
+    stop: Arc<AtomicBool>,
+    arm: String,
+    stats: CycleStats,
+    reading: Motion,
+}
+
+impl Cycle {
+    /// A loop paced at `rate_hz` cycles a second (a rate that is not above
+    /// 0 and finite runs unpaced).
+    pub fn paced(rate_hz: f64) -> Cycle {
+        let period =
+            (rate_hz.is_finite() && rate_hz > 0.0).then(|| Duration::from_secs_f64(1.0 / rate_hz));
+        Cycle {
+            period,
+            read_every: Duration::ZERO,
+            health_every: HEALTH_CHECK_PERIOD,
+            stop: Arc::new(AtomicBool::new(false)),
+            arm: String::new(),
+            stats: CycleStats::default(),
+            reading: Motion::default(),
+        }
+    }
+
+    /// A loop that runs each cycle as soon as the last has ended: as fast
+    /// as the bus allows.
+    pub fn unpaced() -> Cycle {
+        Cycle::paced(f64::INFINITY)
+    }
+
+    /// Reads the arm at most this often (every cycle: zero, the default).
+    /// A loop at the bus's own ceiling that needs the arm's positions only
+    /// now and then gives the bus back the read's time.
+    pub fn reading_every(mut self, every: Duration) -> Cycle {
+        self.read_every = every;
+        self
+    }
+
+    /// Obeys `stop` (raised by any thread: a signal, another arm's loop
+    /// that failed, a binding's `stop()`).
+    pub fn with_stop(mut self, stop: Arc<AtomicBool>) -> Cycle {
+        self.stop = stop;
+        self
+    }
+
+    /// Names the arm in its errors (a pair's label, a fleet's arm).
+    pub fn named(mut self, arm: &str) -> Cycle {
+        self.arm = arm.to_string();
+        self
+    }
+
+    /// The stop flag: raise it to end the loop with a controlled stop.
+    pub fn stop_flag(&self) -> Arc<AtomicBool> {
+        Arc::clone(&self.stop)
+    }
+
+    /// The period, when paced.
+    pub fn period(&self) -> Option<Duration> {
+        self.period
+    }
+
+    /// The timing so far (over every [`Cycle::run`] of this loop).
+    pub fn stats(&self) -> &CycleStats {
+        &self.stats
+    }
+
+    /// The last reading of the arm.
+    pub fn reading(&self) -> &Motion {
+        &self.reading
+    }
+
+    /// Runs cycles on `mover`'s arm until the update says otherwise, the
+    /// stop flag is raised or the arm fails; see the module's text for one
+    /// cycle's order. A failure of the arm has stopped it.
+    pub fn run<B: ServoBus>(
+        &mut self,
+        mover: &mut Mover<'_, B>,
+        mut update: impl FnMut(&mut Io<'_, '_, B>) -> Flow,
+    ) -> Result<Ended, CycleError> {
+        let started = Instant::now();
+        let mut due = started;
+        let mut last_health = started;
+        let mut last_read: Option<Instant> = None;
+        let mut index = 0u64;
+        loop {
+            if self.stop.load(Ordering::Relaxed) {
+                return self.stop_arm(mover);
+            }
+            if let Some(period) = self.period {
+                let now = Instant::now();
+                if now < due {
+                    std::thread::sleep(due - now);
+                }
+                let late = Instant::now().saturating_duration_since(due);
+                self.stats.lateness.add(late);
+                if late > period / 2 {
+                    self.stats.late_cycles += 1;
+                }
+            }
+            let began = Instant::now();
+            let read_now = last_read.is_none_or(|t| began.duration_since(t) >= self.read_every);
+            if read_now {
+                if let Err(e) = mover.read_motion_into(&mut self.reading) {
+                    return Err(self.failed(MoveError::Arm(e)));
+                }
+                last_read = Some(began);
+            }
+            let mut io = Io {
+                mover: &mut *mover,
+                reading: last_read.map(|_| &self.reading),
+                fresh: read_now,
+                index,
+                elapsed: began.duration_since(started),
+                sent: false,
+                failure: None,
+            };
+            let flow = update(&mut io);
+            if let Some(e) = io.failure.take() {
+                return Err(self.failed(e));
+            }
+            if last_health.elapsed() >= self.health_every {
+                last_health = Instant::now();
+                if let Err(e) = mover.check_health() {
+                    return Err(self.failed(MoveError::Arm(e)));
+                }
+            }
+            self.stats.cycle.add(began.elapsed());
+            index += 1;
+            match flow {
+                Flow::Continue => {}
+                Flow::Finish => return Ok(Ended::Finished),
+                Flow::Stop => return self.stop_arm(mover),
+            }
+            if let Some(period) = self.period {
+                due += period;
+                // After an overrun of more than a period, the next cycle is
+                // due now: a late loop does not run the cycles it missed in
+                // a burst.
+                let now = Instant::now();
+                if now > due + period {
+                    due = now;
+                }
+            }
+        }
+    }
+
+    fn stop_arm<B: ServoBus>(&self, mover: &mut Mover<'_, B>) -> Result<Ended, CycleError> {
+        match mover.stop() {
+            Ok(_) => Ok(Ended::Stopped),
+            Err(e) => Err(self.failed(MoveError::Arm(e))),
+        }
+    }
+
+    fn failed(&self, error: MoveError) -> CycleError {
+        CycleError {
+            arm: self.arm.clone(),
+            error,
+        }
+    }
+}
+
+/// One cycle's view of the arm, for the update: this cycle's reading, where
+/// the arm was sent last, and one goal to send through the safe path.
+pub struct Io<'a, 'c, B: ServoBus> {
+    mover: &'a mut Mover<'c, B>,
+    reading: Option<&'a Motion>,
+    fresh: bool,
+    index: u64,
+    elapsed: Duration,
+    sent: bool,
+    failure: Option<MoveError>,
+}
+
+impl<'c, B: ServoBus> Io<'_, 'c, B> {
+    /// Sends `pose` joint by joint: refused if it enters a keep-out zone,
+    /// clamped to every limit, one Sync Write. The goals clamped.
+    pub fn send(&mut self, pose: &JointAngles) -> Result<usize, NotSent> {
+        self.claim()?;
+        let sent = self
+            .mover
+            .move_pose(pose)
+            .map(|sent| sent.goals().iter().filter(|g| g.clamped).count());
+        sent.map_err(|e| self.judge(e, true))
+    }
+
+    /// Solves `goal` from where the arm was sent last (keeping out of the
+    /// zones) and sends the answer, as [`Mover::move_to`].
+    pub fn send_goal(&mut self, goal: Goal) -> Result<GoalSent, NotSent> {
+        self.claim()?;
+        let sent = self.mover.move_to(goal).map(|m| GoalSent {
+            clamped: m.sent.goals().iter().filter(|g| g.clamped).count(),
+            solution: m.solution,
+            solve_us: m.solve_us,
+        });
+        sent.map_err(|e| self.judge(e, true))
+    }
+
+    /// Sends the gripper to `ticks` (clamped into its range; torque on it
+    /// first, the first time). Not counted as the cycle's goal: the
+    /// gripper is a servo of its own.
+    pub fn grip(&mut self, ticks: i64) -> Result<(), NotSent> {
+        self.mover.grip(ticks).map_err(|e| self.judge(e, false))
+    }
+
+    /// This cycle's reading of the arm, or the last one when it is not
+    /// read every cycle (`None` before the first).
+    pub fn reading(&self) -> Option<&Motion> {
+        self.reading
+    }
+
+    /// Whether the arm was read this cycle.
+    pub fn read_this_cycle(&self) -> bool {
+        self.fresh
+    }
+
+    /// Where the arm was sent last: the next solve starts here.
+    pub fn sent(&self) -> &JointAngles {
+        self.mover.current()
+    }
+
+    /// Whether a goal was sent this cycle.
+    pub fn has_sent(&self) -> bool {
+        self.sent
+    }
+
+    /// The cycle's number, from 0.
+    pub fn index(&self) -> u64 {
+        self.index
+    }
+
+    /// From the loop's start to this cycle's.
+    pub fn elapsed(&self) -> Duration {
+        self.elapsed
+    }
+
+    /// The arm's config.
+    pub fn config(&self) -> &ArmConfig {
+        self.mover.config()
+    }
+
+    /// The mover, to read what it knows (its chain, its options).
+    pub fn mover(&self) -> &Mover<'c, B> {
+        self.mover
+    }
+
+    fn claim(&mut self) -> Result<(), NotSent> {
+        if self.sent {
+            return Err(NotSent::AlreadySent);
+        }
+        self.sent = true;
+        Ok(())
+    }
+
+    /// A goal refused leaves the cycle's write unused (`unclaim`: it was
+    /// the cycle's goal); a failure of the servos ends the loop.
+    fn judge(&mut self, e: MoveError, unclaim: bool) -> NotSent {
+        match e {
+            MoveError::Arm(_) => {
+                self.failure = Some(e);
+                NotSent::Failed
+            }
+            other => {
+                if unclaim {
+                    self.sent = false;
+                }
+                NotSent::Goal(other)
+            }
+        }
+    }
+}

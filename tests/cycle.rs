@@ -1,0 +1,252 @@
+//! The library's control cycle ([`armctl::motion::Cycle`]) on the real
+//! backend over a pty to the simulated chain: its pace and figures, one
+//! goal a cycle through the safe path, a stop flag raised by another
+//! thread, an update that asks to stop, and a servo's fault mid-run — each
+//! ending with the simulated servos themselves at rest.
+
+mod common;
+
+use armctl::config::ArmConfig;
+use armctl::motion::{Cycle, Ended, Flow, MoveError, Mover, NotSent, Refusal};
+use armctl::servo::{Arm, ArmError, ArmOptions, Dynamixel2Bus};
+use armctl::skeleton::JointAngles;
+use armctl_sim::serve::{Clock, Server};
+use armctl_sim::Fault;
+use std::time::Duration;
+
+const BAUD: u32 = 1_000_000;
+
+/// The desk arm with a floor to keep above, on a simulated chain.
+fn mover(cfg: &ArmConfig) -> (Mover<'_, Dynamixel2Bus>, Server) {
+    let chain = armctl::connection::simulated::simulated_chain(cfg, BAUD);
+    let (port, server) = Server::pair(chain, Clock::RealTime).unwrap_or_else(|e| panic!("{e}"));
+    let bus = Dynamixel2Bus::from_port(port, BAUD).unwrap_or_else(|e| panic!("{e}"));
+    let options = ArmOptions {
+        retries: 2,
+        ..cfg.arm_options()
+    };
+    let arm = Arm::connect(bus, cfg.arm_servos(), options).unwrap_or_else(|e| panic!("{e}"));
+    (
+        Mover::new(cfg, arm).unwrap_or_else(|e| panic!("{e}")),
+        server,
+    )
+}
+
+fn dof(cfg: &ArmConfig, name: &str) -> armctl::skeleton::DofId {
+    cfg.skeleton
+        .find_dof(name)
+        .unwrap_or_else(|| panic!("no {name}"))
+}
+
+/// Whether every simulated servo stands still, read twice 50 ms apart.
+fn at_rest(server: &Server) -> bool {
+    let read = || -> Vec<i64> {
+        let chain = server.chain();
+        (1..=7)
+            .filter_map(|id| chain.servo(id).map(|s| s.actual_position()))
+            .collect()
+    };
+    let first = read();
+    std::thread::sleep(Duration::from_millis(50));
+    first == read()
+}
+
+#[test]
+fn a_paced_loop_keeps_its_rate_reads_every_cycle_and_counts_its_timing() {
+    let cfg = common::arm();
+    let (mut mover, _server) = mover(&cfg);
+    let elbow = dof(&cfg, "elbow_flex");
+    let mut goal = mover.current().clone();
+    let mut cycle = Cycle::paced(100.0);
+    let mut reads = 0;
+    let started = std::time::Instant::now();
+    let ended = cycle.run(&mut mover, |io| {
+        assert!(io.reading().is_some() && io.read_this_cycle());
+        reads += 1;
+        goal.set(elbow, 0.2 * io.index() as f64 / 50.0);
+        assert_eq!(io.send(&goal).map_err(|e| format!("{e:?}")), Ok(0));
+        // One goal a cycle.
+        assert!(matches!(io.send(&goal), Err(NotSent::AlreadySent)));
+        if io.index() + 1 == 50 {
+            Flow::Finish
+        } else {
+            Flow::Continue
+        }
+    });
+    assert_eq!(ended.map_err(|e| e.to_string()), Ok(Ended::Finished));
+    let took = started.elapsed();
+    // 50 cycles at 100 Hz: 49 periods after the first.
+    assert!(took >= Duration::from_millis(480), "{took:?}");
+    assert_eq!(reads, 50);
+    let s = cycle.stats().summary();
+    assert_eq!(s.cycles, 50);
+    assert!(s.cycle_median_us > 0.0 && s.cycle_median_us <= s.cycle_p99_us);
+    assert!(s.cycle_p99_us <= s.cycle_p999_us && s.cycle_p999_us <= s.cycle_max_us);
+    assert_eq!(cycle.stats().lateness.count(), 50);
+    // The last goal was what the arm was sent.
+    assert!((mover.current().get(elbow) - 0.2 * 49.0 / 50.0).abs() < 1e-12);
+}
+
+#[test]
+fn a_reading_on_a_schedule_is_taken_only_when_due() {
+    let cfg = common::arm();
+    let (mut mover, _server) = mover(&cfg);
+    let mut cycle = Cycle::unpaced().reading_every(Duration::from_secs(3600));
+    let mut fresh = Vec::new();
+    let ended = cycle.run(&mut mover, |io| {
+        fresh.push(io.read_this_cycle());
+        assert!(io.reading().is_some());
+        if io.index() == 9 {
+            Flow::Finish
+        } else {
+            Flow::Continue
+        }
+    });
+    assert!(ended.is_ok());
+    assert_eq!(fresh.iter().filter(|f| **f).count(), 1, "{fresh:?}");
+    assert!(fresh[0]);
+}
+
+#[test]
+fn a_goal_into_a_zone_is_refused_and_the_loop_goes_on() {
+    let cfg = common::arm();
+    let (mut mover, _server) = mover(&cfg);
+    let pitch = dof(&cfg, "shoulder_pitch");
+    // The shoulder pitched down into the floor of `[workspace]`.
+    let below = (-170..=170)
+        .map(|deg| {
+            let mut p = mover.current().clone();
+            p.set(pitch, f64::from(deg).to_radians());
+            p
+        })
+        .find(|p| cfg.intrusion(p).is_some())
+        .unwrap_or_else(|| panic!("no pitch of the shoulder enters the floor"));
+    let mut refused = 0;
+    let sent_before = mover.current().clone();
+    let ended = cycle_n(&mut mover, 5, |io| {
+        match io.send(&below) {
+            Err(NotSent::Goal(MoveError::Refused(Refusal::PoseEntersZone(_)))) => refused += 1,
+            other => panic!("{other:?}"),
+        }
+        // The write refused is the cycle's still.
+        assert!(!io.has_sent());
+    });
+    assert_eq!(ended, Ok(Ended::Finished));
+    assert_eq!(refused, 5);
+    assert_eq!(mover.current(), &sent_before);
+}
+
+/// Runs `n` unpaced cycles of `each`, then finishes.
+fn cycle_n<B: armctl::servo::ServoBus>(
+    mover: &mut Mover<'_, B>,
+    n: u64,
+    mut each: impl FnMut(&mut armctl::motion::Io<'_, '_, B>),
+) -> Result<Ended, String> {
+    Cycle::unpaced()
+        .run(mover, |io| {
+            each(io);
+            if io.index() + 1 >= n {
+                Flow::Finish
+            } else {
+                Flow::Continue
+            }
+        })
+        .map_err(|e| e.to_string())
+}
+
+/// A goal far from where the arm stands, so it is moving when stopped.
+fn far(cfg: &ArmConfig, from: &JointAngles) -> JointAngles {
+    let mut goal = from.clone();
+    goal.set(dof(cfg, "shoulder_yaw"), 1.2);
+    goal.set(dof(cfg, "elbow_flex"), 0.8);
+    goal
+}
+
+#[test]
+fn a_stop_raised_by_another_thread_brings_the_arm_to_rest() {
+    let cfg = common::arm();
+    let (mut mover, server) = mover(&cfg);
+    let goal = far(&cfg, mover.current());
+    let mut cycle = Cycle::paced(200.0);
+    let stop = cycle.stop_flag();
+    let raiser = std::thread::spawn(move || {
+        std::thread::sleep(Duration::from_millis(150));
+        stop.store(true, std::sync::atomic::Ordering::Relaxed);
+    });
+    let ended = cycle.run(&mut mover, |io| {
+        if io.index() == 0 {
+            assert!(io.send(&goal).is_ok());
+        }
+        Flow::Continue
+    });
+    assert!(raiser.join().is_ok());
+    assert_eq!(ended.map_err(|e| e.to_string()), Ok(Ended::Stopped));
+    assert!(mover.arm().last_stop().is_some(), "a controlled stop");
+    common::wait_until("the arm at rest", Duration::from_secs(5), || {
+        at_rest(&server)
+    });
+    // Stopped short of the goal: it did not go on to it.
+    let pan = server
+        .chain()
+        .servo(1)
+        .map(|s| s.goal_position())
+        .unwrap_or_default();
+    let goal_ticks = mover.arm().servos()[0].spec.ticks_for(1.2);
+    assert_ne!(pan, goal_ticks);
+}
+
+#[test]
+fn an_update_that_asks_to_stop_gets_a_controlled_stop() {
+    let cfg = common::arm();
+    let (mut mover, _server) = mover(&cfg);
+    let ended = Cycle::unpaced().run(&mut mover, |io| {
+        if io.index() < 3 {
+            Flow::Continue
+        } else {
+            Flow::Stop
+        }
+    });
+    assert_eq!(ended.map_err(|e| e.to_string()), Ok(Ended::Stopped));
+    assert!(mover.arm().last_stop().is_some());
+}
+
+#[test]
+fn a_fault_mid_run_stops_every_servo_and_names_the_arm_and_the_servo() {
+    let cfg = common::arm();
+    let (mut mover, server) = mover(&cfg);
+    let goal = far(&cfg, mover.current());
+    let mut cycle = Cycle::paced(200.0).named("left");
+    let ended = cycle.run(&mut mover, |io| {
+        match io.index() {
+            0 => assert!(io.send(&goal).is_ok()),
+            10 => {
+                let _ = server
+                    .chain()
+                    .servo_mut(4)
+                    .map(|s| s.inject(Fault::Overload));
+            }
+            // Long enough for a health check to see it.
+            2000.. => panic!("the fault was never seen"),
+            _ => {}
+        }
+        Flow::Continue
+    });
+    let err = match ended {
+        Err(e) => e,
+        Ok(e) => panic!("ended {e:?}"),
+    };
+    assert_eq!(err.arm, "left");
+    assert!(
+        matches!(&err.error, MoveError::Arm(a) if matches!(a.root(), ArmError::Hardware(_))),
+        "{err:?}"
+    );
+    let text = err.to_string();
+    assert!(
+        text.starts_with("left: ") && text.contains("servo 4 (elbow_flex): overload"),
+        "{text}"
+    );
+    assert!(mover.arm().last_stop().is_some(), "the others stopped");
+    common::wait_until("the arm at rest", Duration::from_secs(5), || {
+        at_rest(&server)
+    });
+}
