@@ -157,6 +157,16 @@ pub(crate) enum CliError {
     /// The bus itself, used without an arm (scan, set-up).
     #[error(transparent)]
     Bus(#[from] armctl::servo::BackendError),
+    /// Teleoperation's end: a servo of either arm (the table's servo
+    /// code), a refusal while easing in, a leader lost; with the leader's
+    /// config where the leader is what failed, for a hint that names it.
+    #[error("{error}")]
+    Teleop {
+        /// Why it ended (boxed: the other errors stay small).
+        error: Box<armctl::motion::teleop::TeleopError>,
+        /// The leader's config, when the leader failed.
+        leader: Option<std::path::PathBuf>,
+    },
     /// A run-time failure no one servo is to blame for.
     #[error(transparent)]
     Failure(#[from] anyhow::Error),
@@ -191,6 +201,7 @@ impl CliError {
             CliError::Refused(r) if r.is_bad_goal() => Exit::BadInput,
             CliError::Refused(_) => Exit::NotReached,
             CliError::Arm(e) if e.is_servo_fault() => Exit::Servo,
+            CliError::Teleop { error, .. } => teleop_exit(error),
             CliError::Arm(_)
             | CliError::Ik(_)
             | CliError::Chain(_)
@@ -203,8 +214,33 @@ impl CliError {
     pub(crate) fn arm(&self) -> Option<&ArmError> {
         match self {
             CliError::Arm(e) => Some(e),
+            CliError::Teleop { error, .. } => error.arm_error(),
             _ => None,
         }
+    }
+}
+
+/// A teleoperation's end as the table has it: a servo of either arm by its
+/// error, a refusal by its kind, the rest a failure of the run.
+fn teleop_exit(e: &armctl::motion::teleop::TeleopError) -> Exit {
+    use armctl::motion::teleop::TeleopError;
+    use armctl::motion::MoveError;
+    match (e.arm_error(), e) {
+        (Some(a), _) if a.is_servo_fault() => Exit::Servo,
+        (
+            None,
+            TeleopError::Refused {
+                error: MoveError::Refused(r),
+                ..
+            },
+        ) => {
+            if r.is_bad_goal() {
+                Exit::BadInput
+            } else {
+                Exit::NotReached
+            }
+        }
+        _ => Exit::Failure,
     }
 }
 

@@ -342,8 +342,24 @@ pub(crate) fn report(err: &exit::CliError) {
 
 /// The library's hint for an arm error, as the command that does it.
 fn arm_hint(err: &exit::CliError) -> Option<String> {
-    use armctl::servo::{FaultClearing, Hint};
     let hint = err.arm()?.hint()?;
+    // A leader's servo: the command that clears it names the leader's
+    // config, not the follower's.
+    let text = arm_hint_text(hint)?;
+    Some(match err {
+        exit::CliError::Teleop {
+            leader: Some(path), ..
+        } => format!(
+            "on the leader: {}",
+            text.replace("`armctl ", &format!("`armctl -c {} ", path.display()))
+        ),
+        _ => text,
+    })
+}
+
+/// The words of a library hint.
+fn arm_hint_text(hint: armctl::servo::Hint) -> Option<String> {
+    use armctl::servo::{FaultClearing, Hint};
     Some(match hint {
         Hint::ClearFault(FaultClearing::Reboot) => "`armctl reboot` clears a hardware error (look at why first: it names each servo's error bits)".to_string(),
         Hint::ClearFault(FaultClearing::TorqueReenable) => "once the cause is gone, `armctl clear-fault` clears it (torque switched on again: these servos have no reboot; look at why first: it names each servo's error bits); a cause that stays needs the power switched off and on".to_string(),

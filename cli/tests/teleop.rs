@@ -284,6 +284,33 @@ fn a_follower_fault_stops_it_and_names_the_servo() {
 }
 
 #[test]
+fn a_leader_fault_stops_the_follower_and_names_the_leader_and_its_servo() {
+    let mut p = pair("leader-fault");
+    let child = p.teleop(&[]);
+    // Following: the follower has come to where the leader was moved.
+    p.leader.say("move 1 2248");
+    wait_for(&mut p.follower, 1, 2248);
+    p.leader.say("path 1 2600 over 2000");
+    p.leader.say("fault 2 overload");
+    let out = child.wait_with_output().unwrap_or_else(|e| panic!("{e}"));
+    let err = stderr(&out);
+    // The table's code for a servo fault, as for the follower's.
+    assert_eq!(code(&out), 7, "{err}");
+    assert!(
+        err.contains("the leader: ") && err.contains("servo 2 (shoulder_lift)"),
+        "{err}"
+    );
+    // The hint clears it on the leader, not on the follower.
+    assert!(
+        err.contains(&format!(
+            "on the leader: once the cause is gone, `armctl -c {LEADER} clear-fault`"
+        )),
+        "{err}"
+    );
+    p.follower.assert_still(&[]);
+}
+
+#[test]
 fn ctrl_c_ends_teleop_with_the_follower_at_rest() {
     let mut p = pair("sigint");
     let child = p.teleop(&[]);

@@ -287,6 +287,12 @@ impl<'c, B: ServoBus> Io<'_, 'c, B> {
         sent.map_err(|e| self.judge(e, true))
     }
 
+    /// What [`Io::send_goal`] would send for `goal`, solved from where the
+    /// arm was sent last (keeping out of the zones), without sending it.
+    pub fn solve(&mut self, goal: Goal) -> Result<Solution, MoveError> {
+        self.mover.solve(goal).map(|(solution, _)| solution)
+    }
+
     /// Sends the gripper to `ticks` (clamped into its range; torque on it
     /// first, the first time). Not counted as the cycle's goal: the
     /// gripper is a servo of its own.

@@ -106,9 +106,9 @@ pub struct CycleStats {
     pub late_cycles: u64,
 }
 
-/// [`CycleStats`] as figures, microseconds.
-#[cfg_attr(feature = "serde", derive(serde::Serialize))]
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
+/// [`CycleStats`] as figures, microseconds (the JSON keys of a loop's
+/// summary).
+#[derive(serde::Serialize, Debug, Clone, Copy, Default, PartialEq)]
 pub struct CycleSummary {
     /// Cycles run.
     pub cycles: u64,

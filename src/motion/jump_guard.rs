@@ -73,16 +73,20 @@ impl JumpGuard {
 
     /// Judges `reading`, taken `at` (on the same clock as the ones before).
     pub fn judge(&mut self, reading: &JointAngles, at: Duration) -> Verdict {
-        let Some((last, last_at)) = self.last.replace((reading.clone(), at)) else {
+        let Some((last, last_at)) = self.last.as_mut() else {
+            self.last = Some((reading.clone(), at));
             return Verdict::Follow;
         };
         // Two readings no time apart: as far apart as one cycle of 1 ms.
         let dt = at
-            .checked_sub(last_at)
+            .checked_sub(*last_at)
             .filter(|d| !d.is_zero())
             .unwrap_or(Duration::from_millis(1))
             .as_secs_f64();
-        let (step, dof) = step_from(&last, reading);
+        let (step, dof) = step_from(last, reading);
+        // Into the buffer it had: a teleop cycle allocates nothing.
+        last.clone_from(reading);
+        *last_at = at;
         let speed_rad_s = step / dt;
         let agrees = speed_rad_s <= self.max_speed_rad_s;
         match (self.agreeing, agrees) {

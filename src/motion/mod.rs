@@ -13,6 +13,7 @@ pub mod jump_guard;
 pub mod linear;
 mod mover;
 mod planner;
+pub mod record;
 mod refusal;
 pub mod replay;
 pub mod teleop;

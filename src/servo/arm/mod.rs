@@ -220,6 +220,14 @@ impl<B: ServoBus> Arm<B> {
         &self.servos
     }
 
+    /// The arm's joints as a recording names them: its DOFs in arm order,
+    /// then its gripper.
+    pub fn joint_names(&self) -> Vec<String> {
+        let mut names: Vec<String> = self.servos.iter().map(|s| s.dof_name.clone()).collect();
+        names.extend(self.gripper.as_ref().map(|g| g.name.clone()));
+        names
+    }
+
     /// The bus.
     pub fn bus(&self) -> &B {
         &self.bus

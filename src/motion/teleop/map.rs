@@ -1,9 +1,9 @@
-//! Following a leader arm: joint by joint (the leader's DOFs mapped onto
-//! the follower's by name) or by the tool's pose (for a leader of another
-//! shape), the gripper's opening mapped through both configs, and the
-//! largest step of the leader, for the guard that will not follow a jump
-//! (a glitch, a leader that dropped out and came back elsewhere). The loop
-//! that reads one arm and drives the other is the caller's.
+//! How a leader's pose becomes the follower's: joint by joint (the
+//! leader's DOFs mapped onto the follower's by name) or by the tool's pose
+//! (for a leader of another shape), the gripper's opening mapped through
+//! both configs, and the largest step of the leader, for the guard that
+//! will not follow a jump (a glitch, a leader that dropped out and came
+//! back elsewhere).
 
 use crate::config::{ArmConfig, GripperConfig};
 use crate::ik::{ChainError, Goal, Orientation, PoseGoal};
@@ -68,10 +68,16 @@ impl JointMap {
     /// mapped DOFs set (clamping is the arm's, when it is sent).
     pub fn follower_pose(&self, leader: &JointAngles, base: &JointAngles) -> JointAngles {
         let mut pose = base.clone();
+        self.follower_pose_into(leader, &mut pose);
+        pose
+    }
+
+    /// [`JointMap::follower_pose`] in place: `pose` (the base) with the
+    /// mapped DOFs set from `leader`.
+    pub fn follower_pose_into(&self, leader: &JointAngles, pose: &mut JointAngles) {
         for (f, l) in &self.pairs {
             pose.set(*f, leader.get(*l));
         }
-        pose
     }
 }
 
@@ -170,6 +176,15 @@ impl CartesianMap {
             orientation,
         })
     }
+}
+
+/// How the leader's pose becomes the follower's.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Mapping {
+    /// Joint by joint, by name.
+    Joints(JointMap),
+    /// By the tool's pose, through the follower's IK.
+    Tool(CartesianMap),
 }
 
 /// The follower gripper's servo angle for the leader gripper's: the same
