@@ -8,6 +8,7 @@ use crate::signals;
 use crate::text_table::{Align, TextTable};
 use armctl::config::ArmConfig;
 use armctl::ik::Goal;
+use armctl::motion::Mover;
 use armctl::servo::{Arm, FamilyBus, WaitOutcome};
 use armctl::skeleton::JointAngles;
 use armctl::units::m_to_mm;
@@ -68,10 +69,10 @@ pub(crate) fn check_svg_path(path: Option<&std::path::Path>) -> Result<(), BadIn
 
 /// After a signal: a controlled stop, exit 6.
 pub(crate) fn interrupted<B: armctl::servo::ServoBus>(
-    arm: &mut Arm<B>,
+    mover: &mut Mover<'_, B>,
 ) -> crate::exit::CliResult<ExitCode> {
-    arm.stop()?;
-    Ok(stopped_by_signal(arm))
+    mover.stop()?;
+    Ok(stopped_by_signal(mover.arm()))
 }
 
 /// What the arm's last stop did, for a message: "the arm decelerated to
@@ -136,24 +137,24 @@ impl Measured {
 }
 
 pub(crate) fn follow(
-    arm: &mut Arm<FamilyBus>,
+    mover: &mut Mover<'_, FamilyBus>,
     config: &ArmConfig,
     goal: &Goal,
     timeout: Duration,
     stop: &AtomicBool,
 ) -> crate::exit::CliResult<Measured> {
-    let outcome = arm.wait(timeout, stop)?;
-    measure(arm, config, goal, outcome)
+    let outcome = mover.wait(timeout, stop)?;
+    measure(mover, config, goal, outcome)
 }
 
 /// Where the effector is by the positions read back, after `outcome`.
 pub(crate) fn measure(
-    arm: &mut Arm<FamilyBus>,
+    mover: &mut Mover<'_, FamilyBus>,
     config: &ArmConfig,
     goal: &Goal,
     outcome: WaitOutcome,
 ) -> crate::exit::CliResult<Measured> {
-    let pose = arm.read_pose(&config.skeleton.home_pose())?;
+    let pose = mover.read_pose()?;
     let frames = config.skeleton.forward(&pose);
     let tool = config.ik.effector_frame(&frames);
     let effector = tool.position_m;
@@ -208,22 +209,22 @@ pub(crate) fn wait_out(m: &Measured) -> WaitOut {
 /// a signal that came after the goal was sent. `code` is the exit code
 /// when neither a signal nor the wait says otherwise.
 pub(crate) fn finish_move<B: armctl::servo::ServoBus>(
-    arm: &mut Arm<B>,
+    mover: &mut Mover<'_, B>,
     waited: Option<WaitOutcome>,
     timeout: Duration,
     code: ExitCode,
 ) -> crate::exit::CliResult<ExitCode> {
     match waited {
-        Some(WaitOutcome::Interrupted) => Ok(stopped_by_signal(arm)),
+        Some(WaitOutcome::Interrupted) => Ok(stopped_by_signal(mover.arm())),
         Some(WaitOutcome::TimedOut) => {
             crate::say::error(&format!(
                 "the servos had not arrived after {} s; {}",
                 timeout.as_secs_f64(),
-                stop_text(arm)
+                stop_text(mover.arm())
             ));
             Ok(code)
         }
-        _ if signals::raised() => interrupted(arm),
+        _ if signals::raised() => interrupted(mover),
         _ => Ok(code),
     }
 }

@@ -899,18 +899,12 @@ fn reach_linear(
         Goal::Pose(p) => Some(p.orientation),
         _ => None,
     };
-    let (planner, current) = mover.planning();
-    let from = current.clone();
-    let path = linear::plan(planner, orientation, &from, target, timing)
-        .map_err(|r| Failure::Path(target, r))?;
-    let ended = linear::execute(mover.arm_mut(), &path, stop)?;
-    let sent_frames = match ended {
-        linear::Ended::Done => path.frames.len(),
-        linear::Ended::Interrupted { sent } => sent,
+    let moved = match mover.move_linear(target, orientation, timing, stop) {
+        Ok(m) => m,
+        Err(linear::LinearError::Refused(r)) => return Err(Failure::Path(target, r)),
+        Err(linear::LinearError::Arm(e)) => return Err(Failure::Move(e.error)),
     };
-    if let Some(last) = path.frames.get(sent_frames.saturating_sub(1)) {
-        mover.set_current(last.clone());
-    }
+    let (path, ended) = (moved.plan, moved.ended);
     let sent = Sent::of(&mover.arm().last_command());
     let measured = match ended {
         linear::Ended::Done => follow(mover, config, timeout, stop)?,

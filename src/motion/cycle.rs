@@ -167,6 +167,17 @@ impl Cycle {
     pub fn run<B: ServoBus>(
         &mut self,
         mover: &mut Mover<'_, B>,
+        update: impl FnMut(&mut Io<'_, '_, B>) -> Flow,
+    ) -> Result<Ended, CycleError> {
+        self.run_until(mover, &AtomicBool::new(false), update)
+    }
+
+    /// [`Cycle::run`], obeying `stop` as well as its own flag (a flag the
+    /// caller holds: a signal's, a binding's).
+    pub fn run_until<B: ServoBus>(
+        &mut self,
+        mover: &mut Mover<'_, B>,
+        stop: &AtomicBool,
         mut update: impl FnMut(&mut Io<'_, '_, B>) -> Flow,
     ) -> Result<Ended, CycleError> {
         let started = Instant::now();
@@ -175,7 +186,7 @@ impl Cycle {
         let mut last_read: Option<Instant> = None;
         let mut index = 0u64;
         loop {
-            if self.stop.load(Ordering::Relaxed) {
+            if self.stop.load(Ordering::Relaxed) || stop.load(Ordering::Relaxed) {
                 return self.stop_arm(mover);
             }
             if let Some(period) = self.period {

@@ -4,13 +4,15 @@
 //! from the last and sent in one Sync Write. The whole path is solved, and
 //! every frame checked against the keep-out zones, before anything moves.
 
+use super::cycle::{Cycle, CycleError, Ended as CycleEnded, Flow, NotSent};
+use super::mover::Mover;
 use super::planner::Planner;
 use crate::ik::{admit_any, Goal, Orientation, PoseGoal};
-use crate::servo::{Arm, ArmError, ServoBus, HEALTH_CHECK_PERIOD};
+use crate::servo::ServoBus;
 use crate::skeleton::JointAngles;
 use glam::{DQuat, DVec3};
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::time::{Duration, Instant};
+use std::sync::atomic::AtomicBool;
+use std::time::Duration;
 
 /// Goals a second along the line.
 pub const CONTROL_RATE_HZ: f64 = 100.0;
@@ -158,41 +160,76 @@ pub enum Timing {
 pub enum Ended {
     /// Every frame was sent.
     Done,
-    /// A signal stopped it after this many frames were sent: the arm
-    /// decelerated to rest.
+    /// A stop (a signal's) ended it after this many frames were sent, or
+    /// a frame was refused: the arm decelerated to rest.
     Interrupted {
         /// Frames sent before the stop.
         sent: usize,
     },
 }
 
-/// Sends the frames, one Sync Write each at the plan's rate, checking the
-/// servos' health every 50 ms; a fault or a signal brings the arm to a controlled stop.
-pub fn execute<B: ServoBus>(
-    arm: &mut Arm<B>,
-    plan: &LinearPlan,
-    stop: &AtomicBool,
-) -> Result<Ended, ArmError> {
-    let start = Instant::now();
-    let mut checked = start;
-    for (i, frame) in plan.frames.iter().enumerate() {
-        if stop.load(Ordering::Relaxed) {
-            arm.stop()?;
-            return Ok(Ended::Interrupted { sent: i });
-        }
-        let due = start + plan.period * i as u32;
-        std::thread::sleep(due.saturating_duration_since(Instant::now()));
-        if let Err(e) = arm.command(frame) {
-            return Err(arm.halt_for(e));
-        }
-        if checked.elapsed() >= HEALTH_CHECK_PERIOD {
-            checked = Instant::now();
-            if let Err(e) = arm.check_health() {
-                return Err(arm.halt_for(e));
+/// A straight move made by [`Mover::move_linear`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct LinearMove {
+    /// The path as planned.
+    pub plan: LinearPlan,
+    /// How sending it ended.
+    pub ended: Ended,
+}
+
+/// Why a straight move was not made, or did not end.
+#[derive(Debug, thiserror::Error)]
+pub enum LinearError {
+    /// The path was refused before anything moved.
+    #[error(transparent)]
+    Refused(#[from] PathRefusal),
+    /// The servos failed on the way; the arm was stopped.
+    #[error(transparent)]
+    Arm(#[from] CycleError),
+}
+
+impl<B: ServoBus> Mover<'_, B> {
+    /// Moves the tool point on the straight line from where the arm was
+    /// sent last to `target` (with `orientation`, by slerp, where given),
+    /// taking `timing`: the whole path solved and checked first ([`plan`]),
+    /// then its frames sent one a cycle at the control rate on the control
+    /// cycle (the health watched; `stop` or a fault brings the arm to a
+    /// controlled stop). The next solve starts from the last frame sent.
+    pub fn move_linear(
+        &mut self,
+        target: DVec3,
+        orientation: Option<Orientation>,
+        timing: Timing,
+        stop: &AtomicBool,
+    ) -> Result<LinearMove, LinearError> {
+        let (planner, current) = self.planning();
+        let from = current.clone();
+        let plan = plan(planner, orientation, &from, target, timing)?;
+        let mut cycle = Cycle::paced(1.0 / plan.period.as_secs_f64());
+        let mut sent = 0;
+        let frames = &plan.frames;
+        let ended = cycle.run_until(self, stop, |io| {
+            let Some(frame) = frames.get(sent) else {
+                return Flow::Finish;
+            };
+            match io.send(frame) {
+                Ok(_) => sent += 1,
+                // Checked when planned: a refusal now ends it, stopped.
+                Err(NotSent::Goal(_)) => return Flow::Stop,
+                Err(_) => return Flow::Continue,
             }
-        }
+            if sent == frames.len() {
+                Flow::Finish
+            } else {
+                Flow::Continue
+            }
+        })?;
+        let ended = match ended {
+            CycleEnded::Finished if sent == frames.len() => Ended::Done,
+            _ => Ended::Interrupted { sent },
+        };
+        Ok(LinearMove { plan, ended })
     }
-    Ok(Ended::Done)
 }
 
 /// How far along the line from `from` to `to` the point `p` has come: its

@@ -168,6 +168,16 @@ impl<'c, B: ServoBus> Mover<'c, B> {
         }
     }
 
+    /// Present positions as a pose (one Sync Read; DOFs without a servo
+    /// as the arm was sent); a servo that fails the read stops the arm.
+    pub fn read_pose(&mut self) -> Result<JointAngles, ArmError> {
+        let mut pose = self.current.clone();
+        match self.arm.read_pose_into(&mut pose) {
+            Ok(()) => Ok(pose),
+            Err(e) => Err(self.arm.halt_for(e)),
+        }
+    }
+
     /// The health check ([`Arm::check_health`]); a servo silent, faulty or
     /// limp stops the arm, and is the error.
     pub fn check_health(&mut self) -> Result<(), ArmError> {

@@ -74,7 +74,6 @@ pub(crate) fn run(
         Ok(r) => report::goals(config, &r),
         Err(e) => return Err(crate::refusals::move_error(e)),
     };
-    let arm = mover.arm_mut();
     if let Some(path) = &args.svg {
         crate::commands::render::write_svg(
             config,
@@ -86,7 +85,7 @@ pub(crate) fn run(
         )?;
     }
     let measured = if args.wait {
-        Some(arm.wait(timeout, stop)?)
+        Some(mover.wait(timeout, stop)?)
     } else {
         None
     };
@@ -107,5 +106,5 @@ pub(crate) fn run(
     } else {
         ExitCode::SUCCESS
     };
-    finish_move(arm, measured, timeout, code)
+    finish_move(&mut mover, measured, timeout, code)
 }

@@ -375,13 +375,11 @@ impl Reacher<'_> {
         stop: &AtomicBool,
         out: &mut dyn Write,
     ) -> crate::exit::CliResult<ExitCode> {
-        use armctl::motion::linear::{execute, plan, progress, Ended};
-        let (planner, current) = self.mover.planning();
-        let from_pose = current.clone();
-        let planned = plan(planner, self.orientation, &from_pose, t, timing);
-        let path = match planned {
-            Ok(p) => p,
-            Err(r) => {
+        use armctl::motion::linear::{progress, Ended, LinearError};
+        let moved = match self.mover.move_linear(t, self.orientation, timing, stop) {
+            Ok(m) => m,
+            Err(LinearError::Arm(e)) => return Err(crate::refusals::move_error(e.error)),
+            Err(LinearError::Refused(r)) => {
                 crate::say::error(&format!(
                     "the straight line to ({:.4}, {:.4}, {:.4}) cannot be followed: {r}",
                     t.x, t.y, t.z
@@ -400,28 +398,28 @@ impl Reacher<'_> {
                 return Ok(exit::Exit::NotReached.into());
             }
         };
-        let arm = self.mover.arm_mut();
-        let ended = execute(arm, &path, stop)?;
+        let path = moved.plan;
         // The servos trail the goals: the move ends when they have arrived
         // at the last (or were stopped), and says where the tool point is.
         let goal = Goal::Reach(t);
-        let (outcome, sent, measured) = match ended {
+        let (outcome, sent, measured) = match moved.ended {
             Ended::Done => {
-                let m = follow(arm, self.config, &goal, timeout, stop)?;
+                let m = follow(&mut self.mover, self.config, &goal, timeout, stop)?;
                 (m.outcome, path.frames.len(), m)
             }
             Ended::Interrupted { sent } => {
                 // Already at rest: where it stopped.
-                let m = measure(arm, self.config, &goal, WaitOutcome::Interrupted)?;
+                let m = measure(
+                    &mut self.mover,
+                    self.config,
+                    &goal,
+                    WaitOutcome::Interrupted,
+                )?;
                 (WaitOutcome::Interrupted, sent, m)
             }
         };
-        let last = path
-            .frames
-            .get(sent.saturating_sub(1))
-            .cloned()
-            .unwrap_or(from_pose);
-        let servos = report::goals(self.config, &arm.last_command());
+        let last = self.mover.current().clone();
+        let servos = report::goals(self.config, &self.mover.arm().last_command());
         let e = self
             .config
             .ik
@@ -470,7 +468,6 @@ impl Reacher<'_> {
                 m_to_mm(measured.error_m)
             )?;
         }
-        self.mover.set_current(last);
         if outcome == WaitOutcome::Interrupted {
             eprintln!(
                 "armctl: the straight-line move was stopped {:.0} % of the way, at ({:.4}, {:.4}, {:.4}) m",
@@ -480,13 +477,7 @@ impl Reacher<'_> {
                 measured.effector.z
             );
         }
-        finish_move(
-            self.mover.arm_mut(),
-            Some(outcome),
-            timeout,
-            ExitCode::SUCCESS,
-        )
-        .map(|code| {
+        finish_move(&mut self.mover, Some(outcome), timeout, ExitCode::SUCCESS).map(|code| {
             if outcome == WaitOutcome::TimedOut {
                 exit::Exit::TimedOut.into()
             } else {
@@ -531,7 +522,7 @@ impl Reacher<'_> {
         }
         let measured = if args.target.wait {
             Some(follow(
-                self.mover.arm_mut(),
+                &mut self.mover,
                 self.config,
                 &sent.goal,
                 timeout,
@@ -544,7 +535,7 @@ impl Reacher<'_> {
         self.outcome.timed_out =
             measured.as_ref().map(|m| m.outcome) == Some(WaitOutcome::TimedOut);
         finish_move(
-            self.mover.arm_mut(),
+            &mut self.mover,
             measured.map(|m| m.outcome),
             timeout,
             self.outcome.code(),
@@ -559,14 +550,11 @@ impl Reacher<'_> {
         let mut checked = Instant::now();
         loop {
             if signals::raised() {
-                return interrupted(self.mover.arm_mut());
+                return interrupted(&mut self.mover);
             }
             if checked.elapsed() >= HEALTH_CHECK_PERIOD {
                 checked = Instant::now();
-                let arm = self.mover.arm_mut();
-                if let Err(e) = arm.check_health() {
-                    return Err(arm.halt_for(e).into());
-                }
+                self.mover.check_health()?;
             }
             let until_check = HEALTH_CHECK_PERIOD.saturating_sub(checked.elapsed());
             let line = match lines.recv_timeout(until_check.min(SIGNAL_POLL)) {
@@ -593,10 +581,7 @@ impl Reacher<'_> {
             }
         }
         // One last look at the servos before the stream says all went well.
-        let arm = self.mover.arm_mut();
-        if let Err(e) = arm.check_health() {
-            return Err(arm.halt_for(e).into());
-        }
+        self.mover.check_health()?;
         Ok(self.outcome.code())
     }
 }
