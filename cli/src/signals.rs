@@ -35,18 +35,6 @@ pub(crate) fn catch() -> std::io::Result<&'static AtomicBool> {
     Ok(&STOP)
 }
 
-/// Catches the stopping signals (as [`catch`]) and returns a flag of its
-/// own that they raise too, shared with the library's loops (a cycle's
-/// stop flag is raised by any thread: a signal, a pair that failed).
-pub(crate) fn shared_flag() -> std::io::Result<std::sync::Arc<AtomicBool>> {
-    let stop = catch()?;
-    let flag = std::sync::Arc::new(AtomicBool::new(stop.load(Ordering::SeqCst)));
-    for (signal, _) in SIGNALS {
-        signal_hook::flag::register(signal, std::sync::Arc::clone(&flag))?;
-    }
-    Ok(flag)
-}
-
 /// Whether a stopping signal has arrived.
 pub(crate) fn raised() -> bool {
     STOP.load(Ordering::SeqCst)

@@ -11,6 +11,10 @@ Angles are degrees and lengths metres, as in the config files and on the
   checked against the keep-out zones, clamped to every limit, sent in one
   Sync Write, the servos' health watched. Leaving a ``with`` block, an
   exception inside it, or Ctrl-C brings the arm to a controlled stop.
+- :func:`teleop` has a leader arm moved by hand drive a follower;
+  :func:`record` takes an arm's motion to a CSV file and :func:`replay`
+  plays one back through the safe path (also ``arm.record``,
+  ``arm.replay``): the library's loops, Ctrl-C stopping each.
 - :class:`Sim` serves a config's servos as a simulated chain on a
   pseudo-terminal, for any program that opens a serial port.
 
@@ -42,6 +46,9 @@ from ._armctl import (
     Solution,
     Solutions,
     __version__,
+    record,
+    replay,
+    teleop,
 )
 
 __all__ = [
@@ -62,4 +69,7 @@ __all__ = [
     "Solution",
     "Solutions",
     "__version__",
+    "record",
+    "replay",
+    "teleop",
 ]

@@ -1,7 +1,7 @@
 """Type stubs of armctl's extension module. Angles are degrees, lengths metres."""
 
 from os import PathLike
-from typing import Literal, Mapping, Optional, Sequence, Union
+from typing import Any, Literal, Mapping, Optional, Sequence, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -26,6 +26,9 @@ __all__ = [
     "Solution",
     "Solutions",
     "__version__",
+    "record",
+    "replay",
+    "teleop",
 ]
 
 _Path = Union[str, PathLike[str]]
@@ -311,6 +314,17 @@ class Arm:
         """Clears hardware errors the family's way (a reboot on Dynamixel, torque on again on Feetech)."""
     def stop(self) -> None:
         """A controlled stop: every servo decelerates to rest, never turning back."""
+    def record(
+        self,
+        path: _Path,
+        *,
+        rate: float = 100.0,
+        duration: Optional[float] = None,
+        limp: bool = False,
+    ) -> dict[str, Any]:
+        """The arm's motion to FILE.csv until duration or Ctrl-C: {"file", "frames", "duration_s"}."""
+    def replay(self, path: _Path, *, speed: float = 1.0) -> dict[str, Any]:
+        """A recording (FILE.csv) played through the safe path: {"frames", "played", "interrupted"}."""
     def close(self) -> None: ...
     def __enter__(self) -> Arm: ...
     def __exit__(self, *_exc: object) -> bool: ...
@@ -331,3 +345,28 @@ class Sim:
     def close(self) -> None: ...
     def __enter__(self) -> Sim: ...
     def __exit__(self, *_exc: object) -> bool: ...
+
+def teleop(
+    follower: Arm,
+    leader: Arm,
+    *,
+    rate: float = 100.0,
+    duration: Optional[float] = None,
+    cartesian: bool = False,
+    scale: float = 1.0,
+    record: Optional[_Path] = None,
+) -> dict[str, Any]:
+    """The leader, moved by hand, drives the follower until duration or Ctrl-C; the run's figures."""
+
+def record(
+    arm: Arm,
+    path: _Path,
+    *,
+    rate: float = 100.0,
+    duration: Optional[float] = None,
+    limp: bool = False,
+) -> dict[str, Any]:
+    """The arm's motion to FILE.csv until duration or Ctrl-C."""
+
+def replay(arm: Arm, path: _Path, *, speed: float = 1.0) -> dict[str, Any]:
+    """A recording (FILE.csv) played through the safe path."""

@@ -42,7 +42,7 @@ enum Drive {
 
 /// An open arm. The drive is dropped before the simulated chain, so the
 /// chain has every byte the arm sent before it is remembered.
-struct Open {
+pub(crate) struct Open {
     drive: Drive,
     /// Torque was switched off by `torque(False)`: the next move switches
     /// it on where the arm stands.
@@ -51,7 +51,7 @@ struct Open {
 }
 
 /// Why an operation failed, told to Python once the GIL is back.
-enum Failure {
+pub(crate) enum Failure {
     Move(MoveError),
     Arm(ArmError),
     NotReached(Box<LibSolution>),
@@ -74,7 +74,7 @@ impl From<ArmError> for Failure {
 }
 
 impl Failure {
-    fn into_py(self, py: Python<'_>, config: &ArmConfig) -> PyErr {
+    pub(crate) fn into_py(self, py: Python<'_>, config: &ArmConfig) -> PyErr {
         match self {
             Failure::Move(e) => errors::move_error(py, &e),
             Failure::Arm(e) => errors::arm_error(py, &e),
@@ -93,7 +93,7 @@ impl Failure {
 
 impl Open {
     /// The arm, to read it or drive it below the safe path.
-    fn arm(&mut self) -> Result<&mut LibArm<FamilyBus>, Failure> {
+    pub(crate) fn arm(&mut self) -> Result<&mut LibArm<FamilyBus>, Failure> {
         match &mut self.drive {
             Drive::Idle(arm) => Ok(arm),
             Drive::Moving(mover) => Ok(mover.arm_mut()),
@@ -101,9 +101,26 @@ impl Open {
         }
     }
 
+    /// The arm limp and idle (a mover's torque switched off and the mover
+    /// let go): a leader to be moved by hand, an arm recorded by hand.
+    pub(crate) fn limp_arm(&mut self) -> Result<&mut LibArm<FamilyBus>, Failure> {
+        if let Drive::Moving(_) = self.drive {
+            let Drive::Moving(mut mover) =
+                std::mem::replace(&mut self.drive, Drive::Broken(String::new()))
+            else {
+                return Err(Failure::Broken("the arm was not engaged".to_string()));
+            };
+            mover.release()?;
+            self.drive = Drive::Idle(Box::new(mover.into_arm()));
+        }
+        let arm = self.arm()?;
+        arm.set_torque(false, None)?;
+        Ok(arm)
+    }
+
     /// The mover, torque on where the arm stands (the safe start) the first
     /// time and after `torque(False)`.
-    fn mover(
+    pub(crate) fn mover(
         &mut self,
         config: &Arc<ArmConfig>,
     ) -> Result<&mut Mover<'static, FamilyBus>, Failure> {
@@ -113,10 +130,7 @@ impl Open {
         match &mut self.drive {
             Drive::Moving(mover) => {
                 if self.limp {
-                    let here = mover
-                        .arm_mut()
-                        .torque_on_here(&config.skeleton.home_pose())?;
-                    mover.set_current(here);
+                    mover.engage()?;
                     self.limp = false;
                 }
                 Ok(mover)
@@ -153,7 +167,7 @@ impl Open {
 /// on a thread of its own while this one looks for Ctrl-C every 20 ms: a
 /// KeyboardInterrupt raises `work`'s stop flag (the arm comes to a
 /// controlled stop) and is raised once `work` has returned.
-fn without_gil<T: Send>(
+pub(crate) fn without_gil<T: Send>(
     py: Python<'_>,
     waits: bool,
     stop: &AtomicBool,
@@ -248,8 +262,7 @@ fn follow(
 ) -> Result<Option<DVec3>, Failure> {
     match mover.wait(timeout, stop)? {
         WaitOutcome::Arrived => {
-            let sent = mover.current().clone();
-            let pose = mover.arm_mut().read_pose(&sent)?;
+            let pose = mover.read_pose()?;
             let frames = config.skeleton.forward(&pose);
             Ok(Some(config.ik.effector_m(&frames)))
         }
@@ -290,7 +303,17 @@ impl Drop for Arm {
 }
 
 impl Arm {
-    fn lock<'a>(&'a self, py: Python<'_>) -> PyResult<MutexGuard<'a, Option<Open>>> {
+    /// The arm's config.
+    pub(crate) fn config_arc(&self) -> &Arc<ArmConfig> {
+        &self.config
+    }
+
+    /// The flag `stop()` raises.
+    pub(crate) fn stop_flag(&self) -> &AtomicBool {
+        &self.stop_asked
+    }
+
+    pub(crate) fn lock<'a>(&'a self, py: Python<'_>) -> PyResult<MutexGuard<'a, Option<Open>>> {
         match crate::lock::without_gil(py, &self.open) {
             Some(g) if g.is_some() => Ok(g),
             Some(_) => Err(PyValueError::new_err("the arm is closed")),
@@ -301,7 +324,7 @@ impl Arm {
     }
 
     /// Runs `work` on the open arm without the GIL (see [`without_gil`]).
-    fn with_open<T: Send>(
+    pub(crate) fn with_open<T: Send>(
         &self,
         py: Python<'_>,
         waits: bool,
@@ -777,6 +800,32 @@ impl Arm {
         };
         self.stop_asked.store(false, Ordering::Relaxed);
         stopped
+    }
+
+    /// The arm's motion to `path` (FILE.csv) until `duration` s or Ctrl-C:
+    /// `armctl.record(arm, ...)`.
+    #[pyo3(signature = (path, *, rate=100.0, duration=None, limp=false))]
+    fn record<'py>(
+        &self,
+        py: Python<'py>,
+        path: PathBuf,
+        rate: f64,
+        duration: Option<f64>,
+        limp: bool,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        crate::loops::record(py, self, path, rate, duration, limp)
+    }
+
+    /// A recording (FILE.csv) played through the safe path:
+    /// `armctl.replay(arm, ...)`.
+    #[pyo3(signature = (path, *, speed=1.0))]
+    fn replay<'py>(
+        &self,
+        py: Python<'py>,
+        path: PathBuf,
+        speed: f64,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        crate::loops::replay(py, self, path, speed)
     }
 
     /// Stops the arm (a controlled stop) and closes the bus. Closing twice

@@ -158,6 +158,11 @@ fn hint_text(hint: &Hint) -> Option<String> {
 
 /// The arm's error: a servo's fault, or the bus's.
 pub(crate) fn arm_error(py: Python<'_>, e: &ArmError) -> PyErr {
+    arm_error_as(py, e, e.to_string())
+}
+
+/// [`arm_error`] said as `message` (the arm named: a leader's servo).
+pub(crate) fn arm_error_as(py: Python<'_>, e: &ArmError, message: String) -> PyErr {
     let servo_id = e.servo_id();
     let dof = match e.root() {
         ArmError::Hardware(faults) => faults.first().map(|f| f.dof.clone()),
@@ -170,10 +175,10 @@ pub(crate) fn arm_error(py: Python<'_>, e: &ArmError) -> PyErr {
         ("hint", object(py, hint)),
     ];
     match e.root() {
-        ArmError::BadGoal { .. } => PyValueError::new_err(e.to_string()),
-        ArmError::NoGripper => PyValueError::new_err(e.to_string()),
-        _ if e.is_servo_fault() => raise::<ServoFault>(py, e.to_string(), &attributes),
-        _ => raise::<BusError>(py, e.to_string(), &attributes),
+        ArmError::BadGoal { .. } => PyValueError::new_err(message),
+        ArmError::NoGripper => PyValueError::new_err(message),
+        _ if e.is_servo_fault() => raise::<ServoFault>(py, message, &attributes),
+        _ => raise::<BusError>(py, message, &attributes),
     }
 }
 

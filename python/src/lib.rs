@@ -9,6 +9,7 @@ mod config;
 mod convert;
 mod errors;
 mod lock;
+mod loops;
 mod sim;
 
 use pyo3::prelude::*;
@@ -25,6 +26,9 @@ fn _armctl(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<arm::ServoStatus>()?;
     m.add_class::<arm::Move>()?;
     m.add_class::<sim::Sim>()?;
+    m.add_function(wrap_pyfunction!(loops::teleop, m)?)?;
+    m.add_function(wrap_pyfunction!(loops::record, m)?)?;
+    m.add_function(wrap_pyfunction!(loops::replay, m)?)?;
     errors::add_to(m)?;
     Ok(())
 }

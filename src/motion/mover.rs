@@ -207,6 +207,22 @@ impl<'c, B: ServoBus> Mover<'c, B> {
         Ok(())
     }
 
+    /// Lets the arm go limp: torque off on every servo, the gripper's too
+    /// (a person may now move it by hand; [`Mover::engage`] takes it back).
+    pub fn release(&mut self) -> Result<(), ArmError> {
+        self.arm.set_torque(false, None)?;
+        self.gripper_ticks = None;
+        Ok(())
+    }
+
+    /// Torque on again where the arm stands (the safe start: a joint moved
+    /// by hand while limp holds there); the next solve starts there.
+    pub fn engage(&mut self) -> Result<(), ArmError> {
+        let home = self.planner.config().skeleton.home_pose();
+        self.current = self.arm.torque_on_here(&home)?;
+        Ok(())
+    }
+
     /// Brings the arm to a controlled stop ([`Arm::stop`]).
     pub fn stop(&mut self) -> Result<crate::servo::Halt, ArmError> {
         self.arm.stop()

@@ -23,3 +23,71 @@ pub fn fill_frame(frame: &mut Frame, motion: &Motion, time_s: f64) {
         frame.effort_a.push(g.current_a.unwrap_or(f64::NAN));
     }
 }
+
+/// How often a recording checks the servos' health.
+pub const RECORD_HEALTH_PERIOD: std::time::Duration = std::time::Duration::from_millis(500);
+
+/// How a recording ended, when nothing failed.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Recorded {
+    /// Frames taken.
+    pub frames: usize,
+    /// The last frame's time, seconds from the first.
+    pub duration_s: f64,
+}
+
+/// Why a recording ended early: the arm (a servo silent or faulty; every
+/// servo still answering was stopped) or the frames' sink (a disk).
+#[derive(Debug, thiserror::Error)]
+pub enum RecordError {
+    /// The servos failed.
+    #[error(transparent)]
+    Arm(#[from] crate::servo::ArmError),
+    /// The sink failed.
+    #[error("{0}")]
+    Sink(Box<dyn std::error::Error + Send + Sync>),
+}
+
+/// Records `arm` (limp or holding: it is only read) at `rate_hz` until
+/// `stop` is raised or `duration` passes: each frame (positions,
+/// velocities, currents, the gripper's last; its time from the first) to
+/// `sink`, the servos' health checked every [`RECORD_HEALTH_PERIOD`].
+pub fn record<B: crate::servo::ServoBus>(
+    arm: &mut crate::servo::Arm<B>,
+    rate_hz: f64,
+    duration: Option<std::time::Duration>,
+    stop: &std::sync::atomic::AtomicBool,
+    mut sink: impl FnMut(&Frame) -> Result<(), Box<dyn std::error::Error + Send + Sync>>,
+) -> Result<Recorded, RecordError> {
+    use std::time::Instant;
+    let period = std::time::Duration::from_secs_f64(1.0 / rate_hz);
+    let mut motion = Motion::default();
+    let mut frame = Frame::default();
+    let start = Instant::now();
+    let mut checked = start;
+    let mut frames = 0usize;
+    loop {
+        if stop.load(std::sync::atomic::Ordering::Relaxed)
+            || duration.is_some_and(|d| start.elapsed() >= d)
+        {
+            return Ok(Recorded {
+                frames,
+                duration_s: frame.time_s,
+            });
+        }
+        let due = start + period * u32::try_from(frames).unwrap_or(u32::MAX);
+        std::thread::sleep(due.saturating_duration_since(Instant::now()));
+        if let Err(e) = arm.read_motion_into(&mut motion) {
+            return Err(RecordError::Arm(arm.halt_for(e)));
+        }
+        fill_frame(&mut frame, &motion, start.elapsed().as_secs_f64());
+        sink(&frame).map_err(RecordError::Sink)?;
+        frames += 1;
+        if checked.elapsed() >= RECORD_HEALTH_PERIOD {
+            checked = Instant::now();
+            if let Err(e) = arm.check_health() {
+                return Err(RecordError::Arm(arm.halt_for(e)));
+            }
+        }
+    }
+}

@@ -6,6 +6,7 @@
 //! the servos' health watched; a stop or a fault brings the arm to a
 //! controlled stop.
 
+use super::cycle::{Cycle, Ended, Flow, NotSent};
 use super::error::MoveError;
 use super::mover::Mover;
 use crate::config::ArmConfig;
@@ -14,7 +15,7 @@ use crate::servo::{ServoBus, ServoSpec, HEALTH_CHECK_PERIOD};
 use crate::skeleton::JointAngles;
 use crate::workspace::Intrusion;
 use std::borrow::Borrow;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::AtomicBool;
 use std::time::{Duration, Instant};
 
 /// The fastest any DOF moves while easing in to the first frame, rad/s.
@@ -314,11 +315,15 @@ impl<P: Borrow<Playback>> Player<P> {
     }
 }
 
-/// Plays `playback` on the mover's arm at `speed` times the recorded pace:
-/// eased in from where it was sent last, then each frame at its time, the
-/// gripper following where recorded. A frame's goal is clamped (a
-/// recording of another arm may reach past this one's limits); a fault or
-/// `stop` brings the arm to a controlled stop.
+/// How often a playback's cycle runs: each asks the [`Player`] what is
+/// due, so a frame is sent within this period of its time.
+pub const PLAY_RATE_HZ: f64 = 200.0;
+
+/// Plays `playback` on the mover's arm at `speed` times the recorded pace,
+/// on the control cycle: eased in from where it was sent last, then each
+/// frame at its time, the gripper following where recorded. A frame's
+/// goal is clamped (a recording of another arm may reach past this one's
+/// limits); a fault or `stop` brings the arm to a controlled stop.
 pub fn play<B: ServoBus>(
     mover: &mut Mover<'_, B>,
     playback: &Playback,
@@ -326,47 +331,44 @@ pub fn play<B: ServoBus>(
     stop: &AtomicBool,
 ) -> Result<Played, MoveError> {
     let mut player = Player::new(mover.current(), playback, speed);
-    let mut gripper = Gripper::new(mover.config());
-    let mut checked = Instant::now();
-    loop {
-        if stop.load(Ordering::Relaxed) {
-            mover.stop()?;
-            return Ok(Played::Interrupted {
-                frames: player.frames_sent(),
-            });
-        }
-        match player.step(Instant::now()) {
-            Step::WaitUntil(due) => sleep_until(due),
-            Step::Done { frames } => return Ok(Played::Done { frames }),
-            Step::Send {
-                pose,
-                gripper_rad,
-                frame,
-            } => {
-                send(mover, pose)?;
-                if let Some(g) = gripper_rad {
-                    gripper.follow(mover, g)?;
+    let gripper = mover
+        .config()
+        .gripper
+        .as_ref()
+        .map(|g| g.servo.spec.clone());
+    let mut refused = None;
+    // The arm is read only for the health check's sake: a playback needs
+    // no reading of its own.
+    let mut cycle = Cycle::paced(PLAY_RATE_HZ).reading_every(HEALTH_CHECK_PERIOD);
+    let ended = cycle.run_until(mover, stop, |io| match player.step(Instant::now()) {
+        Step::WaitUntil(_) => Flow::Continue,
+        Step::Done { .. } => Flow::Finish,
+        Step::Send {
+            pose, gripper_rad, ..
+        } => {
+            match io.send(pose) {
+                Ok(_) => {}
+                Err(NotSent::Goal(e)) => {
+                    refused = Some(e);
+                    return Flow::Stop;
                 }
-                if frame.is_some() && checked.elapsed() >= HEALTH_CHECK_PERIOD {
-                    checked = Instant::now();
-                    let arm = mover.arm_mut();
-                    if let Err(e) = arm.check_health() {
-                        return Err(MoveError::Arm(arm.halt_for(e)));
-                    }
-                }
+                Err(_) => return Flow::Continue,
             }
+            if let (Some(spec), Some(g)) = (&gripper, gripper_rad) {
+                let _ = io.grip(spec.ticks_for(g));
+            }
+            Flow::Continue
         }
+    });
+    let ended = ended.map_err(|e| e.error)?;
+    if let Some(e) = refused {
+        return Err(e);
     }
-}
-
-/// Sends a frame checked already by [`prepare`] (the mover checks the
-/// zones again all the same).
-fn send<B: ServoBus>(mover: &mut Mover<'_, B>, pose: &JointAngles) -> Result<(), MoveError> {
-    mover.move_pose(pose).map(|_| ())
-}
-
-fn sleep_until(due: Instant) {
-    std::thread::sleep(due.saturating_duration_since(Instant::now()));
+    let frames = player.frames_sent();
+    Ok(match ended {
+        Ended::Finished => Played::Done { frames },
+        Ended::Stopped => Played::Interrupted { frames },
+    })
 }
 
 /// The gripper's goal while playing: sent when it moves by a tick or more.
@@ -399,13 +401,7 @@ impl Gripper {
         if self.last_ticks == Some(ticks) {
             return Ok(());
         }
-        let arm = mover.arm_mut();
-        if self.last_ticks.is_none() {
-            arm.set_torque(true, Some(&[spec.id]))?;
-        }
-        if let Err(e) = arm.grip(ticks, None) {
-            return Err(MoveError::Arm(arm.halt_for(e)));
-        }
+        mover.grip(ticks)?;
         self.last_ticks = Some(ticks);
         Ok(())
     }

@@ -6,13 +6,10 @@ use crate::connect::{self, Target};
 use crate::recording::Writer;
 use crate::signals;
 use armctl::config::ArmConfig;
-use armctl::record::Frame;
-use armctl::servo::Motion;
 use std::io::Write;
 use std::path::PathBuf;
 use std::process::ExitCode;
-use std::sync::atomic::Ordering;
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 #[derive(Debug, clap::Args)]
 pub(crate) struct RecordArgs {
@@ -38,8 +35,6 @@ pub(crate) struct RecordArgs {
 /// How often what was recorded is written out: a recording cut short
 /// loses at most this much.
 const FLUSH_PERIOD: Duration = Duration::from_secs(1);
-/// How often the servos' health is checked while recording.
-const HEALTH_PERIOD: Duration = Duration::from_millis(500);
 
 /// The summary `--json` prints.
 #[derive(serde::Serialize)]
@@ -70,45 +65,31 @@ pub(crate) fn run(
         names.push(g.name.clone());
     }
     let mut writer = Writer::create(&args.file, &names)?;
-    let period = Duration::from_secs_f64(1.0 / args.rate);
-    let mut motion = Motion::default();
-    let mut frame = Frame::default();
-    let start = Instant::now();
-    let (mut flushed, mut checked) = (start, start);
-    let mut frames = 0usize;
-    let result = loop {
-        if stop.load(Ordering::Relaxed)
-            || args
-                .duration
-                .is_some_and(|d| start.elapsed().as_secs_f64() >= d)
-        {
-            break Ok(());
-        }
-        let due = start + period * frames as u32;
-        std::thread::sleep(due.saturating_duration_since(Instant::now()));
-        if let Err(e) = arm.read_motion_into(&mut motion) {
-            break Err(crate::exit::CliError::from(arm.halt_for(e)));
-        }
-        let unix_ns = crate::recording::unix_ns();
-        frame.time_s = start.elapsed().as_secs_f64();
-        fill(&mut frame, &motion);
-        writer.write(&names, &frame, unix_ns)?;
-        frames += 1;
-        if flushed.elapsed() >= FLUSH_PERIOD {
-            flushed = Instant::now();
-            writer.flush()?;
-        }
-        if checked.elapsed() >= HEALTH_PERIOD {
-            checked = Instant::now();
-            if let Err(e) = arm.check_health() {
-                break Err(crate::exit::CliError::from(arm.halt_for(e)));
+    let mut flushed = std::time::Instant::now();
+    let recorded = armctl::motion::record::record(
+        &mut arm,
+        args.rate,
+        args.duration.map(Duration::from_secs_f64),
+        stop,
+        |frame| {
+            writer.write(&names, frame, crate::recording::unix_ns())?;
+            // Written out every second: a recording cut short keeps all
+            // but its last second.
+            if flushed.elapsed() >= FLUSH_PERIOD {
+                flushed = std::time::Instant::now();
+                writer.flush()?;
             }
-        }
-    };
+            Ok(())
+        },
+    );
     // What was recorded is kept, whatever ended it.
     writer.finish()?;
-    result?;
-    let duration_s = frame.time_s;
+    let recorded = recorded.map_err(|e| match e {
+        armctl::motion::record::RecordError::Arm(e) => crate::exit::CliError::from(e),
+        armctl::motion::record::RecordError::Sink(e) => anyhow::anyhow!("{e}").into(),
+    })?;
+    let frames = recorded.frames;
+    let duration_s = recorded.duration_s;
     let report = RecordOut {
         file: args.file.display().to_string(),
         frames,
@@ -130,21 +111,4 @@ pub(crate) fn run(
         )?;
     }
     Ok(ExitCode::SUCCESS)
-}
-
-/// A frame from the servos' motion, the gripper's last.
-pub(crate) fn fill(frame: &mut Frame, motion: &Motion) {
-    frame.position_rad.clear();
-    frame.velocity_rad_s.clear();
-    frame.effort_a.clear();
-    frame.position_rad.extend(&motion.position_rad);
-    frame.velocity_rad_s.extend(&motion.velocity_rad_s);
-    frame
-        .effort_a
-        .extend(motion.current_a.iter().map(|c| c.unwrap_or(f64::NAN)));
-    if let Some(g) = &motion.gripper {
-        frame.position_rad.push(g.position_rad);
-        frame.velocity_rad_s.push(g.velocity_rad_s);
-        frame.effort_a.push(g.current_a.unwrap_or(f64::NAN));
-    }
 }

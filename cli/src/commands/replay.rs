@@ -110,7 +110,7 @@ pub(crate) fn run(
         }
     };
     if args.release {
-        mover.arm_mut().set_torque(false, None)?;
+        mover.release()?;
     }
     let duration_s = playback.times_s.last().copied().unwrap_or(0.0) / args.speed;
     let name = match outcome {

@@ -141,6 +141,13 @@ impl<'a> Follow<'a> {
 
     /// The run's figures, closed.
     pub(super) fn finish(&mut self, cycle: CycleSummary) -> Totals {
+        // The last second, cut short, counts too.
+        self.totals.add(
+            &self.second,
+            self.sent_this_second,
+            self.lag_sum_ms,
+            self.lag_n,
+        );
         let mut totals = std::mem::take(&mut self.totals);
         totals.cycle = cycle;
         totals.close(self.began.elapsed().as_secs_f64());

@@ -16,7 +16,7 @@ use crate::motion::{Cycle, CycleError, MoveError, Mover};
 use crate::record::Frame;
 use crate::servo::{Arm, ArmError, ServoBus};
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::{Arc, Mutex};
+use std::sync::Mutex;
 use std::time::Duration;
 
 /// How often the follower's positions are read for the worst joint error
@@ -55,16 +55,17 @@ pub struct TeleopOptions {
     pub record: bool,
 }
 
-/// A follower and its leader, connected.
-pub struct Pair<'c, B: ServoBus> {
+/// A follower and its leader, connected (each borrowed for the run: the
+/// front end keeps them, to report on them and use them after).
+pub struct Pair<'a, 'c, B: ServoBus> {
     /// The pair's name in messages (empty for a lone pair).
     pub label: String,
     /// The follower, torque on.
-    pub follower: Mover<'c, B>,
+    pub follower: &'a mut Mover<'c, B>,
     /// The leader, made ready by [`super::prepare_leader`].
-    pub leader: Arm<B>,
+    pub leader: &'a mut Arm<B>,
     /// The leader's config.
-    pub leader_config: &'c ArmConfig,
+    pub leader_config: &'a ArmConfig,
     /// How the leader's pose becomes the follower's.
     pub mapping: Mapping,
 }
@@ -156,9 +157,9 @@ impl TeleopError {
 /// fails; the follower comes to a controlled stop however it ends. Its
 /// figures over the run, or why it ended.
 pub fn run_pair<B: ServoBus + Send>(
-    pair: &mut Pair<'_, B>,
+    pair: &mut Pair<'_, '_, B>,
     options: &TeleopOptions,
-    stop: Arc<AtomicBool>,
+    stop: &AtomicBool,
     observer: &mut dyn Observer,
 ) -> Result<Totals, TeleopError> {
     let period = Duration::from_secs_f64(1.0 / options.rate_hz);
@@ -175,15 +176,15 @@ pub fn run_pair<B: ServoBus + Send>(
     } = pair;
     let held = leader_config.teleop.hold_current_ma.is_some();
     std::thread::scope(|scope| {
-        scope.spawn(|| lead(leader, &home, held, &state, &done, period));
-        let mut cycle = Cycle::paced(options.rate_hz)
-            .with_stop(stop)
-            .named(label)
-            .reading_every(if options.record {
-                Duration::ZERO
-            } else {
-                WORST_ERROR_PERIOD
-            });
+        scope.spawn(|| lead(&mut **leader, &home, held, &state, &done, period));
+        let mut cycle =
+            Cycle::paced(options.rate_hz)
+                .named(label)
+                .reading_every(if options.record {
+                    Duration::ZERO
+                } else {
+                    WORST_ERROR_PERIOD
+                });
         let mut follow = Follow::new(
             label,
             follower.config(),
@@ -192,16 +193,15 @@ pub fn run_pair<B: ServoBus + Send>(
             options,
             &leader_names,
         );
-        let ended = cycle.run(follower, |io| follow.cycle(io, &state, observer));
+        let ended = cycle.run_until(&mut **follower, stop, |io| {
+            follow.cycle(io, &state, observer)
+        });
         done.store(true, Ordering::Relaxed);
-        let mut totals = follow.finish(cycle.stats().summary());
+        let totals = follow.finish(cycle.stats().summary());
         match (follow.take_error(), ended) {
             (Some(e), _) => Err(e),
             (None, Err(e)) => Err(TeleopError::Follower(e)),
-            (None, Ok(_)) => {
-                totals.cycle = cycle.stats().summary();
-                Ok(totals)
-            }
+            (None, Ok(_)) => Ok(totals),
         }
     })
 }
@@ -210,9 +210,9 @@ pub fn run_pair<B: ServoBus + Send>(
 /// observer; a failure of any raises `stop` for all. Each pair's outcome,
 /// in order.
 pub fn run_pairs<B: ServoBus + Send>(
-    pairs: &mut [Pair<'_, B>],
+    pairs: &mut [Pair<'_, '_, B>],
     options: &TeleopOptions,
-    stop: Arc<AtomicBool>,
+    stop: &AtomicBool,
     observers: &mut [&mut dyn Observer],
 ) -> Vec<Result<Totals, TeleopError>> {
     std::thread::scope(|scope| {
@@ -220,9 +220,8 @@ pub fn run_pairs<B: ServoBus + Send>(
             .iter_mut()
             .zip(observers.iter_mut())
             .map(|(pair, observer)| {
-                let stop = Arc::clone(&stop);
                 scope.spawn(move || {
-                    let r = run_pair(pair, options, Arc::clone(&stop), &mut **observer);
+                    let r = run_pair(pair, options, stop, &mut **observer);
                     if r.is_err() {
                         stop.store(true, Ordering::Relaxed);
                     }

@@ -79,8 +79,8 @@ impl Taking {
 
     /// Writes the cycle's motion; what was taken goes to disk every second.
     pub(crate) fn take(&mut self, motion: &Motion) -> Result<(), String> {
-        self.frame.time_s = self.started.elapsed().as_secs_f64();
-        crate::commands::record::fill(&mut self.frame, motion);
+        let time_s = self.started.elapsed().as_secs_f64();
+        armctl::motion::record::fill_frame(&mut self.frame, motion, time_s);
         self.writer
             .write(&self.names, &self.frame, crate::recording::unix_ns())
             .map_err(|e| e.to_string())?;

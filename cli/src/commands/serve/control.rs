@@ -116,7 +116,7 @@ impl<'a> Control<'a> {
     pub(super) fn until(&mut self, stop: &AtomicBool) -> crate::exit::CliResult<()> {
         loop {
             if stop.load(Ordering::SeqCst) {
-                return Ok(self.mover.arm_mut().stop().map(|_| ())?);
+                return Ok(self.mover.stop().map(|_| ())?);
             }
             if Instant::now() >= self.next {
                 self.cycle()?;
@@ -134,9 +134,7 @@ impl<'a> Control<'a> {
 
     /// One control cycle: joint states, health, status.
     fn cycle(&mut self) -> crate::exit::CliResult<()> {
-        if let Err(e) = self.mover.arm_mut().read_motion_into(&mut self.motion) {
-            return Err(self.mover.arm_mut().halt_for(e).into());
-        }
+        self.mover.read_motion_into(&mut self.motion)?;
         fill(&mut self.state, &self.motion, self.gripper.as_ref());
         self.node
             .publish_joint_state(&self.state)
@@ -144,9 +142,7 @@ impl<'a> Control<'a> {
         self.server.sent.joint_states += 1;
         if self.checked.elapsed() >= HEALTH_CHECK_PERIOD {
             self.checked = Instant::now();
-            if let Err(e) = self.mover.arm_mut().check_health() {
-                return Err(self.mover.arm_mut().halt_for(e).into());
-            }
+            self.mover.check_health()?;
         }
         if self.reported.elapsed() >= STATUS_PERIOD {
             self.reported = Instant::now();
@@ -204,9 +200,9 @@ impl<'a> Control<'a> {
         match self.server.send(&mut self.mover, target)? {
             Ok(()) => {
                 if let Target::Joints(_, Some(ticks)) = target {
-                    if let Err(e) = self.mover.arm_mut().grip(*ticks, None) {
-                        return Err(self.mover.arm_mut().halt_for(e).into());
-                    }
+                    self.mover
+                        .grip(*ticks)
+                        .map_err(crate::refusals::move_error)?;
                 }
                 self.server.sent.targets_sent += 1;
                 if let Some(ns) = sent_ns.filter(|&ns| ns > 0) {
@@ -233,7 +229,7 @@ impl<'a> Control<'a> {
     /// A failure that is not a servo's (the network, the output): the arm
     /// is brought to a controlled stop before `serve` ends with `e`.
     fn stopped(&mut self, e: CliError) -> CliError {
-        match self.mover.arm_mut().stop() {
+        match self.mover.stop() {
             Ok(_) => e,
             Err(s) => CliError::Failure(anyhow::anyhow!("{e}: and stopping the arm failed: {s}")),
         }

@@ -15,12 +15,12 @@ use armctl::motion::teleop::{
     prepare_leader, CartesianMap, JointMap, Mapping, Pair, TeleopOptions,
 };
 use armctl::motion::Mover;
-use armctl::servo::FamilyBus;
+use armctl::servo::{Arm, FamilyBus};
 use report::{report_while, Board, Reporter};
 use std::io::Write;
 use std::path::PathBuf;
 use std::process::ExitCode;
-use std::sync::{Arc, Mutex};
+use std::sync::Mutex;
 use std::time::Duration;
 
 #[derive(Debug, clap::Args)]
@@ -277,10 +277,10 @@ fn drive(
             )
         });
     }
-    let stop = crate::signals::shared_flag()?;
+    let stop = crate::signals::catch()?;
     let mut held = Vec::with_capacity(pairs.len());
-    let mut opened: Vec<Pair<'_, FamilyBus>> = Vec::with_capacity(pairs.len());
-    for (p, mapping) in pairs.iter().zip(maps) {
+    let mut arms: Vec<(Mover<'_, FamilyBus>, Arm<FamilyBus>)> = Vec::with_capacity(pairs.len());
+    for p in pairs {
         let (leader_held, mut leader) = connect::arm(p.leader, &p.leader_target)?;
         if let Some(ma) = prepare_leader(&mut leader, p.leader)? {
             eprintln!(
@@ -291,14 +291,20 @@ fn drive(
         let (follower_held, arm) = connect::arm(p.follower, &p.target)?;
         let follower = Mover::new(p.follower, arm).map_err(crate::refusals::move_error)?;
         held.push((leader_held, follower_held));
-        opened.push(Pair {
+        arms.push((follower, leader));
+    }
+    let mut opened: Vec<Pair<'_, '_, FamilyBus>> = arms
+        .iter_mut()
+        .zip(pairs)
+        .zip(maps)
+        .map(|(((follower, leader), p), mapping)| Pair {
             label: p.label.clone(),
             follower,
             leader,
             leader_config: p.leader,
             mapping,
-        });
-    }
+        })
+        .collect();
     let writer = match &args.record {
         Some(r) if opened.len() == 1 => {
             Some(Writer::create(r, &opened[0].follower.arm().joint_names())?)
@@ -324,12 +330,7 @@ fn drive(
                 .iter_mut()
                 .map(|r| r as &mut dyn armctl::motion::teleop::Observer)
                 .collect();
-            armctl::motion::teleop::run_pairs(
-                &mut opened,
-                &options,
-                Arc::clone(&stop),
-                &mut observers,
-            )
+            armctl::motion::teleop::run_pairs(&mut opened, &options, stop, &mut observers)
         });
         let reported = report_while(&run, &board, pairs, json_out, out);
         (run.join(), reported)
@@ -367,7 +368,8 @@ fn drive(
     if json_out {
         report::totals(pairs, &totals, out)?;
     }
-    for (o, p) in opened.iter().zip(pairs) {
+    drop(opened);
+    for ((follower, _), p) in arms.iter().zip(pairs) {
         eprintln!(
             "\narmctl teleop: stopped{}; {}",
             if p.label.is_empty() {
@@ -375,7 +377,7 @@ fn drive(
             } else {
                 format!(" {}", p.label)
             },
-            crate::follow::stop_text(o.follower.arm())
+            crate::follow::stop_text(follower.arm())
         );
         if let Some(ma) = p.leader.teleop.hold_current_ma {
             eprintln!(

@@ -65,7 +65,7 @@ pub(super) struct Reporter<'a> {
 impl<'a> Reporter<'a> {
     pub(super) fn new(
         slot: usize,
-        pair: &Pair<'_, FamilyBus>,
+        pair: &Pair<'_, '_, FamilyBus>,
         board: &'a Board,
         writer: Option<&'a Mutex<Writer>>,
     ) -> Reporter<'a> {

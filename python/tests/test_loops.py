@@ -1,0 +1,92 @@
+"""The library's loops from Python, each against simulated chains:
+teleop (an SO-101 leader moved by hand driving a follower, a fault on the
+leader, a stop from another thread), record and replay."""
+
+import csv
+import threading
+import time
+from pathlib import Path
+
+import pytest
+
+import armctl
+from conftest import REPO, SO101, ticks_of
+
+LEADER = str(REPO / "config" / "so101_leader.toml")
+
+
+def test_a_leader_moved_by_hand_drives_the_follower_and_is_recorded(tmp_path: Path) -> None:
+    with armctl.Sim(SO101) as fs, armctl.Sim(LEADER) as ls:
+        follower = armctl.Arm.open(SO101, port=fs.port)
+        leader = armctl.Arm.open(LEADER, port=ls.port)
+        # The hand has the leader's pan 300 ticks (26°) from centre.
+        ls.move(1, 2348)
+        take = tmp_path / "take.csv"
+        ran = armctl.teleop(follower, leader, rate=100.0, duration=1.0, record=take)
+        assert ran["goals_sent"] > 50, ran
+        assert ran["cycle_median_us"] > 0 and ran["cycle_p99_us"] >= ran["cycle_median_us"]
+        # The follower's goal on the pan is where the leader stands: it
+        # eased there (26° at 0.5 rad/s) and followed.
+        assert abs(ticks_of(fs)[1][1] - 2348) <= 3, ticks_of(fs)
+        with take.open() as f:
+            rows = list(csv.reader(f))
+        assert rows[0][0] == "time_s" and "shoulder_pan" in rows[0][1:], rows[0]
+        assert len(rows) > 50
+        follower.close()
+        leader.close()
+
+
+def test_a_fault_on_the_leader_stops_the_follower_and_names_the_leader() -> None:
+    with armctl.Sim(SO101) as fs, armctl.Sim(LEADER) as ls:
+        follower = armctl.Arm.open(SO101, port=fs.port)
+        leader = armctl.Arm.open(LEADER, port=ls.port)
+        ls.fault(2, "overload")
+        with pytest.raises(armctl.ServoFault) as caught:
+            armctl.teleop(follower, leader, duration=5.0)
+        e = caught.value
+        assert e.servo_id == 2 and "the leader" in str(e), str(e)
+        # The follower was stopped: its servos stand still.
+        first = ticks_of(fs)
+        assert all(torque == "on" for _, (_, _, torque) in first.items()), first
+
+
+def test_a_stop_from_another_thread_ends_teleop() -> None:
+    with armctl.Sim(SO101) as fs, armctl.Sim(LEADER) as ls:
+        follower = armctl.Arm.open(SO101, port=fs.port)
+        leader = armctl.Arm.open(LEADER, port=ls.port)
+        started = threading.Event()
+
+        def stop_soon() -> None:
+            started.wait()
+            follower.stop()
+
+        t = threading.Thread(target=stop_soon)
+        t.start()
+        started.set()
+        # No duration: only the stop ends it.
+        ran = armctl.teleop(follower, leader)
+        t.join()
+        assert ran["duration_s"] > 0
+
+
+def test_a_recording_plays_back_where_it_went(tmp_path: Path) -> None:
+    take = tmp_path / "take.csv"
+    with armctl.Sim(SO101) as sim, armctl.Arm.open(SO101, port=sim.port) as arm:
+        assert arm.pose({"elbow_flex": 0.0}, wait=True).arrived
+        arm.pose({"elbow_flex": 25.0})
+        took = arm.record(take, rate=50.0, duration=1.5)
+        assert took["frames"] > 50, took
+        assert arm.pose({"elbow_flex": 0.0}, wait=True).arrived
+        played = armctl.replay(arm, take)
+        assert played["played"] == played["frames"] > 50 and not played["interrupted"], played
+        # The servos trail the last frame: it comes to rest where the
+        # recording ended.
+        deadline = time.monotonic() + 5.0
+        while abs(arm.positions()["elbow_flex"] - 25.0) > 1.0:
+            assert time.monotonic() < deadline, arm.positions()
+
+
+def test_a_recording_to_anything_but_csv_says_where_mcap_is_written(tmp_path: Path) -> None:
+    with armctl.Sim(SO101) as sim, armctl.Arm.open(SO101, port=sim.port) as arm:
+        with pytest.raises(ValueError, match="armctl record FILE.mcap"):
+            arm.record(tmp_path / "take.mcap", duration=1.0)
