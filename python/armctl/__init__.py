@@ -48,6 +48,7 @@ from ._armctl import (
     __version__,
     record,
     replay,
+    scan,
     teleop,
 )
 
@@ -71,5 +72,6 @@ __all__ = [
     "__version__",
     "record",
     "replay",
+    "scan",
     "teleop",
 ]

@@ -28,6 +28,7 @@ __all__ = [
     "__version__",
     "record",
     "replay",
+    "scan",
     "teleop",
 ]
 
@@ -370,3 +371,14 @@ def record(
 
 def replay(arm: Arm, path: _Path, *, speed: float = 1.0) -> dict[str, Any]:
     """A recording (FILE.csv) played through the safe path."""
+
+def scan(
+    config: Union[Config, _Path],
+    *,
+    port: Optional[_Path] = None,
+    dry_run: bool = False,
+    family: Optional[Literal["dynamixel", "feetech", "all"]] = None,
+    baud: Union[None, Sequence[int], Literal["all"]] = None,
+    ids: Optional[Sequence[int]] = None,
+) -> dict[str, list[dict[str, Any]]]:
+    """The servos on the config's port: {"servos": [...], "unreadable": [...]}, as `armctl scan --json`."""

@@ -1005,7 +1005,7 @@ fn linear_timing(
 }
 
 /// The config of `Arm.open`: a Config, or a path to load.
-fn config_of(py: Python<'_>, config: &Bound<'_, PyAny>) -> PyResult<Arc<ArmConfig>> {
+pub(crate) fn config_of(py: Python<'_>, config: &Bound<'_, PyAny>) -> PyResult<Arc<ArmConfig>> {
     if let Ok(c) = config.cast::<Config>() {
         return Ok(c.get().inner.clone());
     }

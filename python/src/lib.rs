@@ -10,6 +10,7 @@ mod convert;
 mod errors;
 mod lock;
 mod loops;
+mod scan;
 mod sim;
 
 use pyo3::prelude::*;
@@ -29,6 +30,7 @@ fn _armctl(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(loops::teleop, m)?)?;
     m.add_function(wrap_pyfunction!(loops::record, m)?)?;
     m.add_function(wrap_pyfunction!(loops::replay, m)?)?;
+    m.add_function(wrap_pyfunction!(scan::scan, m)?)?;
     errors::add_to(m)?;
     Ok(())
 }

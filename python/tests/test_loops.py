@@ -90,3 +90,14 @@ def test_a_recording_to_anything_but_csv_says_where_mcap_is_written(tmp_path: Pa
     with armctl.Sim(SO101) as sim, armctl.Arm.open(SO101, port=sim.port) as arm:
         with pytest.raises(ValueError, match="armctl record FILE.mcap"):
             arm.record(tmp_path / "take.mcap", duration=1.0)
+
+
+def test_a_scan_finds_each_family_s_servos() -> None:
+    with armctl.Sim(SO101) as sim:
+        found = armctl.scan(SO101, port=sim.port)
+    assert [s["id"] for s in found["servos"]] == [1, 2, 3, 4, 5, 6], found
+    assert {s["family"] for s in found["servos"]} == {"feetech"}
+    assert found["servos"][0]["model"] == "STS3215" and found["unreadable"] == []
+    desk = armctl.scan(str(REPO / "config" / "arm.toml"), dry_run=True, family="all")
+    assert {s["family"] for s in desk["servos"]} == {"dynamixel"}
+    assert len(desk["servos"]) == 7, desk

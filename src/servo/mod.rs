@@ -24,6 +24,7 @@ pub mod registers;
 pub mod scan;
 pub mod setup;
 pub mod stopping;
+pub mod sweep;
 pub mod table;
 mod ticks;
 pub mod tools;

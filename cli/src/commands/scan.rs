@@ -3,10 +3,10 @@
 use crate::connect::{self, Target};
 use crate::text_table::{Align, TextTable};
 use armctl::config::ArmConfig;
-use armctl::servo::{scan, FamilyBus, PingInfo, Protocol, ServoBus, ServoModel};
+use armctl::servo::sweep::{self, SweepStep};
+use armctl::servo::{Protocol, ServoModel};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use serde_json::json;
-use std::collections::BTreeMap;
 use std::io::{IsTerminal, Write};
 use std::process::ExitCode;
 
@@ -76,96 +76,42 @@ pub(crate) fn run(
     let plan: Vec<(Protocol, Vec<u32>)> = families
         .iter()
         .map(|&f| {
-            let rates = match bauds {
-                Some(b) => b.rates(f),
-                None if f.bauds().contains(&config.bus.baud) => vec![config.bus.baud],
-                None => f.bauds().to_vec(),
-            };
-            (f, rates)
+            let asked = bauds.map(|b| b.rates(f));
+            (f, sweep::rates_for(f, asked.as_deref(), config.bus.baud))
         })
         .collect();
     let mut connection = connect::open(config, target)?;
     let bauds: Vec<u32> = plan.iter().flat_map(|(_, r)| r.iter().copied()).collect();
     let steps = bauds.len() as u64 * ids.as_ref().map_or(1, |i| i.len() as u64);
-    let bar = ProgressBar::new(steps);
-    if json_out || !std::io::stderr().is_terminal() {
-        bar.set_draw_target(ProgressDrawTarget::hidden());
-    }
-    bar.set_style(
-        ProgressStyle::with_template("scanning {bar:30} {pos}/{len} {msg}")
-            .unwrap_or_else(|_| ProgressStyle::default_bar()),
-    );
+    let bar = progress_bar(steps, json_out);
     let attempts = config.bus.retries + 1;
-    let mut found: BTreeMap<(Protocol, u32, u8), Vec<PingInfo>> = BTreeMap::new();
-    let mut unreadable = Vec::new();
-    for (family, rates) in &plan {
-        // The other family is asked through a second handle to the same
-        // port, in its own protocol.
-        let mut other: Option<FamilyBus> = None;
-        if *family != connection.bus.protocol() {
-            other = Some(connection.bus.speaking(*family)?);
-        }
-        let bus = other.as_mut().unwrap_or(&mut connection.bus);
-        for &baud in rates {
-            let before = found.len();
-            // The family is named where more than one is scanned.
-            let whose = if plan.len() > 1 {
-                format!("{family}, ")
-            } else {
-                String::new()
-            };
-            bar.set_message(format!(
-                "{whose}{baud} baud: {}, {before} found",
-                if family.has_broadcast_ping() {
-                    "broadcast ping"
-                } else {
-                    "ping by id"
-                }
-            ));
-            bus.set_baud(baud)?;
-            // Replies still on their way from the last baud are not this one's.
-            bus.settle()?;
-            let result = match &ids {
-                None => {
-                    let heard = scan::broadcast(bus, attempts)?;
-                    bar.inc(1);
-                    heard
-                }
-                Some(list) => scan::by_id(bus, list, attempts, |id, here| {
-                    bar.set_message(format!(
-                        "{whose}{baud} baud: id {id}, {} found",
-                        before + here
-                    ));
-                    bar.inc(1);
-                })?,
-            };
-            for (id, info) in result.found {
-                found.insert((*family, baud, id), info);
+    let several = plan.len() > 1;
+    let swept = sweep::sweep(
+        &mut connection.bus,
+        &plan,
+        ids.as_deref(),
+        attempts,
+        |step| {
+            bar.set_message(step_text(step, several));
+            // A step a rate when every id is asked at once, a step an id else.
+            match step {
+                SweepStep::Baud { .. } if ids.is_none() => bar.inc(1),
+                SweepStep::Id { .. } => bar.inc(1),
+                SweepStep::Baud { .. } => {}
             }
-            unreadable.extend(result.unreadable.into_iter().map(|(id, error)| Unreadable {
-                family: *family,
-                baud,
-                id,
-                error,
-            }));
-        }
-    }
+        },
+    )?;
     bar.finish_and_clear();
-    for ((family, baud, id), servos) in &found {
-        if servos.len() > 1 {
-            eprintln!(
-                "warning: {} {family} servos answer as id {id} at {baud} baud; give them ids of their own (`armctl setup`)",
-                servos.len()
-            );
-        }
+    for (family, baud, id, n) in swept.shared_ids() {
+        eprintln!(
+            "warning: {n} {family} servos answer as id {id} at {baud} baud; give them ids of their own (`armctl setup`)"
+        );
     }
-    let found: Vec<(u8, u16, u8, u32, Protocol)> = found
-        .into_iter()
-        .flat_map(|((family, baud, id), servos)| {
-            servos
-                .into_iter()
-                .map(move |p| (id, p.model, p.firmware, baud, family))
-        })
+    let unreadable = &swept.unreadable;
+    let found: Vec<(u8, u16, u8, u32, Protocol)> = swept
+        .found
+        .iter()
+        .map(|f| (f.id, f.model_number, f.firmware, f.baud, f.family))
         .collect();
     let name = |m: u16| {
         ServoModel::ALL
@@ -234,7 +180,7 @@ pub(crate) fn run(
         }
         write!(out, "{}", t.render())?;
     }
-    for u in &unreadable {
+    for u in unreadable {
         crate::say::error(&format!(
             "{} at {} baud, {} could not be read after {attempts} attempt(s): {}",
             u.family,
@@ -254,14 +200,50 @@ pub(crate) fn run(
     ))
 }
 
-/// A servo that answered but whose reply stayed garbled.
-struct Unreadable {
-    family: Protocol,
-    baud: u32,
-    /// Its id, when it was asked by id (a broadcast reply that is garbled
-    /// names no one).
-    id: Option<u8>,
-    error: String,
+/// The progress bar, hidden for JSON and off a terminal.
+fn progress_bar(steps: u64, json_out: bool) -> ProgressBar {
+    let bar = ProgressBar::new(steps);
+    if json_out || !std::io::stderr().is_terminal() {
+        bar.set_draw_target(ProgressDrawTarget::hidden());
+    }
+    bar.set_style(
+        ProgressStyle::with_template("scanning {bar:30} {pos}/{len} {msg}")
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    bar
+}
+
+/// A sweep's step as the progress line says it (the family named where
+/// more than one is scanned).
+fn step_text(step: SweepStep, several: bool) -> String {
+    let whose = |family: Protocol| {
+        if several {
+            format!("{family}, ")
+        } else {
+            String::new()
+        }
+    };
+    match step {
+        SweepStep::Baud {
+            family,
+            baud,
+            found,
+        } => format!(
+            "{}{baud} baud: {}, {found} found",
+            whose(family),
+            if family.has_broadcast_ping() {
+                "broadcast ping"
+            } else {
+                "ping by id"
+            }
+        ),
+        SweepStep::Id {
+            family,
+            baud,
+            id,
+            found,
+        } => format!("{}{baud} baud: id {id}, {found} found", whose(family)),
+    }
 }
 
 /// Ids as a short list for a message: `1..=20` for a run, else each.

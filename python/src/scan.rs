@@ -1,0 +1,112 @@
+//! `armctl.scan(config, ...)`: the servos on a config's port (or another,
+//! or the simulated chain), each family asked in its own protocol at its
+//! rates: the library's sweep (`servo::sweep`), as `armctl scan` does it.
+
+use crate::arm::config_of;
+use crate::errors;
+use armctl::connection::{open_with, remembered, Memory, Where};
+use armctl::servo::sweep::{rates_for, sweep};
+use armctl::servo::Protocol;
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList};
+use std::path::PathBuf;
+
+/// The families `family` names: the config's (`None`), `"all"`, or one.
+fn families(family: Option<&str>, config: Protocol) -> PyResult<Vec<Protocol>> {
+    match family {
+        None => Ok(vec![config]),
+        Some("all") => Ok(Protocol::ALL.to_vec()),
+        Some(name) => Protocol::from_name(name).map(|p| vec![p]).ok_or_else(|| {
+            PyValueError::new_err(format!("family `{name}` is not dynamixel, feetech or all"))
+        }),
+    }
+}
+
+/// The servos there: ``{"servos": [{"id", "model_number", "model",
+/// "firmware", "baud", "family"}, ...], "unreadable": [{"family", "baud",
+/// "id", "error"}, ...]}``, as `armctl scan --json` prints them. `port`
+/// overrides the config's; `dry_run` asks the simulated chain; `family`
+/// is the config's, `"dynamixel"`, `"feetech"` or `"all"`; `baud` the
+/// config's rate (where the family has it, else all of its rates), a list
+/// of rates, or `"all"`; `ids` pings those ids one at a time (else the
+/// family's own way: a broadcast ping where it has one).
+#[pyfunction]
+#[pyo3(signature = (config, *, port=None, dry_run=false, family=None, baud=None, ids=None))]
+pub(crate) fn scan<'py>(
+    py: Python<'py>,
+    config: &Bound<'py, PyAny>,
+    port: Option<PathBuf>,
+    dry_run: bool,
+    family: Option<String>,
+    baud: Option<&Bound<'py, PyAny>>,
+    ids: Option<Vec<u8>>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let config = config_of(py, config)?;
+    let families = families(family.as_deref(), config.bus.family)?;
+    let asked: Option<Vec<u32>> = match baud {
+        None => None,
+        Some(b) if b.extract::<String>().is_ok_and(|s| s == "all") => None,
+        Some(b) => Some(
+            b.extract()
+                .map_err(|_| PyValueError::new_err("baud is a list of rates or \"all\""))?,
+        ),
+    };
+    let all = baud.is_some() && asked.is_none();
+    let plan: Vec<(Protocol, Vec<u32>)> = families
+        .iter()
+        .map(|&f| {
+            let rates = if all {
+                f.bauds().to_vec()
+            } else {
+                rates_for(f, asked.as_deref(), config.bus.baud)
+            };
+            (f, rates)
+        })
+        .collect();
+    if dry_run && port.is_some() {
+        return Err(PyValueError::new_err(
+            "give dry_run=True or a port, not both",
+        ));
+    }
+    let at = match port {
+        _ if dry_run => Where::Simulated,
+        Some(p) => Where::Device(p),
+        None => Where::Config,
+    };
+    let memory = remembered::state_dir().map_or(Memory::Forget, Memory::Remember);
+    let attempts = config.bus.retries + 1;
+    let swept = py.detach(|| {
+        let mut connection = open_with(&config, &at, None, &memory).map_err(Err)?;
+        sweep(&mut connection.bus, &plan, ids.as_deref(), attempts, |_| {}).map_err(Ok)
+    });
+    let swept = match swept {
+        Ok(s) => s,
+        Err(Err(e)) => return Err(errors::open_error(py, &e)),
+        Err(Ok(e)) => return Err(errors::BusError::new_err(e.to_string())),
+    };
+    let servos = PyList::empty(py);
+    for f in &swept.found {
+        let d = PyDict::new(py);
+        d.set_item("id", f.id)?;
+        d.set_item("model_number", f.model_number)?;
+        d.set_item("model", &f.model)?;
+        d.set_item("firmware", f.firmware)?;
+        d.set_item("baud", f.baud)?;
+        d.set_item("family", f.family.name())?;
+        servos.append(d)?;
+    }
+    let unreadable = PyList::empty(py);
+    for u in &swept.unreadable {
+        let d = PyDict::new(py);
+        d.set_item("family", u.family.name())?;
+        d.set_item("baud", u.baud)?;
+        d.set_item("id", u.id)?;
+        d.set_item("error", &u.error)?;
+        unreadable.append(d)?;
+    }
+    let out = PyDict::new(py);
+    out.set_item("servos", servos)?;
+    out.set_item("unreadable", unreadable)?;
+    Ok(out)
+}

@@ -1,0 +1,186 @@
+//! A scan of a port: each family asked in its own protocol at each of its
+//! rates, every servo there found by the family's strategy (a broadcast
+//! ping where the family has one, else one id at a time), with what it
+//! says it is. `armctl scan`, the panel and Python's `armctl.scan` are
+//! shells on it.
+
+use super::backend_error::BackendError;
+use super::bus::ServoBus;
+use super::family_bus::{FamilyBus, Protocol};
+use super::scan::{broadcast, by_id};
+use super::ServoModel;
+use std::collections::BTreeMap;
+
+/// One servo found.
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct FoundServo {
+    /// Its family.
+    pub family: Protocol,
+    /// The rate it answered at.
+    pub baud: u32,
+    /// Its id.
+    pub id: u8,
+    /// The model number it reported.
+    pub model_number: u16,
+    /// The model's name, where armctl knows it (`model N` else).
+    pub model: String,
+    /// Its firmware version.
+    pub firmware: u8,
+}
+
+/// A servo that answered, but whose reply stayed garbled.
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct UnreadableServo {
+    /// The family asked.
+    pub family: Protocol,
+    /// The rate.
+    pub baud: u32,
+    /// Its id, when it was asked by id (a garbled broadcast reply names no
+    /// one).
+    pub id: Option<u8>,
+    /// Why, after every attempt.
+    pub error: String,
+}
+
+/// What a sweep found.
+#[derive(Debug, Clone, PartialEq, Eq, Default)]
+pub struct Sweep {
+    /// Every servo, by family, rate and id (two servos sharing an id are
+    /// two entries).
+    pub found: Vec<FoundServo>,
+    /// Replies that stayed garbled.
+    pub unreadable: Vec<UnreadableServo>,
+}
+
+impl Sweep {
+    /// Ids that more than one servo answers to: family, rate, id and how
+    /// many.
+    pub fn shared_ids(&self) -> Vec<(Protocol, u32, u8, usize)> {
+        let mut count: BTreeMap<(Protocol, u32, u8), usize> = BTreeMap::new();
+        for f in &self.found {
+            *count.entry((f.family, f.baud, f.id)).or_default() += 1;
+        }
+        count
+            .into_iter()
+            .filter(|(_, n)| *n > 1)
+            .map(|((f, b, id), n)| (f, b, id, n))
+            .collect()
+    }
+}
+
+/// Where a sweep is, for a progress line.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SweepStep {
+    /// A rate of a family begins; `found` servos so far.
+    Baud {
+        /// The family.
+        family: Protocol,
+        /// The rate.
+        baud: u32,
+        /// Found so far.
+        found: usize,
+    },
+    /// An id is about to be pinged.
+    Id {
+        /// The family.
+        family: Protocol,
+        /// The rate.
+        baud: u32,
+        /// The id.
+        id: u8,
+        /// Found so far.
+        found: usize,
+    },
+}
+
+/// The rates a sweep tries for `family`: `asked` when given, else the
+/// config's rate where the family has it, else every rate it has.
+pub fn rates_for(family: Protocol, asked: Option<&[u32]>, config_baud: u32) -> Vec<u32> {
+    match asked {
+        Some(r) => r.to_vec(),
+        None if family.bauds().contains(&config_baud) => vec![config_baud],
+        None => family.bauds().to_vec(),
+    }
+}
+
+/// Asks each `(family, rates)` of `plan` on `bus`'s port (another family
+/// through a second handle in its own protocol): at each rate, every id of
+/// `ids` one at a time, or (`None`) the family's own strategy for all ids;
+/// each ping tried `attempts` times in all. `progress` hears each step.
+pub fn sweep(
+    bus: &mut FamilyBus,
+    plan: &[(Protocol, Vec<u32>)],
+    ids: Option<&[u8]>,
+    attempts: u32,
+    mut progress: impl FnMut(SweepStep),
+) -> Result<Sweep, BackendError> {
+    let mut out = Sweep::default();
+    for (family, rates) in plan {
+        let mut other = None;
+        if *family != bus.protocol() {
+            let second = bus
+                .speaking(*family)
+                .map_err(|e| BackendError::caused("open", None, super::bus::ErrorKind::Io, e))?;
+            other = Some(second);
+        }
+        let asking = other.as_mut().unwrap_or(&mut *bus);
+        for &baud in rates {
+            progress(SweepStep::Baud {
+                family: *family,
+                baud,
+                found: out.found.len(),
+            });
+            asking.set_baud(baud)?;
+            // Replies still on their way from the last rate are not this
+            // one's.
+            asking.settle()?;
+            let before = out.found.len();
+            let heard = match ids {
+                None => broadcast(asking, attempts)?,
+                Some(list) => by_id(asking, list, attempts, |id, here| {
+                    progress(SweepStep::Id {
+                        family: *family,
+                        baud,
+                        id,
+                        found: before + here,
+                    });
+                })?,
+            };
+            for (id, servos) in heard.found {
+                for p in servos {
+                    out.found.push(FoundServo {
+                        family: *family,
+                        baud,
+                        id,
+                        model_number: p.model,
+                        model: model_name(p.model),
+                        firmware: p.firmware,
+                    });
+                }
+            }
+            out.unreadable
+                .extend(
+                    heard
+                        .unreadable
+                        .into_iter()
+                        .map(|(id, error)| UnreadableServo {
+                            family: *family,
+                            baud,
+                            id,
+                            error,
+                        }),
+                );
+        }
+    }
+    Ok(out)
+}
+
+/// A model number's name, where armctl knows the model.
+fn model_name(number: u16) -> String {
+    ServoModel::ALL
+        .iter()
+        .find(|m| m.model_number() == number)
+        .map_or_else(|| format!("model {number}"), |m| m.name().to_string())
+}
