@@ -17,7 +17,7 @@
 
 use armctl::config::ArmConfig;
 use armctl::servo::cpu_latency::CpuLatencyRequest;
-use armctl::servo::{Arm, Dynamixel2Bus, FamilyBus, Motion};
+use armctl::servo::{Arm, Dynamixel2Bus, FamilyBus, MotionReading};
 use armctl::skeleton::JointAngles;
 use armctl_sim::protocol::Instruction;
 use armctl_sim::serve::{Clock, Server};
@@ -81,8 +81,8 @@ fn measure_feetech(config: &ArmConfig, cpus: &str) {
             panic!("{e}");
         }
     }
-    let home = config.skeleton.home_pose();
-    let mut motion = Motion::default();
+    let home = config.skeleton.home_angles();
+    let mut motion = MotionReading::default();
     let mut cycle = |arm: &mut Arm<FamilyBus>| {
         let sent = arm.command(&home).is_ok();
         sent && arm.read_motion_into(&mut motion).is_ok()
@@ -192,13 +192,13 @@ fn measure(config: &ArmConfig, home: &JointAngles, baud: u32, cpus: &str, fast: 
     let read = read_name(fast);
     for _ in 0..200 {
         let _ = arm.command(home);
-        let _ = arm.read_pose(home);
+        let _ = arm.read_angles(home);
     }
     let cycles = 3000;
     let t0 = Instant::now();
     for _ in 0..cycles {
         let _ = arm.command(home);
-        let _ = arm.read_pose(home);
+        let _ = arm.read_angles(home);
     }
     let rate = f64::from(cycles) / t0.elapsed().as_secs_f64();
     // Where a cycle's time goes: the Sync Write returns as soon as it is
@@ -213,7 +213,7 @@ fn measure(config: &ArmConfig, home: &JointAngles, baud: u32, cpus: &str, fast: 
         let a = Instant::now();
         let _ = arm.command(home);
         let b = Instant::now();
-        let _ = arm.read_pose(home);
+        let _ = arm.read_angles(home);
         let done = Instant::now();
         write_s += (b - a).as_secs_f64();
         read_s += (done - b).as_secs_f64();
@@ -236,7 +236,7 @@ fn measure(config: &ArmConfig, home: &JointAngles, baud: u32, cpus: &str, fast: 
         to_host_s * 1e3
     );
     println!(
-        "<!-- {baud}, {read}, CPUs {cpus}: command {:.1} µs, read_pose {:.1} µs per cycle; wire time {:.1} µs -->",
+        "<!-- {baud}, {read}, CPUs {cpus}: command {:.1} µs, read_angles {:.1} µs per cycle; wire time {:.1} µs -->",
         write_s * 1e3,
         read_s * 1e3,
         1e6 / ceiling
@@ -274,7 +274,7 @@ fn connect_figures(config: &ArmConfig, baud: u32) {
                     config.arm_options(),
                 )
                 .unwrap_or_else(|e| panic!("{e}"));
-                let _ = arm.read_pose(&config.skeleton.home_pose());
+                let _ = arm.read_angles(&config.skeleton.home_angles());
                 bus = Some(arm.into_bus());
                 let _ = server.chain().take_log();
             }
@@ -288,8 +288,8 @@ fn connect_figures(config: &ArmConfig, baud: u32) {
             ms.push(t0.elapsed().as_secs_f64() * 1e3);
             // A round trip, so the connect's last (unanswered) Sync Write
             // is logged; then it is taken off the count.
-            let home = config.skeleton.home_pose();
-            let _ = arm.read_pose(&home);
+            let home = config.skeleton.home_angles();
+            let _ = arm.read_angles(&home);
             let log = server.chain().packets().len();
             instructions = log - 1;
             bytes = wire_bytes(&server) - (14 + 7 + 8 + 7 * 8);
@@ -353,7 +353,7 @@ fn main() {
         Ok(c) => c,
         Err(e) => panic!("{e}"),
     };
-    let home = config.skeleton.home_pose();
+    let home = config.skeleton.home_angles();
     connect_figures(&config, 1_000_000);
 
     // Each baud twice: as the host is, then holding CPUs awake through
@@ -415,7 +415,7 @@ fn main() {
             .map(|_| {
                 time(&mut || {
                     let _ = arm.command(&home);
-                    let _ = arm.read_pose(&home);
+                    let _ = arm.read_angles(&home);
                 })
             })
             .collect();
@@ -434,13 +434,13 @@ fn main() {
     // pose, torque on (and read back), one goal Sync Write.
     let (mut arm, server) = connect(&config, 1_000_000);
     // A round trip first, so the connect's last (unanswered) Sync Write is logged.
-    let _ = arm.read_pose(&home);
+    let _ = arm.read_angles(&home);
     let connect_bytes = wire_bytes(&server) - (14 + 7 + 8 + 7 * 8);
     let _ = server.chain().take_log();
-    let pose = arm.read_pose(&home).unwrap_or_else(|e| panic!("{e}"));
+    let pose = arm.read_angles(&home).unwrap_or_else(|e| panic!("{e}"));
     let _ = arm.set_torque(true, None);
     let _ = arm.command(&pose);
-    let _ = arm.read_pose(&home); // a round trip so the last write is logged
+    let _ = arm.read_angles(&home); // a round trip so the last write is logged
     let reach_bytes = wire_bytes(&server) - (14 + 7 + 8 + 7 * 8);
     let minimum = (14 + 7 + 8 + 7 * 8) + (14 + 5 * 7);
     println!(
@@ -465,7 +465,7 @@ fn main() {
             c.bench_function(&id, |b| {
                 b.iter(|| {
                     let _ = arm.command(&home);
-                    arm.read_pose(&home).is_ok()
+                    arm.read_angles(&home).is_ok()
                 })
             });
         }

@@ -85,7 +85,7 @@ fn percentile(sorted: &[f64], p: f64) -> f64 {
 }
 
 fn survey(cfg: &ArmConfig, chain: &Chain, targets: &[(JointAngles, DVec3)]) {
-    let home = cfg.skeleton.home_pose();
+    let home = cfg.skeleton.home_angles();
     println!("| solver | solved | median µs | p99 µs | mean passes | tracking: frames reached | mean µs/frame | largest jump rad | limit violations |");
     println!("|---|---|---|---|---|---|---|---|---|");
     for v in variants() {
@@ -186,7 +186,7 @@ fn arms_survey() {
         let cfg = ArmConfig::load(&path).unwrap_or_else(|e| panic!("{e}"));
         let chain = cfg.chain().unwrap_or_else(|e| panic!("{e}"));
         let targets = PoseSampler::new(SEED).reachable(&cfg.skeleton, &chain, TARGETS);
-        let home = cfg.skeleton.home_pose();
+        let home = cfg.skeleton.home_angles();
         let options = Options::default();
         let mut solver = SolverKind::Improved.build();
         let mut micros = Vec::with_capacity(targets.len());
@@ -252,7 +252,7 @@ fn pose_survey() {
             ),
         ] {
             let mut sampler = PoseSampler::new(SEED);
-            let home = cfg.skeleton.home_pose();
+            let home = cfg.skeleton.home_angles();
             let mut solver = ImprovedCcd::new();
             let mut micros = Vec::with_capacity(POSES);
             let (mut solved, mut violations) = (0usize, 0usize);
@@ -325,7 +325,7 @@ fn position_first_survey() {
         let options = Options::default();
         for axis in [false, true] {
             let mut sampler = PoseSampler::new(SEED);
-            let home = cfg.skeleton.home_pose();
+            let home = cfg.skeleton.home_angles();
             let (mut solver, mut point) = (ImprovedCcd::new(), ImprovedCcd::new());
             let mut micros = Vec::with_capacity(GOALS);
             let (mut met, mut worse) = (0usize, 0usize);
@@ -429,7 +429,7 @@ fn peer_survey() {
             .collect();
         let tolerance_rad = 0.1f64.to_radians();
         // armctl.
-        let home = cfg.skeleton.home_pose();
+        let home = cfg.skeleton.home_angles();
         let options = Options::default();
         let mut solver = ImprovedCcd::new();
         let mut micros = Vec::with_capacity(POSES);
@@ -563,13 +563,102 @@ fn optik_peer(
     Ok((solved, micros))
 }
 
+/// Targets in the command line's survey.
+const CLI_TARGETS: usize = 2_000;
+
+/// What `armctl solve -` costs a target against the solver alone: on the
+/// desk arm, 2,000 seeded random reachable targets outside the keep-out
+/// zones (as a user's would be), each solved from home
+/// at 0.1 mm and timed as the command times it (`micros`: the planner's
+/// checks, the solve admitting only poses that keep out of the zones, the
+/// answer checked), beside the same solver with every pose admitted and
+/// with the keep-out check alone. Median and p99 of each target's fastest
+/// of three runs.
+fn cli_survey() {
+    let cfg = match ArmConfig::load(Path::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/config/arm.toml"
+    ))) {
+        Ok(c) => c,
+        Err(e) => panic!("{e}"),
+    };
+    let chain = match cfg.chain() {
+        Ok(c) => c,
+        Err(e) => panic!("{e}"),
+    };
+    let targets = PoseSampler::new(SEED).reachable(&cfg.skeleton, &chain, CLI_TARGETS);
+    let home = cfg.skeleton.home_angles();
+    let mut planner = match armctl::motion::Planner::new(&cfg) {
+        Ok(p) => p,
+        Err(e) => panic!("{e}"),
+    };
+    planner.options_mut().tolerance_m = 1e-4;
+    let options = planner.options().clone();
+    // The planner's own solver, so the rows differ by the checks alone.
+    let mut solver = planner.solver().build();
+    let time = |f: &mut dyn FnMut(DVec3)| -> (f64, f64) {
+        for (_, t) in &targets {
+            f(*t);
+        }
+        let mut micros: Vec<f64> = targets
+            .iter()
+            .map(|(_, t)| {
+                (0..REPEATS)
+                    .map(|_| {
+                        let t0 = Instant::now();
+                        f(*t);
+                        t0.elapsed().as_secs_f64() * 1e6
+                    })
+                    .fold(f64::INFINITY, f64::min)
+            })
+            .collect();
+        micros.sort_by(f64::total_cmp);
+        (percentile(&micros, 0.5), percentile(&micros, 0.99))
+    };
+    let alone = time(&mut |t| {
+        let _ = black_box(solver.solve(
+            &chain,
+            Goal::Reach(t),
+            &home,
+            &options,
+            &armctl::ik::admit_any,
+        ));
+    });
+    let keeping_out = time(&mut |t| {
+        let _ = black_box(solver.solve(&chain, Goal::Reach(t), &home, &options, &|p| {
+            cfg.keeps_out(p)
+        }));
+    });
+    let planned = time(&mut |t| {
+        let _ = black_box(planner.plan(Goal::Reach(t), &home));
+    });
+    println!("| the desk arm, {CLI_TARGETS} targets from home at 0.1 mm | median µs | p99 µs |");
+    println!("|---|---|---|");
+    println!(
+        "| the solver alone (every pose admitted) | {:.2} | {:.2} |",
+        alone.0, alone.1
+    );
+    println!(
+        "| the solver, keeping out of the zones | {:.2} | {:.2} |",
+        keeping_out.0, keeping_out.1
+    );
+    println!(
+        "| `armctl solve -`'s path (`Planner::plan`) | {:.2} | {:.2} |",
+        planned.0, planned.1
+    );
+    println!();
+}
+
 fn main() {
-    // `ARMCTL_BENCH_ONLY=position_first` (or `pose`) runs that survey alone.
+    // `ARMCTL_BENCH_ONLY=position_first` (or `pose`, `cli`) runs that
+    // survey alone.
     match std::env::var("ARMCTL_BENCH_ONLY").as_deref() {
         Ok("position_first") => return position_first_survey(),
         Ok("pose") => return pose_survey(),
+        Ok("cli") => return cli_survey(),
         _ => {}
     }
+    cli_survey();
     position_first_survey();
     arms_survey();
     pose_survey();
@@ -589,7 +678,7 @@ fn main() {
     survey(&cfg, &chain, &targets);
 
     let mut c = Criterion::default().configure_from_args();
-    let home = cfg.skeleton.home_pose();
+    let home = cfg.skeleton.home_angles();
     for v in variants() {
         let mut solver = v.kind.build();
         let mut i = 0;

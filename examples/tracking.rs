@@ -30,7 +30,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let chain = config.chain()?;
     let mut solver = SolverKind::Improved.build();
     let options = Options::default();
-    let mut pose = arm.read_pose(&config.skeleton.home_pose())?;
+    let mut pose = arm.read_angles(&config.skeleton.home_angles())?;
     arm.set_torque(true, None)?;
 
     let start = Instant::now();

@@ -33,7 +33,7 @@
 //! let chain = config.chain()?;
 //! let target = DVec3::new(0.25, 0.1, 0.2);
 //! let mut solver = armctl::ik::SolverKind::Improved.build();
-//! let found = solver.solve(&chain, Goal::Reach(target), &config.skeleton.home_pose(), &Default::default(), &armctl::ik::admit_any)?;
+//! let found = solver.solve(&chain, Goal::Reach(target), &config.skeleton.home_angles(), &Default::default(), &armctl::ik::admit_any)?;
 //! assert!(found.reached);
 //! // Drive the simulated arm there, and follow it to the end.
 //! let connection = open(&config, &Where::Simulated, None)?;

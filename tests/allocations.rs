@@ -151,12 +151,12 @@ fn cycles_allocate(config_file: &str, fast: bool) -> (usize, usize) {
             .unwrap_or_else(|e| panic!("{e}"));
     }
     assert_eq!(arm.use_fast_sync_read(fast), fast);
-    let mut motion = armctl::servo::Motion::default();
+    let mut motion = armctl::servo::MotionReading::default();
     arm.set_torque(true, None).unwrap_or_else(|e| panic!("{e}"));
-    let mut pose = config.skeleton.home_pose();
+    let mut pose = config.skeleton.home_angles();
     let mut cycle = |pose: &mut armctl::skeleton::JointAngles| {
         arm.command(pose).unwrap_or_else(|e| panic!("{e}"));
-        arm.read_pose_into(pose).unwrap_or_else(|e| panic!("{e}"));
+        arm.read_angles_into(pose).unwrap_or_else(|e| panic!("{e}"));
         arm.read_motion_into(&mut motion)
             .unwrap_or_else(|e| panic!("{e}"));
         arm.check_health().unwrap_or_else(|e| panic!("{e}"));

@@ -21,7 +21,7 @@ fn an_unreachable_target_gets_the_closest_pose_the_limits_allow() {
         })
         .collect();
     let mut solver = SolverKind::Improved.build();
-    let home = config.skeleton.home_pose();
+    let home = config.skeleton.home_angles();
     let mut rng = PoseSampler::new(5);
     let mut worst_gap_m = 0.0f64;
     for n in 0..300 {

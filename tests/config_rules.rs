@@ -347,7 +347,7 @@ fn huge_direction_vectors_are_directions() {
     let cfg = load(&with("direction = [0, 0, 1]", "direction = [0, 0, 1e308]"))
         .unwrap_or_else(|e| panic!("{e}"));
     let plain = load(BASE).unwrap_or_else(|e| panic!("{e}"));
-    let (a, b) = (cfg.skeleton.home_pose(), plain.skeleton.home_pose());
+    let (a, b) = (cfg.skeleton.home_angles(), plain.skeleton.home_angles());
     let tip = |c: &armctl::config::ArmConfig, p| c.skeleton.forward(p).tip(c.ik.effector);
     assert!((tip(&cfg, &a) - tip(&plain, &b)).length() < 1e-12);
 }

@@ -2,7 +2,8 @@
 //! same e-Manual pages; this ties them item by item, so neither can drift
 //! from the other unnoticed.
 
-use armctl::servo::registers::{self, Access, Area, Encoding, Register};
+use armctl::servo::dynamixel::registers;
+use armctl::servo::registers::{Access, Area, Encoding, Register};
 use armctl_sim::table::{self as sim, Family, Model};
 
 /// The simulator's X-series models.

@@ -125,7 +125,7 @@ fn a_goal_into_a_zone_is_refused_and_the_loop_goes_on() {
     let sent_before = mover.current().clone();
     let ended = cycle_n(&mut mover, 5, |io| {
         match io.send(&below) {
-            Err(NotSent::Goal(MoveError::Refused(Refusal::PoseEntersZone(_)))) => refused += 1,
+            Err(NotSent::Goal(MoveError::Refused(Refusal::JointsEnterZone(_)))) => refused += 1,
             other => panic!("{other:?}"),
         }
         // The write refused is the cycle's still.

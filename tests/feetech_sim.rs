@@ -39,7 +39,7 @@ fn a_stop_never_sends_a_goal_outside_the_limits() {
         .map(|s| s.turn_by_hand(past));
     assert_eq!(turned, Some(true));
     arm.stop().unwrap_or_else(|e| panic!("{e}"));
-    let _ = arm.read_pose(&cfg.skeleton.home_pose());
+    let _ = arm.read_angles(&cfg.skeleton.home_angles());
     let writes = common::goal_writes(&server, &STS_SERIES);
     let last = writes
         .last()
@@ -75,7 +75,7 @@ proptest! {
         let mut arm = arm.map_err(|e| TestCaseError::fail(e.to_string()))?;
         common::command_near_and_far(&cfg, &mut arm, xyz, seed).map_err(TestCaseError::fail)?;
         // A read round trip: the last Sync Write has surely been handled.
-        let _ = arm.read_pose(&cfg.skeleton.home_pose());
+        let _ = arm.read_angles(&cfg.skeleton.home_angles());
         let writes = common::goal_writes(&server, &STS_SERIES);
         prop_assert_eq!(writes.len(), 2);
         for w in writes {

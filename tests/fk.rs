@@ -6,7 +6,7 @@ use armctl::skeleton::{JointAngles, Skeleton};
 use glam::DVec3;
 
 fn pose(skeleton: &Skeleton, angles_deg: &[(&str, f64)]) -> JointAngles {
-    let mut pose = skeleton.home_pose();
+    let mut pose = skeleton.home_angles();
     for (name, deg) in angles_deg {
         let id = skeleton
             .find_dof(name)
@@ -24,7 +24,7 @@ fn assert_near(got: DVec3, want: DVec3) {
 fn arm_home_pose_holds_the_forearm_forward() {
     let cfg = common::arm();
     let sk = &cfg.skeleton;
-    let frames = sk.forward(&sk.home_pose());
+    let frames = sk.forward(&sk.home_angles());
     // Shoulder on its 10 cm post, upper arm 0.22 up, forearm 0.20 and hand
     // 0.09 forward.
     assert_near(
@@ -109,7 +109,7 @@ fn humanoid_home_stands_with_arms_down() {
     assert_eq!(sk.bone(sk.root()).name, "hip");
     // The hip bone carries three joints: the waist and both thighs.
     assert_eq!(sk.bone(sk.root()).children.len(), 3);
-    let f = sk.forward(&sk.home_pose());
+    let f = sk.forward(&sk.home_angles());
     let shoulder_z = 0.10 + 0.2325 + 0.1715;
     let l_shoulder = f.joint(sk.find_joint("l_shoulder").unwrap()).position_m;
     assert_near(l_shoulder, DVec3::new(0.0, 0.2266, shoulder_z));

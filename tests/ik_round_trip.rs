@@ -26,7 +26,7 @@ fn check_solution(cfg: &ArmConfig, effector: armctl::skeleton::JointId, sol: &So
 fn round_trip(cfg: &ArmConfig, kind: SolverKind, count: usize, seed: u64) -> usize {
     let chain = cfg.chain().unwrap_or_else(|e| panic!("{e}"));
     let mut solver = kind.build();
-    let home = cfg.skeleton.home_pose();
+    let home = cfg.skeleton.home_angles();
     let options = Options::default();
     let mut reached = 0;
     for (_, target) in PoseSampler::new(seed).reachable(&cfg.skeleton, &chain, count) {
@@ -73,7 +73,7 @@ fn ccd_swings_only() {
     let cfg = common::arm();
     let chain = cfg.chain().unwrap_or_else(|e| panic!("{e}"));
     let mut solver = SolverKind::Ccd.build();
-    let home = cfg.skeleton.home_pose();
+    let home = cfg.skeleton.home_angles();
     for (_, target) in PoseSampler::new(14).reachable(&cfg.skeleton, &chain, 50) {
         let sol = common::reach(solver.as_mut(), &chain, target, &home);
         for (i, dof) in cfg.skeleton.dofs().iter().enumerate() {
@@ -93,7 +93,7 @@ fn ccd_swings_only() {
 fn solves_are_deterministic() {
     let cfg = common::arm();
     let chain = cfg.chain().unwrap_or_else(|e| panic!("{e}"));
-    let home = cfg.skeleton.home_pose();
+    let home = cfg.skeleton.home_angles();
     let targets = PoseSampler::new(15).reachable(&cfg.skeleton, &chain, 100);
     for kind in SolverKind::ALL {
         let mut a = kind.build();
@@ -131,7 +131,7 @@ fn aim_turns_the_hand_through_targets_beyond_reach() {
     let cfg = common::arm();
     let chain = cfg.chain().unwrap_or_else(|e| panic!("{e}"));
     let mut solver = SolverKind::Improved.build();
-    let home = cfg.skeleton.home_pose();
+    let home = cfg.skeleton.home_angles();
     let mut sampler = PoseSampler::new(17);
     let mut reached = 0;
     let count = 200;
@@ -167,7 +167,7 @@ fn streaming_along_a_path_stays_smooth() {
     let mut solver = SolverKind::Improved.build();
     let path =
         armctl::ik::workload::tracking_path(DVec3::new(0.28, 0.0, 0.25), [0.12, 0.08], 4.0, 100.0);
-    let mut start: JointAngles = cfg.skeleton.home_pose();
+    let mut start: JointAngles = cfg.skeleton.home_angles();
     for (i, t) in path.iter().enumerate() {
         let sol = common::reach(solver.as_mut(), &chain, *t, &start);
         assert!(sol.reached, "frame {i}");

@@ -28,7 +28,7 @@ fn with_zones(mut config: ArmConfig, min: [f64; 3], max: [f64; 3]) -> ArmConfig 
 /// there were, and how many `solve` with the zones' check answered outside the zones.
 fn rescued(config: &ArmConfig, n: usize, pose: bool) -> (usize, usize) {
     let chain = config.chain().unwrap_or_else(|e| panic!("{e}"));
-    let home = config.skeleton.home_pose();
+    let home = config.skeleton.home_angles();
     let options = Options::default();
     let mut sampler = PoseSampler::new(41);
     let mut point = SolverKind::Improved.build();
@@ -118,7 +118,7 @@ fn the_point_is_the_floor_of_a_pose_goal(file: &str, n: usize) -> usize {
     use armctl::motion::Planner;
     let config = common::load(file);
     let chain = config.chain().unwrap_or_else(|e| panic!("{e}"));
-    let home = config.skeleton.home_pose();
+    let home = config.skeleton.home_angles();
     let mut planner = Planner::new(&config).unwrap_or_else(|e| panic!("{e}"));
     let mut sampler = PoseSampler::new(2027);
     let floor = config.workspace.floor_z_m.unwrap_or(0.0);
@@ -185,4 +185,32 @@ fn near_the_shipped_floor_a_pose_goal_is_no_worse_than_its_point_on_the_widowx()
         the_point_is_the_floor_of_a_pose_goal("config/wx250s.toml", 150),
         150
     );
+}
+
+/// The planner's keep-out check (its frames kept for their buffers) admits
+/// exactly what the config's own check does: the same answers, target by
+/// target, as the solver handed `ArmConfig::keeps_out`.
+#[test]
+fn the_planners_buffered_check_gives_the_configs_answers() {
+    use armctl::ik::workload::PoseSampler;
+    let cfg = common::arm();
+    let chain = cfg.chain().unwrap_or_else(|e| panic!("{e}"));
+    let mut planner = armctl::motion::Planner::new(&cfg).unwrap_or_else(|e| panic!("{e}"));
+    let options = planner.options().clone();
+    let mut solver = planner.solver().build();
+    let home = cfg.skeleton.home_angles();
+    let mut compared = 0;
+    for (_, t) in PoseSampler::new(7).reachable(&cfg.skeleton, &chain, 300) {
+        let Ok(ours) = planner.plan(armctl::ik::Goal::Reach(t), &home) else {
+            continue;
+        };
+        let theirs = solver
+            .solve(&chain, armctl::ik::Goal::Reach(t), &home, &options, &|p| {
+                cfg.keeps_out(p)
+            })
+            .unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(ours.angles, theirs.angles, "target {t}");
+        compared += 1;
+    }
+    assert!(compared > 100, "only {compared} targets compared");
 }

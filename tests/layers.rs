@@ -235,6 +235,8 @@ fn no_sibling_files_use_each_other_in_a_cycle() {
     let here = Path::new(env!("CARGO_MANIFEST_DIR"));
     let mut cycles = sibling_cycles(&here.join("src"), "");
     cycles.extend(sibling_cycles(&here.join("cli/src"), ""));
+    cycles.extend(sibling_cycles(&here.join("sim/src"), ""));
+    cycles.extend(sibling_cycles(&here.join("python/src"), ""));
     assert!(
         cycles.is_empty(),
         "sibling files that use each other in a cycle:\n{}",
@@ -293,6 +295,72 @@ fn the_command_lines_helpers_use_no_command() {
     assert!(
         climbing.is_empty(),
         "a helper uses a command:\n{}",
+        climbing.join("\n")
+    );
+}
+
+/// `main.rs` is the top of the command line: it parses and dispatches, and
+/// nothing below it (a command, a helper) uses what it defines; what they
+/// share lives beside it.
+#[test]
+fn nothing_in_the_command_line_uses_main_rs() {
+    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("cli/src");
+    let main = std::fs::read_to_string(src.join("main.rs")).unwrap_or_default();
+    // What main.rs defines (its own items, not its `mod` lines).
+    let defined: Vec<String> = main
+        .lines()
+        .filter_map(|l| {
+            let l = l.trim_start();
+            let rest = [
+                "pub(crate) fn ",
+                "fn ",
+                "pub(crate) struct ",
+                "struct ",
+                "pub(crate) enum ",
+                "enum ",
+            ]
+            .iter()
+            .find_map(|p| l.strip_prefix(p))?;
+            Some(
+                rest.chars()
+                    .take_while(|c| c.is_ascii_alphanumeric() || *c == '_')
+                    .collect(),
+            )
+        })
+        .collect();
+    assert!(defined.iter().any(|d| d == "main"), "main.rs defines main");
+    let mut climbing = Vec::new();
+    let mut dirs = vec![src.clone()];
+    while let Some(dir) = dirs.pop() {
+        for entry in std::fs::read_dir(&dir).into_iter().flatten().flatten() {
+            let p = entry.path();
+            if p.is_dir() {
+                dirs.push(p);
+                continue;
+            }
+            if p.extension().is_none_or(|e| e != "rs") || p == src.join("main.rs") {
+                continue;
+            }
+            let text = std::fs::read_to_string(&p).unwrap_or_default();
+            let code = text.split("#[cfg(test)]").next().unwrap_or("");
+            for (n, line) in code.lines().enumerate() {
+                if line.trim_start().starts_with("//") {
+                    continue;
+                }
+                for d in &defined {
+                    if line.contains(&format!("crate::{d}("))
+                        || line.contains(&format!("crate::{d}::"))
+                        || line.contains(&format!("crate::{d} "))
+                    {
+                        climbing.push(format!("{}:{}: {}", p.display(), n + 1, line.trim()));
+                    }
+                }
+            }
+        }
+    }
+    assert!(
+        climbing.is_empty(),
+        "the command line uses main.rs from below:\n{}",
         climbing.join("\n")
     );
 }

@@ -6,7 +6,7 @@ mod common;
 
 use armctl::config::ArmConfig;
 use armctl::connection::{open, Where};
-use armctl::servo::{Arm, Motion};
+use armctl::servo::{Arm, MotionReading};
 use std::sync::atomic::AtomicBool;
 use std::time::Duration;
 
@@ -30,7 +30,7 @@ fn one_read_gives_the_arms_and_the_grippers_motion() {
 
     // A pose inside every limit, and the gripper part-way closed.
     let chain = config.chain().unwrap_or_else(|e| panic!("{e}"));
-    let mut pose = config.skeleton.home_pose();
+    let mut pose = config.skeleton.home_angles();
     for (i, id) in chain.movable_dofs().into_iter().enumerate() {
         let d = &config.skeleton.dofs()[id.0];
         pose.set(
@@ -45,7 +45,7 @@ fn one_read_gives_the_arms_and_the_grippers_motion() {
         .unwrap_or_else(|e| panic!("{e}"));
 
     // On its way: some servo turns.
-    let mut m = Motion::default();
+    let mut m = MotionReading::default();
     common::wait_until("a servo to turn", Duration::from_secs(5), || {
         arm.read_motion_into(&mut m)
             .unwrap_or_else(|e| panic!("{e}"));

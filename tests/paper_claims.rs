@@ -39,7 +39,7 @@ fn with_angles(cfg: &ArmConfig, start: &JointAngles, angles_deg: &[(&str, f64)])
 fn a_near_target_moves_only_the_distal_joints() {
     let cfg = common::arm();
     let chain = cfg.chain().unwrap_or_else(|e| panic!("{e}"));
-    let home = cfg.skeleton.home_pose();
+    let home = cfg.skeleton.home_angles();
     // 4–5 cm from the hand: a pose that differs from home at elbow and wrist only.
     let near = with_angles(
         &cfg,
@@ -95,7 +95,7 @@ fn a_near_target_moves_only_the_distal_joints() {
 fn palm_up_target_below_the_hand_is_met_with_a_twist() {
     let cfg = common::arm();
     let chain = cfg.chain().unwrap_or_else(|e| panic!("{e}"));
-    let home = cfg.skeleton.home_pose();
+    let home = cfg.skeleton.home_angles();
     let palm_up = with_angles(&cfg, &home, &[("forearm_twist", 90.0)]);
     let wrist = chain.effector();
     let o_local = cfg.skeleton.joint(wrist).orientation;
@@ -138,7 +138,7 @@ fn palm_up_target_below_the_hand_is_met_with_a_twist() {
 fn an_unreachable_target_straightens_the_arm_toward_it() {
     let cfg = common::arm();
     let chain = cfg.chain().unwrap_or_else(|e| panic!("{e}"));
-    let home = cfg.skeleton.home_pose();
+    let home = cfg.skeleton.home_angles();
     let shoulder = common::top_joint_m(&cfg, &chain, &home);
     for target in [
         DVec3::new(2.0, 1.0, 1.5),
@@ -181,7 +181,7 @@ fn an_unreachable_target_straightens_the_arm_toward_it() {
 fn humanoid_left_hand_reaches_the_figure_target() {
     let cfg = common::humanoid();
     let chain = cfg.chain().unwrap_or_else(|e| panic!("{e}"));
-    let home = cfg.skeleton.home_pose();
+    let home = cfg.skeleton.home_angles();
     let target = DVec3::new(0.6, -0.1, 0.3);
     let sk = &cfg.skeleton;
     let frames = sk.forward(&home);

@@ -20,7 +20,7 @@ const TOLERANCE_RAD: f64 = 0.1 * std::f64::consts::PI / 180.0;
 fn survey(config: &ArmConfig, n: usize, axis: bool) -> usize {
     let chain = config.chain().unwrap_or_else(|e| panic!("{e}"));
     let mut sampler = PoseSampler::new(77);
-    let home = config.skeleton.home_pose();
+    let home = config.skeleton.home_angles();
     let mut solver = ImprovedCcd::new();
     let options = Options::default();
     let mut reached = 0;
@@ -96,7 +96,7 @@ fn axis_goals_on_every_shipped_arm() {
 fn a_bad_orientation_is_refused_and_a_non_unit_one_normalised() {
     let config = common::load("config/wx250s.toml");
     let chain = config.chain().unwrap_or_else(|e| panic!("{e}"));
-    let home = config.skeleton.home_pose();
+    let home = config.skeleton.home_angles();
     let mut solver = ImprovedCcd::new();
     let at = DVec3::new(0.3, 0.0, 0.2);
     for orientation in [
@@ -139,7 +139,7 @@ fn an_orientation_the_arm_cannot_take_meets_the_position_first() {
     // it gets, and reported as not reached.
     let config = common::load("config/open_manipulator_x.toml");
     let chain = config.chain().unwrap_or_else(|e| panic!("{e}"));
-    let home = config.skeleton.home_pose();
+    let home = config.skeleton.home_angles();
     let rolled = DQuat::from_rotation_x(0.8);
     let goal = PoseGoal {
         position: DVec3::new(0.2, 0.0, 0.15),
@@ -176,7 +176,7 @@ fn a_warm_started_pose_path_tracks_smoothly() {
         armctl::ik::workload::tracking_path(DVec3::new(0.3, 0.0, 0.15), [0.12, 0.08], 4.0, 100.0);
     let down = DQuat::from_rotation_y(std::f64::consts::FRAC_PI_2);
     let mut solver = ImprovedCcd::new();
-    let mut pose = config.skeleton.home_pose();
+    let mut pose = config.skeleton.home_angles();
     let (mut largest, mut reached) = (0.0f64, 0);
     for (i, p) in path.iter().enumerate() {
         let goal = PoseGoal {
@@ -216,7 +216,7 @@ fn pure_pose_goals_run_the_pose_ccd_alone() {
     for file in ["config/wx250s.toml", "config/arm.toml"] {
         let config = common::load(file);
         let chain = config.chain().unwrap_or_else(|e| panic!("{e}"));
-        let home = config.skeleton.home_pose();
+        let home = config.skeleton.home_angles();
         let at_home = config.ik.effector_frame(&config.skeleton.forward(&home));
         let mut solver = ImprovedCcd::new();
         let mut rng = armctl::ik::workload::PoseSampler::new(19);
@@ -269,7 +269,7 @@ fn position_first_survey(config: &ArmConfig, n: usize, axis: bool) -> usize {
     use armctl::ik::{Goal, ImprovedCcd};
     let chain = config.chain().unwrap_or_else(|e| panic!("{e}"));
     let mut sampler = PoseSampler::new(2026);
-    let home = config.skeleton.home_pose();
+    let home = config.skeleton.home_angles();
     let options = Options::default();
     let (mut pose_solver, mut point_solver) = (ImprovedCcd::new(), ImprovedCcd::new());
     let mut met = 0;

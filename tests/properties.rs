@@ -45,7 +45,7 @@ fn target() -> impl Strategy<Value = DVec3> {
 /// A start pose: each DOF's fraction of its range, some outside it (to be
 /// clamped by the solver).
 fn start(cfg: &ArmConfig, fractions: &[f64]) -> JointAngles {
-    let mut pose = cfg.skeleton.home_pose();
+    let mut pose = cfg.skeleton.home_angles();
     for (i, (dof, f)) in cfg.skeleton.dofs().iter().zip(fractions).enumerate() {
         let l = dof.limits;
         pose.set(armctl::skeleton::DofId(i), l.min_rad + f * l.span_rad());
@@ -117,7 +117,7 @@ proptest! {
 #[test]
 fn non_finite_targets_are_refused_not_solved() {
     let (cfg, chain) = arm();
-    let home = cfg.skeleton.home_pose();
+    let home = cfg.skeleton.home_angles();
     for bad in [
         DVec3::new(f64::NAN, 0.0, 0.0),
         DVec3::new(0.0, f64::INFINITY, 0.0),
@@ -138,7 +138,7 @@ fn non_finite_targets_are_refused_not_solved() {
 #[test]
 fn extreme_targets_lean_the_arm_the_right_way() {
     let (cfg, chain) = arm();
-    let home = cfg.skeleton.home_pose();
+    let home = cfg.skeleton.home_angles();
     let shoulder = common::top_joint_m(cfg, chain, &home);
     for dir in [
         DVec3::X,

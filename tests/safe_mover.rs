@@ -44,9 +44,9 @@ fn a_program_s_goals_keep_out_of_the_zones_and_nothing_reaches_the_wire() {
         Arm::connect(bus, cfg.arm_servos(), cfg.arm_options()).unwrap_or_else(|e| panic!("{e}"));
     let mut mover = Mover::new(&cfg, arm).unwrap_or_else(|e| panic!("{e}"));
     // A round trip, so that everything sent so far is logged.
-    let home = cfg.skeleton.home_pose();
+    let home = cfg.skeleton.home_angles();
     let sync = |m: &mut Mover<'_, Dynamixel2Bus>| {
-        let _ = m.arm_mut().read_pose(&home);
+        let _ = m.arm_mut().read_angles(&home);
     };
     sync(&mut mover);
     let before = goal_writes(&server);
@@ -75,9 +75,9 @@ fn a_program_s_goals_keep_out_of_the_zones_and_nothing_reaches_the_wire() {
         cfg.intrusion(&pose).is_some(),
         "the test's pose should reach into the box"
     );
-    let r = mover.move_pose(&pose);
+    let r = mover.move_joints(&pose);
     assert!(
-        matches!(r, Err(MoveError::Refused(Refusal::PoseEntersZone(_)))),
+        matches!(r, Err(MoveError::Refused(Refusal::JointsEnterZone(_)))),
         "{r:?}"
     );
     sync(&mut mover);

@@ -25,7 +25,7 @@ fn a_solution_serializes_with_its_fields_and_units() {
         SolverKind::Improved.build().as_mut(),
         &chain,
         target,
-        &config.skeleton.home_pose(),
+        &config.skeleton.home_angles(),
     );
     let v = serde_json::to_value(&sol).unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(v["reached"], Value::Bool(sol.reached));
@@ -53,7 +53,7 @@ fn goals_and_status_serialize_with_names_as_the_config_spells_them() {
     assert_eq!(v[0]["id"], Value::from(1));
     assert_eq!(v[0]["torque_on"], Value::Bool(false));
     let sent = arm
-        .command(&config.skeleton.home_pose())
+        .command(&config.skeleton.home_angles())
         .unwrap_or_else(|e| panic!("{e}"));
     let goals = serde_json::to_value(sent.goals()).unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(goals.as_array().map(Vec::len), Some(config.actuators.len()));

@@ -92,7 +92,7 @@ fn reach_arrives_at_the_goal_ticks_within_tolerance() {
     let cfg = common::arm();
     let (mut arm, server) = connected(&cfg, Clock::RealTime);
     // Sync writes are not answered: a read round trip makes sure each was handled.
-    arm.read_pose(&cfg.skeleton.home_pose())
+    arm.read_angles(&cfg.skeleton.home_angles())
         .unwrap_or_else(|e| panic!("{e}"));
     // Connect wrote the joint limits into every servo.
     for s in arm.servos() {
@@ -109,7 +109,7 @@ fn reach_arrives_at_the_goal_ticks_within_tolerance() {
     }
     let chain = cfg.chain().unwrap_or_else(|e| panic!("{e}"));
     let start = arm
-        .read_pose(&cfg.skeleton.home_pose())
+        .read_angles(&cfg.skeleton.home_angles())
         .unwrap_or_else(|e| panic!("{e}"));
     let target = DVec3::new(0.25, 0.1, 0.2);
     let sol = common::reach(
@@ -140,7 +140,7 @@ fn reach_arrives_at_the_goal_ticks_within_tolerance() {
     // The error measured from what the servos report: only the rounding to
     // whole ticks (4096 a turn) separates it from the solution.
     let measured = arm
-        .read_pose(&cfg.skeleton.home_pose())
+        .read_angles(&cfg.skeleton.home_angles())
         .unwrap_or_else(|e| panic!("{e}"));
     let e = cfg.skeleton.forward(&measured).tip(cfg.ik.effector);
     let err_mm = (e - target).length() * 1e3;
@@ -236,16 +236,16 @@ fn dropped_and_corrupted_replies_are_retried() {
     assert!(!arm.use_fast_sync_read(false));
     drop_one_and_corrupt(&server, 3, 4, 2);
     let pose = arm
-        .read_pose(&cfg.skeleton.home_pose())
+        .read_angles(&cfg.skeleton.home_angles())
         .unwrap_or_else(|e| panic!("{e}"));
-    assert_eq!(pose, cfg.skeleton.home_pose());
+    assert_eq!(pose, cfg.skeleton.home_angles());
     // More failures than retries: an error naming the servo and the operation.
     server
         .chain()
         .servo_mut(2)
         .map(|s| s.reply_faults.drop = 3)
         .unwrap_or_default();
-    let err = arm.read_pose(&cfg.skeleton.home_pose()).err();
+    let err = arm.read_angles(&cfg.skeleton.home_angles()).err();
     match &err {
         Some(ArmError::Bus {
             op,
@@ -272,7 +272,7 @@ fn a_hardware_error_stops_motion_and_reboot_clears_it() {
     let cfg = common::arm();
     let (mut arm, server) = connected(&cfg, Clock::RealTime);
     arm.set_torque(true, None).unwrap_or_else(|e| panic!("{e}"));
-    let mut pose = cfg.skeleton.home_pose();
+    let mut pose = cfg.skeleton.home_angles();
     let elbow = cfg
         .skeleton
         .find_dof("elbow_flex")
@@ -306,7 +306,7 @@ fn a_stop_decelerates_to_rest_and_never_turns_back() {
     let (arm, server) = connect_with(&cfg, chain_for(&cfg), Clock::RealTime, options.clone());
     let mut arm = arm.unwrap_or_else(|e| panic!("{e}"));
     arm.set_torque(true, None).unwrap_or_else(|e| panic!("{e}"));
-    let mut pose = cfg.skeleton.home_pose();
+    let mut pose = cfg.skeleton.home_angles();
     let yaw = cfg
         .skeleton
         .find_dof("shoulder_yaw")
@@ -348,7 +348,7 @@ fn a_stop_decelerates_to_rest_and_never_turns_back() {
         "{halt}"
     );
     // Sync writes are not answered: a read round trip makes sure each was handled.
-    arm.read_pose(&cfg.skeleton.home_pose())
+    arm.read_angles(&cfg.skeleton.home_angles())
         .unwrap_or_else(|e| panic!("{e}"));
     let c = server.chain();
     let s = c.servo(1).unwrap_or_else(|| panic!("servo 1"));
@@ -382,7 +382,7 @@ fn stop_never_sends_a_goal_outside_the_limits() {
     assert_eq!(turned, Some(true));
     arm.stop().unwrap_or_else(|e| panic!("{e}"));
     // Sync writes are not answered: a read round trip makes sure it was handled.
-    arm.read_pose(&cfg.skeleton.home_pose())
+    arm.read_angles(&cfg.skeleton.home_angles())
         .unwrap_or_else(|e| panic!("{e}"));
     let writes = common::goal_writes(&server, &armctl::servo::X_SERIES);
     let last = writes
@@ -413,7 +413,7 @@ proptest! {
         common::command_near_and_far(&cfg, &mut arm, xyz, seed).map_err(TestCaseError::fail)?;
         // Ping once so that the last Sync Write has surely been handled.
         arm.bus_mut();
-        let _ = arm.read_pose(&cfg.skeleton.home_pose());
+        let _ = arm.read_angles(&cfg.skeleton.home_angles());
         let writes = common::goal_writes(&server, &armctl::servo::X_SERIES);
         prop_assert_eq!(writes.len(), 2);
         for w in writes {
@@ -445,7 +445,7 @@ fn a_negative_present_position_reads_as_negative() {
     let status = arm.status().unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(status[0].position_ticks, -300);
     let pose = arm
-        .read_pose(&cfg.skeleton.home_pose())
+        .read_angles(&cfg.skeleton.home_angles())
         .unwrap_or_else(|e| panic!("{e}"));
     let expected = armctl::servo::X_SERIES.angle_of(-300, armctl::servo::Direction::Normal, 0);
     assert!((pose.get(arm.servos()[0].dof) - expected).abs() < 1e-12);
@@ -456,8 +456,8 @@ fn fast_sync_read_is_used_and_retried_like_sync_read() {
     let cfg = common::arm();
     let (mut arm, server) = connected(&cfg, Clock::Manual);
     assert!(arm.uses_fast_sync_read(), "firmware 46..49 answers 0x8A");
-    let home = cfg.skeleton.home_pose();
-    arm.read_pose(&home).unwrap_or_else(|e| panic!("{e}"));
+    let home = cfg.skeleton.home_angles();
+    arm.read_angles(&home).unwrap_or_else(|e| panic!("{e}"));
     let fast_reads = || {
         server
             .chain()
@@ -470,7 +470,7 @@ fn fast_sync_read_is_used_and_retried_like_sync_read() {
     // In one packet a dropped reply cuts the rest off: servo 4's garbled
     // reply comes only on the next attempt.
     drop_one_and_corrupt(&server, 3, 4, 1);
-    assert_eq!(arm.read_pose(&home).ok(), Some(home.clone()));
+    assert_eq!(arm.read_angles(&home).ok(), Some(home.clone()));
     assert_eq!(fast_reads() - before, 3, "two retries");
     // A servo that stays silent is named, as with Sync Read.
     server
@@ -478,7 +478,7 @@ fn fast_sync_read_is_used_and_retried_like_sync_read() {
         .servo_mut(6)
         .map(|s| s.reply_faults.absent = true)
         .unwrap_or_default();
-    match arm.read_pose(&home).err() {
+    match arm.read_angles(&home).err() {
         Some(ArmError::Bus {
             id: Some(6),
             kind: ErrorKind::Timeout,
@@ -493,7 +493,7 @@ fn operating_modes_are_written_at_connect_and_extended_mode_keeps_no_limits() {
     let cfg = arm_with_modes(&[(1, "extended-position"), (4, "current-position")]);
     let (mut arm, server) = connected(&cfg, Clock::Manual);
     // Sync writes are not answered: a read round trip makes sure each was handled.
-    arm.read_pose(&cfg.skeleton.home_pose())
+    arm.read_angles(&cfg.skeleton.home_angles())
         .unwrap_or_else(|e| panic!("{e}"));
     let c = server.chain();
     let mode = |id: u8| c.servo(id).map(|s| s.peek(11));
@@ -514,7 +514,7 @@ fn connect_takes_five_transfers_for_seven_servos() {
     let cfg = common::arm();
     let (mut arm, server) = connected(&cfg, Clock::Manual);
     // A round trip, so connect's last (unanswered) Sync Write is logged.
-    arm.read_pose(&cfg.skeleton.home_pose())
+    arm.read_angles(&cfg.skeleton.home_angles())
         .unwrap_or_else(|e| panic!("{e}"));
     let first: Vec<String> = server
         .chain()
@@ -529,7 +529,7 @@ fn connect_takes_five_transfers_for_seven_servos() {
     let bus = arm.into_bus();
     let _ = server.chain().take_log();
     let mut arm = Arm::connect(bus, cfg.arm_servos(), fast()).unwrap_or_else(|e| panic!("{e}"));
-    arm.read_pose(&cfg.skeleton.home_pose())
+    arm.read_angles(&cfg.skeleton.home_angles())
         .unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(server.chain().packets().len(), 5);
 }
@@ -540,7 +540,7 @@ fn torque_on_here_holds_where_the_arm_stands_and_gives_that_pose_in_one_read() {
     let (mut arm, server) = connected(&cfg, Clock::Manual);
     turn_servo_1_by_hand_to_2300(&server);
     let _ = server.chain().take_log();
-    let home = cfg.skeleton.home_pose();
+    let home = cfg.skeleton.home_angles();
     let pose = arm.torque_on_here(&home).unwrap_or_else(|e| panic!("{e}"));
     // The pose is the present one: servo 1 where the hand left it.
     let shoulder = &arm.servos()[0];

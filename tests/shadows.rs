@@ -93,7 +93,7 @@ fn a_move_turns_the_shadow_the_other_way() {
     let (arm, server) = connect(simulated_chain(&cfg, cfg.bus.baud));
     let mut arm = arm.unwrap_or_else(|e| panic!("{e}"));
     arm.set_torque(true, None).unwrap_or_else(|e| panic!("{e}"));
-    let mut pose = cfg.skeleton.home_pose();
+    let mut pose = cfg.skeleton.home_angles();
     let shoulder = cfg
         .skeleton
         .find_dof("shoulder")

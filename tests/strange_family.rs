@@ -380,7 +380,7 @@ fn a_strange_family_is_driven_by_its_table_alone() {
 
     // Command: a negative and a positive angle, in 1024 ticks a turn.
     arm.set_torque(true, None).unwrap_or_else(|e| panic!("{e}"));
-    let mut pose = config.skeleton.home_pose();
+    let mut pose = config.skeleton.home_angles();
     let dofs: Vec<_> = arm.servos().iter().map(|s| s.dof).collect();
     pose.set(dofs[0], (-45f64).to_radians());
     pose.set(dofs[1], 90f64.to_radians());
@@ -402,7 +402,7 @@ fn a_strange_family_is_driven_by_its_table_alone() {
     assert_eq!(goal(arm.bus(), 1), 171);
 
     // Read back and status, through the strange encoding.
-    let read = arm.read_pose(&pose).unwrap_or_else(|e| panic!("{e}"));
+    let read = arm.read_angles(&pose).unwrap_or_else(|e| panic!("{e}"));
     assert!((read.get(dofs[1]) - 90f64.to_radians()).abs() < 1e-9);
     let status = arm.status().unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(status[1].position_ticks, 768);

@@ -11,7 +11,7 @@
 
 use armctl::config::ArmConfig;
 use armctl::connection::{open, Where};
-use armctl::servo::{Arm, Motion};
+use armctl::servo::{Arm, MotionReading};
 use std::io::{BufRead, BufReader};
 use std::path::Path;
 use std::process::{Child, Command, Stdio};
@@ -39,7 +39,7 @@ fn cycle_times(leader: &str, follower: &str) -> (f64, f64) {
         (arm, conn.simulator)
     };
     let (mut l, _lsim) = connect(&lc);
-    let mut motion = Motion::default();
+    let mut motion = MotionReading::default();
     let t0 = Instant::now();
     for _ in 0..CYCLES {
         l.read_motion_into(&mut motion)
@@ -48,7 +48,7 @@ fn cycle_times(leader: &str, follower: &str) -> (f64, f64) {
     let read_s = t0.elapsed().as_secs_f64() / f64::from(CYCLES);
     let (mut f, _fsim) = connect(&fc);
     let pose = f
-        .read_pose(&fc.skeleton.home_pose())
+        .read_angles(&fc.skeleton.home_angles())
         .unwrap_or_else(|e| panic!("{e}"));
     f.set_torque(true, None).unwrap_or_else(|e| panic!("{e}"));
     let t0 = Instant::now();

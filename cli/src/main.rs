@@ -8,7 +8,6 @@ mod baud;
 mod commands;
 mod connect;
 mod exit;
-mod follow;
 mod input;
 mod orientation;
 mod parse;
@@ -21,6 +20,7 @@ mod stream;
 mod text;
 mod text_table;
 mod trace;
+mod waiting;
 
 use commands::{
     calibrate, check, export, fk, grip, import, man, panel, ports, pose, reach, record, render,
@@ -317,62 +317,6 @@ fn command_name(command: &Command) -> &'static str {
         Command::Panel(_) => "panel",
         Command::Serve(_) => "serve",
     }
-}
-
-/// Prints an error the one way every command does, with what to try when
-/// a servo is silent (most often the baud rate, the power or a cable).
-pub(crate) fn report(err: &exit::CliError) {
-    // The error and each of its causes, as anyhow's `{:#}` prints them.
-    let mut text = err.to_string();
-    let mut cause = std::error::Error::source(err);
-    while let Some(c) = cause {
-        text.push_str(&format!(": {c}"));
-        cause = c.source();
-    }
-    say::error(&text);
-    if let Some(hint) = arm_hint(err) {
-        eprintln!("hint: {hint}");
-    }
-    if is_silent(err) {
-        eprintln!(
-            "hint: check that the servo has power and its cable is seated, and that the bus runs at the servos' baud rate: `armctl scan --baud all` looks for servos at every rate"
-        );
-    }
-}
-
-/// The library's hint for an arm error, as the command that does it.
-fn arm_hint(err: &exit::CliError) -> Option<String> {
-    let hint = err.arm()?.hint()?;
-    // A leader's servo: the command that clears it names the leader's
-    // config, not the follower's.
-    let text = arm_hint_text(hint)?;
-    Some(match err {
-        exit::CliError::Teleop {
-            leader: Some(path), ..
-        } => format!(
-            "on the leader: {}",
-            text.replace("`armctl ", &format!("`armctl -c {} ", path.display()))
-        ),
-        _ => text,
-    })
-}
-
-/// The words of a library hint.
-fn arm_hint_text(hint: armctl::servo::Hint) -> Option<String> {
-    use armctl::servo::{FaultClearing, Hint};
-    Some(match hint {
-        Hint::ClearFault(FaultClearing::Reboot) => "`armctl reboot` clears a hardware error (look at why first: it names each servo's error bits)".to_string(),
-        Hint::ClearFault(FaultClearing::TorqueReenable) => "once the cause is gone, `armctl clear-fault` clears it (torque switched on again: these servos have no reboot; look at why first: it names each servo's error bits); a cause that stays needs the power switched off and on".to_string(),
-        Hint::TorqueOff => "run `armctl torque off` (hold the arm: it goes limp), then the command again".to_string(),
-        Hint::SetUp { dof } => format!("set it up with `armctl setup --dof {dof}` (torque off)"),
-        _ => return None,
-    })
-}
-
-/// Whether the root of `err` is a servo that does not answer.
-pub(crate) fn is_silent(err: &exit::CliError) -> bool {
-    err.arm()
-        .is_some_and(|e| matches!(e.root(), armctl::servo::ArmError::Missing { .. }))
 }
 
 fn is_broken_pipe(err: &exit::CliError) -> bool {
@@ -723,7 +667,7 @@ fn finish(result: crate::exit::CliResult<ExitCode>) -> ExitCode {
         // A reader that went away (`armctl ... | head`) is not an error.
         Err(e) if is_broken_pipe(&e) => ExitCode::SUCCESS,
         Err(e) => {
-            report(&e);
+            say::report(&e);
             e.exit().into()
         }
     }

@@ -147,7 +147,7 @@ fn same_fk(config: &ArmConfig, path: &Path, tip: &str, samples: usize) {
     let mut rng = Lcg(7);
     let mut worst = (0.0f64, 0.0f64);
     for n in 0..samples {
-        let mut pose = sk.home_pose();
+        let mut pose = sk.home_angles();
         let mut q = HashMap::new();
         for (i, d) in sk.dofs().iter().enumerate() {
             let u = joints

@@ -46,7 +46,7 @@ fn without_its_floor() -> String {
 
 /// The pose a result line's `angles_deg` give.
 fn pose_of(config: &ArmConfig, line: &serde_json::Value) -> JointAngles {
-    let mut pose = config.skeleton.home_pose();
+    let mut pose = config.skeleton.home_angles();
     for (name, deg) in line["angles_deg"].as_object().into_iter().flatten() {
         let dof = config
             .skeleton

@@ -100,7 +100,7 @@ fn every_goal_sent_along_a_linear_move_lies_on_the_line() {
     assert!(writes.len() >= 50, "{} goal writes", writes.len());
     let half_tick = std::f64::consts::PI / 4096.0;
     for (n, write) in writes.iter().rev().take(50).enumerate() {
-        let mut pose = config.skeleton.home_pose();
+        let mut pose = config.skeleton.home_angles();
         for a in config.actuators.iter() {
             let ticks = write
                 .iter()

@@ -11,7 +11,7 @@ use glam::DVec3;
 
 fn picture(cfg: &ArmConfig, target: DVec3) -> (String, armctl::ik::Solution) {
     let chain = cfg.chain().unwrap_or_else(|e| panic!("{e}"));
-    let home = cfg.skeleton.home_pose();
+    let home = cfg.skeleton.home_angles();
     let sol = common::reach(SolverKind::Improved.build().as_mut(), &chain, target, &home);
     let svg = render_svg(&Scene {
         skeleton: &cfg.skeleton,
@@ -100,7 +100,7 @@ fn the_target_and_the_effector_land_where_they_should() {
     // From home, the target's mark sits off the effector's by the world
     // offset between them, projected per view at the picture's scale.
     let chain = cfg.chain().unwrap_or_else(|e| panic!("{e}"));
-    let home = cfg.skeleton.home_pose();
+    let home = cfg.skeleton.home_angles();
     let svg = render_svg(&Scene {
         skeleton: &cfg.skeleton,
         chain: &chain,

@@ -420,7 +420,7 @@ fn in_limits(
     step: f64,
 ) -> armctl::skeleton::JointAngles {
     let chain = config.chain().unwrap_or_else(|e| panic!("{e}"));
-    let mut want = config.skeleton.home_pose();
+    let mut want = config.skeleton.home_angles();
     for (i, id) in chain.movable_dofs().into_iter().enumerate() {
         let d = &config.skeleton.dofs()[id.0];
         want.set(
@@ -433,7 +433,7 @@ fn in_limits(
 
 /// The pose `js` names, on the config's home pose.
 fn pose_of(config: &armctl::config::ArmConfig, js: &Joints) -> armctl::skeleton::JointAngles {
-    let mut pose = config.skeleton.home_pose();
+    let mut pose = config.skeleton.home_angles();
     for (name, a) in js.name.iter().zip(&js.position) {
         if let Some(i) = config.skeleton.dofs().iter().position(|d| &d.name == name) {
             pose.set(armctl::skeleton::DofId(i), *a);

@@ -391,7 +391,7 @@ fn an_so101_leader_drives_a_widowx_by_its_tool() {
     let so101 = ArmConfig::load(&root.join(LEADER)).unwrap_or_else(|e| panic!("{e}"));
     let wx = ArmConfig::load(&root.join("config/wx250s.toml")).unwrap_or_else(|e| panic!("{e}"));
     let tool = |config: &ArmConfig, names: &[String], position: &[f64]| {
-        let mut pose = config.skeleton.home_pose();
+        let mut pose = config.skeleton.home_angles();
         for (n, p) in names.iter().zip(position) {
             if let Some(d) = config.skeleton.find_dof(n) {
                 pose.set(d, *p);
@@ -403,7 +403,7 @@ fn an_so101_leader_drives_a_widowx_by_its_tool() {
         config.ik.effector_m(
             &config
                 .skeleton
-                .forward(&JointAngles::clone(&config.skeleton.home_pose())),
+                .forward(&JointAngles::clone(&config.skeleton.home_angles())),
         )
     };
     let last = |topic: &str| {

@@ -66,7 +66,7 @@ fn check(cfg: &ArmConfig, samples: usize) {
         .collect();
     for pose in all_poses
         .iter()
-        .chain(std::iter::once(&cfg.skeleton.home_pose()))
+        .chain(std::iter::once(&cfg.skeleton.home_angles()))
     {
         let q: HashMap<String, f64> = dofs
             .iter()

@@ -36,7 +36,7 @@ fn main() {
     let config = ArmConfig::load(&config_path).unwrap_or_else(|e| panic!("{e}"));
     let chain = config.chain().unwrap_or_else(|e| panic!("{e}"));
     let mut planner = Planner::new(&config).unwrap_or_else(|e| panic!("{e}"));
-    let home = config.skeleton.home_pose();
+    let home = config.skeleton.home_angles();
     // Targets the safe path takes from home (an answer that keeps out of
     // the floor), as the Python calls would raise KeepOut for the rest.
     let targets: Vec<_> = PoseSampler::new(SEED)

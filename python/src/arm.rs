@@ -262,7 +262,7 @@ fn follow(
 ) -> Result<Option<DVec3>, Failure> {
     match mover.wait(timeout, stop)? {
         WaitOutcome::Arrived => {
-            let pose = mover.read_pose()?;
+            let pose = mover.read_angles()?;
             let frames = config.skeleton.forward(&pose);
             Ok(Some(config.ik.effector_m(&frames)))
         }
@@ -379,7 +379,7 @@ impl Arm {
         let done = self.with_open(py, wait, |open, config, stop| {
             let mover = open.mover(config)?;
             let pose = pose_of(mover.current());
-            let sent = Sent::of(&mover.move_pose(&pose)?);
+            let sent = Sent::of(&mover.move_joints(&pose)?);
             let measured = if wait {
                 follow(mover, config, timeout, stop)?
             } else {
@@ -518,10 +518,10 @@ impl Arm {
         let (pose, gripper) = self.with_open(py, false, |open, config, _| {
             let mut pose = match &open.drive {
                 Drive::Moving(m) => m.current().clone(),
-                _ => config.skeleton.home_pose(),
+                _ => config.skeleton.home_angles(),
             };
             let arm = open.arm()?;
-            let mut motion = armctl::servo::Motion::default();
+            let mut motion = armctl::servo::MotionReading::default();
             arm.read_motion_into(&mut motion)?;
             for (servo, p) in arm.servos().iter().zip(&motion.position_rad) {
                 pose.set(servo.dof, *p);
@@ -544,8 +544,8 @@ impl Arm {
     #[pyo3(name = "where")]
     fn where_now(&self, py: Python<'_>) -> PyResult<Fk> {
         let pose = self.with_open(py, false, |open, config, _| {
-            let base = config.skeleton.home_pose();
-            Ok(open.arm()?.read_pose(&base)?)
+            let base = config.skeleton.home_angles();
+            Ok(open.arm()?.read_angles(&base)?)
         })?;
         fk_of(py, &self.config, &pose)
     }
@@ -649,7 +649,7 @@ impl Arm {
     #[pyo3(signature = (*, wait=false, timeout=None))]
     fn home(&self, py: Python<'_>, wait: bool, timeout: Option<f64>) -> PyResult<Move> {
         let timeout = timeout_of(timeout, DEFAULT_TIMEOUT_S)?;
-        let home = self.config.skeleton.home_pose();
+        let home = self.config.skeleton.home_angles();
         self.send_pose(py, move |_| home, wait, timeout)
     }
 

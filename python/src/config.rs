@@ -81,7 +81,7 @@ impl Config {
     /// The start of a solve: `"home"`, `{name: degrees}` (the rest at
     /// home), or a Solution's angles.
     fn start(&self, start: Option<&Bound<'_, PyAny>>) -> PyResult<JointAngles> {
-        let home = self.inner.skeleton.home_pose();
+        let home = self.inner.skeleton.home_angles();
         let Some(start) = start else {
             return Ok(home);
         };
@@ -175,7 +175,7 @@ impl Config {
 
     /// The home pose, `{name: degrees}`.
     fn home<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        angles_dict(py, &self.inner, &self.inner.skeleton.home_pose())
+        angles_dict(py, &self.inner, &self.inner.skeleton.home_angles())
     }
 
     /// Forward kinematics of `angles` (`{name: degrees}`; DOFs not named
@@ -183,7 +183,7 @@ impl Config {
     /// position.
     #[pyo3(signature = (angles=None))]
     fn fk(&self, py: Python<'_>, angles: Option<&Bound<'_, PyAny>>) -> PyResult<Fk> {
-        let home = self.inner.skeleton.home_pose();
+        let home = self.inner.skeleton.home_angles();
         let pose = match angles {
             Some(a) => angles_onto(&self.inner, &home, a)?,
             None => home,

@@ -167,7 +167,7 @@ pub(crate) fn named_angles(
     })?;
     // A pose to check each angle on (set_named checks name, finiteness
     // and limits, and says which DOF).
-    let mut scratch = config.skeleton.home_pose();
+    let mut scratch = config.skeleton.home_angles();
     let mut named = Vec::with_capacity(dict.len());
     for (k, v) in dict.iter() {
         let name: String = k.extract().map_err(|_| {

@@ -186,7 +186,7 @@ pub(crate) fn arm_error_as(py: Python<'_>, e: &ArmError, message: String) -> PyE
 pub(crate) fn refusal(py: Python<'_>, r: &Refusal) -> PyErr {
     let zone = match r {
         Refusal::InZone { zone, .. } => Some(zone.clone()),
-        Refusal::PoseEntersZone(i) | Refusal::AnswerEntersZone(i) => Some(i.zone.clone()),
+        Refusal::JointsEnterZone(i) | Refusal::AnswerEntersZone(i) => Some(i.zone.clone()),
         _ => None,
     };
     match zone {

@@ -764,7 +764,7 @@ fn target_bound(
     let w = || KeyPath::default().key("workspace");
     let (base_m, reach_m) = match Chain::new(skeleton, ik.effector, &ik.tool, ik.pointer_local) {
         Ok(chain) => {
-            let frames = skeleton.forward(&skeleton.home_pose());
+            let frames = skeleton.forward(&skeleton.home_angles());
             (
                 frames.joint(chain.top_joint()).point(DVec3::ZERO),
                 chain.reach_m(),

@@ -29,9 +29,6 @@ use std::path::{Path, PathBuf};
 /// millimetres: past a few centimetres "reached" stops meaning anything.
 pub const MAX_TOLERANCE_MM: f64 = 100.0;
 
-/// Baud rates the X series supports (the servo layer's list).
-pub const SUPPORTED_BAUDS: [u32; 8] = crate::servo::registers::BAUDS;
-
 /// Which DOFs the IK may move.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Deserialize)]
 #[serde(try_from = "String")]
@@ -168,7 +165,7 @@ pub struct BusConfig {
     /// The protocol its servos speak (`[bus] family`, default Dynamixel):
     /// one family a bus.
     pub family: crate::servo::Protocol,
-    /// Baud rate, one of the family's ([`SUPPORTED_BAUDS`] for Dynamixel).
+    /// Baud rate, one of the family's ([`crate::servo::Protocol::bauds`]).
     pub baud: u32,
     /// Extra attempts after a timeout or a corrupted reply.
     pub retries: u32,

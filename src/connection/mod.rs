@@ -12,7 +12,7 @@
 //! // The simulated chain, as `armctl --dry-run` uses it.
 //! let connection = open(&config, &Where::Simulated, None)?;
 //! let mut arm = Arm::connect(connection.bus, config.arm_servos(), config.arm_options())?;
-//! let pose = arm.read_pose(&config.skeleton.home_pose())?;
+//! let pose = arm.read_angles(&config.skeleton.home_angles())?;
 //! arm.set_torque(true, None)?;
 //! let sent = arm.command(&pose)?;
 //! assert_eq!(sent.goals().len(), 7);

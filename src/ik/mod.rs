@@ -177,7 +177,7 @@ pub trait Solver: Send {
     /// let chain = config.chain()?;
     /// let mut solver = SolverKind::Improved.build();
     /// let target = DVec3::new(0.25, 0.1, 0.2);
-    /// let home = config.skeleton.home_pose();
+    /// let home = config.skeleton.home_angles();
     /// let found = solver.solve(&chain, Goal::Reach(target), &home, &Options::default(), &admit_any)?;
     /// assert!(found.reached && found.error_m <= 1e-4);
     /// // Forward kinematics of the answer puts the hand on the target.

@@ -43,7 +43,7 @@ impl PoseSampler {
     /// A pose with every DOF of `chain` that may move uniform within its
     /// limits, and every other DOF at home.
     pub fn pose(&mut self, skeleton: &Skeleton, chain: &Chain) -> JointAngles {
-        let mut pose = skeleton.home_pose();
+        let mut pose = skeleton.home_angles();
         for id in chain.movable_dofs() {
             let l = skeleton.dof(id).limits;
             pose.set(id, l.min_rad + self.rng.next_f64() * l.span_rad());

@@ -20,7 +20,7 @@ use super::error::MoveError;
 use super::mover::Mover;
 use crate::config::ArmConfig;
 use crate::ik::{Goal, Solution};
-use crate::servo::{Motion, ServoBus, HEALTH_CHECK_PERIOD};
+use crate::servo::{MotionReading, ServoBus, HEALTH_CHECK_PERIOD};
 use crate::skeleton::JointAngles;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
@@ -94,7 +94,7 @@ pub struct Cycle {
     stop: Arc<AtomicBool>,
     arm: String,
     stats: CycleStats,
-    reading: Motion,
+    reading: MotionReading,
 }
 
 impl Cycle {
@@ -110,7 +110,7 @@ impl Cycle {
             stop: Arc::new(AtomicBool::new(false)),
             arm: String::new(),
             stats: CycleStats::default(),
-            reading: Motion::default(),
+            reading: MotionReading::default(),
         }
     }
 
@@ -157,7 +157,7 @@ impl Cycle {
     }
 
     /// The last reading of the arm.
-    pub fn reading(&self) -> &Motion {
+    pub fn reading(&self) -> &MotionReading {
         &self.reading
     }
 
@@ -266,7 +266,7 @@ impl Cycle {
 /// the arm was sent last, and one goal to send through the safe path.
 pub struct Io<'a, 'c, B: ServoBus> {
     mover: &'a mut Mover<'c, B>,
-    reading: Option<&'a Motion>,
+    reading: Option<&'a MotionReading>,
     fresh: bool,
     index: u64,
     elapsed: Duration,
@@ -281,7 +281,7 @@ impl<'c, B: ServoBus> Io<'_, 'c, B> {
         self.claim()?;
         let sent = self
             .mover
-            .move_pose(pose)
+            .move_joints(pose)
             .map(|sent| sent.goals().iter().filter(|g| g.clamped).count());
         sent.map_err(|e| self.judge(e, true))
     }
@@ -313,7 +313,7 @@ impl<'c, B: ServoBus> Io<'_, 'c, B> {
 
     /// This cycle's reading of the arm, or the last one when it is not
     /// read every cycle (`None` before the first).
-    pub fn reading(&self) -> Option<&Motion> {
+    pub fn reading(&self) -> Option<&MotionReading> {
         self.reading
     }
 

@@ -23,4 +23,4 @@ pub use cycle_stats::{CycleStats, CycleSummary};
 pub use error::MoveError;
 pub use mover::{Moved, Mover};
 pub use planner::Planner;
-pub use refusal::{check_answer, check_distance, check_pose, check_target, Refusal};
+pub use refusal::{check_answer, check_distance, check_joints, check_target, Refusal};

@@ -6,7 +6,7 @@ use super::planner::Planner;
 use super::refusal::Refusal;
 use crate::config::ArmConfig;
 use crate::ik::{Chain, Goal, Options, Solution};
-use crate::servo::{Arm, ArmError, CommandReport, Motion, ServoBus, WaitOutcome};
+use crate::servo::{Arm, ArmError, CommandReport, MotionReading, ServoBus, WaitOutcome};
 use crate::skeleton::{Frames, JointAngles};
 use std::sync::atomic::AtomicBool;
 use std::time::{Duration, Instant};
@@ -86,7 +86,7 @@ impl<'c, B: ServoBus> Mover<'c, B> {
     /// to move it with `planner` (one that holds its config, say:
     /// [`Planner::owning`], for a mover that lives on its own).
     pub fn with_planner(planner: Planner<'c>, mut arm: Arm<B>) -> Result<Mover<'c, B>, MoveError> {
-        let current = arm.torque_on_here(&planner.config().skeleton.home_pose())?;
+        let current = arm.torque_on_here(&planner.config().skeleton.home_angles())?;
         Ok(Mover {
             planner,
             arm,
@@ -133,9 +133,9 @@ impl<'c, B: ServoBus> Mover<'c, B> {
 
     /// Sends a pose given joint by joint (not solved): refused if it enters
     /// a keep-out zone, clamped, one Sync Write.
-    pub fn move_pose(&mut self, pose: &JointAngles) -> Result<CommandReport<'_>, MoveError> {
+    pub fn move_joints(&mut self, pose: &JointAngles) -> Result<CommandReport<'_>, MoveError> {
         if let Some(intrusion) = self.planner.config().intrusion_with(pose, &mut self.frames) {
-            return Err(MoveError::Refused(Refusal::PoseEntersZone(intrusion)));
+            return Err(MoveError::Refused(Refusal::JointsEnterZone(intrusion)));
         }
         self.send(pose)
     }
@@ -161,7 +161,7 @@ impl<'c, B: ServoBus> Mover<'c, B> {
     /// Reads every servo's position, velocity and current, the gripper's
     /// too, into `out` ([`Arm::read_motion_into`]); a servo that fails the
     /// read stops the arm, and is the error.
-    pub fn read_motion_into(&mut self, out: &mut Motion) -> Result<(), ArmError> {
+    pub fn read_motion_into(&mut self, out: &mut MotionReading) -> Result<(), ArmError> {
         match self.arm.read_motion_into(out) {
             Ok(()) => Ok(()),
             Err(e) => Err(self.arm.halt_for(e)),
@@ -170,9 +170,9 @@ impl<'c, B: ServoBus> Mover<'c, B> {
 
     /// Present positions as a pose (one Sync Read; DOFs without a servo
     /// as the arm was sent); a servo that fails the read stops the arm.
-    pub fn read_pose(&mut self) -> Result<JointAngles, ArmError> {
+    pub fn read_angles(&mut self) -> Result<JointAngles, ArmError> {
         let mut pose = self.current.clone();
-        match self.arm.read_pose_into(&mut pose) {
+        match self.arm.read_angles_into(&mut pose) {
             Ok(()) => Ok(pose),
             Err(e) => Err(self.arm.halt_for(e)),
         }
@@ -218,7 +218,7 @@ impl<'c, B: ServoBus> Mover<'c, B> {
     /// Torque on again where the arm stands (the safe start: a joint moved
     /// by hand while limp holds there); the next solve starts there.
     pub fn engage(&mut self) -> Result<(), ArmError> {
-        let home = self.planner.config().skeleton.home_pose();
+        let home = self.planner.config().skeleton.home_angles();
         self.current = self.arm.torque_on_here(&home)?;
         Ok(())
     }

@@ -8,7 +8,8 @@ use crate::config::ArmConfig;
 use crate::ik::{
     Chain, ChainError, Goal, IkError, Options, PoseGoal, Solution, Solver, SolverKind,
 };
-use crate::skeleton::JointAngles;
+use crate::skeleton::{Frames, JointAngles};
+use std::cell::RefCell;
 use std::sync::Arc;
 
 /// The safe path's solve: a goal refused when it is too far to be meant or
@@ -24,7 +25,7 @@ use std::sync::Arc;
 ///
 /// let config = ArmConfig::load("config/arm.toml".as_ref())?;
 /// let mut planner = Planner::new(&config)?;
-/// let home = config.skeleton.home_pose();
+/// let home = config.skeleton.home_angles();
 /// let found = planner.plan(Goal::Reach(DVec3::new(0.25, 0.1, 0.2)), &home)?;
 /// assert!(found.reached);
 /// // Below the floor of `[workspace]`: refused before anything is solved.
@@ -38,6 +39,9 @@ pub struct Planner<'c> {
     kind: SolverKind,
     solver: Box<dyn Solver>,
     options: Options,
+    /// The arm's frames for the keep-out checks of a solve, kept for
+    /// their buffers: a check allocates nothing.
+    frames: RefCell<Frames>,
 }
 
 impl<'c> Planner<'c> {
@@ -74,6 +78,7 @@ impl<'c> Planner<'c> {
                 ..Options::default()
             },
             config,
+            frames: RefCell::new(Frames::default()),
         }
     }
 
@@ -103,11 +108,11 @@ impl<'c> Planner<'c> {
         let config: &ArmConfig = &self.config;
         check_distance(config, t, goal.is_aim())?;
         check_target(config, t)?;
+        let frames = &self.frames;
+        let keeps_out = |p: &JointAngles| keeps_out(config, frames, p);
         let found = self
             .solver
-            .solve(&self.chain, goal, start, &self.options, &|p| {
-                config.keeps_out(p)
-            })?;
+            .solve(&self.chain, goal, start, &self.options, &keeps_out)?;
         let found = check_answer(config, found);
         match goal {
             Goal::Pose(pose) => self.no_worse_than_the_point(pose, start, found),
@@ -131,6 +136,7 @@ impl<'c> Planner<'c> {
             return Ok(found?);
         }
         let config: &ArmConfig = &self.config;
+        let frames = &self.frames;
         let point = self
             .solver
             .solve(
@@ -138,7 +144,7 @@ impl<'c> Planner<'c> {
                 Goal::Reach(pose.position),
                 start,
                 &self.options,
-                &|p| config.keeps_out(p),
+                &|p| keeps_out(config, frames, p),
             )
             .ok()
             .and_then(|s| check_answer(config, s).ok())
@@ -204,6 +210,17 @@ impl<'c> Planner<'c> {
     /// The tolerances and budget.
     pub fn options(&self) -> &Options {
         &self.options
+    }
+}
+
+/// Whether `pose` keeps every point of the arm out of the zones, its
+/// frames worked out in `frames`' buffers.
+fn keeps_out(config: &ArmConfig, frames: &RefCell<Frames>, pose: &JointAngles) -> bool {
+    match frames.try_borrow_mut() {
+        Ok(mut f) => config.intrusion_with(pose, &mut f).is_none(),
+        // Not reached (a solve does not check within a check); a fresh
+        // buffer all the same.
+        Err(_) => config.keeps_out(pose),
     }
 }
 

@@ -2,12 +2,12 @@
 //! What the frames are written to (MCAP, CSV) is the front end's.
 
 use crate::record::Frame;
-use crate::servo::Motion;
+use crate::servo::MotionReading;
 
 /// `frame` from the servos' `motion` at `time_s` from the recording's
 /// start: positions, velocities and currents (NaN where the model reports
 /// load), the gripper's last; its buffers reused.
-pub fn fill_frame(frame: &mut Frame, motion: &Motion, time_s: f64) {
+pub fn fill_frame(frame: &mut Frame, motion: &MotionReading, time_s: f64) {
     frame.time_s = time_s;
     frame.position_rad.clear();
     frame.velocity_rad_s.clear();
@@ -61,7 +61,7 @@ pub fn record<B: crate::servo::ServoBus>(
 ) -> Result<Recorded, RecordError> {
     use std::time::Instant;
     let period = std::time::Duration::from_secs_f64(1.0 / rate_hz);
-    let mut motion = Motion::default();
+    let mut motion = MotionReading::default();
     let mut frame = Frame::default();
     let start = Instant::now();
     let mut checked = start;

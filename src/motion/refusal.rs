@@ -40,7 +40,7 @@ pub enum Refusal {
     },
     /// A pose given joint by joint (not solved) enters a zone.
     #[error("that pose enters a keep-out zone ({0}); nothing was sent")]
-    PoseEntersZone(Intrusion),
+    JointsEnterZone(Intrusion),
     /// Every answer the solvers found enters a zone.
     #[error("every answer found enters a keep-out zone ({0}); nothing was sent")]
     AnswerEntersZone(Intrusion),
@@ -79,9 +79,9 @@ pub fn check_target(config: &ArmConfig, target: DVec3) -> Result<(), Refusal> {
 }
 
 /// Refuses a pose (set joint by joint, not solved) that enters a zone.
-pub fn check_pose(config: &ArmConfig, pose: &JointAngles) -> Result<(), Refusal> {
+pub fn check_joints(config: &ArmConfig, pose: &JointAngles) -> Result<(), Refusal> {
     match config.intrusion(pose) {
-        Some(intrusion) => Err(Refusal::PoseEntersZone(intrusion)),
+        Some(intrusion) => Err(Refusal::JointsEnterZone(intrusion)),
         None => Ok(()),
     }
 }

@@ -121,7 +121,7 @@ pub fn prepare(
     let start = recording.frames[0].time_s;
     let from = from_s.unwrap_or(0.0);
     let to = to_s.unwrap_or(f64::INFINITY);
-    let home = sk.home_pose();
+    let home = sk.home_angles();
     let mut playback = Playback {
         times_s: Vec::new(),
         poses: Vec::new(),

@@ -4,7 +4,7 @@
 //! One type for every backend, so [`super::FamilyBus`] passes it through.
 
 use super::bus::{BusError, ErrorKind, SyncWrite};
-use super::fast_sync::StopReason;
+use super::dynamixel::fast_sync::ReplyError;
 use std::fmt;
 use std::sync::Arc;
 
@@ -101,7 +101,7 @@ pub enum What {
     /// Fewer replies came than servos were asked.
     NoReply,
     /// A Fast Sync Read's status packet stopped being read here.
-    FastSync(StopReason),
+    FastSync(ReplyError),
     /// A Sync Write's data did not fit its ids and length.
     DataSize {
         /// Bytes given.

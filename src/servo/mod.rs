@@ -7,12 +7,11 @@ mod arm;
 mod backend_error;
 mod bus;
 pub mod cpu_latency;
-mod dxl;
+pub mod dynamixel;
 mod eeprom_lock;
 #[cfg(feature = "test-util")]
 mod fake;
 mod family_bus;
-pub(crate) mod fast_sync;
 pub mod feetech;
 pub mod gripper;
 pub mod items;
@@ -30,8 +29,8 @@ mod ticks;
 pub mod tools;
 
 pub use arm::{
-    Arm, ArmError, ArmOptions, ArmServo, CommandReport, Halt, HardwareFault, Hint, Motion,
-    ServoMotion, ServoReading, ServoStatus, Vitals, WaitOutcome, WrittenLimits,
+    Arm, ArmError, ArmOptions, ArmServo, CommandReport, Halt, HardwareFault, Hint, MotionReading,
+    ServoMotionReading, ServoReading, ServoStatus, Vitals, WaitOutcome, WrittenLimits,
     HEALTH_CHECK_PERIOD,
 };
 pub use backend_error::BackendError;
@@ -39,15 +38,15 @@ pub use bus::{
     motor_error_name, Broadcast, BusError, BusFailure, ErrorKind, PingInfo, ServoBus, Status,
     SyncRead, SyncReplies, SyncWrite,
 };
-pub use dxl::{DxlError, Dynamixel2Bus, FactoryReset, What};
+pub use dynamixel::fast_sync::ReplyError as FastSyncReplyError;
+pub use dynamixel::{DxlError, Dynamixel2Bus, FactoryReset, What, X_SERIES};
 #[cfg(feature = "test-util")]
 pub use fake::{Answer, Call, FakeBus, FakeError};
 pub use family_bus::{FamilyBus, FamilyBusError, Protocol};
-pub use fast_sync::StopReason as FastSyncStop;
 pub use feetech::{FeetechBus, FeetechError, STS_SERIES};
 pub use mode::OperatingMode;
 pub use model::{ModelInfo, ServoModel};
-pub use table::{ControlTable, FaultClearing, X_SERIES};
+pub use table::{ControlTable, FaultClearing};
 
 /// The highest id a servo can take (253 is reserved, 254 is broadcast).
 pub const MAX_SERVO_ID: u8 = 252;

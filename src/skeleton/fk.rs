@@ -54,7 +54,7 @@ impl Skeleton {
     /// ```
     /// let config = armctl::config::ArmConfig::load("config/arm.toml".as_ref())?;
     /// let sk = &config.skeleton;
-    /// let mut pose = sk.home_pose();
+    /// let mut pose = sk.home_angles();
     /// let elbow = sk.find_dof("elbow_flex").ok_or("no elbow")?;
     /// pose.set(elbow, 30f64.to_radians());
     /// let frames = sk.forward(&pose);

@@ -128,7 +128,7 @@ impl Skeleton {
     }
 
     /// The home pose: every DOF at its configured home angle.
-    pub fn home_pose(&self) -> JointAngles {
+    pub fn home_angles(&self) -> JointAngles {
         JointAngles::from_angles(self.dofs.iter().map(|d| d.home_rad).collect())
     }
 }

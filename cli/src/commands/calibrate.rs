@@ -540,7 +540,7 @@ fn check(
 ) -> crate::exit::CliResult<ExitCode> {
     let lines = stdin_lines();
     let (_sim, mut arm) = probe(config, target)?;
-    let home = config.skeleton.home_pose();
+    let home = config.skeleton.home_angles();
     let start = arm.torque_on_here(&home)?;
     let step = 5f64.to_radians();
     let mut cal = current(config);

@@ -126,7 +126,7 @@ fn pose_from_json(config: &ArmConfig, text: &str) -> Result<JointAngles, String>
             e.to_string()
         }
     })?;
-    let mut pose = config.skeleton.home_pose();
+    let mut pose = config.skeleton.home_angles();
     let mut seen: Vec<&str> = Vec::with_capacity(members.len());
     for (name, v) in &members {
         if seen.contains(&name.as_str()) {
@@ -179,7 +179,7 @@ pub(crate) fn run(
         }
         return Ok(outcome.code());
     }
-    let mut pose = config.skeleton.home_pose();
+    let mut pose = config.skeleton.home_angles();
     for a in &args.angles {
         if let Err(e) = parse::assignment(&config.skeleton, &mut pose, a) {
             crate::say::error(&e.to_string());

@@ -72,7 +72,7 @@ pub(crate) fn run(
         .map(|ma| g.current_units_for(ma))
         .transpose()
         .map_err(|e| BadInput(format!("--current-ma: {e}; nothing was sent")))?;
-    let timeout = crate::follow::timeout_of(args.timeout, args.wait, DEFAULT_TIMEOUT_S)?;
+    let timeout = crate::waiting::timeout_of(args.timeout, args.wait, DEFAULT_TIMEOUT_S)?;
     let stop = signals::catch()?;
     let (_sim, mut arm) = connect::arm(config, target)?;
     arm.set_torque(true, Some(&[g.servo.spec.id]))?;
@@ -139,7 +139,7 @@ pub(crate) fn run(
             crate::say::error(&format!(
                 "interrupted by {}; {}",
                 signals::name(),
-                crate::follow::stop_text(&arm)
+                crate::waiting::stop_text(&arm)
             ));
             exit::Exit::Interrupted.into()
         }
@@ -147,7 +147,7 @@ pub(crate) fn run(
             crate::say::error(&format!(
                 "the gripper had not arrived after {} s; {}",
                 timeout.as_secs_f64(),
-                crate::follow::stop_text(&arm)
+                crate::waiting::stop_text(&arm)
             ));
             exit::Exit::TimedOut.into()
         }

@@ -3,8 +3,8 @@
 
 use crate::connect::{self, Target};
 use crate::exit::{self, BadInput};
-use crate::follow::{check_svg_path, finish_move, print_goals, timeout_of, DEFAULT_TIMEOUT_S};
 use crate::report::{self, PoseOut};
+use crate::waiting::{check_svg_path, finish_move, print_goals, timeout_of, DEFAULT_TIMEOUT_S};
 use crate::{parse, signals};
 use armctl::config::ArmConfig;
 use armctl::motion::Mover;
@@ -50,7 +50,7 @@ pub(crate) fn run(
     check_svg_path(args.svg.as_deref())?;
     // The angles are checked against the names and limits before the bus
     // is opened.
-    let mut named = config.skeleton.home_pose();
+    let mut named = config.skeleton.home_angles();
     for a in &args.angles {
         parse::assignment(&config.skeleton, &mut named, a)
             .map_err(|e| BadInput(format!("{e}; nothing sent")))?;
@@ -58,19 +58,19 @@ pub(crate) fn run(
     let stop = signals::catch()?;
     let (_sim, mut arm) = connect::arm(config, target)?;
     let mut pose = if args.home {
-        config.skeleton.home_pose()
+        config.skeleton.home_angles()
     } else {
-        arm.read_pose(&config.skeleton.home_pose())?
+        arm.read_angles(&config.skeleton.home_angles())?
     };
     for a in &args.angles {
         parse::assignment(&config.skeleton, &mut pose, a)
             .map_err(|e| BadInput(format!("{e}; nothing sent")))?;
     }
     // Refused before torque goes on; the move checks it again.
-    armctl::motion::check_pose(config, &pose).map_err(crate::refusals::refused)?;
+    armctl::motion::check_joints(config, &pose).map_err(crate::refusals::refused)?;
     let mut mover = Mover::new(config, arm).map_err(crate::refusals::move_error)?;
     let present = mover.current().clone();
-    let servos = match mover.move_pose(&pose) {
+    let servos = match mover.move_joints(&pose) {
         Ok(r) => report::goals(config, &r),
         Err(e) => return Err(crate::refusals::move_error(e)),
     };

@@ -3,12 +3,12 @@
 
 use crate::connect::{self, Target};
 use crate::exit::{self, BadInput, Outcome};
-use crate::follow::{
+use crate::report::{self, ByName, GoalOut, ReachOut};
+use crate::stream::Lines;
+use crate::waiting::{
     check_svg_path, finish_move, follow, interrupted, measure, outcome_name, print_goals,
     timeout_of, wait_out, Measured, DEFAULT_TIMEOUT_S, SIGNAL_POLL,
 };
-use crate::report::{self, ByName, GoalOut, ReachOut};
-use crate::stream::Lines;
 use crate::{input, parse, signals};
 use armctl::config::ArmConfig;
 use armctl::ik::{Goal, Orientation, Solution};

@@ -53,7 +53,7 @@ pub(crate) fn run(
     args: &RenderArgs,
     out: &mut dyn Write,
 ) -> crate::exit::CliResult<ExitCode> {
-    let home = config.skeleton.home_pose();
+    let home = config.skeleton.home_angles();
     let target = match &args.target {
         Some(t) if t.iter().all(|v| v.is_finite()) => Some(DVec3::new(t[0], t[1], t[2])),
         Some(t) => {

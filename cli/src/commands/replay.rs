@@ -146,7 +146,7 @@ pub(crate) fn run(
         )?;
     }
     Ok(match outcome {
-        WaitOutcome::Interrupted => crate::follow::stopped_by_signal(mover.arm()),
+        WaitOutcome::Interrupted => crate::waiting::stopped_by_signal(mover.arm()),
         WaitOutcome::TimedOut => crate::exit::Exit::TimedOut.into(),
         WaitOutcome::Arrived => ExitCode::SUCCESS,
     })

@@ -194,7 +194,7 @@ fn readings(
             }
             Ok((arm.status_each(), held))
         }
-        Err(e) if crate::is_silent(&e) => {
+        Err(e) if crate::say::is_silent(&e) => {
             let connection = connect::open(config, target)?;
             let mut arm = armctl::servo::Arm::unchecked(
                 connection.bus,

@@ -170,7 +170,7 @@ pub(crate) fn run(
                 done.push(t.clone());
             }
             Err(e) => {
-                crate::report(&crate::exit::CliError::Failure(e.into()));
+                crate::say::report(&crate::exit::CliError::Failure(e.into()));
                 return Ok(exit::Exit::Servo.into());
             }
         }

@@ -307,7 +307,7 @@ pub(crate) fn run(
         planner,
         goal_aim: args.aim,
     };
-    let home = config.skeleton.home_pose();
+    let home = config.skeleton.home_angles();
 
     let stream = args.target.len() == 1 && args.target[0] == "-";
     if !stream {

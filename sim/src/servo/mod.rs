@@ -6,7 +6,7 @@ pub mod motion;
 use crate::protocol::errors;
 use crate::protocol::ResetKind;
 use crate::table::{hardware_error, Access, Area, Item, Model, Range};
-use motion::Motion;
+use motion::MotionReading;
 use std::time::Duration;
 
 /// A fault to inject.
@@ -55,7 +55,7 @@ struct HandPath {
 pub struct Servo {
     model: Model,
     memory: Vec<u8>,
-    motion: Motion,
+    motion: MotionReading,
     registered: Option<(u16, Vec<u8>)>,
     /// Faults on the servo's replies.
     pub reply_faults: ReplyFaults,
@@ -102,7 +102,7 @@ impl Servo {
         let mut s = Servo {
             model,
             memory: vec![0; model.table_size],
-            motion: Motion::at_rest(position_ticks as f64),
+            motion: MotionReading::at_rest(position_ticks as f64),
             registered: None,
             reply_faults: ReplyFaults::default(),
             temperature_c: 30,
@@ -156,7 +156,7 @@ impl Servo {
         }
         let mut s = Servo::factory(model, 0);
         s.memory.clone_from(&snapshot.memory);
-        s.motion = Motion::at_rest(snapshot.position_ticks);
+        s.motion = MotionReading::at_rest(snapshot.position_ticks);
         s.wanted_ticks = snapshot.position_ticks;
         Some(s)
     }

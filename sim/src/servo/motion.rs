@@ -41,7 +41,7 @@ struct Segment {
 
 /// A servo shaft's state.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Motion {
+pub struct MotionReading {
     /// Position, ticks.
     pub position_ticks: f64,
     /// Velocity, ticks/s.
@@ -55,10 +55,10 @@ pub struct Motion {
     kind: ProfileKind,
 }
 
-impl Motion {
+impl MotionReading {
     /// At rest at `position_ticks`.
-    pub fn at_rest(position_ticks: f64) -> Motion {
-        Motion {
+    pub fn at_rest(position_ticks: f64) -> MotionReading {
+        MotionReading {
             position_ticks,
             velocity_ticks_s: 0.0,
             target_ticks: position_ticks,
@@ -238,7 +238,7 @@ pub fn profile_time_s(
 mod tests {
     use super::*;
 
-    fn time_to_arrive(m: &mut Motion) -> f64 {
+    fn time_to_arrive(m: &mut MotionReading) -> f64 {
         let mut t = 0.0;
         while m.in_profile() && t < 100.0 {
             m.advance(0.001);
@@ -253,7 +253,7 @@ mod tests {
             100.0 * TICKS_PER_S_PER_VELOCITY_UNIT,
             20.0 * TICKS_PER_S2_PER_ACCELERATION_UNIT,
         );
-        let mut m = Motion::at_rest(1000.0);
+        let mut m = MotionReading::at_rest(1000.0);
         m.start(3000.0, v, a);
         assert_eq!(m.kind(), ProfileKind::Trapezoid);
         let expected = profile_time_s(2000.0, v, a);
@@ -268,7 +268,7 @@ mod tests {
             300.0 * TICKS_PER_S_PER_VELOCITY_UNIT,
             5.0 * TICKS_PER_S2_PER_ACCELERATION_UNIT,
         );
-        let mut m = Motion::at_rest(2048.0);
+        let mut m = MotionReading::at_rest(2048.0);
         m.start(2000.0, v, a);
         assert_eq!(m.kind(), ProfileKind::Triangle);
         let expected = profile_time_s(48.0, v, a);

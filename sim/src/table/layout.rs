@@ -243,6 +243,9 @@ pub mod sts {
     pub const PRESENT_VOLTAGE: u16 = 62;
     /// Present Temperature.
     pub const PRESENT_TEMPERATURE: u16 = 63;
+    /// Unloading Condition: the errors that switch torque off (Feetech's
+    /// counterpart of Shutdown).
+    pub const UNLOADING_CONDITION: u16 = 19;
     /// Status (error bits).
     pub const STATUS: u16 = 65;
     /// Moving.
@@ -283,7 +286,7 @@ pub const STS_SERIES: Layout = Layout {
     max_velocity: 3_073,
     max_position_limit: sts::MAX_ANGLE_LIMIT,
     min_position_limit: sts::MIN_ANGLE_LIMIT,
-    shutdown: Some(super::sts::UNLOADING_CONDITION),
+    shutdown: Some(sts::UNLOADING_CONDITION),
     torque_enable: sts::TORQUE_ENABLE,
     registered_instruction: None,
     hardware_error_status: sts::STATUS,

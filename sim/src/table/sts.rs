@@ -97,7 +97,7 @@ const STS3215_ITEMS: [Item; 47] = [
     // Which errors switch torque off: overheat, overcurrent, overload.
     item(
         "Unloading Condition",
-        UNLOADING_CONDITION,
+        a::UNLOADING_CONDITION,
         1,
         E,
         Rw,
@@ -192,10 +192,6 @@ const STS3215_ITEMS: [Item; 47] = [
         15,
     ),
 ];
-
-/// Unloading Condition: the errors that switch torque off (Feetech's
-/// counterpart of Shutdown).
-pub const UNLOADING_CONDITION: u16 = 19;
 
 /// The Feetech STS3215 (the SO-100 and SO-101's servo), 12 V.
 pub const STS3215: Model = Model {

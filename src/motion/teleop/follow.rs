@@ -13,7 +13,7 @@ use crate::motion::jump_guard::{JumpGuard, Verdict};
 use crate::motion::replay::{ease_over, EASE_RATE_HZ};
 use crate::motion::{CycleSummary, Flow, Io, NotSent};
 use crate::record::Frame;
-use crate::servo::{Motion, ServoBus};
+use crate::servo::{MotionReading, ServoBus};
 use crate::skeleton::JointAngles;
 use std::sync::Mutex;
 use std::time::{Duration, Instant};
@@ -94,7 +94,7 @@ impl<'a> Follow<'a> {
         leader_names: &'a [String],
     ) -> Follow<'a> {
         let now = Instant::now();
-        let home = follower.skeleton.home_pose();
+        let home = follower.skeleton.home_angles();
         Follow {
             label,
             leader_config,
@@ -110,14 +110,14 @@ impl<'a> Follow<'a> {
             phase: Phase::First(now),
             guard: JumpGuard::new(follower.teleop.max_leader_speed_rad_s),
             epoch: None,
-            leader: leader_config.skeleton.home_pose(),
+            leader: leader_config.skeleton.home_angles(),
             leader_gripper: None,
             leader_at: now,
             reads: 0,
             last_reads: 0,
             lost_since: None,
             failing: None,
-            followed: leader_config.skeleton.home_pose(),
+            followed: leader_config.skeleton.home_angles(),
             goal: home.clone(),
             last_goal: None,
             second: Second::default(),
@@ -382,7 +382,7 @@ impl<'a> Follow<'a> {
     }
 
     /// The largest difference between a joint's goal and its reading.
-    fn note_error<B: ServoBus>(&mut self, io: &Io<'_, '_, B>, reading: &Motion) {
+    fn note_error<B: ServoBus>(&mut self, io: &Io<'_, '_, B>, reading: &MotionReading) {
         let sent = io.sent();
         for (servo, p) in io.mover().arm().servos().iter().zip(&reading.position_rad) {
             let error = (p - sent.get(servo.dof)).abs().to_degrees();
@@ -391,7 +391,11 @@ impl<'a> Follow<'a> {
     }
 
     /// The follower's frame as read and the leader's, to the observer.
-    fn record(&mut self, reading: &Motion, observer: &mut dyn Observer) -> Result<(), TeleopError> {
+    fn record(
+        &mut self,
+        reading: &MotionReading,
+        observer: &mut dyn Observer,
+    ) -> Result<(), TeleopError> {
         let time_s = self.started.map_or(0.0, |s| s.elapsed().as_secs_f64());
         crate::motion::record::fill_frame(&mut self.frame, reading, time_s);
         let f = &mut self.leader_frame;

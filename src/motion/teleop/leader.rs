@@ -6,7 +6,7 @@
 
 use super::map::HandHold;
 use crate::config::ArmConfig;
-use crate::servo::{Arm, ArmError, Motion, ServoBus};
+use crate::servo::{Arm, ArmError, MotionReading, ServoBus};
 use crate::skeleton::JointAngles;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Mutex;
@@ -73,7 +73,7 @@ pub fn lead<B: ServoBus>(
     period: Duration,
 ) {
     let mut hold = held.then(HandHold::new);
-    let mut motion = Motion::default();
+    let mut motion = MotionReading::default();
     let start = Instant::now();
     let mut checked = start;
     let mut n: u32 = 0;

@@ -135,8 +135,8 @@ impl CartesianMap {
         scale: f64,
     ) -> Result<CartesianMap, ChainError> {
         let orientation = OrientationKept::of(follower)?;
-        let lf = leader.skeleton.forward(&leader.skeleton.home_pose());
-        let ff = follower.skeleton.forward(&follower.skeleton.home_pose());
+        let lf = leader.skeleton.forward(&leader.skeleton.home_angles());
+        let ff = follower.skeleton.forward(&follower.skeleton.home_angles());
         let l = leader.ik.effector_frame(&lf);
         let f = follower.ik.effector_frame(&ff);
         let joint = ff.joint(follower.ik.effector).rotation;

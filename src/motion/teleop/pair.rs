@@ -165,7 +165,7 @@ pub fn run_pair<B: ServoBus + Send>(
     let period = Duration::from_secs_f64(1.0 / options.rate_hz);
     let state = Mutex::new(LeaderState::default());
     let done = AtomicBool::new(false);
-    let home = pair.leader_config.skeleton.home_pose();
+    let home = pair.leader_config.skeleton.home_angles();
     let leader_names = pair.leader.joint_names();
     let Pair {
         label,

@@ -33,15 +33,15 @@ impl<'a> CommandReport<'a> {
 impl<B: ServoBus> Arm<B> {
     /// Present positions as a pose (one Sync Read); DOFs without a servo
     /// keep their value in `base`.
-    pub fn read_pose(&mut self, base: &JointAngles) -> Result<JointAngles, ArmError> {
+    pub fn read_angles(&mut self, base: &JointAngles) -> Result<JointAngles, ArmError> {
         let mut pose = base.clone();
-        self.read_pose_into(&mut pose)?;
+        self.read_angles_into(&mut pose)?;
         Ok(pose)
     }
 
-    /// [`Arm::read_pose`] into `pose`: the servos' DOFs are overwritten,
+    /// [`Arm::read_angles`] into `pose`: the servos' DOFs are overwritten,
     /// the others kept. Allocates nothing (a control cycle's read).
-    pub fn read_pose_into(&mut self, pose: &mut JointAngles) -> Result<(), ArmError> {
+    pub fn read_angles_into(&mut self, pose: &mut JointAngles) -> Result<(), ArmError> {
         let item = self.table.present_position;
         self.read_all("sync read of Present Position", item.address, item.size)?;
         for (s, r) in self.servos.iter().zip(self.replies.iter()) {
@@ -65,7 +65,7 @@ impl<B: ServoBus> Arm<B> {
     /// Turns torque on on every driven servo as [`Arm::set_torque`] does,
     /// and returns the pose the arm stands in: the present positions read
     /// for the safe start (DOFs without a servo keep their value in
-    /// `base`). What [`Arm::read_pose`] then `set_torque(true, None)` give,
+    /// `base`). What [`Arm::read_angles`] then `set_torque(true, None)` give,
     /// in one read fewer.
     pub fn torque_on_here(&mut self, base: &JointAngles) -> Result<JointAngles, ArmError> {
         let mut pose = base.clone();

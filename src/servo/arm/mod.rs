@@ -7,8 +7,9 @@
 use super::bus::{BusError, BusFailure, ServoBus, SyncReplies};
 use super::limits::ClampedGoal;
 use super::registers::Register;
-use super::table::{ControlTable, X_SERIES};
+use super::table::ControlTable;
 use crate::servo::bus::{SyncRead, SyncWrite};
+use crate::servo::X_SERIES;
 
 mod connect;
 mod cycle;
@@ -25,7 +26,7 @@ mod watch;
 
 pub use cycle::CommandReport;
 pub use error::{ArmError, HardwareFault, Hint};
-pub use motion::{Motion, ServoMotion, Vitals};
+pub use motion::{MotionReading, ServoMotionReading, Vitals};
 pub use settings::{ArmOptions, ArmServo, WrittenLimits};
 pub use status::{ServoReading, ServoStatus};
 pub use stop::Halt;
@@ -74,7 +75,7 @@ pub(super) fn decoded_in(
 /// assert_eq!(status.len(), 5);
 /// assert!(status.iter().all(|s| s.model.name() == "STS3215"));
 /// // Torque on, each servo holding where it stands.
-/// let here = arm.torque_on_here(&config.skeleton.home_pose())?;
+/// let here = arm.torque_on_here(&config.skeleton.home_angles())?;
 /// let sent = arm.command(&here)?;
 /// assert_eq!(sent.goals().len(), 5);
 /// # Ok::<(), Box<dyn std::error::Error>>(())

@@ -10,7 +10,7 @@ use std::f64::consts::TAU;
 
 /// Each servo's motion, in the order of [`Arm::servos`].
 #[derive(Debug, Clone, Default, PartialEq)]
-pub struct Motion {
+pub struct MotionReading {
     /// Present Position as the DOF's angle, radians.
     pub position_rad: Vec<f64>,
     /// Present Velocity as the DOF's rate, radians per second.
@@ -20,12 +20,12 @@ pub struct Motion {
     pub current_a: Vec<Option<f64>>,
     /// The gripper's, when one is attached: its servo's angle, rate and
     /// current, read in the same transfer.
-    pub gripper: Option<ServoMotion>,
+    pub gripper: Option<ServoMotionReading>,
 }
 
 /// One servo's motion.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub struct ServoMotion {
+pub struct ServoMotionReading {
     /// Present Position as the servo's angle (its direction and zero
     /// applied), radians.
     pub position_rad: f64,
@@ -47,9 +47,9 @@ pub struct Vitals {
 }
 
 impl<B: ServoBus> Arm<B> {
-    /// Reads every servo's [`Motion`], and the gripper's, in one Sync (or
+    /// Reads every servo's [`MotionReading`], and the gripper's, in one Sync (or
     /// Fast Sync) Read into `out`, reusing its buffers.
-    pub fn read_motion_into(&mut self, out: &mut Motion) -> Result<(), ArmError> {
+    pub fn read_motion_into(&mut self, out: &mut MotionReading) -> Result<(), ArmError> {
         self.read_into(out, None)
     }
 
@@ -58,13 +58,17 @@ impl<B: ServoBus> Arm<B> {
     /// what a live view shows every cycle.
     pub fn read_live_into(
         &mut self,
-        out: &mut Motion,
+        out: &mut MotionReading,
         vitals: &mut Vitals,
     ) -> Result<(), ArmError> {
         self.read_into(out, Some(vitals))
     }
 
-    fn read_into(&mut self, out: &mut Motion, vitals: Option<&mut Vitals>) -> Result<(), ArmError> {
+    fn read_into(
+        &mut self,
+        out: &mut MotionReading,
+        vitals: Option<&mut Vitals>,
+    ) -> Result<(), ArmError> {
         let t = self.table;
         let (address, length) = match vitals {
             Some(_) => ControlTable::covering(&[
@@ -135,13 +139,13 @@ fn servo_motion(
     id: u8,
     address: u16,
     data: &[u8],
-) -> Result<ServoMotion, ArmError> {
+) -> Result<ServoMotionReading, ArmError> {
     let ticks = decoded_in(t.present_position, id, address, data)?;
     let velocity = decoded_in(t.present_velocity, id, address, data)?;
     let load = decoded_in(t.present_load, id, address, data)?;
     let sign = spec.direction.sign();
     let rad_s_per_unit = t.rpm_per_velocity_unit * TAU / 60.0;
-    Ok(ServoMotion {
+    Ok(ServoMotionReading {
         position_rad: spec.angle_of(ticks),
         velocity_rad_s: sign * velocity as f64 * rad_s_per_unit,
         current_a: spec

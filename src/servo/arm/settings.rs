@@ -4,8 +4,8 @@
 
 use super::{decoded_in, Arm, ArmError};
 use crate::servo::bus::ServoBus;
-use crate::servo::table::X_SERIES;
 use crate::servo::ServoSpec;
+use crate::servo::X_SERIES;
 use crate::skeleton::{DofId, Limits};
 
 /// One servo of the arm, with what the controller needs of its DOF.

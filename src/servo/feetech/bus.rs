@@ -12,7 +12,7 @@ use super::table::{FIRMWARE_MAJOR, ID, MODEL_NUMBER};
 use crate::servo::backend_error::BackendError;
 use crate::servo::bus::{Broadcast, ErrorKind, PingInfo, ServoBus, Status, SyncReplies};
 use crate::servo::bus::{SyncRead, SyncWrite};
-use crate::servo::dxl::readable_within;
+use crate::servo::dynamixel::readable_within;
 use crate::servo::What;
 use serial2::SerialPort;
 use std::fmt;

@@ -2,6 +2,7 @@
 //! ([`packet`]) and the bus backend that speaks them ([`FeetechBus`]).
 
 mod bus;
+pub(crate) mod items;
 pub mod packet;
 pub mod table;
 

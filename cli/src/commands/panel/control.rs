@@ -13,7 +13,7 @@ use armctl::config::ArmConfig;
 use armctl::ik::Goal;
 use armctl::motion::replay::Step;
 use armctl::motion::{MoveError, Mover};
-use armctl::servo::{FamilyBus, Motion, Vitals, HEALTH_CHECK_PERIOD};
+use armctl::servo::{FamilyBus, MotionReading, Vitals, HEALTH_CHECK_PERIOD};
 use armctl::skeleton::JointAngles;
 use glam::DVec3;
 use std::path::PathBuf;
@@ -29,7 +29,7 @@ pub(crate) struct Loop<'a, 'c> {
     config: &'c ArmConfig,
     mover: Mover<'c, FamilyBus>,
     hub: &'a Hub,
-    motion: Motion,
+    motion: MotionReading,
     vitals: Vitals,
     target: Option<[f64; 3]>,
     clamps: usize,
@@ -59,7 +59,7 @@ impl<'a, 'c> Loop<'a, 'c> {
             config,
             mover,
             hub,
-            motion: Motion::default(),
+            motion: MotionReading::default(),
             vitals: Vitals::default(),
             target: None,
             clamps: 0,
@@ -541,7 +541,7 @@ impl<'a, 'c> Loop<'a, 'c> {
                 pose, gripper_rad, ..
             } => self
                 .mover
-                .move_pose(pose)
+                .move_joints(pose)
                 .map(|_| ())
                 .and_then(|()| match gripper_rad {
                     Some(g) => r.gripper.follow(&mut self.mover, g),
@@ -566,7 +566,7 @@ impl<'a, 'c> Loop<'a, 'c> {
 
     /// Sends a pose through the safe path; says a clamp.
     fn send_pose(&mut self, pose: &JointAngles) -> Result<String, String> {
-        match self.mover.move_pose(pose) {
+        match self.mover.move_joints(pose) {
             Ok(sent) => {
                 self.clamps = sent.goals().iter().filter(|g| g.clamped).count();
                 Ok(if self.clamps > 0 {
@@ -682,11 +682,11 @@ impl<'a, 'c> Loop<'a, 'c> {
         if !self.servo_ids().contains(&id) {
             return Err(format!("this arm has no servo {id}; nothing was sent"));
         }
-        let home = self.config.skeleton.home_pose();
+        let home = self.config.skeleton.home_angles();
         let arm = self.mover.arm_mut();
         arm.set_torque(on, Some(&[id])).map_err(|e| e.to_string())?;
         // Where the arm now stands is where it is held from.
-        let pose = arm.read_pose(&home).map_err(|e| e.to_string())?;
+        let pose = arm.read_angles(&home).map_err(|e| e.to_string())?;
         self.mover.set_current(pose);
         Ok(format!(
             "servo {id}: torque {}",

@@ -137,7 +137,7 @@ pub(crate) fn run(
         let ran = looped.run(orders, stop, period);
         eprintln!(
             "armctl panel: stopped; {}",
-            crate::follow::stop_text(looped.mover().arm())
+            crate::waiting::stop_text(looped.mover().arm())
         );
         ran
     })?;
@@ -221,7 +221,7 @@ impl Site {
 /// The arm as the page draws and lists it.
 fn hello(config: &ArmConfig, mover: &Mover<'_, armctl::servo::FamilyBus>, rate_hz: f64) -> Hello {
     let arm = mover.arm();
-    let home = config.skeleton.home_pose();
+    let home = config.skeleton.home_angles();
     let family = config.bus.family.to_string();
     let dofs = arm
         .servos()

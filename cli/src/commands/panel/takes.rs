@@ -7,7 +7,7 @@
 use armctl::config::ArmConfig;
 use armctl::motion::replay::{prepare, Gripper, Playback, Player};
 use armctl::record::Frame;
-use armctl::servo::Motion;
+use armctl::servo::MotionReading;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -78,7 +78,7 @@ impl Taking {
     }
 
     /// Writes the cycle's motion; what was taken goes to disk every second.
-    pub(crate) fn take(&mut self, motion: &Motion) -> Result<(), String> {
+    pub(crate) fn take(&mut self, motion: &MotionReading) -> Result<(), String> {
         let time_s = self.started.elapsed().as_secs_f64();
         armctl::motion::record::fill_frame(&mut self.frame, motion, time_s);
         self.writer

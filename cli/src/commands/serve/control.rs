@@ -10,7 +10,7 @@ use super::node::{self, Node};
 use super::{Sent, Server};
 use crate::exit::CliError;
 use armctl::motion::Mover;
-use armctl::servo::{FamilyBus, Motion, HEALTH_CHECK_PERIOD};
+use armctl::servo::{FamilyBus, MotionReading, HEALTH_CHECK_PERIOD};
 use armctl_ros2::msg::{Header, JointState, Time};
 use std::collections::BTreeMap;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -54,7 +54,7 @@ pub(super) struct Control<'a> {
     state: JointState,
     /// The gripper's joint, if the arm has one.
     gripper: Option<GripperJoint>,
-    motion: Motion,
+    motion: MotionReading,
     period: Duration,
     /// When the next cycle is due.
     next: Instant,
@@ -101,7 +101,7 @@ impl<'a> Control<'a> {
             name,
             state,
             gripper,
-            motion: Motion::default(),
+            motion: MotionReading::default(),
             period,
             next: now,
             checked: now,
@@ -223,7 +223,7 @@ impl<'a> Control<'a> {
 
     /// What the last stop did, for a message.
     pub(super) fn stop_text(&self) -> String {
-        crate::follow::stop_text(self.mover.arm())
+        crate::waiting::stop_text(self.mover.arm())
     }
 
     /// A failure that is not a servo's (the network, the output): the arm
@@ -240,7 +240,7 @@ impl<'a> Control<'a> {
 /// set): positions, velocities, and efforts as Present Current in amperes
 /// (NaN for a servo that does not sense current; none at all when no servo
 /// does); the gripper last, in its joint's unit.
-fn fill(js: &mut JointState, m: &Motion, gripper: Option<&GripperJoint>) {
+fn fill(js: &mut JointState, m: &MotionReading, gripper: Option<&GripperJoint>) {
     js.header.stamp = Time::from_nanos(node::now_ns());
     js.position.clone_from(&m.position_rad);
     js.velocity.clone_from(&m.velocity_rad_s);
@@ -267,18 +267,18 @@ fn fill(js: &mut JointState, m: &Motion, gripper: Option<&GripperJoint>) {
 mod tests {
     use super::*;
     use armctl::config::ArmConfig;
-    use armctl::servo::ServoMotion;
+    use armctl::servo::ServoMotionReading;
 
     #[test]
     fn a_joint_state_is_filled_again_each_cycle_the_gripper_last() {
         let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../config/wx250s.toml");
         let config = ArmConfig::load(&path).unwrap_or_else(|e| panic!("{e}"));
         let gripper = GripperJoint::of(&config);
-        let m = Motion {
+        let m = MotionReading {
             position_rad: vec![0.1, 0.2],
             velocity_rad_s: vec![1.0, 2.0],
             current_a: vec![Some(0.5), None],
-            gripper: Some(ServoMotion {
+            gripper: Some(ServoMotionReading {
                 position_rad: 0.3,
                 velocity_rad_s: 3.0,
                 current_a: None,
@@ -295,7 +295,7 @@ mod tests {
         assert!(js.effort[1].is_nan() && js.effort[2].is_nan());
         assert!(js.header.stamp.sec > 0);
         // No servo senses current: no efforts at all.
-        let quiet = Motion {
+        let quiet = MotionReading {
             current_a: vec![None, None],
             ..m
         };

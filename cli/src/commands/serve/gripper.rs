@@ -4,7 +4,7 @@
 //! servo's angle in radians.
 
 use armctl::config::{ArmConfig, GripperConfig};
-use armctl::servo::ServoMotion;
+use armctl::servo::ServoMotionReading;
 use std::f64::consts::TAU;
 
 /// The gripper's joint.
@@ -26,7 +26,7 @@ impl GripperJoint {
 
     /// Position and velocity for `joint_states`, in the joint's unit (and
     /// per second).
-    pub(crate) fn state(&self, m: &ServoMotion) -> (f64, f64) {
+    pub(crate) fn state(&self, m: &ServoMotionReading) -> (f64, f64) {
         let (position, velocity) = match self.config.opening {
             Some(map) => (
                 map.opening_m(m.position_rad),
@@ -90,15 +90,15 @@ mod tests {
                 let ticks = g.goal_ticks(p);
                 let spec = &g.config.servo.spec;
                 let angle = spec.angle_of(ticks);
-                let (back, _) = g.state(&ServoMotion {
+                let (back, _) = g.state(&ServoMotionReading {
                     position_rad: angle,
-                    ..ServoMotion::default()
+                    ..ServoMotionReading::default()
                 });
                 // One tick of the servo, in the joint's unit.
                 let tick =
-                    (g.state(&ServoMotion {
+                    (g.state(&ServoMotionReading {
                         position_rad: angle + spec.table().rad_per_tick(),
-                        ..ServoMotion::default()
+                        ..ServoMotionReading::default()
                     })
                     .0 - back)
                         .abs();

@@ -213,7 +213,7 @@ impl<'a> Server<'a> {
                 for &(id, a) in angles {
                     pose.set(id, a);
                 }
-                mover.move_pose(&pose).map(|_| true)
+                mover.move_joints(&pose).map(|_| true)
             }
         };
         match sent {

@@ -377,7 +377,7 @@ fn drive(
             } else {
                 format!(" {}", p.label)
             },
-            crate::follow::stop_text(follower.arm())
+            crate::waiting::stop_text(follower.arm())
         );
         if let Some(ma) = p.leader.teleop.hold_current_ma {
             eprintln!(

@@ -11,7 +11,7 @@
 //! packet there; the blocks before it still carry valid CRCs, so what came
 //! is kept and the silent servo named.
 
-use super::bus::{ErrorKind, SyncReplies};
+use crate::servo::bus::{ErrorKind, SyncReplies};
 
 /// The instruction code.
 pub(crate) const INSTRUCTION: u8 = 0x8A;
@@ -44,7 +44,7 @@ pub(crate) fn encode_request(address: u16, length: u16, ids: &[u8], buf: &mut [u
 
 /// What was wrong with a reply, where it stopped being read.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum StopReason {
+pub enum ReplyError {
     /// No status packet (yet).
     NoReply,
     /// The packet ended inside its header.
@@ -61,18 +61,18 @@ pub enum StopReason {
     Motor(u8),
 }
 
-impl std::fmt::Display for StopReason {
+impl std::fmt::Display for ReplyError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
-            StopReason::NoReply => f.write_str("no reply"),
-            StopReason::CutInHeader => f.write_str("the reply was cut short in its header"),
-            StopReason::NotThisPacket => {
+            ReplyError::NoReply => f.write_str("no reply"),
+            ReplyError::CutInHeader => f.write_str("the reply was cut short in its header"),
+            ReplyError::NotThisPacket => {
                 f.write_str("not the status packet of this Fast Sync Read")
             }
-            StopReason::PacketEnded => f.write_str("no reply (the packet ended before its part)"),
-            StopReason::WrongCrc => f.write_str("a wrong CRC"),
-            StopReason::WrongId(other) => write!(f, "servo {other} answered in its place"),
-            StopReason::Motor(code) => write!(f, "the servo reported error 0x{code:02X}"),
+            ReplyError::PacketEnded => f.write_str("no reply (the packet ended before its part)"),
+            ReplyError::WrongCrc => f.write_str("a wrong CRC"),
+            ReplyError::WrongId(other) => write!(f, "servo {other} answered in its place"),
+            ReplyError::Motor(code) => write!(f, "the servo reported error 0x{code:02X}"),
         }
     }
 }
@@ -86,7 +86,7 @@ pub(crate) struct Stopped {
     /// servo's error number.
     pub kind: ErrorKind,
     /// What was wrong.
-    pub reason: StopReason,
+    pub reason: ReplyError,
 }
 
 /// The CRC-16 of Protocol 2.0 (polynomial 0x8005, as the e-Manual gives).
@@ -120,35 +120,35 @@ pub(crate) fn parse(
         .windows(5)
         .position(|w| w == [0xFF, 0xFF, 0xFD, 0x00, 0xFE])
     else {
-        return stop(0, ErrorKind::Timeout, StopReason::NoReply);
+        return stop(0, ErrorKind::Timeout, ReplyError::NoReply);
     };
     let packet = &bytes[start..];
     if packet.len() < HEADER_BYTES {
-        return stop(0, ErrorKind::Timeout, StopReason::CutInHeader);
+        return stop(0, ErrorKind::Timeout, ReplyError::CutInHeader);
     }
     let len_field = usize::from(u16::from_le_bytes([packet[5], packet[6]]));
     if packet[7] != 0x55 || len_field != 1 + ids.len() * block_bytes(length) {
-        return stop(0, ErrorKind::Corrupted, StopReason::NotThisPacket);
+        return stop(0, ErrorKind::Corrupted, ReplyError::NotThisPacket);
     }
     for (i, &id) in ids.iter().enumerate() {
         let at = HEADER_BYTES + i * block_bytes(length);
         let end = at + block_bytes(length);
         let Some(block) = packet.get(at..end) else {
-            return stop(i, ErrorKind::Timeout, StopReason::PacketEnded);
+            return stop(i, ErrorKind::Timeout, ReplyError::PacketEnded);
         };
         let crc = u16::from_le_bytes([block[block.len() - 2], block[block.len() - 1]]);
         if block[1] != id {
-            return stop(i, ErrorKind::Corrupted, StopReason::WrongId(block[1]));
+            return stop(i, ErrorKind::Corrupted, ReplyError::WrongId(block[1]));
         }
         if crc != crc16(&packet[..end - 2]) {
-            return stop(i, ErrorKind::Corrupted, StopReason::WrongCrc);
+            return stop(i, ErrorKind::Corrupted, ReplyError::WrongCrc);
         }
         let error = block[0];
         if error & 0x7F != 0 {
             return stop(
                 i,
                 ErrorKind::Motor(error & 0x7F),
-                StopReason::Motor(error & 0x7F),
+                ReplyError::Motor(error & 0x7F),
             );
         }
         out.push(id, error & 0x80 != 0, &block[2..2 + usize::from(length)]);
@@ -204,13 +204,13 @@ mod tests {
         assert_eq!(out.len(), 1);
         let stopped = stopped.unwrap_or_else(|| panic!("not stopped"));
         assert_eq!((stopped.id, stopped.kind), (2, ErrorKind::Timeout));
-        assert_eq!(stopped.reason, StopReason::PacketEnded);
+        assert_eq!(stopped.reason, ReplyError::PacketEnded);
         // Half a block: the same.
         let stopped = parse(&bytes[..bytes.len() - 3], &[1, 2, 3], 4, &mut out);
         assert_eq!(stopped.map(|s| s.id), Some(1));
         assert_eq!(
             parse(&[], &[1], 4, &mut out).map(|s| (s.kind, s.reason)),
-            Some((ErrorKind::Timeout, StopReason::NoReply))
+            Some((ErrorKind::Timeout, ReplyError::NoReply))
         );
     }
 
@@ -223,7 +223,7 @@ mod tests {
         assert_eq!(out.len(), 1);
         assert_eq!(
             stopped.map(|s| (s.id, s.kind, s.reason)),
-            Some((2, ErrorKind::Corrupted, StopReason::WrongCrc))
+            Some((2, ErrorKind::Corrupted, ReplyError::WrongCrc))
         );
         // Garbage before the header is skipped.
         let mut noisy = vec![0x00, 0x13];

@@ -154,7 +154,7 @@ pub(crate) fn measure(
     goal: &Goal,
     outcome: WaitOutcome,
 ) -> crate::exit::CliResult<Measured> {
-    let pose = mover.read_pose()?;
+    let pose = mover.read_angles()?;
     let frames = config.skeleton.forward(&pose);
     let tool = config.ik.effector_frame(&frames);
     let effector = tool.position_m;

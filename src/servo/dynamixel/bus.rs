@@ -8,10 +8,10 @@
 //! the baud the port reports (38,400 on a fresh pty), so the baud is set
 //! explicitly to make timeouts match the configured bus.
 
-use super::backend_error::BackendError;
-pub use super::backend_error::What;
-use super::bus::{Broadcast, ErrorKind, PingInfo, ServoBus, Status, SyncReplies};
 use super::fast_sync;
+use crate::servo::backend_error::BackendError;
+pub use crate::servo::backend_error::What;
+use crate::servo::bus::{Broadcast, ErrorKind, PingInfo, ServoBus, Status, SyncReplies};
 use crate::servo::bus::{SyncRead, SyncWrite};
 use dynamixel2::{InvalidMessage, ReadError, TransferError, WriteError};
 use serial2::SerialPort;
@@ -94,7 +94,7 @@ pub struct Dynamixel2Bus {
 impl Drop for Dynamixel2Bus {
     fn drop(&mut self) {
         if let Some(fd) = self.locked_fd {
-            super::port_lock::release(fd);
+            crate::servo::port_lock::release(fd);
         }
     }
 }
@@ -127,12 +127,12 @@ impl Dynamixel2Bus {
     /// Opens a serial device at `baud`, for this program alone: a port
     /// another program has open through armctl (or any tool that locks) is
     /// an error of kind `ResourceBusy` carrying
-    /// [`PortBusy`](super::port_lock::PortBusy), which names the holder.
+    /// [`PortBusy`](crate::servo::port_lock::PortBusy), which names the holder.
     pub fn open(path: &Path, baud: u32) -> std::io::Result<Dynamixel2Bus> {
         use std::os::unix::io::AsRawFd;
         let port = SerialPort::open(path, baud)?;
         let fd = port.as_raw_fd();
-        super::port_lock::lock(fd, path)?;
+        crate::servo::port_lock::lock(fd, path)?;
         let mut bus = Dynamixel2Bus::from_port(port, baud)?;
         bus.locked_fd = Some(fd);
         Ok(bus)
