@@ -177,7 +177,8 @@ mod tests {
             h.add(us(100));
         }
         h.add(Duration::from_secs(2));
-        assert_eq!(h.quantile_us(0.5), 100.0);
+        // 100 µs lies in the bucket [100, 110): its upper edge.
+        assert_eq!(h.quantile_us(0.5), 110.0);
         assert_eq!(h.quantile_us(1.0), 2_000_000.0);
         assert_eq!(h.max_us(), 2_000_000.0);
     }
