@@ -802,32 +802,6 @@ impl Arm {
         stopped
     }
 
-    /// The arm's motion to `path` (FILE.csv) until `duration` s or Ctrl-C:
-    /// `armctl.record(arm, ...)`.
-    #[pyo3(signature = (path, *, rate=100.0, duration=None, limp=false))]
-    fn record<'py>(
-        &self,
-        py: Python<'py>,
-        path: PathBuf,
-        rate: f64,
-        duration: Option<f64>,
-        limp: bool,
-    ) -> PyResult<Bound<'py, PyDict>> {
-        crate::loops::record(py, self, path, rate, duration, limp)
-    }
-
-    /// A recording (FILE.csv) played through the safe path:
-    /// `armctl.replay(arm, ...)`.
-    #[pyo3(signature = (path, *, speed=1.0))]
-    fn replay<'py>(
-        &self,
-        py: Python<'py>,
-        path: PathBuf,
-        speed: f64,
-    ) -> PyResult<Bound<'py, PyDict>> {
-        crate::loops::replay(py, self, path, speed)
-    }
-
     /// Stops the arm (a controlled stop) and closes the bus. Closing twice
     /// does nothing.
     fn close(&self, py: Python<'_>) -> PyResult<()> {

@@ -287,3 +287,35 @@ pub(crate) fn replay<'py>(
     d.set_item("interrupted", interrupted)?;
     Ok(d)
 }
+
+/// The loops as the arm's own methods too (a second block of methods:
+/// pyo3's `multiple-pymethods`, so that `arm.rs` knows nothing of the
+/// loops).
+#[pymethods]
+impl Arm {
+    /// The arm's motion to `path` (FILE.csv) until `duration` s or Ctrl-C:
+    /// `armctl.record(arm, ...)`.
+    #[pyo3(name = "record", signature = (path, *, rate=100.0, duration=None, limp=false))]
+    fn record_method<'py>(
+        &self,
+        py: Python<'py>,
+        path: PathBuf,
+        rate: f64,
+        duration: Option<f64>,
+        limp: bool,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        record(py, self, path, rate, duration, limp)
+    }
+
+    /// A recording (FILE.csv) played through the safe path:
+    /// `armctl.replay(arm, ...)`.
+    #[pyo3(name = "replay", signature = (path, *, speed=1.0))]
+    fn replay_method<'py>(
+        &self,
+        py: Python<'py>,
+        path: PathBuf,
+        speed: f64,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        replay(py, self, path, speed)
+    }
+}

@@ -6,7 +6,7 @@
 
 use super::leader::{LeaderState, LEADER_LOST};
 use super::map::{gripper_angle_rad, step_from, Mapping};
-use super::pair::{Observer, TeleopError, TeleopOptions};
+use super::run::{Observer, TeleopError, TeleopOptions};
 use super::stats::{Second, SpeedCapped, Totals};
 use crate::config::{ArmConfig, GripperConfig};
 use crate::motion::jump_guard::{JumpGuard, Verdict};

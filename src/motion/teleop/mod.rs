@@ -15,6 +15,7 @@ mod follow;
 pub mod leader;
 pub mod map;
 pub mod pair;
+pub mod run;
 pub mod stats;
 
 pub use leader::{prepare_leader, LEADER_LOST};
@@ -22,7 +23,6 @@ pub use map::{
     gripper_angle_rad, step_from, CartesianMap, HandHold, JointMap, Mapping, OrientationKept,
     UnmappedDofs, HOLD_DEADBAND_RAD,
 };
-pub use pair::{
-    run_pair, run_pairs, Observer, Pair, SinkError, TeleopError, TeleopOptions, WORST_ERROR_PERIOD,
-};
+pub use pair::{run_pair, run_pairs, Pair};
+pub use run::{Observer, SinkError, TeleopError, TeleopOptions, WORST_ERROR_PERIOD};
 pub use stats::{Second, SpeedCapped, Totals};
