@@ -703,3 +703,27 @@ fn an_import_replaces_the_calibration_and_says_what_changed() {
         stdout(&out)
     );
 }
+
+#[test]
+fn a_signal_during_checks_move_stops_the_arm_at_rest() {
+    let dir = tempfile::tempdir().unwrap_or_else(|e| panic!("{e}"));
+    let cfg = config_copy(dir.path());
+    let mut sim = SimProcess::start();
+    let child = common::spawn_armctl(&[
+        "-c",
+        &cfg.display().to_string(),
+        "--port",
+        &sim.device,
+        "calibrate",
+        "check",
+    ]);
+    // The first ±5° move is under way: Ctrl-C.
+    sim.wait_for_motion();
+    common::kill("-INT", child.id());
+    let out = child.wait_with_output().unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(code(&out), 6, "{}", stderr(&out));
+    assert!(stderr(&out).contains("SIGINT"), "{}", stderr(&out));
+    sim.assert_still(&[]);
+    // Nothing was written.
+    assert!(!dir.path().join("arm.calibration.toml").exists());
+}

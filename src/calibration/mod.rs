@@ -10,6 +10,7 @@ mod offsets;
 mod range;
 
 pub mod lerobot;
+pub mod steps;
 
 pub use offsets::{reversed, seam_shift, zero_for, zero_offset_for};
 pub use range::RangeTracker;

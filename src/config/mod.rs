@@ -427,6 +427,46 @@ impl ArmConfig {
         self.intrusion(pose).is_none()
     }
 
+    /// Which way the tool point goes for a small turn of `dof` by
+    /// `step_rad` from `pose`, in words ("the hand up and forward"): what
+    /// `calibrate check` asks the person to see.
+    pub fn hand_moves(
+        &self,
+        pose: &crate::skeleton::JointAngles,
+        dof: crate::skeleton::DofId,
+        step_rad: f64,
+    ) -> String {
+        let sk = &self.skeleton;
+        let mut moved = pose.clone();
+        moved.set(dof, pose.get(dof) + step_rad);
+        let e = |p: &crate::skeleton::JointAngles| self.ik.effector_m(&sk.forward(p));
+        let d = e(&moved) - e(pose);
+        let len = d.length().max(1e-12);
+        let mut words = Vec::new();
+        for (v, pos, neg) in [
+            (d.x, "forward", "back"),
+            (d.y, "left", "right"),
+            (d.z, "up", "down"),
+        ] {
+            if v.abs() > 0.3 * len {
+                words.push(if v > 0.0 { pos } else { neg });
+            }
+        }
+        if words.is_empty() {
+            "(it turns the hand about itself)".to_string()
+        } else {
+            format!("the hand {}", words.join(" and "))
+        }
+    }
+
+    /// The calibration to edit: the one loaded with the config, or a new
+    /// one at its path.
+    pub fn calibration_to_edit(&self) -> crate::calibration::Calibration {
+        self.calibration
+            .clone()
+            .unwrap_or_else(|| crate::calibration::Calibration::new(self.calibration_path.clone()))
+    }
+
     /// The chain from another effector joint to the root.
     pub fn chain_to(&self, effector: JointId) -> Result<Chain, ChainError> {
         let tool = if effector == self.ik.effector {

@@ -10,12 +10,13 @@ use crate::exit;
 use crate::input::stdin_lines;
 use crate::parse::fmt_deg;
 use crate::text_table::{Align, TextTable};
-use armctl::calibration::{
-    backup_path, reversed, seam_shift, zero_for, zero_offset_for, Calibration, Entry, RangeTracker,
+use armctl::calibration::steps::{
+    self, complete, entry_for, far_from_home, zero_entries, Measured, StepError, ZERO_SURPRISE_DEG,
 };
+use armctl::calibration::{backup_path, reversed, Calibration};
 use armctl::config::ArmConfig;
-use armctl::servo::limits::servo_limits;
-use armctl::servo::{Arm, ArmServo, FamilyBus};
+use armctl::motion::Mover;
+use armctl::servo::{Arm, FamilyBus, WaitOutcome};
 use armctl::units::rad_to_deg;
 use clap::Subcommand;
 use std::io::{IsTerminal, Write};
@@ -75,34 +76,28 @@ fn interrupted(what: &str) -> ExitCode {
     exit::Exit::Interrupted.into()
 }
 
-/// The calibration to edit: the one loaded with the config, or a new one.
-pub(crate) fn current(config: &ArmConfig) -> Calibration {
-    config
-        .calibration
-        .clone()
-        .unwrap_or_else(|| Calibration::new(config.calibration_path.clone()))
-}
-
-pub(crate) fn entry_for(cal: &Calibration, s: &ArmServo) -> Entry {
-    cal.entry(&s.dof_name).cloned().unwrap_or(Entry {
-        dof: s.dof_name.clone(),
-        id: s.spec.id,
-        model: s.spec.model.name().to_string(),
-        zero_offset_ticks: s.spec.zero_offset_ticks,
-        homing_offset_ticks: s.spec.homing_offset_ticks,
-        direction: s.spec.direction,
-        range_ticks: None,
-    })
-}
-
-/// Every servo gets an entry, so the file describes the whole set of servos.
-fn complete(cal: &mut Calibration, servos: &[ArmServo]) {
-    for s in servos {
-        if cal.entry(&s.dof_name).is_none() {
-            let e = entry_for(cal, s);
-            cal.set(e);
-        }
+/// A step's error as the command line's: the servos' (their exit code),
+/// or what cannot be stored (a failure, said with what to do).
+fn step_error(e: StepError) -> crate::exit::CliError {
+    match e {
+        StepError::Arm(e) => e.into(),
+        StepError::Unstorable(why) => anyhow::anyhow!("{why}").into(),
     }
+}
+
+/// A measuring step's table, as printed.
+pub(crate) fn table_of(m: &Measured) -> TextTable {
+    let aligns: Vec<(&str, Align)> = m
+        .columns
+        .iter()
+        .enumerate()
+        .map(|(i, c)| (*c, if i == 0 { Align::Left } else { Align::Right }))
+        .collect();
+    let mut t = TextTable::new(&aligns);
+    for r in &m.rows {
+        t.row(r.clone());
+    }
+    t
 }
 
 fn save(cal: &Calibration, out: &mut dyn Write) -> crate::exit::CliResult<()> {
@@ -165,10 +160,6 @@ fn go_limp(
     Ok(Some((lines, _sim, arm)))
 }
 
-/// How far from what the config expects a zero offset may be before
-/// `calibrate zero` asks whether the arm really is in its home pose.
-const ZERO_SURPRISE_DEG: f64 = 45.0;
-
 /// Says that torque is about to go off and waits for Enter (unless `yes`):
 /// a limp arm drops. Whether to go on.
 fn limp_now_ok(
@@ -218,7 +209,7 @@ fn zero(on: On<'_>, yes: bool, out: &mut dyn Write) -> crate::exit::CliResult<Ex
     // Far from what the config expects: most likely not the home pose.
     // Ask again until the offsets look right or the person says `yes`.
     loop {
-        let far = surprising_offsets(config, arm.servos(), &ticks);
+        let far = far_from_home(&config.skeleton, arm.servos(), &ticks, ZERO_SURPRISE_DEG);
         if far.is_empty() {
             break;
         }
@@ -247,101 +238,16 @@ fn zero(on: On<'_>, yes: bool, out: &mut dyn Write) -> crate::exit::CliResult<Ex
     // calibrates its own zero) made the Homing Offset, written at the
     // next connect.
     let homing = arm.homing_offsets()?;
-    let measured = zero_entries(config, current(config), arm.servos(), &ticks, &homing);
-    write!(out, "{}", measured.table().render())?;
+    let measured = zero_entries(
+        &config.skeleton,
+        config.calibration_to_edit(),
+        arm.servos(),
+        &ticks,
+        &homing,
+    );
+    write!(out, "{}", table_of(&measured).render())?;
     save(&measured.calibration, out)?;
     Ok(ExitCode::SUCCESS)
-}
-
-/// A measuring step's result before it is written: the calibration, and
-/// what it says, a row a servo.
-pub(crate) struct Measured {
-    pub(crate) calibration: Calibration,
-    pub(crate) columns: Vec<&'static str>,
-    pub(crate) rows: Vec<Vec<String>>,
-    /// What else it does (a seam moved).
-    pub(crate) notes: Vec<String>,
-}
-
-impl Measured {
-    fn table(&self) -> TextTable {
-        let aligns: Vec<(&str, Align)> = self
-            .columns
-            .iter()
-            .enumerate()
-            .map(|(i, c)| (*c, if i == 0 { Align::Left } else { Align::Right }))
-            .collect();
-        let mut t = TextTable::new(&aligns);
-        for r in &self.rows {
-            t.row(r.clone());
-        }
-        t
-    }
-}
-
-/// `calibrate zero`'s entries from each servo's Present Position `ticks`
-/// and Homing Offset, the arm in its home pose: the zero is in Present
-/// Position's ticks, which count the Homing Offset the servo runs with,
-/// recorded with it or (where the family calibrates its own zero) made
-/// the Homing Offset, written at the next connect.
-pub(crate) fn zero_entries(
-    config: &ArmConfig,
-    base: Calibration,
-    servos: &[ArmServo],
-    ticks: &[i64],
-    homing: &[i64],
-) -> Measured {
-    let mut cal = base;
-    let mut rows = Vec::new();
-    for ((s, &now), &h) in servos.iter().zip(ticks).zip(homing) {
-        let mut e = entry_for(&cal, s);
-        let home = config.skeleton.dof(s.dof).home_rad;
-        let (homing, zero) = zero_for(
-            s.spec.table(),
-            now,
-            h,
-            home,
-            e.direction,
-            s.spec.zero_offset_ticks,
-        );
-        e.homing_offset_ticks = i32::try_from(homing).unwrap_or(0);
-        e.zero_offset_ticks = zero;
-        rows.push(vec![
-            s.dof_name.clone(),
-            s.spec.id.to_string(),
-            now.to_string(),
-            e.zero_offset_ticks.to_string(),
-            e.homing_offset_ticks.to_string(),
-        ]);
-        cal.set(e);
-    }
-    Measured {
-        calibration: cal,
-        columns: vec!["DOF", "servo", "ticks", "zero offset", "Homing Offset"],
-        rows,
-        notes: Vec::new(),
-    }
-}
-
-/// The DOFs whose zero offset from `ticks` (read at the home pose) lies more
-/// than [`ZERO_SURPRISE_DEG`] from the one the config has, with how far.
-fn surprising_offsets(
-    config: &ArmConfig,
-    servos: &[ArmServo],
-    ticks: &[i64],
-) -> Vec<(String, f64)> {
-    servos
-        .iter()
-        .zip(ticks)
-        .filter_map(|(s, &now)| {
-            let home = config.skeleton.dof(s.dof).home_rad;
-            let table = s.spec.table();
-            let found = zero_offset_for(table, now, home, s.spec.direction);
-            let off_deg =
-                f64::from(found - s.spec.zero_offset_ticks).abs() * 360.0 / table.ticks_per_turn;
-            (off_deg > ZERO_SURPRISE_DEG).then(|| (s.dof_name.clone(), off_deg))
-        })
-        .collect()
 }
 
 fn range(on: On<'_>, yes: bool, out: &mut dyn Write) -> crate::exit::CliResult<ExitCode> {
@@ -350,12 +256,7 @@ fn range(on: On<'_>, yes: bool, out: &mut dyn Write) -> crate::exit::CliResult<E
         return Ok(interrupted("calibrate range"));
     };
     let servos = arm.servos().to_vec();
-    let mut trackers: Vec<RangeTracker> = arm
-        .present_ticks()?
-        .into_iter()
-        .zip(&servos)
-        .map(|(raw, s)| RangeTracker::new(s.spec.table(), raw))
-        .collect();
+    let mut trackers = steps::start_sweep(&mut arm).map_err(step_error)?;
     writeln!(
         out,
         "Torque is off. Move each joint through its whole range, then press Enter."
@@ -369,9 +270,7 @@ fn range(on: On<'_>, yes: bool, out: &mut dyn Write) -> crate::exit::CliResult<E
             Ok(None) | Err(mpsc::RecvTimeoutError::Disconnected) => break false,
             Err(mpsc::RecvTimeoutError::Timeout) => {}
         }
-        for (t, raw) in trackers.iter_mut().zip(arm.present_ticks()?) {
-            t.update(raw);
-        }
+        steps::track(&mut trackers, &mut arm).map_err(step_error)?;
         if live {
             // A live table on the terminal, redrawn in place.
             let mut table = TextTable::new(&[
@@ -400,137 +299,19 @@ fn range(on: On<'_>, yes: bool, out: &mut dyn Write) -> crate::exit::CliResult<E
     if !ended {
         return Ok(interrupted("calibrate range"));
     }
-    for (t, raw) in trackers.iter_mut().zip(arm.present_ticks()?) {
-        t.update(raw);
-    }
-    let homing = arm.homing_offsets()?;
-    let measured = range_entries(
-        config,
-        current(config),
-        &servos,
-        &trackers,
-        &homing,
-        arm.homing_offset_max_ticks(),
+    let measured = steps::finish_sweep(
+        &config.skeleton,
+        config.calibration_to_edit(),
+        &mut trackers,
+        &mut arm,
     )
-    .map_err(|e| anyhow::anyhow!("{e}"))?;
-    write!(out, "{}", measured.table().render())?;
+    .map_err(step_error)?;
+    write!(out, "{}", table_of(&measured).render())?;
     for line in &measured.notes {
         writeln!(out, "{line}")?;
     }
     save(&measured.calibration, out)?;
     Ok(ExitCode::SUCCESS)
-}
-
-/// `calibrate range`'s entries from each servo's range moved (`trackers`)
-/// and Homing Offset: a range across the 0/4095 seam moves the seam with
-/// the Homing Offset; each range intersected with the joint's limits. A
-/// range that cannot be stored is the error, said with what to do.
-pub(crate) fn range_entries(
-    config: &ArmConfig,
-    base: Calibration,
-    servos: &[ArmServo],
-    trackers: &[RangeTracker],
-    homing: &[i64],
-    homing_max: i64,
-) -> Result<Measured, String> {
-    let mut cal = base;
-    let mut rows = Vec::new();
-    let mut moved_seam = Vec::new();
-    for ((s, t), &h) in servos.iter().zip(trackers).zip(homing) {
-        let (mut lo, mut hi) = t.range();
-        let mut e = entry_for(&cal, s);
-        e.homing_offset_ticks = i32::try_from(h).unwrap_or(0);
-        if t.crosses_boundary() {
-            // Position control cannot cross the seam: move the seam instead,
-            // with the Homing Offset, and every tick value with it.
-            let table = s.spec.table();
-            let last = table.ticks_max();
-            let Some(shift) = seam_shift(table, lo, hi, e.homing_offset_ticks, homing_max) else {
-                return Err(format!(
-                    "{} (servo {}): its range {lo}..{hi} crosses the 0/{last} tick boundary, and no Homing Offset within ±{homing_max} moves it inside one turn; \
-                     turn the horn so the joint's range lies nearer the middle of the turn, run `armctl calibrate zero` again, then this",
-                    s.dof_name, s.spec.id
-                ));
-            };
-            let shifted = |v: i64| i32::try_from(v + shift).unwrap_or(0);
-            e.homing_offset_ticks =
-                i32::try_from(table.homing_offset_shifted(i64::from(e.homing_offset_ticks), shift))
-                    .unwrap_or(0);
-            e.zero_offset_ticks =
-                shifted(i64::from(e.zero_offset_ticks)).clamp(-(last as i32), last as i32);
-            lo += shift;
-            hi += shift;
-            moved_seam.push(format!(
-                "{}: Homing Offset {} moves the 0/{last} seam out of its travel (written at the next connect)",
-                s.dof_name, e.homing_offset_ticks
-            ));
-        }
-        if hi - lo < 10 {
-            rows.push(vec![
-                s.dof_name.clone(),
-                format!("{lo}..{hi}"),
-                "not moved: kept".into(),
-                String::new(),
-            ]);
-            cal.set(e);
-            continue;
-        }
-        // Intersected with the config's joint limits (in this servo's ticks).
-        let mut spec = s.spec.clone();
-        spec.zero_offset_ticks = e.zero_offset_ticks;
-        spec.direction = e.direction;
-        let joint = config.skeleton.dof(s.dof).limits;
-        let (jl, jh) = servo_limits(&spec, joint);
-        let (a, b) = (lo.max(jl), hi.min(jh));
-        if a > b {
-            return Err(format!("{}: the range moved ({lo}..{hi}) lies outside the joint limits ({jl}..{jh} ticks); run `armctl calibrate zero` first", s.dof_name));
-        }
-        e.range_ticks = Some((a, b));
-        let (da, db) = (rad_to_deg(spec.angle_of(a)), rad_to_deg(spec.angle_of(b)));
-        rows.push(vec![
-            s.dof_name.clone(),
-            format!("{lo}..{hi}"),
-            format!("{a}..{b}"),
-            format!("{}..{}", fmt_deg(da.min(db)), fmt_deg(da.max(db))),
-        ]);
-        cal.set(e);
-    }
-    Ok(Measured {
-        calibration: cal,
-        columns: vec!["DOF", "moved (ticks)", "stored (ticks)", "stored°"],
-        rows,
-        notes: moved_seam,
-    })
-}
-
-/// Which way the effector goes for a small positive turn of `dof`, in words.
-pub(crate) fn describe(
-    config: &ArmConfig,
-    pose: &armctl::skeleton::JointAngles,
-    s: &ArmServo,
-    step_rad: f64,
-) -> String {
-    let sk = &config.skeleton;
-    let mut moved = pose.clone();
-    moved.set(s.dof, pose.get(s.dof) + step_rad);
-    let e = |p: &armctl::skeleton::JointAngles| config.ik.effector_m(&sk.forward(p));
-    let d = e(&moved) - e(pose);
-    let len = d.length().max(1e-12);
-    let mut words = Vec::new();
-    for (v, pos, neg) in [
-        (d.x, "forward", "back"),
-        (d.y, "left", "right"),
-        (d.z, "up", "down"),
-    ] {
-        if v.abs() > 0.3 * len {
-            words.push(if v > 0.0 { pos } else { neg });
-        }
-    }
-    if words.is_empty() {
-        "(it turns the hand about itself)".to_string()
-    } else {
-        format!("the hand {}", words.join(" and "))
-    }
 }
 
 fn check(
@@ -539,14 +320,16 @@ fn check(
     out: &mut dyn Write,
 ) -> crate::exit::CliResult<ExitCode> {
     let lines = stdin_lines();
-    let (_sim, mut arm) = probe(config, target)?;
-    let home = config.skeleton.home_angles();
-    let start = arm.torque_on_here(&home)?;
+    let stop = crate::signals::catch()?;
+    let (_sim, arm) = probe(config, target)?;
+    // The moves go through the safe path (the keep-out zones, the limits),
+    // and a signal stops them, as every move of armctl.
+    let mut mover = Mover::new(config, arm).map_err(crate::refusals::move_error)?;
+    let start = mover.current().clone();
     let step = 5f64.to_radians();
-    let mut cal = current(config);
+    let mut cal = config.calibration_to_edit();
     let mut fixed = Vec::new();
-    let never = std::sync::atomic::AtomicBool::new(false);
-    for s in arm.servos().to_vec() {
+    for s in mover.arm().servos().to_vec() {
         let limits = config.skeleton.dof(s.dof).limits;
         let here = start.get(s.dof);
         let delta = if here + step <= limits.max_rad {
@@ -562,13 +345,17 @@ fn check(
             s.dof_name,
             if delta > 0.0 { "+" } else { "" },
             fmt_deg(rad_to_deg(delta)),
-            describe(config, &start, &s, delta)
+            config.hand_moves(&start, s.dof, delta)
         )?;
         out.flush()?;
-        arm.command(&pose)?;
-        arm.wait(Duration::from_secs(3), &never)?;
-        arm.command(&start)?;
-        arm.wait(Duration::from_secs(3), &never)?;
+        for goal in [&pose, &start] {
+            mover
+                .move_joints(goal)
+                .map_err(crate::refusals::move_error)?;
+            if mover.wait(Duration::from_secs(3), stop)? == WaitOutcome::Interrupted {
+                return Ok(crate::waiting::stopped_by_signal(mover.arm()));
+            }
+        }
         let answer = match lines.recv() {
             Ok(Some(a)) => a
                 .text
@@ -600,7 +387,7 @@ fn check(
         return Ok(ExitCode::SUCCESS);
     }
     writeln!(out, "direction reversed for: {}", fixed.join(", "))?;
-    complete(&mut cal, arm.servos());
+    complete(&mut cal, mover.arm().servos());
     save(&cal, out)?;
     Ok(ExitCode::SUCCESS)
 }

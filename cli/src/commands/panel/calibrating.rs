@@ -5,7 +5,7 @@
 //! written the loop drives no more (its limits and zeros are the old
 //! ones): the panel is restarted to use it.
 
-use crate::commands::calibrate::{range_entries, zero_entries, Measured};
+use armctl::calibration::steps::{self, Measured};
 use armctl::calibration::{Calibration, RangeTracker};
 use armctl::config::ArmConfig;
 use armctl::servo::{Arm, FamilyBus};
@@ -33,30 +33,23 @@ pub(crate) struct Shown<'a> {
 }
 
 impl Calibrating {
-    /// Reads the zero: every servo's Present Position and Homing Offset,
-    /// the arm in its home pose.
-    /// `base` is the calibration to build on: the one written last (the
-    /// loaded config's is stale once a step has written).
+    /// Reads the zero (the library's step): every servo's Present
+    /// Position and Homing Offset, the arm in its home pose. `base` is the
+    /// calibration to build on: the one written last (the loaded config's
+    /// is stale once a step has written).
     pub(crate) fn zero(
         config: &ArmConfig,
         base: Calibration,
         arm: &mut Arm<FamilyBus>,
     ) -> Result<Measured, String> {
-        let ticks = arm.present_ticks().map_err(|e| e.to_string())?;
-        let homing = arm.homing_offsets().map_err(|e| e.to_string())?;
-        Ok(zero_entries(config, base, arm.servos(), &ticks, &homing))
+        steps::read_zero(&config.skeleton, base, arm).map_err(|e| e.to_string())
     }
 
     /// Starts a sweep where the arm stands.
     pub(crate) fn sweep(arm: &mut Arm<FamilyBus>) -> Result<Calibrating, String> {
-        let ticks = arm.present_ticks().map_err(|e| e.to_string())?;
-        let trackers = arm
-            .servos()
-            .iter()
-            .zip(ticks)
-            .map(|(s, raw)| RangeTracker::new(s.spec.table(), raw))
-            .collect();
-        Ok(Calibrating::Sweeping(trackers))
+        steps::start_sweep(arm)
+            .map(Calibrating::Sweeping)
+            .map_err(|e| e.to_string())
     }
 
     /// A sweep's cycle: one read of Present Position (only while it runs).
@@ -64,13 +57,7 @@ impl Calibrating {
         trackers: &mut [RangeTracker],
         arm: &mut Arm<FamilyBus>,
     ) -> Result<(), String> {
-        for (t, raw) in trackers
-            .iter_mut()
-            .zip(arm.present_ticks().map_err(|e| e.to_string())?)
-        {
-            t.update(raw);
-        }
-        Ok(())
+        steps::track(trackers, arm).map_err(|e| e.to_string())
     }
 
     /// The sweep's rows for the page: DOF, now, min and max, ticks.
@@ -97,15 +84,6 @@ impl Calibrating {
         trackers: &mut [RangeTracker],
         arm: &mut Arm<FamilyBus>,
     ) -> Result<Measured, String> {
-        Calibrating::track(trackers, arm)?;
-        let homing = arm.homing_offsets().map_err(|e| e.to_string())?;
-        range_entries(
-            config,
-            base,
-            arm.servos(),
-            trackers,
-            &homing,
-            arm.homing_offset_max_ticks(),
-        )
+        steps::finish_sweep(&config.skeleton, base, trackers, arm).map_err(|e| e.to_string())
     }
 }

@@ -426,7 +426,7 @@ impl<'a, 'c> Loop<'a, 'c> {
         } else {
             -step
         };
-        let way = crate::commands::calibrate::describe(self.config, &start, &s, delta);
+        let way = self.config.hand_moves(&start, s.dof, delta);
         let mut pose = start;
         pose.set(s.dof, here + delta);
         self.send_pose(&pose)?;
@@ -460,7 +460,7 @@ impl<'a, 'c> Loop<'a, 'c> {
         let home = self.config.skeleton.dof(s.dof).home_rad;
         let e = armctl::calibration::reversed(
             s.spec.table(),
-            &crate::commands::calibrate::entry_for(&cal, &s),
+            &armctl::calibration::steps::entry_for(&cal, &s),
             home,
         );
         let row = vec![
@@ -470,7 +470,7 @@ impl<'a, 'c> Loop<'a, 'c> {
             e.zero_offset_ticks.to_string(),
         ];
         cal.set(e);
-        let m = crate::commands::calibrate::Measured {
+        let m = armctl::calibration::steps::Measured {
             calibration: cal,
             columns: vec!["DOF", "servo", "direction", "zero offset"],
             rows: vec![row],
@@ -486,11 +486,11 @@ impl<'a, 'c> Loop<'a, 'c> {
     fn base(&self) -> armctl::calibration::Calibration {
         self.written
             .clone()
-            .unwrap_or_else(|| crate::commands::calibrate::current(self.config))
+            .unwrap_or_else(|| self.config.calibration_to_edit())
     }
 
     /// Shows a step's result to the page before it is written.
-    fn show(&self, page: PageId, step: &str, m: &crate::commands::calibrate::Measured) {
+    fn show(&self, page: PageId, step: &str, m: &armctl::calibration::steps::Measured) {
         let shown = Shown {
             kind: "calibration",
             step,
