@@ -326,6 +326,12 @@ class Arm:
         """The arm's motion to FILE.csv until duration or Ctrl-C: {"file", "frames", "duration_s"}."""
     def replay(self, path: _Path, *, speed: float = 1.0) -> dict[str, Any]:
         """A recording (FILE.csv) played through the safe path: {"frames", "played", "interrupted"}."""
+    def calibrate_zero(self) -> dict[str, Any]:
+        """Torque off; each servo's zero read in the home pose and written: {"file", "columns", "rows", "notes"}."""
+    def calibrate_range(self, duration: float) -> dict[str, Any]:
+        """Torque off; each joint's travel tracked for duration s and written: {"file", "columns", "rows", "notes"}."""
+    def write_limits(self) -> dict[str, tuple[int, int]]:
+        """Each servo's Min/Max Position Limit written from the config, read back: by DOF, ticks."""
     def close(self) -> None: ...
     def __enter__(self) -> Arm: ...
     def __exit__(self, *_exc: object) -> bool: ...

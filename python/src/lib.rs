@@ -5,6 +5,7 @@
 //! the GIL released.
 
 mod arm;
+mod calibrate;
 mod config;
 mod convert;
 mod errors;

@@ -101,3 +101,42 @@ def test_a_scan_finds_each_family_s_servos() -> None:
     desk = armctl.scan(str(REPO / "config" / "arm.toml"), dry_run=True, family="all")
     assert {s["family"] for s in desk["servos"]} == {"dynamixel"}
     assert len(desk["servos"]) == 7, desk
+
+
+def test_the_zero_step_makes_where_the_arm_stands_its_home(tmp_path: Path) -> None:
+    config = tmp_path / "so101.toml"
+    config.write_text(Path(SO101).read_text())
+    with armctl.Sim(SO101) as sim:
+        with armctl.Arm.open(str(config), port=sim.port) as arm:
+            # The hand has the elbow 200 ticks (17.6°) from where the config
+            # has its home.
+            sim.move(3, 2048 + 200)
+            done = arm.calibrate_zero()
+        assert Path(done["file"]).exists() and done["columns"][0] == "DOF"
+        assert [r[0] for r in done["rows"]][2] == "elbow_flex", done
+        # Open again: the arm reads its home where it stands.
+        with armctl.Arm.open(str(config), port=sim.port) as arm:
+            home = armctl.Config.load(str(config)).home()
+            assert abs(arm.positions()["elbow_flex"] - home["elbow_flex"]) < 0.5
+
+
+def test_the_range_step_keeps_the_travel_swept_by_hand(tmp_path: Path) -> None:
+    config = tmp_path / "so101.toml"
+    config.write_text(Path(SO101).read_text())
+    with armctl.Sim(SO101) as sim, armctl.Arm.open(str(config), port=sim.port) as arm:
+        swept = threading.Event()
+
+        def sweep() -> None:
+            for ticks in (1700, 2400, 2048):
+                sim.move(2, ticks)
+                time.sleep(0.15)
+            swept.set()
+
+        hand = threading.Thread(target=sweep)
+        hand.start()
+        done = arm.calibrate_range(1.0)
+        hand.join()
+        assert swept.is_set()
+        row = next(r for r in done["rows"] if r[0] == "shoulder_lift")
+        assert row[1] == "1700..2400", done["rows"]
+        assert Path(done["file"]).exists()
