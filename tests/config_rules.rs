@@ -968,3 +968,22 @@ fn a_leader_holds_itself_at_a_current_only_where_its_servos_sense_one() {
         "the STS3215 of `shoulder_pan` senses no current",
     );
 }
+
+/// Ids and Return Delay Times are each family's: a Feetech servo takes id
+/// 253 (the Dynamixel X series keeps it reserved), and a delay is a whole
+/// number of the family's units its item holds.
+#[test]
+fn ids_and_return_delays_are_the_familys() {
+    let so101 = std::fs::read_to_string(common::repo_path("config/so101.toml")).unwrap_or_default();
+    let at_253 = so101.replacen("servo = { id = 6,", "servo = { id = 253,", 1);
+    assert_ne!(at_253, so101, "the SO-101's gripper servo is id 6");
+    let loaded = ArmConfig::from_toml(&at_253, Path::new("arms/so101.toml"));
+    assert!(loaded.is_ok(), "{:?}", loaded.err().map(|e| e.to_string()));
+    let odd = with("baud = 1000000", "baud = 1000000\nreturn_delay_us = 7");
+    refused(
+        &odd,
+        "bus.return_delay_us",
+        "return_delay_us = 7",
+        "a multiple of 2 µs in 0..=508 (the X series counts 2 µs units)",
+    );
+}

@@ -16,7 +16,7 @@ fn options() -> ArmOptions {
         retries: 2,
         profile_velocity: 66,
         profile_acceleration: 17,
-        ..ArmOptions::default()
+        ..ArmOptions::for_table(&armctl::servo::X_SERIES)
     }
 }
 

@@ -116,7 +116,7 @@ fn commands_the_e_manual_sync_write(cfg: &armctl::config::ArmConfig) {
         retries: 0,
         profile_velocity: 1,
         profile_acceleration: 1,
-        ..ArmOptions::default()
+        ..ArmOptions::for_table(&armctl::servo::X_SERIES)
     };
     let mut arm = Arm::unchecked(bus, cfg.arm_servos(), options);
     let angle = |t: f64| (t - 2048.0) / 4096.0 * std::f64::consts::TAU;

@@ -26,7 +26,7 @@ fn fast() -> ArmOptions {
         retries: 2,
         profile_velocity: 2000,
         profile_acceleration: 2000,
-        stop_deceleration: ArmOptions::stop_deceleration_for(2000, 0.1),
+        stop_deceleration: ArmOptions::stop_deceleration_for(&armctl::servo::X_SERIES, 2000, 0.1),
     }
 }
 

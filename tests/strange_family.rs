@@ -53,6 +53,7 @@ static STRANGE: ControlTable = ControlTable {
     baud_rate: item("Baud Rate", 91, 1, E, RW),
     return_delay_time: item("Return Delay Time", 92, 1, E, RW),
     return_delay_us_per_unit: 4,
+    return_delay_max_units: 100,
     bauds: &[1_000_000, 500_000],
     factory: (1, 1_000_000),
     eeprom_lock: Some(item("Lock", 20, 1, M, RW)),

@@ -27,6 +27,14 @@ pub(crate) fn rates_text(protocol: Protocol) -> String {
 }
 
 /// Whether any family has `baud`.
+/// `dynamixel` as a sentence names it: `Dynamixel`.
+fn capitalised(name: &str) -> String {
+    let mut c = name.chars();
+    c.next()
+        .map(|f| f.to_uppercase().chain(c).collect())
+        .unwrap_or_default()
+}
+
 fn any_family_has(baud: u32) -> bool {
     Protocol::ALL.iter().any(|p| p.bauds().contains(&baud))
 }
@@ -42,10 +50,13 @@ impl std::str::FromStr for Bauds {
             .map(|b| match b.trim().parse::<u32>() {
                 Ok(v) if any_family_has(v) => Ok(v),
                 _ => Err(format!(
-                    "--baud: `{}` is not a servo baud rate (Dynamixel: {}; Feetech: {})",
+                    "--baud: `{}` is not a servo baud rate ({})",
                     b.trim(),
-                    rates_text(Protocol::Dynamixel),
-                    rates_text(Protocol::Feetech)
+                    Protocol::ALL
+                        .iter()
+                        .map(|&p| format!("{}: {}", capitalised(p.name()), rates_text(p)))
+                        .collect::<Vec<_>>()
+                        .join("; ")
                 )),
             })
             .collect::<Result<Vec<u32>, String>>()

@@ -6,7 +6,7 @@ use super::{ArmConfig, BusConfig, IkSettings, MotionConfig, MovableRule, Port, M
 use crate::actuators::{Actuator, Actuators};
 use crate::calibration::{Calibration, CalibrationError};
 use crate::ik::Chain;
-use crate::servo::{Direction, OperatingMode, ServoSpec, Shadow, MAX_SERVO_ID};
+use crate::servo::{ControlTable, Direction, OperatingMode, ServoSpec, Shadow};
 use crate::skeleton::{DofSpec, JointId, JointSpec, Skeleton, SpecError, Tool};
 use crate::units::mm_to_m;
 use glam::DVec3;
@@ -20,12 +20,23 @@ fn dof_path(j: usize, d: usize) -> KeyPath {
     joint_path(j).key("dof").index(d)
 }
 
-/// A Return Delay Time in µs: even (2 µs units), 0..=508.
-fn return_delay(us: i64, path: KeyPath) -> Result<u16, Broken> {
+/// A Return Delay Time in µs, as `t`'s family counts it: a whole number of
+/// its units (2 µs on both families armctl knows) that its item holds.
+fn return_delay(us: i64, t: &ControlTable, path: KeyPath) -> Result<u16, Broken> {
+    let unit = i64::from(t.return_delay_us_per_unit.max(1));
+    let max_us = i64::from(t.return_delay_max_units) * unit;
     u16::try_from(us)
         .ok()
-        .filter(|u| *u <= 508 && u % 2 == 0)
-        .ok_or_else(|| at(path, format!("must be an even number of µs in 0..=508 (the servo counts 2 µs units), got {us}")))
+        .filter(|u| i64::from(*u) <= max_us && i64::from(*u) % unit == 0)
+        .ok_or_else(|| {
+            at(
+                path,
+                format!(
+                    "must be a multiple of {unit} µs in 0..={max_us} (the {} counts {unit} µs units), got {us}",
+                    t.family
+                ),
+            )
+        })
 }
 
 fn servo(
@@ -45,16 +56,21 @@ fn servo(
         return Ok(None);
     };
     let p = || dof_path(j, d).key("servo");
+    let model = s.model;
+    let max_id = model.table().protocol.max_id();
     let id = u8::try_from(s.id)
         .ok()
-        .filter(|&id| id <= MAX_SERVO_ID)
+        .filter(|&id| id <= max_id)
         .ok_or_else(|| {
             at(
                 p().key("id"),
-                format!("servo id must be in 0..={MAX_SERVO_ID}, got {}", s.id),
+                format!(
+                    "servo id must be in 0..={max_id} (the {}'s ids), got {}",
+                    model.table().family,
+                    s.id
+                ),
             )
         })?;
-    let model = s.model;
     let direction = s.direction.unwrap_or(Direction::Normal);
     let zero = s.zero_offset_ticks.unwrap_or(0);
     // Up to a turn either way, in the family's ticks.
@@ -69,7 +85,7 @@ fn servo(
             )
         })?;
     let return_delay_us = match s.return_delay_us {
-        Some(us) => return_delay(us, p().key("return_delay_us"))?,
+        Some(us) => return_delay(us, model.table(), p().key("return_delay_us"))?,
         None => default_delay_us,
     };
     // A leader held at a current runs in current-based position control.
@@ -115,12 +131,12 @@ fn servo(
             let p = || dof_path(j, d).key("shadow");
             let shadow_id = u8::try_from(sh.id)
                 .ok()
-                .filter(|&i| i <= MAX_SERVO_ID && i != id)
+                .filter(|&i| i <= max_id && i != id)
                 .ok_or_else(|| {
                     at(
                         p().key("id"),
                         format!(
-                            "a shadow's id must be in 0..={MAX_SERVO_ID} and not its primary's ({id}), got {}",
+                            "a shadow's id must be in 0..={max_id} and not its primary's ({id}), got {}",
                             sh.id
                         ),
                     )
@@ -382,6 +398,7 @@ fn bus(raw: &RawBus) -> Result<BusConfig, Broken> {
         })?;
     let return_delay_us = return_delay(
         raw.return_delay_us.unwrap_or(0),
+        family.table(),
         KeyPath::default().key("bus").key("return_delay_us"),
     )?;
     Ok(BusConfig {
@@ -605,7 +622,7 @@ pub(crate) fn build(
     let table = actuators
         .iter()
         .next()
-        .map_or(&crate::servo::X_SERIES, |a| a.servo.table());
+        .map_or(bus.family.table(), |a| a.servo.table());
     let motion = motion(&raw.motion, table)?;
     let taken: Vec<u8> = actuators
         .iter()

@@ -6,7 +6,7 @@ use super::raw::RawGripper;
 use super::span::KeyPath;
 use super::span::{at, Broken};
 use crate::servo::gripper::GripperServo;
-use crate::servo::{Direction, OperatingMode, ServoSpec, MAX_SERVO_ID};
+use crate::servo::{Direction, OperatingMode, ServoSpec};
 
 /// Opening, metres, as a linear function of the servo's ticks as its
 /// maker counts them: the centre tick plus the angle in ticks, the servo's
@@ -169,13 +169,14 @@ pub(crate) fn gripper(
 ) -> Result<GripperConfig, Broken> {
     let g = || KeyPath::default().key("gripper");
     let s = &raw.servo;
+    let max_id = family.max_id();
     let id = u8::try_from(s.id)
         .ok()
-        .filter(|&id| id <= MAX_SERVO_ID)
+        .filter(|&id| id <= max_id)
         .ok_or_else(|| {
             at(
                 g().key("servo").key("id"),
-                format!("servo id must be in 0..={MAX_SERVO_ID}, got {}", s.id),
+                format!("servo id must be in 0..={max_id}, got {}", s.id),
             )
         })?;
     if taken.contains(&id) {

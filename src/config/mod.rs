@@ -389,12 +389,12 @@ impl ArmConfig {
     }
 
     /// The control table of the arm's servos' family (one family a bus;
-    /// the X series for a config that drives no servo).
+    /// the `[bus] family`'s for a config that drives no servo).
     pub fn servo_table(&self) -> &'static crate::servo::ControlTable {
         self.actuators
             .iter()
             .next()
-            .map_or(&crate::servo::X_SERIES, |a| a.servo.table())
+            .map_or(self.bus.family.table(), |a| a.servo.table())
     }
 
     /// Where the arm posed as `pose` enters a keep-out zone, if it does.

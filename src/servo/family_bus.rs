@@ -64,9 +64,24 @@ impl Protocol {
 
     /// The baud rates its servos take, by Baud Rate code.
     pub fn bauds(self) -> &'static [u32] {
+        self.table().bauds
+    }
+
+    /// The family's control table (what a config of no servos, or a bus
+    /// before any servo is known, speaks).
+    pub fn table(self) -> &'static super::ControlTable {
         match self {
-            Protocol::Dynamixel => super::X_SERIES.bauds,
-            Protocol::Feetech => super::STS_SERIES.bauds,
+            Protocol::Dynamixel => &super::X_SERIES,
+            Protocol::Feetech => &super::STS_SERIES,
+        }
+    }
+
+    /// The highest id a servo of the family takes (Dynamixel keeps 253
+    /// reserved; both broadcast on 254).
+    pub fn max_id(self) -> u8 {
+        match self {
+            Protocol::Dynamixel => 252,
+            Protocol::Feetech => 253,
         }
     }
 }

@@ -48,9 +48,6 @@ pub use mode::OperatingMode;
 pub use model::{ModelInfo, ServoModel};
 pub use table::{ControlTable, FaultClearing};
 
-/// The highest id a servo can take (253 is reserved, 254 is broadcast).
-pub const MAX_SERVO_ID: u8 = 252;
-
 /// Which way the servo turns for a positive DOF angle.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Deserialize)]
 #[serde(try_from = "String")]

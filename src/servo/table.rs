@@ -42,6 +42,9 @@ pub struct ControlTable {
     pub return_delay_time: Register,
     /// Microseconds per unit of Return Delay Time.
     pub return_delay_us_per_unit: u16,
+    /// The longest Return Delay Time the family takes, in its units (254
+    /// on both the X series and the STS: 508 µs).
+    pub return_delay_max_units: u16,
     /// The baud rates, bits/s, by their Baud Rate code (the index).
     pub bauds: &'static [u32],
     /// The id and baud a factory-new servo answers at.

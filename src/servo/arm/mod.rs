@@ -9,7 +9,7 @@ use super::limits::ClampedGoal;
 use super::registers::Register;
 use super::table::ControlTable;
 use crate::servo::bus::{SyncRead, SyncWrite};
-use crate::servo::X_SERIES;
+use crate::servo::Protocol;
 
 mod connect;
 mod cycle;
@@ -134,13 +134,16 @@ impl<B: ServoBus> Arm<B> {
     /// (for uses that must not touch the servos first, such as a reboot).
     pub fn unchecked(bus: B, servos: Vec<ArmServo>, options: ArmOptions) -> Arm<B> {
         // One family a bus (the config checks it): the first servo's model
-        // brings the table; an arm of no servos speaks the X series'.
-        let table = servos.first().map_or(&X_SERIES, |s| s.spec.model.table());
+        // brings the table. An arm of no servos encodes nothing, so which
+        // table it holds is never used; the first family's stands in.
+        let table = servos
+            .first()
+            .map_or(Protocol::ALL[0].table(), |s| s.spec.model.table());
         Arm::new(bus, servos, table).with_options(options)
     }
 
     /// The arm of these servos (`ArmConfig::arm_servos`) on a bus, speaking
-    /// their family's control table, with [`ArmOptions::default`]; nothing
+    /// their family's control table, with [`ArmOptions::for_table`]; nothing
     /// is sent. [`Arm::connect`] does this and then checks and sets up the
     /// servos.
     pub fn new(bus: B, servos: Vec<ArmServo>, table: &'static ControlTable) -> Arm<B> {
@@ -166,7 +169,7 @@ impl<B: ServoBus> Arm<B> {
             last_stop: None,
             profile_pending: false,
             servos,
-            options: ArmOptions::default(),
+            options: ArmOptions::for_table(table),
             faults: Vec::new(),
             defer_settings: false,
             pending_settings: Vec::new(),

@@ -4,8 +4,8 @@
 
 use super::{decoded_in, Arm, ArmError};
 use crate::servo::bus::ServoBus;
+use crate::servo::ControlTable;
 use crate::servo::ServoSpec;
-use crate::servo::X_SERIES;
 use crate::skeleton::{DofId, Limits};
 
 /// One servo of the arm, with what the controller needs of its DOF.
@@ -31,9 +31,12 @@ pub struct ArmServo {
 pub struct ArmOptions {
     /// Extra attempts after a timeout or a corrupted reply.
     pub retries: u32,
-    /// Profile Velocity written to every servo, 0.229 rev/min units.
+    /// Profile Velocity written to every servo, in its family's units
+    /// (the X series' 0.229 rev/min, the STS's 0.732 rev/min: the table's
+    /// `rpm_per_velocity_unit`).
     pub profile_velocity: u32,
-    /// Profile Acceleration written to every servo, 214.577 rev/min² units.
+    /// Profile Acceleration written to every servo, in its family's units
+    /// (the table's `rev_per_min2_per_acceleration_unit`).
     pub profile_acceleration: u32,
     /// The deceleration of a controlled stop ([`Arm::stop`]), Profile
     /// Acceleration units.
@@ -41,27 +44,32 @@ pub struct ArmOptions {
 }
 
 impl ArmOptions {
-    /// The stop deceleration, Profile Acceleration units (X series), that
-    /// brings a servo from `profile_velocity` (its units) to rest within
-    /// `within_s` seconds: rounded up, at least 1.
-    pub fn stop_deceleration_for(profile_velocity: u32, within_s: f64) -> u32 {
-        let t = &X_SERIES;
+    /// The stop deceleration, Profile Acceleration units of `t`'s family,
+    /// that brings a servo from `profile_velocity` (its units) to rest
+    /// within `within_s` seconds: rounded up, at least 1.
+    pub fn stop_deceleration_for(t: &ControlTable, profile_velocity: u32, within_s: f64) -> u32 {
         let dps = f64::from(profile_velocity) * t.dps_per_velocity_unit();
         let units = dps / within_s.max(1e-3) / t.dps2_per_acceleration_unit();
         (units.ceil() as u32).clamp(1, t.profile_acceleration_max_units)
     }
 }
 
-impl Default for ArmOptions {
-    /// What a config that says nothing gets: 2 retries, Profile Velocity
-    /// 66 (≈ 90 °/s), Profile Acceleration 17 (≈ 360 °/s²) and a stop from
-    /// that velocity to rest within 100 ms (43, ≈ 923 °/s²).
-    fn default() -> ArmOptions {
+impl ArmOptions {
+    /// What a config that says nothing gets, in `t`'s family's units: 2
+    /// retries, about 90 °/s and 360 °/s², and a stop from that velocity
+    /// to rest within 100 ms (on the X series: 66, 17 and 43).
+    pub fn for_table(t: &ControlTable) -> ArmOptions {
+        let units = |v: f64, per: f64, max: u32| ((v / per).round() as u32).clamp(1, max.max(1));
+        let profile_velocity = units(90.0, t.dps_per_velocity_unit(), u32::MAX);
         ArmOptions {
             retries: 2,
-            profile_velocity: 66,
-            profile_acceleration: 17,
-            stop_deceleration: ArmOptions::stop_deceleration_for(66, 0.1),
+            profile_velocity,
+            profile_acceleration: units(
+                360.0,
+                t.dps2_per_acceleration_unit(),
+                t.profile_acceleration_max_units,
+            ),
+            stop_deceleration: ArmOptions::stop_deceleration_for(t, profile_velocity, 0.1),
         }
     }
 }
@@ -158,5 +166,30 @@ impl<B: ServoBus> Arm<B> {
             i64::from(self.options.profile_acceleration),
             i64::from(self.options.profile_velocity),
         )
+    }
+}
+
+#[cfg(test)]
+mod option_tests {
+    use super::*;
+    use crate::servo::{STS_SERIES, X_SERIES};
+
+    #[test]
+    fn the_defaults_are_the_same_motion_in_each_familys_units() {
+        let x = ArmOptions::for_table(&X_SERIES);
+        assert_eq!(
+            (
+                x.retries,
+                x.profile_velocity,
+                x.profile_acceleration,
+                x.stop_deceleration
+            ),
+            (2, 66, 17, 43)
+        );
+        let s = ArmOptions::for_table(&STS_SERIES);
+        // About 90 °/s in the STS's own units, not the X series' 66.
+        let dps = f64::from(s.profile_velocity) * STS_SERIES.dps_per_velocity_unit();
+        assert!((dps - 90.0).abs() < 5.0, "{dps} °/s");
+        assert_ne!(s.profile_velocity, x.profile_velocity);
     }
 }

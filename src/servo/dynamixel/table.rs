@@ -16,6 +16,7 @@ pub const X_SERIES: ControlTable = ControlTable {
     baud_rate: reg::BAUD_RATE,
     return_delay_time: reg::RETURN_DELAY_TIME,
     return_delay_us_per_unit: 2,
+    return_delay_max_units: 254,
     bauds: &reg::BAUDS,
     factory: (1, 57_600),
     eeprom_lock: None,

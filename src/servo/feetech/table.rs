@@ -137,6 +137,7 @@ pub const STS_SERIES: ControlTable = ControlTable {
     baud_rate: BAUD_RATE,
     return_delay_time: RETURN_DELAY_TIME,
     return_delay_us_per_unit: 2,
+    return_delay_max_units: 254,
     bauds: &BAUDS,
     factory: (1, 1_000_000),
     eeprom_lock: Some(LOCK),
