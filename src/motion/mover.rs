@@ -6,7 +6,7 @@ use super::planner::Planner;
 use super::refusal::Refusal;
 use crate::config::ArmConfig;
 use crate::ik::{Chain, Goal, Options, Solution};
-use crate::servo::{Arm, ArmError, CommandReport, MotionReading, ServoBus, WaitOutcome};
+use crate::servo::{Arm, ArmError, CommandReport, MotionReading, ServoBus, Vitals, WaitOutcome};
 use crate::skeleton::{Frames, JointAngles};
 use std::sync::atomic::AtomicBool;
 use std::time::{Duration, Instant};
@@ -176,6 +176,44 @@ impl<'c, B: ServoBus> Mover<'c, B> {
             Ok(()) => Ok(pose),
             Err(e) => Err(self.arm.halt_for(e)),
         }
+    }
+
+    /// [`Mover::read_motion_into`] with each servo's temperature and
+    /// supply in the same transfer ([`Arm::read_live_into`]): what a live
+    /// view reads every cycle.
+    pub fn read_live_into(
+        &mut self,
+        out: &mut MotionReading,
+        vitals: &mut Vitals,
+    ) -> Result<(), ArmError> {
+        match self.arm.read_live_into(out, vitals) {
+            Ok(()) => Ok(()),
+            Err(e) => Err(self.arm.halt_for(e)),
+        }
+    }
+
+    /// Torque on or off on the servos `ids` (all if `None`): on holds each
+    /// where it stands, and the next solve starts from where the arm now
+    /// stands; off lets them go limp.
+    pub fn set_torque(&mut self, on: bool, ids: Option<&[u8]>) -> Result<(), ArmError> {
+        self.arm.set_torque(on, ids)?;
+        // The gripper's next goal is written whatever the last one was: a
+        // servo switched (or moved by hand) since may not stand there.
+        self.gripper_ticks = None;
+        if on {
+            let mut here = self.current.clone();
+            self.arm.read_angles_into(&mut here)?;
+            self.current = here;
+        }
+        Ok(())
+    }
+
+    /// Clears the hardware errors of the servos `ids` (all if `None`) the
+    /// family's way ([`Arm::clear_faults`]); the servos cleared are limp
+    /// afterwards.
+    pub fn clear_faults(&mut self, ids: Option<&[u8]>) -> Result<(), ArmError> {
+        self.gripper_ticks = None;
+        self.arm.clear_faults(ids)
     }
 
     /// The health check ([`Arm::check_health`]); a servo silent, faulty or

@@ -100,16 +100,15 @@ impl<'a, 'c> Loop<'a, 'c> {
             self.replay_step();
             if checked.elapsed() >= HEALTH_CHECK_PERIOD {
                 checked = Instant::now();
-                let arm = self.mover.arm_mut();
-                if let Err(e) = arm.check_health() {
+                if let Err(e) = self.mover.check_health() {
                     // The arm stops; the page shows why, and the servo.
-                    let e = arm.halt_for(e);
                     self.fault = Some(e.to_string());
                 }
             }
-            let arm = self.mover.arm_mut();
-            if let Err(e) = arm.read_live_into(&mut self.motion, &mut self.vitals) {
-                let e = arm.halt_for(e);
+            if let Err(e) = self
+                .mover
+                .read_live_into(&mut self.motion, &mut self.vitals)
+            {
                 self.fault = Some(e.to_string());
                 if e.is_servo_fault() {
                     // A servo that stops answering is shown, not the end.
@@ -119,6 +118,8 @@ impl<'a, 'c> Loop<'a, 'c> {
                 break Err(e.into());
             }
             if let Some(Calibrating::Sweeping(trackers)) = self.calibrating.as_mut() {
+                // The calibration steps read a limp arm (no goal is sent):
+                // the servo layer's reads, below the mover.
                 if let Err(e) = Calibrating::track(trackers, self.mover.arm_mut()) {
                     self.notice = Some(format!("the range sweep failed: {e}"));
                     self.calibrating = Some(Calibrating::Limp);
@@ -263,7 +264,7 @@ impl<'a, 'c> Loop<'a, 'c> {
             ),
             (Order::CalibrateLimp, _) => {
                 self.replaying = None;
-                match self.mover.arm_mut().set_torque(false, None) {
+                match self.mover.release() {
                     Ok(()) => (
                         Some(Calibrating::Limp),
                         Ok("torque is off: the arm is limp. For the zero, put it in its home pose; for the range, sweep each joint through its whole travel".to_string()),
@@ -682,12 +683,10 @@ impl<'a, 'c> Loop<'a, 'c> {
         if !self.servo_ids().contains(&id) {
             return Err(format!("this arm has no servo {id}; nothing was sent"));
         }
-        let home = self.config.skeleton.home_angles();
-        let arm = self.mover.arm_mut();
-        arm.set_torque(on, Some(&[id])).map_err(|e| e.to_string())?;
-        // Where the arm now stands is where it is held from.
-        let pose = arm.read_angles(&home).map_err(|e| e.to_string())?;
-        self.mover.set_current(pose);
+        // On: held where it stands, and the next solve starts there.
+        self.mover
+            .set_torque(on, Some(&[id]))
+            .map_err(|e| e.to_string())?;
         Ok(format!(
             "servo {id}: torque {}",
             if on { "on" } else { "off" }
@@ -698,22 +697,24 @@ impl<'a, 'c> Loop<'a, 'c> {
         if !self.servo_ids().contains(&id) {
             return Err(format!("this arm has no servo {id}; nothing was sent"));
         }
-        let arm = self.mover.arm_mut();
-        arm.clear_faults(Some(&[id])).map_err(|e| e.to_string())?;
+        self.mover
+            .clear_faults(Some(&[id]))
+            .map_err(|e| e.to_string())?;
         // A cleared servo is limp: armctl knows it so (its torque button
         // holds it again where it stands).
-        arm.set_torque(false, Some(&[id]))
+        self.mover
+            .set_torque(false, Some(&[id]))
             .map_err(|e| e.to_string())?;
-        let how = match arm.table().fault_clearing {
+        let how = match self.mover.arm().table().fault_clearing {
             armctl::servo::FaultClearing::Reboot => "rebooted",
             armctl::servo::FaultClearing::TorqueReenable => "cleared (torque on again, then off)",
         };
-        if let Some(left) = arm.faults().iter().find(|f| f.id == id) {
+        if let Some(left) = self.mover.arm().faults().iter().find(|f| f.id == id) {
             return Err(format!(
                 "{left}: still there after it was {how}; its cause stays (let it cool, check the supply), or switch its power off and on"
             ));
         }
-        if arm.faults().is_empty() {
+        if self.mover.arm().faults().is_empty() {
             self.fault = None;
         }
         Ok(format!("servo {id} {how} (its torque is off)"))
@@ -731,12 +732,12 @@ impl<'a, 'c> Loop<'a, 'c> {
         let position = g.closed + fraction * (g.open - g.closed);
         let ticks = g.servo.spec.ticks_for(g.angle_rad(position));
         let id = g.servo.spec.id;
-        let arm = self.mover.arm_mut();
-        if !arm.holding().last().copied().unwrap_or(false) {
-            arm.set_torque(true, Some(&[id]))
+        if !self.mover.arm().holding().last().copied().unwrap_or(false) {
+            self.mover
+                .set_torque(true, Some(&[id]))
                 .map_err(|e| e.to_string())?;
         }
-        arm.grip(ticks, None).map_err(|e| e.to_string())?;
+        self.mover.grip(ticks).map_err(|e| e.to_string())?;
         Ok(format!("gripper to {:.0} % open", fraction * 100.0))
     }
 
