@@ -563,6 +563,22 @@ fn optik_peer(
     Ok((solved, micros))
 }
 
+/// The desk arm's config and its IK chain.
+fn desk_arm() -> (ArmConfig, Chain) {
+    let cfg = match ArmConfig::load(Path::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/config/arm.toml"
+    ))) {
+        Ok(c) => c,
+        Err(e) => panic!("{e}"),
+    };
+    let chain = match cfg.chain() {
+        Ok(c) => c,
+        Err(e) => panic!("{e}"),
+    };
+    (cfg, chain)
+}
+
 /// Targets in the command line's survey.
 const CLI_TARGETS: usize = 2_000;
 
@@ -575,18 +591,20 @@ const CLI_TARGETS: usize = 2_000;
 /// with the keep-out check alone. Median and p99 of each target's fastest
 /// of three runs.
 fn cli_survey() {
-    let cfg = match ArmConfig::load(Path::new(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/config/arm.toml"
-    ))) {
-        Ok(c) => c,
-        Err(e) => panic!("{e}"),
-    };
-    let chain = match cfg.chain() {
-        Ok(c) => c,
-        Err(e) => panic!("{e}"),
-    };
-    let targets = PoseSampler::new(SEED).reachable(&cfg.skeleton, &chain, CLI_TARGETS);
+    let (cfg, chain) = desk_arm();
+    // Reachable targets the safe path takes: the pose that reached each
+    // keeps out of the zones (the floor), so no target is refused unsolved.
+    let targets: Vec<(JointAngles, DVec3)> = PoseSampler::new(SEED)
+        .reachable(&cfg.skeleton, &chain, 4 * CLI_TARGETS)
+        .into_iter()
+        .filter(|(pose, t)| cfg.keeps_out(pose) && armctl::motion::check_target(&cfg, *t).is_ok())
+        .take(CLI_TARGETS)
+        .collect();
+    assert_eq!(
+        targets.len(),
+        CLI_TARGETS,
+        "too few targets outside the zones"
+    );
     let home = cfg.skeleton.home_angles();
     let mut planner = match armctl::motion::Planner::new(&cfg) {
         Ok(p) => p,
@@ -663,17 +681,7 @@ fn main() {
     arms_survey();
     pose_survey();
     peer_survey();
-    let cfg = match ArmConfig::load(Path::new(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/config/arm.toml"
-    ))) {
-        Ok(c) => c,
-        Err(e) => panic!("{e}"),
-    };
-    let chain = match cfg.chain() {
-        Ok(c) => c,
-        Err(e) => panic!("{e}"),
-    };
+    let (cfg, chain) = desk_arm();
     let targets = PoseSampler::new(SEED).reachable(&cfg.skeleton, &chain, TARGETS);
     survey(&cfg, &chain, &targets);
 

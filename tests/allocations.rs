@@ -134,7 +134,17 @@ impl ServoBus for Watched {
 
 /// Runs `CYCLES` control cycles; returns the allocations of the cycles in
 /// which no bus call failed, and how many cycles that was.
-fn cycles_allocate(config_file: &str, fast: bool) -> (usize, usize) {
+/// The config's arm on its simulated chain, connected through [`Watched`]
+/// (its gripper attached): the config, the chain, the arm and the count of
+/// failed calls.
+fn connected(
+    config_file: &str,
+) -> (
+    ArmConfig,
+    Option<armctl::connection::Simulator>,
+    Arm<Watched>,
+    Rc<Cell<usize>>,
+) {
     let root = env!("CARGO_MANIFEST_DIR");
     let config = ArmConfig::load(format!("{root}/config/{config_file}").as_ref())
         .unwrap_or_else(|e| panic!("{e}"));
@@ -150,6 +160,11 @@ fn cycles_allocate(config_file: &str, fast: bool) -> (usize, usize) {
         arm.attach_gripper(g.servo.clone())
             .unwrap_or_else(|e| panic!("{e}"));
     }
+    (config, connection.simulator, arm, errors)
+}
+
+fn cycles_allocate(config_file: &str, fast: bool) -> (usize, usize) {
+    let (config, simulator, mut arm, errors) = connected(config_file);
     assert_eq!(arm.use_fast_sync_read(fast), fast);
     let mut motion = armctl::servo::MotionReading::default();
     arm.set_torque(true, None).unwrap_or_else(|e| panic!("{e}"));
@@ -173,7 +188,7 @@ fn cycles_allocate(config_file: &str, fast: bool) -> (usize, usize) {
             clean += 1;
         }
     }
-    drop(connection.simulator);
+    drop(simulator);
     (allocations, clean)
 }
 
@@ -222,21 +237,7 @@ fn the_counter_counts() {
 /// is run again.
 fn motion_cycles_allocate(config_file: &str) -> usize {
     use armctl::motion::{Cycle, Flow, Mover};
-    let root = env!("CARGO_MANIFEST_DIR");
-    let config = ArmConfig::load(format!("{root}/config/{config_file}").as_ref())
-        .unwrap_or_else(|e| panic!("{e}"));
-    let connection = open(&config, &Where::Simulated, None).unwrap_or_else(|e| panic!("{e}"));
-    let errors = Rc::new(Cell::new(0));
-    let bus = Watched {
-        bus: connection.bus,
-        errors: Rc::clone(&errors),
-    };
-    let mut arm = Arm::connect(bus, config.arm_servos(), config.arm_options())
-        .unwrap_or_else(|e| panic!("{e}"));
-    if let Some(g) = &config.gripper {
-        arm.attach_gripper(g.servo.clone())
-            .unwrap_or_else(|e| panic!("{e}"));
-    }
+    let (config, simulator, arm, errors) = connected(config_file);
     let mut mover = Mover::new(&config, arm).unwrap_or_else(|e| panic!("{e}"));
     let mut goal = mover.current().clone();
     let mut cycle = Cycle::unpaced();
@@ -265,7 +266,7 @@ fn motion_cycles_allocate(config_file: &str) -> usize {
         });
         if errors.get() == before {
             assert!(cycle.stats().cycle.count() >= CYCLES as u64);
-            drop(connection.simulator);
+            drop(simulator);
             return n;
         }
     }

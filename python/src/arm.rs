@@ -31,6 +31,19 @@ const DEFAULT_TIMEOUT_S: f64 = 10.0;
 /// How long a grip is followed unless told.
 const DEFAULT_GRIP_TIMEOUT_S: f64 = 5.0;
 
+/// Where an arm is opened: the simulated chain (`dry_run`), a port, or the
+/// config's `[bus] port`; both given is refused.
+pub(crate) fn where_of(dry_run: bool, port: Option<PathBuf>) -> PyResult<Where> {
+    match port {
+        Some(_) if dry_run => Err(PyValueError::new_err(
+            "give dry_run=True or a port, not both",
+        )),
+        _ if dry_run => Ok(Where::Simulated),
+        Some(p) => Ok(Where::Device(p)),
+        None => Ok(Where::Config),
+    }
+}
+
 /// What drives the arm: the arm alone until the first move (opening it
 /// switches no torque on), then the safe path's mover.
 enum Drive {
@@ -431,16 +444,7 @@ impl Arm {
                 )));
             }
         }
-        if dry_run && port.is_some() {
-            return Err(PyValueError::new_err(
-                "give dry_run=True or a port, not both",
-            ));
-        }
-        let at = match port {
-            _ if dry_run => Where::Simulated,
-            Some(p) => Where::Device(p),
-            None => Where::Config,
-        };
+        let at = where_of(dry_run, port)?;
         let memory = match remembered::state_dir() {
             Some(dir) if fresh => Memory::Fresh(dir),
             Some(dir) => Memory::Remember(dir),

@@ -2,9 +2,9 @@
 //! or the simulated chain), each family asked in its own protocol at its
 //! rates: the library's sweep (`servo::sweep`), as `armctl scan` does it.
 
-use crate::arm::config_of;
+use crate::arm::{config_of, where_of};
 use crate::errors;
-use armctl::connection::{open_with, remembered, Memory, Where};
+use armctl::connection::{open_with, remembered, Memory};
 use armctl::servo::sweep::{rates_for, sweep};
 use armctl::servo::Protocol;
 use pyo3::exceptions::PyValueError;
@@ -64,16 +64,7 @@ pub(crate) fn scan<'py>(
             (f, rates)
         })
         .collect();
-    if dry_run && port.is_some() {
-        return Err(PyValueError::new_err(
-            "give dry_run=True or a port, not both",
-        ));
-    }
-    let at = match port {
-        _ if dry_run => Where::Simulated,
-        Some(p) => Where::Device(p),
-        None => Where::Config,
-    };
+    let at = where_of(dry_run, port)?;
     let memory = remembered::state_dir().map_or(Memory::Forget, Memory::Remember);
     let attempts = config.bus.retries + 1;
     let swept = py.detach(|| {

@@ -3,7 +3,7 @@
 //! follower first eases to the leader's pose; a jump of the leader is not
 //! followed (the follower holds until the readings agree again, then eases
 //! to it); a leader that stops answering is held on for
-//! [`LEADER_LOST`], then the follower stops; a fault on either arm stops
+//! [`super::LEADER_LOST`], then the follower stops; a fault on either arm stops
 //! the follower, naming the arm and the servo. Several pairs run on
 //! threads of their own, and a failure of any stops them all.
 
