@@ -164,8 +164,10 @@ pub(crate) enum CliError {
     Teleop {
         /// Why it ended (boxed: the other errors stay small).
         error: Box<armctl::motion::teleop::TeleopError>,
-        /// The leader's config, when the leader failed.
-        leader: Option<std::path::PathBuf>,
+        /// The options that reach the leader (`-c LEADER.toml`, and its
+        /// `--port` or `--dry-run`), when the leader failed: a hint's
+        /// command names them.
+        leader: Option<String>,
     },
     /// A run-time failure no one servo is to blame for.
     #[error(transparent)]

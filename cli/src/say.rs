@@ -43,10 +43,11 @@ fn arm_hint(err: &crate::exit::CliError) -> Option<String> {
     let text = arm_hint_text(hint)?;
     Some(match err {
         crate::exit::CliError::Teleop {
-            leader: Some(path), ..
+            leader: Some(options),
+            ..
         } => format!(
             "on the leader: {}",
-            text.replace("`armctl ", &format!("`armctl -c {} ", path.display()))
+            text.replace("`armctl ", &format!("`armctl {options} "))
         ),
         _ => text,
     })

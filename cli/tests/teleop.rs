@@ -300,14 +300,23 @@ fn a_leader_fault_stops_the_follower_and_names_the_leader_and_its_servo() {
         err.contains("the leader: ") && err.contains("servo 2 (shoulder_lift)"),
         "{err}"
     );
-    // The hint clears it on the leader, not on the follower.
+    // The hint clears it on the leader, not on the follower, at the port
+    // it was given.
+    let hinted = format!("armctl -c {LEADER} --port {} clear-fault", p.leader.device);
     assert!(
         err.contains(&format!(
-            "on the leader: once the cause is gone, `armctl -c {LEADER} clear-fault`"
+            "on the leader: once the cause is gone, `{hinted}`"
         )),
         "{err}"
     );
     p.follower.assert_still(&[]);
+    // Followed to its end: the leader's servo is cleared.
+    let words: Vec<&str> = hinted.split_whitespace().skip(1).collect();
+    let cleared = common::spawn_remembering(&words, &p.dir)
+        .wait_with_output()
+        .unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(code(&cleared), 0, "{}", stderr(&cleared));
+    assert_eq!(p.leader.list(6)[1].hardware_error, 0, "servo 2 cleared");
 }
 
 #[test]

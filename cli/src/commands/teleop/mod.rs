@@ -353,7 +353,7 @@ fn drive(
                         p.label
                     );
                 }
-                let leader = e.is_the_leaders().then(|| p.leader.path.clone());
+                let leader = e.is_the_leaders().then(|| leader_options(p));
                 failure.get_or_insert(crate::exit::CliError::Teleop {
                     error: Box::new(e),
                     leader,
@@ -388,6 +388,18 @@ fn drive(
     }
     drop(held);
     Ok(ExitCode::SUCCESS)
+}
+
+/// The options another command reaches this pair's leader with: its
+/// config, and the port it was given (or the dry run it is).
+fn leader_options(p: &PairConfig<'_>) -> String {
+    let mut options = format!("-c {}", p.leader.path.display());
+    match &p.leader_target.port {
+        Some(port) => options.push_str(&format!(" --port {}", port.display())),
+        None if p.leader_target.dry_run => options.push_str(" --dry-run"),
+        None => {}
+    }
+    options
 }
 
 /// " of LABEL" where there are several pairs.
