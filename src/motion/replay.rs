@@ -371,39 +371,31 @@ pub fn play<B: ServoBus>(
     })
 }
 
-/// The gripper's goal while playing: sent when it moves by a tick or more.
+/// The gripper while playing: a recorded angle as its servo's goal (the
+/// mover writes it only when it moves by a tick, torque on the first time).
 #[derive(Debug, Clone)]
 pub struct Gripper {
     servo: Option<ServoSpec>,
-    last_ticks: Option<i64>,
 }
 
 impl Gripper {
-    /// The config's gripper, no goal sent yet.
+    /// The config's gripper.
     pub fn new(config: &ArmConfig) -> Gripper {
         Gripper {
             servo: config.gripper.as_ref().map(|g| g.servo.spec.clone()),
-            last_ticks: None,
         }
     }
 
-    /// Sends the gripper to `angle_rad` if that is a tick from the last
-    /// goal (torque on first).
+    /// Sends the gripper to `angle_rad` ([`Mover::grip`]).
     pub fn follow<B: ServoBus>(
         &mut self,
         mover: &mut Mover<'_, B>,
         angle_rad: f64,
     ) -> Result<(), MoveError> {
-        let Some(spec) = &self.servo else {
-            return Ok(());
-        };
-        let ticks = spec.ticks_for(angle_rad);
-        if self.last_ticks == Some(ticks) {
-            return Ok(());
+        match &self.servo {
+            Some(spec) => mover.grip(spec.ticks_for(angle_rad)),
+            None => Ok(()),
         }
-        mover.grip(ticks)?;
-        self.last_ticks = Some(ticks);
-        Ok(())
     }
 }
 
