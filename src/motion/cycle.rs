@@ -12,12 +12,19 @@
 //! The cycle keeps its timing ([`CycleStats`]: cycle time and lateness,
 //! median, p99, p99.9, late cycles) and allocates nothing once running.
 //!
+//! A paced loop may also be woken between cycles ([`Cycle::woken_by`]):
+//! a target that arrives from the network is then sent the moment it
+//! arrives, not up to a period later. The update runs on the last reading
+//! ([`Io::is_due`] is false), under the same one-goal rule; the cycle that
+//! is due still runs on time.
+//!
 //! What the cycle must never know: where goals come from (a leader, a
 //! file, a socket), or how a front end shows its figures.
 
 use super::cycle_stats::CycleStats;
 use super::error::MoveError;
 use super::mover::Mover;
+use super::wake::Wake;
 use crate::config::ArmConfig;
 use crate::ik::{Goal, Solution};
 use crate::servo::{MotionReading, ServoBus, HEALTH_CHECK_PERIOD};
@@ -95,6 +102,7 @@ pub struct Cycle {
     arm: String,
     stats: CycleStats,
     reading: MotionReading,
+    wake: Option<Arc<Wake>>,
 }
 
 impl Cycle {
@@ -111,6 +119,7 @@ impl Cycle {
             arm: String::new(),
             stats: CycleStats::default(),
             reading: MotionReading::default(),
+            wake: None,
         }
     }
 
@@ -132,6 +141,14 @@ impl Cycle {
     /// that failed, a binding's `stop()`).
     pub fn with_stop(mut self, stop: Arc<AtomicBool>) -> Cycle {
         self.stop = stop;
+        self
+    }
+
+    /// Lets `wake` run the update between cycles (paced loops only): each
+    /// time another thread raises it, the update runs at once on the last
+    /// reading, with [`Io::is_due`] false, and may send a goal.
+    pub fn woken_by(mut self, wake: Arc<Wake>) -> Cycle {
+        self.wake = Some(wake);
         self
     }
 
@@ -192,7 +209,34 @@ impl Cycle {
             if let Some(period) = self.period {
                 let now = Instant::now();
                 if now < due {
-                    std::thread::sleep(due - now);
+                    let woken = match &self.wake {
+                        Some(wake) => wake.wait_until(due),
+                        None => {
+                            std::thread::sleep(due - now);
+                            false
+                        }
+                    };
+                    if woken {
+                        let mut io = Io {
+                            mover: &mut *mover,
+                            reading: last_read.map(|_| &self.reading),
+                            fresh: false,
+                            due: false,
+                            index,
+                            elapsed: started.elapsed(),
+                            sent: false,
+                            failure: None,
+                        };
+                        let flow = update(&mut io);
+                        if let Some(e) = io.failure.take() {
+                            return Err(self.failed(e));
+                        }
+                        match flow {
+                            Flow::Continue => continue,
+                            Flow::Finish => return Ok(Ended::Finished),
+                            Flow::Stop => return self.stop_arm(mover),
+                        }
+                    }
                 }
                 let late = Instant::now().saturating_duration_since(due);
                 self.stats.lateness.add(late);
@@ -212,6 +256,7 @@ impl Cycle {
                 mover: &mut *mover,
                 reading: last_read.map(|_| &self.reading),
                 fresh: read_now,
+                due: true,
                 index,
                 elapsed: began.duration_since(started),
                 sent: false,
@@ -268,6 +313,7 @@ pub struct Io<'a, 'c, B: ServoBus> {
     mover: &'a mut Mover<'c, B>,
     reading: Option<&'a MotionReading>,
     fresh: bool,
+    due: bool,
     index: u64,
     elapsed: Duration,
     sent: bool,
@@ -320,6 +366,12 @@ impl<'c, B: ServoBus> Io<'_, 'c, B> {
     /// Whether the arm was read this cycle.
     pub fn read_this_cycle(&self) -> bool {
         self.fresh
+    }
+
+    /// Whether this is a cycle at its due time; false when the loop's
+    /// wake ran the update between cycles ([`Cycle::woken_by`]).
+    pub fn is_due(&self) -> bool {
+        self.due
     }
 
     /// Where the arm was sent last: the next solve starts here.

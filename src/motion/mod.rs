@@ -16,7 +16,9 @@ mod planner;
 pub mod record;
 mod refusal;
 pub mod replay;
+pub mod targets;
 pub mod teleop;
+pub mod wake;
 
 pub use cycle::{Cycle, CycleError, Ended, Flow, Io, NotSent};
 pub use cycle_stats::{CycleStats, CycleSummary};
@@ -24,3 +26,4 @@ pub use error::MoveError;
 pub use mover::{Moved, Mover};
 pub use planner::Planner;
 pub use refusal::{check_answer, check_distance, check_joints, check_target, Refusal};
+pub use wake::Wake;

@@ -1,20 +1,18 @@
-//! The control loop of `serve`: a cycle at the control rate (one read of
-//! every servo, joint states out, the health check, once a second the
-//! status), and between cycles each target taken the moment it arrives,
-//! solved and sent. Any servo fault stops every servo and ends the loop.
+//! What `serve` does each cycle of the library's target loop
+//! ([`armctl::motion::targets::serve`]): joint states out from the cycle's
+//! read, once a second the status; targets arrive through the node's
+//! subscriptions and the loop sends each the moment it arrives. A failure
+//! of the network stops the arm and ends the loop with the error.
 
-use super::gripper::GripperJoint;
-use super::inbox::{Inbox, Target};
-use super::latency;
-use super::node::{self, Node};
-use super::{Sent, Server};
+use super::node::Node;
 use crate::exit::CliError;
-use armctl::motion::Mover;
-use armctl::servo::{FamilyBus, MotionReading, HEALTH_CHECK_PERIOD};
+use armctl::config::ArmConfig;
+use armctl::motion::targets::{unix_now_ns, GripperJoint, LatencySummary, Mailbox};
+use armctl::motion::Flow;
+use armctl::servo::MotionReading;
 use armctl_ros2::msg::{Header, JointState, Time};
 use std::collections::BTreeMap;
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::{Arc, Condvar, Mutex, PoisonError};
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 /// How often the status is published.
@@ -31,21 +29,37 @@ struct Status<'a> {
     rejected: u64,
     rejected_by_reason: &'a BTreeMap<&'static str, u64>,
     superseded: u64,
-    #[serde(flatten)]
-    sent: &'a Sent,
+    joint_states: u64,
+    targets_sent: u64,
+    not_reached: u64,
     /// Publish to Sync Write, over the targets that said when they were
     /// published.
-    latency: Option<latency::Summary>,
+    latency: Option<Latency>,
     last_rejection: Option<&'a str>,
 }
 
-/// The arm (moved through the library's safe path), the node and the
-/// loop's clocks.
-pub(super) struct Control<'a> {
-    mover: Mover<'a, FamilyBus>,
+/// The latency figures, as the status says them.
+#[derive(serde::Serialize)]
+struct Latency {
+    count: usize,
+    median_ms: f64,
+    p99_ms: f64,
+}
+
+impl From<LatencySummary> for Latency {
+    fn from(s: LatencySummary) -> Latency {
+        Latency {
+            count: s.count,
+            median_ms: s.median_ms,
+            p99_ms: s.p99_ms,
+        }
+    }
+}
+
+/// The node, and what it publishes each cycle.
+pub(super) struct Publishing {
     node: Node,
-    inbox: Arc<(Mutex<Inbox>, Condvar)>,
-    server: Server<'a>,
+    mailbox: Arc<Mailbox>,
     /// The node's name, for the status.
     name: String,
     /// The joint state published each cycle, kept between cycles: its
@@ -54,76 +68,47 @@ pub(super) struct Control<'a> {
     state: JointState,
     /// The gripper's joint, if the arm has one.
     gripper: Option<GripperJoint>,
-    motion: MotionReading,
-    period: Duration,
-    /// When the next cycle is due.
-    next: Instant,
-    /// When the health was last checked, and the status last published.
-    checked: Instant,
+    joint_states: u64,
+    /// When the status was last published.
     reported: Instant,
     /// zenoh connections when last reported.
     connected: usize,
+    /// The network's failure that ended the loop.
+    pub(super) failure: Option<CliError>,
 }
 
-impl<'a> Control<'a> {
-    /// A loop over the arm of `mover` (torque on) and `node`, whose
-    /// subscriptions file targets in `inbox`; a cycle each `period`.
+impl Publishing {
+    /// Publishes for `config`'s arm on `node`, whose targets `mailbox` files.
     pub(super) fn new(
-        mover: Mover<'a, FamilyBus>,
+        config: &ArmConfig,
+        servo_dofs: Vec<String>,
         node: Node,
-        inbox: Arc<(Mutex<Inbox>, Condvar)>,
-        server: Server<'a>,
-        period: Duration,
+        mailbox: Arc<Mailbox>,
         name: String,
-    ) -> Control<'a> {
-        let gripper = GripperJoint::of(server.config);
+    ) -> Publishing {
+        let gripper = GripperJoint::of(config);
         let state = JointState {
             header: Header {
-                frame_id: server.config.ros_base_frame.clone(),
+                frame_id: config.ros_base_frame.clone(),
                 ..Header::default()
             },
-            name: mover
-                .arm()
-                .servos()
-                .iter()
-                .map(|s| s.dof_name.clone())
+            name: servo_dofs
+                .into_iter()
                 .chain(gripper.iter().map(|g| g.name().to_string()))
                 .collect(),
             ..JointState::default()
         };
         let connected = node.connections();
-        let now = Instant::now();
-        Control {
-            mover,
+        Publishing {
             node,
-            inbox,
-            server,
+            mailbox,
             name,
             state,
             gripper,
-            motion: MotionReading::default(),
-            period,
-            next: now,
-            checked: now,
-            reported: now,
+            joint_states: 0,
+            reported: Instant::now(),
             connected,
-        }
-    }
-
-    /// Runs until `stop` is set (then brings the arm to a controlled stop) or a
-    /// fault (then every servo has been stopped, and the fault is the
-    /// error).
-    pub(super) fn until(&mut self, stop: &AtomicBool) -> crate::exit::CliResult<()> {
-        loop {
-            if stop.load(Ordering::SeqCst) {
-                return Ok(self.mover.stop().map(|_| ())?);
-            }
-            if Instant::now() >= self.next {
-                self.cycle()?;
-            }
-            if let Some((target, sent_ns)) = self.wait_for_target() {
-                self.send(&target, sent_ns)?;
-            }
+            failure: None,
         }
     }
 
@@ -132,25 +117,14 @@ impl<'a> Control<'a> {
         self.node.close()
     }
 
-    /// One control cycle: joint states, health, status.
-    fn cycle(&mut self) -> crate::exit::CliResult<()> {
-        self.mover.read_motion_into(&mut self.motion)?;
-        fill(&mut self.state, &self.motion, self.gripper.as_ref());
-        self.node
-            .publish_joint_state(&self.state)
-            .map_err(|e| self.stopped(e))?;
-        self.server.sent.joint_states += 1;
-        if self.checked.elapsed() >= HEALTH_CHECK_PERIOD {
-            self.checked = Instant::now();
-            self.mover.check_health()?;
-        }
+    fn publish(&mut self, reading: &MotionReading) -> crate::exit::CliResult<()> {
+        fill(&mut self.state, reading, self.gripper.as_ref());
+        self.node.publish_joint_state(&self.state)?;
+        self.joint_states += 1;
         if self.reported.elapsed() >= STATUS_PERIOD {
             self.reported = Instant::now();
-            self.report().map_err(|e| self.stopped(e))?;
+            self.report()?;
         }
-        self.next += self.period;
-        // Behind by more than a cycle: start afresh rather than burst.
-        self.next = self.next.max(Instant::now());
         Ok(())
     }
 
@@ -164,75 +138,41 @@ impl<'a> Control<'a> {
         }
         let session = self.node.session_id();
         let text = {
-            let i = self.inbox.0.lock().unwrap_or_else(PoisonError::into_inner);
+            let inbox = self.mailbox.lock();
+            let c = &inbox.counts;
             serde_json::to_string(&Status {
                 node: &self.name,
                 session: &session,
                 connections: now,
-                received: i.received,
-                accepted: i.accepted,
-                rejected: i.rejected,
-                rejected_by_reason: &i.by_reason,
-                superseded: i.superseded,
-                sent: &self.server.sent,
-                latency: self.server.latency.summary(),
-                last_rejection: i.last_rejection.as_deref(),
+                received: c.received,
+                accepted: c.accepted,
+                rejected: c.rejected,
+                rejected_by_reason: &c.by_reason,
+                superseded: c.superseded,
+                joint_states: self.joint_states,
+                targets_sent: c.targets_sent,
+                not_reached: c.not_reached,
+                latency: inbox.latency.summary().map(Latency::from),
+                last_rejection: c.last_rejection.as_deref(),
             })?
         };
         self.node.publish_status(text)
     }
+}
 
-    /// The newest target, as soon as one arrives before the next cycle is
-    /// due; `None` when the cycle is due first.
-    fn wait_for_target(&mut self) -> Option<(Target, Option<i64>)> {
-        let (lock, wake) = &*self.inbox;
-        let guard = lock.lock().unwrap_or_else(PoisonError::into_inner);
-        let wait = self.next.saturating_duration_since(Instant::now());
-        let (mut guard, _) = wake
-            .wait_timeout_while(guard, wait, |i| !i.has_target())
-            .unwrap_or_else(PoisonError::into_inner);
-        guard.take()
-    }
-
-    /// Solves `target` and sends it, or files why not; `sent_ns`, when the
-    /// sender said, is when it was published.
-    fn send(&mut self, target: &Target, sent_ns: Option<i64>) -> crate::exit::CliResult<()> {
-        match self.server.send(&mut self.mover, target)? {
-            Ok(()) => {
-                if let Target::Joints(_, Some(ticks)) = target {
-                    self.mover
-                        .grip(*ticks)
-                        .map_err(crate::refusals::move_error)?;
-                }
-                self.server.sent.targets_sent += 1;
-                if let Some(ns) = sent_ns.filter(|&ns| ns > 0) {
-                    self.server
-                        .latency
-                        .record((node::now_ns() - ns) as f64 * 1e-6);
-                }
+impl armctl::motion::targets::Outlet for Publishing {
+    fn cycle(&mut self, reading: &MotionReading) -> Flow {
+        match self.publish(reading) {
+            Ok(()) => Flow::Continue,
+            Err(e) => {
+                self.failure = Some(e);
+                Flow::Stop
             }
-            Err(r) => self
-                .inbox
-                .0
-                .lock()
-                .unwrap_or_else(PoisonError::into_inner)
-                .refuse("target", r),
         }
-        Ok(())
     }
 
-    /// What the last stop did, for a message.
-    pub(super) fn stop_text(&self) -> String {
-        crate::waiting::stop_text(self.mover.arm())
-    }
-
-    /// A failure that is not a servo's (the network, the output): the arm
-    /// is brought to a controlled stop before `serve` ends with `e`.
-    fn stopped(&mut self, e: CliError) -> CliError {
-        match self.mover.stop() {
-            Ok(_) => e,
-            Err(s) => CliError::Failure(anyhow::anyhow!("{e}: and stopping the arm failed: {s}")),
-        }
+    fn refused(&mut self, text: &str) {
+        eprintln!("armctl serve: rejected {text}");
     }
 }
 
@@ -241,7 +181,7 @@ impl<'a> Control<'a> {
 /// (NaN for a servo that does not sense current; none at all when no servo
 /// does); the gripper last, in its joint's unit.
 fn fill(js: &mut JointState, m: &MotionReading, gripper: Option<&GripperJoint>) {
-    js.header.stamp = Time::from_nanos(node::now_ns());
+    js.header.stamp = Time::from_nanos(unix_now_ns());
     js.position.clone_from(&m.position_rad);
     js.velocity.clone_from(&m.velocity_rad_s);
     js.effort.clear();

@@ -7,27 +7,22 @@
 //! Ctrl-C or SIGTERM stops the arm where it is and leaves the network.
 
 mod control;
-mod gripper;
 mod inbox;
-mod latency;
 mod node;
 mod session;
 
 use crate::exit::BadInput;
 use crate::{connect, signals};
 use armctl::config::ArmConfig;
-use armctl::ik::{Goal, Orientation, PoseGoal};
-use armctl::motion::{MoveError, Mover, Refusal};
-use armctl::servo::{ArmError, FamilyBus};
+use armctl::motion::targets::{self, Mailbox};
+use armctl::motion::{Cycle, Mover};
 use armctl_ros2::names;
-use control::Control;
-use inbox::{Checker, Inbox, Rejection, Target};
-use latency::Latencies;
+use control::Publishing;
+use inbox::Checker;
 use node::{Identity, Node};
 use std::path::PathBuf;
 use std::process::ExitCode;
-use std::sync::{Arc, Condvar, Mutex};
-use std::time::Duration;
+use std::sync::Arc;
 
 /// The largest control rate, Hz.
 const MAX_RATE_HZ: f64 = 1000.0;
@@ -89,24 +84,35 @@ pub(crate) fn run(
     target: &connect::Target,
     args: &ServeArgs,
 ) -> crate::exit::CliResult<ExitCode> {
-    let period = period(args)?;
+    let rate_hz = rate(args)?;
     let id = identity(args)?;
     let zconfig = session::config(args.zenoh_config.as_deref(), &args.connect, &args.listen)?;
     let stop = signals::catch()?;
     // The network first: a session that cannot open leaves the arm as it
-    // was. Targets that come in meanwhile wait in the inbox (the newest).
-    let inbox = Arc::new((Mutex::new(Inbox::default()), Condvar::new()));
-    let node = Node::open(zconfig, &id, Checker::new(config), Arc::clone(&inbox))?;
+    // was. Targets that come in meanwhile wait in the mailbox (the newest).
+    let mailbox = Mailbox::new();
+    let node = Node::open(zconfig, &id, Checker::new(config), Arc::clone(&mailbox))?;
     let (_sim, arm) = connect::arm(config, target)?;
     // Torque on where the arm stands; every target goes through the
     // library's safe path from here.
-    let mover = Mover::new(config, arm).map_err(crate::refusals::move_error)?;
+    let mut mover = Mover::new(config, arm).map_err(crate::refusals::move_error)?;
     announce(&id, &node);
-    let mut control = Control::new(mover, node, inbox, Server::new(config), period, id.name);
-    let ended = control.until(stop);
-    let stopped = control.stop_text();
-    let closed = control.close();
-    ended?;
+    let dofs = mover
+        .arm()
+        .servos()
+        .iter()
+        .map(|s| s.dof_name.clone())
+        .collect();
+    let mut publishing = Publishing::new(config, dofs, node, Arc::clone(&mailbox), id.name);
+    let mut cycle = Cycle::paced(rate_hz).woken_by(mailbox.wake());
+    let ended = targets::serve(&mut cycle, &mut mover, &mailbox, stop, &mut publishing);
+    let stopped = crate::waiting::stop_text(mover.arm());
+    let failure = publishing.failure.take();
+    let closed = publishing.close();
+    ended.map_err(|e| crate::refusals::move_error(e.error))?;
+    if let Some(e) = failure {
+        return Err(e);
+    }
     closed?;
     eprintln!(
         "armctl serve: stopped by {}; {stopped}, the node left the network",
@@ -115,15 +121,15 @@ pub(crate) fn run(
     Ok(ExitCode::SUCCESS)
 }
 
-/// The control period `--rate` asks for.
-fn period(args: &ServeArgs) -> Result<Duration, BadInput> {
+/// The control rate `--rate` asks for, Hz.
+fn rate(args: &ServeArgs) -> Result<f64, BadInput> {
     if !(args.rate.is_finite() && args.rate > 0.0 && args.rate <= MAX_RATE_HZ) {
         return Err(BadInput(format!(
             "--rate must be in (0, {MAX_RATE_HZ}] Hz, got {}; nothing was sent",
             args.rate
         )));
     }
-    Ok(Duration::from_secs_f64(1.0 / args.rate))
+    Ok(args.rate)
 }
 
 /// Where and as what the node appears: domain, namespace, name, checked.
@@ -154,83 +160,5 @@ fn announce(id: &Identity, node: &Node) {
             "armctl serve: node `{}` serving (session {session}), {n} zenoh connection(s)",
             id.name
         ),
-    }
-}
-
-/// What the loop counts besides the inbox.
-#[derive(Debug, Default, serde::Serialize)]
-struct Sent {
-    /// Joint states published.
-    joint_states: u64,
-    /// Targets sent to the servos.
-    targets_sent: u64,
-    /// Of those, the ones out of reach (the closest pose was sent).
-    not_reached: u64,
-}
-
-/// What the loop counts, for the config's arm.
-struct Server<'a> {
-    config: &'a ArmConfig,
-    sent: Sent,
-    latency: Latencies,
-}
-
-fn refusal(reason: &'static str, text: String) -> Rejection {
-    Rejection { reason, text }
-}
-
-impl<'a> Server<'a> {
-    /// Nothing counted yet.
-    fn new(config: &'a ArmConfig) -> Server<'a> {
-        Server {
-            config,
-            sent: Sent::default(),
-            latency: Latencies::default(),
-        }
-    }
-
-    /// Sends `t` through the library's safe path (`mover`: solved from
-    /// where the arm was sent last, keeping out of the zones, clamped, one
-    /// Sync Write; joints checked against the zones, clamped). A target
-    /// refused is said why (`Ok(Err(_))`, nothing sent); a servo that
-    /// refuses is the error, the arm stopped.
-    fn send(
-        &mut self,
-        mover: &mut Mover<'_, FamilyBus>,
-        t: &Target,
-    ) -> Result<Result<(), Rejection>, ArmError> {
-        let sent = match t {
-            Target::Point(p) => mover.move_to(Goal::Reach(*p)).map(|m| m.solution.reached),
-            Target::Pose(p, q) => {
-                let goal = Goal::Pose(PoseGoal {
-                    position: *p,
-                    orientation: Orientation::Full(*q),
-                });
-                mover.move_to(goal).map(|m| m.solution.reached)
-            }
-            Target::Joints(angles, _) => {
-                let mut pose = mover.current().clone();
-                for &(id, a) in angles {
-                    pose.set(id, a);
-                }
-                mover.move_joints(&pose).map(|_| true)
-            }
-        };
-        match sent {
-            Ok(reached) => {
-                self.sent.not_reached += u64::from(!reached);
-                Ok(Ok(()))
-            }
-            Err(MoveError::Arm(e)) => Err(e),
-            Err(e) => {
-                let reason = match &e {
-                    MoveError::Refused(Refusal::TooFar(_)) => "too_far",
-                    MoveError::Refused(Refusal::InZone { .. }) => "in_keep_out_zone",
-                    MoveError::Refused(_) => "keep_out",
-                    _ => "no_answer",
-                };
-                Ok(Err(refusal(reason, e.to_string())))
-            }
-        }
     }
 }

@@ -3,13 +3,14 @@
 //! data on `<domain>/<topic>/<DDS type>/<RIHS01 hash>`, every sample with
 //! its attachment (sequence number, source timestamp, publisher GID).
 
-use super::inbox::{Checker, Inbox, Topic};
+use super::inbox::{Checker, Topic};
 use super::session::text_of;
+use armctl::motion::targets::{unix_now_ns, Mailbox};
 use armctl_ros2::msg::{JointState, Message, StringMsg};
 use armctl_ros2::names::{self, Attachment, EntityKind, NodeName, QOS_KEEP_LAST_10};
 use armctl_ros2::type_hash::rihs01;
-use std::sync::{Arc, Condvar, Mutex, PoisonError};
-use std::time::{SystemTime, UNIX_EPOCH};
+use std::sync::Arc;
+use std::time::SystemTime;
 use zenoh::liveliness::LivelinessToken;
 use zenoh::pubsub::{Publisher, Subscriber};
 use zenoh::qos::CongestionControl;
@@ -38,7 +39,7 @@ impl Outlet {
         self.sequence += 1;
         let attachment = Attachment {
             sequence: self.sequence,
-            source_timestamp_ns: now_ns(),
+            source_timestamp_ns: unix_now_ns(),
             gid: self.gid,
         };
         self.publisher
@@ -46,13 +47,6 @@ impl Outlet {
             .attachment(attachment.to_bytes().to_vec())
             .wait()
     }
-}
-
-/// Nanoseconds since the Unix epoch.
-pub(crate) fn now_ns() -> i64 {
-    SystemTime::now()
-        .duration_since(UNIX_EPOCH)
-        .map_or(0, |d| i64::try_from(d.as_nanos()).unwrap_or(i64::MAX))
 }
 
 /// The open node: dropping it undeclares everything and leaves the network.
@@ -77,13 +71,13 @@ fn gid(session: &Session, entity: u32) -> [u8; 16] {
 impl Node {
     /// Opens the session and declares the node, its two publishers
     /// (`joint_states`, `armctl/status`) and its three subscriptions, whose
-    /// samples are checked by `checker` and filed in `inbox` (whose condvar
-    /// is told of each).
+    /// samples are checked by `checker` and filed in `mailbox` (which wakes
+    /// the control loop), a refusal said on stderr.
     pub(crate) fn open(
         config: zenoh::Config,
         id: &Identity,
         checker: Checker,
-        inbox: Arc<(Mutex<Inbox>, Condvar)>,
+        mailbox: Arc<Mailbox>,
     ) -> crate::exit::CliResult<Node> {
         let session = zenoh::open(config)
             .wait()
@@ -135,7 +129,7 @@ impl Node {
             let fq = names::fully_qualified(&id.namespace, topic.name())?;
             let hash = rihs01(topic.ros_type())?;
             let key = names::topic_key(id.domain, &fq, topic.ros_type(), &hash);
-            let (checker, inbox) = (checker.clone(), Arc::clone(&inbox));
+            let (checker, mailbox) = (checker.clone(), Arc::clone(&mailbox));
             let sub = session
                 .declare_subscriber(key.clone())
                 .callback(move |sample| {
@@ -146,11 +140,9 @@ impl Node {
                         .attachment()
                         .and_then(|a| Attachment::from_bytes(&a.to_bytes()).ok())
                         .map(|a| a.source_timestamp_ns);
-                    let (lock, wake) = &*inbox;
-                    lock.lock()
-                        .unwrap_or_else(PoisonError::into_inner)
-                        .file(topic, outcome, sent_ns);
-                    wake.notify_one();
+                    if let Some(text) = mailbox.file(topic.name(), outcome, sent_ns) {
+                        eprintln!("armctl serve: rejected {text}");
+                    }
                 })
                 .wait()
                 .map_err(|e| {

@@ -1,32 +1,33 @@
 //! How long targets take from their sender's publish to their Sync Write:
-//! the sender's attachment timestamp against the clock once the write is
-//! on the wire (the same machine's clock for a peer on loopback; across
-//! machines, as good as their clocks agree).
+//! the sender's timestamp against the clock once the write is on the wire
+//! (the same machine's clock for a sender on loopback; across machines, as
+//! good as their clocks agree).
 
 /// The latencies kept (the newest; older ones drop out).
 const KEPT: usize = 10_000;
 
 /// Recent latencies, milliseconds.
-#[derive(Debug, Default)]
-pub(crate) struct Latencies {
+#[derive(Debug, Default, Clone)]
+pub struct Latencies {
     ms: Vec<f64>,
     next: usize,
 }
 
 /// Median and 99th percentile of what is kept.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
-pub(crate) struct Summary {
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
+pub struct LatencySummary {
     /// How many the figures are over.
-    pub(crate) count: usize,
+    pub count: usize,
     /// Median, milliseconds.
-    pub(crate) median_ms: f64,
+    pub median_ms: f64,
     /// 99th percentile, milliseconds.
-    pub(crate) p99_ms: f64,
+    pub p99_ms: f64,
 }
 
 impl Latencies {
     /// Records one, unless it is not a number.
-    pub(crate) fn record(&mut self, ms: f64) {
+    pub fn record(&mut self, ms: f64) {
         if !ms.is_finite() {
             return;
         }
@@ -39,14 +40,12 @@ impl Latencies {
     }
 
     /// The figures, if any were recorded.
-    pub(crate) fn summary(&self) -> Option<Summary> {
-        if self.ms.is_empty() {
-            return None;
-        }
+    pub fn summary(&self) -> Option<LatencySummary> {
         let mut sorted = self.ms.clone();
         sorted.sort_by(f64::total_cmp);
-        let at = |p: f64| sorted[((sorted.len() - 1) as f64 * p).round() as usize];
-        Some(Summary {
+        let last = sorted.len().checked_sub(1)?;
+        let at = |p: f64| sorted[(last as f64 * p).round() as usize];
+        Some(LatencySummary {
             count: sorted.len(),
             median_ms: at(0.5),
             p99_ms: at(0.99),

@@ -1,45 +1,44 @@
-//! The gripper as ROS 2 sees it: one more joint in `joint_states` and
-//! `joint_command`, by its config name, its position the finger opening in
-//! metres where the config maps one (a prismatic joint's unit) and else its
+//! The gripper as one more joint (ROS 2's view of it, and a joint
+//! command's): by its config name, its position the finger opening in
+//! metres where the config maps one (a prismatic joint's unit), else its
 //! servo's angle in radians.
 
-use armctl::config::{ArmConfig, GripperConfig};
-use armctl::servo::ServoMotionReading;
+use crate::config::{ArmConfig, GripperConfig};
+use crate::servo::ServoMotionReading;
 use std::f64::consts::TAU;
 
 /// The gripper's joint.
 #[derive(Debug, Clone)]
-pub(crate) struct GripperJoint {
+pub struct GripperJoint {
     config: GripperConfig,
 }
 
 impl GripperJoint {
     /// The config's gripper, if it has one.
-    pub(crate) fn of(config: &ArmConfig) -> Option<GripperJoint> {
+    pub fn of(config: &ArmConfig) -> Option<GripperJoint> {
         config.gripper.clone().map(|config| GripperJoint { config })
     }
 
     /// Its joint name.
-    pub(crate) fn name(&self) -> &str {
+    pub fn name(&self) -> &str {
         &self.config.servo.name
     }
 
-    /// Position and velocity for `joint_states`, in the joint's unit (and
-    /// per second).
-    pub(crate) fn state(&self, m: &ServoMotionReading) -> (f64, f64) {
-        let (position, velocity) = match self.config.opening {
+    /// Position and velocity of a reading, in the joint's unit (and per
+    /// second).
+    pub fn state(&self, m: &ServoMotionReading) -> (f64, f64) {
+        match self.config.opening {
             Some(map) => (
                 map.opening_m(m.position_rad),
                 m.velocity_rad_s * map.m_per_tick * map.ticks_per_turn / TAU,
             ),
             None => (m.position_rad, m.velocity_rad_s),
-        };
-        (position, velocity)
+        }
     }
 
     /// The range a command may ask for, low first: between closed and
     /// open, in the joint's unit (metres or radians).
-    pub(crate) fn range(&self) -> (f64, f64) {
+    pub fn range(&self) -> (f64, f64) {
         let si = |p: f64| match self.config.opening {
             Some(_) => p,
             None => p.to_radians(),
@@ -49,7 +48,7 @@ impl GripperJoint {
     }
 
     /// The unit of its position, for messages.
-    pub(crate) fn unit(&self) -> &'static str {
+    pub fn unit(&self) -> &'static str {
         if self.config.opening.is_some() {
             "m"
         } else {
@@ -57,8 +56,8 @@ impl GripperJoint {
         }
     }
 
-    /// Goal Position, ticks, for a commanded position in the joint's unit.
-    pub(crate) fn goal_ticks(&self, position: f64) -> i64 {
+    /// Goal Position, ticks, for a position in the joint's unit.
+    pub fn goal_ticks(&self, position: f64) -> i64 {
         let angle_rad = match self.config.opening {
             Some(map) => map.angle_rad(position),
             None => position,
@@ -73,7 +72,7 @@ mod tests {
 
     fn joint(file: &str) -> GripperJoint {
         let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("../config")
+            .join("config")
             .join(file);
         let config = ArmConfig::load(&path).unwrap_or_else(|e| panic!("{e}"));
         GripperJoint::of(&config).unwrap_or_else(|| panic!("{file} has a gripper"))
