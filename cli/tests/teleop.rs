@@ -76,6 +76,48 @@ fn wait_for(sim: &mut SimProcess, id: u8, want: i64) {
     }
 }
 
+/// Waits (10 s at most) until teleop runs its loop: every servo of the
+/// follower but the gripper (listed last) with its torque on and its goal
+/// where it stands (the ease-in from a leader where the follower is, done),
+/// and both arms' buses busy with the loop's reads and writes since.
+fn wait_following(follower: &mut SimProcess, leader: &mut SimProcess) {
+    let deadline = Instant::now() + Duration::from_secs(10);
+    loop {
+        let servos = follower.list(follower.servos);
+        let arm = &servos[..servos.len() - 1];
+        if arm
+            .iter()
+            .all(|s| s.torque_on && (s.goal_ticks - s.present_ticks).abs() <= 3)
+        {
+            break;
+        }
+        assert!(
+            Instant::now() < deadline,
+            "teleop never held the arm: {arm:?}"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    // Some 20 cycles of the loop on each bus.
+    let (f0, l0) = (follower.packets_received(), leader.packets_received());
+    while follower.packets_received() < f0 + 40 || leader.packets_received() < l0 + 20 {
+        assert!(Instant::now() < deadline, "teleop's loop never ran");
+        std::thread::sleep(Duration::from_millis(10));
+    }
+}
+
+/// Waits (10 s at most) until servo `id` of `sim` has moved past `ticks`
+/// (upward).
+fn wait_past(sim: &mut SimProcess, id: u8, ticks_past: i64) {
+    let deadline = Instant::now() + Duration::from_secs(10);
+    while ticks(sim, id) <= ticks_past {
+        assert!(
+            Instant::now() < deadline,
+            "servo {id} never passed {ticks_past}"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
 #[test]
 fn the_follower_eases_in_then_tracks_the_leader_and_both_are_recorded() {
     let mut p = pair("track");
@@ -83,8 +125,17 @@ fn the_follower_eases_in_then_tracks_the_leader_and_both_are_recorded() {
     p.leader.say("move 1 2648");
     let file = p.dir.join("take.mcap");
     let child = p.teleop(&["--duration", "5", "--record", &file.display().to_string()]);
+    // The ease-in starts once the follower's torque is on.
+    let deadline = Instant::now() + Duration::from_secs(10);
+    while !p.follower.list(6)[0].torque_on {
+        assert!(
+            Instant::now() < deadline,
+            "the follower's torque never came on"
+        );
+        std::thread::sleep(Duration::from_millis(10));
+    }
     std::thread::sleep(Duration::from_millis(350));
-    // Easing in, not jumping: part of the way after 0.35 s.
+    // Easing in, not jumping: part of the way 0.35 s after.
     let early = ticks(&mut p.follower, 1);
     assert!(
         early > 2060 && early < 2600,
@@ -94,7 +145,6 @@ fn the_follower_eases_in_then_tracks_the_leader_and_both_are_recorded() {
     // Tracking a hand: the follower's pan and elbow follow the leader's.
     p.leader.say("path 1 2400 2200 over 1000");
     p.leader.say("path 3 1900 over 800");
-    std::thread::sleep(Duration::from_millis(1200));
     wait_for(&mut p.follower, 1, 2200);
     wait_for(&mut p.follower, 3, 1900);
     let out = child.wait_with_output().unwrap_or_else(|e| panic!("{e}"));
@@ -150,7 +200,7 @@ fn the_follower_eases_in_then_tracks_the_leader_and_both_are_recorded() {
 fn a_jump_of_the_leader_is_eased_to_once_its_readings_agree_and_then_followed() {
     let mut p = pair("jump");
     let child = p.teleop(&["--duration", "9", "--json"]);
-    std::thread::sleep(Duration::from_millis(800));
+    wait_following(&mut p.follower, &mut p.leader);
     let held = ticks(&mut p.follower, 1);
     // A jump: the leader's pan reads 1000 ticks (88°) away at once, and
     // stays there.
@@ -203,7 +253,7 @@ fn a_brisk_hand_is_trailed_at_the_speed_cap_and_the_live_figures_say_so() {
     let mut p = pair("brisk");
     // No --record: the worst joint error is the follower's own all the same.
     let child = p.teleop(&["--duration", "3.5", "--json"]);
-    std::thread::sleep(Duration::from_millis(900));
+    wait_following(&mut p.follower, &mut p.leader);
     // 1000 ticks (88°) in 150 ms: near 600 °/s, past any servo's cap.
     p.leader.say("path 1 3048 over 150");
     std::thread::sleep(Duration::from_millis(300));
@@ -238,7 +288,7 @@ fn a_brisk_hand_is_trailed_at_the_speed_cap_and_the_live_figures_say_so() {
 fn a_leader_servo_that_drops_out_is_held_on_then_followed_again() {
     let mut p = pair("dropout");
     let child = p.teleop(&["--duration", "3"]);
-    std::thread::sleep(Duration::from_millis(800));
+    wait_following(&mut p.follower, &mut p.leader);
     p.leader.say("absent 2");
     std::thread::sleep(Duration::from_millis(300));
     p.leader.say("present 2");
@@ -253,7 +303,7 @@ fn a_leader_servo_that_drops_out_is_held_on_then_followed_again() {
     );
     // Gone for good: the follower stops, saying so.
     let child = p.teleop(&["--duration", "4"]);
-    std::thread::sleep(Duration::from_millis(800));
+    wait_following(&mut p.follower, &mut p.leader);
     p.leader.say("absent 2");
     let out = child.wait_with_output().unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(code(&out), 1, "{}", stderr(&out));
@@ -269,9 +319,10 @@ fn a_leader_servo_that_drops_out_is_held_on_then_followed_again() {
 fn a_follower_fault_stops_it_and_names_the_servo() {
     let mut p = pair("fault");
     let child = p.teleop(&[]);
-    std::thread::sleep(Duration::from_millis(800));
+    wait_following(&mut p.follower, &mut p.leader);
     p.leader.say("path 1 2600 over 2000");
-    std::thread::sleep(Duration::from_millis(300));
+    // A fault while it moves.
+    wait_past(&mut p.follower, 1, 2100);
     p.follower.say("fault 3 overload");
     let out = child.wait_with_output().unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(code(&out), 7, "{}", stderr(&out));
@@ -323,9 +374,9 @@ fn a_leader_fault_stops_the_follower_and_names_the_leader_and_its_servo() {
 fn ctrl_c_ends_teleop_with_the_follower_at_rest() {
     let mut p = pair("sigint");
     let child = p.teleop(&[]);
-    std::thread::sleep(Duration::from_millis(800));
+    wait_following(&mut p.follower, &mut p.leader);
     p.leader.say("path 1 2800 over 3000");
-    std::thread::sleep(Duration::from_millis(800));
+    wait_past(&mut p.follower, 1, 2200);
     kill("-INT", child.id());
     let out = child.wait_with_output().unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(code(&out), 0, "{}", stderr(&out));
@@ -388,7 +439,7 @@ fn an_so101_leader_drives_a_widowx_by_its_tool() {
         ],
         &dir,
     );
-    std::thread::sleep(Duration::from_millis(800));
+    wait_following(&mut follower, &mut leader);
     // The leader's pan 15° and its elbow a little: the tool moves sideways and in.
     leader.say("path 1 2219 over 800");
     leader.say("path 3 2148 over 800");
@@ -462,11 +513,11 @@ fn two_pairs_run_at_once_each_on_its_buses_and_a_fault_stops_both() {
         &f,
     ];
     let child = common::spawn_remembering(&args, &a.dir);
-    std::thread::sleep(Duration::from_millis(900));
+    wait_following(&mut a.follower, &mut a.leader);
+    wait_following(&mut b.follower, &mut b.leader);
     // Each leader moved by hand; each follower follows its own.
     a.leader.say("path 1 2300 over 600");
     b.leader.say("path 3 1800 over 600");
-    std::thread::sleep(Duration::from_millis(800));
     wait_for(&mut a.follower, 1, 2300);
     wait_for(&mut b.follower, 3, 1800);
     assert!((ticks(&mut a.follower, 3) - 2048).abs() <= 3);
@@ -509,9 +560,10 @@ fn two_pairs_run_at_once_each_on_its_buses_and_a_fault_stops_both() {
 
     // A fault on the second follower stops both, naming the pair and servo.
     let child = common::spawn_remembering(&["teleop", "--pair", &sa, "--pair", &sb], &a.dir);
-    std::thread::sleep(Duration::from_millis(900));
+    wait_following(&mut a.follower, &mut a.leader);
+    wait_following(&mut b.follower, &mut b.leader);
     a.leader.say("path 1 2600 over 3000");
-    std::thread::sleep(Duration::from_millis(300));
+    wait_past(&mut a.follower, 1, 2100);
     b.follower.say("fault 2 overload");
     let out = child.wait_with_output().unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(code(&out), 7, "{}", stderr(&out));
@@ -645,22 +697,38 @@ fn a_leader_held_at_a_current_stays_where_the_hand_leaves_it() {
         ],
         &dir,
     );
-    std::thread::sleep(Duration::from_millis(900));
     // Held (torque on, at 40 mA), yet a hand moves it.
+    wait_following(&mut follower, &mut leader);
     let first = leader.list(5)[0];
     assert!(first.torque_on, "{first:?}");
     let said = leader.say("path 11 2300 over 500");
     assert!(said.contains("moving by hand"), "{said}");
-    std::thread::sleep(Duration::from_millis(1300));
     // Where the hand left it (its goal went with the hand), not back where
-    // it started; and the follower there too.
-    let now = leader.list(5)[0];
-    assert!((now.present_ticks - 2300).abs() <= 12, "{now:?}");
-    assert!((now.goal_ticks - 2300).abs() <= 12, "{now:?}");
-    let followed = follower.list(5)[0];
+    // it started; and the follower there too. Stayed there: read again
+    // after the hand has let go for a while.
+    let settled = |leader: &mut SimProcess, follower: &mut SimProcess| {
+        let now = leader.list(5)[0];
+        let followed = follower.list(5)[0];
+        (now.present_ticks - 2300).abs() <= 12
+            && (now.goal_ticks - 2300).abs() <= 12
+            && (followed.present_ticks - now.present_ticks).abs() <= 3
+    };
+    let deadline = Instant::now() + Duration::from_secs(10);
+    while !settled(&mut leader, &mut follower) {
+        assert!(
+            Instant::now() < deadline,
+            "{:?} {:?}",
+            leader.list(5)[0],
+            follower.list(5)[0]
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    std::thread::sleep(Duration::from_millis(300));
     assert!(
-        (followed.present_ticks - now.present_ticks).abs() <= 3,
-        "{followed:?}"
+        settled(&mut leader, &mut follower),
+        "{:?} {:?}",
+        leader.list(5)[0],
+        follower.list(5)[0]
     );
     let out = child.wait_with_output().unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(code(&out), 0, "{}", stderr(&out));
