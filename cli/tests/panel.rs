@@ -774,8 +774,9 @@ fn calibration_is_a_guided_page_that_shows_what_it_writes_first() {
     assert!(sim.list(7).iter().all(|s| !s.torque_on));
     // The zero read with the elbow's servo turned 100 ticks by hand: shown
     // first, nothing written yet.
+    // (`move` sets the servo there at once; the zero step reads the
+    // servos when it is clicked.)
     sim.say("move 4 2148");
-    std::thread::sleep(Duration::from_millis(200));
     b.click("a", "#calib-zero");
     let notes = b.wait(
         "a",
@@ -812,7 +813,10 @@ fn calibration_is_a_guided_page_that_shows_what_it_writes_first() {
         "the sweep's max",
         "[...document.querySelectorAll('#calib-table tr')].some(r => r.cells[0].textContent === 'elbow_flex' && Number(r.cells[3].textContent) >= 2495 && Number(r.cells[2].textContent) <= 1905)",
     );
-    std::thread::sleep(Duration::from_millis(700));
+    // The hand's sweep ends back at the zero.
+    common::wait_until("the sweep's end", Duration::from_secs(10), || {
+        sim.list(7)[3].present_ticks == 2148
+    });
     b.click("a", "#calib-range-done");
     said(&mut b, "the ranges measured");
     let before = std::fs::read_to_string(&calibration).unwrap_or_default();

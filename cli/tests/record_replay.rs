@@ -43,10 +43,18 @@ fn record_a_hand_move(sim: &mut SimProcess, file: &Path, dir: &Path) -> std::pro
         ],
         dir,
     );
-    std::thread::sleep(Duration::from_millis(600));
+    // Recording: the recorder's reads reach the chain.
+    let before = sim.packets_received();
+    common::wait_until("the recorder's reads", Duration::from_secs(10), || {
+        sim.packets_received() > before + 10
+    });
     let said = sim.say("path 1 2448 2448 1848 over 1800");
     assert!(said.contains("moving by hand"), "{said}");
-    std::thread::sleep(Duration::from_millis(2300));
+    common::wait_until("the hand's move to end", Duration::from_secs(10), || {
+        sim.list(6)[0].present_ticks == 1848
+    });
+    // The arm at rest after it, for 0.8 s of frames.
+    std::thread::sleep(Duration::from_millis(800));
     kill("-INT", recorder.id());
     recorder
         .wait_with_output()
@@ -413,13 +421,21 @@ fn replaying(sim: &SimProcess, file: &Path, dir: &Path) -> std::process::Child {
     )
 }
 
+/// Waits (10 s at most) until the replay has taken the pan more than
+/// `ticks` from home.
+fn pan_away_from_home(sim: &mut SimProcess, ticks: i64) {
+    common::wait_until("the replay under way", Duration::from_secs(10), || {
+        (sim.list(6)[0].present_ticks - 2048).abs() > ticks
+    });
+}
+
 #[test]
 fn ctrl_c_during_a_replay_stops_the_arm_where_it_is() {
     let dir = tmp("sigint");
     let mut sim = so101_sim(&dir.join("a"));
     let file = sweep(&dir);
     let player = replaying(&sim, &file, &dir);
-    std::thread::sleep(Duration::from_millis(2000));
+    pan_away_from_home(&mut sim, 100);
     kill("-INT", player.id());
     let out = player.wait_with_output().unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(code(&out), 6, "{}", stderr(&out));
@@ -442,7 +458,7 @@ fn a_fault_during_a_replay_stops_the_arm_and_names_the_servo() {
     let mut sim = so101_sim(&dir.join("a"));
     let file = sweep(&dir);
     let player = replaying(&sim, &file, &dir);
-    std::thread::sleep(Duration::from_millis(1500));
+    pan_away_from_home(&mut sim, 100);
     sim.say("fault 3 overload");
     let out = player.wait_with_output().unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(code(&out), 7, "{}", stderr(&out));

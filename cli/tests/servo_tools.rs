@@ -262,7 +262,7 @@ fn a_dynamixel_factory_reset_restores_the_table_and_keeps_id_and_baud() {
 fn status_watch_reads_again_at_its_rate_until_ctrl_c() {
     let dir = tempfile::tempdir().unwrap_or_else(|e| panic!("{e}"));
     let cfg = copy_of(dir.path(), "so101");
-    let sim = SimProcess::start_with(&["-c", &cfg.display().to_string()]);
+    let mut sim = SimProcess::start_with(&["-c", &cfg.display().to_string()]);
     let c = cfg.display().to_string();
     let child = common::spawn_armctl(&[
         "-c",
@@ -275,13 +275,20 @@ fn status_watch_reads_again_at_its_rate_until_ctrl_c() {
         "--rate",
         "10",
     ]);
+    // 1.5 s from its first read of the chain.
+    let before = sim.packets_received();
+    common::wait_until(
+        "status's first read",
+        std::time::Duration::from_secs(10),
+        || sim.packets_received() > before,
+    );
     std::thread::sleep(std::time::Duration::from_millis(1500));
     kill("-INT", child.id());
     let out = child.wait_with_output().unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(code(&out), 0, "{}", stderr(&out));
     let lines = common::json_lines(&out);
     assert!(
-        lines.len() >= 8,
+        lines.len() >= 10,
         "{} readings in 1.5 s at 10 Hz",
         lines.len()
     );
