@@ -3,9 +3,11 @@
 
 use super::exit::CliError;
 use armctl::config::ArmConfig;
-use armctl::connection::{advise, Memory, OpenError, Simulator, Started, Where};
+use armctl::connection::{
+    advise, ConnectError, ConnectOptions, Memory, OpenError, Settings, Simulator, Started, Where,
+};
 use armctl::servo::cpu_latency::{CpuLatencyError, CpuLatencyRequest};
-use armctl::servo::{Arm, FamilyBus, ServoBus};
+use armctl::servo::{Arm, FamilyBus};
 use std::path::PathBuf;
 
 /// Where to connect, from the global options.
@@ -75,22 +77,45 @@ pub(crate) fn hold_cpus_awake(
     Ok(Some(request))
 }
 
-/// Opens the bus.
-pub(crate) fn open(config: &ArmConfig, target: &Target) -> crate::exit::CliResult<Connection> {
-    let at = match &target.port {
+/// Where `target` says to connect: the simulated chain, its `--port`, or
+/// the config's.
+fn where_of(target: &Target) -> Where {
+    match &target.port {
         _ if target.dry_run => Where::Simulated,
         Some(p) => Where::Device(p.clone()),
         None => Where::Config,
-    };
+    }
+}
+
+/// Opens the bus.
+pub(crate) fn open(config: &ArmConfig, target: &Target) -> crate::exit::CliResult<Connection> {
     let cpu = hold_cpus_awake(target)?;
-    let memory = match armctl::connection::remembered::state_dir() {
-        Some(dir) if target.fresh => Memory::Fresh(dir),
-        Some(dir) => Memory::Remember(dir),
-        None => Memory::Forget,
-    };
-    let connection =
-        armctl::connection::open_with(config, &at, target.baud, &memory).map_err(open_error)?;
-    if let Some(sim) = &connection.simulator {
+    let connection = armctl::connection::open_with(
+        config,
+        &where_of(target),
+        target.baud,
+        &Memory::in_state_dir(target.fresh),
+    )
+    .map_err(open_error)?;
+    say_opened(
+        target,
+        connection.simulator.as_ref(),
+        connection.device.as_ref(),
+        connection.baud,
+    );
+    Ok(Connection {
+        bus: connection.bus,
+        held: Held {
+            _sim: connection.simulator,
+            _cpu: cpu,
+        },
+    })
+}
+
+/// Says what was opened: the simulated bus (once a program) and its
+/// memory's notes; with `--verbose`, the device or chain and its rate.
+fn say_opened(target: &Target, simulator: Option<&Simulator>, device: Option<&PathBuf>, baud: u32) {
+    if let Some(sim) = simulator {
         // Once a program, on stderr (stdout may be JSON): nothing real
         // moves (a teleop of several pairs opens several simulated buses).
         static SAID: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
@@ -114,25 +139,11 @@ pub(crate) fn open(config: &ArmConfig, target: &Target) -> crate::exit::CliResul
         }
     }
     if target.verbose {
-        match &connection.device {
-            Some(path) => eprintln!(
-                "armctl: opened {} at {} baud",
-                path.display(),
-                connection.baud
-            ),
-            None => eprintln!(
-                "armctl: using the simulated bus at {} baud",
-                connection.baud
-            ),
+        match device {
+            Some(path) => eprintln!("armctl: opened {} at {} baud", path.display(), baud),
+            None => eprintln!("armctl: using the simulated bus at {} baud", baud),
         }
     }
-    Ok(Connection {
-        bus: connection.bus,
-        held: Held {
-            _sim: connection.simulator,
-            _cpu: cpu,
-        },
-    })
 }
 
 /// Opens the bus and connects the arm (ping, models, limits, profiles),
@@ -162,48 +173,54 @@ fn arm_with(
     target: &Target,
     defer: bool,
 ) -> crate::exit::CliResult<(Held, Arm<FamilyBus>)> {
-    let connection = open(config, target)?;
-    let (servos, options) = (config.arm_servos(), config.arm_options());
-    let mut arm = if defer {
-        Arm::connect_deferring_settings(connection.bus, servos, options)?
-    } else {
-        Arm::connect(connection.bus, servos, options)?
+    let cpu = hold_cpus_awake(target)?;
+    let options = ConnectOptions {
+        at: where_of(target),
+        baud: target.baud,
+        memory: Memory::in_state_dir(target.fresh),
+        settings: if defer {
+            Settings::Defer
+        } else {
+            Settings::Refuse
+        },
     };
-    if let Some(g) = &config.gripper {
-        arm.attach_gripper(g.servo.clone())?;
-    }
+    let connected = armctl::connection::connect(config, &options).map_err(|e| match e {
+        ConnectError::Open(e) => open_error(e),
+        ConnectError::Arm(e) => e.into(),
+        baud @ ConnectError::Baud { .. } => {
+            super::exit::BadInput(format!("{baud}; nothing was sent")).into()
+        }
+    })?;
+    say_opened(
+        target,
+        connected.simulator.as_ref(),
+        connected.device.as_ref(),
+        connected.baud,
+    );
     if target.verbose {
         eprintln!(
             "armctl: {} servos answered; position limits and motion profile set",
-            arm.servos().len()
+            connected.arm.servos().len()
         );
     }
-    Ok((connection.held, arm))
+    let held = Held {
+        _sim: connected.simulator,
+        _cpu: cpu,
+    };
+    Ok((held, connected.arm))
 }
 
-/// Ids of the servos driving these DOFs (all if the list is empty).
-pub(crate) fn ids_of<B: ServoBus>(
-    arm: &Arm<B>,
+/// Ids of the servos driving these DOFs, or the gripper by its name (all
+/// if the list is empty).
+pub(crate) fn ids_of(
+    config: &ArmConfig,
     dofs: &[String],
-) -> crate::exit::CliResult<Option<Vec<u8>>> {
+) -> Result<Option<Vec<u8>>, super::exit::BadInput> {
     if dofs.is_empty() {
         return Ok(None);
     }
-    let mut ids = Vec::new();
-    for name in dofs {
-        let s = arm
-            .servos()
-            .iter()
-            .find(|s| &s.dof_name == name)
-            .ok_or_else(|| {
-                let names: Vec<&str> = arm.servos().iter().map(|s| s.dof_name.as_str()).collect();
-                super::exit::BadInput(format!(
-                    "no servo drives a DOF named `{}` (servo DOFs: {}); nothing was sent",
-                    super::text::quoted(name),
-                    names.join(", ")
-                ))
-            })?;
-        ids.push(s.spec.id);
-    }
-    Ok(Some(ids))
+    config
+        .servo_ids_of(dofs)
+        .map(Some)
+        .map_err(|e| super::exit::BadInput(format!("{e}; nothing was sent")))
 }

@@ -18,9 +18,6 @@ use std::process::ExitCode;
 use std::sync::atomic::AtomicBool;
 use std::time::Duration;
 
-/// The longest `--timeout` taken: a day. Longer is a typo, not a wait.
-pub(crate) const MAX_TIMEOUT_S: f64 = 86_400.0;
-
 /// How often a stream looks at the signal flag while it waits for a line.
 pub(crate) const SIGNAL_POLL: Duration = Duration::from_millis(20);
 
@@ -45,13 +42,8 @@ pub(crate) fn timeout_of(
                 .into(),
         ));
     }
-    if seconds.is_finite() && seconds > 0.0 && seconds <= MAX_TIMEOUT_S {
-        Ok(Duration::from_secs_f64(seconds))
-    } else {
-        Err(BadInput(format!(
-            "--timeout must be a number of seconds above 0 and at most {MAX_TIMEOUT_S} (a day), got {seconds}; nothing was sent"
-        )))
-    }
+    armctl::motion::wait_timeout(seconds)
+        .map_err(|e| BadInput(format!("--timeout {e}; nothing was sent")))
 }
 
 /// `--svg FILE`, checked before anything is sent.

@@ -8,7 +8,9 @@ use crate::config::{fk_of, not_reached, Config, Fk, Solution};
 use crate::convert::{self, angles_dict};
 use crate::errors;
 use armctl::config::ArmConfig;
-use armctl::connection::{open_with, remembered, Memory, OpenError, Simulator, Where};
+use armctl::connection::{
+    connect, ConnectError, ConnectOptions, Memory, OpenError, Settings, Simulator, Where,
+};
 use armctl::ik::{Goal, Orientation, Solution as LibSolution};
 use armctl::motion::linear::{self, PathRefusal, Timing};
 use armctl::motion::{MoveError, Mover, Planner};
@@ -224,16 +226,10 @@ pub(crate) fn without_gil<T: Send>(
     })
 }
 
-/// A wait's timeout, seconds: above 0 and at most an hour.
+/// A wait's timeout, seconds (the library's rule: above 0, at most a day).
 fn timeout_of(timeout_s: Option<f64>, default_s: f64) -> PyResult<Duration> {
-    let s = timeout_s.unwrap_or(default_s);
-    if s.is_finite() && s > 0.0 && s <= 3600.0 {
-        Ok(Duration::from_secs_f64(s))
-    } else {
-        Err(PyValueError::new_err(format!(
-            "timeout must be above 0 and at most 3600 s, got {s}"
-        )))
-    }
+    armctl::motion::wait_timeout(timeout_s.unwrap_or(default_s))
+        .map_err(|e| PyValueError::new_err(format!("timeout {e}")))
 }
 
 /// The goals of one command, by DOF, degrees, and the DOFs clamped.
@@ -430,41 +426,28 @@ impl Arm {
         fresh: bool,
     ) -> PyResult<Arm> {
         let config = config_of(py, config)?;
-        // A rate the family does not have is refused before any port is
-        // opened, as the command line refuses it.
-        if let Some(b) = baud {
-            let family = config.bus.family;
-            if !family.bauds().contains(&b) {
-                let mut rates = family.bauds().to_vec();
-                rates.sort_unstable();
-                let rates: Vec<String> = rates.iter().map(u32::to_string).collect();
-                return Err(PyValueError::new_err(format!(
-                    "baud {b} is not a {family} servo's rate (its rates: {}); nothing was opened",
-                    rates.join(", ")
-                )));
-            }
-        }
-        let at = where_of(dry_run, port)?;
-        let memory = match remembered::state_dir() {
-            Some(dir) if fresh => Memory::Fresh(dir),
-            Some(dir) => Memory::Remember(dir),
-            None => Memory::Forget,
+        let options = ConnectOptions {
+            at: where_of(dry_run, port)?,
+            baud,
+            memory: Memory::in_state_dir(fresh),
+            settings: Settings::Refuse,
         };
-        let connected = py.detach(|| -> Result<_, Failure> {
-            let connection = open_with(&config, &at, baud, &memory).map_err(Failure::Open)?;
-            let mut arm =
-                LibArm::connect(connection.bus, config.arm_servos(), config.arm_options())?;
-            if let Some(g) = &config.gripper {
-                arm.attach_gripper(g.servo.clone())?;
+        let connected = py.detach(|| connect(&config, &options));
+        let connected = connected.map_err(|e| match e {
+            // A rate the family does not have is refused before any port
+            // is opened, as the command line refuses it.
+            baud @ ConnectError::Baud { .. } => {
+                PyValueError::new_err(format!("{baud}; nothing was opened"))
             }
-            Ok((
-                arm,
-                connection.simulator,
-                connection.device,
-                connection.baud,
-            ))
-        });
-        let (arm, simulator, device, baud) = connected.map_err(|f| f.into_py(py, &config))?;
+            ConnectError::Open(e) => Failure::Open(e).into_py(py, &config),
+            ConnectError::Arm(e) => Failure::from(e).into_py(py, &config),
+        })?;
+        let (arm, simulator, device, baud) = (
+            connected.arm,
+            connected.simulator,
+            connected.device,
+            connected.baud,
+        );
         // A second arm of a config already in use: said once, as the
         // command line says it.
         if let Some(note) = simulator.as_ref().and_then(Simulator::note) {
@@ -848,31 +831,9 @@ impl Arm {
 
 impl Arm {
     fn ids_of(&self, names: &[String]) -> PyResult<Vec<u8>> {
-        let servos = self.config.arm_servos();
-        names
-            .iter()
-            .map(|name| {
-                servos
-                    .iter()
-                    .find(|s| &s.dof_name == name)
-                    .map(|s| s.spec.id)
-                    .or_else(|| {
-                        self.config
-                            .gripper
-                            .as_ref()
-                            .filter(|g| &g.servo.name == name)
-                            .map(|g| g.servo.spec.id)
-                    })
-                    .ok_or_else(|| {
-                        let known: Vec<&str> = servos.iter().map(|s| s.dof_name.as_str()).collect();
-                        PyValueError::new_err(format!(
-                            "no servo drives a DOF named `{}` (servo DOFs: {}); nothing was sent",
-                            armctl::text::quoted(name),
-                            known.join(", ")
-                        ))
-                    })
-            })
-            .collect()
+        self.config
+            .servo_ids_of(names)
+            .map_err(|e| PyValueError::new_err(format!("{e}; nothing was sent")))
     }
 }
 
@@ -961,25 +922,9 @@ fn linear_timing(
         }
         return Ok(None);
     }
-    let check = |what: &str, v: f64, max: f64| {
-        if v.is_finite() && v > 0.0 && v <= max {
-            Ok(v)
-        } else {
-            Err(PyValueError::new_err(format!(
-                "{what} must be above 0 and at most {max}, got {v}; nothing was sent"
-            )))
-        }
-    };
-    Ok(Some(match (speed, duration) {
-        (Some(_), Some(_)) => {
-            return Err(PyValueError::new_err(
-                "give speed or duration, not both (as --speed and --duration); nothing was sent",
-            ))
-        }
-        (_, Some(d)) => Timing::Duration(check("duration", d, 3600.0)?),
-        (Some(v), None) => Timing::Speed(check("speed", v, 2.0)?),
-        (None, None) => Timing::Speed(linear::DEFAULT_SPEED_M_S),
-    }))
+    Timing::checked(speed, duration)
+        .map(Some)
+        .map_err(|e| PyValueError::new_err(format!("{e}; nothing was sent")))
 }
 
 /// The config of `Arm.open`: a Config, or a path to load.

@@ -4,7 +4,7 @@
 
 use crate::arm::{config_of, where_of};
 use crate::errors;
-use armctl::connection::{open_with, remembered, Memory};
+use armctl::connection::{open_with, Memory};
 use armctl::servo::sweep::{rates_for, sweep};
 use armctl::servo::Protocol;
 use pyo3::exceptions::PyValueError;
@@ -65,7 +65,7 @@ pub(crate) fn scan<'py>(
         })
         .collect();
     let at = where_of(dry_run, port)?;
-    let memory = remembered::state_dir().map_or(Memory::Forget, Memory::Remember);
+    let memory = Memory::in_state_dir(false);
     let attempts = config.bus.retries + 1;
     let swept = py.detach(|| {
         let mut connection = open_with(&config, &at, None, &memory).map_err(Err)?;

@@ -14,6 +14,7 @@ pub mod edit;
 mod error;
 mod gripper;
 mod raw;
+mod servo_ids;
 mod span;
 
 pub use error::{ConfigError, Invalid};
@@ -22,6 +23,7 @@ use crate::ik::{Chain, ChainError};
 use crate::skeleton::{Frame, Frames, JointId, Skeleton, Tool};
 use glam::DVec3;
 pub use gripper::{GripGoalError, GripperConfig, OpeningMap};
+pub use servo_ids::NoServoFor;
 use span::{line_column, offset_of, KeyPath, Seg};
 use std::path::{Path, PathBuf};
 

@@ -20,6 +20,7 @@
 //! ```
 
 mod advice;
+mod arm;
 #[cfg(feature = "sim")]
 pub mod remembered;
 #[cfg(feature = "sim")]
@@ -70,6 +71,7 @@ pub struct Connection {
 }
 
 pub use advice::{advise, PortAdvice};
+pub use arm::{connect, ConnectError, ConnectOptions, Connected, Settings};
 #[cfg(feature = "sim")]
 pub use remembered::Started;
 
@@ -185,6 +187,21 @@ pub enum Memory {
     Remember(PathBuf),
     /// As `Remember`, starting from a new chain.
     Fresh(PathBuf),
+}
+
+impl Memory {
+    /// The config's arm remembered in the state folder (`ARMCTL_STATE_DIR`,
+    /// else the user's state folder), as the command line and the Python
+    /// package remember it; started anew when `fresh`; forgotten where
+    /// there is no such folder.
+    #[cfg(feature = "sim")]
+    pub fn in_state_dir(fresh: bool) -> Memory {
+        match remembered::state_dir() {
+            Some(dir) if fresh => Memory::Fresh(dir),
+            Some(dir) => Memory::Remember(dir),
+            None => Memory::Forget,
+        }
+    }
 }
 
 /// As [`open`], a simulated chain remembered as `memory` says (a serial

@@ -155,6 +155,52 @@ pub enum Timing {
     Speed(f64),
 }
 
+/// The longest straight line a front end takes, seconds: an hour. Longer
+/// is a typo, not a move.
+pub const MAX_DURATION_S: f64 = 3600.0;
+
+/// The fastest straight line a front end takes, m/s: faster than any
+/// arm of serial-bus servos moves its tool.
+pub const MAX_SPEED_M_S: f64 = 2.0;
+
+/// A speed or duration no straight line is given.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum TimingError {
+    /// Both were given.
+    #[error("give a speed or a duration, not both")]
+    Both,
+    /// Not a number above 0, or past its most.
+    #[error("{what} must be above 0 and at most {max}, got {value}")]
+    OutOfRange {
+        /// `speed` or `duration`.
+        what: &'static str,
+        /// What was given.
+        value: f64,
+        /// Its most ([`MAX_SPEED_M_S`], [`MAX_DURATION_S`]).
+        max: f64,
+    },
+}
+
+impl Timing {
+    /// The timing a front end was given: a speed (m/s) or a duration (s),
+    /// else [`DEFAULT_SPEED_M_S`]; each checked against its most.
+    pub fn checked(speed_m_s: Option<f64>, duration_s: Option<f64>) -> Result<Timing, TimingError> {
+        let check = |what: &'static str, value: f64, max: f64| {
+            if value.is_finite() && value > 0.0 && value <= max {
+                Ok(value)
+            } else {
+                Err(TimingError::OutOfRange { what, value, max })
+            }
+        };
+        match (speed_m_s, duration_s) {
+            (Some(_), Some(_)) => Err(TimingError::Both),
+            (None, Some(d)) => Ok(Timing::Duration(check("duration", d, MAX_DURATION_S)?)),
+            (Some(v), None) => Ok(Timing::Speed(check("speed", v, MAX_SPEED_M_S)?)),
+            (None, None) => Ok(Timing::Speed(DEFAULT_SPEED_M_S)),
+        }
+    }
+}
+
 /// How a linear move ended.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Ended {

@@ -18,6 +18,7 @@ mod refusal;
 pub mod replay;
 pub mod targets;
 pub mod teleop;
+mod timeout;
 pub mod wake;
 
 pub use cycle::{Cycle, CycleError, Ended, Flow, Io, NotSent};
@@ -26,4 +27,5 @@ pub use error::MoveError;
 pub use mover::{Moved, Mover};
 pub use planner::Planner;
 pub use refusal::{check_answer, check_distance, check_joints, check_target, Refusal};
+pub use timeout::{wait_timeout, BadTimeout, MAX_WAIT_S};
 pub use wake::Wake;

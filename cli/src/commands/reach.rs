@@ -140,7 +140,6 @@ struct LinearRefused {
 
 /// `--linear` with `--speed`/`--duration`, checked before the bus opens.
 fn linear_timing(args: &ReachArgs, stream: bool) -> Result<Option<Timing>, BadInput> {
-    use armctl::motion::linear::DEFAULT_SPEED_M_S;
     if !args.linear {
         return Ok(None);
     }
@@ -149,20 +148,10 @@ fn linear_timing(args: &ReachArgs, stream: bool) -> Result<Option<Timing>, BadIn
             "--linear is for one `reach` target, not a stream; nothing was sent".into(),
         ));
     }
-    let check = |what: &str, v: f64, max: f64| {
-        if v.is_finite() && v > 0.0 && v <= max {
-            Ok(v)
-        } else {
-            Err(BadInput(format!(
-                "{what} must be above 0 and at most {max}, got {v}; nothing was sent"
-            )))
-        }
-    };
-    Ok(Some(match (args.speed, args.duration) {
-        (_, Some(d)) => Timing::Duration(check("--duration", d, 3600.0)?),
-        (Some(v), None) => Timing::Speed(check("--speed", v, 2.0)?),
-        (None, None) => Timing::Speed(DEFAULT_SPEED_M_S),
-    }))
+    // The flags' names on the library's words: `--speed`, `--duration`.
+    Timing::checked(args.speed, args.duration)
+        .map(Some)
+        .map_err(|e| BadInput(format!("--{e}; nothing was sent")))
 }
 
 /// `reach` (or `point` when `aim`).

@@ -292,12 +292,12 @@ pub(crate) fn torque(
     let on = args.state == OnOff::On;
     // Torque off works whatever the servos hold (a new calibration's
     // offsets, say): it is what lets them be written, and it writes them.
+    let ids = connect::ids_of(config, &args.dofs)?;
     let (_sim, mut arm) = if on {
         connect::arm(config, target)?
     } else {
         connect::arm_deferring_settings(config, target)?
     };
-    let ids = connect::ids_of(&arm, &args.dofs)?;
     arm.set_torque(on, ids.as_deref())?;
     let written = if on {
         Vec::new()
@@ -425,12 +425,12 @@ fn clear(
     out: &mut dyn Write,
 ) -> crate::exit::CliResult<ExitCode> {
     let clearing = config.servo_table().fault_clearing;
+    let ids = connect::ids_of(config, &args.dofs)?;
     let connection = connect::open(config, target)?;
     // Clearing must work while servos report hardware errors, so the arm
     // is not connected (which would refuse nothing, but checks limits).
     let mut arm =
         armctl::servo::Arm::unchecked(connection.bus, config.arm_servos(), config.arm_options());
-    let ids = connect::ids_of(&arm, &args.dofs)?;
     let chosen = |id: u8| ids.as_ref().is_none_or(|w| w.contains(&id));
     let mut stderr = std::io::stderr();
     let text = crate::report::text_sink(json_out, out, &mut stderr);

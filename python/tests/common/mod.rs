@@ -52,6 +52,9 @@ pub fn installed() -> PathBuf {
             // A target folder of its own: the release build does not wait
             // on the lock of the build the tests run from.
             .env("CARGO_TARGET_DIR", repo().join("target/python"))
+            // The tests need no debug info in the module: a quicker build
+            // on two cores (the release profile keeps it for profiling).
+            .env("CARGO_PROFILE_RELEASE_DEBUG", "false")
             .output()
             .map_err(|e| format!("pip did not start: {e}"))?;
         if out.status.success() {
