@@ -250,3 +250,58 @@ fn a_fault_mid_run_stops_every_servo_and_names_the_arm_and_the_servo() {
         at_rest(&server)
     });
 }
+
+#[test]
+fn a_loop_that_rides_out_a_fault_shows_it_stops_the_arm_and_goes_on_to_clear_it() {
+    let cfg = common::arm();
+    let (mut mover, server) = mover(&cfg);
+    let goal = far(&cfg, mover.current());
+    let mut cycle = Cycle::paced(200.0)
+        .reading_vitals()
+        .riding_out_servo_faults();
+    let mut seen: Option<String> = None;
+    let mut cleared_at = None;
+    let ended = cycle.run(&mut mover, |io| {
+        assert!(io.vitals().is_some_and(|v| !v.temperature_c.is_empty()));
+        if let Some(f) = io.fault() {
+            // Seen once, the arm already stopped; cleared from the loop.
+            if seen.is_none() {
+                seen = Some(f.to_string());
+                assert!(
+                    io.mover().arm().last_stop().is_some(),
+                    "the arm was stopped"
+                );
+                let cleared = io.mover_mut().clear_faults(Some(&[4]));
+                assert!(cleared.is_ok(), "{cleared:?}");
+                cleared_at = Some(io.index());
+            }
+        }
+        match io.index() {
+            0 => assert!(io.send(&goal).is_ok()),
+            10 => {
+                let _ = server
+                    .chain()
+                    .servo_mut(4)
+                    .map(|s| s.inject(Fault::Overload));
+            }
+            2000.. => panic!("the fault was never seen"),
+            _ => {}
+        }
+        // Some cycles after the fault was cleared, without another.
+        match cleared_at {
+            Some(at) if io.index() > at + 30 => Flow::Finish,
+            _ => Flow::Continue,
+        }
+    });
+    assert_eq!(ended.map_err(|e| e.to_string()), Ok(Ended::Finished));
+    let seen = seen.unwrap_or_default();
+    assert!(seen.contains("servo 4 (elbow_flex): overload"), "{seen}");
+    assert!(
+        mover.arm().faults().is_empty(),
+        "{:?}",
+        mover.arm().faults()
+    );
+    common::wait_until("the arm at rest", Duration::from_secs(5), || {
+        at_rest(&server)
+    });
+}

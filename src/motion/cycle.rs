@@ -12,6 +12,11 @@
 //! The cycle keeps its timing ([`CycleStats`]: cycle time and lateness,
 //! median, p99, p99.9, late cycles) and allocates nothing once running.
 //!
+//! A front end that shows faults and lets a person clear them (the panel)
+//! keeps its loop through a servo's fault ([`Cycle::riding_out_servo_faults`]):
+//! the arm is stopped as always, the fault handed to the next update, and
+//! the loop goes on; any other failure still ends it.
+//!
 //! A paced loop may also be woken between cycles ([`Cycle::woken_by`]):
 //! a target that arrives from the network is then sent the moment it
 //! arrives, not up to a period later. The update runs on the last reading
@@ -27,7 +32,7 @@ use super::mover::Mover;
 use super::wake::Wake;
 use crate::config::ArmConfig;
 use crate::ik::{Goal, Solution};
-use crate::servo::{MotionReading, ServoBus, HEALTH_CHECK_PERIOD};
+use crate::servo::{ArmError, MotionReading, ServoBus, Vitals, HEALTH_CHECK_PERIOD};
 use crate::skeleton::JointAngles;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
@@ -102,7 +107,12 @@ pub struct Cycle {
     arm: String,
     stats: CycleStats,
     reading: MotionReading,
+    /// The temperatures and supply, when the loop reads them too.
+    vitals: Option<Vitals>,
     wake: Option<Arc<Wake>>,
+    ride_out: bool,
+    /// A servo's fault the loop rode out, for the next update.
+    fault: Option<ArmError>,
 }
 
 impl Cycle {
@@ -119,7 +129,10 @@ impl Cycle {
             arm: String::new(),
             stats: CycleStats::default(),
             reading: MotionReading::default(),
+            vitals: None,
             wake: None,
+            ride_out: false,
+            fault: None,
         }
     }
 
@@ -149,6 +162,22 @@ impl Cycle {
     /// reading, with [`Io::is_due`] false, and may send a goal.
     pub fn woken_by(mut self, wake: Arc<Wake>) -> Cycle {
         self.wake = Some(wake);
+        self
+    }
+
+    /// Reads the servos' temperatures and supply with their motion
+    /// ([`Io::vitals`]), as a front end that shows them needs.
+    pub fn reading_vitals(mut self) -> Cycle {
+        self.vitals = Some(Vitals::default());
+        self
+    }
+
+    /// Keeps the loop through a servo's fault: the arm stopped (as the
+    /// mover stops it on any fault), the fault handed to the next update
+    /// ([`Io::fault`]), the loop going on so a person can see it and clear
+    /// it. Failures that are not a servo's (the bus gone) still end it.
+    pub fn riding_out_servo_faults(mut self) -> Cycle {
+        self.ride_out = true;
         self
     }
 
@@ -220,6 +249,8 @@ impl Cycle {
                         let mut io = Io {
                             mover: &mut *mover,
                             reading: last_read.map(|_| &self.reading),
+                            vitals: self.vitals.as_ref(),
+                            fault: None,
                             fresh: false,
                             due: false,
                             index,
@@ -229,7 +260,7 @@ impl Cycle {
                         };
                         let flow = update(&mut io);
                         if let Some(e) = io.failure.take() {
-                            return Err(self.failed(e));
+                            self.ride_out_or(e)?;
                         }
                         match flow {
                             Flow::Continue => continue,
@@ -246,16 +277,27 @@ impl Cycle {
             }
             let began = Instant::now();
             let read_now = last_read.is_none_or(|t| began.duration_since(t) >= self.read_every);
+            let mut fresh = false;
             if read_now {
-                if let Err(e) = mover.read_motion_into(&mut self.reading) {
-                    return Err(self.failed(MoveError::Arm(e)));
+                let read = match self.vitals.as_mut() {
+                    Some(vitals) => mover.read_live_into(&mut self.reading, vitals),
+                    None => mover.read_motion_into(&mut self.reading),
+                };
+                match read {
+                    Ok(()) => {
+                        last_read = Some(began);
+                        fresh = true;
+                    }
+                    Err(e) => self.ride_out_or(MoveError::Arm(e))?,
                 }
-                last_read = Some(began);
             }
+            let fault = self.fault.take();
             let mut io = Io {
                 mover: &mut *mover,
                 reading: last_read.map(|_| &self.reading),
-                fresh: read_now,
+                vitals: self.vitals.as_ref(),
+                fault: fault.as_ref(),
+                fresh,
                 due: true,
                 index,
                 elapsed: began.duration_since(started),
@@ -264,12 +306,12 @@ impl Cycle {
             };
             let flow = update(&mut io);
             if let Some(e) = io.failure.take() {
-                return Err(self.failed(e));
+                self.ride_out_or(e)?;
             }
             if last_health.elapsed() >= self.health_every {
                 last_health = Instant::now();
                 if let Err(e) = mover.check_health() {
-                    return Err(self.failed(MoveError::Arm(e)));
+                    self.ride_out_or(MoveError::Arm(e))?;
                 }
             }
             self.stats.cycle.add(began.elapsed());
@@ -299,6 +341,18 @@ impl Cycle {
         }
     }
 
+    /// A failure of the arm: kept for the next update when the loop rides
+    /// out servo faults and it is one, else the loop's end.
+    fn ride_out_or(&mut self, error: MoveError) -> Result<(), CycleError> {
+        match error {
+            MoveError::Arm(e) if self.ride_out && e.is_servo_fault() => {
+                self.fault = Some(e);
+                Ok(())
+            }
+            other => Err(self.failed(other)),
+        }
+    }
+
     fn failed(&self, error: MoveError) -> CycleError {
         CycleError {
             arm: self.arm.clone(),
@@ -312,6 +366,8 @@ impl Cycle {
 pub struct Io<'a, 'c, B: ServoBus> {
     mover: &'a mut Mover<'c, B>,
     reading: Option<&'a MotionReading>,
+    vitals: Option<&'a Vitals>,
+    fault: Option<&'a ArmError>,
     fresh: bool,
     due: bool,
     index: u64,
@@ -361,6 +417,31 @@ impl<'c, B: ServoBus> Io<'_, 'c, B> {
     /// read every cycle (`None` before the first).
     pub fn reading(&self) -> Option<&MotionReading> {
         self.reading
+    }
+
+    /// The temperatures and supply of the last read, when the loop reads
+    /// them ([`Cycle::reading_vitals`]).
+    pub fn vitals(&self) -> Option<&Vitals> {
+        self.vitals
+    }
+
+    /// A servo's fault the loop rode out since the last update (its read
+    /// this cycle, or the last cycle's goal or health check): the arm was
+    /// stopped. Only with [`Cycle::riding_out_servo_faults`].
+    pub fn fault(&self) -> Option<&ArmError> {
+        self.fault
+    }
+
+    /// The failure a goal of this cycle met (the arm stopped), if one did.
+    pub fn failure(&self) -> Option<&MoveError> {
+        self.failure.as_ref()
+    }
+
+    /// The mover, for what is not a goal: a stop, torque, clearing a fault,
+    /// a front end's own reads. A goal goes through [`Io::send`],
+    /// [`Io::send_goal`] or [`Io::grip`], the cycle's one write.
+    pub fn mover_mut(&mut self) -> &mut Mover<'c, B> {
+        self.mover
     }
 
     /// Whether the arm was read this cycle.

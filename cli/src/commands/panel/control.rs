@@ -1,9 +1,10 @@
-//! The panel's control loop: it holds the arm. Each cycle it carries out
-//! the orders that came in (every move through the library's safe path:
-//! limits, keep-out, clamps), makes one (fast) sync read of the servos'
-//! motion, temperature and supply, and publishes the state every page
-//! shares; the health check watches for faults, which stop the arm and are
-//! shown with the servo named.
+//! The panel's control loop, on the library's control cycle: each cycle
+//! one (fast) sync read of the servos' motion, temperature and supply,
+//! then the orders that came in (every move through the safe path: limits,
+//! keep-out, clamps; one goal a cycle, a second order that moves waits for
+//! the next), the replay's frame, and the state every page shares; the
+//! health check on its schedule. A servo's fault stops the arm and is
+//! shown with the servo named; the loop goes on so it can be cleared.
 
 use super::calibrating::{Calibrating, Shown};
 use super::hub::{FromPage, Hub, PageId};
@@ -12,14 +13,18 @@ use super::takes::{Replaying, Taking};
 use armctl::config::ArmConfig;
 use armctl::ik::Goal;
 use armctl::motion::replay::Step;
-use armctl::motion::{MoveError, Mover};
-use armctl::servo::{FamilyBus, MotionReading, Vitals, HEALTH_CHECK_PERIOD};
+use armctl::motion::{Cycle, Ended, Flow, Io, MoveError, Mover, NotSent};
+use armctl::servo::{FamilyBus, MotionReading, Vitals};
 use armctl::skeleton::JointAngles;
 use glam::DVec3;
+use std::collections::VecDeque;
 use std::path::PathBuf;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::AtomicBool;
 use std::sync::mpsc::Receiver;
-use std::time::{Duration, Instant};
+use std::time::Instant;
+
+/// One cycle's view of the arm.
+type ArmIo<'i, 'c> = Io<'i, 'c, FamilyBus>;
 
 /// Below this speed (every servo) the arm is at rest, degrees per second.
 const AT_REST_DEG_S: f64 = 0.5;
@@ -27,8 +32,10 @@ const AT_REST_DEG_S: f64 = 0.5;
 /// The loop's own state besides the mover.
 pub(crate) struct Loop<'a, 'c> {
     config: &'c ArmConfig,
-    mover: Mover<'c, FamilyBus>,
     hub: &'a Hub,
+    /// Orders received and not yet carried out: a second that moves the
+    /// arm in one cycle waits for the next.
+    pending: VecDeque<FromPage>,
     motion: MotionReading,
     vitals: Vitals,
     target: Option<[f64; 3]>,
@@ -49,16 +56,11 @@ pub(crate) struct Loop<'a, 'c> {
 }
 
 impl<'a, 'c> Loop<'a, 'c> {
-    pub(crate) fn new(
-        config: &'c ArmConfig,
-        mover: Mover<'c, FamilyBus>,
-        hub: &'a Hub,
-        folder: PathBuf,
-    ) -> Self {
+    pub(crate) fn new(config: &'c ArmConfig, hub: &'a Hub, folder: PathBuf) -> Self {
         Loop {
             config,
-            mover,
             hub,
+            pending: VecDeque::new(),
             motion: MotionReading::default(),
             vitals: Vitals::default(),
             target: None,
@@ -76,51 +78,58 @@ impl<'a, 'c> Loop<'a, 'c> {
         }
     }
 
-    /// Runs every `period` until `stop`; the arm comes to rest (a
-    /// controlled stop) whatever ends it. A failed read ends it.
+    /// Runs `rate_hz` cycles a second on `mover`'s arm until `stop`; the
+    /// arm comes to rest (a controlled stop) whatever ends it. A failure
+    /// that is not a servo's (the bus gone) ends it.
     pub(crate) fn run(
         &mut self,
+        mover: &mut Mover<'c, FamilyBus>,
         orders: &Receiver<FromPage>,
         stop: &AtomicBool,
-        period: Duration,
+        rate_hz: f64,
     ) -> crate::exit::CliResult<()> {
-        let mut checked = Instant::now();
-        let mut n: u32 = 0;
-        let ran: crate::exit::CliResult<()> = loop {
-            if stop.load(Ordering::Relaxed) {
-                break Ok(());
+        let mut cycle = Cycle::paced(rate_hz)
+            .reading_vitals()
+            .riding_out_servo_faults();
+        let ended = cycle.run_until(mover, stop, |io| self.cycle(io, orders));
+        self.end_recording();
+        match ended {
+            Ok(Ended::Stopped) => Ok(()),
+            Ok(Ended::Finished) => Ok(mover.stop().map(|_| ())?),
+            Err(e) => Err(crate::refusals::move_error(e.error)),
+        }
+    }
+
+    /// One cycle after the read: the fault shown, the orders carried out,
+    /// the replay's frame, the calibration's and the recording's reads,
+    /// the state published.
+    fn cycle(&mut self, io: &mut ArmIo<'_, '_>, orders: &Receiver<FromPage>) -> Flow {
+        if let Some(fault) = io.fault() {
+            // The arm was stopped; the page shows why, and the servo.
+            self.fault = Some(fault.to_string());
+        }
+        if io.read_this_cycle() {
+            if let Some(m) = io.reading() {
+                self.motion.clone_from(m);
             }
-            std::thread::sleep(
-                (self.started + period * n).saturating_duration_since(Instant::now()),
-            );
-            n = n.wrapping_add(1);
-            while let Ok(from) = orders.try_recv() {
-                self.carry_out(from);
+            if let Some(v) = io.vitals() {
+                self.vitals.clone_from(v);
             }
-            self.replay_step();
-            if checked.elapsed() >= HEALTH_CHECK_PERIOD {
-                checked = Instant::now();
-                if let Err(e) = self.mover.check_health() {
-                    // The arm stops; the page shows why, and the servo.
-                    self.fault = Some(e.to_string());
-                }
+        }
+        self.pending.extend(orders.try_iter());
+        while let Some(from) = self.pending.pop_front() {
+            if io.has_sent() && from.order.as_ref().is_some_and(Order::sends_a_goal) {
+                self.pending.push_front(from);
+                break;
             }
-            if let Err(e) = self
-                .mover
-                .read_live_into(&mut self.motion, &mut self.vitals)
-            {
-                self.fault = Some(e.to_string());
-                if e.is_servo_fault() {
-                    // A servo that stops answering is shown, not the end.
-                    self.publish();
-                    continue;
-                }
-                break Err(e.into());
-            }
+            self.carry_out(io, from);
+        }
+        self.replay_step(io);
+        if io.read_this_cycle() {
             if let Some(Calibrating::Sweeping(trackers)) = self.calibrating.as_mut() {
                 // The calibration steps read a limp arm (no goal is sent):
                 // the servo layer's reads, below the mover.
-                if let Err(e) = Calibrating::track(trackers, self.mover.arm_mut()) {
+                if let Err(e) = Calibrating::track(trackers, io.mover_mut().arm_mut()) {
                     self.notice = Some(format!("the range sweep failed: {e}"));
                     self.calibrating = Some(Calibrating::Limp);
                 }
@@ -131,18 +140,9 @@ impl<'a, 'c> Loop<'a, 'c> {
                     self.end_recording();
                 }
             }
-            self.publish();
-        };
-        self.end_recording();
-        let stopped = self.mover.stop();
-        ran?;
-        stopped?;
-        Ok(())
-    }
-
-    /// The arm, for the last words.
-    pub(crate) fn mover(&self) -> &Mover<'c, FamilyBus> {
-        &self.mover
+        }
+        self.publish(io);
+        Flow::Continue
     }
 
     fn tell(&self, page: PageId, said: Said) {
@@ -150,14 +150,14 @@ impl<'a, 'c> Loop<'a, 'c> {
             .tell(page, serde_json::to_string(&said).unwrap_or_default());
     }
 
-    fn carry_out(&mut self, from: FromPage) {
+    fn carry_out(&mut self, io: &mut ArmIo<'_, '_>, from: FromPage) {
         let page = from.page;
         let Some(order) = from.order else {
             // The page that controlled the arm has gone: a move or a replay
             // under way stops, as Ctrl-C would stop it.
             if self.moving || self.replaying.is_some() {
                 self.replaying = None;
-                let _ = self.mover.stop();
+                let _ = io.mover_mut().stop();
             }
             return;
         };
@@ -189,12 +189,12 @@ impl<'a, 'c> Loop<'a, 'c> {
         let done = match order.clone() {
             Order::Stop => {
                 self.replaying = None;
-                self.mover
+                io.mover_mut()
                     .stop()
                     .map(|_| "stopped: the arm decelerates to rest".to_string())
                     .map_err(|e| e.to_string())
             }
-            Order::Scan => self.scan(page),
+            Order::Scan => self.scan(io, page),
             Order::SetupNext => Err(
                 "servos are set up with `armctl panel --setup` (the arm need not answer); nothing was sent"
                     .to_string(),
@@ -209,15 +209,15 @@ impl<'a, 'c> Loop<'a, 'c> {
                     .tell(page, serde_json::to_string(&files).unwrap_or_default());
                 return;
             }
-            Order::CalibrateCheck { dof } => self.check(&dof),
-            Order::CalibrateReverse { dof } => self.reverse(page, &dof),
+            Order::CalibrateCheck { dof } => self.check(io, &dof),
+            Order::CalibrateReverse { dof } => self.reverse(io, page, &dof),
             Order::CalibrateLimp
             | Order::CalibrateZero
             | Order::CalibrateRange
             | Order::CalibrateRangeDone
             | Order::CalibrateWrite
-            | Order::CalibrateCancel => self.calibrate(page, &order),
-            Order::Record { file } => self.record(&file),
+            | Order::CalibrateCancel => self.calibrate(io, page, &order),
+            Order::Record { file } => self.record(io, &file),
             Order::RecordStop => match self.taking.take() {
                 Some(t) => t.finish(),
                 None => Err("no recording is under way".to_string()),
@@ -228,7 +228,7 @@ impl<'a, 'c> Loop<'a, 'c> {
                     &self.folder,
                     &file,
                     speed.unwrap_or(1.0),
-                    self.mover.current(),
+                    io.sent(),
                 ) {
                     Ok(r) => {
                         self.replaying = Some(r);
@@ -237,16 +237,16 @@ impl<'a, 'c> Loop<'a, 'c> {
                     Err(e) => Err(e),
                 }
             }
-            Order::Jog { dof, deg } => self.jog(&dof, deg),
+            Order::Jog { dof, deg } => self.jog(io, &dof, deg),
             Order::Preview { target } => {
-                self.preview(page, target);
+                self.preview(io, page, target);
                 return;
             }
-            Order::Reach { target } => self.reach(target),
-            Order::Nudge { delta_m, turn_deg } => self.nudge(delta_m, turn_deg),
-            Order::Torque { id, on } => self.torque(id, on),
-            Order::ClearFault { id } => self.clear_fault(id),
-            Order::Grip { fraction } => self.grip(fraction),
+            Order::Reach { target } => self.reach(io, target),
+            Order::Nudge { delta_m, turn_deg } => self.nudge(io, delta_m, turn_deg),
+            Order::Torque { id, on } => self.torque(io, id, on),
+            Order::ClearFault { id } => self.clear_fault(io, id),
+            Order::Grip { fraction } => self.grip(io, fraction),
         };
         match done {
             Ok(text) => self.tell(page, Said::ok(text)),
@@ -255,7 +255,12 @@ impl<'a, 'c> Loop<'a, 'c> {
     }
 
     /// A calibration step; see [`Calibrating`].
-    fn calibrate(&mut self, page: PageId, order: &Order) -> Result<String, String> {
+    fn calibrate(
+        &mut self,
+        io: &mut ArmIo<'_, '_>,
+        page: PageId,
+        order: &Order,
+    ) -> Result<String, String> {
         let step = self.calibrating.take();
         let (next, said) = match (order, step) {
             (Order::CalibrateCancel, _) => (
@@ -264,7 +269,7 @@ impl<'a, 'c> Loop<'a, 'c> {
             ),
             (Order::CalibrateLimp, _) => {
                 self.replaying = None;
-                match self.mover.release() {
+                match io.mover_mut().release() {
                     Ok(()) => (
                         Some(Calibrating::Limp),
                         Ok("torque is off: the arm is limp. For the zero, put it in its home pose; for the range, sweep each joint through its whole travel".to_string()),
@@ -280,7 +285,7 @@ impl<'a, 'c> Loop<'a, 'c> {
                 Some(Calibrating::Sweeping(t)),
                 Err("a range sweep is under way: Done first".to_string()),
             ),
-            (Order::CalibrateZero, Some(_)) => match Calibrating::zero(self.config, self.base(), self.mover.arm_mut()) {
+            (Order::CalibrateZero, Some(_)) => match Calibrating::zero(self.config, self.base(), io.mover_mut().arm_mut()) {
                 Ok(m) => {
                     self.show(page, "zero", &m);
                     (
@@ -290,7 +295,7 @@ impl<'a, 'c> Loop<'a, 'c> {
                 }
                 Err(e) => (Some(Calibrating::Limp), Err(e)),
             },
-            (Order::CalibrateRange, Some(_)) => match Calibrating::sweep(self.mover.arm_mut()) {
+            (Order::CalibrateRange, Some(_)) => match Calibrating::sweep(io.mover_mut().arm_mut()) {
                 Ok(c) => (
                     Some(c),
                     Ok("sweeping: move each joint through its whole travel, then Done".to_string()),
@@ -298,7 +303,7 @@ impl<'a, 'c> Loop<'a, 'c> {
                 Err(e) => (Some(Calibrating::Limp), Err(e)),
             },
             (Order::CalibrateRangeDone, Some(Calibrating::Sweeping(mut t))) => {
-                match Calibrating::ranges(self.config, self.base(), &mut t, self.mover.arm_mut()) {
+                match Calibrating::ranges(self.config, self.base(), &mut t, io.mover_mut().arm_mut()) {
                     Ok(m) => {
                         self.show(page, "range", &m);
                         (
@@ -349,13 +354,13 @@ impl<'a, 'c> Loop<'a, 'c> {
 
     /// A broadcast ping at the bus's baud, between two cycles, the arm at
     /// rest: every servo that answers, and which the config drives.
-    fn scan(&mut self, page: PageId) -> Result<String, String> {
+    fn scan(&mut self, io: &mut ArmIo<'_, '_>, page: PageId) -> Result<String, String> {
         if self.moving || self.replaying.is_some() {
             return Err("the arm is moving: scan it at rest".to_string());
         }
-        let arm = self.mover.arm_mut();
+        let arm = io.mover_mut().arm_mut();
         let heard = armctl::servo::scan::broadcast(arm.bus_mut(), 3).map_err(|e| e.to_string())?;
-        let arm = self.mover.arm();
+        let arm = io.mover().arm();
         let known = |id: u8| {
             arm.servos()
                 .iter()
@@ -406,7 +411,7 @@ impl<'a, 'c> Loop<'a, 'c> {
 
     /// The check: `dof` turned 5° (away from a limit), and which way the
     /// tool should go, in words.
-    fn check(&mut self, dof: &str) -> Result<String, String> {
+    fn check(&mut self, io: &mut ArmIo<'_, '_>, dof: &str) -> Result<String, String> {
         if self.recalibrated {
             return Err(
                 "the calibration was written: restart the panel, then check it".to_string(),
@@ -418,8 +423,8 @@ impl<'a, 'c> Loop<'a, 'c> {
                     .to_string(),
             );
         }
-        let s = self.servo_of(dof, "nothing was sent")?;
-        let start = self.mover.current().clone();
+        let s = servo_of(io, dof, "nothing was sent")?;
+        let start = io.sent().clone();
         let here = start.get(s.dof);
         let step = 5f64.to_radians();
         let delta = if here + step <= s.joint_limits.max_rad {
@@ -430,33 +435,22 @@ impl<'a, 'c> Loop<'a, 'c> {
         let way = self.config.hand_moves(&start, s.dof, delta);
         let mut pose = start;
         pose.set(s.dof, here + delta);
-        self.send_pose(&pose)?;
+        self.send_pose(io, &pose)?;
         Ok(format!(
             "{dof}: turned {:+.0}°: {way} on the drawing. If the real arm went the other way, press It went the other way",
             delta.to_degrees()
         ))
     }
 
-    /// The servo that drives `dof`, or why not (`not_done` said with it).
-    fn servo_of(&self, dof: &str, not_done: &str) -> Result<armctl::servo::ArmServo, String> {
-        self.mover
-            .arm()
-            .servos()
-            .iter()
-            .find(|s| s.dof_name == dof)
-            .cloned()
-            .ok_or_else(|| format!("this arm has no servo-driven DOF `{dof}`; {not_done}"))
-    }
-
     /// `dof` went the other way: its direction reversed, keeping its ticks
     /// at home; shown before it is written.
-    fn reverse(&mut self, page: PageId, dof: &str) -> Result<String, String> {
+    fn reverse(&mut self, io: &ArmIo<'_, '_>, page: PageId, dof: &str) -> Result<String, String> {
         if self.recalibrated {
             return Err(
                 "the calibration was written: restart the panel, then check it".to_string(),
             );
         }
-        let s = self.servo_of(dof, "nothing was done")?;
+        let s = servo_of(io, dof, "nothing was done")?;
         let mut cal = self.base();
         let home = self.config.skeleton.dof(s.dof).home_rad;
         let e = armctl::calibration::reversed(
@@ -504,11 +498,11 @@ impl<'a, 'c> Loop<'a, 'c> {
             .tell(page, serde_json::to_string(&shown).unwrap_or_default());
     }
 
-    fn record(&mut self, file: &str) -> Result<String, String> {
+    fn record(&mut self, io: &ArmIo<'_, '_>, file: &str) -> Result<String, String> {
         if let Some(t) = &self.taking {
             return Err(format!("already recording to {}", t.file));
         }
-        let arm = self.mover.arm();
+        let arm = io.mover().arm();
         let mut names: Vec<String> = arm.servos().iter().map(|s| s.dof_name.clone()).collect();
         names.extend(arm.gripper().map(|g| g.name.clone()));
         let t = Taking::start(&self.folder, file, names)?;
@@ -523,11 +517,16 @@ impl<'a, 'c> Loop<'a, 'c> {
         }
     }
 
-    /// The replay's step due this cycle, if one plays.
-    fn replay_step(&mut self) {
+    /// The replay's step due this cycle, if one plays: its frame is the
+    /// cycle's goal.
+    fn replay_step(&mut self, io: &mut ArmIo<'_, '_>) {
         let Some(r) = self.replaying.as_mut() else {
             return;
         };
+        if io.has_sent() {
+            // An order moved the arm this cycle: the frame waits for the next.
+            return;
+        }
         let sent = match r.player.step(Instant::now()) {
             Step::WaitUntil(_) => return,
             Step::Done { frames } => {
@@ -540,58 +539,71 @@ impl<'a, 'c> Loop<'a, 'c> {
             }
             Step::Send {
                 pose, gripper_rad, ..
-            } => self
-                .mover
-                .move_joints(pose)
-                .map(|_| ())
-                .and_then(|()| match gripper_rad {
-                    Some(g) => r.gripper.follow(&mut self.mover, g),
+            } => match io.send(pose) {
+                Ok(_) => match gripper_rad {
+                    Some(g) => r
+                        .gripper
+                        .follow(io.mover_mut(), g)
+                        .map_err(|e| e.to_string()),
                     None => Ok(()),
-                }),
+                },
+                Err(not) => Err(self.not_sent(io, not)),
+            },
         };
         if let Err(e) = sent {
             self.notice = Some(format!("the replay stopped: {e}"));
             self.replaying = None;
-            let _ = self.failed(e);
-            let _ = self.mover.stop();
+            let _ = io.mover_mut().stop();
         }
     }
 
-    fn jog(&mut self, dof: &str, deg: f64) -> Result<String, String> {
-        let mut pose = self.mover.current().clone();
+    fn jog(&mut self, io: &mut ArmIo<'_, '_>, dof: &str, deg: f64) -> Result<String, String> {
+        let mut pose = io.sent().clone();
         pose.set_named(&self.config.skeleton, dof, deg.to_radians())
             .map_err(|e| format!("{e}; nothing was sent"))?;
-        self.send_pose(&pose)
+        self.send_pose(io, &pose)
             .map(|clamped| format!("{dof} to {deg:.1}°{clamped}"))
     }
 
     /// Sends a pose through the safe path; says a clamp.
-    fn send_pose(&mut self, pose: &JointAngles) -> Result<String, String> {
-        match self.mover.move_joints(pose) {
-            Ok(sent) => {
-                self.clamps = sent.goals().iter().filter(|g| g.clamped).count();
-                Ok(if self.clamps > 0 {
-                    format!(" ({} goal(s) clamped to a limit)", self.clamps)
+    fn send_pose(&mut self, io: &mut ArmIo<'_, '_>, pose: &JointAngles) -> Result<String, String> {
+        match io.send(pose) {
+            Ok(clamped) => {
+                self.clamps = clamped;
+                Ok(if clamped > 0 {
+                    format!(" ({clamped} goal(s) clamped to a limit)")
                 } else {
                     String::new()
                 })
             }
-            Err(e) => Err(self.failed(e)),
+            Err(not) => Err(self.not_sent(io, not)),
         }
     }
 
-    fn failed(&mut self, e: MoveError) -> String {
-        if let MoveError::Arm(a) = &e {
-            self.fault = Some(a.to_string());
+    /// Why a goal was not sent, for the page; a servo's failure (the arm
+    /// stopped) is shown as the fault too.
+    fn not_sent(&mut self, io: &ArmIo<'_, '_>, not: NotSent) -> String {
+        match not {
+            NotSent::Goal(e) => e.to_string(),
+            NotSent::AlreadySent => {
+                "the arm was sent a goal this cycle already; nothing was sent".to_string()
+            }
+            NotSent::Failed => match io.failure() {
+                Some(MoveError::Arm(a)) => {
+                    self.fault = Some(a.to_string());
+                    a.to_string()
+                }
+                Some(e) => e.to_string(),
+                None => "the servos failed".to_string(),
+            },
         }
-        format!("{e}")
     }
 
-    fn reach(&mut self, target: [f64; 3]) -> Result<String, String> {
+    fn reach(&mut self, io: &mut ArmIo<'_, '_>, target: [f64; 3]) -> Result<String, String> {
         if !target.iter().all(|v| v.is_finite()) {
             return Err("a target must be three finite numbers; nothing was sent".to_string());
         }
-        match self.mover.move_to(Goal::Reach(DVec3::from_array(target))) {
+        match io.send_goal(Goal::Reach(DVec3::from_array(target))) {
             Ok(moved) => {
                 let reached = moved.solution.reached;
                 let error_mm = moved.solution.error_m * 1e3;
@@ -602,19 +614,24 @@ impl<'a, 'c> Loop<'a, 'c> {
                     format!("out of reach: moving to the closest pose, {error_mm:.1} mm short")
                 })
             }
-            Err(e) => Err(self.failed(e)),
+            Err(not) => Err(self.not_sent(io, not)),
         }
     }
 
     /// The tool moved and turned from where it was sent last, the rest of
     /// its orientation kept as far as the arm's DOFs allow.
-    fn nudge(&mut self, delta_m: [f64; 3], turn_deg: [f64; 3]) -> Result<String, String> {
+    fn nudge(
+        &mut self,
+        io: &mut ArmIo<'_, '_>,
+        delta_m: [f64; 3],
+        turn_deg: [f64; 3],
+    ) -> Result<String, String> {
         use armctl::ik::{Orientation, PoseGoal};
         use armctl::motion::teleop::OrientationKept;
         if !delta_m.iter().chain(&turn_deg).all(|v| v.is_finite()) {
             return Err("a nudge is finite numbers; nothing was sent".to_string());
         }
-        let frames = self.config.skeleton.forward(self.mover.current());
+        let frames = self.config.skeleton.forward(io.sent());
         let tool = self.config.ik.effector_frame(&frames);
         let position = tool.position_m + DVec3::from_array(delta_m);
         let r = turn_deg.map(f64::to_radians);
@@ -631,7 +648,7 @@ impl<'a, 'c> Loop<'a, 'c> {
             }),
             _ => Goal::Reach(position),
         };
-        match self.mover.move_to(goal) {
+        match io.send_goal(goal) {
             Ok(moved) => {
                 self.target = Some(position.to_array());
                 let s = &moved.solution;
@@ -647,17 +664,17 @@ impl<'a, 'c> Loop<'a, 'c> {
                     )
                 })
             }
-            Err(e) => Err(self.failed(e)),
+            Err(not) => Err(self.not_sent(io, not)),
         }
     }
 
-    fn preview(&mut self, page: PageId, target: [f64; 3]) {
+    fn preview(&mut self, io: &mut ArmIo<'_, '_>, page: PageId, target: [f64; 3]) {
         if !target.iter().all(|v| v.is_finite()) {
             self.tell(page, Said::refused("a target must be three finite numbers"));
             return;
         }
-        match self.mover.solve(Goal::Reach(DVec3::from_array(target))) {
-            Ok((solution, _)) => {
+        match io.solve(Goal::Reach(DVec3::from_array(target))) {
+            Ok(solution) => {
                 let preview = Preview {
                     kind: "preview",
                     target,
@@ -672,19 +689,12 @@ impl<'a, 'c> Loop<'a, 'c> {
         }
     }
 
-    fn servo_ids(&self) -> Vec<u8> {
-        let arm = self.mover.arm();
-        let mut ids: Vec<u8> = arm.servos().iter().map(|s| s.spec.id).collect();
-        ids.extend(arm.gripper().map(|g| g.spec.id));
-        ids
-    }
-
-    fn torque(&mut self, id: u8, on: bool) -> Result<String, String> {
-        if !self.servo_ids().contains(&id) {
+    fn torque(&mut self, io: &mut ArmIo<'_, '_>, id: u8, on: bool) -> Result<String, String> {
+        if !servo_ids(io).contains(&id) {
             return Err(format!("this arm has no servo {id}; nothing was sent"));
         }
         // On: held where it stands, and the next solve starts there.
-        self.mover
+        io.mover_mut()
             .set_torque(on, Some(&[id]))
             .map_err(|e| e.to_string())?;
         Ok(format!(
@@ -693,34 +703,34 @@ impl<'a, 'c> Loop<'a, 'c> {
         ))
     }
 
-    fn clear_fault(&mut self, id: u8) -> Result<String, String> {
-        if !self.servo_ids().contains(&id) {
+    fn clear_fault(&mut self, io: &mut ArmIo<'_, '_>, id: u8) -> Result<String, String> {
+        if !servo_ids(io).contains(&id) {
             return Err(format!("this arm has no servo {id}; nothing was sent"));
         }
-        self.mover
+        io.mover_mut()
             .clear_faults(Some(&[id]))
             .map_err(|e| e.to_string())?;
         // A cleared servo is limp: armctl knows it so (its torque button
         // holds it again where it stands).
-        self.mover
+        io.mover_mut()
             .set_torque(false, Some(&[id]))
             .map_err(|e| e.to_string())?;
-        let how = match self.mover.arm().table().fault_clearing {
+        let how = match io.mover().arm().table().fault_clearing {
             armctl::servo::FaultClearing::Reboot => "rebooted",
             armctl::servo::FaultClearing::TorqueReenable => "cleared (torque on again, then off)",
         };
-        if let Some(left) = self.mover.arm().faults().iter().find(|f| f.id == id) {
+        if let Some(left) = io.mover().arm().faults().iter().find(|f| f.id == id) {
             return Err(format!(
                 "{left}: still there after it was {how}; its cause stays (let it cool, check the supply), or switch its power off and on"
             ));
         }
-        if self.mover.arm().faults().is_empty() {
+        if io.mover().arm().faults().is_empty() {
             self.fault = None;
         }
         Ok(format!("servo {id} {how} (its torque is off)"))
     }
 
-    fn grip(&mut self, fraction: f64) -> Result<String, String> {
+    fn grip(&mut self, io: &mut ArmIo<'_, '_>, fraction: f64) -> Result<String, String> {
         let Some(g) = &self.config.gripper else {
             return Err("this arm has no gripper; nothing was sent".to_string());
         };
@@ -732,17 +742,19 @@ impl<'a, 'c> Loop<'a, 'c> {
         let position = g.closed + fraction * (g.open - g.closed);
         let ticks = g.servo.spec.ticks_for(g.angle_rad(position));
         let id = g.servo.spec.id;
-        if !self.mover.arm().holding().last().copied().unwrap_or(false) {
-            self.mover
+        if !io.mover().arm().holding().last().copied().unwrap_or(false) {
+            io.mover_mut()
                 .set_torque(true, Some(&[id]))
                 .map_err(|e| e.to_string())?;
         }
-        self.mover.grip(ticks).map_err(|e| e.to_string())?;
+        if let Err(not) = io.grip(ticks) {
+            return Err(self.not_sent(io, not));
+        }
         Ok(format!("gripper to {:.0} % open", fraction * 100.0))
     }
 
-    fn servo_states(&self) -> Vec<ServoState> {
-        let arm = self.mover.arm();
+    fn servo_states(&self, io: &ArmIo<'_, '_>) -> Vec<ServoState> {
+        let arm = io.mover().arm();
         let holding = arm.holding();
         let faults = arm.faults();
         let error_of = |id: u8| {
@@ -798,13 +810,13 @@ impl<'a, 'c> Loop<'a, 'c> {
         out
     }
 
-    fn publish(&mut self) {
-        let arm = self.mover.arm();
-        let mut pose = self.mover.current().clone();
+    fn publish(&mut self, io: &ArmIo<'_, '_>) {
+        let arm = io.mover().arm();
+        let mut pose = io.sent().clone();
         for (s, p) in arm.servos().iter().zip(&self.motion.position_rad) {
             pose.set(s.dof, *p);
         }
-        let servos = self.servo_states();
+        let servos = self.servo_states(io);
         self.moving = servos
             .iter()
             .any(|s| s.velocity_deg_s.abs() > AT_REST_DEG_S);
@@ -839,7 +851,7 @@ impl<'a, 'c> Loop<'a, 'c> {
                 },
                 Calibrating::Sweeping(t) => protocol::CalibrationState {
                     step: "sweeping",
-                    rows: Calibrating::sweep_rows(t, self.mover.arm()),
+                    rows: Calibrating::sweep_rows(t, arm),
                 },
                 Calibrating::Measured(_) => protocol::CalibrationState {
                     step: "measured",
@@ -851,6 +863,29 @@ impl<'a, 'c> Loop<'a, 'c> {
         self.hub
             .publish(serde_json::to_string(&state).unwrap_or_default());
     }
+}
+
+/// The servo that drives `dof`, or why not (`not_done` said with it).
+fn servo_of(
+    io: &ArmIo<'_, '_>,
+    dof: &str,
+    not_done: &str,
+) -> Result<armctl::servo::ArmServo, String> {
+    io.mover()
+        .arm()
+        .servos()
+        .iter()
+        .find(|s| s.dof_name == dof)
+        .cloned()
+        .ok_or_else(|| format!("this arm has no servo-driven DOF `{dof}`; {not_done}"))
+}
+
+/// The ids of the arm's servos and its gripper.
+fn servo_ids(io: &ArmIo<'_, '_>) -> Vec<u8> {
+    let arm = io.mover().arm();
+    let mut ids: Vec<u8> = arm.servos().iter().map(|s| s.spec.id).collect();
+    ids.extend(arm.gripper().map(|g| g.spec.id));
+    ids
 }
 
 /// Every joint's position and the tool's for `pose`, metres; the tool frame.

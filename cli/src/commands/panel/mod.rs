@@ -22,7 +22,6 @@ use std::io::Write;
 use std::net::SocketAddr;
 use std::process::ExitCode;
 use std::sync::Arc;
-use std::time::Duration;
 
 /// The fastest state updates, a second.
 const MAX_RATE_HZ: f64 = 200.0;
@@ -128,16 +127,15 @@ pub(crate) fn run(
     }
     let (_held, arm) = connect::arm(config, target)?;
     // Torque on where the arm stands; every move through the safe path.
-    let mover = Mover::new(config, arm).map_err(crate::refusals::move_error)?;
+    let mut mover = Mover::new(config, arm).map_err(crate::refusals::move_error)?;
     let hello = serde_json::to_value(hello(config, &mover, args.rate))
         .map_err(|e| anyhow::anyhow!("{e}"))?;
     site.serve(hello, json_out, out, |hub, orders| {
-        let period = Duration::from_secs_f64(1.0 / args.rate);
-        let mut looped = control::Loop::new(config, mover, hub, args.recordings.clone());
-        let ran = looped.run(orders, stop, period);
+        let mut looped = control::Loop::new(config, hub, args.recordings.clone());
+        let ran = looped.run(&mut mover, orders, stop, args.rate);
         eprintln!(
             "armctl panel: stopped; {}",
-            crate::waiting::stop_text(looped.mover().arm())
+            crate::waiting::stop_text(mover.arm())
         );
         ran
     })?;

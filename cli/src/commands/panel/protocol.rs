@@ -275,6 +275,18 @@ impl Order {
     pub(crate) fn needs_control(&self) -> bool {
         !matches!(self, Order::Stop | Order::Preview { .. } | Order::Files)
     }
+
+    /// Whether it sends the arm a goal: the cycle's one write (a second
+    /// such order in one cycle waits for the next).
+    pub(crate) fn sends_a_goal(&self) -> bool {
+        matches!(
+            self,
+            Order::Jog { .. }
+                | Order::Reach { .. }
+                | Order::Nudge { .. }
+                | Order::CalibrateCheck { .. }
+        )
+    }
 }
 
 #[cfg(test)]
