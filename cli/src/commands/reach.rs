@@ -2,26 +2,26 @@
 //! follow the motion to the end.
 
 use crate::connect::{self, Target};
-use crate::exit::{self, BadInput, Outcome};
+use crate::exit::{self, BadInput, CliError, Outcome};
 use crate::report::{self, ByName, GoalOut, ReachOut};
 use crate::stream::Lines;
 use crate::waiting::{
-    check_svg_path, finish_move, follow, interrupted, measure, outcome_name, print_goals,
+    check_svg_path, finish_move, follow, measure, outcome_name, print_goals, stopped_by_signal,
     timeout_of, wait_out, Measured, DEFAULT_TIMEOUT_S, SIGNAL_POLL,
 };
 use crate::{input, parse, signals};
 use armctl::config::ArmConfig;
 use armctl::ik::{Goal, Orientation, Solution};
 use armctl::motion::linear::Timing;
-use armctl::motion::Mover;
-use armctl::servo::{FamilyBus, WaitOutcome, HEALTH_CHECK_PERIOD};
+use armctl::motion::{Cycle, Ended, Flow, Mover, NotSent};
+use armctl::servo::{FamilyBus, WaitOutcome};
 use armctl::units::m_to_mm;
 use glam::DVec3;
 use std::io::Write;
 use std::process::ExitCode;
 use std::sync::atomic::AtomicBool;
 use std::sync::mpsc;
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 /// What `reach` and `point` both take.
 #[derive(Debug, Clone, clap::Args)]
@@ -223,7 +223,7 @@ pub(crate) fn run_reach(
     match (single, timing) {
         (Some(t), Some(timing)) => reacher.linear(t, timing, timeout, stop, out),
         (Some(t), None) => reacher.one(t, args, timeout, stop, out),
-        (None, _) => reacher.stream(out),
+        (None, _) => reacher.stream(stop, out),
     }
 }
 
@@ -288,70 +288,16 @@ impl Reacher<'_> {
         measured: Option<&Measured>,
         out: &mut dyn Write,
     ) -> crate::exit::CliResult<()> {
-        let (config, sol, t) = (self.config, &sent.solution, sent.goal.target());
-        if self.json_out {
-            let line_out = ReachOut {
-                target: t.to_array(),
-                goal: sent.goal_name,
-                reached: sol.reached
-                    && measured.is_none_or(|m| m.reached(self.mover.options().tolerance_m)),
-                errors: report::GoalErrors::of(sol),
-                passes: sol.passes,
-                tmp_root: config.skeleton.joint(sol.tmp_root).name.clone(),
-                angles_deg: report::angles_deg(config, sol),
-                at_limit: report::at_limit(config, sol),
-                micros: sent.micros,
-                line,
-                servos: sent.servos.clone(),
-                wait: measured.map(wait_out),
-            };
-            report::json_line(out, &line_out)?;
-        } else {
-            let prefix = line.map_or_else(String::new, |n| format!("line {n}: "));
-            // An orientation the arm cannot take at a point it reaches is
-            // not the out-of-reach case: the point is met, and how far the
-            // orientation is off is said.
-            let verdict = match (sol.reached, sol.orientation_error_rad) {
-                (true, _) => "reached".to_string(),
-                (false, Some(o)) if sol.position_met => format!(
-                    "the point met, not the orientation ({:.1}° off)",
-                    o.to_degrees()
-                ),
-                (false, _) => "NOT reached, leaning toward it".to_string(),
-            };
-            writeln!(
-                out,
-                "{prefix}target {:.4} {:.4} {:.4} m: {verdict} (solved to {:.4} mm, JTmpRoot {}), sent in one sync write",
-                t.x,
-                t.y,
-                t.z,
-                m_to_mm(sol.error_m),
-                config.skeleton.joint(sol.tmp_root).name
-            )?;
-            if line.is_none() {
-                print_goals(out, &sent.servos)?;
-            }
-            if let Some(m) = measured {
-                writeln!(
-                    out,
-                    "after the move ({}): measured error {:.3} mm{}{}",
-                    outcome_name(m.outcome),
-                    m_to_mm(m.error_m),
-                    m.orientation_error_rad
-                        .map_or_else(String::new, |o| format!(
-                            ", orientation {:.2}° off",
-                            o.to_degrees()
-                        )),
-                    if m.outcome == WaitOutcome::TimedOut {
-                        "; the arm was brought to a controlled stop"
-                    } else {
-                        ""
-                    }
-                )?;
-            }
-        }
-        out.flush()?;
-        Ok(())
+        let tolerance_m = self.mover.options().tolerance_m;
+        print_sent(
+            self.config,
+            self.json_out,
+            tolerance_m,
+            sent,
+            line,
+            measured,
+            out,
+        )
     }
 
     /// One target reached along the straight line: the path solved first
@@ -531,46 +477,165 @@ impl Reacher<'_> {
         )
     }
 
-    /// Targets from stdin, one Sync Write each; the servos' health is read
-    /// every [`HEALTH_CHECK_PERIOD`] whether lines come or not, and a signal
-    /// is acted on within [`SIGNAL_POLL`], even while no line comes.
-    fn stream(&mut self, out: &mut dyn Write) -> crate::exit::CliResult<ExitCode> {
+    /// Targets from stdin, one Sync Write each, on the library's control
+    /// cycle (unpaced: a line is sent as it comes); the cycle reads the
+    /// servos' health every [`armctl::servo::HEALTH_CHECK_PERIOD`] whether
+    /// lines come or not, and a signal is acted on within [`SIGNAL_POLL`],
+    /// even while no line comes.
+    fn stream(
+        &mut self,
+        stop: &AtomicBool,
+        out: &mut dyn Write,
+    ) -> crate::exit::CliResult<ExitCode> {
         let lines = input::stdin_lines();
-        let mut checked = Instant::now();
-        loop {
-            if signals::raised() {
-                return interrupted(&mut self.mover);
-            }
-            if checked.elapsed() >= HEALTH_CHECK_PERIOD {
-                checked = Instant::now();
-                self.mover.check_health()?;
-            }
-            let until_check = HEALTH_CHECK_PERIOD.saturating_sub(checked.elapsed());
-            let line = match lines.recv_timeout(until_check.min(SIGNAL_POLL)) {
+        let Reacher {
+            config,
+            mover,
+            aim,
+            json_out,
+            outcome,
+            orientation,
+        } = self;
+        let (config, aim, json_out, orientation) = (*config, *aim, *json_out, *orientation);
+        let lines_of = Lines {
+            aim_refusal: aim.then_some("point aims at a target; an orientation is for `reach`"),
+            bad_line_note: "; nothing sent",
+            json_out,
+        };
+        let tolerance_m = mover.options().tolerance_m;
+        // The stream sends and never needs the arm's positions: one read at
+        // the start, the bus's time for the targets.
+        let mut cycle = Cycle::unpaced().reading_every(Duration::MAX);
+        let mut failed: Option<CliError> = None;
+        let ended = cycle.run_until(mover, stop, |io| {
+            let line = match lines.recv_timeout(SIGNAL_POLL) {
                 Ok(Some(line)) => line,
-                Ok(None) | Err(mpsc::RecvTimeoutError::Disconnected) => break,
-                Err(mpsc::RecvTimeoutError::Timeout) => continue,
-            };
-            let lines_of = Lines {
-                aim_refusal: self
-                    .aim
-                    .then_some("point aims at a target; an orientation is for `reach`"),
-                bad_line_note: "; nothing sent",
-                json_out: self.json_out,
+                Ok(None) | Err(mpsc::RecvTimeoutError::Disconnected) => return Flow::Finish,
+                Err(mpsc::RecvTimeoutError::Timeout) => return Flow::Continue,
             };
             let n = line.number;
-            let mut outcome = std::mem::take(&mut self.outcome);
-            let sent = lines_of.each(line, &mut outcome, out, |g| {
-                let orientation = g.orientation.or(self.orientation);
-                self.send_with(g.position, orientation)
+            let sent = lines_of.each(line, outcome, out, |g| {
+                let orientation = g.orientation.or(orientation);
+                let goal = crate::orientation::goal(g.position, aim, orientation);
+                let moved = io.send_goal(goal).map_err(|not| match not {
+                    NotSent::Goal(e) => crate::refusals::move_error(e),
+                    // The cycle stops the arm and ends with the servo's error.
+                    NotSent::Failed | NotSent::AlreadySent => {
+                        CliError::Failure(anyhow::anyhow!("the servos failed"))
+                    }
+                })?;
+                Ok(Sent {
+                    goal,
+                    servos: report::goals(config, &io.mover().arm().last_command()),
+                    solution: moved.solution,
+                    micros: moved.solve_us,
+                    goal_name: crate::orientation::goal_name(orientation, aim),
+                })
             });
-            self.outcome = outcome;
-            if let Some(sent) = sent? {
-                self.print(&sent, Some(n), None, out)?;
+            let printed = sent.and_then(|sent| match sent {
+                Some(sent) => {
+                    outcome.not_reached |= !sent.solution.reached;
+                    print_sent(config, json_out, tolerance_m, &sent, Some(n), None, out)
+                }
+                None => Ok(()),
+            });
+            match printed {
+                Ok(()) => Flow::Continue,
+                Err(_) if io.failure().is_some() => Flow::Continue,
+                Err(e) => {
+                    failed = Some(e);
+                    Flow::Stop
+                }
+            }
+        });
+        let ended = ended.map_err(|e| crate::refusals::move_error(e.error))?;
+        if let Some(e) = failed {
+            return Err(e);
+        }
+        match ended {
+            Ended::Stopped => Ok(stopped_by_signal(mover.arm())),
+            Ended::Finished => {
+                // One last look at the servos before the stream says all
+                // went well.
+                mover.check_health()?;
+                Ok(outcome.code())
             }
         }
-        // One last look at the servos before the stream says all went well.
-        self.mover.check_health()?;
-        Ok(self.outcome.code())
     }
+}
+
+/// The result line of one target (`tolerance_m`: what a measured error
+/// must be within to count as reached).
+fn print_sent(
+    config: &ArmConfig,
+    json_out: bool,
+    tolerance_m: f64,
+    sent: &Sent,
+    line: Option<usize>,
+    measured: Option<&Measured>,
+    out: &mut dyn Write,
+) -> crate::exit::CliResult<()> {
+    let (sol, t) = (&sent.solution, sent.goal.target());
+    if json_out {
+        let line_out = ReachOut {
+            target: t.to_array(),
+            goal: sent.goal_name,
+            reached: sol.reached && measured.is_none_or(|m| m.reached(tolerance_m)),
+            errors: report::GoalErrors::of(sol),
+            passes: sol.passes,
+            tmp_root: config.skeleton.joint(sol.tmp_root).name.clone(),
+            angles_deg: report::angles_deg(config, sol),
+            at_limit: report::at_limit(config, sol),
+            micros: sent.micros,
+            line,
+            servos: sent.servos.clone(),
+            wait: measured.map(wait_out),
+        };
+        report::json_line(out, &line_out)?;
+    } else {
+        let prefix = line.map_or_else(String::new, |n| format!("line {n}: "));
+        // An orientation the arm cannot take at a point it reaches is
+        // not the out-of-reach case: the point is met, and how far the
+        // orientation is off is said.
+        let verdict = match (sol.reached, sol.orientation_error_rad) {
+            (true, _) => "reached".to_string(),
+            (false, Some(o)) if sol.position_met => format!(
+                "the point met, not the orientation ({:.1}° off)",
+                o.to_degrees()
+            ),
+            (false, _) => "NOT reached, leaning toward it".to_string(),
+        };
+        writeln!(
+            out,
+            "{prefix}target {:.4} {:.4} {:.4} m: {verdict} (solved to {:.4} mm, JTmpRoot {}), sent in one sync write",
+            t.x,
+            t.y,
+            t.z,
+            m_to_mm(sol.error_m),
+            config.skeleton.joint(sol.tmp_root).name
+        )?;
+        if line.is_none() {
+            print_goals(out, &sent.servos)?;
+        }
+        if let Some(m) = measured {
+            writeln!(
+                out,
+                "after the move ({}): measured error {:.3} mm{}{}",
+                outcome_name(m.outcome),
+                m_to_mm(m.error_m),
+                m.orientation_error_rad
+                    .map_or_else(String::new, |o| format!(
+                        ", orientation {:.2}° off",
+                        o.to_degrees()
+                    )),
+                if m.outcome == WaitOutcome::TimedOut {
+                    "; the arm was brought to a controlled stop"
+                } else {
+                    ""
+                }
+            )?;
+        }
+    }
+    out.flush()?;
+    Ok(())
 }
