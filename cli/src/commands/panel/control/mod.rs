@@ -6,9 +6,12 @@
 //! health check on its schedule. A servo's fault stops the arm and is
 //! shown with the servo named; the loop goes on so it can be cleared.
 
-use super::calibrating::{Calibrating, Shown};
+mod calibration;
+mod state;
+
+use super::calibrating::Calibrating;
 use super::hub::{FromPage, Hub, PageId};
-use super::protocol::{self, Files, Order, Preview, Said, ServoState, State, Tool};
+use super::protocol::{self, Files, Order, Preview, Said};
 use super::takes::{Replaying, Taking};
 use armctl::config::ArmConfig;
 use armctl::ik::Goal;
@@ -17,6 +20,7 @@ use armctl::motion::{Cycle, Ended, Flow, Io, MoveError, Mover, NotSent};
 use armctl::servo::{FamilyBus, MotionReading, Vitals};
 use armctl::skeleton::JointAngles;
 use glam::DVec3;
+use state::points;
 use std::collections::VecDeque;
 use std::path::PathBuf;
 use std::sync::atomic::AtomicBool;
@@ -25,9 +29,6 @@ use std::time::Instant;
 
 /// One cycle's view of the arm.
 type ArmIo<'i, 'c> = Io<'i, 'c, FamilyBus>;
-
-/// Below this speed (every servo) the arm is at rest, degrees per second.
-const AT_REST_DEG_S: f64 = 0.5;
 
 /// The loop's own state besides the mover.
 pub(crate) struct Loop<'a, 'c> {
@@ -150,6 +151,34 @@ impl<'a, 'c> Loop<'a, 'c> {
             .tell(page, serde_json::to_string(&said).unwrap_or_default());
     }
 
+    /// Why `order` is refused now, if it is: it would move the arm while a
+    /// replay plays or a calibration is under way or was written.
+    fn busy_for(&self, order: &Order) -> Option<&'static str> {
+        let moves = matches!(
+            order,
+            Order::Jog { .. }
+                | Order::Reach { .. }
+                | Order::Nudge { .. }
+                | Order::Torque { .. }
+                | Order::ClearFault { .. }
+                | Order::Grip { .. }
+                | Order::Replay { .. }
+        );
+        if !moves {
+            None
+        } else if self.replaying.is_some() {
+            Some("a replay is playing: STOP it first; nothing was sent")
+        } else if self.recalibrated {
+            Some(
+                "the calibration was written: restart the panel to drive with it; nothing was sent",
+            )
+        } else if self.calibrating.is_some() {
+            Some("calibrating: write or cancel the calibration first; nothing was sent")
+        } else {
+            None
+        }
+    }
+
     fn carry_out(&mut self, io: &mut ArmIo<'_, '_>, from: FromPage) {
         let page = from.page;
         let Some(order) = from.order else {
@@ -161,28 +190,7 @@ impl<'a, 'c> Loop<'a, 'c> {
             }
             return;
         };
-        let moves = matches!(
-            order,
-            Order::Jog { .. }
-                | Order::Reach { .. }
-                | Order::Nudge { .. }
-                | Order::Torque { .. }
-                | Order::ClearFault { .. }
-                | Order::Grip { .. }
-                | Order::Replay { .. }
-        );
-        let busy = if self.replaying.is_some() {
-            Some("a replay is playing: STOP it first; nothing was sent")
-        } else if self.recalibrated {
-            Some(
-                "the calibration was written: restart the panel to drive with it; nothing was sent",
-            )
-        } else if self.calibrating.is_some() {
-            Some("calibrating: write or cancel the calibration first; nothing was sent")
-        } else {
-            None
-        };
-        if let Some(why) = busy.filter(|_| moves) {
+        if let Some(why) = self.busy_for(&order) {
             self.tell(page, Said::refused(why));
             return;
         }
@@ -222,21 +230,7 @@ impl<'a, 'c> Loop<'a, 'c> {
                 Some(t) => t.finish(),
                 None => Err("no recording is under way".to_string()),
             },
-            Order::Replay { file, speed } => {
-                match Replaying::start(
-                    self.config,
-                    &self.folder,
-                    &file,
-                    speed.unwrap_or(1.0),
-                    io.sent(),
-                ) {
-                    Ok(r) => {
-                        self.replaying = Some(r);
-                        Ok(format!("replaying {file}: easing in to its first frame"))
-                    }
-                    Err(e) => Err(e),
-                }
-            }
+            Order::Replay { file, speed } => self.start_replay(io, &file, speed),
             Order::Jog { dof, deg } => self.jog(io, &dof, deg),
             Order::Preview { target } => {
                 self.preview(io, page, target);
@@ -252,104 +246,6 @@ impl<'a, 'c> Loop<'a, 'c> {
             Ok(text) => self.tell(page, Said::ok(text)),
             Err(text) => self.tell(page, Said::refused(text)),
         }
-    }
-
-    /// A calibration step; see [`Calibrating`].
-    fn calibrate(
-        &mut self,
-        io: &mut ArmIo<'_, '_>,
-        page: PageId,
-        order: &Order,
-    ) -> Result<String, String> {
-        let step = self.calibrating.take();
-        let (next, said) = match (order, step) {
-            (Order::CalibrateCancel, _) => (
-                None,
-                Ok("the calibration is as it was (a limp arm stays limp: each servo's torque button holds it)".to_string()),
-            ),
-            (Order::CalibrateLimp, _) => {
-                self.replaying = None;
-                match io.mover_mut().release() {
-                    Ok(()) => (
-                        Some(Calibrating::Limp),
-                        Ok("torque is off: the arm is limp. For the zero, put it in its home pose; for the range, sweep each joint through its whole travel".to_string()),
-                    ),
-                    Err(e) => (None, Err(e.to_string())),
-                }
-            }
-            (_, None) => (
-                None,
-                Err("calibration starts with the arm limp (Go limp); nothing was done".to_string()),
-            ),
-            (Order::CalibrateZero | Order::CalibrateRange, Some(Calibrating::Sweeping(t))) => (
-                Some(Calibrating::Sweeping(t)),
-                Err("a range sweep is under way: Done first".to_string()),
-            ),
-            (Order::CalibrateZero, Some(_)) => match Calibrating::zero(self.config, self.base(), io.mover_mut().arm_mut()) {
-                Ok(m) => {
-                    self.show(page, "zero", &m);
-                    (
-                        Some(Calibrating::Measured(m)),
-                        Ok("the zero read: check it, then Write".to_string()),
-                    )
-                }
-                Err(e) => (Some(Calibrating::Limp), Err(e)),
-            },
-            (Order::CalibrateRange, Some(_)) => match Calibrating::sweep(io.mover_mut().arm_mut()) {
-                Ok(c) => (
-                    Some(c),
-                    Ok("sweeping: move each joint through its whole travel, then Done".to_string()),
-                ),
-                Err(e) => (Some(Calibrating::Limp), Err(e)),
-            },
-            (Order::CalibrateRangeDone, Some(Calibrating::Sweeping(mut t))) => {
-                match Calibrating::ranges(self.config, self.base(), &mut t, io.mover_mut().arm_mut()) {
-                    Ok(m) => {
-                        self.show(page, "range", &m);
-                        (
-                            Some(Calibrating::Measured(m)),
-                            Ok("the ranges measured: check them, then Write".to_string()),
-                        )
-                    }
-                    Err(e) => (Some(Calibrating::Sweeping(t)), Err(e)),
-                }
-            }
-            (Order::CalibrateWrite, Some(Calibrating::Measured(m))) => {
-                let path = m.calibration.path.clone();
-                let had = path.exists();
-                match m.calibration.save() {
-                    Ok(()) => {
-                        self.recalibrated = true;
-                        self.written = Some(m.calibration.clone());
-                        let kept = if had {
-                            format!(
-                                " (the previous one kept as {})",
-                                armctl::calibration::backup_path(&path).display()
-                            )
-                        } else {
-                            String::new()
-                        };
-                        (
-                            Some(Calibrating::Limp),
-                            Ok(format!(
-                                "written to {}{kept}; restart the panel to drive with it",
-                                path.display()
-                            )),
-                        )
-                    }
-                    Err(e) => (
-                        Some(Calibrating::Measured(m)),
-                        Err(format!("{}: {e}", path.display())),
-                    ),
-                }
-            }
-            (_, Some(other)) => (
-                Some(other),
-                Err("not at this step of the calibration; nothing was done".to_string()),
-            ),
-        };
-        self.calibrating = next;
-        said
     }
 
     /// A broadcast ping at the bus's baud, between two cycles, the arm at
@@ -409,95 +305,6 @@ impl<'a, 'c> Loop<'a, 'c> {
         ))
     }
 
-    /// The check: `dof` turned 5° (away from a limit), and which way the
-    /// tool should go, in words.
-    fn check(&mut self, io: &mut ArmIo<'_, '_>, dof: &str) -> Result<String, String> {
-        if self.recalibrated {
-            return Err(
-                "the calibration was written: restart the panel, then check it".to_string(),
-            );
-        }
-        if self.calibrating.is_some() {
-            return Err(
-                "the check moves the arm: Cancel the calibration and switch torque on first"
-                    .to_string(),
-            );
-        }
-        let s = servo_of(io, dof, "nothing was sent")?;
-        let start = io.sent().clone();
-        let here = start.get(s.dof);
-        let step = 5f64.to_radians();
-        let delta = if here + step <= s.joint_limits.max_rad {
-            step
-        } else {
-            -step
-        };
-        let way = self.config.hand_moves(&start, s.dof, delta);
-        let mut pose = start;
-        pose.set(s.dof, here + delta);
-        self.send_pose(io, &pose)?;
-        Ok(format!(
-            "{dof}: turned {:+.0}°: {way} on the drawing. If the real arm went the other way, press It went the other way",
-            delta.to_degrees()
-        ))
-    }
-
-    /// `dof` went the other way: its direction reversed, keeping its ticks
-    /// at home; shown before it is written.
-    fn reverse(&mut self, io: &ArmIo<'_, '_>, page: PageId, dof: &str) -> Result<String, String> {
-        if self.recalibrated {
-            return Err(
-                "the calibration was written: restart the panel, then check it".to_string(),
-            );
-        }
-        let s = servo_of(io, dof, "nothing was done")?;
-        let mut cal = self.base();
-        let home = self.config.skeleton.dof(s.dof).home_rad;
-        let e = armctl::calibration::reversed(
-            s.spec.table(),
-            &armctl::calibration::steps::entry_for(&cal, &s),
-            home,
-        );
-        let row = vec![
-            s.dof_name.clone(),
-            s.spec.id.to_string(),
-            format!("{:?}", e.direction).to_lowercase(),
-            e.zero_offset_ticks.to_string(),
-        ];
-        cal.set(e);
-        let m = armctl::calibration::steps::Measured {
-            calibration: cal,
-            columns: vec!["DOF", "servo", "direction", "zero offset"],
-            rows: vec![row],
-            notes: Vec::new(),
-        };
-        self.show(page, "check", &m);
-        self.calibrating = Some(Calibrating::Measured(m));
-        Ok(format!("{dof}'s direction reversed: check it, then Write"))
-    }
-
-    /// The calibration a step builds on: the one written last, else the
-    /// config's.
-    fn base(&self) -> armctl::calibration::Calibration {
-        self.written
-            .clone()
-            .unwrap_or_else(|| self.config.calibration_to_edit())
-    }
-
-    /// Shows a step's result to the page before it is written.
-    fn show(&self, page: PageId, step: &str, m: &armctl::calibration::steps::Measured) {
-        let shown = Shown {
-            kind: "calibration",
-            step,
-            file: m.calibration.path.display().to_string(),
-            columns: &m.columns,
-            rows: &m.rows,
-            notes: &m.notes,
-        };
-        self.hub
-            .tell(page, serde_json::to_string(&shown).unwrap_or_default());
-    }
-
     fn record(&mut self, io: &ArmIo<'_, '_>, file: &str) -> Result<String, String> {
         if let Some(t) = &self.taking {
             return Err(format!("already recording to {}", t.file));
@@ -515,6 +322,25 @@ impl<'a, 'c> Loop<'a, 'c> {
             let ended = t.finish();
             self.notice = Some(ended.unwrap_or_else(|e| format!("the recording failed: {e}")));
         }
+    }
+
+    /// Starts replaying `file` (from the recordings folder) at `speed`,
+    /// easing in from where the arm was sent last.
+    fn start_replay(
+        &mut self,
+        io: &ArmIo<'_, '_>,
+        file: &str,
+        speed: Option<f64>,
+    ) -> Result<String, String> {
+        let r = Replaying::start(
+            self.config,
+            &self.folder,
+            file,
+            speed.unwrap_or(1.0),
+            io.sent(),
+        )?;
+        self.replaying = Some(r);
+        Ok(format!("replaying {file}: easing in to its first frame"))
     }
 
     /// The replay's step due this cycle, if one plays: its frame is the
@@ -752,132 +578,6 @@ impl<'a, 'c> Loop<'a, 'c> {
         }
         Ok(format!("gripper to {:.0} % open", fraction * 100.0))
     }
-
-    fn servo_states(&self, io: &ArmIo<'_, '_>) -> Vec<ServoState> {
-        let arm = io.mover().arm();
-        let holding = arm.holding();
-        let faults = arm.faults();
-        let error_of = |id: u8| {
-            faults
-                .iter()
-                .find(|f| f.id == id)
-                .map(|f| f.names.join(", "))
-        };
-        let mut out = Vec::with_capacity(arm.servos().len() + 1);
-        for (i, s) in arm.servos().iter().enumerate() {
-            let p = self.motion.position_rad.get(i).copied().unwrap_or(f64::NAN);
-            let (lo, hi) = (s.joint_limits.min_rad, s.joint_limits.max_rad);
-            out.push(ServoState {
-                id: s.spec.id,
-                position_deg: p.to_degrees(),
-                velocity_deg_s: self
-                    .motion
-                    .velocity_rad_s
-                    .get(i)
-                    .copied()
-                    .unwrap_or(0.0)
-                    .to_degrees(),
-                current_ma: self
-                    .motion
-                    .current_a
-                    .get(i)
-                    .copied()
-                    .flatten()
-                    .map(|a| a * 1e3),
-                temperature_c: self.vitals.temperature_c.get(i).copied(),
-                voltage_v: self.vitals.voltage_v.get(i).copied(),
-                torque: holding.get(i).copied().unwrap_or(false),
-                error: error_of(s.spec.id),
-                at_limit: (p - lo).abs() < 0.5f64.to_radians()
-                    || (hi - p).abs() < 0.5f64.to_radians(),
-                voltage_low: false,
-            });
-        }
-        if let (Some(g), Some(m)) = (arm.gripper(), self.motion.gripper) {
-            let i = arm.servos().len();
-            out.push(ServoState {
-                id: g.spec.id,
-                position_deg: m.position_rad.to_degrees(),
-                velocity_deg_s: m.velocity_rad_s.to_degrees(),
-                current_ma: m.current_a.map(|a| a * 1e3),
-                temperature_c: self.vitals.temperature_c.get(i).copied(),
-                voltage_v: self.vitals.voltage_v.get(i).copied(),
-                torque: holding.get(i).copied().unwrap_or(false),
-                error: error_of(g.spec.id),
-                ..ServoState::default()
-            });
-        }
-        out
-    }
-
-    fn publish(&mut self, io: &ArmIo<'_, '_>) {
-        let arm = io.mover().arm();
-        let mut pose = io.sent().clone();
-        for (s, p) in arm.servos().iter().zip(&self.motion.position_rad) {
-            pose.set(s.dof, *p);
-        }
-        let servos = self.servo_states(io);
-        self.moving = servos
-            .iter()
-            .any(|s| s.velocity_deg_s.abs() > AT_REST_DEG_S);
-        let mut angles = serde_json::Map::new();
-        for s in arm.servos() {
-            angles.insert(s.dof_name.clone(), pose.get(s.dof).to_degrees().into());
-        }
-        let (points, tool) = points(self.config, &pose);
-        let state = State {
-            kind: "state",
-            t_s: self.started.elapsed().as_secs_f64(),
-            servos,
-            angles_deg: angles,
-            points,
-            tool,
-            target: self.target,
-            clamps: self.clamps,
-            moving: self.moving,
-            fault: self.fault.clone(),
-            controlled: self.hub.controlled(),
-            recording: self.taking.as_ref().map(|t| protocol::Taking {
-                file: t.file.clone(),
-                frames: t.frames,
-                seconds: t.seconds(),
-            }),
-            replaying: self.replaying.as_ref().map(|r| r.file.clone()),
-            notice: self.notice.clone(),
-            calibration: self.calibrating.as_ref().map(|c| match c {
-                Calibrating::Limp => protocol::CalibrationState {
-                    step: "limp",
-                    rows: Vec::new(),
-                },
-                Calibrating::Sweeping(t) => protocol::CalibrationState {
-                    step: "sweeping",
-                    rows: Calibrating::sweep_rows(t, arm),
-                },
-                Calibrating::Measured(_) => protocol::CalibrationState {
-                    step: "measured",
-                    rows: Vec::new(),
-                },
-            }),
-            recalibrated: self.recalibrated,
-        };
-        self.hub
-            .publish(serde_json::to_string(&state).unwrap_or_default());
-    }
-}
-
-/// The servo that drives `dof`, or why not (`not_done` said with it).
-fn servo_of(
-    io: &ArmIo<'_, '_>,
-    dof: &str,
-    not_done: &str,
-) -> Result<armctl::servo::ArmServo, String> {
-    io.mover()
-        .arm()
-        .servos()
-        .iter()
-        .find(|s| s.dof_name == dof)
-        .cloned()
-        .ok_or_else(|| format!("this arm has no servo-driven DOF `{dof}`; {not_done}"))
 }
 
 /// The ids of the arm's servos and its gripper.
@@ -886,24 +586,4 @@ fn servo_ids(io: &ArmIo<'_, '_>) -> Vec<u8> {
     let mut ids: Vec<u8> = arm.servos().iter().map(|s| s.spec.id).collect();
     ids.extend(arm.gripper().map(|g| g.spec.id));
     ids
-}
-
-/// Every joint's position and the tool's for `pose`, metres; the tool frame.
-pub(crate) fn points(config: &ArmConfig, pose: &JointAngles) -> (Vec<[f64; 3]>, Tool) {
-    let frames = config.skeleton.forward(pose);
-    let mut points: Vec<[f64; 3]> = frames
-        .all()
-        .iter()
-        .map(|f| f.position_m.to_array())
-        .collect();
-    let tool = config.ik.effector_frame(&frames);
-    points.push(tool.position_m.to_array());
-    let axes = [DVec3::X, DVec3::Y, DVec3::Z].map(|a| (tool.rotation * a).to_array());
-    (
-        points,
-        Tool {
-            position: tool.position_m.to_array(),
-            axes,
-        },
-    )
 }
