@@ -6,7 +6,8 @@
 //! (the one before kept beside it); the arm open now runs with the old
 //! one: open it again to use the new.
 
-use crate::arm::{Arm, Failure};
+use crate::arm::Arm;
+use crate::open_arm::Failure;
 use armctl::calibration::steps::{self, Measured, StepError};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;

@@ -11,6 +11,9 @@ mod convert;
 mod errors;
 mod lock;
 mod loops;
+mod moves;
+mod open_arm;
+mod results;
 mod scan;
 mod sim;
 
@@ -25,8 +28,8 @@ fn _armctl(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<config::Solution>()?;
     m.add_class::<config::Solutions>()?;
     m.add_class::<arm::Arm>()?;
-    m.add_class::<arm::ServoStatus>()?;
-    m.add_class::<arm::Move>()?;
+    m.add_class::<results::ServoStatus>()?;
+    m.add_class::<results::Move>()?;
     m.add_class::<sim::Sim>()?;
     m.add_function(wrap_pyfunction!(loops::teleop, m)?)?;
     m.add_function(wrap_pyfunction!(loops::record, m)?)?;

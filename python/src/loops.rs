@@ -5,8 +5,9 @@
 //! Ctrl-C (or `stop()` from another thread) ending it with a controlled
 //! stop.
 
-use crate::arm::{without_gil, Arm, Failure};
+use crate::arm::Arm;
 use crate::errors;
+use crate::open_arm::{without_gil, Failure};
 use armctl::motion::replay::{play, prepare, Played};
 use armctl::motion::teleop::{
     prepare_leader, run_pair, CartesianMap, JointMap, Mapping, Observer, Pair, Second, SinkError,

@@ -2,8 +2,9 @@
 //! or the simulated chain), each family asked in its own protocol at its
 //! rates: the library's sweep (`servo::sweep`), as `armctl scan` does it.
 
-use crate::arm::{config_of, where_of};
+use crate::arm::config_of;
 use crate::errors;
+use crate::open_arm::where_of;
 use armctl::connection::{open_with, Memory};
 use armctl::servo::sweep::{rates_for, sweep};
 use armctl::servo::Protocol;
