@@ -4,7 +4,6 @@
 //! any work; each command is a file of `commands/`, the helpers they share
 //! lie beside this one; errors are printed once, here, as `error: …`.
 
-mod args;
 mod baud;
 mod commands;
 mod connect;
@@ -28,7 +27,7 @@ use commands::{
     replay, scan, serve, servo_tools, servos, setup, sim, solve, teleop,
 };
 
-use args::{command_name, Cli, Command, DEFAULT_CONFIG};
+use commands::args::{command_name, Cli, Command, DEFAULT_CONFIG};
 use armctl::config::ArmConfig;
 use clap::Parser;
 use std::io::Write;

@@ -1,6 +1,7 @@
-//! The commands, a file (or folder) each; what several share lies beside
-//! `main.rs`.
+//! The commands, a file (or folder) each, and the options that reach them
+//! (`args`); what several share lies beside `main.rs`.
 
+pub(crate) mod args;
 pub(crate) mod calibrate;
 pub(crate) mod check;
 pub(crate) mod export;

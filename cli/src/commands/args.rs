@@ -1,7 +1,7 @@
 //! The command line's options and commands, as clap reads them: what a
 //! user types, documented for `--help`, the completions and the man pages.
 
-use crate::commands::{
+use super::{
     calibrate, export, fk, grip, import, man, panel, pose, reach, record, render, replay, scan,
     serve, servo_tools, servos, setup, sim, solve, teleop,
 };
