@@ -27,9 +27,9 @@ use commands::{
     replay, scan, serve, servo_tools, servos, setup, sim, solve, teleop,
 };
 
-use commands::args::{command_name, Cli, Command, DEFAULT_CONFIG};
 use armctl::config::ArmConfig;
 use clap::Parser;
+use commands::args::{command_name, Cli, Command, DEFAULT_CONFIG};
 use std::io::Write;
 use std::process::ExitCode;
 
