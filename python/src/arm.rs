@@ -4,7 +4,7 @@
 //! an exception or the end of a `with` block bringing it to a controlled
 //! stop.
 
-use crate::config::{fk_of, Config, Fk, Solution};
+use crate::config::Config;
 use crate::convert::{self, angles_dict};
 use crate::errors;
 use crate::moves::{
@@ -13,6 +13,7 @@ use crate::moves::{
 };
 use crate::open_arm::{where_of, without_gil, Drive, Failure, Open};
 use crate::results::{Move, ServoStatus};
+use crate::solutions::{fk_of, Fk, Solution};
 use armctl::config::ArmConfig;
 use armctl::connection::{connect, ConnectError, ConnectOptions, Memory, Settings, Simulator};
 use armctl::servo::gripper::GripOutcome;

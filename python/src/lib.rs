@@ -5,6 +5,7 @@
 //! the GIL released.
 
 mod arm;
+mod batch;
 mod calibrate;
 mod config;
 mod convert;
@@ -16,6 +17,7 @@ mod open_arm;
 mod results;
 mod scan;
 mod sim;
+mod solutions;
 
 use pyo3::prelude::*;
 
@@ -23,10 +25,10 @@ use pyo3::prelude::*;
 fn _armctl(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add_class::<config::Config>()?;
-    m.add_class::<config::Dof>()?;
-    m.add_class::<config::Fk>()?;
-    m.add_class::<config::Solution>()?;
-    m.add_class::<config::Solutions>()?;
+    m.add_class::<solutions::Dof>()?;
+    m.add_class::<solutions::Fk>()?;
+    m.add_class::<solutions::Solution>()?;
+    m.add_class::<solutions::Solutions>()?;
     m.add_class::<arm::Arm>()?;
     m.add_class::<results::ServoStatus>()?;
     m.add_class::<results::Move>()?;

@@ -2,8 +2,8 @@
 //! moved through the library's safe path, and what can go wrong, said to
 //! Python; the bus's work done without the GIL, Ctrl-C watched.
 
-use crate::config::{not_reached, Solution};
 use crate::errors;
+use crate::solutions::{not_reached, Solution};
 use armctl::config::ArmConfig;
 use armctl::connection::{OpenError, Simulator, Where};
 use armctl::ik::Solution as LibSolution;

@@ -1,6 +1,6 @@
 //! What `armctl.Arm` tells Python: a servo's status, a move's result.
 
-use crate::config::Solution;
+use crate::solutions::Solution;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
