@@ -1,0 +1,149 @@
+//! `reach --linear`: one target along the straight line from where the
+//! tool is, the path solved before anything is sent (refused with where
+//! and why), then run on the library's control cycle.
+
+use super::{LinearOut, Reacher};
+use crate::exit::{self};
+use crate::report::{self};
+use crate::waiting::{finish_move, follow, measure, outcome_name, print_goals};
+use armctl::ik::Goal;
+use armctl::motion::linear::Timing;
+use armctl::servo::WaitOutcome;
+use armctl::units::m_to_mm;
+use glam::DVec3;
+use std::io::Write;
+use std::process::ExitCode;
+use std::sync::atomic::AtomicBool;
+use std::time::Duration;
+
+/// The line of a refused `reach --linear --json`.
+#[derive(serde::Serialize)]
+struct LinearRefused {
+    target: [f64; 3],
+    refused_at: [f64; 3],
+    fraction: f64,
+    why: String,
+}
+
+impl Reacher<'_> {
+    /// One target reached along the straight line: the path solved first
+    /// (refused with where and why, exit 4, nothing sent), then streamed.
+    pub(super) fn linear(
+        &mut self,
+        t: DVec3,
+        timing: Timing,
+        timeout: Duration,
+        stop: &AtomicBool,
+        out: &mut dyn Write,
+    ) -> crate::exit::CliResult<ExitCode> {
+        use armctl::motion::linear::{progress, Ended, LinearError};
+        let moved = match self.mover.move_linear(t, self.orientation, timing, stop) {
+            Ok(m) => m,
+            Err(LinearError::Arm(e)) => return Err(crate::refusals::move_error(e.error)),
+            Err(LinearError::Refused(r)) => {
+                crate::say::error(&format!(
+                    "the straight line to ({:.4}, {:.4}, {:.4}) cannot be followed: {r}",
+                    t.x, t.y, t.z
+                ));
+                if self.json_out {
+                    report::json_line(
+                        out,
+                        &LinearRefused {
+                            target: t.to_array(),
+                            refused_at: r.at.to_array(),
+                            fraction: r.fraction,
+                            why: r.why,
+                        },
+                    )?;
+                }
+                return Ok(exit::Exit::NotReached.into());
+            }
+        };
+        let path = moved.plan;
+        // The servos trail the goals: the move ends when they have arrived
+        // at the last (or were stopped), and says where the tool point is.
+        let goal = Goal::Reach(t);
+        let (outcome, sent, measured) = match moved.ended {
+            Ended::Done => {
+                let m = follow(&mut self.mover, self.config, &goal, timeout, stop)?;
+                (m.outcome, path.frames.len(), m)
+            }
+            Ended::Interrupted { sent } => {
+                // Already at rest: where it stopped.
+                let m = measure(
+                    &mut self.mover,
+                    self.config,
+                    &goal,
+                    WaitOutcome::Interrupted,
+                )?;
+                (WaitOutcome::Interrupted, sent, m)
+            }
+        };
+        let last = self.mover.current().clone();
+        let servos = report::goals(self.config, &self.mover.arm().last_command());
+        let e = self
+            .config
+            .ik
+            .effector_m(&self.config.skeleton.forward(&last));
+        let came = progress(measured.effector, path.from, t);
+        if self.json_out {
+            report::json_line(
+                out,
+                &LinearOut {
+                    target: t.to_array(),
+                    goal: self.goal_name(),
+                    from: path.from.to_array(),
+                    frames: path.frames.len(),
+                    duration_s: path.period.as_secs_f64() * path.frames.len() as f64,
+                    largest_deviation_mm: m_to_mm(path.largest_deviation_m),
+                    error_mm: m_to_mm((e - t).length()),
+                    outcome: outcome_name(outcome),
+                    frames_sent: sent,
+                    measured_effector: measured.effector.to_array(),
+                    measured_error_mm: m_to_mm(measured.error_m),
+                    progress: came,
+                    servos,
+                },
+            )?;
+        } else {
+            writeln!(
+                out,
+                "straight line ({:.4}, {:.4}, {:.4}) → ({:.4}, {:.4}, {:.4}) m: {} goals in {:.2} s, at most {:.3} mm off the line",
+                path.from.x,
+                path.from.y,
+                path.from.z,
+                t.x,
+                t.y,
+                t.z,
+                path.frames.len(),
+                path.period.as_secs_f64() * path.frames.len() as f64,
+                m_to_mm(path.largest_deviation_m)
+            )?;
+            print_goals(out, &servos)?;
+            writeln!(
+                out,
+                "after the move ({}): {sent} of {} goals sent, the tool point {:.0} % of the way, measured error {:.3} mm",
+                outcome_name(outcome),
+                path.frames.len(),
+                came * 100.0,
+                m_to_mm(measured.error_m)
+            )?;
+        }
+        if outcome == WaitOutcome::Interrupted {
+            eprintln!(
+                "armctl: the straight-line move was stopped {:.0} % of the way, at ({:.4}, {:.4}, {:.4}) m",
+                came * 100.0,
+                measured.effector.x,
+                measured.effector.y,
+                measured.effector.z
+            );
+        }
+        finish_move(&mut self.mover, Some(outcome), timeout, ExitCode::SUCCESS).map(|code| {
+            if outcome == WaitOutcome::TimedOut {
+                exit::Exit::TimedOut.into()
+            } else {
+                code
+            }
+        })
+    }
+}
