@@ -128,6 +128,22 @@ fn status_scan_torque_reboot_on_the_dry_run_bus() {
     assert_eq!(code(&out), 5, "an unknown DOF is bad input");
     assert!(stderr(&out).contains("no servo drives a DOF named `knee`"));
     assert_eq!(code(&armctl(&["--dry-run", "reboot"], None)), 0);
+
+    // The gripper by its name, on an arm that has one; an unknown name
+    // lists it among the servos' names, before the bus is opened.
+    let so101 = ["-c", "config/so101.toml", "--dry-run", "--json"];
+    let out = armctl(&[&so101[..], &["torque", "on", "gripper"]].concat(), None);
+    assert_eq!(code(&out), 0, "{}", stderr(&out));
+    let out = armctl(&[&so101[..], &["torque", "off", "wrist"]].concat(), None);
+    assert_eq!(code(&out), 5, "{}", stderr(&out));
+    let err = stderr(&out);
+    assert!(
+        err.contains("no servo drives a DOF named `wrist`")
+            && err.contains("wrist_roll, gripper)")
+            && err.contains("nothing was sent"),
+        "{err}"
+    );
+    assert!(!err.contains("simulated bus"), "the bus was opened: {err}");
 }
 
 #[test]
