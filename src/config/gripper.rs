@@ -161,13 +161,85 @@ pub enum GripGoalError {
     },
 }
 
+/// The key path of `[gripper]`.
+fn g() -> KeyPath {
+    KeyPath::default().key("gripper")
+}
+
 /// Checks `[gripper]` and builds it. `taken` are the arm's servo ids.
 pub(crate) fn gripper(
     raw: &RawGripper,
     taken: &[u8],
     family: crate::servo::Protocol,
 ) -> Result<GripperConfig, Broken> {
-    let g = || KeyPath::default().key("gripper");
+    let spec = servo_spec(raw, taken, family)?;
+    let opening = opening_map(raw, &spec)?;
+    let (open_key, closed_key) = if opening.is_some() {
+        ("open_m", "closed_m")
+    } else {
+        ("open_deg", "closed_deg")
+    };
+    let pick = |key: &str, deg: Option<f64>, m: Option<f64>| -> Result<f64, Broken> {
+        let (given, other) = if opening.is_some() {
+            (m, deg)
+        } else {
+            (deg, m)
+        };
+        if other.is_some() {
+            return Err(at(
+                g().key(key),
+                "degrees go without `opening`, metres with it: give open_deg/closed_deg, or opening with open_m/closed_m",
+            ));
+        }
+        given
+            .filter(|v| v.is_finite())
+            .ok_or_else(|| at(g().key(key), "must be given, a finite number"))
+    };
+    let open = pick(open_key, raw.open_deg, raw.open_m)?;
+    let closed = pick(closed_key, raw.closed_deg, raw.closed_m)?;
+    let current_limit_units = current_limit(raw, spec.mode)?;
+    let mut config = GripperConfig {
+        servo: GripperServo {
+            name: raw.name.clone().unwrap_or_else(|| "gripper".to_string()),
+            spec,
+            open_ticks: 0,
+            closed_ticks: 0,
+            current_limit_units,
+        },
+        open,
+        closed,
+        opening,
+    };
+    let ticks = |p: f64| config.servo.spec.ticks_for(config.angle_rad(p));
+    let (open_ticks, closed_ticks) = (ticks(open), ticks(closed));
+    let (lo, hi) = config.servo.spec.position_range_ticks();
+    for (key, t) in [(open_key, open_ticks), (closed_key, closed_ticks)] {
+        if !(lo..=hi).contains(&t) {
+            return Err(at(
+                g().key(key),
+                format!("maps to {t} ticks, outside the position range {lo}..={hi}"),
+            ));
+        }
+    }
+    if open_ticks == closed_ticks {
+        return Err(at(
+            g().key(closed_key),
+            "must differ from the open position by a tick at least",
+        ));
+    }
+    config.servo.open_ticks = open_ticks;
+    config.servo.closed_ticks = closed_ticks;
+    Ok(config)
+}
+
+/// The gripper's servo: an id of the family's the arm does not use, a
+/// model of the family, a mode it has (current-based where it senses
+/// current), a zero offset within a turn.
+fn servo_spec(
+    raw: &RawGripper,
+    taken: &[u8],
+    family: crate::servo::Protocol,
+) -> Result<ServoSpec, Broken> {
     let s = &raw.servo;
     let max_id = family.max_id();
     let id = u8::try_from(s.id)
@@ -222,7 +294,7 @@ pub(crate) fn gripper(
                 format!("must be in -{turn}..={turn}"),
             )
         })?;
-    let spec = ServoSpec {
+    Ok(ServoSpec {
         id,
         model: s.model,
         direction: s.direction.unwrap_or(Direction::Normal),
@@ -231,103 +303,52 @@ pub(crate) fn gripper(
         mode,
         homing_offset_ticks: 0,
         shadow: None,
-    };
-    let opening = match &raw.opening {
+    })
+}
+
+/// `[gripper.opening]`, the finger opening's map, checked.
+fn opening_map(raw: &RawGripper, spec: &ServoSpec) -> Result<Option<OpeningMap>, Broken> {
+    match &raw.opening {
         Some(o) if o.m_per_tick.is_finite() && o.m_per_tick != 0.0 && o.m_at_tick_0.is_finite() => {
-            Some(OpeningMap {
+            Ok(Some(OpeningMap {
                 m_per_tick: o.m_per_tick,
                 m_at_tick_0: o.m_at_tick_0,
                 ticks_per_turn: spec.table().ticks_per_turn,
                 ticks_centre: spec.table().ticks_centre as f64,
-            })
+            }))
         }
-        Some(_) => {
-            return Err(at(
-                g().key("opening"),
-                "m_per_tick must be finite and not 0, m_at_tick_0 finite",
-            ))
-        }
-        None => None,
-    };
-    let (open_key, closed_key) = if opening.is_some() {
-        ("open_m", "closed_m")
-    } else {
-        ("open_deg", "closed_deg")
-    };
-    let pick = |key: &str, deg: Option<f64>, m: Option<f64>| -> Result<f64, Broken> {
-        let (given, other) = if opening.is_some() {
-            (m, deg)
-        } else {
-            (deg, m)
-        };
-        if other.is_some() {
-            return Err(at(
-                g().key(key),
-                "degrees go without `opening`, metres with it: give open_deg/closed_deg, or opening with open_m/closed_m",
-            ));
-        }
-        given
-            .filter(|v| v.is_finite())
-            .ok_or_else(|| at(g().key(key), "must be given, a finite number"))
-    };
-    let open = pick(open_key, raw.open_deg, raw.open_m)?;
-    let closed = pick(closed_key, raw.closed_deg, raw.closed_m)?;
-    let mut config = GripperConfig {
-        servo: GripperServo {
-            name: raw.name.clone().unwrap_or_else(|| "gripper".to_string()),
-            spec,
-            open_ticks: 0,
-            closed_ticks: 0,
-            current_limit_units: None,
-        },
-        open,
-        closed,
-        opening,
-    };
-    let ticks = |p: f64| config.servo.spec.ticks_for(config.angle_rad(p));
-    let (open_ticks, closed_ticks) = (ticks(open), ticks(closed));
-    let (lo, hi) = config.servo.spec.position_range_ticks();
-    for (key, t) in [(open_key, open_ticks), (closed_key, closed_ticks)] {
-        if !(lo..=hi).contains(&t) {
-            return Err(at(
-                g().key(key),
-                format!("maps to {t} ticks, outside the position range {lo}..={hi}"),
-            ));
-        }
+        Some(_) => Err(at(
+            g().key("opening"),
+            "m_per_tick must be finite and not 0, m_at_tick_0 finite",
+        )),
+        None => Ok(None),
     }
-    if open_ticks == closed_ticks {
-        return Err(at(
-            g().key(closed_key),
-            "must differ from the open position by a tick at least",
-        ));
-    }
-    config.servo.open_ticks = open_ticks;
-    config.servo.closed_ticks = closed_ticks;
-    config.servo.current_limit_units = match (mode, raw.current_limit_ma) {
+}
+
+/// The current a current-based gripper presses with, in the model's
+/// units: required in that mode, refused in any other.
+fn current_limit(raw: &RawGripper, mode: OperatingMode) -> Result<Option<i64>, Broken> {
+    let model = raw.servo.model;
+    match (mode, raw.current_limit_ma) {
         (OperatingMode::CurrentPosition, Some(ma)) => {
-            let per_unit = s.model.current_ma_per_unit().unwrap_or(1.0);
-            let max_ma = f64::from(s.model.max_current_units()) * per_unit;
+            let per_unit = model.current_ma_per_unit().unwrap_or(1.0);
+            let max_ma = f64::from(model.max_current_units()) * per_unit;
             if !(ma.is_finite() && ma > 0.0 && ma <= max_ma) {
                 return Err(at(
                     g().key("current_limit_ma"),
-                    format!("must be above 0 and at most the {}'s {max_ma:.0} mA, got {ma}", s.model),
+                    format!("must be above 0 and at most the {model}'s {max_ma:.0} mA, got {ma}"),
                 ));
             }
-            Some(((ma / per_unit).round() as i64).max(1))
+            Ok(Some(((ma / per_unit).round() as i64).max(1)))
         }
-        (OperatingMode::CurrentPosition, None) => {
-            return Err(at(
-                g().key("current_limit_ma"),
-                "current-based position control grips with a current: give it in mA",
-            ))
-        }
-        (_, Some(_)) => {
-            return Err(at(
-                g().key("current_limit_ma"),
-                "only current-based position control (mode = \"current-position\") grips with a current",
-            ))
-        }
-        (_, None) => None,
-    };
-    Ok(config)
+        (OperatingMode::CurrentPosition, None) => Err(at(
+            g().key("current_limit_ma"),
+            "current-based position control grips with a current: give it in mA",
+        )),
+        (_, Some(_)) => Err(at(
+            g().key("current_limit_ma"),
+            "only current-based position control (mode = \"current-position\") grips with a current",
+        )),
+        (_, None) => Ok(None),
+    }
 }
