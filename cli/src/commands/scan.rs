@@ -3,7 +3,7 @@
 use crate::connect::{self, Target};
 use crate::text_table::{Align, TextTable};
 use armctl::config::ArmConfig;
-use armctl::servo::sweep::{self, SweepStep};
+use armctl::servo::sweep::{self, FoundServo, Sweep, SweepStep};
 use armctl::servo::{Protocol, ServoModel};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use serde_json::json;
@@ -107,80 +107,19 @@ pub(crate) fn run(
             "warning: {n} {family} servos answer as id {id} at {baud} baud; give them ids of their own (`armctl setup`)"
         );
     }
-    let unreadable = &swept.unreadable;
-    let found: Vec<(u8, u16, u8, u32, Protocol)> = swept
-        .found
-        .iter()
-        .map(|f| (f.id, f.model_number, f.firmware, f.baud, f.family))
-        .collect();
-    let name = |m: u16| {
-        ServoModel::ALL
-            .iter()
-            .find(|x| x.model_number() == m)
-            .map_or_else(|| format!("model {m}"), |x| x.name().to_string())
-    };
+    let found = &swept.found;
     if json_out {
-        let list: Vec<_> = found
-            .iter()
-            .map(|(id, m, fw, b, f)| json!({"id": id, "model_number": m, "model": name(*m), "firmware": fw, "baud": b, "family": f.name()}))
-            .collect();
-        let bad: Vec<_> = unreadable
-            .iter()
-            .map(|u| json!({"family": u.family.name(), "baud": u.baud, "id": u.id, "error": u.error}))
-            .collect();
-        writeln!(out, "{}", json!({ "servos": list, "unreadable": bad }))?;
+        print_json(&swept, out)?;
     } else if found.is_empty() {
         writeln!(
             out,
-            "no {}servo answered at {} baud ({}). Check that the servos have power (the \
-             adapter's own supply, not only USB) and that the cable runs from the adapter's \
-             TTL or RS-485 port, whichever the servos use; `armctl scan --baud all` tries \
-             every rate, `--family all` both families.",
-            if plan.len() > 1 {
-                format!(
-                    "{} ",
-                    families
-                        .iter()
-                        .map(|f| f.name())
-                        .collect::<Vec<_>>()
-                        .join(" or ")
-                )
-            } else {
-                String::new()
-            },
-            bauds
-                .iter()
-                .map(u32::to_string)
-                .collect::<Vec<_>>()
-                .join(", "),
-            match &ids {
-                None if families.iter().all(|f| f.has_broadcast_ping()) => {
-                    "a broadcast ping at each".to_string()
-                }
-                None => "every id pinged at each".to_string(),
-                Some(list) => format!("ids {}", text_ids(list)),
-            }
+            "{}",
+            none_found(&plan, &families, &bauds, ids.as_deref())
         )?;
     } else {
-        let mut t = TextTable::new(&[
-            ("id", Align::Right),
-            ("model", Align::Left),
-            ("firmware", Align::Right),
-            ("baud", Align::Right),
-            ("family", Align::Left),
-        ]);
-        for (id, m, fw, b, f) in &found {
-            t.row(vec![
-                id.to_string(),
-                name(*m),
-                fw.to_string(),
-                b.to_string(),
-                f.name().to_string(),
-            ]);
-        }
-        write!(out, "{}", t.render())?;
+        print_table(found, out)?;
     }
-    for u in unreadable {
+    for u in &swept.unreadable {
         crate::say::error(&format!(
             "{} at {} baud, {} could not be read after {attempts} attempt(s): {}",
             u.family,
@@ -189,6 +128,7 @@ pub(crate) fn run(
             u.error
         ));
     }
+    let unreadable = &swept.unreadable;
     // Nothing found is a failure a script must see: no servo is there to
     // drive (the table's code for a servo missing).
     Ok(ExitCode::from(
@@ -198,6 +138,83 @@ pub(crate) fn run(
             crate::exit::Exit::Servo
         },
     ))
+}
+
+/// A model number's name, or the number where armctl knows no such model.
+fn model_name(m: u16) -> String {
+    ServoModel::ALL
+        .iter()
+        .find(|x| x.model_number() == m)
+        .map_or_else(|| format!("model {m}"), |x| x.name().to_string())
+}
+
+/// The servos found and the replies that could not be read, one JSON line.
+fn print_json(swept: &Sweep, out: &mut dyn Write) -> crate::exit::CliResult<()> {
+    let list: Vec<_> = swept
+        .found
+        .iter()
+        .map(|f| json!({"id": f.id, "model_number": f.model_number, "model": model_name(f.model_number), "firmware": f.firmware, "baud": f.baud, "family": f.family.name()}))
+        .collect();
+    let bad: Vec<_> = swept
+        .unreadable
+        .iter()
+        .map(|u| json!({"family": u.family.name(), "baud": u.baud, "id": u.id, "error": u.error}))
+        .collect();
+    writeln!(out, "{}", json!({ "servos": list, "unreadable": bad }))?;
+    Ok(())
+}
+
+/// The servos found, as a table.
+fn print_table(found: &[FoundServo], out: &mut dyn Write) -> crate::exit::CliResult<()> {
+    let mut t = TextTable::new(&[
+        ("id", Align::Right),
+        ("model", Align::Left),
+        ("firmware", Align::Right),
+        ("baud", Align::Right),
+        ("family", Align::Left),
+    ]);
+    for f in found {
+        t.row(vec![
+            f.id.to_string(),
+            model_name(f.model_number),
+            f.firmware.to_string(),
+            f.baud.to_string(),
+            f.family.name().to_string(),
+        ]);
+    }
+    write!(out, "{}", t.render())?;
+    Ok(())
+}
+
+/// What a scan that found no servo says: where it looked, how, and what to
+/// check.
+fn none_found(
+    plan: &[(Protocol, Vec<u32>)],
+    families: &[Protocol],
+    bauds: &[u32],
+    ids: Option<&[u8]>,
+) -> String {
+    let which = if plan.len() > 1 {
+        let names: Vec<&str> = families.iter().map(|f| f.name()).collect();
+        format!("{} ", names.join(" or "))
+    } else {
+        String::new()
+    };
+    let rates: Vec<String> = bauds.iter().map(u32::to_string).collect();
+    let how = match ids {
+        None if families.iter().all(|f| f.has_broadcast_ping()) => {
+            "a broadcast ping at each".to_string()
+        }
+        None => "every id pinged at each".to_string(),
+        Some(list) => format!("ids {}", text_ids(list)),
+    };
+    format!(
+        "no {which}servo answered at {} baud ({how}). Check that the servos have power (the \
+         adapter's own supply, not only USB) and that the cable runs from the adapter's \
+         TTL or RS-485 port, whichever the servos use; `armctl scan --baud all` tries \
+         every rate, `--family all` both families.",
+        rates.join(", ")
+    )
 }
 
 /// The progress bar, hidden for JSON and off a terminal.
