@@ -235,62 +235,32 @@ impl Cycle {
             if self.stop.load(Ordering::Relaxed) || stop.load(Ordering::Relaxed) {
                 return self.stop_arm(mover);
             }
-            if let Some(period) = self.period {
-                let now = Instant::now();
-                if now < due {
-                    let woken = match &self.wake {
-                        Some(wake) => wake.wait_until(due),
-                        None => {
-                            std::thread::sleep(due - now);
-                            false
-                        }
-                    };
-                    if woken {
-                        let mut io = Io {
-                            mover: &mut *mover,
-                            reading: last_read.map(|_| &self.reading),
-                            vitals: self.vitals.as_ref(),
-                            fault: None,
-                            fresh: false,
-                            due: false,
-                            index,
-                            elapsed: started.elapsed(),
-                            sent: false,
-                            failure: None,
-                        };
-                        let flow = update(&mut io);
-                        if let Some(e) = io.failure.take() {
-                            self.ride_out_or(e)?;
-                        }
-                        match flow {
-                            Flow::Continue => continue,
-                            Flow::Finish => return Ok(Ended::Finished),
-                            Flow::Stop => return self.stop_arm(mover),
-                        }
-                    }
+            if self.wait_until_due(due) {
+                // Woken between cycles: the update on the last reading.
+                let mut io = Io {
+                    mover: &mut *mover,
+                    reading: last_read.map(|_| &self.reading),
+                    vitals: self.vitals.as_ref(),
+                    fault: None,
+                    fresh: false,
+                    due: false,
+                    index,
+                    elapsed: started.elapsed(),
+                    sent: false,
+                    failure: None,
+                };
+                let flow = update(&mut io);
+                if let Some(e) = io.failure.take() {
+                    self.ride_out_or(e)?;
                 }
-                let late = Instant::now().saturating_duration_since(due);
-                self.stats.lateness.add(late);
-                if late > period / 2 {
-                    self.stats.late_cycles += 1;
+                match flow {
+                    Flow::Continue => continue,
+                    Flow::Finish => return Ok(Ended::Finished),
+                    Flow::Stop => return self.stop_arm(mover),
                 }
             }
             let began = Instant::now();
-            let read_now = last_read.is_none_or(|t| began.duration_since(t) >= self.read_every);
-            let mut fresh = false;
-            if read_now {
-                let read = match self.vitals.as_mut() {
-                    Some(vitals) => mover.read_live_into(&mut self.reading, vitals),
-                    None => mover.read_motion_into(&mut self.reading),
-                };
-                match read {
-                    Ok(()) => {
-                        last_read = Some(began);
-                        fresh = true;
-                    }
-                    Err(e) => self.ride_out_or(MoveError::Arm(e))?,
-                }
-            }
+            let fresh = self.read_if_due(mover, began, &mut last_read)?;
             let fault = self.fault.take();
             let mut io = Io {
                 mover: &mut *mover,
@@ -331,6 +301,57 @@ impl Cycle {
                     due = now;
                 }
             }
+        }
+    }
+
+    /// Waits, when paced, until the cycle `due` (its lateness counted) or
+    /// until the wake is raised before it (true: the update is to run
+    /// between cycles).
+    fn wait_until_due(&mut self, due: Instant) -> bool {
+        let Some(period) = self.period else {
+            return false;
+        };
+        let now = Instant::now();
+        if now < due {
+            match &self.wake {
+                Some(wake) => {
+                    if wake.wait_until(due) {
+                        return true;
+                    }
+                }
+                None => std::thread::sleep(due - now),
+            }
+        }
+        let late = Instant::now().saturating_duration_since(due);
+        self.stats.lateness.add(late);
+        if late > period / 2 {
+            self.stats.late_cycles += 1;
+        }
+        false
+    }
+
+    /// Reads the arm (its vitals too, when asked) if a read is due by the
+    /// schedule; whether it read. A failed read the loop rides out leaves
+    /// the last reading.
+    fn read_if_due<B: ServoBus>(
+        &mut self,
+        mover: &mut Mover<'_, B>,
+        began: Instant,
+        last_read: &mut Option<Instant>,
+    ) -> Result<bool, CycleError> {
+        if last_read.is_some_and(|t| began.duration_since(t) < self.read_every) {
+            return Ok(false);
+        }
+        let read = match self.vitals.as_mut() {
+            Some(vitals) => mover.read_live_into(&mut self.reading, vitals),
+            None => mover.read_motion_into(&mut self.reading),
+        };
+        match read {
+            Ok(()) => {
+                *last_read = Some(began);
+                Ok(true)
+            }
+            Err(e) => self.ride_out_or(MoveError::Arm(e)).map(|()| false),
         }
     }
 
