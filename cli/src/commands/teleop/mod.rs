@@ -12,7 +12,7 @@ use crate::exit::BadInput;
 use crate::recording::Writer;
 use armctl::config::ArmConfig;
 use armctl::motion::teleop::{
-    prepare_leader, CartesianMap, JointMap, Mapping, Pair, TeleopOptions,
+    prepare_leader, CartesianMap, JointMap, Mapping, Pair, TeleopError, TeleopOptions, Totals,
 };
 use armctl::motion::Mover;
 use armctl::servo::{Arm, FamilyBus};
@@ -267,32 +267,9 @@ fn drive(
     out: &mut dyn Write,
 ) -> crate::exit::CliResult<ExitCode> {
     // Every mapping checked before any bus is opened.
-    let mut maps = Vec::with_capacity(pairs.len());
-    for p in pairs {
-        maps.push(if args.cartesian {
-            Mapping::Tool(CartesianMap::new(p.follower, p.leader, args.scale)?)
-        } else {
-            Mapping::Joints(
-                JointMap::by_name(p.follower, p.leader).map_err(|e| BadInput(named(p, &e)))?,
-            )
-        });
-    }
+    let maps = mappings(pairs, args)?;
     let stop = crate::signals::catch()?;
-    let mut held = Vec::with_capacity(pairs.len());
-    let mut arms: Vec<(Mover<'_, FamilyBus>, Arm<FamilyBus>)> = Vec::with_capacity(pairs.len());
-    for p in pairs {
-        let (leader_held, mut leader) = connect::arm(p.leader, &p.leader_target)?;
-        if let Some(ma) = prepare_leader(&mut leader, p.leader)? {
-            eprintln!(
-                "armctl teleop: the leader{} holds itself at {ma} mA; move it by hand",
-                of_pair(&p.label)
-            );
-        }
-        let (follower_held, arm) = connect::arm(p.follower, &p.target)?;
-        let follower = Mover::new(p.follower, arm).map_err(crate::refusals::move_error)?;
-        held.push((leader_held, follower_held));
-        arms.push((follower, leader));
-    }
+    let (held, mut arms) = open_arms(pairs)?;
     let mut opened: Vec<Pair<'_, '_, FamilyBus>> = arms
         .iter_mut()
         .zip(pairs)
@@ -341,6 +318,67 @@ fn drive(
             .finish()?;
     }
     let results = results.map_err(|_| anyhow::anyhow!("the pairs' thread failed"))?;
+    let totals = totals_of(pairs, results)?;
+    reported?;
+    if json_out {
+        report::totals(pairs, &totals, out)?;
+    }
+    drop(opened);
+    say_stopped(pairs, &arms);
+    drop(held);
+    Ok(ExitCode::SUCCESS)
+}
+
+/// Each pair's mapping, checked before any bus is opened: joint by joint
+/// (the leader's DOFs by name), or by the tool's pose with `--cartesian`.
+fn mappings(pairs: &[PairConfig<'_>], args: &TeleopArgs) -> crate::exit::CliResult<Vec<Mapping>> {
+    pairs
+        .iter()
+        .map(|p| {
+            Ok(if args.cartesian {
+                Mapping::Tool(CartesianMap::new(p.follower, p.leader, args.scale)?)
+            } else {
+                Mapping::Joints(
+                    JointMap::by_name(p.follower, p.leader).map_err(|e| BadInput(named(p, &e)))?,
+                )
+            })
+        })
+        .collect()
+}
+
+/// What must outlive a pair's arms: the leader's bus and the follower's.
+type Held = (connect::Held, connect::Held);
+
+/// A pair's arms: the follower's mover and the leader.
+type Arms<'c> = (Mover<'c, FamilyBus>, Arm<FamilyBus>);
+
+/// Each pair's arms: the leader prepared to be moved by hand (said where
+/// it holds itself at a current), the follower's torque on where it stands.
+fn open_arms<'c>(pairs: &[PairConfig<'c>]) -> crate::exit::CliResult<(Vec<Held>, Vec<Arms<'c>>)> {
+    let mut held = Vec::with_capacity(pairs.len());
+    let mut arms = Vec::with_capacity(pairs.len());
+    for p in pairs {
+        let (leader_held, mut leader) = connect::arm(p.leader, &p.leader_target)?;
+        if let Some(ma) = prepare_leader(&mut leader, p.leader)? {
+            eprintln!(
+                "armctl teleop: the leader{} holds itself at {ma} mA; move it by hand",
+                of_pair(&p.label)
+            );
+        }
+        let (follower_held, arm) = connect::arm(p.follower, &p.target)?;
+        let follower = Mover::new(p.follower, arm).map_err(crate::refusals::move_error)?;
+        held.push((leader_held, follower_held));
+        arms.push((follower, leader));
+    }
+    Ok((held, arms))
+}
+
+/// Each pair's totals, or the first failure (a pair's name said where
+/// there are several; a leader's failure with the options that reach it).
+fn totals_of(
+    pairs: &[PairConfig<'_>],
+    results: Vec<Result<Totals, TeleopError>>,
+) -> crate::exit::CliResult<Vec<Totals>> {
     let mut totals = Vec::with_capacity(results.len());
     let mut failure = None;
     for (p, r) in pairs.iter().zip(results) {
@@ -361,14 +399,14 @@ fn drive(
             }
         }
     }
-    if let Some(e) = failure {
-        return Err(e);
+    match failure {
+        Some(e) => Err(e),
+        None => Ok(totals),
     }
-    reported?;
-    if json_out {
-        report::totals(pairs, &totals, out)?;
-    }
-    drop(opened);
+}
+
+/// How each follower stopped, and where a leader holds itself.
+fn say_stopped(pairs: &[PairConfig<'_>], arms: &[Arms<'_>]) {
     for ((follower, _), p) in arms.iter().zip(pairs) {
         eprintln!(
             "\narmctl teleop: stopped{}; {}",
@@ -386,8 +424,6 @@ fn drive(
             );
         }
     }
-    drop(held);
-    Ok(ExitCode::SUCCESS)
 }
 
 /// The options another command reaches this pair's leader with: its
