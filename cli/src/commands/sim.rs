@@ -145,29 +145,7 @@ pub(crate) fn run(
         }
         _ => None,
     };
-    let mut chain = match &remembered {
-        _ if args.factory => Chain::for_family(armctl::connection::simulated::simulated_family(
-            config.bus.family,
-        )),
-        Some(r) => {
-            if let Some(note) = r.note() {
-                eprintln!("armctl sim: {note}");
-            }
-            let (mut chain, started) = r.start(config, baud, args.reset);
-            if let Some(w) = started.warning() {
-                eprintln!("warning: {w}");
-            }
-            // Starting a simulator is switching the arm's power on: what
-            // the servos keep (positions, EEPROM) stays, the rest (torque,
-            // hardware errors, goals) starts as at power-on. Dry runs in
-            // between are the same powered arm and keep it all.
-            if started == armctl::connection::Started::Continued {
-                chain.power_cycle();
-            }
-            chain
-        }
-        None => simulated_chain(config, baud),
-    };
+    let mut chain = start_chain(config, args, remembered.as_ref());
     chain.set_wire_timing(!args.no_wire_timing);
     let server = Server::pty(chain, Clock::RealTime)?;
     let device = server
@@ -181,25 +159,7 @@ pub(crate) fn run(
         .transpose()?;
     writeln!(out, "{}", device.display())?;
     out.flush()?;
-    if args.factory {
-        let factory = servos
-            .first()
-            .map(|s| Servo::factory(s.model, 0))
-            .map_or_else(String::new, |s| {
-                format!(", factory state: id {} at {} baud", s.id(), s.baud())
-            });
-        eprintln!(
-            "armctl sim: {} servos to plug in one at a time (`next`){factory}",
-            servos.len()
-        );
-    } else {
-        let ids: Vec<String> = servos.iter().map(|s| s.id.to_string()).collect();
-        eprintln!(
-            "armctl sim: serving {} servos (ids {}) at {baud} baud",
-            servos.len(),
-            ids.join(", ")
-        );
-    }
+    say_serving(&servos, args.factory, baud);
     eprintln!("armctl sim: type `help` for commands; end of input or Ctrl-C stops");
 
     let lines = crate::input::stdin_lines();
@@ -233,61 +193,13 @@ pub(crate) fn run(
             Err(mpsc::RecvTimeoutError::Disconnected) => break Ok(()),
         };
         if line.trim() == "next" {
-            match servos.get(next_factory) {
-                Some(s) => {
-                    let servo = Servo::factory(s.model, s.home_ticks);
-                    let (id, baud) = (servo.id(), servo.baud());
-                    server.chain().attach(servo);
-                    writeln!(
-                        out,
-                        "plugged in a factory-new {} for {} (id {id}, {baud} baud)",
-                        s.model.name, s.dof
-                    )?;
-                    next_factory += 1;
-                }
-                None => crate::say::error_to(out, "every configured servo is plugged in")?,
-            }
-            out.flush()?;
-            continue;
-        }
-        match console::parse(&line) {
-            Ok(None) => {}
-            Ok(Some(Command::Quit)) => break Ok(()),
-            Ok(Some(Command::Help)) => writeln!(out, "{}", console_help())?,
-            Ok(Some(Command::Trace(on))) => {
-                tracing = on;
-                writeln!(out, "trace {}", if on { "on" } else { "off" })?;
-            }
-            Ok(Some(cmd)) => match console::apply(&mut server.chain(), &cmd) {
-                Ok(text) => write!(
-                    out,
-                    "{}{}",
-                    text,
-                    if text.ends_with('\n') { "" } else { "\n" }
-                )?,
-                Err(e) => crate::say::error_to(out, &e.to_string())?,
-            },
-            Err(e) => crate::say::error_to(out, &e.to_string())?,
+            plug_in_next(&server, &servos, &mut next_factory, out)?;
+        } else if obey(&line, &server, &mut tracing, out)? {
+            break Ok(());
         }
         out.flush()?;
     };
-    // What arrived since the last look is traced too, before it stops.
-    if tracing {
-        for entry in server.chain().take_log() {
-            writeln!(out, "{entry}")?;
-        }
-        out.flush()?;
-    }
-    let (chain, served) = server.finish();
-    if let Some(r) = &remembered {
-        r.save(&chain).map_err(|e| {
-            anyhow::anyhow!(
-                "{}: the simulated arm could not be remembered: {e}",
-                r.path().display()
-            )
-        })?;
-    }
-    served?;
+    finish(server, remembered.as_ref(), tracing, out)?;
     Ok(result.map(|()| ExitCode::SUCCESS)?)
 }
 
@@ -307,4 +219,138 @@ pub(crate) fn after_help() -> String {
         "Examples:\n  armctl sim --link /tmp/arm-port\n  armctl sim --factory    # first set-up rehearsal\n  armctl sim --reset      # a new chain, not the one dry runs left\n\nThe console reads commands on stdin; its answers go to stdout.\n{}",
         console_help()
     )
+}
+
+/// The chain to serve: a factory rehearsal's empty one, the remembered arm
+/// (power-cycled, as switching a real arm on), or a new one.
+fn start_chain(config: &ArmConfig, args: &SimArgs, remembered: Option<&RememberedArm>) -> Chain {
+    let baud = config.bus.baud;
+    match remembered {
+        _ if args.factory => Chain::for_family(armctl::connection::simulated::simulated_family(
+            config.bus.family,
+        )),
+        Some(r) => {
+            if let Some(note) = r.note() {
+                eprintln!("armctl sim: {note}");
+            }
+            let (mut chain, started) = r.start(config, baud, args.reset);
+            if let Some(w) = started.warning() {
+                eprintln!("warning: {w}");
+            }
+            // Starting a simulator is switching the arm's power on: what
+            // the servos keep (positions, EEPROM) stays, the rest (torque,
+            // hardware errors, goals) starts as at power-on. Dry runs in
+            // between are the same powered arm and keep it all.
+            if started == armctl::connection::Started::Continued {
+                chain.power_cycle();
+            }
+            chain
+        }
+        None => simulated_chain(config, baud),
+    }
+}
+
+/// Says what is served: the servos and their ids, or the factory-new ones
+/// to plug in.
+fn say_serving(servos: &[armctl::connection::simulated::SimulatedServo], factory: bool, baud: u32) {
+    if factory {
+        let first = servos
+            .first()
+            .map(|s| Servo::factory(s.model, 0))
+            .map_or_else(String::new, |s| {
+                format!(", factory state: id {} at {} baud", s.id(), s.baud())
+            });
+        eprintln!(
+            "armctl sim: {} servos to plug in one at a time (`next`){first}",
+            servos.len()
+        );
+    } else {
+        let ids: Vec<String> = servos.iter().map(|s| s.id.to_string()).collect();
+        eprintln!(
+            "armctl sim: serving {} servos (ids {}) at {baud} baud",
+            servos.len(),
+            ids.join(", ")
+        );
+    }
+}
+
+/// `next`: the next configured servo plugged in, factory-new.
+fn plug_in_next(
+    server: &Server,
+    servos: &[armctl::connection::simulated::SimulatedServo],
+    next: &mut usize,
+    out: &mut dyn Write,
+) -> crate::exit::CliResult<()> {
+    match servos.get(*next) {
+        Some(s) => {
+            let servo = Servo::factory(s.model, s.home_ticks);
+            let (id, baud) = (servo.id(), servo.baud());
+            server.chain().attach(servo);
+            writeln!(
+                out,
+                "plugged in a factory-new {} for {} (id {id}, {baud} baud)",
+                s.model.name, s.dof
+            )?;
+            *next += 1;
+        }
+        None => crate::say::error_to(out, "every configured servo is plugged in")?,
+    }
+    Ok(())
+}
+
+/// Carries out one console line; true when it asks to quit.
+fn obey(
+    line: &str,
+    server: &Server,
+    tracing: &mut bool,
+    out: &mut dyn Write,
+) -> crate::exit::CliResult<bool> {
+    match console::parse(line) {
+        Ok(None) => {}
+        Ok(Some(Command::Quit)) => return Ok(true),
+        Ok(Some(Command::Help)) => writeln!(out, "{}", console_help())?,
+        Ok(Some(Command::Trace(on))) => {
+            *tracing = on;
+            writeln!(out, "trace {}", if on { "on" } else { "off" })?;
+        }
+        Ok(Some(cmd)) => match console::apply(&mut server.chain(), &cmd) {
+            Ok(text) => write!(
+                out,
+                "{}{}",
+                text,
+                if text.ends_with('\n') { "" } else { "\n" }
+            )?,
+            Err(e) => crate::say::error_to(out, &e.to_string())?,
+        },
+        Err(e) => crate::say::error_to(out, &e.to_string())?,
+    }
+    Ok(false)
+}
+
+/// Ends serving: what arrived since the last look traced (when tracing),
+/// the chain stopped and remembered.
+fn finish(
+    server: Server,
+    remembered: Option<&RememberedArm>,
+    tracing: bool,
+    out: &mut dyn Write,
+) -> crate::exit::CliResult<()> {
+    // What arrived since the last look is traced too, before it stops.
+    if tracing {
+        for entry in server.chain().take_log() {
+            writeln!(out, "{entry}")?;
+        }
+        out.flush()?;
+    }
+    let (chain, served) = server.finish();
+    if let Some(r) = remembered {
+        r.save(&chain).map_err(|e| {
+            anyhow::anyhow!(
+                "{}: the simulated arm could not be remembered: {e}",
+                r.path().display()
+            )
+        })?;
+    }
+    served?;
+    Ok(())
 }
