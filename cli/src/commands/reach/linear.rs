@@ -25,7 +25,77 @@ struct LinearRefused {
     why: String,
 }
 
+/// How a straight move ended, for its text.
+struct Said {
+    outcome: WaitOutcome,
+    /// The frames sent.
+    sent: usize,
+    /// How far along the line the tool point came, 0 to 1.
+    came: f64,
+    measured_error_m: f64,
+}
+
+/// The text of a straight move: the line, the goals sent last, how it
+/// ended.
+fn print_line(
+    path: &armctl::motion::linear::LinearPlan,
+    t: DVec3,
+    servos: &crate::report::ByName<crate::report::GoalOut>,
+    said: &Said,
+    out: &mut dyn Write,
+) -> crate::exit::CliResult<()> {
+    writeln!(
+        out,
+        "straight line ({:.4}, {:.4}, {:.4}) → ({:.4}, {:.4}, {:.4}) m: {} goals in {:.2} s, at most {:.3} mm off the line",
+        path.from.x,
+        path.from.y,
+        path.from.z,
+        t.x,
+        t.y,
+        t.z,
+        path.frames.len(),
+        path.period.as_secs_f64() * path.frames.len() as f64,
+        m_to_mm(path.largest_deviation_m)
+    )?;
+    print_goals(out, servos)?;
+    writeln!(
+        out,
+        "after the move ({}): {} of {} goals sent, the tool point {:.0} % of the way, measured error {:.3} mm",
+        outcome_name(said.outcome),
+        said.sent,
+        path.frames.len(),
+        said.came * 100.0,
+        m_to_mm(said.measured_error_m)
+    )?;
+    Ok(())
+}
+
 impl Reacher<'_> {
+    /// A line that cannot be followed: where and why, exit 4, nothing sent.
+    fn line_refused(
+        &self,
+        t: DVec3,
+        r: armctl::motion::linear::PathRefusal,
+        out: &mut dyn Write,
+    ) -> crate::exit::CliResult<ExitCode> {
+        crate::say::error(&format!(
+            "the straight line to ({:.4}, {:.4}, {:.4}) cannot be followed: {r}",
+            t.x, t.y, t.z
+        ));
+        if self.json_out {
+            report::json_line(
+                out,
+                &LinearRefused {
+                    target: t.to_array(),
+                    refused_at: r.at.to_array(),
+                    fraction: r.fraction,
+                    why: r.why,
+                },
+            )?;
+        }
+        Ok(exit::Exit::NotReached.into())
+    }
+
     /// One target reached along the straight line: the path solved first
     /// (refused with where and why, exit 4, nothing sent), then streamed.
     pub(super) fn linear(
@@ -40,24 +110,7 @@ impl Reacher<'_> {
         let moved = match self.mover.move_linear(t, self.orientation, timing, stop) {
             Ok(m) => m,
             Err(LinearError::Arm(e)) => return Err(crate::refusals::move_error(e.error)),
-            Err(LinearError::Refused(r)) => {
-                crate::say::error(&format!(
-                    "the straight line to ({:.4}, {:.4}, {:.4}) cannot be followed: {r}",
-                    t.x, t.y, t.z
-                ));
-                if self.json_out {
-                    report::json_line(
-                        out,
-                        &LinearRefused {
-                            target: t.to_array(),
-                            refused_at: r.at.to_array(),
-                            fraction: r.fraction,
-                            why: r.why,
-                        },
-                    )?;
-                }
-                return Ok(exit::Exit::NotReached.into());
-            }
+            Err(LinearError::Refused(r)) => return self.line_refused(t, r, out),
         };
         let path = moved.plan;
         // The servos trail the goals: the move ends when they have arrived
@@ -106,28 +159,13 @@ impl Reacher<'_> {
                 },
             )?;
         } else {
-            writeln!(
-                out,
-                "straight line ({:.4}, {:.4}, {:.4}) → ({:.4}, {:.4}, {:.4}) m: {} goals in {:.2} s, at most {:.3} mm off the line",
-                path.from.x,
-                path.from.y,
-                path.from.z,
-                t.x,
-                t.y,
-                t.z,
-                path.frames.len(),
-                path.period.as_secs_f64() * path.frames.len() as f64,
-                m_to_mm(path.largest_deviation_m)
-            )?;
-            print_goals(out, &servos)?;
-            writeln!(
-                out,
-                "after the move ({}): {sent} of {} goals sent, the tool point {:.0} % of the way, measured error {:.3} mm",
-                outcome_name(outcome),
-                path.frames.len(),
-                came * 100.0,
-                m_to_mm(measured.error_m)
-            )?;
+            let said = Said {
+                outcome,
+                sent,
+                came,
+                measured_error_m: measured.error_m,
+            };
+            print_line(&path, t, &servos, &said, out)?;
         }
         if outcome == WaitOutcome::Interrupted {
             eprintln!(
