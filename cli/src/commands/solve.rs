@@ -253,44 +253,65 @@ pub(crate) fn run(
     json_out: bool,
     out: &mut dyn Write,
 ) -> crate::exit::CliResult<ExitCode> {
-    let bad = |msg: String| {
-        crate::say::error(&msg);
-        Ok(Outcome {
-            bad_input: true,
-            ..Outcome::default()
+    let mut ctx = match context_of(config, args)? {
+        Ok(ctx) => ctx,
+        Err(msg) => {
+            crate::say::error(&msg);
+            return Ok(Outcome {
+                bad_input: true,
+                ..Outcome::default()
+            }
+            .code());
         }
-        .code())
     };
+    let stream = args.target.len() == 1 && args.target[0] == "-";
+    if stream {
+        solve_stream(&mut ctx, args, json_out, out)
+    } else {
+        solve_one(&mut ctx, args, json_out, out)
+    }
+}
+
+/// The options checked and the planner made, or what is wrong with them
+/// (bad input: nothing was solved).
+fn context_of<'a>(
+    config: &'a ArmConfig,
+    args: &SolveArgs,
+) -> crate::exit::CliResult<Result<Context<'a>, String>> {
     let effector = match &args.effector {
         None => config.ik.effector,
         Some(name) => match config.skeleton.find_joint(name) {
             Some(j) => j,
-            None => return bad(format!("--effector: no joint is named `{name}`")),
+            None => return Ok(Err(format!("--effector: no joint is named `{name}`"))),
         },
     };
     let tolerance_m = match args.tolerance_mm {
         None => config.ik.tolerance_m,
         Some(t) if t.is_finite() && t > 0.0 => mm_to_m(t),
-        Some(t) => return bad(format!("--tolerance-mm must be finite and > 0, got {t}")),
+        Some(t) => {
+            return Ok(Err(format!(
+                "--tolerance-mm must be finite and > 0, got {t}"
+            )))
+        }
     };
     if args.aim && args.pose.given() {
-        return bad(
+        return Ok(Err(
             "--aim points at a target; --quat, --rpy and --axis are for reaching it".into(),
-        );
+        ));
     }
     if args.svg.is_some() && args.target.len() == 1 && args.target[0] == "-" {
-        return bad(
+        return Ok(Err(
             "--svg draws one target; a stream (`-`) has many: give the target on the command line; nothing was solved"
                 .into(),
-        );
+        ));
     }
     let orientation = match args.pose.orientation() {
         Ok(o) => o,
-        Err(e) => return bad(format!("{e}; nothing was solved")),
+        Err(e) => return Ok(Err(format!("{e}; nothing was solved"))),
     };
     let tolerance_rad = match args.pose.tolerance_rad() {
         Ok(t) => t,
-        Err(e) => return bad(e),
+        Err(e) => return Ok(Err(e)),
     };
     let chain = config.chain_to(effector)?;
     let planner = Planner::on_chain(config, chain)
@@ -301,56 +322,79 @@ pub(crate) fn run(
             max_passes: args.max_passes.unwrap_or(config.ik.max_passes),
             extensions: !args.pure,
         });
-    let mut ctx = Context {
+    Ok(Ok(Context {
         orientation,
         config,
         planner,
         goal_aim: args.aim,
-    };
+    }))
+}
+
+/// One target from the command line, from home; drawn with `--svg`.
+fn solve_one(
+    ctx: &mut Context<'_>,
+    args: &SolveArgs,
+    json_out: bool,
+    out: &mut dyn Write,
+) -> crate::exit::CliResult<ExitCode> {
+    let config = ctx.config;
     let home = config.skeleton.home_angles();
-
-    let stream = args.target.len() == 1 && args.target[0] == "-";
-    if !stream {
-        let target = match parse::target(&args.target.join(" ")) {
-            Ok(t) => t,
-            Err(e) => return bad(e),
-        };
-        let solved = ctx.solve(target, &home)?;
-        if let Some(path) = &args.svg {
-            let title = format!(
-                "{}: {} ({:.3}, {:.3}, {:.3}) m",
-                config.name,
-                if args.aim { "aim at" } else { "reach" },
-                target.x,
-                target.y,
-                target.z
-            );
-            super::render::write_svg(
-                config,
-                path,
-                Some(&home),
-                &solved.solution.angles,
-                Some(target),
-                title,
-            )?;
+    let target = match parse::target(&args.target.join(" ")) {
+        Ok(t) => t,
+        Err(e) => {
+            crate::say::error(&e);
+            return Ok(Outcome {
+                bad_input: true,
+                ..Outcome::default()
+            }
+            .code());
         }
-        if json_out {
-            report::json_line(out, &ctx.json(&solved, None))?;
-        } else {
-            ctx.print_one(&solved, out)?;
-        }
-        return Ok(Outcome {
-            bad_input: false,
-            not_reached: !solved.solution.reached,
-            ..Outcome::default()
-        }
-        .code());
+    };
+    let solved = ctx.solve(target, &home)?;
+    if let Some(path) = &args.svg {
+        let title = format!(
+            "{}: {} ({:.3}, {:.3}, {:.3}) m",
+            config.name,
+            if args.aim { "aim at" } else { "reach" },
+            target.x,
+            target.y,
+            target.z
+        );
+        super::render::write_svg(
+            config,
+            path,
+            Some(&home),
+            &solved.solution.angles,
+            Some(target),
+            title,
+        )?;
     }
+    if json_out {
+        report::json_line(out, &ctx.json(&solved, None))?;
+    } else {
+        ctx.print_one(&solved, out)?;
+    }
+    Ok(Outcome {
+        bad_input: false,
+        not_reached: !solved.solution.reached,
+        ..Outcome::default()
+    }
+    .code())
+}
 
+/// Targets from stdin, a line each, each solved from the last answer (or
+/// home, `--from home`).
+fn solve_stream(
+    ctx: &mut Context<'_>,
+    args: &SolveArgs,
+    json_out: bool,
+    out: &mut dyn Write,
+) -> crate::exit::CliResult<ExitCode> {
     let from = args.from.unwrap_or(From::Previous);
+    let home = ctx.config.skeleton.home_angles();
     let mut outcome = Outcome::default();
     let mut start = home.clone();
-    let (table, widths) = stream_table(&ctx);
+    let (table, widths) = stream_table(ctx);
     if !json_out {
         writeln!(out, "{}", table.header_with(&widths))?;
     }
@@ -376,7 +420,7 @@ pub(crate) fn run(
                 writeln!(
                     out,
                     "{}",
-                    table.row_with(&stream_row(&ctx, &solved, n), &widths)
+                    table.row_with(&stream_row(ctx, &solved, n), &widths)
                 )?;
             }
             if from == From::Previous {
