@@ -108,38 +108,60 @@ pub(crate) fn run(
     if json_out {
         crate::report::json_line(out, &report)?;
     } else {
-        writeln!(
-            out,
-            "{}: {} ({} {}, {sent} ticks){}",
-            g.servo.name,
-            args.goal,
-            report.goal_position,
-            report.unit,
-            report
-                .current_ma
-                .map_or_else(String::new, |ma| format!(", gripping with {ma:.0} mA"))
-        )?;
-        if let Some(o) = outcome {
-            match o {
-                GripOutcome::Holding { position_ticks, .. } => writeln!(
-                    out,
-                    "holding an object at {position_ticks} ticks ({:.4} {}){}",
-                    g.position(g.servo.spec.angle_of(position_ticks)),
-                    g.unit(),
-                    report
-                        .holding_current_ma
-                        .map_or_else(String::new, |ma| format!(", pressing with {ma:.0} mA"))
-                )?,
-                other => writeln!(out, "{}", other.name())?,
-            }
+        print_text(g, &report, outcome, out)?;
+    }
+    Ok(ended(outcome, timeout, &arm))
+}
+
+/// The grip in words: the goal, and how it ended when followed.
+fn print_text(
+    g: &armctl::config::GripperConfig,
+    report: &GripOut,
+    outcome: Option<GripOutcome>,
+    out: &mut dyn Write,
+) -> crate::exit::CliResult<()> {
+    writeln!(
+        out,
+        "{}: {} ({} {}, {} ticks){}",
+        g.servo.name,
+        report.goal,
+        report.goal_position,
+        report.unit,
+        report.goal_ticks,
+        report
+            .current_ma
+            .map_or_else(String::new, |ma| format!(", gripping with {ma:.0} mA"))
+    )?;
+    if let Some(o) = outcome {
+        match o {
+            GripOutcome::Holding { position_ticks, .. } => writeln!(
+                out,
+                "holding an object at {position_ticks} ticks ({:.4} {}){}",
+                g.position(g.servo.spec.angle_of(position_ticks)),
+                g.unit(),
+                report
+                    .holding_current_ma
+                    .map_or_else(String::new, |ma| format!(", pressing with {ma:.0} mA"))
+            )?,
+            other => writeln!(out, "{}", other.name())?,
         }
     }
-    Ok(match outcome {
+    Ok(())
+}
+
+/// The exit code of a grip followed to its end: a signal or a timeout said
+/// (the arm stopped).
+fn ended<B: armctl::servo::ServoBus>(
+    outcome: Option<GripOutcome>,
+    timeout: std::time::Duration,
+    arm: &armctl::servo::Arm<B>,
+) -> ExitCode {
+    match outcome {
         Some(GripOutcome::Interrupted) => {
             crate::say::error(&format!(
                 "interrupted by {}; {}",
                 signals::name(),
-                crate::waiting::stop_text(&arm)
+                crate::waiting::stop_text(arm)
             ));
             exit::Exit::Interrupted.into()
         }
@@ -147,10 +169,10 @@ pub(crate) fn run(
             crate::say::error(&format!(
                 "the gripper had not arrived after {} s; {}",
                 timeout.as_secs_f64(),
-                crate::waiting::stop_text(&arm)
+                crate::waiting::stop_text(arm)
             ));
             exit::Exit::TimedOut.into()
         }
         _ => ExitCode::SUCCESS,
-    })
+    }
 }
