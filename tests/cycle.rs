@@ -38,17 +38,17 @@ fn dof(cfg: &ArmConfig, name: &str) -> armctl::skeleton::DofId {
         .unwrap_or_else(|| panic!("no {name}"))
 }
 
-/// Whether every simulated servo stands still, read twice 50 ms apart.
+/// Whether the desk arm's seven simulated servos stand still.
 fn at_rest(server: &Server) -> bool {
-    let read = || -> Vec<i64> {
-        let chain = server.chain();
-        (1..=7)
-            .filter_map(|id| chain.servo(id).map(|s| s.actual_position()))
-            .collect()
-    };
-    let first = read();
-    std::thread::sleep(Duration::from_millis(50));
-    first == read()
+    common::at_rest(server, 7)
+}
+
+/// An overload on servo `id` of the simulated chain.
+fn overload(server: &Server, id: u8) {
+    let _ = server
+        .chain()
+        .servo_mut(id)
+        .map(|s| s.inject(Fault::Overload));
 }
 
 #[test]
@@ -219,12 +219,7 @@ fn a_fault_mid_run_stops_every_servo_and_names_the_arm_and_the_servo() {
     let ended = cycle.run(&mut mover, |io| {
         match io.index() {
             0 => assert!(io.send(&goal).is_ok()),
-            10 => {
-                let _ = server
-                    .chain()
-                    .servo_mut(4)
-                    .map(|s| s.inject(Fault::Overload));
-            }
+            10 => overload(&server, 4),
             // Long enough for a health check to see it.
             2000.. => panic!("the fault was never seen"),
             _ => {}
@@ -278,12 +273,7 @@ fn a_loop_that_rides_out_a_fault_shows_it_stops_the_arm_and_goes_on_to_clear_it(
         }
         match io.index() {
             0 => assert!(io.send(&goal).is_ok()),
-            10 => {
-                let _ = server
-                    .chain()
-                    .servo_mut(4)
-                    .map(|s| s.inject(Fault::Overload));
-            }
+            10 => overload(&server, 4),
             2000.. => panic!("the fault was never seen"),
             _ => {}
         }

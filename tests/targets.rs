@@ -114,13 +114,5 @@ fn targets_go_out_as_they_arrive_refusals_are_counted_and_a_stop_rests_the_arm()
     // The point was sent: the arm left home.
     assert_ne!(mover.current(), &home);
     // At rest on the servos themselves, read twice 50 ms apart.
-    let read = || -> Vec<i64> {
-        let chain = server.chain();
-        (1..=7)
-            .filter_map(|id| chain.servo(id).map(|s| s.actual_position()))
-            .collect()
-    };
-    let first = read();
-    std::thread::sleep(Duration::from_millis(50));
-    assert_eq!(first, read());
+    assert!(common::at_rest(&server, 7));
 }

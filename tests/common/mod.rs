@@ -96,6 +96,20 @@ pub fn wait_until(what: &str, within: std::time::Duration, mut done: impl FnMut(
     }
 }
 
+/// Whether every servo (ids 1 to `last_id`) of a simulated chain stands
+/// still: read on the servos themselves twice, 50 ms apart.
+pub fn at_rest(server: &armctl_sim::serve::Server, last_id: u8) -> bool {
+    let read = || -> Vec<i64> {
+        let chain = server.chain();
+        (1..=last_id)
+            .filter_map(|id| chain.servo(id).map(|s| s.actual_position()))
+            .collect()
+    };
+    let first = read();
+    std::thread::sleep(std::time::Duration::from_millis(50));
+    first == read()
+}
+
 /// Sends `arm` the improved CCD's answers for `xyz` and for ten times as
 /// far (out of reach), solved from a random in-limit pose of `seed`, as a
 /// property test of what reaches the wire does.
