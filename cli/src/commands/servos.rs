@@ -434,18 +434,7 @@ fn clear(
     let chosen = |id: u8| ids.as_ref().is_none_or(|w| w.contains(&id));
     let mut stderr = std::io::stderr();
     let text = crate::report::text_sink(json_out, out, &mut stderr);
-    let (before_word, after_word, done) = match (how, clearing) {
-        (Clear::Reboot, _) | (Clear::FamilysWay, FaultClearing::Reboot) => (
-            "before the reboot",
-            "still faulty after the reboot",
-            "rebooted",
-        ),
-        (Clear::FamilysWay, FaultClearing::TorqueReenable) => (
-            "before clearing",
-            "still faulty after torque was switched on again",
-            "switched torque on again to clear the errors of",
-        ),
-    };
+    let (before_word, after_word, done) = words(how, clearing);
     // What each servo reported before: the reason it is cleared.
     let before = match arm.refresh_faults() {
         Ok(faults) => {
@@ -489,6 +478,37 @@ fn clear(
     if args.torque_on {
         arm.set_torque(true, ids.as_deref())?;
     }
+    say_cleared(config, args, how, before, json_out, out)?;
+    Ok(ExitCode::SUCCESS)
+}
+
+/// The words of a clearing: before it, a fault still there after it, and
+/// what was done.
+fn words(how: Clear, clearing: FaultClearing) -> (&'static str, &'static str, &'static str) {
+    match (how, clearing) {
+        (Clear::Reboot, _) | (Clear::FamilysWay, FaultClearing::Reboot) => (
+            "before the reboot",
+            "still faulty after the reboot",
+            "rebooted",
+        ),
+        (Clear::FamilysWay, FaultClearing::TorqueReenable) => (
+            "before clearing",
+            "still faulty after torque was switched on again",
+            "switched torque on again to clear the errors of",
+        ),
+    }
+}
+
+/// What a clearing that worked says: its JSON line, or where torque is.
+fn say_cleared(
+    config: &ArmConfig,
+    args: &RebootArgs,
+    how: Clear,
+    before: Option<Vec<armctl::servo::HardwareFault>>,
+    json_out: bool,
+    out: &mut dyn Write,
+) -> crate::exit::CliResult<()> {
+    let clearing = config.servo_table().fault_clearing;
     if json_out {
         let line = crate::report::RebootOut {
             faults_before: before.map(|f| f.iter().map(crate::report::FaultOut::of).collect()),
@@ -515,5 +535,5 @@ fn clear(
             }
         )?;
     }
-    Ok(ExitCode::SUCCESS)
+    Ok(())
 }
