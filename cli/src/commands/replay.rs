@@ -63,21 +63,7 @@ pub(crate) fn run(
     json_out: bool,
     out: &mut dyn Write,
 ) -> crate::exit::CliResult<ExitCode> {
-    if !(args.speed.is_finite() && args.speed > 0.0 && args.speed <= 10.0) {
-        return Err(BadInput(format!(
-            "--speed must be above 0 and at most 10, got {}; nothing was sent",
-            args.speed
-        ))
-        .into());
-    }
-    for (flag, v) in [("--from", args.from), ("--to", args.to)] {
-        if let Some(v) = v.filter(|v| !(v.is_finite() && *v >= 0.0)) {
-            return Err(BadInput(format!(
-                "{flag} must be a time of 0 s or more, got {v}; nothing was sent"
-            ))
-            .into());
-        }
-    }
+    check_args(args)?;
     // Everything is checked before the bus is opened.
     let read = crate::recording::read(&args.file, "nothing was sent")?;
     if let Some(cut) = &read.cut_short {
@@ -126,8 +112,41 @@ pub(crate) fn run(
         duration_s,
         outcome: name,
     };
+    print_report(&report, args.speed, json_out, out)?;
+    Ok(match outcome {
+        WaitOutcome::Interrupted => crate::waiting::stopped_by_signal(mover.arm()),
+        WaitOutcome::TimedOut => crate::exit::Exit::TimedOut.into(),
+        WaitOutcome::Arrived => ExitCode::SUCCESS,
+    })
+}
+
+/// `--speed`, `--from` and `--to`, checked before anything is read.
+fn check_args(args: &ReplayArgs) -> Result<(), BadInput> {
+    if !(args.speed.is_finite() && args.speed > 0.0 && args.speed <= 10.0) {
+        return Err(BadInput(format!(
+            "--speed must be above 0 and at most 10, got {}; nothing was sent",
+            args.speed
+        )));
+    }
+    for (flag, v) in [("--from", args.from), ("--to", args.to)] {
+        if let Some(v) = v.filter(|v| !(v.is_finite() && *v >= 0.0)) {
+            return Err(BadInput(format!(
+                "{flag} must be a time of 0 s or more, got {v}; nothing was sent"
+            )));
+        }
+    }
+    Ok(())
+}
+
+/// What a replay did: its JSON line, or a sentence.
+fn print_report(
+    report: &ReplayOut,
+    speed: f64,
+    json_out: bool,
+    out: &mut dyn Write,
+) -> crate::exit::CliResult<()> {
     if json_out {
-        crate::report::json_line(out, &report)?;
+        crate::report::json_line(out, report)?;
     } else {
         writeln!(
             out,
@@ -135,19 +154,15 @@ pub(crate) fn run(
             report.played,
             report.frames,
             report.file,
-            duration_s,
-            args.speed,
-            if plays > 1 {
-                format!(", {plays} times")
+            report.duration_s,
+            speed,
+            if report.plays > 1 {
+                format!(", {} times", report.plays)
             } else {
                 String::new()
             },
-            name
+            report.outcome
         )?;
     }
-    Ok(match outcome {
-        WaitOutcome::Interrupted => crate::waiting::stopped_by_signal(mover.arm()),
-        WaitOutcome::TimedOut => crate::exit::Exit::TimedOut.into(),
-        WaitOutcome::Arrived => ExitCode::SUCCESS,
-    })
+    Ok(())
 }
