@@ -118,17 +118,7 @@ pub(crate) fn lerobot(
     if task.trim().is_empty() {
         return Err(BadInput(format!("--task must say something; {NOT_DONE}")).into());
     }
-    let mut reads = Vec::with_capacity(args.recordings.len());
-    for path in &args.recordings {
-        let read = crate::recording::read(path, NOT_DONE)?;
-        if let Some(cut) = &read.cut_short {
-            eprintln!(
-                "warning: {} ends early ({cut}); its episode ends there",
-                path.display()
-            );
-        }
-        reads.push((path.display().to_string(), read));
-    }
+    let reads = read_all(&args.recordings, NOT_DONE)?;
     let takes: Vec<Take<'_>> = reads
         .iter()
         .map(|(source, read)| Take {
@@ -184,4 +174,24 @@ fn path_text(path: &Path) -> String {
         .map(|c| c.as_os_str().to_string_lossy())
         .collect::<Vec<_>>()
         .join("/")
+}
+
+/// Every recording read whole, with its name; one cut short is said and
+/// taken as far as it goes.
+fn read_all(
+    paths: &[std::path::PathBuf],
+    not_done: &str,
+) -> crate::exit::CliResult<Vec<(String, crate::recording::Read)>> {
+    let mut reads = Vec::with_capacity(paths.len());
+    for path in paths {
+        let read = crate::recording::read(path, not_done)?;
+        if let Some(cut) = &read.cut_short {
+            eprintln!(
+                "warning: {} ends early ({cut}); its episode ends there",
+                path.display()
+            );
+        }
+        reads.push((path.display().to_string(), read));
+    }
+    Ok(reads)
 }
