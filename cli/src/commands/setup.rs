@@ -103,34 +103,9 @@ pub(crate) fn run(
     let family = config.bus.family;
     let bauds = bauds.map_or_else(|| family.bauds().to_vec(), |b| b.rates(family));
     let all = targets(config);
-    for name in args.dofs.iter().chain(&args.done) {
-        if !all.iter().any(|t| is_for(t, name)) {
-            crate::say::error(&format!("no servo drives a DOF named `{name}`"));
-            return Ok(exit::Exit::BadInput.into());
-        }
-    }
-    let todo: Vec<SetupTarget> = if args.dofs.is_empty() {
-        all.clone()
-    } else {
-        all.iter()
-            .filter(|t| args.dofs.iter().any(|n| is_for(t, n)))
-            .cloned()
-            .collect()
+    let Some((todo, mut done)) = chosen(&all, args) else {
+        return Ok(exit::Exit::BadInput.into());
     };
-    let todo = factory_last(todo);
-    if let Some(last) = todo.iter().rev().find(|t| as_factory(t)) {
-        if todo.len() > 1 {
-            eprintln!(
-                "note: {} becomes id {} at {} baud, as a factory-new servo answers: it is set up last",
-                last.dof, last.id, last.baud
-            );
-        }
-    }
-    let mut done: Vec<SetupTarget> = all
-        .iter()
-        .filter(|t| args.done.iter().any(|n| is_for(t, n)))
-        .cloned()
-        .collect();
     let mut connection = connect::open(config, target)?;
     let mut lines = std::io::stdin().lock().lines();
     // With --json the prompts go to stderr and stdout gets one line at the end.
@@ -202,4 +177,39 @@ fn prompt(t: &SetupTarget, done: &[SetupTarget]) -> String {
         t.model.name(),
         t.id
     )
+}
+
+/// The servos to set up (those named, else every one; a servo set up as a
+/// factory-new one answers, last) and those already done (`--done`); `None`
+/// when a name is no servo's (said).
+fn chosen(all: &[SetupTarget], args: &SetupArgs) -> Option<(Vec<SetupTarget>, Vec<SetupTarget>)> {
+    for name in args.dofs.iter().chain(&args.done) {
+        if !all.iter().any(|t| is_for(t, name)) {
+            crate::say::error(&format!("no servo drives a DOF named `{name}`"));
+            return None;
+        }
+    }
+    let todo: Vec<SetupTarget> = if args.dofs.is_empty() {
+        all.to_vec()
+    } else {
+        all.iter()
+            .filter(|t| args.dofs.iter().any(|n| is_for(t, n)))
+            .cloned()
+            .collect()
+    };
+    let todo = factory_last(todo);
+    if let Some(last) = todo.iter().rev().find(|t| as_factory(t)) {
+        if todo.len() > 1 {
+            eprintln!(
+                "note: {} becomes id {} at {} baud, as a factory-new servo answers: it is set up last",
+                last.dof, last.id, last.baud
+            );
+        }
+    }
+    let done: Vec<SetupTarget> = all
+        .iter()
+        .filter(|t| args.done.iter().any(|n| is_for(t, n)))
+        .cloned()
+        .collect();
+    Some((todo, done))
 }
