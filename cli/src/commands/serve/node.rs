@@ -126,39 +126,15 @@ impl Node {
         let status = outlet("armctl/status", StringMsg::TYPE)?;
         let mut subscriptions = Vec::new();
         for topic in [Topic::Point, Topic::Pose, Topic::Joints] {
-            let fq = names::fully_qualified(&id.namespace, topic.name())?;
-            let hash = rihs01(topic.ros_type())?;
-            let key = names::topic_key(id.domain, &fq, topic.ros_type(), &hash);
-            let (checker, mailbox) = (checker.clone(), Arc::clone(&mailbox));
-            let sub = session
-                .declare_subscriber(key.clone())
-                .callback(move |sample| {
-                    let payload = sample.payload().to_bytes();
-                    let outcome = checker.check(topic, &payload, SystemTime::now());
-                    // When the sender published it, if its attachment says.
-                    let sent_ns = sample
-                        .attachment()
-                        .and_then(|a| Attachment::from_bytes(&a.to_bytes()).ok())
-                        .map(|a| a.source_timestamp_ns);
-                    if let Some(text) = mailbox.file(topic.name(), outcome, sent_ns) {
-                        eprintln!("armctl serve: rejected {text}");
-                    }
-                })
-                .wait()
-                .map_err(|e| {
-                    anyhow::anyhow!("zenoh: cannot subscribe to {key}: {}", text_of(&e))
-                })?;
-            subscriptions.push(sub);
-            tokens.push(declare_token(
+            let filing = (&checker, &mailbox);
+            subscriptions.push(subscribe(
                 &session,
-                node.entity_token(
-                    entity,
-                    EntityKind::Subscription,
-                    &fq,
-                    topic.ros_type(),
-                    &hash,
-                    QOS_KEEP_LAST_10,
-                ),
+                id,
+                &node,
+                topic,
+                entity,
+                filing,
+                &mut tokens,
             )?);
             entity += 1;
         }
@@ -216,6 +192,52 @@ impl Node {
             .wait()
             .map_err(|e| anyhow::anyhow!("zenoh: closing the session: {}", text_of(&e)).into())
     }
+}
+
+/// Subscribes to `topic`, entity `entity` of `node`: each sample checked
+/// and filed in the mailbox (`filing`), a refusal said on stderr; its
+/// liveliness token joins `tokens`.
+fn subscribe(
+    session: &Session,
+    id: &Identity,
+    node: &NodeName<'_>,
+    topic: Topic,
+    entity: u32,
+    (checker, mailbox): (&Checker, &Arc<Mailbox>),
+    tokens: &mut Vec<LivelinessToken>,
+) -> crate::exit::CliResult<Subscriber<()>> {
+    let fq = names::fully_qualified(&id.namespace, topic.name())?;
+    let hash = rihs01(topic.ros_type())?;
+    let key = names::topic_key(id.domain, &fq, topic.ros_type(), &hash);
+    let (checker, mailbox) = (checker.clone(), Arc::clone(mailbox));
+    let sub = session
+        .declare_subscriber(key.clone())
+        .callback(move |sample| {
+            let payload = sample.payload().to_bytes();
+            let outcome = checker.check(topic, &payload, SystemTime::now());
+            // When the sender published it, if its attachment says.
+            let sent_ns = sample
+                .attachment()
+                .and_then(|a| Attachment::from_bytes(&a.to_bytes()).ok())
+                .map(|a| a.source_timestamp_ns);
+            if let Some(text) = mailbox.file(topic.name(), outcome, sent_ns) {
+                eprintln!("armctl serve: rejected {text}");
+            }
+        })
+        .wait()
+        .map_err(|e| anyhow::anyhow!("zenoh: cannot subscribe to {key}: {}", text_of(&e)))?;
+    tokens.push(declare_token(
+        session,
+        node.entity_token(
+            entity,
+            EntityKind::Subscription,
+            &fq,
+            topic.ros_type(),
+            &hash,
+            QOS_KEEP_LAST_10,
+        ),
+    )?);
+    Ok(sub)
 }
 
 fn declare_token(session: &Session, key: String) -> crate::exit::CliResult<LivelinessToken> {
