@@ -421,6 +421,19 @@ fn write(
             }
         }
     }
+    print_written(config, item, &written, json_out, out)?;
+    Ok(ExitCode::SUCCESS)
+}
+
+/// What a write did to each servo: before and after, in the item's unit,
+/// and where it lives (EEPROM or RAM).
+fn print_written(
+    config: &ArmConfig,
+    item: &Item,
+    written: &[(Known, tools::Written)],
+    json_out: bool,
+    out: &mut dyn Write,
+) -> CliResult<()> {
     let area = item.register.area;
     if json_out {
         let rows: Vec<serde_json::Value> = written
@@ -439,7 +452,7 @@ fn write(
             .collect();
         writeln!(out, "{}", serde_json::json!({ "written": rows }))?;
     } else {
-        for (s, w) in &written {
+        for (s, w) in written {
             writeln!(
                 out,
                 "servo {} ({}): {} {} → {}{}",
@@ -469,5 +482,5 @@ fn write(
             )?;
         }
     }
-    Ok(ExitCode::SUCCESS)
+    Ok(())
 }
