@@ -307,58 +307,7 @@ fn read(
             });
         }
     }
-    if json_out {
-        let rows: Vec<serde_json::Value> = readings
-            .iter()
-            .map(|r| {
-                let mut row = serde_json::json!({
-                    "id": r.servo.id,
-                    "dof": r.servo.name,
-                    "item": r.item.register.name,
-                    "address": r.item.register.address,
-                });
-                match &r.raw {
-                    Ok(raw) => {
-                        row["raw"] = (*raw).into();
-                        if let Some((v, u)) = r.item.in_units(*raw, r.servo.model) {
-                            row["value"] = v.into();
-                            row["unit"] = u.into();
-                        }
-                    }
-                    Err(e) => row["error"] = e.clone().into(),
-                }
-                row
-            })
-            .collect();
-        writeln!(out, "{}", serde_json::json!({ "reads": rows }))?;
-    } else {
-        let mut t = TextTable::new(&[
-            ("id", Align::Right),
-            ("DOF", Align::Left),
-            ("item", Align::Left),
-            ("raw", Align::Right),
-            ("value", Align::Right),
-        ]);
-        for r in &readings {
-            let (raw, value) = match &r.raw {
-                Ok(raw) => (
-                    raw.to_string(),
-                    r.item
-                        .in_units(*raw, r.servo.model)
-                        .map_or_else(String::new, |(v, u)| format!("{} {u}", trim(v))),
-                ),
-                Err(e) => ("NO REPLY".to_string(), e.clone()),
-            };
-            t.row(vec![
-                r.servo.id.to_string(),
-                r.servo.name.clone(),
-                r.item.key(),
-                raw,
-                value,
-            ]);
-        }
-        write!(out, "{}", t.render())?;
-    }
+    print_readings(&readings, json_out, out)?;
     Ok(if readings.iter().any(|r| r.raw.is_err()) {
         crate::exit::Exit::Servo.into()
     } else {
@@ -481,6 +430,64 @@ fn print_written(
                 item.register.name
             )?;
         }
+    }
+    Ok(())
+}
+
+/// The readings: one JSON line, or a table (a servo that did not answer
+/// said in its row).
+fn print_readings(readings: &[Reading], json_out: bool, out: &mut dyn Write) -> CliResult<()> {
+    if json_out {
+        let rows: Vec<serde_json::Value> = readings
+            .iter()
+            .map(|r| {
+                let mut row = serde_json::json!({
+                    "id": r.servo.id,
+                    "dof": r.servo.name,
+                    "item": r.item.register.name,
+                    "address": r.item.register.address,
+                });
+                match &r.raw {
+                    Ok(raw) => {
+                        row["raw"] = (*raw).into();
+                        if let Some((v, u)) = r.item.in_units(*raw, r.servo.model) {
+                            row["value"] = v.into();
+                            row["unit"] = u.into();
+                        }
+                    }
+                    Err(e) => row["error"] = e.clone().into(),
+                }
+                row
+            })
+            .collect();
+        writeln!(out, "{}", serde_json::json!({ "reads": rows }))?;
+    } else {
+        let mut t = TextTable::new(&[
+            ("id", Align::Right),
+            ("DOF", Align::Left),
+            ("item", Align::Left),
+            ("raw", Align::Right),
+            ("value", Align::Right),
+        ]);
+        for r in readings {
+            let (raw, value) = match &r.raw {
+                Ok(raw) => (
+                    raw.to_string(),
+                    r.item
+                        .in_units(*raw, r.servo.model)
+                        .map_or_else(String::new, |(v, u)| format!("{} {u}", trim(v))),
+                ),
+                Err(e) => ("NO REPLY".to_string(), e.clone()),
+            };
+            t.row(vec![
+                r.servo.id.to_string(),
+                r.servo.name.clone(),
+                r.item.key(),
+                raw,
+                value,
+            ]);
+        }
+        write!(out, "{}", t.render())?;
     }
     Ok(())
 }
