@@ -9,7 +9,8 @@ use armctl::config::ArmConfig;
 use armctl::connection::{open, Where};
 use armctl::ik::Goal;
 use armctl::motion::Mover;
-use armctl::servo::{Arm, Broadcast, PingInfo, ServoBus, Status, SyncReplies};
+use armctl::servo::capability::{self, FastSyncRead, Reboot};
+use armctl::servo::{Arm, Broadcast, BusFailure, PingInfo, ServoBus, Status, SyncReplies};
 use armctl::servo::{SyncRead, SyncWrite};
 use std::time::Instant;
 
@@ -21,7 +22,7 @@ struct Logged<B> {
 
 impl<B: ServoBus> Logged<B> {
     /// Logs `what` and how it ended, and passes the result on.
-    fn log<T>(&self, what: String, result: Result<T, B::Error>) -> Result<T, B::Error> {
+    fn log<T, E: std::fmt::Display>(&self, what: String, result: Result<T, E>) -> Result<T, E> {
         let ms = self.began.elapsed().as_secs_f64() * 1e3;
         match &result {
             Ok(_) => eprintln!("{ms:9.3} ms  {what}"),
@@ -68,17 +69,16 @@ impl<B: ServoBus> ServoBus for Logged<B> {
         self.log(format!("sync read {} from {:?}", span(read), read.ids), r)
     }
 
-    fn fast_sync_read(&mut self, read: SyncRead, out: &mut SyncReplies) -> Result<(), Self::Error> {
-        let r = self.inner.fast_sync_read(read, out);
-        self.log(
-            format!("fast sync read {} from {:?}", span(read), read.ids),
-            r,
-        )
+    // The family's own instructions, where the inner bus has them: logged
+    // by this bus's own implementations below.
+    fn as_fast_sync_read(&mut self) -> Option<&mut dyn FastSyncRead> {
+        self.inner.as_fast_sync_read()?;
+        Some(self)
     }
 
-    fn reboot(&mut self, id: u8) -> Result<Status<()>, B::Error> {
-        let r = self.inner.reboot(id);
-        self.log(format!("reboot {id}"), r)
+    fn as_reboot(&mut self) -> Option<&mut dyn Reboot> {
+        self.inner.as_reboot()?;
+        Some(self)
     }
 
     fn baud(&self) -> u32 {
@@ -93,6 +93,29 @@ impl<B: ServoBus> ServoBus for Logged<B> {
     fn settle(&mut self) -> Result<(), B::Error> {
         let r = self.inner.settle();
         self.log("settle".into(), r)
+    }
+}
+
+impl<B: ServoBus> FastSyncRead for Logged<B> {
+    fn fast_sync_read(&mut self, read: SyncRead, out: &mut SyncReplies) -> Result<(), BusFailure> {
+        let r = match self.inner.as_fast_sync_read() {
+            Some(fast) => fast.fast_sync_read(read, out),
+            None => Err(capability::lacking("fast sync read")),
+        };
+        self.log(
+            format!("fast sync read {} from {:?}", span(read), read.ids),
+            r,
+        )
+    }
+}
+
+impl<B: ServoBus> Reboot for Logged<B> {
+    fn reboot(&mut self, id: u8) -> Result<Status<()>, BusFailure> {
+        let r = match self.inner.as_reboot() {
+            Some(reboot) => reboot.reboot(id),
+            None => Err(capability::lacking("reboot")),
+        };
+        self.log(format!("reboot {id}"), r)
     }
 }
 

@@ -7,10 +7,11 @@
 
 use armctl::config::ArmConfig;
 use armctl::connection::{open, Where};
+use armctl::servo::capability::{self, FastSyncRead, Reboot};
 use armctl::servo::{
     Arm, Broadcast, FamilyBus, FamilyBusError, PingInfo, ServoBus, Status, SyncReplies,
 };
-use armctl::servo::{SyncRead, SyncWrite};
+use armctl::servo::{BusFailure, SyncRead, SyncWrite};
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 use std::rc::Rc;
@@ -85,6 +86,33 @@ impl Watched {
     }
 }
 
+/// The fast path the cycles take, counted as the rest.
+impl FastSyncRead for Watched {
+    fn fast_sync_read(&mut self, read: SyncRead, out: &mut SyncReplies) -> Result<(), BusFailure> {
+        let r = match self.bus.as_fast_sync_read() {
+            Some(fast) => fast.fast_sync_read(read, out),
+            None => Err(capability::lacking("fast sync read")),
+        };
+        if r.is_err() {
+            self.errors.set(self.errors.get() + 1);
+        }
+        r
+    }
+}
+
+impl Reboot for Watched {
+    fn reboot(&mut self, id: u8) -> Result<Status<()>, BusFailure> {
+        let r = match self.bus.as_reboot() {
+            Some(reboot) => reboot.reboot(id),
+            None => Err(capability::lacking("reboot")),
+        };
+        if r.is_err() {
+            self.errors.set(self.errors.get() + 1);
+        }
+        r
+    }
+}
+
 impl ServoBus for Watched {
     type Error = FamilyBusError;
     fn ping(&mut self, id: u8) -> Result<Status<PingInfo>, FamilyBusError> {
@@ -111,13 +139,13 @@ impl ServoBus for Watched {
         let r = self.bus.sync_read(read, out);
         self.count(r)
     }
-    fn fast_sync_read(&mut self, read: SyncRead, out: &mut SyncReplies) -> Result<(), Self::Error> {
-        let r = self.bus.fast_sync_read(read, out);
-        self.count(r)
+    fn as_fast_sync_read(&mut self) -> Option<&mut dyn FastSyncRead> {
+        self.bus.as_fast_sync_read()?;
+        Some(self)
     }
-    fn reboot(&mut self, id: u8) -> Result<Status<()>, FamilyBusError> {
-        let r = self.bus.reboot(id);
-        self.count(r)
+    fn as_reboot(&mut self) -> Option<&mut dyn Reboot> {
+        self.bus.as_reboot()?;
+        Some(self)
     }
     fn baud(&self) -> u32 {
         self.bus.baud()

@@ -204,12 +204,10 @@ fn the_backend_and_the_simulator_agree_on_every_instruction() {
     assert_eq!(armctl::servo::BusError::servo(&e), Some(7));
     assert_eq!(armctl::servo::BusError::kind(&e), ErrorKind::Timeout);
     bus.settle().unwrap_or_else(|e| panic!("{e}"));
-    // Reboot is not in the protocol: refused, nothing sent.
-    let e = bus
-        .reboot(1)
-        .err()
-        .unwrap_or_else(|| panic!("no reboot in Feetech's protocol"));
-    assert!(e.to_string().contains("no reboot instruction"), "{e}");
+    // Reboot and Fast Sync Read are not in the protocol: the bus does not
+    // offer them, so nothing can send one.
+    assert!(bus.as_reboot().is_none());
+    assert!(bus.as_fast_sync_read().is_none());
     drop(bus);
     let (chain, _) = server.finish();
     // What the simulator received: no reboot, and the goals in place.

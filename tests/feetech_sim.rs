@@ -88,3 +88,42 @@ proptest! {
         }
     }
 }
+
+/// Reboot is Dynamixel's: on the SO-101 the arm refuses it before the wire,
+/// naming the family and how its servos clear a fault instead, and its
+/// reads go as Sync Reads (the bus offers no Fast Sync Read).
+#[test]
+fn an_sts_arm_refuses_a_reboot_before_the_wire_and_never_fast_sync_reads() {
+    let cfg = so101();
+    let (arm, server) = connect(&cfg);
+    let mut arm = arm.unwrap_or_else(|e| panic!("{e}"));
+    assert!(!arm.supports_fast_sync_read());
+    assert!(!arm.use_fast_sync_read(true));
+    let sent = server.chain().packets_received();
+    let e = arm
+        .reboot(None)
+        .err()
+        .unwrap_or_else(|| panic!("an STS3215 was rebooted"));
+    assert_eq!(server.chain().packets_received(), sent, "{e}");
+    assert!(
+        matches!(
+            e,
+            ArmError::InstructionNotInFamily {
+                instruction: "reboot",
+                ..
+            }
+        ),
+        "{e:?}"
+    );
+    let text = e.to_string();
+    assert!(text.contains("no reboot instruction"), "{text}");
+    assert!(text.contains("torque switched on again"), "{text}");
+    assert_eq!(
+        e.hint(),
+        Some(armctl::servo::Hint::ClearFault(
+            armctl::servo::FaultClearing::TorqueReenable
+        ))
+    );
+    // Clearing the family's way works on the same arm.
+    arm.clear_faults(None).unwrap_or_else(|e| panic!("{e}"));
+}

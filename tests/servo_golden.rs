@@ -110,8 +110,31 @@ const E_MANUAL_SYNC_WRITE: &str =
 
 /// Commands goals of 150 and 170 ticks to the two DOFs of `cfg` and checks
 /// the wire carried exactly the e-Manual's Sync Write.
+/// The Sync Write of the motion profile an arm not connected sends before
+/// its first goal (Profile Acceleration 1 and Profile Velocity 1 at 108,
+/// to servos 1 and 2), its CRC by the simulator's Protocol 2.0 code.
+fn profile_write() -> String {
+    let mut packet = hex("FF FF FD 00 FE 19 00 83 6C 00 08 00");
+    for id in [1u8, 2] {
+        packet.extend([id, 1, 0, 0, 0, 1, 0, 0, 0]);
+    }
+    let crc = armctl_sim::protocol::crc::crc16(&packet);
+    packet.extend(crc.to_le_bytes());
+    packet
+        .iter()
+        .map(|b| format!("{b:02X}"))
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
 fn commands_the_e_manual_sync_write(cfg: &armctl::config::ArmConfig) {
-    let (bus, rx) = bus_with_peer(vec![(hex(E_MANUAL_SYNC_WRITE), vec![])]);
+    // An arm not connected has written no profile: it does so first, so
+    // its first goal is never taken at whatever speed the servos had.
+    let profile = profile_write();
+    let (bus, rx) = bus_with_peer(vec![
+        (hex(&profile), vec![]),
+        (hex(E_MANUAL_SYNC_WRITE), vec![]),
+    ]);
     let options = ArmOptions {
         retries: 0,
         profile_velocity: 1,
@@ -128,7 +151,7 @@ fn commands_the_e_manual_sync_write(cfg: &armctl::config::ArmConfig) {
         report.goals().iter().map(|g| g.ticks).collect::<Vec<_>>(),
         vec![150, 170]
     );
-    check(rx, &[E_MANUAL_SYNC_WRITE]);
+    check(rx, &[&profile, E_MANUAL_SYNC_WRITE]);
 }
 
 #[test]

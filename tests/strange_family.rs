@@ -10,6 +10,7 @@
 mod common;
 
 use armctl::calibration::{seam_shift, zero_offset_for};
+use armctl::servo::capability::{FastSyncRead, Reboot};
 use armctl::servo::limits::servo_limits;
 use armctl::servo::registers::{Access, Area, ByteOrder, Encoding, Register};
 use armctl::servo::{
@@ -301,12 +302,12 @@ impl ServoBus for TableBus {
         }
         Ok(())
     }
-    fn fast_sync_read(&mut self, read: SyncRead, _: &mut SyncReplies) -> Result<(), Self::Error> {
-        let ids = read.ids;
-        panic!("the strange family has no Fast Sync Read, yet it was used for {ids:?}");
+    // The strange family has neither: an arm on it must never ask.
+    fn as_fast_sync_read(&mut self) -> Option<&mut dyn FastSyncRead> {
+        None
     }
-    fn reboot(&mut self, id: u8) -> Result<Status<()>, NoReply> {
-        panic!("nothing here reboots, yet servo {id} was");
+    fn as_reboot(&mut self) -> Option<&mut dyn Reboot> {
+        None
     }
     fn baud(&self) -> u32 {
         1_000_000

@@ -310,6 +310,56 @@ fn check_reverses_the_directions_the_user_says_are_wrong() {
     assert_eq!(code(&bad), 5, "a wrong answer is bad input");
 }
 
+/// `calibrate check` probes the arm (it writes no setting the calibration
+/// depends on), yet its ±5° moves go at the config's speed, never at
+/// whatever the servos had (a factory-new X servo's Profile Velocity 0 is
+/// its full speed): the servos hold the config's profile afterwards.
+#[test]
+fn checks_moves_go_at_the_configured_profile() {
+    let dir = tempfile::tempdir().unwrap_or_else(|e| panic!("{e}"));
+    let cfg = config_copy(dir.path());
+    let sim = SimProcess::start();
+    let profile = |sim: &SimProcess| -> Vec<(String, i64)> {
+        let out = run(
+            &cfg,
+            &sim.device,
+            &[
+                "servo",
+                "read",
+                "all",
+                "profile_velocity",
+                "profile_acceleration",
+                "--json",
+            ],
+            "",
+        );
+        assert_eq!(code(&out), 0, "{}", stderr(&out));
+        let v: serde_json::Value =
+            serde_json::from_str(stdout(&out).trim()).unwrap_or_else(|e| panic!("{e}"));
+        v["reads"]
+            .as_array()
+            .unwrap_or_else(|| panic!("{v}"))
+            .iter()
+            .map(|r| {
+                (
+                    r["item"].as_str().unwrap_or_default().to_string(),
+                    r["raw"].as_i64().unwrap_or(-1),
+                )
+            })
+            .collect()
+    };
+    assert!(profile(&sim).iter().all(|(_, raw)| *raw == 0));
+    let out = run(&cfg, &sim.device, &["calibrate", "check"], &"y\n".repeat(7));
+    assert_eq!(code(&out), 0, "{}", stderr(&out));
+    // 90 °/s and 360 °/s² (config/arm.toml) in the X series' units.
+    let after = profile(&sim);
+    assert_eq!(after.len(), 14);
+    for (item, raw) in after {
+        let want = if item == "Profile Velocity" { 66 } else { 17 };
+        assert_eq!(raw, want, "{item}");
+    }
+}
+
 #[test]
 fn a_calibration_for_other_servos_is_refused_at_load() {
     let dir = tempfile::tempdir().unwrap_or_else(|e| panic!("{e}"));

@@ -176,7 +176,9 @@ pub(crate) fn arm_error_as(py: Python<'_>, e: &ArmError, message: String) -> PyE
     ];
     match e.root() {
         ArmError::BadGoal { .. } => PyValueError::new_err(message),
-        ArmError::NoGripper => PyValueError::new_err(message),
+        ArmError::NoGripper | ArmError::InstructionNotInFamily { .. } => {
+            PyValueError::new_err(message)
+        }
         _ if e.is_servo_fault() => raise::<ServoFault>(py, message, &attributes),
         _ => raise::<BusError>(py, message, &attributes),
     }

@@ -2,7 +2,9 @@
 //! checked against the next expectation, answered as scripted (errors
 //! included), and [`FakeBus::done`] says whether every expectation was met.
 
-use super::bus::{Broadcast, BusError, ErrorKind, PingInfo, ServoBus, Status, SyncReplies};
+use super::bus::SyncReplies;
+use super::bus::{Broadcast, BusError, BusFailure, ErrorKind, PingInfo, ServoBus, Status};
+use super::capability::{FastSyncRead, Reboot};
 use crate::servo::bus::{SyncRead, SyncWrite};
 use std::collections::VecDeque;
 use std::fmt;
@@ -253,16 +255,12 @@ impl ServoBus for FakeBus {
         FakeBus::fill(answer, ids, out).ok_or(FakeBus::mismatch(call))
     }
 
-    fn fast_sync_read(&mut self, read: SyncRead, out: &mut SyncReplies) -> Result<(), Self::Error> {
-        let (ids, address, length) = (read.ids, read.address, read.length);
-        let call = Call::FastSyncRead(ids.to_vec(), address, length);
-        let answer = self.next(call.clone())?;
-        FakeBus::fill(answer, ids, out).ok_or(FakeBus::mismatch(call))
+    fn as_fast_sync_read(&mut self) -> Option<&mut dyn FastSyncRead> {
+        Some(self)
     }
 
-    fn reboot(&mut self, id: u8) -> Result<Status<()>, FakeError> {
-        self.next(Call::Reboot(id))?;
-        Ok(Status::without_alert(id, ()))
+    fn as_reboot(&mut self) -> Option<&mut dyn Reboot> {
+        Some(self)
     }
 
     fn baud(&self) -> u32 {
@@ -280,5 +278,21 @@ impl ServoBus for FakeBus {
         // so there is nothing to drop; count the call for the tests.
         self.settles += 1;
         Ok(())
+    }
+}
+
+impl FastSyncRead for FakeBus {
+    fn fast_sync_read(&mut self, read: SyncRead, out: &mut SyncReplies) -> Result<(), BusFailure> {
+        let (ids, address, length) = (read.ids, read.address, read.length);
+        let call = Call::FastSyncRead(ids.to_vec(), address, length);
+        let answer = self.next(call.clone()).map_err(BusFailure::new)?;
+        FakeBus::fill(answer, ids, out).ok_or_else(|| BusFailure::new(FakeBus::mismatch(call)))
+    }
+}
+
+impl Reboot for FakeBus {
+    fn reboot(&mut self, id: u8) -> Result<Status<()>, BusFailure> {
+        self.next(Call::Reboot(id)).map_err(BusFailure::new)?;
+        Ok(Status::without_alert(id, ()))
     }
 }

@@ -5,6 +5,7 @@
 use super::bus::{Broadcast, PingInfo, ServoBus, Status, SyncReplies};
 use super::{Dynamixel2Bus, FeetechBus};
 use crate::servo::bus::{SyncRead, SyncWrite};
+use crate::servo::capability::{FastSyncRead, Reboot};
 use serial2::SerialPort;
 use std::fmt;
 use std::path::Path;
@@ -201,12 +202,12 @@ impl ServoBus for FamilyBus {
         each!(self, b => b.sync_read(read, out))
     }
 
-    fn fast_sync_read(&mut self, read: SyncRead, out: &mut SyncReplies) -> Result<(), Self::Error> {
-        each!(self, b => b.fast_sync_read(read, out))
+    fn as_fast_sync_read(&mut self) -> Option<&mut dyn FastSyncRead> {
+        each!(self, b => b.as_fast_sync_read())
     }
 
-    fn reboot(&mut self, id: u8) -> Result<Status<()>, FamilyBusError> {
-        each!(self, b => b.reboot(id))
+    fn as_reboot(&mut self) -> Option<&mut dyn Reboot> {
+        each!(self, b => b.as_reboot())
     }
 
     fn baud(&self) -> u32 {

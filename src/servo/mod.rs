@@ -34,6 +34,7 @@ pub use arm::{
     HEALTH_CHECK_PERIOD,
 };
 pub use backend_error::BackendError;
+pub use bus::capability;
 pub use bus::{
     motor_error_name, Broadcast, BusError, BusFailure, ErrorKind, PingInfo, ServoBus, Status,
     SyncRead, SyncReplies, SyncWrite,

@@ -55,20 +55,27 @@ pub struct Stopping {
 /// The controlled stop of a servo at `position_ticks` moving at
 /// `velocity_units` (Present Velocity, signed as ticks grow), whose goal
 /// reaches it `lead_s` after these were read (it keeps moving meanwhile),
-/// within `limits` (min, max) ticks.
+/// within `limits` (min, max) ticks, heading for `heading_ticks` (its Goal
+/// Position, where it was read).
 ///
 /// The goal is the rest point under `profile`'s deceleration, rounded on
 /// along the way it goes (a goal a fraction short would make it turn back);
 /// where a limit comes first, the limit, braking harder to stop there (up to
-/// the servos' hardest). A servo at rest keeps its position, clamped.
+/// the servos' hardest). A servo never goes past the goal it was heading
+/// for, so where that goal lies ahead and comes first it is the rest point,
+/// braking harder as at a limit: a read that took long (a busy machine)
+/// adds the lead it measured to the way on, and must not carry the servo
+/// past where it was going anyway. A servo at rest keeps its position,
+/// clamped.
 pub fn stopping_point(
     position_ticks: i64,
     velocity_units: i64,
     lead_s: f64,
     limits: (i64, i64),
+    heading_ticks: Option<i64>,
     profile: &StopProfile,
 ) -> Stopping {
-    let (lo, hi) = limits;
+    let (mut lo, mut hi) = limits;
     if velocity_units == 0 {
         return Stopping {
             goal_ticks: position_ticks.clamp(lo, hi),
@@ -77,6 +84,13 @@ pub fn stopping_point(
         };
     }
     let dir = velocity_units.signum();
+    // The goal ahead bounds the way on as a limit does (a goal behind: the
+    // servo is braking to turn back, and the stop keeps it from turning).
+    match heading_ticks {
+        Some(goal) if dir > 0 && goal >= position_ticks => hi = hi.min(goal).max(lo),
+        Some(goal) if dir < 0 && goal <= position_ticks => lo = lo.max(goal).min(hi),
+        _ => {}
+    }
     let speed = velocity_units.unsigned_abs() as f64 * profile.ticks_per_s_per_velocity_unit;
     let per_unit = profile.ticks_per_s2_per_acceleration_unit;
     let lead_ticks = speed * lead_s.max(0.0);
@@ -90,7 +104,8 @@ pub fn stopping_point(
     let goal_ticks = rest_ticks.clamp(lo, hi);
     let mut units = profile.deceleration_units;
     if goal_ticks != rest_ticks {
-        // The limit is nearer than the stopping distance: brake harder.
+        // The limit (or the goal ahead) is nearer than the stopping
+        // distance: brake harder.
         let room = (goal_ticks - position_ticks) as f64 * dir as f64 - lead_ticks;
         units = if room > 0.0 {
             let needed = speed * speed / (2.0 * room) / per_unit;
@@ -130,10 +145,10 @@ mod tests {
         let p = x_stop();
         let d = closed_form(66, 43);
         assert!((d - 50.7).abs() < 0.1, "{d}");
-        let up = stopping_point(2000, 66, 0.0, (0, 4095), &p);
+        let up = stopping_point(2000, 66, 0.0, (0, 4095), None, &p);
         assert_eq!(up.goal_ticks, 2000 + d.ceil() as i64);
         assert_eq!(up.acceleration_units, Some(43));
-        let down = stopping_point(2000, -66, 0.0, (0, 4095), &p);
+        let down = stopping_point(2000, -66, 0.0, (0, 4095), None, &p);
         assert_eq!(down.goal_ticks, 2000 - d.ceil() as i64);
         assert_eq!(down.acceleration_units, Some(43));
         // 66 units (90.7 °/s) to rest at 43 units (923 °/s²): 98 ms.
@@ -145,7 +160,7 @@ mod tests {
     fn the_goal_is_rounded_on_never_short() {
         let p = x_stop();
         for v in [1, 7, 33, 66, 200, -1, -7, -33, -66, -200] {
-            let s = stopping_point(1000, v, 0.0, (0, 4095), &p);
+            let s = stopping_point(1000, v, 0.0, (0, 4095), None, &p);
             let d = (s.goal_ticks - 1000) as f64 * v.signum() as f64;
             let exact = closed_form(v, 43);
             assert!(d >= exact && d < exact + 1.0, "v {v}: {d} vs {exact}");
@@ -156,7 +171,7 @@ mod tests {
     fn what_it_travels_before_the_goal_arrives_is_added() {
         let p = x_stop();
         let v = 66.0 * 0.229 * 4096.0 / 60.0;
-        let s = stopping_point(2000, 66, 0.002, (0, 4095), &p);
+        let s = stopping_point(2000, 66, 0.002, (0, 4095), None, &p);
         let expected = 2000.0 + closed_form(66, 43) + v * 0.002;
         assert_eq!(s.goal_ticks, expected.ceil() as i64);
     }
@@ -165,34 +180,61 @@ mod tests {
     fn near_a_limit_it_brakes_harder_to_stop_at_the_limit() {
         let p = x_stop();
         // 20 ticks from the max, half the stopping distance.
-        let s = stopping_point(3000, 66, 0.0, (1000, 3020), &p);
+        let s = stopping_point(3000, 66, 0.0, (1000, 3020), None, &p);
         assert_eq!(s.goal_ticks, 3020);
         let units = s.acceleration_units.unwrap_or(0);
         // Braking at `units` stops within the 20 ticks; one unit less would not.
         assert!(closed_form(66, units) <= 20.0, "{units}");
         assert!(closed_form(66, units - 1) > 20.0, "{units}");
         // The other way, near the min.
-        let s = stopping_point(1010, -66, 0.0, (1000, 3020), &p);
+        let s = stopping_point(1010, -66, 0.0, (1000, 3020), None, &p);
         assert_eq!(s.goal_ticks, 1000);
         assert!(closed_form(66, s.acceleration_units.unwrap_or(0)) <= 10.0);
         // At the limit already: the hardest the servo gives.
-        let s = stopping_point(3020, 66, 0.0, (1000, 3020), &p);
+        let s = stopping_point(3020, 66, 0.0, (1000, 3020), None, &p);
         assert_eq!(s.goal_ticks, 3020);
         assert_eq!(s.acceleration_units, Some(32_767));
         // Moving away from a near limit changes nothing.
-        let s = stopping_point(3000, -66, 0.0, (1000, 3020), &p);
+        let s = stopping_point(3000, -66, 0.0, (1000, 3020), None, &p);
         assert_eq!(s.acceleration_units, Some(43));
     }
 
     #[test]
     fn a_servo_at_rest_keeps_its_position_and_profile() {
         let p = x_stop();
-        let s = stopping_point(1234, 0, 0.01, (0, 4095), &p);
+        let s = stopping_point(1234, 0, 0.01, (0, 4095), None, &p);
         assert_eq!(s.goal_ticks, 1234);
         assert_eq!(s.acceleration_units, None);
         assert_eq!(s.braking_s, 0.0);
         // Pushed past its limit by hand: held at the limit, never sent outside.
-        let s = stopping_point(4000, 0, 0.0, (0, 3000), &p);
+        let s = stopping_point(4000, 0, 0.0, (0, 3000), None, &p);
         assert_eq!(s.goal_ticks, 3000);
+    }
+
+    #[test]
+    fn it_never_goes_past_the_goal_it_was_heading_for() {
+        let p = x_stop();
+        // Heading for 2030, 30 ticks on, inside its 51-tick stopping
+        // distance: the stop is at the goal, braking harder.
+        let s = stopping_point(2000, 66, 0.0, (0, 4095), Some(2030), &p);
+        assert_eq!(s.goal_ticks, 2030);
+        let units = s.acceleration_units.unwrap_or(0);
+        assert!(closed_form(66, units) <= 30.0, "{units}");
+        // A read that took 400 ms (a busy machine) would carry it 410 ticks
+        // on: still no further than its goal.
+        let s = stopping_point(2000, 66, 0.4, (0, 4095), Some(2057), &p);
+        assert_eq!(s.goal_ticks, 2057);
+        let s = stopping_point(2000, -66, 0.4, (0, 4095), Some(1943), &p);
+        assert_eq!(s.goal_ticks, 1943);
+        // A goal beyond the rest point changes nothing.
+        let far = stopping_point(2000, 66, 0.0, (0, 4095), Some(3000), &p);
+        assert_eq!(far, stopping_point(2000, 66, 0.0, (0, 4095), None, &p));
+        // A goal behind (braking to turn back): the stop goes on to rest
+        // ahead, never back.
+        let behind = stopping_point(2000, 66, 0.0, (0, 4095), Some(1500), &p);
+        assert_eq!(behind, far);
+        // A limit nearer than the goal still comes first.
+        let s = stopping_point(2000, 66, 0.0, (0, 2010), Some(2030), &p);
+        assert_eq!(s.goal_ticks, 2010);
     }
 }

@@ -90,8 +90,10 @@ impl MotionReading {
             self.velocity_ticks_s = 0.0;
             self.plan_start.1 = 0.0;
             if distance > 0.0 {
-                // Velocity jumps to the limit, holds, and stops dead.
+                // Velocity jumps to the limit at once (Present Velocity
+                // says so from the start), holds, and stops dead.
                 let dir = (target_ticks - self.position_ticks).signum();
+                self.velocity_ticks_s = dir * v_max;
                 self.plan_start.1 = dir * v_max;
                 self.plan.push(Segment {
                     duration_s: distance / v_max,

@@ -447,7 +447,9 @@ impl<B: ServoBus> Arm<B> {
     /// Sync Write.
     pub(super) fn write_profiles(&mut self) -> Result<(), ArmError> {
         let ids = self.ids.clone();
-        self.sync_write_profiles(&ids)
+        self.sync_write_profiles(&ids)?;
+        self.profile_pending = false;
+        Ok(())
     }
 }
 

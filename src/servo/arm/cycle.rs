@@ -199,7 +199,17 @@ impl<B: ServoBus> Arm<B> {
 
     /// Reboots the servos with these ids (all if `None`) and clears the
     /// faults seen.
+    /// A family without the Reboot instruction ([`crate::servo::capability`])
+    /// is refused before anything is sent, with how it clears a fault
+    /// instead ([`Arm::clear_faults`] does it either way).
     pub fn reboot(&mut self, ids: Option<&[u8]>) -> Result<(), ArmError> {
+        if self.bus.as_reboot().is_none() {
+            return Err(ArmError::InstructionNotInFamily {
+                family: self.table.family,
+                instruction: "reboot",
+                clearing: self.table.fault_clearing,
+            });
+        }
         let chosen: Vec<u8> = self
             .servos
             .iter()
@@ -207,7 +217,10 @@ impl<B: ServoBus> Arm<B> {
             .filter(|id| ids.is_none_or(|w| w.contains(id)))
             .collect();
         for id in chosen {
-            self.retry("reboot", Some(id), |b| b.reboot(id))?;
+            self.retry("reboot", Some(id), |b| match b.as_reboot() {
+                Some(reboot) => reboot.reboot(id),
+                None => Err(crate::servo::capability::lacking("reboot")),
+            })?;
         }
         // The firmware takes a moment to come back.
         std::thread::sleep(Duration::from_millis(50));

@@ -184,6 +184,18 @@ pub enum ArmError {
         /// What needs it.
         what: &'static str,
     },
+    /// An instruction the bus's family does not have
+    /// ([`crate::servo::capability`]: a reboot on Feetech's STS); nothing
+    /// was sent.
+    #[error("the {family} has no {instruction} instruction (nothing was sent); its servos clear a hardware error by {}", .clearing.describe())]
+    InstructionNotInFamily {
+        /// The family's name.
+        family: &'static str,
+        /// The instruction asked for.
+        instruction: &'static str,
+        /// How this family clears a hardware error instead.
+        clearing: crate::servo::FaultClearing,
+    },
     /// A servo asked for an operating mode its family does not have.
     #[error("servo {id} ({dof}): the {family} has no {mode} mode")]
     ModeNotInFamily {
@@ -302,6 +314,7 @@ impl ArmError {
                 Some(Hint::TorqueOff)
             }
             ArmError::ShadowNotSetUp { dof, .. } => Some(Hint::SetUp { dof: dof.clone() }),
+            ArmError::InstructionNotInFamily { clearing, .. } => Some(Hint::ClearFault(*clearing)),
             _ => None,
         }
     }
@@ -322,7 +335,10 @@ impl ArmError {
             ArmError::ShadowNotSetUp { shadow, .. } => Some(*shadow),
             ArmError::Hardware(faults) => faults.first().map(|f| f.id),
             ArmError::Bus { id, .. } => *id,
-            ArmError::BadGoal { .. } | ArmError::Halted { .. } | ArmError::NoGripper => None,
+            ArmError::BadGoal { .. }
+            | ArmError::Halted { .. }
+            | ArmError::NoGripper
+            | ArmError::InstructionNotInFamily { .. } => None,
         }
     }
 
@@ -343,7 +359,10 @@ impl ArmError {
             | ArmError::ItemNotInFamily { .. }
             | ArmError::ShortReply { .. } => true,
             ArmError::Bus { id, kind, .. } => id.is_some() && *kind != ErrorKind::Io,
-            ArmError::BadGoal { .. } | ArmError::Halted { .. } | ArmError::NoGripper => false,
+            ArmError::BadGoal { .. }
+            | ArmError::Halted { .. }
+            | ArmError::NoGripper
+            | ArmError::InstructionNotInFamily { .. } => false,
         }
     }
 }

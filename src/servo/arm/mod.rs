@@ -4,7 +4,7 @@
 //! control cycle (`cycle`), settings, status, the health watch, controlled
 //! stops, shadows of doubled joints, the gripper, EEPROM writes.
 
-use super::bus::{BusError, BusFailure, ServoBus, SyncReplies};
+use super::bus::{BusError, BusFailure, ErrorKind, ServoBus, SyncReplies};
 use super::limits::ClampedGoal;
 use super::registers::Register;
 use super::table::ControlTable;
@@ -104,6 +104,9 @@ pub struct Arm<B: ServoBus> {
     watched: Vec<u8>,
     /// Whether multi-servo reads go as one Fast Sync Read.
     fast: bool,
+    /// Whether the bus offers Fast Sync Read at all (its family's
+    /// capability, asked once).
+    bus_has_fast_sync_read: bool,
     /// The servos' ids, in arm order.
     ids: Vec<u8>,
     /// Scratch kept between calls so a control cycle allocates nothing:
@@ -120,9 +123,11 @@ pub struct Arm<B: ServoBus> {
     gripper_goal: Option<i64>,
     /// What the last controlled stop did.
     last_stop: Option<Halt>,
-    /// Whether a stop left a servo with its stop deceleration as Profile
-    /// Acceleration (it was not seen at rest): the profile is written again
-    /// before the next goal.
+    /// Whether the servos may not hold this arm's motion profile: none was
+    /// written yet (an arm probed or unchecked finds whatever the servos
+    /// had, perhaps Profile Velocity 0: full speed), or a stop left a servo
+    /// with its stop deceleration as Profile Acceleration (it was not seen
+    /// at rest). The profile is written before the next goal.
     profile_pending: bool,
     /// The Goal Current it presses with, its units (current-based position
     /// control).
@@ -146,8 +151,9 @@ impl<B: ServoBus> Arm<B> {
     /// their family's control table, with [`ArmOptions::for_table`]; nothing
     /// is sent. [`Arm::connect`] does this and then checks and sets up the
     /// servos.
-    pub fn new(bus: B, servos: Vec<ArmServo>, table: &'static ControlTable) -> Arm<B> {
+    pub fn new(mut bus: B, servos: Vec<ArmServo>, table: &'static ControlTable) -> Arm<B> {
         let n = servos.len();
+        let bus_has_fast_sync_read = bus.as_fast_sync_read().is_some();
         let mut watched: Vec<u8> = servos.iter().map(|s| s.spec.id).collect();
         watched.extend(servos.iter().filter_map(|s| s.spec.shadow.map(|sh| sh.id)));
         Arm {
@@ -158,6 +164,7 @@ impl<B: ServoBus> Arm<B> {
             firmware: vec![0; watched.len()],
             watched,
             fast: false,
+            bus_has_fast_sync_read,
             ids: servos.iter().map(|s| s.spec.id).collect(),
             goals: Vec::with_capacity(n),
             wire: Vec::with_capacity(n * 8),
@@ -167,7 +174,7 @@ impl<B: ServoBus> Arm<B> {
             gripper_goal: None,
             gripper_current: None,
             last_stop: None,
-            profile_pending: false,
+            profile_pending: true,
             servos,
             options: ArmOptions::for_table(table),
             faults: Vec::new(),
@@ -179,6 +186,8 @@ impl<B: ServoBus> Arm<B> {
     /// The same arm, driven with `options`.
     pub fn with_options(mut self, options: ArmOptions) -> Arm<B> {
         self.options = options;
+        // Its profile is written before the next goal.
+        self.profile_pending = true;
         self
     }
 
@@ -277,11 +286,11 @@ impl<B: ServoBus> Arm<B> {
     /// Runs `op`, trying again on timeouts and corrupted replies; a failure
     /// names `servo` (the id the operation addressed, if one) or the one
     /// the bus's error names.
-    fn retry<T>(
+    fn retry<T, E: Failure>(
         &mut self,
         op: &str,
         servo: Option<u8>,
-        mut f: impl FnMut(&mut B) -> Result<T, B::Error>,
+        mut f: impl FnMut(&mut B) -> Result<T, E>,
     ) -> Result<T, ArmError> {
         let mut attempts = 0;
         let e = loop {
@@ -291,11 +300,11 @@ impl<B: ServoBus> Arm<B> {
                 Err(e) => e,
             };
             if !e.kind().is_transient() || attempts > self.options.retries {
-                break e;
+                break e.into_failure();
             }
             // Late replies to this attempt must not pass for the next one's.
             if let Err(settle) = self.bus.settle() {
-                break settle;
+                break settle.into_failure();
             }
         };
         let id = servo.or_else(|| e.servo());
@@ -308,13 +317,17 @@ impl<B: ServoBus> Arm<B> {
             dof,
             kind: e.kind(),
             attempts,
-            source: Some(BusFailure::new(e)),
+            source: Some(e),
         })
     }
 
-    /// Whether every servo answers Fast Sync Read: its family has it and
+    /// Whether every servo answers Fast Sync Read: its family has it (the
+    /// bus offers it and the table names the firmware that brought it) and
     /// each pinged servo's firmware is new enough.
     pub fn supports_fast_sync_read(&self) -> bool {
+        if !self.bus_has_fast_sync_read {
+            return false;
+        }
         match self.table.fast_sync_read_firmware {
             Some(first) => !self.firmware.is_empty() && self.firmware.iter().all(|&f| f >= first),
             None => false,
@@ -347,15 +360,16 @@ impl<B: ServoBus> Arm<B> {
     ) -> Result<(), ArmError> {
         let mut out = std::mem::take(&mut self.replies);
         let read = if self.fast {
-            self.retry(op, None, |b| {
-                b.fast_sync_read(
+            self.retry(op, None, |b| match b.as_fast_sync_read() {
+                Some(fast) => fast.fast_sync_read(
                     SyncRead {
                         ids,
                         address,
                         length,
                     },
                     &mut out,
-                )
+                ),
+                None => Err(crate::servo::capability::lacking("fast sync read")),
             })
         } else {
             self.retry(op, None, |b| {
@@ -399,5 +413,31 @@ impl<B: ServoBus> Arm<B> {
     fn read_item(&mut self, id: u8, op: &str, item: Register) -> Result<i64, ArmError> {
         let r = self.retry(op, Some(id), |b| b.read(id, item.address, item.size))?;
         decoded(item, id, &r.data)
+    }
+}
+
+/// A failed call's error, as [`Arm::retry`] judges and keeps it: a
+/// backend's own error, or a capability's [`BusFailure`] (already kept
+/// whole).
+trait Failure {
+    fn kind(&self) -> ErrorKind;
+    fn into_failure(self) -> BusFailure;
+}
+
+impl<E: BusError> Failure for E {
+    fn kind(&self) -> ErrorKind {
+        BusError::kind(self)
+    }
+    fn into_failure(self) -> BusFailure {
+        BusFailure::new(self)
+    }
+}
+
+impl Failure for BusFailure {
+    fn kind(&self) -> ErrorKind {
+        BusFailure::kind(self)
+    }
+    fn into_failure(self) -> BusFailure {
+        self
     }
 }

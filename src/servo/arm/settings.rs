@@ -132,7 +132,8 @@ impl<B: ServoBus> Arm<B> {
         Ok(out)
     }
 
-    /// Writes the motion profile again where a stop left its deceleration
+    /// Writes the motion profile where it may not be in the servos: none
+    /// written yet (an arm not connected), or a stop left its deceleration
     /// in a servo still moving (see [`Arm::stop`]); nothing otherwise.
     pub(super) fn restore_profiles(&mut self) -> Result<(), ArmError> {
         if !self.profile_pending {

@@ -155,10 +155,13 @@ impl<B: ServoBus> Arm<B> {
                 * t.dps2_per_acceleration_unit(),
             ..Halt::default()
         };
-        let (address, length) = ControlTable::span(t.present_velocity, t.present_position);
+        // Goal Position too: a servo never goes past the goal it is heading
+        // for, so neither does its stop.
+        let (address, length) =
+            ControlTable::covering(&[t.goal_position, t.present_velocity, t.present_position]);
         let began = Instant::now();
         halt.not_held = self.read_answering(
-            "sync read of Present Velocity and Present Position",
+            "sync read of Goal Position, Present Velocity and Present Position",
             ids,
             address,
             length,
@@ -181,7 +184,8 @@ impl<B: ServoBus> Arm<B> {
                 halt.not_held.push(r.id);
                 continue;
             };
-            let s = stopping_point(position, velocity, lead_s, limits, &profile);
+            let heading = ControlTable::value_in(t.goal_position, address, r.data);
+            let s = stopping_point(position, velocity, lead_s, limits, heading, &profile);
             let (acceleration, profile_velocity) = self.profile();
             let servo_writes = t.stop_writes(
                 s.acceleration_units.map_or(acceleration, i64::from),

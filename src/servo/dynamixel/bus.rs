@@ -11,8 +11,10 @@
 use super::fast_sync;
 use crate::servo::backend_error::BackendError;
 pub use crate::servo::backend_error::What;
-use crate::servo::bus::{Broadcast, ErrorKind, PingInfo, ServoBus, Status, SyncReplies};
+use crate::servo::bus::SyncReplies;
+use crate::servo::bus::{Broadcast, BusFailure, ErrorKind, PingInfo, ServoBus, Status};
 use crate::servo::bus::{SyncRead, SyncWrite};
+use crate::servo::capability::{FastSyncRead, Reboot};
 use dynamixel2::{InvalidMessage, ReadError, TransferError, WriteError};
 use serial2::SerialPort;
 use std::fmt;
@@ -337,7 +339,54 @@ impl ServoBus for Dynamixel2Bus {
         }
     }
 
-    fn fast_sync_read(&mut self, read: SyncRead, out: &mut SyncReplies) -> Result<(), Self::Error> {
+    fn as_fast_sync_read(&mut self) -> Option<&mut dyn FastSyncRead> {
+        Some(self)
+    }
+
+    fn as_reboot(&mut self) -> Option<&mut dyn Reboot> {
+        Some(self)
+    }
+
+    fn baud(&self) -> u32 {
+        self.bus.baud_rate()
+    }
+
+    fn set_baud(&mut self, baud: u32) -> Result<(), DxlError> {
+        self.bus
+            .set_baud_rate(baud)
+            .map_err(|e| err("set baud", None, ErrorKind::Io, e))
+    }
+
+    fn settle(&mut self) -> Result<(), DxlError> {
+        let began = Instant::now();
+        while began.elapsed() < SETTLE_MAX {
+            match self
+                .bus
+                .read_status_response_deadline(Instant::now() + SETTLE_QUIET)
+            {
+                // A reply that came too late for the attempt that gave up on it.
+                Ok(_) => {}
+                Err(e) => match read_kind(&e) {
+                    ErrorKind::Timeout => return Ok(()),
+                    ErrorKind::Corrupted | ErrorKind::Interrupted => {}
+                    kind => return Err(err("settle", None, kind, e)),
+                },
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Protocol 2.0's own instructions, beyond the neutral bus's.
+impl Dynamixel2Bus {
+    /// One Fast Sync Read (0x8A): the same item from several servos in
+    /// one status packet, into `out`; X-series firmware 45 and later. Every
+    /// id must answer, as for [`ServoBus::sync_read`].
+    pub fn fast_sync_read(
+        &mut self,
+        read: SyncRead,
+        out: &mut SyncReplies,
+    ) -> Result<(), DxlError> {
         let (ids, address, length) = (read.ids, read.address, read.length);
         out.clear();
         self.bus
@@ -388,7 +437,9 @@ impl ServoBus for Dynamixel2Bus {
         }
     }
 
-    fn reboot(&mut self, id: u8) -> Result<Status<()>, DxlError> {
+    /// Reboots one servo (clears its hardware errors; torque comes back
+    /// off).
+    pub fn reboot(&mut self, id: u8) -> Result<Status<()>, DxlError> {
         let r = self
             .bus
             .reboot(id)
@@ -399,33 +450,16 @@ impl ServoBus for Dynamixel2Bus {
             data: (),
         })
     }
+}
 
-    fn baud(&self) -> u32 {
-        self.bus.baud_rate()
+impl FastSyncRead for Dynamixel2Bus {
+    fn fast_sync_read(&mut self, read: SyncRead, out: &mut SyncReplies) -> Result<(), BusFailure> {
+        Dynamixel2Bus::fast_sync_read(self, read, out).map_err(BusFailure::new)
     }
+}
 
-    fn set_baud(&mut self, baud: u32) -> Result<(), DxlError> {
-        self.bus
-            .set_baud_rate(baud)
-            .map_err(|e| err("set baud", None, ErrorKind::Io, e))
-    }
-
-    fn settle(&mut self) -> Result<(), DxlError> {
-        let began = Instant::now();
-        while began.elapsed() < SETTLE_MAX {
-            match self
-                .bus
-                .read_status_response_deadline(Instant::now() + SETTLE_QUIET)
-            {
-                // A reply that came too late for the attempt that gave up on it.
-                Ok(_) => {}
-                Err(e) => match read_kind(&e) {
-                    ErrorKind::Timeout => return Ok(()),
-                    ErrorKind::Corrupted | ErrorKind::Interrupted => {}
-                    kind => return Err(err("settle", None, kind, e)),
-                },
-            }
-        }
-        Ok(())
+impl Reboot for Dynamixel2Bus {
+    fn reboot(&mut self, id: u8) -> Result<Status<()>, BusFailure> {
+        Dynamixel2Bus::reboot(self, id).map_err(BusFailure::new)
     }
 }

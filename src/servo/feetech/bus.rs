@@ -12,6 +12,7 @@ use super::table::{FIRMWARE_MAJOR, ID, MODEL_NUMBER};
 use crate::servo::backend_error::BackendError;
 use crate::servo::bus::{Broadcast, ErrorKind, PingInfo, ServoBus, Status, SyncReplies};
 use crate::servo::bus::{SyncRead, SyncWrite};
+use crate::servo::capability::{FastSyncRead, Reboot};
 use crate::servo::dynamixel::readable_within;
 use crate::servo::What;
 use serial2::SerialPort;
@@ -459,25 +460,14 @@ impl ServoBus for FeetechBus {
         Ok(())
     }
 
-    fn fast_sync_read(
-        &mut self,
-        _read: SyncRead,
-        out: &mut SyncReplies,
-    ) -> Result<(), Self::Error> {
-        out.clear();
-        Err(BackendError::refused(
-            "fast sync read",
-            None,
-            "the Feetech protocol has no Fast Sync Read",
-        ))
+    fn as_fast_sync_read(&mut self) -> Option<&mut dyn FastSyncRead> {
+        None
     }
 
-    fn reboot(&mut self, id: u8) -> Result<Status<()>, FeetechError> {
-        Err(BackendError::refused(
-            "reboot",
-            Some(id),
-            "the Feetech STS protocol has no reboot instruction: switch the servos' power off and on to clear an error",
-        ))
+    fn as_reboot(&mut self) -> Option<&mut dyn Reboot> {
+        // Its servos clear a fault with torque switched on again, or a
+        // power cycle (the table's `fault_clearing`).
+        None
     }
 
     fn baud(&self) -> u32 {

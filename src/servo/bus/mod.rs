@@ -5,6 +5,10 @@
 
 use std::fmt;
 
+pub mod capability;
+
+use capability::{FastSyncRead, Reboot};
+
 /// What kind of failure an error is, so callers can tell a timeout from a
 /// motor fault without knowing the backend. More kinds may come (a match
 /// outside this crate needs a `_` arm).
@@ -328,13 +332,13 @@ pub trait ServoBus {
     /// naming it.
     fn sync_read(&mut self, read: SyncRead, out: &mut SyncReplies) -> Result<(), Self::Error>;
 
-    /// One Fast Sync Read (0x8A): the same item from several servos in one
-    /// status packet, into `out`; X-series firmware 45 and later. Every id
-    /// must answer, as for [`ServoBus::sync_read`].
-    fn fast_sync_read(&mut self, read: SyncRead, out: &mut SyncReplies) -> Result<(), Self::Error>;
+    /// Fast Sync Read, where this bus's family has it (`None` where it
+    /// lacks it: [`capability`]). A wrapper bus forwards it, through
+    /// its own wrapping where it watches every call.
+    fn as_fast_sync_read(&mut self) -> Option<&mut dyn FastSyncRead>;
 
-    /// Reboots one servo (clears hardware errors).
-    fn reboot(&mut self, id: u8) -> Result<Status<()>, Self::Error>;
+    /// Reboot, where this bus's family has it (`None` where it lacks it).
+    fn as_reboot(&mut self) -> Option<&mut dyn Reboot>;
 
     /// The bus's baud rate.
     fn baud(&self) -> u32;
