@@ -188,9 +188,18 @@ macro_rules! failures {
 failures!(
     std::io::Error,
     serde_json::Error,
-    armctl_ros2::names::NameError,
-    armctl_ros2::type_hash::UnknownType
+    armctl_ros2::names::NameError
 );
+
+/// The node's errors: what was given, bad input; the rest, failures.
+impl From<armctl_node::NodeError> for CliError {
+    fn from(e: armctl_node::NodeError) -> CliError {
+        match e {
+            armctl_node::NodeError::BadInput(text) => CliError::BadInput(BadInput(text)),
+            other => CliError::Failure(other.into()),
+        }
+    }
+}
 
 impl CliError {
     /// How a command that failed so ends.

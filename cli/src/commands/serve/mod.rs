@@ -6,20 +6,13 @@
 //! says once a second on `armctl/status` what it received and refused.
 //! Ctrl-C or SIGTERM stops the arm where it is and leaves the network.
 
-mod control;
-mod inbox;
-mod node;
-mod session;
-
 use crate::exit::BadInput;
 use crate::{connect, signals};
 use armctl::config::ArmConfig;
 use armctl::motion::targets::{self, Mailbox};
 use armctl::motion::{Cycle, Mover};
+use armctl_node::{session, Checker, Identity, Node, Publishing};
 use armctl_ros2::names;
-use control::Publishing;
-use inbox::Checker;
-use node::{Identity, Node};
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::sync::Arc;
@@ -111,7 +104,7 @@ pub(crate) fn run(
     let closed = publishing.close();
     ended.map_err(|e| crate::refusals::move_error(e.error))?;
     if let Some(e) = failure {
-        return Err(e);
+        return Err(e.into());
     }
     closed?;
     eprintln!(

@@ -3,8 +3,9 @@
 //! data on `<domain>/<topic>/<DDS type>/<RIHS01 hash>`, every sample with
 //! its attachment (sequence number, source timestamp, publisher GID).
 
-use super::inbox::{Checker, Topic};
-use super::session::text_of;
+use crate::inbox::{Checker, Topic};
+use crate::session::text_of;
+use crate::NodeError;
 use armctl::motion::targets::{unix_now_ns, Mailbox};
 use armctl_ros2::msg::{JointState, Message, StringMsg};
 use armctl_ros2::names::{self, Attachment, EntityKind, NodeName, QOS_KEEP_LAST_10};
@@ -18,13 +19,13 @@ use zenoh::{Session, Wait};
 
 /// Where and as what the node appears.
 #[derive(Debug, Clone)]
-pub(crate) struct Identity {
+pub struct Identity {
     /// The ROS domain.
-    pub(crate) domain: u32,
+    pub domain: u32,
     /// The namespace, as [`names::namespace`] gives it.
-    pub(crate) namespace: String,
+    pub namespace: String,
     /// The node's name.
-    pub(crate) name: String,
+    pub name: String,
 }
 
 /// A publisher with what rmw_zenoh sends along.
@@ -50,7 +51,7 @@ impl Outlet {
 }
 
 /// The open node: dropping it undeclares everything and leaves the network.
-pub(crate) struct Node {
+pub struct Node {
     session: Session,
     joint_states: Outlet,
     status: Outlet,
@@ -73,15 +74,15 @@ impl Node {
     /// (`joint_states`, `armctl/status`) and its three subscriptions, whose
     /// samples are checked by `checker` and filed in `mailbox` (which wakes
     /// the control loop), a refusal said on stderr.
-    pub(crate) fn open(
+    pub fn open(
         config: zenoh::Config,
         id: &Identity,
         checker: Checker,
         mailbox: Arc<Mailbox>,
-    ) -> crate::exit::CliResult<Node> {
+    ) -> Result<Node, NodeError> {
         let session = zenoh::open(config)
             .wait()
-            .map_err(|e| anyhow::anyhow!("zenoh: cannot open a session: {}", text_of(&e)))?;
+            .map_err(|e| NodeError::Zenoh(format!("cannot open a session: {}", text_of(&e))))?;
         let zid = session.zid().to_string();
         let node = NodeName {
             domain: id.domain,
@@ -92,7 +93,7 @@ impl Node {
         };
         let mut tokens = vec![declare_token(&session, node.token())?];
         let mut entity = 10;
-        let mut outlet = |topic: &str, ros_type: &str| -> crate::exit::CliResult<Outlet> {
+        let mut outlet = |topic: &str, ros_type: &str| -> Result<Outlet, NodeError> {
             let fq = names::fully_qualified(&id.namespace, topic)?;
             let hash = rihs01(ros_type)?;
             let key = names::topic_key(id.domain, &fq, ros_type, &hash);
@@ -102,7 +103,9 @@ impl Node {
                 .declare_publisher(key.clone())
                 .congestion_control(CongestionControl::Drop)
                 .wait()
-                .map_err(|e| anyhow::anyhow!("zenoh: cannot publish on {key}: {}", text_of(&e)))?;
+                .map_err(|e| {
+                    NodeError::Zenoh(format!("cannot publish on {key}: {}", text_of(&e)))
+                })?;
             tokens.push(declare_token(
                 &session,
                 node.entity_token(
@@ -148,34 +151,32 @@ impl Node {
     }
 
     /// Publishes a joint state.
-    pub(crate) fn publish_joint_state(&mut self, js: &JointState) -> crate::exit::CliResult<()> {
-        self.joint_states.put(js.to_cdr()).map_err(|e| {
-            anyhow::anyhow!("zenoh: cannot publish joint_states: {}", text_of(&e)).into()
-        })
+    pub fn publish_joint_state(&mut self, js: &JointState) -> Result<(), NodeError> {
+        self.joint_states
+            .put(js.to_cdr())
+            .map_err(|e| NodeError::Zenoh(format!("cannot publish joint_states: {}", text_of(&e))))
     }
 
     /// Publishes the status text.
-    pub(crate) fn publish_status(&mut self, text: String) -> crate::exit::CliResult<()> {
+    pub fn publish_status(&mut self, text: String) -> Result<(), NodeError> {
         self.status
             .put(StringMsg { data: text }.to_cdr())
-            .map_err(|e| {
-                anyhow::anyhow!("zenoh: cannot publish armctl/status: {}", text_of(&e)).into()
-            })
+            .map_err(|e| NodeError::Zenoh(format!("cannot publish armctl/status: {}", text_of(&e))))
     }
 
     /// How many zenoh peers and routers the session is connected to.
-    pub(crate) fn connections(&self) -> usize {
+    pub fn connections(&self) -> usize {
         let info = self.session.info();
         info.peers_zid().wait().count() + info.routers_zid().wait().count()
     }
 
     /// The session's id, as the tokens carry it.
-    pub(crate) fn session_id(&self) -> String {
+    pub fn session_id(&self) -> String {
         self.session.zid().to_string()
     }
 
     /// Undeclares everything and closes the session.
-    pub(crate) fn close(self) -> crate::exit::CliResult<()> {
+    pub fn close(self) -> Result<(), NodeError> {
         let Node {
             session,
             joint_states,
@@ -190,7 +191,7 @@ impl Node {
         session
             .close()
             .wait()
-            .map_err(|e| anyhow::anyhow!("zenoh: closing the session: {}", text_of(&e)).into())
+            .map_err(|e| NodeError::Zenoh(format!("closing the session: {}", text_of(&e))))
     }
 }
 
@@ -205,7 +206,7 @@ fn subscribe(
     entity: u32,
     (checker, mailbox): (&Checker, &Arc<Mailbox>),
     tokens: &mut Vec<LivelinessToken>,
-) -> crate::exit::CliResult<Subscriber<()>> {
+) -> Result<Subscriber<()>, NodeError> {
     let fq = names::fully_qualified(&id.namespace, topic.name())?;
     let hash = rihs01(topic.ros_type())?;
     let key = names::topic_key(id.domain, &fq, topic.ros_type(), &hash);
@@ -225,7 +226,7 @@ fn subscribe(
             }
         })
         .wait()
-        .map_err(|e| anyhow::anyhow!("zenoh: cannot subscribe to {key}: {}", text_of(&e)))?;
+        .map_err(|e| NodeError::Zenoh(format!("cannot subscribe to {key}: {}", text_of(&e))))?;
     tokens.push(declare_token(
         session,
         node.entity_token(
@@ -240,12 +241,10 @@ fn subscribe(
     Ok(sub)
 }
 
-fn declare_token(session: &Session, key: String) -> crate::exit::CliResult<LivelinessToken> {
+fn declare_token(session: &Session, key: String) -> Result<LivelinessToken, NodeError> {
     session
         .liveliness()
         .declare_token(key.clone())
         .wait()
-        .map_err(|e| {
-            anyhow::anyhow!("zenoh: cannot declare the token {key}: {}", text_of(&e)).into()
-        })
+        .map_err(|e| NodeError::Zenoh(format!("cannot declare the token {key}: {}", text_of(&e))))
 }

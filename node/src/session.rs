@@ -2,7 +2,7 @@
 //! JSON5 file, then the endpoints the command line gives, each checked here
 //! so that a typo is refused before the arm is touched.
 
-use crate::exit::BadInput;
+use crate::NodeError;
 use std::path::Path;
 
 /// rmw_zenoh's session defaults: peer mode, a router at
@@ -18,24 +18,25 @@ const DEFAULTS: [(&str, &str); 5] = [
 
 /// The configuration: `file`'s (else [`DEFAULTS`]), then `connect` and
 /// `listen`, each replacing its list where given.
-pub(super) fn config(
+pub fn config(
     file: Option<&Path>,
     connect: &[String],
     listen: &[String],
-) -> Result<zenoh::Config, BadInput> {
+) -> Result<zenoh::Config, NodeError> {
     let mut c = match file {
         Some(path) => {
             let what = format!("--zenoh-config {}", path.display());
             let text = std::fs::read_to_string(path)
-                .map_err(|e| BadInput(format!("{what}: {e}; nothing was sent")))?;
-            zenoh::Config::from_json5(&text)
-                .map_err(|e| BadInput(format!("{what}: {}; nothing was sent", text_of(&e))))?
+                .map_err(|e| NodeError::BadInput(format!("{what}: {e}; nothing was sent")))?;
+            zenoh::Config::from_json5(&text).map_err(|e| {
+                NodeError::BadInput(format!("{what}: {}; nothing was sent", text_of(&e)))
+            })?
         }
         None => {
             let mut c = zenoh::Config::default();
             for (key, value) in DEFAULTS {
                 c.insert_json5(key, value).map_err(|e| {
-                    BadInput(format!("zenoh's {key}: {}; nothing was sent", text_of(&e)))
+                    NodeError::BadInput(format!("zenoh's {key}: {}; nothing was sent", text_of(&e)))
                 })?;
             }
             c
@@ -49,13 +50,15 @@ pub(super) fn config(
             continue;
         }
         for e in given {
-            check_endpoint(e, may_be_any_port)
-                .map_err(|why| BadInput(format!("{flag} `{e}`: {why}; nothing was sent")))?;
+            check_endpoint(e, may_be_any_port).map_err(|why| {
+                NodeError::BadInput(format!("{flag} `{e}`: {why}; nothing was sent"))
+            })?;
         }
         let list = serde_json::to_string(given)
-            .map_err(|e| BadInput(format!("{flag}: {e}; nothing was sent")))?;
-        c.insert_json5(key, &list)
-            .map_err(|e| BadInput(format!("{flag}: {}; nothing was sent", text_of(&e))))?;
+            .map_err(|e| NodeError::BadInput(format!("{flag}: {e}; nothing was sent")))?;
+        c.insert_json5(key, &list).map_err(|e| {
+            NodeError::BadInput(format!("{flag}: {}; nothing was sent", text_of(&e)))
+        })?;
     }
     Ok(c)
 }
@@ -89,7 +92,7 @@ fn check_endpoint(endpoint: &str, may_be_any_port: bool) -> Result<(), String> {
 
 /// A zenoh error as text for a user: without the source file and line
 /// zenoh appends to each message (` at …/src/lib.rs:183.`).
-pub(super) fn text_of(e: &dyn std::fmt::Display) -> String {
+pub(crate) fn text_of(e: &dyn std::fmt::Display) -> String {
     let mut text = e.to_string();
     while let Some(cut) = source_location(&text) {
         text.replace_range(cut, "");
@@ -176,6 +179,6 @@ mod tests {
         let listen = c.get_json("listen/endpoints").unwrap_or_default();
         assert!(listen.contains("tcp/localhost:0"), "{listen}");
         let bad = config(None, &[], &["udp/0.0.0.0:7000".into()]).err();
-        assert!(bad.is_some_and(|e| e.0.contains("--listen `udp/0.0.0.0:7000`")));
+        assert!(bad.is_some_and(|e| e.to_string().contains("--listen `udp/0.0.0.0:7000`")));
     }
 }

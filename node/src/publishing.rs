@@ -1,11 +1,11 @@
-//! What `serve` does each cycle of the library's target loop
+//! What the node does each cycle of the library's target loop
 //! ([`armctl::motion::targets::serve`]): joint states out from the cycle's
 //! read, once a second the status; targets arrive through the node's
 //! subscriptions and the loop sends each the moment it arrives. A failure
 //! of the network stops the arm and ends the loop with the error.
 
-use super::node::Node;
-use crate::exit::CliError;
+use crate::node::Node;
+use crate::NodeError;
 use armctl::config::ArmConfig;
 use armctl::motion::targets::{unix_now_ns, GripperJoint, LatencySummary, Mailbox};
 use armctl::motion::Flow;
@@ -57,7 +57,7 @@ impl From<LatencySummary> for Latency {
 }
 
 /// The node, and what it publishes each cycle.
-pub(super) struct Publishing {
+pub struct Publishing {
     node: Node,
     mailbox: Arc<Mailbox>,
     /// The node's name, for the status.
@@ -74,12 +74,12 @@ pub(super) struct Publishing {
     /// zenoh connections when last reported.
     connected: usize,
     /// The network's failure that ended the loop.
-    pub(super) failure: Option<CliError>,
+    pub failure: Option<NodeError>,
 }
 
 impl Publishing {
     /// Publishes for `config`'s arm on `node`, whose targets `mailbox` files.
-    pub(super) fn new(
+    pub fn new(
         config: &ArmConfig,
         servo_dofs: Vec<String>,
         node: Node,
@@ -113,11 +113,11 @@ impl Publishing {
     }
 
     /// Leaves the network: the node's tokens go.
-    pub(super) fn close(self) -> crate::exit::CliResult<()> {
+    pub fn close(self) -> Result<(), NodeError> {
         self.node.close()
     }
 
-    fn publish(&mut self, reading: &MotionReading) -> crate::exit::CliResult<()> {
+    fn publish(&mut self, reading: &MotionReading) -> Result<(), NodeError> {
         fill(&mut self.state, reading, self.gripper.as_ref());
         self.node.publish_joint_state(&self.state)?;
         self.joint_states += 1;
@@ -130,7 +130,7 @@ impl Publishing {
 
     /// Publishes the status, and says on stderr when the number of zenoh
     /// connections changed.
-    fn report(&mut self) -> crate::exit::CliResult<()> {
+    fn report(&mut self) -> Result<(), NodeError> {
         let now = self.node.connections();
         if now != self.connected {
             eprintln!("armctl serve: {now} zenoh connection(s)");

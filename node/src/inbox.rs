@@ -12,11 +12,11 @@ use std::time::{Duration, SystemTime, UNIX_EPOCH};
 
 /// A stamp older than this is refused: a target that old is not what the
 /// sender wants now.
-pub(crate) const MAX_AGE: Duration = Duration::from_secs(2);
+pub const MAX_AGE: Duration = Duration::from_secs(2);
 
 /// The three target topics.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub(crate) enum Topic {
+pub enum Topic {
     /// `armctl/target_point`, `geometry_msgs/msg/PointStamped`.
     Point,
     /// `armctl/target_pose`, `geometry_msgs/msg/PoseStamped`.
@@ -27,7 +27,7 @@ pub(crate) enum Topic {
 
 impl Topic {
     /// The topic's name, relative to the namespace.
-    pub(crate) fn name(self) -> &'static str {
+    pub fn name(self) -> &'static str {
         match self {
             Topic::Point => "armctl/target_point",
             Topic::Pose => "armctl/target_pose",
@@ -36,7 +36,7 @@ impl Topic {
     }
 
     /// Its ROS type.
-    pub(crate) fn ros_type(self) -> &'static str {
+    pub fn ros_type(self) -> &'static str {
         match self {
             Topic::Point => PointStamped::TYPE,
             Topic::Pose => PoseStamped::TYPE,
@@ -49,13 +49,13 @@ impl Topic {
 /// within their limits, the gripper in its range) after the message's
 /// own (valid CDR for its type, the arm's base frame, a recent stamp).
 #[derive(Debug, Clone)]
-pub(crate) struct Checker {
+pub struct Checker {
     base_frame: String,
     targets: TargetChecks,
 }
 
 impl Checker {
-    pub(crate) fn new(config: &ArmConfig) -> Checker {
+    pub fn new(config: &ArmConfig) -> Checker {
         Checker {
             base_frame: config.ros_base_frame.clone(),
             targets: TargetChecks::new(config),
@@ -63,7 +63,7 @@ impl Checker {
     }
 
     /// Decodes and checks one sample of `topic`, received at `now`.
-    pub(crate) fn check(
+    pub fn check(
         &self,
         topic: Topic,
         payload: &[u8],
