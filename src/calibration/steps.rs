@@ -215,12 +215,43 @@ pub enum StepError {
     Unstorable(String),
 }
 
+/// What the calibration steps read of an arm, and nothing else: raw
+/// positions and offsets, never a write. An [`Arm`] reads them itself; a
+/// `motion::Mover` holding a limp arm reads them through its own path (a
+/// servo that fails the read stops the arm), so a front end that keeps a
+/// mover (the panel) never reaches past it.
+pub trait StepReads {
+    /// The servos, in arm order.
+    fn servos(&self) -> &[ArmServo];
+    /// Every servo's Present Position, raw ticks, in arm order.
+    fn present_ticks(&mut self) -> Result<Vec<i64>, ArmError>;
+    /// Every servo's Homing Offset, raw ticks, in arm order.
+    fn homing_offsets(&mut self) -> Result<Vec<i64>, ArmError>;
+    /// The largest Homing Offset the servos' family takes, ticks.
+    fn homing_offset_max_ticks(&self) -> i64;
+}
+
+impl<B: ServoBus> StepReads for Arm<B> {
+    fn servos(&self) -> &[ArmServo] {
+        Arm::servos(self)
+    }
+    fn present_ticks(&mut self) -> Result<Vec<i64>, ArmError> {
+        Arm::present_ticks(self)
+    }
+    fn homing_offsets(&mut self) -> Result<Vec<i64>, ArmError> {
+        Arm::homing_offsets(self)
+    }
+    fn homing_offset_max_ticks(&self) -> i64 {
+        Arm::homing_offset_max_ticks(self)
+    }
+}
+
 /// The zero step on `arm` (limp, in its home pose): every servo's Present
 /// Position and Homing Offset read, and [`zero_entries`] of them on `base`.
-pub fn read_zero<B: ServoBus>(
+pub fn read_zero(
     skeleton: &Skeleton,
     base: Calibration,
-    arm: &mut Arm<B>,
+    arm: &mut impl StepReads,
 ) -> Result<Measured, StepError> {
     let ticks = arm.present_ticks()?;
     let homing = arm.homing_offsets()?;
@@ -228,7 +259,7 @@ pub fn read_zero<B: ServoBus>(
 }
 
 /// The range step begun where `arm` stands: a tracker a servo.
-pub fn start_sweep<B: ServoBus>(arm: &mut Arm<B>) -> Result<Vec<RangeTracker>, StepError> {
+pub fn start_sweep(arm: &mut impl StepReads) -> Result<Vec<RangeTracker>, StepError> {
     let ticks = arm.present_ticks()?;
     Ok(arm
         .servos()
@@ -239,10 +270,7 @@ pub fn start_sweep<B: ServoBus>(arm: &mut Arm<B>) -> Result<Vec<RangeTracker>, S
 }
 
 /// One look at the sweep: every servo's Present Position into its tracker.
-pub fn track<B: ServoBus>(
-    trackers: &mut [RangeTracker],
-    arm: &mut Arm<B>,
-) -> Result<(), StepError> {
+pub fn track(trackers: &mut [RangeTracker], arm: &mut impl StepReads) -> Result<(), StepError> {
     for (t, raw) in trackers.iter_mut().zip(arm.present_ticks()?) {
         t.update(raw);
     }
@@ -251,11 +279,11 @@ pub fn track<B: ServoBus>(
 
 /// The sweep's end: a last look, the Homing Offsets read, and
 /// [`range_entries`] of them on `base`.
-pub fn finish_sweep<B: ServoBus>(
+pub fn finish_sweep(
     skeleton: &Skeleton,
     base: Calibration,
     trackers: &mut [RangeTracker],
-    arm: &mut Arm<B>,
+    arm: &mut impl StepReads,
 ) -> Result<Measured, StepError> {
     track(trackers, arm)?;
     let homing = arm.homing_offsets()?;

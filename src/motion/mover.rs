@@ -299,6 +299,14 @@ impl<'c, B: ServoBus> Mover<'c, B> {
         self.current = pose;
     }
 
+    /// A broadcast ping on the arm's bus, `attempts` times
+    /// ([`crate::servo::scan::broadcast`]): every servo that answers.
+    /// Nothing is written; take it with the arm at rest, as the replies
+    /// hold the bus for a while.
+    pub fn scan(&mut self, attempts: u32) -> Result<crate::servo::scan::Heard, B::Error> {
+        crate::servo::scan::broadcast(self.arm.bus_mut(), attempts)
+    }
+
     /// The arm, to read it.
     pub fn arm(&self) -> &Arm<B> {
         &self.arm
@@ -312,6 +320,23 @@ impl<'c, B: ServoBus> Mover<'c, B> {
     /// The arm back.
     pub fn into_arm(self) -> Arm<B> {
         self.arm
+    }
+}
+
+/// The calibration steps' reads of a limp arm, through the mover: a servo
+/// that fails one stops the arm, as every read of the mover's does.
+impl<B: ServoBus> crate::calibration::steps::StepReads for Mover<'_, B> {
+    fn servos(&self) -> &[crate::servo::ArmServo] {
+        self.arm.servos()
+    }
+    fn present_ticks(&mut self) -> Result<Vec<i64>, ArmError> {
+        self.arm.present_ticks().map_err(|e| self.arm.halt_for(e))
+    }
+    fn homing_offsets(&mut self) -> Result<Vec<i64>, ArmError> {
+        self.arm.homing_offsets().map_err(|e| self.arm.halt_for(e))
+    }
+    fn homing_offset_max_ticks(&self) -> i64 {
+        self.arm.homing_offset_max_ticks()
     }
 }
 

@@ -5,7 +5,7 @@
 //! written the loop drives no more (its limits and zeros are the old
 //! ones): the panel is restarted to use it.
 
-use armctl::calibration::steps::{self, Measured};
+use armctl::calibration::steps::{self, Measured, StepReads};
 use armctl::calibration::{Calibration, RangeTracker};
 use armctl::config::ArmConfig;
 use armctl::servo::{Arm, FamilyBus};
@@ -40,13 +40,13 @@ impl Calibrating {
     pub(crate) fn zero(
         config: &ArmConfig,
         base: Calibration,
-        arm: &mut Arm<FamilyBus>,
+        arm: &mut impl StepReads,
     ) -> Result<Measured, String> {
         steps::read_zero(&config.skeleton, base, arm).map_err(|e| e.to_string())
     }
 
     /// Starts a sweep where the arm stands.
-    pub(crate) fn sweep(arm: &mut Arm<FamilyBus>) -> Result<Calibrating, String> {
+    pub(crate) fn sweep(arm: &mut impl StepReads) -> Result<Calibrating, String> {
         steps::start_sweep(arm)
             .map(Calibrating::Sweeping)
             .map_err(|e| e.to_string())
@@ -55,7 +55,7 @@ impl Calibrating {
     /// A sweep's cycle: one read of Present Position (only while it runs).
     pub(crate) fn track(
         trackers: &mut [RangeTracker],
-        arm: &mut Arm<FamilyBus>,
+        arm: &mut impl StepReads,
     ) -> Result<(), String> {
         steps::track(trackers, arm).map_err(|e| e.to_string())
     }
@@ -82,7 +82,7 @@ impl Calibrating {
         config: &ArmConfig,
         base: Calibration,
         trackers: &mut [RangeTracker],
-        arm: &mut Arm<FamilyBus>,
+        arm: &mut impl StepReads,
     ) -> Result<Measured, String> {
         steps::finish_sweep(&config.skeleton, base, trackers, arm).map_err(|e| e.to_string())
     }

@@ -40,7 +40,7 @@ impl Loop<'_, '_> {
                 Some(Calibrating::Sweeping(t)),
                 Err("a range sweep is under way: Done first".to_string()),
             ),
-            (Order::CalibrateZero, Some(_)) => match Calibrating::zero(self.config, self.base(), io.mover_mut().arm_mut()) {
+            (Order::CalibrateZero, Some(_)) => match Calibrating::zero(self.config, self.base(), io.mover_mut()) {
                 Ok(m) => {
                     self.show(page, "zero", &m);
                     (
@@ -50,7 +50,7 @@ impl Loop<'_, '_> {
                 }
                 Err(e) => (Some(Calibrating::Limp), Err(e)),
             },
-            (Order::CalibrateRange, Some(_)) => match Calibrating::sweep(io.mover_mut().arm_mut()) {
+            (Order::CalibrateRange, Some(_)) => match Calibrating::sweep(io.mover_mut()) {
                 Ok(c) => (
                     Some(c),
                     Ok("sweeping: move each joint through its whole travel, then Done".to_string()),
@@ -58,7 +58,7 @@ impl Loop<'_, '_> {
                 Err(e) => (Some(Calibrating::Limp), Err(e)),
             },
             (Order::CalibrateRangeDone, Some(Calibrating::Sweeping(mut t))) => {
-                match Calibrating::ranges(self.config, self.base(), &mut t, io.mover_mut().arm_mut()) {
+                match Calibrating::ranges(self.config, self.base(), &mut t, io.mover_mut()) {
                     Ok(m) => {
                         self.show(page, "range", &m);
                         (

@@ -128,9 +128,9 @@ impl<'a, 'c> Loop<'a, 'c> {
         self.replay_step(io);
         if io.read_this_cycle() {
             if let Some(Calibrating::Sweeping(trackers)) = self.calibrating.as_mut() {
-                // The calibration steps read a limp arm (no goal is sent):
-                // the servo layer's reads, below the mover.
-                if let Err(e) = Calibrating::track(trackers, io.mover_mut().arm_mut()) {
+                // The calibration steps read a limp arm (no goal is sent),
+                // through the mover's reads.
+                if let Err(e) = Calibrating::track(trackers, io.mover_mut()) {
                     self.notice = Some(format!("the range sweep failed: {e}"));
                     self.calibrating = Some(Calibrating::Limp);
                 }
@@ -254,8 +254,7 @@ impl<'a, 'c> Loop<'a, 'c> {
         if self.moving || self.replaying.is_some() {
             return Err("the arm is moving: scan it at rest".to_string());
         }
-        let arm = io.mover_mut().arm_mut();
-        let heard = armctl::servo::scan::broadcast(arm.bus_mut(), 3).map_err(|e| e.to_string())?;
+        let heard = io.mover_mut().scan(3).map_err(|e| e.to_string())?;
         let arm = io.mover().arm();
         let known = |id: u8| {
             arm.servos()
