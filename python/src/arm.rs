@@ -49,7 +49,7 @@ impl Drop for Arm {
             Err(poisoned) => poisoned.into_inner().take(),
         };
         if let Some(mut open) = open {
-            if let Ok(arm) = open.arm() {
+            if let Ok(mut arm) = open.driven() {
                 // Nobody is left to tell of a failed stop.
                 let _ = arm.stop();
             }
@@ -253,13 +253,14 @@ impl Arm {
                 Drive::Moving(m) => m.current().clone(),
                 _ => config.skeleton.home_angles(),
             };
-            let arm = open.arm()?;
+            let mut arm = open.driven()?;
             let mut motion = armctl::servo::MotionReading::default();
             arm.read_motion_into(&mut motion)?;
-            for (servo, p) in arm.servos().iter().zip(&motion.position_rad) {
+            for (servo, p) in arm.arm().servos().iter().zip(&motion.position_rad) {
                 pose.set(servo.dof, *p);
             }
             let gripper = arm
+                .arm()
                 .gripper()
                 .map(|g| g.name.clone())
                 .zip(motion.gripper.map(|g| g.position_rad));
@@ -278,14 +279,14 @@ impl Arm {
     fn where_now(&self, py: Python<'_>) -> PyResult<Fk> {
         let pose = self.with_open(py, false, |open, config, _| {
             let base = config.skeleton.home_angles();
-            Ok(open.arm()?.read_angles(&base)?)
+            Ok(open.driven()?.read_angles(&base)?)
         })?;
         fk_of(py, &self.config, &pose)
     }
 
     /// Every servo's state (the gripper's too), each read on its own.
     fn status(&self, py: Python<'_>) -> PyResult<Vec<ServoStatus>> {
-        let all = self.with_open(py, false, |open, _, _| Ok(open.arm()?.status()?))?;
+        let all = self.with_open(py, false, |open, _, _| Ok(open.driven()?.status()?))?;
         Ok(all
             .into_iter()
             .map(|s| ServoStatus {
@@ -423,14 +424,10 @@ impl Arm {
             .transpose()
             .map_err(|e| PyValueError::new_err(format!("current_ma: {e}; nothing was sent")))?;
         let timeout = timeout_of(timeout, DEFAULT_GRIP_TIMEOUT_S)?;
-        let id = g.servo.spec.id;
         let ticks = g.servo.spec.ticks_for(g.angle_rad(position));
         let outcome = self.with_open(py, wait, |open, _, stop| {
-            let arm = open.arm()?;
-            arm.set_torque(true, Some(&[id]))?;
-            if let Err(e) = arm.grip(ticks, current) {
-                return Err(arm.halt_for(e).into());
-            }
+            let mut arm = open.driven()?;
+            arm.grip(ticks, current)?;
             if !wait {
                 return Ok(None);
             }
@@ -457,7 +454,7 @@ impl Arm {
                     open.mover(config)?;
                 }
                 (on, ids) => {
-                    open.arm()?.set_torque(on, ids.as_deref())?;
+                    open.driven()?.set_torque(on, ids.as_deref())?;
                     if !on && ids.is_none() {
                         open.limp = true;
                     }
@@ -480,7 +477,7 @@ impl Arm {
             )));
         }
         self.with_open(py, false, |open, _, _| {
-            open.arm()?.reboot(ids.as_deref())?;
+            open.driven()?.reboot(ids.as_deref())?;
             open.limp = true;
             Ok(())
         })
@@ -494,9 +491,10 @@ impl Arm {
     #[pyo3(signature = (ids=None))]
     fn clear_fault(&self, py: Python<'_>, ids: Option<Vec<u8>>) -> PyResult<()> {
         self.with_open(py, false, |open, _, _| {
-            let arm = open.arm()?;
+            let mut arm = open.driven()?;
             arm.clear_faults(ids.as_deref())?;
             let left: Vec<_> = arm
+                .arm()
                 .faults()
                 .iter()
                 .filter(|f| ids.as_ref().is_none_or(|w| w.contains(&f.id)))
@@ -525,8 +523,8 @@ impl Arm {
                 None => Ok(()),
                 Some(open) => py
                     .detach(|| {
-                        open.arm()
-                            .and_then(|arm| arm.stop().map(|_| ()).map_err(Failure::Arm))
+                        open.driven()
+                            .and_then(|mut arm| arm.stop().map(|_| ()).map_err(Failure::Arm))
                     })
                     .map_err(|f| f.into_py(py, &self.config)),
             },
@@ -542,8 +540,8 @@ impl Arm {
         let Some(Some(mut open)) = taken else {
             return Ok(());
         };
-        let stopped = py.detach(|| match open.arm() {
-            Ok(arm) => arm.stop().map(|_| ()).map_err(Failure::Arm),
+        let stopped = py.detach(|| match open.driven() {
+            Ok(mut arm) => arm.stop().map(|_| ()).map_err(Failure::Arm),
             Err(_) => Ok(()),
         });
         py.detach(|| drop(open));

@@ -7,7 +7,7 @@
 
 use crate::arm::Arm;
 use crate::errors;
-use crate::open_arm::{without_gil, Failure};
+use crate::open_arm::{without_gil, Driven, Failure};
 use armctl::motion::replay::{play, prepare, Played};
 use armctl::motion::teleop::{
     prepare_leader, run_pair, CartesianMap, JointMap, Mapping, Observer, Pair, Second, SinkError,
@@ -221,10 +221,15 @@ pub(crate) fn record<'py>(
     let duration = timing(rate, 1000.0, duration)?;
     csv_path(&path)?;
     let recorded = arm.with_open(py, true, |open, _config, stop| {
-        let a = if limp { open.limp_arm()? } else { open.arm()? };
-        let mut csv = create_csv(&path, &a.joint_names())?;
+        let mut driven = if limp {
+            Driven::Idle(open.limp_arm()?)
+        } else {
+            open.driven()?
+        };
+        let mut csv = create_csv(&path, &driven.arm().joint_names())?;
         let mut flushed = std::time::Instant::now();
-        let recorded = armctl::motion::record::record(a, rate, duration, stop, |frame| {
+        let source = driven.recordable();
+        let recorded = armctl::motion::record::record(source, rate, duration, stop, |frame| {
             csv.write(frame.time_s, &frame.position_rad)?;
             if flushed.elapsed() >= Duration::from_secs(1) {
                 flushed = std::time::Instant::now();

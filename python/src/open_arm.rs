@@ -43,6 +43,126 @@ pub(crate) enum Drive {
     Broken(String),
 }
 
+/// The arm as one operation uses it ([`Open::driven`]): each operation
+/// goes through the mover once there is one, so the safe path keeps what
+/// it knows (where the arm stands, the gripper's last goal).
+pub(crate) enum Driven<'a> {
+    Idle(&'a mut LibArm<FamilyBus>),
+    Moving(&'a mut Mover<'static, FamilyBus>),
+}
+
+impl Driven<'_> {
+    /// The arm, to look at (its servos, its faults).
+    pub(crate) fn arm(&self) -> &LibArm<FamilyBus> {
+        match self {
+            Driven::Idle(arm) => arm,
+            Driven::Moving(mover) => mover.arm(),
+        }
+    }
+
+    /// Every servo's motion.
+    pub(crate) fn read_motion_into(
+        &mut self,
+        out: &mut armctl::servo::MotionReading,
+    ) -> Result<(), ArmError> {
+        match self {
+            Driven::Idle(arm) => arm.read_motion_into(out),
+            Driven::Moving(mover) => mover.read_motion_into(out),
+        }
+    }
+
+    /// The joint angles read (`base` for the DOFs without a servo while
+    /// idle; the mover's own otherwise).
+    pub(crate) fn read_angles(
+        &mut self,
+        base: &armctl::skeleton::JointAngles,
+    ) -> Result<armctl::skeleton::JointAngles, ArmError> {
+        match self {
+            Driven::Idle(arm) => arm.read_angles(base),
+            Driven::Moving(mover) => mover.read_angles(),
+        }
+    }
+
+    /// Every servo's state, each read on its own.
+    pub(crate) fn status(&mut self) -> Result<Vec<armctl::servo::ServoStatus>, ArmError> {
+        match self {
+            Driven::Idle(arm) => arm.status(),
+            Driven::Moving(mover) => mover.status(),
+        }
+    }
+
+    /// Torque on or off on `ids` (all if `None`).
+    pub(crate) fn set_torque(&mut self, on: bool, ids: Option<&[u8]>) -> Result<(), ArmError> {
+        match self {
+            Driven::Idle(arm) => arm.set_torque(on, ids),
+            Driven::Moving(mover) => mover.set_torque(on, ids),
+        }
+    }
+
+    /// Reboots `ids` (all if `None`).
+    pub(crate) fn reboot(&mut self, ids: Option<&[u8]>) -> Result<(), ArmError> {
+        match self {
+            Driven::Idle(arm) => arm.reboot(ids),
+            Driven::Moving(mover) => mover.reboot(ids),
+        }
+    }
+
+    /// Clears hardware errors the family's way.
+    pub(crate) fn clear_faults(&mut self, ids: Option<&[u8]>) -> Result<(), ArmError> {
+        match self {
+            Driven::Idle(arm) => arm.clear_faults(ids),
+            Driven::Moving(mover) => mover.clear_faults(ids),
+        }
+    }
+
+    /// The gripper to `ticks`, pressing with `current` where it can; a
+    /// refusal stops the arm.
+    pub(crate) fn grip(&mut self, ticks: i64, current: Option<i64>) -> Result<(), Failure> {
+        match self {
+            Driven::Idle(arm) => {
+                let id = arm
+                    .gripper()
+                    .map(|g| g.spec.id)
+                    .ok_or(ArmError::NoGripper)?;
+                arm.set_torque(true, Some(&[id]))?;
+                match arm.grip(ticks, current) {
+                    Ok(_) => Ok(()),
+                    Err(e) => Err(arm.halt_for(e).into()),
+                }
+            }
+            Driven::Moving(mover) => Ok(mover.grip_pressing(ticks, current)?),
+        }
+    }
+
+    /// Waits for the gripper to arrive or hold.
+    pub(crate) fn wait_grip(
+        &mut self,
+        timeout: Duration,
+        stop: &AtomicBool,
+    ) -> Result<armctl::servo::gripper::GripOutcome, ArmError> {
+        match self {
+            Driven::Idle(arm) => arm.wait_grip(timeout, stop),
+            Driven::Moving(mover) => mover.wait_grip(timeout, stop),
+        }
+    }
+
+    /// A controlled stop.
+    pub(crate) fn stop(&mut self) -> Result<armctl::servo::Halt, ArmError> {
+        match self {
+            Driven::Idle(arm) => arm.stop(),
+            Driven::Moving(mover) => mover.stop(),
+        }
+    }
+
+    /// What a recording reads.
+    pub(crate) fn recordable(&mut self) -> &mut dyn armctl::motion::record::Recordable {
+        match self {
+            Driven::Idle(arm) => &mut **arm,
+            Driven::Moving(mover) => &mut **mover,
+        }
+    }
+}
+
 /// An open arm. The drive is dropped before the simulated chain, so the
 /// chain has every byte the arm sent before it is remembered.
 pub(crate) struct Open {
@@ -95,11 +215,12 @@ impl Failure {
 }
 
 impl Open {
-    /// The arm, to read it or drive it below the safe path.
-    pub(crate) fn arm(&mut self) -> Result<&mut LibArm<FamilyBus>, Failure> {
+    /// The arm as an operation uses it: alone while idle, through its
+    /// mover once it moves (never past it).
+    pub(crate) fn driven(&mut self) -> Result<Driven<'_>, Failure> {
         match &mut self.drive {
-            Drive::Idle(arm) => Ok(arm),
-            Drive::Moving(mover) => Ok(mover.arm_mut()),
+            Drive::Idle(arm) => Ok(Driven::Idle(arm)),
+            Drive::Moving(mover) => Ok(Driven::Moving(mover)),
             Drive::Broken(why) => Err(Failure::Broken(why.clone())),
         }
     }
@@ -116,9 +237,14 @@ impl Open {
             mover.release()?;
             self.drive = Drive::Idle(Box::new(mover.into_arm()));
         }
-        let arm = self.arm()?;
-        arm.set_torque(false, None)?;
-        Ok(arm)
+        match &mut self.drive {
+            Drive::Idle(arm) => {
+                arm.set_torque(false, None)?;
+                Ok(arm)
+            }
+            Drive::Broken(why) => Err(Failure::Broken(why.clone())),
+            Drive::Moving(_) => Err(Failure::Broken("the arm was not let go".to_string())),
+        }
     }
 
     /// The mover, torque on where the arm stands (the safe start) the first

@@ -229,20 +229,54 @@ impl<'c, B: ServoBus> Mover<'c, B> {
     /// switching its torque on the first time; a servo that refuses stops
     /// the arm. Nothing is written when the goal is the last one sent.
     pub fn grip(&mut self, ticks: i64) -> Result<(), MoveError> {
-        let Some(id) = self.arm.gripper().map(|g| g.spec.id) else {
-            return Err(MoveError::Arm(ArmError::NoGripper));
-        };
         if self.gripper_ticks == Some(ticks) {
             return Ok(());
         }
+        self.grip_pressing(ticks, None)
+    }
+
+    /// [`Mover::grip`] pressing with `current_units` (Goal Current, the
+    /// family's units; `None`: the config's) where the gripper runs in
+    /// current-based position control; always written.
+    pub fn grip_pressing(
+        &mut self,
+        ticks: i64,
+        current_units: Option<i64>,
+    ) -> Result<(), MoveError> {
+        let Some(id) = self.arm.gripper().map(|g| g.spec.id) else {
+            return Err(MoveError::Arm(ArmError::NoGripper));
+        };
         if self.gripper_ticks.is_none() {
             self.arm.set_torque(true, Some(&[id]))?;
         }
-        if let Err(e) = self.arm.grip(ticks, None) {
+        if let Err(e) = self.arm.grip(ticks, current_units) {
             return Err(MoveError::Arm(self.arm.halt_for(e)));
         }
         self.gripper_ticks = Some(ticks);
         Ok(())
+    }
+
+    /// Waits until the gripper has arrived, is holding, or `timeout`
+    /// passes ([`Arm::wait_grip`]).
+    pub fn wait_grip(
+        &mut self,
+        timeout: Duration,
+        stop: &AtomicBool,
+    ) -> Result<crate::servo::gripper::GripOutcome, ArmError> {
+        self.arm.wait_grip(timeout, stop)
+    }
+
+    /// Every servo's state, each read on its own ([`Arm::status`]): a
+    /// reading, nothing written.
+    pub fn status(&mut self) -> Result<Vec<crate::servo::ServoStatus>, ArmError> {
+        self.arm.status()
+    }
+
+    /// Reboots the servos `ids` (all if `None`; [`Arm::reboot`], where the
+    /// family has the instruction): they are limp afterwards.
+    pub fn reboot(&mut self, ids: Option<&[u8]>) -> Result<(), ArmError> {
+        self.gripper_ticks = None;
+        self.arm.reboot(ids)
     }
 
     /// Lets the arm go limp: torque off on every servo, the gripper's too

@@ -48,12 +48,45 @@ pub enum RecordError {
     Sink(Box<dyn std::error::Error + Send + Sync>),
 }
 
+/// What a recording reads each frame, and the health check on its period;
+/// a failure of either stops the arm and is the error. An [`Arm`] is read
+/// alone (limp, or idle and holding); a [`Mover`] through its own reads, so
+/// a front end that keeps one never reaches past it.
+///
+/// [`Arm`]: crate::servo::Arm
+/// [`Mover`]: super::Mover
+pub trait Recordable {
+    /// Every servo's position, velocity and current (the gripper's too)
+    /// into `out`.
+    fn read_motion(&mut self, out: &mut MotionReading) -> Result<(), crate::servo::ArmError>;
+    /// The servos' health ([`crate::servo::Arm::check_health`]).
+    fn health(&mut self) -> Result<(), crate::servo::ArmError>;
+}
+
+impl<B: crate::servo::ServoBus> Recordable for crate::servo::Arm<B> {
+    fn read_motion(&mut self, out: &mut MotionReading) -> Result<(), crate::servo::ArmError> {
+        self.read_motion_into(out).map_err(|e| self.halt_for(e))
+    }
+    fn health(&mut self) -> Result<(), crate::servo::ArmError> {
+        self.check_health().map_err(|e| self.halt_for(e))
+    }
+}
+
+impl<B: crate::servo::ServoBus> Recordable for super::Mover<'_, B> {
+    fn read_motion(&mut self, out: &mut MotionReading) -> Result<(), crate::servo::ArmError> {
+        self.read_motion_into(out)
+    }
+    fn health(&mut self) -> Result<(), crate::servo::ArmError> {
+        self.check_health()
+    }
+}
+
 /// Records `arm` (limp or holding: it is only read) at `rate_hz` until
 /// `stop` is raised or `duration` passes: each frame (positions,
 /// velocities, currents, the gripper's last; its time from the first) to
 /// `sink`, the servos' health checked every [`RECORD_HEALTH_PERIOD`].
-pub fn record<B: crate::servo::ServoBus>(
-    arm: &mut crate::servo::Arm<B>,
+pub fn record(
+    arm: &mut dyn Recordable,
     rate_hz: f64,
     duration: Option<std::time::Duration>,
     stop: &std::sync::atomic::AtomicBool,
@@ -77,17 +110,13 @@ pub fn record<B: crate::servo::ServoBus>(
         }
         let due = start + period * u32::try_from(frames).unwrap_or(u32::MAX);
         std::thread::sleep(due.saturating_duration_since(Instant::now()));
-        if let Err(e) = arm.read_motion_into(&mut motion) {
-            return Err(RecordError::Arm(arm.halt_for(e)));
-        }
+        arm.read_motion(&mut motion)?;
         fill_frame(&mut frame, &motion, start.elapsed().as_secs_f64());
         sink(&frame).map_err(RecordError::Sink)?;
         frames += 1;
         if checked.elapsed() >= RECORD_HEALTH_PERIOD {
             checked = Instant::now();
-            if let Err(e) = arm.check_health() {
-                return Err(RecordError::Arm(arm.halt_for(e)));
-            }
+            arm.health()?;
         }
     }
 }
