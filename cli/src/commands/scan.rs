@@ -102,6 +102,28 @@ pub(crate) fn run(
         },
     )?;
     bar.finish_and_clear();
+    report(
+        &swept,
+        &plan,
+        (&families, &bauds, ids.as_deref()),
+        attempts,
+        json_out,
+        out,
+    )
+}
+
+/// What a sweep found, said (a table, JSON, or what was not found), with
+/// its warnings and errors on stderr; the exit code: a failure a script
+/// must see where nothing was found or a servo could not be read (the
+/// table's code for a servo missing).
+fn report(
+    swept: &Sweep,
+    plan: &[(Protocol, Vec<u32>)],
+    (families, bauds, ids): (&[Protocol], &[u32], Option<&[u8]>),
+    attempts: u32,
+    json_out: bool,
+    out: &mut dyn Write,
+) -> crate::exit::CliResult<ExitCode> {
     for (family, baud, id, n) in swept.shared_ids() {
         eprintln!(
             "warning: {n} {family} servos answer as id {id} at {baud} baud; give them ids of their own (`armctl setup`)"
@@ -109,13 +131,9 @@ pub(crate) fn run(
     }
     let found = &swept.found;
     if json_out {
-        print_json(&swept, out)?;
+        print_json(swept, out)?;
     } else if found.is_empty() {
-        writeln!(
-            out,
-            "{}",
-            none_found(&plan, &families, &bauds, ids.as_deref())
-        )?;
+        writeln!(out, "{}", none_found(plan, families, bauds, ids))?;
     } else {
         print_table(found, out)?;
     }
@@ -128,11 +146,8 @@ pub(crate) fn run(
             u.error
         ));
     }
-    let unreadable = &swept.unreadable;
-    // Nothing found is a failure a script must see: no servo is there to
-    // drive (the table's code for a servo missing).
     Ok(ExitCode::from(
-        if unreadable.is_empty() && !found.is_empty() {
+        if swept.unreadable.is_empty() && !found.is_empty() {
             crate::exit::Exit::Ok
         } else {
             crate::exit::Exit::Servo

@@ -10,8 +10,8 @@
 //! (gentler) Profile Acceleration, overshoot by v²/2a and come back.
 
 use super::{Arm, ArmError};
-use crate::servo::bus::SyncWrite;
 use crate::servo::bus::{ErrorKind, ServoBus};
+use crate::servo::bus::{SyncReplies, SyncWrite};
 use crate::servo::stopping::{stopping_point, StopProfile};
 use crate::servo::ControlTable;
 use std::time::{Duration, Instant};
@@ -170,41 +170,7 @@ impl<B: ServoBus> Arm<B> {
         // sampled: that far it goes on at its speed.
         let lead_s = began.elapsed().as_secs_f64();
         let present = std::mem::take(&mut self.replies);
-        // Per write of the stop (one in the X series and Feetech's), every
-        // held servo's bytes for it, in turn.
-        let mut writes: Vec<(u16, u16, Vec<u8>)> = Vec::new();
-        let mut braking_s: f64 = 0.0;
-        for r in present.iter() {
-            let Some(limits) = self.limits_of(r.id) else {
-                continue;
-            };
-            let velocity = ControlTable::value_in(t.present_velocity, address, r.data);
-            let position = ControlTable::value_in(t.present_position, address, r.data);
-            let (Some(velocity), Some(position)) = (velocity, position) else {
-                halt.not_held.push(r.id);
-                continue;
-            };
-            let heading = ControlTable::value_in(t.goal_position, address, r.data);
-            let s = stopping_point(position, velocity, lead_s, limits, heading, &profile);
-            let (acceleration, profile_velocity) = self.profile();
-            let servo_writes = t.stop_writes(
-                s.acceleration_units.map_or(acceleration, i64::from),
-                profile_velocity,
-                s.goal_ticks,
-            );
-            for (k, (address, bytes)) in servo_writes.into_iter().enumerate() {
-                if writes.len() <= k {
-                    let length = u16::try_from(bytes.len()).unwrap_or(u16::MAX);
-                    writes.push((address, length, Vec::new()));
-                }
-                writes[k].2.extend_from_slice(&bytes);
-            }
-            if s.acceleration_units.is_some() {
-                halt.moving.push(r.id);
-            }
-            braking_s = braking_s.max(s.braking_s);
-            halt.held.push(r.id);
-        }
+        let (writes, braking_s) = self.plan_stop(&present, address, lead_s, &profile, &mut halt);
         self.replies = present;
         if halt.held.is_empty() {
             return Ok(halt);
@@ -230,8 +196,67 @@ impl<B: ServoBus> Arm<B> {
         if halt.not_at_rest.is_empty() {
             halt.rest_after_ms = Some(sent.elapsed().as_secs_f64() * 1000.0);
         }
-        // At rest, Profile Acceleration changes no motion: the stop's is
-        // taken back so the next move has the configured profile.
+        self.restore_acceleration_after(&halt)?;
+        self.profile_pending = !halt.not_at_rest.is_empty();
+        Ok(halt)
+    }
+
+    /// The stop's writes for the servos read (`present`, the block at
+    /// `address` read `lead_s` ago): per write of the family's stop, every
+    /// held servo's bytes in turn, and the longest braking time. Each
+    /// servo read goes to `halt` as held (and moving, where it brakes), or
+    /// as not held where its reply lacked an item.
+    fn plan_stop(
+        &self,
+        present: &SyncReplies,
+        address: u16,
+        lead_s: f64,
+        profile: &StopProfile,
+        halt: &mut Halt,
+    ) -> (Vec<(u16, u16, Vec<u8>)>, f64) {
+        let t = self.table;
+        // Per write of the stop (one in the X series and Feetech's), every
+        // held servo's bytes for it, in turn.
+        let mut writes: Vec<(u16, u16, Vec<u8>)> = Vec::new();
+        let mut braking_s: f64 = 0.0;
+        for r in present.iter() {
+            let Some(limits) = self.limits_of(r.id) else {
+                continue;
+            };
+            let velocity = ControlTable::value_in(t.present_velocity, address, r.data);
+            let position = ControlTable::value_in(t.present_position, address, r.data);
+            let (Some(velocity), Some(position)) = (velocity, position) else {
+                halt.not_held.push(r.id);
+                continue;
+            };
+            let heading = ControlTable::value_in(t.goal_position, address, r.data);
+            let s = stopping_point(position, velocity, lead_s, limits, heading, profile);
+            let (acceleration, profile_velocity) = self.profile();
+            let servo_writes = t.stop_writes(
+                s.acceleration_units.map_or(acceleration, i64::from),
+                profile_velocity,
+                s.goal_ticks,
+            );
+            for (k, (address, bytes)) in servo_writes.into_iter().enumerate() {
+                if writes.len() <= k {
+                    let length = u16::try_from(bytes.len()).unwrap_or(u16::MAX);
+                    writes.push((address, length, Vec::new()));
+                }
+                writes[k].2.extend_from_slice(&bytes);
+            }
+            if s.acceleration_units.is_some() {
+                halt.moving.push(r.id);
+            }
+            braking_s = braking_s.max(s.braking_s);
+            halt.held.push(r.id);
+        }
+        (writes, braking_s)
+    }
+
+    /// Puts the configured Profile Acceleration back on the servos the
+    /// stop braked that were seen at rest (at rest it changes no motion;
+    /// the next move has the configured profile).
+    fn restore_acceleration_after(&mut self, halt: &Halt) -> Result<(), ArmError> {
         let rested: Vec<u8> = halt
             .moving
             .iter()
@@ -239,7 +264,7 @@ impl<B: ServoBus> Arm<B> {
             .filter(|id| !halt.not_at_rest.contains(id))
             .collect();
         if !rested.is_empty() {
-            let item = t.profile_acceleration;
+            let item = self.table.profile_acceleration;
             self.wire.clear();
             let (acceleration, _) = self.profile();
             for _ in &rested {
@@ -252,8 +277,7 @@ impl<B: ServoBus> Arm<B> {
                 &rested,
             )?;
         }
-        self.profile_pending = !halt.not_at_rest.is_empty();
-        Ok(halt)
+        Ok(())
     }
 
     /// Reads `ids` (Moving and Present Velocity) every 5 ms until each has

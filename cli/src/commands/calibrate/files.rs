@@ -93,27 +93,7 @@ pub(super) fn import(
         ));
         return Ok(exit::Exit::BadInput.into());
     }
-    let mut cal = Calibration::new(config.calibration_path.clone());
-    let mut t = TextTable::new(&[
-        ("DOF", Align::Left),
-        ("servo", Align::Right),
-        ("Homing Offset", Align::Right),
-        ("range (ticks)", Align::Right),
-        ("zero offset", Align::Right),
-        ("direction", Align::Left),
-    ]);
-    for e in &got.entries {
-        let (lo, hi) = e.range_ticks.unwrap_or((0, 0));
-        t.row(vec![
-            e.dof.clone(),
-            e.id.to_string(),
-            e.homing_offset_ticks.to_string(),
-            format!("{lo}..{hi}"),
-            e.zero_offset_ticks.to_string(),
-            e.direction.name().to_string(),
-        ]);
-        cal.set(e.clone());
-    }
+    let (mut cal, t) = imported(config, &got.entries);
     complete(&mut cal, &servos);
     // The config with it must load: a range that puts a limit outside its
     // servo's positions is refused here, not at the next command.
@@ -143,6 +123,36 @@ pub(super) fn import(
         "The Homing Offsets are written at the next connect (torque off); `armctl calibrate write-limits` writes the ranges as Min/Max Position Limit."
     )?;
     Ok(ExitCode::SUCCESS)
+}
+
+/// The imported entries as a calibration of its own (not laid over the
+/// config's), and the table that shows them.
+fn imported(
+    config: &ArmConfig,
+    entries: &[armctl::calibration::Entry],
+) -> (Calibration, TextTable) {
+    let mut cal = Calibration::new(config.calibration_path.clone());
+    let mut t = TextTable::new(&[
+        ("DOF", Align::Left),
+        ("servo", Align::Right),
+        ("Homing Offset", Align::Right),
+        ("range (ticks)", Align::Right),
+        ("zero offset", Align::Right),
+        ("direction", Align::Left),
+    ]);
+    for e in entries {
+        let (lo, hi) = e.range_ticks.unwrap_or((0, 0));
+        t.row(vec![
+            e.dof.clone(),
+            e.id.to_string(),
+            e.homing_offset_ticks.to_string(),
+            format!("{lo}..{hi}"),
+            e.zero_offset_ticks.to_string(),
+            e.direction.name().to_string(),
+        ]);
+        cal.set(e.clone());
+    }
+    (cal, t)
 }
 
 /// What a new calibration changes from the one before, a line a DOF that

@@ -106,32 +106,15 @@ impl Reacher<'_> {
         stop: &AtomicBool,
         out: &mut dyn Write,
     ) -> crate::exit::CliResult<ExitCode> {
-        use armctl::motion::linear::{progress, Ended, LinearError};
+        use armctl::motion::linear::{progress, LinearError};
         let moved = match self.mover.move_linear(t, self.orientation, timing, stop) {
             Ok(m) => m,
             Err(LinearError::Arm(e)) => return Err(crate::refusals::move_error(e.error)),
             Err(LinearError::Refused(r)) => return self.line_refused(t, r, out),
         };
         let path = moved.plan;
-        // The servos trail the goals: the move ends when they have arrived
-        // at the last (or were stopped), and says where the tool point is.
-        let goal = Goal::Reach(t);
-        let (outcome, sent, measured) = match moved.ended {
-            Ended::Done => {
-                let m = follow(&mut self.mover, self.config, &goal, timeout, stop)?;
-                (m.outcome, path.frames.len(), m)
-            }
-            Ended::Interrupted { sent } => {
-                // Already at rest: where it stopped.
-                let m = measure(
-                    &mut self.mover,
-                    self.config,
-                    &goal,
-                    WaitOutcome::Interrupted,
-                )?;
-                (WaitOutcome::Interrupted, sent, m)
-            }
-        };
+        let (outcome, sent, measured) =
+            self.where_it_ended(&moved.ended, t, path.frames.len(), timeout, stop)?;
         let last = self.mover.current().clone();
         let servos = report::goals(self.config, &self.mover.arm().last_command());
         let e = self
@@ -181,6 +164,37 @@ impl Reacher<'_> {
                 exit::Exit::TimedOut.into()
             } else {
                 code
+            }
+        })
+    }
+
+    /// How a line that was sent ended: the servos trail the goals, so a
+    /// line sent whole ends when they have arrived at the last (or were
+    /// stopped); one interrupted is at rest already, where it stopped.
+    /// The outcome, the frames sent, and where the tool point is.
+    fn where_it_ended(
+        &mut self,
+        ended: &armctl::motion::linear::Ended,
+        t: DVec3,
+        frames: usize,
+        timeout: Duration,
+        stop: &AtomicBool,
+    ) -> crate::exit::CliResult<(WaitOutcome, usize, crate::waiting::Measured)> {
+        use armctl::motion::linear::Ended;
+        let goal = Goal::Reach(t);
+        Ok(match ended {
+            Ended::Done => {
+                let m = follow(&mut self.mover, self.config, &goal, timeout, stop)?;
+                (m.outcome, frames, m)
+            }
+            Ended::Interrupted { sent } => {
+                let m = measure(
+                    &mut self.mover,
+                    self.config,
+                    &goal,
+                    WaitOutcome::Interrupted,
+                )?;
+                (WaitOutcome::Interrupted, *sent, m)
             }
         })
     }
