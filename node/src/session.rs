@@ -16,7 +16,7 @@ const DEFAULTS: [(&str, &str); 5] = [
     ("scouting/gossip/enabled", "true"),
 ];
 
-/// The configuration: `file`'s (else [`DEFAULTS`]), then `connect` and
+/// The configuration: `file`'s (else rmw_zenoh's defaults, `DEFAULTS`), then `connect` and
 /// `listen`, each replacing its list where given.
 pub fn config(
     file: Option<&Path>,

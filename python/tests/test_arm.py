@@ -3,6 +3,7 @@ watched through the simulator itself; stops, faults and every error."""
 
 import _thread
 import math
+import signal
 import threading
 import time
 
@@ -143,6 +144,17 @@ def test_an_exception_in_the_block_stops_the_arm(sim: armctl.Sim) -> None:
 
 
 def test_ctrl_c_during_a_wait_stops_the_arm_and_raises(sim: armctl.Sim) -> None:
+    # Ctrl-C as Python delivers it: a process started in the background of
+    # a shell inherits SIGINT ignored, and then interrupt_main (like a real
+    # Ctrl-C) would reach no handler at all.
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        _ctrl_c_during_a_wait(sim)
+    finally:
+        signal.signal(signal.SIGINT, previous)
+
+
+def _ctrl_c_during_a_wait(sim: armctl.Sim) -> None:
     with armctl.Arm.open(SO101, port=sim.port) as arm:
         arm.pose({"shoulder_pan": -100.0}, wait=True)
         threading.Timer(0.3, _thread.interrupt_main).start()

@@ -172,67 +172,15 @@ pub fn parse(line: &str) -> Result<Option<Command>, String> {
             id: number(words.next(), "id")?,
             ticks: number(words.next(), "tick count")?,
         },
-        "path" => {
-            let id = number(words.next(), "id")?;
-            let mut ticks: Vec<i64> = Vec::new();
-            loop {
-                match words.next() {
-                    Some("over") => break,
-                    Some(w) => ticks.push(number(Some(w), "tick count")?),
-                    None => return Err("path ID TICKS... over MS: missing `over MS`".into()),
-                }
-            }
-            let ms: u64 = number(words.next(), "duration in ms")?;
-            if ticks.is_empty() {
-                return Err("path ID TICKS... over MS: no positions given".into());
-            }
-            let n = ticks.len() as u64;
-            let waypoints = ticks
-                .into_iter()
-                .enumerate()
-                .map(|(i, t)| (Duration::from_millis(ms * (i as u64 + 1) / n), t))
-                .collect();
-            Command::Path {
-                paths: vec![(id, waypoints)],
-            }
-        }
+        "path" => path(&mut words)?,
         "poses" => Command::Poses {
             file: words.next().ok_or("poses FILE: missing the file")?.into(),
         },
-        "fault" => {
-            let id = number(words.next(), "id")?;
-            let fault = match words.next() {
-                Some("overload") => Fault::Overload,
-                Some("overheating") => Fault::Overheating,
-                Some("voltage") => Fault::InputVoltage,
-                Some(other) => {
-                    return Err(format!(
-                        "unknown fault `{other}` (overload, overheating, voltage)"
-                    ))
-                }
-                None => return Err("missing fault (overload, overheating, voltage)".into()),
-            };
-            Command::Fault { id, fault }
-        }
-        "drop" | "corrupt" => {
-            let id = number(words.next(), "id")?;
-            let count = words.next().map_or(Ok(1), |w| number(Some(w), "count"))?;
-            if verb == "drop" {
-                Command::Drop { id, count }
-            } else {
-                Command::Corrupt { id, count }
-            }
-        }
-        "delay" => {
-            let id = number(words.next(), "id")?;
-            let ms: u64 = number(words.next(), "delay in ms")?;
-            let count = words.next().map_or(Ok(1), |w| number(Some(w), "count"))?;
-            Command::Delay {
-                id,
-                by: Duration::from_millis(ms),
-                count,
-            }
-        }
+        "fault" => Command::Fault {
+            id: number(words.next(), "id")?,
+            fault: fault(words.next())?,
+        },
+        "drop" | "corrupt" | "delay" => reply_fault(verb, &mut words)?,
         "absent" => Command::Absent {
             id: number(words.next(), "id")?,
             absent: true,
@@ -285,6 +233,75 @@ pub fn parse(line: &str) -> Result<Option<Command>, String> {
         return Err(format!("unexpected `{extra}` after the command"));
     }
     Ok(Some(cmd))
+}
+
+/// `path ID TICKS... over MS`: the positions spread evenly over the time.
+fn path<'a>(words: &mut impl Iterator<Item = &'a str>) -> Result<Command, String> {
+    let id = number(words.next(), "id")?;
+    let mut ticks: Vec<i64> = Vec::new();
+    loop {
+        match words.next() {
+            Some("over") => break,
+            Some(w) => ticks.push(number(Some(w), "tick count")?),
+            None => return Err("path ID TICKS... over MS: missing `over MS`".into()),
+        }
+    }
+    let ms: u64 = number(words.next(), "duration in ms")?;
+    if ticks.is_empty() {
+        return Err("path ID TICKS... over MS: no positions given".into());
+    }
+    let n = ticks.len() as u64;
+    let waypoints = ticks
+        .into_iter()
+        .enumerate()
+        .map(|(i, t)| (Duration::from_millis(ms * (i as u64 + 1) / n), t))
+        .collect();
+    Ok(Command::Path {
+        paths: vec![(id, waypoints)],
+    })
+}
+
+/// A fault's name: `overload`, `overheating` or `voltage`.
+fn fault(word: Option<&str>) -> Result<Fault, String> {
+    match word {
+        Some("overload") => Ok(Fault::Overload),
+        Some("overheating") => Ok(Fault::Overheating),
+        Some("voltage") => Ok(Fault::InputVoltage),
+        Some(other) => Err(format!(
+            "unknown fault `{other}` (overload, overheating, voltage)"
+        )),
+        None => Err("missing fault (overload, overheating, voltage)".into()),
+    }
+}
+
+/// `drop ID [N]`, `corrupt ID [N]`, `delay ID MS [N]`: what the next N
+/// replies of a servo suffer.
+fn reply_fault<'a>(
+    verb: &str,
+    words: &mut impl Iterator<Item = &'a str>,
+) -> Result<Command, String> {
+    Ok(match verb {
+        "drop" | "corrupt" => {
+            let id = number(words.next(), "id")?;
+            let count = words.next().map_or(Ok(1), |w| number(Some(w), "count"))?;
+            if verb == "drop" {
+                Command::Drop { id, count }
+            } else {
+                Command::Corrupt { id, count }
+            }
+        }
+        "delay" => {
+            let id = number(words.next(), "id")?;
+            let ms: u64 = number(words.next(), "delay in ms")?;
+            let count = words.next().map_or(Ok(1), |w| number(Some(w), "count"))?;
+            Command::Delay {
+                id,
+                by: Duration::from_millis(ms),
+                count,
+            }
+        }
+        _ => return Err(format!("unknown command `{verb}` (try `help`)")),
+    })
 }
 
 fn servo(chain: &mut Chain, id: u8) -> Result<&mut Servo, String> {
@@ -380,6 +397,40 @@ fn follow_paths(chain: &mut Chain, paths: &HandPaths) -> Result<String, String> 
     ))
 }
 
+/// What servo `s`'s next replies suffer (`drop`, `corrupt`, `delay`), or
+/// whether it is on the bus (`absent`, `present`), and what was done.
+fn reply_faults(s: &mut Servo, cmd: &Command) -> String {
+    match cmd {
+        Command::Drop { id, count } => {
+            s.reply_faults.drop = *count;
+            format!("servo {id}: dropping its next {count} replies")
+        }
+        Command::Corrupt { id, count } => {
+            s.reply_faults.corrupt = *count;
+            format!("servo {id}: corrupting its next {count} replies")
+        }
+        Command::Delay { id, by, count } => {
+            s.reply_faults.delay = (*count, *by);
+            format!(
+                "servo {id}: delaying its next {count} replies by {} ms",
+                by.as_millis()
+            )
+        }
+        Command::Absent { id, absent } => {
+            s.reply_faults.absent = *absent;
+            format!(
+                "servo {id} is {}",
+                if *absent {
+                    "off the bus"
+                } else {
+                    "back on the bus"
+                }
+            )
+        }
+        _ => String::new(),
+    }
+}
+
 /// Carries out a command on the chain and says what happened. `Trace`,
 /// `Help` and `Quit` concern the caller and change nothing here.
 pub fn apply(chain: &mut Chain, cmd: &Command) -> Result<String, String> {
@@ -411,32 +462,10 @@ pub fn apply(chain: &mut Chain, cmd: &Command) -> Result<String, String> {
                 if s.torque_on() { "on" } else { "off" }
             ))
         }
-        Command::Drop { id, count } => {
-            servo(chain, *id)?.reply_faults.drop = *count;
-            Ok(format!("servo {id}: dropping its next {count} replies"))
-        }
-        Command::Corrupt { id, count } => {
-            servo(chain, *id)?.reply_faults.corrupt = *count;
-            Ok(format!("servo {id}: corrupting its next {count} replies"))
-        }
-        Command::Delay { id, by, count } => {
-            servo(chain, *id)?.reply_faults.delay = (*count, *by);
-            Ok(format!(
-                "servo {id}: delaying its next {count} replies by {} ms",
-                by.as_millis()
-            ))
-        }
-        Command::Absent { id, absent } => {
-            servo(chain, *id)?.reply_faults.absent = *absent;
-            Ok(format!(
-                "servo {id} is {}",
-                if *absent {
-                    "off the bus"
-                } else {
-                    "back on the bus"
-                }
-            ))
-        }
+        Command::Drop { id, .. }
+        | Command::Corrupt { id, .. }
+        | Command::Delay { id, .. }
+        | Command::Absent { id, .. } => Ok(reply_faults(servo(chain, *id)?, cmd)),
         Command::Obstruct { id, ticks } => {
             if !(0..=4095).contains(ticks) {
                 return Err(format!("{ticks} is outside 0..4095"));

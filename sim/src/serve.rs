@@ -102,6 +102,60 @@ fn since(started: Instant, at: Instant) -> u64 {
     at.saturating_duration_since(started).as_nanos() as u64
 }
 
+/// How long after traffic reads poll without blocking: the host's next
+/// packet is usually microseconds away, and the thread's wake-up latency
+/// must not pass for time on the wire.
+const BUSY_FOR: Duration = Duration::from_millis(5);
+/// How long an idle read blocks.
+const IDLE_WAIT: Duration = Duration::from_millis(20);
+/// A reply due this soon is waited for here (sleep, then yield) rather
+/// than after another read, so it leaves within microseconds of its time.
+const WRITE_AHEAD: Duration = Duration::from_micros(300);
+
+/// Writes the replies due within [`WRITE_AHEAD`], each at its time, and
+/// counts how late each left.
+fn write_due(
+    port: &mut SerialPort,
+    pending: &mut Vec<(Instant, Vec<u8>)>,
+    timing: &Timing,
+    started: Instant,
+) -> io::Result<()> {
+    while pending
+        .first()
+        .is_some_and(|(due, _)| *due <= Instant::now() + WRITE_AHEAD)
+    {
+        let (due, bytes) = pending.remove(0);
+        wait_until(due);
+        let writing = Instant::now();
+        let late = writing.saturating_duration_since(due);
+        timing
+            .last_ns
+            .store(since(started, writing), Ordering::Relaxed);
+        timing.replies.fetch_add(1, Ordering::Relaxed);
+        timing
+            .late_ns
+            .fetch_add(late.as_nanos() as u64, Ordering::Relaxed);
+        port.write_all(&bytes)?;
+        std::thread::yield_now();
+    }
+    Ok(())
+}
+
+/// How long the next read may block: not at all right after traffic,
+/// else until the next reply is due (at most [`IDLE_WAIT`]).
+fn read_wait(last_traffic: Option<Instant>, pending: &[(Instant, Vec<u8>)]) -> Duration {
+    let busy = last_traffic.is_some_and(|t| t.elapsed() < BUSY_FOR);
+    if busy {
+        Duration::ZERO
+    } else {
+        // Idle, but wake in time for the next reply due.
+        pending.first().map_or(IDLE_WAIT, |(due, _)| {
+            due.saturating_duration_since(Instant::now() + WRITE_AHEAD)
+                .min(IDLE_WAIT)
+        })
+    }
+}
+
 fn run(
     port: SerialPort,
     chain: Arc<Mutex<Chain>>,
@@ -112,14 +166,6 @@ fn run(
 ) -> io::Result<()> {
     let mut port = port;
     let mut buf = vec![0u8; 4096];
-    // Right after traffic the host's next packet is usually microseconds
-    // away: poll without sleeping for a while, so that the thread's wake-up
-    // latency does not pass for time on the wire. Idle, block for 20 ms.
-    const BUSY_FOR: Duration = Duration::from_millis(5);
-    const IDLE_WAIT: Duration = Duration::from_millis(20);
-    // A reply due this soon is waited for here (sleep, then yield) rather
-    // than after another read, so it leaves within microseconds of its time.
-    const WRITE_AHEAD: Duration = Duration::from_micros(300);
     let mut last_traffic: Option<Instant> = None;
     let mut read_timeout = Duration::ZERO;
     port.set_read_timeout(read_timeout)?;
@@ -128,37 +174,11 @@ fn run(
     // the other servos go on answering.
     let mut pending: Vec<(Instant, Vec<u8>)> = Vec::new();
     while !stop.load(Ordering::Relaxed) {
-        while pending
-            .first()
-            .is_some_and(|(due, _)| *due <= Instant::now() + WRITE_AHEAD)
-        {
-            let (due, bytes) = pending.remove(0);
-            wait_until(due);
-            let writing = Instant::now();
-            let late = writing.saturating_duration_since(due);
-            timing
-                .last_ns
-                .store(since(started, writing), Ordering::Relaxed);
-            timing.replies.fetch_add(1, Ordering::Relaxed);
-            timing
-                .late_ns
-                .fetch_add(late.as_nanos() as u64, Ordering::Relaxed);
-            port.write_all(&bytes)?;
-            std::thread::yield_now();
-        }
+        write_due(&mut port, &mut pending, &timing, started)?;
         timing
             .pending
             .store(pending.len() as u64, Ordering::Relaxed);
-        let busy = last_traffic.is_some_and(|t| t.elapsed() < BUSY_FOR);
-        let wanted = if busy {
-            Duration::ZERO
-        } else {
-            // Idle, but wake in time for the next reply due.
-            pending.first().map_or(IDLE_WAIT, |(due, _)| {
-                due.saturating_duration_since(Instant::now() + WRITE_AHEAD)
-                    .min(IDLE_WAIT)
-            })
-        };
+        let wanted = read_wait(last_traffic, &pending);
         if wanted != read_timeout {
             port.set_read_timeout(wanted)?;
             read_timeout = wanted;

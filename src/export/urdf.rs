@@ -55,6 +55,60 @@ fn dof_link(sk: &Skeleton, j: JointId, k: usize) -> String {
     }
 }
 
+/// Where a joint element sits: between its two links, at its origin.
+struct Place<'a> {
+    parent: &'a str,
+    child: &'a str,
+    xyz: DVec3,
+    rpy: DQuat,
+}
+
+/// A DOF's link, with its bone as a cylinder where it carries one
+/// (`bone_m`, its length).
+fn link_element(out: &mut String, link: &str, bone_m: Option<f64>) {
+    let _ = writeln!(out, "  <link name=\"{}\">", escape(link));
+    if let Some(length) = bone_m {
+        // The bone, along +Y: a URDF cylinder stands on +Z, turned by -90° about X.
+        let _ = writeln!(out, "    <visual>");
+        let _ = writeln!(
+            out,
+            "      <origin xyz=\"0 {} 0\" rpy=\"{} 0 0\"/>",
+            length / 2.0,
+            -std::f64::consts::FRAC_PI_2
+        );
+        let _ = writeln!(
+            out,
+            "      <geometry><cylinder radius=\"0.012\" length=\"{length}\"/></geometry>"
+        );
+        let _ = writeln!(out, "    </visual>");
+    }
+    let _ = writeln!(out, "  </link>");
+}
+
+/// A DOF's revolute joint at `place`, its limits and `velocity` (rad/s).
+fn joint_element(out: &mut String, dof: &crate::skeleton::Dof, place: &Place<'_>, velocity: f64) {
+    let _ = writeln!(
+        out,
+        "  <joint name=\"{}\" type=\"revolute\">",
+        escape(&dof.name)
+    );
+    let _ = writeln!(out, "    <parent link=\"{}\"/>", escape(place.parent));
+    let _ = writeln!(out, "    <child link=\"{}\"/>", escape(place.child));
+    let _ = writeln!(
+        out,
+        "    <origin xyz=\"{}\" rpy=\"{}\"/>",
+        xyz(place.xyz),
+        rpy(place.rpy)
+    );
+    let _ = writeln!(out, "    <axis xyz=\"{}\"/>", xyz(dof.axis.unit()));
+    let _ = writeln!(
+        out,
+        "    <limit lower=\"{}\" upper=\"{}\" effort=\"1.0\" velocity=\"{velocity}\"/>",
+        dof.limits.min_rad, dof.limits.max_rad
+    );
+    let _ = writeln!(out, "  </joint>");
+}
+
 /// The configured arm as a URDF document (REP 103 base frame, metres,
 /// radians). Joint velocity limits come from `[motion]`.
 pub fn urdf(config: &ArmConfig) -> String {
@@ -77,44 +131,15 @@ pub fn urdf(config: &ArmConfig) -> String {
             } else {
                 (DVec3::ZERO, DQuat::IDENTITY)
             };
-            let _ = writeln!(out, "  <link name=\"{}\">", escape(&link));
-            if k + 1 == joint.dofs.len() {
-                // The bone, along +Y: a URDF cylinder stands on +Z, turned by -90° about X.
-                let length = sk.bone(id).length_m;
-                let _ = writeln!(out, "    <visual>");
-                let _ = writeln!(
-                    out,
-                    "      <origin xyz=\"0 {} 0\" rpy=\"{} 0 0\"/>",
-                    length / 2.0,
-                    -std::f64::consts::FRAC_PI_2
-                );
-                let _ = writeln!(
-                    out,
-                    "      <geometry><cylinder radius=\"0.012\" length=\"{length}\"/></geometry>"
-                );
-                let _ = writeln!(out, "    </visual>");
-            }
-            let _ = writeln!(out, "  </link>");
-            let _ = writeln!(
-                out,
-                "  <joint name=\"{}\" type=\"revolute\">",
-                escape(&dof.name)
-            );
-            let _ = writeln!(out, "    <parent link=\"{}\"/>", escape(&parent));
-            let _ = writeln!(out, "    <child link=\"{}\"/>", escape(&link));
-            let _ = writeln!(
-                out,
-                "    <origin xyz=\"{}\" rpy=\"{}\"/>",
-                xyz(origin_xyz),
-                rpy(origin_rpy)
-            );
-            let _ = writeln!(out, "    <axis xyz=\"{}\"/>", xyz(dof.axis.unit()));
-            let _ = writeln!(
-                out,
-                "    <limit lower=\"{}\" upper=\"{}\" effort=\"1.0\" velocity=\"{velocity}\"/>",
-                dof.limits.min_rad, dof.limits.max_rad
-            );
-            let _ = writeln!(out, "  </joint>");
+            let bone_m = (k + 1 == joint.dofs.len()).then(|| sk.bone(id).length_m);
+            link_element(&mut out, &link, bone_m);
+            let place = Place {
+                parent: &parent,
+                child: &link,
+                xyz: origin_xyz,
+                rpy: origin_rpy,
+            };
+            joint_element(&mut out, dof, &place, velocity);
             parent = link;
         }
     }

@@ -1,6 +1,6 @@
 //! An imported arm as a commented config file that `armctl check` accepts.
 
-use super::urdf::UrdfArm;
+use super::urdf::{ImportedJoint, UrdfArm};
 use glam::DVec3;
 use std::fmt::Write;
 
@@ -53,6 +53,26 @@ fn quoted(s: &str) -> String {
 /// simulated bus.
 pub fn config_text(arm: &UrdfArm, source: &str) -> String {
     let mut t = String::new();
+    header(&mut t, arm, source);
+    let _ = writeln!(t, "name = {}", quoted(&arm.name));
+    let _ = writeln!(t);
+    let _ = writeln!(t, "[bus]");
+    let _ = writeln!(
+        t,
+        "port = \"sim\"      # the simulated bus; or a device, e.g. \"/dev/ttyUSB0\""
+    );
+    let _ = writeln!(t, "baud = 1000000");
+    let _ = writeln!(t);
+    ik_section(&mut t, arm);
+    workspace_section(&mut t, arm);
+    for j in &arm.joints {
+        joint_section(&mut t, j);
+    }
+    t
+}
+
+/// The file's opening comment: where it came from and how to read it.
+fn header(t: &mut String, arm: &UrdfArm, source: &str) {
     let _ = writeln!(
         t,
         "# {}: imported from {} by `armctl import urdf`",
@@ -106,15 +126,10 @@ pub fn config_text(arm: &UrdfArm, source: &str) -> String {
         "# `armctl setup`); until then `--dry-run` and the IK use the DOFs as they are."
     );
     let _ = writeln!(t);
-    let _ = writeln!(t, "name = {}", quoted(&arm.name));
-    let _ = writeln!(t);
-    let _ = writeln!(t, "[bus]");
-    let _ = writeln!(
-        t,
-        "port = \"sim\"      # the simulated bus; or a device, e.g. \"/dev/ttyUSB0\""
-    );
-    let _ = writeln!(t, "baud = 1000000");
-    let _ = writeln!(t);
+}
+
+/// `[ik]`: the tip link's frame as the tool, every DOF movable.
+fn ik_section(t: &mut String, arm: &UrdfArm) {
     let _ = writeln!(t, "[ik]");
     let last = arm
         .joints
@@ -150,6 +165,10 @@ pub fn config_text(arm: &UrdfArm, source: &str) -> String {
         "movable = \"all\"      # every DOF may move, with a servo or not"
     );
     let _ = writeln!(t, "tolerance_mm = 0.1");
+}
+
+/// `[workspace]`: a floor a little below the base link's origin.
+fn workspace_section(t: &mut String, arm: &UrdfArm) {
     // The base link's origin is where a maker's URDF puts the mounting
     // face; the floor goes a little below it (and never above the first
     // joint, which the config's rules refuse).
@@ -170,46 +189,47 @@ pub fn config_text(arm: &UrdfArm, source: &str) -> String {
         "# arm is mounted above its surface; delete the line for no floor."
     );
     let _ = writeln!(t, "floor_z_m = {}", num(floor_z_m));
-    for j in &arm.joints {
-        let _ = writeln!(t);
-        let _ = writeln!(
-            t,
-            "# URDF joint `{}`{}.",
-            j.name,
-            j.line.map_or_else(String::new, |l| format!(" (line {l})"))
-        );
-        let _ = writeln!(t, "[[joint]]");
-        let _ = writeln!(t, "name = {}", quoted(&j.name));
-        if let Some(p) = &j.parent_bone {
-            let _ = writeln!(t, "parent = {}", quoted(p));
-        }
-        let _ = writeln!(t, "kind = \"{}\"", j.kind.name());
-        let _ = writeln!(t, "offset_m = {}", vec3(j.offset_m));
-        let _ = writeln!(t, "direction = {}", vec3(j.direction));
-        let _ = writeln!(t, "z_axis = {}", vec3(j.z_axis));
-        let _ = writeln!(t, "orientation = {}", vec3(j.orientation));
-        let _ = writeln!(
-            t,
-            "bone = {{ name = {}, length_m = {} }}",
-            quoted(&j.bone_name),
-            num(j.bone_length_m)
-        );
-        let _ = writeln!(t);
-        let _ = writeln!(t, "[[joint.dof]]");
-        let _ = writeln!(t, "name = {}", quoted(&j.dof.name));
-        let _ = writeln!(t, "axis = \"{}\"", j.dof.axis.name());
-        let _ = writeln!(
-            t,
-            "min_deg = {}{}",
-            num(j.dof.min_deg),
-            if j.dof.continuous {
-                "       # continuous: a full turn"
-            } else {
-                ""
-            }
-        );
-        let _ = writeln!(t, "max_deg = {}", num(j.dof.max_deg));
-        let _ = writeln!(t, "home_deg = {}", num(j.dof.home_deg));
+}
+
+/// One `[[joint]]` and its `[[joint.dof]]`.
+fn joint_section(t: &mut String, j: &ImportedJoint) {
+    let _ = writeln!(t);
+    let _ = writeln!(
+        t,
+        "# URDF joint `{}`{}.",
+        j.name,
+        j.line.map_or_else(String::new, |l| format!(" (line {l})"))
+    );
+    let _ = writeln!(t, "[[joint]]");
+    let _ = writeln!(t, "name = {}", quoted(&j.name));
+    if let Some(p) = &j.parent_bone {
+        let _ = writeln!(t, "parent = {}", quoted(p));
     }
-    t
+    let _ = writeln!(t, "kind = \"{}\"", j.kind.name());
+    let _ = writeln!(t, "offset_m = {}", vec3(j.offset_m));
+    let _ = writeln!(t, "direction = {}", vec3(j.direction));
+    let _ = writeln!(t, "z_axis = {}", vec3(j.z_axis));
+    let _ = writeln!(t, "orientation = {}", vec3(j.orientation));
+    let _ = writeln!(
+        t,
+        "bone = {{ name = {}, length_m = {} }}",
+        quoted(&j.bone_name),
+        num(j.bone_length_m)
+    );
+    let _ = writeln!(t);
+    let _ = writeln!(t, "[[joint.dof]]");
+    let _ = writeln!(t, "name = {}", quoted(&j.dof.name));
+    let _ = writeln!(t, "axis = \"{}\"", j.dof.axis.name());
+    let _ = writeln!(
+        t,
+        "min_deg = {}{}",
+        num(j.dof.min_deg),
+        if j.dof.continuous {
+            "       # continuous: a full turn"
+        } else {
+            ""
+        }
+    );
+    let _ = writeln!(t, "max_deg = {}", num(j.dof.max_deg));
+    let _ = writeln!(t, "home_deg = {}", num(j.dof.home_deg));
 }

@@ -291,16 +291,7 @@ impl Cycle {
                 Flow::Finish => return Ok(Ended::Finished),
                 Flow::Stop => return self.stop_arm(mover),
             }
-            if let Some(period) = self.period {
-                due += period;
-                // After an overrun of more than a period, the next cycle is
-                // due now: a late loop does not run the cycles it missed in
-                // a burst.
-                let now = Instant::now();
-                if now > due + period {
-                    due = now;
-                }
-            }
+            due = next_due(self.period, due);
         }
     }
 
@@ -529,5 +520,21 @@ impl<'c, B: ServoBus> Io<'_, 'c, B> {
                 NotSent::Goal(other)
             }
         }
+    }
+}
+
+/// When the cycle after one `due` is due, paced at `period`: a period
+/// on, or now after an overrun of more than a period (a late loop does not
+/// run the cycles it missed in a burst). Unpaced, at once.
+fn next_due(period: Option<Duration>, due: Instant) -> Instant {
+    let Some(period) = period else {
+        return due;
+    };
+    let next = due + period;
+    let now = Instant::now();
+    if now > next + period {
+        now
+    } else {
+        next
     }
 }

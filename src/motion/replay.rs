@@ -78,17 +78,15 @@ pub enum ReplayError {
     },
 }
 
-/// Makes `recording` ready to play on `config`'s arm, between `from_s`
-/// and `to_s` seconds of it; see [`ReplayError`] for what is refused.
-pub fn prepare(
+/// The recording's column of each DOF of `config`'s skeleton (`None`
+/// where it has none): refused where a movable DOF has no column or a
+/// column is neither a DOF nor the gripper (`gripper_name`).
+fn columns_of(
     config: &ArmConfig,
     recording: &Recording,
-    from_s: Option<f64>,
-    to_s: Option<f64>,
-) -> Result<Playback, ReplayError> {
-    recording.check()?;
+    gripper_name: Option<&str>,
+) -> Result<Vec<Option<usize>>, ReplayError> {
     let sk = &config.skeleton;
-    let gripper_name = config.gripper.as_ref().map(|g| g.servo.name.clone());
     let columns: Vec<Option<usize>> = sk
         .dofs()
         .iter()
@@ -104,12 +102,12 @@ pub fn prepare(
     let unknown: Vec<String> = recording
         .names
         .iter()
-        .filter(|n| sk.find_dof(n).is_none() && gripper_name.as_ref() != Some(*n))
+        .filter(|n| sk.find_dof(n).is_none() && gripper_name != Some(n.as_str()))
         .cloned()
         .collect();
     if !missing.is_empty() || !unknown.is_empty() {
         let mut dofs: Vec<String> = sk.dofs().iter().map(|d| d.name.clone()).collect();
-        dofs.extend(gripper_name);
+        dofs.extend(gripper_name.map(str::to_string));
         return Err(ReplayError::Names {
             recorded: recording.names.clone(),
             dofs,
@@ -117,6 +115,21 @@ pub fn prepare(
             unknown,
         });
     }
+    Ok(columns)
+}
+
+/// Makes `recording` ready to play on `config`'s arm, between `from_s`
+/// and `to_s` seconds of it; see [`ReplayError`] for what is refused.
+pub fn prepare(
+    config: &ArmConfig,
+    recording: &Recording,
+    from_s: Option<f64>,
+    to_s: Option<f64>,
+) -> Result<Playback, ReplayError> {
+    recording.check()?;
+    let sk = &config.skeleton;
+    let gripper_name = config.gripper.as_ref().map(|g| g.servo.name.clone());
+    let columns = columns_of(config, recording, gripper_name.as_deref())?;
     let gripper_column = gripper_name.as_deref().and_then(|g| recording.column(g));
     let start = recording.frames[0].time_s;
     let from = from_s.unwrap_or(0.0);

@@ -231,6 +231,25 @@ pub fn setup_one<B: ServoBus>(
     done: &[SetupTarget],
     bauds: &[u32],
 ) -> Result<SetupReport, SetupError> {
+    let new = find_new(bus, target, done, bauds)?;
+    let delay_units = write_settings(bus, target, new)?;
+    verify(bus, target, delay_units)?;
+    Ok(SetupReport {
+        found: new,
+        target: target.clone(),
+    })
+}
+
+/// The one new servo on the line for `target`: every servo found at
+/// `bauds` but those of `done` (each still there), refused where an id is
+/// shared, where there is none or more than one, or where it is not the
+/// model `target` wants.
+fn find_new<B: ServoBus>(
+    bus: &mut B,
+    target: &SetupTarget,
+    done: &[SetupTarget],
+    bauds: &[u32],
+) -> Result<Found, SetupError> {
     let dof = target.dof.as_str();
     let mut found = scan_all(bus, bauds).map_err(bus_err(dof, "scan"))?;
     for (i, a) in found.iter().enumerate() {
@@ -276,6 +295,18 @@ pub fn setup_one<B: ServoBus>(
             found: new,
         });
     }
+    Ok(new)
+}
+
+/// Writes `target`'s settings to the servo found as `new` (torque off, the
+/// EEPROM unlocked: Return Delay Time, ID, a shadow's items, Baud Rate);
+/// the Return Delay Time written, in the family's units.
+fn write_settings<B: ServoBus>(
+    bus: &mut B,
+    target: &SetupTarget,
+    new: Found,
+) -> Result<u8, SetupError> {
+    let dof = target.dof.as_str();
     // Every item through the servo's family's table.
     let t = target.model.table();
     let index = t.baud_code(target.baud).ok_or_else(|| SetupError::Verify {
@@ -313,7 +344,18 @@ pub fn setup_one<B: ServoBus>(
         bus.write(target.id, t.baud_rate.address, &[index])
             .map_err(bus_err(dof, "write Baud Rate"))?;
     }
-    // Verify at the new settings.
+    Ok(delay_units)
+}
+
+/// Reads back at `target`'s id and baud (the EEPROM locked again): the
+/// model, the Return Delay Time written (`delay_units`), a shadow's items.
+fn verify<B: ServoBus>(
+    bus: &mut B,
+    target: &SetupTarget,
+    delay_units: u8,
+) -> Result<(), SetupError> {
+    let dof = target.dof.as_str();
+    let t = target.model.table();
     bus.set_baud(target.baud)
         .map_err(bus_err(dof, "set baud"))?;
     set_lock(bus, t, target.id, 1, dof)?;
@@ -363,8 +405,5 @@ pub fn setup_one<B: ServoBus>(
             });
         }
     }
-    Ok(SetupReport {
-        found: new,
-        target: target.clone(),
-    })
+    Ok(())
 }

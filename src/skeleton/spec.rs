@@ -336,6 +336,56 @@ struct Place {
     parent: Option<(usize, JointId)>,
 }
 
+/// Joint `j`'s DOF axes are what its kind has, and a joint that twists
+/// has an O vector (`orientation`) the twist can turn.
+fn check_axes(s: &JointSpec, j: usize, orientation: DVec3) -> Result<(), SpecError> {
+    let axes: Vec<Axis> = s.dofs.iter().map(|d| d.axis).collect();
+    if !s.kind.accepts(&axes) {
+        let got: Vec<&str> = axes.iter().map(|a| a.name()).collect();
+        return Err(err(
+            j,
+            None,
+            "kind",
+            format!(
+                "a `{}` joint has {}; got [{}]",
+                s.kind.name(),
+                s.kind.expected_axes(),
+                got.join(", ")
+            ),
+        ));
+    }
+    if axes.contains(&Axis::Twist) && orientation.dot(DVec3::Y).abs() > PARALLEL_COS {
+        return Err(err(j, None, "orientation", format!(
+            "must not lie along the bone (local +Y) on a joint that twists: twisting could not turn it, got {:?}",
+            s.orientation
+        )));
+    }
+    Ok(())
+}
+
+/// Where the joint at `place` sits in its parent's frame: `offset_m`, or
+/// the tip of the parent's bone.
+fn offset_of(specs: &[JointSpec], place: &Place) -> Result<DVec3, SpecError> {
+    let j = place.j;
+    let s = &specs[j];
+    Ok(match s.offset_m {
+        Some(o) => finite_vec(o)
+            .filter(|v| v.abs().max_element() <= MAX_LENGTH_M)
+            .ok_or_else(|| {
+                err(
+                    j,
+                    None,
+                    "offset_m",
+                    format!("every number must be a distance within ±{MAX_LENGTH_M} m, got {o:?}"),
+                )
+            })?,
+        // The tip of the parent's bone.
+        None => place
+            .parent
+            .map_or(DVec3::ZERO, |(p, _)| DVec3::Y * specs[p].bone_length_m),
+    })
+}
+
 /// One joint, checked, with its DOFs appended to `dofs`, and its bone
 /// (children still to fill in).
 fn joint_and_bone(
@@ -358,43 +408,8 @@ fn joint_and_bone(
     }
     let rest = rest_rotation(s, j)?;
     let orientation = unit_vec(s.orientation, j, "orientation")?;
-    let axes: Vec<Axis> = s.dofs.iter().map(|d| d.axis).collect();
-    if !s.kind.accepts(&axes) {
-        let got: Vec<&str> = axes.iter().map(|a| a.name()).collect();
-        return Err(err(
-            j,
-            None,
-            "kind",
-            format!(
-                "a `{}` joint has {}; got [{}]",
-                s.kind.name(),
-                s.kind.expected_axes(),
-                got.join(", ")
-            ),
-        ));
-    }
-    if axes.contains(&Axis::Twist) && orientation.dot(DVec3::Y).abs() > PARALLEL_COS {
-        return Err(err(j, None, "orientation", format!(
-            "must not lie along the bone (local +Y) on a joint that twists: twisting could not turn it, got {:?}",
-            s.orientation
-        )));
-    }
-    let offset_m = match s.offset_m {
-        Some(o) => finite_vec(o)
-            .filter(|v| v.abs().max_element() <= MAX_LENGTH_M)
-            .ok_or_else(|| {
-                err(
-                    j,
-                    None,
-                    "offset_m",
-                    format!("every number must be a distance within ±{MAX_LENGTH_M} m, got {o:?}"),
-                )
-            })?,
-        // The tip of the parent's bone.
-        None => place
-            .parent
-            .map_or(DVec3::ZERO, |(p, _)| DVec3::Y * specs[p].bone_length_m),
-    };
+    check_axes(s, j, orientation)?;
+    let offset_m = offset_of(specs, place)?;
     let first = dofs.len();
     for (d, ds) in s.dofs.iter().enumerate() {
         let limits = check_dof(ds, j, d)?;

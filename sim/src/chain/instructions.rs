@@ -34,115 +34,20 @@ impl Chain {
                     out.extend(self.read_reply(slot, *address, *length));
                 }
             }
-            Instruction::Write { address, data } => {
-                self.shadow_write(p.id, line_baud, *address, data);
-                for slot in self.addressed(p.id, line_baud) {
-                    let level = self.servos[slot].status_return_level();
-                    let r = self.servos[slot].write(*address, data);
-                    self.reply_to_write(
-                        &mut out,
-                        slot,
-                        unicast,
-                        level,
-                        r.map(|_: WriteEffects| ()),
-                    );
-                }
-            }
-            Instruction::RegWrite { address, data } => {
-                for slot in self.shadows_of(p.id, line_baud) {
-                    if self.servos[slot].in_ram(*address, data.len()) {
-                        let _ = self.servos[slot].reg_write(*address, data);
-                    }
-                }
-                for slot in self.addressed(p.id, line_baud) {
-                    let level = self.servos[slot].status_return_level();
-                    let r = self.servos[slot].reg_write(*address, data);
-                    self.reply_to_write(&mut out, slot, unicast, level, r);
-                }
-            }
-            Instruction::Action => {
-                for slot in self.shadows_of(p.id, line_baud) {
-                    let _ = self.servos[slot].action();
-                }
-                for slot in self.addressed(p.id, line_baud) {
-                    let level = self.servos[slot].status_return_level();
-                    let r = self.servos[slot].action();
-                    self.reply_to_write(&mut out, slot, unicast, level, r.map(|_| ()));
-                }
-            }
-            Instruction::Reboot => {
-                for slot in self.shadows_of(p.id, line_baud) {
-                    self.servos[slot].reboot();
-                }
-                for slot in self.addressed(p.id, line_baud) {
-                    let level = self.servos[slot].status_return_level();
-                    self.reply_to_write(&mut out, slot, unicast, level, Ok(()));
-                    self.servos[slot].reboot();
-                }
-            }
-            Instruction::FactoryReset(kind) => {
-                // A broadcast reset of everything (ids included) is refused,
-                // as the e-Manual says: it would leave every servo at id 1.
-                if unicast || *kind != ResetKind::All {
-                    for slot in self.addressed(p.id, line_baud) {
-                        let level = self.servos[slot].status_return_level();
-                        self.reply_to_write(&mut out, slot, unicast, level, Ok(()));
-                        self.servos[slot].factory_reset(*kind);
-                    }
-                }
-            }
-            Instruction::Clear(_) => {
-                for slot in self.addressed(p.id, line_baud) {
-                    let level = self.servos[slot].status_return_level();
-                    self.reply_to_write(&mut out, slot, unicast, level, Ok(()));
-                }
-            }
-            Instruction::SyncRead {
-                address,
-                length,
-                ids,
-            } if !unicast => {
-                let listening = self.listening(line_baud);
-                for id in ids {
-                    if let Some(&slot) = self.with_id(&listening, *id).first() {
-                        out.extend(self.read_reply(slot, *address, *length));
-                    }
-                }
-            }
-            Instruction::FastSyncRead {
-                address,
-                length,
-                ids,
-            } if !unicast => {
-                out.extend(self.fast_sync_read(line_baud, *address, *length, ids));
-            }
-            Instruction::SyncWrite {
-                address, writes, ..
-            } if !unicast => {
-                let listening = self.listening(line_baud);
-                for (id, data) in writes {
-                    for slot in self.with_id(&listening, *id) {
-                        let _ = self.servos[slot].write(*address, data);
-                    }
-                    self.shadow_write(*id, line_baud, *address, data);
-                }
-            }
-            Instruction::BulkRead { reads } if !unicast => {
-                let listening = self.listening(line_baud);
-                for (id, address, length) in reads {
-                    if let Some(&slot) = self.with_id(&listening, *id).first() {
-                        out.extend(self.read_reply(slot, *address, *length));
-                    }
-                }
-            }
-            Instruction::BulkWrite { writes } if !unicast => {
-                let listening = self.listening(line_baud);
-                for (id, address, data) in writes {
-                    for slot in self.with_id(&listening, *id) {
-                        let _ = self.servos[slot].write(*address, data);
-                    }
-                    self.shadow_write(*id, line_baud, *address, data);
-                }
+            Instruction::Write { .. }
+            | Instruction::RegWrite { .. }
+            | Instruction::Action
+            | Instruction::Reboot
+            | Instruction::FactoryReset(_)
+            | Instruction::Clear(_) => self.write_like(p, line_baud, &mut out),
+            Instruction::SyncRead { .. }
+            | Instruction::FastSyncRead { .. }
+            | Instruction::SyncWrite { .. }
+            | Instruction::BulkRead { .. }
+            | Instruction::BulkWrite { .. }
+                if !unicast =>
+            {
+                self.multi_servo(p, line_baud, &mut out)
             }
             // A read addressed to everyone, or a sync/bulk packet addressed
             // to one servo: real servos stay silent.
@@ -161,6 +66,129 @@ impl Chain {
             }
         }
         out
+    }
+
+    /// A write-like instruction (Write, Reg Write, Action, Reboot, Factory
+    /// Reset, Clear): the servos addressed act on it, their shadows too
+    /// where it concerns them, and each owes the reply its Status Return
+    /// Level asks for.
+    fn write_like(&mut self, p: &Received, line_baud: u32, out: &mut Vec<Pending>) {
+        let unicast = p.id != BROADCAST_ID;
+        match &p.instruction {
+            Instruction::Write { address, data } => {
+                self.shadow_write(p.id, line_baud, *address, data);
+                for slot in self.addressed(p.id, line_baud) {
+                    let level = self.servos[slot].status_return_level();
+                    let r = self.servos[slot].write(*address, data);
+                    self.reply_to_write(out, slot, unicast, level, r.map(|_: WriteEffects| ()));
+                }
+            }
+            Instruction::RegWrite { address, data } => {
+                for slot in self.shadows_of(p.id, line_baud) {
+                    if self.servos[slot].in_ram(*address, data.len()) {
+                        let _ = self.servos[slot].reg_write(*address, data);
+                    }
+                }
+                for slot in self.addressed(p.id, line_baud) {
+                    let level = self.servos[slot].status_return_level();
+                    let r = self.servos[slot].reg_write(*address, data);
+                    self.reply_to_write(out, slot, unicast, level, r);
+                }
+            }
+            Instruction::Action => {
+                for slot in self.shadows_of(p.id, line_baud) {
+                    let _ = self.servos[slot].action();
+                }
+                for slot in self.addressed(p.id, line_baud) {
+                    let level = self.servos[slot].status_return_level();
+                    let r = self.servos[slot].action();
+                    self.reply_to_write(out, slot, unicast, level, r.map(|_| ()));
+                }
+            }
+            Instruction::Reboot => {
+                for slot in self.shadows_of(p.id, line_baud) {
+                    self.servos[slot].reboot();
+                }
+                for slot in self.addressed(p.id, line_baud) {
+                    let level = self.servos[slot].status_return_level();
+                    self.reply_to_write(out, slot, unicast, level, Ok(()));
+                    self.servos[slot].reboot();
+                }
+            }
+            // A broadcast reset of everything (ids included) is refused, as
+            // the e-Manual says: it would leave every servo at id 1 (the
+            // catch-all below).
+            Instruction::FactoryReset(kind) if unicast || *kind != ResetKind::All => {
+                for slot in self.addressed(p.id, line_baud) {
+                    let level = self.servos[slot].status_return_level();
+                    self.reply_to_write(out, slot, unicast, level, Ok(()));
+                    self.servos[slot].factory_reset(*kind);
+                }
+            }
+            Instruction::Clear(_) => {
+                for slot in self.addressed(p.id, line_baud) {
+                    let level = self.servos[slot].status_return_level();
+                    self.reply_to_write(out, slot, unicast, level, Ok(()));
+                }
+            }
+            _ => {}
+        }
+    }
+
+    /// A multi-servo instruction sent to all (Sync and Fast Sync Read,
+    /// Sync Write, Bulk Read and Write): each id listed that listens at
+    /// this baud acts, the reads' replies in the listed order.
+    fn multi_servo(&mut self, p: &Received, line_baud: u32, out: &mut Vec<Pending>) {
+        match &p.instruction {
+            Instruction::SyncRead {
+                address,
+                length,
+                ids,
+            } => {
+                let listening = self.listening(line_baud);
+                for id in ids {
+                    if let Some(&slot) = self.with_id(&listening, *id).first() {
+                        out.extend(self.read_reply(slot, *address, *length));
+                    }
+                }
+            }
+            Instruction::FastSyncRead {
+                address,
+                length,
+                ids,
+            } => {
+                out.extend(self.fast_sync_read(line_baud, *address, *length, ids));
+            }
+            Instruction::SyncWrite {
+                address, writes, ..
+            } => {
+                let listening = self.listening(line_baud);
+                for (id, data) in writes {
+                    for slot in self.with_id(&listening, *id) {
+                        let _ = self.servos[slot].write(*address, data);
+                    }
+                    self.shadow_write(*id, line_baud, *address, data);
+                }
+            }
+            Instruction::BulkRead { reads } => {
+                let listening = self.listening(line_baud);
+                for (id, address, length) in reads {
+                    if let Some(&slot) = self.with_id(&listening, *id).first() {
+                        out.extend(self.read_reply(slot, *address, *length));
+                    }
+                }
+            }
+            Instruction::BulkWrite { writes } => {
+                let listening = self.listening(line_baud);
+                for (id, address, data) in writes {
+                    for slot in self.with_id(&listening, *id) {
+                        let _ = self.servos[slot].write(*address, data);
+                    }
+                    self.shadow_write(*id, line_baud, *address, data);
+                }
+            }
+            _ => {}
+        }
     }
 
     /// Queues the reply to a write-like instruction, if the Status Return

@@ -135,6 +135,49 @@ fn u16_at(p: &[u8], i: usize) -> u16 {
     u16::from_le_bytes([p[i], p[i + 1]])
 }
 
+/// A Sync Write's parameters (at least 4 bytes): address, length, then a
+/// block of id and data a servo; `None` for a block cut short or no block.
+fn sync_write(params: &[u8]) -> Option<Instruction> {
+    let address = u16_at(params, 0);
+    let length = u16_at(params, 2);
+    let chunk = 1 + usize::from(length);
+    let rest = &params[4..];
+    if length == 0 || rest.is_empty() || rest.len() % chunk != 0 {
+        return None;
+    }
+    let writes = rest
+        .chunks(chunk)
+        .map(|c| (c[0], c[1..].to_vec()))
+        .collect();
+    Some(Instruction::SyncWrite {
+        address,
+        length,
+        writes,
+    })
+}
+
+/// A Bulk Write's parameters: blocks of id, address, length and data;
+/// `None` for a block cut short, an empty one, or none.
+fn bulk_write(params: &[u8]) -> Option<Instruction> {
+    let mut writes = Vec::new();
+    let mut rest = params;
+    while !rest.is_empty() {
+        if rest.len() < 5 {
+            return None;
+        }
+        let len = usize::from(u16_at(rest, 3));
+        if len == 0 || rest.len() < 5 + len {
+            return None;
+        }
+        writes.push((rest[0], u16_at(rest, 1), rest[5..5 + len].to_vec()));
+        rest = &rest[5 + len..];
+    }
+    if writes.is_empty() {
+        return None;
+    }
+    Some(Instruction::BulkWrite { writes })
+}
+
 impl Instruction {
     /// Decodes an instruction code and its (unstuffed) parameters.
     pub fn decode(code: u8, params: &[u8]) -> Instruction {
@@ -175,24 +218,7 @@ impl Instruction {
                 length: u16_at(params, 2),
                 ids: params[4..].to_vec(),
             },
-            code::SYNC_WRITE if params.len() >= 4 => {
-                let address = u16_at(params, 0);
-                let length = u16_at(params, 2);
-                let chunk = 1 + usize::from(length);
-                let rest = &params[4..];
-                if length == 0 || rest.is_empty() || rest.len() % chunk != 0 {
-                    return invalid();
-                }
-                let writes = rest
-                    .chunks(chunk)
-                    .map(|c| (c[0], c[1..].to_vec()))
-                    .collect();
-                Instruction::SyncWrite {
-                    address,
-                    length,
-                    writes,
-                }
-            }
+            code::SYNC_WRITE if params.len() >= 4 => sync_write(params).unwrap_or_else(invalid),
             code::BULK_READ if !params.is_empty() && params.len() % 5 == 0 => {
                 Instruction::BulkRead {
                     reads: params
@@ -201,25 +227,7 @@ impl Instruction {
                         .collect(),
                 }
             }
-            code::BULK_WRITE => {
-                let mut writes = Vec::new();
-                let mut rest = params;
-                while !rest.is_empty() {
-                    if rest.len() < 5 {
-                        return invalid();
-                    }
-                    let len = usize::from(u16_at(rest, 3));
-                    if len == 0 || rest.len() < 5 + len {
-                        return invalid();
-                    }
-                    writes.push((rest[0], u16_at(rest, 1), rest[5..5 + len].to_vec()));
-                    rest = &rest[5 + len..];
-                }
-                if writes.is_empty() {
-                    return invalid();
-                }
-                Instruction::BulkWrite { writes }
-            }
+            code::BULK_WRITE => bulk_write(params).unwrap_or_else(invalid),
             _ => invalid(),
         }
     }

@@ -134,16 +134,7 @@ pub(crate) fn build(
         .map_err(|e| BuildError::Config((spec_error_path(&e), e.rule)))?;
     check_servos(&specs, &servos)?;
     check_family(&servos, bus.family)?;
-    let actuators = Actuators::new(
-        servos
-            .into_iter()
-            .filter_map(|p| {
-                skeleton
-                    .find_dof(&p.dof)
-                    .map(|dof| Actuator { dof, servo: p.spec })
-            })
-            .collect(),
-    );
+    let actuators = actuators_of(servos, &skeleton);
     let ik = ik_settings(&raw.ik, &skeleton, movable)?;
     // The servos' family gives the units the motion is written in.
     let table = actuators
@@ -157,17 +148,7 @@ pub(crate) fn build(
         .collect();
     let workspace = workspace(&raw.workspace, &skeleton)?;
     let target_bound = target_bound(&raw.workspace, &skeleton, &ik)?;
-    let ros_base_frame = match raw.ros.base_frame.as_deref() {
-        None => "base_link".to_string(),
-        Some(f) if !f.is_empty() && !f.chars().any(char::is_whitespace) => f.to_string(),
-        Some(f) => {
-            return Err(at(
-                KeyPath::default().key("ros").key("base_frame"),
-                format!("must be a frame name without spaces, got {f:?}"),
-            )
-            .into())
-        }
-    };
+    let ros_base_frame = ros_base_frame(raw.ros.base_frame.as_deref())?;
     let gripper = raw
         .gripper
         .as_ref()
@@ -192,6 +173,33 @@ pub(crate) fn build(
         ros_base_frame,
         teleop,
     })
+}
+
+/// `[ros] base_frame`: a frame name without spaces (`base_link` if not
+/// given).
+fn ros_base_frame(given: Option<&str>) -> Result<String, Broken> {
+    match given {
+        None => Ok("base_link".to_string()),
+        Some(f) if !f.is_empty() && !f.chars().any(char::is_whitespace) => Ok(f.to_string()),
+        Some(f) => Err(at(
+            KeyPath::default().key("ros").key("base_frame"),
+            format!("must be a frame name without spaces, got {f:?}"),
+        )),
+    }
+}
+
+/// The servos placed, each on its DOF of `skeleton`.
+fn actuators_of(servos: Vec<PlacedServo>, skeleton: &Skeleton) -> Actuators {
+    Actuators::new(
+        servos
+            .into_iter()
+            .filter_map(|p| {
+                skeleton
+                    .find_dof(&p.dof)
+                    .map(|dof| Actuator { dof, servo: p.spec })
+            })
+            .collect(),
+    )
 }
 
 /// `[workspace] max_target_m` and `max_aim_m`, each at least the arm's

@@ -87,8 +87,35 @@ pub(super) fn servo(
         Some(us) => return_delay(us, model.table(), p().key("return_delay_us"))?,
         None => default_delay_us,
     };
+    let mode = mode_of(raw, s.mode, model, hold, j, d)?;
+    let shadow = shadow_of(raw, j, d, id, max_id)?;
+    Ok(Some(ServoSpec {
+        id,
+        model,
+        direction,
+        zero_offset_ticks,
+        return_delay_us,
+        mode,
+        homing_offset_ticks: 0,
+        shadow,
+    }))
+}
+
+/// The operating mode of DOF `d` of joint `j` (`asked`, else the default):
+/// a leader held at a current (`hold`) runs in current-based position
+/// control, which its servos (and shadow) must have; the mode must be one
+/// the model has.
+fn mode_of(
+    raw: &RawDof,
+    asked: Option<OperatingMode>,
+    model: crate::servo::ServoModel,
+    hold: bool,
+    j: usize,
+    d: usize,
+) -> Result<OperatingMode, Broken> {
+    let p = || dof_path(j, d).key("servo");
     // A leader held at a current runs in current-based position control.
-    let mode = match s.mode {
+    let mode = match asked {
         None if hold => OperatingMode::CurrentPosition,
         Some(m) if hold && m != OperatingMode::CurrentPosition => {
             let rule = "a leader held at [teleop] hold_current_ma runs in current-position mode";
@@ -124,7 +151,19 @@ pub(super) fn servo(
             ),
         ));
     }
-    let shadow = match &raw.shadow {
+    Ok(mode)
+}
+
+/// DOF `d` of joint `j`'s shadow, if it has one: its id one of the
+/// family's (`max_id`) and not its primary's (`id`).
+fn shadow_of(
+    raw: &RawDof,
+    j: usize,
+    d: usize,
+    id: u8,
+    max_id: u8,
+) -> Result<Option<Shadow>, Broken> {
+    Ok(match &raw.shadow {
         None => None,
         Some(sh) => {
             let p = || dof_path(j, d).key("shadow");
@@ -146,17 +185,7 @@ pub(super) fn servo(
                 reversed: sh.direction == Some(Direction::Reversed),
             })
         }
-    };
-    Ok(Some(ServoSpec {
-        id,
-        model,
-        direction,
-        zero_offset_ticks,
-        return_delay_us,
-        mode,
-        homing_offset_ticks: 0,
-        shadow,
-    }))
+    })
 }
 
 /// A servo as the config places it: joint and DOF index in the file, the

@@ -333,16 +333,29 @@ impl<B: ServoBus> Arm<B> {
         if changed.is_empty() {
             return Ok(());
         }
+        self.check_settings_took(servos, &wanted, &changed)
+    }
+
+    /// Each setting written to `changed` took: the settings block read
+    /// back in one Sync Read, every value of `wanted` (a list a servo of
+    /// `servos`) as written.
+    fn check_settings_took(
+        &mut self,
+        servos: &[Kept],
+        wanted: &[Vec<(Register, i64)>],
+        changed: &[u8],
+    ) -> Result<(), ArmError> {
+        let t = self.table;
         // Each one took: read back in one.
         let (address, length) = t.settings_block();
         self.sync_read_of(
             "sync read of the settings written",
-            &changed,
+            changed,
             address,
             length,
         )?;
         let replies = self.replies.clone();
-        for (s, w) in servos.iter().zip(&wanted) {
+        for (s, w) in servos.iter().zip(wanted) {
             if !changed.contains(&s.id) {
                 continue;
             }
