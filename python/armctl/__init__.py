@@ -12,7 +12,7 @@ Angles are degrees and lengths metres, as in the config files and on the
   Sync Write, the servos' health watched. Leaving a ``with`` block, an
   exception inside it, or Ctrl-C brings the arm to a controlled stop.
 - :func:`teleop` has a leader arm moved by hand drive a follower;
-  :func:`record` takes an arm's motion to a CSV file and :func:`replay`
+  :func:`record` takes an arm's motion to an MCAP or CSV file and :func:`replay`
   plays one back through the safe path (also ``arm.record``,
   ``arm.replay``): the library's loops, Ctrl-C stopping each.
 - :class:`Sim` serves a config's servos as a simulated chain on a

@@ -323,9 +323,9 @@ class Arm:
         duration: Optional[float] = None,
         limp: bool = False,
     ) -> dict[str, Any]:
-        """The arm's motion to FILE.csv until duration or Ctrl-C: {"file", "frames", "duration_s"}."""
+        """The arm's motion to FILE.mcap or FILE.csv until duration or Ctrl-C: {"file", "frames", "duration_s"}."""
     def replay(self, path: _Path, *, speed: float = 1.0) -> dict[str, Any]:
-        """A recording (FILE.csv) played through the safe path: {"frames", "played", "interrupted"}."""
+        """A recording (FILE.mcap or FILE.csv) played through the safe path: {"frames", "played", "interrupted"}."""
     def calibrate_zero(self) -> dict[str, Any]:
         """Torque off; each servo's zero read in the home pose and written: {"file", "columns", "rows", "notes"}."""
     def calibrate_range(self, duration: float) -> dict[str, Any]:
@@ -373,10 +373,10 @@ def record(
     duration: Optional[float] = None,
     limp: bool = False,
 ) -> dict[str, Any]:
-    """The arm's motion to FILE.csv until duration or Ctrl-C."""
+    """The arm's motion to FILE.mcap or FILE.csv until duration or Ctrl-C."""
 
 def replay(arm: Arm, path: _Path, *, speed: float = 1.0) -> dict[str, Any]:
-    """A recording (FILE.csv) played through the safe path."""
+    """A recording (FILE.mcap or FILE.csv) played through the safe path."""
 
 def scan(
     config: Union[Config, _Path],

@@ -7,8 +7,9 @@ use armctl::connection::{advise, OpenError};
 use armctl::ik::{ChainError, IkError};
 use armctl::motion::linear::PathRefusal;
 use armctl::motion::{MoveError, Refusal};
+use armctl::record::file::FileError;
 use armctl::servo::{ArmError, FaultClearing, Hint};
-use pyo3::exceptions::{PyException, PyValueError};
+use pyo3::exceptions::{PyException, PyFileExistsError, PyOSError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::IntoPyObjectExt;
 
@@ -228,6 +229,20 @@ pub(crate) fn ik_error(e: &IkError) -> PyErr {
 }
 
 /// A bus that could not be opened, with what to do.
+/// A recording file's error as Python's own: a name that is there
+/// `FileExistsError`, one the system refused `OSError`, a wrong extension
+/// or a file that holds no recording `ValueError`.
+pub(crate) fn file_error(e: &FileError) -> PyErr {
+    let text = e.to_string();
+    match e {
+        FileError::Exists { .. } => {
+            PyFileExistsError::new_err(format!("{text} (nothing was recorded)"))
+        }
+        FileError::Io { .. } => PyOSError::new_err(text),
+        _ => PyValueError::new_err(text),
+    }
+}
+
 pub(crate) fn open_error(py: Python<'_>, e: &OpenError) -> PyErr {
     match advise(e, &serial_ports()) {
         Some(a) => raise::<PortError>(

@@ -1,6 +1,6 @@
 //! The library's loops from Python: `armctl.teleop` (a leader moved by
-//! hand drives a follower), `armctl.record` (an arm's motion to a CSV
-//! file) and `armctl.replay` (a recording played through the safe path),
+//! hand drives a follower), `armctl.record` (an arm's motion to a
+//! recording, FILE.mcap or FILE.csv) and `armctl.replay` (a recording played through the safe path),
 //! each a thin binding over `armctl::motion`, with the GIL released and
 //! Ctrl-C (or `stop()` from another thread) ending it with a controlled
 //! stop.
@@ -13,12 +13,11 @@ use armctl::motion::teleop::{
     prepare_leader, run_pair, CartesianMap, JointMap, Mapping, Observer, Pair, Second, SinkError,
     TeleopError, TeleopOptions, Totals,
 };
-use armctl::record::csv::{read_csv, CsvWriter};
+use armctl::record::file::{unix_ns, Format, Writer, LEADER_TOPIC};
 use armctl::record::Frame;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use std::io::BufWriter;
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 
@@ -37,31 +36,19 @@ fn timing(rate: f64, max_hz: f64, duration: Option<f64>) -> PyResult<Option<Dura
     }
 }
 
-/// A CSV file to record to (Python writes CSV; `armctl record` and
-/// `armctl teleop --record` write MCAP too).
-fn csv_path(path: &Path) -> PyResult<()> {
-    match path.extension().and_then(|e| e.to_str()) {
-        Some("csv") => Ok(()),
-        _ => Err(PyValueError::new_err(format!(
-            "{}: record to FILE.csv from Python (for a ROS 2 bag, `armctl record FILE.mcap` or `armctl teleop --record FILE.mcap`); nothing was done",
-            path.display()
-        ))),
-    }
+/// A file to record to: FILE.mcap (a ROS 2 bag) or FILE.csv.
+fn recording_path(path: &Path) -> PyResult<()> {
+    Format::of(path)
+        .map(|_| ())
+        .map_err(|e| PyValueError::new_err(format!("{e}; nothing was done")))
 }
 
-fn create_csv(
-    path: &Path,
-    names: &[String],
-) -> Result<CsvWriter<BufWriter<std::fs::File>>, Failure> {
-    let file = std::fs::File::create(path)
-        .map_err(|e| Failure::Broken(format!("{}: {e}", path.display())))?;
-    CsvWriter::create(BufWriter::new(file), names)
-        .map_err(|e| Failure::Broken(format!("{}: {e}", path.display())))
-}
-
-/// The follower's frames to a CSV file; what is said, to stderr.
+/// The follower's frames (and the leader's, in a bag) to a recording;
+/// what is said, to stderr.
 struct Teller {
-    csv: Option<CsvWriter<BufWriter<std::fs::File>>>,
+    writer: Option<Writer>,
+    names: Vec<String>,
+    leader_names: Vec<String>,
 }
 
 impl Observer for Teller {
@@ -70,15 +57,17 @@ impl Observer for Teller {
     }
 
     fn second(&mut self, _second: &Second) -> Result<(), SinkError> {
-        if let Some(csv) = &mut self.csv {
-            csv.flush()?;
+        if let Some(w) = &mut self.writer {
+            w.flush()?;
         }
         Ok(())
     }
 
-    fn record(&mut self, follower: &Frame, _leader: &Frame) -> Result<(), SinkError> {
-        if let Some(csv) = &mut self.csv {
-            csv.write(follower.time_s, &follower.position_rad)?;
+    fn record(&mut self, follower: &Frame, leader: &Frame) -> Result<(), SinkError> {
+        if let Some(w) = &mut self.writer {
+            let ns = unix_ns();
+            w.write(&self.names, follower, ns)?;
+            w.write_on(LEADER_TOPIC, &self.leader_names, leader, ns)?;
         }
         Ok(())
     }
@@ -119,7 +108,8 @@ fn teleop_error(py: Python<'_>, e: &TeleopError) -> PyErr {
 /// the follower, joint by joint by name or, with `cartesian=True`, by its
 /// tool's pose scaled by `scale`; at `rate` Hz until `duration` s pass or
 /// Ctrl-C (or `follower.stop()`), the follower coming to a controlled
-/// stop. `record` (FILE.csv) keeps the follower's motion. Returns the
+/// stop. `record` (FILE.mcap, with the leader's too, or FILE.csv; never over
+/// a file that is there) keeps the follower's motion. Returns the
 /// run's figures.
 #[pyfunction]
 #[pyo3(signature = (follower, leader, *, rate=100.0, duration=None, cartesian=false, scale=1.0, record=None))]
@@ -146,7 +136,7 @@ pub(crate) fn teleop<'py>(
         ));
     }
     if let Some(r) = &record {
-        csv_path(r)?;
+        recording_path(r)?;
     }
     let (fc, lc) = (follower.config_arc().clone(), leader.config_arc().clone());
     let mapping = if cartesian {
@@ -175,11 +165,16 @@ pub(crate) fn teleop<'py>(
             let leader_arm = lo.limp_arm()?;
             prepare_leader(leader_arm, &lc)?;
             let mover = fo.mover(&fc)?;
-            let csv = match &record {
-                Some(path) => Some(create_csv(path, &mover.arm().joint_names())?),
+            let names = mover.arm().joint_names();
+            let writer = match &record {
+                Some(path) => Some(Writer::create(path, &names)?),
                 None => None,
             };
-            let mut teller = Teller { csv };
+            let mut teller = Teller {
+                writer,
+                names,
+                leader_names: leader_arm.joint_names(),
+            };
             let mut pair = Pair {
                 label: String::new(),
                 follower: mover,
@@ -188,9 +183,8 @@ pub(crate) fn teleop<'py>(
                 mapping,
             };
             let result = run_pair(&mut pair, &options, stop, &mut teller);
-            if let Some(csv) = teller.csv.take() {
-                csv.finish()
-                    .map_err(|e| Failure::Broken(format!("the recording: {e}")))?;
+            if let Some(w) = teller.writer.take() {
+                w.finish()?;
             }
             Ok(result)
         },
@@ -205,7 +199,8 @@ pub(crate) fn teleop<'py>(
 
 /// `armctl.record(arm, path, ...)` (also `arm.record(path, ...)`): the
 /// arm's motion (positions by name; the gripper's too) to `path`
-/// (FILE.csv) at `rate` Hz until `duration` s pass or Ctrl-C; `limp=True`
+/// (FILE.mcap, a ROS 2 bag, or FILE.csv; never over a file that is
+/// there) at `rate` Hz until `duration` s pass or Ctrl-C; `limp=True`
 /// switches its torque off first, to be moved by hand. Returns the frames
 /// taken and the duration.
 #[pyfunction]
@@ -219,27 +214,27 @@ pub(crate) fn record<'py>(
     limp: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
     let duration = timing(rate, 1000.0, duration)?;
-    csv_path(&path)?;
+    recording_path(&path)?;
     let recorded = arm.with_open(py, true, |open, _config, stop| {
         let mut driven = if limp {
             Driven::Idle(open.limp_arm()?)
         } else {
             open.driven()?
         };
-        let mut csv = create_csv(&path, &driven.arm().joint_names())?;
+        let names = driven.arm().joint_names();
+        let mut writer = Writer::create(&path, &names)?;
         let mut flushed = std::time::Instant::now();
         let source = driven.recordable();
         let recorded = armctl::motion::record::record(source, rate, duration, stop, |frame| {
-            csv.write(frame.time_s, &frame.position_rad)?;
+            writer.write(&names, frame, unix_ns())?;
             if flushed.elapsed() >= Duration::from_secs(1) {
                 flushed = std::time::Instant::now();
-                csv.flush()?;
+                writer.flush()?;
             }
             Ok(())
         });
         // What was recorded is kept, whatever ended it.
-        csv.finish()
-            .map_err(|e| Failure::Broken(format!("{}: {e}", path.display())))?;
+        writer.finish()?;
         recorded.map_err(|e| match e {
             armctl::motion::record::RecordError::Arm(e) => Failure::Arm(e),
             armctl::motion::record::RecordError::Sink(e) => Failure::Broken(e.to_string()),
@@ -253,7 +248,8 @@ pub(crate) fn record<'py>(
 }
 
 /// `armctl.replay(arm, path, speed=1.0)` (also `arm.replay(...)`): plays a
-/// recording (FILE.csv, as `record` writes it) through the safe path at
+/// recording (FILE.mcap or FILE.csv, as `record` and `armctl record` write
+/// it) through the safe path at
 /// `speed` times its pace: checked whole first (names, limits, keep-out
 /// zones; nothing sent if refused), eased in from where the arm is, each
 /// frame at its time. Ctrl-C or `stop()` bring the arm to a controlled
@@ -271,11 +267,7 @@ pub(crate) fn replay<'py>(
             "speed must be above 0 and at most 10, got {speed}"
         )));
     }
-    csv_path(&path)?;
-    let text = std::fs::read_to_string(&path)
-        .map_err(|e| PyValueError::new_err(format!("{}: {e}", path.display())))?;
-    let read = read_csv(&text)
-        .map_err(|e| PyValueError::new_err(format!("{}: {e}; nothing was sent", path.display())))?;
+    let read = armctl::record::file::read(&path).map_err(|e| errors::file_error(&e))?;
     let config = arm.config_arc().clone();
     let playback = prepare(&config, &read.recording, None, None)
         .map_err(|e| PyValueError::new_err(format!("{}: {e}", path.display())))?;
@@ -299,7 +291,7 @@ pub(crate) fn replay<'py>(
 /// loops).
 #[pymethods]
 impl Arm {
-    /// The arm's motion to `path` (FILE.csv) until `duration` s or Ctrl-C:
+    /// The arm's motion to `path` (FILE.mcap or FILE.csv) until `duration` s or Ctrl-C:
     /// `armctl.record(arm, ...)`.
     #[pyo3(name = "record", signature = (path, *, rate=100.0, duration=None, limp=false))]
     fn record_method<'py>(
@@ -313,7 +305,7 @@ impl Arm {
         record(py, self, path, rate, duration, limp)
     }
 
-    /// A recording (FILE.csv) played through the safe path:
+    /// A recording (FILE.mcap or FILE.csv) played through the safe path:
     /// `armctl.replay(arm, ...)`.
     #[pyo3(name = "replay", signature = (path, *, speed=1.0))]
     fn replay_method<'py>(

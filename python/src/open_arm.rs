@@ -182,6 +182,14 @@ pub(crate) enum Failure {
     TimedOut(f64),
     Broken(String),
     Open(OpenError),
+    /// A recording file that could not be written or read.
+    File(armctl::record::file::FileError),
+}
+
+impl From<armctl::record::file::FileError> for Failure {
+    fn from(e: armctl::record::file::FileError) -> Failure {
+        Failure::File(e)
+    }
 }
 
 impl From<MoveError> for Failure {
@@ -210,6 +218,7 @@ impl Failure {
                 "the arm was lost to an earlier error ({why}); open it again"
             )),
             Failure::Open(e) => errors::open_error(py, &e),
+            Failure::File(e) => errors::file_error(&e),
         }
     }
 }

@@ -8,6 +8,7 @@ import time
 from pathlib import Path
 
 import pytest
+from mcap.reader import make_reader
 
 import armctl
 from conftest import REPO, SO101, ticks_of
@@ -86,10 +87,26 @@ def test_a_recording_plays_back_where_it_went(tmp_path: Path) -> None:
             assert time.monotonic() < deadline, arm.positions()
 
 
-def test_a_recording_to_anything_but_csv_says_where_mcap_is_written(tmp_path: Path) -> None:
+def test_a_bag_recorded_from_python_is_one_mcap_reads_and_replays(tmp_path: Path) -> None:
+    take = tmp_path / "take.mcap"
     with armctl.Sim(SO101) as sim, armctl.Arm.open(SO101, port=sim.port) as arm:
-        with pytest.raises(ValueError, match="armctl record FILE.mcap"):
-            arm.record(tmp_path / "take.mcap", duration=1.0)
+        arm.pose({"elbow_flex": 10.0}, wait=True)
+        took = arm.record(take, rate=50.0, duration=0.5)
+        assert took["frames"] > 10, took
+        # Never over a recording that is there.
+        with pytest.raises(FileExistsError, match="take.mcap exists"):
+            arm.record(take, duration=0.5)
+        with pytest.raises(ValueError, match="FILE.mcap .* or FILE.csv"):
+            arm.record(tmp_path / "take.txt", duration=0.5)
+        played = armctl.replay(arm, take)
+        assert played["played"] == played["frames"] == took["frames"], played
+    # The maker of the format reads it: JointState on /joint_states.
+    with take.open("rb") as f:
+        summary = make_reader(f).get_summary()
+    assert summary is not None
+    topics = {c.topic for c in summary.channels.values()}
+    schemas = {s.name for s in summary.schemas.values()}
+    assert topics == {"/joint_states"} and schemas == {"sensor_msgs/msg/JointState"}
 
 
 def test_a_scan_finds_each_family_s_servos() -> None:

@@ -3,11 +3,14 @@
 //! and `armctl replay` plays them; checked before anything moves, and
 //! written or read as plain CSV ([`csv`]); resampled into a dataset to learn
 //! from ([`dataset`]), written as LeRobot reads it (`lerobot`, with the
-//! `lerobot` feature). (MCAP files with the ROS 2 profile are
-//! `armctl-ros2`'s: this library knows no ROS.)
+//! `lerobot` feature). A file by its extension, CSV or an MCAP file with
+//! the ROS 2 profile, is [`file`]'s (with the `mcap` feature: the bag is
+//! `armctl-ros2`'s, the one ROS thing this library uses).
 
 pub mod csv;
 pub mod dataset;
+#[cfg(feature = "mcap")]
+pub mod file;
 #[cfg(feature = "lerobot")]
 pub mod lerobot;
 

@@ -54,7 +54,7 @@ pub(crate) fn run(
     out: &mut dyn Write,
 ) -> crate::exit::CliResult<ExitCode> {
     crate::recording::check_timing(args.rate, 1000.0, args.duration, "nothing was recorded")?;
-    crate::recording::Format::of(&args.file)?;
+    crate::recording::format_of(&args.file)?;
     let stop = signals::catch()?;
     let (_held, mut arm) = connect::arm(config, target)?;
     if args.limp {

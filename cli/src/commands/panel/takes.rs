@@ -42,7 +42,7 @@ pub(crate) fn path_of(folder: &Path, name: &str) -> Result<PathBuf, String> {
         ));
     }
     let path = folder.join(name);
-    crate::recording::Format::of(&path).map_err(|e| e.to_string())?;
+    crate::recording::format_of(&path).map_err(|e| e.to_string())?;
     Ok(path)
 }
 

@@ -139,7 +139,7 @@ pub(crate) fn run_pairs(
         .collect::<Result<_, _>>()?;
     if specs.len() > 1
         && args.record.as_deref().is_some_and(|r| {
-            crate::recording::Format::of(r).is_ok_and(|f| f == crate::recording::Format::Csv)
+            crate::recording::format_of(r).is_ok_and(|f| f == crate::recording::Format::Csv)
         })
     {
         return Err(BadInput(
@@ -246,7 +246,7 @@ fn labels(specs: &[PairSpec]) -> Vec<String> {
 fn check(args: &TeleopArgs) -> Result<(), BadInput> {
     crate::recording::check_timing(args.rate, 2000.0, args.duration, "nothing was sent")?;
     if let Some(r) = &args.record {
-        crate::recording::Format::of(r)?;
+        crate::recording::format_of(r)?;
     }
     if !(args.scale.is_finite() && args.scale > 0.0 && args.scale <= 10.0) {
         return Err(BadInput(format!(
