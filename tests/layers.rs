@@ -238,6 +238,7 @@ fn no_sibling_files_use_each_other_in_a_cycle() {
     cycles.extend(sibling_cycles(&here.join("sim/src"), ""));
     cycles.extend(sibling_cycles(&here.join("python/src"), ""));
     cycles.extend(sibling_cycles(&here.join("node/src"), ""));
+    cycles.extend(sibling_cycles(&here.join("panel/src"), ""));
     assert!(
         cycles.is_empty(),
         "sibling files that use each other in a cycle:\n{}",

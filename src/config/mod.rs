@@ -15,6 +15,7 @@ mod error;
 mod gripper;
 mod raw;
 mod servo_ids;
+mod setup_targets;
 mod span;
 
 pub use error::{ConfigError, Invalid};

@@ -4,7 +4,7 @@
 //! written or read as plain CSV ([`csv`]); resampled into a dataset to learn
 //! from ([`dataset`]), written as LeRobot reads it (`lerobot`, with the
 //! `lerobot` feature). A file by its extension, CSV or an MCAP file with
-//! the ROS 2 profile, is [`file`]'s (with the `mcap` feature: the bag is
+//! the ROS 2 profile, is `file`'s (with the `mcap` feature: the bag is
 //! `armctl-ros2`'s, the one ROS thing this library uses).
 
 pub mod csv;

@@ -203,6 +203,20 @@ fn bus_err<E: BusError>(dof: &str, op: &str) -> impl FnOnce(E) -> SetupError {
 /// Broadcast pings per baud when replies come garbled.
 const SCAN_ATTEMPTS: u32 = 3;
 
+/// Whether `t` becomes what a factory-new servo answers as (id 1 at
+/// 1 Mbps, for Feetech's).
+pub fn as_factory(t: &SetupTarget) -> bool {
+    (t.id, t.baud) == t.model.table().factory
+}
+
+/// `todo` with the servos that become what a factory-new one answers as
+/// last: set up earlier, they would answer with every new servo plugged in
+/// after them.
+pub fn factory_last(mut todo: Vec<SetupTarget>) -> Vec<SetupTarget> {
+    todo.sort_by_key(as_factory);
+    todo
+}
+
 /// Every servo on the line at these baud rates (one broadcast ping each).
 pub fn scan_all<B: ServoBus>(bus: &mut B, bauds: &[u32]) -> Result<Vec<Found>, B::Error> {
     let mut found = Vec::new();

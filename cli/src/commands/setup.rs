@@ -4,7 +4,7 @@
 use crate::connect::{self, Target};
 use crate::exit;
 use armctl::config::ArmConfig;
-use armctl::servo::setup::{setup_one, Follows, SetupTarget};
+use armctl::servo::setup::{as_factory, factory_last, setup_one, SetupTarget};
 use std::io::{BufRead, Write};
 use std::process::ExitCode;
 
@@ -17,72 +17,6 @@ pub(crate) struct SetupArgs {
     /// Servos set up in an earlier run that are on the line too (their DOFs).
     #[arg(long = "done", value_name = "NAME")]
     done: Vec<String>,
-}
-
-/// Every servo to set up, in config order; a doubled joint's shadow right
-/// after its primary (named `DOF's shadow`; `--dof DOF` takes both); the
-/// gripper last (`--dof gripper`).
-pub(crate) fn targets(config: &ArmConfig) -> Vec<SetupTarget> {
-    let mut out = Vec::new();
-    for a in &config.actuators {
-        let dof = config.skeleton.dof(a.dof).name.clone();
-        if let Some(sh) = a.servo.shadow {
-            out.push(SetupTarget {
-                dof: dof.clone(),
-                id: a.servo.id,
-                model: a.servo.model,
-                baud: config.bus.baud,
-                return_delay_us: a.servo.return_delay_us,
-                follows: None,
-            });
-            out.push(SetupTarget {
-                dof: format!("{dof}'s shadow"),
-                id: sh.id,
-                model: sh.model,
-                baud: config.bus.baud,
-                return_delay_us: a.servo.return_delay_us,
-                follows: Some(Follows {
-                    primary: a.servo.id,
-                    drive_mode: sh.drive_mode(),
-                    operating_mode: a.servo.mode,
-                }),
-            });
-        } else {
-            out.push(SetupTarget {
-                dof,
-                id: a.servo.id,
-                model: a.servo.model,
-                baud: config.bus.baud,
-                return_delay_us: a.servo.return_delay_us,
-                follows: None,
-            });
-        }
-    }
-    if let Some(g) = &config.gripper {
-        out.push(SetupTarget {
-            dof: g.servo.name.clone(),
-            id: g.servo.spec.id,
-            model: g.servo.spec.model,
-            baud: config.bus.baud,
-            return_delay_us: config.bus.return_delay_us,
-            follows: None,
-        });
-    }
-    out
-}
-
-/// Whether `t` becomes what a factory-new servo answers as (id 1 at
-/// 1 Mbps, for Feetech's).
-pub(crate) fn as_factory(t: &SetupTarget) -> bool {
-    (t.id, t.baud) == t.model.table().factory
-}
-
-/// `todo` with the servos that become what a factory-new one answers as
-/// last: set up earlier, they would answer with every new servo plugged in
-/// after them.
-pub(crate) fn factory_last(mut todo: Vec<SetupTarget>) -> Vec<SetupTarget> {
-    todo.sort_by_key(as_factory);
-    todo
 }
 
 /// Whether `--dof name` (or `--done name`) takes target `t`: the DOF's
@@ -102,7 +36,7 @@ pub(crate) fn run(
 ) -> crate::exit::CliResult<ExitCode> {
     let family = config.bus.family;
     let bauds = bauds.map_or_else(|| family.bauds().to_vec(), |b| b.rates(family));
-    let all = targets(config);
+    let all = config.setup_targets();
     let Some((todo, mut done)) = chosen(&all, args) else {
         return Ok(exit::Exit::BadInput.into());
     };

@@ -6,8 +6,8 @@
 
 use super::hub::{FromPage, Hub, PageId};
 use super::protocol::{Order, Said};
-use crate::commands::setup::{factory_last, targets};
 use armctl::config::ArmConfig;
+use armctl::servo::setup::factory_last;
 use armctl::servo::setup::{setup_one, SetupTarget};
 use armctl::servo::FamilyBus;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -59,7 +59,7 @@ pub(crate) fn hello(config: &ArmConfig) -> serde_json::Value {
 }
 
 fn plan(config: &ArmConfig) -> Vec<SetupTarget> {
-    factory_last(targets(config))
+    factory_last(config.setup_targets())
 }
 
 fn step(t: &SetupTarget) -> Step {

@@ -88,7 +88,7 @@ impl<'a, 'c> Loop<'a, 'c> {
         orders: &Receiver<FromPage>,
         stop: &AtomicBool,
         rate_hz: f64,
-    ) -> crate::exit::CliResult<()> {
+    ) -> Result<(), MoveError> {
         let mut cycle = Cycle::paced(rate_hz)
             .reading_vitals()
             .riding_out_servo_faults();
@@ -96,8 +96,8 @@ impl<'a, 'c> Loop<'a, 'c> {
         self.end_recording();
         match ended {
             Ok(Ended::Stopped) => Ok(()),
-            Ok(Ended::Finished) => Ok(mover.stop().map(|_| ())?),
-            Err(e) => Err(crate::refusals::move_error(e.error)),
+            Ok(Ended::Finished) => mover.stop().map(|_| ()).map_err(MoveError::from),
+            Err(e) => Err(e.error),
         }
     }
 

@@ -6,6 +6,7 @@
 
 use armctl::config::ArmConfig;
 use armctl::motion::replay::{prepare, Gripper, Playback, Player};
+use armctl::record::file::{unix_ns, Format, Writer};
 use armctl::record::Frame;
 use armctl::servo::MotionReading;
 use std::path::{Path, PathBuf};
@@ -14,7 +15,7 @@ use std::time::Instant;
 /// A recording under way.
 pub(crate) struct Taking {
     pub file: String,
-    writer: crate::recording::Writer,
+    writer: Writer,
     names: Vec<String>,
     frame: Frame,
     started: Instant,
@@ -42,7 +43,7 @@ pub(crate) fn path_of(folder: &Path, name: &str) -> Result<PathBuf, String> {
         ));
     }
     let path = folder.join(name);
-    crate::recording::format_of(&path).map_err(|e| e.to_string())?;
+    Format::of(&path).map_err(|e| format!("{e}; nothing was done"))?;
     Ok(path)
 }
 
@@ -64,7 +65,8 @@ impl Taking {
     /// that is there).
     pub(crate) fn start(folder: &Path, name: &str, names: Vec<String>) -> Result<Taking, String> {
         let path = path_of(folder, name)?;
-        let writer = crate::recording::Writer::create(&path, &names).map_err(|e| e.to_string())?;
+        let writer =
+            Writer::create(&path, &names).map_err(|e| format!("{e} (nothing was recorded)"))?;
         let now = Instant::now();
         Ok(Taking {
             file: name.to_string(),
@@ -82,7 +84,7 @@ impl Taking {
         let time_s = self.started.elapsed().as_secs_f64();
         armctl::motion::record::fill_frame(&mut self.frame, motion, time_s);
         self.writer
-            .write(&self.names, &self.frame, crate::recording::unix_ns())
+            .write(&self.names, &self.frame, unix_ns())
             .map_err(|e| e.to_string())?;
         self.frames += 1;
         if self.flushed.elapsed().as_secs_f64() >= 1.0 {
@@ -121,7 +123,8 @@ impl Replaying {
             ));
         }
         let path = path_of(folder, name)?;
-        let read = crate::recording::read(&path, "nothing was sent").map_err(|e| e.to_string())?;
+        let read =
+            armctl::record::file::read(&path).map_err(|e| format!("{e}; nothing was sent"))?;
         let playback = prepare(config, &read.recording, None, None).map_err(|e| e.to_string())?;
         Ok(Replaying {
             file: name.to_string(),
