@@ -521,3 +521,43 @@ fn a_recording_of_the_arm_exports_as_a_lerobot_dataset() {
     );
     assert_eq!(read["tasks"][0]["task"], "wave the pan");
 }
+
+#[test]
+fn a_recording_s_summary_keeps_the_loops_timing() {
+    let dir = tmp("timing");
+    let file = dir.join("timed.csv");
+    let _ = std::fs::remove_file(&file);
+    let sim = so101_sim(&dir.join("a"));
+    let out = common::armctl_remembering(
+        &[
+            "-c",
+            SO101,
+            "--port",
+            &sim.device,
+            "--json",
+            "record",
+            &file.display().to_string(),
+            "--rate",
+            "40",
+            "--duration",
+            "1",
+        ],
+        b"",
+        &dir,
+    );
+    assert_eq!(code(&out), 0, "{}", stderr(&out));
+    let json = common::one_json(&out);
+    let frames = json["frames"].as_u64().unwrap_or(0);
+    // Each frame is one cycle of the loop's pace: 40 a second for 1 s.
+    assert!((36..=41).contains(&frames), "{json}");
+    assert_eq!(json["cycles"].as_u64(), Some(frames), "{json}");
+    let median = json["cycle_median_us"].as_f64().unwrap_or(0.0);
+    assert!(median > 0.0 && median < 25_000.0, "{json}");
+    assert!(json["late_cycles"].as_u64().is_some(), "{json}");
+    // Every frame is in the file (its header, then a line each).
+    let lines = std::fs::read_to_string(&file)
+        .unwrap_or_default()
+        .lines()
+        .count();
+    assert_eq!(lines as u64, frames + 1, "{json}");
+}

@@ -92,7 +92,8 @@ def test_a_bag_recorded_from_python_is_one_mcap_reads_and_replays(tmp_path: Path
     with armctl.Sim(SO101) as sim, armctl.Arm.open(SO101, port=sim.port) as arm:
         arm.pose({"elbow_flex": 10.0}, wait=True)
         took = arm.record(take, rate=50.0, duration=0.5)
-        assert took["frames"] > 10, took
+        # The frames kept the pace: few, if any, began late.
+        assert took["frames"] > 10 and took["late_cycles"] <= took["frames"] // 4, took
         # Never over a recording that is there.
         with pytest.raises(FileExistsError, match="take.mcap exists"):
             arm.record(take, duration=0.5)

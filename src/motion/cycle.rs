@@ -29,6 +29,7 @@
 use super::cycle_stats::CycleStats;
 use super::error::MoveError;
 use super::mover::Mover;
+use super::pace::Pace;
 use super::wake::Wake;
 use crate::config::ArmConfig;
 use crate::ik::{Goal, Solution};
@@ -227,7 +228,7 @@ impl Cycle {
         mut update: impl FnMut(&mut Io<'_, '_, B>) -> Flow,
     ) -> Result<Ended, CycleError> {
         let started = Instant::now();
-        let mut due = started;
+        let mut pace = Pace::new(self.period);
         let mut last_health = started;
         let mut last_read: Option<Instant> = None;
         let mut index = 0u64;
@@ -235,7 +236,7 @@ impl Cycle {
             if self.stop.load(Ordering::Relaxed) || stop.load(Ordering::Relaxed) {
                 return self.stop_arm(mover);
             }
-            if self.wait_until_due(due) {
+            if pace.wait(self.wake.as_deref(), &mut self.stats) {
                 // Woken between cycles: the update on the last reading.
                 let mut io = Io {
                     mover: &mut *mover,
@@ -291,34 +292,8 @@ impl Cycle {
                 Flow::Finish => return Ok(Ended::Finished),
                 Flow::Stop => return self.stop_arm(mover),
             }
-            due = next_due(self.period, due);
+            pace.advance();
         }
-    }
-
-    /// Waits, when paced, until the cycle `due` (its lateness counted) or
-    /// until the wake is raised before it (true: the update is to run
-    /// between cycles).
-    fn wait_until_due(&mut self, due: Instant) -> bool {
-        let Some(period) = self.period else {
-            return false;
-        };
-        let now = Instant::now();
-        if now < due {
-            match &self.wake {
-                Some(wake) => {
-                    if wake.wait_until(due) {
-                        return true;
-                    }
-                }
-                None => std::thread::sleep(due - now),
-            }
-        }
-        let late = Instant::now().saturating_duration_since(due);
-        self.stats.lateness.add(late);
-        if late > period / 2 {
-            self.stats.late_cycles += 1;
-        }
-        false
     }
 
     /// Reads the arm (its vitals too, when asked) if a read is due by the
@@ -520,21 +495,5 @@ impl<'c, B: ServoBus> Io<'_, 'c, B> {
                 NotSent::Goal(other)
             }
         }
-    }
-}
-
-/// When the cycle after one `due` is due, paced at `period`: a period
-/// on, or now after an overrun of more than a period (a late loop does not
-/// run the cycles it missed in a burst). Unpaced, at once.
-fn next_due(period: Option<Duration>, due: Instant) -> Instant {
-    let Some(period) = period else {
-        return due;
-    };
-    let next = due + period;
-    let now = Instant::now();
-    if now > next + period {
-        now
-    } else {
-        next
     }
 }

@@ -12,6 +12,7 @@ mod error;
 pub mod jump_guard;
 pub mod linear;
 mod mover;
+mod pace;
 mod planner;
 pub mod record;
 mod refusal;

@@ -34,6 +34,9 @@ pub struct Recorded {
     pub frames: usize,
     /// The last frame's time, seconds from the first.
     pub duration_s: f64,
+    /// How the frames kept time: each frame's read and write, how late
+    /// each began, the frames that began more than half a period late.
+    pub timing: super::cycle_stats::CycleSummary,
 }
 
 /// Why a recording ended early: the arm (a servo silent or faulty; every
@@ -84,7 +87,9 @@ impl<B: crate::servo::ServoBus> Recordable for super::Mover<'_, B> {
 /// Records `arm` (limp or holding: it is only read) at `rate_hz` until
 /// `stop` is raised or `duration` passes: each frame (positions,
 /// velocities, currents, the gripper's last; its time from the first) to
-/// `sink`, the servos' health checked every [`RECORD_HEALTH_PERIOD`].
+/// `sink`, the servos' health checked every [`RECORD_HEALTH_PERIOD`]. The
+/// frames keep the control cycle's pace (a rate that is not above 0 and
+/// finite: as fast as the arm reads), and its figures.
 pub fn record(
     arm: &mut dyn Recordable,
     rate_hz: f64,
@@ -92,8 +97,11 @@ pub fn record(
     stop: &std::sync::atomic::AtomicBool,
     mut sink: impl FnMut(&Frame) -> Result<(), Box<dyn std::error::Error + Send + Sync>>,
 ) -> Result<Recorded, RecordError> {
-    use std::time::Instant;
-    let period = std::time::Duration::from_secs_f64(1.0 / rate_hz);
+    use std::time::{Duration, Instant};
+    let period =
+        (rate_hz.is_finite() && rate_hz > 0.0).then(|| Duration::from_secs_f64(1.0 / rate_hz));
+    let mut pace = super::pace::Pace::new(period);
+    let mut stats = super::cycle_stats::CycleStats::default();
     let mut motion = MotionReading::default();
     let mut frame = Frame::default();
     let start = Instant::now();
@@ -106,10 +114,11 @@ pub fn record(
             return Ok(Recorded {
                 frames,
                 duration_s: frame.time_s,
+                timing: stats.summary(),
             });
         }
-        let due = start + period * u32::try_from(frames).unwrap_or(u32::MAX);
-        std::thread::sleep(due.saturating_duration_since(Instant::now()));
+        pace.wait(None, &mut stats);
+        let began = Instant::now();
         arm.read_motion(&mut motion)?;
         fill_frame(&mut frame, &motion, start.elapsed().as_secs_f64());
         sink(&frame).map_err(RecordError::Sink)?;
@@ -118,5 +127,7 @@ pub fn record(
             checked = Instant::now();
             arm.health()?;
         }
+        stats.cycle.add(began.elapsed());
+        pace.advance();
     }
 }

@@ -44,6 +44,10 @@ struct RecordOut {
     duration_s: f64,
     rate_hz: f64,
     joints: Vec<String>,
+    /// How the frames kept time (the control loops' keys: each frame's
+    /// read and write, lateness, late frames as `late_cycles`).
+    #[serde(flatten)]
+    timing: armctl::motion::cycle_stats::CycleSummary,
 }
 
 pub(crate) fn run(
@@ -100,13 +104,18 @@ pub(crate) fn run(
             0.0
         },
         joints: names,
+        timing: recorded.timing,
     };
     if json_out {
         crate::report::json_line(out, &report)?;
     } else {
+        let late = match report.timing.late_cycles {
+            0 => String::new(),
+            n => format!(" ({n} frames late: the bus or the disk could not keep the rate)"),
+        };
         writeln!(
             out,
-            "recorded {} frames in {:.2} s ({:.1} Hz) to {}",
+            "recorded {} frames in {:.2} s ({:.1} Hz) to {}{late}",
             report.frames, report.duration_s, report.rate_hz, report.file
         )?;
     }
