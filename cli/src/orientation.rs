@@ -2,7 +2,7 @@
 //! of a pose goal, for `solve` and `reach`.
 
 use armctl::ik::{Goal, Orientation, PoseGoal};
-use glam::{DQuat, DVec3};
+use glam::DVec3;
 
 /// The orientation tolerance unless `--tolerance-deg` says otherwise.
 const DEFAULT_TOLERANCE_DEG: f64 = 0.1;
@@ -49,40 +49,16 @@ impl OrientationArgs {
 
     /// The orientation asked for, checked; `None` for a position goal.
     pub(crate) fn orientation(&self) -> Result<Option<Orientation>, String> {
-        let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
-        if let Some(q) = &self.quat {
-            let q = DQuat::from_xyzw(q[0], q[1], q[2], q[3]);
-            if !(finite(&q.to_array()) && q.length() > 1e-12) {
-                return Err(format!(
-                    "--quat must be four finite numbers, not all zero, got {:?}",
-                    q.to_array()
-                ));
-            }
-            return Ok(Some(Orientation::Full(q.normalize())));
+        let made = match (&self.quat, &self.rpy, &self.axis) {
+            (Some(q), _, _) => ("--quat", Orientation::quaternion([q[0], q[1], q[2], q[3]])),
+            (_, Some(r), _) => ("--rpy", Orientation::rpy_deg([r[0], r[1], r[2]])),
+            (_, _, Some(a)) => ("--axis", Orientation::axis([a[0], a[1], a[2]])),
+            _ => return Ok(None),
+        };
+        match made {
+            (_, Ok(o)) => Ok(Some(o)),
+            (flag, Err(e)) => Err(format!("{flag} {e}")),
         }
-        if let Some(r) = &self.rpy {
-            if !finite(r) {
-                return Err(format!("--rpy must be three finite angles, got {r:?}"));
-            }
-            let [roll, pitch, yaw] = [r[0], r[1], r[2]].map(f64::to_radians);
-            return Ok(Some(Orientation::Full(armctl::units::rpy_rotation(
-                roll, pitch, yaw,
-            ))));
-        }
-        if let Some(a) = &self.axis {
-            let v = DVec3::new(a[0], a[1], a[2]);
-            // Scaled first, so huge (finite) numbers still make a direction.
-            return match (v / v.abs().max_element())
-                .try_normalize()
-                .filter(|_| v.is_finite())
-            {
-                Some(unit) => Ok(Some(Orientation::Axis(unit))),
-                None => Err(format!(
-                    "--axis must be three finite numbers, not all zero, got {a:?}"
-                )),
-            };
-        }
-        Ok(None)
     }
 
     /// `--tolerance-deg` in radians, checked.
@@ -147,20 +123,17 @@ pub(crate) fn goal_line(text: &str) -> Result<LineGoal, String> {
     if trimmed.starts_with('{') {
         let g: JsonGoal =
             serde_json::from_str(trimmed).map_err(|e| format!("not a goal object: {e}"))?;
-        let args = OrientationArgs {
-            quat: g.quat.map(|q| q.to_vec()),
-            rpy: g.rpy_deg.map(|r| r.to_vec()),
-            axis: g.axis.map(|a| a.to_vec()),
-            tolerance_deg: 0.1,
+        let orientation = match (g.quat, g.rpy_deg, g.axis) {
+            (None, None, None) => None,
+            (Some(q), None, None) => {
+                Some(Orientation::quaternion(q).map_err(|e| format!("quat {e}"))?)
+            }
+            (None, Some(r), None) => {
+                Some(Orientation::rpy_deg(r).map_err(|e| format!("rpy_deg {e}"))?)
+            }
+            (None, None, Some(a)) => Some(Orientation::axis(a).map_err(|e| format!("axis {e}"))?),
+            _ => return Err("give at most one of quat, rpy_deg and axis".into()),
         };
-        if [args.quat.is_some(), args.rpy.is_some(), args.axis.is_some()]
-            .iter()
-            .filter(|&&b| b)
-            .count()
-            > 1
-        {
-            return Err("give at most one of quat, rpy_deg and axis".into());
-        }
         let position = DVec3::from_array(g.position);
         if !position.is_finite() {
             return Err(format!(
@@ -170,7 +143,7 @@ pub(crate) fn goal_line(text: &str) -> Result<LineGoal, String> {
         }
         return Ok(LineGoal {
             position,
-            orientation: args.orientation()?,
+            orientation,
         });
     }
     let parts: Vec<&str> = trimmed
@@ -190,15 +163,10 @@ pub(crate) fn goal_line(text: &str) -> Result<LineGoal, String> {
                     .parse()
                     .map_err(|_| format!("`{}` is not a number", super::text::quoted(part)))?;
             }
-            let args = OrientationArgs {
-                quat: Some(q.to_vec()),
-                rpy: None,
-                axis: None,
-                tolerance_deg: 0.1,
-            };
+            let orientation = Orientation::quaternion(q).map_err(|e| format!("the quaternion {e}"))?;
             Ok(LineGoal {
                 position,
-                orientation: args.orientation()?,
+                orientation: Some(orientation),
             })
         }
         n => Err(format!(
@@ -210,6 +178,7 @@ pub(crate) fn goal_line(text: &str) -> Result<LineGoal, String> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use glam::DQuat;
 
     #[test]
     fn stream_lines_of_every_form() {

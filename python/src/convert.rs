@@ -4,7 +4,7 @@
 //! is solved or sent.
 
 use armctl::config::ArmConfig;
-use armctl::ik::{Goal, Orientation, PoseGoal};
+use armctl::ik::{unit_quaternion, Goal, Orientation, OrientationError, PoseGoal};
 use armctl::skeleton::{DofId, JointAngles};
 use glam::{DQuat, DVec3};
 use pyo3::exceptions::{PyTypeError, PyValueError};
@@ -49,25 +49,12 @@ pub(crate) fn point(value: &Bound<'_, PyAny>, what: &str) -> PyResult<DVec3> {
 
 /// A unit quaternion from `(x, y, z, w)` (normalised; a zero one refused).
 pub(crate) fn quaternion(q: [f64; 4], what: &str) -> PyResult<DQuat> {
-    let v = DQuat::from_array(q);
-    let norm = v.length();
-    if !(norm.is_finite() && norm > 1e-9) {
-        return Err(PyValueError::new_err(format!(
-            "{what} must be a quaternion (x, y, z, w) of non-zero length"
-        )));
-    }
-    Ok(v / norm)
+    unit_quaternion(q).map_err(|e| PyValueError::new_err(format!("{what} {e}")))
 }
 
-/// A unit direction (normalised; a zero one refused).
-fn direction(d: DVec3, what: &str) -> PyResult<DVec3> {
-    let norm = d.length();
-    if !(norm.is_finite() && norm > 1e-9) {
-        return Err(PyValueError::new_err(format!(
-            "{what} must be a direction of non-zero length"
-        )));
-    }
-    Ok(d / norm)
+/// `made`, or its refusal named as `what`.
+fn checked(what: &str, made: Result<Orientation, OrientationError>) -> PyResult<Orientation> {
+    made.map_err(|e| PyValueError::new_err(format!("{what} {e}")))
 }
 
 /// The goal: a point to reach, with an orientation (`quat`) or a pointing
@@ -84,11 +71,14 @@ pub(crate) fn goal(
                 "give quat (a full orientation) or axis (a pointing direction), not both",
             ))
         }
-        (Some(q), None) => Some(Orientation::Full(quaternion(
-            numbers::<4>(q, "quat")?,
+        (Some(q), None) => Some(checked(
             "quat",
-        )?)),
-        (None, Some(a)) => Some(Orientation::Axis(direction(point(a, "axis")?, "axis")?)),
+            Orientation::quaternion(numbers::<4>(q, "quat")?),
+        )?),
+        (None, Some(a)) => Some(checked(
+            "axis",
+            Orientation::axis(numbers::<3>(a, "axis")?),
+        )?),
         (None, None) => None,
     };
     Ok(match orientation {
@@ -117,16 +107,10 @@ pub(crate) fn goal_with_rpy(
             "give one of quat, rpy and axis, not several",
         ));
     }
-    let [r, p, y] = numbers::<3>(rpy, "rpy")?;
-    if ![r, p, y].iter().all(|v| v.is_finite()) {
-        return Err(PyValueError::new_err(format!(
-            "rpy must be three finite angles in degrees, got ({r}, {p}, {y})"
-        )));
-    }
-    let q = armctl::units::rpy_rotation(r.to_radians(), p.to_radians(), y.to_radians());
+    let orientation = checked("rpy", Orientation::rpy_deg(numbers::<3>(rpy, "rpy")?))?;
     Ok(Goal::Pose(PoseGoal {
         position: point(target, "target")?,
-        orientation: Orientation::Full(q),
+        orientation,
     }))
 }
 

@@ -43,7 +43,7 @@ pub use ccd::Ccd;
 pub use chain::{Chain, ChainError};
 pub use goal::Goal;
 pub use improved_ccd::ImprovedCcd;
-pub use pose_goal::{Orientation, PoseGoal};
+pub use pose_goal::{unit_quaternion, Orientation, OrientationError, PoseGoal};
 
 use crate::skeleton::{DofId, JointAngles, JointAnglesError, JointId};
 use glam::DVec3;

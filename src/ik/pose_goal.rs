@@ -18,7 +18,62 @@ pub enum Orientation {
     Full(DQuat),
 }
 
+/// Numbers that make no orientation: what was given, and what it must be.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum OrientationError {
+    /// Not four finite numbers, or all zero.
+    #[error("must be a quaternion (x, y, z, w) of finite numbers and non-zero length, got {0:?}")]
+    Quaternion([f64; 4]),
+    /// Not three finite angles.
+    #[error("must be three finite angles in degrees (roll, pitch, yaw), got {0:?}")]
+    Rpy([f64; 3]),
+    /// Not three finite numbers, or all zero.
+    #[error("must be a direction (x, y, z) of finite numbers and non-zero length, got {0:?}")]
+    Axis([f64; 3]),
+}
+
+/// The unit quaternion of `(x, y, z, w)` (normalised; not finite or all
+/// zero refused).
+pub fn unit_quaternion(xyzw: [f64; 4]) -> Result<DQuat, OrientationError> {
+    let q = glam::DVec4::from_array(xyzw);
+    // Scaled first, so huge (finite) numbers still make a rotation.
+    match (q / q.abs().max_element()).try_normalize() {
+        Some(unit) if q.is_finite() => Ok(DQuat::from_vec4(unit)),
+        _ => Err(OrientationError::Quaternion(xyzw)),
+    }
+}
+
 impl Orientation {
+    /// The tool turned as the quaternion `(x, y, z, w)`, base frame
+    /// (normalised; not finite or all zero refused).
+    pub fn quaternion(xyzw: [f64; 4]) -> Result<Orientation, OrientationError> {
+        unit_quaternion(xyzw).map(Orientation::Full)
+    }
+
+    /// The tool turned by roll, pitch and yaw, degrees (URDF/ROS: fixed
+    /// axes x, y, z).
+    pub fn rpy_deg(rpy_deg: [f64; 3]) -> Result<Orientation, OrientationError> {
+        if !rpy_deg.iter().all(|v| v.is_finite()) {
+            return Err(OrientationError::Rpy(rpy_deg));
+        }
+        let [roll, pitch, yaw] = rpy_deg.map(f64::to_radians);
+        Ok(Orientation::Full(crate::units::rpy_rotation(
+            roll, pitch, yaw,
+        )))
+    }
+
+    /// The tool's pointing axis along `direction`, base frame (normalised;
+    /// not finite or all zero refused).
+    pub fn axis(direction: [f64; 3]) -> Result<Orientation, OrientationError> {
+        let v = DVec3::from_array(direction);
+        // Scaled first, so huge (finite) numbers still make a direction.
+        match (v / v.abs().max_element()).try_normalize() {
+            Some(unit) if v.is_finite() => Ok(Orientation::Axis(unit)),
+            _ => Err(OrientationError::Axis(direction)),
+        }
+    }
+
     /// How far a tool turned `tool_rotation` (base frame), its pointing
     /// axis along `pointer`, is from this orientation: the angle between
     /// the two rotations for a full pose, between the pointer and the goal
@@ -105,4 +160,39 @@ pub(crate) fn orientation_error(chain: &Chain, st: &ChainState, goal: &PoseGoal)
 /// and orientation errors are comparable.
 pub(crate) fn orientation_weight_m(chain: &Chain) -> f64 {
     chain.reach_m().max(1e-3)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn orientations_from_numbers_are_unit_or_refused() {
+        let Ok(Orientation::Full(q)) = Orientation::quaternion([0.0, 0.0, 0.0, 2.0]) else {
+            panic!("a quaternion of length 2")
+        };
+        assert!((q.length() - 1.0).abs() < 1e-12 && (q.w - 1.0).abs() < 1e-12);
+        let Ok(Orientation::Full(huge)) = Orientation::quaternion([0.0, 1e300, 0.0, 1e300]) else {
+            panic!("huge numbers still make a rotation")
+        };
+        assert!((huge.y - std::f64::consts::FRAC_1_SQRT_2).abs() < 1e-12);
+        for bad in [
+            [0.0; 4],
+            [f64::NAN, 0.0, 0.0, 1.0],
+            [f64::INFINITY, 0.0, 0.0, 1.0],
+        ] {
+            assert!(Orientation::quaternion(bad).is_err(), "{bad:?}");
+        }
+        let Ok(Orientation::Axis(a)) = Orientation::axis([0.0, 0.0, -1e308]) else {
+            panic!("a huge axis")
+        };
+        assert_eq!(a, DVec3::new(0.0, 0.0, -1.0));
+        assert!(Orientation::axis([0.0; 3]).is_err());
+        assert!(Orientation::axis([f64::NAN, 1.0, 0.0]).is_err());
+        assert!(Orientation::rpy_deg([0.0, f64::INFINITY, 0.0]).is_err());
+        let Ok(Orientation::Full(turned)) = Orientation::rpy_deg([0.0, 0.0, 90.0]) else {
+            panic!("a yaw")
+        };
+        assert!((turned * DVec3::X - DVec3::Y).length() < 1e-12);
+    }
 }
