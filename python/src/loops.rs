@@ -8,6 +8,7 @@
 use crate::arm::Arm;
 use crate::errors;
 use crate::open_arm::{without_gil, Driven, Failure};
+use armctl::config::ArmConfig;
 use armctl::motion::replay::{play, prepare, Played};
 use armctl::motion::teleop::{
     prepare_leader, run_pair, CartesianMap, JointMap, Mapping, Observer, Pair, Second, SinkError,
@@ -49,6 +50,44 @@ struct Teller {
     writer: Option<Writer>,
     names: Vec<String>,
     leader_names: Vec<String>,
+}
+
+impl Teller {
+    /// A teller that records to `path` (when given) the joints `names`
+    /// and the leader's `leader_names`.
+    fn new(
+        path: Option<&Path>,
+        names: Vec<String>,
+        leader_names: Vec<String>,
+    ) -> Result<Teller, Failure> {
+        let writer = path.map(|p| Writer::create(p, &names)).transpose()?;
+        Ok(Teller {
+            writer,
+            names,
+            leader_names,
+        })
+    }
+}
+
+/// How the leader drives the follower: its tool's pose scaled by `scale`
+/// (`cartesian`), or joint by joint by name.
+fn mapping_of(
+    py: Python<'_>,
+    follower: &ArmConfig,
+    leader: &ArmConfig,
+    cartesian: bool,
+    scale: f64,
+) -> PyResult<Mapping> {
+    Ok(if cartesian {
+        Mapping::Tool(
+            CartesianMap::new(follower, leader, scale).map_err(|e| errors::chain_error(py, &e))?,
+        )
+    } else {
+        Mapping::Joints(
+            JointMap::by_name(follower, leader)
+                .map_err(|e| PyValueError::new_err(e.to_string()))?,
+        )
+    })
 }
 
 impl Observer for Teller {
@@ -139,13 +178,7 @@ pub(crate) fn teleop<'py>(
         recording_path(r)?;
     }
     let (fc, lc) = (follower.config_arc().clone(), leader.config_arc().clone());
-    let mapping = if cartesian {
-        Mapping::Tool(CartesianMap::new(&fc, &lc, scale).map_err(|e| errors::chain_error(py, &e))?)
-    } else {
-        Mapping::Joints(
-            JointMap::by_name(&fc, &lc).map_err(|e| PyValueError::new_err(e.to_string()))?,
-        )
-    };
+    let mapping = mapping_of(py, &fc, &lc, cartesian, scale)?;
     let mut fg = follower.lock(py)?;
     let mut lg = leader.lock(py)?;
     let (Some(fo), Some(lo)) = (fg.as_mut(), lg.as_mut()) else {
@@ -165,16 +198,11 @@ pub(crate) fn teleop<'py>(
             let leader_arm = lo.limp_arm()?;
             prepare_leader(leader_arm, &lc)?;
             let mover = fo.mover(&fc)?;
-            let names = mover.arm().joint_names();
-            let writer = match &record {
-                Some(path) => Some(Writer::create(path, &names)?),
-                None => None,
-            };
-            let mut teller = Teller {
-                writer,
-                names,
-                leader_names: leader_arm.joint_names(),
-            };
+            let mut teller = Teller::new(
+                record.as_deref(),
+                mover.arm().joint_names(),
+                leader_arm.joint_names(),
+            )?;
             let mut pair = Pair {
                 label: String::new(),
                 follower: mover,

@@ -94,43 +94,13 @@ pub(crate) fn attempt(
         return (true, tmp);
     }
     // Warm starts (tracking): a target already close is finished by the
-    // polish alone, whose minimum-norm steps move the joints least (CCD's
-    // distal-first steps would swing the wrist by the whole correction). The
-    // distal sub-chain is tried first, as in step 1; when it could only follow
-    // with a jump (it is near a limit or a singular pose), the next joint up
-    // joins, as in step 3.
+    // polish alone (`polish_close`), moving the joints least.
     if options.extensions && error_m < POLISH_START_FRACTION * chain.len_to_effector_m[tmp] {
-        let first = scratch.save(&st.angles);
-        let mut t = tmp;
-        let mut smoothest: Option<(f64, usize)> = None;
-        loop {
-            let out = polish(chain, st, goal, t, tol, POLISH_ITERATIONS, scratch);
-            tally.polish_iterations += out.iterations;
-            if out.reached {
-                let change_rad = scratch.largest_change_rad(&st.angles, first);
-                if change_rad <= SMOOTH_FACTOR * error_m / chain.len_to_effector_m[t] {
-                    return (true, t);
-                }
-                if smoothest.is_none_or(|(c, _)| change_rad < c) {
-                    smoothest = Some((change_rad, t));
-                    scratch.keep_candidate(&st.angles);
-                }
-            }
-            scratch.restore(&mut st.angles, first);
-            match chain.next_movable_above(t) {
-                Some(up) => {
-                    t = up;
-                    st.forward(chain);
-                }
-                None => break,
-            }
-        }
-        if let Some((_, t)) = smoothest {
-            scratch.take_candidate(&mut st.angles);
-            st.forward(chain);
+        let (reached, iterations) = polish_close(chain, st, goal, tmp, error_m, tol, scratch);
+        tally.polish_iterations += iterations;
+        if let Some(t) = reached {
             return (true, t);
         }
-        st.forward(chain);
     }
     let mut passes = 0;
     while passes < options.max_passes {
@@ -187,6 +157,58 @@ pub(crate) fn attempt(
     (false, tmp)
 }
 
+/// A target already close (a warm start: tracking) finished by the polish
+/// alone, whose minimum-norm steps move the joints least (CCD's
+/// distal-first steps would swing the wrist by the whole correction). The
+/// distal sub-chain from `tmp` is tried first, as in step 1; when it could
+/// only follow with a jump (near a limit or a singular pose), the next
+/// joint up joins, as in step 3. The `JTmpRoot` that met the goal, if one
+/// did (`st` left at its answer, else as it was), and the polish's
+/// iterations.
+fn polish_close(
+    chain: &Chain,
+    st: &mut ChainState,
+    goal: &Goal,
+    tmp: usize,
+    error_m: f64,
+    tol: f64,
+    scratch: &mut PolishScratch,
+) -> (Option<usize>, u32) {
+    let first = scratch.save(&st.angles);
+    let mut iterations = 0;
+    let mut t = tmp;
+    let mut smoothest: Option<(f64, usize)> = None;
+    loop {
+        let out = polish(chain, st, goal, t, tol, POLISH_ITERATIONS, scratch);
+        iterations += out.iterations;
+        if out.reached {
+            let change_rad = scratch.largest_change_rad(&st.angles, first);
+            if change_rad <= SMOOTH_FACTOR * error_m / chain.len_to_effector_m[t] {
+                return (Some(t), iterations);
+            }
+            if smoothest.is_none_or(|(c, _)| change_rad < c) {
+                smoothest = Some((change_rad, t));
+                scratch.keep_candidate(&st.angles);
+            }
+        }
+        scratch.restore(&mut st.angles, first);
+        match chain.next_movable_above(t) {
+            Some(up) => {
+                t = up;
+                st.forward(chain);
+            }
+            None => break,
+        }
+    }
+    if let Some((_, t)) = smoothest {
+        scratch.take_candidate(&mut st.angles);
+        st.forward(chain);
+        return (Some(t), iterations);
+    }
+    st.forward(chain);
+    (None, iterations)
+}
+
 /// The damped least-squares polish over the whole chain toward a target
 /// beyond its reach: it settles where the residual is least, the closest
 /// point the limits allow near the present pose.
@@ -208,6 +230,27 @@ fn polish_whole_chain(
         scratch,
     );
     tally.polish_iterations += out.iterations;
+}
+
+/// A restart's angles: each movable DOF of the chain `mix` of the way
+/// from the failed pose `failed` to a random angle within its limits (0:
+/// the failed pose, 1: fully random); the rest as they failed.
+fn restart_angles(
+    chain: &Chain,
+    angles: &mut [f64],
+    failed: &[f64],
+    mix: f64,
+    rng: &mut SplitMix64,
+) {
+    for (k, dof) in chain.dofs.iter().enumerate() {
+        let u = rng.next_f64();
+        if dof.movable && k < chain.joints[chain.top].dofs.end {
+            let random = dof.limits.min_rad + u * dof.limits.span_rad();
+            angles[k] = dof.limits.clamp(failed[k] + mix * (random - failed[k]));
+        } else {
+            angles[k] = failed[k];
+        }
+    }
 }
 
 impl PointCcd {
@@ -248,15 +291,7 @@ impl PointCcd {
                 restarts += 1;
                 // Near the failed pose first, fully random from the sixth on.
                 let mix = (f64::from(restarts) / FULLY_RANDOM_FROM).min(1.0);
-                for (k, dof) in chain.dofs.iter().enumerate() {
-                    let u = rng.next_f64();
-                    if dof.movable && k < chain.joints[chain.top].dofs.end {
-                        let random = dof.limits.min_rad + u * dof.limits.span_rad();
-                        st.angles[k] = dof.limits.clamp(failed[k] + mix * (random - failed[k]));
-                    } else {
-                        st.angles[k] = failed[k];
-                    }
-                }
+                restart_angles(chain, &mut st.angles, &failed, mix, &mut rng);
                 // Every other restart turns the twists the other way
                 // round: the arm facing away, reaching back over itself.
                 st.facing = if restarts % 2 == 0 { -1.0 } else { 1.0 };

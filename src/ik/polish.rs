@@ -100,23 +100,7 @@ pub(crate) fn polish(
         iterations += 1;
         let point = goal.driven_point(st.effector, st.pointer);
         let e = d - point;
-        let mut jjt = DMat3::ZERO;
-        for k in 0..dof_end {
-            let dof = &chain.dofs[k];
-            let mut c = DVec3::ZERO;
-            if dof.movable {
-                c = st.axis[k].cross(point - st.pos[dof.joint]);
-                let g = c.dot(e);
-                let a = st.angles[k];
-                let pinned =
-                    (a <= dof.limits.min_rad && g < 0.0) || (a >= dof.limits.max_rad && g > 0.0);
-                if pinned {
-                    c = DVec3::ZERO;
-                }
-            }
-            scratch.columns[k] = c;
-            jjt += DMat3::from_cols(c * c.x, c * c.y, c * c.z);
-        }
+        let jjt = position_normal(chain, st, point, e, &mut scratch.columns[..dof_end]);
         let lambda2 = damping_m * damping_m;
         let a = jjt + DMat3::from_diagonal(DVec3::splat(lambda2));
         let det = a.determinant();
@@ -124,23 +108,9 @@ pub(crate) fn polish(
             break;
         }
         let y = a.inverse() * e;
-        let mut largest = 0.0f64;
-        for c in &scratch.columns[..dof_end] {
-            largest = largest.max(c.dot(y).abs());
-        }
-        let shrink = if largest > MAX_STEP_RAD {
-            MAX_STEP_RAD / largest
-        } else {
-            1.0
-        };
         scratch.backup.clear();
         scratch.backup.extend_from_slice(&st.angles[..dof_end]);
-        for k in 0..dof_end {
-            let step = scratch.columns[k].dot(y) * shrink;
-            if step != 0.0 {
-                st.angles[k] = chain.dofs[k].limits.clamp(st.angles[k] + step);
-            }
-        }
+        step_along(chain, st, &scratch.columns[..dof_end], y);
         st.forward(chain);
         let trial_m = goal.error_m(st.effector, st.pointer);
         if trial_m < error_m {
@@ -158,5 +128,52 @@ pub(crate) fn polish(
     PolishOutcome {
         reached: error_m <= tolerance_m,
         iterations,
+    }
+}
+
+/// `J·Jᵀ` of the position Jacobian of `point` over the DOFs of `columns`,
+/// each DOF's column kept there: zero for a DOF that cannot move, or that
+/// rests on a limit and the error `e` pushes past it.
+fn position_normal(
+    chain: &Chain,
+    st: &ChainState,
+    point: DVec3,
+    e: DVec3,
+    columns: &mut [DVec3],
+) -> DMat3 {
+    let mut jjt = DMat3::ZERO;
+    for (k, column) in columns.iter_mut().enumerate() {
+        let dof = &chain.dofs[k];
+        let mut c = DVec3::ZERO;
+        if dof.movable {
+            c = st.axis[k].cross(point - st.pos[dof.joint]);
+            let g = c.dot(e);
+            let a = st.angles[k];
+            let pinned =
+                (a <= dof.limits.min_rad && g < 0.0) || (a >= dof.limits.max_rad && g > 0.0);
+            if pinned {
+                c = DVec3::ZERO;
+            }
+        }
+        *column = c;
+        jjt += DMat3::from_cols(c * c.x, c * c.y, c * c.z);
+    }
+    jjt
+}
+
+/// Turns each DOF by `columns[k] · y`, all shrunk alike so that none
+/// exceeds [`MAX_STEP_RAD`], clamped to its limits.
+fn step_along(chain: &Chain, st: &mut ChainState, columns: &[DVec3], y: DVec3) {
+    let largest = columns.iter().fold(0.0f64, |m, c| m.max(c.dot(y).abs()));
+    let shrink = if largest > MAX_STEP_RAD {
+        MAX_STEP_RAD / largest
+    } else {
+        1.0
+    };
+    for (k, c) in columns.iter().enumerate() {
+        let step = c.dot(y) * shrink;
+        if step != 0.0 {
+            st.angles[k] = chain.dofs[k].limits.clamp(st.angles[k] + step);
+        }
     }
 }

@@ -135,23 +135,10 @@ impl PoseSolver {
             position: tame_target(chain, &self.state, &Goal::Reach(goal.position)).target(),
             ..goal
         };
-        let weight_m = orientation_weight_m(chain);
-        let mut tally = Tally::default();
         if !options.extensions {
-            let done = tol.m.min(tol.rad * weight_m).powi(2);
-            let out = pose_ccd(
-                chain,
-                &mut self.state,
-                &work,
-                weight_m,
-                done,
-                options.max_passes,
-                true,
-            );
-            tally.passes = out.passes;
-            let score = Score::of(chain, &self.state, &goal, tol);
-            return Ok(self.answer(chain, start, &goal, score, &tally, out.tmp_root));
+            return Ok(self.solve_pure(job, &goal, &work, tol));
         }
+        let mut tally = Tally::default();
         let mut rng = SplitMix64::new(RESTART_SEED);
         let mut best: Option<(Score, usize)> = None;
         let mut restarts = 0;
@@ -200,6 +187,36 @@ impl PoseSolver {
         self.state.forward(chain);
         tally.restarts = restarts;
         Ok(self.answer(chain, start, &goal, score, &tally, tmp_root))
+    }
+
+    /// The paper's algorithm extended to orientation alone: the pose CCD
+    /// from `job.start` toward `work` (`goal`'s stand-in), no polish, no
+    /// restarts.
+    fn solve_pure(
+        &mut self,
+        job: &Job<'_>,
+        goal: &PoseGoal,
+        work: &PoseGoal,
+        tol: Tolerance,
+    ) -> Solution {
+        let chain = job.chain;
+        let weight_m = orientation_weight_m(chain);
+        let done = tol.m.min(tol.rad * weight_m).powi(2);
+        let out = pose_ccd(
+            chain,
+            &mut self.state,
+            work,
+            weight_m,
+            done,
+            job.options.max_passes,
+            true,
+        );
+        let tally = Tally {
+            passes: out.passes,
+            ..Tally::default()
+        };
+        let score = Score::of(chain, &self.state, goal, tol);
+        self.answer(chain, job.start, goal, score, &tally, out.tmp_root)
     }
 
     /// No attempt met the goal: finishes position first. The point's own

@@ -45,7 +45,6 @@ pub(crate) fn polish_pose(
     scratch: &mut PosePolishScratch,
 ) -> u32 {
     let scale_m = orientation_weight_m(chain);
-    let n = chain.joints[chain.top].dofs.end;
     let mut damping = 1e-2;
     // The position and orientation errors of a fresh state, and their cost:
     // the squared position error plus the squared orientation error (an
@@ -84,58 +83,14 @@ pub(crate) fn polish_pose(
             e_r.y * scale_m,
             e_r.z * scale_m,
         ];
-        let mut a = [[0.0f64; 6]; 6];
-        // Each DOF's column of the weighted Jacobian, once: zero for a DOF
-        // that cannot move or rests on a limit and is pushed past it.
-        scratch.columns.clear();
-        for k in 0..n {
-            let dof = &chain.dofs[k];
-            let mut c = [0.0; 6];
-            if dof.movable {
-                let axis = st.axis[k];
-                let lin = axis.cross(st.effector - st.pos[dof.joint]);
-                let ang = axis * scale_m;
-                c = [lin.x, lin.y, lin.z, ang.x, ang.y, ang.z];
-                let g: f64 = c.iter().zip(&e).map(|(x, y)| x * y).sum();
-                let angle = st.angles[k];
-                let pinned = !(wrap && dof.limits.is_full_turn())
-                    && ((angle <= dof.limits.min_rad && g < 0.0)
-                        || (angle >= dof.limits.max_rad && g > 0.0));
-                if pinned {
-                    c = [0.0; 6];
-                }
-            }
-            for (i, row) in a.iter_mut().enumerate() {
-                for (j, cell) in row.iter_mut().enumerate() {
-                    *cell += c[i] * c[j];
-                }
-            }
-            scratch.columns.push(c);
-        }
+        let mut a = weighted_normal(chain, st, &e, scale_m, wrap, &mut scratch.columns);
         let lambda2 = damping * damping * scale_m * scale_m;
         for (i, row) in a.iter_mut().enumerate() {
             row[i] += lambda2;
         }
         let Some(y) = solve6(a, e) else { break };
-        let step_of = |c: &[f64; 6]| -> f64 { c.iter().zip(&y).map(|(x, y)| x * y).sum() };
-        let largest = scratch
-            .columns
-            .iter()
-            .fold(0.0f64, |m, c| m.max(step_of(c).abs()));
-        let shrink = if largest > MAX_STEP_RAD {
-            MAX_STEP_RAD / largest
-        } else {
-            1.0
-        };
         scratch.backup.copy_from(st);
-        for (k, c) in scratch.columns.iter().enumerate() {
-            let step = step_of(c);
-            if step != 0.0 {
-                st.angles[k] = chain.dofs[k]
-                    .limits
-                    .wrap_or_clamp(st.angles[k] + step * shrink);
-            }
-        }
+        step_by(chain, st, &scratch.columns, &y);
         st.forward(chain);
         let trial_errors = errors(st);
         let trial = cost_of(trial_errors);
@@ -152,6 +107,67 @@ pub(crate) fn polish_pose(
         }
     }
     iterations
+}
+
+/// `J·Jᵀ` (6 × 6) of the weighted Jacobian, its columns (one a DOF) kept
+/// in `columns`: zero for a DOF that cannot move, or that rests on a limit
+/// and the error `e` pushes past it.
+fn weighted_normal(
+    chain: &Chain,
+    st: &ChainState,
+    e: &[f64; 6],
+    scale_m: f64,
+    wrap: bool,
+    columns: &mut Vec<[f64; 6]>,
+) -> [[f64; 6]; 6] {
+    let n = chain.joints[chain.top].dofs.end;
+    let mut a = [[0.0f64; 6]; 6];
+    columns.clear();
+    for k in 0..n {
+        let dof = &chain.dofs[k];
+        let mut c = [0.0; 6];
+        if dof.movable {
+            let axis = st.axis[k];
+            let lin = axis.cross(st.effector - st.pos[dof.joint]);
+            let ang = axis * scale_m;
+            c = [lin.x, lin.y, lin.z, ang.x, ang.y, ang.z];
+            let g: f64 = c.iter().zip(e).map(|(x, y)| x * y).sum();
+            let angle = st.angles[k];
+            let pinned = !(wrap && dof.limits.is_full_turn())
+                && ((angle <= dof.limits.min_rad && g < 0.0)
+                    || (angle >= dof.limits.max_rad && g > 0.0));
+            if pinned {
+                c = [0.0; 6];
+            }
+        }
+        for (i, row) in a.iter_mut().enumerate() {
+            for (j, cell) in row.iter_mut().enumerate() {
+                *cell += c[i] * c[j];
+            }
+        }
+        columns.push(c);
+    }
+    a
+}
+
+/// Turns each DOF by its step `columns[k] · y`, all shrunk alike so that
+/// none exceeds [`MAX_STEP_RAD`], wrapped or clamped to its limits.
+fn step_by(chain: &Chain, st: &mut ChainState, columns: &[[f64; 6]], y: &[f64; 6]) {
+    let step_of = |c: &[f64; 6]| -> f64 { c.iter().zip(y).map(|(x, y)| x * y).sum() };
+    let largest = columns.iter().fold(0.0f64, |m, c| m.max(step_of(c).abs()));
+    let shrink = if largest > MAX_STEP_RAD {
+        MAX_STEP_RAD / largest
+    } else {
+        1.0
+    };
+    for (k, c) in columns.iter().enumerate() {
+        let step = step_of(c);
+        if step != 0.0 {
+            st.angles[k] = chain.dofs[k]
+                .limits
+                .wrap_or_clamp(st.angles[k] + step * shrink);
+        }
+    }
 }
 
 /// Solves `a · x = b` for a symmetric positive definite 6 × 6 `a`

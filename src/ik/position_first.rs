@@ -189,23 +189,7 @@ fn null_space_step(
     scratch.step.resize(n, 0.0);
     // Each pass holds at least one more DOF, so n + 1 passes suffice.
     for _ in 0..=n {
-        scratch.linear.clear();
-        scratch.angular.clear();
-        for k in 0..n {
-            if scratch.held[k] {
-                scratch.linear.push(DVec3::ZERO);
-                scratch.angular.push(DVec3::ZERO);
-                continue;
-            }
-            let axis = st.axis[k];
-            scratch
-                .linear
-                .push(axis.cross(st.effector - st.pos[chain.dofs[k].joint]));
-            scratch.angular.push(match across {
-                Some(h) => axis - h * axis.dot(h),
-                None => axis,
-            });
-        }
+        fill_columns(chain, st, across, scratch);
         // A = J_p·J_pᵀ + λ²I, and M = J_o·J_pᵀ.
         let mut a = DMat3::from_diagonal(DVec3::splat(position_damping_m.powi(2)));
         let mut m = DMat3::ZERO;
@@ -238,37 +222,84 @@ fn null_space_step(
             return false;
         }
         let y2 = b.inverse() * (e_o - turned);
-        let mut pushed_out = false;
         for k in 0..n {
-            if scratch.held[k] {
-                scratch.step[k] = 0.0;
-                continue;
-            }
-            let o_null = scratch.angular[k] - project * scratch.linear[k];
-            scratch.step[k] += o_null.dot(y2);
-            let dof = &chain.dofs[k];
-            let angle = st.angles[k];
-            let step = scratch.step[k];
-            let passes_end = wrap && dof.limits.is_full_turn();
-            if !passes_end
-                && ((angle <= dof.limits.min_rad && step < 0.0)
-                    || (angle >= dof.limits.max_rad && step > 0.0))
-            {
-                scratch.held[k] = true;
-                pushed_out = true;
-            }
+            scratch.step[k] = if scratch.held[k] {
+                0.0
+            } else {
+                let o_null = scratch.angular[k] - project * scratch.linear[k];
+                scratch.step[k] + o_null.dot(y2)
+            };
         }
-        if !pushed_out {
+        if !hold_pushed_out(chain, st, wrap, scratch) {
             break;
         }
     }
-    let largest = scratch.step.iter().fold(0.0f64, |m, s| m.max(s.abs()));
+    shrink_to_max(&mut scratch.step)
+}
+
+/// Each free DOF's position column (`axis × (E − its joint)`) and
+/// orientation column (its axis; across the pointer only, `across`, for an
+/// axis goal) into the scratch; zero for a held DOF.
+fn fill_columns(
+    chain: &Chain,
+    st: &ChainState,
+    across: Option<DVec3>,
+    scratch: &mut PositionFirstScratch,
+) {
+    scratch.linear.clear();
+    scratch.angular.clear();
+    for (k, held) in scratch.held.iter().enumerate() {
+        if *held {
+            scratch.linear.push(DVec3::ZERO);
+            scratch.angular.push(DVec3::ZERO);
+            continue;
+        }
+        let axis = st.axis[k];
+        scratch
+            .linear
+            .push(axis.cross(st.effector - st.pos[chain.dofs[k].joint]));
+        scratch.angular.push(match across {
+            Some(h) => axis - h * axis.dot(h),
+            None => axis,
+        });
+    }
+}
+
+/// Holds each DOF resting on a limit that its step pushes past (unless,
+/// with `wrap`, its range is a whole turn); whether any was.
+fn hold_pushed_out(
+    chain: &Chain,
+    st: &ChainState,
+    wrap: bool,
+    scratch: &mut PositionFirstScratch,
+) -> bool {
+    let mut pushed_out = false;
+    for (k, step) in scratch.step.iter().enumerate() {
+        let dof = &chain.dofs[k];
+        let angle = st.angles[k];
+        let passes_end = wrap && dof.limits.is_full_turn();
+        if !scratch.held[k]
+            && !passes_end
+            && ((angle <= dof.limits.min_rad && *step < 0.0)
+                || (angle >= dof.limits.max_rad && *step > 0.0))
+        {
+            scratch.held[k] = true;
+            pushed_out = true;
+        }
+    }
+    pushed_out
+}
+
+/// Shrinks `step` alike so that no DOF turns more than [`MAX_STEP_RAD`];
+/// `false` when there is no step (all zero, or not finite).
+fn shrink_to_max(step: &mut [f64]) -> bool {
+    let largest = step.iter().fold(0.0f64, |m, s| m.max(s.abs()));
     if !(largest.is_finite() && largest > 0.0) {
         return false;
     }
     if largest > MAX_STEP_RAD {
         let shrink = MAX_STEP_RAD / largest;
-        for s in &mut scratch.step {
+        for s in step.iter_mut() {
             *s *= shrink;
         }
     }

@@ -86,20 +86,7 @@ impl MotionReading {
         self.plan_elapsed_s = 0.0;
         let distance = (target_ticks - self.position_ticks).abs();
         if a.is_infinite() {
-            self.kind = ProfileKind::Rectangle;
-            self.velocity_ticks_s = 0.0;
-            self.plan_start.1 = 0.0;
-            if distance > 0.0 {
-                // Velocity jumps to the limit at once (Present Velocity
-                // says so from the start), holds, and stops dead.
-                let dir = (target_ticks - self.position_ticks).signum();
-                self.velocity_ticks_s = dir * v_max;
-                self.plan_start.1 = dir * v_max;
-                self.plan.push(Segment {
-                    duration_s: distance / v_max,
-                    acceleration: 0.0,
-                });
-            }
+            self.start_rectangle(target_ticks, v_max, distance);
             return;
         }
         self.kind = if distance >= v_max * v_max / a {
@@ -161,6 +148,24 @@ impl MotionReading {
         }
         if self.plan.is_empty() {
             self.velocity_ticks_s = 0.0;
+        }
+    }
+
+    /// A move without an acceleration limit: velocity jumps to the limit at
+    /// once (Present Velocity says so from the start), holds, and stops
+    /// dead at the target.
+    fn start_rectangle(&mut self, target_ticks: f64, v_max: f64, distance: f64) {
+        self.kind = ProfileKind::Rectangle;
+        self.velocity_ticks_s = 0.0;
+        self.plan_start.1 = 0.0;
+        if distance > 0.0 {
+            let dir = (target_ticks - self.position_ticks).signum();
+            self.velocity_ticks_s = dir * v_max;
+            self.plan_start.1 = dir * v_max;
+            self.plan.push(Segment {
+                duration_s: distance / v_max,
+                acceleration: 0.0,
+            });
         }
     }
 
