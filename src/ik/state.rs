@@ -25,6 +25,11 @@ pub(crate) struct ChainState {
     /// faces away and reaches back over itself (a restart tries it: some
     /// targets are reachable only that way).
     pub(crate) facing: f64,
+    /// Each DOF's angle and the sine and cosine of its half: a forward
+    /// pass works them out only for the angles that changed (the search
+    /// mostly turns a few DOFs at a time). An angle of NaN matches none
+    /// (nothing cached).
+    half_angles: Vec<(f64, (f64, f64))>,
 }
 
 impl ChainState {
@@ -38,6 +43,7 @@ impl ChainState {
         self.rot.resize(chain.joints.len(), DQuat::IDENTITY);
         self.axis.resize(chain.dofs.len(), DVec3::ZERO);
         self.facing = 1.0;
+        self.forget_rotations();
         self.forward(chain);
     }
 
@@ -51,7 +57,15 @@ impl ChainState {
         self.rot.resize(chain.joints.len(), DQuat::IDENTITY);
         self.axis.resize(chain.dofs.len(), DVec3::ZERO);
         self.facing = 1.0;
+        self.forget_rotations();
         self.forward(chain);
+    }
+
+    /// Drops the cached rotation factors (the chain may be another).
+    fn forget_rotations(&mut self) {
+        for r in &mut self.half_angles {
+            r.0 = f64::NAN;
+        }
     }
 
     /// Makes this a copy of `other` (same chain), reusing the buffers.
@@ -68,6 +82,11 @@ impl ChainState {
     /// Full forward kinematics of the chain from its angles: recomputes every
     /// frame and axis, which also discards the rounding of incremental steps.
     pub(crate) fn forward(&mut self, chain: &Chain) {
+        if self.half_angles.len() != chain.dofs.len() {
+            self.half_angles.clear();
+            self.half_angles
+                .resize(chain.dofs.len(), (f64::NAN, (0.0, 1.0)));
+        }
         let mut parent_pos = DVec3::ZERO;
         let mut parent_rot = DQuat::IDENTITY;
         for i in (0..chain.joints.len()).rev() {
@@ -76,8 +95,14 @@ impl ChainState {
             let mut rot = parent_rot * joint.rest;
             for k in joint.dofs.clone() {
                 let axis = chain.dofs[k].axis;
-                self.axis[k] = rot * axis.unit();
-                rot *= axis.rotation(self.angles[k]);
+                self.axis[k] = axis.turned_by(rot);
+                let angle = self.angles[k];
+                let cached = &mut self.half_angles[k];
+                // `!=`, so that a NaN (nothing cached) is worked out.
+                if cached.0 != angle {
+                    *cached = (angle, (0.5 * angle).sin_cos());
+                }
+                rot = axis.compose(rot, cached.1);
             }
             self.pos[i] = pos;
             self.rot[i] = rot;

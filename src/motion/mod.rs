@@ -27,6 +27,8 @@ pub use cycle_stats::{CycleStats, CycleSummary};
 pub use error::MoveError;
 pub use mover::{Moved, Mover};
 pub use planner::Planner;
-pub use refusal::{check_answer, check_distance, check_joints, check_target, Refusal};
+pub use refusal::{
+    check_answer, check_answer_with, check_distance, check_joints, check_target, Refusal,
+};
 pub use timeout::{wait_timeout, BadTimeout, MAX_WAIT_S};
 pub use wake::Wake;

@@ -3,7 +3,7 @@
 //! first half of every move a [`super::Mover`] makes.
 
 use super::error::MoveError;
-use super::refusal::{check_answer, check_distance, check_target};
+use super::refusal::{check_answer, check_answer_with, check_distance, check_target};
 use crate::config::ArmConfig;
 use crate::ik::{
     Chain, ChainError, Goal, IkError, Options, PoseGoal, Solution, Solver, SolverKind,
@@ -113,7 +113,10 @@ impl<'c> Planner<'c> {
         let found = self
             .solver
             .solve(&self.chain, goal, start, &self.options, &keeps_out)?;
-        let found = check_answer(config, found);
+        let found = match self.frames.try_borrow_mut() {
+            Ok(mut f) => check_answer_with(config, found, &mut f),
+            Err(_) => check_answer(config, found),
+        };
         match goal {
             Goal::Pose(pose) => self.no_worse_than_the_point(pose, start, found),
             Goal::Reach(_) | Goal::Aim(_) => Ok(found?),

@@ -90,7 +90,17 @@ pub fn check_joints(config: &ArmConfig, pose: &JointAngles) -> Result<(), Refusa
 /// that does, and looked again from their restarts' seeds); else the zone
 /// it enters, and nothing may be sent.
 pub fn check_answer(config: &ArmConfig, solution: Solution) -> Result<Solution, Refusal> {
-    match config.intrusion(&solution.angles) {
+    check_answer_with(config, solution, &mut crate::skeleton::Frames::default())
+}
+
+/// [`check_answer`], the arm's frames worked out in `frames` (its buffers
+/// reused, as a planner keeps them).
+pub fn check_answer_with(
+    config: &ArmConfig,
+    solution: Solution,
+    frames: &mut crate::skeleton::Frames,
+) -> Result<Solution, Refusal> {
+    match config.intrusion_with(&solution.angles, frames) {
         None => Ok(solution),
         Some(intrusion) => Err(Refusal::AnswerEntersZone(intrusion)),
     }

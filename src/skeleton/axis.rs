@@ -57,6 +57,48 @@ impl Axis {
         }
     }
 
+    /// `q * self.rotation(angle)` for the angle whose half has sine `s`
+    /// and cosine `c`: the product with a rotation about one axis, written
+    /// out (8 products where a general one takes 16), for forward
+    /// kinematics.
+    pub fn compose(self, q: DQuat, (s, c): (f64, f64)) -> DQuat {
+        let DQuat { x, y, z, w } = q;
+        match self {
+            Axis::Twist => {
+                DQuat::from_xyzw(c * x - s * z, c * y + s * w, c * z + s * x, c * w - s * y)
+            }
+            Axis::SwingX => {
+                DQuat::from_xyzw(c * x + s * w, c * y + s * z, c * z - s * y, c * w - s * x)
+            }
+            Axis::SwingZ => {
+                DQuat::from_xyzw(c * x + s * y, c * y - s * x, c * z + s * w, c * w - s * z)
+            }
+        }
+    }
+
+    /// The axis turned by the unit quaternion `q` (`q * self.unit()`): a
+    /// column of its rotation matrix.
+    pub fn turned_by(self, q: DQuat) -> DVec3 {
+        let DQuat { x, y, z, w } = q;
+        match self {
+            Axis::Twist => DVec3::new(
+                2.0 * (x * y - w * z),
+                1.0 - 2.0 * (x * x + z * z),
+                2.0 * (y * z + w * x),
+            ),
+            Axis::SwingX => DVec3::new(
+                1.0 - 2.0 * (y * y + z * z),
+                2.0 * (x * y + w * z),
+                2.0 * (x * z - w * y),
+            ),
+            Axis::SwingZ => DVec3::new(
+                2.0 * (x * z + w * y),
+                2.0 * (y * z - w * x),
+                1.0 - 2.0 * (x * x + y * y),
+            ),
+        }
+    }
+
     /// The name used in config files and output.
     pub fn name(self) -> &'static str {
         match self {
@@ -84,6 +126,25 @@ mod tests {
                 let slow = DQuat::from_axis_angle(axis.unit(), a);
                 assert!(fast.abs_diff_eq(slow, 1e-12), "{axis:?} {a}");
             }
+        }
+    }
+
+    #[test]
+    fn the_written_out_products_are_glam_s() {
+        let q = DQuat::from_euler(glam::EulerRot::ZXY, 0.4, -1.1, 2.3);
+        for axis in Axis::ALL {
+            for a in [-2.0, -0.3, 0.0, 0.7, 3.0] {
+                let half = (0.5f64 * a).sin_cos();
+                let fast = axis.compose(q, half);
+                assert!(
+                    fast.abs_diff_eq(q * axis.rotation(a), 1e-14),
+                    "{axis:?} {a}"
+                );
+            }
+            assert!(
+                (axis.turned_by(q) - q * axis.unit()).length() < 1e-14,
+                "{axis:?}"
+            );
         }
     }
 
