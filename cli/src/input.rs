@@ -112,6 +112,28 @@ pub(crate) fn lines_of(
     rx
 }
 
+/// The next line of `lines`, `out` flushed first whenever none is waiting:
+/// a stream answers each line at once when lines come one at a time (a
+/// person, a camera), and in one write for a burst (a file piped in),
+/// instead of a write a line. `None` at the end.
+pub(crate) fn next_flushing(
+    lines: &mpsc::Receiver<Option<InputLine>>,
+    out: &mut dyn std::io::Write,
+) -> std::io::Result<Option<InputLine>> {
+    let next = match lines.try_recv() {
+        Ok(line) => line,
+        Err(mpsc::TryRecvError::Disconnected) => None,
+        Err(mpsc::TryRecvError::Empty) => {
+            out.flush()?;
+            lines.recv().ok().flatten()
+        }
+    };
+    if next.is_none() {
+        out.flush()?;
+    }
+    Ok(next)
+}
+
 /// The lines of stdin, numbered; `None` marks its end (or a read error).
 pub(crate) fn stdin_lines() -> mpsc::Receiver<Option<InputLine>> {
     lines_of(std::io::BufReader::new(std::io::stdin()))

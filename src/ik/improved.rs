@@ -123,7 +123,9 @@ pub(crate) fn attempt(
                 break;
             }
         }
-        st.forward(chain);
+        // The sweeps turned joints `0..=tmp` only: their frames afresh
+        // (the incremental steps' rounding discarded).
+        st.forward_from(chain, tmp);
         error_m = goal.error_m(st.effector, st.pointer);
         if error_m <= tol {
             return (true, tmp);

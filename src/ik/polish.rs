@@ -111,14 +111,15 @@ pub(crate) fn polish(
         scratch.backup.clear();
         scratch.backup.extend_from_slice(&st.angles[..dof_end]);
         step_along(chain, st, &scratch.columns[..dof_end], y);
-        st.forward(chain);
+        // Only the DOFs of joints `0..=last` turned.
+        st.forward_from(chain, last);
         let trial_m = goal.error_m(st.effector, st.pointer);
         if trial_m < error_m {
             error_m = trial_m;
             damping_m = (damping_m * 0.3).max(min_damping_m);
         } else {
             st.angles[..dof_end].copy_from_slice(&scratch.backup);
-            st.forward(chain);
+            st.forward_from(chain, last);
             damping_m *= 10.0;
             if damping_m > max_damping_m {
                 break;

@@ -82,14 +82,26 @@ impl ChainState {
     /// Full forward kinematics of the chain from its angles: recomputes every
     /// frame and axis, which also discards the rounding of incremental steps.
     pub(crate) fn forward(&mut self, chain: &Chain) {
+        self.forward_from(chain, chain.joints.len().saturating_sub(1));
+    }
+
+    /// Forward kinematics from chain joint `top` down to the effector, the
+    /// joints above it as they are: after a change of the DOFs of joints
+    /// `0..=top` only (a sub-chain's polish), the same frames as
+    /// [`ChainState::forward`], for less work.
+    pub(crate) fn forward_from(&mut self, chain: &Chain, top: usize) {
         if self.half_angles.len() != chain.dofs.len() {
             self.half_angles.clear();
             self.half_angles
                 .resize(chain.dofs.len(), (f64::NAN, (0.0, 1.0)));
         }
-        let mut parent_pos = DVec3::ZERO;
-        let mut parent_rot = DQuat::IDENTITY;
-        for i in (0..chain.joints.len()).rev() {
+        let top = top.min(chain.joints.len().saturating_sub(1));
+        let (mut parent_pos, mut parent_rot) = match (self.pos.get(top + 1), self.rot.get(top + 1))
+        {
+            (Some(p), Some(r)) if top + 1 < chain.joints.len() => (*p, *r),
+            _ => (DVec3::ZERO, DQuat::IDENTITY),
+        };
+        for i in (0..chain.joints.len().min(top + 1)).rev() {
             let joint = &chain.joints[i];
             let pos = parent_pos + parent_rot * joint.offset_m;
             let mut rot = parent_rot * joint.rest;
@@ -133,6 +145,30 @@ mod tests {
         match ArmConfig::load(&path) {
             Ok(c) => c,
             Err(e) => panic!("{e}"),
+        }
+    }
+
+    #[test]
+    fn a_sub_chain_s_forward_is_the_whole_one_s() {
+        let cfg = humanoid();
+        let chain = cfg.chain().unwrap_or_else(|e| panic!("{e}"));
+        let mut sampler = PoseSampler::new(5);
+        let (mut part, mut whole) = (ChainState::default(), ChainState::default());
+        for top in 0..chain.joints.len() {
+            let pose = sampler.pose(&cfg.skeleton, &chain);
+            part.load(&chain, pose.angles_rad());
+            whole.load(&chain, pose.angles_rad());
+            // Turn the DOFs of joints 0..=top only.
+            for k in 0..chain.joints[top].dofs.end {
+                part.angles[k] += 0.1;
+                whole.angles[k] += 0.1;
+            }
+            part.forward_from(&chain, top);
+            whole.forward(&chain);
+            assert_eq!(part.pos, whole.pos, "top {top}");
+            assert_eq!(part.rot, whole.rot, "top {top}");
+            assert_eq!(part.axis, whole.axis, "top {top}");
+            assert_eq!(part.effector, whole.effector, "top {top}");
         }
     }
 

@@ -406,7 +406,10 @@ fn solve_stream(
         bad_line_note: "",
         json_out,
     };
-    while let Ok(Some(line)) = lines.recv() {
+    // Buffered: written out when no line waits (see `next_flushing`).
+    let mut out = std::io::BufWriter::new(out);
+    let out: &mut dyn Write = &mut out;
+    while let Some(line) = crate::input::next_flushing(&lines, out)? {
         let n = line.number;
         let solved = lines_of.each(line, &mut outcome, out, |goal| {
             let orientation = goal.orientation.or(ctx.orientation);
@@ -427,7 +430,6 @@ fn solve_stream(
                 start = solved.solution.angles;
             }
         }
-        out.flush()?;
     }
     Ok(outcome.code())
 }
