@@ -39,12 +39,7 @@ impl ChainState {
         self.angles.clear();
         self.angles
             .extend(chain.dofs.iter().map(|d| d.limits.clamp(pose_rad[d.id.0])));
-        self.pos.resize(chain.joints.len(), DVec3::ZERO);
-        self.rot.resize(chain.joints.len(), DQuat::IDENTITY);
-        self.axis.resize(chain.dofs.len(), DVec3::ZERO);
-        self.facing = 1.0;
-        self.forget_rotations();
-        self.forward(chain);
+        self.start(chain);
     }
 
     /// Sizes the buffers for `chain` and sets every angle to zero (for
@@ -53,19 +48,21 @@ impl ChainState {
     pub(crate) fn load_zero(&mut self, chain: &Chain) {
         self.angles.clear();
         self.angles.resize(chain.dofs.len(), 0.0);
+        self.start(chain);
+    }
+
+    /// Sizes the frames' buffers for `chain`, forgets the cached half
+    /// angles (the chain may be another) and works the frames out from the
+    /// angles loaded.
+    fn start(&mut self, chain: &Chain) {
         self.pos.resize(chain.joints.len(), DVec3::ZERO);
         self.rot.resize(chain.joints.len(), DQuat::IDENTITY);
         self.axis.resize(chain.dofs.len(), DVec3::ZERO);
         self.facing = 1.0;
-        self.forget_rotations();
-        self.forward(chain);
-    }
-
-    /// Drops the cached rotation factors (the chain may be another).
-    fn forget_rotations(&mut self) {
         for r in &mut self.half_angles {
             r.0 = f64::NAN;
         }
+        self.forward(chain);
     }
 
     /// Makes this a copy of `other` (same chain), reusing the buffers.
@@ -107,7 +104,7 @@ impl ChainState {
             let mut rot = parent_rot * joint.rest;
             for k in joint.dofs.clone() {
                 let axis = chain.dofs[k].axis;
-                self.axis[k] = axis.turned_by(rot);
+                self.axis[k] = rot * axis.unit();
                 let angle = self.angles[k];
                 let cached = &mut self.half_angles[k];
                 // `!=`, so that a NaN (nothing cached) is worked out.

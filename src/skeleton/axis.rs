@@ -76,29 +76,6 @@ impl Axis {
         }
     }
 
-    /// The axis turned by the unit quaternion `q` (`q * self.unit()`): a
-    /// column of its rotation matrix.
-    pub fn turned_by(self, q: DQuat) -> DVec3 {
-        let DQuat { x, y, z, w } = q;
-        match self {
-            Axis::Twist => DVec3::new(
-                2.0 * (x * y - w * z),
-                1.0 - 2.0 * (x * x + z * z),
-                2.0 * (y * z + w * x),
-            ),
-            Axis::SwingX => DVec3::new(
-                1.0 - 2.0 * (y * y + z * z),
-                2.0 * (x * y + w * z),
-                2.0 * (x * z - w * y),
-            ),
-            Axis::SwingZ => DVec3::new(
-                2.0 * (x * z + w * y),
-                2.0 * (y * z - w * x),
-                1.0 - 2.0 * (x * x + y * y),
-            ),
-        }
-    }
-
     /// The name used in config files and output.
     pub fn name(self) -> &'static str {
         match self {
@@ -141,10 +118,6 @@ mod tests {
                     "{axis:?} {a}"
                 );
             }
-            assert!(
-                (axis.turned_by(q) - q * axis.unit()).length() < 1e-14,
-                "{axis:?}"
-            );
         }
     }
 
