@@ -163,7 +163,8 @@ pub(crate) fn goal_line(text: &str) -> Result<LineGoal, String> {
                     .parse()
                     .map_err(|_| format!("`{}` is not a number", super::text::quoted(part)))?;
             }
-            let orientation = Orientation::quaternion(q).map_err(|e| format!("the quaternion {e}"))?;
+            let orientation = Orientation::quaternion(q)
+                .map_err(|e| format!("the last four numbers (qx qy qz qw) {e}"))?;
             Ok(LineGoal {
                 position,
                 orientation: Some(orientation),

@@ -323,7 +323,7 @@ class Arm:
         duration: Optional[float] = None,
         limp: bool = False,
     ) -> dict[str, Any]:
-        """The arm's motion to FILE.mcap or FILE.csv until duration or Ctrl-C: {"file", "frames", "duration_s", "late_cycles"}."""
+        """The arm's motion to FILE.mcap or FILE.csv until duration or Ctrl-C: {"file", "frames", "duration_s", "cycles", "cycle_median_us", "late_cycles"}."""
     def replay(self, path: _Path, *, speed: float = 1.0) -> dict[str, Any]:
         """A recording (FILE.mcap or FILE.csv) played through the safe path: {"frames", "played", "interrupted"}."""
     def calibrate_zero(self) -> dict[str, Any]:

@@ -230,7 +230,8 @@ pub(crate) fn teleop<'py>(
 /// (FILE.mcap, a ROS 2 bag, or FILE.csv; never over a file that is
 /// there) at `rate` Hz until `duration` s pass or Ctrl-C; `limp=True`
 /// switches its torque off first, to be moved by hand. Returns the frames
-/// taken, the duration, and the frames that began late (`late_cycles`).
+/// taken, the duration, and how they kept time (`cycles`, `cycle_median_us`,
+/// `late_cycles`: the frames that began late).
 #[pyfunction]
 #[pyo3(signature = (arm, path, *, rate=100.0, duration=None, limp=false))]
 pub(crate) fn record<'py>(
@@ -272,6 +273,8 @@ pub(crate) fn record<'py>(
     d.set_item("file", path.display().to_string())?;
     d.set_item("frames", recorded.frames)?;
     d.set_item("duration_s", recorded.duration_s)?;
+    d.set_item("cycles", recorded.timing.cycles)?;
+    d.set_item("cycle_median_us", recorded.timing.cycle_median_us)?;
     d.set_item("late_cycles", recorded.timing.late_cycles)?;
     Ok(d)
 }

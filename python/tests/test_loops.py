@@ -94,6 +94,7 @@ def test_a_bag_recorded_from_python_is_one_mcap_reads_and_replays(tmp_path: Path
         took = arm.record(take, rate=50.0, duration=0.5)
         # The frames kept the pace: few, if any, began late.
         assert took["frames"] > 10 and took["late_cycles"] <= took["frames"] // 4, took
+        assert took["cycles"] == took["frames"] and took["cycle_median_us"] > 0, took
         # Never over a recording that is there.
         with pytest.raises(FileExistsError, match="take.mcap exists"):
             arm.record(take, duration=0.5)

@@ -88,7 +88,8 @@ pub(crate) fn run(
             "warning: the panel listens on {listen}: any computer that reaches this one sees the arm (controlling it needs the token)"
         );
     }
-    let ready = |serving: &Serving| say_where(&config.name, serving, args.open, json_out, out);
+    let ready =
+        |serving: &Serving| say_where(&config.name, serving, args.setup, args.open, json_out, out);
     if args.setup {
         // Only the bus: factory-new servos do not answer as the arm's.
         let mut connection = connect::open(config, target)?;
@@ -132,14 +133,18 @@ fn panel_error(e: PanelError) -> crate::exit::CliError {
 fn say_where(
     name: &str,
     serving: &Serving,
+    setting_up: bool,
     open: bool,
     json_out: bool,
     out: &mut dyn Write,
 ) -> std::io::Result<()> {
     eprintln!("armctl panel: serving {name} at {}", serving.url);
-    eprintln!(
-        "armctl panel: the token in that address gives control; Ctrl-C stops the arm and the panel"
-    );
+    let stops = if setting_up {
+        "the panel"
+    } else {
+        "the arm and the panel"
+    };
+    eprintln!("armctl panel: the token in that address gives control; Ctrl-C stops {stops}");
     if json_out {
         let line = ServingLine {
             url: &serving.url,
