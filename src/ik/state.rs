@@ -93,12 +93,13 @@ impl ChainState {
                 .resize(chain.dofs.len(), (f64::NAN, (0.0, 1.0)));
         }
         let top = top.min(chain.joints.len().saturating_sub(1));
-        let (mut parent_pos, mut parent_rot) = match (self.pos.get(top + 1), self.rot.get(top + 1))
-        {
-            (Some(p), Some(r)) if top + 1 < chain.joints.len() => (*p, *r),
-            _ => (DVec3::ZERO, DQuat::IDENTITY),
+        // The frame above `top` as it stands; the chain's root has none.
+        let (mut parent_pos, mut parent_rot) = if top + 1 < chain.joints.len() {
+            (self.pos[top + 1], self.rot[top + 1])
+        } else {
+            (DVec3::ZERO, DQuat::IDENTITY)
         };
-        for i in (0..chain.joints.len().min(top + 1)).rev() {
+        for i in (0..=top).rev() {
             let joint = &chain.joints[i];
             let pos = parent_pos + parent_rot * joint.offset_m;
             let mut rot = parent_rot * joint.rest;
