@@ -51,7 +51,13 @@ impl Setup {
                 prompt.starts_with(&format!("Connect the servo for {dof} ")),
                 "{prompt}"
             );
-            assert!(sim.say("next").contains("plugged in a factory-new"));
+            // The rehearsal plugs in the servo the step asks for.
+            let plugged = sim.say("next");
+            assert!(
+                plugged.contains("plugged in a factory-new")
+                    && plugged.contains(&format!(" for {dof} (")),
+                "{plugged}"
+            );
             self.enter();
             let done = self.line();
             assert!(

@@ -8,8 +8,9 @@ use super::hub::{FromPage, Hub, PageId};
 use super::protocol::{Order, Said};
 use armctl::config::ArmConfig;
 use armctl::servo::setup::factory_last;
-use armctl::servo::setup::{setup_one, SetupTarget};
+use armctl::servo::setup::{setup_one_watched, SetupTarget};
 use armctl::servo::FamilyBus;
+use std::ops::ControlFlow;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc::Receiver;
 use std::time::{Duration, Instant};
@@ -42,6 +43,8 @@ struct Progress<'a> {
     next: usize,
     /// What each step done found and made of it.
     log: &'a [String],
+    /// The baud a step under way is scanning, if one is.
+    scanning: Option<u32>,
 }
 
 /// The `hello` of a set-up panel.
@@ -81,67 +84,106 @@ pub(crate) fn run(
     stop: &AtomicBool,
 ) {
     let todo = plan(config);
-    let steps: Vec<Step> = todo.iter().map(step).collect();
-    let mut done: Vec<SetupTarget> = Vec::new();
-    let mut log: Vec<String> = Vec::new();
+    let mut setting = Setting {
+        steps: todo.iter().map(step).collect(),
+        done: Vec::new(),
+        log: Vec::new(),
+    };
     let mut published = Instant::now() - STATE_PERIOD;
     while !stop.load(Ordering::Relaxed) {
         while let Ok(from) = orders.try_recv() {
             let Some(order) = from.order else { continue };
-            let said = carry_out(&order, bus, &todo, &mut done, &mut log, bauds);
+            let said = setting.carry_out(&order, bus, &todo, bauds, hub, orders, stop);
             tell(hub, from.page, said);
             published = Instant::now() - STATE_PERIOD;
         }
         if published.elapsed() >= STATE_PERIOD {
             published = Instant::now();
-            let state = State {
-                kind: "state",
-                setup: Progress {
-                    steps: &steps,
-                    next: done.len(),
-                    log: &log,
-                },
-                controlled: hub.controlled(),
-            };
-            hub.publish(serde_json::to_string(&state).unwrap_or_default());
+            setting.publish(hub, None);
         }
         std::thread::sleep(Duration::from_millis(20));
     }
 }
 
-fn tell(hub: &Hub, page: PageId, said: Said) {
-    hub.tell(page, serde_json::to_string(&said).unwrap_or_default());
+/// The set-up so far.
+struct Setting {
+    steps: Vec<Step>,
+    done: Vec<SetupTarget>,
+    /// What each step done found and made of it.
+    log: Vec<String>,
 }
 
-fn carry_out(
-    order: &Order,
-    bus: &mut FamilyBus,
-    todo: &[SetupTarget],
-    done: &mut Vec<SetupTarget>,
-    log: &mut Vec<String>,
-    bauds: &[u32],
-) -> Said {
-    match order {
-        Order::Stop => Said::ok("stop: nothing moves while servos are set up"),
-        Order::SetupNext => {
-            let Some(t) = todo.get(done.len()) else {
-                return Said::refused("every servo is set up: restart the panel without --setup to drive the arm");
-            };
-            match setup_one(bus, t, done, bauds) {
-                Ok(r) => {
-                    let line = format!(
-                        "{}: found {} → now id {} at {} baud, Return Delay Time {} µs; verified",
-                        t.dof, r.found, t.id, t.baud, t.return_delay_us
-                    );
-                    log.push(line.clone());
-                    done.push(t.clone());
-                    Said::ok(line)
-                }
-                Err(e) => Said::refused(format!("{e}; nothing was written to it")),
-            }
-        }
-        _ => Said::refused(
-            "this panel sets up servos (--setup): restart it without --setup to drive the arm; nothing was sent",
-        ),
+impl Setting {
+    /// Tells every page where the set-up stands (`scanning`: the baud a
+    /// step under way looks at).
+    fn publish(&self, hub: &Hub, scanning: Option<u32>) {
+        let state = State {
+            kind: "state",
+            setup: Progress {
+                steps: &self.steps,
+                next: self.done.len(),
+                log: &self.log,
+                scanning,
+            },
+            controlled: hub.controlled(),
+        };
+        hub.publish(serde_json::to_string(&state).unwrap_or_default());
     }
+
+    #[allow(clippy::too_many_arguments)]
+    fn carry_out(
+        &mut self,
+        order: &Order,
+        bus: &mut FamilyBus,
+        todo: &[SetupTarget],
+        bauds: &[u32],
+        hub: &Hub,
+        orders: &Receiver<FromPage>,
+        stop: &AtomicBool,
+    ) -> Said {
+        match order {
+            Order::Stop => Said::ok("stop: nothing moves while servos are set up"),
+            Order::SetupNext => {
+                let Some(t) = todo.get(self.done.len()) else {
+                    return Said::refused("every servo is set up: restart the panel without --setup to drive the arm");
+                };
+                // A scan of every baud takes seconds: the pages see which baud
+                // is looked at, orders meanwhile are answered, and a stop
+                // (Ctrl-C) ends the step before the next baud.
+                let mut watch = |baud: u32| {
+                    self.publish(hub, Some(baud));
+                    while let Ok(from) = orders.try_recv() {
+                        if from.order.is_some() {
+                            let busy = format!("a step is under way (setting up {}): wait for its answer", t.dof);
+                            tell(hub, from.page, Said::refused(busy));
+                        }
+                    }
+                    if stop.load(Ordering::Relaxed) {
+                        ControlFlow::Break(())
+                    } else {
+                        ControlFlow::Continue(())
+                    }
+                };
+                match setup_one_watched(bus, t, &self.done, bauds, &mut watch) {
+                    Ok(r) => {
+                        let line = format!(
+                            "{}: found {} → now id {} at {} baud, Return Delay Time {} µs; verified",
+                            t.dof, r.found, t.id, t.baud, t.return_delay_us
+                        );
+                        self.log.push(line.clone());
+                        self.done.push(t.clone());
+                        Said::ok(line)
+                    }
+                    Err(e) => Said::refused(format!("{e}; nothing was written to it")),
+                }
+            }
+            _ => Said::refused(
+                "this panel sets up servos (--setup): restart it without --setup to drive the arm; nothing was sent",
+            ),
+        }
+    }
+}
+
+fn tell(hub: &Hub, page: PageId, said: Said) {
+    hub.tell(page, serde_json::to_string(&said).unwrap_or_default());
 }

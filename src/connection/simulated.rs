@@ -104,6 +104,25 @@ pub fn simulated_servos(config: &ArmConfig) -> Vec<SimulatedServo> {
     out
 }
 
+/// [`simulated_servos`] in the order `armctl setup` (and the panel's
+/// set-up) asks for them: the ones that become what a factory-new servo
+/// answers as last ([`crate::servo::setup::factory_last`]). A rehearsal
+/// plugs them in in this order, so each is the one the step expects.
+pub fn in_setup_order(config: &ArmConfig) -> Vec<SimulatedServo> {
+    let order: Vec<u8> = crate::servo::setup::factory_last(config.setup_targets())
+        .iter()
+        .map(|t| t.id)
+        .collect();
+    let mut servos = simulated_servos(config);
+    servos.sort_by_key(|s| {
+        order
+            .iter()
+            .position(|&id| id == s.id)
+            .unwrap_or(order.len())
+    });
+    servos
+}
+
 /// The chain the config describes, every servo set up as `armctl setup`
 /// leaves it (its id, at `baud`, its Return Delay Time) and standing at its
 /// home pose; a doubled joint's shadow set up to follow

@@ -9,6 +9,7 @@ use super::bus::{BusError, BusFailure, ServoBus};
 use super::ControlTable;
 use super::ServoModel;
 use std::fmt;
+use std::ops::ControlFlow;
 
 /// What a DOF's servo must become.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -122,6 +123,12 @@ pub enum SetupError {
         #[source]
         source: BusFailure,
     },
+    /// The caller stopped the step while it looked for the servo.
+    #[error("{dof}: stopped while looking for the new servo")]
+    Stopped {
+        /// The DOF.
+        dof: String,
+    },
     /// The servo did not take the settings.
     #[error("{dof}: verification failed: {detail}")]
     Verify {
@@ -221,17 +228,24 @@ pub fn factory_last(mut todo: Vec<SetupTarget>) -> Vec<SetupTarget> {
 pub fn scan_all<B: ServoBus>(bus: &mut B, bauds: &[u32]) -> Result<Vec<Found>, B::Error> {
     let mut found = Vec::new();
     for &baud in bauds {
-        bus.set_baud(baud)?;
-        bus.settle()?;
-        // A garbled reply is tried again, so a new servo is not missed.
-        for (id, servos) in super::scan::broadcast(bus, SCAN_ATTEMPTS)?.found {
-            for p in servos {
-                found.push(Found {
-                    id,
-                    baud,
-                    model: p.model,
-                });
-            }
+        found.extend(scan_at(bus, baud)?);
+    }
+    Ok(found)
+}
+
+/// Every servo on the line at `baud`.
+fn scan_at<B: ServoBus>(bus: &mut B, baud: u32) -> Result<Vec<Found>, B::Error> {
+    bus.set_baud(baud)?;
+    bus.settle()?;
+    let mut found = Vec::new();
+    // A garbled reply is tried again, so a new servo is not missed.
+    for (id, servos) in super::scan::broadcast(bus, SCAN_ATTEMPTS)?.found {
+        for p in servos {
+            found.push(Found {
+                id,
+                baud,
+                model: p.model,
+            });
         }
     }
     Ok(found)
@@ -245,7 +259,21 @@ pub fn setup_one<B: ServoBus>(
     done: &[SetupTarget],
     bauds: &[u32],
 ) -> Result<SetupReport, SetupError> {
-    let new = find_new(bus, target, done, bauds)?;
+    setup_one_watched(bus, target, done, bauds, &mut |_| ControlFlow::Continue(()))
+}
+
+/// [`setup_one`], with `watch` told each baud before it is scanned (a scan
+/// of every baud takes seconds): it may show where the step stands, and
+/// [`ControlFlow::Break`] ends the step before anything is written
+/// ([`SetupError::Stopped`]).
+pub fn setup_one_watched<B: ServoBus>(
+    bus: &mut B,
+    target: &SetupTarget,
+    done: &[SetupTarget],
+    bauds: &[u32],
+    watch: &mut dyn FnMut(u32) -> ControlFlow<()>,
+) -> Result<SetupReport, SetupError> {
+    let new = find_new(bus, target, done, bauds, watch)?;
     let delay_units = write_settings(bus, target, new)?;
     verify(bus, target, delay_units)?;
     Ok(SetupReport {
@@ -263,9 +291,16 @@ fn find_new<B: ServoBus>(
     target: &SetupTarget,
     done: &[SetupTarget],
     bauds: &[u32],
+    watch: &mut dyn FnMut(u32) -> ControlFlow<()>,
 ) -> Result<Found, SetupError> {
     let dof = target.dof.as_str();
-    let mut found = scan_all(bus, bauds).map_err(bus_err(dof, "scan"))?;
+    let mut found = Vec::new();
+    for &baud in bauds {
+        if watch(baud).is_break() {
+            return Err(SetupError::Stopped { dof: dof.into() });
+        }
+        found.extend(scan_at(bus, baud).map_err(bus_err(dof, "scan"))?);
+    }
     for (i, a) in found.iter().enumerate() {
         if found[i + 1..]
             .iter()

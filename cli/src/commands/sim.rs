@@ -134,7 +134,12 @@ pub(crate) fn run(
     // Ctrl-C is caught before the path is printed: whoever reads the path
     // may press it at once.
     let stop = crate::signals::catch()?;
-    let servos = simulated_servos(config);
+    // A rehearsal's `next` plugs servos in in the order setup asks for them.
+    let servos = if args.factory {
+        armctl::connection::simulated::in_setup_order(config)
+    } else {
+        simulated_servos(config)
+    };
     let baud = config.bus.baud;
     // The chain dry runs of this config remember (not for a factory
     // rehearsal, which starts from nothing and is not kept): `armctl sim`

@@ -121,8 +121,9 @@ function showSetup(m) {
   $("setup-step").textContent = next
     ? `Step ${s.next + 1} of ${s.steps.length}: connect the servo for ${next.dof} (${next.model}, to become id ${next.id}), keep the ${s.next} set up before connected, then press Set up.`
     : `All ${s.steps.length} servos are set up: restart the panel without --setup to drive the arm.`;
+  $("setup-scanning").textContent = s.scanning == null ? "" : `Looking for the new servo at ${s.scanning} baud…`;
   $("setup-log").textContent = s.log.join("\n");
-  $("setup-next").disabled = !next || $("control").className !== "badge ok";
+  $("setup-next").disabled = !next || s.scanning != null || $("control").className !== "badge ok";
 }
 
 function onState(m) {
