@@ -105,15 +105,74 @@ pub(crate) struct LineGoal {
     pub(crate) orientation: Option<Orientation>,
 }
 
-/// A JSON goal line: `{"position": [x, y, z]}` with at most one of
-/// `"quat": [x, y, z, w]`, `"rpy_deg": [r, p, y]`, `"axis": [x, y, z]`.
-#[derive(serde::Deserialize)]
-#[serde(deny_unknown_fields)]
-struct JsonGoal {
-    position: [f64; 3],
-    quat: Option<[f64; 4]>,
-    rpy_deg: Option<[f64; 3]>,
-    axis: Option<[f64; 3]>,
+/// The keys of a JSON goal line: `{"position": [x, y, z]}` with at most
+/// one of `"quat": [x, y, z, w]`, `"rpy_deg": [r, p, y]`, `"axis": [x, y, z]`.
+const JSON_KEYS: [&str; 4] = ["position", "quat", "rpy_deg", "axis"];
+
+/// `key`'s array of `N` numbers in a goal object (`None` when absent or
+/// null); an error names the key and what is wrong with it.
+fn numbers<const N: usize>(
+    goal: &serde_json::Map<String, serde_json::Value>,
+    key: &str,
+) -> Result<Option<[f64; N]>, String> {
+    use serde_json::Value;
+    let items = match goal.get(key) {
+        None | Some(Value::Null) => return Ok(None),
+        Some(Value::Array(items)) if items.len() == N => items,
+        Some(Value::Array(items)) => {
+            return Err(format!("{key} has {} numbers; it takes {N}", items.len()))
+        }
+        Some(other) => {
+            return Err(format!(
+                "{key} is {other}; it takes an array of {N} numbers"
+            ))
+        }
+    };
+    let mut out = [0.0; N];
+    for (i, (slot, item)) in out.iter_mut().zip(items).enumerate() {
+        *slot = item
+            .as_f64()
+            .ok_or_else(|| format!("{key}[{i}] is {item}, not a number"))?;
+    }
+    Ok(Some(out))
+}
+
+/// A JSON goal line's goal (see [`JSON_KEYS`]).
+fn json_goal(text: &str) -> Result<LineGoal, String> {
+    let value: serde_json::Value =
+        serde_json::from_str(text).map_err(|e| format!("not JSON: {e}"))?;
+    let Some(goal) = value.as_object() else {
+        return Err(format!(
+            "a JSON goal line is an object such as {{\"position\": [0.2, 0, 0.1]}}, not {value}"
+        ));
+    };
+    if let Some(key) = goal.keys().find(|k| !JSON_KEYS.contains(&k.as_str())) {
+        return Err(format!(
+            "unknown key `{}` (a goal object has position, and quat, rpy_deg or axis)",
+            super::text::quoted(key)
+        ));
+    }
+    let position = numbers::<3>(goal, "position")?
+        .ok_or("a goal object needs \"position\": [x, y, z] (metres)")?;
+    let orientation = match (
+        numbers::<4>(goal, "quat")?,
+        numbers::<3>(goal, "rpy_deg")?,
+        numbers::<3>(goal, "axis")?,
+    ) {
+        (None, None, None) => None,
+        (Some(q), None, None) => Some(Orientation::quaternion(q).map_err(|e| format!("quat {e}"))?),
+        (None, Some(r), None) => Some(Orientation::rpy_deg(r).map_err(|e| format!("rpy_deg {e}"))?),
+        (None, None, Some(a)) => Some(Orientation::axis(a).map_err(|e| format!("axis {e}"))?),
+        _ => return Err("give at most one of quat, rpy_deg and axis".into()),
+    };
+    let position = DVec3::from_array(position);
+    if !position.is_finite() {
+        return Err(format!("position {position} is not three finite numbers"));
+    }
+    Ok(LineGoal {
+        position,
+        orientation,
+    })
 }
 
 /// Reads a stream line: `x y z` (a position), `x y z qx qy qz qw` (a
@@ -121,30 +180,7 @@ struct JsonGoal {
 pub(crate) fn goal_line(text: &str) -> Result<LineGoal, String> {
     let trimmed = text.trim();
     if trimmed.starts_with('{') {
-        let g: JsonGoal =
-            serde_json::from_str(trimmed).map_err(|e| format!("not a goal object: {e}"))?;
-        let orientation = match (g.quat, g.rpy_deg, g.axis) {
-            (None, None, None) => None,
-            (Some(q), None, None) => {
-                Some(Orientation::quaternion(q).map_err(|e| format!("quat {e}"))?)
-            }
-            (None, Some(r), None) => {
-                Some(Orientation::rpy_deg(r).map_err(|e| format!("rpy_deg {e}"))?)
-            }
-            (None, None, Some(a)) => Some(Orientation::axis(a).map_err(|e| format!("axis {e}"))?),
-            _ => return Err("give at most one of quat, rpy_deg and axis".into()),
-        };
-        let position = DVec3::from_array(g.position);
-        if !position.is_finite() {
-            return Err(format!(
-                "position {:?} is not three finite numbers",
-                g.position
-            ));
-        }
-        return Ok(LineGoal {
-            position,
-            orientation,
-        });
+        return json_goal(trimmed);
     }
     let parts: Vec<&str> = trimmed
         .split(|c: char| c.is_whitespace() || c == ',')
@@ -204,6 +240,34 @@ mod tests {
             r#"{"quat": [0, 0, 0, 1]}"#,
         ] {
             assert!(goal_line(bad).is_err(), "{bad}");
+        }
+    }
+
+    #[test]
+    fn a_bad_goal_object_is_told_by_the_key_at_fault() {
+        for (bad, says) in [
+            (
+                r#"{"position": [0.3, 0]}"#,
+                "position has 2 numbers; it takes 3",
+            ),
+            (
+                r#"{"position": "up"}"#,
+                "position is \"up\"; it takes an array of 3 numbers",
+            ),
+            (
+                r#"{"position": [0.3, "a", 0.2]}"#,
+                "position[1] is \"a\", not a number",
+            ),
+            (
+                r#"{"position": [0.3, 0, 0.2], "quat": [0, 1]}"#,
+                "quat has 2 numbers; it takes 4",
+            ),
+            (r#"{"pos": [0.3, 0, 0.2]}"#, "unknown key `pos`"),
+            (r#"{"quat": [0, 0, 0, 1]}"#, "needs \"position\""),
+            ("{bad", "not JSON"),
+        ] {
+            let e = goal_line(bad).err().unwrap_or_default();
+            assert!(e.contains(says), "{bad}: {e}");
         }
     }
 }
