@@ -63,7 +63,8 @@ pub(crate) const TABLE: [(Exit, &str); 11] = [
     (
         Exit::BadInput,
         "bad input: an argument value or a line on stdin was rejected and nothing was sent \
-         for it (a stream goes on with the next line)",
+         for it (a stream goes on with the next line), or the address `panel --listen` \
+         asks for is in use",
     ),
     (
         Exit::Interrupted,
