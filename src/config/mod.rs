@@ -24,7 +24,7 @@ use crate::ik::{Chain, ChainError};
 use crate::skeleton::{Frame, Frames, JointId, Skeleton, Tool};
 use glam::DVec3;
 pub use gripper::{GripGoalError, GripperConfig, OpeningMap};
-pub use servo_ids::NoServoFor;
+pub use servo_ids::{NamedServo, NoServoFor};
 use span::{line_column, offset_of, KeyPath, Seg};
 use std::path::{Path, PathBuf};
 

@@ -43,3 +43,60 @@ impl ArmConfig {
             .collect()
     }
 }
+
+/// A servo of the config as a person names it: by its id, or by the DOF it
+/// drives (`DOF (shadow)` for a doubled joint's second servo, the gripper by
+/// its name).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct NamedServo {
+    /// Its id.
+    pub id: u8,
+    /// The DOF (or gripper) it drives, as above.
+    pub name: String,
+    /// Its model.
+    pub model: crate::servo::ServoModel,
+    /// The position range the config gives it (Min/Max Position Limit),
+    /// ticks.
+    pub limits_ticks: (i64, i64),
+}
+
+impl ArmConfig {
+    /// Every servo of the config: the arm's in DOF order, each doubled
+    /// joint's shadow after its primary, the gripper last.
+    pub fn named_servos(&self) -> Vec<NamedServo> {
+        let mut all = Vec::new();
+        for s in self.arm_servos() {
+            all.push(NamedServo {
+                id: s.spec.id,
+                name: s.dof_name.clone(),
+                model: s.spec.model,
+                limits_ticks: s.limits_ticks,
+            });
+            if let Some(sh) = s.spec.shadow {
+                all.push(NamedServo {
+                    id: sh.id,
+                    name: format!("{} (shadow)", s.dof_name),
+                    model: sh.model,
+                    limits_ticks: s.limits_ticks,
+                });
+            }
+        }
+        if let Some(g) = &self.gripper {
+            all.push(NamedServo {
+                id: g.servo.spec.id,
+                name: g.servo.name.clone(),
+                model: g.servo.spec.model,
+                limits_ticks: g.servo.range_ticks(),
+            });
+        }
+        all
+    }
+
+    /// The servo `which` names: an id, or a name of [`ArmConfig::named_servos`].
+    pub fn named_servo(&self, which: &str) -> Option<NamedServo> {
+        let all = self.named_servos();
+        let id = which.parse::<u8>().ok();
+        all.into_iter()
+            .find(|s| Some(s.id) == id || s.name == which)
+    }
+}

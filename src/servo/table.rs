@@ -277,6 +277,18 @@ impl ControlTable {
         out
     }
 
+    /// Whether connect writes the item at `address` from the config, on
+    /// every servo at every connect ([`ControlTable::kept_settings`] and
+    /// the Min/Max Position Limit the DOF's limits make): another value
+    /// written by hand lasts until the next connect.
+    pub fn written_at_connect(&self, address: u16) -> bool {
+        self.kept_settings(0, 0)
+            .iter()
+            .map(|(r, _)| *r)
+            .chain([self.min_position_limit, self.max_position_limit])
+            .any(|r| r.address == address)
+    }
+
     /// The health block: Torque Enable through Hardware Error Status.
     pub fn health_block(&self) -> (u16, u16) {
         ControlTable::span(self.torque_enable, self.hardware_error_status)

@@ -1,7 +1,7 @@
 //! What changes a servo's identity on the bus: its id or the bus's baud,
 //! the config rewritten in the same step, and a factory reset.
 
-use super::{known, one, Keep};
+use super::{one, Keep};
 use crate::connect::{self, Target};
 use crate::exit::{BadInput, CliResult};
 use armctl::config::ArmConfig;
@@ -50,7 +50,7 @@ pub(super) fn set_id(
         ))
         .into());
     }
-    if let Some(other) = known(config).iter().find(|k| k.id == new_id) {
+    if let Some(other) = config.named_servos().iter().find(|k| k.id == new_id) {
         return Err(BadInput(format!(
             "id {new_id} is the config's {} already; nothing was sent",
             other.name
@@ -120,7 +120,7 @@ pub(super) fn set_baud(
     let text = std::fs::read_to_string(&config.path)?;
     let new_text = armctl::config::edit::with_baud(&text, baud)
         .map_err(|e| BadInput(format!("{}: {e}; nothing was sent", config.path.display())))?;
-    let ids: Vec<u8> = known(config).iter().map(|k| k.id).collect();
+    let ids: Vec<u8> = config.named_servos().iter().map(|k| k.id).collect();
     let mut connection = connect::open(config, target)?;
     let bus = &mut connection.bus;
     // Every servo answers and is limp before any changes: a bus left half

@@ -12,7 +12,7 @@ use identity::{factory_reset, set_baud, set_id};
 use crate::connect::{self, Target};
 use crate::exit::{BadInput, CliResult};
 use crate::text_table::{Align, TextTable};
-use armctl::config::ArmConfig;
+use armctl::config::{ArmConfig, NamedServo};
 use armctl::servo::items::{self, Item};
 use armctl::servo::registers::Area;
 use armctl::servo::tools::{self, WriteError};
@@ -93,77 +93,29 @@ pub(crate) enum Keep {
     IdAndBaud,
 }
 
-/// A servo of the config: its id, what it drives, its model and the
-/// position range the config gives it.
-#[derive(Debug, Clone)]
-struct Known {
-    id: u8,
-    name: String,
-    model: ServoModel,
-    limits_ticks: Option<(i64, i64)>,
-}
-
-/// Every servo of the config: the arm's, their shadows, the gripper.
-fn known(config: &ArmConfig) -> Vec<Known> {
-    let mut all = Vec::new();
-    for s in config.arm_servos() {
-        all.push(Known {
-            id: s.spec.id,
-            name: s.dof_name.clone(),
-            model: s.spec.model,
-            limits_ticks: Some(s.limits_ticks),
-        });
-        if let Some(sh) = s.spec.shadow {
-            all.push(Known {
-                id: sh.id,
-                name: format!("{} (shadow)", s.dof_name),
-                model: sh.model,
-                limits_ticks: Some(s.limits_ticks),
-            });
-        }
-    }
-    if let Some(g) = &config.gripper {
-        all.push(Known {
-            id: g.servo.spec.id,
-            name: g.servo.name.clone(),
-            model: g.servo.spec.model,
-            limits_ticks: Some(g.servo.range_ticks()),
-        });
-    }
-    all
-}
-
 /// The servos `which` names: `all`, an id, or a DOF (or the gripper's name).
-fn chosen(config: &ArmConfig, which: &str, one: bool) -> Result<Vec<Known>, BadInput> {
-    let all = known(config);
-    let names = || {
-        all.iter()
-            .map(|k| format!("{} (id {})", k.name, k.id))
-            .collect::<Vec<_>>()
-            .join(", ")
-    };
-    if which == "all" {
-        if one {
-            return Err(BadInput(
-                "this takes one servo, not `all`; nothing was sent".to_string(),
-            ));
-        }
-        return Ok(all);
+fn chosen(config: &ArmConfig, which: &str, one: bool) -> Result<Vec<NamedServo>, BadInput> {
+    match (which, one) {
+        ("all", false) => Ok(config.named_servos()),
+        ("all", true) => Err(BadInput(
+            "this takes one servo, not `all`; nothing was sent".to_string(),
+        )),
+        _ => config.named_servo(which).map(|s| vec![s]).ok_or_else(|| {
+            let names: Vec<String> = config
+                .named_servos()
+                .iter()
+                .map(|k| format!("{} (id {})", k.name, k.id))
+                .collect();
+            BadInput(format!(
+                "the config has no servo `{which}` (its servos: {}); nothing was sent",
+                names.join(", ")
+            ))
+        }),
     }
-    let found = match which.parse::<u8>() {
-        Ok(id) => all.iter().find(|k| k.id == id),
-        Err(_) => all.iter().find(|k| k.name == which),
-    };
-    found.cloned().map(|k| vec![k]).ok_or_else(|| {
-        BadInput(format!(
-            "the config has no servo `{which}` (its servos: {}); nothing was sent",
-            names()
-        ))
-    })
 }
 
 /// The one servo `which` names (not `all`).
-fn one(config: &ArmConfig, which: &str) -> Result<Known, BadInput> {
+fn one(config: &ArmConfig, which: &str) -> Result<NamedServo, BadInput> {
     chosen(config, which, true)?
         .pop()
         .ok_or_else(|| BadInput("this takes one servo; nothing was sent".to_string()))
@@ -223,7 +175,7 @@ fn trim(v: f64) -> String {
 
 fn list(config: &ArmConfig, json_out: bool, out: &mut dyn Write) -> CliResult<ExitCode> {
     let table = config.servo_table();
-    let model = known(config).first().map(|k| k.model);
+    let model = config.named_servos().first().map(|k| k.model);
     if json_out {
         let rows: Vec<serde_json::Value> = items::items_of(table)
             .iter()
@@ -277,7 +229,7 @@ fn list(config: &ArmConfig, json_out: bool, out: &mut dyn Write) -> CliResult<Ex
 
 /// One item read from one servo.
 struct Reading {
-    servo: Known,
+    servo: NamedServo,
     item: &'static Item,
     raw: Result<i64, String>,
 }
@@ -315,22 +267,6 @@ fn read(
     })
 }
 
-/// What armctl itself writes from the config at every connect.
-fn kept_by_connect(config: &ArmConfig, item: &Item) -> bool {
-    let t = config.servo_table();
-    let a = item.register.address;
-    [
-        Some(t.operating_mode),
-        t.drive_mode,
-        Some(t.homing_offset),
-        Some(t.min_position_limit),
-        Some(t.max_position_limit),
-    ]
-    .into_iter()
-    .flatten()
-    .any(|r| r.address == a)
-}
-
 #[allow(clippy::too_many_arguments)]
 fn write(
     config: &ArmConfig,
@@ -345,7 +281,7 @@ fn write(
     let item = item_of(config, what)?;
     // Every rule checked for every servo before anything is sent.
     for s in &servos {
-        if let Some(r) = tools::refusal(config.servo_table(), item, value, s.limits_ticks) {
+        if let Some(r) = tools::refusal(config.servo_table(), item, value, Some(s.limits_ticks)) {
             return Err(BadInput(format!("servo {} ({}): {r}", s.id, s.name)).into());
         }
     }
@@ -358,7 +294,7 @@ fn write(
             s.id,
             item,
             value,
-            s.limits_ticks,
+            Some(s.limits_ticks),
         ) {
             Ok(w) => written.push((s.clone(), w)),
             Err(WriteError::Refused(r)) => {
@@ -379,7 +315,7 @@ fn write(
 fn print_written(
     config: &ArmConfig,
     item: &Item,
-    written: &[(Known, tools::Written)],
+    written: &[(NamedServo, tools::Written)],
     json_out: bool,
     out: &mut dyn Write,
 ) -> CliResult<()> {
@@ -423,7 +359,10 @@ fn print_written(
                 Area::Ram => "RAM: until the servo is switched off or rebooted",
             }
         )?;
-        if kept_by_connect(config, item) {
+        if config
+            .servo_table()
+            .written_at_connect(item.register.address)
+        {
             writeln!(
                 out,
                 "note: armctl writes {} from the config at every connect; change the config to keep another value",
