@@ -6,23 +6,12 @@ use crate::arm::config_of;
 use crate::errors;
 use crate::open_arm::where_of;
 use armctl::connection::{open_with, Memory};
-use armctl::servo::sweep::{rates_for, sweep};
+use armctl::servo::sweep::{check_ids, families_named, rates_for, sweep};
 use armctl::servo::Protocol;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 use std::path::PathBuf;
-
-/// The families `family` names: the config's (`None`), `"all"`, or one.
-fn families(family: Option<&str>, config: Protocol) -> PyResult<Vec<Protocol>> {
-    match family {
-        None => Ok(vec![config]),
-        Some("all") => Ok(Protocol::ALL.to_vec()),
-        Some(name) => Protocol::from_name(name).map(|p| vec![p]).ok_or_else(|| {
-            PyValueError::new_err(format!("family `{name}` is not dynamixel, feetech or all"))
-        }),
-    }
-}
 
 /// The servos there: ``{"servos": [{"id", "model_number", "model",
 /// "firmware", "baud", "family"}, ...], "unreadable": [{"family", "baud",
@@ -44,7 +33,11 @@ pub(crate) fn scan<'py>(
     ids: Option<Vec<u8>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let config = config_of(py, config)?;
-    let families = families(family.as_deref(), config.bus.family)?;
+    let families = families_named(family.as_deref(), config.bus.family)
+        .map_err(|e| PyValueError::new_err(format!("family {e}")))?;
+    if let Some(ids) = &ids {
+        check_ids(ids, &families).map_err(|e| PyValueError::new_err(format!("ids: {e}")))?;
+    }
     let asked: Option<Vec<u32>> = match baud {
         None => None,
         Some(b) if b.extract::<String>().is_ok_and(|s| s == "all") => None,

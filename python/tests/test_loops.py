@@ -120,6 +120,11 @@ def test_a_scan_finds_each_family_s_servos() -> None:
     desk = armctl.scan(str(REPO / "config" / "arm.toml"), dry_run=True, family="all")
     assert {s["family"] for s in desk["servos"]} == {"dynamixel"}
     assert len(desk["servos"]) == 7, desk
+    # Refused before the port is opened, by the command line's rules.
+    with pytest.raises(ValueError, match="family `herkulex` is not dynamixel, feetech, or all"):
+        armctl.scan(SO101, dry_run=True, family="herkulex")  # type: ignore[arg-type]  # wrong on purpose
+    with pytest.raises(ValueError, match="id 253 is not a dynamixel servo's"):
+        armctl.scan(str(REPO / "config" / "arm.toml"), dry_run=True, ids=[1, 253])
 
 
 def test_the_zero_step_makes_where_the_arm_stands_its_home(tmp_path: Path) -> None:

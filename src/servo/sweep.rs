@@ -95,6 +95,66 @@ pub enum SweepStep {
     },
 }
 
+/// A scan's question that names no family, or ids no family has.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[non_exhaustive]
+pub enum AskError {
+    /// A family name armctl does not know.
+    #[error("`{}` is not {}, or all", crate::text::quoted(.0), Protocol::ALL.map(|p| p.name()).join(", "))]
+    Family(String),
+    /// Ids that are not `N` or `LOW-HIGH`.
+    #[error("`{}` is not an id or a range of ids such as 1-20", crate::text::quoted(.0))]
+    Ids(String),
+    /// An id above a family's highest.
+    #[error("id {id} is not a {family} servo's (they take 0-{max})")]
+    IdTooHigh {
+        /// The id.
+        id: u8,
+        /// The family asked.
+        family: Protocol,
+        /// Its highest id.
+        max: u8,
+    },
+}
+
+/// The families a scan asks: the config's (`name` absent), every one
+/// (`all`), or the one named.
+pub fn families_named(name: Option<&str>, config: Protocol) -> Result<Vec<Protocol>, AskError> {
+    match name {
+        None => Ok(vec![config]),
+        Some("all") => Ok(Protocol::ALL.to_vec()),
+        Some(name) => Protocol::from_name(name)
+            .map(|p| vec![p])
+            .ok_or_else(|| AskError::Family(name.into())),
+    }
+}
+
+/// The ids `text` names (`7` or `1-20`), each one every family of
+/// `families` can have.
+pub fn ids_named(text: &str, families: &[Protocol]) -> Result<Vec<u8>, AskError> {
+    let (a, b) = text.split_once('-').unwrap_or((text, text));
+    let (Ok(lo), Ok(hi)) = (a.trim().parse::<u8>(), b.trim().parse::<u8>()) else {
+        return Err(AskError::Ids(text.into()));
+    };
+    if lo > hi {
+        return Err(AskError::Ids(text.into()));
+    }
+    let ids: Vec<u8> = (lo..=hi).collect();
+    check_ids(&ids, families)?;
+    Ok(ids)
+}
+
+/// Refuses an id above the highest of a family in `families`.
+pub fn check_ids(ids: &[u8], families: &[Protocol]) -> Result<(), AskError> {
+    for &family in families {
+        let max = family.max_id();
+        if let Some(&id) = ids.iter().find(|&&id| id > max) {
+            return Err(AskError::IdTooHigh { id, family, max });
+        }
+    }
+    Ok(())
+}
+
 /// The rates a sweep tries for `family`: `asked` when given, else the
 /// config's rate where the family has it, else every rate it has.
 pub fn rates_for(family: Protocol, asked: Option<&[u32]>, config_baud: u32) -> Vec<u32> {
@@ -183,4 +243,41 @@ fn model_name(number: u16) -> String {
         .iter()
         .find(|m| m.model_number() == number)
         .map_or_else(|| format!("model {number}"), |m| m.name().to_string())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_families_and_ids_a_scan_is_asked_for() {
+        let f = Protocol::Feetech;
+        assert_eq!(families_named(None, f), Ok(vec![f]));
+        assert_eq!(families_named(Some("all"), f), Ok(Protocol::ALL.to_vec()));
+        assert_eq!(
+            families_named(Some("dynamixel"), f),
+            Ok(vec![Protocol::Dynamixel])
+        );
+        let e = families_named(Some("herkulex"), f)
+            .err()
+            .map(|e| e.to_string());
+        assert_eq!(
+            e.as_deref(),
+            Some("`herkulex` is not dynamixel, feetech, or all")
+        );
+        assert_eq!(ids_named("3-5", &[f]), Ok(vec![3, 4, 5]));
+        assert_eq!(ids_named(" 7 ", &[f]), Ok(vec![7]));
+        assert!(matches!(ids_named("9-2", &[f]), Err(AskError::Ids(_))));
+        assert!(matches!(ids_named("1-300", &[f]), Err(AskError::Ids(_))));
+        // Feetech's ids go to 253, Dynamixel's to 252 (253 is reserved).
+        assert_eq!(ids_named("253", &[f]), Ok(vec![253]));
+        assert_eq!(
+            ids_named("250-253", &Protocol::ALL),
+            Err(AskError::IdTooHigh {
+                id: 253,
+                family: Protocol::Dynamixel,
+                max: 252
+            })
+        );
+    }
 }

@@ -22,35 +22,6 @@ pub(crate) struct ScanArgs {
     family: Option<String>,
 }
 
-/// The families `--family` names.
-fn parse_families(text: Option<&str>, config: Protocol) -> Result<Vec<Protocol>, String> {
-    match text {
-        None => Ok(vec![config]),
-        Some("all") => Ok(Protocol::ALL.to_vec()),
-        Some(name) => Protocol::from_name(name).map(|p| vec![p]).ok_or_else(|| {
-            let known: Vec<&str> = Protocol::ALL.iter().map(|p| p.name()).collect();
-            format!("--family: `{name}` is not {} or all", known.join(", "))
-        }),
-    }
-}
-
-fn parse_ids(text: Option<&str>) -> Result<Option<Vec<u8>>, String> {
-    let Some(t) = text else { return Ok(None) };
-    let (a, b) = t.split_once('-').unwrap_or((t, t));
-    let lo: u8 = a
-        .trim()
-        .parse()
-        .map_err(|_| format!("--ids: `{a}` is not an id"))?;
-    let hi: u8 = b
-        .trim()
-        .parse()
-        .map_err(|_| format!("--ids: `{b}` is not an id"))?;
-    if lo > hi || hi > 252 {
-        return Err(format!("--ids: `{t}` is not a range within 0-252"));
-    }
-    Ok(Some((lo..=hi).collect()))
-}
-
 /// Scans at the bauds of `--baud LIST|all` (the global option; default the
 /// configured baud).
 pub(crate) fn run(
@@ -61,13 +32,19 @@ pub(crate) fn run(
     json_out: bool,
     out: &mut dyn Write,
 ) -> crate::exit::CliResult<ExitCode> {
-    let (ids, families) = match (
-        parse_ids(args.ids.as_deref()),
-        parse_families(args.family.as_deref(), config.bus.family),
-    ) {
-        (Ok(i), Ok(f)) => (i, f),
-        (Err(e), _) | (_, Err(e)) => {
-            crate::say::error(&e.to_string());
+    let asked = sweep::families_named(args.family.as_deref(), config.bus.family)
+        .map_err(|e| format!("--family: {e}"))
+        .and_then(|families| {
+            let ids = args.ids.as_deref().map(|t| sweep::ids_named(t, &families));
+            Ok((
+                ids.transpose().map_err(|e| format!("--ids: {e}"))?,
+                families,
+            ))
+        });
+    let (ids, families) = match asked {
+        Ok(asked) => asked,
+        Err(e) => {
+            crate::say::error(&e);
             return Ok(crate::exit::Exit::BadInput.into());
         }
     };
@@ -291,14 +268,6 @@ fn text_ids(ids: &[u8]) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn ids_parse() {
-        assert_eq!(parse_ids(Some("3-5")), Ok(Some(vec![3, 4, 5])));
-        assert_eq!(parse_ids(Some("7")), Ok(Some(vec![7])));
-        assert!(parse_ids(Some("9-2")).is_err());
-        assert!(parse_ids(Some("1-300")).is_err());
-    }
 
     #[test]
     fn ids_print_short() {
