@@ -191,6 +191,8 @@ class Config:
         strict: bool = False,
     ) -> Solution:
         """Solves for a point (an orientation with `quat` or `rpy` in degrees, a pointing axis with `axis`)."""
+    def import_calibration(self, path: _Path) -> dict[str, Any]:
+        """LeRobot's calibration file made this config's and written: {"file", "dofs", "changes", "left_out", "missing"}."""
     def solve_many(
         self,
         targets: npt.ArrayLike,

@@ -7,6 +7,7 @@
 mod arm;
 mod batch;
 mod calibrate;
+mod calibration_import;
 mod config;
 mod convert;
 mod errors;

@@ -164,3 +164,35 @@ def test_the_range_step_keeps_the_travel_swept_by_hand(tmp_path: Path) -> None:
         row = next(r for r in done["rows"] if r[0] == "shoulder_lift")
         assert row[1] == "1700..2400", done["rows"]
         assert Path(done["file"]).exists()
+
+
+# A LeRobot calibration of an SO-101 follower, as LeRobot writes it (the
+# elbow alone: the other DOFs stay uncalibrated).
+LEROBOT_ELBOW = '{"elbow_flex": {"id": 3, "drive_mode": 0, "homing_offset": -870, "range_min": 870, "range_max": 3090}}'
+
+
+def test_a_lerobot_calibration_is_imported_as_the_command_line_imports_it(tmp_path: Path) -> None:
+    config = tmp_path / "so101.toml"
+    config.write_text(Path(SO101).read_text())
+    cfg = armctl.Config.load(str(config))
+    lerobot = tmp_path / "follower.json"
+    lerobot.write_text(LEROBOT_ELBOW)
+    done = cfg.import_calibration(lerobot)
+    assert Path(done["file"]) == tmp_path / "so101.calibration.toml" and Path(done["file"]).exists()
+    assert done["dofs"] == ["elbow_flex"] and done["changes"] == ["changed: no calibration before"]
+    assert "shoulder_pan" in done["missing"] and "elbow_flex" not in done["missing"], done
+    # The file written is the one the command line reads: the Homing Offset
+    # LeRobot found, for the elbow only.
+    text = Path(done["file"]).read_text()
+    assert "homing_offset_ticks = -870" in text, text
+    # Imported again, nothing changes; a file that is not there or does not
+    # fit the config is refused and writes nothing.
+    again = armctl.Config.load(str(config)).import_calibration(lerobot)
+    assert again["changes"] == ["changed: nothing (the file holds what the calibration held)"]
+    with pytest.raises(FileNotFoundError):
+        cfg.import_calibration(tmp_path / "none.json")
+    lerobot.write_text(LEROBOT_ELBOW.replace('"id": 3', '"id": 9'))
+    before = Path(done["file"]).read_text()
+    with pytest.raises(ValueError, match="its id is 9 in the file and 3 in the config"):
+        cfg.import_calibration(lerobot)
+    assert Path(done["file"]).read_text() == before

@@ -6,6 +6,7 @@
 //! user's comments in it survive. A calibration made for another set of
 //! servos (ids, models) is refused at load.
 
+mod changes;
 mod offsets;
 mod range;
 

@@ -7,8 +7,6 @@ use crate::connect::Target;
 use crate::exit;
 use crate::parse::fmt_deg;
 use crate::text_table::{Align, TextTable};
-use armctl::calibration::steps::complete;
-use armctl::calibration::Calibration;
 use armctl::config::ArmConfig;
 use armctl::units::rad_to_deg;
 use std::io::Write;
@@ -65,45 +63,15 @@ pub(super) fn import(
     file: &std::path::Path,
     out: &mut dyn Write,
 ) -> crate::exit::CliResult<ExitCode> {
-    // The file replaces the calibration, it is not laid over it: its
-    // motors are read against the config's own servos (a direction an
-    // earlier `calibrate check` reversed stays only if the file says so).
     let before = config.calibration.clone();
-    let bare = config
-        .with_calibration(&Calibration::new(config.calibration_path.clone()))
-        .map_err(|e| anyhow::anyhow!("{e}"))?;
-    let servos = bare.arm_servos();
-    let gripper = config.gripper.as_ref().map(|g| g.servo.spec.id);
-    let got = match armctl::calibration::lerobot::import_file(
-        file,
-        &servos,
-        gripper,
-        &config.configured_zero_ticks,
-    ) {
-        Ok(g) => g,
+    let got = match config.import_lerobot_calibration(file) {
+        Ok(got) => got,
         Err(e) => {
             crate::say::error(&e.to_string());
             return Ok(exit::Exit::BadInput.into());
         }
     };
-    if got.entries.is_empty() {
-        crate::say::error(&format!(
-            "{}: no motor of it drives one of this config's DOFs; nothing was imported",
-            file.display()
-        ));
-        return Ok(exit::Exit::BadInput.into());
-    }
-    let (mut cal, t) = imported(config, &got.entries);
-    complete(&mut cal, &servos);
-    // The config with it must load: a range that puts a limit outside its
-    // servo's positions is refused here, not at the next command.
-    if let Err(e) = config.with_calibration(&cal) {
-        crate::say::error(&format!(
-            "{}: it does not fit the config: {e}; nothing was imported",
-            file.display()
-        ));
-        return Ok(exit::Exit::BadInput.into());
-    }
+    let t = imported_table(&got.entries);
     write!(out, "{}", t.render())?;
     for (motor, why) in &got.left_out {
         writeln!(out, "{motor}: not imported ({why})")?;
@@ -114,10 +82,10 @@ pub(super) fn import(
             "{dof}: not in the file; the config's own zero and direction (uncalibrated)"
         )?;
     }
-    for line in changes(before.as_ref(), &cal) {
+    for line in got.calibration.changes_from(before.as_ref()) {
         writeln!(out, "{line}")?;
     }
-    save(&cal, out)?;
+    save(&got.calibration, out)?;
     writeln!(
         out,
         "The Homing Offsets are written at the next connect (torque off); `armctl calibrate write-limits` writes the ranges as Min/Max Position Limit."
@@ -125,13 +93,8 @@ pub(super) fn import(
     Ok(ExitCode::SUCCESS)
 }
 
-/// The imported entries as a calibration of its own (not laid over the
-/// config's), and the table that shows them.
-fn imported(
-    config: &ArmConfig,
-    entries: &[armctl::calibration::Entry],
-) -> (Calibration, TextTable) {
-    let mut cal = Calibration::new(config.calibration_path.clone());
+/// The imported entries as a table.
+fn imported_table(entries: &[armctl::calibration::Entry]) -> TextTable {
     let mut t = TextTable::new(&[
         ("DOF", Align::Left),
         ("servo", Align::Right),
@@ -150,61 +113,8 @@ fn imported(
             e.zero_offset_ticks.to_string(),
             e.direction.name().to_string(),
         ]);
-        cal.set(e.clone());
     }
-    (cal, t)
-}
-
-/// What a new calibration changes from the one before, a line a DOF that
-/// changed ("no calibration before" when there was none).
-pub(super) fn changes(before: Option<&Calibration>, after: &Calibration) -> Vec<String> {
-    let Some(before) = before else {
-        return vec!["changed: no calibration before".to_string()];
-    };
-    let mut lines = Vec::new();
-    for e in &after.entries {
-        let Some(old) = before.entry(&e.dof) else {
-            lines.push(format!("changed: {}: new", e.dof));
-            continue;
-        };
-        let mut what = Vec::new();
-        if old.zero_offset_ticks != e.zero_offset_ticks {
-            what.push(format!(
-                "zero offset {} → {}",
-                old.zero_offset_ticks, e.zero_offset_ticks
-            ));
-        }
-        if old.homing_offset_ticks != e.homing_offset_ticks {
-            what.push(format!(
-                "Homing Offset {} → {}",
-                old.homing_offset_ticks, e.homing_offset_ticks
-            ));
-        }
-        if old.direction != e.direction {
-            what.push(format!(
-                "direction {} → {}",
-                old.direction.name(),
-                e.direction.name()
-            ));
-        }
-        if old.range_ticks != e.range_ticks {
-            let r = |r: Option<(i64, i64)>| {
-                r.map_or_else(|| "—".to_string(), |(a, b)| format!("{a}..{b}"))
-            };
-            what.push(format!(
-                "range {} → {}",
-                r(old.range_ticks),
-                r(e.range_ticks)
-            ));
-        }
-        if !what.is_empty() {
-            lines.push(format!("changed: {}: {}", e.dof, what.join(", ")));
-        }
-    }
-    if lines.is_empty() {
-        lines.push("changed: nothing (the file holds what the calibration held)".to_string());
-    }
-    lines
+    t
 }
 
 pub(super) fn show(config: &ArmConfig, out: &mut dyn Write) -> crate::exit::CliResult<ExitCode> {
