@@ -203,6 +203,15 @@ fn set_id_changes_the_servo_and_the_config_in_one_step() {
         "{}",
         stderr(&out)
     );
+    // An id past the family's is refused by the family's range (Feetech's
+    // go to 253).
+    let out = on(&cfg, &port, &["servo", "set-id", "12", "254"]);
+    assert_eq!(code(&out), 5, "{}", stderr(&out));
+    assert!(
+        stderr(&out).contains("another feetech id, from 0 to 253, got 254"),
+        "{}",
+        stderr(&out)
+    );
     drop(sim.list(6));
 }
 
@@ -215,6 +224,11 @@ fn set_baud_moves_every_servo_and_the_config_to_the_new_rate() {
     let port = sim.device.clone();
     let out = on(&cfg, &port, &["servo", "set-baud", "12345"]);
     assert_eq!(code(&out), 5, "{}", stderr(&out));
+    assert!(
+        stderr(&out).contains("12345 is not a feetech servo's rate (its rates: 38400,"),
+        "{}",
+        stderr(&out)
+    );
     let out = on(&cfg, &port, &["servo", "set-baud", "500000"]);
     assert_eq!(code(&out), 0, "{}", stderr(&out));
     let text = std::fs::read_to_string(&cfg).unwrap_or_default();

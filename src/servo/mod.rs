@@ -14,6 +14,7 @@ mod fake;
 mod family_bus;
 pub mod feetech;
 pub mod gripper;
+pub mod identity;
 pub mod items;
 pub mod limits;
 mod mode;

@@ -5,27 +5,10 @@ use super::{one, Keep};
 use crate::connect::{self, Target};
 use crate::exit::{BadInput, CliResult};
 use armctl::config::ArmConfig;
-use armctl::servo::tools::{self};
-use armctl::servo::{FactoryReset, FamilyBus, ServoBus};
+use armctl::servo::identity;
+use armctl::servo::{FactoryReset, ServoBus};
 use std::io::Write;
 use std::process::ExitCode;
-
-/// Reads Torque Enable of each of `ids`; refuses where it is on.
-pub(super) fn torque_off_or_refuse(
-    config: &ArmConfig,
-    bus: &mut FamilyBus,
-    ids: &[u8],
-) -> CliResult<()> {
-    for &id in ids {
-        if !tools::torque_is_off(bus, config.servo_table(), id)? {
-            return Err(BadInput(format!(
-                "servo {id}'s torque is on, and its EEPROM takes a write only with torque off: `armctl torque off` first (hold the arm: it goes limp); nothing was written"
-            ))
-            .into());
-        }
-    }
-    Ok(())
-}
 
 /// Writes `text` as the config, atomically.
 pub(super) fn rewrite_config(config: &ArmConfig, text: &str) -> CliResult<()> {
@@ -44,11 +27,8 @@ pub(super) fn set_id(
 ) -> CliResult<ExitCode> {
     let servo = one(config, which)?;
     let table = config.servo_table();
-    if new_id > 252 || new_id == servo.id {
-        return Err(BadInput(format!(
-            "the new id must be another id from 0 to 252, got {new_id}; nothing was sent"
-        ))
-        .into());
+    if let Some(r) = identity::id_refusal(table, servo.id, new_id) {
+        return Err(BadInput(r.to_string()).into());
     }
     if let Some(other) = config.named_servos().iter().find(|k| k.id == new_id) {
         return Err(BadInput(format!(
@@ -62,26 +42,8 @@ pub(super) fn set_id(
     let new_text = armctl::config::edit::with_servo_id(&text, servo.id, new_id)
         .map_err(|e| BadInput(format!("{}: {e}; nothing was sent", config.path.display())))?;
     let mut connection = connect::open(config, target)?;
-    let bus = &mut connection.bus;
-    if bus.ping(new_id).is_ok() {
-        return Err(BadInput(format!(
-            "a servo on the bus answers as id {new_id} already; nothing was sent"
-        ))
-        .into());
-    }
-    bus.ping(servo.id)?;
-    torque_off_or_refuse(config, bus, &[servo.id])?;
-    tools::set_lock(bus, table, &[servo.id], 0)?;
-    let wrote = bus.write(
-        servo.id,
-        table.id.address,
-        &table.id.encode(i64::from(new_id)),
-    );
-    // The servo answers as its new id now, if the write took.
-    let at = if wrote.is_ok() { new_id } else { servo.id };
-    tools::set_lock(bus, table, &[at], 1)?;
-    wrote?;
-    bus.ping(new_id)?;
+    identity::change_id(&mut connection.bus, table, servo.id, new_id)
+        .map_err(|e| super::write_error(e, Some(&servo)))?;
     rewrite_config(config, &new_text)?;
     if json_out {
         writeln!(
@@ -109,41 +71,14 @@ pub(super) fn set_baud(
     out: &mut dyn Write,
 ) -> CliResult<ExitCode> {
     let table = config.servo_table();
-    let family = config.bus.family;
-    let Some(code) = table.bauds.iter().position(|&b| b == baud) else {
-        return Err(BadInput(format!(
-            "{baud} is not a {family} servo's rate (its rates: {}); nothing was sent",
-            crate::baud::rates_text(family)
-        ))
-        .into());
-    };
+    identity::baud_code(table, baud).map_err(|r| BadInput(r.to_string()))?;
     let text = std::fs::read_to_string(&config.path)?;
     let new_text = armctl::config::edit::with_baud(&text, baud)
         .map_err(|e| BadInput(format!("{}: {e}; nothing was sent", config.path.display())))?;
     let ids: Vec<u8> = config.named_servos().iter().map(|k| k.id).collect();
     let mut connection = connect::open(config, target)?;
-    let bus = &mut connection.bus;
-    // Every servo answers and is limp before any changes: a bus left half
-    // at one rate and half at another is the trap this avoids.
-    for &id in &ids {
-        bus.ping(id)?;
-    }
-    torque_off_or_refuse(config, bus, &ids)?;
-    for &id in &ids {
-        tools::set_lock(bus, table, &[id], 0)?;
-        bus.write(
-            id,
-            table.baud_rate.address,
-            &table.baud_rate.encode(code as i64),
-        )?;
-    }
-    // The servos answer at the new rate from here.
-    bus.set_baud(baud)?;
-    std::thread::sleep(std::time::Duration::from_millis(20));
-    for &id in &ids {
-        tools::set_lock(bus, table, &[id], 1)?;
-        bus.ping(id)?;
-    }
+    identity::change_baud(&mut connection.bus, table, &ids, baud)
+        .map_err(|e| super::write_error(e, None))?;
     rewrite_config(config, &new_text)?;
     if json_out {
         writeln!(
@@ -181,7 +116,8 @@ pub(super) fn factory_reset(
     let mut connection = connect::open(config, target)?;
     let bus = &mut connection.bus;
     bus.ping(servo.id)?;
-    torque_off_or_refuse(config, bus, &[servo.id])?;
+    identity::torque_off_or_refuse(bus, config.servo_table(), &[servo.id])
+        .map_err(|e| super::write_error(e, Some(&servo)))?;
     let kind = match keep {
         Keep::Nothing => FactoryReset::All,
         Keep::Id => FactoryReset::KeepId,

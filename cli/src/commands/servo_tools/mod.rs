@@ -10,13 +10,13 @@ mod identity;
 use identity::{factory_reset, set_baud, set_id};
 
 use crate::connect::{self, Target};
-use crate::exit::{BadInput, CliResult};
+use crate::exit::{BadInput, CliError, CliResult};
 use crate::text_table::{Align, TextTable};
 use armctl::config::{ArmConfig, NamedServo};
 use armctl::servo::items::{self, Item};
 use armctl::servo::registers::Area;
 use armctl::servo::tools::{self, WriteError};
-use armctl::servo::ServoModel;
+use armctl::servo::{FamilyBusError, ServoModel};
 use std::io::Write;
 use std::process::ExitCode;
 
@@ -297,17 +297,23 @@ fn write(
             Some(s.limits_ticks),
         ) {
             Ok(w) => written.push((s.clone(), w)),
-            Err(WriteError::Refused(r)) => {
-                return Err(BadInput(format!("servo {} ({}): {r}", s.id, s.name)).into())
-            }
-            Err(WriteError::Bus(e)) => return Err(e.into()),
-            Err(e @ WriteError::NotTaken { .. }) => {
-                return Err(anyhow::anyhow!("servo {} ({}): {e}", s.id, s.name).into())
-            }
+            Err(e) => return Err(write_error(e, Some(s))),
         }
     }
     print_written(config, item, &written, json_out, out)?;
     Ok(ExitCode::SUCCESS)
+}
+
+/// A write's error as the command line says it: a refusal is bad input
+/// (nothing was sent), the bus's error the bus's; `servo` named where one
+/// is to blame.
+fn write_error(e: WriteError<FamilyBusError>, servo: Option<&NamedServo>) -> CliError {
+    let who = servo.map_or_else(String::new, |s| format!("servo {} ({}): ", s.id, s.name));
+    match e {
+        WriteError::Refused(r) => BadInput(format!("{who}{r}")).into(),
+        WriteError::Bus(e) => e.into(),
+        e @ WriteError::NotTaken { .. } => anyhow::anyhow!("{who}{e}").into(),
+    }
 }
 
 /// What a write did to each servo: before and after, in the item's unit,
