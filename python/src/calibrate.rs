@@ -9,7 +9,8 @@
 use crate::arm::Arm;
 use crate::open_arm::Failure;
 use armctl::calibration::steps::{self, Measured, StepError};
-use pyo3::exceptions::PyValueError;
+use armctl::calibration::Calibration;
+use pyo3::exceptions::{PyOSError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use std::sync::atomic::Ordering;
@@ -25,14 +26,20 @@ fn step_failure(e: StepError) -> Failure {
     }
 }
 
+/// Writes `calibration` to its file (atomically, the one before kept); a
+/// failure is the system's `OSError`.
+pub(crate) fn save(calibration: &Calibration) -> PyResult<()> {
+    calibration.save().map_err(|e| {
+        PyOSError::new_err(format!(
+            "{}: cannot write the calibration: {e}",
+            calibration.path.display()
+        ))
+    })
+}
+
 /// Writes the step's calibration; what it says as a dict.
 fn written<'py>(py: Python<'py>, m: &Measured) -> PyResult<Bound<'py, PyDict>> {
-    m.calibration.save().map_err(|e| {
-        PyValueError::new_err(format!(
-            "{}: cannot write the calibration: {e}",
-            m.calibration.path.display()
-        ))
-    })?;
+    save(&m.calibration)?;
     let d = PyDict::new(py);
     d.set_item("file", m.calibration.path.display().to_string())?;
     d.set_item("columns", m.columns.clone())?;

@@ -48,12 +48,7 @@ impl Config {
         let changes = got
             .calibration
             .changes_from(self.inner.calibration.as_ref());
-        got.calibration.save().map_err(|e| {
-            PyOSError::new_err(format!(
-                "{}: cannot write the calibration: {e}",
-                got.calibration.path.display()
-            ))
-        })?;
+        crate::calibrate::save(&got.calibration)?;
         let d = PyDict::new(py);
         d.set_item("file", got.calibration.path.display().to_string())?;
         let dofs: Vec<&str> = got.entries.iter().map(|e| e.dof.as_str()).collect();
