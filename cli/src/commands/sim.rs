@@ -9,7 +9,7 @@ use armctl_sim::{Chain, Servo};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
-use std::sync::atomic::Ordering;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc;
 use std::time::Duration;
 
@@ -167,9 +167,23 @@ pub(crate) fn run(
     say_serving(&servos, args.factory, baud);
     eprintln!("armctl sim: type `help` for commands; end of input or Ctrl-C stops");
 
-    let lines = crate::input::stdin_lines();
-
     let mut tracing = args.trace;
+    let result = console(&server, &servos, &stop, &mut tracing, out)?;
+    finish(server, remembered.as_ref(), tracing, out)?;
+    Ok(result.map(|()| ExitCode::SUCCESS)?)
+}
+
+/// The console, a line of stdin at a time, until its end, a `quit`, a
+/// signal or the pty fails (the error, inside); what arrives on the wire
+/// traced as it goes when `tracing`.
+fn console(
+    server: &Server,
+    servos: &[armctl::connection::simulated::SimulatedServo],
+    stop: &AtomicBool,
+    tracing: &mut bool,
+    out: &mut dyn Write,
+) -> crate::exit::CliResult<anyhow::Result<()>> {
+    let lines = crate::input::stdin_lines();
     let mut next_factory = 0;
     let result = loop {
         if stop.load(Ordering::Relaxed) {
@@ -177,7 +191,7 @@ pub(crate) fn run(
         }
         // The log is drained as it goes, so a long session does not grow it.
         for entry in server.chain().take_log() {
-            if tracing {
+            if *tracing {
                 writeln!(out, "{entry}")?;
             }
         }
@@ -198,14 +212,13 @@ pub(crate) fn run(
             Err(mpsc::RecvTimeoutError::Disconnected) => break Ok(()),
         };
         if line.trim() == "next" {
-            plug_in_next(&server, &servos, &mut next_factory, out)?;
-        } else if obey(&line, &server, &mut tracing, out)? {
+            plug_in_next(server, servos, &mut next_factory, out)?;
+        } else if obey(&line, server, tracing, out)? {
             break Ok(());
         }
         out.flush()?;
     };
-    finish(server, remembered.as_ref(), tracing, out)?;
-    Ok(result.map(|()| ExitCode::SUCCESS)?)
+    Ok(result)
 }
 
 /// The console's commands: the chain's own, and `next`, which `armctl sim`
