@@ -168,7 +168,7 @@ pub(crate) fn run(
     eprintln!("armctl sim: type `help` for commands; end of input or Ctrl-C stops");
 
     let mut tracing = args.trace;
-    let result = console(&server, &servos, &stop, &mut tracing, out)?;
+    let result = console(&server, &servos, stop, &mut tracing, out)?;
     finish(server, remembered.as_ref(), tracing, out)?;
     Ok(result.map(|()| ExitCode::SUCCESS)?)
 }
