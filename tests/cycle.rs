@@ -169,13 +169,19 @@ fn a_stop_raised_by_another_thread_brings_the_arm_to_rest() {
     let goal = far(&cfg, mover.current());
     let mut cycle = Cycle::paced(200.0);
     let stop = cycle.stop_flag();
+    // Raised once the arm is on its way (30 cycles after the goal), by a
+    // thread that knows nothing of the cycle but the flag.
+    let (moving, on_its_way) = std::sync::mpsc::channel();
     let raiser = std::thread::spawn(move || {
-        std::thread::sleep(Duration::from_millis(150));
-        stop.store(true, std::sync::atomic::Ordering::Relaxed);
+        if on_its_way.recv().is_ok() {
+            stop.store(true, std::sync::atomic::Ordering::Relaxed);
+        }
     });
     let ended = cycle.run(&mut mover, |io| {
-        if io.index() == 0 {
-            assert!(io.send(&goal).is_ok());
+        match io.index() {
+            0 => assert!(io.send(&goal).is_ok()),
+            30 => assert!(moving.send(()).is_ok()),
+            _ => {}
         }
         Flow::Continue
     });

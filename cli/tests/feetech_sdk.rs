@@ -87,13 +87,20 @@ for i, goal in zip(range(1, 6), [1000, 1500, 2048, 2600, 3000]):
     # Acceleration 0 (no ramp), the goal, Goal Time 0, Goal Speed 0 (full).
     write.addParam(i, [0, SCS_LOBYTE(goal), SCS_HIBYTE(goal), 0, 0, 0, 0])
 print(write.txPacket() == COMM_SUCCESS)
-time.sleep(1.5)
 read = GroupSyncRead(port, ph, 56, 2)
 for i in range(1, 6):
     read.addParam(i)
-print(read.txRxPacket() == COMM_SUCCESS)
-for i in range(1, 6):
-    print(read.getData(i, 56, 2))
+# Read again until the servos have arrived (10 s at most).
+deadline = time.monotonic() + 10
+while True:
+    ok = read.txRxPacket() == COMM_SUCCESS
+    at = [read.getData(i, 56, 2) for i in range(1, 6)]
+    if (ok and at == [1000, 1500, 2048, 2600, 3000]) or time.monotonic() > deadline:
+        break
+    time.sleep(0.02)
+print(ok)
+for a in at:
+    print(a)
 # A sync read with a servo missing fails where the SDK waits for it.
 missing = GroupSyncRead(port, ph, 56, 2)
 for i in (1, 9):

@@ -168,6 +168,18 @@ fn distance_to(b: &mut Browser, tab: &str, target: &Value) -> f64 {
     d.as_f64().unwrap_or(f64::NAN)
 }
 
+/// Waits until `tab` has the panel's state of `seconds` of its cycles after
+/// the one it shows now (the state's own clock, `t_s`): what the loop did
+/// meanwhile is in it, however loaded the machine.
+fn later(b: &mut Browser, tab: &str, seconds: f64) {
+    let now = b.js(tab, "return state.t_s;").as_f64().unwrap_or(0.0);
+    b.wait(
+        tab,
+        "later states",
+        &format!("state.t_s >= {}", now + seconds),
+    );
+}
+
 #[test]
 #[cfg_attr(
     browser_absent,
@@ -235,7 +247,9 @@ fn the_page_shows_every_shipped_arm_with_no_console_errors() {
             // The picture in the README: a target previewed on the desk arm.
             b.call(json!({"op": "click_at", "tab": tab, "css": "#view-side", "dx": 40, "dy": -60}));
             b.wait(&tab, "a preview", "preview !== null");
-            std::thread::sleep(Duration::from_millis(300));
+            // Drawn: two animation frames after the preview came.
+            b.js(&tab, "window.painted = false; requestAnimationFrame(() => requestAnimationFrame(() => { window.painted = true; })); return 0;");
+            b.wait(&tab, "the preview drawn", "window.painted");
             let shot = common::repo().join("target/panel.png");
             b.call(json!({"op": "screenshot", "tab": tab, "path": shot}));
             let docs = common::repo().join("docs/img/panel.png");
@@ -294,7 +308,8 @@ fn a_slider_a_target_and_stop_reach_the_wire() {
         "the refusal said",
         "document.getElementById('said').textContent.includes('outside its limits') && document.getElementById('said').textContent",
     );
-    std::thread::sleep(Duration::from_millis(300));
+    // Time for a goal, had one been sent, to show: some 15 cycles.
+    sim.wait_packets(15);
     let after = sim.list(7)[idx];
     assert_eq!(after.goal_ticks, at_limit.goal_ticks, "{said}");
     sim.assert_still(&[]);
@@ -376,8 +391,8 @@ fn a_slider_a_target_and_stop_reach_the_wire() {
         "the turn said",
         "document.getElementById('said').textContent.startsWith('nudged')",
     );
-    // Under way, then at rest.
-    std::thread::sleep(Duration::from_millis(100));
+    // Under way (states of 0.1 s of the panel's cycles since), then at rest.
+    later(&mut b, "a", 0.1);
     b.wait("a", "the turn done", "!state.moving");
     let turned = b.js("a", "return [state.tool.position, state.tool.axes];");
     let moved_m: f64 = (0..3)
@@ -470,7 +485,8 @@ fn control_needs_the_token_and_one_page_holds_it() {
             "document.getElementById('said').textContent.includes('this page watches')",
         );
     }
-    std::thread::sleep(Duration::from_millis(400));
+    // Time for a move, had one been sent, to show.
+    later(&mut b, "owner", 0.4);
     let after = b.js("owner", "return state.angles_deg.elbow_flex;");
     assert!(
         (before.as_f64().unwrap_or(0.0) - after.as_f64().unwrap_or(1.0)).abs() < 0.05,
@@ -505,7 +521,8 @@ fn closing_the_controlling_tab_stops_a_move() {
              send({cmd: 'reach', target: t}); return t;",
     );
     sim.wait_for_motion();
-    std::thread::sleep(Duration::from_millis(150));
+    // Well under way: some cycles of the panel later.
+    sim.wait_packets(8);
     b.call(json!({"op": "close", "tab": "owner"}));
     sim.assert_still(&[]);
     b.wait(

@@ -53,8 +53,9 @@ fn record_a_hand_move(sim: &mut SimProcess, file: &Path, dir: &Path) -> std::pro
     common::wait_until("the hand's move to end", Duration::from_secs(10), || {
         sim.list(6)[0].present_ticks == 1848
     });
-    // The arm at rest after it, for 0.8 s of frames.
-    std::thread::sleep(Duration::from_millis(800));
+    // The arm at rest after it, for some 40 of the recorder's reads (0.8 s
+    // at 50 Hz).
+    sim.wait_packets(40);
     kill("-INT", recorder.id());
     recorder
         .wait_with_output()

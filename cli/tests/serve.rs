@@ -375,9 +375,8 @@ fn a_zenoh_peer_sees_the_arm_moves_it_and_sees_it_leave() {
     }
     // Nothing of them reached a servo: one target sent, the arm where it was.
     assert_eq!(last["targets_sent"].as_u64(), Some(1), "{last}");
-    // Time for a move, had one been sent, to show.
-    std::thread::sleep(Duration::from_millis(500));
-    let after = latest(&states).position;
+    // Time for a move, had one been sent, to show: 25 cycles of the node.
+    let after = cycles_later(&states, 25).position;
     for (a, b) in settled.iter().zip(&after) {
         assert!(
             (a - b).abs() < 1e-9,
@@ -410,6 +409,19 @@ fn newest(states: &Samples, wait: Duration) -> Option<Joints> {
         last = Some(s);
     }
     last.map(|s| decode_joints(&s.payload().to_bytes()))
+}
+
+/// The joint_states of `cycles` cycles of the node from now (it publishes
+/// one a cycle): what the arm did meanwhile, whatever the machine's load.
+fn cycles_later(states: &Samples, cycles: usize) -> Joints {
+    while states.try_recv().ok().flatten().is_some() {}
+    let mut last = None;
+    for _ in 0..cycles {
+        last = states.recv_timeout(Duration::from_secs(2)).ok().flatten();
+        assert!(last.is_some(), "the node stopped publishing joint_states");
+    }
+    let last = last.unwrap_or_else(|| panic!("no joint_states"));
+    decode_joints(&last.payload().to_bytes())
 }
 
 /// A pose inside every limit: movable DOF `i` at `first + step * i` of
@@ -633,10 +645,8 @@ fn a_namespaced_node_takes_poses_and_joint_commands() {
         "{last}"
     );
     assert_eq!(last["targets_sent"].as_u64(), Some(2), "{last}");
-    // Time for a move, had one been sent, to show.
-    std::thread::sleep(Duration::from_millis(500));
-    let after =
-        newest(&states, Duration::from_secs(2)).unwrap_or_else(|| panic!("no joint_states"));
+    // Time for a move, had one been sent, to show: 25 cycles of the node.
+    let after = cycles_later(&states, 25);
     assert_eq!(after.position, moved.position, "the arm moved");
 }
 

@@ -276,9 +276,9 @@ fn a_dynamixel_factory_reset_restores_the_table_and_keeps_id_and_baud() {
 fn status_watch_reads_again_at_its_rate_until_ctrl_c() {
     let dir = tempfile::tempdir().unwrap_or_else(|e| panic!("{e}"));
     let cfg = copy_of(dir.path(), "so101");
-    let mut sim = SimProcess::start_with(&["-c", &cfg.display().to_string()]);
+    let sim = SimProcess::start_with(&["-c", &cfg.display().to_string()]);
     let c = cfg.display().to_string();
-    let child = common::spawn_armctl(&[
+    let mut child = common::spawn_armctl(&[
         "-c",
         &c,
         "--port",
@@ -289,22 +289,28 @@ fn status_watch_reads_again_at_its_rate_until_ctrl_c() {
         "--rate",
         "10",
     ]);
-    // 1.5 s from its first read of the chain.
-    let before = sim.packets_received();
-    common::wait_until(
-        "status's first read",
-        std::time::Duration::from_secs(10),
-        || sim.packets_received() > before,
-    );
-    std::thread::sleep(std::time::Duration::from_millis(1500));
+    // Ten readings as they come, at its rate: 0.9 s from the first to the
+    // tenth (the watch keeps to its schedule), then Ctrl-C.
+    use std::io::BufRead;
+    let stdout = child.stdout.take().unwrap_or_else(|| panic!("stdout"));
+    let mut lines = Vec::new();
+    let mut first = None;
+    for line in std::io::BufReader::new(stdout).lines().take(10) {
+        first.get_or_insert_with(std::time::Instant::now);
+        let line = line.unwrap_or_else(|e| panic!("{e}"));
+        lines.push(
+            serde_json::from_str::<serde_json::Value>(&line)
+                .unwrap_or_else(|e| panic!("{e}: {line}")),
+        );
+    }
+    let took = first.map(|t| t.elapsed()).unwrap_or_default();
     kill("-INT", child.id());
     let out = child.wait_with_output().unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(code(&out), 0, "{}", stderr(&out));
-    let lines = common::json_lines(&out);
+    assert_eq!(lines.len(), 10, "{}", stderr(&out));
     assert!(
-        lines.len() >= 10,
-        "{} readings in 1.5 s at 10 Hz",
-        lines.len()
+        took >= std::time::Duration::from_millis(850),
+        "ten readings in {took:?} at 10 Hz"
     );
     assert!(lines
         .iter()

@@ -134,13 +134,21 @@ fn the_follower_eases_in_then_tracks_the_leader_and_both_are_recorded() {
         );
         std::thread::sleep(Duration::from_millis(10));
     }
-    std::thread::sleep(Duration::from_millis(350));
-    // Easing in, not jumping: part of the way 0.35 s after.
-    let early = ticks(&mut p.follower, 1);
-    assert!(
-        early > 2060 && early < 2600,
-        "the follower jumped or did not move: {early}"
-    );
+    // Easing in, not jumping: seen on its way, part of the way there (the
+    // ease-in takes near 2 s; a jump would be seen at the leader's 2648).
+    let deadline = Instant::now() + Duration::from_secs(10);
+    let early = loop {
+        let now = ticks(&mut p.follower, 1);
+        if now > 2060 {
+            break now;
+        }
+        assert!(
+            Instant::now() < deadline,
+            "the follower did not move: {now}"
+        );
+        std::thread::sleep(Duration::from_millis(10));
+    };
+    assert!(early < 2600, "the follower jumped: {early}");
     wait_for(&mut p.follower, 1, 2648);
     // Tracking a hand: the follower's pan and elbow follow the leader's.
     p.leader.say("path 1 2400 2200 over 1000");
@@ -204,23 +212,27 @@ fn a_jump_of_the_leader_is_eased_to_once_its_readings_agree_and_then_followed() 
     let held = ticks(&mut p.follower, 1);
     // A jump: the leader's pan reads 1000 ticks (88°) away at once, and
     // stays there.
+    let jumped = Instant::now();
     p.leader.say("move 1 3048");
-    std::thread::sleep(Duration::from_millis(150));
+    // Some cycles of the loop read the jump (two reads of the leader's
+    // block each): not followed in a jump, at most the ease-in's 0.5 rad/s
+    // since.
+    p.leader.wait_packets(10);
     let early = ticks(&mut p.follower, 1);
-    // Not followed in a jump: at most the ease-in's 0.5 rad/s since.
+    let eased_most =
+        (0.55 * jumped.elapsed().as_secs_f64() / std::f64::consts::TAU * 4096.0) as i64;
     assert!(
-        (early - held).abs() <= 60,
+        (early - held).abs() <= eased_most.max(60),
         "the follower jumped: {held} → {early}"
     );
     // Its readings agree again: the follower eases there (88° at 0.5 rad/s:
     // about 3 s), at no more than the ease-in speed.
     let t0 = Instant::now();
     let a = ticks(&mut p.follower, 1);
-    std::thread::sleep(Duration::from_millis(1000));
+    wait_past(&mut p.follower, 1, a + 300);
     let b = ticks(&mut p.follower, 1);
     let speed_rad_s =
         ((b - a) as f64 / 4096.0 * std::f64::consts::TAU) / t0.elapsed().as_secs_f64();
-    assert!(b > a + 100, "not eased toward the leader: {a} → {b}");
     assert!(speed_rad_s <= 0.55, "{speed_rad_s} rad/s");
     wait_for(&mut p.follower, 1, 3048);
     // And followed again wherever the leader goes next: never frozen.
@@ -256,7 +268,7 @@ fn a_brisk_hand_is_trailed_at_the_speed_cap_and_the_live_figures_say_so() {
     wait_following(&mut p.follower, &mut p.leader);
     // 1000 ticks (88°) in 150 ms: near 600 °/s, past any servo's cap.
     p.leader.say("path 1 3048 over 150");
-    std::thread::sleep(Duration::from_millis(300));
+    wait_for(&mut p.leader, 1, 3048);
     p.leader.say("path 1 2048 over 150");
     let out = child.wait_with_output().unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(code(&out), 0, "{}", stderr(&out));
@@ -290,7 +302,8 @@ fn a_leader_servo_that_drops_out_is_held_on_then_followed_again() {
     let child = p.teleop(&["--duration", "3"]);
     wait_following(&mut p.follower, &mut p.leader);
     p.leader.say("absent 2");
-    std::thread::sleep(Duration::from_millis(300));
+    // Some cycles of the loop find it silent.
+    p.leader.wait_packets(20);
     p.leader.say("present 2");
     p.leader.say("move 1 2150");
     wait_for(&mut p.follower, 1, 2150);
@@ -723,7 +736,8 @@ fn a_leader_held_at_a_current_stays_where_the_hand_leaves_it() {
         );
         std::thread::sleep(Duration::from_millis(20));
     }
-    std::thread::sleep(Duration::from_millis(300));
+    // Still there some 30 cycles of the loop later.
+    follower.wait_packets(60);
     assert!(
         settled(&mut leader, &mut follower),
         "{:?} {:?}",

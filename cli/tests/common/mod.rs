@@ -252,6 +252,18 @@ impl SimProcess {
             .unwrap_or_else(|| panic!("count said {reply:?}"))
     }
 
+    /// Waits (10 s at most) until the chain has received `more` packets
+    /// more than now: that many more turns of whatever loop drives it, a
+    /// measure of the loop's progress no loaded machine outruns.
+    pub fn wait_packets(&mut self, more: u64) {
+        let from = self.packets_received();
+        wait_until(
+            &format!("{more} packets more than {from}"),
+            std::time::Duration::from_secs(10),
+            || self.packets_received() >= from + more,
+        );
+    }
+
     /// Sends a console command and returns the `n` lines it prints.
     pub fn say_lines(&mut self, line: &str, n: usize) -> Vec<String> {
         use std::io::BufRead;
