@@ -1,6 +1,7 @@
 """Fixtures of the armctl package's tests: the repository's configs, and a
 state folder of each test's own for the simulated arms dry runs remember."""
 
+import time
 from pathlib import Path
 from typing import Iterator
 
@@ -44,3 +45,14 @@ def ticks_of(sim: armctl.Sim) -> dict[int, tuple[int, int, str]]:
         if len(words) >= 6 and words[0].isdigit():
             out[int(words[0])] = (int(words[4]), int(words[5]), words[3])
     return out
+
+
+def wait_moving(sim: armctl.Sim, servo: int, by: int = 100) -> None:
+    """Waits (5 s at most) until `servo` has moved `by` ticks from where it
+    stands now, on the simulator itself: a move under way, however loaded
+    the machine."""
+    start = ticks_of(sim)[servo][0]
+    deadline = time.monotonic() + 5
+    while abs(ticks_of(sim)[servo][0] - start) < by:
+        assert time.monotonic() < deadline, f"servo {servo} never moved from {start}"
+        time.sleep(0.01)

@@ -10,7 +10,7 @@ import time
 import pytest
 
 import armctl
-from conftest import ARM, REPO, SO101, ticks_of
+from conftest import ARM, REPO, SO101, ticks_of, wait_moving
 
 
 def settled(sim: armctl.Sim, within_s: float = 0.3) -> dict[int, tuple[int, int, str]]:
@@ -122,7 +122,7 @@ def test_the_end_of_the_with_block_stops_a_move(sim: armctl.Sim) -> None:
     with armctl.Arm.open(SO101, port=sim.port) as arm:
         arm.pose({"shoulder_pan": -100.0}, wait=True)
         arm.pose({"shoulder_pan": 100.0})
-        time.sleep(0.3)
+        wait_moving(sim, 1)
     stopped = settled(sim)[1][0]
     # Decelerated to rest short of the goal, never back past where it was.
     with armctl.Arm.open(SO101, port=sim.port) as arm:
@@ -136,7 +136,7 @@ def test_an_exception_in_the_block_stops_the_arm(sim: armctl.Sim) -> None:
         with armctl.Arm.open(SO101, port=sim.port) as arm:
             arm.pose({"shoulder_pan": -100.0}, wait=True)
             arm.pose({"shoulder_pan": 100.0})
-            time.sleep(0.3)
+            wait_moving(sim, 1)
             raise RuntimeError("the camera failed")
     assert arm.closed
     servos = settled(sim)
@@ -309,7 +309,7 @@ def test_an_arm_nobody_closed_is_stopped_when_it_goes(sim: armctl.Sim) -> None:
     arm = armctl.Arm.open(SO101, port=sim.port)
     arm.pose({"shoulder_pan": -100.0}, wait=True)
     arm.pose({"shoulder_pan": 100.0})
-    time.sleep(0.3)
+    wait_moving(sim, 1)
     del arm
     gc.collect()
     servos = settled(sim)

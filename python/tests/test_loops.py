@@ -151,14 +151,19 @@ def test_the_range_step_keeps_the_travel_swept_by_hand(tmp_path: Path) -> None:
         swept = threading.Event()
 
         def sweep() -> None:
+            # Each place held until the sweep has read the arm a few times
+            # (its reads reach the simulator), then the sweep is ended.
             for ticks in (1700, 2400, 2048):
                 sim.move(2, ticks)
-                time.sleep(0.15)
+                seen = sim.packets()
+                while sim.packets() < seen + 5:
+                    time.sleep(0.01)
             swept.set()
+            arm.stop()
 
         hand = threading.Thread(target=sweep)
         hand.start()
-        done = arm.calibrate_range(1.0)
+        done = arm.calibrate_range(30.0)
         hand.join()
         assert swept.is_set()
         row = next(r for r in done["rows"] if r[0] == "shoulder_lift")

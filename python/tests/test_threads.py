@@ -7,7 +7,7 @@ import time
 import numpy as np
 
 import armctl
-from conftest import SO101
+from conftest import SO101, wait_moving
 
 
 class Counter(threading.Thread):
@@ -95,7 +95,8 @@ def test_a_stop_from_another_thread_ends_a_long_move_at_once() -> None:
         stopped: dict[str, float] = {}
 
         def stopper() -> None:
-            time.sleep(0.5)
+            # Once the move is under way (the main thread waits on it).
+            wait_moving(sim, 1)
             t0 = time.perf_counter()
             arm.stop()
             stopped["took_s"] = time.perf_counter() - t0
