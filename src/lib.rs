@@ -71,7 +71,6 @@ pub mod record;
 pub mod render;
 pub mod servo;
 pub mod skeleton;
-pub mod target_bound;
 pub mod text;
 pub mod units;
 pub mod workspace;

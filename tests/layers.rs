@@ -8,7 +8,7 @@ use std::collections::BTreeMap;
 use std::path::Path;
 
 /// Each top-level module and its layer (lower numbers are lower layers).
-const LAYERS: [(&str, u8); 17] = [
+const LAYERS: [(&str, u8); 16] = [
     ("units", 0),
     ("files", 0),
     ("text", 0),
@@ -16,7 +16,6 @@ const LAYERS: [(&str, u8); 17] = [
     ("servo", 2),
     ("ik", 2),
     ("workspace", 2),
-    ("target_bound", 2),
     ("actuators", 3),
     ("calibration", 3),
     ("config", 4),

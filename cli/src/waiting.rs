@@ -166,8 +166,8 @@ pub(crate) fn measure(
 /// How far the effector can be from where the solver put it only because
 /// every servo sits on a whole tick: half a tick on each servo-driven DOF,
 /// times that DOF's joint's distance to the effector, summed (a bound).
-pub(crate) fn resolution_m(config: &ArmConfig, pose: &JointAngles, effector: DVec3) -> f64 {
-    let frames = config.skeleton.forward(pose);
+pub(crate) fn resolution_m(config: &ArmConfig, angles: &JointAngles, effector: DVec3) -> f64 {
+    let frames = config.skeleton.forward(angles);
     config
         .actuators
         .iter()

@@ -255,7 +255,7 @@ pub struct ArmConfig {
     pub workspace: crate::workspace::Workspace,
     /// How far targets may be (`[workspace] max_target_m`, `max_aim_m`):
     /// farther ones are refused as typos before anything moves.
-    pub target_bound: crate::target_bound::TargetBound,
+    pub target_bound: crate::workspace::TargetBound,
     /// How it follows a leader arm (`[teleop]`).
     pub teleop: TeleopConfig,
     /// The frame ROS 2 targets must be given in (`[ros] base_frame`,

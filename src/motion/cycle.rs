@@ -364,13 +364,13 @@ pub struct Io<'a, 'c, B: ServoBus> {
 }
 
 impl<'c, B: ServoBus> Io<'_, 'c, B> {
-    /// Sends `pose` joint by joint: refused if it enters a keep-out zone,
+    /// Sends `angles` joint by joint: refused if it enters a keep-out zone,
     /// clamped to every limit, one Sync Write. The goals clamped.
-    pub fn send(&mut self, pose: &JointAngles) -> Result<usize, NotSent> {
+    pub fn send(&mut self, angles: &JointAngles) -> Result<usize, NotSent> {
         self.claim()?;
         let sent = self
             .mover
-            .move_joints(pose)
+            .move_joints(angles)
             .map(|sent| sent.goals().iter().filter(|g| g.clamped).count());
         sent.map_err(|e| self.judge(e, true))
     }

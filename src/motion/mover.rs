@@ -131,23 +131,27 @@ impl<'c, B: ServoBus> Mover<'c, B> {
         Ok((solution, t0.elapsed().as_secs_f64() * 1e6))
     }
 
-    /// Sends a pose given joint by joint (not solved): refused if it enters
+    /// Sends joint angles given one by one (not solved): refused if it enters
     /// a keep-out zone, clamped, one Sync Write.
-    pub fn move_joints(&mut self, pose: &JointAngles) -> Result<CommandReport<'_>, MoveError> {
-        if let Some(intrusion) = self.planner.config().intrusion_with(pose, &mut self.frames) {
+    pub fn move_joints(&mut self, angles: &JointAngles) -> Result<CommandReport<'_>, MoveError> {
+        if let Some(intrusion) = self
+            .planner
+            .config()
+            .intrusion_with(angles, &mut self.frames)
+        {
             return Err(MoveError::Refused(Refusal::JointsEnterZone(intrusion)));
         }
-        self.send(pose)
+        self.send(angles)
     }
 
     /// Sends an answer that was checked already, and makes it the start of
     /// the next solve; a servo that refuses stops the arm.
-    fn send(&mut self, pose: &JointAngles) -> Result<CommandReport<'_>, MoveError> {
-        if let Err(e) = self.arm.command(pose) {
+    fn send(&mut self, angles: &JointAngles) -> Result<CommandReport<'_>, MoveError> {
+        if let Err(e) = self.arm.command(angles) {
             return Err(MoveError::Arm(self.arm.halt_for(e)));
         }
         // Into the buffer it had: a cycle's send allocates nothing.
-        self.current.clone_from(pose);
+        self.current.clone_from(angles);
         Ok(self.arm.last_command())
     }
 

@@ -216,14 +216,14 @@ impl<'c> Planner<'c> {
     }
 }
 
-/// Whether `pose` keeps every point of the arm out of the zones, its
+/// Whether `angles` keeps every point of the arm out of the zones, its
 /// frames worked out in `frames`' buffers.
-fn keeps_out(config: &ArmConfig, frames: &RefCell<Frames>, pose: &JointAngles) -> bool {
+fn keeps_out(config: &ArmConfig, frames: &RefCell<Frames>, angles: &JointAngles) -> bool {
     match frames.try_borrow_mut() {
-        Ok(mut f) => config.intrusion_with(pose, &mut f).is_none(),
+        Ok(mut f) => config.intrusion_with(angles, &mut f).is_none(),
         // Not reached (a solve does not check within a check); a fresh
         // buffer all the same.
-        Err(_) => config.keeps_out(pose),
+        Err(_) => config.keeps_out(angles),
     }
 }
 

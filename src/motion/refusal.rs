@@ -29,7 +29,7 @@ pub enum Refusal {
     /// Farther from the arm than `[workspace] max_target_m` (`max_aim_m`
     /// to aim at) allows, or not finite: most likely a typo.
     #[error("{0}; nothing was sent")]
-    TooFar(crate::target_bound::TargetRefused),
+    TooFar(crate::workspace::TargetRefused),
     /// The target lies inside a keep-out zone.
     #[error("the target ({:.4}, {:.4}, {:.4}) m lies in {zone}, a keep-out zone; nothing was sent", .target.x, .target.y, .target.z)]
     InZone {
@@ -78,9 +78,9 @@ pub fn check_target(config: &ArmConfig, target: DVec3) -> Result<(), Refusal> {
     }
 }
 
-/// Refuses a pose (set joint by joint, not solved) that enters a zone.
-pub fn check_joints(config: &ArmConfig, pose: &JointAngles) -> Result<(), Refusal> {
-    match config.intrusion(pose) {
+/// Refuses joint angles (set one by one, not solved) that enter a zone.
+pub fn check_joints(config: &ArmConfig, angles: &JointAngles) -> Result<(), Refusal> {
+    match config.intrusion(angles) {
         Some(intrusion) => Err(Refusal::JointsEnterZone(intrusion)),
         None => Ok(()),
     }

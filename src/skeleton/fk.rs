@@ -48,16 +48,16 @@ impl Frames {
 }
 
 impl Skeleton {
-    /// World frames of every joint for `pose` (angles are used as given; see
-    /// [`JointAngles::check`] for limits).
+    /// World frames of every joint for the joint angles `angles` (used as
+    /// given; see [`JointAngles::check`] for limits).
     ///
     /// ```
     /// let config = armctl::config::ArmConfig::load("config/arm.toml".as_ref())?;
     /// let sk = &config.skeleton;
-    /// let mut pose = sk.home_angles();
+    /// let mut angles = sk.home_angles();
     /// let elbow = sk.find_dof("elbow_flex").ok_or("no elbow")?;
-    /// pose.set(elbow, 30f64.to_radians());
-    /// let frames = sk.forward(&pose);
+    /// angles.set(elbow, 30f64.to_radians());
+    /// let frames = sk.forward(&angles);
     /// let hand = frames.tip(config.ik.effector);
     /// assert!(hand.is_finite());
     /// # Ok::<(), Box<dyn std::error::Error>>(())
@@ -65,11 +65,11 @@ impl Skeleton {
     ///
     /// # Panics
     ///
-    /// If `pose` has fewer angles than the skeleton has DOFs (a pose of
+    /// If `angles` has fewer angles than the skeleton has DOFs (those of
     /// another skeleton).
-    pub fn forward(&self, pose: &JointAngles) -> Frames {
+    pub fn forward(&self, angles: &JointAngles) -> Frames {
         let mut frames = Frames::default();
-        self.forward_into(pose, &mut frames);
+        self.forward_into(angles, &mut frames);
         frames
     }
 
@@ -79,8 +79,8 @@ impl Skeleton {
     /// # Panics
     ///
     /// As [`Skeleton::forward`].
-    pub fn forward_into(&self, pose: &JointAngles, out: &mut Frames) {
-        let angles = pose.angles_rad();
+    pub fn forward_into(&self, angles: &JointAngles, out: &mut Frames) {
+        let rad = angles.angles_rad();
         let frames = &mut out.frames;
         frames.clear();
         for joint in self.joints() {
@@ -91,7 +91,7 @@ impl Skeleton {
             let mut rotation = parent_rot * joint.rest;
             for (dof, &angle) in self.dofs()[joint.dofs.clone()]
                 .iter()
-                .zip(&angles[joint.dofs.clone()])
+                .zip(&rad[joint.dofs.clone()])
             {
                 rotation *= dof.axis.rotation(angle);
             }

@@ -38,9 +38,9 @@ struct FkOut {
     line: Option<usize>,
 }
 
-fn result_out(config: &ArmConfig, pose: &JointAngles, line: Option<usize>) -> FkOut {
+fn result_out(config: &ArmConfig, angles: &JointAngles, line: Option<usize>) -> FkOut {
     let sk = &config.skeleton;
-    let frames = sk.forward(pose);
+    let frames = sk.forward(angles);
     let e = config.ik.effector_frame(&frames);
     FkOut {
         effector: e.position_m.to_array(),
@@ -53,7 +53,7 @@ fn result_out(config: &ArmConfig, pose: &JointAngles, line: Option<usize>) -> Fk
         angles_deg: ByName(
             sk.dofs()
                 .iter()
-                .zip(pose.angles_rad())
+                .zip(angles.angles_rad())
                 .map(|(d, &a)| (d.name.clone(), rad_to_deg(a)))
                 .collect(),
         ),

@@ -210,8 +210,8 @@ fn target_bound(
     raw: &super::raw::RawWorkspace,
     skeleton: &Skeleton,
     ik: &super::IkSettings,
-) -> Result<crate::target_bound::TargetBound, Broken> {
-    use crate::target_bound::{TargetBound, DEFAULT_MAX_AIM_M, DEFAULT_TARGET_REACHES};
+) -> Result<crate::workspace::TargetBound, Broken> {
+    use crate::workspace::{TargetBound, DEFAULT_MAX_AIM_M, DEFAULT_TARGET_REACHES};
     let w = || KeyPath::default().key("workspace");
     let (base_m, reach_m) = match Chain::new(skeleton, ik.effector, &ik.tool, ik.pointer_local) {
         Ok(chain) => {

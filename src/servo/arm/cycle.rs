@@ -157,10 +157,10 @@ impl<B: ServoBus> Arm<B> {
         Ok(())
     }
 
-    /// Clamps every goal of `pose`, encodes it, and sends all in one Sync
+    /// Clamps every goal of `angles`, encodes it, and sends all in one Sync
     /// Write. Refuses while a servo reports a hardware error.
     /// Allocates nothing: the report borrows the arm's buffers.
-    pub fn command(&mut self, pose: &JointAngles) -> Result<CommandReport<'_>, ArmError> {
+    pub fn command(&mut self, angles: &JointAngles) -> Result<CommandReport<'_>, ArmError> {
         if !self.faults.is_empty() {
             return Err(ArmError::Hardware(self.faults.clone()));
         }
@@ -169,7 +169,7 @@ impl<B: ServoBus> Arm<B> {
         self.goals.clear();
         self.wire.clear();
         for s in &self.servos {
-            let angle = pose.get(s.dof);
+            let angle = angles.get(s.dof);
             let Some(g) = clamp_goal(angle, s.joint_limits, &s.spec, s.limits_ticks) else {
                 self.goals.clear();
                 return Err(ArmError::BadGoal {
