@@ -8,28 +8,15 @@ mod common;
 
 use armctl::config::ArmConfig;
 use armctl::motion::{Cycle, Ended, Flow, MoveError, Mover, NotSent, Refusal};
-use armctl::servo::{Arm, ArmError, ArmOptions, Dynamixel2Bus};
+use armctl::servo::{ArmError, Dynamixel2Bus};
 use armctl::skeleton::JointAngles;
-use armctl_sim::serve::{Clock, Server};
+use armctl_sim::serve::Server;
 use armctl_sim::Fault;
 use std::time::Duration;
 
-const BAUD: u32 = 1_000_000;
-
 /// The desk arm with a floor to keep above, on a simulated chain.
 fn mover(cfg: &ArmConfig) -> (Mover<'_, Dynamixel2Bus>, Server) {
-    let chain = armctl::connection::simulated::simulated_chain(cfg, BAUD);
-    let (port, server) = Server::pair(chain, Clock::RealTime).unwrap_or_else(|e| panic!("{e}"));
-    let bus = Dynamixel2Bus::from_port(port, BAUD).unwrap_or_else(|e| panic!("{e}"));
-    let options = ArmOptions {
-        retries: 2,
-        ..cfg.arm_options()
-    };
-    let arm = Arm::connect(bus, cfg.arm_servos(), options).unwrap_or_else(|e| panic!("{e}"));
-    (
-        Mover::new(cfg, arm).unwrap_or_else(|e| panic!("{e}")),
-        server,
-    )
+    common::sim_mover(cfg)
 }
 
 fn dof(cfg: &ArmConfig, name: &str) -> armctl::skeleton::DofId {

@@ -7,15 +7,13 @@
 mod common;
 
 use armctl::motion::targets::{self, Mailbox, Outlet, TargetChecks};
-use armctl::motion::{Cycle, Ended, Flow, Mover};
-use armctl::servo::{Arm, ArmOptions, Dynamixel2Bus, MotionReading};
-use armctl_sim::serve::{Clock, Server};
+use armctl::motion::{Cycle, Ended, Flow};
+use armctl::servo::MotionReading;
 use glam::DVec3;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
-const BAUD: u32 = 1_000_000;
 
 /// Counts the cycles and keeps what the loop said it refused.
 #[derive(Default)]
@@ -51,15 +49,7 @@ fn wait_for(what: &str, done: impl Fn() -> bool) {
 #[test]
 fn targets_go_out_as_they_arrive_refusals_are_counted_and_a_stop_rests_the_arm() {
     let cfg = common::arm();
-    let chain = armctl::connection::simulated::simulated_chain(&cfg, BAUD);
-    let (port, server) = Server::pair(chain, Clock::RealTime).unwrap_or_else(|e| panic!("{e}"));
-    let bus = Dynamixel2Bus::from_port(port, BAUD).unwrap_or_else(|e| panic!("{e}"));
-    let options = ArmOptions {
-        retries: 2,
-        ..cfg.arm_options()
-    };
-    let arm = Arm::connect(bus, cfg.arm_servos(), options).unwrap_or_else(|e| panic!("{e}"));
-    let mut mover = Mover::new(&cfg, arm).unwrap_or_else(|e| panic!("{e}"));
+    let (mut mover, server) = common::sim_mover(&cfg);
     let home = mover.current().clone();
 
     let mailbox = Mailbox::new();

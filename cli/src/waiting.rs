@@ -1,21 +1,17 @@
-//! Following a move to its end: `--wait` and `--timeout`, where the
-//! effector is by the positions read back, and how a move ends (a signal,
-//! a timeout: the arm brought to a controlled stop, and said so).
+//! Following a move to its end as the command line says it: `--wait` and
+//! `--timeout`, where the effector came (the library's `Arrival`), and how
+//! a move ends (a signal, a timeout: the arm brought to a controlled stop,
+//! and said so).
 
 use crate::exit::{self, BadInput};
 use crate::report::{ByName, GoalOut, WaitOut};
 use crate::signals;
 use crate::text_table::{Align, TextTable};
-use armctl::config::ArmConfig;
-use armctl::ik::Goal;
-use armctl::motion::Mover;
-use armctl::servo::{Arm, FamilyBus, WaitOutcome};
-use armctl::skeleton::JointAngles;
+use armctl::motion::{Arrival, Mover};
+use armctl::servo::{Arm, WaitOutcome};
 use armctl::units::m_to_mm;
-use glam::DVec3;
 use std::io::Write;
 use std::process::ExitCode;
-use std::sync::atomic::AtomicBool;
 use std::time::Duration;
 
 /// How often a stream looks at the signal flag while it waits for a line.
@@ -108,77 +104,6 @@ pub(crate) fn print_goals(out: &mut dyn Write, goals: &ByName<GoalOut>) -> std::
     write!(out, "{}", t.render())
 }
 
-/// After `--wait`: where the effector is by the positions read back.
-pub(crate) struct Measured {
-    pub(crate) outcome: WaitOutcome,
-    pub(crate) effector: DVec3,
-    pub(crate) error_m: f64,
-    /// For a pose goal: how far the tool's orientation, from the positions
-    /// read back, is from the goal's, radians.
-    pub(crate) orientation_error_rad: Option<f64>,
-    /// What whole ticks alone can account for, see [`resolution_m`].
-    pub(crate) resolution_m: f64,
-}
-
-impl Measured {
-    /// Whether the servos arrived with the effector within the tolerance,
-    /// give or take what whole ticks account for.
-    pub(crate) fn reached(&self, tolerance_m: f64) -> bool {
-        self.outcome == WaitOutcome::Arrived && self.error_m <= tolerance_m + self.resolution_m
-    }
-}
-
-pub(crate) fn follow(
-    mover: &mut Mover<'_, FamilyBus>,
-    config: &ArmConfig,
-    goal: &Goal,
-    timeout: Duration,
-    stop: &AtomicBool,
-) -> crate::exit::CliResult<Measured> {
-    let outcome = mover.wait(timeout, stop)?;
-    measure(mover, config, goal, outcome)
-}
-
-/// Where the effector is by the positions read back, after `outcome`.
-pub(crate) fn measure(
-    mover: &mut Mover<'_, FamilyBus>,
-    config: &ArmConfig,
-    goal: &Goal,
-    outcome: WaitOutcome,
-) -> crate::exit::CliResult<Measured> {
-    let pose = mover.read_angles()?;
-    let frames = config.skeleton.forward(&pose);
-    let tool = config.ik.effector_frame(&frames);
-    let effector = tool.position_m;
-    let pointer = frames.joint(config.ik.effector).rotation * config.ik.pointer_local;
-    let error_m = goal.error_m(effector, pointer);
-    Ok(Measured {
-        outcome,
-        effector,
-        error_m,
-        orientation_error_rad: goal
-            .orientation()
-            .map(|o| o.angle_from(tool.rotation, pointer)),
-        resolution_m: resolution_m(config, &pose, effector),
-    })
-}
-
-/// How far the effector can be from where the solver put it only because
-/// every servo sits on a whole tick: half a tick on each servo-driven DOF,
-/// times that DOF's joint's distance to the effector, summed (a bound).
-pub(crate) fn resolution_m(config: &ArmConfig, angles: &JointAngles, effector: DVec3) -> f64 {
-    let frames = config.skeleton.forward(angles);
-    config
-        .actuators
-        .iter()
-        .map(|a| {
-            let joint = config.skeleton.dof(a.dof).joint;
-            let half_tick_rad = a.servo.table().rad_per_tick() / 2.0;
-            half_tick_rad * (effector - frames.joint(joint).position_m).length()
-        })
-        .sum()
-}
-
 pub(crate) fn outcome_name(outcome: WaitOutcome) -> &'static str {
     match outcome {
         WaitOutcome::Arrived => "arrived",
@@ -187,10 +112,10 @@ pub(crate) fn outcome_name(outcome: WaitOutcome) -> &'static str {
     }
 }
 
-pub(crate) fn wait_out(m: &Measured) -> WaitOut {
+pub(crate) fn wait_out(m: &Arrival) -> WaitOut {
     WaitOut {
         outcome: outcome_name(m.outcome),
-        measured_effector: m.effector.to_array(),
+        measured_effector: m.effector_m.to_array(),
         measured_error_mm: m_to_mm(m.error_m),
         measured_orientation_error_deg: m.orientation_error_rad.map(f64::to_degrees),
         resolution_mm: m_to_mm(m.resolution_m),

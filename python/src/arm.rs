@@ -16,6 +16,7 @@ use crate::results::{Move, ServoStatus};
 use crate::solutions::{fk_of, Fk, Solution};
 use armctl::config::ArmConfig;
 use armctl::connection::{connect, ConnectError, ConnectOptions, Memory, Settings, Simulator};
+use armctl::ik::Goal;
 use armctl::servo::gripper::GripOutcome;
 use armctl::servo::ArmError;
 use armctl::skeleton::JointAngles;
@@ -99,10 +100,11 @@ impl Arm {
         for (name, deg) in &done.sent.goals_deg {
             goals.set_item(name, deg)?;
         }
-        let measured_error_mm = match (done.measured, done.target) {
-            (Some(m), Some(t)) => Some((m - t).length() * 1e3),
-            _ => None,
-        };
+        // By the goal's own measure (a point's distance, an aim's miss).
+        let measured_error_mm = done
+            .measured
+            .filter(|_| done.to_target)
+            .map(|a| a.error_m * 1e3);
         let solution = done
             .solution
             .map(|(s, us)| Py::new(py, Solution::of(&self.config, s, us)))
@@ -117,7 +119,9 @@ impl Arm {
             } else {
                 "interrupted"
             }),
-            measured_position: done.measured.map(|m| (m.x, m.y, m.z)),
+            measured_position: done
+                .measured
+                .map(|a| (a.effector_m.x, a.effector_m.y, a.effector_m.z)),
             measured_error_mm,
             frames: done.frames,
         })
@@ -135,8 +139,10 @@ impl Arm {
             let mover = open.mover(config)?;
             let pose = pose_of(mover.current());
             let sent = Sent::of(&mover.move_joints(&pose)?);
+            // Measured where the angles put the tool; said as a position.
+            let tool = config.ik.effector_m(&config.skeleton.forward(&pose));
             let measured = if wait {
-                follow(mover, config, timeout, stop)?
+                follow(mover, &Goal::Reach(tool), timeout, stop)?
             } else {
                 None
             };
@@ -145,7 +151,7 @@ impl Arm {
                 sent,
                 waited: wait,
                 measured,
-                target: None,
+                to_target: false,
                 frames: None,
             })
         })?;
@@ -344,8 +350,8 @@ impl Arm {
             o.tolerance_m = tolerance_m.unwrap_or(config.ik.tolerance_m);
             o.tolerance_rad = tolerance_rad.unwrap_or(armctl::ik::DEFAULT_TOLERANCE_RAD);
             match timing {
-                Some(timing) => reach_linear(mover, config, goal, timing, timeout, stop),
-                None => reach_direct(mover, config, goal, strict, wait, timeout, stop),
+                Some(timing) => reach_linear(mover, goal, timing, timeout, stop),
+                None => reach_direct(mover, goal, strict, wait, timeout, stop),
             }
         })?;
         self.moved(py, done)

@@ -3,12 +3,10 @@
 //! told to Python.
 
 use crate::open_arm::Failure;
-use armctl::config::ArmConfig;
 use armctl::ik::{Goal, Orientation, Solution as LibSolution};
 use armctl::motion::linear::{self, Timing};
-use armctl::motion::Mover;
+use armctl::motion::{Arrival, Mover};
 use armctl::servo::{CommandReport, FamilyBus, WaitOutcome};
-use glam::DVec3;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use std::sync::atomic::AtomicBool;
@@ -50,24 +48,25 @@ pub(crate) struct Done {
     pub(crate) solution: Option<(LibSolution, f64)>,
     pub(crate) sent: Sent,
     pub(crate) waited: bool,
-    pub(crate) measured: Option<DVec3>,
-    pub(crate) target: Option<DVec3>,
+    /// Where the move ended, when it was followed and arrived.
+    pub(crate) measured: Option<Arrival>,
+    /// Whether it went to a target (its error is then said), not to joint
+    /// angles.
+    pub(crate) to_target: bool,
     pub(crate) frames: Option<usize>,
 }
 
-/// Follows the motion to the end, and measures where the tool point came.
+/// Follows the motion to the end, and measures where the tool came
+/// against `goal` (the library's [`Arrival`]).
 pub(crate) fn follow(
     mover: &mut Mover<'static, FamilyBus>,
-    config: &ArmConfig,
+    goal: &Goal,
     timeout: Duration,
     stop: &AtomicBool,
-) -> Result<Option<DVec3>, Failure> {
-    match mover.wait(timeout, stop)? {
-        WaitOutcome::Arrived => {
-            let pose = mover.read_angles()?;
-            let frames = config.skeleton.forward(&pose);
-            Ok(Some(config.ik.effector_m(&frames)))
-        }
+) -> Result<Option<Arrival>, Failure> {
+    let arrival = mover.follow(goal, timeout, stop)?;
+    match arrival.outcome {
+        WaitOutcome::Arrived => Ok(Some(arrival)),
         WaitOutcome::TimedOut => Err(Failure::TimedOut(timeout.as_secs_f64())),
         // Ctrl-C (raised itself) or `stop()` from another thread.
         WaitOutcome::Interrupted => Ok(None),
@@ -78,7 +77,6 @@ pub(crate) fn follow(
 /// followed when asked.
 pub(crate) fn reach_direct(
     mover: &mut Mover<'static, FamilyBus>,
-    config: &ArmConfig,
     goal: Goal,
     strict: bool,
     wait: bool,
@@ -95,7 +93,7 @@ pub(crate) fn reach_direct(
     let solution = (moved.solution, moved.solve_us);
     let sent = Sent::of(&moved.sent);
     let measured = if wait {
-        follow(mover, config, timeout, stop)?
+        follow(mover, &goal, timeout, stop)?
     } else {
         None
     };
@@ -104,7 +102,7 @@ pub(crate) fn reach_direct(
         sent,
         waited: wait,
         measured,
-        target: Some(goal.target()),
+        to_target: true,
         frames: None,
     })
 }
@@ -113,7 +111,6 @@ pub(crate) fn reach_direct(
 /// where it fails, nothing sent), then streamed and followed to the end.
 pub(crate) fn reach_linear(
     mover: &mut Mover<'static, FamilyBus>,
-    config: &ArmConfig,
     goal: Goal,
     timing: Timing,
     timeout: Duration,
@@ -132,7 +129,7 @@ pub(crate) fn reach_linear(
     let (path, ended) = (moved.plan, moved.ended);
     let sent = Sent::of(&mover.arm().last_command());
     let measured = match ended {
-        linear::Ended::Done => follow(mover, config, timeout, stop)?,
+        linear::Ended::Done => follow(mover, &goal, timeout, stop)?,
         linear::Ended::Interrupted { .. } => None,
     };
     Ok(Done {
@@ -140,7 +137,7 @@ pub(crate) fn reach_linear(
         sent,
         waited: true,
         measured,
-        target: Some(target),
+        to_target: true,
         frames: Some(path.frames.len()),
     })
 }

@@ -6,6 +6,7 @@
 //! the type a program uses; [`Planner`] is its solve without an arm, and
 //! the checks are here for those that plan their own moves.
 
+mod arrival;
 pub mod cycle;
 pub mod cycle_stats;
 mod error;
@@ -22,6 +23,7 @@ pub mod teleop;
 mod timeout;
 pub mod wake;
 
+pub use arrival::{resolution_m, Arrival};
 pub use cycle::{Cycle, CycleError, Ended, Flow, Io, NotSent};
 pub use cycle_stats::{CycleStats, CycleSummary};
 pub use error::MoveError;

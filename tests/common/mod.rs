@@ -96,6 +96,31 @@ pub fn wait_until(what: &str, within: std::time::Duration, mut done: impl FnMut(
     }
 }
 
+/// `cfg`'s arm connected on its simulated chain (at home, over a pty pair at
+/// 1 Mbps, two retries) through the real dynamixel2 backend, as a
+/// [`armctl::motion::Mover`]; the server holds the chain.
+pub fn sim_mover(
+    cfg: &ArmConfig,
+) -> (
+    armctl::motion::Mover<'_, armctl::servo::Dynamixel2Bus>,
+    armctl_sim::serve::Server,
+) {
+    use armctl_sim::serve::{Clock, Server};
+    const BAUD: u32 = 1_000_000;
+    let chain = armctl::connection::simulated::simulated_chain(cfg, BAUD);
+    let (port, server) = Server::pair(chain, Clock::RealTime).unwrap_or_else(|e| panic!("{e}"));
+    let bus =
+        armctl::servo::Dynamixel2Bus::from_port(port, BAUD).unwrap_or_else(|e| panic!("{e}"));
+    let options = armctl::servo::ArmOptions {
+        retries: 2,
+        ..cfg.arm_options()
+    };
+    let arm = armctl::servo::Arm::connect(bus, cfg.arm_servos(), options)
+        .unwrap_or_else(|e| panic!("{e}"));
+    let mover = armctl::motion::Mover::new(cfg, arm).unwrap_or_else(|e| panic!("{e}"));
+    (mover, server)
+}
+
 /// Whether every servo (ids 1 to `last_id`) of a simulated chain stands
 /// still: read on the servos themselves twice, 50 ms apart.
 pub fn at_rest(server: &armctl_sim::serve::Server, last_id: u8) -> bool {

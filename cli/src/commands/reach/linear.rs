@@ -5,7 +5,7 @@
 use super::{LinearOut, Reacher};
 use crate::exit::{self};
 use crate::report::{self};
-use crate::waiting::{finish_move, follow, measure, outcome_name, print_goals};
+use crate::waiting::{finish_move, outcome_name, print_goals};
 use armctl::ik::Goal;
 use armctl::motion::linear::Timing;
 use armctl::servo::WaitOutcome;
@@ -121,7 +121,7 @@ impl Reacher<'_> {
             .config
             .ik
             .effector_m(&self.config.skeleton.forward(&last));
-        let came = progress(measured.effector, path.from, t);
+        let came = progress(measured.effector_m, path.from, t);
         if self.json_out {
             report::json_line(
                 out,
@@ -135,7 +135,7 @@ impl Reacher<'_> {
                     error_mm: m_to_mm((e - t).length()),
                     outcome: outcome_name(outcome),
                     frames_sent: sent,
-                    measured_effector: measured.effector.to_array(),
+                    measured_effector: measured.effector_m.to_array(),
                     measured_error_mm: m_to_mm(measured.error_m),
                     progress: came,
                     servos,
@@ -154,9 +154,9 @@ impl Reacher<'_> {
             eprintln!(
                 "armctl: the straight-line move was stopped {:.0} % of the way, at ({:.4}, {:.4}, {:.4}) m",
                 came * 100.0,
-                measured.effector.x,
-                measured.effector.y,
-                measured.effector.z
+                measured.effector_m.x,
+                measured.effector_m.y,
+                measured.effector_m.z
             );
         }
         finish_move(&mut self.mover, Some(outcome), timeout, ExitCode::SUCCESS).map(|code| {
@@ -179,21 +179,16 @@ impl Reacher<'_> {
         frames: usize,
         timeout: Duration,
         stop: &AtomicBool,
-    ) -> crate::exit::CliResult<(WaitOutcome, usize, crate::waiting::Measured)> {
+    ) -> crate::exit::CliResult<(WaitOutcome, usize, armctl::motion::Arrival)> {
         use armctl::motion::linear::Ended;
         let goal = Goal::Reach(t);
         Ok(match ended {
             Ended::Done => {
-                let m = follow(&mut self.mover, self.config, &goal, timeout, stop)?;
+                let m = self.mover.follow(&goal, timeout, stop)?;
                 (m.outcome, frames, m)
             }
             Ended::Interrupted { sent } => {
-                let m = measure(
-                    &mut self.mover,
-                    self.config,
-                    &goal,
-                    WaitOutcome::Interrupted,
-                )?;
+                let m = self.mover.measure(&goal, WaitOutcome::Interrupted)?;
                 (WaitOutcome::Interrupted, *sent, m)
             }
         })

@@ -8,14 +8,14 @@ use crate::exit::{BadInput, CliError, Outcome};
 use crate::report::{self, ByName, GoalOut, ReachOut};
 use crate::stream::Lines;
 use crate::waiting::{
-    check_svg_path, finish_move, follow, outcome_name, print_goals, stopped_by_signal, timeout_of,
-    wait_out, Measured, DEFAULT_TIMEOUT_S, SIGNAL_POLL,
+    check_svg_path, finish_move, outcome_name, print_goals, stopped_by_signal, timeout_of,
+    wait_out, DEFAULT_TIMEOUT_S, SIGNAL_POLL,
 };
 use crate::{input, parse, signals};
 use armctl::config::ArmConfig;
 use armctl::ik::{Goal, Orientation, Solution};
 use armctl::motion::linear::Timing;
-use armctl::motion::{Cycle, Ended, Flow, Mover, NotSent};
+use armctl::motion::{Arrival, Cycle, Ended, Flow, Mover, NotSent};
 use armctl::servo::{FamilyBus, WaitOutcome};
 use armctl::units::m_to_mm;
 use glam::DVec3;
@@ -278,7 +278,7 @@ impl Reacher<'_> {
         &self,
         sent: &Sent,
         line: Option<usize>,
-        measured: Option<&Measured>,
+        measured: Option<&Arrival>,
         out: &mut dyn Write,
     ) -> crate::exit::CliResult<()> {
         let tolerance_m = self.mover.options().tolerance_m;
@@ -328,13 +328,7 @@ impl Reacher<'_> {
             )?;
         }
         let measured = if args.target.wait {
-            Some(follow(
-                &mut self.mover,
-                self.config,
-                &sent.goal,
-                timeout,
-                stop,
-            )?)
+            Some(self.mover.follow(&sent.goal, timeout, stop)?)
         } else {
             None
         };
@@ -444,7 +438,7 @@ fn print_sent(
     tolerance_m: f64,
     sent: &Sent,
     line: Option<usize>,
-    measured: Option<&Measured>,
+    measured: Option<&Arrival>,
     out: &mut dyn Write,
 ) -> crate::exit::CliResult<()> {
     let (sol, t) = (&sent.solution, sent.goal.target());
