@@ -14,7 +14,6 @@ use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
-
 /// Counts the cycles and keeps what the loop said it refused.
 #[derive(Default)]
 struct Counting {

@@ -32,3 +32,25 @@ fn dofs_map_by_name_or_by_the_configs_map() {
     assert_eq!(err.missing, vec!["waist".to_string()]);
     assert!(err.to_string().contains("has no DOF named waist"), "{err}");
 }
+
+#[test]
+fn a_leader_of_another_arm_leads_by_the_tool_s_pose_not_joint_by_joint() {
+    use armctl::motion::teleop::{Mapping, MappingError};
+    let load = |p: &str| ArmConfig::load(Path::new(p)).unwrap_or_else(|e| panic!("{e}"));
+    let (desk, so101) = (load("config/arm.toml"), load("config/so101.toml"));
+    // The desk arm's DOFs are not the SO-101's: refused joint by joint,
+    // with what it lacks; by the tool's pose, led.
+    let joints = Mapping::of(&so101, &desk, false, 1.0);
+    assert!(
+        matches!(&joints, Err(MappingError::Unmapped(u)) if u.missing.contains(&"shoulder_pan".to_string())),
+        "{joints:?}"
+    );
+    assert!(matches!(
+        Mapping::of(&so101, &desk, true, 0.5),
+        Ok(Mapping::Tool(_))
+    ));
+    assert!(matches!(
+        Mapping::of(&so101, &so101, false, 1.0),
+        Ok(Mapping::Joints(_))
+    ));
+}

@@ -11,7 +11,7 @@ use crate::open_arm::{without_gil, Driven, Failure};
 use armctl::config::ArmConfig;
 use armctl::motion::replay::{play, prepare, Played};
 use armctl::motion::teleop::{
-    prepare_leader, run_pair, CartesianMap, JointMap, Mapping, Observer, Pair, Second, SinkError,
+    prepare_leader, run_pair, Mapping, MappingError, Observer, Pair, Second, SinkError,
     TeleopError, TeleopOptions, Totals,
 };
 use armctl::record::file::{unix_ns, Format, Writer, LEADER_TOPIC};
@@ -70,7 +70,9 @@ impl Teller {
 }
 
 /// How the leader drives the follower: its tool's pose scaled by `scale`
-/// (`cartesian`), or joint by joint by name.
+/// (`cartesian`), or joint by joint by name. A follower whose chain cannot
+/// be formed is a `ConfigError`; a leader without the follower's DOFs a
+/// `ValueError`.
 fn mapping_of(
     py: Python<'_>,
     follower: &ArmConfig,
@@ -78,15 +80,9 @@ fn mapping_of(
     cartesian: bool,
     scale: f64,
 ) -> PyResult<Mapping> {
-    Ok(if cartesian {
-        Mapping::Tool(
-            CartesianMap::new(follower, leader, scale).map_err(|e| errors::chain_error(py, &e))?,
-        )
-    } else {
-        Mapping::Joints(
-            JointMap::by_name(follower, leader)
-                .map_err(|e| PyValueError::new_err(e.to_string()))?,
-        )
+    Mapping::of(follower, leader, cartesian, scale).map_err(|e| match e {
+        MappingError::Chain(e) => errors::chain_error(py, &e),
+        e => PyValueError::new_err(e.to_string()),
     })
 }
 

@@ -109,8 +109,7 @@ pub fn sim_mover(
     const BAUD: u32 = 1_000_000;
     let chain = armctl::connection::simulated::simulated_chain(cfg, BAUD);
     let (port, server) = Server::pair(chain, Clock::RealTime).unwrap_or_else(|e| panic!("{e}"));
-    let bus =
-        armctl::servo::Dynamixel2Bus::from_port(port, BAUD).unwrap_or_else(|e| panic!("{e}"));
+    let bus = armctl::servo::Dynamixel2Bus::from_port(port, BAUD).unwrap_or_else(|e| panic!("{e}"));
     let options = armctl::servo::ArmOptions {
         retries: 2,
         ..cfg.arm_options()

@@ -187,6 +187,35 @@ pub enum Mapping {
     Tool(CartesianMap),
 }
 
+/// Why a leader cannot lead a follower.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum MappingError {
+    /// Joint by joint: the leader lacks a DOF of the follower's.
+    #[error(transparent)]
+    Unmapped(#[from] UnmappedDofs),
+    /// By the tool's pose: the follower's chain cannot be solved.
+    #[error(transparent)]
+    Chain(#[from] ChainError),
+}
+
+impl Mapping {
+    /// How `leader` leads `follower`: by the tool's pose (`cartesian`,
+    /// the leader's motion scaled by `scale`) or joint by joint by name.
+    pub fn of(
+        follower: &ArmConfig,
+        leader: &ArmConfig,
+        cartesian: bool,
+        scale: f64,
+    ) -> Result<Mapping, MappingError> {
+        Ok(if cartesian {
+            Mapping::Tool(CartesianMap::new(follower, leader, scale)?)
+        } else {
+            Mapping::Joints(JointMap::by_name(follower, leader)?)
+        })
+    }
+}
+
 /// The follower gripper's servo angle for the leader gripper's: the same
 /// fraction of the way from closed to open, each in its own config's units.
 pub fn gripper_angle_rad(leader: &GripperConfig, follower: &GripperConfig, leader_rad: f64) -> f64 {

@@ -20,8 +20,8 @@ pub mod stats;
 
 pub use leader::{prepare_leader, LEADER_LOST};
 pub use map::{
-    gripper_angle_rad, step_from, CartesianMap, HandHold, JointMap, Mapping, OrientationKept,
-    UnmappedDofs, HOLD_DEADBAND_RAD,
+    gripper_angle_rad, step_from, CartesianMap, HandHold, JointMap, Mapping, MappingError,
+    OrientationKept, UnmappedDofs, HOLD_DEADBAND_RAD,
 };
 pub use pair::{run_pair, run_pairs, Pair};
 pub use run::{Observer, SinkError, TeleopError, TeleopOptions, WORST_ERROR_PERIOD};

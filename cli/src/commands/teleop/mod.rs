@@ -12,7 +12,7 @@ use crate::exit::BadInput;
 use crate::recording::Writer;
 use armctl::config::ArmConfig;
 use armctl::motion::teleop::{
-    prepare_leader, CartesianMap, JointMap, Mapping, Pair, TeleopError, TeleopOptions, Totals,
+    prepare_leader, Mapping, MappingError, Pair, TeleopError, TeleopOptions, Totals,
 };
 use armctl::motion::Mover;
 use armctl::servo::{Arm, FamilyBus};
@@ -335,12 +335,9 @@ fn mappings(pairs: &[PairConfig<'_>], args: &TeleopArgs) -> crate::exit::CliResu
     pairs
         .iter()
         .map(|p| {
-            Ok(if args.cartesian {
-                Mapping::Tool(CartesianMap::new(p.follower, p.leader, args.scale)?)
-            } else {
-                Mapping::Joints(
-                    JointMap::by_name(p.follower, p.leader).map_err(|e| BadInput(named(p, &e)))?,
-                )
+            Mapping::of(p.follower, p.leader, args.cartesian, args.scale).map_err(|e| match e {
+                MappingError::Chain(e) => e.into(),
+                e => BadInput(named(p, &e)).into(),
             })
         })
         .collect()
