@@ -98,7 +98,7 @@ pub(crate) fn run(
     } else {
         print_goals(out, &servos)?;
         if let Some(m) = measured {
-            writeln!(out, "after the move: {m:?}")?;
+            writeln!(out, "after the move: {}", crate::waiting::outcome_name(m))?;
         }
     }
     let code = if measured == Some(WaitOutcome::TimedOut) {
