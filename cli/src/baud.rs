@@ -70,8 +70,35 @@ impl Bauds {
         match self {
             Bauds::List(list) if list.len() == 1 => Ok(list[0]),
             _ => Err(format!(
-                "--baud: `{command}` takes one baud rate; a list or `all` is for `scan` and `setup`"
+                "--baud: `{command}` takes one baud rate; a list or `all` is for `scan`, `setup` and `panel --setup`"
             )),
+        }
+    }
+
+    /// Refuses a listed rate that none of `families` has (it would be
+    /// passed over unsaid, and a family left with no rate scanned at none).
+    pub(crate) fn check_for(&self, families: &[Protocol]) -> Result<(), String> {
+        let Bauds::List(list) = self else {
+            return Ok(());
+        };
+        match list
+            .iter()
+            .find(|b| !families.iter().any(|f| f.bauds().contains(b)))
+        {
+            Some(b) => Err(format!(
+                "--baud: {b} is not a rate of the {} servos ({}); nothing was sent",
+                families
+                    .iter()
+                    .map(|f| f.name())
+                    .collect::<Vec<_>>()
+                    .join(" or "),
+                families
+                    .iter()
+                    .map(|&f| rates_text(f))
+                    .collect::<Vec<_>>()
+                    .join("; ")
+            )),
+            None => Ok(()),
         }
     }
 

@@ -23,6 +23,22 @@ pub(crate) struct Target {
     pub(crate) fresh: bool,
 }
 
+impl Target {
+    /// `armctl` with the options that reach this arm again (the config, the
+    /// port, `--dry-run`), then `rest`: a command a message tells a person
+    /// to run, that works as printed.
+    pub(crate) fn command(&self, config: &ArmConfig, rest: &str) -> String {
+        let mut line = format!("armctl -c {}", config.path.display());
+        if let Some(port) = &self.port {
+            line.push_str(&format!(" --port {}", port.display()));
+        }
+        if self.dry_run {
+            line.push_str(" --dry-run");
+        }
+        format!("{line} {rest}")
+    }
+}
+
 /// A bus that could not be opened, said with what to do: a port's error,
 /// or another program holding the config's simulated arm (both exit 8).
 pub(crate) fn open_error(e: OpenError) -> CliError {

@@ -243,3 +243,48 @@ fn an_so101_s_factory_servos_get_ids_1_to_6_through_the_eeprom_lock() {
     let status = common::armctl(&all, None);
     assert_eq!(common::code(&status), 0, "{}", common::stderr(&status));
 }
+
+#[test]
+fn two_new_feetech_servos_on_the_line_at_once_are_refused_before_anything_is_written() {
+    // No broadcast ping: both answer the one ping of id 1, and both are heard.
+    let so101 = ["-c", "config/so101.toml"];
+    let mut sim = SimProcess::start_with(&["--factory", "-c", "config/so101.toml"]);
+    let mut setup = Setup::start(&sim.device.clone(), &so101);
+    let _prompt = setup.line();
+    assert!(sim.say("next").contains("plugged in"));
+    assert!(sim.say("next").contains("plugged in"));
+    setup.enter();
+    let (code, err) = setup.finish();
+    assert_eq!(code, 7, "{err}");
+    assert!(
+        err.contains("two servos answer as id 1 at 1000000 baud"),
+        "{err}"
+    );
+    // Both still factory-new.
+    let ids: Vec<u8> = sim.list(2).iter().map(|s| s.id).collect();
+    assert_eq!(ids, [1, 1]);
+}
+
+#[test]
+fn a_run_goes_on_after_the_servos_it_is_told_are_done() {
+    let so101 = ["-c", "config/so101.toml"];
+    let mut sim = SimProcess::start_with(&["--factory", "-c", "config/so101.toml"]);
+    let port = sim.device.clone();
+    // The first servo, then the end of input: the message says how to go on.
+    let mut setup = Setup::start(&port, &so101);
+    setup.plug_in_each(&mut sim, &[("shoulder_lift", 2)], 1_000_000);
+    let _next_prompt = setup.line();
+    let (code, err) = setup.finish();
+    assert_eq!(code, 6, "{err}");
+    let hint = format!(
+        "go on with `armctl -c config/so101.toml --port {port} setup --done shoulder_lift`"
+    );
+    assert!(err.contains(&hint), "{err}");
+    // Run as said: shoulder_lift is not set up again; the next is elbow_flex.
+    let mut setup = Setup::start(&port, &[&so101[..], &["--done", "shoulder_lift"]].concat());
+    setup.plug_in_each(&mut sim, &[("elbow_flex", 3)], 1_000_000);
+    let (code, err) = setup.finish();
+    assert_eq!(code, 6, "{err}");
+    let ids: Vec<u8> = sim.list(2).iter().map(|s| s.id).collect();
+    assert_eq!(ids, [2, 3]);
+}

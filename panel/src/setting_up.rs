@@ -174,7 +174,10 @@ impl Setting {
                         self.done.push(t.clone());
                         Said::ok(line)
                     }
-                    Err(e) => Said::refused(format!("{e}; nothing was written to it")),
+                    Err(e) if e.wrote_nothing() => {
+                        Said::refused(format!("{e}; nothing was written to it"))
+                    }
+                    Err(e) => Said::refused(e.to_string()),
                 }
             }
             _ => Said::refused(

@@ -13,6 +13,48 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 use std::path::PathBuf;
 
+/// `ids` as servo ids every family of `families` has (none, or one past
+/// a family's, is a `ValueError`, as the command line refuses them).
+fn ids_of(ids: &[i64], families: &[Protocol]) -> PyResult<Vec<u8>> {
+    if ids.is_empty() {
+        return Err(PyValueError::new_err(
+            "ids: give at least one id (or None for all)",
+        ));
+    }
+    let ids: Vec<u8> = ids
+        .iter()
+        .map(|&id| {
+            u8::try_from(id)
+                .map_err(|_| PyValueError::new_err(format!("ids: {id} is not a servo id")))
+        })
+        .collect::<PyResult<_>>()?;
+    check_ids(&ids, families).map_err(|e| PyValueError::new_err(format!("ids: {e}")))?;
+    Ok(ids)
+}
+
+/// Refuses a rate none of `families` has, and an empty list.
+fn check_rates(rates: &[u32], families: &[Protocol]) -> PyResult<()> {
+    if rates.is_empty() {
+        return Err(PyValueError::new_err(
+            "baud: give at least one rate (or \"all\", or None for the config's)",
+        ));
+    }
+    match rates
+        .iter()
+        .find(|r| !families.iter().any(|f| f.bauds().contains(r)))
+    {
+        Some(r) => Err(PyValueError::new_err(format!(
+            "baud: {r} is not a rate of the {} servos",
+            families
+                .iter()
+                .map(|f| f.name())
+                .collect::<Vec<_>>()
+                .join(" or ")
+        ))),
+        None => Ok(()),
+    }
+}
+
 /// The servos there: ``{"servos": [{"id", "model_number", "model",
 /// "firmware", "baud", "family"}, ...], "unreadable": [{"family", "baud",
 /// "id", "error"}, ...]}``, as `armctl scan --json` prints them. `port`
@@ -30,14 +72,12 @@ pub(crate) fn scan<'py>(
     dry_run: bool,
     family: Option<String>,
     baud: Option<&Bound<'py, PyAny>>,
-    ids: Option<Vec<u8>>,
+    ids: Option<Vec<i64>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let config = config_of(py, config)?;
     let families = families_named(family.as_deref(), config.bus.family)
         .map_err(|e| PyValueError::new_err(format!("family {e}")))?;
-    if let Some(ids) = &ids {
-        check_ids(ids, &families).map_err(|e| PyValueError::new_err(format!("ids: {e}")))?;
-    }
+    let ids = ids.map(|ids| ids_of(&ids, &families)).transpose()?;
     let asked: Option<Vec<u32>> = match baud {
         None => None,
         Some(b) if b.extract::<String>().is_ok_and(|s| s == "all") => None,
@@ -46,6 +86,9 @@ pub(crate) fn scan<'py>(
                 .map_err(|_| PyValueError::new_err("baud is a list of rates or \"all\""))?,
         ),
     };
+    if let Some(rates) = &asked {
+        check_rates(rates, &families)?;
+    }
     let all = baud.is_some() && asked.is_none();
     let plan: Vec<(Protocol, Vec<u32>)> = families
         .iter()
@@ -63,7 +106,16 @@ pub(crate) fn scan<'py>(
     let attempts = config.bus.retries + 1;
     let swept = py.detach(|| {
         let mut connection = open_with(&config, &at, None, &memory).map_err(Err)?;
-        sweep(&mut connection.bus, &plan, ids.as_deref(), attempts, |_| {}).map_err(Ok)
+        let never = std::sync::atomic::AtomicBool::new(false);
+        sweep(
+            &mut connection.bus,
+            &plan,
+            ids.as_deref(),
+            attempts,
+            &never,
+            |_| {},
+        )
+        .map_err(Ok)
     });
     let swept = match swept {
         Ok(s) => s,

@@ -125,6 +125,12 @@ def test_a_scan_finds_each_family_s_servos() -> None:
         armctl.scan(SO101, dry_run=True, family="herkulex")  # type: ignore[arg-type]  # wrong on purpose
     with pytest.raises(ValueError, match="id 253 is not a dynamixel servo's"):
         armctl.scan(str(REPO / "config" / "arm.toml"), dry_run=True, ids=[1, 253])
+    for ids in ([300], [-1], []):
+        with pytest.raises(ValueError, match="ids: "):
+            armctl.scan(SO101, dry_run=True, ids=ids)
+    for rates in ([123], [], [9600]):
+        with pytest.raises(ValueError, match="baud: "):
+            armctl.scan(SO101, dry_run=True, baud=rates)
 
 
 def test_the_zero_step_makes_where_the_arm_stands_its_home(tmp_path: Path) -> None:

@@ -221,4 +221,8 @@ impl ServoBus for FamilyBus {
     fn settle(&mut self) -> Result<(), FamilyBusError> {
         each!(self, b => b.settle())
     }
+
+    fn answers_to(&mut self, id: u8) -> Result<usize, FamilyBusError> {
+        each!(self, b => b.answers_to(id))
+    }
 }

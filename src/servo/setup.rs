@@ -52,6 +52,15 @@ pub struct Found {
     pub model: u16,
 }
 
+impl SetupError {
+    /// Whether the step failed before anything was written to a servo (a
+    /// refusal or a stop; a bus failure or a failed check may come after
+    /// the writes).
+    pub fn wrote_nothing(&self) -> bool {
+        !matches!(self, SetupError::Bus { .. } | SetupError::Verify { .. })
+    }
+}
+
 impl fmt::Display for Found {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         let name = ServoModel::ALL
@@ -337,6 +346,20 @@ fn find_new<B: ServoBus>(
             })
         }
     };
+    // Without a broadcast ping, two new servos sharing an id were asked
+    // one ping and may have been heard as one: every reply to a ping is
+    // counted before anything is written.
+    if !target.model.table().protocol.has_broadcast_ping() {
+        bus.set_baud(new.baud).map_err(bus_err(dof, "set baud"))?;
+        let answers = bus.answers_to(new.id).map_err(bus_err(dof, "ping"))?;
+        if answers > 1 {
+            return Err(SetupError::IdTaken {
+                dof: dof.into(),
+                id: new.id,
+                baud: new.baud,
+            });
+        }
+    }
     if new.model != target.model.model_number() {
         return Err(SetupError::WrongModel {
             dof: dof.into(),

@@ -10,6 +10,7 @@ use super::family_bus::{FamilyBus, Protocol};
 use super::scan::{broadcast, by_id};
 use super::ServoModel;
 use std::collections::BTreeMap;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// One servo found.
 #[cfg_attr(feature = "serde", derive(serde::Serialize))]
@@ -52,6 +53,8 @@ pub struct Sweep {
     pub found: Vec<FoundServo>,
     /// Replies that stayed garbled.
     pub unreadable: Vec<UnreadableServo>,
+    /// Whether a stop ended it before every rate was asked.
+    pub stopped: bool,
 }
 
 impl Sweep {
@@ -168,16 +171,22 @@ pub fn rates_for(family: Protocol, asked: Option<&[u32]>, config_baud: u32) -> V
 /// Asks each `(family, rates)` of `plan` on `bus`'s port (another family
 /// through a second handle in its own protocol): at each rate, every id of
 /// `ids` one at a time, or (`None`) the family's own strategy for all ids;
-/// each ping tried `attempts` times in all. `progress` hears each step.
+/// each ping tried `attempts` times in all. `progress` hears each step;
+/// `stop` (a signal) ends the sweep before the next rate, what was found so
+/// far kept ([`Sweep::stopped`]).
 pub fn sweep(
     bus: &mut FamilyBus,
     plan: &[(Protocol, Vec<u32>)],
     ids: Option<&[u8]>,
     attempts: u32,
+    stop: &AtomicBool,
     mut progress: impl FnMut(SweepStep),
 ) -> Result<Sweep, BackendError> {
     let mut out = Sweep::default();
     for (family, rates) in plan {
+        if out.stopped {
+            break;
+        }
         let mut other = None;
         if *family != bus.protocol() {
             let second = bus
@@ -187,6 +196,10 @@ pub fn sweep(
         }
         let asking = other.as_mut().unwrap_or(&mut *bus);
         for &baud in rates {
+            if stop.load(Ordering::Relaxed) {
+                out.stopped = true;
+                break;
+            }
             progress(SweepStep::Baud {
                 family: *family,
                 baud,

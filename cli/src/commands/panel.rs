@@ -74,6 +74,9 @@ pub(crate) fn run(
         .into());
     }
     let stop = signals::catch()?;
+    if let (true, Some(b)) = (args.setup, bauds) {
+        b.check_for(&[config.bus.family]).map_err(BadInput)?;
+    }
     // The address first: one in use leaves the arm as it was.
     let site = Site::bind(args.listen).map_err(|e| match e {
         PanelError::Listen { .. } => BadInput(format!(

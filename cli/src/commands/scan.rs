@@ -41,6 +41,10 @@ pub(crate) fn run(
                 families,
             ))
         });
+    let asked = asked.and_then(|(ids, families)| {
+        bauds.map_or(Ok(()), |b| b.check_for(&families))?;
+        Ok((ids, families))
+    });
     let (ids, families) = match asked {
         Ok(asked) => asked,
         Err(e) => {
@@ -57,6 +61,8 @@ pub(crate) fn run(
             (f, sweep::rates_for(f, asked.as_deref(), config.bus.baud))
         })
         .collect();
+    // Ctrl-C ends the scan before the next rate, with what it found.
+    let stop = crate::signals::catch()?;
     let mut connection = connect::open(config, target)?;
     let bauds: Vec<u32> = plan.iter().flat_map(|(_, r)| r.iter().copied()).collect();
     let steps = bauds.len() as u64 * ids.as_ref().map_or(1, |i| i.len() as u64);
@@ -68,6 +74,7 @@ pub(crate) fn run(
         &plan,
         ids.as_deref(),
         attempts,
+        stop,
         |step| {
             bar.set_message(step_text(step, several));
             // A step a rate when every id is asked at once, a step an id else.
@@ -79,14 +86,21 @@ pub(crate) fn run(
         },
     )?;
     bar.finish_and_clear();
-    report(
+    let code = report(
         &swept,
         &plan,
         (&families, &bauds, ids.as_deref()),
         attempts,
         json_out,
         out,
-    )
+    )?;
+    if swept.stopped {
+        crate::say::error(
+            "scan interrupted before every rate was asked; what it found so far is above",
+        );
+        return Ok(crate::exit::Exit::Interrupted.into());
+    }
+    Ok(code)
 }
 
 /// What a sweep found, said (a table, JSON, or what was not found), with

@@ -3,10 +3,15 @@
 
 use crate::connect::{self, Target};
 use crate::exit;
+use crate::input::InputLine;
+use crate::waiting::SIGNAL_POLL;
 use armctl::config::ArmConfig;
-use armctl::servo::setup::{as_factory, factory_last, setup_one, SetupTarget};
-use std::io::{BufRead, Write};
+use armctl::servo::setup::{as_factory, factory_last, setup_one_watched, SetupError, SetupTarget};
+use std::io::Write;
+use std::ops::ControlFlow;
 use std::process::ExitCode;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::mpsc::{Receiver, RecvTimeoutError};
 
 #[derive(Debug, clap::Args)]
 pub(crate) struct SetupArgs {
@@ -35,13 +40,20 @@ pub(crate) fn run(
     out: &mut dyn Write,
 ) -> crate::exit::CliResult<ExitCode> {
     let family = config.bus.family;
+    if let Some(e) = bauds.and_then(|b| b.check_for(&[family]).err()) {
+        crate::say::error(&e);
+        return Ok(exit::Exit::BadInput.into());
+    }
     let bauds = bauds.map_or_else(|| family.bauds().to_vec(), |b| b.rates(family));
     let all = config.setup_targets();
     let Some((todo, mut done)) = chosen(&all, args) else {
         return Ok(exit::Exit::BadInput.into());
     };
+    // A signal ends the set-up between two steps or two bauds of a scan,
+    // never in the middle of a servo's writes.
+    let stop = crate::signals::catch()?;
     let mut connection = connect::open(config, target)?;
-    let mut lines = std::io::stdin().lock().lines();
+    let lines = crate::input::stdin_lines();
     // With --json the prompts go to stderr and stdout gets one line at the end.
     let mut stderr = std::io::stderr();
     let text = crate::report::text_sink(json_out, out, &mut stderr);
@@ -49,20 +61,22 @@ pub(crate) fn run(
     for t in &todo {
         writeln!(text, "{}", prompt(t, &done))?;
         text.flush()?;
-        if !matches!(lines.next(), Some(Ok(_))) {
-            let names: Vec<&str> = done.iter().map(|d| d.dof.as_str()).collect();
+        if !enter_pressed(&lines, stop) {
             crate::say::error(&format!(
-                "setup interrupted before {}; set up so far: {}",
+                "setup interrupted before {}; {}",
                 t.dof,
-                if names.is_empty() {
-                    "none".to_string()
-                } else {
-                    names.join(", ")
-                }
+                so_far(config, target, &done)
             ));
             return Ok(exit::Exit::Interrupted.into());
         }
-        match setup_one(&mut connection.bus, t, &done, &bauds) {
+        let mut watch = |_baud: u32| {
+            if stop.load(Ordering::Relaxed) {
+                ControlFlow::Break(())
+            } else {
+                ControlFlow::Continue(())
+            }
+        };
+        match setup_one_watched(&mut connection.bus, t, &done, &bauds, &mut watch) {
             Ok(r) => {
                 writeln!(
                     text,
@@ -78,8 +92,17 @@ pub(crate) fn run(
                 }));
                 done.push(t.clone());
             }
+            Err(SetupError::Stopped { .. }) => {
+                crate::say::error(&format!(
+                    "setup interrupted while looking for the servo for {} (nothing was written to it); {}",
+                    t.dof,
+                    so_far(config, target, &done)
+                ));
+                return Ok(exit::Exit::Interrupted.into());
+            }
             Err(e) => {
                 crate::say::report(&crate::exit::CliError::Failure(e.into()));
+                eprintln!("  {}", so_far(config, target, &done));
                 return Ok(exit::Exit::Servo.into());
             }
         }
@@ -90,6 +113,38 @@ pub(crate) fn run(
         writeln!(text, "{} servos set up", todo.len())?;
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// Waits for Enter; false at the end of input or on a signal.
+fn enter_pressed(lines: &Receiver<Option<InputLine>>, stop: &AtomicBool) -> bool {
+    loop {
+        if stop.load(Ordering::Relaxed) {
+            return false;
+        }
+        match lines.recv_timeout(SIGNAL_POLL) {
+            Ok(Some(_)) => return true,
+            Ok(None) | Err(RecvTimeoutError::Disconnected) => return false,
+            Err(RecvTimeoutError::Timeout) => {}
+        }
+    }
+}
+
+/// The servos set up so far, and the command that goes on from there.
+fn so_far(config: &ArmConfig, target: &Target, done: &[SetupTarget]) -> String {
+    let mut names: Vec<&str> = done
+        .iter()
+        .map(|d| d.dof.strip_suffix("'s shadow").unwrap_or(&d.dof))
+        .collect();
+    names.dedup();
+    if names.is_empty() {
+        return "set up so far: none".to_string();
+    }
+    let done_args: Vec<String> = names.iter().map(|n| format!("--done {n}")).collect();
+    format!(
+        "set up so far: {}; go on with `{}`",
+        names.join(", "),
+        target.command(config, &format!("setup {}", done_args.join(" ")))
+    )
 }
 
 /// The prompt before servo `t` is set up, with the ones set up before
@@ -123,6 +178,12 @@ fn chosen(all: &[SetupTarget], args: &SetupArgs) -> Option<(Vec<SetupTarget>, Ve
             return None;
         }
     }
+    if let Some(both) = args.dofs.iter().find(|d| args.done.contains(d)) {
+        crate::say::error(&format!(
+            "`{both}` is given both to set up (--dof) and as set up before (--done); nothing was sent"
+        ));
+        return None;
+    }
     let todo: Vec<SetupTarget> = if args.dofs.is_empty() {
         all.to_vec()
     } else {
@@ -145,5 +206,8 @@ fn chosen(all: &[SetupTarget], args: &SetupArgs) -> Option<(Vec<SetupTarget>, Ve
         .filter(|t| args.done.iter().any(|n| is_for(t, n)))
         .cloned()
         .collect();
+    // What was set up before is not set up again (a second servo would be
+    // given its id).
+    let todo: Vec<SetupTarget> = todo.into_iter().filter(|t| !done.contains(t)).collect();
     Some((todo, done))
 }

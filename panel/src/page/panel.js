@@ -119,7 +119,7 @@ function showSetup(m) {
   const s = m.setup;
   const next = s.steps[s.next];
   $("setup-step").textContent = next
-    ? `Step ${s.next + 1} of ${s.steps.length}: connect the servo for ${next.dof} (${next.model}, to become id ${next.id}), keep the ${s.next} set up before connected, then press Set up.`
+    ? `Step ${s.next + 1} of ${s.steps.length}: connect the servo for ${next.dof} (${next.model}, to become id ${next.id})${s.next === 0 ? " with no other servo on the line" : `, keeping the ${s.next === 1 ? "one" : s.next} set up before connected`}, then press Set up.`
     : `All ${s.steps.length} servos are set up: restart the panel without --setup to drive the arm.`;
   $("setup-scanning").textContent = s.scanning == null ? "" : `Looking for the new servo at ${s.scanning} baud…`;
   $("setup-log").textContent = s.log.join("\n");

@@ -350,4 +350,18 @@ pub trait ServoBus {
     /// attempt timed out, its replies may still come, and the next attempt
     /// would take them for its own.
     fn settle(&mut self) -> Result<(), Self::Error>;
+
+    /// How many servos answer a ping of `id`: every reply heard in the
+    /// whole reply window, a garbled one counted as two (replies that
+    /// overlap). For a family without a broadcast ping, the one way to
+    /// find two servos sharing an id before anything is written to them; by
+    /// default a ping, answered or not.
+    fn answers_to(&mut self, id: u8) -> Result<usize, Self::Error> {
+        match self.ping(id) {
+            Ok(_) => Ok(1),
+            Err(e) if e.kind() == ErrorKind::Timeout => Ok(0),
+            Err(e) if e.kind() == ErrorKind::Corrupted => Ok(2),
+            Err(e) => Err(e),
+        }
+    }
 }

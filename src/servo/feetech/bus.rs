@@ -348,6 +348,32 @@ impl ServoBus for FeetechBus {
         self.ping_within(id, REPLY_TIMEOUT)
     }
 
+    /// Every reply to one ping, heard to the end of the reply window: two
+    /// servos sharing an id both answer (in turn, or garbling each other).
+    fn answers_to(&mut self, id: u8) -> Result<usize, FeetechError> {
+        self.settle()?;
+        let leaves = self.send("ping", id, packet::PING, &[])?;
+        let deadline = leaves + self.wire_time(2 * STATUS_OVERHEAD) + REPLY_TIMEOUT;
+        let mut heard = 0;
+        loop {
+            match self.receive("ping", Some(id), &[id], deadline) {
+                Ok(reply) => {
+                    heard += 1;
+                    self.rx.drain(..reply.used);
+                }
+                Err(e) if e.kind == ErrorKind::Timeout => break,
+                Err(e) if e.kind == ErrorKind::Corrupted => {
+                    heard = heard.max(2);
+                    self.settle()?;
+                    break;
+                }
+                Err(e) => return Err(e),
+            }
+        }
+        self.wire_free_at = Instant::now();
+        Ok(heard)
+    }
+
     /// Asks every id in turn (a broadcast ping is answered only by a servo
     /// alone on the line).
     fn broadcast_ping(&mut self) -> Result<Broadcast<FeetechError>, FeetechError> {
