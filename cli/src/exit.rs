@@ -214,6 +214,9 @@ impl CliError {
             CliError::Refused(_) => Exit::NotReached,
             CliError::Arm(e) if e.is_servo_fault() => Exit::Servo,
             CliError::Teleop { error, .. } => teleop_exit(error),
+            // A servo that stays silent or garbled on a bare bus (the
+            // servo tools): the table's code for a servo missing.
+            CliError::Bus(e) if is_servo_silent(e) => Exit::Servo,
             CliError::Arm(_)
             | CliError::Ik(_)
             | CliError::Chain(_)
@@ -230,6 +233,12 @@ impl CliError {
             _ => None,
         }
     }
+}
+
+/// Whether the bus's error is a servo's silence or garbled replies.
+fn is_servo_silent(e: &armctl::servo::BackendError) -> bool {
+    use armctl::servo::{BusError, ErrorKind};
+    e.servo().is_some() && matches!(e.kind(), ErrorKind::Timeout | ErrorKind::Corrupted)
 }
 
 /// A teleoperation's end as the table has it: a servo of either arm by its

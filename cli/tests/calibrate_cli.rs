@@ -555,6 +555,24 @@ fn a_lerobot_calibration_drives_an_so101_without_calibrating_again() {
     let j = json.display().to_string();
     let out = common::armctl(&["-c", &c, "calibrate", "import", &j, "--json"], None);
     assert_eq!(code(&out), 0, "{}", stderr(&out));
+    assert_eq!(common::one_json(&out)["written"], true);
+    // The same file again: nothing changes, the file is left as it was
+    // (no backup made), and the JSON says it was not written.
+    let written = dir.path().join("so101.calibration.toml");
+    let before = std::fs::metadata(&written).and_then(|m| m.modified()).ok();
+    let again = common::armctl(&["-c", &c, "calibrate", "import", &j, "--json"], None);
+    assert_eq!(code(&again), 0, "{}", stderr(&again));
+    assert_eq!(common::one_json(&again)["written"], false);
+    assert!(
+        stderr(&again).contains("is left as it was"),
+        "{}",
+        stderr(&again)
+    );
+    assert_eq!(
+        std::fs::metadata(&written).and_then(|m| m.modified()).ok(),
+        before
+    );
+    assert!(!dir.path().join("so101.calibration.toml.bak").exists());
     let cal = calibration_of(dir.path(), "so101");
     let lift = cal
         .entry("shoulder_lift")

@@ -229,6 +229,24 @@ fn set_baud_moves_every_servo_and_the_config_to_the_new_rate() {
         "{}",
         stderr(&out)
     );
+    // A silent servo: the table's code for a servo missing, nothing changed.
+    assert!(sim.say("absent 4").contains('4'));
+    let out = on(&cfg, &port, &["servo", "set-baud", "500000"]);
+    assert_eq!(code(&out), 7, "{}", stderr(&out));
+    assert!(
+        stderr(&out).contains("servo 4: no reply (timeout)"),
+        "{}",
+        stderr(&out)
+    );
+    assert!(
+        !stderr(&out).contains("(no reply)"),
+        "said once: {}",
+        stderr(&out)
+    );
+    assert!(std::fs::read_to_string(&cfg)
+        .unwrap_or_default()
+        .contains("baud = 1000000"));
+    sim.say("present 4");
     let out = on(&cfg, &port, &["servo", "set-baud", "500000"]);
     assert_eq!(code(&out), 0, "{}", stderr(&out));
     let text = std::fs::read_to_string(&cfg).unwrap_or_default();

@@ -192,7 +192,7 @@ class Config:
     ) -> Solution:
         """Solves for a point (an orientation with `quat` or `rpy` in degrees, a pointing axis with `axis`)."""
     def import_calibration(self, path: _Path) -> dict[str, Any]:
-        """LeRobot's calibration file made this config's and written: {"file", "dofs", "changes", "left_out", "missing"}."""
+        """LeRobot's calibration file made this config's and written: {"file", "written", "dofs", "changes", "left_out", "missing"}."""
     def solve_many(
         self,
         targets: npt.ArrayLike,

@@ -32,10 +32,11 @@ fn import_error(e: &LeRobotImportError) -> PyErr {
 impl Config {
     /// `armctl calibrate import FILE`: LeRobot's calibration (one object per
     /// motor) read against this config and written as its calibration
-    /// file. Returns `{"file", "dofs", "changes", "left_out", "missing"}`:
-    /// the file written, the DOFs the file calibrated, what changed (a line
-    /// a DOF), the motors left out (`[name, why]`) and the DOFs it has no
-    /// motor for.
+    /// file. Returns `{"file", "written", "dofs", "changes", "left_out",
+    /// "missing"}`: the calibration file, whether it was written (not when
+    /// it holds this already), the DOFs the file calibrated, what changed
+    /// (a line a DOF), the motors left out (`[name, why]`) and the DOFs it
+    /// has no motor for.
     fn import_calibration<'py>(
         &self,
         py: Python<'py>,
@@ -45,15 +46,15 @@ impl Config {
             .inner
             .import_lerobot_calibration(&path)
             .map_err(|e| import_error(&e))?;
-        let changes = got
-            .calibration
-            .changes_from(self.inner.calibration.as_ref());
-        crate::calibrate::save(&got.calibration)?;
+        if got.changes_the_file {
+            crate::calibrate::save(&got.calibration)?;
+        }
         let d = PyDict::new(py);
         d.set_item("file", got.calibration.path.display().to_string())?;
         let dofs: Vec<&str> = got.entries.iter().map(|e| e.dof.as_str()).collect();
         d.set_item("dofs", dofs)?;
-        d.set_item("changes", changes)?;
+        d.set_item("changes", got.changes)?;
+        d.set_item("written", got.changes_the_file)?;
         d.set_item("left_out", got.left_out)?;
         d.set_item("missing", got.missing)?;
         Ok(d)

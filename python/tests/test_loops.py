@@ -198,8 +198,11 @@ def test_a_lerobot_calibration_is_imported_as_the_command_line_imports_it(tmp_pa
     assert "homing_offset_ticks = -870" in text, text
     # Imported again, nothing changes; a file that is not there or does not
     # fit the config is refused and writes nothing.
-    again = armctl.Config.load(str(config)).import_calibration(lerobot)
+    # The same object again: compared with the file as it is now.
+    again = cfg.import_calibration(lerobot)
     assert again["changes"] == ["changed: nothing (the file holds what the calibration held)"]
+    assert again["written"] is False and done["written"] is True
+    assert not Path(done["file"] + ".bak").exists(), "left as it was, no backup"
     with pytest.raises(FileNotFoundError):
         cfg.import_calibration(tmp_path / "none.json")
     lerobot.write_text(LEROBOT_ELBOW.replace('"id": 3', '"id": 9'))

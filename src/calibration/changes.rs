@@ -4,6 +4,16 @@
 use super::Calibration;
 
 impl Calibration {
+    /// Whether writing this calibration would change the file `before`
+    /// holds (every entry, whatever its order).
+    pub fn differs_from(&self, before: Option<&Calibration>) -> bool {
+        let Some(before) = before else {
+            return true;
+        };
+        self.entries.len() != before.entries.len()
+            || self.entries.iter().any(|e| before.entry(&e.dof) != Some(e))
+    }
+
     /// A line a DOF this calibration changes from `before` (`changed:
     /// elbow_flex: zero offset 12 → -3, …`); one line when there was no
     /// calibration before, and one when nothing changes.

@@ -145,6 +145,17 @@ pub fn import(
             ));
             continue;
         }
+        // LeRobot names its gripper motor `gripper`: one of another id is
+        // the config's gripper with the wrong id, not an unknown DOF.
+        if let (Some(g), "gripper") = (gripper_id, name.as_str()) {
+            return Err(refuse(
+                name,
+                format!(
+                    "its id is {} in the file and {g} in the config (its gripper)",
+                    m.id
+                ),
+            ));
+        }
         let names: Vec<&str> = servos.iter().map(|s| s.dof_name.as_str()).collect();
         return Err(refuse(
             name,
@@ -179,7 +190,9 @@ fn motor_entry(s: &ArmServo, m: &RawMotor, configured_zero: i32) -> Result<Entry
         ));
     }
     let last = t.ticks_max();
-    if !(0 <= m.range_min && m.range_min <= m.range_max && m.range_max <= last) {
+    // A range of one position would hold the joint still: refused as no
+    // range at all.
+    if !(0 <= m.range_min && m.range_min < m.range_max && m.range_max <= last) {
         return Err(format!(
             "range_min..range_max {}..{} is not a range of the {}'s positions 0..={last}",
             m.range_min, m.range_max, s.spec.model
@@ -343,8 +356,10 @@ servo = {{ id = 2, model = "{model}" }}
         let motor = |body: &str| format!(r#"{{"elbow_flex": {body}}}"#);
         for (text, says) in [
             (r#"{"wrist": {"id": 9, "drive_mode": 0, "homing_offset": 0, "range_min": 0, "range_max": 10}}"#.to_string(), "motor `wrist`: the config has no DOF"),
+            (r#"{"gripper": {"id": 9, "drive_mode": 0, "homing_offset": 0, "range_min": 0, "range_max": 10}}"#.to_string(), "motor `gripper`: its id is 9 in the file and 6 in the config (its gripper)"),
             (motor(r#"{"id": 3, "drive_mode": 0, "homing_offset": 0, "range_min": 0, "range_max": 10}"#), "its id is 3 in the file and 2"),
             (motor(r#"{"id": 2, "drive_mode": 0, "homing_offset": 0, "range_min": 10, "range_max": 4096}"#), "not a range of the STS3215's positions 0..=4095"),
+            (motor(r#"{"id": 2, "drive_mode": 0, "homing_offset": 0, "range_min": 1000, "range_max": 1000}"#), "1000..1000 is not a range"),
             (motor(r#"{"id": 2, "drive_mode": 0, "homing_offset": 2048, "range_min": 0, "range_max": 10}"#), "beyond the ±2047"),
             (motor(r#"{"id": 2, "drive_mode": 1, "homing_offset": 0, "range_min": 0, "range_max": 10}"#), "has no Drive Mode"),
             (motor(r#"{"id": 2, "drive_mode": 0, "range_min": 0, "range_max": 10}"#), "missing field `homing_offset`"),

@@ -24,6 +24,12 @@ pub struct LeRobotCalibration {
     pub left_out: Vec<(String, String)>,
     /// The config's DOFs the file has no motor for (uncalibrated).
     pub missing: Vec<String>,
+    /// What it changes from the calibration file as it is now, a line a
+    /// DOF ([`Calibration::changes_from`]).
+    pub changes: Vec<String>,
+    /// Whether writing it would change that file (an import of what the
+    /// file holds already need not write it).
+    pub changes_the_file: bool,
 }
 
 /// Why a LeRobot file makes no calibration of a config; nothing is written.
@@ -76,7 +82,12 @@ impl ArmConfig {
         }
         complete(&mut calibration, &servos);
         self.with_calibration(&calibration).map_err(does_not_fit)?;
+        // Against the file as it is now, not as this config was loaded
+        // with it (an import before may have written it since).
+        let on_disk = Calibration::load(&self.calibration_path).ok().flatten();
         Ok(LeRobotCalibration {
+            changes: calibration.changes_from(on_disk.as_ref()),
+            changes_the_file: calibration.differs_from(on_disk.as_ref()),
             calibration,
             entries: got.entries,
             left_out: got.left_out,

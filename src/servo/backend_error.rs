@@ -141,8 +141,11 @@ impl fmt::Display for BackendError {
             return write!(f, ": {refusal}");
         }
         write!(f, ": {}", self.kind)?;
-        if let Some(what) = self.what {
-            write!(f, " ({what})")?;
+        match self.what {
+            // A timeout says "no reply" already.
+            Some(What::NoReply) if self.kind == ErrorKind::Timeout => {}
+            Some(what) => write!(f, " ({what})")?,
+            None => {}
         }
         Ok(())
     }

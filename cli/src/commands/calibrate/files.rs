@@ -63,7 +63,6 @@ pub(super) fn import(
     file: &std::path::Path,
     out: &mut dyn Write,
 ) -> crate::exit::CliResult<ExitCode> {
-    let before = config.calibration.clone();
     let got = match config.import_lerobot_calibration(file) {
         Ok(got) => got,
         Err(e) => {
@@ -82,8 +81,12 @@ pub(super) fn import(
             "{dof}: not in the file; the config's own zero and direction (uncalibrated)"
         )?;
     }
-    for line in got.calibration.changes_from(before.as_ref()) {
+    for line in &got.changes {
         writeln!(out, "{line}")?;
+    }
+    if !got.changes_the_file {
+        writeln!(out, "{} is left as it was", got.calibration.path.display())?;
+        return Ok(ExitCode::SUCCESS);
     }
     save(&got.calibration, out)?;
     writeln!(
