@@ -69,6 +69,8 @@ fn main() -> ExitCode {
             return exit::Exit::BadInput.into();
         }
     };
+    // Every command a message tells a person to run reaches this arm.
+    say::reached_with(&target.command(&config, ""));
     if let Some(refusal) = leader_refusal(&config, &cli.command) {
         say::error(&refusal);
         return exit::Exit::BadInput.into();

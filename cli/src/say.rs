@@ -3,15 +3,37 @@
 //! alike (and a test can find them); [`report`] says a command's failure
 //! with the hint that clears it.
 
+/// How the arm of this run is reached (`armctl -c CONFIG --port PORT `),
+/// once the options are read.
+static REACHED_WITH: std::sync::OnceLock<String> = std::sync::OnceLock::new();
+
+/// Says how this run reaches its arm (`command`: `armctl` and the options
+/// that do, as `Target::command` makes it): every `` `armctl …` `` a
+/// message then names is that command, so it works as printed.
+pub(crate) fn reached_with(command: &str) {
+    let _ = REACHED_WITH.set(command.trim_end().to_string());
+}
+
+/// `text` with each `` `armctl `` command in it given the options that
+/// reach this run's arm (where it names none of its own).
+fn with_options(text: &str) -> String {
+    match REACHED_WITH.get() {
+        Some(armctl) if !text.contains("`armctl -c ") => {
+            text.replace("`armctl ", &format!("`{armctl} "))
+        }
+        _ => text.to_string(),
+    }
+}
+
 /// Prints `error: TEXT` on stderr.
 pub(crate) fn error(text: &str) {
-    eprintln!("error: {text}");
+    eprintln!("error: {}", with_options(text));
 }
 
 /// Writes `error: TEXT` as a line of `out` (a console's answer, such as
 /// `armctl sim`'s on its stdout).
 pub(crate) fn error_to(out: &mut dyn std::io::Write, text: &str) -> std::io::Result<()> {
-    writeln!(out, "error: {text}")
+    writeln!(out, "error: {}", with_options(text))
 }
 
 /// Prints an error the one way every command does, with what to try when
@@ -26,11 +48,12 @@ pub(crate) fn report(err: &crate::exit::CliError) {
     }
     error(&text);
     if let Some(hint) = arm_hint(err) {
-        eprintln!("hint: {hint}");
+        eprintln!("hint: {}", with_options(&hint));
     }
     if is_silent(err) {
         eprintln!(
-            "hint: check that the servo has power and its cable is seated, and that the bus runs at the servos' baud rate: `armctl scan --baud all` looks for servos at every rate"
+            "hint: {}",
+            with_options("check that the servo has power and its cable is seated, and that the bus runs at the servos' baud rate: `armctl scan --baud all` looks for servos at every rate")
         );
     }
 }

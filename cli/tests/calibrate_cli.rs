@@ -692,11 +692,9 @@ fn an_import_on_a_held_arm_reads_then_torque_off_writes_the_offsets_and_a_move_l
     // A move is refused, saying what it would write and the command.
     let out = run(&cfg, &port, &["pose", "elbow_flex=20"], "");
     assert_eq!(code(&out), 7, "{}", stderr(&out));
-    assert!(
-        stderr(&out).contains("armctl torque off"),
-        "{}",
-        stderr(&out)
-    );
+    // The command as printed reaches this arm: its config and port.
+    let hinted = format!("`armctl -c {} --port {port} torque off`", cfg.display());
+    assert!(stderr(&out).contains(&hinted), "{}", stderr(&out));
     assert!(sim.list(6).iter().all(|s| s.torque_on));
     // The hint's command works, and writes the offsets with torque off.
     let out = run(&cfg, &port, &["torque", "off"], "");

@@ -41,24 +41,18 @@ fn a_feetech_overload_is_shown_cleared_by_the_hinted_command_and_the_arm_moves_a
     assert_eq!(code(&out), 7, "{}", stderr(&out));
     let err = stderr(&out);
     assert!(err.contains("servo 3 (elbow_flex): overload"), "{err}");
-    assert!(err.contains("`armctl clear-fault`"), "{err}");
+    // The hint's command reaches this arm as printed: its config and port.
+    let hinted = format!("`armctl -c {SO101} --port {port} clear-fault`");
+    assert!(err.contains(&hinted), "{err}");
     assert!(!err.contains("armctl reboot"), "{err}");
     // A move is refused with the same hint.
     let out = on(&port, state, &["pose", "elbow_flex=30"]);
     assert_eq!(code(&out), 7, "{}", stderr(&out));
-    assert!(
-        stderr(&out).contains("`armctl clear-fault`"),
-        "{}",
-        stderr(&out)
-    );
+    assert!(stderr(&out).contains(&hinted), "{}", stderr(&out));
     // `reboot` is refused, pointing at the command that works.
     let out = on(&port, state, &["reboot"]);
     assert_eq!(code(&out), 5, "{}", stderr(&out));
-    assert!(
-        stderr(&out).contains("`armctl clear-fault`"),
-        "{}",
-        stderr(&out)
-    );
+    assert!(stderr(&out).contains(&hinted), "{}", stderr(&out));
 
     // The hint's command clears it: said before and after, torque off.
     let out = on(&port, state, &["clear-fault"]);
@@ -138,7 +132,8 @@ fn on_dynamixel_clear_fault_is_a_reboot() {
     sim.say("fault 4 overheating");
     let out = run(&["status", "--json"]);
     assert_eq!(code(&out), 7, "{}", stderr(&out));
-    assert!(stderr(&out).contains("`armctl reboot`"), "{}", stderr(&out));
+    let hinted = format!("`armctl -c config/arm.toml --port {port} reboot`");
+    assert!(stderr(&out).contains(&hinted), "{}", stderr(&out));
     // The JSON still carries every servo.
     assert_eq!(one_json(&out)["servos"][3]["hardware_error"], 0x04);
     let out = run(&["--json", "clear-fault", "elbow_flex", "--torque-on"]);

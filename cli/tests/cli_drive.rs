@@ -299,7 +299,8 @@ fn every_command_works_through_armctl_sims_pty() {
     // And what to try.
     assert!(
         stderr(&out).contains("hint: check that the servo has power")
-            && stderr(&out).contains("`armctl scan --baud all`"),
+            && stderr(&out).contains("`armctl -c config/arm.toml --port ")
+            && stderr(&out).contains(" scan --baud all`"),
         "{}",
         stderr(&out)
     );
@@ -307,7 +308,7 @@ fn every_command_works_through_armctl_sims_pty() {
     let out = with_port(&["--baud", "57600", "status"]);
     assert_eq!(code(&out), 7, "{}", stderr(&out));
     assert!(
-        stderr(&out).contains("`armctl scan --baud all`"),
+        stderr(&out).contains(" scan --baud all`"),
         "{}",
         stderr(&out)
     );

@@ -196,7 +196,10 @@ fn a_fault_during_wait_stops_every_servo() {
     assert_servo_stopped(code, &err, 3, "overload");
     assert!(err.contains("decelerated to rest in"), "{err}");
     // The library's hint, said as the command that does it.
-    assert!(err.contains("hint: `armctl reboot` clears"), "{err}");
+    assert!(
+        err.contains("hint: `armctl -c ") && err.contains(" reboot` clears"),
+        "{err}"
+    );
 }
 
 #[test]

@@ -106,15 +106,15 @@ fn dynamixel_items_read_and_written_by_name_or_address_as_the_sdk_reads_them() {
     );
     assert_eq!(code(&out), 5, "{}", stderr(&out));
     assert!(
-        stderr(&out).contains("`armctl torque off` first"),
+        stderr(&out).contains(" torque off` first") && stderr(&out).contains("`armctl -c "),
         "{}",
         stderr(&out)
     );
     assert_eq!(robotis_read1(&port, 3, 9), "5 0");
     // What moves the arm, the id and the baud: refused, saying the command.
     for (item, value, says) in [
-        ("goal_position", "100", "armctl pose"),
-        ("torque_enable", "0", "armctl torque"),
+        ("goal_position", "100", " pose DOF=DEG`"),
+        ("torque_enable", "0", " torque"),
         ("id", "9", "servo set-id"),
         ("baud_rate", "3", "servo set-baud"),
         ("present_position", "0", "read-only"),
@@ -155,7 +155,7 @@ fn a_feetech_eeprom_write_opens_the_lock_and_closes_it_again() {
     let out = on(&cfg, &port, &["servo", "read", "4", "led"]);
     assert_eq!(code(&out), 5, "{}", stderr(&out));
     assert!(
-        stderr(&out).contains("`armctl servo items`"),
+        stderr(&out).contains(" servo items` lists them") && stderr(&out).contains("`armctl -c "),
         "{}",
         stderr(&out)
     );
@@ -171,7 +171,8 @@ fn a_feetech_eeprom_write_opens_the_lock_and_closes_it_again() {
     let out = on(&cfg, &port, &["servo", "factory-reset", "4"]);
     assert_eq!(code(&out), 5, "{}", stderr(&out));
     assert!(
-        stderr(&out).contains("what it has: `armctl servo write`"),
+        stderr(&out).contains("what it has: `armctl -c ")
+            && stderr(&out).contains(" servo write` of each"),
         "{}",
         stderr(&out)
     );
@@ -208,7 +209,7 @@ fn set_id_changes_the_servo_and_the_config_in_one_step() {
     let out = on(&cfg, &port, &["servo", "set-id", "12", "254"]);
     assert_eq!(code(&out), 5, "{}", stderr(&out));
     assert!(
-        stderr(&out).contains("another feetech id, from 0 to 253, got 254"),
+        stderr(&out).contains("254 is not a feetech servo's id (they take 0 to 253)"),
         "{}",
         stderr(&out)
     );

@@ -256,8 +256,10 @@ fn two_new_feetech_servos_on_the_line_at_once_are_refused_before_anything_is_wri
     setup.enter();
     let (code, err) = setup.finish();
     assert_eq!(code, 7, "{err}");
+    // Heard twice, or garbling each other: refused either way.
     assert!(
-        err.contains("two servos answer as id 1 at 1000000 baud"),
+        err.contains("two servos answer as id 1 at 1000000 baud")
+            || err.contains("replies at 1000000 baud stayed garbled"),
         "{err}"
     );
     // Both still factory-new.

@@ -34,9 +34,12 @@ pub fn torque_off_or_refuse<B: ServoBus>(
 /// id, within the family's.
 pub fn id_refusal(table: &ControlTable, from: u8, to: u8) -> Option<Refused> {
     let max = table.protocol.max_id();
-    (to > max || to == from).then(|| {
+    if to == from {
+        return Some(Refused(format!("the servo is id {to} already")));
+    }
+    (to > max).then(|| {
         Refused(format!(
-            "the new id must be another {} id, from 0 to {max}, got {to}",
+            "{to} is not a {} servo's id (they take 0 to {max})",
             table.protocol
         ))
     })

@@ -132,6 +132,15 @@ pub enum SetupError {
         #[source]
         source: BusFailure,
     },
+    /// Replies stayed garbled: two servos answering as one id garble each
+    /// other (or the cable is bad).
+    #[error("{dof}: replies at {baud} baud stayed garbled: two new servos may answer as one id; connect one at a time (and check the cable)")]
+    Garbled {
+        /// The DOF.
+        dof: String,
+        /// The baud.
+        baud: u32,
+    },
     /// The caller stopped the step while it looked for the servo.
     #[error("{dof}: stopped while looking for the new servo")]
     Stopped {
@@ -244,11 +253,19 @@ pub fn scan_all<B: ServoBus>(bus: &mut B, bauds: &[u32]) -> Result<Vec<Found>, B
 
 /// Every servo on the line at `baud`.
 fn scan_at<B: ServoBus>(bus: &mut B, baud: u32) -> Result<Vec<Found>, B::Error> {
+    scan_heard(bus, baud).map(|(found, _)| found)
+}
+
+/// Every servo on the line at `baud`, and whether replies stayed garbled
+/// (two servos answering as one id garble each other).
+fn scan_heard<B: ServoBus>(bus: &mut B, baud: u32) -> Result<(Vec<Found>, bool), B::Error> {
     bus.set_baud(baud)?;
     bus.settle()?;
     let mut found = Vec::new();
     // A garbled reply is tried again, so a new servo is not missed.
-    for (id, servos) in super::scan::broadcast(bus, SCAN_ATTEMPTS)?.found {
+    let heard = super::scan::broadcast(bus, SCAN_ATTEMPTS)?;
+    let garbled = !heard.unreadable.is_empty();
+    for (id, servos) in heard.found {
         for p in servos {
             found.push(Found {
                 id,
@@ -257,7 +274,7 @@ fn scan_at<B: ServoBus>(bus: &mut B, baud: u32) -> Result<Vec<Found>, B::Error> 
             });
         }
     }
-    Ok(found)
+    Ok((found, garbled))
 }
 
 /// Sets up the new servo for `target`, looking for it at `bauds`; `done`
@@ -308,7 +325,14 @@ fn find_new<B: ServoBus>(
         if watch(baud).is_break() {
             return Err(SetupError::Stopped { dof: dof.into() });
         }
-        found.extend(scan_at(bus, baud).map_err(bus_err(dof, "scan"))?);
+        let (here, garbled) = scan_heard(bus, baud).map_err(bus_err(dof, "scan"))?;
+        if garbled {
+            return Err(SetupError::Garbled {
+                dof: dof.into(),
+                baud,
+            });
+        }
+        found.extend(here);
     }
     for (i, a) in found.iter().enumerate() {
         if found[i + 1..]
