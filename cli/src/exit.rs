@@ -70,8 +70,8 @@ pub(crate) const TABLE: [(Exit, &str); 11] = [
         Exit::Interrupted,
         "interrupted: SIGINT (Ctrl-C), SIGTERM, SIGHUP or SIGQUIT brought the arm to a \
          controlled stop (decelerated to rest, never turning back), or input ended before a \
-         calibration or set-up step completed (`serve` and `sim` end on a signal as their \
-         normal end: exit 0)",
+         calibration or set-up step completed, or a signal ended a set-up or a scan (`serve`, \
+         `panel` and `sim` end on a signal as their normal end: exit 0)",
     ),
     (
         Exit::Servo,

@@ -186,6 +186,12 @@ pub(crate) fn goal_line(text: &str) -> Result<LineGoal, String> {
         .split(|c: char| c.is_whitespace() || c == ',')
         .filter(|s| !s.is_empty())
         .collect();
+    if let Some(word) = parts.iter().find(|p| p.parse::<f64>().is_err()) {
+        return Err(format!(
+            "`{}` is not a number (a line is `x y z` in metres, `x y z qx qy qz qw`, or a JSON goal object)",
+            super::text::quoted(word)
+        ));
+    }
     match parts.len() {
         3 => Ok(LineGoal {
             position: super::parse::target(trimmed)?,
@@ -265,6 +271,8 @@ mod tests {
             (r#"{"pos": [0.3, 0, 0.2]}"#, "unknown key `pos`"),
             (r#"{"quat": [0, 0, 0, 1]}"#, "needs \"position\""),
             ("{bad", "not JSON"),
+            ("foo", "`foo` is not a number"),
+            ("0.1 x 0.2", "`x` is not a number"),
         ] {
             let e = goal_line(bad).err().unwrap_or_default();
             assert!(e.contains(says), "{bad}: {e}");

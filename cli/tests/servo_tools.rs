@@ -230,6 +230,14 @@ fn set_baud_moves_every_servo_and_the_config_to_the_new_rate() {
         "{}",
         stderr(&out)
     );
+    // The rate it is at already: nothing to do, nothing sent.
+    let out = on(&cfg, &port, &["servo", "set-baud", "1000000"]);
+    assert_eq!(code(&out), 5, "{}", stderr(&out));
+    assert!(
+        stderr(&out).contains("at 1000000 baud already"),
+        "{}",
+        stderr(&out)
+    );
     // A silent servo: the table's code for a servo missing, nothing changed.
     assert!(sim.say("absent 4").contains('4'));
     let out = on(&cfg, &port, &["servo", "set-baud", "500000"]);

@@ -108,6 +108,17 @@ pub enum AskError {
     /// Ids that are not `N` or `LOW-HIGH`.
     #[error("`{}` is not an id or a range of ids such as 1-20", crate::text::quoted(.0))]
     Ids(String),
+    /// A number too large to be any servo's id.
+    #[error("{0} is not a servo id (ids go to 253 at most)")]
+    NotAnId(u64),
+    /// A range from high to low.
+    #[error("the range runs backwards: give it as {low}-{high}")]
+    Backwards {
+        /// Its lower end.
+        low: u8,
+        /// Its upper end.
+        high: u8,
+    },
     /// An id above a family's highest.
     #[error("id {id} is not a {family} servo's (they take 0-{max})")]
     IdTooHigh {
@@ -136,11 +147,13 @@ pub fn families_named(name: Option<&str>, config: Protocol) -> Result<Vec<Protoc
 /// `families` can have.
 pub fn ids_named(text: &str, families: &[Protocol]) -> Result<Vec<u8>, AskError> {
     let (a, b) = text.split_once('-').unwrap_or((text, text));
-    let (Ok(lo), Ok(hi)) = (a.trim().parse::<u8>(), b.trim().parse::<u8>()) else {
-        return Err(AskError::Ids(text.into()));
+    let id = |part: &str| match part.trim().parse::<u64>() {
+        Ok(n) => u8::try_from(n).map_err(|_| AskError::NotAnId(n)),
+        Err(_) => Err(AskError::Ids(text.into())),
     };
+    let (lo, hi) = (id(a)?, id(b)?);
     if lo > hi {
-        return Err(AskError::Ids(text.into()));
+        return Err(AskError::Backwards { low: hi, high: lo });
     }
     let ids: Vec<u8> = (lo..=hi).collect();
     check_ids(&ids, families)?;
@@ -280,8 +293,12 @@ mod tests {
         );
         assert_eq!(ids_named("3-5", &[f]), Ok(vec![3, 4, 5]));
         assert_eq!(ids_named(" 7 ", &[f]), Ok(vec![7]));
-        assert!(matches!(ids_named("9-2", &[f]), Err(AskError::Ids(_))));
-        assert!(matches!(ids_named("1-300", &[f]), Err(AskError::Ids(_))));
+        assert_eq!(
+            ids_named("9-2", &[f]),
+            Err(AskError::Backwards { low: 2, high: 9 })
+        );
+        assert_eq!(ids_named("1-300", &[f]), Err(AskError::NotAnId(300)));
+        assert!(matches!(ids_named("one", &[f]), Err(AskError::Ids(_))));
         // Feetech's ids go to 253, Dynamixel's to 252 (253 is reserved).
         assert_eq!(ids_named("253", &[f]), Ok(vec![253]));
         assert_eq!(

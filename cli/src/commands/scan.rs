@@ -36,10 +36,14 @@ pub(crate) fn run(
         .map_err(|e| format!("--family: {e}"))
         .and_then(|families| {
             let ids = args.ids.as_deref().map(|t| sweep::ids_named(t, &families));
-            Ok((
-                ids.transpose().map_err(|e| format!("--ids: {e}"))?,
-                families,
-            ))
+            let ids = ids.transpose().map_err(|e| match e {
+                // The other family may have it: say how to ask that one.
+                sweep::AskError::IdTooHigh { .. } if families.len() > 1 => {
+                    format!("--ids: {e}; --family feetech asks only the Feetech servos")
+                }
+                e => format!("--ids: {e}"),
+            })?;
+            Ok((ids, families))
         });
     let asked = asked.and_then(|(ids, families)| {
         bauds.map_or(Ok(()), |b| b.check_for(&families))?;

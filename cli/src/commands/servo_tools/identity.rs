@@ -72,6 +72,13 @@ pub(super) fn set_baud(
 ) -> CliResult<ExitCode> {
     let table = config.servo_table();
     identity::baud_code(table, baud).map_err(|r| BadInput(r.to_string()))?;
+    if baud == config.bus.baud {
+        return Err(BadInput(format!(
+            "the bus is at {baud} baud already ({} says so); nothing was sent",
+            config.path.display()
+        ))
+        .into());
+    }
     let text = std::fs::read_to_string(&config.path)?;
     let new_text = armctl::config::edit::with_baud(&text, baud)
         .map_err(|e| BadInput(format!("{}: {e}; nothing was sent", config.path.display())))?;
