@@ -93,6 +93,17 @@ pub fn import_file(
     import(&text, path, servos, gripper_id, configured_zero)
 }
 
+/// serde's message of `e` in a person's words: where is said once (the
+/// error names the line and column), the motor's type by what it is.
+fn json_message(e: &serde_json::Error) -> String {
+    let text = e.to_string();
+    let text = match text.rfind(" at line ") {
+        Some(at) => &text[..at],
+        None => &text,
+    };
+    text.replace("struct RawMotor", "a motor object")
+}
+
 /// [`import_file`] of `text`, read from `path`.
 ///
 /// ```
@@ -122,7 +133,7 @@ pub fn import(
             path: path.to_path_buf(),
             line: e.line(),
             column: e.column(),
-            message: e.to_string(),
+            message: json_message(&e),
         })?;
     let refuse = |motor: &str, rule: String| ImportError::Motor {
         path: path.to_path_buf(),
@@ -372,6 +383,8 @@ servo = {{ id = 2, model = "{model}" }}
             .map(|e| e.to_string())
             .unwrap_or_default();
         assert!(e.starts_with("cal.json:1:"), "{e}");
+        assert!(!e.contains("at line") && !e.contains("RawMotor"), "{e}");
+        assert!(e.contains("expected a motor object"), "{e}");
     }
 
     #[test]
