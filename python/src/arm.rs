@@ -13,7 +13,7 @@ use crate::moves::{
 };
 use crate::open_arm::{where_of, without_gil, Drive, Failure, Open};
 use crate::results::{Move, ServoStatus};
-use crate::solutions::{fk_of, Fk, Solution};
+use crate::solutions::{fk_of, Fk};
 use armctl::config::ArmConfig;
 use armctl::connection::{connect, ConnectError, ConnectOptions, Memory, Settings, Simulator};
 use armctl::ik::Goal;
@@ -95,38 +95,6 @@ impl Arm {
             .map_err(|f| f.into_py(py, &self.config))
     }
 
-    fn moved(&self, py: Python<'_>, done: Done) -> PyResult<Move> {
-        let goals = PyDict::new(py);
-        for (name, deg) in &done.sent.goals_deg {
-            goals.set_item(name, deg)?;
-        }
-        // By the goal's own measure (a point's distance, an aim's miss).
-        let measured_error_mm = done
-            .measured
-            .filter(|_| done.to_target)
-            .map(|a| a.error_m * 1e3);
-        let solution = done
-            .solution
-            .map(|(s, us)| Py::new(py, Solution::of(&self.config, s, us)))
-            .transpose()?;
-        Ok(Move {
-            solution,
-            goals_deg: goals.unbind(),
-            clamped: done.sent.clamped,
-            arrived: done.waited.then_some(done.measured.is_some()),
-            outcome: done.waited.then_some(if done.measured.is_some() {
-                "arrived"
-            } else {
-                "interrupted"
-            }),
-            measured_position: done
-                .measured
-                .map(|a| (a.effector_m.x, a.effector_m.y, a.effector_m.z)),
-            measured_error_mm,
-            frames: done.frames,
-        })
-    }
-
     /// Sends a pose given joint by joint, and follows it when asked.
     fn send_pose(
         &self,
@@ -155,7 +123,7 @@ impl Arm {
                 frames: None,
             })
         })?;
-        self.moved(py, done)
+        Move::of(py, &self.config, done)
     }
 }
 
@@ -354,7 +322,7 @@ impl Arm {
                 None => reach_direct(mover, goal, strict, wait, timeout, stop),
             }
         })?;
-        self.moved(py, done)
+        Move::of(py, &self.config, done)
     }
 
     /// Moves to a pose given joint by joint (`{name: degrees}`; the DOFs

@@ -1,6 +1,8 @@
 //! What `armctl.Arm` tells Python: a servo's status, a move's result.
 
+use crate::moves::Done;
 use crate::solutions::Solution;
+use armctl::config::ArmConfig;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
@@ -86,5 +88,40 @@ impl Move {
                 .map_or("None".to_string(), |e| format!("{e:.3}")),
             self.clamped
         )
+    }
+}
+
+impl Move {
+    /// What a move did, as Python is told it.
+    pub(crate) fn of(py: Python<'_>, config: &ArmConfig, done: Done) -> PyResult<Move> {
+        let goals = PyDict::new(py);
+        for (name, deg) in &done.sent.goals_deg {
+            goals.set_item(name, deg)?;
+        }
+        // By the goal's own measure (a point's distance, an aim's miss).
+        let measured_error_mm = done
+            .measured
+            .filter(|_| done.to_target)
+            .map(|a| a.error_m * 1e3);
+        let solution = done
+            .solution
+            .map(|(s, us)| Py::new(py, Solution::of(config, s, us)))
+            .transpose()?;
+        Ok(Move {
+            solution,
+            goals_deg: goals.unbind(),
+            clamped: done.sent.clamped,
+            arrived: done.waited.then_some(done.measured.is_some()),
+            outcome: done.waited.then_some(if done.measured.is_some() {
+                "arrived"
+            } else {
+                "interrupted"
+            }),
+            measured_position: done
+                .measured
+                .map(|a| (a.effector_m.x, a.effector_m.y, a.effector_m.z)),
+            measured_error_mm,
+            frames: done.frames,
+        })
     }
 }

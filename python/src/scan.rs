@@ -6,7 +6,7 @@ use crate::arm::config_of;
 use crate::errors;
 use crate::open_arm::where_of;
 use armctl::connection::{open_with, Memory};
-use armctl::servo::sweep::{check_ids, families_named, rates_for, sweep};
+use armctl::servo::sweep::{check_ids, families_named, rates_for, sweep, Sweep};
 use armctl::servo::Protocol;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
@@ -122,6 +122,11 @@ pub(crate) fn scan<'py>(
         Err(Err(e)) => return Err(errors::open_error(py, &e)),
         Err(Ok(e)) => return Err(errors::BusError::new_err(e.to_string())),
     };
+    dict_of(py, &swept)
+}
+
+/// A sweep as `armctl scan --json` says it.
+fn dict_of<'py>(py: Python<'py>, swept: &Sweep) -> PyResult<Bound<'py, PyDict>> {
     let servos = PyList::empty(py);
     for f in &swept.found {
         let d = PyDict::new(py);

@@ -370,20 +370,7 @@ fn find_new<B: ServoBus>(
             })
         }
     };
-    // Without a broadcast ping, two new servos sharing an id were asked
-    // one ping and may have been heard as one: every reply to a ping is
-    // counted before anything is written.
-    if !target.model.table().protocol.has_broadcast_ping() {
-        bus.set_baud(new.baud).map_err(bus_err(dof, "set baud"))?;
-        let answers = bus.answers_to(new.id).map_err(bus_err(dof, "ping"))?;
-        if answers > 1 {
-            return Err(SetupError::IdTaken {
-                dof: dof.into(),
-                id: new.id,
-                baud: new.baud,
-            });
-        }
-    }
+    check_alone(bus, target, new)?;
     if new.model != target.model.model_number() {
         return Err(SetupError::WrongModel {
             dof: dof.into(),
@@ -392,6 +379,31 @@ fn find_new<B: ServoBus>(
         });
     }
     Ok(new)
+}
+
+/// Refuses `new` where another servo answers as its id. Without a
+/// broadcast ping, two new servos sharing an id were asked one ping and may
+/// have been heard as one: every reply to a ping is counted before anything
+/// is written.
+fn check_alone<B: ServoBus>(
+    bus: &mut B,
+    target: &SetupTarget,
+    new: Found,
+) -> Result<(), SetupError> {
+    let dof = target.dof.as_str();
+    if target.model.table().protocol.has_broadcast_ping() {
+        return Ok(());
+    }
+    bus.set_baud(new.baud).map_err(bus_err(dof, "set baud"))?;
+    let answers = bus.answers_to(new.id).map_err(bus_err(dof, "ping"))?;
+    if answers > 1 {
+        return Err(SetupError::IdTaken {
+            dof: dof.into(),
+            id: new.id,
+            baud: new.baud,
+        });
+    }
+    Ok(())
 }
 
 /// Writes `target`'s settings to the servo found as `new` (torque off, the

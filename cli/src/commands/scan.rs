@@ -22,6 +22,28 @@ pub(crate) struct ScanArgs {
     family: Option<String>,
 }
 
+/// The ids (`None`: all) and families `--ids`, `--family` and `--baud`
+/// ask for, or what is wrong with them.
+#[allow(clippy::type_complexity)]
+fn asked(
+    config: &ArmConfig,
+    bauds: Option<&crate::baud::Bauds>,
+    args: &ScanArgs,
+) -> Result<(Option<Vec<u8>>, Vec<Protocol>), String> {
+    let families = sweep::families_named(args.family.as_deref(), config.bus.family)
+        .map_err(|e| format!("--family: {e}"))?;
+    let ids = args.ids.as_deref().map(|t| sweep::ids_named(t, &families));
+    let ids = ids.transpose().map_err(|e| match e {
+        // The other family may have it: say how to ask that one.
+        sweep::AskError::IdTooHigh { .. } if families.len() > 1 => {
+            format!("--ids: {e}; --family feetech asks only the Feetech servos")
+        }
+        e => format!("--ids: {e}"),
+    })?;
+    bauds.map_or(Ok(()), |b| b.check_for(&families))?;
+    Ok((ids, families))
+}
+
 /// Scans at the bauds of `--baud LIST|all` (the global option; default the
 /// configured baud).
 pub(crate) fn run(
@@ -32,23 +54,7 @@ pub(crate) fn run(
     json_out: bool,
     out: &mut dyn Write,
 ) -> crate::exit::CliResult<ExitCode> {
-    let asked = sweep::families_named(args.family.as_deref(), config.bus.family)
-        .map_err(|e| format!("--family: {e}"))
-        .and_then(|families| {
-            let ids = args.ids.as_deref().map(|t| sweep::ids_named(t, &families));
-            let ids = ids.transpose().map_err(|e| match e {
-                // The other family may have it: say how to ask that one.
-                sweep::AskError::IdTooHigh { .. } if families.len() > 1 => {
-                    format!("--ids: {e}; --family feetech asks only the Feetech servos")
-                }
-                e => format!("--ids: {e}"),
-            })?;
-            Ok((ids, families))
-        });
-    let asked = asked.and_then(|(ids, families)| {
-        bauds.map_or(Ok(()), |b| b.check_for(&families))?;
-        Ok((ids, families))
-    });
+    let asked = asked(config, bauds, args);
     let (ids, families) = match asked {
         Ok(asked) => asked,
         Err(e) => {

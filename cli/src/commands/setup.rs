@@ -40,9 +40,8 @@ pub(crate) fn run(
     out: &mut dyn Write,
 ) -> crate::exit::CliResult<ExitCode> {
     let family = config.bus.family;
-    if let Some(e) = bauds.and_then(|b| b.check_for(&[family]).err()) {
-        crate::say::error(&e);
-        return Ok(exit::Exit::BadInput.into());
+    if let Some(b) = bauds {
+        b.check_for(&[family]).map_err(exit::BadInput)?;
     }
     let bauds = bauds.map_or_else(|| family.bauds().to_vec(), |b| b.rates(family));
     let all = config.setup_targets();
@@ -83,13 +82,7 @@ pub(crate) fn run(
                     "{}: found {} → now id {} at {} baud, Return Delay Time {} µs; verified",
                     t.dof, r.found, t.id, t.baud, t.return_delay_us
                 )?;
-                set_up.push(serde_json::json!({
-                    "dof": t.dof,
-                    "model": t.model.name(),
-                    "id": t.id,
-                    "baud": t.baud,
-                    "return_delay_us": t.return_delay_us,
-                }));
+                set_up.push(json_of(t));
                 done.push(t.clone());
             }
             Err(SetupError::Stopped { .. }) => {
@@ -113,6 +106,17 @@ pub(crate) fn run(
         writeln!(text, "{} servos set up", todo.len())?;
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// A servo set up, as `--json` lists it.
+fn json_of(t: &SetupTarget) -> serde_json::Value {
+    serde_json::json!({
+        "dof": t.dof,
+        "model": t.model.name(),
+        "id": t.id,
+        "baud": t.baud,
+        "return_delay_us": t.return_delay_us,
+    })
 }
 
 /// Waits for Enter; false at the end of input or on a signal.
