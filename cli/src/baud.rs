@@ -81,25 +81,8 @@ impl Bauds {
         let Bauds::List(list) = self else {
             return Ok(());
         };
-        match list
-            .iter()
-            .find(|b| !families.iter().any(|f| f.bauds().contains(b)))
-        {
-            Some(b) => Err(format!(
-                "--baud: {b} is not a rate of the {} servos ({}); nothing was sent",
-                families
-                    .iter()
-                    .map(|f| f.name())
-                    .collect::<Vec<_>>()
-                    .join(" or "),
-                families
-                    .iter()
-                    .map(|&f| rates_text(f))
-                    .collect::<Vec<_>>()
-                    .join("; ")
-            )),
-            None => Ok(()),
-        }
+        armctl::servo::sweep::check_rates(list, families)
+            .map_err(|e| format!("--baud: {e}; nothing was sent"))
     }
 
     /// The rates to try for `protocol`'s servos, in order: all of its own,

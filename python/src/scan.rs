@@ -6,7 +6,7 @@ use crate::arm::config_of;
 use crate::errors;
 use crate::open_arm::where_of;
 use armctl::connection::{open_with, Memory};
-use armctl::servo::sweep::{check_ids, families_named, rates_for, sweep, Sweep};
+use armctl::servo::sweep::{check_ids, check_rates, families_named, rates_for, sweep, Sweep};
 use armctl::servo::Protocol;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
@@ -33,26 +33,13 @@ fn ids_of(ids: &[i64], families: &[Protocol]) -> PyResult<Vec<u8>> {
 }
 
 /// Refuses a rate none of `families` has, and an empty list.
-fn check_rates(rates: &[u32], families: &[Protocol]) -> PyResult<()> {
+fn refuse_unknown_rates(rates: &[u32], families: &[Protocol]) -> PyResult<()> {
     if rates.is_empty() {
         return Err(PyValueError::new_err(
             "baud: give at least one rate (or \"all\", or None for the config's)",
         ));
     }
-    match rates
-        .iter()
-        .find(|r| !families.iter().any(|f| f.bauds().contains(r)))
-    {
-        Some(r) => Err(PyValueError::new_err(format!(
-            "baud: {r} is not a rate of the {} servos",
-            families
-                .iter()
-                .map(|f| f.name())
-                .collect::<Vec<_>>()
-                .join(" or ")
-        ))),
-        None => Ok(()),
-    }
+    check_rates(rates, families).map_err(|e| PyValueError::new_err(format!("baud: {e}")))
 }
 
 /// The servos there: ``{"servos": [{"id", "model_number", "model",
@@ -87,7 +74,7 @@ pub(crate) fn scan<'py>(
         ),
     };
     if let Some(rates) = &asked {
-        check_rates(rates, &families)?;
+        refuse_unknown_rates(rates, &families)?;
     }
     let all = baud.is_some() && asked.is_none();
     let plan: Vec<(Protocol, Vec<u32>)> = families

@@ -129,6 +129,55 @@ pub enum AskError {
         /// Its highest id.
         max: u8,
     },
+    /// A rate none of the families asked has.
+    #[error("{baud} is not a rate of the {} servos ({})", names_of(.families), rates_of(.families))]
+    Rate {
+        /// The rate.
+        baud: u32,
+        /// The families asked.
+        families: Vec<Protocol>,
+    },
+}
+
+/// `dynamixel or feetech`.
+fn names_of(families: &[Protocol]) -> String {
+    families
+        .iter()
+        .map(|f| f.name())
+        .collect::<Vec<_>>()
+        .join(" or ")
+}
+
+/// Each family's rates, lowest first; `; ` between families.
+fn rates_of(families: &[Protocol]) -> String {
+    families
+        .iter()
+        .map(|f| {
+            let mut rates = f.bauds().to_vec();
+            rates.sort_unstable();
+            rates
+                .iter()
+                .map(u32::to_string)
+                .collect::<Vec<_>>()
+                .join(", ")
+        })
+        .collect::<Vec<_>>()
+        .join("; ")
+}
+
+/// Refuses a rate of `rates` that none of `families` has: it would be
+/// passed over unsaid, and a family left with no rate scanned at none.
+pub fn check_rates(rates: &[u32], families: &[Protocol]) -> Result<(), AskError> {
+    match rates
+        .iter()
+        .find(|b| !families.iter().any(|f| f.bauds().contains(b)))
+    {
+        Some(&baud) => Err(AskError::Rate {
+            baud,
+            families: families.to_vec(),
+        }),
+        None => Ok(()),
+    }
 }
 
 /// The families a scan asks: the config's (`name` absent), every one
@@ -293,6 +342,14 @@ mod tests {
         );
         assert_eq!(ids_named("3-5", &[f]), Ok(vec![3, 4, 5]));
         assert_eq!(ids_named(" 7 ", &[f]), Ok(vec![7]));
+        assert_eq!(check_rates(&[1_000_000, 128_000], &[f]), Ok(()));
+        let e = check_rates(&[128_000], &[Protocol::Dynamixel])
+            .err()
+            .map(|e| e.to_string());
+        assert_eq!(
+            e.as_deref(),
+            Some("128000 is not a rate of the dynamixel servos (9600, 57600, 115200, 1000000, 2000000, 3000000, 4000000, 4500000)")
+        );
         assert_eq!(
             ids_named("9-2", &[f]),
             Err(AskError::Backwards { low: 2, high: 9 })
