@@ -15,8 +15,9 @@ pub(crate) fn reached_with(command: &str) {
 }
 
 /// `text` with each `` `armctl `` command in it given the options that
-/// reach this run's arm (where it names none of its own).
-fn with_options(text: &str) -> String {
+/// reach this run's arm (where it names none of its own): for a message
+/// printed elsewhere than `error:` lines (a scan's report on stdout).
+pub(crate) fn with_options(text: &str) -> String {
     match REACHED_WITH.get() {
         Some(armctl) if !text.contains("`armctl -c ") => {
             text.replace("`armctl ", &format!("`{armctl} "))

@@ -116,7 +116,7 @@ fn status_scan_torque_reboot_on_the_dry_run_bus() {
     assert!(
         stdout(&out).contains("no servo answered at 57600 baud (a broadcast ping at each)")
             && stdout(&out).contains("have power")
-            && stdout(&out).contains("`armctl scan --baud all`"),
+            && stdout(&out).contains("`armctl -c config/arm.toml --dry-run scan --baud all`"),
         "{}",
         stdout(&out)
     );

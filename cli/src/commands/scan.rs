@@ -134,7 +134,8 @@ fn report(
     if json_out {
         print_json(swept, out)?;
     } else if found.is_empty() {
-        writeln!(out, "{}", none_found(plan, families, bauds, ids))?;
+        let text = none_found(plan, families, bauds, ids);
+        writeln!(out, "{}", crate::say::with_options(&text))?;
     } else {
         print_table(found, out)?;
     }
